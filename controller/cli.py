@@ -1,0 +1,47 @@
+"""The ``controller`` command: one sub-command per capability of the cabinet.
+
+Each sub-package that offers commands has a ``commands`` module with
+``register(subparsers)``; it adds its sub-parsers and sets ``func`` on each, a callable taking
+the parsed arguments and returning the exit code. Errors derived from
+:class:`controller.errors.ControllerError` are printed (they say where and what to do) and
+give exit code 1; bad command lines give 2, as argparse does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from controller.errors import ControllerError
+
+COMMAND_MODULES = (
+    "controller.robot.commands",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="controller",
+        description="The virtual robot controller cabinet (SR4C arm, CANopen drives).",
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ControllerError as exc:
+        print(f"controller {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

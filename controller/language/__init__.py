@@ -1,0 +1,1 @@
+"""Robot programs: text -> AST with source positions -> checked program -> interpreter."""

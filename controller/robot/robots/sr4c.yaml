@@ -1,0 +1,102 @@
+# SR4C six-axis arm of the seed paper ("S-Velocity Profile of Industrial Robot Based on NURBS
+# Curve and Slerp Interpolation"), Table 1, with the joint zero offsets under which Table 2
+# reproduces (see shared/ROBOT.md).
+#
+# Units in this file: millimetres and degrees (seconds for time).
+# Values marked "assumed" are not in the paper: they are plausible for a 4 kg-payload six-axis
+# arm of this size (compare ABB IRB 120, Yaskawa GP4) and are ours to change.
+name: SR4C
+description: Six-axis 4 kg-payload arm with a spherical wrist (seed paper, Table 1)
+
+# Standard DH (Formula 55): T_i = Rot(z, theta_i) Trans(0,0,d_i) Trans(a_i,0,0) Rot(x, alpha_i),
+# theta_i = q_i + offset_i.
+dh:
+  - {a: 40,  alpha: 90,  d: 330, offset: 0}
+  - {a: 315, alpha: 0,   d: 0,   offset: 90}
+  - {a: 70,  alpha: 90,  d: 0,   offset: 0}
+  - {a: 0,   alpha: -90, d: 310, offset: 0}
+  - {a: 0,   alpha: 90,  d: 0,   offset: -90}
+  - {a: 0,   alpha: 0,   d: 70,  offset: 90}
+
+# Per joint. Position limits from Table 1; the rest assumed.
+#   max_velocity deg/s, max_acceleration deg/s^2, max_jerk deg/s^3,
+#   encoder_increments per motor revolution, gear_ratio motor turns per joint turn,
+#   drive: servo parameters for the emulated drive's axis model (assumed):
+#     rated_torque / peak_torque  N m at the motor shaft,
+#     rotor_inertia kg m^2 at the motor, load_inertia kg m^2 at the joint (nominal, arm stretched),
+#     velocity_bandwidth / position_bandwidth  Hz of the drive's control loops.
+joints:
+  - name: J1
+    min: -180
+    max: 180
+    max_velocity: 200         # assumed
+    max_acceleration: 800     # assumed
+    max_jerk: 8000            # assumed
+    encoder_increments: 131072  # assumed: 17-bit absolute encoder
+    gear_ratio: 121           # assumed: strain-wave gear
+    drive: {rated_torque: 0.64, peak_torque: 1.91, rotor_inertia: 2.6e-5, load_inertia: 0.60,
+            velocity_bandwidth: 100, position_bandwidth: 20}
+  - name: J2
+    min: -130
+    max: 80
+    max_velocity: 200         # assumed
+    max_acceleration: 800     # assumed
+    max_jerk: 8000            # assumed
+    encoder_increments: 131072  # assumed
+    gear_ratio: 121           # assumed
+    drive: {rated_torque: 1.27, peak_torque: 3.82, rotor_inertia: 5.0e-5, load_inertia: 0.80,
+            velocity_bandwidth: 100, position_bandwidth: 20}
+  - name: J3
+    min: -70
+    max: 160
+    max_velocity: 250         # assumed
+    max_acceleration: 1000    # assumed
+    max_jerk: 10000           # assumed
+    encoder_increments: 131072  # assumed
+    gear_ratio: 101           # assumed
+    drive: {rated_torque: 0.64, peak_torque: 1.91, rotor_inertia: 2.6e-5, load_inertia: 0.25,
+            velocity_bandwidth: 100, position_bandwidth: 20}
+  - name: J4
+    min: -240
+    max: 240
+    max_velocity: 320         # assumed
+    max_acceleration: 1600    # assumed
+    max_jerk: 16000           # assumed
+    encoder_increments: 131072  # assumed
+    gear_ratio: 80            # assumed
+    drive: {rated_torque: 0.32, peak_torque: 0.95, rotor_inertia: 1.0e-5, load_inertia: 0.02,
+            velocity_bandwidth: 120, position_bandwidth: 25}
+  - name: J5
+    min: -30
+    max: 200
+    max_velocity: 320         # assumed
+    max_acceleration: 1600    # assumed
+    max_jerk: 16000           # assumed
+    encoder_increments: 131072  # assumed
+    gear_ratio: 80            # assumed
+    drive: {rated_torque: 0.32, peak_torque: 0.95, rotor_inertia: 1.0e-5, load_inertia: 0.02,
+            velocity_bandwidth: 120, position_bandwidth: 25}
+  - name: J6
+    min: -360
+    max: 360
+    max_velocity: 420         # assumed
+    max_acceleration: 2400    # assumed
+    max_jerk: 24000           # assumed
+    encoder_increments: 131072  # assumed
+    gear_ratio: 50            # assumed
+    drive: {rated_torque: 0.16, peak_torque: 0.48, rotor_inertia: 0.5e-5, load_inertia: 0.01,
+            velocity_bandwidth: 150, position_bandwidth: 30}
+
+# Tool centre point relative to the flange, and the base relative to the world: x y z rx ry rz
+# (mm, deg, RPY Z-Y-X). The paper's Table 2 poses are of the flange, so the default tool is none.
+tool: [0, 0, 0, 0, 0, 0]
+base: [0, 0, 0, 0, 0, 0]
+
+# Home position (joint degrees): the wrist not singular, inside every limit.
+home: [0, 0, 0, 0, 30, 0]
+
+# Cartesian motion limits for the planner (assumed).
+max_tcp_speed: 2000          # assumed: mm/s, the top programmable TCP speed
+max_tcp_acceleration: 10000  # assumed: mm/s^2
+max_tcp_jerk: 100000         # assumed: mm/s^3
+max_orientation_speed: 360   # assumed: deg/s

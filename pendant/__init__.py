@@ -1,0 +1,1 @@
+"""The Textual teach pendant."""
