@@ -46,3 +46,34 @@ class IKError(KinematicsError):
         self.reason = reason
         self.joint = joint
         super().__init__(message)
+
+
+# --- motion math (controller.motion) ------------------------------------------------------
+
+
+class MotionError(ControllerError):
+    """Base of motion-math failures: a profile or curve that cannot be built as asked."""
+
+
+class ScurveInfeasibleError(MotionError):
+    """No jerk-limited profile meets the request.
+
+    ``bound`` names what is violated: ``"v0"`` or ``"v1"`` (a boundary speed above ``v_max``),
+    ``"distance"`` (too short to change speed from v0 to v1 under a_max and j_max) or
+    ``"duration"`` (a stretch asked for more time than the boundary speeds allow).
+    ``value`` is what was asked, ``limit`` the bound it violates and ``excess = |value - limit|``,
+    all in SI units (m, m/s, s). ``index`` is the profile's position in a batch, else None.
+    """
+
+    def __init__(self, message: str, bound: str, value: float, limit: float,
+                 index: int | None = None):
+        self.bound = bound
+        self.value = float(value)
+        self.limit = float(limit)
+        self.excess = abs(self.value - self.limit)
+        self.index = index
+        super().__init__(message)
+
+
+class CurveError(MotionError):
+    """A NURBS curve cannot be built from the given points, weights or knots."""
