@@ -1,0 +1,82 @@
+"""What the interpreter hands to the runtime: one action per executed instruction that does
+something outside the program (motion, I/O, waiting). See ``interpreter.py`` for the protocol.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Sequence, Union
+
+from controller.planner.requests import MotionRequest, SourceRef
+
+N_INPUTS = 16
+N_OUTPUTS = 16
+
+
+@dataclass(frozen=True)
+class IOState:
+    """What the runtime tells the interpreter at each :meth:`Interpreter.next` call.
+
+    inputs : the 16 digital inputs DI[1]..DI[16] (``inputs[0]`` is DI[1]); shorter tuples are
+        padded with False.
+    timed_out : True when the previous action was a :class:`WaitInput` and it ended because its
+        timeout expired (the program sees this as ``TIMEDOUT``); ignored otherwise.
+    """
+
+    inputs: tuple[bool, ...] = (False,) * N_INPUTS
+    timed_out: bool = False
+
+    def input(self, index: int) -> bool:
+        """DI[index], 1-based."""
+        return bool(self.inputs[index - 1]) if 1 <= index <= len(self.inputs) else False
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Move the robot: hand ``request`` to the planner (SI units, world coordinates).
+
+    The move is finished (for FINE) or blended into the next one (for a zone) by the runtime;
+    the interpreter has already moved on. ``request.source`` says where it was written.
+    """
+
+    request: MotionRequest
+    source: SourceRef
+
+
+@dataclass(frozen=True)
+class SetOutput:
+    """``SET DO[index]=value``: switch digital output ``index`` (1-based) on or off."""
+
+    index: int
+    value: bool
+    source: SourceRef
+
+
+@dataclass(frozen=True)
+class WaitTime:
+    """``WAIT 0.5s``: dwell ``seconds`` after the preceding motion has stopped."""
+
+    seconds: float
+    source: SourceRef
+
+
+@dataclass(frozen=True)
+class WaitInput:
+    """``WAIT DI[3]=ON TIMEOUT=5s``: wait until :meth:`satisfied` is true for the inputs.
+
+    timeout : seconds, or None to wait for ever. When the timeout expires, call the
+        interpreter's ``next`` with ``IOState(..., timed_out=True)``; the program can test it
+        with ``IF TIMEDOUT THEN``.
+    """
+
+    condition: Callable[[Sequence[bool]], bool] = field(repr=False)
+    text: str
+    timeout: float | None
+    source: SourceRef
+
+    def satisfied(self, inputs: Sequence[bool]) -> bool:
+        """Whether the awaited condition holds for ``inputs`` (DI[1]..DI[16])."""
+        return bool(self.condition(inputs))
+
+
+Action = Union[Motion, SetOutput, WaitTime, WaitInput]
