@@ -77,3 +77,59 @@ class ScurveInfeasibleError(MotionError):
 
 class CurveError(MotionError):
     """A NURBS curve cannot be built from the given points, weights or knots."""
+
+
+# --- robot programs (controller.language) -------------------------------------------------
+
+
+class ProgramError(ControllerError):
+    """A mistake in a robot program, found by the lexer, parser, checker or interpreter.
+
+    ``file`` is the program's name or path, ``line`` and ``column`` are 1-based and point into
+    the text, ``source_line`` is that line's text (without its line break). ``str(err)`` is
+    ``file:line:col: message`` followed by the source line and a caret under the column, as a
+    compiler prints it.
+    """
+
+    def __init__(self, message: str, file: str, line: int, column: int, source_line: str = ""):
+        self.message = message
+        self.file = file
+        self.line = line
+        self.column = column
+        self.source_line = source_line
+        super().__init__(self.render())
+
+    @property
+    def location(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+    def render(self) -> str:
+        head = f"{self.location}: {self.message}"
+        if not self.source_line:
+            return head
+        shown = self.source_line.expandtabs(1)
+        return f"{head}\n    {shown}\n    {' ' * (self.column - 1)}^"
+
+    def as_dict(self) -> dict:
+        """The fields the runtime API sends (``check_program``'s ``data.errors``)."""
+        return {"file": self.file, "line": self.line, "column": self.column,
+                "message": self.message, "source_line": self.source_line}
+
+
+class ProgramErrors(ProgramError):
+    """Every error found in one or more program files, reported together.
+
+    ``errors`` lists them in file and line order; the attributes of the first one are this
+    exception's own (``file``, ``line``, ...), so code that expects one ``ProgramError`` still
+    gets a useful position.
+    """
+
+    def __init__(self, errors: list[ProgramError]):
+        if not errors:
+            raise ValueError("ProgramErrors needs at least one error")
+        self.errors = list(errors)
+        first = self.errors[0]
+        super().__init__(first.message, first.file, first.line, first.column, first.source_line)
+
+    def render(self) -> str:
+        return "\n".join(e.render() for e in self.errors)
