@@ -133,3 +133,26 @@ class ProgramErrors(ProgramError):
 
     def render(self) -> str:
         return "\n".join(e.render() for e in self.errors)
+
+
+# --- the virtual controller (controller.runtime) ------------------------------------------
+
+
+class CabinetError(ControllerError):
+    """Base of what the virtual controller refuses; the text says why and what to do."""
+
+
+class CommandError(CabinetError):
+    """A malformed, unknown or unauthorised API command (names the command and the argument)."""
+
+
+class TransitionError(CabinetError):
+    """A state change the cabinet's state machine does not allow (says from, to and what to do)."""
+
+
+class ModeError(CabinetError):
+    """A command the operating mode or the enabling switch does not allow now."""
+
+
+class JogError(CabinetError):
+    """A jog that cannot start or had to stop (joint limit, singularity, unreachable)."""
