@@ -156,3 +156,29 @@ class ModeError(CabinetError):
 
 class JogError(CabinetError):
     """A jog that cannot start or had to stop (joint limit, singularity, unreachable)."""
+
+
+# --- motion planning ----------------------------------------------------------------------
+
+
+class PlanningError(ControllerError):
+    """A motion cannot be planned; raised before any motion is produced.
+
+    ``source`` is the move's :class:`~controller.planner.requests.SourceRef` (or None),
+    ``move`` a short description of the instruction (``"MOVL P3"``), ``reason`` one of
+    ``"unreachable"``, ``"joint_limit"``, ``"singular"``, ``"invalid"``;
+    ``position`` the TCP position [m] (3,) of the offending sample and ``fraction`` its place
+    along the move (0 = start, 1 = end), when known; ``joint`` the 1-based joint to blame.
+    """
+
+    def __init__(self, message: str, *, reason: str, move: str = "", source=None,
+                 position=None, fraction: float | None = None, joint: int | None = None):
+        self.reason = reason
+        self.move = move
+        self.source = source
+        self.position = position
+        self.fraction = fraction
+        self.joint = joint
+        where = f"{source}: " if source is not None else ""
+        what = f"{move}: " if move else ""
+        super().__init__(f"{where}{what}{message}")
