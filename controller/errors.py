@@ -182,3 +182,39 @@ class PlanningError(ControllerError):
         where = f"{source}: " if source is not None else ""
         what = f"{move}: " if move else ""
         super().__init__(f"{where}{what}{message}")
+
+
+# --- CANopen bus, master and emulated drives ------------------------------------------------
+
+
+class BusError(ControllerError):
+    """Base of CANopen bus failures (master, drives, bus configuration, bus logs).
+
+    ``axis`` is the 1-based axis (node) to blame when one is, else None.
+    """
+
+    def __init__(self, message: str, axis: int | None = None):
+        self.axis = axis
+        super().__init__(message)
+
+
+class BusConfigError(BusError):
+    """A bus setting or a drive's object dictionary is invalid (names the setting or object)."""
+
+
+class BusTimeoutError(BusError):
+    """A node did not answer in time (boot-up, SDO, PDO); names the axis and what was awaited."""
+
+
+class DriveStateError(BusError):
+    """A drive did not reach the CiA 402 state asked for.
+
+    ``state`` is the state it stuck in (``"FAULT"``, ``"SWITCH ON DISABLED"``...), ``wanted``
+    the state asked for, ``code`` the drive's last EMCY/error code (0x603F) when it has one.
+    """
+
+    def __init__(self, message: str, axis: int, state: str, wanted: str, code: int | None = None):
+        self.state = state
+        self.wanted = wanted
+        self.code = code
+        super().__init__(message, axis)
