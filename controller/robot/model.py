@@ -3,11 +3,23 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
+from controller.errors import IKError, KinematicsError
+from controller.motion.rotations import matrix_to_pose
+from controller.robot import ik_select
 from controller.robot.description import N_JOINTS, RobotDescription, load_description
+from controller.robot.kinematics_closed import (
+    ELBOW_TOL,
+    SHOULDER_TOL,
+    WRIST_TOL,
+    BranchSolutions,
+    SphericalWristArm,
+    nearest_turns,
+)
 
 
 @dataclass(frozen=True)
@@ -109,12 +121,272 @@ class RobotModel:
             ``world2tcp`` in metres.
         """
         qs, single = self._as_joints(q)
-        links = dh_transforms(self.dh, qs)
-        T = np.broadcast_to(self.world2base, (qs.shape[0], 4, 4)).copy()
-        for i in range(N_JOINTS):
-            T = T @ links[:, i]
-        T = T @ (self.flange2tcp if tool is None else tool)
+        T = self._frames(qs)[:, -1] @ self._tool(tool)
         return T[0] if single else T
+
+    def _frames(self, qs: np.ndarray) -> np.ndarray:
+        """``world2frame_i`` for i = 0 (base) .. 6 (flange), (N, 6) → (N, 7, 4, 4)."""
+        links = dh_transforms(self.dh, qs)
+        frames = np.empty((qs.shape[0], N_JOINTS + 1, 4, 4))
+        frames[:, 0] = self.world2base
+        for i in range(N_JOINTS):
+            frames[:, i + 1] = frames[:, i] @ links[:, i]
+        return frames
+
+    def _tool(self, tool: np.ndarray | None) -> np.ndarray:
+        if tool is None:
+            return self.flange2tcp
+        tool = np.asarray(tool, dtype=float)
+        if tool.shape != (4, 4):
+            raise ValueError(f"tool must be a (4, 4) flange2tcp transform, got shape {tool.shape}")
+        return tool
+
+    # --- differential kinematics ------------------------------------------------------------
+
+    def jacobian(self, q: np.ndarray, tool: np.ndarray | None = None) -> np.ndarray:
+        """Geometric Jacobian of the TCP, expressed in the world frame.
+
+        ``[v; w] = J @ qd``: rows 0-2 the linear velocity of the TCP point [m/s], rows 3-5 the
+        angular velocity [rad/s], both in world axes (the base frame when the robot file's base
+        is the identity, as for the SR4C). Equals Pinocchio's ``LOCAL_WORLD_ALIGNED`` frame
+        Jacobian (tested).
+
+        Parameters
+        ----------
+        q : array_like, shape (6,) or (N, 6)
+            Joint values [rad].
+        tool : ndarray, shape (4, 4), optional
+            Flange-to-TCP transform; the robot file's tool by default.
+
+        Returns
+        -------
+        ndarray, shape (6, 6) or (N, 6, 6)
+        """
+        qs, single = self._as_joints(q)
+        frames = self._frames(qs)
+        p_tcp = (frames[:, -1] @ self._tool(tool))[:, :3, 3]
+        z = frames[:, :-1, :3, 2]  # (N, 6, 3): axis of joint i is z of frame i-1
+        p = frames[:, :-1, :3, 3]
+        J = np.empty((qs.shape[0], 6, N_JOINTS))
+        J[:, :3, :] = np.cross(z, p_tcp[:, None, :] - p).transpose(0, 2, 1)
+        J[:, 3:, :] = z.transpose(0, 2, 1)
+        return J[0] if single else J
+
+    def manipulability(self, q: np.ndarray, tool: np.ndarray | None = None) -> np.ndarray | float:
+        """Yoshikawa's measure ``sqrt(det(J J^T)) = |det J|`` (6,)|(N, 6) → float|(N,).
+
+        Zero at a singularity; units m^3 (three linear rows) for the SR4C's geometric Jacobian.
+        """
+        m = np.abs(np.linalg.det(self.jacobian(q, tool)))
+        return float(m) if np.ndim(m) == 0 else m
+
+    # --- inverse kinematics -----------------------------------------------------------------
+
+    @cached_property
+    def closed_form(self) -> SphericalWristArm | None:
+        """The closed-form solver, or None when the DH rows are not of its class (see
+        :attr:`closed_form_problem`); then :meth:`ik` uses the numeric IK."""
+        try:
+            return SphericalWristArm.from_dh(self.dh, (self.limits.lower + self.limits.upper) / 2)
+        except KinematicsError as exc:
+            self.__dict__["closed_form_problem"] = str(exc)
+            return None
+
+    @cached_property
+    def turns(self) -> ik_select.TurnTable:
+        """Whole-turn shifts of the joints spanning more than 2 pi (SR4C: joints 4 and 6)."""
+        return ik_select.TurnTable.for_limits(self.limits.lower, self.limits.upper,
+                                              (self.limits.lower + self.limits.upper) / 2)
+
+    def _base2flange(self, T: np.ndarray, tool: np.ndarray | None) -> tuple[np.ndarray, bool]:
+        T = np.asarray(T, dtype=float)
+        if T.shape == (4, 4):
+            T, single = T[None], True
+        elif T.ndim == 3 and T.shape[1:] == (4, 4):
+            single = False
+        else:
+            raise ValueError(f"T must be a (4, 4) or (N, 4, 4) world2tcp pose, got shape {T.shape}")
+        if not np.all(np.isfinite(T)):
+            raise ValueError("T contains NaN or infinite values")
+        tcp = self._tool(tool)
+        if not np.array_equal(self.world2base, np.eye(4)):
+            T = np.linalg.inv(self.world2base) @ T
+        if not np.array_equal(tcp, np.eye(4)):
+            T = T @ np.linalg.inv(tcp)
+        return T, single
+
+    def _require_closed_form(self) -> SphericalWristArm:
+        arm = self.closed_form
+        if arm is None:
+            raise KinematicsError(f"{self.name} has no closed-form IK: "
+                                  f"{self.__dict__.get('closed_form_problem')}; use ik() or ik_numeric()")
+        return arm
+
+    def ik_branches(self, T: np.ndarray, tool: np.ndarray | None = None,
+                    q_ref: np.ndarray | None = None, *, wrist_tol: float = WRIST_TOL,
+                    elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
+        """Closed-form IK, all eight branches, vectorised: the form a path planner holds a branch in.
+
+        Branch ``b = 4 * shoulder + 2 * elbow + wrist`` (shoulder 0 front / 1 back, elbow
+        0 up / 1 down, wrist 0 noflip / 1 flip; labels in
+        :data:`controller.robot.kinematics_closed.BRANCH_LABELS`) is a continuous family along a
+        smooth path away from singularities. No limit filtering and no turn unwrapping: each
+        joint is wrapped into ``[c - pi, c + pi)`` around the middle ``c`` of its limits; unwrap
+        joints 4 and 6 with :meth:`nearest_turns` and check :attr:`limits` yourself.
+
+        Parameters
+        ----------
+        T : array_like, shape (4, 4) or (N, 4, 4)
+            ``world2tcp`` poses [m].
+        tool : ndarray, shape (4, 4), optional
+            Flange-to-TCP transform; the robot file's tool by default.
+        q_ref : array_like, shape (6,), (N, 6) or (N, 8, 6), optional
+            Reference joints [rad] (e.g. the previous sample's solution per branch). Used only
+            where an angle is undefined: at the wrist singularity (``sin theta5 ~ 0``; SR4C
+            ``q5 = 90 deg``) joint 4 keeps ``q_ref[..., 3]`` and joint 6 takes the rest; at the
+            shoulder singularity joint 1 keeps ``q_ref[..., 0]``. Zeros by default.
+        wrist_tol, elbow_tol, shoulder_tol : float
+            Thresholds of the flags: ``|sin theta5|``, ``|sin|`` of the elbow's interior angle,
+            the wrist centre's distance [m] from joint 1's axis.
+
+        Returns
+        -------
+        BranchSolutions
+            ``q`` (N, 8, 6) [rad] and boolean ``reachable``, ``singular_wrist``,
+            ``singular_elbow``, ``singular_shoulder`` (N, 8); (8, 6) and (8,) for one pose.
+            Every ``q`` is finite; where ``reachable`` is False it is the clipped
+            nearest-reach answer.
+        """
+        arm = self._require_closed_form()
+        P, single = self._base2flange(T, tool)
+        sol = arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
+        if single:
+            return BranchSolutions(q=sol.q[0], reachable=sol.reachable[0],
+                                   singular_wrist=sol.singular_wrist[0],
+                                   singular_elbow=sol.singular_elbow[0],
+                                   singular_shoulder=sol.singular_shoulder[0])
+        return sol
+
+    def ik_candidates(self, T: np.ndarray, tool: np.ndarray | None = None,
+                      q_ref: np.ndarray | None = None) -> ik_select.IKCandidates:
+        """Every branch with every whole turn of joints 4 and 6, for (4, 4) or (N, 4, 4) poses.
+
+        Returns :class:`~controller.robot.ik_select.IKCandidates`: ``q`` (N, M, 6) with
+        ``valid`` (N, M) = reachable and within limits (N = 1 for one pose).
+        """
+        arm = self._require_closed_form()
+        P, _ = self._base2flange(T, tool)
+        return ik_select.expand_turns(arm.solve(P, q_ref), self.turns,
+                                      self.limits.lower, self.limits.upper)
+
+    def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None) -> np.ndarray:
+        """Every solution within limits of one pose, including the extra turns of joints 4 and 6.
+
+        Parameters
+        ----------
+        T : array_like, shape (4, 4)
+            ``world2tcp`` [m].
+        tool : ndarray, shape (4, 4), optional
+
+        Returns
+        -------
+        ndarray, shape (K, 6)
+            Joint values [rad], ordered by branch index then turn; K may be 0. Use
+            :meth:`ik_candidates` for N poses at once.
+        """
+        if np.shape(T) != (4, 4):
+            raise ValueError(f"ik_all takes one (4, 4) pose, got shape {np.shape(T)}; "
+                             "use ik_candidates for (N, 4, 4)")
+        return self.ik_candidates(T, tool).solutions(0)
+
+    def ik(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
+           tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:
+        """The solution within limits nearest ``q_near`` (Formula 62 with per-joint weights).
+
+        Parameters
+        ----------
+        T : array_like, shape (4, 4)
+            ``world2tcp`` [m].
+        q_near : array_like, shape (6,)
+            Joints to stay close to [rad], e.g. the current position.
+        weights : array_like, shape (6,), optional
+            ``w_i`` in ``sqrt(sum w_i (q_i - q_near_i)^2)``; ones by default.
+        tool : ndarray, shape (4, 4), optional
+        reject_singular : bool
+            Refuse solutions flagged singular (raise ``IKError(reason="singular")`` if only
+            those exist).
+
+        Returns
+        -------
+        ndarray, shape (6,)
+
+        Raises
+        ------
+        IKError
+            ``reason="unreachable"`` (out of reach), ``"joint_limit"`` (``.joint`` names the
+            1-based joint that blocks the closest solution), ``"singular"``, or
+            ``"no_convergence"`` (numeric IK, arms without a closed form).
+        """
+        q_near = self._one_q(q_near, "q_near")
+        w = ik_select.check_weights(weights)
+        if self.closed_form is None:
+            return self.ik_numeric(T, q_near, tool=tool)
+        if np.shape(T) != (4, 4):
+            raise ValueError(f"ik takes one (4, 4) pose, got shape {np.shape(T)}")
+        cands = self.ik_candidates(T, tool, q_ref=q_near)
+        allow = ~cands.singular[0] if reject_singular else None
+        m = ik_select.nearest(cands, q_near, w, allow)
+        if m is not None:
+            return cands.q[0, m].copy()
+        if reject_singular and cands.valid[0].any():
+            raise IKError(f"pose {self._pose_text(T)} is only reachable at a singularity "
+                          "(wrist, elbow or shoulder); move the target away from it", reason="singular")
+        raise ik_select.explain_no_solution(cands, self.limits.lower, self.limits.upper,
+                                            self.joint_names, self._pose_text(T),
+                                            self._reach_text(T, tool))
+
+    def nearest_turns(self, q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
+        """``q`` (..., 6) with joints 4 and 6 (every joint spanning > 2 pi) shifted by whole
+        turns to lie nearest ``q_ref`` (broadcastable); limits not checked."""
+        return nearest_turns(q, q_ref, self.turns.turn_joints)
+
+    def ik_numeric(self, T: np.ndarray, q_near: np.ndarray, tool: np.ndarray | None = None,
+                   **options) -> np.ndarray:
+        """Numeric IK (Pinocchio, damped least squares) warm-started from ``q_near``.
+
+        For arms without a closed form and to cross-check it. ``options`` go to
+        :func:`controller.robot.ik_numeric.solve_dls`. Returns (6,) within limits (joints 4
+        and 6 turned toward ``q_near``); raises ``IKError`` (``"no_convergence"`` or
+        ``"joint_limit"``).
+        """
+        from controller.robot.ik_numeric import solve_pose
+
+        return solve_pose(self, T, self._one_q(q_near, "q_near"), tool, **options)
+
+    @cached_property
+    def pinocchio(self):
+        """The :class:`~controller.robot.pinocchio_model.PinocchioArm` built from the DH rows."""
+        from controller.robot.pinocchio_model import PinocchioArm
+
+        return PinocchioArm.from_robot(self)
+
+    def _one_q(self, q: np.ndarray, name: str) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (N_JOINTS,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"{name} must be 6 finite joint values [rad], got shape {q.shape}")
+        return q
+
+    def _pose_text(self, T: np.ndarray) -> str:
+        p = matrix_to_pose(np.asarray(T, dtype=float))
+        return "(" + ", ".join(f"{v:.2f}" for v in np.r_[p[:3] * 1e3, np.degrees(p[3:])]) + ") mm/deg"
+
+    def _reach_text(self, T: np.ndarray, tool: np.ndarray | None) -> str:
+        arm = self._require_closed_form()
+        P, _ = self._base2flange(T, tool)
+        dist = float(arm.shoulder_distance(P).min())
+        near, far = arm.reach()
+        return (f"the wrist centre is {dist * 1e3:.1f} mm from the shoulder, the arm reaches "
+                f"{near * 1e3:.1f} to {far * 1e3:.1f} mm")
 
 
 def load_robot(name_or_path: str | Path = "sr4c") -> RobotModel:
