@@ -54,3 +54,347 @@ Errors at run time are ``ProgramError`` with the position of the instruction:
   range: raised when executed.
 After an error the interpreter is finished; ``next`` returns None.
 """
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterator
+
+import numpy as np
+
+from controller.errors import ProgramError, ProgramErrors
+from controller.language import nodes as n
+from controller.language.actions import (N_OUTPUTS, Action, IOState, Motion, SetOutput,
+                                         WaitInput, WaitTime)
+from controller.language.checker import check_program
+from controller.language.points import Reach, cart_to_matrix
+from controller.language.units import to_si
+from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
+                                         MoveS, SourceRef, Zone)
+
+STEP_LIMIT = 100_000
+MAX_CALL_DEPTH = 16
+
+
+@dataclass
+class _Frame:
+    """One program on the call stack: its variables and the instruction it is at."""
+
+    program: n.Program
+    vars: dict[str, float] = field(default_factory=dict)
+    node: n.Node | None = None
+
+    def source(self) -> SourceRef:
+        node = self.node or self.program
+        lines = self.program.lines
+        text = lines[node.line - 1].split(";")[0].strip() if 1 <= node.line <= len(lines) else ""
+        return SourceRef(self.program.file, node.line, node.column, text)
+
+
+class Interpreter:
+    """Runs one checked program (and the programs it CALLs); see the module docstring."""
+
+    def __init__(self, program: n.Program, robot, library=None, *, start_line: int | None = None,
+                 step_limit: int = STEP_LIMIT, max_call_depth: int = MAX_CALL_DEPTH):
+        errors = list(program.syntax_errors) + check_program(program, robot, library)
+        if errors:
+            raise ProgramErrors(errors)
+        self.program = program
+        self.robot = robot
+        self.library = library
+        self.step_limit = step_limit
+        self.max_call_depth = max_call_depth
+        self._reach = Reach(robot)
+        self._frames = [_Frame(program)]
+        self._io = IOState()
+        self._timed_out = False
+        self._steps = 0
+        self._finished = False
+        self.tool: np.ndarray | None = None          # flange2tcp of the active TOOL (None: TOOL0)
+        self.world2frame: np.ndarray | None = None   # the active FRAME (None: WORLD)
+        self.speed_scale = 1.0                       # SPEED, as a fraction
+        start = self._start_index(start_line)
+        self._frames[0].node = program.body[start] if start < len(program.body) else program
+        self._gen = self._main(start)
+
+    # --- the runtime's side ------------------------------------------------------------------
+
+    def next(self, io: IOState | None = None) -> Action | None:
+        """Run to the next action and return it; None once the program has ended."""
+        if self._finished:
+            return None
+        self._io = io if io is not None else IOState()
+        try:
+            action = next(self._gen)
+        except StopIteration:
+            self._finished = True
+            return None
+        except BaseException:
+            self._finished = True
+            raise
+        self._steps = 0
+        return action
+
+    @property
+    def finished(self) -> bool:
+        return self._finished
+
+    @property
+    def line(self) -> int:
+        """1-based line (in the current program's file) of the current instruction."""
+        return self._frames[-1].source().line
+
+    @property
+    def file(self) -> str:
+        return self._frames[-1].program.file
+
+    @property
+    def stack(self) -> list[SourceRef]:
+        """Where each program on the call stack is, outermost first."""
+        return [f.source() for f in self._frames]
+
+    # --- execution ---------------------------------------------------------------------------
+
+    def _start_index(self, start_line: int | None) -> int:
+        body = self.program.body
+        if start_line is None:
+            return 0
+        for i, stmt in enumerate(body):
+            if stmt.line == start_line:
+                return i
+            end = getattr(stmt, "end_line", 0)
+            if isinstance(stmt, n.BLOCKS) and stmt.line < start_line <= end:
+                kind = type(stmt).__name__.upper()
+                raise self._error(f"cannot start at line {start_line}: it is inside the {kind} "
+                                  f"at line {stmt.line}; start at line {stmt.line}", stmt)
+        raise ProgramError(f"cannot start at line {start_line}: no instruction starts there",
+                           self.program.file, max(1, min(start_line, len(self.program.lines) or 1)),
+                           1, self._line_text(self.program, start_line))
+
+    def _main(self, start: int) -> Iterator[Action]:
+        frame = self._frames[0]
+        for stmt in self.program.body[:start]:
+            if isinstance(stmt, (n.VarDecl, n.Assign, n.SelectTool, n.SelectFrame, n.Speed)):
+                frame.node = stmt
+                yield from self._exec(stmt, frame)
+        yield from self._block(self.program.body[start:], frame)
+
+    def _block(self, body: list[n.Statement], frame: _Frame) -> Iterator[Action]:
+        for stmt in body:
+            frame.node = stmt
+            self._count(stmt)
+            yield from self._exec(stmt, frame)
+
+    def _count(self, node: n.Node) -> None:
+        self._steps += 1
+        if self._steps > self.step_limit:
+            raise self._error(f"endless loop: {self.step_limit} instructions ran without a motion "
+                              "or a WAIT; make the loop end, or add a WAIT to it", node)
+
+    def _exec(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
+        if isinstance(s, n.Move):
+            request = self._request(s, frame)
+            yield Motion(request, request.source)
+        elif isinstance(s, n.SetOutput):
+            index = self._index(s.index, frame, "DO")
+            yield SetOutput(index, self._truth(s.value, frame), frame.source())
+        elif isinstance(s, n.WaitTime):
+            seconds = to_si(self._num(s.duration.expr, frame), s.duration.unit)
+            if seconds < 0:
+                raise self._error(f"WAIT cannot wait a negative time ({seconds:g}s)", s)
+            yield WaitTime(seconds, frame.source())
+        elif isinstance(s, n.WaitUntil):
+            timeout = None
+            if s.timeout is not None:
+                timeout = to_si(self._num(s.timeout.expr, frame), s.timeout.unit)
+
+            def condition(inputs, cond=s.condition, frame=frame):
+                return self._value(cond, frame, IOState(tuple(bool(x) for x in inputs)))
+
+            self._timed_out = False
+            yield WaitInput(condition, s.text, timeout, frame.source())
+            self._timed_out = bool(self._io.timed_out) and timeout is not None
+        elif isinstance(s, n.Speed):
+            percent = to_si(self._num(s.percent.expr, frame), s.percent.unit)
+            if not 0 < percent <= 1:
+                raise self._error(f"SPEED is above 0% and at most 100%, got {percent * 100:g}%", s)
+            self.speed_scale = percent
+        elif isinstance(s, n.SelectTool):
+            self.tool = None if s.name == "TOOL0" else cart_to_matrix(frame.program.points[s.name].cart)
+        elif isinstance(s, n.SelectFrame):
+            self.world2frame = None if s.name == "WORLD" else \
+                cart_to_matrix(frame.program.points[s.name].cart)
+        elif isinstance(s, (n.VarDecl, n.Assign)):
+            if isinstance(s, n.Assign) and s.name not in frame.vars:
+                raise self._error(f"variable {s.text} is used before its VAR line ran", s)
+            frame.vars[s.name] = self._num(s.value, frame)
+        elif isinstance(s, n.If):
+            yield from self._block(s.then if self._truth(s.condition, frame) else s.orelse, frame)
+        elif isinstance(s, n.While):
+            while self._truth(s.condition, frame):
+                yield from self._block(s.body, frame)
+                frame.node = s
+                self._count(s)
+        elif isinstance(s, n.For):
+            yield from self._for(s, frame)
+        elif isinstance(s, n.Loop):
+            count = None if s.count is None else self._num(s.count, frame)
+            if count is not None and (count < 0 or count != int(count)):
+                raise self._error(f"LOOP repeats a whole number of times, got {count:g}", s)
+            i = 0
+            while count is None or i < count:
+                yield from self._block(s.body, frame)
+                frame.node = s
+                self._count(s)
+                i += 1
+        elif isinstance(s, n.Call):
+            yield from self._call(s, frame)
+
+    def _for(self, s: n.For, frame: _Frame) -> Iterator[Action]:
+        value = self._num(s.start, frame)
+        stop = self._num(s.stop, frame)
+        step = 1.0 if s.step is None else self._num(s.step, frame)
+        if step == 0:
+            raise self._error("STEP 0 never reaches the end of the FOR", s)
+        while (value <= stop + 1e-9) if step > 0 else (value >= stop - 1e-9):
+            frame.vars[s.var] = value
+            yield from self._block(s.body, frame)
+            frame.node = s
+            self._count(s)
+            value = frame.vars[s.var] + step
+
+    def _call(self, s: n.Call, frame: _Frame) -> Iterator[Action]:
+        if self.library is None:
+            raise self._error(f"CALL {s.text}: no programs folder to find it in", s)
+        if len(self._frames) >= self.max_call_depth:
+            raise self._error(f"CALL nesting deeper than {self.max_call_depth}: a program calls "
+                              "itself (or a cycle of programs) without end", s)
+        try:
+            callee = self.library.load(s.name)
+        except ProgramError as exc:
+            raise self._error(f"CALL {s.text}: {exc.location}: {exc.message}", s) from None
+        inner = _Frame(callee)
+        self._frames.append(inner)
+        try:
+            yield from self._block(callee.body, inner)
+        finally:
+            self._frames.pop()
+
+    # --- motion --------------------------------------------------------------------------------
+
+    def _request(self, m: n.Move, frame: _Frame):
+        opts = {o.key: o for o in m.options}
+        source = SourceRef(frame.program.file, m.line, m.column,
+                           self._line_text(frame.program, m.line).split(";")[0].strip())
+        common = {"source": source, "tool": self.tool,
+                  "zone": FINE if "Z" not in opts else
+                  Zone(to_si(self._num(opts["Z"].value.expr, frame), "mm"))}
+        if "ACC" in opts:
+            common["acceleration"] = to_si(self._num(opts["ACC"].value.expr, frame), "%")
+        targets = [self._target(t, frame, joint_ok=(m.kind == "MOVJ")) for t in m.targets]
+        if m.kind == "MOVJ":
+            vj = to_si(self._num(opts["VJ"].value.expr, frame), "%") * self.speed_scale
+            return MoveJ(target=targets[0], velocity=vj, **common)
+        speed = to_si(self._num(opts["V"].value.expr, frame), "mm/s") * self.speed_scale
+        if m.kind == "MOVL":
+            return MoveL(target=targets[0], speed=speed, **common)
+        if m.kind == "MOVC":
+            return MoveC(via=targets[0], target=targets[1], speed=speed, **common)
+        mode = "interpolate"
+        if "MODE" in opts and opts["MODE"].value.expr.name == "CONTROL":
+            mode = "control"
+        return MoveS(points=tuple(targets), speed=speed, mode=mode, **common)
+
+    def _target(self, t: n.Target, frame: _Frame, joint_ok: bool):
+        ref = t.point if isinstance(t, n.Offset) else t
+        pdef = frame.program.points[ref.name]
+        q = np.radians(pdef.joint) if pdef.joint is not None else None
+        if isinstance(t, n.Offset):
+            if pdef.cart is None:
+                # A joint-only point: offset its TCP pose as the frame sees it.
+                world2tcp = self.robot.fk(q, tool=self.tool)
+                frame2tcp = world2tcp if self.world2frame is None else \
+                    np.linalg.inv(self.world2frame) @ world2tcp
+            else:
+                frame2tcp = cart_to_matrix(pdef.cart)
+            frame2tcp = frame2tcp.copy()
+            frame2tcp[:3, 3] += 1e-3 * np.array([self._num(e, frame) for e in (t.dx, t.dy, t.dz)])
+        elif q is not None and (joint_ok or pdef.cart is None):
+            return JointTarget(q=q, name=pdef.text)
+        else:
+            frame2tcp = cart_to_matrix(pdef.cart)
+        world2tcp = frame2tcp if self.world2frame is None else self.world2frame @ frame2tcp
+        if len(self._reach.solutions(world2tcp, self.tool)) == 0:
+            xyz = ", ".join(f"{v * 1e3:.1f}" for v in world2tcp[:3, 3])
+            name = f"OFFS({pdef.text}, ...)" if isinstance(t, n.Offset) else pdef.text
+            raise self._error(f"point {name} is out of reach: no joint solution within the "
+                              f"limits for x, y, z = {xyz} mm", t)
+        return CartesianTarget(pose=world2tcp, name=pdef.text, q_hint=q, config=pdef.conf)
+
+    # --- values --------------------------------------------------------------------------------
+
+    def _num(self, e: n.Expr, frame: _Frame) -> float:
+        return float(self._value(e, frame, self._io))
+
+    def _truth(self, e: n.Expr, frame: _Frame) -> bool:
+        return bool(self._value(e, frame, self._io))
+
+    def _index(self, e: n.Expr, frame: _Frame, kind: str) -> int:
+        value = self._num(e, frame)
+        if value != int(value) or not 1 <= value <= N_OUTPUTS:
+            raise self._error(f"{kind}[{value:g}] does not exist: the cell has {kind}[1] to "
+                              f"{kind}[{N_OUTPUTS}]", e)
+        return int(value)
+
+    def _value(self, e: n.Expr, frame: _Frame, io: IOState):
+        if isinstance(e, (n.Number, n.Bool)):
+            return e.value
+        if isinstance(e, n.Name):
+            if e.name == "TIMEDOUT":
+                return self._timed_out
+            if e.name not in frame.vars:
+                raise self._error(f"variable {e.text} is used before its VAR line ran", e)
+            return frame.vars[e.name]
+        if isinstance(e, n.Input):
+            return io.input(self._index(e.index, frame, "DI"))
+        if isinstance(e, n.Unary):
+            v = self._value(e.operand, frame, io)
+            return -v if e.op == "-" else not v
+        if isinstance(e, n.Function):
+            return self._function(e, [float(self._value(a, frame, io)) for a in e.args])
+        if e.op == "AND":
+            return bool(self._value(e.left, frame, io)) and bool(self._value(e.right, frame, io))
+        if e.op == "OR":
+            return bool(self._value(e.left, frame, io)) or bool(self._value(e.right, frame, io))
+        a, b = self._value(e.left, frame, io), self._value(e.right, frame, io)
+        op = e.op
+        if op in ("/", "MOD") and b == 0:
+            raise self._error("division by zero", e)
+        result = {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
+                  "/": lambda: a / b, "MOD": lambda: math.fmod(a, b),
+                  "=": lambda: a == b, "<>": lambda: a != b, "<": lambda: a < b,
+                  ">": lambda: a > b, "<=": lambda: a <= b, ">=": lambda: a >= b}[op]()
+        if isinstance(result, float) and not math.isfinite(result):
+            raise self._error("the result is too large to be a number", e)
+        return result
+
+    def _function(self, e: n.Function, args: list[float]) -> float:
+        x = args[0]
+        if e.name == "SQRT" and x < 0:
+            raise self._error(f"SQRT of a negative number ({x:g})", e)
+        return {"ABS": lambda: abs(x), "SQRT": lambda: math.sqrt(x),
+                "SIN": lambda: math.sin(math.radians(x)), "COS": lambda: math.cos(math.radians(x)),
+                "ROUND": lambda: float(math.floor(x + 0.5)),
+                "MIN": lambda: min(args), "MAX": lambda: max(args)}[e.name]()
+
+    # --- errors --------------------------------------------------------------------------------
+
+    @staticmethod
+    def _line_text(program: n.Program, line: int) -> str:
+        return program.lines[line - 1] if 1 <= line <= len(program.lines) else ""
+
+    def _error(self, message: str, node: n.Node) -> ProgramError:
+        program = self._frames[-1].program if self._frames else self.program
+        return ProgramError(message, program.file, node.line, node.column,
+                            self._line_text(program, node.line))

@@ -1,0 +1,460 @@
+"""Checker: finds every mistake a program can be known to have before it runs.
+
+- names: undefined points, tools, frames and variables; variables declared twice;
+- types: numbers vs conditions (ON/OFF, DI[n], comparisons); I/O indices 1..16;
+- units and options: each option of each motion with its unit (``V=`` mm/s, ``VJ=`` %, ``Z=``
+  mm, ``ACC=`` %), required speeds, values in range;
+- the robot: JOINT values within the joint limits, CART points reachable (in their CONF, with
+  the TOOL and FRAME in effect where they are used), JOINT and CART values of a point agreeing;
+- CALL targets that do not exist or have errors; code that can never run.
+
+TOOL and FRAME are followed in the order of the text (what a person reads): a point used after
+``FRAME TABLE`` is checked in that frame. Points computed at run time (``OFFS`` with variables)
+are checked by the interpreter when it computes them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from controller.errors import ProgramError
+from controller.language import nodes as n
+from controller.language.parser import KEYWORDS
+from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
+                                        cart_to_matrix, conf_label)
+from controller.language.units import DIMENSION_UNIT, DIMENSION_WORD, UNITS
+
+N_IO = 16
+SPEED_OPTIONS = {"MOVJ": "VJ", "MOVL": "V", "MOVC": "V", "MOVS": "V"}
+OPTION_DIMENSION = {"V": "speed", "VJ": "percent", "Z": "length", "ACC": "percent"}
+OPTION_HELP = {"V": "V=100mm/s", "VJ": "VJ=20%", "Z": "Z=5mm", "ACC": "ACC=50%"}
+MAX_ZONE_MM = 500.0
+TARGET_COUNT = {"MOVJ": (1, 1), "MOVL": (1, 1), "MOVC": (2, 2), "MOVS": (2, 10_000)}
+TARGET_HELP = {"MOVJ": "MOVJ P1", "MOVL": "MOVL P1", "MOVC": "MOVC VIA END (a via point and an end point)",
+               "MOVS": "MOVS P1 P2 P3 (two or more points)"}
+
+
+class Library(Protocol):
+    """What the checker needs to know about the other programs (for CALL)."""
+
+    def exists(self, name: str) -> bool: ...
+    def errors_of(self, name: str) -> list[ProgramError]: ...
+    def describe(self, name: str) -> str: ...
+
+
+NUM, BOOL = "number", "condition"
+
+
+class Checker:
+    def __init__(self, program: n.Program, robot=None, library: Library | None = None):
+        self.p = program
+        self.robot = robot
+        self.library = library
+        self.reach = Reach(robot) if robot is not None else None
+        self.errors: list[ProgramError] = []
+        self.vars: dict[str, int] = {}
+        self.tool: str = "TOOL0"
+        self.frame: str = "WORLD"
+        self._checked_uses: set[tuple[str, str, str]] = set()
+        self._lower = np.degrees(robot.limits.lower) if robot is not None else None
+        self._upper = np.degrees(robot.limits.upper) if robot is not None else None
+
+    # --- reporting -------------------------------------------------------------------------
+
+    def error(self, message: str, line: int, column: int) -> None:
+        lines = self.p.lines
+        source = lines[line - 1] if 1 <= line <= len(lines) else ""
+        column = max(1, min(column, len(source) + 1))
+        self.errors.append(ProgramError(message, self.p.file, line, column, source))
+
+    def at(self, node: n.Node, message: str) -> None:
+        self.error(message, node.line, node.column)
+
+    # --- entry -----------------------------------------------------------------------------
+
+    def check(self) -> list[ProgramError]:
+        self.check_name()
+        for pdef in self.p.points.values():
+            self.check_point(pdef)
+        self.block(self.p.body)
+        return sorted(self.errors, key=lambda e: (e.line, e.column))
+
+    def check_name(self) -> None:
+        stem = Path(self.p.file).stem if self.p.file.lower().endswith(".prg") else None
+        if stem and self.p.name and stem.upper() != self.p.name:
+            self.error(f"PROGRAM {self.p.text} does not match the file name {Path(self.p.file).name}: "
+                       f"CALL finds a program by its file, so name it PROGRAM {stem}",
+                       self.p.line, self.p.column)
+
+    # --- point table -----------------------------------------------------------------------
+
+    def check_point(self, pdef: n.PointDef) -> None:
+        if pdef.name in KEYWORDS:
+            self.at(pdef, f"{pdef.text} is a keyword and cannot name a point")
+        if pdef.conf is not None and not CONF_RE.match(pdef.conf):
+            self.error(f"CONF={pdef.conf}: write {CONF_HELP}", *pdef.conf_pos)
+        if pdef.joint is not None and self.robot is not None:
+            for j, value in enumerate(pdef.joint):
+                if not self._lower[j] - 1e-9 <= value <= self._upper[j] + 1e-9:
+                    self.error(f"{pdef.text}: J{j + 1} = {value:g} deg is outside its limits "
+                               f"{self._lower[j]:g} .. {self._upper[j]:g} deg", *pdef.joint_pos)
+                    break
+
+    # --- statements ------------------------------------------------------------------------
+
+    def block(self, body: list[n.Statement]) -> None:
+        endless: n.Node | None = None
+        for stmt in body:
+            if endless is not None:
+                kind = "LOOP" if isinstance(endless, n.Loop) else "WHILE"
+                self.at(stmt, f"unreachable instruction: the {kind} at line {endless.line} "
+                              "repeats for ever")
+                return
+            getattr(self, "stmt_" + type(stmt).__name__)(stmt)
+            if isinstance(stmt, n.Loop) and stmt.count is None:
+                endless = stmt
+            elif isinstance(stmt, n.While) and isinstance(stmt.condition, n.Bool) \
+                    and stmt.condition.value:
+                endless = stmt
+
+    def stmt_Move(self, m: n.Move) -> None:
+        lo, hi = TARGET_COUNT[m.kind]
+        if not lo <= len(m.targets) <= hi:
+            self.at(m.targets[min(len(m.targets), hi) - 1] if len(m.targets) > hi else m,
+                    f"{m.kind} takes {lo if lo == hi else f'at least {lo}'} point"
+                    f"{'s' if lo > 1 else ''}, got {len(m.targets)}: write {TARGET_HELP[m.kind]}")
+        for target in m.targets:
+            self.target(m, target)
+        seen: dict[str, n.Option] = {}
+        speed_key = SPEED_OPTIONS[m.kind]
+        for opt in m.options:
+            if opt.key in seen:
+                self.at(opt, f"{opt.key}{'' if opt.key == 'FINE' else '='} is given twice")
+                continue
+            seen[opt.key] = opt
+            self.option(m, opt, speed_key)
+        if "FINE" in seen and "Z" in seen:
+            self.at(seen["Z"], "Z= and FINE contradict each other: FINE stops exactly at the "
+                               "point, Z= blends past it; keep one")
+        if speed_key not in seen:
+            what = "percent of the joints' top speed" if speed_key == "VJ" else "mm/s"
+            self.at(m, f"{m.kind} needs a speed: add {OPTION_HELP[speed_key]} ({what})")
+
+    def option(self, m: n.Move, opt: n.Option, speed_key: str) -> None:
+        key = opt.key
+        if key == "FINE":
+            return
+        if key == "MODE":
+            if m.kind != "MOVS":
+                self.at(opt, f"MODE= belongs to MOVS only")
+            elif not (isinstance(opt.value.expr, n.Name) and opt.value.unit is None
+                      and opt.value.expr.name in ("THROUGH", "CONTROL")):
+                self.at(opt.value, "MODE= is THROUGH (the spline passes through the points) or "
+                                   "CONTROL (the points are its control vertices)")
+            return
+        if key in ("V", "VJ") and key != speed_key:
+            if speed_key == "VJ":
+                self.at(opt, f"{m.kind} takes its speed as VJ= (percent of the joints' top speed), "
+                             "not V=: write VJ=20%")
+            else:
+                self.at(opt, f"{m.kind} takes its speed as V= in mm/s, not VJ=: write V=100mm/s")
+            return
+        if key not in OPTION_DIMENSION:
+            allowed = ", ".join(["VJ=" if speed_key == "VJ" else "V=", "Z=", "FINE", "ACC="]
+                                + (["MODE="] if m.kind == "MOVS" else []))
+            self.at(opt, f"unknown option {key}= for {m.kind}: use {allowed}")
+            return
+        value = self.quantity(opt.value, OPTION_DIMENSION[key], f"{key}=")
+        if value is None:
+            return
+        if key == "V":
+            top = self.robot.description.max_tcp_speed * 1e3 if self.robot is not None else None
+            if value <= 0:
+                self.at(opt.value, f"V= must be more than 0mm/s")
+            elif top is not None and value > top:
+                self.at(opt.value, f"V={value:g}mm/s is faster than the robot's top speed "
+                                   f"{top:g}mm/s")
+        elif key in ("VJ", "ACC") and not 0 < value <= 100:
+            self.at(opt.value, f"{key}= is a percentage above 0% and at most 100%, got {value:g}%")
+        elif key == "Z" and not 0 <= value <= MAX_ZONE_MM:
+            self.at(opt.value, f"Z= is a zone radius from 0mm to {MAX_ZONE_MM:g}mm, got {value:g}mm "
+                               "(FINE stops exactly)")
+
+    def target(self, m: n.Move, target: n.Target) -> None:
+        ref = target.point if isinstance(target, n.Offset) else target
+        pdef = self.p.points.get(ref.name)
+        if isinstance(target, n.Offset):
+            for expr in (target.dx, target.dy, target.dz):
+                self.expect(expr, NUM, "an offset in mm")
+        if pdef is None:
+            self.at(ref, f"undefined point '{ref.text}': define it in the POINTS table, as in "
+                         f"{ref.text} = CART(x, y, z, rx, ry, rz)")
+            return
+        if pdef.kind in ("TOOL", "FRAME"):
+            self.at(ref, f"{ref.text} is a {pdef.kind.lower()}, not a point: select it with "
+                         f"{pdef.kind} {ref.text}")
+            return
+        if pdef.kind != "POINT" or self.reach is None:
+            return
+        if isinstance(target, n.Offset):
+            offs = [self.const(e) for e in (target.dx, target.dy, target.dz)]
+            if any(o is None for o in offs) or pdef.cart is None:
+                return
+        else:
+            offs = [0.0, 0.0, 0.0]
+        key = (ref.name + repr(offs), self.tool, self.frame)
+        if key in self._checked_uses:
+            return
+        self._checked_uses.add(key)
+        self.reachable(ref, pdef, offs)
+
+    def reachable(self, ref: n.PointRef, pdef: n.PointDef, offs: list[float]) -> None:
+        tool = self.transform(self.tool)
+        world2frame = self.transform(self.frame)
+        where = "".join([f" with TOOL {self.tool}" if self.tool != "TOOL0" else "",
+                         f" in FRAME {self.frame}" if self.frame != "WORLD" else ""])
+        if pdef.cart is None:
+            return      # joint point: its limits were checked in the table
+        cart = list(pdef.cart)
+        cart[:3] = [c + o for c, o in zip(cart[:3], offs)]
+        world2tcp = (world2frame if world2frame is not None else np.eye(4)) @ cart_to_matrix(cart)
+        if pdef.joint is not None and not any(offs):
+            dist, angle = self.reach.disagreement(np.radians(pdef.joint), world2tcp, tool)
+            if dist > AGREE_POSITION or angle > AGREE_ANGLE:
+                self.at(ref, f"point {ref.text}: its JOINT values put the TCP {dist * 1e3:.1f} mm "
+                             f"and {np.degrees(angle):.2f} deg away from its CART values{where}: "
+                             "teach it again, or delete the wrong one of the two")
+            return
+        q = self.reach.solutions(world2tcp, tool)
+        xyz = ", ".join(f"{v * 1e3:.1f}" for v in world2tcp[:3, 3])
+        name = ref.text if not any(offs) else f"OFFS({ref.text}, ...)"
+        if len(q) == 0:
+            self.at(ref, f"point {name} is out of reach{where}: no joint solution within the "
+                         f"limits for x, y, z = {xyz} mm")
+            return
+        if pdef.conf is not None and CONF_RE.match(pdef.conf):
+            confs = self.reach.reachable_configurations(world2tcp, tool)
+            if confs and pdef.conf not in confs:
+                others = ", ".join(confs)
+                self.at(ref, f"point {name} cannot be reached in CONF={pdef.conf} "
+                             f"({conf_label(pdef.conf)}){where}; it can in CONF={others}")
+
+    def transform(self, name: str) -> np.ndarray | None:
+        if name in ("TOOL0", "WORLD"):
+            return None
+        pdef = self.p.points.get(name)
+        return cart_to_matrix(pdef.cart) if pdef is not None and pdef.cart is not None else None
+
+    def stmt_SetOutput(self, s: n.SetOutput) -> None:
+        self.io_index(s.index, "DO")
+        self.expect(s.value, BOOL, "ON or OFF")
+
+    def stmt_WaitTime(self, s: n.WaitTime) -> None:
+        value = self.quantity(s.duration, "time", "WAIT")
+        if value is not None and value < 0:
+            self.at(s.duration, "WAIT cannot wait a negative time")
+
+    def stmt_WaitUntil(self, s: n.WaitUntil) -> None:
+        kind = self.expr(s.condition)
+        if kind == NUM:
+            self.at(s.condition, "WAIT needs a condition such as DI[1]=ON, or a time with its "
+                                 "unit such as WAIT 0.5s")
+        if s.timeout is not None:
+            value = self.quantity(s.timeout, "time", "TIMEOUT=")
+            if value is not None and value <= 0:
+                self.at(s.timeout, "TIMEOUT= must be more than 0s")
+
+    def stmt_Speed(self, s: n.Speed) -> None:
+        value = self.quantity(s.percent, "percent", "SPEED")
+        if value is not None and not 0 < value <= 100:
+            self.at(s.percent, f"SPEED is a percentage above 0% and at most 100%, got {value:g}%")
+
+    def select(self, s: n.Node, kind: str, default: str) -> bool:
+        if s.name == default:
+            return True
+        pdef = self.p.points.get(s.name)
+        if pdef is None:
+            self.at(s, f"undefined {kind.lower()} '{s.text}': define it in the POINTS table, as "
+                       f"in {s.text} = {kind}(x, y, z, rx, ry, rz), or use {default}")
+            return False
+        if pdef.kind != kind and pdef.kind != "BROKEN":
+            self.at(s, f"{s.text} is not a {kind.lower()}: define it as {s.text} = {kind}(...)")
+            return False
+        return True
+
+    def stmt_SelectTool(self, s: n.SelectTool) -> None:
+        if self.select(s, "TOOL", "TOOL0"):
+            self.tool = s.name
+
+    def stmt_SelectFrame(self, s: n.SelectFrame) -> None:
+        if self.select(s, "FRAME", "WORLD"):
+            self.frame = s.name
+
+    def declare(self, node: n.Node, name: str, text: str) -> None:
+        if name in self.p.points:
+            self.at(node, f"{text} is already a point; a variable needs another name")
+        self.vars.setdefault(name, node.line)
+
+    def stmt_VarDecl(self, s: n.VarDecl) -> None:
+        self.expect(s.value, NUM, "a number")
+        if s.name in self.vars:
+            self.at(s, f"variable {s.text} is declared twice (first at line {self.vars[s.name]})")
+            return
+        self.declare(s, s.name, s.text)
+
+    def stmt_Assign(self, s: n.Assign) -> None:
+        self.expect(s.value, NUM, "a number")
+        if s.name not in self.vars:
+            if s.name in self.p.points:
+                self.at(s, f"{s.text} is a point: points are taught or edited in the POINTS "
+                           "table, not assigned")
+            else:
+                self.at(s, f"undefined variable '{s.text}': declare it first with "
+                           f"VAR {s.text} = 0")
+
+    def stmt_If(self, s: n.If) -> None:
+        self.expect(s.condition, BOOL, "a condition")
+        self.block(s.then)
+        self.block(s.orelse)
+
+    def stmt_While(self, s: n.While) -> None:
+        self.expect(s.condition, BOOL, "a condition")
+        self.block(s.body)
+
+    def stmt_For(self, s: n.For) -> None:
+        for e in (s.start, s.stop) + ((s.step,) if s.step is not None else ()):
+            self.expect(e, NUM, "a number")
+        if s.step is not None and self.const(s.step) == 0:
+            self.at(s.step, "STEP 0 never reaches the end of the FOR")
+        if s.var not in self.vars:
+            self.declare(s, s.var, s.text)
+        self.block(s.body)
+
+    def stmt_Loop(self, s: n.Loop) -> None:
+        if s.count is not None:
+            self.expect(s.count, NUM, "a number of repetitions")
+            c = self.const(s.count)
+            if c is not None and (c < 0 or c != int(c)):
+                self.at(s.count, f"LOOP repeats a whole number of times (0 or more), got {c:g}")
+        self.block(s.body)
+
+    def stmt_Call(self, s: n.Call) -> None:
+        if self.library is None:
+            return
+        if not self.library.exists(s.name):
+            self.at(s, f"CALL {s.text}: no program {self.library.describe(s.name)}")
+            return
+        if s.name == self.p.name:
+            return
+        errs = self.library.errors_of(s.name)
+        if errs:
+            self.at(s, f"CALL {s.text}: {Path(errs[0].file).name} has {len(errs)} error"
+                       f"{'s' if len(errs) > 1 else ''} (first: {errs[0].location}: "
+                       f"{errs[0].message})")
+
+    # --- values ----------------------------------------------------------------------------
+
+    def quantity(self, q: n.Quantity, dim: str, what: str) -> float | None:
+        """Check ``q`` is a number in ``dim``; its constant value in the written unit, or None."""
+        kind = self.expr(q.expr)
+        if kind == BOOL:
+            self.at(q, f"{what} needs {DIMENSION_WORD[dim]}, not a condition")
+            return None
+        value = self.const(q.expr)
+        unit = DIMENSION_UNIT[dim]
+        if q.unit is None:
+            shown = f"{value:g}" if value is not None else "(...)"
+            sep = "" if what.endswith("=") else " "
+            self.at(q, f"{what} needs a unit: write {what}{sep}{shown}{unit}")
+            return None
+        if q.unit not in UNITS or UNITS[q.unit][0] != dim:
+            accepted = " or ".join(u for u, (d, _) in UNITS.items() if d == dim)
+            self.at(q, f"{what} takes {DIMENSION_WORD[dim]} in {accepted}, not {q.unit}")
+            return None
+        if value is None:
+            return None
+        return value * UNITS[q.unit][1] / UNITS[unit][1]
+
+    def expect(self, e: n.Expr, kind: str, what: str) -> None:
+        got = self.expr(e)
+        if got is not None and got != kind:
+            self.at(e, f"expected {what}, found a {got}")
+
+    def io_index(self, e: n.Expr, kind: str) -> None:
+        self.expect(e, NUM, f"a {kind} number 1..{N_IO}")
+        c = self.const(e)
+        if c is not None and (c != int(c) or not 1 <= c <= N_IO):
+            self.at(e, f"{kind}[{c:g}] does not exist: the cell has {kind}[1] to {kind}[{N_IO}]")
+
+    def expr(self, e: n.Expr) -> str | None:
+        """Check an expression; its type (NUM or BOOL), or None when an error was reported."""
+        if isinstance(e, n.Number):
+            if e.unit is not None:
+                self.at(e, f"a unit belongs after the whole value, once: write (...){e.unit}, "
+                           f"as in V=(2*50)mm/s")
+                return None
+            return NUM
+        if isinstance(e, n.Bool):
+            return BOOL
+        if isinstance(e, n.Name):
+            if e.name == "TIMEDOUT":
+                return BOOL
+            if e.name in self.vars:
+                return NUM
+            if e.name in self.p.points:
+                self.at(e, f"{e.text} is a point, not a number")
+            else:
+                self.at(e, f"undefined variable '{e.text}': declare it first with VAR {e.text} = 0")
+            return None
+        if isinstance(e, n.Input):
+            self.io_index(e.index, "DI")
+            return BOOL
+        if isinstance(e, n.Unary):
+            want = NUM if e.op == "-" else BOOL
+            self.expect(e.operand, want, "a number" if want == NUM else "a condition")
+            return want
+        if isinstance(e, n.Function):
+            for a in e.args:
+                self.expect(a, NUM, f"a number in {e.name}(...)")
+            return NUM
+        if isinstance(e, n.Binary):
+            if e.op in ("AND", "OR"):
+                self.expect(e.left, BOOL, f"a condition before {e.op}")
+                self.expect(e.right, BOOL, f"a condition after {e.op}")
+                return BOOL
+            left, right = self.expr(e.left), self.expr(e.right)
+            if e.op in ("=", "<>"):
+                if left is not None and right is not None and left != right:
+                    self.at(e, f"'{e.op}' compares a {left} with a {right}")
+                return BOOL
+            for side, kind in ((e.left, left), (e.right, right)):
+                if kind == BOOL:
+                    self.at(side, f"'{e.op}' needs numbers, found a condition")
+            return BOOL if e.op in ("<", ">", "<=", ">=") else NUM
+        return None
+
+    def const(self, e: n.Expr) -> float | None:
+        """The value of a constant numeric expression, or None."""
+        if isinstance(e, n.Number):
+            return e.value
+        if isinstance(e, n.Unary) and e.op == "-":
+            v = self.const(e.operand)
+            return -v if v is not None else None
+        if isinstance(e, n.Binary) and e.op in ("+", "-", "*", "/"):
+            a, b = self.const(e.left), self.const(e.right)
+            if a is None or b is None:
+                return None
+            if e.op == "/":
+                return a / b if b != 0 else None
+            v = a + b if e.op == "+" else a - b if e.op == "-" else a * b
+            return v if np.isfinite(v) else None
+        return None
+
+
+def check_program(program: n.Program, robot=None, library: Library | None = None
+                  ) -> list[ProgramError]:
+    """Every checker error of a parsed program, in line order."""
+    return Checker(program, robot, library).check()

@@ -1,0 +1,79 @@
+"""Point-table values as poses: CART/JOINT/TOOL/FRAME rows (mm, deg) to SI matrices, arm
+configurations (CONF=FUN), and the reachability test the checker and the interpreter share.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from controller.errors import KinematicsError
+from controller.motion.rotations import matrix_to_pose, pose_to_matrix, rotation_angle
+from controller.robot.kinematics_closed import branch_parts
+
+CONF_RE = re.compile(r"^[FB][UD][NF]$")
+CONF_HELP = ("three letters: shoulder F(ront)/B(ack), elbow U(p)/D(own), wrist N(o flip)/F(lip), "
+             "as in CONF=FUN")
+#: A point's JOINT and CART values must agree within this (what a taught point rounds to).
+AGREE_POSITION = 1e-3   # m
+AGREE_ANGLE = np.radians(0.5)
+
+
+def cart_to_matrix(values: list[float]) -> np.ndarray:
+    """``(x, y, z, rx, ry, rz)`` in mm and degrees to a (4, 4) pose in metres."""
+    v = np.asarray(values, dtype=float)
+    return pose_to_matrix(np.concatenate([v[:3] * 1e-3, np.radians(v[3:])]))
+
+
+def matrix_to_cart(T: np.ndarray) -> np.ndarray:
+    """A (4, 4) pose in metres to ``(x, y, z, rx, ry, rz)`` (6,) in mm and degrees."""
+    p = matrix_to_pose(T)
+    return np.concatenate([p[:3] * 1e3, np.degrees(p[3:])])
+
+
+def conf_label(code: str) -> str:
+    """``"FUN"`` -> ``"front up noflip"`` (the kinematics' branch names)."""
+    return " ".join((("front", "back")[code[0] == "B"], ("up", "down")[code[1] == "D"],
+                     ("noflip", "flip")[code[2] == "F"]))
+
+
+def branch_code(b: int) -> str:
+    s, e, w = branch_parts(b)
+    return "FB"[s] + "UD"[e] + "NF"[w]
+
+
+class Reach:
+    """Reachability and arm configurations of TCP poses for one robot (its closed-form IK)."""
+
+    def __init__(self, robot):
+        self.robot = robot
+
+    def solutions(self, world2tcp: np.ndarray, tool: np.ndarray | None) -> np.ndarray:
+        """Every joint solution within the limits, (K, 6) [rad]."""
+        return np.asarray(self.robot.ik_all(world2tcp, tool=tool))
+
+    def reachable_configurations(self, world2tcp: np.ndarray,
+                                 tool: np.ndarray | None) -> list[str]:
+        """CONF codes (``"FUN"``, ...) of the configurations that reach the pose within limits."""
+        try:
+            cands = self.robot.ik_candidates(world2tcp, tool)
+        except KinematicsError:       # an arm without closed form has no configuration names
+            return []
+        return sorted({branch_code(int(b)) for b in cands.branch[cands.valid[0]]})
+
+    def configuration_of(self, q: np.ndarray, tool: np.ndarray | None = None) -> str | None:
+        """CONF code of joints ``q`` (6,) [rad], or None for an arm without closed form."""
+        try:
+            cands = self.robot.ik_candidates(self.robot.fk(q, tool=tool), tool)
+        except KinematicsError:
+            return None
+        diff = np.abs(np.angle(np.exp(1j * (cands.q[0] - q[None, :])))).max(axis=1)
+        return branch_code(int(cands.branch[int(np.argmin(diff))]))
+
+    def disagreement(self, q: np.ndarray, world2tcp: np.ndarray,
+                     tool: np.ndarray | None) -> tuple[float, float]:
+        """Distance [m] and angle [rad] between FK of ``q`` and ``world2tcp``."""
+        T = self.robot.fk(np.asarray(q, dtype=float), tool=tool)
+        return (float(np.linalg.norm(T[:3, 3] - world2tcp[:3, 3])),
+                float(rotation_angle(T[:3, :3], world2tcp[:3, :3])))
