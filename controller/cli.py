@@ -17,6 +17,7 @@ from controller.errors import ControllerError
 
 COMMAND_MODULES = (
     "controller.robot.commands",
+    "controller.language.commands",
 )
 
 
