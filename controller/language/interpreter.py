@@ -398,3 +398,29 @@ class Interpreter:
         program = self._frames[-1].program if self._frames else self.program
         return ProgramError(message, program.file, node.line, node.column,
                             self._line_text(program, node.line))
+
+
+MAX_DRY_ACTIONS = 100_000
+
+
+def dry_run(interp: Interpreter, inputs: tuple[bool, ...] = (False,) * 16,
+            max_actions: int = MAX_DRY_ACTIONS) -> list[Action]:
+    """Every action of a run without a robot, for planning and tests.
+
+    Inputs stay as given (IF and WHILE read them), except that every ``WAIT`` for an input is
+    taken as satisfied at once (the part arrives, the sensor answers), so no timeout happens.
+    A program that has not ended after ``max_actions`` actions (a LOOP without end) is an error
+    at the instruction it was at: planning needs a program that ends.
+    """
+    io = IOState(inputs=tuple(inputs))
+    actions: list[Action] = []
+    while (action := interp.next(io)) is not None:
+        actions.append(action)
+        if len(actions) >= max_actions:
+            src = interp.stack[-1]
+            program = interp._frames[-1].program
+            raise ProgramError(f"the program has not ended after {max_actions} motions and I/O "
+                               "actions: to plan it, make its loops end (LOOP n, WHILE with a "
+                               "condition)", src.file, src.line, src.column,
+                               Interpreter._line_text(program, src.line))
+    return actions
