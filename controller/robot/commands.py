@@ -1,13 +1,18 @@
-"""``controller fk`` / ``controller ik`` / ``controller robot``: kinematics by hand (mm, deg)."""
+"""``controller fk`` / ``controller ik`` / ``controller robot urdf``: kinematics by hand (mm, deg).
+
+This module is the CLI edge of the robot package: it converts mm and degrees to SI and back.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
-from controller.motion.rotations import matrix_to_pose
+from controller.motion.rotations import matrix_to_pose, pose_to_matrix
 from controller.robot import load_robot
+from controller.robot.kinematics_closed import BRANCH_LABELS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -16,6 +21,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fk.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     fk.set_defaults(func=_run_fk)
 
+    ik = subparsers.add_parser(
+        "ik", help="inverse kinematics: TCP pose (mm, deg) -> every joint solution within limits")
+    ik.add_argument("pose", nargs=6, type=float, metavar="P",
+                    help="X Y Z in mm and RX RY RZ in degrees (RPY Z-Y-X)")
+    ik.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
+    ik.add_argument("--near", nargs=6, type=float, metavar="J",
+                    help="joints (deg) to pick the nearest solution to (default: the robot's home)")
+    ik.set_defaults(func=_run_ik)
+
+    robot = subparsers.add_parser("robot", help="robot description tools")
+    robot_sub = robot.add_subparsers(dest="robot_command", metavar="ACTION", required=True)
+    urdf = robot_sub.add_parser("urdf", help="export the robot as URDF (Pinocchio and ROS read it)")
+    urdf.add_argument("robot", nargs="?", default="sr4c", help="robot name or robot file (default: sr4c)")
+    urdf.add_argument("-o", "--output", help="file to write (atomically); standard output by default")
+    urdf.set_defaults(func=_run_urdf)
+
 
 def format_pose(T: np.ndarray) -> str:
     """A (4, 4) pose in metres as ``X Y Z RX RY RZ`` in mm and degrees."""
@@ -23,9 +44,54 @@ def format_pose(T: np.ndarray) -> str:
     return " ".join(f"{v:9.3f}" for v in np.concatenate([pose[:3] * 1e3, np.degrees(pose[3:])]))
 
 
+def parse_pose(values: list[float]) -> np.ndarray:
+    """``X Y Z RX RY RZ`` in mm and degrees to a (4, 4) pose in metres."""
+    v = np.asarray(values, dtype=float)
+    return pose_to_matrix(np.concatenate([v[:3] * 1e-3, np.radians(v[3:])]))
+
+
 def _run_fk(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     T = robot.fk(np.radians(args.joints))
     print("        X         Y         Z        RX        RY        RZ   (mm, deg)")
     print(format_pose(T))
+    return 0
+
+
+def _run_ik(args: argparse.Namespace) -> int:
+    robot = load_robot(args.robot)
+    T = parse_pose(args.pose)
+    q_near = robot.home if args.near is None else np.radians(args.near)
+    best = robot.ik(T, q_near)  # raises IKError saying why when there is no solution
+    cands = robot.ik_candidates(T, q_ref=q_near)
+    flags = robot.ik_branches(T, q_ref=q_near)
+    valid = np.flatnonzero(cands.valid[0])
+    print(f"{len(valid)} solution(s) within limits; * = nearest to "
+          f"({', '.join(f'{v:g}' for v in np.degrees(q_near))}) deg")
+    print("         J1        J2        J3        J4        J5        J6   (deg)  configuration")
+    seen: list[np.ndarray] = []
+    for m in valid:
+        q = cands.q[0, m]
+        if any(np.max(np.abs(q - s)) <= 1e-9 for s in seen):
+            continue
+        seen.append(q)
+        b = int(cands.branch[m])
+        notes = [name for name, mask in (("wrist-singular", flags.singular_wrist),
+                                         ("elbow-singular", flags.singular_elbow),
+                                         ("shoulder-singular", flags.singular_shoulder)) if mask[b]]
+        mark = "*" if np.array_equal(q, best) else " "
+        row = " ".join(f"{v:9.3f}" for v in np.degrees(q))
+        print(f"{mark} {row}   {BRANCH_LABELS[b]}{'  ' + ', '.join(notes) if notes else ''}")
+    return 0
+
+
+def _run_urdf(args: argparse.Namespace) -> int:
+    from controller.robot.urdf import robot_to_urdf, write_urdf
+
+    robot = load_robot(args.robot)
+    if args.output:
+        path = write_urdf(robot, args.output)
+        print(f"wrote {path}", file=sys.stderr)
+    else:
+        sys.stdout.write(robot_to_urdf(robot))
     return 0
