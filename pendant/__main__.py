@@ -1,0 +1,5 @@
+import sys
+
+from pendant.cli import main
+
+sys.exit(main())

@@ -1,0 +1,275 @@
+"""The teach pendant: one Textual app, one screen per mode, one connection to the controller.
+
+Keyboard first: F1-F8 switch screens, F9 toggles the enabling switch, F10 the servo, F12 is the
+E-stop on every screen (and the red button in the status bar), Ctrl+R releases the E-stop and
+resets, Ctrl+P opens the command palette with the common actions.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from textual import work
+from textual.app import App, SystemCommand
+from textual.binding import Binding
+from textual.reactive import reactive
+from textual.screen import Screen
+
+from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
+from pendant.connection import Connection, Result
+from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
+from pendant.screens.alarms import AlarmsScreen
+from pendant.screens.base import PendantScreen
+from pendant.screens.drives import DrivesScreen
+from pendant.screens.help import HelpScreen
+from pendant.screens.io import IOScreen
+from pendant.screens.jog import JogScreen
+from pendant.screens.program import ProgramScreen
+from pendant.screens.run import RunScreen
+from pendant.screens.views import ViewsScreen
+from pendant.snapshot import RobotInfo, Snapshot
+from pendant.widgets.status_bar import StatusBar
+
+SCREEN_KEYS = (
+    ("f1", "help", "Help"),
+    ("f2", "jog", "Jog"),
+    ("f3", "program", "Program"),
+    ("f4", "run", "Run"),
+    ("f5", "io", "I/O"),
+    ("f6", "alarms", "Alarms"),
+    ("f7", "drives", "Drives"),
+    ("f8", "views", "Views"),
+)
+
+
+class PendantApp(App):
+    """The pendant on one :class:`~pendant.connection.Connection`."""
+
+    CSS_PATH = "pendant.tcss"
+    TITLE = "SR4C teach pendant"
+    SCREEN_CLASSES: dict[str, type[PendantScreen]] = {
+        "help": HelpScreen,
+        "jog": JogScreen,
+        "program": ProgramScreen,
+        "run": RunScreen,
+        "io": IOScreen,
+        "alarms": AlarmsScreen,
+        "drives": DrivesScreen,
+        "views": ViewsScreen,
+    }
+    DEFAULT_MODE = "jog"
+    BINDINGS = [
+        *(Binding(key, f"switch_mode('{mode}')", label, priority=True) for key, mode, label in SCREEN_KEYS),
+        Binding("f9", "toggle_enabling", "Enable", priority=True),
+        Binding("f10", "toggle_servo", "Servo", priority=True),
+        Binding("f12", "estop", "E-STOP", priority=True),
+        Binding("ctrl+r", "reset", "Reset", priority=True),
+        Binding("ctrl+q", "quit", "Quit", show=False, priority=True),
+    ]
+
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
+    in_control: reactive[bool] = reactive(True, init=False)
+    enabling_held: reactive[bool] = reactive(False, init=False)
+    robot: reactive[RobotInfo | None] = reactive(None, init=False)
+    programs: reactive[tuple[str, ...]] = reactive((), init=False)
+
+    def __init__(self, connection: Connection, *, initial_program: str | None = None, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.connection = connection
+        self.initial_program = initial_program
+        self.event_log: deque[tuple[float, str]] = deque(maxlen=500)
+        self.robot_error: str | None = None
+        self._screens_made: dict[str, PendantScreen] = {}
+        for mode in self.SCREEN_CLASSES:
+            self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
+
+    # -- start-up --------------------------------------------------------------------------
+    def on_mount(self) -> None:
+        self.theme = "textual-dark"
+        self.connection.attach(self)
+        self._start_session()
+
+    @work(thread=True, exclusive=True, group="session")
+    def _start_session(self) -> None:
+        conn = self.connection
+        control = conn.command("take_control")
+        self.call_from_thread(setattr, self, "in_control", control.ok)
+        if not control.ok:
+            self.call_from_thread(self.notify, f"view only: {control.error}", severity="warning", timeout=8)
+        robot = conn.command("get_robot")
+        if robot.ok:
+            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
+        else:
+            self.robot_error = robot.error
+        self.refresh_programs_now()
+        if self.initial_program:
+            self.call_from_thread(self.open_program, self.initial_program)
+
+    def refresh_programs_now(self) -> None:
+        """List the programs folder (call from a worker thread)."""
+        listed = self.connection.command("list_programs")
+        if listed.ok:
+            self.call_from_thread(setattr, self, "programs", tuple(listed.data.get("programs", ())))
+
+    def open_program(self, name: str) -> None:
+        screen = self.get_mode_screen("program")
+        assert isinstance(screen, ProgramScreen)
+        screen.open(name)
+
+    @property
+    def current_program(self) -> str | None:
+        """The program open in the editor, if any."""
+        screen = self._screens_made.get("program")
+        return screen.program_name if isinstance(screen, ProgramScreen) else None
+
+    def teach(self, program: str, point: str) -> None:
+        """Teach the current pose as ``point`` of ``program`` (through the editor, which saves
+        unsaved text first and reloads the point table after)."""
+        screen = self.get_mode_screen("program")
+        assert isinstance(screen, ProgramScreen)
+        screen.teach(program, point)
+
+    def get_mode_screen(self, mode: str) -> PendantScreen:
+        """The one screen of a mode, created on first use (the mode's factory returns it)."""
+        if mode not in self._screens_made:
+            self._screens_made[mode] = self.SCREEN_CLASSES[mode]()
+        return self._screens_made[mode]
+
+    # -- commands ---------------------------------------------------------------------------
+    def send(self, name: str, on_ok: Callable[[dict[str, Any]], None] | None = None, quiet: bool = False, **args: Any) -> None:
+        """Send a command off the UI thread; show a refusal as a notification."""
+        self._send(name, args, on_ok, quiet)
+
+    @work(thread=True, group="commands")
+    def _send(self, name: str, args: dict[str, Any], on_ok: Callable[[dict[str, Any]], None] | None, quiet: bool) -> Result:
+        result = self.connection.command(name, **args)
+        if result.ok:
+            if on_ok is not None:
+                self.call_from_thread(on_ok, result.data)
+        elif not quiet:
+            self.call_from_thread(self.notify, f"{name}: {result.error}", title="refused", severity="error", timeout=6)
+        return result
+
+    def in_thread(self, fn: Callable[[], Any]) -> None:
+        """Run a blocking call on a worker thread."""
+        self.run_worker(fn, thread=True, group="commands")
+
+    # -- events from the controller ---------------------------------------------------------
+    def on_state_changed(self, _: StateChanged) -> None:
+        snap = self.connection.latest()
+        self.snapshot = snap
+        if isinstance(self.screen, PendantScreen):
+            self.screen.snapshot = snap
+
+    def on_alarm_raised(self, message: AlarmRaised) -> None:
+        a = message.alarm
+        axis = f" axis {a.axis}" if a.axis else ""
+        self.event_log.append((a.time, f"ALARM {a.code}{axis}: {a.text}"))
+        self.notify(f"{a.code}{axis}: {a.text}", title="ALARM", severity="error", timeout=8)
+        self._forward_log(a.time, f"ALARM {a.code}{axis}: {a.text}")
+
+    def on_log_received(self, message: LogReceived) -> None:
+        self.event_log.append((message.time, message.text))
+        self._forward_log(message.time, message.text)
+
+    def _forward_log(self, t: float, text: str) -> None:
+        if isinstance(self.screen, AlarmsScreen):
+            self.screen.add_log(t, text)
+
+    def on_frames_received(self, message: FramesReceived) -> None:
+        if isinstance(self.screen, DrivesScreen):
+            self.screen.add_frames(message.frames)
+
+    def on_switch_dropped(self, message: SwitchDropped) -> None:
+        if message.what == "enabling":
+            self.enabling_held = False
+        self.notify(f"{message.what}: {message.error}", title="released", severity="warning", timeout=6)
+
+    def on_connection_lost(self, message: ConnectionLost) -> None:
+        self.snapshot = Snapshot(connected=False)
+        if isinstance(self.screen, PendantScreen):
+            self.screen.snapshot = self.snapshot
+        self.notify(message.reason, title="connection lost", severity="error", timeout=30)
+
+    def on_status_bar_estop_pressed(self, _: StatusBar.EstopPressed) -> None:
+        self.action_estop()
+
+    # -- actions ----------------------------------------------------------------------------
+    def watch_in_control(self, value: bool) -> None:
+        if isinstance(self.screen, PendantScreen):
+            self.screen.in_control = value
+
+    def action_estop(self) -> None:
+        """E-stop: press the button (a latch; Ctrl+R releases it and resets)."""
+        self.enabling_held = False
+        self.connection.enabling.set(False)
+        self.send("estop", pressed=True)
+        self.notify("E-STOP pressed: Ctrl+R releases and resets", severity="error", timeout=5)
+
+    def action_reset(self) -> None:
+        """Release the E-stop if pressed, then reset faults and acknowledge alarms."""
+        estop = self.snapshot.estop
+
+        def release_and_reset() -> None:
+            if estop:
+                released = self.connection.command("estop", pressed=False)
+                if not released.ok:
+                    self.call_from_thread(self.notify, f"estop: {released.error}", severity="error")
+                    return
+            result = self.connection.command("reset")
+            if not result.ok:
+                self.call_from_thread(self.notify, f"reset: {result.error}", severity="error")
+
+        self.in_thread(release_and_reset)
+
+    def action_toggle_enabling(self) -> None:
+        """The enabling switch: toggled, because a terminal has no key-up."""
+        self.enabling_held = not self.enabling_held
+        self.connection.enabling.set(self.enabling_held)
+
+    def watch_enabling_held(self, held: bool) -> None:
+        for screen in self._mode_screens():
+            screen.set_class(held, "-enabling-held")
+
+    def _mode_screens(self) -> Iterable[Screen]:
+        return list(self._screens_made.values())
+
+    def action_toggle_servo(self) -> None:
+        self.send("servo_off" if self.snapshot.servo else "servo_on")
+
+    def action_set_mode(self, mode: str) -> None:
+        self.send("set_mode", mode=mode)
+
+    def action_next_mode(self) -> None:
+        current = self.snapshot.mode if self.snapshot.mode in OPERATING_MODES else "T1"
+        self.action_set_mode(OPERATING_MODES[(OPERATING_MODES.index(current) + 1) % len(OPERATING_MODES)])
+
+    def action_override(self, delta: int) -> None:
+        percent = int(min(100, max(1, round(self.snapshot.override) + delta)))
+        self.send("set_override", percent=percent)
+
+    def action_take_control(self) -> None:
+        self.send("take_control", on_ok=lambda _: setattr(self, "in_control", True), force=True)
+
+    def action_inject_fault(self, axis: int, kind: str) -> None:
+        self.send("inject_fault", axis=axis, kind=kind)
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        for key, mode, label in SCREEN_KEYS:
+            yield SystemCommand(f"Screen: {label}", f"show the {label} screen ({key.upper()})", lambda m=mode: self.switch_mode(m))
+        yield SystemCommand("Servo on", "enable the six drives", lambda: self.send("servo_on"))
+        yield SystemCommand("Servo off", "disable the six drives", lambda: self.send("servo_off"))
+        yield SystemCommand("Enabling switch", "toggle the enabling switch (F9)", self.action_toggle_enabling)
+        yield SystemCommand("E-stop", "press the emergency stop (F12)", self.action_estop)
+        yield SystemCommand("Reset", "release the E-stop, clear faults, acknowledge alarms (Ctrl+R)", self.action_reset)
+        for mode in OPERATING_MODES:
+            yield SystemCommand(f"Mode {mode}", f"set the operating mode to {mode}", lambda m=mode: self.action_set_mode(m))
+        yield SystemCommand("Take control", "become the controlling pendant (force)", self.action_take_control)
+        for cmd, text in (("run", "run the loaded program"), ("step", "execute one instruction"), ("hold", "hold the program on its path"), ("continue", "continue a held program"), ("stop", "stop the program")):
+            yield SystemCommand(f"Program: {cmd}", text, lambda c=cmd: self.send(c, **({"from_line": None} if c == "run" else {})))
+        for axis in range(1, 7):
+            for kind in FAULT_KINDS:
+                yield SystemCommand(f"Inject fault: {kind} on axis {axis}", "training aid: make drive fail", lambda a=axis, k=kind: self.action_inject_fault(a, k))

@@ -1,0 +1,77 @@
+"""The ``pendant`` command.
+
+``pendant``                    start a cabinet process (``controller serve``) and attach to it
+``pendant --connect HOST:PORT``  attach to a running ``controller serve``
+``pendant --web``              serve the pendant to a browser on localhost (textual-serve)
+``pendant --in-process``       run the controller in this process (debugging)
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+
+from pendant.processes import PendantStartError, attach, in_process, parse_address, start_cabinet
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pendant", description="The SR4C teach pendant (Textual).")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--connect", metavar="HOST:PORT", help="attach to a running `controller serve`")
+    where.add_argument("--in-process", action="store_true", help="run the controller inside the pendant's process")
+    parser.add_argument("--robot", default="sr4c", help="robot name or file for a controller the pendant starts (default sr4c)")
+    parser.add_argument("--programs", default="programs", help="programs folder for a controller the pendant starts (default ./programs)")
+    parser.add_argument("--open", metavar="PROGRAM", dest="program", help="open this program in the editor at start")
+    parser.add_argument("--web", action="store_true", help="serve the pendant to a browser (textual-serve) instead of this terminal")
+    parser.add_argument("--web-host", default="localhost", help="address for --web (default localhost)")
+    parser.add_argument("--web-port", type=int, default=8000, help="port for --web (default 8000)")
+    return parser
+
+
+def _serve_web(args: argparse.Namespace) -> int:
+    from textual_serve.server import Server
+
+    cabinet = None
+    target = args.connect
+    if target is None:
+        cabinet, probe = start_cabinet(args.robot, args.programs)
+        probe.session.close() if hasattr(probe.session, "close") else None
+        target = f"{cabinet.host}:{cabinet.port}"
+    command = [sys.executable, "-m", "pendant", "--connect", target]
+    if args.program:
+        command += ["--open", args.program]
+    try:
+        print(f"pendant: serving on http://{args.web_host}:{args.web_port} (controller at {target}); Ctrl+C stops", file=sys.stderr)
+        Server(shlex.join(command), host=args.web_host, port=args.web_port, title="SR4C teach pendant").serve()
+    finally:
+        if cabinet is not None:
+            cabinet.shutdown()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.web:
+            return _serve_web(args)
+        if args.connect:
+            connection = attach(*parse_address(args.connect))
+        elif args.in_process:
+            connection = in_process(args.robot, args.programs)
+        else:
+            _, connection = start_cabinet(args.robot, args.programs)
+    except PendantStartError as exc:
+        print(f"pendant: error: {exc}", file=sys.stderr)
+        return 1
+    from pendant.app import PendantApp
+
+    try:
+        PendantApp(connection, initial_program=args.program).run()
+    finally:
+        connection.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,330 @@
+"""The one seam between the pendant and the controller (docs/api.md).
+
+Everything the app sends goes through :meth:`Connection.command`; everything the controller
+reports arrives on a reader thread that hands it to the app with ``post_message``. The session
+is either the in-process ``VirtualController(...).connect()`` or the socket
+``ControllerClient(host, port)``: both offer ``command(name, **args) -> Reply`` and
+``events()``, so this module never knows which one it has.
+
+Two switches need refreshing because a terminal has no key-up events:
+
+- :class:`EnablingSwitch` holds the three-position enabling switch as a toggled state and
+  re-sends ``enabling(state="enabled")`` well inside the controller's 0.25 s watchdog;
+- :class:`JogRepeater` re-sends a continuous ``jog`` while its key repeats, bridging the
+  terminal's initial key-repeat delay, and sends ``jog_stop`` once the repeats stop.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Protocol
+
+import numpy as np
+
+from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
+from pendant.snapshot import Alarm, Snapshot
+
+log = logging.getLogger(__name__)
+
+
+class Session(Protocol):
+    def command(self, name: str, **args: Any) -> Any: ...
+    def events(self) -> "queue.Queue[Any]": ...
+
+
+@dataclass(frozen=True)
+class Result:
+    """A command's reply, whatever the transport's Reply class looks like."""
+
+    ok: bool
+    error: str | None = None
+    data: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, reply: Any) -> "Result":
+        if isinstance(reply, Result):
+            return reply
+        if isinstance(reply, dict):
+            return cls(bool(reply.get("ok")), reply.get("error"), dict(reply.get("data") or {}))
+        return cls(bool(getattr(reply, "ok", False)), getattr(reply, "error", None), dict(getattr(reply, "data", None) or {}))
+
+
+def _unpack_event(event: Any) -> tuple[str, Any]:
+    """(name, data) of an event object or of its wire dict ``{"event": ..., "data": ...}``."""
+    if isinstance(event, dict):
+        return str(event.get("event", "")), event.get("data")
+    for attr in ("event", "name", "kind", "type"):
+        name = getattr(event, attr, None)
+        if isinstance(name, str):
+            return name, getattr(event, "data", None)
+    return "", None
+
+
+class TelemetryHistory:
+    """The last ``seconds`` of joints, joint velocities and TCP speed, for the plots."""
+
+    def __init__(self, seconds: float = 20.0, rate_hz: float = 60.0) -> None:
+        self.seconds = seconds
+        self._rows: deque[tuple[float, tuple[float, ...], tuple[float, ...], float]] = deque(
+            maxlen=int(seconds * rate_hz)
+        )
+        self._lock = threading.Lock()
+
+    def add(self, snap: Snapshot) -> None:
+        with self._lock:
+            if self._rows and snap.time <= self._rows[-1][0]:
+                if snap.time < self._rows[-1][0] - 1.0:  # controller restarted: start over
+                    self._rows.clear()
+                else:
+                    return
+            self._rows.append((snap.time, snap.joints, snap.joint_velocities, snap.tcp_speed))
+
+    def arrays(self, seconds: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``t (N,)`` s, ``q (N, 6)`` deg, ``qd (N, 6)`` deg/s, ``v (N,)`` mm/s of the last seconds."""
+        with self._lock:
+            rows = list(self._rows)
+        if not rows:
+            return np.zeros(0), np.zeros((0, 6)), np.zeros((0, 6)), np.zeros(0)
+        t = np.array([r[0] for r in rows])
+        keep = t >= t[-1] - (seconds or self.seconds)
+        q = np.array([r[1] for r in rows])[keep]
+        qd = np.array([r[2] for r in rows])[keep]
+        v = np.array([r[3] for r in rows])[keep]
+        return t[keep], q, qd, v
+
+
+class EnablingSwitch:
+    """The enabling switch held as a toggle, refreshed every ``REFRESH`` seconds while held."""
+
+    REFRESH = 0.08  # s, well inside the controller's 0.25 s watchdog
+
+    def __init__(self, connection: "Connection") -> None:
+        self._connection = connection
+        self._held = False
+        self._wake = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="pendant-enabling", daemon=True)
+
+    @property
+    def held(self) -> bool:
+        return self._held
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def set(self, held: bool) -> None:
+        self._held = held
+        self._wake.set()
+
+    def _run(self) -> None:
+        conn = self._connection
+        sent_release = True
+        while not conn.closed:
+            if self._held:
+                result = conn.command("enabling", state="enabled")
+                sent_release = False
+                if not result.ok:
+                    self._held = False
+                    conn.post(SwitchDropped("enabling", result.error or "refused"))
+            elif not sent_release:
+                conn.command("enabling", state="released")
+                sent_release = True
+            self._wake.wait(self.REFRESH if self._held else 1.0)
+            self._wake.clear()
+        if not sent_release:
+            conn.command("enabling", state="released")
+
+
+class JogRepeater:
+    """Repeat a continuous ``jog`` while its key repeats; ``jog_stop`` when it stops repeating.
+
+    A terminal sends a key once, waits its repeat delay (typically 250-600 ms), then repeats at
+    20-40 Hz, and never says when the key is let go. The first press therefore holds the jog for
+    ``FIRST_HOLD`` (bridging the delay), each repeat extends it by ``REPEAT_HOLD``; in between,
+    the jog is refreshed every ``REFRESH`` s, inside the controller's 200 ms jog watchdog.
+    """
+
+    REFRESH = 0.05
+    FIRST_HOLD = 0.55
+    REPEAT_HOLD = 0.15
+
+    def __init__(self, connection: "Connection") -> None:
+        self._connection = connection
+        self._lock = threading.Lock()
+        self._args: dict[str, Any] | None = None
+        self._deadline = 0.0
+        self._wake = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="pendant-jog", daemon=True)
+
+    @property
+    def active(self) -> bool:
+        return self._args is not None
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def press(self, **args: Any) -> None:
+        """A (repeated) key press of a continuous jog key."""
+        now = time.monotonic()
+        with self._lock:
+            if self._args == args and now < self._deadline:
+                self._deadline = max(self._deadline, now + self.REPEAT_HOLD)
+                return
+            self._args = dict(args)
+            self._deadline = now + self.FIRST_HOLD
+        self._wake.set()
+
+    def release(self) -> None:
+        """Stop now (another key, or leaving the jog screen)."""
+        with self._lock:
+            was = self._args is not None
+            self._args = None
+        if was:
+            self._connection.command("jog_stop")
+
+    def _run(self) -> None:
+        conn = self._connection
+        while not conn.closed:
+            with self._lock:
+                args, deadline = self._args, self._deadline
+            if args is None:
+                self._wake.wait(1.0)
+                self._wake.clear()
+                continue
+            if time.monotonic() >= deadline:
+                with self._lock:
+                    if self._args is args:
+                        self._args = None
+                conn.command("jog_stop")
+                continue
+            result = conn.command("jog", **args)
+            if not result.ok:
+                with self._lock:
+                    if self._args is args:
+                        self._args = None
+                conn.post(SwitchDropped("jog", result.error or "refused"))
+                continue
+            self._wake.wait(self.REFRESH)
+            self._wake.clear()
+
+
+class Connection:
+    """A controller session with the pendant's threads around it.
+
+    ``closers`` run once at :meth:`close` (e.g. shut an in-process controller down, or end the
+    cabinet subprocess the pendant started).
+    """
+
+    def __init__(self, session: Session, *, description: str = "controller", closers: Iterable[Callable[[], Any]] = ()) -> None:
+        self.session = session
+        self.description = description
+        self.history = TelemetryHistory()
+        self.closed = False
+        self._closers = list(closers)
+        self._target: Any = None
+        self._latest = Snapshot()
+        self._state_pending = False
+        self._state_lock = threading.Lock()
+        self._reader = threading.Thread(target=self._read_events, name="pendant-events", daemon=True)
+        self.enabling = EnablingSwitch(self)
+        self.jog = JogRepeater(self)
+
+    # -- commands ---------------------------------------------------------------------------
+    def command(self, name: str, **args: Any) -> Result:
+        """Send one command and wait for its reply (thread-safe; never raises for a refusal)."""
+        if self.closed:
+            return Result(False, "not connected to a controller")
+        try:  # both sessions are thread-safe: no lock, so a slow save never delays the enabling refresh
+            return Result.of(self.session.command(name, **args))
+        except Exception as exc:  # a transport failure is shown like a refusal
+            log.exception("command %s failed", name)
+            return Result(False, f"{name}: {exc}")
+
+    # -- events -----------------------------------------------------------------------------
+    def attach(self, target: Any) -> None:
+        """Start handing events to ``target`` (an App: anything with ``post_message``)."""
+        self._target = target
+        first = self.command("get_state")
+        if first.ok and first.data:
+            self._set_state(first.data)
+        self._reader.start()
+        self.enabling.start()
+        self.jog.start()
+
+    def post(self, message: Any) -> None:
+        if self._target is not None:
+            self._target.post_message(message)
+
+    def latest(self) -> Snapshot:
+        """The newest state; re-arms the coalesced :class:`StateChanged` notification."""
+        with self._state_lock:
+            self._state_pending = False
+            return self._latest
+
+    def _set_state(self, data: dict[str, Any]) -> None:
+        snap = Snapshot.from_event(data)
+        self.history.add(snap)
+        with self._state_lock:
+            self._latest = snap
+            if self._state_pending:
+                return
+            self._state_pending = True
+        self.post(StateChanged())
+
+    def _read_events(self) -> None:
+        try:
+            events = self.session.events()
+        except Exception as exc:
+            self.post(ConnectionLost(f"cannot read events: {exc}"))
+            return
+        while not self.closed:
+            try:
+                event = events.get(timeout=0.2)
+            except queue.Empty:
+                if getattr(self.session, "closed", False):
+                    break
+                continue
+            if event is None:
+                break
+            name, data = _unpack_event(event)
+            try:
+                if name == "state" and isinstance(data, dict):
+                    self._set_state(data)
+                elif name == "alarm" and isinstance(data, dict):
+                    self.post(AlarmRaised(Alarm.from_dict(data)))
+                elif name == "log" and isinstance(data, dict):
+                    self.post(LogReceived(float(data.get("time", 0.0) or 0.0), str(data.get("text", ""))))
+                elif name == "frames":
+                    frames = data if isinstance(data, list) else (data or {}).get("frames", [])
+                    self.post(FramesReceived(list(frames)))
+                elif name in ("closed", "disconnected"):
+                    break
+            except Exception:
+                log.exception("bad %s event: %r", name, data)
+        if not self.closed:
+            self.post(ConnectionLost("the controller closed the connection"))
+
+    # -- life cycle -------------------------------------------------------------------------
+    def close(self) -> None:
+        """Release the switches, close the session and run the closers (idempotent)."""
+        if self.closed:
+            return
+        try:
+            if self.jog.active:
+                self.jog.release()
+            if self.enabling.held:
+                self.enabling.set(False)
+                self.command("enabling", state="released")
+        finally:
+            self.closed = True
+            for closer in [getattr(self.session, "close", None), *self._closers]:
+                if closer is None:
+                    continue
+                try:
+                    closer()
+                except Exception:
+                    log.exception("closing %s", self.description)

@@ -1,0 +1,119 @@
+"""Where the controller lives: a cabinet subprocess the pendant starts, a running one it
+attaches to, or (for tests and debugging) one in this process."""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from pendant.connection import Connection
+
+STARTUP_TIMEOUT = 30.0  # s for a cabinet process to boot and accept connections
+
+
+class PendantStartError(Exception):
+    """The pendant could not reach or start its controller; the message says what to do."""
+
+
+def parse_address(text: str) -> tuple[str, int]:
+    """``HOST:PORT`` -> (host, port), with a message naming the bad part."""
+    host, sep, port = text.rpartition(":")
+    if not sep or not host:
+        raise PendantStartError(f"--connect {text!r}: write HOST:PORT, e.g. 127.0.0.1:5020")
+    try:
+        number = int(port)
+    except ValueError:
+        raise PendantStartError(f"--connect {text!r}: port {port!r} is not a number") from None
+    if not 0 < number < 65536:
+        raise PendantStartError(f"--connect {text!r}: port {number} is outside 1..65535")
+    return host, number
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return int(s.getsockname()[1])
+
+
+def _client(host: str, port: int) -> Any:
+    from controller.runtime.client import ControllerClient
+
+    return ControllerClient(host, port)
+
+
+def attach(host: str, port: int, closers: tuple = ()) -> Connection:
+    """A connection to a running ``controller serve``."""
+    try:
+        client = _client(host, port)
+    except OSError as exc:
+        raise PendantStartError(
+            f"cannot reach a controller at {host}:{port} ({exc}); start one with "
+            f"`controller serve --host {host} --port {port}` or run `pendant` alone"
+        ) from None
+    return Connection(client, description=f"controller at {host}:{port}", closers=closers)
+
+
+class Cabinet:
+    """A ``controller serve`` subprocess on a free loopback port (its output goes to a log file)."""
+
+    def __init__(self, robot: str = "sr4c", programs: str | None = None, port: int | None = None, host: str = "127.0.0.1") -> None:
+        self.host = host
+        self.port = port or free_port(host)
+        self.log_path = Path(tempfile.gettempdir()) / f"pendant-cabinet-{self.port}.log"
+        cmd = [sys.executable, "-m", "controller", "serve", "--host", host, "--port", str(self.port), "--robot", robot]
+        if programs:
+            cmd += ["--programs", programs]
+        self._log = open(self.log_path, "w")
+        self.process = subprocess.Popen(cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy())
+
+    def wait_ready(self, timeout: float = STARTUP_TIMEOUT) -> None:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                self._log.flush()
+                tail = self.log_path.read_text(errors="replace")[-2000:]
+                raise PendantStartError(f"the controller process exited with code {self.process.returncode}:\n{tail}")
+            try:
+                with socket.create_connection((self.host, self.port), timeout=0.5):
+                    return
+            except OSError:
+                time.sleep(0.1)  # polling a subprocess's socket: there is no event to wait on
+        self.shutdown()
+        raise PendantStartError(f"the controller did not accept connections on {self.host}:{self.port} within {timeout:.0f} s; see {self.log_path}")
+
+    def shutdown(self) -> None:
+        """End the cabinet process (idempotent)."""
+        if self.process.poll() is None:
+            self.process.terminate()
+            try:
+                self.process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self._log.close()
+
+
+def start_cabinet(robot: str = "sr4c", programs: str | None = None) -> tuple[Cabinet, Connection]:
+    """Start a cabinet process and connect to it; the connection's close ends the process."""
+    cabinet = Cabinet(robot=robot, programs=programs)
+    cabinet.wait_ready()
+    try:
+        return cabinet, attach(cabinet.host, cabinet.port, closers=(cabinet.shutdown,))
+    except Exception:
+        cabinet.shutdown()
+        raise
+
+
+def in_process(robot: str = "sr4c", programs: str = "programs", clock: str = "realtime") -> Connection:
+    """A controller in this process (debugging and tests: the UI then shares the GIL with it)."""
+    from controller.runtime import VirtualController
+
+    controller = VirtualController(robot=robot, programs_dir=programs, clock=clock, channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}")
+    session = controller.connect()
+    return Connection(session, description="in-process controller", closers=(controller.shutdown,))

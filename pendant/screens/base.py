@@ -1,0 +1,55 @@
+"""What every pendant screen shares: the status bar on top, the footer with the bindings below."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Callable, cast
+
+from textual.app import ComposeResult
+from textual.reactive import reactive
+from textual.screen import Screen
+from textual.widgets import Footer
+
+from pendant.snapshot import Snapshot
+from pendant.widgets.status_bar import StatusBar
+
+if TYPE_CHECKING:
+    from pendant.app import PendantApp
+
+
+class PendantScreen(Screen):
+    """A mode of the pendant. Subclasses yield their body from :meth:`compose_body`.
+
+    The app sets ``snapshot`` on the current screen for every state event it shows (reactive
+    attributes down); subclasses react in :meth:`show`.
+    """
+
+    TITLE = "Pendant"
+
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
+    in_control: reactive[bool] = reactive(True, init=False)
+
+    @property
+    def pendant(self) -> "PendantApp":
+        return cast("PendantApp", self.app)
+
+    def compose(self) -> ComposeResult:
+        yield StatusBar(self.TITLE).data_bind(PendantScreen.snapshot, PendantScreen.in_control)
+        yield from self.compose_body()
+        yield Footer(compact=True)
+
+    def compose_body(self) -> ComposeResult:
+        yield from ()
+
+    def on_screen_resume(self) -> None:
+        self.in_control = self.pendant.in_control
+        self.snapshot = self.pendant.snapshot
+
+    def watch_snapshot(self, snap: Snapshot) -> None:
+        if self.is_mounted:
+            self.show(snap)
+
+    def show(self, snap: Snapshot) -> None:
+        """Update the body from a new state (called at the app's display rate)."""
+
+    def send(self, name: str, on_ok: Callable[[dict[str, Any]], None] | None = None, **args: Any) -> None:
+        self.pendant.send(name, on_ok=on_ok, **args)

@@ -1,0 +1,137 @@
+"""Small modal dialogs: ask for a name (program, point), pick from a list."""
+
+from __future__ import annotations
+
+import re
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Button, Input, Label, OptionList
+
+NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class NameDialog(ModalScreen[str | None]):
+    """Ask for one identifier-like name; Enter accepts, Escape cancels."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, title: str, value: str = "", placeholder: str = "") -> None:
+        super().__init__(classes="dialog")
+        self.title_text = title
+        self.value = value
+        self.placeholder = placeholder
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog-box"):
+            yield Label(self.title_text, classes="dialog-title")
+            yield Input(self.value, placeholder=self.placeholder, id="name-input")
+            yield Label("", id="name-error", classes="dialog-error")
+            with Horizontal(classes="dialog-buttons"):
+                yield Button("OK", variant="primary", id="ok")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self.query_one(Input).focus()
+
+    def _accept(self) -> None:
+        value = self.query_one(Input).value.strip()
+        if not NAME_RE.match(value):
+            self.query_one("#name-error", Label).update(
+                f"{value!r} is not a name: use letters, digits and _, starting with a letter"
+            )
+            return
+        self.dismiss(value)
+
+    def on_input_submitted(self, _: Input.Submitted) -> None:
+        self._accept()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "ok":
+            self._accept()
+        else:
+            self.dismiss(None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class TeachDialog(ModalScreen[tuple[str, str] | None]):
+    """Teach the current pose: which program's point table, which point (new or existing)."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, program: str, point: str) -> None:
+        super().__init__(classes="dialog")
+        self.program = program
+        self.point = point
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog-box"):
+            yield Label("Teach the current pose", classes="dialog-title")
+            yield Label("program")
+            yield Input(self.program, id="teach-program")
+            yield Label("point (a new name adds it, an existing one is replaced)")
+            yield Input(self.point, id="teach-point")
+            yield Label("", id="name-error", classes="dialog-error")
+            with Horizontal(classes="dialog-buttons"):
+                yield Button("Teach", variant="primary", id="ok")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self.query_one("#teach-point", Input).focus()
+
+    def _accept(self) -> None:
+        program = self.query_one("#teach-program", Input).value.strip()
+        point = self.query_one("#teach-point", Input).value.strip()
+        for what, value in (("program", program), ("point", point)):
+            if not NAME_RE.match(value):
+                self.query_one("#name-error", Label).update(f"{what} {value!r} is not a name (letters, digits, _)")
+                return
+        self.dismiss((program, point))
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input.id == "teach-program":
+            self.query_one("#teach-point", Input).focus()
+        else:
+            self._accept()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "ok":
+            self._accept()
+        else:
+            self.dismiss(None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class PickDialog(ModalScreen[str | None]):
+    """Pick one of a list (programs to open, fault kinds)."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, title: str, choices: list[str]) -> None:
+        super().__init__(classes="dialog")
+        self.title_text = title
+        self.choices = choices
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog-box"):
+            yield Label(self.title_text, classes="dialog-title")
+            if self.choices:
+                yield OptionList(*self.choices, id="pick-list")
+            else:
+                yield Label("(nothing to pick)")
+
+    def on_mount(self) -> None:
+        for option_list in self.query(OptionList):
+            option_list.focus()
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        self.dismiss(self.choices[event.option_index])
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)

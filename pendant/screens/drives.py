@@ -1,0 +1,118 @@
+"""Drives & bus: CiA 402 state per axis, following error, torque, bus load, a frame monitor."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.widgets import DataTable, Input, Static
+
+from pendant.app_constants import FAULT_KINDS
+from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import PickDialog
+from pendant.snapshot import Snapshot
+from pendant.widgets.frame_monitor import FrameMonitor
+
+STATE_COLORS = {"OPERATION_ENABLED": "green", "FAULT": "bold red", "FAULT_REACTION_ACTIVE": "bold red", "QUICK_STOP_ACTIVE": "yellow"}
+
+
+class DrivesScreen(PendantScreen):
+    TITLE = "DRIVES"
+    BINDINGS = [
+        Binding("slash", "focus_filter", "Filter"),
+        Binding("space", "pause", "Pause mon."),
+        Binding("ctrl+l", "clear", "Clear mon."),
+        Binding("ctrl+f", "inject", "Inject fault"),
+    ]
+
+    def compose_body(self) -> ComposeResult:
+        with Vertical(id="drives-body"):
+            with Horizontal(id="drives-top"):
+                yield DataTable(id="drive-table", cursor_type="row")
+                yield Static(id="bus-health")
+            with Horizontal(id="monitor-bar"):
+                yield Static("CAN monitor  filter:", classes="panel-title", id="monitor-label")
+                yield Input(placeholder="181:7FF,080~7FF (hex; empty shows all) ", id="frame-filter")
+            yield FrameMonitor(id="frame-monitor")
+
+    def on_mount(self) -> None:
+        table = self.query_one("#drive-table", DataTable)
+        for label, width in (("axis", 4), ("CiA 402 state", 22), ("statusword", 10), ("foll. err deg", 13), ("torque %", 9)):
+            table.add_column(label, key=label, width=width)
+        for axis in range(1, 7):
+            table.add_row(str(axis), "-", "-", "-", "-", key=str(axis))
+
+    def on_screen_resume(self) -> None:
+        super().on_screen_resume()
+        self.send("monitor_frames", on=True)
+
+    def on_screen_suspend(self) -> None:
+        self.pendant.send("monitor_frames", quiet=True, on=False)
+
+    def add_frames(self, frames: list[dict[str, Any]]) -> None:
+        self.query_one(FrameMonitor).add(frames)
+
+    def show(self, snap: Snapshot) -> None:
+        table = self.query_one("#drive-table", DataTable)
+        for d in snap.drives:
+            key = str(d.axis)
+            if key not in table.rows:
+                continue
+            color = STATE_COLORS.get(d.state, "")
+            table.update_cell(key, "CiA 402 state", Text(d.state, style=color))
+            table.update_cell(key, "statusword", f"0x{d.statusword:04X}")
+            table.update_cell(key, "foll. err deg", f"{d.following_error:9.4f}")
+            table.update_cell(key, "torque %", f"{d.torque:7.1f}")
+        bus = snap.bus
+        monitor = self.query_one(FrameMonitor)
+        t = Text()
+        t.append("Bus\n", style="bold")
+        t.append(f"load        {100 * bus.load:6.1f} %\n", style="bold red" if bus.load > 0.8 else "")
+        t.append(f"frames/s    {bus.frames_per_s:8.0f}\n")
+        t.append(f"cycles      {bus.cycles:8d}\n")
+        t.append(f"late        {bus.late_cycles:8d} ({100 * bus.late_share:.2f} %)\n", style="bold red" if bus.late_share > 0.01 else "")
+        t.append(f"jitter p99  {bus.jitter_p99_ms:8.3f} ms\n")
+        t.append(f"\nmonitor     {'PAUSED' if monitor.paused else 'live'}", style="yellow" if monitor.paused else "green")
+        self.query_one("#bus-health", Static).update(t)
+
+    def on_input_changed(self, event: Input.Changed) -> None:
+        if event.input.id != "frame-filter":
+            return
+        try:
+            self.query_one(FrameMonitor).set_filter(event.value)
+            event.input.remove_class("-invalid")
+            event.input.tooltip = None
+        except ValueError as exc:
+            event.input.add_class("-invalid")
+            event.input.tooltip = str(exc)
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        try:
+            self.query_one(FrameMonitor).set_filter(event.value)
+        except ValueError as exc:
+            self.app.notify(str(exc), severity="error")
+        self.query_one("#drive-table").focus()
+
+    def action_focus_filter(self) -> None:
+        self.query_one("#frame-filter", Input).focus()
+
+    def action_pause(self) -> None:
+        monitor = self.query_one(FrameMonitor)
+        monitor.paused = not monitor.paused
+        self.show(self.snapshot)
+
+    def action_clear(self) -> None:
+        self.query_one(FrameMonitor).clear()
+
+    def action_inject(self) -> None:
+        table = self.query_one("#drive-table", DataTable)
+        axis = table.cursor_row + 1
+
+        def chosen(kind: str | None) -> None:
+            if kind:
+                self.pendant.action_inject_fault(axis, kind)
+
+        self.app.push_screen(PickDialog(f"Inject a fault on axis {axis} (training aid)", list(FAULT_KINDS)), chosen)

@@ -1,0 +1,182 @@
+"""Jog & teach: readouts, jog keys per axis in joint/world/tool frames, enabling switch, teach."""
+
+from __future__ import annotations
+
+import re
+
+from rich.table import Table
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.reactive import reactive
+from textual.widgets import Static
+
+from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import TeachDialog
+from pendant.snapshot import CARTESIAN_AXES, Snapshot
+from pendant.widgets.readouts import CartesianReadout, JointReadout
+
+FRAMES = ("joint", "world", "tool")
+STEPS = (0.01, 0.1, 0.5, 1.0, 5.0, 10.0)  # mm or deg per incremental step
+SPEEDS = (1, 5, 10, 25, 50, 75, 100)  # % of jog speed
+# (plus key, minus key) per axis 1..6: the key rows of a keyboard, like a pendant's +/- pairs
+AXIS_KEYS = (("q", "a"), ("w", "s"), ("e", "d"), ("r", "f"), ("t", "g"), ("y", "h"))
+POINT_RE = re.compile(r"^\s*P(\d+)\s*=", re.MULTILINE)
+
+
+def next_point_name(program_text: str) -> str:
+    """``P<n+1>`` after the highest ``Pn`` defined in a program's text."""
+    numbers = [int(n) for n in POINT_RE.findall(program_text)]
+    return f"P{max(numbers, default=0) + 1}"
+
+
+def axis_label(frame: str, axis: int) -> str:
+    return f"J{axis}" if frame == "joint" else CARTESIAN_AXES[axis - 1].upper()
+
+
+class JogScreen(PendantScreen):
+    """Jog the arm axis by axis; teach the pose as a point."""
+
+    TITLE = "JOG"
+    BINDINGS = [
+        *(
+            Binding(key, f"jog({axis}, {sign})", f"{'+' if sign > 0 else '-'}{axis}", show=False)
+            for axis, keys in enumerate(AXIS_KEYS, start=1)
+            for key, sign in zip(keys, (1, -1))
+        ),
+        Binding("j", "next_frame", "Frame"),
+        Binding("i", "toggle_incremental", "Cont/Incr"),
+        Binding("left_square_bracket", "step(-1)", "Step-"),
+        Binding("right_square_bracket", "step(1)", "Step+"),
+        Binding("minus", "speed(-1)", "Speed-"),
+        Binding("plus,equals_sign", "speed(1)", "Speed+"),
+        Binding("p", "teach", "Teach"),
+        Binding("space,escape", "jog_stop", "Stop", show=False),
+    ]
+
+    frame: reactive[str] = reactive("joint")
+    incremental: reactive[bool] = reactive(False)
+    step_index: reactive[int] = reactive(3)
+    speed_index: reactive[int] = reactive(3)
+    last_axis: reactive[int | None] = reactive(None)
+
+    def compose_body(self) -> ComposeResult:
+        with Horizontal(id="jog-body"):
+            with Vertical(id="jog-readouts"):
+                yield Static("Joints (drive feedback)", classes="panel-title")
+                yield JointReadout(id="joint-readout")
+                yield Static("TCP in world (mm, deg RPY Z-Y-X)", classes="panel-title")
+                yield CartesianReadout(id="cart-readout")
+            with Vertical(id="jog-side"):
+                yield Static(id="enabling-indicator")
+                yield Static(id="jog-settings")
+                yield Static(id="jog-keys")
+
+    def on_mount(self) -> None:
+        self._render_settings()
+
+    @property
+    def step(self) -> float:
+        return STEPS[self.step_index]
+
+    @property
+    def speed(self) -> int:
+        return SPEEDS[self.speed_index]
+
+    def show(self, snap: Snapshot) -> None:
+        self.query_one(JointReadout).show(snap, self.pendant.robot, self.last_axis - 1 if self.frame == "joint" and self.last_axis else None)
+        self.query_one(CartesianReadout).show(snap)
+        self._render_enabling(snap)
+
+    def _render_enabling(self, snap: Snapshot) -> None:
+        held = self.pendant.enabling_held
+        state = snap.enabling
+        t = Text()
+        t.append(" ENABLING SWITCH ", style="bold")
+        t.append(f" {state.upper()} ", style="bold black on green" if state == "enabled" else ("bold white on red" if state == "panic" else "bold black on grey70"))
+        t.append("\n pendant: ")
+        t.append("HELD (F9 lets go)" if held else "released (F9 holds)", style="bold green" if held else "grey70")
+        t.append("\n servo: ")
+        t.append("ON" if snap.servo else "OFF (F10)", style="bold green" if snap.servo else "bold yellow")
+        self.query_one("#enabling-indicator", Static).update(t)
+
+    def _render_settings(self) -> None:
+        table = Table(box=None, show_header=False, padding=(0, 1))
+        table.add_column(style="bold")
+        table.add_column()
+        table.add_row("frame", Text("  ".join(f"[{f}]" if f == self.frame else f" {f} " for f in FRAMES)))
+        table.add_row("mode", "incremental" if self.incremental else "continuous")
+        unit = "deg" if self.frame == "joint" else "mm/deg"
+        table.add_row("step", f"{self.step:g} {unit}" + ("" if self.incremental else "  (incremental only)"))
+        table.add_row("speed", f"{self.speed} % of jog speed")
+        self.query_one("#jog-settings", Static).update(table)
+        keys = Table(box=None, show_header=True, padding=(0, 1))
+        keys.add_column("axis")
+        keys.add_column("+", justify="center")
+        keys.add_column("-", justify="center")
+        for axis, (plus, minus) in enumerate(AXIS_KEYS, start=1):
+            keys.add_row(axis_label(self.frame, axis), plus.upper(), minus.upper())
+        keys.add_row("", "", "")
+        keys.add_row("J", "frame", "")
+        keys.add_row("I", "cont/incr", "")
+        keys.add_row("[ ]", "step", "")
+        keys.add_row("- +", "speed", "")
+        keys.add_row("P", "teach", "")
+        keys.add_row("Space", "stop", "")
+        self.query_one("#jog-keys", Static).update(keys)
+
+    def watch_frame(self) -> None:
+        if self.is_mounted:
+            self._render_settings()
+
+    watch_incremental = watch_frame
+    watch_step_index = watch_frame
+    watch_speed_index = watch_frame
+
+    def on_screen_suspend(self) -> None:
+        self.pendant.in_thread(self.pendant.connection.jog.release)
+
+    # -- actions ----------------------------------------------------------------------------
+    def action_jog(self, axis: int, sign: int) -> None:
+        self.last_axis = axis
+        args = {
+            "frame": self.frame,
+            "axis": axis if self.frame == "joint" else CARTESIAN_AXES[axis - 1],
+            "direction": sign,
+            "speed": float(self.speed),
+        }
+        if self.incremental:
+            self.send("jog", mode="incremental", step=self.step, **args)
+        else:
+            self.pendant.connection.jog.press(mode="continuous", **args)
+
+    def action_jog_stop(self) -> None:
+        self.pendant.in_thread(self.pendant.connection.jog.release)
+
+    def action_next_frame(self) -> None:
+        self.action_jog_stop()
+        self.frame = FRAMES[(FRAMES.index(self.frame) + 1) % len(FRAMES)]
+
+    def action_toggle_incremental(self) -> None:
+        self.action_jog_stop()
+        self.incremental = not self.incremental
+
+    def action_step(self, delta: int) -> None:
+        self.step_index = min(len(STEPS) - 1, max(0, self.step_index + delta))
+
+    def action_speed(self, delta: int) -> None:
+        self.speed_index = min(len(SPEEDS) - 1, max(0, self.speed_index + delta))
+
+    def action_teach(self) -> None:
+        program = self.pendant.current_program or "taught"
+        self.pendant.in_thread(lambda: self._ask_teach(program))
+
+    def _ask_teach(self, program: str) -> None:
+        read = self.pendant.connection.command("read_program", program=program)
+        suggestion = next_point_name(read.data.get("text", "") if read.ok else "")
+        self.app.call_from_thread(self.app.push_screen, TeachDialog(program, suggestion), self._teach_chosen)
+
+    def _teach_chosen(self, choice: tuple[str, str] | None) -> None:
+        if choice is not None:
+            self.pendant.teach(*choice)

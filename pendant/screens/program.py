@@ -1,0 +1,308 @@
+"""Program editor: open/new/save/save as from programs/, errors as you type, teach-and-insert."""
+
+from __future__ import annotations
+
+import re
+
+from rich.text import Text
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.reactive import reactive
+from textual.timer import Timer
+from textual.widgets import DataTable, OptionList, Static, TextArea
+
+from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import NameDialog, PickDialog
+from pendant.screens.jog import next_point_name
+from pendant.widgets.program_editor import CheckError, ProgramTextArea
+
+CHECK_DELAY = 0.3  # s of typing pause before the checker runs
+POINT_LINE = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*([A-Za-z_]\w*)\s*\(([^)]*)\)")
+HEADER = re.compile(r"^(\s*PROGRAM\s+)([A-Za-z_]\w*)", re.MULTILINE | re.IGNORECASE)
+
+INSERT_TEMPLATES = {
+    "MOVJ": "MOVJ {point} VJ=20%",
+    "MOVL": "MOVL {point} V=100mm/s",
+}
+
+
+def new_program_text(name: str) -> str:
+    return f"; {name}.prg\nPROGRAM {name}\nEND\n\nPOINTS\n"
+
+
+def insertion_row(lines: list[str], cursor_row: int) -> int:
+    """Where a new instruction goes: below the cursor inside the PROGRAM ... END body, else
+    just before the END."""
+    start = next((i for i, line in enumerate(lines) if HEADER.match(line)), None)
+    if start is None:
+        return min(cursor_row + 1, len(lines))
+    end = next((i for i in range(start + 1, len(lines)) if re.match(r"^\s*END\s*(;.*)?$", lines[i], re.IGNORECASE)), len(lines))
+    if start <= cursor_row < end:
+        return cursor_row + 1
+    return end
+
+
+def point_rows(text: str) -> list[tuple[str, str, str]]:
+    """(name, kind, values) of each point defined in the text's POINTS section."""
+    rows = []
+    in_points = False
+    for line in text.splitlines():
+        if re.match(r"^\s*POINTS\b", line, re.IGNORECASE):
+            in_points = True
+            continue
+        if in_points:
+            m = POINT_LINE.match(line)
+            if m:
+                rows.append((m.group(1), m.group(2).upper(), m.group(3).strip()))
+    return rows
+
+
+class ProgramScreen(PendantScreen):
+    """Edit robot programs stored in the controller's programs folder."""
+
+    TITLE = "PROGRAM"
+    BINDINGS = [
+        Binding("ctrl+s", "save", "Save"),
+        Binding("ctrl+o", "open", "Open"),
+        Binding("ctrl+n", "new", "New"),
+        Binding("ctrl+b", "save_as", "Save as"),
+        Binding("ctrl+g", "insert('MOVJ')", "+MOVJ here"),
+        Binding("ctrl+l", "insert('MOVL')", "+MOVL here"),
+    ]
+
+    program_name: reactive[str | None] = reactive(None)
+    saved_text: reactive[str] = reactive("")
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._check_timer: Timer | None = None
+        self._pending_open: str | None = None
+        self._discard_armed = False
+
+    def compose_body(self) -> ComposeResult:
+        with Horizontal(id="program-body"):
+            with Vertical(id="program-side"):
+                yield Static("Programs (Enter opens)", classes="panel-title")
+                yield OptionList(id="program-list")
+                yield Static("Points", classes="panel-title")
+                yield DataTable(id="point-table", cursor_type="row", zebra_stripes=True)
+            with Vertical(id="program-main"):
+                yield Static(id="program-title", classes="panel-title")
+                yield ProgramTextArea(id="editor")
+                yield Static(id="program-errors")
+
+    def on_mount(self) -> None:
+        table = self.query_one("#point-table", DataTable)
+        table.add_columns("point", "kind", "values")
+        self.watch(self.app, "programs", self._show_programs)
+        self._update_title()
+        self._show_errors([])
+        if self._pending_open:
+            name, self._pending_open = self._pending_open, None
+            self._open(name)
+
+    @property
+    def editor(self) -> ProgramTextArea:
+        return self.query_one("#editor", ProgramTextArea)
+
+    @property
+    def dirty(self) -> bool:
+        return self.is_mounted and self.program_name is not None and self.editor.text != self.saved_text
+
+    def _show_programs(self, programs: tuple[str, ...]) -> None:
+        option_list = self.query_one("#program-list", OptionList)
+        option_list.clear_options()
+        option_list.add_options(programs)
+
+    def _update_title(self) -> None:
+        name = self.program_name or "(no program: Ctrl+O opens, Ctrl+N makes a new one)"
+        mark = " ●modified" if self.dirty else ""
+        self.query_one("#program-title", Static).update(Text(f"{name}.prg{mark}" if self.program_name else name, style="bold"))
+
+    def _show_errors(self, errors: list[CheckError]) -> None:
+        box = self.query_one("#program-errors", Static)
+        if not errors:
+            box.update(Text("✓ no errors" if self.program_name else "", style="green"))
+            box.remove_class("has-errors")
+            return
+        box.add_class("has-errors")
+        t = Text()
+        for err in errors[:4]:
+            t.append(err.caret() + "\n", style="red")
+        if len(errors) > 4:
+            t.append(f"... and {len(errors) - 4} more\n", style="red")
+        box.update(t)
+
+    def _show_points(self, text: str) -> None:
+        table = self.query_one("#point-table", DataTable)
+        table.clear()
+        for row in point_rows(text):
+            table.add_row(*row)
+
+    # -- open / new / save ------------------------------------------------------------------
+    def open(self, name: str) -> None:
+        """Load ``name`` from the programs folder into the editor."""
+        if not self.is_mounted:
+            self._pending_open = name
+            return
+        self._pending_open = None
+        self._open(name)
+
+    @work(thread=True, exclusive=True, group="program-io")
+    def _open(self, name: str) -> None:
+        read = self.pendant.connection.command("read_program", program=name)
+        if not read.ok:
+            self.app.call_from_thread(self.app.notify, f"open {name}: {read.error}", severity="error")
+            return
+        self.app.call_from_thread(self._loaded, name, read.data.get("text", ""))
+
+    def _loaded(self, name: str, text: str, keep_cursor: bool = False) -> None:
+        cursor = self.editor.cursor_location
+        self.program_name = name
+        self.saved_text = text
+        self.editor.load_text(text)
+        if keep_cursor:
+            self.editor.move_cursor(cursor)
+        self._show_points(text)
+        self._update_title()
+        self._schedule_check(0.0)
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        if event.option_list.id == "program-list":
+            self._open_checked(str(event.option.prompt))
+
+    def _open_checked(self, name: str) -> None:
+        if self.dirty and not self._discard_armed:
+            self._discard_armed = True
+            self.app.notify(f"{self.program_name} has unsaved changes: Ctrl+S saves, opening again discards them", severity="warning")
+            return
+        self._discard_armed = False
+        self.open(name)
+        self.editor.focus()
+
+    def action_open(self) -> None:
+        self.app.push_screen(PickDialog("Open program", list(self.pendant.programs)), lambda n: n and self._open_checked(n))
+
+    def action_new(self) -> None:
+        def made(name: str | None) -> None:
+            if not name:
+                return
+            if name in self.pendant.programs:
+                self.app.notify(f"{name} exists: open it (Ctrl+O) or choose another name", severity="error")
+                return
+            self._save_as(name, new_program_text(name))
+
+        self.app.push_screen(NameDialog("New program name", placeholder="e.g. pick_and_place"), made)
+
+    def action_save(self) -> None:
+        if self.program_name is None:
+            self.action_save_as()
+            return
+        self._save(self.program_name, self.editor.text)
+
+    def action_save_as(self) -> None:
+        def chosen(name: str | None) -> None:
+            if name:
+                text = HEADER.sub(lambda m: m.group(1) + name, self.editor.text, count=1)
+                self._save_as(name, text if self.program_name else new_program_text(name))
+
+        self.app.push_screen(NameDialog("Save program as", value=self.program_name or ""), chosen)
+
+    def _save_as(self, name: str, text: str) -> None:
+        self.program_name = name
+        self.editor.load_text(text)
+        self._save(name, text)
+
+    @work(thread=True, exclusive=True, group="program-io")
+    def _save(self, name: str, text: str) -> None:
+        saved = self.pendant.connection.command("save_program", program=name, text=text)
+        if not saved.ok:
+            self.app.call_from_thread(self.app.notify, f"save {name}: {saved.error}", severity="error")
+            return
+        errors = [CheckError.from_dict(e) for e in saved.data.get("errors", [])]
+        self.app.call_from_thread(self._saved, name, text, errors)
+        self.pendant.refresh_programs_now()
+
+    def _saved(self, name: str, text: str, errors: list[CheckError]) -> None:
+        self.saved_text = text
+        self._update_title()
+        self._apply_errors(text, errors)
+        note = f" with {len(errors)} error(s)" if errors else ""
+        self.app.notify(f"saved {name}.prg{note}", severity="warning" if errors else "information", timeout=3)
+
+    # -- checking as you type ---------------------------------------------------------------
+    def on_text_area_changed(self, event: TextArea.Changed) -> None:
+        if event.text_area.id != "editor":
+            return
+        self._update_title()
+        self._show_points(self.editor.text)
+        self._schedule_check(CHECK_DELAY)
+
+    def _schedule_check(self, delay: float) -> None:
+        if self._check_timer is not None:
+            self._check_timer.stop()
+        self._check_timer = self.set_timer(delay, lambda: self._check(self.editor.text))
+
+    @work(thread=True, exclusive=True, group="check")
+    def _check(self, text: str) -> None:
+        checked = self.pendant.connection.command("check_program", text=text)
+        if checked.ok:
+            errors = [CheckError.from_dict(e) for e in checked.data.get("errors", [])]
+            self.app.call_from_thread(self._apply_errors, text, errors)
+
+    def _apply_errors(self, text: str, errors: list[CheckError]) -> None:
+        if text != self.editor.text:  # typed on since: a newer check is coming
+            return
+        self.editor.set_errors(errors)
+        self._show_errors(errors)
+
+    # -- teach ------------------------------------------------------------------------------
+    def teach(self, program: str, point: str, insert: str | None = None) -> None:
+        """Store the current pose as ``point`` in ``program`` (saving the editor first if it
+        holds that program), reload it, and optionally insert a motion to the point."""
+        text = self.editor.text if self.is_mounted and self.program_name == program else None
+        self._teach(program, point, text, insert)
+
+    @work(thread=True, exclusive=True, group="program-io")
+    def _teach(self, program: str, point: str, text: str | None, insert: str | None) -> None:
+        conn = self.pendant.connection
+        if text is not None and text != self.saved_text:
+            saved = conn.command("save_program", program=program, text=text)
+            if not saved.ok:
+                self.app.call_from_thread(self.app.notify, f"save {program}: {saved.error}", severity="error")
+                return
+        elif text is None and program not in self.pendant.programs:
+            made = conn.command("save_program", program=program, text=new_program_text(program))
+            if not made.ok:
+                self.app.call_from_thread(self.app.notify, f"new {program}: {made.error}", severity="error")
+                return
+            self.pendant.refresh_programs_now()
+        taught = conn.command("teach", program=program, point=point)
+        if not taught.ok:
+            self.app.call_from_thread(self.app.notify, f"teach {point}: {taught.error}", severity="error")
+            return
+        self.app.call_from_thread(self.app.notify, f"taught {point} in {program}", timeout=2)
+        if self.is_mounted and (self.program_name == program or self.program_name is None):
+            read = conn.command("read_program", program=program)
+            if read.ok:
+                self.app.call_from_thread(self._after_teach, program, read.data.get("text", ""), point, insert)
+
+    def _after_teach(self, program: str, text: str, point: str, insert: str | None) -> None:
+        self._loaded(program, text, keep_cursor=True)
+        if insert:
+            row = insertion_row(self.editor.document.lines, self.editor.cursor_location[0])
+            line = "  " + INSERT_TEMPLATES[insert].format(point=point) + "\n"
+            self.editor.insert(line, (row, 0))
+            self.editor.move_cursor((row, len(line) - 1))
+
+    def action_insert(self, kind: str) -> None:
+        if self.program_name is None:
+            self.app.notify("open or create a program first (Ctrl+O / Ctrl+N)", severity="warning")
+            return
+        self.teach(self.program_name, next_point_name(self.editor.text), insert=kind)
+
+    def watch_program_name(self) -> None:
+        if self.is_mounted:
+            self._update_title()

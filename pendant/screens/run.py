@@ -1,0 +1,170 @@
+"""Run: the loaded program with its current line marked; run, step, hold, continue, stop."""
+
+from __future__ import annotations
+
+from rich.table import Table
+from rich.text import Text
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.widgets import Button, Static
+
+from pendant.app_constants import OPERATING_MODES
+from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import PickDialog
+from pendant.snapshot import Snapshot
+from pendant.widgets.program_editor import ProgramTextArea
+
+
+class RunScreen(PendantScreen):
+    """Execute the loaded program and watch it."""
+
+    TITLE = "RUN"
+    BINDINGS = [
+        Binding("o", "load", "Load"),
+        Binding("r", "run", "Run"),
+        Binding("l", "run_from_cursor", "Run from line"),
+        Binding("s", "step", "Step"),
+        Binding("h", "hold", "Hold"),
+        Binding("c", "continue", "Continue"),
+        Binding("x", "stop", "Stop"),
+        Binding("minus", "app.override(-10)", "Ovr-"),
+        Binding("plus,equals_sign", "app.override(10)", "Ovr+"),
+        Binding("m", "app.next_mode", "Mode"),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.listing_program: str | None = None
+
+    def compose_body(self) -> ComposeResult:
+        with Horizontal(id="run-body"):
+            with Vertical(id="run-main"):
+                yield Static(id="run-title", classes="panel-title")
+                yield ProgramTextArea(read_only=True, id="listing")
+            with Vertical(id="run-side"):
+                yield Static("Mode", classes="panel-title")
+                with Horizontal(id="mode-selector"):
+                    for mode in OPERATING_MODES:
+                        yield Button(mode, id=f"mode-{mode}", compact=True)
+                yield Static("Program", classes="panel-title")
+                with Vertical(id="run-buttons"):
+                    for key, label in (("run", "Run  R"), ("run_from_cursor", "From line  L"), ("step", "Step  S"), ("hold", "Hold  H"), ("continue", "Continue  C"), ("stop", "Stop  X")):
+                        yield Button(label, id=f"btn-{key}", compact=True, variant="error" if key == "stop" else "default")
+                yield Static(id="run-info")
+
+    @property
+    def listing(self) -> ProgramTextArea:
+        return self.query_one("#listing", ProgramTextArea)
+
+    def on_screen_resume(self) -> None:
+        super().on_screen_resume()
+        name = self.pendant.snapshot.program or self.pendant.current_program
+        if name:
+            self._fetch_listing(name)
+
+    def on_mount(self) -> None:
+        self._update_title(None)
+
+    def _update_title(self, snap: Snapshot | None) -> None:
+        name = self.listing_program or "(no program: O loads one)"
+        state = snap.program_state if snap else ""
+        self.query_one("#run-title", Static).update(Text(f"{name}  {state}", style="bold"))
+
+    @work(thread=True, exclusive=True, group="listing")
+    def _fetch_listing(self, name: str) -> None:
+        read = self.pendant.connection.command("read_program", program=name)
+        if read.ok:
+            self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
+
+    def _show_listing(self, name: str, text: str) -> None:
+        self.listing_program = name
+        if self.listing.text != text:
+            self.listing.load_text(text)
+        self.show(self.snapshot)
+
+    def show(self, snap: Snapshot) -> None:
+        if snap.program and snap.program != self.listing_program:
+            self.listing_program = snap.program
+            self._fetch_listing(snap.program)
+        marked = snap.line if snap.program == self.listing_program and snap.program_state not in ("none", "idle", "loaded") else None
+        self.listing.set_current_line(marked)
+        if marked:
+            top = self.listing.scroll_offset.y
+            height = max(self.listing.size.height - 2, 1)
+            if not top <= marked - 1 < top + height:
+                self.listing.scroll_to(y=max(0, marked - 3), animate=False)
+        for mode in OPERATING_MODES:
+            self.query_one(f"#mode-{mode}", Button).set_class(snap.mode == mode, "-active")
+        info = Table(box=None, show_header=False, padding=(0, 1))
+        info.add_column(style="bold")
+        info.add_column()
+        info.add_row("state", snap.program_state)
+        info.add_row("line", str(snap.line) if snap.line is not None else "-")
+        info.add_row("override", f"{snap.override:.0f} %  (- +)")
+        info.add_row("TCP speed", f"{snap.tcp_speed:.1f} mm/s")
+        info.add_row("enabling", snap.enabling + ("" if snap.mode == "AUTO" else "  (F9)"))
+        self.query_one("#run-info", Static).update(info)
+        self._update_title(snap)
+
+    # -- actions ----------------------------------------------------------------------------
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        button_id = event.button.id or ""
+        if button_id.startswith("mode-"):
+            self.pendant.action_set_mode(button_id.removeprefix("mode-"))
+        elif button_id.startswith("btn-"):
+            self.run_action(button_id.removeprefix("btn-"))
+
+    def action_load(self) -> None:
+        def chosen(name: str | None) -> None:
+            if name:
+                self.send("load_program", on_ok=lambda _: self._fetch_listing(name), program=name)
+
+        self.app.push_screen(PickDialog("Load program to run", list(self.pendant.programs)), chosen)
+
+    def _program_to_run(self) -> str | None:
+        return self.listing_program or self.pendant.snapshot.program or self.pendant.current_program
+
+    def action_run(self) -> None:
+        self._start(None)
+
+    def action_run_from_cursor(self) -> None:
+        self._start(self.listing.cursor_location[0] + 1)
+
+    def _start(self, from_line: int | None) -> None:
+        name = self._program_to_run()
+        if name is None:
+            self.app.notify("no program: O loads one", severity="warning")
+            return
+        self._load_and_run(name, from_line)
+
+    @work(thread=True, exclusive=True, group="run")
+    def _load_and_run(self, name: str, from_line: int | None) -> None:
+        conn = self.pendant.connection
+        if self.pendant.snapshot.program_state not in ("running", "held"):
+            loaded = conn.command("load_program", program=name)
+            if not loaded.ok:
+                self.app.call_from_thread(self.app.notify, f"load {name}: {loaded.error}", severity="error", timeout=8)
+                return
+            read = conn.command("read_program", program=name)
+            if read.ok:
+                self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
+        ran = conn.command("run", from_line=from_line)
+        if not ran.ok:
+            self.app.call_from_thread(self.app.notify, f"run: {ran.error}", severity="error", timeout=8)
+
+    def run_action(self, name: str) -> None:
+        getattr(self, f"action_{name}")()
+
+    def action_step(self) -> None:
+        self.send("step")
+
+    def action_hold(self) -> None:
+        self.send("hold")
+
+    def action_continue(self) -> None:
+        self.send("continue")
+
+    def action_stop(self) -> None:
+        self.send("stop")

@@ -1,0 +1,197 @@
+"""A typed, read-only view of the controller's ``state`` event (docs/api.md).
+
+The pendant shows what the controller reports and nothing else; this module turns the event's
+JSON-like dict into one immutable object so that widgets never index raw dicts or guess at
+missing keys. Units are those of the API edge: mm, deg, mm/s, deg/s, % (nothing is converted).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+AXES = 6
+IO_CHANNELS = 16
+CARTESIAN_NAMES = ("X", "Y", "Z", "RX", "RY", "RZ")
+CARTESIAN_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def _floats(values: Any, n: int) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in values)
+    except (TypeError, ValueError):
+        return (0.0,) * n
+    return out if len(out) == n else (out + (0.0,) * n)[:n]
+
+
+def _bools(values: Any, n: int) -> tuple[bool, ...]:
+    try:
+        out = tuple(bool(v) for v in values)
+    except TypeError:
+        return (False,) * n
+    return (out + (False,) * n)[:n]
+
+
+@dataclass(frozen=True)
+class Alarm:
+    """One alarm as the controller lists it."""
+
+    id: int
+    code: str
+    text: str
+    axis: int | None
+    time: float
+    active: bool
+    acknowledged: bool
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Alarm":
+        axis = d.get("axis")
+        return cls(
+            id=int(d.get("id", 0)),
+            code=str(d.get("code", "")),
+            text=str(d.get("text", "")),
+            axis=int(axis) if axis is not None else None,
+            time=float(d.get("time", 0.0) or 0.0),
+            active=bool(d.get("active", False)),
+            acknowledged=bool(d.get("acknowledged", False)),
+        )
+
+
+@dataclass(frozen=True)
+class Drive:
+    """One drive's CiA 402 view."""
+
+    axis: int
+    state: str
+    statusword: int
+    following_error: float
+    torque: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Drive":
+        return cls(
+            axis=int(d.get("axis", 0)),
+            state=str(d.get("state", "?")),
+            statusword=int(d.get("statusword", 0) or 0),
+            following_error=float(d.get("following_error", 0.0) or 0.0),
+            torque=float(d.get("torque", 0.0) or 0.0),
+        )
+
+
+@dataclass(frozen=True)
+class BusHealth:
+    load: float = 0.0
+    frames_per_s: float = 0.0
+    late_cycles: int = 0
+    cycles: int = 0
+    jitter_p99_ms: float = 0.0
+
+    @property
+    def late_share(self) -> float:
+        """Share of late cycles, 0..1."""
+        return self.late_cycles / self.cycles if self.cycles else 0.0
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any] | None) -> "BusHealth":
+        d = d or {}
+        return cls(
+            load=float(d.get("load", 0.0) or 0.0),
+            frames_per_s=float(d.get("frames_per_s", 0.0) or 0.0),
+            late_cycles=int(d.get("late_cycles", 0) or 0),
+            cycles=int(d.get("cycles", 0) or 0),
+            jitter_p99_ms=float(d.get("jitter_p99_ms", 0.0) or 0.0),
+        )
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The controller's latest state, as shown on every screen."""
+
+    connected: bool = False
+    time: float = 0.0
+    state: str = "booting"
+    mode: str = "T1"
+    override: float = 100.0
+    servo: bool = False
+    enabling: str = "released"
+    estop: bool = False
+    program: str | None = None
+    line: int | None = None
+    program_state: str = "none"
+    joints: tuple[float, ...] = (0.0,) * AXES
+    joint_velocities: tuple[float, ...] = (0.0,) * AXES
+    pose: tuple[float, ...] = (0.0,) * AXES
+    tcp_speed: float = 0.0
+    inputs: tuple[bool, ...] = (False,) * IO_CHANNELS
+    outputs: tuple[bool, ...] = (False,) * IO_CHANNELS
+    alarms: tuple[Alarm, ...] = ()
+    drives: tuple[Drive, ...] = ()
+    bus: BusHealth = field(default_factory=BusHealth)
+
+    @property
+    def active_alarms(self) -> tuple[Alarm, ...]:
+        return tuple(a for a in self.alarms if a.active or not a.acknowledged)
+
+    @classmethod
+    def from_event(cls, d: Mapping[str, Any]) -> "Snapshot":
+        """Build from a ``state`` event's data (or ``get_state``'s reply data)."""
+        line = d.get("line")
+        return cls(
+            connected=True,
+            time=float(d.get("time", 0.0) or 0.0),
+            state=str(d.get("state", "booting")),
+            mode=str(d.get("mode", "T1")),
+            override=float(d.get("override", 100) or 0),
+            servo=bool(d.get("servo", False)),
+            enabling=str(d.get("enabling", "released")),
+            estop=bool(d.get("estop", False)),
+            program=d.get("program") or None,
+            line=int(line) if line is not None else None,
+            program_state=str(d.get("program_state") or "none"),
+            joints=_floats(d.get("joints", ()), AXES),
+            joint_velocities=_floats(d.get("joint_velocities", ()), AXES),
+            pose=_floats(d.get("pose", ()), AXES),
+            tcp_speed=float(d.get("tcp_speed", 0.0) or 0.0),
+            inputs=_bools(d.get("inputs", ()), IO_CHANNELS),
+            outputs=_bools(d.get("outputs", ()), IO_CHANNELS),
+            alarms=tuple(Alarm.from_dict(a) for a in d.get("alarms", ()) or ()),
+            drives=tuple(Drive.from_dict(x) for x in d.get("drives", ()) or ()),
+            bus=BusHealth.from_dict(d.get("bus")),
+        )
+
+
+@dataclass(frozen=True)
+class JointInfo:
+    name: str
+    min: float
+    max: float
+
+
+@dataclass(frozen=True)
+class RobotInfo:
+    """What ``get_robot`` reports: joint names and limits (deg), DH rows (mm, deg)."""
+
+    name: str
+    joints: tuple[JointInfo, ...]
+    dh: tuple[tuple[float, float, float, float], ...]  # (a mm, alpha deg, d mm, offset deg)
+    base: tuple[float, ...] = (0.0,) * 6
+    tool: tuple[float, ...] = (0.0,) * 6
+
+    @classmethod
+    def from_reply(cls, d: Mapping[str, Any]) -> "RobotInfo":
+        joints = tuple(
+            JointInfo(str(j.get("name", f"J{i + 1}")), float(j.get("min", -180)), float(j.get("max", 180)))
+            for i, j in enumerate(d.get("joints", ()))
+        )
+        dh = tuple(
+            (float(r.get("a", 0)), float(r.get("alpha", 0)), float(r.get("d", 0)), float(r.get("offset", 0)))
+            for r in d.get("dh", ())
+        )
+        return cls(
+            name=str(d.get("name", "robot")),
+            joints=joints,
+            dh=dh,
+            base=_floats(d.get("base", (0,) * 6), 6),
+            tool=_floats(d.get("tool", (0,) * 6), 6),
+        )

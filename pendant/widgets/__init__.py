@@ -1,0 +1,1 @@
+"""The pendant's widgets (pure views: they show what they are given and post messages up)."""

@@ -1,0 +1,83 @@
+"""A braille time plot: several series over the last seconds, with a y scale and a legend."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from rich.text import Text
+from textual.widget import Widget
+
+from pendant.widgets.braille import BrailleCanvas
+
+SERIES_COLORS = ("red", "green", "dodger_blue1", "yellow", "magenta", "cyan")
+
+
+@dataclass
+class Series:
+    label: str
+    color: str
+    y: np.ndarray  # (N,)
+
+
+class TimePlot(Widget):
+    """``t (N,)`` seconds against one or more ``Series``; the x axis spans ``window`` seconds."""
+
+    DEFAULT_CSS = "TimePlot { height: 1fr; min-height: 5; }"
+
+    def __init__(self, title: str, unit: str, window: float = 10.0, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.title = title
+        self.unit = unit
+        self.window = window
+        self._t = np.zeros(0)
+        self._series: list[Series] = []
+
+    def set_data(self, t: np.ndarray, series: list[Series]) -> None:
+        self._t = np.asarray(t, dtype=float)
+        self._series = series
+        self.refresh()
+
+    def render(self) -> Text:
+        w, h = max(self.size.width, 12), max(self.size.height, 3)
+        margin = 8
+        canvas = BrailleCanvas(w - margin, h - 1)
+        t = self._t
+        ys = [s.y for s in self._series if s.y.size == t.size and t.size]
+        if ys:
+            lo = float(min(np.min(y) for y in ys))
+            hi = float(max(np.max(y) for y in ys))
+        else:
+            lo, hi = -1.0, 1.0
+        if hi - lo < 1e-6:
+            lo, hi = lo - 1.0, hi + 1.0
+        pad = 0.05 * (hi - lo)
+        lo, hi = lo - pad, hi + pad
+        t_end = float(t[-1]) if t.size else 0.0
+        x = (t - (t_end - self.window)) / self.window * (canvas.dots_x - 1)
+        if lo < 0 < hi:  # zero line
+            zy = (hi - 0.0) / (hi - lo) * (canvas.dots_y - 1)
+            canvas.line(0, zy, canvas.dots_x - 1, zy, "grey30")
+        for s in self._series:
+            if s.y.size != t.size or not t.size:
+                continue
+            y = (hi - s.y) / (hi - lo) * (canvas.dots_y - 1)
+            canvas.polyline(x, y, s.color)
+        rows = canvas.to_lines()
+        out = Text(no_wrap=True, overflow="crop")
+        legend = Text(f"{self.title} [{self.unit}]  ", style="bold")
+        for s in self._series:
+            legend.append(f"{s.label} ", style=s.color)
+        legend.append(f"  last {self.window:g} s")
+        out.append(legend)
+        for i, row in enumerate(rows):
+            out.append("\n")
+            if i == 0:
+                label = f"{hi:7.1f} "
+            elif i == len(rows) - 1:
+                label = f"{lo:7.1f} "
+            else:
+                label = " " * (margin - 1) + "│"
+            out.append(label[:margin].rjust(margin), style="grey62")
+            out.append(row)
+        return out
