@@ -25,7 +25,7 @@ from controller.language import nodes as n
 from controller.language.parser import KEYWORDS
 from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
                                         cart_to_matrix, conf_label)
-from controller.language.units import DIMENSION_UNIT, DIMENSION_WORD, UNITS
+from controller.language.units import ALL_UNITS, DIMENSION_UNIT, DIMENSION_WORD, UNITS
 
 N_IO = 16
 SPEED_OPTIONS = {"MOVJ": "VJ", "MOVL": "V", "MOVC": "V", "MOVS": "V"}
@@ -59,6 +59,7 @@ class Checker:
         self.tool: str = "TOOL0"
         self.frame: str = "WORLD"
         self._checked_uses: set[tuple[str, str, str]] = set()
+        self._reported: set[tuple[int, str]] = set()
         self._lower = np.degrees(robot.limits.lower) if robot is not None else None
         self._upper = np.degrees(robot.limits.upper) if robot is not None else None
 
@@ -139,9 +140,10 @@ class Checker:
         if "FINE" in seen and "Z" in seen:
             self.at(seen["Z"], "Z= and FINE contradict each other: FINE stops exactly at the "
                                "point, Z= blends past it; keep one")
-        if speed_key not in seen:
+        if speed_key not in seen and not ({"V", "VJ"} & set(seen)):
             what = "percent of the joints' top speed" if speed_key == "VJ" else "mm/s"
-            self.at(m, f"{m.kind} needs a speed: add {OPTION_HELP[speed_key]} ({what})")
+            self.at(m, f"{m.kind} needs a speed: add {speed_key}= in {what}, as in "
+                       f"{OPTION_HELP[speed_key]}")
 
     def option(self, m: n.Move, opt: n.Option, speed_key: str) -> None:
         key = opt.key
@@ -306,14 +308,15 @@ class Checker:
         self.declare(s, s.name, s.text)
 
     def stmt_Assign(self, s: n.Assign) -> None:
-        self.expect(s.value, NUM, "a number")
         if s.name not in self.vars:
             if s.name in self.p.points:
                 self.at(s, f"{s.text} is a point: points are taught or edited in the POINTS "
                            "table, not assigned")
-            else:
+            elif (s.line, s.name) not in self._reported:
+                self._reported.add((s.line, s.name))
                 self.at(s, f"undefined variable '{s.text}': declare it first with "
                            f"VAR {s.text} = 0")
+        self.expect(s.value, NUM, "a number")
 
     def stmt_If(self, s: n.If) -> None:
         self.expect(s.condition, BOOL, "a condition")
@@ -359,6 +362,12 @@ class Checker:
 
     def quantity(self, q: n.Quantity, dim: str, what: str) -> float | None:
         """Check ``q`` is a number in ``dim``; its constant value in the written unit, or None."""
+        inner = _units_inside(q.expr)
+        if inner:
+            if any(u in ALL_UNITS for u in inner):
+                self.at(q, f"write the unit once, after the whole value, as in "
+                           f"{what}{'' if what.endswith('=') else ' '}(2*50){DIMENSION_UNIT[dim]}")
+            return None
         kind = self.expr(q.expr)
         if kind == BOOL:
             self.at(q, f"{what} needs {DIMENSION_WORD[dim]}, not a condition")
@@ -370,6 +379,8 @@ class Checker:
             sep = "" if what.endswith("=") else " "
             self.at(q, f"{what} needs a unit: write {what}{sep}{shown}{unit}")
             return None
+        if q.unit not in ALL_UNITS:
+            return None     # an unknown unit: the lexer has reported it
         if q.unit not in UNITS or UNITS[q.unit][0] != dim:
             accepted = " or ".join(u for u, (d, _) in UNITS.items() if d == dim)
             self.at(q, f"{what} takes {DIMENSION_WORD[dim]} in {accepted}, not {q.unit}")
@@ -392,7 +403,7 @@ class Checker:
     def expr(self, e: n.Expr) -> str | None:
         """Check an expression; its type (NUM or BOOL), or None when an error was reported."""
         if isinstance(e, n.Number):
-            if e.unit is not None:
+            if e.unit is not None and e.unit in ALL_UNITS:
                 self.at(e, f"a unit belongs after the whole value, once: write (...){e.unit}, "
                            f"as in V=(2*50)mm/s")
                 return None
@@ -404,6 +415,9 @@ class Checker:
                 return BOOL
             if e.name in self.vars:
                 return NUM
+            if (e.line, e.name) in self._reported:
+                return None
+            self._reported.add((e.line, e.name))
             if e.name in self.p.points:
                 self.at(e, f"{e.text} is a point, not a number")
             else:
@@ -458,3 +472,16 @@ def check_program(program: n.Program, robot=None, library: Library | None = None
                   ) -> list[ProgramError]:
     """Every checker error of a parsed program, in line order."""
     return Checker(program, robot, library).check()
+
+
+def _units_inside(e: n.Expr) -> list[str]:
+    """Units written on numbers inside an expression (they belong after the whole value)."""
+    if isinstance(e, n.Number):
+        return [e.unit] if e.unit is not None else []
+    if isinstance(e, n.Unary):
+        return _units_inside(e.operand)
+    if isinstance(e, n.Binary):
+        return _units_inside(e.left) + _units_inside(e.right)
+    if isinstance(e, n.Function):
+        return [u for a in e.args for u in _units_inside(a)]
+    return []

@@ -74,6 +74,10 @@ def tokenize_line(source: str, line_no: int, file: str,
                                        file, line_no, col, source))
             pos += 1
             continue
+        if m is None and source[pos] in "#/" and source.startswith(("#", "//"), pos):
+            errors.append(ProgramError(f"unexpected '{source[pos]}': comments start with ';'",
+                                       file, line_no, col, source))
+            break
         if m is None:
             ch = source[pos]
             shown = repr(ch) if ch.isprintable() else f"U+{ord(ch):04X}"
@@ -105,6 +109,10 @@ def tokenize_line(source: str, line_no: int, file: str,
                     f"unknown unit '{tail.group()}' after {text}: units are mm/s, mm, %, s and ms",
                     file, line_no, pos + 1, source))
                 pos = tail.end()
+                # Keep the unknown unit on the token: the checker stays silent about it.
+                tokens.append(Token(NUMBER, text + tail.group(), line_no, col, value,
+                                    tail.group()))
+                continue
             tokens.append(Token(NUMBER, text, line_no, col, value))
         elif kind == "name":
             tokens.append(Token(NAME, text, line_no, col))
