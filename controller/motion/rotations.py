@@ -184,3 +184,154 @@ def matrix_to_pose(T: np.ndarray) -> np.ndarray:
     """Homogeneous transforms to ``(x, y, z, rx, ry, rz)`` [m, rad], (4,4)|(N,4,4) → (6,)|(N,6)."""
     T = _check_last("T", T, (4, 4))
     return np.concatenate([T[..., :3, 3], matrix_to_rpy(T[..., :3, :3])], axis=-1)
+
+
+# --- interpolation: Slerp (Formulas 34-43), Nlerp, derivatives, angular velocity ----------
+
+
+def _sinc(x: np.ndarray) -> np.ndarray:
+    """sin(x)/x, exact and smooth through x = 0 (no division by a vanishing sine)."""
+    return np.sinc(np.asarray(x) / np.pi)
+
+
+def _unit(name: str, q: np.ndarray) -> np.ndarray:
+    q = _check_last(name, q, (4,))
+    norm = np.linalg.norm(q, axis=-1, keepdims=True)
+    if np.any(norm < 1e-12):
+        raise ValueError(f"{name} has a zero quaternion, which is no rotation")
+    return q / norm
+
+
+def _shortest(q0: np.ndarray, q1: np.ndarray):
+    """q0, q1 unit (..., 4) → (q1 flipped onto q0's hemisphere (Formula 41), half-angle θ in [0, π/2])."""
+    dot = np.einsum("...i,...i->...", q0, q1)
+    q1 = np.where((dot < 0)[..., None], -q1, q1)
+    # θ from the chord, accurate for tiny angles where arccos(dot) loses half the digits
+    theta = 2.0 * np.arctan2(np.linalg.norm(q1 - q0, axis=-1), np.linalg.norm(q1 + q0, axis=-1))
+    return q1, theta
+
+
+def _interp_args(q0, q1, h):
+    q0 = _unit("q0", q0)
+    q1 = _unit("q1", q1)
+    h = np.asarray(h, dtype=float)
+    if h.ndim > 1:
+        raise ValueError(f"h must be a scalar or have shape (N,), got {h.shape}")
+    if q0.ndim == 2 and q1.ndim == 2 and q0.shape != q1.shape:
+        raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
+    q1, theta = _shortest(q0, q1)
+    return q0, q1, theta, h
+
+
+def quaternion_distance(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Rotation angle [rad] in [0, π] from q0 to q1 on the shortest arc, (4,)|(N,4) → ()|(N,).
+
+    This is ``2 θ`` where θ is the paper's angle between the quaternions (``cos θ = |q0·q1|``).
+    """
+    _, theta = _shortest(_unit("q0", q0), _unit("q1", q1))
+    return 2.0 * theta
+
+
+def slerp(q0: np.ndarray, q1: np.ndarray, h) -> np.ndarray:
+    """Spherical linear interpolation on the shortest arc (Formulas 40-41).
+
+    ``slerp = sin((1-h)θ)/sin θ q0 + sin(hθ)/sin θ q1'`` with ``q1' = ±q1`` on q0's hemisphere.
+    The weights are written as ``(1-h) sinc((1-h)θ) / sinc θ`` and ``h sinc(hθ) / sinc θ``, which
+    are exact for every θ in [0, π/2] (the shortest arc keeps θ there): no fallback branch, no
+    NaN at θ = 0 (identical or antipodal quaternions) and none at a 180° rotation.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (4,) or (N, 4)
+        Unit quaternions ``(s, a, b, c)`` (normalised here).
+    h : float or array_like (N,)
+        Interpolation parameter, 0 at q0 and 1 at q1 (values outside extrapolate on the arc).
+
+    Returns
+    -------
+    ndarray, shape (4,) for one pair and scalar h, else (N, 4); unit norm;
+    exactly q0 at h = 0 and exactly q1' at h = 1.
+    """
+    q0, q1, theta, h = _interp_args(q0, q1, h)
+    h_ = h[..., None] if h.ndim else h
+    th = theta[..., None]
+    w0 = (1.0 - h_) * _sinc((1.0 - h_) * th) / _sinc(th)
+    w1 = h_ * _sinc(h_ * th) / _sinc(th)
+    q = w0 * q0 + w1 * q1
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    q = np.where(np.asarray(h_ == 0.0), q0 * np.ones_like(q), q)
+    return np.where(np.asarray(h_ == 1.0), q1 * np.ones_like(q), q)
+
+
+def nlerp(q0: np.ndarray, q1: np.ndarray, h) -> np.ndarray:
+    """Normalised linear interpolation on the shortest arc: ``normalise((1-h) q0 + h q1')``.
+
+    Cheaper than Slerp and close to it for small angles (same path, same endpoints), but its
+    angular speed is not constant (it is fastest mid-way). Shapes as :func:`slerp`.
+    """
+    q0, q1, _, h = _interp_args(q0, q1, h)
+    h_ = h[..., None] if h.ndim else h
+    q = (1.0 - h_) * q0 + h_ * q1
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def _log_axis(q0: np.ndarray, q1: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``log(q0* q1') = (0, θ n)`` as a pure quaternion (..., 4), exact as θ → 0."""
+    rel = quaternion_multiply(quaternion_conjugate(q0), q1)
+    out = rel.copy()
+    out[..., 0] = 0.0
+    out[..., 1:] = rel[..., 1:] / _sinc(theta)[..., None]
+    return out
+
+
+def slerp_derivatives(q0: np.ndarray, q1: np.ndarray, h, order: int = 2) -> np.ndarray:
+    """Slerp and its derivatives with respect to h up to ``order`` (Formulas 42-43).
+
+    With ``q(h) = q0 (q0* q1')^h`` and ``L = log(q0* q1') = (0, θ n)``:
+    ``d^k q / dh^k = q(h) L^k``, so ``dq/dh = q L`` and ``d²q/dh² = -θ² q``.
+    (The paper's Formula 43 prints the sign of its second term wrong in the first case; the
+    closing identity ``d²/dh² Slerp = -θ² Slerp`` is right and is what this returns.)
+
+    Returns
+    -------
+    ndarray, shape (order+1,) + slerp's output shape: ``out[k] = d^k q / dh^k``.
+    """
+    order = int(order)
+    if order < 0:
+        raise ValueError(f"order must be >= 0, got {order}")
+    q0n, q1n, theta, h = _interp_args(q0, q1, h)
+    q = slerp(q0, q1, h)
+    L = _log_axis(q0n, q1n, theta)
+    out = [q]
+    power = None
+    for _ in range(order):
+        power = L if power is None else quaternion_multiply(power, L)
+        out.append(quaternion_multiply(q, power))
+    return np.stack(out)
+
+
+def angular_velocity(q: np.ndarray, q_dot: np.ndarray, frame: str = "world") -> np.ndarray:
+    """Angular velocity [rad/s] from a unit quaternion and its time derivative.
+
+    ``ω_world = 2 vec(q̇ q*)``, ``ω_body = 2 vec(q* q̇)``. Shapes (4,)|(N,4) → (3,)|(N,3).
+    """
+    q = _check_last("q", q, (4,))
+    q_dot = _check_last("q_dot", q_dot, (4,))
+    if frame == "world":
+        prod = quaternion_multiply(q_dot, quaternion_conjugate(q))
+    elif frame == "body":
+        prod = quaternion_multiply(quaternion_conjugate(q), q_dot)
+    else:
+        raise ValueError(f"frame must be 'world' or 'body', got {frame!r}")
+    return 2.0 * prod[..., 1:]
+
+
+def slerp_angular_velocity(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """The constant world-frame angular velocity of Slerp per unit h [rad per unit h].
+
+    Equals ``2 θ R(q0) n``: multiply by ``dh/dt`` for rad/s. Shapes (4,)|(N,4) → (3,)|(N,3).
+    """
+    q0n = _unit("q0", q0)
+    q1n, theta = _shortest(q0n, _unit("q1", q1))
+    L = _log_axis(q0n, q1n, theta)
+    return 2.0 * quaternion_multiply(quaternion_multiply(q0n, L), quaternion_conjugate(q0n))[..., 1:]
