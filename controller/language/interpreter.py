@@ -110,6 +110,7 @@ class Interpreter:
         self._io = IOState()
         self._timed_out = False
         self._steps = 0
+        self._loops: list[tuple[n.Node, n.Program]] = []
         self._finished = False
         self.tool: np.ndarray | None = None          # flange2tcp of the active TOOL (None: TOOL0)
         self.world2frame: np.ndarray | None = None   # the active FRAME (None: WORLD)
@@ -189,8 +190,13 @@ class Interpreter:
     def _count(self, node: n.Node) -> None:
         self._steps += 1
         if self._steps > self.step_limit:
-            raise self._error(f"endless loop: {self.step_limit} instructions ran without a motion "
-                              "or a WAIT; make the loop end, or add a WAIT to it", node)
+            program = self._frames[-1].program
+            if self._loops:
+                node, program = self._loops[-1]     # point at the loop that runs away
+            raise ProgramError(f"endless loop: {self.step_limit} instructions ran without a "
+                               "motion or a WAIT; make the loop end, or add a WAIT to it",
+                               program.file, node.line, node.column,
+                               self._line_text(program, node.line))
 
     def _exec(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
         if isinstance(s, n.Move):
@@ -231,25 +237,34 @@ class Interpreter:
             frame.vars[s.name] = self._num(s.value, frame)
         elif isinstance(s, n.If):
             yield from self._block(s.then if self._truth(s.condition, frame) else s.orelse, frame)
-        elif isinstance(s, n.While):
+        elif isinstance(s, (n.While, n.For, n.Loop)):
+            self._loops.append((s, frame.program))
+            try:
+                yield from self._loop(s, frame)
+            finally:
+                self._loops.pop()
+        elif isinstance(s, n.Call):
+            yield from self._call(s, frame)
+
+    def _loop(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
+        if isinstance(s, n.For):
+            yield from self._for(s, frame)
+            return
+        if isinstance(s, n.While):
             while self._truth(s.condition, frame):
                 yield from self._block(s.body, frame)
                 frame.node = s
                 self._count(s)
-        elif isinstance(s, n.For):
-            yield from self._for(s, frame)
-        elif isinstance(s, n.Loop):
-            count = None if s.count is None else self._num(s.count, frame)
-            if count is not None and (count < 0 or count != int(count)):
-                raise self._error(f"LOOP repeats a whole number of times, got {count:g}", s)
-            i = 0
-            while count is None or i < count:
-                yield from self._block(s.body, frame)
-                frame.node = s
-                self._count(s)
-                i += 1
-        elif isinstance(s, n.Call):
-            yield from self._call(s, frame)
+            return
+        count = None if s.count is None else self._num(s.count, frame)
+        if count is not None and (count < 0 or count != int(count)):
+            raise self._error(f"LOOP repeats a whole number of times, got {count:g}", s)
+        i = 0
+        while count is None or i < count:
+            yield from self._block(s.body, frame)
+            frame.node = s
+            self._count(s)
+            i += 1
 
     def _for(self, s: n.For, frame: _Frame) -> Iterator[Action]:
         value = self._num(s.start, frame)
