@@ -1,0 +1,186 @@
+"""The emulated drive's mechanics and servo loops: motor, gear and load under a P/PI cascade.
+
+Per axis, in joint coordinates (SI):
+
+- plant: rigid motor + gear + load, ``J = rotor_inertia * N**2 + load_inertia`` [kg m^2] at the
+  joint, joint torque ``tau = J * dw/dt``; motor torque ``tau / N``, saturated at the peak torque;
+- position loop: proportional, gain ``Kp = 2 pi f_position`` [1/s], plus velocity feed-forward
+  ``k_ff`` of the interpolated target's slope;
+- velocity loop: PI with bandwidth ``wv = 2 pi f_velocity``: ``tau = J (wv e_v + wv**2/4 int e_v)``.
+
+Within one interpolation period the drive interpolates its target linearly (CSP). While no
+torque saturates the loop is linear, so one period is one exact step of a 5-state system
+``[q, w, z, r, dr]`` (position, velocity, integral, reference, reference slope) computed with a
+matrix exponential once; a period in which a torque would exceed the peak is integrated in
+sub-steps with the torque clipped and the integrator held (anti-windup).
+
+Consequences a user sees: at constant joint speed ``v`` the following error settles at
+``(1 - k_ff) v / Kp`` (:meth:`AxisParameters.steady_following_error`); during acceleration it grows
+further, and a step in the target saturates the torque.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+VELOCITY_FEEDFORWARD = 0.8  # assumed: share of the target's slope fed forward to the velocity loop
+SUBSTEP = 2.0e-4            # [s] integration step of saturated periods
+
+
+@dataclass(frozen=True)
+class AxisParameters:
+    """One axis's servo model in joint coordinates (SI)."""
+
+    inertia: float          # J at the joint [kg m^2]
+    gear_ratio: float       # motor turns per joint turn
+    rated_torque: float     # motor [N m]
+    peak_torque: float      # motor [N m]
+    position_gain: float    # Kp [1/s]
+    velocity_bandwidth: float  # wv [rad/s]
+    feedforward: float = VELOCITY_FEEDFORWARD
+
+    @classmethod
+    def of_joint(cls, joint) -> "AxisParameters":
+        """From a :class:`controller.robot.description.JointSpec` (its ``drive`` block)."""
+        d = joint.drive
+        n = joint.gear_ratio
+        return cls(inertia=d.rotor_inertia * n * n + d.load_inertia, gear_ratio=n,
+                   rated_torque=d.rated_torque, peak_torque=d.peak_torque,
+                   position_gain=2 * math.pi * d.position_bandwidth,
+                   velocity_bandwidth=2 * math.pi * d.velocity_bandwidth)
+
+    @property
+    def integral_gain(self) -> float:
+        return self.velocity_bandwidth ** 2 / 4.0
+
+    def steady_following_error(self, velocity: float) -> float:
+        """Following error [rad] settled at a constant joint velocity [rad/s]."""
+        return (1.0 - self.feedforward) * velocity / self.position_gain
+
+    def matrix(self) -> np.ndarray:
+        """(5, 5) continuous-time system of ``[q, w, z, r, dr]``."""
+        kp, wv, ki, kff = self.position_gain, self.velocity_bandwidth, self.integral_gain, self.feedforward
+        a = np.zeros((5, 5))
+        a[0, 1] = 1.0
+        # e_v = kp (r - q) + kff dr - w ; dw = wv e_v + ki z ; dz = e_v
+        a[2] = [-kp, -1.0, 0.0, kp, kff]
+        a[1] = wv * a[2]
+        a[1, 2] += ki
+        a[3, 4] = 1.0
+        return a
+
+
+class AxisBank:
+    """N axes stepped together one interpolation period at a time.
+
+    Parameters
+    ----------
+    params : sequence of AxisParameters, length N
+    period : float
+        Interpolation period [s].
+
+    Attributes
+    ----------
+    q, w : ndarray (N,)
+        Joint position [rad] and velocity [rad/s].
+    torque : ndarray (N,)
+        Motor torque [N m] at the end of the last period.
+    saturated : ndarray of bool (N,)
+        The torque hit its peak during the last period.
+    """
+
+    def __init__(self, params, period: float):
+        self.params = tuple(params)
+        n = len(self.params)
+        self.n = n
+        self.J = np.array([p.inertia for p in self.params])
+        self.N = np.array([p.gear_ratio for p in self.params])
+        self.peak = np.array([p.peak_torque for p in self.params])
+        self.kp = np.array([p.position_gain for p in self.params])
+        self.wv = np.array([p.velocity_bandwidth for p in self.params])
+        self.ki = np.array([p.integral_gain for p in self.params])
+        self.kff = np.array([p.feedforward for p in self.params])
+        self.q = np.zeros(n)
+        self.w = np.zeros(n)
+        self.z = np.zeros(n)
+        self.r = np.zeros(n)
+        self.torque = np.zeros(n)
+        self.saturated = np.zeros(n, dtype=bool)
+        self.set_period(period)
+
+    def set_period(self, period: float) -> None:
+        if not period > 0:
+            raise ValueError(f"period must be positive, got {period}")
+        self.period = float(period)
+        self._m = np.stack([expm(p.matrix() * period)[:3] for p in self.params])  # (N, 3, 5)
+
+    def reset(self, q: np.ndarray) -> None:
+        """Stand still at ``q`` (N,) [rad]; the reference follows (no jump when powered)."""
+        self.q = np.array(q, dtype=float)
+        self.w[:] = 0.0
+        self.z[:] = 0.0
+        self.r = self.q.copy()
+        self.torque[:] = 0.0
+        self.saturated[:] = False
+
+    def _joint_torque(self, q, w, z, r, dr):
+        ev = self.kp * (r - q) + self.kff * dr - w
+        return self.J * (self.wv * ev + self.ki * z)
+
+    def step(self, target: np.ndarray, powered: np.ndarray, blocked: np.ndarray | None = None) -> None:
+        """Advance one period towards ``target`` (N,) [rad].
+
+        Axes not ``powered`` (N,) bool stand still with their brake closed and follow no target;
+        ``blocked`` (N,) bool axes are held mechanically (a collision): the loops push with
+        peak torque and the position does not move.
+        """
+        target = np.asarray(target, dtype=float)
+        dr = (target - self.r) / self.period
+        state = np.stack([self.q, self.w, self.z, self.r, dr], axis=1)   # (N, 5)
+        new = np.einsum("aij,aj->ai", self._m, state)
+        q, w, z = new[:, 0], new[:, 1], new[:, 2]
+        tau = self._joint_torque(q, w, z, target, dr)
+        tau0 = self._joint_torque(self.q, self.w, self.z, self.r, dr)
+        limit = self.peak * self.N
+        over = powered & ((np.abs(tau) > limit) | (np.abs(tau0) > limit))
+        saturated = over.copy()
+        for i in np.flatnonzero(over):
+            q[i], w[i], z[i], tau[i], saturated[i] = self._substeps(i, target[i], dr[i])
+        off = ~powered
+        if off.any():
+            q[off], w[off], z[off], tau[off] = self.q[off], 0.0, 0.0, 0.0
+            target = np.where(off, self.q, target)
+        if blocked is not None and blocked.any():
+            b = blocked & powered
+            q[b], w[b] = self.q[b], 0.0
+            tau[b] = np.sign(target[b] - self.q[b]) * limit[b]
+            saturated |= b
+        self.q, self.w, self.z, self.r = q, w, z, target
+        self.torque = tau / self.N
+        self.saturated = saturated
+
+    def _substeps(self, i: int, target: float, dr: float):
+        """One saturated period of axis ``i``: Euler sub-steps, torque clipped, integrator held."""
+        steps = max(1, math.ceil(self.period / SUBSTEP))
+        dt = self.period / steps
+        q, w, z, r = float(self.q[i]), float(self.w[i]), float(self.z[i]), float(self.r[i])
+        J, kp, wv, ki, kff = self.J[i], self.kp[i], self.wv[i], self.ki[i], self.kff[i]
+        limit = self.peak[i] * self.N[i]
+        hit = False
+        tau = 0.0
+        for k in range(1, steps + 1):
+            ref = r + dr * k * dt
+            ev = kp * (ref - q) + kff * dr - w
+            tau = J * (wv * ev + ki * z)
+            if abs(tau) > limit:
+                tau = math.copysign(limit, tau)
+                hit = True
+            else:
+                z += ev * dt
+            w += tau / J * dt
+            q += w * dt
+        return q, w, z, tau, hit

@@ -1,0 +1,229 @@
+"""Six emulated drives on one network connection: ``emulate_drives(robot, ...)``.
+
+The drive set owns the canopen Network the six :class:`~controller.bus.drive.EmulatedDrive`
+nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
+vectorised :class:`~controller.bus.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
+in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
+also watches for a lost SYNC while no frame arrives.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import canopen
+import numpy as np
+
+from controller.bus import cia402 as sm
+from controller.bus.axis import AxisBank, AxisParameters
+from controller.bus.drive import EDS_PATH, EmulatedDrive
+from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
+from controller.bus.units import AxisScaling
+
+DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
+DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
+
+
+def factory_settings(joint, scaling: AxisScaling) -> dict:
+    """The objects an axis powers up with: its mechanics, limits and a safe window."""
+    motor, shaft = scaling.gear_fraction()
+    lower = scaling.position_to_increments(joint.lower)
+    upper = scaling.position_to_increments(joint.upper)
+    return {
+        (0x608F, 1): joint.encoder_increments, (0x608F, 2): 1,
+        (0x6091, 1): motor, (0x6091, 2): shaft,
+        (0x607D, 1): lower, (0x607D, 2): upper,
+        (0x6065, 0): round(DEFAULT_FE_WINDOW * scaling.increments_per_rad),
+        (0x6085, 0): min(0x7FFFFFFF, round(2.0 * joint.max_acceleration * scaling.increments_per_rad)),
+    }
+
+
+class DriveSet:
+    """The six drives of a cell. Use :func:`emulate_drives` (a context manager).
+
+    ``drives[axis]`` (1-based) is an :class:`EmulatedDrive`; ``faults`` the channel's
+    :class:`~controller.bus.faults.FaultInjector`.
+    """
+
+    def __init__(self, robot, interface: str = "virtual", channel="cell", *,
+                 node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None):
+        self.robot = robot
+        self.interface, self.channel = interface, channel
+        self.node_ids = tuple(node_ids)
+        if len(self.node_ids) != len(robot.joints):
+            raise ValueError(f"need {len(robot.joints)} node ids, got {len(self.node_ids)}")
+        self._lock = threading.RLock()
+        self.link = attach_link(interface, channel)
+        self.link.drives_attached = True
+        self.faults = self.link.faults
+        self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
+        self.bank = AxisBank([AxisParameters.of_joint(j) for j in robot.joints], 0.004)
+        q0 = np.asarray(robot.description.home if start_position is None else start_position, dtype=float)
+        self.bank.reset(q0)
+        self.rated = [j.drive.rated_torque for j in robot.joints]
+        self.network = CellNetwork(open_bus(interface, channel, bitrate), "drives", self.link,
+                                   bitrate, lambda: self.link.lockstep)
+        self.nodes: list[EmulatedDrive] = []
+        for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
+            od = canopen.import_od(str(EDS_PATH), node_id)
+            node = EmulatedDrive(node_id, i, od, factory_settings(joint, scaling), scaling.increments_per_rad)
+            node.drive_set = self
+            self.network.add_node(node)
+            self.network.subscribe(0x200 + node_id, node.on_rpdo)
+            self.nodes.append(node)
+        self.network.subscribe(0x000, self._on_nmt)
+        self.network.subscribe(0x080, self._on_sync)
+        self._last_frame_time = 0.0
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._closed = False
+        self.network.connect()
+        with self._lock:
+            for node in self.nodes:
+                self.network.send_message(0x700 + node.id, b"\x00")  # power-on boot-up
+        self._thread = threading.Thread(target=self._service, name=f"drives-{channel}", daemon=True)
+        self._thread.start()
+
+    # --- access ------------------------------------------------------------------------------
+
+    def __getitem__(self, axis: int) -> EmulatedDrive:
+        if not 1 <= axis <= len(self.nodes):
+            raise IndexError(f"axis must be 1..{len(self.nodes)}, got {axis}")
+        return self.nodes[axis - 1]
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(6,) actual joint positions of the axis models [rad]."""
+        return self.bank.q.copy()
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        return tuple(n.state for n in self.nodes)
+
+    def now(self) -> float:
+        return self._last_frame_time
+
+    # --- called by the drives ------------------------------------------------------------------
+
+    def hold_axis(self, i: int) -> None:
+        self.bank.r[i] = self.bank.q[i]
+        self.bank.w[i] = 0.0
+        self.bank.z[i] = 0.0
+
+    def axis_velocity(self, i: int) -> float:
+        return float(self.bank.w[i])
+
+    def axis_reference(self, i: int) -> float:
+        return float(self.bank.r[i])
+
+    def period_changed(self, period: float) -> None:
+        if abs(period - self.bank.period) > 1e-12:
+            self.bank.set_period(period)
+            self.link.period = period
+            self.network.period = period
+
+    # --- frames --------------------------------------------------------------------------------
+
+    def _on_nmt(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        if len(data) < 2:
+            return
+        command, target = data[0], data[1]
+        with self._lock:
+            self._last_frame_time = timestamp
+            self.network.floor = timestamp
+            for node in self.nodes:
+                if target in (0, node.id) and node.nmt_command(command, timestamp):
+                    self.network.send_message(0x700 + node.id, b"\x00")
+
+    def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        with self._lock:
+            self._last_frame_time = timestamp
+            self.network.floor = timestamp
+            faults = self.faults
+            if faults.active:
+                for axis, kind in faults.take_drive_faults():
+                    self._inject(axis, kind, timestamp)
+            nodes = self.nodes
+            for node in nodes:
+                if node.nmt_state == 5:
+                    node.latch(timestamp)
+            bank = self.bank
+            q_now = bank.q
+            targets = [node.demand(float(q_now[i])) for i, node in enumerate(nodes)]
+            powered = np.array([node.powered for node in nodes])
+            blocked = np.array([node.blocked for node in nodes])
+            bank.step(np.array(targets), powered, blocked if blocked.any() else None)
+            q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
+            for i, node in enumerate(nodes):
+                node.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
+            if self.link.lockstep:
+                self._heartbeats(timestamp)
+            for node in nodes:
+                node.send_tpdos()
+
+    def _inject(self, axis: int, kind: str, now: float) -> None:
+        node = self[axis]
+        if kind == "following_error":
+            node.blocked = True
+        elif kind == "encoder":
+            node.fault(0x7305, now)
+        elif kind == "overcurrent":
+            node.fault(0x2310, now)
+
+    def _heartbeats(self, now: float) -> None:
+        for node in self.nodes:
+            period = node.heartbeat_time
+            if period <= 0:
+                continue
+            due = node.next_heartbeat
+            if due is None or now >= due:
+                self.network.send_message(0x700 + node.id, bytes([node.nmt_state]))
+                node.next_heartbeat = now + period if due is None or now - due >= period else due + period
+
+    def _service(self) -> None:
+        """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
+        while not self._stop.wait(0.005):
+            if self.link.lockstep:
+                continue
+            with self._lock:
+                if self._closed:
+                    return
+                now = time.time()
+                for node in self.nodes:
+                    node.check_watchdog(now)
+                self._heartbeats(now)
+
+    # --- lifecycle -----------------------------------------------------------------------------
+
+    def shutdown(self) -> None:
+        """Stop the service thread and the network (idempotent)."""
+        if self._closed:
+            return
+        with self._lock:
+            self._closed = True
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self.network.disconnect()
+        self.link.drives_attached = False
+        release_link(self.interface, self.channel, self.link)
+
+    def __enter__(self) -> "DriveSet":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.shutdown()
+
+
+def emulate_drives(robot, interface: str = "virtual", channel="cell", **options) -> DriveSet:
+    """Six emulated CiA 402 drives (nodes 1..6) on ``channel``, powered on (boot-ups sent).
+
+    Use as a context manager; options: ``node_ids``, ``bitrate``, ``start_position`` (6,) rad
+    (default the robot's home).
+    """
+    return DriveSet(robot, interface, channel, **options)

@@ -1,0 +1,486 @@
+"""The cabinet's CANopen master: boot, configure and enable six CiA 402 drives, then cycle.
+
+Each :meth:`CanopenMaster.cycle` sends RPDO 1 (controlword + target position) to every drive,
+then SYNC, and collects TPDO 1/2 (statusword, position, velocity, torque) into a
+:class:`~controller.bus.feedback.Feedback`. EMCY frames become :class:`Alarm` s; the heartbeat
+consumer raises 0x8130 when a drive goes quiet. See ``controller/bus/API.md``.
+
+Threads: the canopen Network receives in python-can's Notifier thread (TPDO decoding, EMCY,
+heartbeats, SDO answers); everything else runs in the caller's thread. In lockstep the master
+waits on the :class:`~controller.bus.network.LockstepLink` frame counters, so a run's frames and
+their simulated timestamps are the same every time.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+
+import canopen
+import numpy as np
+
+from controller.bus import cia402 as sm
+from controller.bus.busload import predict_load, warn_if_overloaded
+from controller.bus.clock import LockstepClock, RealtimeClock
+from controller.bus.config import RPDO1, RPDO_BYTES, TPDO1, TPDO2, TPDO_BYTES, AxisConfig, configure_axis
+from controller.bus.drive import EDS_PATH
+from controller.bus.faults import FaultInjector
+from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
+from controller.bus.logs import BusLog
+from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
+from controller.bus.units import scalings_of
+from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
+
+HEARTBEAT_LOST = 0x8130
+LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
+
+
+class CanopenMaster:
+    """The master of one CAN channel (nodes 1..6 by default). Options: see ``API.md``."""
+
+    def __init__(self, robot, interface: str = "virtual", channel="cell", *, clock: str = "lockstep",
+                 period: float = 0.004, bitrate: int = 1_000_000, node_ids=(1, 2, 3, 4, 5, 6),
+                 heartbeat_period: float = 0.05, heartbeat_timeout: float | None = None,
+                 following_error_window=None, following_error_timeout: float = 0.02,
+                 sync_timeout_periods: int = 3, quick_stop_deceleration=None,
+                 software_limits: bool = True, log=None, faults: FaultInjector | None = None,
+                 sdo_timeout: float = 0.5, late_tolerance: float = 0.001):
+        if clock not in ("lockstep", "realtime"):
+            raise BusConfigError(f"clock must be 'lockstep' or 'realtime', got {clock!r}")
+        if not 0.001 - 1e-12 <= period <= 0.016 + 1e-12 or abs(period * 1000 - round(period * 1000)) > 1e-9:
+            raise BusConfigError(f"period must be a whole number of ms from 1 to 16 ms, got {period * 1e3:g} ms")
+        self.robot = robot
+        self.n = len(robot.joints)
+        self.node_ids = tuple(node_ids)
+        if len(self.node_ids) != self.n:
+            raise BusConfigError(f"need {self.n} node ids, got {len(self.node_ids)}")
+        self.interface, self.channel = interface, channel
+        self.period = float(period)
+        self.bitrate = int(bitrate)
+        self.clock_name = clock
+        self.heartbeat_period = float(heartbeat_period)
+        self.heartbeat_timeout = heartbeat_timeout if heartbeat_timeout is not None else 3 * heartbeat_period
+        self.scalings = scalings_of(robot)
+        self._ipr = np.array([s.increments_per_rad for s in self.scalings])
+        self._rated = np.array([s.rated_torque for s in self.scalings])
+        window = np.broadcast_to(np.radians(2.0) if following_error_window is None
+                                 else np.asarray(following_error_window, float), (self.n,))
+        qs = (2.0 * robot.limits.acceleration if quick_stop_deceleration is None
+              else np.broadcast_to(np.asarray(quick_stop_deceleration, float), (self.n,)))
+        self._axis_configs = [AxisConfig(
+            period=self.period, heartbeat_ms=round(self.heartbeat_period * 1000),
+            window=round(window[i] * self._ipr[i]), timeout_ms=round(following_error_timeout * 1000),
+            limits=(self.scalings[i].position_to_increments(j.lower),
+                    self.scalings[i].position_to_increments(j.upper)) if software_limits else None,
+            quick_stop_decel=min(0x7FFFFFFF, round(qs[i] * self._ipr[i])),
+            loss_periods=int(sync_timeout_periods)) for i, j in enumerate(robot.joints)]
+        self.sdo_timeout = sdo_timeout
+
+        self.link = attach_link(interface, channel)
+        self.link.lockstep = clock == "lockstep"
+        self.link.period = self.period
+        if faults is not None:
+            self.link.faults = faults
+        self.clock = LockstepClock(self.period) if clock == "lockstep" else RealtimeClock(self.period, late_tolerance)
+        self.network = CellNetwork(open_bus(interface, channel, bitrate), "master", self.link, bitrate,
+                                   lambda: self.link.lockstep)
+        self.network.period = self.period
+        # Count from here: what the drives sent before our bus existed never reaches us.
+        self.link.master_tx = self.link.master_rx = self.link.drive_tx = self.link.drive_rx = 0
+        self.nodes: list[canopen.RemoteNode] = []
+        for i, node_id in enumerate(self.node_ids):
+            node = canopen.RemoteNode(node_id, canopen.import_od(str(EDS_PATH), node_id))
+            node.sdo.RESPONSE_TIMEOUT = sdo_timeout
+            self.network.add_node(node)
+            node.emcy.add_callback(lambda entry, axis=i + 1: self._on_emcy(axis, entry))
+            self.network.subscribe(0x180 + node_id, self._tpdo1_handler(i))
+            self.network.subscribe(0x280 + node_id, self._tpdo2_handler(i))
+            self.network.subscribe(0x700 + node_id, self._heartbeat_handler(i))
+            self.nodes.append(node)
+
+        # received process data (written by the receive thread)
+        self._status = [0] * self.n
+        self._pos = [0] * self.n
+        self._vel = [0] * self.n
+        self._tq = [0] * self.n
+        self._fresh1 = [False] * self.n
+        self._fresh2 = [False] * self.n
+        self._rx_count = 0
+        self._rx_expected = 2 * self.n
+        self._rx_event = threading.Event()
+        self._booted = [False] * self.n
+        self._boot_event = threading.Event()
+        self._last_heartbeat = [None] * self.n
+        self._heartbeat_lost = [False] * self.n
+
+        # commands
+        self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
+        self._reset_phase = [0] * self.n
+        self._target_inc = [0] * self.n
+        self.feedback: Feedback | None = None
+
+        # alarms and statistics
+        self.alarms: queue.Queue[Alarm] = queue.Queue()
+        self._alarm_callbacks: list = []
+        self._active: list[Alarm] = []
+        self._alarm_lock = threading.Lock()
+        self._stats = BusStatistics()
+        self._listeners: dict = {}
+        estimate = predict_load(self.n, self.period, self.bitrate, RPDO_BYTES, TPDO_BYTES, self.heartbeat_period)
+        self.load_estimate = estimate
+        text = warn_if_overloaded(estimate, self.n, rpdo_bytes=RPDO_BYTES, tpdo_bytes=TPDO_BYTES,
+                                  heartbeat_period=self.heartbeat_period)
+        if text:
+            self._stats.warnings.append(text)
+        self.log = None
+        self._closed = False
+        self.configured = False
+        try:
+            if log is not None:
+                self.log = BusLog(log, channel=str(channel) if interface != "virtual" else "can0")
+                self.network.taps.append(self.log)
+            self.network.connect()
+        except BaseException:
+            self.shutdown()
+            raise
+
+    # --- receive thread ------------------------------------------------------------------------
+
+    def _tpdo1_handler(self, i: int):
+        def on_tpdo1(can_id, data, timestamp):
+            if len(data) == TPDO1.size:
+                self._status[i], self._pos[i] = TPDO1.unpack(data)
+                if not self._fresh1[i]:
+                    self._fresh1[i] = True
+                    self._count_rx()
+        return on_tpdo1
+
+    def _tpdo2_handler(self, i: int):
+        def on_tpdo2(can_id, data, timestamp):
+            if len(data) == TPDO2.size:
+                self._vel[i], self._tq[i] = TPDO2.unpack(data)
+                if not self._fresh2[i]:
+                    self._fresh2[i] = True
+                    self._count_rx()
+        return on_tpdo2
+
+    def _count_rx(self) -> None:
+        self._rx_count += 1
+        if self._rx_count >= self._rx_expected:
+            self._rx_event.set()
+
+    def _heartbeat_handler(self, i: int):
+        def on_heartbeat(can_id, data, timestamp):
+            if not data:
+                return
+            self._last_heartbeat[i] = timestamp
+            if data[0] == 0:
+                self._booted[i] = True
+                if all(self._booted):
+                    self._boot_event.set()
+            if self._heartbeat_lost[i]:
+                self._heartbeat_lost[i] = False
+        return on_heartbeat
+
+    def _on_emcy(self, axis: int, entry) -> None:
+        if entry.code == 0:
+            with self._alarm_lock:
+                self._active = [a for a in self._active if a.axis != axis or a.source != "emcy"]
+            return
+        self._raise_alarm(Alarm(axis, entry.code, emcy_meaning(entry.code), self.time, "emcy",
+                                entry.register, bytes(entry.data)))
+
+    def _raise_alarm(self, alarm: Alarm) -> None:
+        with self._alarm_lock:
+            self._active.append(alarm)
+        self.alarms.put(alarm)
+        for callback in list(self._alarm_callbacks):
+            callback(alarm)
+
+    # --- observation ---------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        """Bus time [s]: simulated in lockstep, since the first cycle's deadline in realtime."""
+        return self.clock.time
+
+    @property
+    def cycle_count(self) -> int:
+        return self._stats.cycles
+
+    @property
+    def faults(self) -> FaultInjector:
+        return self.link.faults
+
+    @property
+    def active_alarms(self) -> list[Alarm]:
+        with self._alarm_lock:
+            return list(self._active)
+
+    def add_alarm_callback(self, callback) -> None:
+        """``callback(alarm)``, called from the bus's receive thread or the caller's thread."""
+        self._alarm_callbacks.append(callback)
+
+    def add_listener(self, listener) -> None:
+        """A ``can.Listener`` (or a callable) that sees every frame sent and received."""
+        tap = listener if callable(listener) and not hasattr(listener, "on_message_received") \
+            else listener.on_message_received
+        self._listeners[id(listener)] = tap
+        self.network.taps.append(tap)
+
+    def remove_listener(self, listener) -> None:
+        tap = self._listeners.pop(id(listener), None)
+        if tap is not None and tap in self.network.taps:
+            self.network.taps.remove(tap)
+
+    def statistics(self) -> BusStatistics:
+        """A snapshot of the counters (see :class:`BusStatistics`)."""
+        s = self._stats
+        s.frames_tx, s.frames_rx = self.network.tx_frames, self.network.rx_frames
+        if isinstance(self.clock, RealtimeClock):
+            s.jitter_p50, s.jitter_p99, s.jitter_max, _ = self.clock.jitter_stats()
+            s.late_cycles, s.overruns = self.clock.late_cycles, self.clock.overruns
+        if s.cycles:
+            s.frames_per_s = (s.frames_tx + s.frames_rx) / max(self.time, self.period)
+        return BusStatistics(**{**s.__dict__, "warnings": list(s.warnings)})
+
+    # --- lifecycle -----------------------------------------------------------------------------
+
+    def _settle(self, what: str) -> None:
+        """Lockstep: wait until the drives processed all we sent and we got all they sent."""
+        if self.link.lockstep and self.link.drives_attached:
+            if not self.link.wait_settled(LOCKSTEP_WAIT):
+                raise BusTimeoutError(f"lockstep: the emulated drives did not finish processing {what} "
+                                      f"within {LOCKSTEP_WAIT:g} s (wall clock)")
+
+    def boot(self, timeout: float = 2.0) -> None:
+        """NMT reset node to all drives, then wait for every boot-up message."""
+        self._check_open()
+        self._booted = [False] * self.n
+        self._boot_event.clear()
+        self.network.nmt.send_command(0x81)
+        self._settle("the NMT reset")
+        if not self._boot_event.wait(0 if self.link.lockstep and self.link.drives_attached else timeout):
+            missing = [i + 1 for i, b in enumerate(self._booted) if not b]
+            raise BusTimeoutError(
+                f"no boot-up from axis {', '.join(map(str, missing))} (node "
+                f"{', '.join(str(self.node_ids[a - 1]) for a in missing)}) within {timeout:g} s after "
+                "NMT reset; check that the drives are powered and on this channel", missing[0])
+
+    def configure(self) -> None:
+        """SDO configuration and PDO mapping of every drive, then NMT start."""
+        self._check_open()
+        for i, node in enumerate(self.nodes):
+            configure_axis(node, i + 1, self.robot.joints[i], self.scalings[i], self._axis_configs[i])
+        self.network.nmt.send_command(0x01)
+        self._settle("the NMT start")
+        self.configured = True
+        start = math.ceil(self.network.bus_time / self.period + 1e-9) * self.period
+        self.clock.rebase(start)
+        self._last_heartbeat = [None] * self.n
+        self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
+
+    def start(self) -> Feedback:
+        """boot() + configure() + enable()."""
+        self.boot()
+        self.configure()
+        return self.enable()
+
+    def _steer(self, wanted: str, axes, timeout: float, done) -> Feedback:
+        for a in axes:
+            self._wanted[a - 1] = wanted
+        cycles = max(3, math.ceil(timeout / self.period))
+        fb = self.feedback
+        for _ in range(cycles):
+            fb = self.cycle(None)
+            if all(done(fb.state[a - 1]) for a in axes):
+                return fb
+        for a in axes:
+            state = fb.state[a - 1]
+            if not done(state):
+                code = next((al.code for al in reversed(self.active_alarms) if al.axis == a), None)
+                hint = (f" (0x{code:04X} {emcy_meaning(code)}): call fault_reset() first"
+                        if state.startswith("FAULT") and code else "")
+                raise DriveStateError(f"axis {a} ({self.robot.joints[a - 1].name}, node {self.node_ids[a - 1]}) "
+                                      f"stuck in {state} on the way to {wanted} after {timeout:g} s{hint}",
+                                      a, state, wanted, code)
+        return fb
+
+    def enable(self, timeout: float = 0.5, axes=None) -> Feedback:
+        """The CiA 402 enable sequence, holding the actual position; raises DriveStateError."""
+        axes = self._axes(axes)
+        return self._steer(sm.OPERATION_ENABLED, axes, timeout, lambda s: s == sm.OPERATION_ENABLED)
+
+    def disable(self, timeout: float = 0.5, axes=None) -> Feedback:
+        """To SWITCH ON DISABLED (power off, brakes closed)."""
+        axes = self._axes(axes)
+        return self._steer(sm.SWITCH_ON_DISABLED, axes, timeout,
+                           lambda s: s in (sm.SWITCH_ON_DISABLED, sm.FAULT))
+
+    def quick_stop(self, axes=None) -> None:
+        """From the next cycle the axes ramp down at their quick-stop deceleration."""
+        for a in self._axes(axes):
+            self._wanted[a - 1] = sm.QUICK_STOP_ACTIVE
+
+    def fault_reset(self, axes=None, timeout: float = 0.5) -> Feedback:
+        """Fault reset (bit 7 edge) on faulted axes; clears their alarms; ends in SWITCH ON DISABLED."""
+        axes = self._axes(axes)
+        for a in axes:
+            self._reset_phase[a - 1] = 1
+        fb = self._steer(sm.SWITCH_ON_DISABLED, axes, timeout, lambda s: not s.startswith("FAULT"))
+        with self._alarm_lock:
+            self._active = [al for al in self._active if al.axis not in axes]
+        for a in axes:
+            self._heartbeat_lost[a - 1] = False
+            self._reset_phase[a - 1] = 0
+        return fb
+
+    def _axes(self, axes) -> list[int]:
+        if axes is None:
+            return list(range(1, self.n + 1))
+        axes = [int(axes)] if np.isscalar(axes) else [int(a) for a in axes]
+        bad = [a for a in axes if not 1 <= a <= self.n]
+        if bad:
+            raise ValueError(f"axes must be 1..{self.n}, got {bad}")
+        return axes
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BusConfigError(f"the master of channel {self.channel!r} is shut down; create a new one")
+
+    # --- the cycle -----------------------------------------------------------------------------
+
+    def _controlword(self, i: int, state: str) -> int:
+        wanted = self._wanted[i]
+        if self._reset_phase[i]:
+            if state.startswith("FAULT"):
+                self._reset_phase[i] = 1 if self._reset_phase[i] == 2 else 2
+                return sm.CW_FAULT_RESET if self._reset_phase[i] == 2 else sm.CW_DISABLE_VOLTAGE
+            return sm.CW_DISABLE_VOLTAGE
+        if wanted == sm.QUICK_STOP_ACTIVE:
+            if state == sm.SWITCH_ON_DISABLED:
+                self._wanted[i] = sm.SWITCH_ON_DISABLED
+                return sm.CW_DISABLE_VOLTAGE
+            return sm.CW_QUICK_STOP
+        return sm.controlword_towards(state, wanted)
+
+    def cycle(self, q_target=None) -> Feedback:
+        """One interpolation period: RPDOs with ``q_target`` (6,) [rad], SYNC, TPDOs -> Feedback.
+
+        ``None`` holds the previous targets. Axes not in OPERATION ENABLED are sent their
+        actual position.
+        """
+        self._check_open()
+        if not self.configured:
+            raise BusConfigError("cycle() before configure(): call start() (boot, configure, enable) first")
+        if q_target is not None:
+            q = np.asarray(q_target, dtype=float)
+            if q.shape != (self.n,) or not np.all(np.isfinite(q)):
+                raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
+                                 f"got shape {q.shape}")
+            targets = np.rint(q * self._ipr)
+            if np.any(np.abs(targets) > 2**31 - 1):
+                raise ValueError(f"q_target {q} rad does not fit INT32 increments")
+            self._target_inc = [int(t) for t in targets]
+        jitter, late = self.clock.wait()
+        fb = self.feedback
+        states = fb.state if fb is not None else (sm.SWITCH_ON_DISABLED,) * self.n
+        net = self.network
+        t0 = self.clock.time
+        net.floor = t0
+        bits_before = net.tx_bits + net.rx_bits
+        worst_before = net.tx_bits_worst + net.rx_bits_worst
+        sent_targets = []
+        for i, node_id in enumerate(self.node_ids):
+            target = self._target_inc[i] if states[i] == sm.OPERATION_ENABLED else self._pos[i]
+            sent_targets.append(target)
+            net.send_message(0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target))
+        self._fresh1 = [False] * self.n
+        self._fresh2 = [False] * self.n
+        self._rx_count = 0
+        self._rx_event.clear()
+        faults = self.link.faults
+        if faults.active and faults.sync_jitter:
+            delay = faults.sync_delay()
+            if self.link.lockstep:
+                net.floor = max(net.floor, net.bus_time) + delay
+            else:
+                self._busy_wait(delay)
+        net.send_message(0x080, b"")
+        if self.link.lockstep and self.link.drives_attached:
+            self._settle(f"SYNC of cycle {self._stats.cycles}")
+        else:
+            wait = self.clock.deadline_remaining() - 0.0005 if isinstance(self.clock, RealtimeClock) else 1.0
+            self._rx_event.wait(max(wait, 0.0))
+        self.clock.advance()
+        fb = self._feedback(sent_targets, late)
+        self.feedback = fb
+        s = self._stats
+        s.cycles += 1
+        capacity = self.period * self.bitrate
+        s.bits += net.tx_bits + net.rx_bits - bits_before
+        s.load = (net.tx_bits + net.rx_bits - bits_before) / capacity
+        s.load_worst = (net.tx_bits_worst + net.rx_bits_worst - worst_before) / capacity
+        s.missing_tpdos += int(self.n - np.count_nonzero(fb.fresh))
+        self._check_heartbeats()
+        return fb
+
+    def _feedback(self, sent_targets, late: bool) -> Feedback:
+        ipr = self._ipr
+        position = np.array(self._pos, dtype=float) / ipr
+        target = np.array(sent_targets, dtype=float) / ipr
+        status = tuple(self._status)
+        return Feedback(
+            time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
+            velocity=np.array(self._vel, dtype=float) / ipr,
+            torque=np.array(self._tq, dtype=float) * self._rated / 1000.0,
+            following_error=target - position, statusword=status,
+            state=tuple(sm.decode_state(s) for s in status),
+            fresh=np.array(self._fresh1) & np.array(self._fresh2), late=late)
+
+    def _check_heartbeats(self) -> None:
+        if self.heartbeat_period <= 0:
+            return
+        now = self.network.bus_time if self.link.lockstep else self.network.stamp(0)
+        for i, last in enumerate(self._last_heartbeat):
+            if last is None:
+                self._last_heartbeat[i] = now  # monitoring starts with the first cycle
+                continue
+            if not self._heartbeat_lost[i] and now - last > self.heartbeat_timeout:
+                self._heartbeat_lost[i] = True
+                self._raise_alarm(Alarm(i + 1, HEARTBEAT_LOST, emcy_meaning(HEARTBEAT_LOST), self.time, "master"))
+
+    @staticmethod
+    def _busy_wait(delay: float) -> None:
+        import time
+        end = time.perf_counter() + delay
+        while time.perf_counter() < end:
+            pass
+
+    # --- shutdown ------------------------------------------------------------------------------
+
+    def shutdown(self) -> None:
+        """NMT pre-operational to the drives, close the log, stop the thread and bus (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            if self.network.bus is not None and self.configured:
+                self.network.nmt.send_command(0x80)
+                self._settle("the NMT pre-operational")
+        except Exception:  # the bus may be gone already; shutting down must not fail
+            pass
+        try:
+            self.network.disconnect()
+        finally:
+            if self.log is not None:
+                self.log.close()
+            self.link.lockstep = False if self.link.users <= 1 else self.link.lockstep
+            release_link(self.interface, self.channel, self.link)
+
+    def __enter__(self) -> "CanopenMaster":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.shutdown()

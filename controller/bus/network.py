@@ -1,0 +1,263 @@
+"""The CAN side shared by master and drives: buses, a stamped canopen Network, the lockstep link.
+
+- :func:`open_bus` opens python-can's ``virtual`` interface (default) or any other python-can
+  interface (``socketcan`` on ``vcan0``...). For ``virtual`` it uses :class:`CellVirtualBus`,
+  python-can's virtual bus with a cheaper frame copy and sender timestamps kept, so that frames
+  carry bus time (simulated in lockstep).
+- :class:`CellNetwork` is a ``canopen.Network`` that stamps, counts and taps every frame it
+  sends or receives, and consults the channel's :class:`~controller.bus.faults.FaultInjector`.
+- :class:`LockstepLink` lets a lockstep master know when the emulated drives of its channel
+  have processed everything it sent and it has received everything they answered: it counts
+  frames on both sides, never looks at wall-clock time, and so keeps runs deterministic.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import can
+import canopen
+from can.interfaces.virtual import VirtualBus
+
+from controller.bus.busload import NOMINAL_BITS, WORST_BITS
+from controller.bus.faults import FaultInjector
+
+logger = logging.getLogger(__name__)
+
+
+class CellVirtualBus(VirtualBus):
+    """python-can's virtual bus; copies frames with the Message constructor (deepcopy is slow).
+
+    Interoperates with plain ``can.Bus(interface="virtual", channel=...)`` instances on the same
+    channel (a monitor or logger of a test, a third-party tool).
+    """
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        self._check_if_open()
+        timestamp = msg.timestamp if self.preserve_timestamps else time.time()
+        data = bytes(msg.data)
+        failed = False
+        for bus_queue in self.channel:
+            if bus_queue is self.queue and not self.receive_own_messages:
+                continue
+            copy = can.Message(timestamp=timestamp, arbitration_id=msg.arbitration_id,
+                               is_extended_id=msg.is_extended_id, is_remote_frame=msg.is_remote_frame,
+                               is_error_frame=msg.is_error_frame, channel=self.channel_id,
+                               dlc=msg.dlc, data=data, is_rx=bus_queue is not self.queue, check=False)
+            try:
+                bus_queue.put(copy, block=True, timeout=timeout)
+            except Exception:  # queue.Full
+                failed = True
+        if failed:
+            raise can.CanOperationError("Could not send message to one or more recipients")
+
+
+def open_bus(interface: str = "virtual", channel="cell", bitrate: int = 1_000_000, **kwargs) -> can.BusABC:
+    """A python-can bus: :class:`CellVirtualBus` for ``virtual``, ``can.Bus`` otherwise."""
+    if interface == "virtual":
+        return CellVirtualBus(channel=channel, preserve_timestamps=True, **kwargs)
+    try:
+        return can.Bus(interface=interface, channel=channel, **kwargs)
+    except (can.CanError, OSError, ValueError, ImportError) as exc:
+        from controller.errors import BusConfigError
+        raise BusConfigError(f"cannot open CAN interface {interface!r} channel {channel!r}: {exc}; "
+                             "use interface='virtual' or create the interface first "
+                             "(e.g. 'ip link add dev vcan0 type vcan')") from exc
+
+
+class LockstepLink:
+    """Frame counters between a lockstep master and the emulated drives of one channel."""
+
+    def __init__(self) -> None:
+        self.faults = FaultInjector()
+        self.lockstep = False
+        self.drives_attached = False
+        self.period = 0.004
+        self.master_tx = 0
+        self.master_rx = 0
+        self.drive_rx = 0
+        self.drive_tx = 0
+        self.waiting = False
+        self.event = threading.Event()
+        self.users = 0
+
+    def settled(self) -> bool:
+        """The drives processed every frame the master sent, the master got all they sent."""
+        return self.drive_rx >= self.master_tx and self.master_rx >= self.drive_tx
+
+    def poke(self) -> None:
+        if self.waiting and self.settled():
+            self.event.set()
+
+    def wait_settled(self, timeout: float) -> bool:
+        """Block until :meth:`settled` (True) or ``timeout`` wall-clock seconds (False)."""
+        self.event.clear()
+        self.waiting = True
+        try:
+            if self.settled():
+                return True
+            return self.event.wait(timeout) or self.settled()
+        finally:
+            self.waiting = False
+
+
+_links: dict[tuple[str, str], LockstepLink] = {}
+_links_lock = threading.Lock()
+
+
+def attach_link(interface: str, channel) -> LockstepLink:
+    """The link of a channel (created on first use; pair with :func:`release_link`)."""
+    key = (interface, str(channel))
+    with _links_lock:
+        link = _links.get(key)
+        if link is None:
+            link = _links[key] = LockstepLink()
+        link.users += 1
+        return link
+
+
+def release_link(interface: str, channel, link: LockstepLink) -> None:
+    key = (interface, str(channel))
+    with _links_lock:
+        link.users -= 1
+        if link.users <= 0 and _links.get(key) is link:
+            del _links[key]
+
+
+class _Receiver(can.Listener):
+    """Feeds received frames to the network: bus time, counters, taps, then canopen."""
+
+    def __init__(self, network: "CellNetwork"):
+        self.network = network
+
+    def on_message_received(self, msg: can.Message) -> None:
+        net = self.network
+        if msg.is_error_frame or msg.is_remote_frame:
+            return
+        if msg.timestamp > net.bus_time:
+            net.bus_time = msg.timestamp
+        net.rx_frames += 1
+        dlc = len(msg.data)
+        net.rx_bits += NOMINAL_BITS[dlc]
+        net.rx_bits_worst += WORST_BITS[dlc]
+        for tap in net.taps:
+            tap(msg)
+        try:
+            net.notify(msg.arbitration_id, msg.data, msg.timestamp)
+        except Exception:  # a callback's bug must not stop reception (canopen does the same)
+            logger.exception("error handling frame 0x%03X", msg.arbitration_id)
+        link = net.link
+        if net.role == "drives":
+            link.drive_rx += 1
+        else:
+            link.master_rx += 1
+        if link.waiting:
+            link.poke()
+
+    def stop(self) -> None:
+        pass
+
+
+class CellNetwork(canopen.Network):
+    """A canopen Network that stamps, counts and taps its frames and injects faults.
+
+    Parameters
+    ----------
+    bus : can.BusABC
+    role : str
+        ``"master"`` or ``"drives"`` (which counters of the link it advances).
+    link : LockstepLink
+    bitrate : int
+        For frame durations [bit/s].
+    simulated : callable () -> bool
+        True while bus time is simulated (lockstep): frames are stamped with bus time that
+        advances by each frame's duration; otherwise with ``time.time()``.
+    """
+
+    NOTIFIER_CYCLE = 0.02  # the receive thread notices a stop within this [s]
+
+    def __init__(self, bus: can.BusABC, role: str, link: LockstepLink, bitrate: int, simulated):
+        super().__init__(bus)
+        self.listeners = [_Receiver(self)]
+        self.role = role
+        self.link = link
+        self.bitrate = bitrate
+        self.simulated = simulated
+        self.bus_time = 0.0       # latest bus time seen or stamped [s]
+        self.floor = 0.0          # frames are not stamped before this bus time [s]
+        self.period = 0.004       # for delayed frames [s]
+        self.taps: list = []      # callables (can.Message) -> None, for tx and rx frames
+        self.tx_frames = self.rx_frames = 0
+        self.tx_bits = self.rx_bits = self.tx_bits_worst = self.rx_bits_worst = 0
+        self.dropped = 0
+        self._held: list[tuple[float, int, bytes]] = []
+
+    def stamp(self, dlc: int) -> float:
+        """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""
+        if not self.simulated():
+            return time.time()
+        start = self.bus_time if self.bus_time > self.floor else self.floor
+        self.bus_time = start + NOMINAL_BITS[dlc] / self.bitrate
+        return self.bus_time
+
+    def send_message(self, can_id: int, data, remote: bool = False) -> None:
+        if not self.bus:
+            raise RuntimeError("Not connected to CAN bus")
+        data = bytes(data)
+        faults = self.link.faults
+        if faults.active:
+            if self._held:
+                self._release_held()
+            if self.role == "drives" and can_id & 0x780 and faults.silent(can_id & 0x7F):
+                self.dropped += 1
+                return
+            verdict = faults.verdict(can_id)
+            if verdict < 0:
+                self.dropped += 1
+                return
+            if verdict > 0:
+                base = max(self.bus_time, self.floor) if self.simulated() else time.time()
+                due = base + verdict * self.period
+                self._held.append((due, can_id, data))
+                return
+        self._transmit(can_id, data, remote)
+
+    def _transmit(self, can_id: int, data: bytes, remote: bool = False) -> None:
+        dlc = len(data)
+        msg = can.Message(timestamp=self.stamp(dlc), arbitration_id=can_id, data=data,
+                          is_extended_id=can_id > 0x7FF, is_remote_frame=remote, is_rx=False,
+                          check=False)
+        with self.send_lock:
+            self.bus.send(msg)
+            self.tx_frames += 1
+            self.tx_bits += NOMINAL_BITS[dlc]
+            self.tx_bits_worst += WORST_BITS[dlc]
+            if self.role == "drives":
+                self.link.drive_tx += 1
+            else:
+                self.link.master_tx += 1
+        for tap in self.taps:
+            tap(msg)
+
+    def _release_held(self) -> None:
+        now = max(self.bus_time, self.floor) if self.simulated() else time.time()
+        due = [h for h in self._held if h[0] <= now]
+        if due:
+            self._held = [h for h in self._held if h[0] > now]
+            for _, can_id, data in due:
+                self._transmit(can_id, data)
+
+    def connect(self) -> "CellNetwork":
+        self.notifier = can.Notifier(self.bus, self.listeners, self.NOTIFIER_CYCLE)
+        return self
+
+    def disconnect(self) -> None:
+        """Stop the receive thread and shut the bus down (idempotent)."""
+        if self.notifier is not None:
+            self.notifier.stop(self.NOTIFIER_SHUTDOWN_TIMEOUT)
+            self.notifier = None
+        if self.bus is not None:
+            self.bus.shutdown()
+            self.bus = None
