@@ -1,0 +1,413 @@
+"""The command handlers of :class:`~controller.runtime.controller.VirtualController`.
+
+One method ``cmd_<name>(session, **args)`` per command of docs/api.md. Arguments arrive already
+validated (``api.validate``); the controller's lock is held. A handler either changes state and
+returns the reply's data, or raises a :class:`~controller.errors.ControllerError` whose text is
+the reply's error, having changed nothing.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from controller.errors import CommandError, JogError, ProgramError, TransitionError
+from controller.language import Interpreter, check_text
+from controller.language.files import read_text, teach_point, write_atomic
+from controller.runtime import alarms as codes
+from controller.runtime.executor import TrajectoryExecutor, rate_limits
+from controller.runtime.jog import ContinuousJog, JogSpec, incremental_path
+from controller.runtime.modes import EnablingState, Mode, ModeRules, check_motion_allowed
+from controller.runtime.program import ProgramRun
+from controller.runtime.states import State
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _program_errors(exc: ProgramError) -> list[dict]:
+    errors = getattr(exc, "errors", None) or [exc]
+    return [e.as_dict() for e in errors]
+
+
+class CommandHandlers:
+    """Mixin: the API commands (see the module docstring)."""
+
+    last_message: str | None = None
+
+    # --- control ----------------------------------------------------------------------------
+
+    def cmd_take_control(self, session, force: bool) -> dict:
+        if self.control is not None and self.control is not session:
+            if not force:
+                raise CommandError(f"take_control: session {self.control.id} holds control; "
+                                   "send force=true to take it over")
+            previous = self.control
+            self.control = None
+            self._control_lost(f"session {session.id} took control from session {previous.id}")
+        self.control = session
+        self.log(f"session {session.id} has control")
+        return {"session": session.id}
+
+    def cmd_release_control(self, session, force: bool) -> dict:
+        if self.control is not session:
+            raise CommandError("release_control: this session does not hold control")
+        self.control = None
+        self._control_lost(f"session {session.id} released control")
+        return {}
+
+    def cmd_get_state(self, session) -> dict:
+        from controller.runtime.snapshot import build_snapshot
+        return build_snapshot(self)
+
+    def cmd_monitor_frames(self, session, on: bool) -> dict:
+        session.monitor_frames = on
+        self._update_frame_listener()
+        return {}
+
+    # --- drives -----------------------------------------------------------------------------
+
+    def cmd_servo_on(self, session) -> dict:
+        state = self.machine.state
+        if state in (State.IDLE, State.HELD, State.JOGGING, State.RUNNING):
+            return {}   # already on
+        self.machine.require(State.SERVO_OFF, action="servo_on")
+        if self.estop_pressed:
+            raise TransitionError("servo_on: the E-stop is pressed: release it and reset first")
+        fb = self._bus_call(self.master.enable)
+        if fb is not None and hasattr(fb, "position"):
+            self._take_feedback(fb)
+        self.q_cmd = np.array(self.master.feedback.position, dtype=float)
+        self.q_prev = self.q_cmd.copy()
+        resumable = self.run is not None and not self.run.finished
+        self.machine.go(State.HELD if resumable else State.IDLE, "servo on: drives enabled")
+        return {}
+
+    def cmd_servo_off(self, session) -> dict:
+        if self.machine.state == State.SERVO_OFF:
+            return {}
+        self.machine.require(State.IDLE, State.HELD, action="servo_off")
+        if self.run is not None and self.run.moving:
+            raise TransitionError("servo_off: the robot is still stopping; wait until it stands")
+        self._bus_call(self.master.disable)
+        self.machine.go(State.SERVO_OFF, "servo off: drives disabled")
+        return {}
+
+    # --- mode, enabling switch, override ------------------------------------------------------
+
+    def cmd_set_mode(self, session, mode: str) -> dict:
+        new = Mode(mode)
+        if new == self.mode:
+            return {}
+        self._stop_motion(f"mode changed from {self.mode} to {new}")
+        self.mode = new
+        if self.run is not None:
+            self.run.set_reduced(ModeRules.of(new).reduced_speed)
+        self.log(f"mode {new}")
+        return {}
+
+    def cmd_enabling(self, session, state: str) -> dict:
+        new = EnablingState(state)
+        was = self.enabling.state
+        self.enabling.set(new, self.time)
+        if new != EnablingState.ENABLED and was == EnablingState.ENABLED:
+            self._enabling_dropped(f"enabling switch {new}")
+        return {}
+
+    def cmd_set_override(self, session, percent: float) -> dict:
+        self.override = percent / 100.0
+        return {}
+
+    # --- jog --------------------------------------------------------------------------------
+
+    def cmd_jog(self, session, frame, axis, direction, mode, step, speed) -> dict:
+        state = self.machine.state
+        if state not in (State.IDLE, State.JOGGING):
+            self.machine.require(State.IDLE, action="jog")
+        check_motion_allowed(self.mode, self.enabling.state, jog=True)
+        spec = JogSpec.from_command(frame, axis, direction, speed)
+        reduced = ModeRules.of(self.mode).reduced_speed
+        if mode == "continuous":
+            if isinstance(self.jog, ContinuousJog) and state == State.JOGGING:
+                if self.jog.spec == spec and not self.jog.stopping:
+                    self.jog.refresh(self.time)
+                    return {}
+                raise JogError(f"jog: still stopping the {self.jog.spec.describe(self.robot)} jog; "
+                               "repeat the command once it stands")
+            if state == State.JOGGING:
+                raise JogError("jog: an incremental jog is moving; wait for it to end or send jog_stop")
+            self.jog = ContinuousJog(self.robot, spec, self.q_cmd, self.time, reduced)
+        else:
+            if state == State.JOGGING:
+                raise JogError("jog: the robot is still jogging; wait until it stands")
+            t, q = incremental_path(self.robot, spec, self.q_cmd, step, self.period, reduced)
+            qd = np.gradient(q, self.period, axis=0) if len(q) > 1 else np.zeros_like(q)
+            rate, accel = rate_limits(qd, self.robot.limits.acceleration, self.robot.limits.jerk)
+            self.jog = TrajectoryExecutor(t, q, None, rate, accel, initial_rate=1.0)
+        self.last_message = None
+        self.machine.go(State.JOGGING, f"jog {spec.describe(self.robot)} ({mode})")
+        return {}
+
+    def cmd_jog_stop(self, session) -> dict:
+        if self.machine.state == State.JOGGING:
+            self._jog_stop("jog_stop")
+        return {}
+
+    def _jog_stop(self, why: str) -> None:
+        if isinstance(self.jog, ContinuousJog):
+            self.jog.stop()
+        elif self.jog is not None:
+            self._jog_halting = True
+
+    def _jog_step(self, now: float, dt: float) -> np.ndarray:
+        jog = self.jog
+        if isinstance(jog, ContinuousJog):
+            q = jog.step(now, dt)
+            if jog.finished:
+                if jog.message:
+                    self.last_message = jog.message
+                    self.alarms.raise_alarm(jog.alarm_code or codes.JOG_JOINT_LIMIT, jog.message, now,
+                                            severity="info")
+                self.jog = None
+                self.machine.go(State.IDLE, "jog stopped")
+            return q
+        halting = getattr(self, "_jog_halting", False)
+        q = jog.step(dt, 0.0 if halting else 1.0)
+        if jog.done or (halting and jog.stopped):
+            self.jog = None
+            self._jog_halting = False
+            self.machine.go(State.IDLE, "incremental jog done" if jog.done else "incremental jog stopped")
+        return q
+
+    # --- teach ------------------------------------------------------------------------------
+
+    def cmd_teach(self, session, program: str, point: str) -> dict:
+        if self.machine.state in (State.RUNNING, State.JOGGING):
+            raise TransitionError(f"teach: the robot is moving ({self.machine.state}); teach at rest")
+        path = self._program_path(program, must_exist=True)
+        q = self.q_cmd if self.feedback.enabled else np.asarray(self.feedback.position, dtype=float)
+        entry = teach_point(path, point, q, self.robot)
+        self.log(f"taught {point} in {path.name}: {entry}")
+        return {"entry": entry, "path": str(path)}
+
+    # --- program files ----------------------------------------------------------------------
+
+    def _program_path(self, name: str, must_exist: bool):
+        if not _NAME.match(name):
+            raise CommandError(f"program name {name!r} is not valid: use letters, digits and _, "
+                               "starting with a letter (no folders, no .prg)")
+        path = self.library.path(name) or (self.programs_dir / f"{name}.prg")
+        if must_exist and not path.exists():
+            known = ", ".join(self.library.names()) or "none"
+            raise CommandError(f"no program {name!r} in {self.programs_dir} (programs: {known})")
+        return path
+
+    def cmd_list_programs(self, session) -> dict:
+        return {"programs": self.library.names()}
+
+    def cmd_read_program(self, session, program: str) -> dict:
+        path = self._program_path(program, must_exist=True)
+        return {"text": read_text(path), "path": str(path)}
+
+    def cmd_save_program(self, session, program: str, text: str) -> dict:
+        path = self._program_path(program, must_exist=False)
+        if self.run is not None and self.program_name == program and not self.run.finished:
+            raise TransitionError(f"save_program: {program} is running or held; stop it first")
+        self.programs_dir.mkdir(parents=True, exist_ok=True)
+        write_atomic(path, text)
+        _, errors = check_text(text, str(path), self.robot, self.library)
+        return {"path": str(path), "errors": [e.as_dict() for e in errors]}
+
+    def cmd_check_program(self, session, program: str | None, text: str | None) -> dict:
+        if program is not None:
+            path = self._program_path(program, must_exist=True)
+            text, file = read_text(path), str(path)
+        else:
+            file = "<text>"
+        _, errors = check_text(text, file, self.robot, self.library)
+        return {"errors": [e.as_dict() for e in errors]}
+
+    def cmd_load_program(self, session, program: str) -> dict:
+        if self.machine.state in (State.RUNNING, State.HELD) or (self.run is not None and not self.run.finished):
+            raise TransitionError("load_program: a program is running or held; stop it first")
+        self._program_path(program, must_exist=True)
+        try:
+            prog = self.library.load(program)
+        except ProgramError as exc:
+            render = exc.render() if hasattr(exc, "render") else str(exc)
+            raise CommandError(f"load_program: {program} has errors; fix them first:\n{render}") from None
+        self.program, self.program_name, self.run = prog, program, None
+        self.program_state = "ready"
+        self.log(f"program {program} loaded")
+        return {"program": program}
+
+    # --- program execution ------------------------------------------------------------------
+
+    def _new_run(self, step_mode: bool, from_line: int | None) -> None:
+        if self.program is None:
+            raise CommandError("no program loaded: send load_program first")
+        try:
+            interp = Interpreter(self.program, self.robot, self.library, start_line=from_line)
+        except ProgramError as exc:
+            raise CommandError(f"cannot start {self.program_name} at line {from_line}: {exc}") from None
+        self.run = ProgramRun(interp, self.planner, self.robot, self.io, self.q_cmd,
+                              ModeRules.of(self.mode).reduced_speed, self._submit,
+                              step_mode=step_mode, approach=from_line is not None)
+        self.run.interrupted = False
+
+    def cmd_run(self, session, from_line: int | None) -> dict:
+        self.machine.require(State.IDLE, action="run")
+        check_motion_allowed(self.mode, self.enabling.state, jog=False)
+        self._new_run(False, from_line)
+        self.program_state = "running"
+        where = f" from line {from_line}" if from_line else ""
+        self.machine.go(State.RUNNING, f"run {self.program_name}{where}")
+        return {}
+
+    def cmd_step(self, session) -> dict:
+        self.machine.require(State.IDLE, State.HELD, action="step")
+        check_motion_allowed(self.mode, self.enabling.state, jog=False)
+        if self.machine.state == State.IDLE:
+            self._new_run(True, None)
+        else:
+            self._resume_prepare()
+            self.run.step_mode = True
+        self.run.step_done = False
+        self.run.held = False
+        self.program_state = "stepping"
+        self.machine.go(State.RUNNING, f"step {self.program_name} line {self.run.line}")
+        return {}
+
+    def cmd_hold(self, session) -> dict:
+        if self.machine.state == State.HELD:
+            return {}
+        self.machine.require(State.RUNNING, action="hold")
+        self.run.held = True
+        self.program_state = "held"
+        self.machine.go(State.HELD, "hold")
+        return {}
+
+    def _resume_prepare(self) -> None:
+        run = self.run
+        if getattr(run, "interrupted", False):
+            run.approach_to(np.asarray(self.feedback.position, dtype=float))
+            run.interrupted = False
+
+    def cmd_continue(self, session) -> dict:
+        self.machine.require(State.HELD, action="continue")
+        check_motion_allowed(self.mode, self.enabling.state, jog=False)
+        self._resume_prepare()
+        self.run.held = False
+        self.run.step_mode = False
+        self.run.step_done = False
+        self.program_state = "running"
+        self.machine.go(State.RUNNING, "continue")
+        return {}
+
+    def cmd_stop(self, session) -> dict:
+        state = self.machine.state
+        if state not in (State.RUNNING, State.HELD):
+            if self.run is not None and state in (State.SERVO_OFF, State.FAULT, State.ESTOP):
+                self.run = None            # an interrupted program is dropped
+                self.program_state = "stopped"
+                return {}
+            self.machine.require(State.RUNNING, State.HELD, action="stop")
+        self.run.aborting = True
+        self.program_state = "stopping"
+        self.log("stop: program aborted, stopping on the path")
+        return {}
+
+    def _after_run_tick(self) -> None:
+        """Program bookkeeping after the loop ticked the run (state changes it implies)."""
+        run = self.run
+        state = self.machine.state
+        if run.error is not None:
+            err = run.error
+            text = err.render() if hasattr(err, "render") else str(err)
+            self.alarms.raise_alarm(codes.PROGRAM_ERROR, f"{self.program_name}: {text}", self.time,
+                                    severity="warning")
+            self.last_message = text
+            run.error = None
+            run.finished = True
+        if run.aborting and run.current is None and not run.moving:
+            self.run = None
+            self.program_state = "stopped"
+            self.machine.go(State.IDLE, "program stopped")
+        elif run.finished and run.current is None:
+            self.program_state = "done" if self.program_state != "error" else "error"
+            self.machine.go(State.IDLE, f"program {self.program_name} ended")
+        elif state == State.RUNNING and run.step_mode and run.step_done:
+            run.held = True
+            self.program_state = "held"
+            self.machine.go(State.HELD, f"step done (next: line {run.line})")
+
+    # --- E-stop, faults, alarms ---------------------------------------------------------------
+
+    def cmd_estop(self, session, pressed: bool) -> dict:
+        if pressed:
+            self.estop_pressed = True
+            if self.machine.state != State.ESTOP:
+                self._interrupt_motion()
+                self._bus_call(self.master.quick_stop)
+                self.alarms.raise_alarm(codes.ESTOP, "E-stop pressed: quick stop on every drive", self.time)
+                self.machine.go(State.ESTOP, "E-stop pressed")
+        else:
+            self.estop_pressed = False
+            self.log("E-stop released: reset to clear it")
+        return {}
+
+    def cmd_reset(self, session) -> dict:
+        state = self.machine.state
+        if state == State.ESTOP and self.estop_pressed:
+            raise TransitionError("reset: the E-stop is still pressed: release it first")
+        if state in (State.FAULT, State.ESTOP):
+            self.master.faults.clear()
+            fb = self._bus_call(self.master.fault_reset)
+            if fb is not None and hasattr(fb, "position"):
+                self._take_feedback(fb)
+            self._bus_call(self.master.disable)
+            self.q_cmd = np.array(self.master.feedback.position, dtype=float)
+            self.q_prev = self.q_cmd.copy()
+            self.alarms.reset(self.time)
+            self.machine.go(State.SERVO_OFF, f"reset after {state}")
+        else:
+            self.alarms.reset(self.time)
+        self.last_message = None
+        return {}
+
+    def cmd_ack_alarm(self, session, id: int) -> dict:
+        try:
+            self.alarms.acknowledge(id, self.time)
+        except KeyError:
+            raise CommandError(f"ack_alarm: no alarm with id {id}") from None
+        return {}
+
+    def cmd_set_input(self, session, index: int, value: bool) -> dict:
+        self.io.set_input(index, value)
+        return {}
+
+    def cmd_inject_fault(self, session, axis: int, kind: str) -> dict:
+        self.master.faults.inject(axis, kind)
+        self.log(f"fault injected: {kind} on axis {axis}")
+        return {}
+
+    # --- frame monitor ----------------------------------------------------------------------
+
+    def _update_frame_listener(self) -> None:
+        want = any(s.monitor_frames for s in self.sessions)
+        if want and self._frame_listener is None:
+            import can
+
+            controller = self
+
+            class _Frames(can.Listener):
+                def on_message_received(self, msg):
+                    if len(controller._frames) < 5000:
+                        controller._frames.append({"t": round(msg.timestamp, 6), "id": msg.arbitration_id,
+                                                   "data": msg.data.hex(), "dir": "rx" if msg.is_rx else "tx"})
+
+            self._frame_listener = _Frames()
+            self.master.add_listener(self._frame_listener)
+        elif not want and self._frame_listener is not None:
+            self.master.remove_listener(self._frame_listener)
+            self._frame_listener = None

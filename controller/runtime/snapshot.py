@@ -1,0 +1,61 @@
+"""The ``state`` snapshot (docs/api.md): the one place where the cabinet's SI values become the
+units people see (mm, degrees, mm/s, deg/s, %)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from controller.motion.rotations import matrix_to_pose
+
+_DEG = 180.0 / math.pi
+
+
+def _r(x: float, nd: int = 4) -> float:
+    return round(float(x), nd)
+
+
+def build_snapshot(c) -> dict:
+    """The snapshot of controller ``c`` (call with its lock held)."""
+    fb = c.feedback
+    q = np.asarray(fb.position, dtype=float)
+    qd = np.asarray(fb.velocity, dtype=float)
+    T = c.robot.fk(q)
+    pose = matrix_to_pose(T)
+    v_tcp = (c.robot.jacobian(q) @ qd)[:3]
+    run = c.run
+    rated = np.array([j.drive.rated_torque for j in c.robot.joints], dtype=float) \
+        if hasattr(c.robot.joints[0], "drive") else np.ones(6)
+    torque_pct = np.asarray(fb.torque, dtype=float) / rated * 100.0
+    drives = [{"axis": i + 1, "state": fb.state[i].replace(" ", "_"), "statusword": int(fb.statusword[i]),
+               "following_error": _r(fb.following_error[i] * _DEG, 5), "torque": _r(torque_pct[i], 2)}
+              for i in range(6)]
+    stats = c.master.statistics()
+    bus = {"load": _r(stats.load, 4), "frames_per_s": _r(stats.frames_per_s, 1),
+           "late_cycles": int(stats.late_cycles), "cycles": int(stats.cycles),
+           "jitter_p99_ms": _r(stats.jitter_p99 * 1e3, 3), "missing_tpdos": int(stats.missing_tpdos)}
+    return {
+        "time": _r(c.time, 4),
+        "state": c.machine.state.value,
+        "mode": c.mode.value,
+        "override": _r(c.override * 100.0, 2),
+        "servo": bool(fb.enabled),
+        "enabling": c.enabling.state.value,
+        "estop": bool(c.estop_pressed),
+        "program": c.program_name,
+        "line": int(run.line) if run is not None else 0,
+        "program_state": c.program_state,
+        "waiting_for": run.waiting_for if run is not None else None,
+        "joints": [_r(v * _DEG) for v in q],
+        "joint_velocities": [_r(v * _DEG) for v in qd],
+        "pose": [_r(v * 1e3) for v in pose[:3]] + [_r(v * _DEG) for v in pose[3:]],
+        "tcp_speed": _r(float(np.linalg.norm(v_tcp)) * 1e3, 3),
+        "inputs": list(c.io.inputs),
+        "outputs": list(c.io.outputs),
+        "alarms": c.alarms.snapshot(),
+        "drives": drives,
+        "bus": bus,
+        "control": c.control.id if c.control is not None else None,
+        "message": c.last_message,
+    }

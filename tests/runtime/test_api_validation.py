@@ -1,0 +1,69 @@
+"""Command validation and the wire format, without a cabinet behind them."""
+
+import pytest
+
+from controller.errors import CommandError
+from controller.runtime.api import COMMANDS, Reply, validate
+from controller.runtime.server import parse_request
+
+
+def test_every_documented_command_is_known():
+    documented = {
+        "take_control", "release_control", "get_state", "servo_on", "servo_off", "set_mode",
+        "enabling", "jog", "jog_stop", "teach", "list_programs", "read_program", "save_program",
+        "check_program", "load_program", "run", "step", "hold", "continue", "stop", "set_override",
+        "estop", "reset", "ack_alarm", "set_input", "inject_fault", "monitor_frames",
+    }
+    assert set(COMMANDS) == documented
+    readonly = {n for n, s in COMMANDS.items() if not s.needs_control}
+    assert {"get_state", "list_programs", "read_program"} <= readonly
+    assert "jog" not in readonly and "estop" not in readonly
+
+
+def test_defaults_are_filled_in():
+    _, args = validate("jog", {"frame": "joint", "axis": 2, "direction": -1})
+    assert args == {"frame": "joint", "axis": 2, "direction": -1, "mode": "continuous",
+                    "step": None, "speed": 100.0}
+    _, args = validate("set_override", {"percent": 50})
+    assert args == {"percent": 50.0}
+
+
+@pytest.mark.parametrize("cmd,args,message", [
+    ("fly", {}, "unknown command 'fly'"),
+    (None, {}, "'cmd' must be a command name"),
+    ("jog", {"frame": "joint", "axis": 7, "direction": 1}, "frame 'joint' needs axis 1..6"),
+    ("jog", {"frame": "world", "axis": 3, "direction": 1}, "needs axis one of x, y, z"),
+    ("jog", {"frame": "joint", "axis": 1, "direction": 2}, "'direction' must be +1 or -1"),
+    ("jog", {"frame": "joint", "axis": 1, "direction": 1, "mode": "incremental"}, "needs 'step'"),
+    ("jog", {"frame": "joint", "axis": 1, "direction": 1, "step": 20}, "within 0.01..10"),
+    ("jog", {"frame": "joint", "axis": 1}, "missing argument 'direction'"),
+    ("jog", {"frame": "elbow", "axis": 1, "direction": 1}, "must be one of 'joint', 'world', 'tool'"),
+    ("set_override", {"percent": 0}, "within 1..100"),
+    ("set_override", {"percent": "fast"}, "must be float"),
+    ("set_input", {"index": 1, "value": 1}, "'value' must be bool"),
+    ("set_input", {"index": True, "value": True}, "'index' must be int"),
+    ("estop", {"pressed": True, "hard": True}, "unknown argument(s) 'hard'"),
+    ("run", [], "'args' must be an object"),
+    ("check_program", {}, "exactly one of 'program'"),
+    ("inject_fault", {"axis": 1, "kind": "meteor"}, "must be one of 'following_error'"),
+])
+def test_bad_commands_say_what_is_wrong(cmd, args, message):
+    with pytest.raises(CommandError) as err:
+        validate(cmd, args)
+    assert message in str(err.value)
+
+
+def test_wire_requests():
+    assert parse_request(b'{"id": 3, "cmd": "get_state"}') == (3, "get_state", {}, None)
+    rid, _, _, error = parse_request(b'{"id": 4, "cmd": "jog", "args": {}, "x": 1}')
+    assert rid == 4 and "unknown request field(s) 'x'" in error
+    assert "malformed JSON at line 1 column" in parse_request(b'{"id": 1, "cmd": ')[3]
+    assert "must be a JSON object" in parse_request(b"[1, 2]")[3]
+    assert "has no 'cmd'" in parse_request(b'{"id": 9}')[3]
+    assert parse_request(b'{"id": 9}')[0] == 9
+    assert "not UTF-8" in parse_request(b'{"id": "\xff"}')[3]
+
+
+def test_reply_wire_form():
+    assert Reply.success({"a": 1}).to_wire(5) == {"id": 5, "ok": True, "data": {"a": 1}}
+    assert Reply.failure("no").to_wire(None) == {"id": None, "ok": False, "error": "no"}
