@@ -18,6 +18,7 @@ import numpy as np
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
 from controller.language.checker import check_program
+from controller.language.lexer import split_lines_keepends
 from controller.language.parser import KEYWORDS, parse_program
 from controller.language.points import Reach, matrix_to_cart
 
@@ -139,7 +140,7 @@ def set_point_line(text: str, name: str, entry: str, file: str = "<program>") ->
         raise ProgramError(f"'{name}' cannot name a point: use letters, digits and _, starting "
                            "with a letter, and no keyword", file, 1, 1)
     program, _ = parse_program(text, file)
-    lines = text.splitlines(keepends=True)
+    lines = split_lines_keepends(text)
     newline = "\r\n" if "\r\n" in text else "\n"
     pdef = program.points.get(name.upper())
     if pdef is not None:

@@ -55,9 +55,34 @@ class Token:
         return self.column + len(self.text)
 
 
+_BREAK = re.compile(r"\r\n|\r|\n")
+
+
 def split_lines(text: str) -> list[str]:
-    """The lines of ``text`` without their line breaks (``\\n``, ``\\r\\n`` or ``\\r``)."""
-    return text.splitlines() if text else []
+    """The lines of ``text`` without their line breaks.
+
+    Only ``\\n``, ``\\r\\n`` and ``\\r`` break lines (as in every editor), not the other
+    characters ``str.splitlines`` knows, so line numbers agree with what people see.
+    """
+    if not text:
+        return []
+    lines = _BREAK.split(text)
+    if lines[-1] == "":
+        lines.pop()
+    return lines
+
+
+def split_lines_keepends(text: str) -> list[str]:
+    """Like :func:`split_lines`, each line with its line break (the last may have none)."""
+    if not text:
+        return []
+    out, start = [], 0
+    for m in _BREAK.finditer(text):
+        out.append(text[start:m.end()])
+        start = m.end()
+    if start < len(text):
+        out.append(text[start:])
+    return out
 
 
 def tokenize_line(source: str, line_no: int, file: str,

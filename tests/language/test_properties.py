@@ -1,0 +1,136 @@
+"""Property tests: whatever the text, the parser and checker answer with ProgramErrors that
+point into it, never with another exception; the text survives unchanged."""
+
+from pathlib import Path
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from controller.errors import ProgramError
+from controller.language import Interpreter, ProgramLibrary, check_text
+from controller.language.interpreter import dry_run
+from controller.language.lexer import split_lines
+from controller.robot import load_robot
+
+PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
+SHIPPED = {p.stem: p.read_text(encoding="utf-8") for p in sorted(PROGRAMS.glob("*.prg"))}
+ROBOT = load_robot("sr4c")
+LIBRARY = ProgramLibrary(PROGRAMS, ROBOT)
+
+WORDS = ["PROGRAM", "END", "POINTS", "MOVJ", "MOVL", "MOVC", "MOVS", "SET", "WAIT", "SPEED",
+         "TOOL", "FRAME", "CALL", "VAR", "IF", "THEN", "ELSE", "ENDIF", "WHILE", "ENDWHILE",
+         "FOR", "TO", "STEP", "ENDFOR", "LOOP", "ENDLOOP", "AND", "OR", "NOT", "MOD", "ON", "OFF",
+         "DI", "DO", "TIMEOUT", "TIMEDOUT", "OFFS", "CART", "JOINT", "CONF", "FINE", "V", "VJ",
+         "Z", "ACC", "MODE", "CONTROL", "P1", "P2", "HOME", "n", "i", "pick_place", "GRIP",
+         "TOOL0", "WORLD", "ABS", "SQRT", "ROUND", "MIN", "FUN", "BDF"]
+PUNCT = ["=", "(", ")", "[", "]", ",", "+", "-", "*", "/", "<", ">", "<=", ">=", "<>", ";", "%"]
+NUMBERS = ["0", "1", "16", "17", "-5", "420", "715", "0.5", "1e3", "1e999", "100mm/s", "20%",
+           "5mm", "0.5s", "250ms", "2sec", "3m/s", ".5", "9" * 30]
+TOKEN = st.one_of(st.sampled_from(WORDS), st.sampled_from(PUNCT), st.sampled_from(NUMBERS),
+                  st.text(alphabet="abcXYZ_09#$@\t\u00e9\u2028\x85", min_size=1, max_size=3))
+LINE = st.lists(TOKEN, max_size=10).map(" ".join)
+BREAK = st.sampled_from(["\n", "\r\n", "\r"])
+
+
+@st.composite
+def programs(draw):
+    """Text shaped like a program (PROGRAM ... END POINTS ...) with random lines inside."""
+    body = draw(st.lists(LINE, max_size=12))
+    points = draw(st.lists(LINE, max_size=4))
+    parts = ([draw(st.sampled_from(["PROGRAM t", "PROGRAM", "program T", ""]))] + body
+             + [draw(st.sampled_from(["END", "", "ENDIF"]))]
+             + (["POINTS"] + points if draw(st.booleans()) else []))
+    brk = draw(BREAK)
+    return brk.join(parts) + draw(st.sampled_from(["", brk]))
+
+
+@st.composite
+def mutated(draw):
+    """A shipped program with a few random edits: characters, tokens or whole lines."""
+    name = draw(st.sampled_from(sorted(SHIPPED)))
+    text = SHIPPED[name]
+    for _ in range(draw(st.integers(1, 4))):
+        kind = draw(st.sampled_from(["delete", "insert", "line_drop", "line_dup", "swap", "token"]))
+        lines = text.split("\n")
+        if kind in ("delete", "insert") and text:
+            i = draw(st.integers(0, len(text) - 1))
+            j = min(len(text), i + draw(st.integers(1, 6)))
+            insert = draw(TOKEN) if kind == "insert" else ""
+            text = text[:i] + insert + text[j:]
+        elif kind == "line_drop" and len(lines) > 1:
+            del lines[draw(st.integers(0, len(lines) - 1))]
+            text = "\n".join(lines)
+        elif kind == "line_dup":
+            i = draw(st.integers(0, len(lines) - 1))
+            lines.insert(i, lines[i])
+            text = "\n".join(lines)
+        elif kind == "swap" and len(lines) > 1:
+            i, j = draw(st.integers(0, len(lines) - 1)), draw(st.integers(0, len(lines) - 1))
+            lines[i], lines[j] = lines[j], lines[i]
+            text = "\n".join(lines)
+        elif kind == "token":
+            i = draw(st.integers(0, len(lines) - 1))
+            words = lines[i].split(" ")
+            words[draw(st.integers(0, len(words) - 1))] = draw(TOKEN)
+            lines[i] = " ".join(words)
+            text = "\n".join(lines)
+    return name, text
+
+
+def assert_errors_point_into(text: str, errors: list[ProgramError], file: str = "t.prg") -> None:
+    lines = split_lines(text)
+    for e in errors:
+        assert isinstance(e, ProgramError)
+        assert e.file == file
+        if not lines:
+            assert (e.line, e.column) == (1, 1)
+            continue
+        assert 1 <= e.line <= len(lines), e
+        assert 1 <= e.column <= len(lines[e.line - 1]) + 1, e
+        assert e.source_line == lines[e.line - 1]
+        assert str(e).startswith(f"{file}:{e.line}:{e.column}: ")
+
+
+def check_and_run(text: str, file: str = "t.prg") -> None:
+    program, errors = check_text(text, file, ROBOT, LIBRARY)
+    assert program.source == text                       # nothing of the text is lost
+    assert_errors_point_into(text, errors, file)
+    if not errors:
+        # A clean program runs without any exception but ProgramError.
+        try:
+            dry_run(Interpreter(program, ROBOT, LIBRARY, step_limit=2000), max_actions=300)
+        except ProgramError as exc:
+            assert exc.line >= 1 and exc.column >= 1
+
+
+FAST = settings(max_examples=150, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+@FAST
+@given(st.text(max_size=200))
+def test_any_text_gives_only_program_errors(text):
+    check_and_run(text)
+
+
+@FAST
+@given(programs())
+def test_program_shaped_text_gives_only_program_errors(text):
+    check_and_run(text)
+
+
+@FAST
+@given(mutated())
+def test_mutated_programs_give_only_program_errors(named):
+    name, text = named
+    check_and_run(text, f"{name}.prg")
+
+
+def test_deep_nesting_is_an_error_not_a_crash():
+    text = "PROGRAM t\n  VAR n = " + "(" * 5000 + "1" + ")" * 5000 + "\n" + \
+        "  IF ON THEN\n" * 200 + "  ENDIF\n" * 200 + "END\n"
+    _, errors = check_text(text, "t.prg", ROBOT)
+    assert_errors_point_into(text, errors)
+    messages = {e.message.split(":")[0] for e in errors}
+    assert "expression nested deeper than 64 levels" in messages
+    assert "blocks nested deeper than 32" in messages
