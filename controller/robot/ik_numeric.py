@@ -38,7 +38,7 @@ class NumericIKResult:
 
 
 def solve_dls(arm: "PinocchioArm", target: np.ndarray, q0: np.ndarray, *, frame_id: int | None = None,
-              tol: float = 1e-12, max_iter: int = 100, damping: float = 1e-10,
+              tol: float = 1e-12, max_iter: int = 100, damping: float = 1e-12,
               max_step: float = 0.5) -> NumericIKResult:
     """Damped least-squares IK of one frame of a Pinocchio model.
 
@@ -56,7 +56,8 @@ def solve_dls(arm: "PinocchioArm", target: np.ndarray, q0: np.ndarray, *, frame_
         Convergence threshold on the log error's norm.
     max_iter : int
     damping : float
-        Levenberg damping added to ``J J^T`` (grows with the error, to cross singularities).
+        Floor of the Levenberg damping ``lambda = damping + |e|^2`` added to ``J J^T``: large
+        far from the solution (robust near singularities), vanishing near it (fast finish).
     max_step : float
         Largest joint step per iteration [rad].
     """
@@ -79,7 +80,7 @@ def solve_dls(arm: "PinocchioArm", target: np.ndarray, q0: np.ndarray, *, frame_
             break
         J = pin.computeFrameJacobian(model, data, q, fid, pin.ReferenceFrame.LOCAL)
         J = -pin.Jlog6(iMd.inverse()) @ J
-        lam = damping * (1.0 + err_norm ** 2)
+        lam = damping + err_norm ** 2
         v = -J.T @ np.linalg.solve(J @ J.T + lam * np.eye(6), err)
         step = float(np.max(np.abs(v)))
         if step > max_step:

@@ -74,11 +74,9 @@ class IKCandidates:
     def solutions(self, i: int = 0) -> np.ndarray:
         """The valid solutions of pose ``i``, (K, 6), duplicates (within 1e-9 rad) removed."""
         q = self.q[i][self.valid[i]]
-        keep: list[np.ndarray] = []
-        for row in q:
-            if not any(np.max(np.abs(row - k)) <= 1e-9 for k in keep):
-                keep.append(row)
-        return np.array(keep).reshape(-1, 6)
+        same = np.abs(q[:, None, :] - q[None, :, :]).max(axis=2) <= 1e-9
+        earlier = np.tril(same, k=-1).any(axis=1)  # equals a row listed before it
+        return q[~earlier]
 
 
 def expand_turns(branches: BranchSolutions, turns: TurnTable, lower: np.ndarray,

@@ -166,83 +166,114 @@ class SphericalWristArm:
         T = base2flange
         n = T.shape[0]
         ref = _ref_array(q_ref, n)  # (N, 8, 6), read only where an angle is undefined
+        off, ctr = self.offset, self.centers
         R = T[:, :3, :3]
         # Wrist centre: back from the flange along its z axis (a6 = alpha6 = 0).
-        w = T[:, :3, 3] - self.d6 * R[:, :, 2]
-        wx, wy, wz = w[:, 0], w[:, 1], w[:, 2]
+        wx = T[:, 0, 3] - self.d6 * R[:, 0, 2]
+        wy = T[:, 1, 3] - self.d6 * R[:, 1, 2]
+        wz = T[:, 2, 3] - self.d6 * R[:, 2, 2]
         rho = np.hypot(wx, wy)
 
-        # Joint 1: (N, 2) for front/back.
-        t1_front = np.arctan2(wy, wx)
-        t1 = np.stack([t1_front, t1_front + np.pi], axis=1)
+        # Joint 1, (N, 2) for front / back; the back is the front turned by pi.
+        t1f = np.arctan2(wy, wx)
+        t1 = np.empty((n, 2))
+        t1[:, 0] = t1f
+        t1[:, 1] = np.where(t1f < 0, t1f + np.pi, t1f - np.pi)
+        c1 = np.empty((n, 2))
+        s1 = np.empty((n, 2))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c1[:, 0] = wx / rho
+            s1[:, 0] = wy / rho
         on_axis = rho < EXACT_EPS
+        if on_axis.any():  # wrist centre on joint 1's axis: joint 1 keeps its reference
+            t1[on_axis] = ref[on_axis][:, [0, 4], 0] + off[0]
+            c1[on_axis, 0] = np.cos(t1[on_axis, 0])
+            s1[on_axis, 0] = np.sin(t1[on_axis, 0])
+        c1[:, 1] = -c1[:, 0]
+        s1[:, 1] = -s1[:, 0]
         if on_axis.any():
-            t1[on_axis] = ref[on_axis][:, [0, 4], 0] + self.offset[0]
-        r = np.stack([rho - self.a1, -rho - self.a1], axis=1)  # (N, 2)
+            c1[on_axis, 1] = np.cos(t1[on_axis, 1])
+            s1[on_axis, 1] = np.sin(t1[on_axis, 1])
+        r = c1 * wx[:, None] + s1 * wy[:, None] - self.a1  # (N, 2) along joint 1's x
         h = (wz - self.d1)[:, None]
 
-        # Elbow: the planar 2R arm a2, L3 (the forearm seen from the elbow).
+        # Elbow: the planar 2R arm a2, L3 (the forearm seen from the elbow). With the interior
+        # angle +-a, theta3 = psi +- a and theta2 = atan2(h, r) -+ b.
         L3 = np.hypot(self.a3, self.d4)
         psi = np.arctan2(self.d4, self.a3)
-        D = (r * r + h * h - self.a2 ** 2 - L3 ** 2) / (2 * self.a2 * L3)  # (N, 2)
+        D = (r * r + h * h - self.a2 ** 2 - L3 ** 2) / (2 * self.a2 * L3)
         reach = np.abs(D) <= 1 + REACH_TOL
         Dc = np.clip(D, -1.0, 1.0)
         sin_abs = np.sqrt(1.0 - Dc * Dc)
-        # Interior angle sign per (shoulder, elbow): "up" is theta3' < 0 in front, > 0 at the back.
+        a = np.arctan2(sin_abs, Dc)
+        b = np.arctan2(L3 * sin_abs, self.a2 + L3 * Dc)
+        gamma = np.arctan2(h, r)
+        # Interior angle sign per (shoulder, elbow): "up" is -a in front, +a at the back.
         sign = np.array([[-1.0, 1.0], [1.0, -1.0]])
-        s3p = sign[None] * sin_abs[:, :, None]  # (N, 2, 2)
-        c3p = Dc[:, :, None]
-        t3 = np.arctan2(s3p, c3p) + psi
-        t2 = np.arctan2(h, r)[:, :, None] - np.arctan2(L3 * s3p, self.a2 + L3 * c3p)
-
-        # Wrist: R36 = R03^T R06 with R03 = Rz(t1) Rx(90) Rz(t23) Rx(90).
-        c1 = np.cos(t1)[:, :, None]
-        s1 = np.sin(t1)[:, :, None]
-        t23 = t2 + t3
+        t3 = psi + sign * a[:, :, None]  # (N, 2, 2)
+        t2 = gamma[:, :, None] - sign * b[:, :, None]
+        t23 = (gamma + psi)[:, :, None] + sign * (a - b)[:, :, None]
         c23, s23 = np.cos(t23), np.sin(t23)
-        x3 = (c1 * c23, s1 * c23, s23)
-        y3 = (s1, -c1, 0.0)
-        z3 = (c1 * s23, s1 * s23, -c23)
-        col0 = [R[:, k, 0][:, None, None] for k in range(3)]
-        col2 = [R[:, k, 2][:, None, None] for k in range(3)]
 
-        def dot(u, v):
-            return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
-
-        r11, r21, r31 = dot(x3, col0), dot(y3, col0), dot(z3, col0)
-        r13, r23, r33 = dot(x3, col2), dot(y3, col2), dot(z3, col2)
-        s5 = np.hypot(r13, r23)  # (N, 2, 2)
-        t5_0 = np.arctan2(s5, r33)
-        # (N, 2, 2, 2): last axis is the wrist flip.
-        t5 = np.stack([t5_0, -t5_0], axis=-1)
-        t4 = np.arctan2(r23, r13)[..., None] + np.array([0.0, np.pi])
-        degenerate = s5 < EXACT_EPS
-        if degenerate.any():
-            t4[degenerate] = ref[:, :, 3].reshape(n, 2, 2, 2)[degenerate] + self.offset[3]
-        c4, s4 = np.cos(t4), np.sin(t4)
-        c5, sn5 = np.cos(t5), np.sin(t5)
-        r11, r21, r31 = r11[..., None], r21[..., None], r31[..., None]
-        # Joint 6 from the residual rotation Rz(t6) = (Rz4 Rx(-90) Rz5 Rx(90))^T R36: exact FK
-        # for whatever t4 was chosen.
-        t6 = np.arctan2(-s4 * r11 + c4 * r21, c4 * c5 * r11 + s4 * c5 * r21 - sn5 * r31)
+        # Wrist: R36 = R03^T R06, R03 = Rz(t1) Rx(90) Rz(t23) Rx(90), columns x3, y3, z3 =
+        # (c1 c23, s1 c23, s23), (s1, -c1, 0), (c1 s23, s1 s23, -c23).
+        u0 = (c1 * R[:, 0, 0, None] + s1 * R[:, 1, 0, None])[:, :, None]
+        u2 = (c1 * R[:, 0, 2, None] + s1 * R[:, 1, 2, None])[:, :, None]
+        R20 = R[:, 2, 0, None, None]
+        R22 = R[:, 2, 2, None, None]
+        r11 = c23 * u0 + s23 * R20
+        r31 = s23 * u0 - c23 * R20
+        r13 = c23 * u2 + s23 * R22
+        r33 = s23 * u2 - c23 * R22
+        r21 = (s1 * R[:, 0, 0, None] - c1 * R[:, 1, 0, None])[:, :, None]
+        r23 = (s1 * R[:, 0, 2, None] - c1 * R[:, 1, 2, None])[:, :, None]
+        s5 = np.hypot(r13, r23)  # (N, 2, 2), = |sin theta5|
+        t5 = np.arctan2(s5, r33)
+        t4 = np.arctan2(r23, r13)
+        # Joint 6 from the residual Rz(t6) = (Rz4 Rx(-90) Rz5 Rx(90))^T R36 with
+        # (c4, s4) = (r13, r23) / s5 and (c5, s5) = (r33, s5), both arguments scaled by s5 > 0.
+        t6 = np.arctan2(r13 * r21 - r23 * r11, r33 * (r13 * r11 + r23 * r21) - s5 * s5 * r31)
 
         shape = (n, 2, 2, 2)
-        off, ctr = self.offset, self.centers
         out = np.empty(shape + (6,))
         out[..., 0] = _wrap(t1 - off[0], ctr[0])[:, :, None, None]
         out[..., 1] = _wrap(t2 - off[1], ctr[1])[..., None]
         out[..., 2] = _wrap(t3 - off[2], ctr[2])[..., None]
-        out[..., 3] = _wrap(t4 - off[3], ctr[3])
-        out[..., 4] = _wrap(t5 - off[4], ctr[4])
-        out[..., 5] = _wrap(t6 - off[5], ctr[5])
+        for j, angle, flip in ((3, t4, np.pi), (4, t5, None), (5, t6, np.pi)):
+            base = _wrap(angle - off[j], ctr[j])
+            out[..., 0, j] = base
+            if flip is None:  # theta5 -> -theta5
+                out[..., 1, j] = _wrap(-angle - off[j], ctr[j])
+            else:  # theta -> theta + pi, still inside the window
+                out[..., 1, j] = np.where(base < ctr[j], base + np.pi, base - np.pi)
+        degenerate = s5 < EXACT_EPS
+        if degenerate.any():
+            self._fill_wrist_singular(out, degenerate, ref, r11, np.broadcast_to(r21, r11.shape), r31, t5)
         q = out.reshape(n, N_BRANCHES, 6)
 
-        reachable = np.broadcast_to(reach[:, :, None, None], shape).reshape(n, N_BRANCHES)
-        wrist = np.broadcast_to((s5 < wrist_tol)[..., None], shape).reshape(n, N_BRANCHES)
-        elbow = np.broadcast_to((sin_abs < elbow_tol)[:, :, None, None], shape).reshape(n, N_BRANCHES)
-        shoulder = np.broadcast_to((rho < shoulder_tol)[:, None], (n, N_BRANCHES))
-        return BranchSolutions(q=q, reachable=reachable.copy(), singular_wrist=wrist.copy(),
-                               singular_elbow=elbow.copy(), singular_shoulder=shoulder.copy())
+        def per_branch(mask, axes):
+            return np.broadcast_to(np.expand_dims(mask, axes), shape).reshape(n, N_BRANCHES)
+
+        return BranchSolutions(q=q, reachable=per_branch(reach, (2, 3)),
+                               singular_wrist=per_branch(s5 < wrist_tol, 3),
+                               singular_elbow=per_branch(sin_abs < elbow_tol, (2, 3)),
+                               singular_shoulder=per_branch(rho < shoulder_tol, (1, 2, 3)))
+
+    def _fill_wrist_singular(self, out, degenerate, ref, r11, r21, r31, t5) -> None:
+        """Where |sin theta5| < EXACT_EPS joint 4 is undefined: keep the reference's joint 4 in
+        both wrist branches and give joint 6 the rest of the rotation (FK stays exact)."""
+        ref = ref.reshape(out.shape)
+        idx = np.nonzero(degenerate)
+        for w, theta5 in ((0, t5[idx]), (1, -t5[idx])):
+            sel = idx + (np.full(len(idx[0]), w),)
+            t4 = ref[sel][:, 3] + self.offset[3]
+            c4, s4 = np.cos(t4), np.sin(t4)
+            c5, sn5 = np.cos(theta5), np.sin(theta5)
+            a11, a21, a31 = r11[idx], r21[idx], r31[idx]
+            t6 = np.arctan2(-s4 * a11 + c4 * a21, c4 * c5 * a11 + s4 * c5 * a21 - sn5 * a31)
+            out[sel + (np.full(len(idx[0]), 3),)] = _wrap(t4 - self.offset[3], self.centers[3])
+            out[sel + (np.full(len(idx[0]), 4),)] = _wrap(theta5 - self.offset[4], self.centers[4])
+            out[sel + (np.full(len(idx[0]), 5),)] = _wrap(t6 - self.offset[5], self.centers[5])
 
     def reach(self) -> tuple[float, float]:
         """Nearest and farthest distance [m] of the wrist centre from the shoulder (frame 1)."""
@@ -302,14 +333,15 @@ def nearest_turns(q: np.ndarray, q_ref: np.ndarray, turn_joints: tuple[int, ...]
 
     Returns
     -------
-    ndarray, shape of ``q``
+    ndarray, the broadcast shape of ``q`` and ``q_ref``
         ``q`` with ``q[..., j] + 2 pi k`` nearest ``q_ref[..., j]`` for each turn joint ``j``;
         other joints unchanged. Limits are not checked.
     """
-    q = np.array(q, dtype=float)
+    q = np.asarray(q, dtype=float)
     q_ref = np.asarray(q_ref, dtype=float)
     if q.shape[-1:] != (6,):
         raise ValueError(f"q must have shape (..., 6), got {q.shape}")
+    q = np.array(np.broadcast_to(q, np.broadcast_shapes(q.shape, q_ref.shape)))
     for j in turn_joints:
         ref_j = q_ref[..., j]
         q[..., j] += 2 * np.pi * np.round((ref_j - q[..., j]) / (2 * np.pi))

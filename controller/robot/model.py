@@ -22,6 +22,9 @@ from controller.robot.kinematics_closed import (
 )
 
 
+_EYE4 = np.eye(4)
+
+
 @dataclass(frozen=True)
 class JointLimits:
     """Per-joint limits as (6,) arrays: rad, rad/s, rad/s^2, rad/s^3."""
@@ -96,6 +99,8 @@ class RobotModel:
         self.home = description.home.copy()
         self.flange2tcp = description.flange2tcp.copy()
         self.world2base = description.world2base.copy()
+        self._base_is_identity = bool(np.array_equal(self.world2base, np.eye(4)))
+        self._base2world = np.linalg.inv(self.world2base)
 
     def _as_joints(self, q: np.ndarray) -> tuple[np.ndarray, bool]:
         q = np.asarray(q, dtype=float)
@@ -208,10 +213,10 @@ class RobotModel:
             raise ValueError(f"T must be a (4, 4) or (N, 4, 4) world2tcp pose, got shape {T.shape}")
         if not np.all(np.isfinite(T)):
             raise ValueError("T contains NaN or infinite values")
+        if not self._base_is_identity:
+            T = self._base2world @ T
         tcp = self._tool(tool)
-        if not np.array_equal(self.world2base, np.eye(4)):
-            T = np.linalg.inv(self.world2base) @ T
-        if not np.array_equal(tcp, np.eye(4)):
+        if not np.array_equal(tcp, _EYE4):
             T = T @ np.linalg.inv(tcp)
         return T, single
 
