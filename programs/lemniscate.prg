@@ -3,7 +3,7 @@
 ; (y, z) = (0, 715) mm, half-width 100 mm; the tool turns from ry = 0 to ry = 90 deg on the way.
 ; One MOVS draws a single NURBS curve through all of them, without stopping at any.
 PROGRAM lemniscate
-  MOVJ P1 VJ=20% FINE                      ; to the start, in joint space
+  MOVJ START VJ=20% FINE                   ; to P1's pose, in joint space
   MOVS P1 P2 P3 P4 P5 P6 P7 P8 P9 V=100mm/s FINE
   WAIT 0.5s
   SET DO[1]=ON                             ; signal: figure done
@@ -13,6 +13,10 @@ END
 ; P2's printed joint row is a misprint (about 3 mm off its pose), so P2 keeps only its pose,
 ; in the configuration the path runs in (shoulder back, elbow up, wrist flipped).
 POINTS
+  ; Table 2's joint row of P1 is in the back configuration (BUF), from which the figure would
+  ; take joint 1 across its -180 deg limit; START is P1's pose in the front configuration,
+  ; from which the whole figure is reachable.
+  START = CART(420, 100, 715, 0, 0, 0) CONF=FUF
   P1 = CART(420, 100, 715, 0, 0, 0) JOINT(-166.61, 29.83, 129.9, 0, 20.27, -103.39)
   P2 = CART(420, 61.74, 750.4, 0, 11.25, -11.25) CONF=BUF
   P3 = CART(420, 0, 715, 0, 22.52, -22.49) JOINT(-178.5, 22.16, 139.94, 11.4, 38.08, -119.42)

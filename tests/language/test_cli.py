@@ -1,0 +1,60 @@
+"""``controller check`` and ``controller plan`` as a user runs them."""
+
+from pathlib import Path
+
+import numpy as np
+
+from controller.cli import main
+
+PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
+
+
+def test_check_clean_programs_exits_zero(capsys):
+    assert main(["check", *map(str, sorted(PROGRAMS.glob("*.prg")))]) == 0
+    out = capsys.readouterr().out
+    assert out.count(": ok") == len(list(PROGRAMS.glob("*.prg")))
+
+
+def test_check_prints_compiler_style_errors_and_exits_non_zero(tmp_path, capsys):
+    bad = tmp_path / "bad.prg"
+    bad.write_text("PROGRAM bad\n  MOVL P1 V=100\n  MOVEJ P2\nEND\n")
+    good = tmp_path / "good.prg"
+    good.write_text("PROGRAM good\n  WAIT 1s\nEND\n")
+    assert main(["check", str(good), str(bad)]) == 1
+    captured = capsys.readouterr()
+    assert f"{good}: ok" in captured.out
+    assert captured.err.splitlines() == [
+        f"{bad}:2:8: undefined point 'P1': define it in the POINTS table, as in "
+        "P1 = CART(x, y, z, rx, ry, rz)",
+        "      MOVL P1 V=100",
+        "           ^",
+        f"{bad}:2:13: V= needs a unit: write V=100mm/s",
+        "      MOVL P1 V=100",
+        "                ^",
+        f"{bad}:3:3: unknown instruction 'MOVEJ': did you mean MOVJ?",
+        "      MOVEJ P2",
+        "      ^",
+        f"{bad}: 3 errors",
+    ]
+
+
+def test_check_a_missing_file(tmp_path, capsys):
+    assert main(["check", str(tmp_path / "nope.prg")]) == 1
+    assert "nope.prg:1:1: no such program file" in capsys.readouterr().err
+
+
+def test_plan_writes_the_trajectory(tmp_path, capsys):
+    out = tmp_path / "traj.txt"
+    assert main(["plan", str(PROGRAMS / "lemniscate.prg"), "--out", str(out)]) == 0
+    assert "2 motions planned" in capsys.readouterr().out
+    data = np.loadtxt(out)
+    assert data.shape[1] == 14 and data[-1, 0] > 5.0        # t, q1..q6, pose, line
+    assert set(np.unique(data[:, -1])) <= {0, 6, 7}
+
+
+def test_plan_refuses_a_program_with_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.prg"
+    bad.write_text("PROGRAM bad\n  MOVL P1 V=100mm/s\nEND\n")
+    assert main(["plan", str(bad), "--out", str(tmp_path / "t.txt")]) == 1
+    assert "bad.prg:2:8: undefined point 'P1'" in capsys.readouterr().err
+    assert not (tmp_path / "t.txt").exists()
