@@ -63,10 +63,15 @@ def _phase(dv: np.ndarray, a: np.ndarray, J: np.ndarray):
     return tj, tc, 2.0 * tj + tc, full
 
 
-def _change_distance(vc, v0, v1, a, J):
-    """Distance [m] of the two speed changes v0 → vc → v1 (a symmetric pulse covers (vs+ve)/2 T)."""
-    _, _, T1, _ = _phase(vc - v0, a, J)
-    _, _, T2, _ = _phase(v1 - vc, a, J)
+def _change_distance(vc, v0, v1, a, J, dv1=None, dv2=None):
+    """Distance [m] of the two speed changes v0 → vc → v1 (a symmetric pulse covers (vs+ve)/2 T).
+
+    ``dv1 = vc - v0`` and ``dv2 = vc - v1`` may be given when known more precisely than the
+    differences (near ``vc = v0`` the distance grows like sqrt(dv), so one rounding of vc
+    would cost ~1e-8 of the distance).
+    """
+    _, _, T1, _ = _phase(vc - v0 if dv1 is None else dv1, a, J)
+    _, _, T2, _ = _phase(vc - v1 if dv2 is None else dv2, a, J)
     return 0.5 * (v0 + vc) * T1 + 0.5 * (vc + v1) * T2, T1, T2
 
 
@@ -88,63 +93,80 @@ def _rest_peak(s, v, a, J):
     return vc, regime
 
 
-def _change_distance_slope(vc, v0, v1, a, J):
-    """``D(vc)`` and ``dD/dvc`` for vc >= max(v0, v1) (both changes speed up then slow down)."""
-    D, T1, T2 = _change_distance(vc, v0, v1, a, J)
-    slope = 0.5 * (T1 + T2)
-    for vb in (v0, v1):
-        dv = vc - vb
+def _distance_in_x(x, lo, v0, v1, a, J):
+    """``D`` and ``dD/dx`` with ``vc = lo + x²``, ``lo = max(v0, v1)``: smooth at x = 0."""
+    x2 = x * x
+    vc = lo + x2
+    c0, c1 = lo - v0, lo - v1           # >= 0, and one of them is exactly 0
+    D, T1, T2 = _change_distance(vc, v0, v1, a, J, c0 + x2, c1 + x2)
+    slope = 0.5 * (T1 + T2) * 2.0 * x
+    for c, vb in ((c0, v0), (c1, v1)):
+        dv = c + x2
         full = dv >= a * a / J
-        with np.errstate(divide="ignore"):
-            dT = np.where(full, 1.0 / a, 1.0 / np.sqrt(J * np.maximum(dv, 0.0)))
-        slope = slope + 0.5 * (vc + vb) * dT
+        with np.errstate(divide="ignore", invalid="ignore"):
+            partial = np.where(dv > 0, 2.0 * x / np.sqrt(J * dv), 2.0 / np.sqrt(J))
+        slope = slope + 0.5 * (vc + vb) * np.where(full, 2.0 * x / a, partial)
     return D, slope
 
 
 def _general_peak(s, v0, v1, v, a, J):
-    """Peak speed solving ``D(vc) = s`` on [max(v0, v1), v_max]; safeguarded Newton, vectorised."""
+    """Peak speed solving ``D(vc) = s`` on [max(v0, v1), v_max], as ``(vc, vc - v0, vc - v1)``.
+
+    Solved for ``x = sqrt(vc - max(v0, v1))`` by safeguarded Newton (vectorised): D is smooth in
+    x where it has an infinite slope in vc, so the root is found to rounding in D, not in vc.
+    """
     lo = np.maximum(v0, v1)
-    hi = v.copy()
-    D_hi, _, _ = _change_distance(hi, v0, v1, a, J)
+    x_hi = np.sqrt(v - lo)
+    D_hi, _, _ = _change_distance(v, v0, v1, a, J)
     cruise = D_hi <= s
-    vc = np.where(cruise, hi, lo)
-    todo = ~cruise
-    if not np.any(todo):
-        return vc
-    idx = np.nonzero(todo)[0]
-    s_, v0_, v1_, a_, J_ = s[idx], v0[idx], v1[idx], a[idx], J[idx]
-    lo_, hi_ = lo[idx].copy(), hi[idx].copy()
-    # start from the closed form that holds when both changes reach a (a quadratic in vc)
-    c0 = -(v0_ ** 2 + v1_ ** 2) / (2 * a_) + (v0_ + v1_) * a_ / (2 * J_) - s_
-    bq = a_ / J_
-    x = 0.5 * a_ * (-bq + np.sqrt(bq * bq - 4.0 * c0 / a_))
-    x = np.where((x > lo_) & (x < hi_), x, 0.5 * (lo_ + hi_))
-    for _ in range(_NEWTON_MAX_ITER):
-        D, slope = _change_distance_slope(x, v0_, v1_, a_, J_)
-        f = D - s_
-        lo_ = np.where(f <= 0, x, lo_)
-        hi_ = np.where(f > 0, x, hi_)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xn = x - f / slope
-        bad = ~np.isfinite(xn) | (xn <= lo_) | (xn >= hi_)
-        xn = np.where(bad, 0.5 * (lo_ + hi_), xn)
-        done = (np.abs(xn - x) <= 4e-16 * np.abs(x)) | (hi_ - lo_ <= 4e-16 * hi_) | (f == 0)
-        x = xn
-        if np.all(done):
-            break
-    vc[idx] = x
-    return vc
+    x = np.where(cruise, x_hi, 0.0)
+    todo = np.nonzero(~cruise)[0]
+    if todo.size:
+        s_, v0_, v1_, a_, J_, lo_c = s[todo], v0[todo], v1[todo], a[todo], J[todo], lo[todo]
+        xl, xh = np.zeros(todo.size), x_hi[todo].copy()
+        # start from the closed form that holds when both changes reach a (a quadratic in vc)
+        c0 = -(v0_ ** 2 + v1_ ** 2) / (2 * a_) + (v0_ + v1_) * a_ / (2 * J_) - s_
+        bq = a_ / J_
+        vq = 0.5 * a_ * (-bq + np.sqrt(np.maximum(bq * bq - 4.0 * c0 / a_, 0.0)))
+        xq = np.sqrt(np.maximum(vq - lo_c, 0.0))
+        xx = np.where((xq > xl) & (xq < xh), xq, 0.5 * (xl + xh))
+        for _ in range(_NEWTON_MAX_ITER):
+            D, slope = _distance_in_x(xx, lo_c, v0_, v1_, a_, J_)
+            f = D - s_
+            xl = np.where(f <= 0, xx, xl)
+            xh = np.where(f > 0, xx, xh)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xn = xx - f / slope
+            bad = ~np.isfinite(xn) | (xn <= xl) | (xn >= xh)
+            xn = np.where(bad, 0.5 * (xl + xh), xn)
+            done = (np.abs(xn - xx) <= 4e-16 * np.abs(xx)) | (xh - xl <= 4e-16 * xh) | (f == 0)
+            xx = xn
+            if np.all(done):
+                break
+        # never overshoot the distance: take the bracket end whose D does not exceed s
+        D, _ = _distance_in_x(xx, lo_c, v0_, v1_, a_, J_)
+        x[todo] = np.where(D <= s_, xx, xl)
+    x2 = x * x
+    vc = np.where(cruise, v, lo + x2)
+    dv1 = np.where(cruise, v - v0, (lo - v0) + x2)
+    dv2 = np.where(cruise, v - v1, (lo - v1) + x2)
+    return vc, dv1, dv2
 
 
-def _build(s, v0, v1, vc, a, J):
-    """Segment durations (N,7), jerks (N,7) and start states (N,8,3) of v0 → vc → v1 over s."""
-    tj1, tc1, T1, full1 = _phase(vc - v0, a, J)
-    tj2, tc2, T2, full2 = _phase(v1 - vc, a, J)
+def _build(s, v0, v1, vc, a, J, dv1=None, dv2=None):
+    """Segment durations (N,7), jerks (N,7) and start states (N,8,3) of v0 → vc → v1 over s.
+
+    ``dv1 = vc - v0`` and ``dv2 = vc - v1`` (signed) may be passed when known exactly.
+    """
+    dv1 = vc - v0 if dv1 is None else dv1
+    dv2 = vc - v1 if dv2 is None else dv2
+    tj1, tc1, T1, full1 = _phase(dv1, a, J)
+    tj2, tc2, T2, full2 = _phase(dv2, a, J)
     D = 0.5 * (v0 + vc) * T1 + 0.5 * (vc + v1) * T2
     with np.errstate(divide="ignore", invalid="ignore"):
         tv = np.where(vc > 0, np.maximum((s - D) / vc, 0.0), 0.0)
-    sg1 = np.where(vc >= v0, 1.0, -1.0) * J
-    sg2 = np.where(v1 >= vc, 1.0, -1.0) * J
+    sg1 = np.where(dv1 >= 0, 1.0, -1.0) * J
+    sg2 = np.where(dv2 <= 0, 1.0, -1.0) * J
     zero = np.zeros_like(s)
     durations = np.stack([tj1, tc1, tj1, tv, tj2, tc2, tj2], axis=1)
     jerks = np.stack([sg1, zero, -sg1, zero, sg2, zero, -sg2], axis=1)
@@ -156,7 +178,7 @@ def _build(s, v0, v1, vc, a, J):
         p = p + T * (vel + T * (acc / 2.0 + T * j / 6.0))
         vel = vel + T * (acc + T * j / 2.0)
         acc = acc + T * j
-    # the tail holds the end state: exactly (distance, v1, 0) by construction
+    # the tail holds the end state: (distance, v1, 0) to rounding, by construction
     starts[:, 7] = np.stack([p, v1, zero], axis=1)
     return durations, jerks, starts, full1 | full2
 
@@ -321,37 +343,78 @@ def _total_time(vc, s, v0, v1, a, J):
     return T1 + T2 + cruise, D
 
 
-def _bisect(f, lo, hi, iterations=110):
-    """Vectorised bisection of a function positive at lo and <= 0 at hi (or the reverse)."""
-    f_lo = f(lo) > 0
+def _bisect(f, lo, hi, iterations=110, keep="mid", lo_nonnegative=False):
+    """Vectorised bisection of f, whose sign differs between lo and hi.
+
+    ``keep="mid"`` returns the midpoint of the final bracket; ``keep="nonpositive"`` returns
+    the end where f <= 0 (to stay on the feasible side of a constraint).
+    ``lo_nonnegative`` says f(lo) >= 0 > f(hi) is known, which also handles f(lo) == 0.
+    """
+    f_lo = np.ones(np.shape(lo), bool) if lo_nonnegative else f(lo) > 0
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
-        pos = f(mid) > 0
+        fm = f(mid)
+        pos = fm >= 0 if lo_nonnegative else fm > 0
         same = pos == f_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)
+    if keep == "nonpositive":
+        return np.where(f_lo, hi, lo)
     return 0.5 * (lo + hi)
 
 
+_STRETCH_GRID = 65
+
+
 def _stretch_peak(s, v0, v1, vc_opt, a, J, target, index, n):
-    top = np.maximum(v0, v1)
-    D0, _, _ = _change_distance(np.zeros_like(s), v0, v1, a, J)
-    # lowest cruise speed still fitting the distance (D grows as vc falls below max(v0, v1))
-    vlo = np.where(D0 <= s, 0.0, _bisect(lambda x: s - _change_distance(x, v0, v1, a, J)[0],
-                                         np.zeros_like(s), np.minimum(top, vc_opt)))
-    with np.errstate(divide="ignore"):
-        t_max, _ = _total_time(vlo, s, v0, v1, a, J)
-    t_max = np.where((vlo == 0) & (D0 < s), np.inf, t_max)
-    too_long = target > t_max * (1.0 + 1e-12)
-    if np.any(too_long):
-        k = int(np.argmax(too_long))
-        raise ScurveInfeasibleError(
-            f"{_at(int(index[k]), n)}cannot stretch to {target[k]:.9g} s: with v0 = {v0[k]:.6g} "
-            f"and v1 = {v1[k]:.6g} m/s this move lasts at most {t_max[k]:.9g} s without stopping "
-            f"(too long by {target[k] - t_max[k]:.3g} s); lower v0/v1 or split the move",
-            "duration", target[k], t_max[k], int(index[k]))
+    """Cruise speed in (0, vc_opt] giving each move the target duration (vectorised).
+
+    Below the optimum, D(vc) need not be monotone (with v0 < vc < v1 the move speeds up in two
+    steps), so the feasible interval ``[vlo, vc_opt]`` where ``D(vc) <= s`` is found on a grid
+    of vc, refined by bisection, and the target time is bracketed on the same grid.
+    """
+    m = s.shape[0]
+    frac = np.linspace(0.0, 1.0, _STRETCH_GRID)
+    grid = vc_opt[:, None] * frac[None, :]
+    col = lambda x: x[:, None]
+    Dg, _, _ = _change_distance(grid, col(v0), col(v1), col(a), col(J))
+    feasible = Dg <= col(s)
+    feasible[:, -1] = True
+    rows = np.arange(m)
+    infeasible_any = ~np.all(feasible, axis=1)
+    last_bad = np.where(infeasible_any, _STRETCH_GRID - 1 - np.argmax(~feasible[:, ::-1], axis=1), -1)
+    vlo = np.zeros(m)
+    if np.any(infeasible_any):
+        k = last_bad[infeasible_any]
+        r = rows[infeasible_any]
+        lo, hi = grid[r, k], grid[r, k + 1]
+        sub = (s[r], v0[r], v1[r], a[r], J[r])
+        vlo[r] = _bisect(lambda x: _change_distance(x, *sub[1:3], *sub[3:])[0] - sub[0], lo, hi,
+                         keep="nonpositive")
     with np.errstate(divide="ignore", invalid="ignore"):
-        return _bisect(lambda x: _total_time(x, s, v0, v1, a, J)[0] - target, vlo, vc_opt)
+        Tg, _ = _total_time(grid, col(s), col(v0), col(v1), col(a), col(J))
+        T_lo, D_lo = _total_time(vlo, s, v0, v1, a, J)
+    Tg[:, 0] = np.where(Dg[:, 0] < s, np.inf, Tg[:, 0])
+    T_lo = np.where((vlo == 0) & (D_lo < s), np.inf, T_lo)
+    usable = np.arange(_STRETCH_GRID)[None, :] > last_bad[:, None]
+    reach = usable & (Tg >= col(target))
+    has = np.any(reach, axis=1)
+    k = np.where(has, _STRETCH_GRID - 1 - np.argmax(reach[:, ::-1], axis=1), 0)
+    t_max = np.maximum(np.max(np.where(usable, Tg, -np.inf), axis=1), T_lo)
+    too_long = ~has & (T_lo < target * (1.0 - 1e-12))
+    if np.any(too_long):
+        q = int(np.argmax(too_long))
+        raise ScurveInfeasibleError(
+            f"{_at(int(index[q]), n)}cannot stretch to {target[q]:.9g} s: with v0 = {v0[q]:.6g} "
+            f"and v1 = {v1[q]:.6g} m/s this move lasts at most {t_max[q]:.9g} s without stopping "
+            f"(too long by {target[q] - t_max[q]:.3g} s); lower v0/v1 or split the move",
+            "duration", target[q], t_max[q], int(index[q]))
+    lo = np.where(has, grid[rows, k], vlo)
+    hi = np.where(has, grid[rows, np.minimum(k + 1, _STRETCH_GRID - 1)], grid[rows, np.maximum(last_bad + 1, 0)])
+    hi = np.where(has & (k == _STRETCH_GRID - 1), vc_opt, hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _bisect(lambda x: _total_time(x, s, v0, v1, a, J)[0] - target, lo, hi,
+                       lo_nonnegative=True)
 
 
 class ScurveProfile:
@@ -461,6 +524,7 @@ def plan_scurve_batch(distance, v_max, a_max, j_max, v0=0.0, v1=0.0) -> ScurveBa
     vc = np.empty(n)
     if np.any(rest):
         vc[rest], _ = _rest_peak(s[rest], v[rest], a[rest], J[rest])
+    dv1, dv2 = vc.copy(), vc.copy()
     moving = ~rest
     if np.any(moving):
         m = np.nonzero(moving)[0]
@@ -474,8 +538,8 @@ def plan_scurve_batch(distance, v_max, a_max, j_max, v0=0.0, v1=0.0) -> ScurveBa
                 f"change speed from v0 = {u0[i]:.6g} to v1 = {u1[i]:.6g} m/s under a_max = "
                 f"{a[i]:.6g}, j_max = {J[i]:.6g} (short by {need[k] - s[i]:.3g} m); bring v0 and "
                 f"v1 closer or lengthen the move", "distance", s[i], need[k], i if n > 1 else None)
-        vc[m] = _general_peak(s[m], u0[m], u1[m], v[m], a[m], J[m])
-    durations, jerks, starts, a_reached = _build(s, u0, u1, vc, a, J)
+        vc[m], dv1[m], dv2[m] = _general_peak(s[m], u0[m], u1[m], v[m], a[m], J[m])
+    durations, jerks, starts, a_reached = _build(s, u0, u1, vc, a, J, dv1, dv2)
     return ScurveBatch(d, vs0, vs1, v, a, J, vc, durations, jerks, starts, a_reached)
 
 
