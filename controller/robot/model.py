@@ -237,7 +237,10 @@ class RobotModel:
         :data:`controller.robot.kinematics_closed.BRANCH_LABELS`) is a continuous family along a
         smooth path away from singularities. No limit filtering and no turn unwrapping: each
         joint is wrapped into ``[c - pi, c + pi)`` around the middle ``c`` of its limits; unwrap
-        joints 4 and 6 with :meth:`nearest_turns` and check :attr:`limits` yourself.
+        joints 4 and 6 with :meth:`nearest_turns` and check :attr:`limits` yourself. The other
+        joints' windows wrap only outside their limits, except joint 1 of the SR4C, whose limits
+        are the window's edges (+-180 deg): a held branch whose joint 1 jumps by 2 pi between
+        samples has crossed that limit (the back branches along the lemniscate do).
 
         Parameters
         ----------
