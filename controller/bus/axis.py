@@ -88,7 +88,7 @@ class AxisBank:
     q, w : ndarray (N,)
         Joint position [rad] and velocity [rad/s].
     torque : ndarray (N,)
-        Motor torque [N m] at the end of the last period.
+        Motor torque [N m], the mean over the last period (inertial: ``J dw/dt / N``).
     saturated : ndarray of bool (N,)
         The torque hit its peak during the last period.
     """
@@ -104,6 +104,7 @@ class AxisBank:
         self.wv = np.array([p.velocity_bandwidth for p in self.params])
         self.ki = np.array([p.integral_gain for p in self.params])
         self.kff = np.array([p.feedforward for p in self.params])
+        self.limit = self.peak * self.N   # joint torque limit [N m]
         self.q = np.zeros(n)
         self.w = np.zeros(n)
         self.z = np.zeros(n)
@@ -116,7 +117,14 @@ class AxisBank:
         if not period > 0:
             raise ValueError(f"period must be positive, got {period}")
         self.period = float(period)
-        self._m = np.stack([expm(p.matrix() * period)[:3] for p in self.params])  # (N, 3, 5)
+        rows = []
+        for p in self.params:
+            phi = expm(p.matrix() * period)
+            torque = p.inertia * p.velocity_bandwidth * p.matrix()[2]  # J wv e_v ...
+            torque[2] += p.inertia * p.integral_gain                   # ... + J ki z
+            # q, w, z and the joint torque at the end of the period, the torque at its start
+            rows.append(np.vstack([phi[:3], torque @ phi, torque]))
+        self._m = np.stack(rows)   # (N, 5, 5), applied to [q, w, z, r0, dr]
 
     def reset(self, q: np.ndarray) -> None:
         """Stand still at ``q`` (N,) [rad]; the reference follows (no jump when powered)."""
@@ -127,10 +135,6 @@ class AxisBank:
         self.torque[:] = 0.0
         self.saturated[:] = False
 
-    def _joint_torque(self, q, w, z, r, dr):
-        ev = self.kp * (r - q) + self.kff * dr - w
-        return self.J * (self.wv * ev + self.ki * z)
-
     def step(self, target: np.ndarray, powered: np.ndarray, blocked: np.ndarray | None = None) -> None:
         """Advance one period towards ``target`` (N,) [rad].
 
@@ -140,25 +144,27 @@ class AxisBank:
         """
         target = np.asarray(target, dtype=float)
         dr = (target - self.r) / self.period
-        state = np.stack([self.q, self.w, self.z, self.r, dr], axis=1)   # (N, 5)
-        new = np.einsum("aij,aj->ai", self._m, state)
-        q, w, z = new[:, 0], new[:, 1], new[:, 2]
-        tau = self._joint_torque(q, w, z, target, dr)
-        tau0 = self._joint_torque(self.q, self.w, self.z, self.r, dr)
-        limit = self.peak * self.N
-        over = powered & ((np.abs(tau) > limit) | (np.abs(tau0) > limit))
-        saturated = over.copy()
-        for i in np.flatnonzero(over):
-            q[i], w[i], z[i], tau[i], saturated[i] = self._substeps(i, target[i], dr[i])
-        off = ~powered
-        if off.any():
+        state = np.empty((self.n, 5))
+        state[:, 0], state[:, 1], state[:, 2], state[:, 3], state[:, 4] = self.q, self.w, self.z, self.r, dr
+        out = np.einsum("aij,aj->ai", self._m, state)
+        q, w, z, tau = out[:, 0], out[:, 1], out[:, 2], out[:, 3]
+        limit = self.limit
+        over = powered & ((np.abs(tau) > limit) | (np.abs(out[:, 4]) > limit))
+        saturated = over
+        if over.any():
+            saturated = over.copy()
+            for i in np.flatnonzero(over):
+                q[i], w[i], z[i], tau[i], saturated[i] = self._substeps(i, target[i], dr[i])
+        tau = self.J * (w - self.w) / self.period   # the period's mean torque, as drives filter it
+        if not powered.all():
+            off = ~powered
             q[off], w[off], z[off], tau[off] = self.q[off], 0.0, 0.0, 0.0
             target = np.where(off, self.q, target)
         if blocked is not None and blocked.any():
             b = blocked & powered
             q[b], w[b] = self.q[b], 0.0
             tau[b] = np.sign(target[b] - self.q[b]) * limit[b]
-            saturated |= b
+            saturated = saturated | b
         self.q, self.w, self.z, self.r = q, w, z, target
         self.torque = tau / self.N
         self.saturated = saturated

@@ -11,6 +11,7 @@ new state, then :meth:`send_tpdos`.
 from __future__ import annotations
 
 import math
+import operator
 import struct
 from pathlib import Path
 
@@ -28,7 +29,9 @@ _STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
 _SIGNED = canopen.objectdictionary.SIGNED_TYPES
 _ABORT_VALUE_RANGE = 0x06090030
 _ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
-_LIVE = (0x1001, 0x603F, 0x6041, 0x6061, 0x6062, 0x6064, 0x606C, 0x6077, 0x60F4)
+_ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
+               0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
+               0x60F4: "following_error"}
 _ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
 
 
@@ -39,6 +42,12 @@ class PdoCodec:
         self.cob_id = cob_id
         self.objects = [(index, sub) for index, sub, _ in entries]
         self.struct = struct.Struct("<" + "".join(code for _, _, code in entries))
+        live = [_ATTRIBUTES.get(index) for index, _ in self.objects]
+        # Objects with a live attribute are read in one call; others from the data store.
+        self.getter = operator.attrgetter(*live) if live and all(live) else None
+        if self.getter is not None and len(live) == 1:
+            single = self.getter
+            self.getter = lambda node: (single(node),)
 
     @classmethod
     def read(cls, node: "EmulatedDrive", comm: int, mapping: int) -> "PdoCodec | None":
@@ -172,11 +181,8 @@ class EmulatedDrive(canopen.LocalNode):
         self.data_store.setdefault(index, {})[sub] = od.encode_raw(int(value))
 
     def _on_read(self, index: int, subindex: int, od):
-        if index in _LIVE:
-            return {0x1001: self.error_register, 0x603F: self.error_code, 0x6041: self.statusword,
-                    0x6061: self.mode, 0x6062: self.demand_position, 0x6064: self.position,
-                    0x606C: self.velocity, 0x6077: self.torque,
-                    0x60F4: self.demand_position - self.position}[index]
+        if index in _ATTRIBUTES:
+            return getattr(self, _ATTRIBUTES[index])
         if index == 0x6040:
             return self.controlword
         if index == 0x6060:
@@ -345,16 +351,22 @@ class EmulatedDrive(canopen.LocalNode):
                     self.state = sm.SWITCH_ON_DISABLED
         self.flags = flags
 
+    @property
+    def following_error(self) -> int:
+        """0x60F4 [increments]."""
+        return self.demand_position - self.position
+
     def send_tpdos(self) -> None:
         if self.nmt._state != 5:
             return
-        values = {0x6041: self.statusword, 0x6064: self.position, 0x606C: self.velocity,
-                  0x6077: self.torque, 0x603F: self.error_code, 0x6061: self.mode,
-                  0x6062: self.demand_position, 0x60F4: self.demand_position - self.position}
         send = self.network.send_message
         for codec in self.tpdo_codecs:
-            fields = [values[i] if i in values else self.read_int(i, s) for i, s in codec.objects]
-            send(codec.cob_id, codec.struct.pack(*fields))
+            if codec.getter is not None:
+                values = codec.getter(self)
+            else:
+                values = [getattr(self, _ATTRIBUTES[i]) if i in _ATTRIBUTES else self.read_int(i, s)
+                          for i, s in codec.objects]
+            send(codec.cob_id, codec.struct.pack(*values))
 
     def describe_fault(self) -> str:
         return f"0x{self.error_code:04X} {emcy_meaning(self.error_code)}"

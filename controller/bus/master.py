@@ -134,6 +134,7 @@ class CanopenMaster:
         if text:
             self._stats.warnings.append(text)
         self.log = None
+        self._pumping = False
         self._closed = False
         self.configured = False
         try:
@@ -250,7 +251,9 @@ class CanopenMaster:
     def _settle(self, what: str) -> None:
         """Lockstep: wait until the drives processed all we sent and we got all they sent."""
         if self.link.lockstep and self.link.drives_attached:
-            if not self.link.wait_settled(LOCKSTEP_WAIT):
+            settled = (self.network.pump_until(self.link.settled, LOCKSTEP_WAIT) if self._pumping
+                       else self.link.wait_settled(LOCKSTEP_WAIT))
+            if not settled:
                 raise BusTimeoutError(f"lockstep: the emulated drives did not finish processing {what} "
                                       f"within {LOCKSTEP_WAIT:g} s (wall clock)")
 
@@ -280,6 +283,16 @@ class CanopenMaster:
         self.clock.rebase(start)
         self._last_heartbeat = [None] * self.n
         self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
+        if self.link.lockstep and self.link.drives_attached:
+            # Lockstep cycles read their answers in the caller's thread: one thread hand-over
+            # fewer per cycle, and frames handled in a fixed order.
+            self.network.stop_receiving()
+            self._pumping = True
+
+    def sdo(self, axis: int):
+        """A context manager giving canopen's SDO client of ``axis`` (1-based), usable also
+        between lockstep cycles: ``with master.sdo(3) as sdo: code = sdo[0x603F].raw``."""
+        return _SdoSession(self, self._axes(axis)[0])
 
     def start(self) -> Feedback:
         """boot() + configure() + enable()."""
@@ -484,3 +497,20 @@ class CanopenMaster:
 
     def __exit__(self, *exc) -> None:
         self.shutdown()
+
+
+class _SdoSession:
+    """Runs the receive thread for the duration of SDO transfers while cycles pump."""
+
+    def __init__(self, master: CanopenMaster, axis: int):
+        self.master, self.axis = master, axis
+
+    def __enter__(self):
+        self.master._check_open()
+        if self.master._pumping:
+            self.master.network.connect()
+        return self.master.nodes[self.axis - 1].sdo
+
+    def __exit__(self, *exc) -> None:
+        if self.master._pumping:
+            self.master.network.stop_receiving()

@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import logging
+import queue
 import threading
 import time
 
@@ -28,10 +29,10 @@ logger = logging.getLogger(__name__)
 
 
 class CellVirtualBus(VirtualBus):
-    """python-can's virtual bus; copies frames with the Message constructor (deepcopy is slow).
-
-    Interoperates with plain ``can.Bus(interface="virtual", channel=...)`` instances on the same
-    channel (a monitor or logger of a test, a third-party tool).
+    """python-can's virtual bus, copying frames with the Message constructor (``deepcopy``
+    costs 7 us a frame); otherwise unchanged. Interoperates with plain
+    ``can.Bus(interface="virtual", channel=...)`` instances on the same channel (a monitor or
+    logger of a test, a third-party tool).
     """
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
@@ -48,7 +49,7 @@ class CellVirtualBus(VirtualBus):
                                dlc=msg.dlc, data=data, is_rx=bus_queue is not self.queue, check=False)
             try:
                 bus_queue.put(copy, block=True, timeout=timeout)
-            except Exception:  # queue.Full
+            except queue.Full:
                 failed = True
         if failed:
             raise can.CanOperationError("Could not send message to one or more recipients")
@@ -250,8 +251,31 @@ class CellNetwork(canopen.Network):
                 self._transmit(can_id, data)
 
     def connect(self) -> "CellNetwork":
-        self.notifier = can.Notifier(self.bus, self.listeners, self.NOTIFIER_CYCLE)
+        """Start receiving in python-can's Notifier thread."""
+        if self.notifier is None:
+            self.notifier = can.Notifier(self.bus, self.listeners, self.NOTIFIER_CYCLE)
         return self
+
+    def stop_receiving(self) -> None:
+        """Stop the Notifier thread: from now on the owner reads with :meth:`pump_until`."""
+        if self.notifier is not None:
+            self.notifier.stop(self.NOTIFIER_SHUTDOWN_TIMEOUT)
+            self.notifier = None
+
+    def pump_until(self, done, timeout: float) -> bool:
+        """Receive and handle frames in the calling thread until ``done()`` (True) or
+        ``timeout`` wall-clock seconds (False). Only while no Notifier runs."""
+        deadline = time.monotonic() + timeout
+        receive = self.listeners[0].on_message_received
+        recv = self.bus.recv
+        while not done():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return False
+            msg = recv(remaining)
+            if msg is not None:
+                receive(msg)
+        return True
 
     def disconnect(self) -> None:
         """Stop the receive thread and shut the bus down (idempotent)."""
