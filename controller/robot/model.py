@@ -287,7 +287,8 @@ class RobotModel:
         return ik_select.expand_turns(arm.solve(P, q_ref), self.turns,
                                       self.limits.lower, self.limits.upper)
 
-    def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None) -> np.ndarray:
+    def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None,
+               q_ref: np.ndarray | None = None) -> np.ndarray:
         """Every solution within limits of one pose, including the extra turns of joints 4 and 6.
 
         Parameters
@@ -295,6 +296,9 @@ class RobotModel:
         T : array_like, shape (4, 4)
             ``world2tcp`` [m].
         tool : ndarray, shape (4, 4), optional
+        q_ref : array_like, shape (6,), optional
+            At a wrist singularity, where joint 4 could take any value, it takes ``q_ref[3]``
+            (0 by default); likewise joint 1 at the shoulder singularity.
 
         Returns
         -------
@@ -305,7 +309,7 @@ class RobotModel:
         if np.shape(T) != (4, 4):
             raise ValueError(f"ik_all takes one (4, 4) pose, got shape {np.shape(T)}; "
                              "use ik_candidates for (N, 4, 4)")
-        return self.ik_candidates(T, tool).solutions(0)
+        return self.ik_candidates(T, tool, q_ref).solutions(0)
 
     def ik(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
            tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:

@@ -185,8 +185,10 @@ def test_wrist_singularity_gives_finite_flagged_answers(sr4c, delta):
         assert got[3] == pytest.approx(ref[3], abs=1e-12)
     else:
         assert abs(got[3] - q[3]) <= 1e-15 / delta
-    # ik picks a solution and does not raise.
-    assert np.all(np.isfinite(sr4c.ik(T, q)))
+    # ik picks a solution and does not raise; ik_all lists q itself given it as the reference.
+    tol = 1e-9 if delta < EXACT_EPS else 1e-15 / delta
+    assert np.abs(sr4c.ik(T, q) - q).max() < tol
+    assert np.abs(sr4c.ik_all(T, q_ref=q) - q).max(axis=1).min() < tol
 
 
 @pytest.mark.parametrize("delta", [0.0, 1e-12, 1e-8, 1e-5])
