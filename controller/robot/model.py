@@ -101,6 +101,14 @@ class RobotModel:
         self.world2base = description.world2base.copy()
         self._base_is_identity = bool(np.array_equal(self.world2base, np.eye(4)))
         self._base2world = np.linalg.inv(self.world2base)
+        #: The closed-form solver, or None when the DH rows are not of its class (the reason is
+        #: in ``closed_form_problem``); then :meth:`ik` uses the numeric IK.
+        self.closed_form: SphericalWristArm | None = None
+        self.closed_form_problem = ""
+        try:
+            self.closed_form = SphericalWristArm.from_dh(self.dh, (self.limits.lower + self.limits.upper) / 2)
+        except KinematicsError as exc:
+            self.closed_form_problem = str(exc)
 
     def _as_joints(self, q: np.ndarray) -> tuple[np.ndarray, bool]:
         q = np.asarray(q, dtype=float)
@@ -188,16 +196,6 @@ class RobotModel:
     # --- inverse kinematics -----------------------------------------------------------------
 
     @cached_property
-    def closed_form(self) -> SphericalWristArm | None:
-        """The closed-form solver, or None when the DH rows are not of its class (see
-        :attr:`closed_form_problem`); then :meth:`ik` uses the numeric IK."""
-        try:
-            return SphericalWristArm.from_dh(self.dh, (self.limits.lower + self.limits.upper) / 2)
-        except KinematicsError as exc:
-            self.__dict__["closed_form_problem"] = str(exc)
-            return None
-
-    @cached_property
     def turns(self) -> ik_select.TurnTable:
         """Whole-turn shifts of the joints spanning more than 2 pi (SR4C: joints 4 and 6)."""
         return ik_select.TurnTable.for_limits(self.limits.lower, self.limits.upper,
@@ -223,8 +221,8 @@ class RobotModel:
     def _require_closed_form(self) -> SphericalWristArm:
         arm = self.closed_form
         if arm is None:
-            raise KinematicsError(f"{self.name} has no closed-form IK: "
-                                  f"{self.__dict__.get('closed_form_problem')}; use ik() or ik_numeric()")
+            raise KinematicsError(f"{self.name} has no closed-form IK: {self.closed_form_problem}; "
+                                  "use ik() or ik_numeric()")
         return arm
 
     def ik_branches(self, T: np.ndarray, tool: np.ndarray | None = None,
