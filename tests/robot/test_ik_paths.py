@@ -50,3 +50,22 @@ def test_back_branches_wrap_joint_1_at_its_limit(sr4c, lemniscate):
         wraps = jumps > np.pi  # the 2 pi wrap of joint 1 at +-180 deg
         assert 1 <= wraps.sum() <= 2
         assert jumps[~wraps].max() < np.radians(5)  # smooth everywhere else
+
+
+def test_a_joint_path_through_the_wrist_singularity_changes_wrist_branch(sr4c):
+    """q5 sweeping through 90 deg (theta5 through 0): the physical path leaves branch flip and
+    continues in noflip (shoulder and elbow kept); at the crossing both branches coincide."""
+    t = np.linspace(-1.0, 1.0, 201)[:, None]
+    q0 = np.radians([15.0, -20.0, 40.0, 30.0, 90.0, -60.0])
+    path = q0 + t * np.radians([2.0, 1.0, -1.0, 3.0, 10.0, 2.0])
+    branches = sr4c.ik_branches(sr4c.fk(path), q_ref=path)
+    gap = np.abs(sr4c.nearest_turns(branches.q, path[:, None, :]) - path[:, None, :]).max(axis=2)
+    holder = gap.argmin(axis=1)
+    before, after = holder[:100], holder[101:]
+    assert len(set(before)) == 1 and len(set(after)) == 1
+    b0, b1 = int(before[0]), int(after[0])
+    assert BRANCH_LABELS[b0].endswith(" flip") and BRANCH_LABELS[b1] == BRANCH_LABELS[b0].replace(" flip", " noflip")
+    assert gap[np.arange(201), holder].max() < 1e-6
+    mid = branches.q[100]  # exactly singular: joint 4 kept from q_ref in both wrist branches
+    assert branches.singular_wrist[100, b0] and branches.singular_wrist[100, b1]
+    np.testing.assert_allclose(sr4c.nearest_turns(mid[b0], path[100]), sr4c.nearest_turns(mid[b1], path[100]), atol=1e-9)
