@@ -122,7 +122,7 @@ class ArcLengthTable:
         flat = np.atleast_1d(u).ravel()
         if np.any((flat < 0) | (flat > 1)) or not np.all(np.isfinite(flat)):
             bad = flat[(flat < 0) | (flat > 1) | ~np.isfinite(flat)][0]
-            raise ValueError(f"u must lie in [0, 1], got {bad!r}")
+            raise ValueError(f"u must lie in [0, 1], got {float(bad)!r}")
         k = np.clip(np.searchsorted(self.u, flat, side="right") - 1, 0, self._h.size - 1)
         x = 2.0 * (flat - self.u[k]) / self._h[k] - 1.0
         out = self.s[k] + _clenshaw(self._int_c[k], x)
@@ -135,7 +135,7 @@ class ArcLengthTable:
         slack = 1e-9 * max(self.total, 1e-300)
         if not np.all(np.isfinite(flat)) or np.any((flat < -slack) | (flat > self.total + slack)):
             bad = flat[~np.isfinite(flat) | (flat < -slack) | (flat > self.total + slack)][0]
-            raise ValueError(f"s must lie in [0, {self.total!r}] (the curve's length), got {bad!r}")
+            raise ValueError(f"s must lie in [0, {self.total:.9g}] (the curve's length), got {float(bad)!r}")
         flat = np.clip(flat, 0.0, self.total)
         k = np.clip(np.searchsorted(self.s, flat, side="right") - 1, 0, self._h.size - 1)
         s0, L = self.s[k], self.s[k + 1] - self.s[k]

@@ -124,7 +124,7 @@ class NurbsCurve:
             raise CurveError(f"weights must have shape ({n1},) (one per point), got {W.shape}")
         if not np.all(W > 0) or not np.all(np.isfinite(W)):
             bad = int(np.nonzero(~(W > 0) | ~np.isfinite(W))[0][0])
-            raise CurveError(f"weight {bad} must be positive and finite, got {W[bad]!r}")
+            raise CurveError(f"weight {bad} must be positive and finite, got {float(W[bad])!r}")
         if knots is None:
             U = clamped_uniform_knots(n1, p)
         else:
@@ -134,8 +134,8 @@ class NurbsCurve:
                                  f"degree {p}, got {U.shape}")
             if np.any(np.diff(U) < 0):
                 bad = int(np.nonzero(np.diff(U) < 0)[0][0])
-                raise CurveError(f"knots must be non-decreasing; knot {bad + 1} ({U[bad + 1]!r}) "
-                                 f"< knot {bad} ({U[bad]!r})")
+                raise CurveError(f"knots must be non-decreasing; knot {bad + 1} ({float(U[bad + 1])!r}) "
+                                 f"< knot {bad} ({float(U[bad])!r})")
             if np.any(U[:p + 1] != U[0]) or np.any(U[-p - 1:] != U[-1]) or U[-1] <= U[0]:
                 raise CurveError(f"knots must be clamped: the first and last {p + 1} knots equal "
                                  f"and distinct, got {U.tolist()}")
@@ -219,7 +219,7 @@ class NurbsCurve:
         flat = np.atleast_1d(u_arr).ravel()
         if not np.all(np.isfinite(flat)) or np.any((flat < 0) | (flat > 1)):
             bad = flat[~np.isfinite(flat) | (flat < 0) | (flat > 1)][0]
-            raise ValueError(f"u must lie in [0, 1], got {bad!r}")
+            raise ValueError(f"u must lie in [0, 1], got {float(bad)!r}")
         return flat, scalar, u_arr.shape
 
     def derivatives(self, u, order: int = 2) -> np.ndarray:

@@ -189,7 +189,7 @@ def _as_batch(name: str, value, n: int) -> np.ndarray:
         raise ValueError(f"{name} must be a scalar or have shape ({n},), got {arr.shape}")
     arr = np.broadcast_to(arr, (n,)).astype(float)
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr[~np.isfinite(arr)][0]!r}")
+        raise ValueError(f"{name} must be finite, got {float(arr[~np.isfinite(arr)][0])!r}")
     return arr
 
 
@@ -502,7 +502,7 @@ def plan_scurve_batch(distance, v_max, a_max, j_max, v0=0.0, v1=0.0) -> ScurveBa
     for name, arr in (("v_max", v), ("a_max", a), ("j_max", J)):
         if np.any(arr <= 0):
             i = int(np.argmax(arr <= 0))
-            raise ValueError(f"{_at(i, n)}{name} must be > 0, got {arr[i]!r}")
+            raise ValueError(f"{_at(i, n)}{name} must be > 0, got {float(arr[i])!r}")
     vs0, vs1 = _as_batch("v0", v0, n), _as_batch("v1", v1, n)
     sign = np.where(d < 0, -1.0, 1.0)
     s = np.abs(d)
@@ -510,8 +510,8 @@ def plan_scurve_batch(distance, v_max, a_max, j_max, v0=0.0, v1=0.0) -> ScurveBa
     for name, arr in (("v0", u0), ("v1", u1)):
         if np.any(arr < 0):
             i = int(np.argmax(arr < 0))
-            raise ValueError(f"{_at(i, n)}{name} = {arr[i] * sign[i]!r} m/s points against the "
-                             f"motion (distance {d[i]!r} m); give it the sign of the distance")
+            raise ValueError(f"{_at(i, n)}{name} = {float(arr[i] * sign[i])!r} m/s points against the "
+                             f"motion (distance {float(d[i])!r} m); give it the sign of the distance")
         over = arr > v * (1.0 + _REL)
         if np.any(over):
             i = int(np.argmax(over))
