@@ -64,7 +64,8 @@ def solve_dls(arm: "PinocchioArm", target: np.ndarray, q0: np.ndarray, *, frame_
     target = np.asarray(target, dtype=float)
     if target.shape != (4, 4):
         raise ValueError(f"target must have shape (4, 4), got {target.shape}")
-    model, data = arm.model, arm.data
+    model = arm.model
+    data = model.createData()  # its own workspace: callers in several threads do not collide
     fid = arm.tcp_id if frame_id is None else frame_id
     oMdes = pin.SE3(target[:3, :3], target[:3, 3])
     q = np.array(q0, dtype=float)

@@ -71,7 +71,11 @@ def dh_placements(dh: np.ndarray, world2base: np.ndarray) -> tuple[list[np.ndarr
 
 @dataclass
 class PinocchioArm:
-    """A Pinocchio model with its data and the ids of the ``flange`` and ``tcp`` frames."""
+    """A Pinocchio model with its data and the ids of the ``flange`` and ``tcp`` frames.
+
+    :meth:`frame_pose`, :meth:`fk` and :meth:`jacobian` use the one ``data`` workspace: use
+    one instance per thread for those (the numeric IK makes its own workspace per call).
+    """
 
     model: pin.Model
     data: pin.Data
