@@ -1,4 +1,8 @@
-"""Motion planning: motion requests -> time-sampled joint trajectories."""
+"""Motion planning: motion requests -> time-sampled joint trajectories.
+
+``Planner(robot, period=0.004).plan(requests, q_start, override=1.0, t1=False) -> Trajectory``;
+``iter_plan`` gives the same in chunks. See :mod:`controller.planner.planner`.
+"""
 
 from controller.planner.requests import (
     FINE,
@@ -12,8 +16,10 @@ from controller.planner.requests import (
     SourceRef,
     Zone,
 )
+from controller.planner.trajectory import Trajectory, TrajectoryWriter, concatenate
+from controller.planner.planner import T1_SPEED, Planner
 
 __all__ = [
     "FINE", "CartesianTarget", "JointTarget", "MotionRequest", "MoveC", "MoveJ", "MoveL", "MoveS",
-    "SourceRef", "Zone",
+    "SourceRef", "Zone", "Planner", "Trajectory", "TrajectoryWriter", "concatenate", "T1_SPEED",
 ]

@@ -1,0 +1,444 @@
+"""Cartesian path geometry: lines, arcs, NURBS splines and corner blends, by arc length.
+
+A move's path is a :class:`Segment`: position ``p(s)`` and its derivatives by arc length
+``s`` in [0, L] [m], with an :class:`Orientation` attached. A continuous group of moves becomes
+a :class:`CompositePath`: the segments trimmed at each zone, joined by :class:`Blend` pieces
+(quintic Bezier, tangent and curvature continuous, inside the zone sphere), addressed by one arc
+length over the whole group.
+
+Orientation is a rotation vector curve ``r(s)`` about a reference quaternion,
+``q(s) = q_ref * exp(r(s) / 2)``: for a line or an arc ``r`` is linear in s, which is exactly
+Slerp (Formula 40) from start to end with the shortest arc (Formula 41); for a spline it is a
+NURBS of the points' rotation vectors on the position curve's knots, so the rotation follows the
+curve parameter (C2) and passes through every taught orientation. In blends the two moves'
+orientations are cross-faded with a C2 weight.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controller.errors import PlanningError
+from controller.motion.nurbs import NurbsCurve
+from controller.motion.rotations import (matrix_to_quaternion, quaternion_conjugate,
+                                         quaternion_multiply, quaternion_to_matrix)
+
+_TINY = 1e-12
+
+
+# --- quaternion exp / log (rotation vectors) -------------------------------------------------
+
+
+def quat_exp(r: np.ndarray) -> np.ndarray:
+    """Rotation vectors (..., 3) [rad] to unit quaternions (..., 4) ``(s, a, b, c)``."""
+    r = np.asarray(r, dtype=float)
+    angle = np.linalg.norm(r, axis=-1, keepdims=True)
+    half = 0.5 * angle
+    # sin(half)/angle, with its series near 0
+    k = np.where(angle > 1e-8, np.sin(half) / np.where(angle > 1e-8, angle, 1.0),
+                 0.5 - angle * angle / 48.0)
+    return np.concatenate([np.cos(half), k * r], axis=-1)
+
+
+def quat_log(q: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) to rotation vectors (..., 3) [rad], shortest arc (angle <= pi)."""
+    q = np.asarray(q, dtype=float)
+    q = q * np.where(q[..., :1] < 0, -1.0, 1.0)
+    v = q[..., 1:]
+    sin_half = np.linalg.norm(v, axis=-1, keepdims=True)
+    angle = 2.0 * np.arctan2(sin_half, q[..., :1])
+    k = np.where(sin_half > 1e-12, angle / np.where(sin_half > 1e-12, sin_half, 1.0), 2.0)
+    return k * v
+
+
+def relative_rotvec(q_ref: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Rotation vector of ``q_ref^-1 q`` (..., 3) [rad] (body frame of q_ref)."""
+    return quat_log(quaternion_multiply(quaternion_conjugate(q_ref), q))
+
+
+# --- orientation ------------------------------------------------------------------------------
+
+
+class Orientation:
+    """``q(s) = q_ref * exp(r(s))`` along a segment of length L [m].
+
+    ``r`` is linear (Slerp) unless a rotation-vector curve is given. Outside [0, L] the rotation
+    continues at its end rate (used only inside blends, where the weight makes it vanish).
+    """
+
+    def __init__(self, q_ref: np.ndarray, length: float, r_end: np.ndarray | None = None,
+                 curve: NurbsCurve | None = None, u_of_s=None):
+        self.q_ref = np.asarray(q_ref, dtype=float)
+        self.length = float(length)
+        self.r_end = np.zeros(3) if r_end is None else np.asarray(r_end, dtype=float)
+        self.curve = curve
+        self.u_of_s = u_of_s
+
+    @classmethod
+    def slerp(cls, q0: np.ndarray, q1: np.ndarray, length: float) -> "Orientation":
+        """Slerp from q0 to q1 (shortest arc) uniformly over [0, length]."""
+        return cls(q0, length, r_end=relative_rotvec(q0, q1))
+
+    @property
+    def angle(self) -> float:
+        """Total rotation angle [rad] (linear case) or the end rotation's angle (curve case)."""
+        return float(np.linalg.norm(self.rotvec(np.array([self.length]))[0]))
+
+    def rotvec(self, s: np.ndarray) -> np.ndarray:
+        """r(s) (M, 3) [rad]."""
+        s = np.asarray(s, dtype=float)
+        if self.curve is None:
+            h = s / self.length if self.length > 0 else np.ones_like(s)
+            return h[:, None] * self.r_end[None, :]
+        r = self.curve.evaluate(self.u_of_s(np.clip(s, 0.0, self.length)))
+        r = np.atleast_2d(r)
+        # first-order extrapolation outside [0, L] (finite difference slope at the ends)
+        if np.any(s < 0) or np.any(s > self.length):
+            h = min(1e-4, 0.01 * self.length)
+            ends = self.curve.evaluate(self.u_of_s(np.array([0.0, h, self.length - h, self.length])))
+            slope0 = (ends[1] - ends[0]) / h
+            slope1 = (ends[3] - ends[2]) / h
+            r = np.where((s < 0)[:, None], ends[0] + s[:, None] * slope0, r)
+            r = np.where((s > self.length)[:, None], ends[3] + (s - self.length)[:, None] * slope1, r)
+        return r
+
+    def quaternion(self, s: np.ndarray) -> np.ndarray:
+        """q(s) (M, 4)."""
+        return quaternion_multiply(self.q_ref[None, :], quat_exp(self.rotvec(s)))
+
+
+# --- segments -------------------------------------------------------------------------------
+
+
+class Segment:
+    """A curve by arc length s in [0, length] [m]; subclasses give positions and derivatives."""
+
+    length: float
+    orientation: Orientation
+    kind: str = "segment"
+
+    def position(self, s: np.ndarray) -> np.ndarray:
+        """p(s) (M, 3) [m]."""
+        raise NotImplementedError  # abstract: every concrete segment below defines it
+
+    def derivatives(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """p'(s) (unit tangent) and p''(s) (curvature vector) (M, 3) each."""
+        raise NotImplementedError  # abstract: every concrete segment below defines it
+
+    def quaternion(self, s: np.ndarray) -> np.ndarray:
+        return self.orientation.quaternion(s)
+
+
+class Line(Segment):
+    """Straight line p0 → p1 (Slerp orientation by arc length)."""
+
+    kind = "line"
+
+    def __init__(self, p0: np.ndarray, p1: np.ndarray, orientation: Orientation):
+        self.p0 = np.asarray(p0, dtype=float)
+        self.p1 = np.asarray(p1, dtype=float)
+        self.length = float(np.linalg.norm(self.p1 - self.p0))
+        self.direction = (self.p1 - self.p0) / self.length if self.length > 0 else np.zeros(3)
+        self.orientation = orientation
+
+    def position(self, s):
+        s = np.asarray(s, dtype=float)
+        if self.length == 0:
+            return np.broadcast_to(self.p0, (s.shape[0], 3)).copy()
+        h = np.clip(s / self.length, 0.0, 1.0)[:, None]
+        return (1.0 - h) * self.p0 + h * self.p1
+
+    def derivatives(self, s):
+        s = np.asarray(s, dtype=float)
+        return (np.broadcast_to(self.direction, (s.shape[0], 3)).copy(), np.zeros((s.shape[0], 3)))
+
+
+class Arc(Segment):
+    """Circular arc from p0 through a via point to p2."""
+
+    kind = "arc"
+
+    def __init__(self, p0, via, p2, orientation_of_length, move: str = "", source=None):
+        p0, via, p2 = (np.asarray(x, dtype=float) for x in (p0, via, p2))
+        a, b = via - p0, p2 - via
+        n = np.cross(a, b)
+        nn = np.linalg.norm(n)
+        scale = max(np.linalg.norm(a), np.linalg.norm(b), 1e-9)
+        if nn < 1e-9 * scale * scale or np.linalg.norm(p2 - p0) < 1e-9:
+            raise PlanningError(
+                "the start, via and end points lie on one line (or the end meets the start), "
+                "so they define no circle: move the via point off the line",
+                reason="invalid", move=move, source=source, position=via)
+        n /= nn
+        # circumcentre of the triangle p0, via, p2
+        c_ = p2 - p0
+        ab = np.cross(via - p0, c_)
+        center = p0 + (np.dot(c_, c_) * np.cross(ab, via - p0)
+                       + np.dot(via - p0, via - p0) * np.cross(c_, ab)) / (2.0 * np.dot(ab, ab))
+        self.center = center
+        self.radius = float(np.linalg.norm(p0 - center))
+        self.normal = n
+        self.e1 = (p0 - center) / self.radius
+        self.e2 = np.cross(n, self.e1)
+        d2 = p2 - center
+        self.angle = float(np.arctan2(np.dot(d2, self.e2), np.dot(d2, self.e1)) % (2 * np.pi))
+        self.length = self.radius * self.angle
+        self.p0, self.via, self.p2 = p0, via, p2
+        self.orientation = orientation_of_length(self.length)
+
+    def position(self, s):
+        phi = np.asarray(s, dtype=float) / self.radius
+        return self.center + self.radius * (np.cos(phi)[:, None] * self.e1
+                                            + np.sin(phi)[:, None] * self.e2)
+
+    def derivatives(self, s):
+        phi = np.asarray(s, dtype=float) / self.radius
+        c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
+        return -sn * self.e1 + c * self.e2, -(c * self.e1 + sn * self.e2) / self.radius
+
+
+class Spline(Segment):
+    """A NURBS position curve by arc length (the motion library's u(s) inverse)."""
+
+    kind = "spline"
+
+    def __init__(self, curve: NurbsCurve, orientation_curve: NurbsCurve, q_ref: np.ndarray):
+        self.curve = curve
+        self.length = float(curve.total_length)
+        self.orientation = Orientation(q_ref, self.length, curve=orientation_curve,
+                                       u_of_s=self.param)
+
+    def param(self, s: np.ndarray) -> np.ndarray:
+        return self.curve.param_at_length(np.clip(np.asarray(s, dtype=float), 0.0, self.length))
+
+    def position(self, s):
+        return np.atleast_2d(self.curve.evaluate(self.param(s)))
+
+    def derivatives(self, s):
+        d = self.curve.derivatives(self.param(s), 2)
+        pu, puu = d[1], d[2]
+        speed = np.linalg.norm(pu, axis=1, keepdims=True)
+        t = pu / speed
+        pss = (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
+        return t, pss
+
+
+class Trimmed(Segment):
+    """The part [s0, s1] of a segment, re-addressed from 0."""
+
+    def __init__(self, base: Segment, s0: float, s1: float):
+        self.base, self.s0, self.s1 = base, float(s0), float(s1)
+        self.length = self.s1 - self.s0
+        self.kind = base.kind
+
+    def position(self, s):
+        return self.base.position(self.s0 + np.asarray(s, dtype=float))
+
+    def derivatives(self, s):
+        return self.base.derivatives(self.s0 + np.asarray(s, dtype=float))
+
+    def quaternion(self, s):
+        return self.base.quaternion(self.s0 + np.asarray(s, dtype=float))
+
+
+# --- blends ----------------------------------------------------------------------------------
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+def _comb_row(n: int) -> np.ndarray:
+    import math
+    return np.array([math.comb(n, i) for i in range(n + 1)], dtype=float)
+
+
+def _bezier(ctrl: np.ndarray, u: np.ndarray, order: int) -> np.ndarray:
+    """Derivative ``order`` of a Bezier curve with control points (n+1, 3) at u (M,)."""
+    pts = ctrl
+    n = ctrl.shape[0] - 1
+    factor = 1.0
+    for _ in range(order):
+        pts = np.diff(pts, axis=0)
+        factor *= n
+        n -= 1
+    k = np.arange(n + 1)
+    basis = _comb_row(n) * u[:, None] ** k * (1.0 - u[:, None]) ** (n - k)
+    return factor * basis @ pts
+
+
+def smoothstep5(x: np.ndarray) -> np.ndarray:
+    """C2 step 0 → 1 on [0, 1] (zero first and second derivatives at both ends)."""
+    x = np.clip(x, 0.0, 1.0)
+    return x ** 3 * (10.0 + x * (-15.0 + 6.0 * x))
+
+
+class Blend(Segment):
+    """Quintic Bezier from the trimmed end of A to the trimmed start of B, inside the zone.
+
+    Position, tangent and curvature match both neighbours (G2); every control point lies within
+    ``radius`` of the corner for line-line corners, so the blend stays in the zone sphere
+    (checked on samples for curved neighbours, shrinking the handles if needed).
+    """
+
+    kind = "blend"
+
+    def __init__(self, a: Segment, a_trim: float, b: Segment, b_trim: float, corner: np.ndarray,
+                 radius: float):
+        self.a, self.b = a, b
+        self.a_s0 = a.length - a_trim          # where the blend leaves A (in A's arc length)
+        self.b_s1 = b_trim                     # where it joins B
+        p0 = a.position(np.array([self.a_s0]))[0]
+        p5 = b.position(np.array([self.b_s1]))[0]
+        t0, k0 = (x[0] for x in a.derivatives(np.array([self.a_s0])))
+        t1, k1 = (x[0] for x in b.derivatives(np.array([self.b_s1])))
+        self.corner = np.asarray(corner, dtype=float)
+        self.radius = float(radius)
+        for shrink in (1.0, 0.85, 0.7, 0.55, 0.4, 0.25):
+            lam0, lam1 = 2.5 * a_trim * shrink, 2.5 * b_trim * shrink
+            ctrl = np.array([
+                p0, p0 + lam0 * t0 / 5.0, p0 + 2.0 * lam0 * t0 / 5.0 + lam0 ** 2 * k0 / 20.0,
+                p5 - 2.0 * lam1 * t1 / 5.0 + lam1 ** 2 * k1 / 20.0, p5 - lam1 * t1 / 5.0, p5])
+            self.ctrl = ctrl
+            self._build_table()
+            pts = self.position(np.linspace(0.0, self.length, 64))
+            if np.max(np.linalg.norm(pts - self.corner, axis=1)) <= self.radius * (1 + 1e-9):
+                break
+        qa_s0 = self.a_s0
+        self._qa = lambda s: a.quaternion(qa_s0 + s)
+        self._qb = lambda s: b.quaternion(self.b_s1 - self.length + s)
+        self.orientation = None  # type: ignore[assignment]
+
+    def _build_table(self, n: int = 48) -> None:
+        edges = np.linspace(0.0, 1.0, n + 1)
+        mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
+        u = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
+        speed = np.linalg.norm(_bezier(self.ctrl, u, 1), axis=1).reshape(n, -1)
+        seg = half * (speed @ _GL_W)
+        self._u_edges = edges
+        self._s_edges = np.concatenate([[0.0], np.cumsum(seg)])
+        self.length = float(self._s_edges[-1])
+
+    def param(self, s: np.ndarray) -> np.ndarray:
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        u = np.interp(s, self._s_edges, self._u_edges)
+        for _ in range(4):                               # Newton on s(u) = s
+            k = np.clip(np.searchsorted(self._u_edges, u, side="right") - 1, 0,
+                        len(self._u_edges) - 2)
+            ua = self._u_edges[k]
+            # arc length from the edge to u by 8-point Gauss-Legendre
+            half = 0.5 * (u - ua)
+            nodes = (ua + half)[:, None] + half[:, None] * _GL_X[None, :]
+            sp = np.linalg.norm(_bezier(self.ctrl, nodes.ravel(), 1), axis=1).reshape(nodes.shape)
+            s_u = self._s_edges[k] + half * (sp @ _GL_W)
+            du = (s_u - s) / np.linalg.norm(_bezier(self.ctrl, u, 1), axis=1)
+            u = np.clip(u - du, 0.0, 1.0)
+        return u
+
+    def position(self, s):
+        return _bezier(self.ctrl, self.param(s), 0)
+
+    def derivatives(self, s):
+        u = self.param(s)
+        pu, puu = _bezier(self.ctrl, u, 1), _bezier(self.ctrl, u, 2)
+        speed = np.linalg.norm(pu, axis=1, keepdims=True)
+        t = pu / speed
+        return t, (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
+
+    def quaternion(self, s):
+        s = np.asarray(s, dtype=float)
+        qa, qb = self._qa(s), self._qb(s)
+        w = smoothstep5(s / self.length)
+        # slerp qa -> qb by w (shortest arc): qa * exp(w log(qa^-1 qb))
+        rel = relative_rotvec(qa, qb)
+        return quaternion_multiply(qa, quat_exp(w[:, None] * rel))
+
+
+# --- the composite path of a continuous group ------------------------------------------------
+
+
+class CompositePath:
+    """Segments joined end to end, addressed by one arc length s in [0, length] [m].
+
+    ``owners[i]`` is the index of the move (in the group) each piece belongs to; blends belong
+    to the move they lead into.
+    """
+
+    def __init__(self, pieces: list[Segment], owners: list[int]):
+        self.pieces = pieces
+        self.owners = np.asarray(owners, dtype=int)
+        lengths = np.array([p.length for p in pieces])
+        self.starts = np.concatenate([[0.0], np.cumsum(lengths)])
+        self.length = float(self.starts[-1])
+
+    def _split(self, s: np.ndarray):
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        k = np.clip(np.searchsorted(self.starts, s, side="right") - 1, 0, len(self.pieces) - 1)
+        return s, k
+
+    def _gather(self, s: np.ndarray, fn, width: int) -> np.ndarray:
+        s, k = self._split(s)
+        out = np.empty((s.shape[0], width))
+        for i in np.unique(k):
+            sel = k == i
+            out[sel] = fn(self.pieces[i], s[sel] - self.starts[i])
+        return out
+
+    def position(self, s: np.ndarray) -> np.ndarray:
+        """p(s) (M, 3) [m]."""
+        return self._gather(s, lambda p, x: p.position(x), 3)
+
+    def quaternion(self, s: np.ndarray) -> np.ndarray:
+        """Orientation (M, 4) ``(s, a, b, c)``."""
+        return self._gather(s, lambda p, x: p.quaternion(x), 4)
+
+    def pose(self, s: np.ndarray) -> np.ndarray:
+        """``world2tcp`` (M, 4, 4) [m]."""
+        s = np.asarray(s, dtype=float)
+        T = np.zeros((s.shape[0], 4, 4))
+        T[:, :3, :3] = quaternion_to_matrix(self.quaternion(s))
+        T[:, :3, 3] = self.position(s)
+        T[:, 3, 3] = 1.0
+        return T
+
+    def curvature(self, s: np.ndarray) -> np.ndarray:
+        """|p''(s)| (M,) [1/m]."""
+        return self._gather(s, lambda p, x: np.linalg.norm(p.derivatives(x)[1], axis=1)[:, None],
+                            1)[:, 0]
+
+    def owner(self, s: np.ndarray) -> np.ndarray:
+        """Move index (in the group) at each s (M,)."""
+        _, k = self._split(s)
+        return self.owners[k]
+
+    def piece_edges(self) -> np.ndarray:
+        """Arc length at every piece boundary (K+1,) [m]."""
+        return self.starts.copy()
+
+
+def quaternion_of(T: np.ndarray) -> np.ndarray:
+    """Unit quaternion (4,) of a pose (4, 4)."""
+    return matrix_to_quaternion(np.asarray(T)[:3, :3])
+
+
+class Rotation(Segment):
+    """A pure re-orientation at a fixed position (zero-length MOVL), timed by its angle.
+
+    Its arc-length coordinate is ``rho * angle`` (``rho`` [m/rad]), so the planner's path
+    machinery runs unchanged; its TCP speed is zero.
+    """
+
+    kind = "rotation"
+
+    def __init__(self, p: np.ndarray, q0: np.ndarray, q1: np.ndarray, rho: float):
+        self.p = np.asarray(p, dtype=float)
+        angle = float(np.linalg.norm(relative_rotvec(q0, q1)))
+        self.angle = angle
+        self.rho = float(rho)
+        self.length = rho * angle
+        self.orientation = Orientation.slerp(q0, q1, self.length)
+
+    def position(self, s):
+        return np.broadcast_to(self.p, (np.asarray(s).shape[0], 3)).copy()
+
+    def derivatives(self, s):
+        z = np.zeros((np.asarray(s).shape[0], 3))
+        return z, z.copy()

@@ -1,0 +1,577 @@
+"""The Planner: motion requests + current joints → one Trajectory sampled every period.
+
+Moves are planned in *groups*: a MOVJ alone, or consecutive Cartesian moves (MOVL, MOVC, MOVS)
+joined by zones. A group starts and ends at rest; inside it the corners are blended
+(:class:`~controller.planner.geometry.Blend`) and the speed never drops to zero. Each group is
+one chunk of :meth:`Planner.iter_plan`; :meth:`Planner.plan` joins them.
+
+Per Cartesian group (ROBOT.md errata 2, 3, 5):
+
+1. geometry: lines, arcs, NURBS (through the points or on them as control vertices) with their
+   orientation (Slerp / rotation-vector NURBS), trimmed at the zones and joined by blends;
+2. IK along a grid of the path (about every ``grid_step``), refined where joints move fast: one
+   continuous track from the current joints; unreachable, limit and singularity problems are
+   raised here, before any motion, with the move, the place and the joint;
+3. speed limits along the grid and one chain of S-curves (:mod:`controller.planner.timing`);
+4. sampling at the period, IK per sample, derivatives, and a check of every sample against the
+   joint velocity/acceleration limits and the TCP cap; where a sample exceeds, that stretch's
+   speed is lowered and the group re-timed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Iterable, Iterator, Sequence
+
+import numpy as np
+
+from controller.errors import IKError, PlanningError
+from controller.motion.nurbs import NurbsCurve
+from controller.motion.rotations import matrix_to_quaternion
+from controller.motion.scurve import plan_scurve
+from controller.planner.follow import first_problem, track
+from controller.planner.geometry import (Arc, Blend, CompositePath, Line, Orientation, Rotation,
+                                         Segment, Spline, Trimmed, relative_rotvec)
+from controller.planner.requests import (CartesianTarget, JointTarget, MotionRequest, MoveC,
+                                         MoveJ, MoveL, MoveS, Target)
+from controller.planner.timing import pieces_from_limits, time_pieces
+from controller.planner.trajectory import Trajectory, concatenate, derivatives
+from controller.robot import RobotModel
+
+T1_SPEED = 0.250
+"""TCP speed cap in the T1 (reduced speed) mode [m/s]."""
+ROTATION_RHO = 0.1
+"""Arc-length scale of a pure re-orientation [m/rad]: its path coordinate is rho * angle."""
+MIN_SPEED = 1e-3
+"""Below this TCP speed [m/s] a path is not followed but refused as singular."""
+_ORIENT_EPS = 1e-6   # a MOVS point's rotation vector scale in the 6-D interpolation [m/rad]
+
+
+@dataclass
+class _Move:
+    request: MotionRequest
+    label: str
+    tool: np.ndarray
+    start: np.ndarray       # world2tcp (4, 4)
+    end: np.ndarray         # world2tcp (4, 4)
+    segment: Segment | None = None
+
+
+def _label(req: MotionRequest) -> str:
+    if req.source is not None and req.source.text:
+        return req.source.text.strip()
+    kind = {MoveJ: "MOVJ", MoveL: "MOVL", MoveC: "MOVC", MoveS: "MOVS"}[type(req)]
+    if isinstance(req, MoveS):
+        names = " ".join(p.name for p in req.points if p.name)
+    elif isinstance(req, MoveC):
+        names = " ".join(n for n in (req.via.name, req.target.name) if n)
+    else:
+        names = req.target.name
+    return f"{kind} {names}".strip()
+
+
+class Planner:
+    """Plans motion requests for one robot.
+
+    Parameters
+    ----------
+    robot : RobotModel
+    period : float
+        Interpolation period [s], 0.001 to 0.016 (4 ms by default).
+    grid_step : float
+        Spacing [m] of the IK grid along a path before refinement.
+    """
+
+    def __init__(self, robot: RobotModel, period: float = 0.004, *, grid_step: float = 1e-3):
+        if not 0.001 - 1e-12 <= period <= 0.016 + 1e-12:
+            raise ValueError(f"period must be between 0.001 and 0.016 s, got {period!r}")
+        self.robot = robot
+        self.period = float(period)
+        self.grid_step = float(grid_step)
+        d = robot.description
+        self.tcp_speed = d.max_tcp_speed
+        self.tcp_acc = d.max_tcp_acceleration
+        self.tcp_jerk = d.max_tcp_jerk
+        self.orientation_speed = d.max_orientation_speed
+        self.lim = robot.limits
+
+    # --- public -------------------------------------------------------------------------------
+
+    def plan(self, requests: Sequence[MotionRequest], q_start: np.ndarray, override: float = 1.0,
+             t1: bool = False) -> Trajectory:
+        """Plan every request from joints ``q_start`` (6,) [rad] into one Trajectory.
+
+        ``override`` in (0, 1] scales programmed speeds; ``t1`` caps the TCP speed at 250 mm/s.
+        Raises :class:`~controller.errors.PlanningError` before producing anything if a move
+        cannot be followed.
+        """
+        return concatenate(list(self.iter_plan(requests, q_start, override, t1)))
+
+    def iter_plan(self, requests: Iterable[MotionRequest], q_start: np.ndarray,
+                  override: float = 1.0, t1: bool = False) -> Iterator[Trajectory]:
+        """Plan group by group, yielding one Trajectory chunk per group (each starts at rest
+        where the previous one ended), so a long program never holds every sample.
+
+        Requests are read lazily, one group ahead (a MOVJ looks at the Cartesian group after it
+        to choose an arm configuration that can follow it).
+        """
+        if not 0.0 < override <= 1.0:
+            raise ValueError(f"override must be in (0, 1], got {override!r}")
+        q = np.asarray(q_start, dtype=float)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"q_start must be 6 finite joint values [rad], got shape {q.shape}")
+        if not self.lim.within(q, tol=1e-6):
+            j = int(np.argmax((q < self.lim.lower - 1e-6) | (q > self.lim.upper + 1e-6)))
+            raise PlanningError(f"the start joints are outside the limits of joint {j + 1} "
+                                f"({math.degrees(q[j]):.3f} deg)", reason="joint_limit", joint=j + 1)
+        reqs = list(requests)
+        for r in reqs:
+            self._validate(r)
+        i = 0
+        while i < len(reqs):
+            r = reqs[i]
+            if isinstance(r, MoveJ):
+                j = self._group_end(reqs, i + 1) if i + 1 < len(reqs) and \
+                    not isinstance(reqs[i + 1], MoveJ) else i
+                chunk = self._plan_movej(r, q, override, t1, reqs[i + 1:j + 1])
+                i += 1
+            else:
+                j = self._group_end(reqs, i)
+                chunk = self._plan_cartesian(reqs[i:j + 1], q, override, t1)
+                i = j + 1
+            q = chunk.q[-1].copy()
+            yield chunk
+
+    # --- validation and grouping ----------------------------------------------------------
+
+    def _validate(self, r: MotionRequest) -> None:
+        def bad(msg):
+            return PlanningError(msg, reason="invalid", move=_label(r), source=r.source)
+        if not isinstance(r, (MoveJ, MoveL, MoveC, MoveS)):
+            raise PlanningError(f"not a motion request: {r!r}", reason="invalid")
+        if not 0.0 < r.acceleration <= 1.0:
+            raise bad(f"ACC must be in (0, 100] %, got {r.acceleration * 100:g} %")
+        if isinstance(r, MoveJ):
+            if not 0.0 < r.velocity <= 1.0:
+                raise bad(f"VJ must be in (0, 100] %, got {r.velocity * 100:g} %")
+        elif not r.speed > 0:
+            raise bad(f"V must be > 0 mm/s, got {r.speed * 1e3:g}")
+        if isinstance(r, MoveS):
+            if len(r.points) < 1:
+                raise bad("MOVS needs at least one point")
+            if r.mode not in ("interpolate", "control"):
+                raise bad(f"MOVS mode must be 'interpolate' or 'control', got {r.mode!r}")
+
+    @staticmethod
+    def _group_end(reqs: list, i: int) -> int:
+        """Last index of the Cartesian group starting at i (moves joined by zones, same tool)."""
+        j = i
+        while j + 1 < len(reqs) and not isinstance(reqs[j + 1], MoveJ) and not reqs[j].zone.fine \
+                and _same_tool(reqs[j].tool, reqs[j + 1].tool):
+            j += 1
+        return j
+
+    def _tool(self, r: MotionRequest) -> np.ndarray:
+        return self.robot.flange2tcp if r.tool is None else np.asarray(r.tool, dtype=float)
+
+    def _pose(self, target: Target, tool: np.ndarray) -> np.ndarray:
+        if isinstance(target, JointTarget):
+            return self.robot.fk(np.asarray(target.q, dtype=float), tool)
+        return np.asarray(target.pose, dtype=float)
+
+    # --- MOVJ -----------------------------------------------------------------------------
+
+    def _plan_movej(self, r: MoveJ, q0: np.ndarray, override: float, t1: bool,
+                    following: list) -> Trajectory:
+        tool = self._tool(r)
+        label = _label(r)
+        q1 = self._joint_target(r, q0, tool, label, following)
+        dq = q1 - q0
+        dist = np.abs(dq)
+        if np.all(dist < 1e-12):
+            return self._trajectory(np.zeros(1), q0[None, :], tool, np.zeros(1, dtype=int), [r], [label])
+        active = dist > 1e-12
+        vf = r.velocity * override
+        v = float(np.min(self.lim.velocity[active] * vf / dist[active]))
+        a = float(np.min(self.lim.acceleration[active] * r.acceleration / dist[active]))
+        jk = float(np.min(self.lim.jerk[active] * r.acceleration / dist[active]))
+        if t1:
+            lam = np.linspace(0.0, 1.0, 65)
+            p = self.robot.fk(q0 + lam[:, None] * dq, tool)[:, :3, 3]
+            dp = np.max(np.linalg.norm(np.diff(p, axis=0), axis=1)) * 64.0
+            if dp > 0:
+                v = min(v, 0.98 * T1_SPEED / dp)
+        for _ in range(8):
+            prof = plan_scurve(1.0, v, a, jk)
+            steps = max(1, int(math.ceil(prof.duration / self.period - 1e-9)))
+            if steps * self.period > prof.duration * (1 + 1e-12):
+                prof = prof.stretch(steps * self.period)
+            t = np.arange(steps + 1) * self.period
+            lam = np.clip(prof.sample(t)[0], 0.0, 1.0)
+            lam[-1] = 1.0
+            q = q0 + lam[:, None] * dq
+            q[-1] = q1
+            traj = self._trajectory(t, q, tool, np.zeros(t.shape[0], dtype=int), [r], [label])
+            over = self._excess(traj, T1_SPEED if t1 else None)
+            if over <= 1.0:
+                return traj
+            v /= over * 1.02
+            a /= over * 1.02
+        return traj
+
+    def _joint_target(self, r: MoveJ, q0: np.ndarray, tool: np.ndarray, label: str,
+                      following: list) -> np.ndarray:
+        tgt = r.target
+        if isinstance(tgt, JointTarget):
+            q1 = np.asarray(tgt.q, dtype=float)
+            if not self.lim.within(q1, tol=1e-9):
+                j = int(np.argmax((q1 < self.lim.lower - 1e-9) | (q1 > self.lim.upper + 1e-9)))
+                raise PlanningError(
+                    f"target {tgt.name or ''} puts joint {j + 1} at {math.degrees(q1[j]):.3f} deg, "
+                    f"outside [{math.degrees(self.lim.lower[j]):g}, "
+                    f"{math.degrees(self.lim.upper[j]):g}] deg", reason="joint_limit",
+                    move=label, source=r.source, joint=j + 1, fraction=1.0)
+            return q1
+        T = np.asarray(tgt.pose, dtype=float)
+        near = q0 if tgt.q_hint is None else np.asarray(tgt.q_hint, dtype=float)
+        cands = self.robot.ik_candidates(T, tool, q_ref=near)
+        valid = cands.q[0][cands.valid[0]]
+        if valid.shape[0] == 0:
+            try:
+                self.robot.ik(T, near, tool=tool)
+            except IKError as exc:
+                raise PlanningError(f"target {tgt.name or ''} cannot be reached: {exc}",
+                                    reason="unreachable" if exc.reason == "unreachable"
+                                    else exc.reason, move=label, source=r.source,
+                                    position=T[:3, 3], fraction=1.0, joint=exc.joint) from exc
+        order = np.argsort(np.linalg.norm(valid - near, axis=1))
+        valid = valid[order]
+        if following:
+            for q1 in valid:
+                if self._group_feasible(following, q1):
+                    return q1
+        return valid[0]
+
+    def _group_feasible(self, reqs: list, q0: np.ndarray) -> bool:
+        try:
+            self._geometry_and_track(reqs, q0)
+        except PlanningError:
+            return False
+        return True
+
+    # --- Cartesian groups -----------------------------------------------------------------
+
+    def _build_moves(self, reqs: list, q0: np.ndarray) -> list[_Move]:
+        tool = self._tool(reqs[0])
+        start = self.robot.fk(q0, tool)
+        moves = []
+        for r in reqs:
+            label = _label(r)
+            if isinstance(r, MoveS):
+                end = self._pose(r.points[-1], tool)
+            else:
+                end = self._pose(r.target, tool)
+            m = _Move(r, label, tool, start, end)
+            m.segment = self._segment(m)
+            moves.append(m)
+            start = end
+        return moves
+
+    def _segment(self, m: _Move) -> Segment:
+        r = m.request
+        p0, p1 = m.start[:3, 3], m.end[:3, 3]
+        q0 = matrix_to_quaternion(m.start[:3, :3])
+        q1 = matrix_to_quaternion(m.end[:3, :3])
+        if isinstance(r, MoveL):
+            if np.linalg.norm(p1 - p0) < 1e-6:
+                return Rotation(p0, q0, q1, ROTATION_RHO)
+            return Line(p0, p1, Orientation.slerp(q0, q1, float(np.linalg.norm(p1 - p0))))
+        if isinstance(r, MoveC):
+            via = self._pose(r.via, m.tool)[:3, 3]
+            return Arc(p0, via, p1, lambda L: Orientation.slerp(q0, q1, L), move=m.label,
+                       source=r.source)
+        return self._spline(m, q0)
+
+    def _spline(self, m: _Move, q0: np.ndarray) -> Segment:
+        r = m.request
+        poses = np.array([self._pose(p, m.tool) for p in r.points])
+        P = poses[:, :3, 3]
+        Q = matrix_to_quaternion(poses[:, :3, :3])
+        if np.linalg.norm(P[0] - m.start[:3, 3]) > 1e-9:
+            P = np.vstack([m.start[:3, 3], P])
+            Q = np.vstack([q0, Q])
+        else:
+            Q[0] = q0
+        R = relative_rotvec(q0[None, :], Q)
+        if np.max(np.linalg.norm(R, axis=1)) > 0.95 * np.pi:
+            raise PlanningError("the points' orientations differ by more than 171 deg from the "
+                                "start; split the MOVS into shorter ones", reason="invalid",
+                                move=m.label, source=r.source)
+        if P.shape[0] < 2:
+            raise PlanningError("a MOVS needs at least one point other than the start",
+                                reason="invalid", move=m.label, source=r.source)
+        try:
+            if r.mode == "control":
+                pos = NurbsCurve.from_control_points(P)
+                rot = NurbsCurve(R, degree=pos.degree, knots=pos.knots)
+            else:
+                six = NurbsCurve.interpolate(np.hstack([P, _ORIENT_EPS * R]))
+                pos = NurbsCurve(six.points[:, :3], degree=six.degree, knots=six.knots)
+                rot = NurbsCurve(six.points[:, 3:] / _ORIENT_EPS, degree=six.degree, knots=six.knots)
+        except Exception as exc:   # CurveError from the motion library, with its reason
+            raise PlanningError(f"no spline through these points: {exc}", reason="invalid",
+                                move=m.label, source=r.source) from exc
+        return Spline(pos, rot, q0)
+
+    def _composite(self, moves: list[_Move]) -> tuple[CompositePath, list[int]]:
+        """Trim at the zones, add blends; returns the path and the piece indices that must stop."""
+        n = len(moves)
+        radius = np.zeros(max(n - 1, 0))
+        for k in range(n - 1):
+            a, b = moves[k].segment, moves[k + 1].segment
+            z = moves[k].request.zone.radius
+            if a.kind == "rotation" or b.kind == "rotation":
+                continue
+            radius[k] = min(z, 0.5 * a.length, 0.5 * b.length)
+        pieces: list[Segment] = []
+        owners: list[int] = []
+        stops: list[int] = []
+        for k, m in enumerate(moves):
+            seg = m.segment
+            s0 = radius[k - 1] if k > 0 else 0.0
+            s1 = seg.length - (radius[k] if k < n - 1 else 0.0)
+            if s1 - s0 > 1e-12 or seg.kind == "rotation":
+                pieces.append(Trimmed(seg, s0, s1) if (s0 > 0 or s1 < seg.length) else seg)
+                owners.append(k)
+            if k < n - 1:
+                if radius[k] > 1e-9:
+                    pieces.append(Blend(seg, radius[k], moves[k + 1].segment, radius[k],
+                                        m.end[:3, 3], radius[k]))
+                    owners.append(k + 1)
+                else:
+                    stops.append(len(pieces))          # a corner without a blend: stop there
+        return CompositePath(pieces, owners), stops
+
+    def _grid(self, path: CompositePath) -> np.ndarray:
+        grids = []
+        for i, p in enumerate(path.pieces):
+            n = max(5, int(math.ceil(p.length / self.grid_step)) + 1)
+            grids.append(path.starts[i] + np.linspace(0.0, p.length, n))
+        s = np.unique(np.concatenate(grids))
+        return s
+
+    def _geometry_and_track(self, reqs: list, q0: np.ndarray):
+        moves = self._build_moves(reqs, q0)
+        path, stops = self._composite(moves)
+        tool = moves[0].tool
+        s = self._grid(path)
+        q, b = self._follow(path, s, q0, tool, moves, refine=True)
+        return moves, path, stops, tool, q[0], q[1], b
+
+    def _follow(self, path: CompositePath, s: np.ndarray, q0: np.ndarray, tool: np.ndarray,
+                moves: list[_Move], refine: bool, branch: int | None = None):
+        """Joints along s from q0 on one continuous track; refine the grid where joints jump."""
+        for _ in range(30 if refine else 1):
+            poses = path.pose(s)
+            tr = track(self.robot, poses, tool, q_ref=q0)
+            cands = []
+            for b in (range(8) if branch is None else [branch]):
+                qb = tr.shifted_to(b, q0)
+                if np.max(np.abs(qb[0] - q0)) < 1e-5:
+                    cands.append((b, qb))
+            if not cands:
+                m = moves[0]
+                raise PlanningError("the start joints do not match the path's start pose",
+                                    reason="invalid", move=m.label, source=m.request.source)
+            if not refine:
+                return (cands[0][1], tr), cands[0][0]
+            ds = np.diff(s)
+            big = np.zeros(s.shape[0], dtype=bool)
+            for b, qb in cands:
+                step = np.max(np.abs(np.diff(qb, axis=0)), axis=1)
+                # a step is suspicious when a joint turns faster than MIN_SPEED allows
+                rate = step / np.maximum(ds, 1e-300)
+                limit = np.min(self.lim.velocity) / MIN_SPEED
+                big[1:] |= (step > 0.02) & (rate > 0.2 * limit) & (ds > 1e-7)
+            if not big.any():
+                break
+            idx = np.nonzero(big)[0]
+            s = np.unique(np.concatenate([s, 0.5 * (s[idx] + s[idx - 1])]))
+        best = None
+        for b, qb in cands:
+            step = np.zeros_like(qb)
+            step[1:] = np.abs(np.diff(qb, axis=0))
+            ds = np.concatenate([[1.0], np.diff(s)])
+            rate = step / ds[:, None]
+            # joint rate beyond what MIN_SPEED allows: the path cannot be followed at speed
+            too_fast = (rate > self.lim.velocity / MIN_SPEED) & (step > 1e-3)
+            prob = first_problem(qb, tr.reachable[:, b], np.where(too_fast, np.inf, 0.0),
+                                 self.lim.lower, self.lim.upper, 1.0)
+            if prob is None:
+                return (qb, s), b
+            if best is None or prob.index > best[0].index:
+                best = (prob, b, qb)
+        prob, b, qb = best
+        self._raise_problem(prob, path, s, qb, moves)
+
+    def _raise_problem(self, prob, path: CompositePath, s: np.ndarray, q: np.ndarray,
+                       moves: list[_Move]):
+        k = prob.index
+        owner = int(path.owner(s[k:k + 1])[0])
+        m = moves[owner]
+        pos = path.position(s[k:k + 1])[0]
+        # fraction along the move
+        starts = [i for i, o in enumerate(path.owners) if o == owner]
+        s_a = path.starts[starts[0]]
+        s_b = path.starts[starts[-1] + 1]
+        frac = float((s[k] - s_a) / max(s_b - s_a, 1e-300))
+        where = (f"at {frac * 100:.1f} % of the move, TCP ({pos[0] * 1e3:.2f}, {pos[1] * 1e3:.2f}, "
+                 f"{pos[2] * 1e3:.2f}) mm")
+        if prob.reason == "unreachable":
+            msg = f"the path leaves the robot's reach {where}; keep the path within reach"
+        elif prob.reason == "joint_limit":
+            j = prob.joint - 1
+            msg = (f"joint {prob.joint} would reach {math.degrees(prob.value):.2f} deg {where}, "
+                   f"beyond its limits [{math.degrees(self.lim.lower[j]):g}, "
+                   f"{math.degrees(self.lim.upper[j]):g}] deg; change the path or the "
+                   f"start configuration")
+        else:
+            msg = (f"the path passes through a singularity {where}: joint {prob.joint} would "
+                   f"have to turn almost instantly (the speed would drop below "
+                   f"{MIN_SPEED * 1e3:g} mm/s); move the path away from it or use MOVJ")
+        raise PlanningError(msg, reason=prob.reason, move=m.label, source=m.request.source,
+                            position=pos, fraction=frac, joint=prob.joint)
+
+    def _plan_cartesian(self, reqs: list, q0: np.ndarray, override: float, t1: bool) -> Trajectory:
+        moves, path, stops, tool, q_grid, s_grid, branch = self._geometry_and_track(reqs, q0)
+        if path.length < 1e-12:
+            return self._trajectory(np.zeros(1), q0[None, :].copy(), tool, np.zeros(1, dtype=int),
+                                    [m.request for m in moves], [m.label for m in moves])
+        v_lim, a_lim, j_lim = self._grid_limits(path, s_grid, q_grid, moves, override, t1)
+        # piece edges: forced at move/blend boundaries where the programmed speed changes
+        piece_edges_s = path.piece_edges()
+        breaks = np.searchsorted(s_grid, piece_edges_s[1:-1])
+        stop_s = piece_edges_s[np.asarray(stops, dtype=int)] if stops else np.zeros(0)
+        stop_idx = np.searchsorted(s_grid, stop_s)
+        scale = np.ones(s_grid.shape[0])
+        t1_cap = T1_SPEED if t1 else None
+        for attempt in range(10):
+            edges = pieces_from_limits(v_lim * scale, breaks=np.concatenate([breaks, stop_idx]))
+            lo_i, hi_i = edges[:-1], edges[1:]
+            vp = np.minimum.reduceat(v_lim * scale, lo_i)
+            vp = np.minimum(vp, (v_lim * scale)[hi_i])
+            ap = np.minimum(np.minimum.reduceat(a_lim, lo_i), a_lim[hi_i])
+            jp = np.minimum(np.minimum.reduceat(j_lim, lo_i), j_lim[hi_i])
+            ap = ap * np.minimum.reduceat(scale, lo_i) ** 2
+            stop_edges = np.nonzero(np.isin(edges, stop_idx))[0]
+            timing = time_pieces(s_grid[edges], vp, ap, jp, self.period, stop_edges)
+            poses = path.pose(timing.s)
+            (q, _), _ = self._follow(path, timing.s, q0, tool, moves, refine=False, branch=branch)
+            q[-1] = self._end_joints(q[-1], moves[-1])
+            owner = path.owner(timing.s)
+            traj = self._trajectory(timing.t, q, tool, owner, [m.request for m in moves],
+                                    [m.label for m in moves], poses=poses)
+            ratio = self._excess_per_sample(traj, t1_cap)
+            if np.max(ratio) <= 1.0:
+                break
+            # lower the limit around offending samples (±3 samples) and re-time
+            bad = np.nonzero(ratio > 1.0)[0]
+            factor = np.ones(s_grid.shape[0])
+            for k in bad:
+                lo = timing.s[max(k - 3, 0)]
+                hi = timing.s[min(k + 3, len(timing.s) - 1)]
+                sel = (s_grid >= lo) & (s_grid <= hi)
+                factor[sel] = np.minimum(factor[sel], 0.98 / math.sqrt(ratio[k]))
+            scale *= factor
+        else:
+            k = int(np.argmax(ratio))
+            m = moves[int(owner[k])]
+            raise PlanningError("the motion exceeds a joint limit that lowering the speed did not "
+                                "cure; move the path away from singularities",
+                                reason="singular", move=m.label, source=m.request.source,
+                                position=traj.tcp[k, :3, 3])
+        self._check_positions(traj, path, timing.s, moves)
+        return traj
+
+    def _end_joints(self, q_end: np.ndarray, m: _Move) -> np.ndarray:
+        """The last sample exactly: a joint target's own joints when it matches the path's end."""
+        r = m.request
+        tgt = r.points[-1] if isinstance(r, MoveS) else r.target
+        if isinstance(tgt, JointTarget) and np.max(np.abs(np.asarray(tgt.q) - q_end)) < 1e-6:
+            return np.asarray(tgt.q, dtype=float).copy()
+        return q_end
+
+    def _grid_limits(self, path, s, q, moves, override, t1):
+        """Speed, path-acceleration and path-jerk limits (n,) at the grid points."""
+        owner = path.owner(s)
+        speeds = np.array([self._move_speed(m, override) for m in moves])
+        v = speeds[owner]
+        v = np.minimum(v, T1_SPEED if t1 else self.tcp_speed)
+        kappa = path.curvature(s)
+        with np.errstate(divide="ignore"):
+            v = np.minimum(v, np.sqrt(self.tcp_acc / np.maximum(kappa, 1e-300)))
+        quats = path.quaternion(s)
+        dtheta = np.linalg.norm(relative_rotvec(quats[:-1], quats[1:]), axis=1)
+        ds = np.maximum(np.diff(s), 1e-300)
+        rate = dtheta / ds
+        rate = np.maximum(np.concatenate([rate[:1], rate]), np.concatenate([rate, rate[-1:]]))
+        with np.errstate(divide="ignore"):
+            v = np.minimum(v, self.orientation_speed / np.maximum(rate, 1e-300))
+        dq = np.gradient(q, s, axis=0, edge_order=2) if s.shape[0] > 2 else \
+            np.gradient(q, s, axis=0)
+        ddq = np.gradient(dq, s, axis=0)
+        adq, addq = np.abs(dq) + 1e-300, np.abs(ddq) + 1e-300
+        vmax, amax, jmax = self.lim.velocity, self.lim.acceleration, self.lim.jerk
+        v = np.minimum(v, 0.98 * np.min(vmax / adq, axis=1))
+        v = np.minimum(v, np.min(np.sqrt(0.5 * amax / addq), axis=1))
+        acc = np.array([m.request.acceleration for m in moves])[owner]
+        a = np.minimum(self.tcp_acc * acc, np.min(0.45 * amax / adq, axis=1) * acc)
+        j = np.minimum(self.tcp_jerk * acc, np.min(0.45 * jmax / adq, axis=1) * acc)
+        return np.maximum(v, MIN_SPEED * 0.5), a, j
+
+    def _move_speed(self, m: _Move, override: float) -> float:
+        if m.segment is not None and m.segment.kind == "rotation":
+            return self.orientation_speed * override * ROTATION_RHO
+        return min(m.request.speed, self.tcp_speed) * override
+
+    def _check_positions(self, traj: Trajectory, path, s, moves) -> None:
+        q = traj.q
+        bad = (q < self.lim.lower - 1e-9) | (q > self.lim.upper + 1e-9)
+        if bad.any():
+            k = int(np.argmax(bad.any(axis=1)))
+            j = int(np.argmax(bad[k]))
+            from controller.planner.follow import Problem
+            self._raise_problem(Problem(k, "joint_limit", j + 1, float(q[k, j])), path, s, q, moves)
+
+    # --- trajectories and checks ------------------------------------------------------------
+
+    def _trajectory(self, t, q, tool, move, reqs, labels, poses=None) -> Trajectory:
+        qd, qdd, jerk = derivatives(q, self.period)
+        tcp = self.robot.fk(q, tool) if poses is None else poses
+        if poses is not None:
+            tcp = self.robot.fk(q, tool)
+        return Trajectory(t=np.asarray(t, dtype=float), q=q, qd=qd, qdd=qdd, jerk=jerk, tcp=tcp,
+                          move=np.asarray(move, dtype=int), sources=tuple(r.source for r in reqs),
+                          labels=tuple(labels), period=self.period,
+                          stops=np.array([0, len(t) - 1]))
+
+    def _excess_per_sample(self, traj: Trajectory, tcp_cap: float | None) -> np.ndarray:
+        """Per sample, the worst ratio of a derivative to its limit (<= 1 is within limits)."""
+        rv = np.max(np.abs(traj.qd) / self.lim.velocity, axis=1)
+        ra = np.max(np.abs(traj.qdd) / self.lim.acceleration, axis=1)
+        ratio = np.maximum(rv, ra)
+        if tcp_cap is not None:
+            ratio = np.maximum(ratio, traj.tcp_speed / tcp_cap)
+        return ratio
+
+    def _excess(self, traj: Trajectory, tcp_cap: float | None) -> float:
+        return float(np.max(self._excess_per_sample(traj, tcp_cap)))
+
+
+def _same_tool(a, b) -> bool:
+    if a is None and b is None:
+        return True
+    if a is None or b is None:
+        return False
+    return bool(np.allclose(a, b))
