@@ -275,6 +275,23 @@ class SphericalWristArm:
             out[sel + (np.full(len(idx[0]), 4),)] = _wrap(theta5 - self.offset[4], self.centers[4])
             out[sel + (np.full(len(idx[0]), 5),)] = _wrap(t6 - self.offset[5], self.centers[5])
 
+    def branch_of(self, q: np.ndarray) -> np.ndarray:
+        """Branch index (0..7) that joint values ``q`` (..., 6) [rad] belong to, shape (...).
+
+        The inverse of :meth:`solve`'s labelling: ``solve(fk(q)).q[branch_of(q)]`` is ``q``
+        (up to whole turns). On a singularity (where two branches meet) either may be returned.
+        """
+        theta = np.asarray(q, dtype=float) + self.offset
+        t2, t3, t5 = theta[..., 1], theta[..., 2], theta[..., 4]
+        t23 = t2 + t3
+        # Wrist centre along joint 1's x axis: front when positive.
+        along = self.a1 + self.a2 * np.cos(t2) + self.a3 * np.cos(t23) + self.d4 * np.sin(t23)
+        back = along < 0
+        interior = np.sin(t3 - np.arctan2(self.d4, self.a3))
+        down = np.where(back, interior < 0, interior > 0)
+        flip = np.sin(t5) < 0
+        return 4 * back.astype(int) + 2 * down.astype(int) + flip.astype(int)
+
     def reach(self) -> tuple[float, float]:
         """Nearest and farthest distance [m] of the wrist centre from the shoulder (frame 1)."""
         L3 = float(np.hypot(self.a3, self.d4))

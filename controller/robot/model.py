@@ -233,7 +233,8 @@ class RobotModel:
         Branch ``b = 4 * shoulder + 2 * elbow + wrist`` (shoulder 0 front / 1 back, elbow
         0 up / 1 down, wrist 0 noflip / 1 flip; labels in
         :data:`controller.robot.kinematics_closed.BRANCH_LABELS`) is a continuous family along a
-        smooth path away from singularities. No limit filtering and no turn unwrapping: each
+        smooth path away from singularities; :meth:`branch_of` gives the branch of a joint
+        vector (e.g. the path's start). No limit filtering and no turn unwrapping: each
         joint is wrapped into ``[c - pi, c + pi)`` around the middle ``c`` of its limits; unwrap
         joints 4 and 6 with :meth:`nearest_turns` and check :attr:`limits` yourself. The other
         joints' windows wrap only outside their limits, except joint 1 of the SR4C, whose limits
@@ -354,6 +355,12 @@ class RobotModel:
         raise ik_select.explain_no_solution(cands, self.limits.lower, self.limits.upper,
                                             self.joint_names, self._pose_text(T),
                                             self._reach_text(T, tool))
+
+    def branch_of(self, q: np.ndarray) -> np.ndarray | int:
+        """The :meth:`ik_branches` branch index (0..7) of joints ``q`` (6,) or (N, 6) [rad]:
+        the branch a planner holds when it starts from ``q``. Int or (N,) ints."""
+        b = self._require_closed_form().branch_of(q)
+        return int(b) if np.ndim(b) == 0 else b
 
     def nearest_turns(self, q: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
         """``q`` (..., 6) with joints 4 and 6 (every joint spanning > 2 pi) shifted by whole

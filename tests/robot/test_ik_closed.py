@@ -134,6 +134,21 @@ def test_branch_labels_describe_the_arm(sr4c, random_joints):
         assert np.all((np.sin(theta5(sr4c, q)) >= 0) if w == 0 else (np.sin(theta5(sr4c, q)) <= 0))
 
 
+def test_branch_of_names_the_branch_a_joint_vector_is_on(sr4c, random_joints):
+    q = random_joints[:3000]
+    branches = sr4c.ik_branches(sr4c.fk(q))
+    b = sr4c.branch_of(q)
+    assert b.shape == (3000,) and set(b) == set(range(8))
+    regular = conditioning(sr4c, q) > 1e-6
+    got = sr4c.nearest_turns(branches.q[np.arange(3000), b], q)
+    assert np.abs(got - q)[regular].max() <= 1e-9
+    assert sr4c.branch_of(q[0]) == b[0]
+    # And back: every reachable branch solution is labelled with its own index.
+    for k in range(8):
+        ok = branches.reachable[:, k] & ~branches.singular[:, k]
+        assert np.all(sr4c.branch_of(branches.q[ok, k]) == k)
+
+
 def test_a_branch_is_continuous_along_a_smooth_path(sr4c, random_joints):
     """Hold one branch along a smooth joint path: it reproduces the path, sample by sample."""
     t = np.linspace(0.0, 1.0, 400)[:, None]
