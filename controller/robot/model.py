@@ -211,6 +211,15 @@ class RobotModel:
             raise ValueError(f"T must be a (4, 4) or (N, 4, 4) world2tcp pose, got shape {T.shape}")
         if not np.all(np.isfinite(T)):
             raise ValueError("T contains NaN or infinite values")
+        R = T[:, :3, :3]
+        defect = np.abs(np.swapaxes(R, 1, 2) @ R - _EYE4[:3, :3]).max(axis=(1, 2))
+        defect = np.maximum(defect, np.abs(T[:, 3] - _EYE4[3]).max(axis=1))
+        if defect.size and defect.max() > 1e-6:
+            i = int(np.argmax(defect))
+            where = "T" if single else f"T[{i}]"
+            raise ValueError(f"{where} is not a rigid transform (rotation not orthonormal or last "
+                             f"row not [0 0 0 1], off by {defect[i]:.3g}): build it with "
+                             "controller.motion.rotations.pose_to_matrix")
         if not self._base_is_identity:
             T = self._base2world @ T
         tcp = self._tool(tool)

@@ -315,6 +315,10 @@ def test_bad_arguments_are_value_errors_with_the_shape(sr4c):
         sr4c.ik_branches(T, q_ref=np.zeros(3))
     with pytest.raises(ValueError, match="NaN"):
         sr4c.ik_all(np.full((4, 4), np.nan))
+    sheared = np.repeat(T[None], 3, axis=0)
+    sheared[2, 0, 1] += 0.01
+    with pytest.raises(ValueError, match=r"T\[2\] is not a rigid transform"):
+        sr4c.ik_branches(sheared)
 
 
 def test_nearest_turns_moves_only_joints_4_and_6():
