@@ -60,6 +60,9 @@ class Checker:
         self.frame: str = "WORLD"
         self._checked_uses: set[tuple[str, str, str]] = set()
         self._reported: set[tuple[int, str]] = set()
+        self._pending_fk: dict[str, list] = {}
+        self._pending_ik: dict[str, list] = {}
+        self._transforms: dict[str, np.ndarray | None] = {}
         self._lower = np.degrees(robot.limits.lower) if robot is not None else None
         self._upper = np.degrees(robot.limits.upper) if robot is not None else None
 
@@ -81,6 +84,8 @@ class Checker:
         for pdef in self.p.points.values():
             self.check_point(pdef)
         self.block(self.p.body)
+        if self.reach is not None:
+            self.flush_reach()
         return sorted(self.errors, key=lambda e: (e.line, e.column))
 
     def check_name(self) -> None:
@@ -214,41 +219,58 @@ class Checker:
         self.reachable(ref, pdef, offs)
 
     def reachable(self, ref: n.PointRef, pdef: n.PointDef, offs: list[float]) -> None:
-        tool = self.transform(self.tool)
+        """Queue the robot test of one point use; :meth:`flush_reach` runs them in batches."""
+        if pdef.cart is None:
+            return      # joint point: its limits were checked in the table
         world2frame = self.transform(self.frame)
         where = "".join([f" with TOOL {self.tool}" if self.tool != "TOOL0" else "",
                          f" in FRAME {self.frame}" if self.frame != "WORLD" else ""])
-        if pdef.cart is None:
-            return      # joint point: its limits were checked in the table
         cart = list(pdef.cart)
         cart[:3] = [c + o for c, o in zip(cart[:3], offs)]
-        world2tcp = (world2frame if world2frame is not None else np.eye(4)) @ cart_to_matrix(cart)
+        world2tcp = cart_to_matrix(cart)
+        if world2frame is not None:
+            world2tcp = world2frame @ world2tcp
+        use = (ref, pdef, world2tcp, where, any(offs))
         if pdef.joint is not None and not any(offs):
-            dist, angle = self.reach.disagreement(np.radians(pdef.joint), world2tcp, tool)
-            if dist > AGREE_POSITION or angle > AGREE_ANGLE:
-                self.at(ref, f"point {ref.text}: its JOINT values put the TCP {dist * 1e3:.1f} mm "
-                             f"and {np.degrees(angle):.2f} deg away from its CART values{where}: "
-                             "teach it again, or delete the wrong one of the two")
-            return
-        q = self.reach.solutions(world2tcp, tool)
-        xyz = ", ".join(f"{v * 1e3:.1f}" for v in world2tcp[:3, 3])
-        name = ref.text if not any(offs) else f"OFFS({ref.text}, ...)"
-        if len(q) == 0:
-            self.at(ref, f"point {name} is out of reach{where}: no joint solution within the "
-                         f"limits for x, y, z = {xyz} mm")
-            return
-        if pdef.conf is not None and CONF_RE.match(pdef.conf):
-            confs = self.reach.reachable_configurations(world2tcp, tool)
-            if confs and pdef.conf not in confs:
-                others = ", ".join(confs)
-                self.at(ref, f"point {name} cannot be reached in CONF={pdef.conf} "
-                             f"({conf_label(pdef.conf)}){where}; it can in CONF={others}")
+            self._pending_fk.setdefault(self.tool, []).append(use)
+        else:
+            self._pending_ik.setdefault(self.tool, []).append(use)
+
+    def flush_reach(self) -> None:
+        """Run the queued robot tests: FK agreement of JOINT and CART rows, and IK reach."""
+        for tool_name, uses in self._pending_fk.items():
+            q = np.radians([u[1].joint for u in uses])
+            dist, angle = self.reach.disagreements(q, np.array([u[2] for u in uses]),
+                                                   self.transform(tool_name))
+            for (ref, _, _, where, _), d, a in zip(uses, dist, angle):
+                if d > AGREE_POSITION or a > AGREE_ANGLE:
+                    self.at(ref, f"point {ref.text}: its JOINT values put the TCP {d * 1e3:.1f} mm "
+                                 f"and {np.degrees(a):.2f} deg away from its CART values{where}: "
+                                 "teach it again, or delete the wrong one of the two")
+        for tool_name, uses in self._pending_ik.items():
+            confs = self.reach.configurations_of_poses(np.array([u[2] for u in uses]),
+                                                       self.transform(tool_name))
+            for (ref, pdef, world2tcp, where, offset), reachable in zip(uses, confs):
+                name = f"OFFS({ref.text}, ...)" if offset else ref.text
+                if not reachable:
+                    xyz = ", ".join(f"{v * 1e3:.1f}" for v in world2tcp[:3, 3])
+                    self.at(ref, f"point {name} is out of reach{where}: no joint solution "
+                                 f"within the limits for x, y, z = {xyz} mm")
+                elif pdef.conf is not None and CONF_RE.match(pdef.conf) \
+                        and "" not in reachable and pdef.conf not in reachable:
+                    self.at(ref, f"point {name} cannot be reached in CONF={pdef.conf} "
+                                 f"({conf_label(pdef.conf)}){where}; it can in "
+                                 f"CONF={', '.join(sorted(reachable))}")
+        self._pending_fk.clear()
+        self._pending_ik.clear()
 
     def transform(self, name: str) -> np.ndarray | None:
-        if name in ("TOOL0", "WORLD"):
-            return None
-        pdef = self.p.points.get(name)
-        return cart_to_matrix(pdef.cart) if pdef is not None and pdef.cart is not None else None
+        """The (4, 4) matrix of a TOOL or FRAME entry (None for TOOL0, WORLD or a broken one)."""
+        if name not in self._transforms:
+            pdef = self.p.points.get(name)
+            ok = name not in ("TOOL0", "WORLD") and pdef is not None and pdef.cart is not None
+            self._transforms[name] = cart_to_matrix(pdef.cart) if ok else None
+        return self._transforms[name]
 
     def stmt_SetOutput(self, s: n.SetOutput) -> None:
         self.io_index(s.index, "DO")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from controller.errors import ProgramError
 from controller.language.units import ALL_UNITS
@@ -25,18 +25,18 @@ _TOKEN_RE = re.compile(
     r"(?P<ws>[ \t\f\v]+)"
     r"|(?P<comment>;.*)"
     r"|(?P<number>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)"
+    rf"(?:(?P<unit>{_UNIT_RE})(?![A-Za-z0-9_])|(?P<tail>[A-Za-z_][A-Za-z0-9_/%]*))?"
     r"|(?P<name>[A-Za-z_][A-Za-z0-9_]*)"
-    r"|(?P<op><>|<=|>=|[=<>+\-*/()\[\],])"
+    rf"|(?P<rparen>\))(?:(?P<punit>{_UNIT_RE})(?![A-Za-z0-9_]))?"
+    r"|(?P<op><>|<=|>=|[=<>+\-*/(\[\],])"
 )
-_UNIT_AFTER = re.compile(rf"(?:{_UNIT_RE})(?![A-Za-z0-9_])")
-_NAME_TAIL = re.compile(r"[A-Za-z_][A-Za-z0-9_/%]*")
 
 
-@dataclass(frozen=True, slots=True)
-class Token:
+class Token(NamedTuple):
     """One token: ``kind`` (NAME, NUMBER, UNIT, OP), its text, 1-based line and column.
 
     A NUMBER written with a unit (``100mm/s``) has ``unit`` set and ``text`` covering both.
+    ``upper`` is the text in upper case (keywords and names are case-insensitive).
     """
 
     kind: str
@@ -45,10 +45,7 @@ class Token:
     column: int
     value: float = 0.0
     unit: str | None = None
-
-    @property
-    def upper(self) -> str:
-        return self.text.upper()
+    upper: str = ""
 
     @property
     def end_column(self) -> int:
@@ -89,66 +86,67 @@ def tokenize_line(source: str, line_no: int, file: str,
                   errors: list[ProgramError]) -> list[Token]:
     """Tokens of one line; problems are appended to ``errors`` and the bad text skipped."""
     tokens: list[Token] = []
+    append = tokens.append
+    match = _TOKEN_RE.match
     pos = 0
     n = len(source)
     while pos < n:
-        m = _TOKEN_RE.match(source, pos)
+        m = match(source, pos)
         col = pos + 1
-        if m is None and source[pos] == "%":
-            errors.append(ProgramError("'%' must follow a number with no space, as in VJ=20%",
-                                       file, line_no, col, source))
-            pos += 1
-            continue
-        if m is None and source[pos] in "#/" and source.startswith(("#", "//"), pos):
-            errors.append(ProgramError(f"unexpected '{source[pos]}': comments start with ';'",
-                                       file, line_no, col, source))
-            break
         if m is None:
-            ch = source[pos]
-            shown = repr(ch) if ch.isprintable() else f"U+{ord(ch):04X}"
-            errors.append(ProgramError(
-                f"unexpected character {shown}: only letters, digits, operators and ';' comments "
-                f"belong in a program", file, line_no, col, source))
+            if _bad_character(source, pos, line_no, file, errors):
+                break
             pos += 1
             continue
         kind = m.lastgroup
-        text = m.group()
         pos = m.end()
-        if kind in ("ws", "comment"):
+        if kind == "ws" or kind == "comment":
             continue
-        if kind == "number":
-            value = float(text)
+        if kind == "name":
+            text = m.group()
+            append(Token(NAME, text, line_no, col, 0.0, None, text.upper()))
+        elif kind == "op":
+            text = m.group()
+            append(Token(OP, text, line_no, col, 0.0, None, text))
+        elif kind in ("rparen", "punit"):
+            append(Token(OP, ")", line_no, col, 0.0, None, ")"))
+            if kind == "punit":
+                unit = m.group("punit")
+                append(Token(UNIT, unit, line_no, col + 1, 0.0, unit, unit))
+        else:
+            number = m.group("number")
+            value = float(number)
             if not math.isfinite(value):
-                errors.append(ProgramError(f"number {text} is too large", file, line_no, col,
+                errors.append(ProgramError(f"number {number} is too large", file, line_no, col,
                                            source))
                 value = 0.0
-            unit_m = _UNIT_AFTER.match(source, pos)
-            if unit_m:
-                unit = unit_m.group()
-                pos = unit_m.end()
-                tokens.append(Token(NUMBER, text + unit, line_no, col, value, unit))
-                continue
-            tail = _NAME_TAIL.match(source, pos)
-            if tail:
-                errors.append(ProgramError(
-                    f"unknown unit '{tail.group()}' after {text}: units are mm/s, mm, %, s and ms",
-                    file, line_no, pos + 1, source))
-                pos = tail.end()
+            unit = m.group("unit")
+            if kind == "tail":
                 # Keep the unknown unit on the token: the checker stays silent about it.
-                tokens.append(Token(NUMBER, text + tail.group(), line_no, col, value,
-                                    tail.group()))
-                continue
-            tokens.append(Token(NUMBER, text, line_no, col, value))
-        elif kind == "name":
-            tokens.append(Token(NAME, text, line_no, col))
-        else:
-            if text == ")":
-                tokens.append(Token(OP, text, line_no, col))
-                unit_m = _UNIT_AFTER.match(source, pos)
-                if unit_m:
-                    tokens.append(Token(UNIT, unit_m.group(), line_no, pos + 1,
-                                        unit=unit_m.group()))
-                    pos = unit_m.end()
-                continue
-            tokens.append(Token(OP, text, line_no, col))
+                unit = m.group("tail")
+                errors.append(ProgramError(
+                    f"unknown unit '{unit}' after {number}: units are mm/s, mm, %, s and ms",
+                    file, line_no, col + len(number), source))
+            text = m.group()
+            append(Token(NUMBER, text, line_no, col, value, unit, text))
     return tokens
+
+
+def _bad_character(source: str, pos: int, line_no: int, file: str,
+                   errors: list[ProgramError]) -> bool:
+    """Report the character at ``pos``; True when the rest of the line is to be skipped."""
+    col = pos + 1
+    ch = source[pos]
+    if ch == "%":
+        errors.append(ProgramError("'%' must follow a number with no space, as in VJ=20%",
+                                   file, line_no, col, source))
+        return False
+    if source.startswith(("#", "//"), pos):
+        errors.append(ProgramError(f"unexpected '{ch}': comments start with ';'",
+                                   file, line_no, col, source))
+        return True
+    shown = repr(ch) if ch.isprintable() else f"U+{ord(ch):04X}"
+    errors.append(ProgramError(
+        f"unexpected character {shown}: only letters, digits, operators and ';' comments "
+        f"belong in a program", file, line_no, col, source))
+    return False

@@ -41,6 +41,9 @@ KEYWORDS = frozenset(INSTRUCTIONS + tuple(FUNCTIONS) + (
     "FALSE", "DI", "DO", "TIMEOUT", "TIMEDOUT", "OFFS", "CART", "JOINT", "CONF", "FINE"))
 CLOSERS = {"ENDIF": "IF", "ENDWHILE": "WHILE", "ENDFOR": "FOR", "ENDLOOP": "LOOP"}
 MAX_BLOCK_DEPTH = 32
+COMPARE = 3
+PRECEDENCE = {"OR": 1, "AND": 2, "=": COMPARE, "<>": COMPARE, "<": COMPARE, ">": COMPARE,
+              "<=": COMPARE, ">=": COMPARE, "+": 4, "-": 4, "*": 5, "/": 5, "MOD": 5}
 MAX_EXPR_DEPTH = 64
 POINT_VALUES = {"CART": "x, y, z, rx, ry, rz in mm and degrees",
                 "JOINT": "J1..J6 in degrees",
@@ -80,8 +83,11 @@ class _Cursor:
         return self.pos >= len(self.tokens)
 
     def is_op(self, text: str, ahead: int = 0) -> bool:
-        tok = self.peek(ahead)
-        return tok is not None and tok.kind == OP and tok.text == text
+        i = self.pos + ahead
+        if i >= len(self.tokens):
+            return False
+        tok = self.tokens[i]
+        return tok.kind == OP and tok.text == text
 
     def is_word(self, word: str, ahead: int = 0) -> bool:
         tok = self.peek(ahead)
@@ -478,39 +484,38 @@ class _Parser:
     # --- expressions ---------------------------------------------------------------------
 
     def expr(self, cur: _Cursor, depth: int = 0) -> n.Expr:
-        return self.binary(cur, 0, depth)
+        return self.climb(cur, 1, depth)
 
-    _LEVELS = (("OR",), ("AND",), ("=", "<>", "<", ">", "<=", ">="), ("+", "-"),
-               ("*", "/", "MOD"))
-
-    def binary(self, cur: _Cursor, level: int, depth: int) -> n.Expr:
+    def climb(self, cur: _Cursor, min_prec: int, depth: int) -> n.Expr:
+        """Precedence climbing over :data:`PRECEDENCE`; ``depth`` counts nesting (parentheses,
+        signs, NOT, function calls), which is limited so that no input exhausts the stack."""
         if depth > MAX_EXPR_DEPTH:
             raise cur.fail(f"expression nested deeper than {MAX_EXPR_DEPTH} levels: split it "
                            "with a VAR")
-        if level == len(self._LEVELS):
-            return self.unary(cur, depth)
-        left = self.binary(cur, level + 1, depth + 1)
-        ops = self._LEVELS[level]
-        while True:
-            tok = cur.peek()
-            if tok is None or not ((tok.kind == OP and tok.text in ops) or
-                                   (tok.kind == NAME and tok.upper in ops)):
+        left = self.unary(cur, depth)
+        tokens = cur.tokens
+        while cur.pos < len(tokens):
+            tok = tokens[cur.pos]
+            prec = PRECEDENCE.get(tok.upper) if tok.kind != NUMBER else None
+            if prec is None or prec < min_prec:
                 return left
-            cur.next()
-            op = tok.upper
-            right = self.binary(cur, level + 1, depth + 1)
-            left = n.Binary(tok.line, tok.column, op, left, right)
-            if level == 2 and cur.peek() is not None and cur.peek().text in ops:
+            cur.pos += 1
+            right = self.climb(cur, prec + 1, depth)
+            left = n.Binary(tok.line, tok.column, tok.upper, left, right)
+            if prec == COMPARE and cur.pos < len(tokens) and \
+                    PRECEDENCE.get(tokens[cur.pos].upper) == COMPARE:
                 raise cur.fail("comparisons do not chain: join them with AND")
+        return left
 
     def unary(self, cur: _Cursor, depth: int) -> n.Expr:
         tok = cur.peek()
-        if tok is not None and ((tok.kind == OP and tok.text == "-") or tok.upper == "NOT"):
+        if tok is not None and tok.kind != NUMBER and tok.upper in ("-", "NOT"):
             cur.next()
-            if depth > MAX_EXPR_DEPTH:
-                raise cur.fail(f"expression nested deeper than {MAX_EXPR_DEPTH} levels")
-            operand = self.unary(cur, depth + 1) if tok.text == "-" else \
-                self.binary(cur, 2, depth + 1)
+            if depth + 1 > MAX_EXPR_DEPTH:
+                raise cur.fail(f"expression nested deeper than {MAX_EXPR_DEPTH} levels: split "
+                               "it with a VAR")
+            operand = self.unary(cur, depth + 1) if tok.upper == "-" else \
+                self.climb(cur, COMPARE, depth + 1)
             return n.Unary(tok.line, tok.column, tok.upper, operand)
         return self.primary(cur, depth)
 
@@ -623,22 +628,28 @@ class _Parser:
                                                            kinds["JOINT"].column)
 
     def numbers(self, cur: _Cursor, word: str) -> list[float]:
+        """``( n, n, ... )``: six signed plain numbers (the point table's hot loop)."""
         open_tok = cur.expect_op("(", f"after {word}, as in {word}({POINT_VALUES[word]})")
         out: list[float] = []
+        tokens = cur.tokens
+        count = len(tokens)
         while True:
             sign = 1.0
-            if cur.is_op("-") or cur.is_op("+"):
-                sign = -1.0 if cur.next().text == "-" else 1.0
-            tok = cur.peek()
+            tok = tokens[cur.pos] if cur.pos < count else None
+            if tok is not None and tok.kind == OP and tok.text in "-+":
+                sign = -1.0 if tok.text == "-" else 1.0
+                cur.pos += 1
+                tok = tokens[cur.pos] if cur.pos < count else None
             if tok is None or tok.kind != NUMBER:
                 raise cur.fail(f"expected a number in {word}(...){cur._found()}")
-            cur.next()
+            cur.pos += 1
             if tok.unit is not None:
                 raise cur.fail(f"write {word} values without units: they are "
                                f"{POINT_VALUES[word]}", tok.column)
             out.append(sign * tok.value)
-            if cur.is_op(")"):
-                cur.next()
+            tok = tokens[cur.pos] if cur.pos < count else None
+            if tok is not None and tok.kind == OP and tok.text == ")":
+                cur.pos += 1
                 break
             cur.expect_op(",", f"between the values of {word}(...)")
         if len(out) != 6:

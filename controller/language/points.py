@@ -71,6 +71,26 @@ class Reach:
         diff = np.abs(np.angle(np.exp(1j * (cands.q[0] - q[None, :])))).max(axis=1)
         return branch_code(int(cands.branch[int(np.argmin(diff))]))
 
+    def configurations_of_poses(self, world2tcp: np.ndarray,
+                                tool: np.ndarray | None) -> list[set[str]]:
+        """For N poses (N, 4, 4): the set of CONF codes reaching each within the limits (empty:
+        out of reach). An arm without closed form gives ``{""}`` for a reachable pose."""
+        if len(world2tcp) == 0:
+            return []
+        try:
+            cands = self.robot.ik_candidates(world2tcp, tool)
+        except KinematicsError:
+            return [{""} if len(self.solutions(T, tool)) else set() for T in world2tcp]
+        codes = [branch_code(int(b)) for b in cands.branch]
+        return [{codes[m] for m in np.flatnonzero(row)} for row in cands.valid]
+
+    def disagreements(self, q: np.ndarray, world2tcp: np.ndarray,
+                      tool: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """Distances [m] and angles [rad] between FK of ``q`` (N, 6) and ``world2tcp`` (N, 4, 4)."""
+        T = self.robot.fk(np.asarray(q, dtype=float).reshape(-1, 6), tool=tool)
+        return (np.linalg.norm(T[:, :3, 3] - world2tcp[:, :3, 3], axis=1),
+                np.asarray(rotation_angle(T[:, :3, :3], world2tcp[:, :3, :3])).reshape(-1))
+
     def disagreement(self, q: np.ndarray, world2tcp: np.ndarray,
                      tool: np.ndarray | None) -> tuple[float, float]:
         """Distance [m] and angle [rad] between FK of ``q`` and ``world2tcp``."""
