@@ -18,6 +18,7 @@ from controller.errors import ControllerError
 COMMAND_MODULES = (
     "controller.robot.commands",
     "controller.language.commands",
+    "controller.planner.commands",
 )
 
 
