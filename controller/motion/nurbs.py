@@ -41,53 +41,27 @@ def clamped_uniform_knots(n_points: int, degree: int) -> np.ndarray:
     return np.concatenate([np.zeros(degree), inner, np.ones(degree)])
 
 
-def _basis_derivatives(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray,
-                       nd: int) -> np.ndarray:
-    """Non-zero basis functions and derivatives up to nd at u, (N, nd+1, p+1) (P&T A2.3)."""
+def _all_basis(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Non-zero basis functions of every degree 0..p at u (Cox-de Boor, P&T A2.2/A2.3).
+
+    Returns ``N`` of shape (p+1, p+1, M) with ``N[r, d] = N_{span-d+r, d}(u)`` for r <= d
+    (the upper triangle; the rest is unused). Rows are contiguous in M for speed.
+    """
     m = u.shape[0]
-    left = np.empty((m, p + 1))
-    right = np.empty((m, p + 1))
-    ndu = np.empty((m, p + 1, p + 1))
-    ndu[:, 0, 0] = 1.0
+    left = np.empty((p + 1, m))
+    right = np.empty((p + 1, m))
+    N = np.zeros((p + 1, p + 1, m))
+    N[0, 0] = 1.0
     for j in range(1, p + 1):
-        left[:, j] = u - knots[span + 1 - j]
-        right[:, j] = knots[span + j] - u
+        left[j] = u - knots[span + 1 - j]
+        right[j] = knots[span + j] - u
         saved = np.zeros(m)
         for r in range(j):
-            ndu[:, j, r] = right[:, r + 1] + left[:, j - r]
-            temp = ndu[:, r, j - 1] / ndu[:, j, r]
-            ndu[:, r, j] = saved + right[:, r + 1] * temp
-            saved = left[:, j - r] * temp
-        ndu[:, j, j] = saved
-    ders = np.zeros((m, nd + 1, p + 1))
-    ders[:, 0, :] = ndu[:, :, p]
-    if nd == 0:
-        return ders
-    for r in range(p + 1):
-        a = np.zeros((2, m, nd + 1))
-        s1, s2 = 0, 1
-        a[0, :, 0] = 1.0
-        for k in range(1, nd + 1):
-            d = np.zeros(m)
-            rk, pk = r - k, p - k
-            if r >= k:
-                a[s2, :, 0] = a[s1, :, 0] / ndu[:, pk + 1, rk]
-                d = a[s2, :, 0] * ndu[:, rk, pk]
-            j1 = 1 if rk >= -1 else -rk
-            j2 = k - 1 if r - 1 <= pk else p - r
-            for j in range(j1, j2 + 1):
-                a[s2, :, j] = (a[s1, :, j] - a[s1, :, j - 1]) / ndu[:, pk + 1, rk + j]
-                d = d + a[s2, :, j] * ndu[:, rk + j, pk]
-            if r <= pk:
-                a[s2, :, k] = -a[s1, :, k - 1] / ndu[:, pk + 1, r]
-                d = d + a[s2, :, k] * ndu[:, r, pk]
-            ders[:, k, r] = d
-            s1, s2 = s2, s1
-    factor = float(p)
-    for k in range(1, nd + 1):
-        ders[:, k, :] *= factor
-        factor *= p - k
-    return ders
+            temp = N[r, j - 1] / (right[r + 1] + left[j - r])
+            N[r, j] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        N[j, j] = saved
+    return N
 
 
 class NurbsCurve:
@@ -202,7 +176,7 @@ class NurbsCurve:
         inner = np.array([ubar[j:j + p].mean() for j in range(1, n1 - p)])
         U = np.concatenate([np.zeros(p + 1), inner, np.ones(p + 1)])
         span = _find_span(U, p, n1 - 1, ubar)
-        basis = _basis_derivatives(U, p, span, ubar, 0)[:, 0, :]
+        basis = _all_basis(U, p, span, ubar)[:, p, :].T
         A = np.zeros((n1, n1))
         cols = span[:, None] - p + np.arange(p + 1)
         A[np.arange(n1)[:, None], cols] = basis
@@ -221,6 +195,20 @@ class NurbsCurve:
             bad = flat[~np.isfinite(flat) | (flat < 0) | (flat > 1)][0]
             raise ValueError(f"u must lie in [0, 1], got {float(bad)!r}")
         return flat, scalar, u_arr.shape
+
+    def _derivative_points(self, k: int) -> np.ndarray:
+        """Homogeneous control points of the k-th derivative curve (P&T A3.3), (dim+1, n+1-k), cached."""
+        cache = self.__dict__.setdefault("_pk", [np.ascontiguousarray(self._Pw.T)])
+        p, U = self.degree, self.knots
+        while len(cache) <= k:
+            j = len(cache)                       # build PK[j] from PK[j-1]
+            prev = cache[-1]
+            i = np.arange(prev.shape[1] - 1)
+            den = U[i + p + 1] - U[i + j]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                factor = np.where(den > 0, (p - j + 1) / den, 0.0)
+            cache.append(factor * (prev[:, 1:] - prev[:, :-1]))
+        return cache[k]
 
     def derivatives(self, u, order: int = 2) -> np.ndarray:
         """The curve and its derivatives up to ``order`` (<= 3 needs no more) at u.
@@ -241,23 +229,33 @@ class NurbsCurve:
         p = self.degree
         span = _find_span(self.knots, p, self.points.shape[0] - 1, flat)
         nd = min(order, p)
-        ders = _basis_derivatives(self.knots, p, span, flat, nd)
-        ctrl = self._Pw[span[:, None] - p + np.arange(p + 1)]          # (N, p+1, dim+1)
-        Aw = np.einsum("nki,nid->knd", ders, ctrl)                      # (nd+1, N, dim+1)
-        out = np.zeros((order + 1, flat.shape[0], self.dim))
+        basis = _all_basis(self.knots, p, span, flat)
+        first = span - p
+        Aw = np.empty((nd + 1, self.dim + 1, flat.shape[0]))
+        for k in range(nd + 1):
+            # A^(k)(u) = Σ_j N_{span-p+k+j, p-k}(u) PK[k]_{span-p+j}  (P&T A3.4)
+            PK = self._derivative_points(k)          # (dim+1, n+1-k), rows contiguous
+            acc = basis[0, p - k] * PK.take(first, axis=1)
+            for j in range(1, p - k + 1):
+                acc += basis[j, p - k] * PK.take(first + j, axis=1)
+            Aw[k] = acc
+        out = np.zeros((order + 1, self.dim, flat.shape[0]))
         if not self._rational:
-            out[:nd + 1] = Aw[..., :-1] / self.weights[0]
+            out[:nd + 1] = Aw[:, :-1] / self.weights[0]
         else:
-            A, w = Aw[..., :-1], Aw[..., -1]
-            wders = np.zeros((order + 1, flat.shape[0]))
-            wders[:nd + 1] = w
-            Aall = np.zeros_like(out)
-            Aall[:nd + 1] = A
-            for k in range(order + 1):
-                v = Aall[k].copy()
+            w = Aw[:, -1]
+            inv_w = 1.0 / w[0]
+            for k in range(nd + 1):
+                v = Aw[k, :-1].copy()
                 for i in range(1, k + 1):
-                    v -= comb(k, i) * wders[i][:, None] * out[k - i]
-                out[k] = v / wders[0][:, None]
+                    v -= comb(k, i) * w[i] * out[k - i]
+                out[k] = v * inv_w
+            for k in range(nd + 1, order + 1):      # A^(k) = w^(k) = 0 beyond the degree
+                v = np.zeros_like(out[0])
+                for i in range(1, nd + 1):
+                    v -= comb(k, i) * w[i] * out[k - i]
+                out[k] = v * inv_w
+        out = np.swapaxes(out, 1, 2)
         return out.reshape((order + 1,) + shape + (self.dim,))
 
     def evaluate(self, u, order: int = 0) -> np.ndarray:

@@ -130,21 +130,29 @@ def _general_peak(s, v0, v1, v, a, J):
         vq = 0.5 * a_ * (-bq + np.sqrt(np.maximum(bq * bq - 4.0 * c0 / a_, 0.0)))
         xq = np.sqrt(np.maximum(vq - lo_c, 0.0))
         xx = np.where((xq > xl) & (xq < xh), xq, 0.5 * (xl + xh))
+        act = np.arange(todo.size)                      # rows still iterating
         for _ in range(_NEWTON_MAX_ITER):
-            D, slope = _distance_in_x(xx, lo_c, v0_, v1_, a_, J_)
-            f = D - s_
-            xl = np.where(f <= 0, xx, xl)
-            xh = np.where(f > 0, xx, xh)
+            xa, la, ha = xx[act], xl[act], xh[act]
+            D, slope = _distance_in_x(xa, lo_c[act], v0_[act], v1_[act], a_[act], J_[act])
+            f = D - s_[act]
+            la = np.where(f <= 0, xa, la)
+            ha = np.where(f > 0, xa, ha)
             with np.errstate(divide="ignore", invalid="ignore"):
-                xn = xx - f / slope
-            bad = ~np.isfinite(xn) | (xn <= xl) | (xn >= xh)
-            xn = np.where(bad, 0.5 * (xl + xh), xn)
-            done = (np.abs(xn - xx) <= 4e-16 * np.abs(xx)) | (xh - xl <= 4e-16 * xh) | (f == 0)
-            xx = xn
-            if np.all(done):
+                xn = xa - f / slope
+            bad = ~np.isfinite(xn) | (xn <= la) | (xn >= ha)
+            xn = np.where(bad, 0.5 * (la + ha), xn)
+            done = (np.abs(xn - xa) <= 4e-16 * np.abs(xa)) | (ha - la <= 4e-16 * ha) | (f == 0)
+            xx[act], xl[act], xh[act] = xn, la, ha
+            act = act[~done]
+            if act.size == 0:
                 break
-        # never overshoot the distance: take the bracket end whose D does not exceed s
-        D, _ = _distance_in_x(xx, lo_c, v0_, v1_, a_, J_)
+        # never overshoot the distance: step down by a few ulps where rounding left D > s
+        for k in range(12):
+            D, _ = _distance_in_x(xx, lo_c, v0_, v1_, a_, J_)
+            over = D > s_
+            if not np.any(over):
+                break
+            xx = np.where(over, np.maximum(xx * (1.0 - 2.0 ** k * 2.2e-16), xl), xx)
         x[todo] = np.where(D <= s_, xx, xl)
     x2 = x * x
     vc = np.where(cruise, v, lo + x2)
