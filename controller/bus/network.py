@@ -178,6 +178,7 @@ class CellNetwork(canopen.Network):
     """
 
     NOTIFIER_CYCLE = 0.02  # the receive thread notices a stop within this [s]
+    POLL = 0.0005          # pump_until re-checks its condition at least this often [s]
 
     def __init__(self, bus: can.BusABC, role: str, link: LockstepLink, bitrate: int, simulated):
         super().__init__(bus)
@@ -264,15 +265,20 @@ class CellNetwork(canopen.Network):
 
     def pump_until(self, done, timeout: float) -> bool:
         """Receive and handle frames in the calling thread until ``done()`` (True) or
-        ``timeout`` wall-clock seconds (False). Only while no Notifier runs."""
+        ``timeout`` wall-clock seconds (False). Only while no Notifier runs.
+
+        ``done`` may turn True without a frame arriving (the drives processed a frame and had
+        nothing to answer), so reception waits at most ``POLL`` seconds at a time.
+        """
         deadline = time.monotonic() + timeout
         receive = self.listeners[0].on_message_received
         recv = self.bus.recv
+        poll = self.POLL
         while not done():
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return False
-            msg = recv(remaining)
+            msg = recv(poll if remaining > poll else remaining)
             if msg is not None:
                 receive(msg)
         return True

@@ -1,0 +1,45 @@
+"""Fixtures of the bus tests: the SR4C robot, a channel per test, a started lockstep cell."""
+
+from __future__ import annotations
+
+import itertools
+import threading
+
+import pytest
+
+from controller.bus import CanopenMaster, emulate_drives
+from controller.robot import load_robot
+
+_numbers = itertools.count()
+
+
+@pytest.fixture(scope="session")
+def robot():
+    return load_robot("sr4c")
+
+
+@pytest.fixture
+def channel(request):
+    """A virtual channel of this test alone."""
+    return f"test-bus-{next(_numbers)}-{request.node.name}"
+
+
+@pytest.fixture
+def cell(robot, channel):
+    """Six drives and a started lockstep master: (drives, master)."""
+    with emulate_drives(robot, channel=channel) as drives:
+        with CanopenMaster(robot, channel=channel) as master:
+            master.start()
+            yield drives, master
+
+
+@pytest.fixture
+def bus_threads():
+    """A function listing the threads our bus parts start (notifiers, the drives' service)."""
+    return _bus_threads
+
+
+def _bus_threads() -> list[threading.Thread]:
+    return [t for t in threading.enumerate()
+            if t is not threading.main_thread() and ("drives-" in t.name or "can.notifier" in t.name.lower()
+                                                     or "Notifier" in t.name)]
