@@ -189,15 +189,16 @@ def teach_point(path: str | Path, name: str, q: np.ndarray, robot,
 class ProgramLibrary:
     """The folder of ``*.prg`` files: finds a program by name for CALL, loads and checks it.
 
-    Names are case-insensitive (``CALL Pick`` finds ``pick.prg``). Results are cached per file
-    modification time, so an edited file is checked again.
+    Names are case-insensitive (``CALL Pick`` finds ``pick.prg``). Results are cached until any
+    file of the folder changes, so an edited program (or one it calls) is checked again.
     """
 
     def __init__(self, folder: str | Path, robot=None):
         self.folder = Path(folder)
         self.robot = robot
-        self._cache: dict[Path, tuple[float, n.Program, list[ProgramError]]] = {}
+        self._cache: dict[Path, tuple[n.Program, list[ProgramError]]] = {}
         self._busy: set[Path] = set()
+        self._folder_stamp: tuple = ()
 
     def names(self) -> list[str]:
         return sorted(p.stem for p in self.folder.glob(f"*{SUFFIX}"))
@@ -217,14 +218,27 @@ class ProgramLibrary:
     def describe(self, name: str) -> str:
         return f"{name.lower()}{SUFFIX} in {self.folder}"
 
+    def _stamp(self) -> tuple:
+        """Names, sizes and modification times of every program in the folder."""
+        out = []
+        for p in sorted(self.folder.glob(f"*{SUFFIX}")):
+            try:
+                st = p.stat()
+            except OSError:
+                continue
+            out.append((p.name, st.st_size, st.st_mtime_ns))
+        return tuple(out)
+
     def _entry(self, path: Path) -> tuple[n.Program | None, list[ProgramError]]:
-        try:
-            mtime = path.stat().st_mtime_ns
-        except OSError:
-            mtime = -1
+        # A program's check depends on the programs it CALLs: any change in the folder
+        # (an edit, a new or deleted file) checks everything again.
+        stamp = self._stamp()
+        if stamp != self._folder_stamp:
+            self._cache.clear()
+            self._folder_stamp = stamp
         hit = self._cache.get(path)
-        if hit is not None and hit[0] == mtime:
-            return hit[1], hit[2]
+        if hit is not None:
+            return hit
         if path in self._busy:          # a CALL cycle: the outer check reports it
             return None, []
         self._busy.add(path)
@@ -236,7 +250,7 @@ class ProgramLibrary:
         finally:
             self._busy.discard(path)
         if program is not None:
-            self._cache[path] = (mtime, program, errors)
+            self._cache[path] = (program, errors)
         return program, errors
 
     def errors_of(self, name: str) -> list[ProgramError]:

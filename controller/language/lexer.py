@@ -124,9 +124,11 @@ def tokenize_line(source: str, line_no: int, file: str,
             if kind == "tail":
                 # Keep the unknown unit on the token: the checker stays silent about it.
                 unit = m.group("tail")
-                errors.append(ProgramError(
-                    f"unknown unit '{unit}' after {number}: units are mm/s, mm, %, s and ms",
-                    file, line_no, col + len(number), source))
+                known = [u for u in ALL_UNITS if u.lower() == unit.lower()]
+                hint = f"write it in lower case: {known[0]}" if known else \
+                    "units are mm/s, mm, %, s and ms"
+                errors.append(ProgramError(f"unknown unit '{unit}' after {number}: {hint}",
+                                           file, line_no, col + len(number), source))
             text = m.group()
             append(Token(NUMBER, text, line_no, col, value, unit, text))
     return tokens

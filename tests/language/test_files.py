@@ -132,3 +132,16 @@ def test_non_utf8_file_is_an_error_at_its_position(tmp_path):
         read_text(path)
     assert (info.value.line, info.value.column) == (2, 6)
     assert "not UTF-8" in info.value.message
+
+
+def test_library_sees_edits_of_a_called_program(folder, robot):
+    folder.write("inner", "PROGRAM inner\n  WAIT 1s\nEND\n")
+    folder.write("outer", "PROGRAM outer\n  CALL inner\nEND\n")
+    assert folder.lib.errors_of("outer") == []
+    folder.write("inner", "PROGRAM inner\n  WAIT 1\nEND\n")
+    [err] = folder.lib.errors_of("outer")
+    assert err.message == (f"CALL inner: inner.prg has 1 error (first: {folder.path}/inner.prg:2:8: "
+                           "WAIT needs a unit: write WAIT 1s)")
+    (folder.path / "inner.prg").unlink()
+    [err] = folder.lib.errors_of("outer")
+    assert err.message == f"CALL inner: no program inner.prg in {folder.path}"

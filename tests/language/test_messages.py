@@ -22,6 +22,8 @@ CASES = [
      ["t.prg:2:13: V= takes a speed in mm/s, not m/s"]),
     ("unknown unit", "PROGRAM t\n  WAIT 2sec\nEND\n",
      ["t.prg:2:9: unknown unit 'sec' after 2: units are mm/s, mm, %, s and ms"]),
+    ("unit in capitals", "PROGRAM t\n  WAIT 2S\nEND\n",
+     ["t.prg:2:9: unknown unit 'S' after 2: write it in lower case: s"]),
     ("joint speed on a line", "PROGRAM t\n  MOVL P1 VJ=20%\n" + POINTS,
      ["t.prg:2:11: MOVL takes its speed as V= in mm/s, not VJ=: write V=100mm/s"]),
     ("line speed on a joint move", "PROGRAM t\n  MOVJ P1 V=100mm/s\n" + POINTS,

@@ -11,6 +11,7 @@ from controller.language import Interpreter, ProgramLibrary, check_text
 from controller.language.interpreter import dry_run
 from controller.language.lexer import split_lines
 from controller.robot import load_robot
+from test_parser import assert_positions
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 SHIPPED = {p.stem: p.read_text(encoding="utf-8") for p in sorted(PROGRAMS.glob("*.prg"))}
@@ -95,6 +96,7 @@ def check_and_run(text: str, file: str = "t.prg") -> None:
     program, errors = check_text(text, file, ROBOT, LIBRARY)
     assert program.source == text                       # nothing of the text is lost
     assert_errors_point_into(text, errors, file)
+    assert_positions(program)                           # every node points into the text
     if not errors:
         # A clean program runs without any exception but ProgramError.
         try:
