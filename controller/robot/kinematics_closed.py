@@ -137,7 +137,8 @@ class SphericalWristArm:
                         "(spherical wrist, no shoulder offset): use the numeric IK for this arm")
         if a[1] <= 0 or np.hypot(a[2], d[3]) <= 0:
             raise KinematicsError("dh[1].a and the forearm (dh[2].a, dh[3].d) must be non-zero")
-        return cls(a1=a[0], d1=d[0], a2=a[1], a3=a[2], d4=d[3], d6=d[5], offset=offset.copy(),
+        return cls(a1=float(a[0]), d1=float(d[0]), a2=float(a[1]), a3=float(a[2]), d4=float(d[3]),
+                   d6=float(d[5]), offset=offset.copy(),
                    centers=np.zeros(6) if centers is None else np.asarray(centers, float).copy())
 
     # --- the solver -------------------------------------------------------------------------

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cached_property
 from pathlib import Path
 
@@ -18,8 +18,10 @@ from controller.robot.kinematics_closed import (
     WRIST_TOL,
     BranchSolutions,
     SphericalWristArm,
+    _ref_array,
     nearest_turns,
 )
+from controller.robot.ik_single import solve_one
 
 
 _EYE4 = np.eye(4)
@@ -273,15 +275,18 @@ class RobotModel:
             Every ``q`` is finite; where ``reachable`` is False it is the clipped
             nearest-reach answer.
         """
-        arm = self._require_closed_form()
         P, single = self._base2flange(T, tool)
-        sol = arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
         if single:
-            return BranchSolutions(q=sol.q[0], reachable=sol.reachable[0],
-                                   singular_wrist=sol.singular_wrist[0],
-                                   singular_elbow=sol.singular_elbow[0],
-                                   singular_shoulder=sol.singular_shoulder[0])
-        return sol
+            return self._solve_one(P[0], q_ref, wrist_tol, elbow_tol, shoulder_tol)
+        return self._require_closed_form().solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol,
+                                                 shoulder_tol=shoulder_tol)
+
+    def _solve_one(self, P: np.ndarray, q_ref: np.ndarray | None, wrist_tol: float = WRIST_TOL,
+                   elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
+        """One base2flange pose (4, 4) → (8, 6) / (8,): the plain-float path, same answers."""
+        arm = self._require_closed_form()
+        ref = None if q_ref is None else _ref_array(q_ref, 1)[0]
+        return solve_one(arm, P, ref, wrist_tol, elbow_tol, shoulder_tol)
 
     def ik_candidates(self, T: np.ndarray, tool: np.ndarray | None = None,
                       q_ref: np.ndarray | None = None) -> ik_select.IKCandidates:
@@ -290,10 +295,13 @@ class RobotModel:
         Returns :class:`~controller.robot.ik_select.IKCandidates`: ``q`` (N, M, 6) with
         ``valid`` (N, M) = reachable and within limits (N = 1 for one pose).
         """
-        arm = self._require_closed_form()
-        P, _ = self._base2flange(T, tool)
-        return ik_select.expand_turns(arm.solve(P, q_ref), self.turns,
-                                      self.limits.lower, self.limits.upper)
+        P, single = self._base2flange(T, tool)
+        if single:
+            one = self._solve_one(P[0], q_ref)
+            sol = BranchSolutions(*(np.asarray(getattr(one, f.name))[None] for f in fields(one)))
+        else:
+            sol = self._require_closed_form().solve(P, q_ref)
+        return ik_select.expand_turns(sol, self.turns, self.limits.lower, self.limits.upper)
 
     def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None,
                q_ref: np.ndarray | None = None) -> np.ndarray:

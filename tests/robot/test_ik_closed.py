@@ -327,3 +327,26 @@ def test_nearest_turns_moves_only_joints_4_and_6():
     out = nearest_turns(q, ref)
     np.testing.assert_allclose(np.degrees(out), [170.0, 10.0, 20.0, -190.0, 30.0, 545.0])
     assert nearest_turns(np.zeros((3, 8, 6)), np.zeros(6)).shape == (3, 8, 6)
+
+
+def test_one_pose_path_gives_the_batch_answers(sr4c, random_joints):
+    """ik_branches of one (4, 4) pose runs a plain-float copy of the batch maths: same results,
+    regular, singular (wrist, elbow, shoulder) and unreachable poses alike."""
+    q = random_joints[:300].copy()
+    q[0, 4] = np.pi / 2  # wrist singular
+    q[1, 2] = np.arctan2(sr4c.dh[3, 2], sr4c.dh[2, 0]) - sr4c.dh[2, 3]  # elbow stretched
+    T = sr4c.fk(q)
+    R = pose_to_matrix(np.array([0, 0, 0, 0.4, 0.2, -0.3]))[:3, :3]
+    T[2, :3, :3] = R
+    T[2, :3, 3] = np.array([0.0, 0.0, 0.75]) + sr4c.dh[5, 2] * R[:, 2]  # wrist centre on axis 1
+    T[3, :3, 3] += [0.8, 0.0, 0.0]  # out of reach
+    q_ref = q + 0.1
+    batch = sr4c.ik_branches(T, q_ref=q_ref)
+    for i in range(len(q)):
+        one = sr4c.ik_branches(T[i], q_ref=q_ref[i])
+        diff = (one.q - batch.q[i] + np.pi) % (2 * np.pi) - np.pi  # equal up to a window edge
+        assert np.abs(diff).max() <= 1e-12, f"pose {i}"
+        for flag in ("reachable", "singular_wrist", "singular_elbow", "singular_shoulder"):
+            np.testing.assert_array_equal(getattr(one, flag), getattr(batch, flag)[i], err_msg=f"{flag} {i}")
+    assert batch.singular_wrist[0].any() and batch.singular_elbow[1].any()
+    assert batch.singular_shoulder[2].all() and not batch.reachable[3].any()
