@@ -129,7 +129,7 @@ def taught_line(name: str, q: np.ndarray, robot, world2frame: np.ndarray | None 
         raise ValueError(f"q must have shape (6,), got {q.shape}")
     world2tcp = robot.fk(q, tool=tool)
     frame2tcp = world2tcp if world2frame is None else np.linalg.inv(world2frame) @ world2tcp
-    conf = Reach(robot).configuration_of(q, tool)
+    conf = Reach(robot).configuration_of(q)
     return point_line(name, matrix_to_cart(frame2tcp), np.degrees(q), conf)
 
 

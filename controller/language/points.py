@@ -62,14 +62,12 @@ class Reach:
             return []
         return sorted({branch_code(int(b)) for b in cands.branch[cands.valid[0]]})
 
-    def configuration_of(self, q: np.ndarray, tool: np.ndarray | None = None) -> str | None:
+    def configuration_of(self, q: np.ndarray) -> str | None:
         """CONF code of joints ``q`` (6,) [rad], or None for an arm without closed form."""
         try:
-            cands = self.robot.ik_candidates(self.robot.fk(q, tool=tool), tool)
+            return branch_code(self.robot.branch_of(np.asarray(q, dtype=float)))
         except KinematicsError:
             return None
-        diff = np.abs(np.angle(np.exp(1j * (cands.q[0] - q[None, :])))).max(axis=1)
-        return branch_code(int(cands.branch[int(np.argmin(diff))]))
 
     def configurations_of_poses(self, world2tcp: np.ndarray,
                                 tool: np.ndarray | None) -> list[set[str]]:
