@@ -92,6 +92,7 @@ def main() -> None:
         opw.reach(flat[:10], None, None, 1)
         t_reach = best_time(lambda: opw.reach(flat, None, None, 1), args.repeats)
         t_binv = best_time(lambda: opw.batch_inverse(flat, None, None), args.repeats)
+        t_opw_one = best_time(lambda: [opw.inverse(T[i], None, None) for i in range(singles)], 3) / singles
         joints = np.asarray(opw.reach(flat, None, None, 1)[0]).reshape(n, 8, 6)
         exists = ~np.isnan(joints).any(axis=2)
         diff = ours_b.q[:, None, :, :] - joints[:, :, None, :]
@@ -100,6 +101,7 @@ def main() -> None:
         peer.update({
             "reach_all_branches_us_per_pose": t_reach / n * 1e6,
             "batch_inverse_one_solution_us_per_pose": t_binv / n * 1e6,
+            "single_pose_inverse_us": t_opw_one * 1e6,
             "branches_found": int(exists.sum()),
             "max_gap_to_our_branches_rad": float(gap[exists].max()),
         })
