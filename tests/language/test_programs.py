@@ -89,3 +89,12 @@ def test_cell_calls_the_other_programs(robot, library):
         if isinstance(a, Motion):
             assert a.request.velocity if hasattr(a.request, "velocity") else a.request.speed
     assert files == {"cell", "pick_place", "palletise"}
+
+
+def test_the_example_of_the_language_reference_checks_clean(robot, tmp_path):
+    import re
+
+    doc = (Path(__file__).resolve().parents[2] / "controller" / "language" / "LANGUAGE.md")
+    example = re.search(r"```\n(; pick\.prg\n.*?)```", doc.read_text(encoding="utf-8"), re.S)
+    _, errors = check_text(example.group(1), str(tmp_path / "pick.prg"), robot)
+    assert [str(e) for e in errors] == []
