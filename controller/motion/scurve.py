@@ -39,11 +39,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.errors import ScurveInfeasibleError
+from controller.motion.scurve_scalar import plan_one
 
 REGIMES = ("v_and_a", "v_only", "a_only", "neither")
 """Names of the four regimes, indexed by :attr:`ScurveBatch.regime_index`."""
 
-_REL = 1e-12          # relative slack when comparing boundary speeds and distances to bounds
+_REL = 1e-12          # relative slack when comparing boundary speeds to v_max
+_DIST_REL = 1e-9      # distances short of the bare speed change by less than this (relative) are
+                      # rounding in the caller's reachable-speed arithmetic (the need grows like
+                      # sqrt(|v1 - v0|)): accepted, and the profile overshoots by at most that
 _NEWTON_MAX_ITER = 100
 
 
@@ -537,7 +541,7 @@ def plan_scurve_batch(distance, v_max, a_max, j_max, v0=0.0, v1=0.0) -> ScurveBa
     if np.any(moving):
         m = np.nonzero(moving)[0]
         need, _, _ = _change_distance(np.maximum(u0[m], u1[m]), u0[m], u1[m], a[m], J[m])
-        short = s[m] < need * (1.0 - _REL) - 1e-15
+        short = s[m] < need * (1.0 - _DIST_REL) - 1e-15
         if np.any(short):
             k = int(np.argmax(short))
             i = int(m[k])
@@ -570,4 +574,16 @@ def plan_scurve(distance: float, v_max: float, a_max: float, j_max: float,
         if np.ndim(x) != 0:
             raise ValueError(f"plan_scurve takes scalars; {name} has shape {np.shape(x)} "
                              f"(use plan_scurve_batch for arrays)")
-    return ScurveProfile(plan_scurve_batch(distance, v_max, a_max, j_max, v0, v1))
+    try:
+        d, v, a, J, w0, w1 = (float(x) for x in (distance, v_max, a_max, j_max, v0, v1))
+    except (TypeError, ValueError):
+        return ScurveProfile(plan_scurve_batch(distance, v_max, a_max, j_max, v0, v1))
+    sign = -1.0 if d < 0 else 1.0
+    fast = plan_one(abs(d), v, a, J, w0 * sign, w1 * sign, _REL, _DIST_REL)
+    if fast is None:        # invalid or infeasible: the vectorised path raises the full error
+        return ScurveProfile(plan_scurve_batch(distance, v_max, a_max, j_max, v0, v1))
+    vc, durations, jerks, starts, a_reached = fast
+    one = lambda x: np.array([x], dtype=float)
+    return ScurveProfile(ScurveBatch(one(d), one(w0), one(w1), one(v), one(a), one(J), one(vc),
+                                     np.array([durations]), np.array([jerks]),
+                                     np.array([starts]), np.array([a_reached])))

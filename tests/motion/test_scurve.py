@@ -144,6 +144,19 @@ def test_boundary_velocity_profiles_are_time_optimal_like_ruckig():
     assert np.all(rel[1800:] <= 1e-9)
 
 
+def test_one_profile_fast_path_equals_the_vectorised_planner(rest_cases):
+    d, v, a, j, v0, v1 = _moving_cases(300, 12)
+    cases = [(d, v, a, j, v0, v1), tuple(x[:300] for x in rest_cases) + (0.0, 0.0)]
+    for d, v, a, j, v0, v1 in cases:
+        batch = plan_scurve_batch(d, v, a, j, v0, v1)
+        v0b, v1b = np.broadcast_to(v0, d.shape), np.broadcast_to(v1, d.shape)
+        for i in range(d.shape[0]):
+            one = plan_scurve(d[i], v[i], a[i], j[i], v0b[i], v1b[i])
+            assert np.allclose(one.durations, batch.durations[i], rtol=1e-12, atol=1e-15 * one.duration)
+            assert np.allclose(one.batch.starts[0], batch.starts[i], rtol=1e-12, atol=1e-14)
+            assert one.regime == REGIMES[batch.regime_index[i]]
+
+
 def test_negative_distance_mirrors_the_motion():
     fwd = plan_scurve(0.3, 0.5, 2.0, 20.0, v0=0.1, v1=0.2)
     back = plan_scurve(-0.3, 0.5, 2.0, 20.0, v0=-0.1, v1=-0.2)
@@ -200,6 +213,12 @@ def test_distance_too_short_for_the_speed_change_is_infeasible():
     assert err.value.excess == pytest.approx(0.5 * need[0])
     assert "short by" in str(err.value)
     plan_scurve(need[0], 2.0, 2.0, 10.0, v0=1.0, v1=0.0)     # exactly enough is fine
+    # a shortfall at the rounding level of the caller's arithmetic is accepted (<= 1e-9)
+    p = plan_scurve(need[0] * (1 - 1e-10), 2.0, 2.0, 10.0, v0=1.0, v1=0.0)
+    s_end = p.sample(np.array([p.duration]))[0][0]
+    assert abs(s_end - p.distance) <= 1e-9 * p.distance
+    with pytest.raises(ScurveInfeasibleError):
+        plan_scurve_batch([1.0, need[0] * (1 - 1e-7)], 2.0, 2.0, 10.0, v0=1.0, v1=0.0)
 
 
 def test_batch_error_says_which_profile():
