@@ -10,13 +10,17 @@ Branches
 Each pose has up to eight solutions, indexed ``b = 4 * shoulder + 2 * elbow + wrist``:
 
 - ``shoulder`` 0 = front (joint 1 faces the wrist centre), 1 = back (joint 1 turned by pi);
-- ``elbow`` 0 = up (the elbow lies above the shoulder-to-wrist line), 1 = down;
+- ``elbow`` 0 = up (the elbow lies above the shoulder-to-wrist line wherever that line points
+  away from joint 1's axis, i.e. always at the back and in front unless the wrist centre is
+  within ``a1`` of the axis; the label follows the sign of the elbow's interior angle so that
+  it stays continuous there), 1 = down;
 - ``wrist`` 0 = no flip (``sin(theta5) >= 0``, ``theta5 = q5 + offset5`` the DH angle), 1 = flip
   (``theta5 -> -theta5``, ``theta4 -> theta4 + pi``, ``theta6 -> theta6 + pi``).
 
 Along a smooth Cartesian path that stays away from singularities, the solution of a fixed
-branch ``b`` is a smooth joint path (up to 2 pi wraps of the joints whose window is crossed; the
-planner unwraps joints 4 and 6 with :func:`nearest_turns`). At a singularity two branches meet
+branch ``b`` is a smooth joint path up to 2 pi wraps where a joint crosses its window's edge:
+joints 4 and 6 (unwrap them with :func:`nearest_turns`) and, for the SR4C, joint 1 at +-180 deg,
+which is also its limit. :meth:`SphericalWristArm.branch_of` names the branch of joint values. At a singularity two branches meet
 (wrist: ``w = 0`` and ``w = 1``; elbow: ``e = 0`` and ``e = 1``; shoulder: ``s = 0`` and ``s = 1``)
 and a continuous joint motion *through* it continues in the other branch of that pair.
 
