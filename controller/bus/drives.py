@@ -57,7 +57,6 @@ class DriveSet:
         self._lock = threading.RLock()
         self.link = attach_link(interface, channel)
         self.link.drives_attached = True
-        self.faults = self.link.faults
         self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
         self.bank = AxisBank([AxisParameters.of_joint(j) for j in robot.joints], 0.004)
         q0 = np.asarray(robot.description.home if start_position is None else start_position, dtype=float)
@@ -104,6 +103,11 @@ class DriveSet:
     @property
     def states(self) -> tuple[str, ...]:
         return tuple(n.state for n in self.nodes)
+
+    @property
+    def faults(self):
+        """The channel's FaultInjector (the same object as the master's ``faults``)."""
+        return self.link.faults
 
     def now(self) -> float:
         return self._last_frame_time

@@ -219,6 +219,13 @@ class CanopenMaster:
         with self._alarm_lock:
             return list(self._active)
 
+    @property
+    def fault(self) -> Alarm | None:
+        """The oldest active alarm, or None: the master is in a fault state while there is one
+        (``str(master.fault)`` names the axis, the code and its meaning)."""
+        with self._alarm_lock:
+            return self._active[0] if self._active else None
+
     def add_alarm_callback(self, callback) -> None:
         """``callback(alarm)``, called from the bus's receive thread or the caller's thread."""
         self._alarm_callbacks.append(callback)
@@ -406,7 +413,10 @@ class CanopenMaster:
         worst_before = net.tx_bits_worst + net.rx_bits_worst
         sent_targets = []
         for i, node_id in enumerate(self.node_ids):
-            target = self._target_inc[i] if states[i] == sm.OPERATION_ENABLED else self._pos[i]
+            if states[i] == sm.OPERATION_ENABLED:
+                target = self._target_inc[i]
+            else:  # hold the actual position, also for the cycles after enabling
+                target = self._target_inc[i] = self._pos[i]
             sent_targets.append(target)
             net.send_message(0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target))
         self._fresh1 = [False] * self.n

@@ -172,3 +172,12 @@ def test_a_third_party_master_walks_the_state_machine_over_sdo(robot, channel):
                 node.sdo[0x6041].raw = 0                         # read-only
         finally:
             network.disconnect()
+
+
+def test_holding_after_enable_keeps_every_axis_where_it_stands(cell):
+    drives, master = cell
+    q0 = master.feedback.position.copy()
+    for _ in range(50):
+        fb = master.cycle(None)
+    assert fb.enabled
+    np.testing.assert_allclose(fb.position, q0, atol=1e-6)
