@@ -2,10 +2,8 @@
 ; It CALLs the other programs of this folder; each of them also runs on its own.
 PROGRAM cell
   SPEED 80%                                  ; every move of this shift at 80 % of its speed
-  CALL pick_place
-  CALL palletise
-  TOOL TOOL0
-  FRAME WORLD
+  CALL pick_place                            ; each program selects its own TOOL and FRAME;
+  CALL palletise                             ; they end with it, SPEED 80% carries into it
   MOVJ HOME VJ=30% FINE
 END
 

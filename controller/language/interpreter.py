@@ -291,10 +291,15 @@ class Interpreter:
             raise self._error(f"CALL {s.text}: {exc.location}: {exc.message}", s) from None
         inner = _Frame(callee)
         self._frames.append(inner)
+        # The callee starts with the caller's TOOL, FRAME and SPEED; what it selects ends with
+        # it, so the caller's points mean after the CALL what they meant before (and what the
+        # checker, reading the caller's text, assumed).
+        saved = (self.tool, self.world2frame, self.speed_scale)
         try:
             yield from self._block(callee.body, inner)
         finally:
             self._frames.pop()
+            self.tool, self.world2frame, self.speed_scale = saved
 
     # --- motion --------------------------------------------------------------------------------
 

@@ -164,3 +164,13 @@ def test_division_by_zero_at_run_time(robot):
     interp = Interpreter(program("  VAR z = 0\n  VAR r = 1 / z\n"), robot)
     with pytest.raises(ProgramError, match="division by zero"):
         interp.next()
+
+
+def test_a_called_program_inherits_tool_frame_speed_and_they_end_with_it(robot, folder):
+    folder.write("inner", "PROGRAM inner\n  MOVJ P VJ=50%\n  TOOL T\n  SPEED 10%\n  MOVJ P VJ=50%\n"
+                          "END\nPOINTS\n  P = JOINT(10, 0, 0, 0, 30, 0)\n  T = TOOL(0, 0, 50, 0, 0, 0)\n")
+    folder.write("outer", "PROGRAM outer\n  TOOL G\n  SPEED 50%\n  CALL inner\n  MOVJ P VJ=50%\n"
+                          "END\nPOINTS\n  P = JOINT(0, 0, 0, 0, 30, 0)\n  G = TOOL(0, 0, 100, 0, 0, 0)\n")
+    moves = [a.request for a in dry_run(Interpreter(folder.lib.load("outer"), robot, folder.lib))]
+    assert [m.velocity for m in moves] == pytest.approx([0.25, 0.05, 0.25])
+    assert [m.tool[2, 3] for m in moves] == pytest.approx([0.1, 0.05, 0.1])
