@@ -216,8 +216,8 @@ class Planner:
             over = self._excess(traj, T1_SPEED if t1 else None)
             if over <= 1.0:
                 return traj
-            v /= over * 1.02
-            a /= over * 1.02
+            f = over * 1.02
+            v, a, jk = v / f, a / f ** 2, jk / f ** 3
         return traj
 
     def _joint_target(self, r: MoveJ, q0: np.ndarray, tool: np.ndarray, label: str,
@@ -463,7 +463,9 @@ class Planner:
             vp = np.minimum(vp, (v_lim * scale)[hi_i])
             ap = np.minimum(np.minimum.reduceat(a_lim, lo_i), a_lim[hi_i])
             jp = np.minimum(np.minimum.reduceat(j_lim, lo_i), j_lim[hi_i])
-            ap = ap * np.minimum.reduceat(scale, lo_i) ** 2
+            smin = np.minimum(np.minimum.reduceat(scale, lo_i), scale[hi_i])
+            ap = ap * smin ** 2
+            jp = jp * smin ** 3
             stop_edges = np.nonzero(np.isin(edges, stop_idx))[0]
             timing = time_pieces(s_grid[edges], vp, ap, jp, self.period, stop_edges)
             poses = path.pose(timing.s)
@@ -472,7 +474,7 @@ class Planner:
             owner = path.owner(timing.s)
             traj = self._trajectory(timing.t, q, tool, owner, [m.request for m in moves],
                                     [m.label for m in moves], poses=poses)
-            ratio = self._excess_per_sample(traj, t1_cap)
+            ratio = self._excess_per_sample(traj, t1_cap, jerk=True)
             if np.max(ratio) <= 1.0:
                 break
             # lower the limit around offending samples (±3 samples) and re-time
@@ -482,7 +484,7 @@ class Planner:
                 lo = timing.s[max(k - 3, 0)]
                 hi = timing.s[min(k + 3, len(timing.s) - 1)]
                 sel = (s_grid >= lo) & (s_grid <= hi)
-                factor[sel] = np.minimum(factor[sel], 0.98 / math.sqrt(ratio[k]))
+                factor[sel] = np.minimum(factor[sel], 0.98 / ratio[k])
             scale *= factor
         else:
             k = int(np.argmax(ratio))
@@ -556,17 +558,24 @@ class Planner:
                           labels=tuple(labels), period=self.period,
                           stops=np.array([0, len(t) - 1]))
 
-    def _excess_per_sample(self, traj: Trajectory, tcp_cap: float | None) -> np.ndarray:
-        """Per sample, the worst ratio of a derivative to its limit (<= 1 is within limits)."""
+    def _excess_per_sample(self, traj: Trajectory, tcp_cap: float | None,
+                           jerk: bool = False) -> np.ndarray:
+        """Per sample, the time-scale factor by which the motion exceeds its limits there.
+
+        Slowing a motion down by f divides velocities by f, accelerations by f² and jerks by
+        f³, so the factor is ``max(v/v_max, sqrt(a/a_max), cbrt(j/j_max))`` (<= 1: within).
+        """
         rv = np.max(np.abs(traj.qd) / self.lim.velocity, axis=1)
-        ra = np.max(np.abs(traj.qdd) / self.lim.acceleration, axis=1)
+        ra = np.sqrt(np.max(np.abs(traj.qdd) / self.lim.acceleration, axis=1))
         ratio = np.maximum(rv, ra)
+        if jerk:
+            ratio = np.maximum(ratio, np.cbrt(np.max(np.abs(traj.jerk) / self.lim.jerk, axis=1)))
         if tcp_cap is not None:
             ratio = np.maximum(ratio, traj.tcp_speed / tcp_cap)
         return ratio
 
     def _excess(self, traj: Trajectory, tcp_cap: float | None) -> float:
-        return float(np.max(self._excess_per_sample(traj, tcp_cap)))
+        return float(np.max(self._excess_per_sample(traj, tcp_cap, jerk=True)))
 
 
 def _same_tool(a, b) -> bool:
