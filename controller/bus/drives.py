@@ -55,15 +55,28 @@ class DriveSet:
         if len(self.node_ids) != len(robot.joints):
             raise ValueError(f"need {len(robot.joints)} node ids, got {len(self.node_ids)}")
         self._lock = threading.RLock()
+        q0 = np.asarray(robot.description.home if start_position is None else start_position, dtype=float)
+        if q0.shape != (len(robot.joints),):
+            raise ValueError(f"start_position must be ({len(robot.joints)},) joint angles [rad], got shape {q0.shape}")
+        bus = open_bus(interface, channel, bitrate)
+        self.link = None
+        try:
+            self._start(robot, bus, bitrate, q0)
+        except BaseException:
+            bus.shutdown()
+            if self.link is not None:
+                release_link(interface, channel, self.link)
+            raise
+
+    def _start(self, robot, bus, bitrate: int, q0: np.ndarray) -> None:
+        interface, channel = self.interface, self.channel
         self.link = attach_link(interface, channel)
         self.link.drives_attached = True
         self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
         self.bank = AxisBank([AxisParameters.of_joint(j) for j in robot.joints], 0.004)
-        q0 = np.asarray(robot.description.home if start_position is None else start_position, dtype=float)
         self.bank.reset(q0)
         self.rated = [j.drive.rated_torque for j in robot.joints]
-        self.network = CellNetwork(open_bus(interface, channel, bitrate), "drives", self.link,
-                                   bitrate, lambda: self.link.lockstep)
+        self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
         self.nodes: list[EmulatedDrive] = []
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
             od = canopen.import_od(str(EDS_PATH), node_id)

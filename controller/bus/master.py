@@ -77,14 +77,14 @@ class CanopenMaster:
             loss_periods=int(sync_timeout_periods)) for i, j in enumerate(robot.joints)]
         self.sdo_timeout = sdo_timeout
 
+        bus = open_bus(interface, channel, bitrate)
         self.link = attach_link(interface, channel)
         self.link.lockstep = clock == "lockstep"
         self.link.period = self.period
         if faults is not None:
             self.link.faults = faults
         self.clock = LockstepClock(self.period) if clock == "lockstep" else RealtimeClock(self.period, late_tolerance)
-        self.network = CellNetwork(open_bus(interface, channel, bitrate), "master", self.link, bitrate,
-                                   lambda: self.link.lockstep)
+        self.network = CellNetwork(bus, "master", self.link, bitrate, lambda: self.link.lockstep)
         self.network.period = self.period
         # Count from here: what the drives sent before our bus existed never reaches us.
         self.link.master_tx = self.link.master_rx = self.link.drive_tx = self.link.drive_rx = 0

@@ -1,0 +1,95 @@
+"""Realtime clock (short runs, no timing asserted), frame monitors, and other interfaces."""
+
+from __future__ import annotations
+
+import os
+import queue
+import time
+
+import can
+import numpy as np
+import pytest
+
+from controller.bus import CanopenMaster, emulate_drives
+from controller.errors import BusConfigError
+
+
+def wait_for(condition, timeout=2.0):
+    end = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.005)
+    return True
+
+
+def test_realtime_cycles_report_jitter_and_late_cycles(robot, channel):
+    with emulate_drives(robot, channel=channel):
+        with CanopenMaster(robot, channel=channel, clock="realtime") as master:
+            fb = master.start()
+            assert fb.enabled
+            for _ in range(40):
+                fb = master.cycle(None)
+            stats = master.statistics()
+            assert stats.cycles >= 40
+            assert 0.0 <= stats.jitter_p50 <= stats.jitter_p99 <= stats.jitter_max
+            assert stats.late_cycles <= stats.cycles
+            assert 0.3 < stats.load < 0.7
+            assert master.disable().state == ("SWITCH ON DISABLED",) * 6
+
+
+def test_realtime_drives_send_heartbeats_between_cycles(robot, channel):
+    seen = set()
+    with emulate_drives(robot, channel=channel):
+        with CanopenMaster(robot, channel=channel, clock="realtime") as master:
+            master.add_listener(lambda msg: seen.add(msg.arbitration_id))
+            master.boot()
+            master.configure()
+            assert wait_for(lambda: {0x701, 0x702, 0x703, 0x704, 0x705, 0x706} <= seen)
+
+
+def test_a_listener_sees_sent_and_received_frames_in_lockstep(cell):
+    drives, master = cell
+    frames: queue.Queue = queue.Queue()
+
+    class Monitor(can.Listener):
+        def on_message_received(self, msg):
+            frames.put(msg)
+
+    monitor = Monitor()
+    master.add_listener(monitor)
+    master.cycle(None)
+    master.remove_listener(monitor)
+    master.cycle(None)
+    got = [frames.get_nowait() for _ in range(frames.qsize())]
+    tx = [m.arbitration_id for m in got if not m.is_rx]
+    rx = [m.arbitration_id for m in got if m.is_rx]
+    assert tx == [0x201, 0x202, 0x203, 0x204, 0x205, 0x206, 0x080]
+    assert {0x181, 0x281, 0x186, 0x286} <= set(rx) and len(rx) >= 12
+
+
+def test_a_plain_python_can_bus_can_watch_the_channel(cell):
+    drives, master = cell
+    with can.Bus(interface="virtual", channel=master.channel) as watcher:
+        master.cycle(None)
+        ids = []
+        while (msg := watcher.recv(0.0)) is not None:
+            ids.append(msg.arbitration_id)
+    assert 0x080 in ids and 0x181 in ids
+
+
+def test_unknown_interface_is_a_clear_error(robot):
+    with pytest.raises(BusConfigError, match="cannot open CAN interface 'nonexistent'"):
+        CanopenMaster(robot, interface="nonexistent", channel="x")
+
+
+@pytest.mark.socketcan
+@pytest.mark.skipif(not os.path.exists("/sys/class/net/vcan0"), reason="no vcan0 SocketCAN interface")
+def test_socketcan_vcan0_lockstep_cell(robot):
+    with emulate_drives(robot, interface="socketcan", channel="vcan0"):
+        with CanopenMaster(robot, interface="socketcan", channel="vcan0") as master:
+            assert master.start().enabled
+            q0 = master.feedback.position.copy()
+            for k in range(1, 50):
+                fb = master.cycle(q0 + np.radians(10) * k / 50)
+            assert fb.enabled and fb.fresh.all()
