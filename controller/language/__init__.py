@@ -1,6 +1,6 @@
 """Robot programs: text -> AST with source positions -> checked program -> interpreter.
 
-Phases, one module each: :mod:`lexer`, :mod:`parser` (into :mod:`nodes`), :mod:`checker`,
+Phases: :mod:`lexer`, :mod:`parser` (with :mod:`expressions` and :mod:`table`, into :mod:`nodes`), :mod:`checker`,
 :mod:`interpreter` (yielding :mod:`actions`); :mod:`files` reads, saves and teaches program
 files and finds the programs CALL uses; :mod:`units` converts the units programs are written in.
 """

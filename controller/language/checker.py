@@ -22,9 +22,9 @@ import numpy as np
 
 from controller.errors import ProgramError
 from controller.language import nodes as n
-from controller.language.parser import KEYWORDS
 from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
                                         cart_to_matrix, conf_label)
+from controller.language.syntax import KEYWORDS
 from controller.language.units import ALL_UNITS, DIMENSION_UNIT, DIMENSION_WORD, UNITS
 
 N_IO = 16

@@ -19,8 +19,9 @@ from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
 from controller.language.checker import check_program
 from controller.language.lexer import split_lines_keepends
-from controller.language.parser import KEYWORDS, parse_program
+from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
+from controller.language.syntax import KEYWORDS
 
 SUFFIX = ".prg"
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")

@@ -30,108 +30,17 @@ import difflib
 
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
-from controller.language.lexer import NAME, NUMBER, OP, UNIT, Token, split_lines, tokenize_line
-
-MOTIONS = ("MOVJ", "MOVL", "MOVC", "MOVS")
-INSTRUCTIONS = MOTIONS + ("SET", "WAIT", "SPEED", "TOOL", "FRAME", "CALL", "VAR", "IF", "ELSE",
-                          "ENDIF", "WHILE", "ENDWHILE", "FOR", "ENDFOR", "LOOP", "ENDLOOP", "END")
-FUNCTIONS = {"ABS": 1, "SQRT": 1, "SIN": 1, "COS": 1, "ROUND": 1, "MIN": 2, "MAX": 2}
-KEYWORDS = frozenset(INSTRUCTIONS + tuple(FUNCTIONS) + (
-    "PROGRAM", "POINTS", "THEN", "TO", "STEP", "AND", "OR", "NOT", "MOD", "ON", "OFF", "TRUE",
-    "FALSE", "DI", "DO", "TIMEOUT", "TIMEDOUT", "OFFS", "CART", "JOINT", "CONF", "FINE"))
-CLOSERS = {"ENDIF": "IF", "ENDWHILE": "WHILE", "ENDFOR": "FOR", "ENDLOOP": "LOOP"}
-MAX_BLOCK_DEPTH = 32
-COMPARE = 3
-PRECEDENCE = {"OR": 1, "AND": 2, "=": COMPARE, "<>": COMPARE, "<": COMPARE, ">": COMPARE,
-              "<=": COMPARE, ">=": COMPARE, "+": 4, "-": 4, "*": 5, "/": 5, "MOD": 5}
-MAX_EXPR_DEPTH = 64
-POINT_VALUES = {"CART": "x, y, z, rx, ry, rz in mm and degrees",
-                "JOINT": "J1..J6 in degrees",
-                "TOOL": "x, y, z, rx, ry, rz of the TCP on the flange, mm and degrees",
-                "FRAME": "x, y, z, rx, ry, rz of the frame in the world, mm and degrees"}
+from controller.language.expressions import ExpressionParser
+from controller.language.lexer import NAME, UNIT, split_lines, tokenize_line
+from controller.language.syntax import (CLOSERS, INSTRUCTIONS, KEYWORDS,
+                                        MAX_BLOCK_DEPTH, MOTIONS, Cursor, LineError)
+from controller.language.table import TableParser
 
 
-class _Fail(Exception):
-    """A syntax error in the current line: stop parsing the line."""
+class _Parser(ExpressionParser, TableParser):
+    """Parses one file: the program's structure and statements here, expressions and the point
+    table in the mixins."""
 
-    def __init__(self, error: ProgramError):
-        self.error = error
-
-
-class _Cursor:
-    """The tokens of one line, consumed left to right."""
-
-    def __init__(self, tokens: list[Token], source: str, line: int, file: str):
-        self.tokens = tokens
-        self.source = source
-        self.line = line
-        self.file = file
-        self.pos = 0
-
-    def peek(self, ahead: int = 0) -> Token | None:
-        i = self.pos + ahead
-        return self.tokens[i] if i < len(self.tokens) else None
-
-    def next(self) -> Token:
-        tok = self.peek()
-        if tok is None:
-            raise self.fail("unexpected end of line", self.end_column())
-        self.pos += 1
-        return tok
-
-    def at_end(self) -> bool:
-        return self.pos >= len(self.tokens)
-
-    def is_op(self, text: str, ahead: int = 0) -> bool:
-        i = self.pos + ahead
-        if i >= len(self.tokens):
-            return False
-        tok = self.tokens[i]
-        return tok.kind == OP and tok.text == text
-
-    def is_word(self, word: str, ahead: int = 0) -> bool:
-        tok = self.peek(ahead)
-        return tok is not None and tok.kind == NAME and tok.upper == word
-
-    def end_column(self) -> int:
-        return self.tokens[-1].end_column if self.tokens else 1
-
-    def fail(self, message: str, column: int | None = None) -> _Fail:
-        if column is None:
-            tok = self.peek()
-            column = tok.column if tok is not None else self.end_column()
-        column = max(1, min(column, len(self.source) + 1))
-        return _Fail(ProgramError(message, self.file, self.line, column, self.source))
-
-    def expect_op(self, text: str, what: str) -> Token:
-        if not self.is_op(text):
-            raise self.fail(f"expected '{text}' {what}{self._found()}")
-        return self.next()
-
-    def expect_word(self, word: str, what: str) -> Token:
-        if not self.is_word(word):
-            raise self.fail(f"expected {word} {what}{self._found()}")
-        return self.next()
-
-    def expect_name(self, what: str) -> Token:
-        tok = self.peek()
-        if tok is None or tok.kind != NAME:
-            raise self.fail(f"expected {what}{self._found()}")
-        if tok.upper in KEYWORDS:
-            raise self.fail(f"expected {what}, found the keyword {tok.upper}")
-        return self.next()
-
-    def _found(self) -> str:
-        tok = self.peek()
-        return ", found the end of the line" if tok is None else f", found '{tok.text}'"
-
-    def finish(self) -> None:
-        tok = self.peek()
-        if tok is not None:
-            raise self.fail(f"unexpected '{tok.text}' after the end of the instruction")
-
-
-class _Parser:
     def __init__(self, text: str, file: str):
         self.file = file
         self.text = text
@@ -148,8 +57,8 @@ class _Parser:
         column = max(1, min(column, len(source) + 1))
         self.errors.append(ProgramError(message, self.file, line, column, source))
 
-    def cursor(self) -> _Cursor:
-        return _Cursor(self.tokens[self.i], self.lines[self.i], self.i + 1, self.file)
+    def cursor(self) -> Cursor:
+        return Cursor(self.tokens[self.i], self.lines[self.i], self.i + 1, self.file)
 
     def skip_blank(self) -> None:
         while self.i < len(self.lines) and not self.tokens[self.i]:
@@ -172,7 +81,7 @@ class _Parser:
                 tok = cur.expect_name("the program's name after PROGRAM")
                 name, text = tok.upper, tok.text
                 cur.finish()
-            except _Fail as fail:
+            except LineError as fail:
                 self.errors.append(fail.error)
             self.i += 1
         else:
@@ -199,7 +108,7 @@ class _Parser:
             cur.next()
             try:
                 cur.finish()
-            except _Fail as fail:
+            except LineError as fail:
                 self.errors.append(fail.error)
             self.i += 1
             self.points(program)
@@ -258,7 +167,7 @@ class _Parser:
         cur.next()
         try:
             cur.finish()
-        except _Fail as fail:
+        except LineError as fail:
             self.errors.append(fail.error)
         self.i += 1
         return end
@@ -270,11 +179,11 @@ class _Parser:
         self.i += 1
         try:
             return self.parse_statement(cur, depth, outer)
-        except _Fail as fail:
+        except LineError as fail:
             self.errors.append(fail.error)
             return None
 
-    def parse_statement(self, cur: _Cursor, depth: int,
+    def parse_statement(self, cur: Cursor, depth: int,
                         outer: tuple[str, ...]) -> n.Statement | None:
         tok = cur.peek()
         if tok.kind != NAME:
@@ -305,7 +214,7 @@ class _Parser:
             "WHILE, FOR, LOOP or NAME = value"
         raise cur.fail(f"unknown instruction '{tok.text}': {hint}")
 
-    def block_statement(self, cur: _Cursor, word: str, depth: int,
+    def block_statement(self, cur: Cursor, word: str, depth: int,
                         outer: tuple[str, ...]) -> n.Statement | None:
         tok = cur.next()
         line, col = tok.line, tok.column
@@ -336,7 +245,7 @@ class _Parser:
                 count = None if cur.at_end() else self.expr(cur)
                 cur.finish()
                 header = n.Loop(line, col, count, [])
-        except _Fail as fail:
+        except LineError as fail:
             # Keep the block structure so that its closer does not look stray.
             self.errors.append(fail.error)
             header = None
@@ -351,7 +260,7 @@ class _Parser:
                 cur2.next()
                 try:
                     cur2.finish()
-                except _Fail as fail:
+                except LineError as fail:
                     self.errors.append(fail.error)
                 self.i += 1
                 orelse, end = self.block(("ENDIF",), opener, depth + 1, outer)
@@ -369,7 +278,7 @@ class _Parser:
         header.end_line = end_line
         return header
 
-    def move(self, cur: _Cursor) -> n.Move:
+    def move(self, cur: Cursor) -> n.Move:
         tok = cur.next()
         targets: list[n.Target] = []
         while True:
@@ -395,7 +304,7 @@ class _Parser:
             options.append(n.Option(key.line, key.column, key.upper, self.quantity(cur)))
         return n.Move(tok.line, tok.column, tok.upper, targets, options, tok.text)
 
-    def target(self, cur: _Cursor) -> n.Target:
+    def target(self, cur: Cursor) -> n.Target:
         tok = cur.next()
         if tok.upper == "OFFS" and cur.is_op("("):
             cur.next()
@@ -412,7 +321,7 @@ class _Parser:
             raise cur.fail(f"expected a point name, found the keyword {tok.upper}", tok.column)
         return n.PointRef(tok.line, tok.column, tok.upper, tok.text)
 
-    def quantity(self, cur: _Cursor) -> n.Quantity:
+    def quantity(self, cur: Cursor) -> n.Quantity:
         first = cur.peek()
         if first is None:
             raise cur.fail("expected a value, found the end of the line")
@@ -426,7 +335,7 @@ class _Parser:
             return n.Quantity(first.line, first.column, expr, tok.unit)
         return n.Quantity(first.line, first.column, expr, None)
 
-    def set_output(self, cur: _Cursor) -> n.SetOutput:
+    def set_output(self, cur: Cursor) -> n.SetOutput:
         tok = cur.next()
         cur.expect_word("DO", "after SET, as in SET DO[1]=ON")
         cur.expect_op("[", "after DO, as in SET DO[1]=ON")
@@ -435,7 +344,7 @@ class _Parser:
         cur.expect_op("=", "after DO[...], as in SET DO[1]=ON")
         return n.SetOutput(tok.line, tok.column, index, self.expr(cur))
 
-    def wait(self, cur: _Cursor) -> n.Statement:
+    def wait(self, cur: Cursor) -> n.Statement:
         tok = cur.next()
         if cur.at_end():
             raise cur.fail("WAIT needs a time or a condition, as in WAIT 0.5s or "
@@ -454,13 +363,13 @@ class _Parser:
             timeout = self.quantity(cur)
         return n.WaitUntil(tok.line, tok.column, expr, timeout, text)
 
-    def speed(self, cur: _Cursor) -> n.Speed:
+    def speed(self, cur: Cursor) -> n.Speed:
         tok = cur.next()
         if cur.at_end():
             raise cur.fail("SPEED needs a percentage, as in SPEED 50%")
         return n.Speed(tok.line, tok.column, self.quantity(cur))
 
-    def select(self, cur: _Cursor) -> n.Statement:
+    def select(self, cur: Cursor) -> n.Statement:
         tok = cur.next()
         what = "tool" if tok.upper == "TOOL" else "frame"
         name = cur.next() if cur.peek() is not None and cur.peek().kind == NAME else None
@@ -470,192 +379,16 @@ class _Parser:
         cls = n.SelectTool if what == "tool" else n.SelectFrame
         return cls(name.line, name.column, name.upper, name.text)
 
-    def call(self, cur: _Cursor) -> n.Call:
+    def call(self, cur: Cursor) -> n.Call:
         cur.next()
         name = cur.expect_name("the name of the program to call, as in CALL pick")
         return n.Call(name.line, name.column, name.upper, name.text)
 
-    def var(self, cur: _Cursor) -> n.VarDecl:
+    def var(self, cur: Cursor) -> n.VarDecl:
         cur.next()
         name = cur.expect_name("a variable name after VAR, as in VAR count = 0")
         cur.expect_op("=", "after the variable name: a VAR needs a start value, as in VAR n = 0")
         return n.VarDecl(name.line, name.column, name.upper, self.expr(cur), name.text)
-
-    # --- expressions ---------------------------------------------------------------------
-
-    def expr(self, cur: _Cursor, depth: int = 0) -> n.Expr:
-        return self.climb(cur, 1, depth)
-
-    def climb(self, cur: _Cursor, min_prec: int, depth: int) -> n.Expr:
-        """Precedence climbing over :data:`PRECEDENCE`; ``depth`` counts nesting (parentheses,
-        signs, NOT, function calls), which is limited so that no input exhausts the stack."""
-        if depth > MAX_EXPR_DEPTH:
-            raise cur.fail(f"expression nested deeper than {MAX_EXPR_DEPTH} levels: split it "
-                           "with a VAR")
-        left = self.unary(cur, depth)
-        tokens = cur.tokens
-        while cur.pos < len(tokens):
-            tok = tokens[cur.pos]
-            prec = PRECEDENCE.get(tok.upper) if tok.kind != NUMBER else None
-            if prec is None or prec < min_prec:
-                return left
-            cur.pos += 1
-            right = self.climb(cur, prec + 1, depth)
-            left = n.Binary(tok.line, tok.column, tok.upper, left, right)
-            if prec == COMPARE and cur.pos < len(tokens) and \
-                    PRECEDENCE.get(tokens[cur.pos].upper) == COMPARE:
-                raise cur.fail("comparisons do not chain: join them with AND")
-        return left
-
-    def unary(self, cur: _Cursor, depth: int) -> n.Expr:
-        tok = cur.peek()
-        if tok is not None and tok.kind != NUMBER and tok.upper in ("-", "NOT"):
-            cur.next()
-            if depth + 1 > MAX_EXPR_DEPTH:
-                raise cur.fail(f"expression nested deeper than {MAX_EXPR_DEPTH} levels: split "
-                               "it with a VAR")
-            operand = self.unary(cur, depth + 1) if tok.upper == "-" else \
-                self.climb(cur, COMPARE, depth + 1)
-            return n.Unary(tok.line, tok.column, tok.upper, operand)
-        return self.primary(cur, depth)
-
-    def primary(self, cur: _Cursor, depth: int) -> n.Expr:
-        tok = cur.peek()
-        if tok is None:
-            raise cur.fail("expected a value, found the end of the line")
-        if tok.kind == NUMBER:
-            cur.next()
-            return n.Number(tok.line, tok.column, tok.value, tok.unit)
-        if tok.kind == OP and tok.text == "(":
-            cur.next()
-            inner = self.expr(cur, depth + 1)
-            cur.expect_op(")", "to close the '('")
-            return inner
-        if tok.kind != NAME:
-            raise cur.fail(f"expected a value, found '{tok.text}'")
-        cur.next()
-        word = tok.upper
-        if word in ("ON", "TRUE", "OFF", "FALSE"):
-            return n.Bool(tok.line, tok.column, word in ("ON", "TRUE"))
-        if word == "DI":
-            cur.expect_op("[", "after DI, as in DI[1]")
-            index = self.expr(cur, depth + 1)
-            cur.expect_op("]", "to close DI[...]")
-            return n.Input(tok.line, tok.column, index)
-        if word == "DO":
-            raise cur.fail("DO[...] is an output: SET it with SET DO[n]=ON; conditions read "
-                           "inputs DI[n]", tok.column)
-        if word in FUNCTIONS:
-            cur.expect_op("(", f"after {word}, as in {word}(x)")
-            args = [self.expr(cur, depth + 1)]
-            while cur.is_op(","):
-                cur.next()
-                args.append(self.expr(cur, depth + 1))
-            cur.expect_op(")", f"to close {word}(...)")
-            if len(args) != FUNCTIONS[word]:
-                raise cur.fail(f"{word} takes {FUNCTIONS[word]} value(s), got {len(args)}",
-                               tok.column)
-            return n.Function(tok.line, tok.column, word, args)
-        if word == "TIMEDOUT":
-            return n.Name(tok.line, tok.column, word, tok.text)
-        if word in KEYWORDS:
-            raise cur.fail(f"expected a value, found the keyword {word}", tok.column)
-        return n.Name(tok.line, tok.column, word, tok.text)
-
-    # --- point table -----------------------------------------------------------------------
-
-    def points(self, program: n.Program) -> None:
-        while self.i < len(self.lines):
-            if self.tokens[self.i]:
-                cur = self.cursor()
-                program.point_lines.append(self.i + 1)
-                try:
-                    self.point(cur, program)
-                except _Fail as fail:
-                    self.errors.append(fail.error)
-            self.i += 1
-
-    def point(self, cur: _Cursor, program: n.Program) -> None:
-        tok = cur.peek()
-        if tok.kind == NAME and tok.upper in INSTRUCTIONS:
-            raise cur.fail(f"{tok.upper} in the POINTS table: instructions belong between "
-                           "PROGRAM and END")
-        name = cur.expect_name("a point name, as in P1 = CART(x, y, z, rx, ry, rz)")
-        # From here on the name is defined, even if the rest of the line is wrong.
-        pdef = n.PointDef(name.line, name.column, name.upper, name.text, "BROKEN")
-        if name.upper in program.points:
-            first = program.points[name.upper]
-            raise cur.fail(f"point {name.text} is defined twice (first at line {first.line})",
-                           name.column)
-        program.points[name.upper] = pdef
-        cur.expect_op("=", f"after {name.text}, as in {name.text} = CART(x, y, z, rx, ry, rz)")
-        kinds: dict[str, Token] = {}
-        values: dict[str, list[float]] = {}
-        while not cur.at_end():
-            item = cur.next()
-            word = item.upper if item.kind == NAME else ""
-            if word in kinds:
-                raise cur.fail(f"{word} is given twice for {name.text}", item.column)
-            if word == "CONF":
-                cur.expect_op("=", "after CONF, as in CONF=FUN")
-                conf = cur.next()
-                if conf.kind != NAME:
-                    raise cur.fail("CONF= takes a configuration name such as FUN "
-                                   "(shoulder F/B, elbow U/D, wrist N/F)", conf.column)
-                kinds[word] = conf
-                pdef.conf, pdef.conf_pos = conf.upper, (conf.line, conf.column)
-                continue
-            if word not in POINT_VALUES:
-                raise cur.fail(f"expected CART(...), JOINT(...), CONF=, TOOL(...) or FRAME(...) "
-                               f"for {name.text}, found '{item.text}'", item.column)
-            kinds[word] = item
-            values[word] = self.numbers(cur, word)
-        if not kinds:
-            raise cur.fail(f"{name.text} has no value: write CART(x, y, z, rx, ry, rz) and/or "
-                           "JOINT(j1, j2, j3, j4, j5, j6)")
-        special = [k for k in kinds if k in ("TOOL", "FRAME")]
-        if special and len(kinds) > 1:
-            raise cur.fail(f"{special[0]}(...) stands alone: a tool or frame has no "
-                           "CART, JOINT or CONF", kinds[special[0]].column)
-        if "CONF" in kinds and "CART" not in kinds:
-            raise cur.fail("CONF= belongs to a CART(...) value", kinds["CONF"].column)
-        pdef.kind = special[0] if special else "POINT"
-        if "CART" in values or special:
-            key = special[0] if special else "CART"
-            pdef.cart, pdef.cart_pos = values[key], (kinds[key].line, kinds[key].column)
-        if "JOINT" in values:
-            pdef.joint, pdef.joint_pos = values["JOINT"], (kinds["JOINT"].line,
-                                                           kinds["JOINT"].column)
-
-    def numbers(self, cur: _Cursor, word: str) -> list[float]:
-        """``( n, n, ... )``: six signed plain numbers (the point table's hot loop)."""
-        open_tok = cur.expect_op("(", f"after {word}, as in {word}({POINT_VALUES[word]})")
-        out: list[float] = []
-        tokens = cur.tokens
-        count = len(tokens)
-        while True:
-            sign = 1.0
-            tok = tokens[cur.pos] if cur.pos < count else None
-            if tok is not None and tok.kind == OP and tok.text in "-+":
-                sign = -1.0 if tok.text == "-" else 1.0
-                cur.pos += 1
-                tok = tokens[cur.pos] if cur.pos < count else None
-            if tok is None or tok.kind != NUMBER:
-                raise cur.fail(f"expected a number in {word}(...){cur._found()}")
-            cur.pos += 1
-            if tok.unit is not None:
-                raise cur.fail(f"write {word} values without units: they are "
-                               f"{POINT_VALUES[word]}", tok.column)
-            out.append(sign * tok.value)
-            tok = tokens[cur.pos] if cur.pos < count else None
-            if tok is not None and tok.kind == OP and tok.text == ")":
-                cur.pos += 1
-                break
-            cur.expect_op(",", f"between the values of {word}(...)")
-        if len(out) != 6:
-            raise cur.fail(f"{word} needs 6 values ({POINT_VALUES[word]}), got {len(out)}",
-                           open_tok.column)
-        return out
 
 
 _SIMPLE = {
