@@ -46,14 +46,19 @@ def _fit(curve, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return coef
 
 
-def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Evaluate Chebyshev series row-wise: c (N, M) at x (N,) → (N,)."""
+def _clenshaw(c: np.ndarray, x: np.ndarray, k: np.ndarray | None = None) -> np.ndarray:
+    """Evaluate Chebyshev series: coefficients c (M, K) of K pieces, piece k (N,) at x (N,).
+
+    Without k, piece i is evaluated at x[i] (N = K). Coefficients are stored degree-major so
+    each step gathers one contiguous row.
+    """
+    row = (lambda m: c[m]) if k is None else (lambda m: c[m].take(k))
     b1 = np.zeros_like(x)
     b2 = np.zeros_like(x)
     x2 = 2.0 * x
-    for m in range(c.shape[1] - 1, 0, -1):
-        b1, b2 = c[:, m] + x2 * b1 - b2, b1
-    return c[:, 0] + x * b1 - b2
+    for m in range(c.shape[0] - 1, 0, -1):
+        b1, b2 = row(m) + x2 * b1 - b2, b1
+    return row(0) + x * b1 - b2
 
 
 class ArcLengthTable:
@@ -98,7 +103,9 @@ class ArcLengthTable:
         speed_c = np.concatenate(done_c)[order]
         h = pb - pa
         # antiderivative from x = -1, scaled by du/dx = h/2: S_k(x) = ∫_{a_k}^{u(x)} |C'| du
-        int_c = np.polynomial.chebyshev.chebint(speed_c, lbnd=-1, axis=1) * (0.5 * h)[:, None]
+        speed_c = np.ascontiguousarray(speed_c.T)                     # (degree+1, K)
+        int_c = np.polynomial.chebyshev.chebint(speed_c, lbnd=-1, axis=0) * (0.5 * h)
+        int_c = np.ascontiguousarray(int_c)
         pieces = _clenshaw(int_c, np.ones_like(h))
         self.u = np.concatenate([pa, [1.0]])
         self.s = np.concatenate([[0.0], np.cumsum(pieces)])
@@ -106,10 +113,8 @@ class ArcLengthTable:
         self._speed_c = speed_c
         self._int_c = int_c
         self._h = h
-        ends = np.stack([np.ones_like(h), -np.ones_like(h)])
         self._speed_lo = _clenshaw(speed_c, -np.ones_like(h))
         self._speed_hi = _clenshaw(speed_c, np.ones_like(h))
-        del ends
 
     @property
     def pieces(self) -> int:
@@ -125,7 +130,7 @@ class ArcLengthTable:
             raise ValueError(f"u must lie in [0, 1], got {float(bad)!r}")
         k = np.clip(np.searchsorted(self.u, flat, side="right") - 1, 0, self._h.size - 1)
         x = 2.0 * (flat - self.u[k]) / self._h[k] - 1.0
-        out = self.s[k] + _clenshaw(self._int_c[k], x)
+        out = self.s[k] + _clenshaw(self._int_c, x, k)
         return out.reshape(u.shape)
 
     def param_at_length(self, s) -> np.ndarray:
@@ -144,19 +149,22 @@ class ArcLengthTable:
             t = np.where(L > 0, (flat - s0) / L, 0.0)
             m0 = L / (self._speed_lo[k] * h)      # dt/d(s/L) at the piece's ends
             m1 = L / (self._speed_hi[k] * h)
+        # cubic Hermite of the local parameter (0 → 1 across the piece) as a function of s/L
         t2, t3 = t * t, t * t * t
-        guess = (2 * t3 - 3 * t2 + 1) * 0.0 + m0 * (t3 - 2 * t2 + t) + (-2 * t3 + 3 * t2) + m1 * (t3 - t2)
+        guess = m0 * (t3 - 2 * t2 + t) + (3 * t2 - 2 * t3) + m1 * (t3 - t2)
         t = np.clip(np.where(np.isfinite(guess), guess, t), 0.0, 1.0)
         x = 2.0 * t - 1.0
-        int_c, speed_c = self._int_c[k], self._speed_c[k]
-        tol = 4e-16 * max(self.total, 1e-300)
+        tol = 2e-15 * max(self.total, 1e-300)           # a few ulps of the total length
+        act = np.arange(flat.size)
         for _ in range(_NEWTON_STEPS):
-            f = s0 + _clenshaw(int_c, x) - flat
-            dsdx = 0.5 * h * _clenshaw(speed_c, x)
+            xa, ka = x[act], k[act]
+            f = s0[act] + _clenshaw(self._int_c, xa, ka) - flat[act]
+            dsdx = 0.5 * h[act] * _clenshaw(self._speed_c, xa, ka)
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = np.where(dsdx > 0, f / dsdx, 0.0)
-            x = np.clip(x - step, -1.0, 1.0)
-            if np.all(np.abs(f) <= tol):
+            x[act] = np.clip(xa - step, -1.0, 1.0)
+            act = act[np.abs(f) > tol]
+            if act.size == 0:
                 break
         u = self.u[k] + 0.5 * (x + 1.0) * h
         return u.reshape(s.shape)
