@@ -30,7 +30,7 @@ from controller.errors import IKError, PlanningError
 from controller.motion.nurbs import NurbsCurve
 from controller.motion.rotations import matrix_to_quaternion
 from controller.motion.scurve import plan_scurve
-from controller.planner.follow import first_problem, track
+from controller.planner.follow import Problem, first_problem, track
 from controller.planner.geometry import (Arc, Blend, CompositePath, Line, Orientation, Rotation,
                                          Segment, Spline, Trimmed, relative_rotvec)
 from controller.planner.requests import (CartesianTarget, JointTarget, MotionRequest, MoveC,
@@ -45,6 +45,7 @@ ROTATION_RHO = 0.1
 """Arc-length scale of a pure re-orientation [m/rad]: its path coordinate is rho * angle."""
 MIN_SPEED = 1e-3
 """Below this TCP speed [m/s] a path is not followed but refused as singular."""
+_REFINE_STEP = 0.03  # [rad] a larger joint step between grid points is looked at more closely
 _ORIENT_EPS = 1e-6   # a MOVS point's rotation vector scale in the 6-D interpolation [m/rad]
 
 
@@ -389,11 +390,9 @@ class Planner:
             ds = np.diff(s)
             big = np.zeros(s.shape[0], dtype=bool)
             for b, qb in cands:
+                # refine where a joint turns more than _REFINE_STEP between grid points
                 step = np.max(np.abs(np.diff(qb, axis=0)), axis=1)
-                # a step is suspicious when a joint turns faster than MIN_SPEED allows
-                rate = step / np.maximum(ds, 1e-300)
-                limit = np.min(self.lim.velocity) / MIN_SPEED
-                big[1:] |= (step > 0.02) & (rate > 0.2 * limit) & (ds > 1e-7)
+                big[1:] |= (step > _REFINE_STEP) & (ds > 1e-7)
             if not big.any():
                 break
             idx = np.nonzero(big)[0]
@@ -487,12 +486,13 @@ class Planner:
                 factor[sel] = np.minimum(factor[sel], 0.98 / ratio[k])
             scale *= factor
         else:
+            # lowering the speed did not help: the joints jump between samples there
             k = int(np.argmax(ratio))
-            m = moves[int(owner[k])]
-            raise PlanningError("the motion exceeds a joint limit that lowering the speed did not "
-                                "cure; move the path away from singularities",
-                                reason="singular", move=m.label, source=m.request.source,
-                                position=traj.tcp[k, :3, 3])
+            per_joint = np.maximum(np.abs(traj.qd[k]) / self.lim.velocity,
+                                   np.abs(traj.qdd[k]) / self.lim.acceleration)
+            j = int(np.argmax(per_joint))
+            self._raise_problem(Problem(k, "singular", j + 1, float(traj.q[k, j])), path,
+                                timing.s, traj.q, moves)
         self._check_positions(traj, path, timing.s, moves)
         return traj
 
@@ -543,7 +543,6 @@ class Planner:
         if bad.any():
             k = int(np.argmax(bad.any(axis=1)))
             j = int(np.argmax(bad[k]))
-            from controller.planner.follow import Problem
             self._raise_problem(Problem(k, "joint_limit", j + 1, float(q[k, j])), path, s, q, moves)
 
     # --- trajectories and checks ------------------------------------------------------------
