@@ -134,6 +134,14 @@ class Checker:
                     f"{'s' if lo > 1 else ''}, got {len(m.targets)}: write {TARGET_HELP[m.kind]}")
         for target in m.targets:
             self.target(m, target)
+        for a, b in zip(m.targets, m.targets[1:]):
+            if isinstance(a, n.PointRef) and isinstance(b, n.PointRef) and a.name == b.name:
+                if m.kind == "MOVC":
+                    self.at(b, f"MOVC's via point and end point are both {b.text}: an arc needs "
+                               "three distinct points")
+                else:
+                    self.at(b, f"MOVS goes from {a.text} to {b.text}: neighbouring points of a "
+                               "spline must differ")
         seen: dict[str, n.Option] = {}
         speed_key = SPEED_OPTIONS[m.kind]
         for opt in m.options:

@@ -144,6 +144,10 @@ def set_point_line(text: str, name: str, entry: str, file: str = "<program>") ->
     lines = split_lines_keepends(text)
     newline = "\r\n" if "\r\n" in text else "\n"
     pdef = program.points.get(name.upper())
+    if pdef is not None and pdef.kind in ("TOOL", "FRAME"):
+        raise ProgramError(f"{pdef.text} is a {pdef.kind.lower()} in the POINTS table: teach the "
+                           "point under another name", file, pdef.line, pdef.column,
+                           program.lines[pdef.line - 1])
     if pdef is not None:
         old = lines[pdef.line - 1]
         body = old.rstrip("\r\n")

@@ -145,3 +145,12 @@ def test_library_sees_edits_of_a_called_program(folder, robot):
     (folder.path / "inner.prg").unlink()
     [err] = folder.lib.errors_of("outer")
     assert err.message == f"CALL inner: no program inner.prg in {folder.path}"
+
+
+def test_teaching_over_a_tool_entry_is_refused(robot, tmp_path):
+    path = tmp_path / "t.prg"
+    text = "PROGRAM t\n  WAIT 1s\nEND\nPOINTS\n  G = TOOL(0, 0, 100, 0, 0, 0)\n"
+    path.write_text(text)
+    with pytest.raises(ProgramError, match="G is a tool in the POINTS table"):
+        teach_point(path, "G", np.radians([0, 0, 0, 0, 30, 0]), robot)
+    assert path.read_text() == text

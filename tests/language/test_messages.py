@@ -85,6 +85,11 @@ CASES = [
      ["t.prg:2:9: SPEED is a percentage above 0% and at most 100%, got 150%"]),
     ("MOVC with one point", "PROGRAM t\n  MOVC P1 V=100mm/s\n" + POINTS,
      ["t.prg:2:3: MOVC takes 2 points, got 1: write MOVC VIA END (a via point and an end point)"]),
+    ("a spline through the same point twice", "PROGRAM t\n  MOVS P1 P1 V=100mm/s\n" + POINTS,
+     ["t.prg:2:11: MOVS goes from P1 to P1: neighbouring points of a spline must differ"]),
+    ("an arc whose via point is its end", "PROGRAM t\n  MOVC P1 P1 V=100mm/s\n" + POINTS,
+     ["t.prg:2:11: MOVC's via point and end point are both P1: an arc needs three distinct "
+      "points"]),
     ("undefined tool", "PROGRAM t\n  TOOL GRIP\nEND\n",
      ["t.prg:2:8: undefined tool 'GRIP': define it in the POINTS table, as in "
       "GRIP = TOOL(x, y, z, rx, ry, rz), or use TOOL0"]),
