@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from controller.errors import ControllerError, ScurveInfeasibleError
-from controller.motion.scurve import (REGIMES, _change_distance, plan_scurve,
-                                      plan_scurve_batch)
+from controller.motion.scurve import REGIMES, plan_scurve, plan_scurve_batch
+from controller.motion.scurve_math import change_distance
 
 ruckig = pytest.importorskip("ruckig")
 
@@ -104,12 +104,21 @@ def _check_profiles(batch, n_grid=4001):
     sm, vm, _, _ = batch.sample(tm - h)
     _, v_mid, a_mid, _ = batch.sample(tm)
     assert np.allclose((sp - sm) / (2 * h), v_mid, rtol=0, atol=1e-5 * batch.v_max[:, None])
-    assert np.allclose((vp - vm) / (2 * h), a_mid, rtol=0, atol=1e-5 * batch.a_max[:, None])
+    # (a has kinks where the jerk switches: there the quotient is off by up to j_max h)
+    assert np.allclose((vp - vm) / (2 * h), a_mid, rtol=0,
+                       atol=1e-5 * batch.a_max[:, None] + batch.j_max[:, None] * h)
 
 
 def test_rest_to_rest_limits_ends_and_continuity(rest_cases):
     d, v, a, j = (x[:400] for x in rest_cases)
     _check_profiles(plan_scurve_batch(d, v, a, j))
+
+
+def test_all_ten_thousand_rest_to_rest_cases_keep_limits_ends_and_continuity(rest_cases):
+    d, v, a, j = rest_cases
+    for start in range(0, N_CASES, 1000):
+        chunk = slice(start, start + 1000)
+        _check_profiles(plan_scurve_batch(d[chunk], v[chunk], a[chunk], j[chunk]), n_grid=601)
 
 
 def _moving_cases(n, seed):
@@ -121,7 +130,7 @@ def _moving_cases(n, seed):
     v1 = v * rng.uniform(0, 1, n)
     v0[: n // 10] = 0.0
     v1[n // 10: n // 5] = v[n // 10: n // 5]
-    need, _, _ = _change_distance(np.maximum(v0, v1), v0, v1, a, j)
+    need, _, _ = change_distance(np.maximum(v0, v1), v0, v1, a, j)
     d = need * _log_uniform(rng, 1.0, 100.0, n)
     d[-n // 10:] = need[-n // 10:]                     # exactly the bare speed change
     return d, v, a, j, v0, v1
@@ -204,7 +213,7 @@ def test_boundary_speed_above_v_max_names_the_bound_and_the_excess():
 
 
 def test_distance_too_short_for_the_speed_change_is_infeasible():
-    need, _, _ = _change_distance(np.array([1.0]), np.array([1.0]), np.array([0.0]),
+    need, _, _ = change_distance(np.array([1.0]), np.array([1.0]), np.array([0.0]),
                                   np.array([2.0]), np.array([10.0]))
     with pytest.raises(ScurveInfeasibleError) as err:
         plan_scurve(0.5 * need[0], 2.0, 2.0, 10.0, v0=1.0, v1=0.0)
