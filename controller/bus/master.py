@@ -286,7 +286,8 @@ class CanopenMaster:
         self.network.nmt.send_command(0x01)
         self._settle("the NMT start")
         self.configured = True
-        start = math.ceil(self.network.bus_time / self.period + 1e-9) * self.period
+        # lockstep: the cycle grid continues after the configuration's frames; realtime: from 0
+        start = math.ceil(self.network.bus_time / self.period + 1e-9) * self.period if self.link.lockstep else 0.0
         self.clock.rebase(start)
         self._last_heartbeat = [None] * self.n
         self._wanted = [sm.SWITCH_ON_DISABLED] * self.n

@@ -1,0 +1,174 @@
+"""Benchmark of the virtual CAN: lockstep speed, realtime timing, bus load, and the ceiling.
+
+Prints one JSON object:
+
+- ``lockstep_cycles_per_s``: full cycles (6 RPDOs, SYNC, 12 TPDOs, six CiA 402 drives with their
+  axis models, master decoding) per wall-clock second; target >= 2000 (8x real time at 4 ms);
+- ``ceiling_bare_python_can_cycles_per_s``: the peer, measured in the same run: a bare python-can
+  loop with the same frames (stock virtual bus, a Notifier-driven responder, no CANopen, no
+  model), i.e. the most a python-can virtual bus gives this frame pattern on this machine;
+- ``realtime_4ms`` / ``realtime_2ms``: share of cycles starting within 1 ms of their deadline
+  (target >= 99.9 % at 4 ms), p50/p99/max start jitter, late cycles, overruns, stale TPDOs;
+- ``bus_load``: predicted nominal/worst-case load per period, and the measured per-cycle load.
+
+Usage: ``python tests/benchmarks/bench_bus.py [--realtime-seconds 60] [--lockstep-cycles 6000]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import struct
+import threading
+import time
+import warnings
+
+import can
+import numpy as np
+
+from controller.bus import CanopenMaster, emulate_drives, predict_load
+from controller.bus.busload import BusLoadWarning
+from controller.bus.config import RPDO_BYTES, TPDO_BYTES
+from controller.robot import load_robot
+
+
+def trajectory(q0: np.ndarray, n: int, period: float) -> np.ndarray:
+    t = np.arange(1, n + 1)[:, None] * period
+    return q0 + np.radians([30, -20, 25, 40, 30, 60]) * np.sin(2 * np.pi * t / 2.0)
+
+
+def bench_lockstep(robot, cycles: int) -> dict:
+    with emulate_drives(robot, channel="bench-lockstep"):
+        with CanopenMaster(robot, channel="bench-lockstep") as master:
+            master.start()
+            targets = trajectory(master.feedback.position.copy(), cycles, master.period)
+            for q in targets[:200]:          # warm-up
+                master.cycle(q)
+            cpu, wall = time.process_time(), time.perf_counter()
+            for q in targets[200:]:
+                fb = master.cycle(q)
+            wall = time.perf_counter() - wall
+            cpu = time.process_time() - cpu
+            stats = master.statistics()
+            n = cycles - 200
+            return {
+                "lockstep_cycles_per_s": round(n / wall, 1),
+                "lockstep_realtime_factor_at_4ms": round(n / wall * 0.004, 2),
+                "lockstep_cpu_us_per_cycle": round(cpu / n * 1e6, 1),
+                "lockstep_cycles": n,
+                "lockstep_all_enabled_at_end": fb.enabled,
+                "lockstep_measured_load": round(stats.load, 4),
+                "lockstep_measured_load_worst": round(stats.load_worst, 4),
+                "lockstep_missing_tpdos": stats.missing_tpdos,
+            }
+
+
+def bench_bare_python_can(cycles: int) -> dict:
+    """6 RPDOs + SYNC out, 12 TPDOs back, stock python-can virtual bus, nothing else."""
+    channel = "bench-bare"
+    master_bus = can.Bus(interface="virtual", channel=channel)
+    drive_bus = can.Bus(interface="virtual", channel=channel)
+    got = [0]
+    done = threading.Event()
+    tpdo = bytes(6)
+
+    class Drives(can.Listener):
+        def on_message_received(self, msg):
+            if msg.arbitration_id == 0x080:
+                for node in range(1, 7):
+                    drive_bus.send(can.Message(arbitration_id=0x180 + node, data=tpdo, is_extended_id=False))
+                    drive_bus.send(can.Message(arbitration_id=0x280 + node, data=tpdo, is_extended_id=False))
+
+    class Master(can.Listener):
+        def on_message_received(self, msg):
+            got[0] += 1
+            if got[0] == 12:
+                done.set()
+
+    notifiers = [can.Notifier(drive_bus, [Drives()], 0.05), can.Notifier(master_bus, [Master()], 0.05)]
+    try:
+        def one(k):
+            got[0] = 0
+            done.clear()
+            for node in range(1, 7):
+                master_bus.send(can.Message(arbitration_id=0x200 + node, data=struct.pack("<Hi", 0x0F, k),
+                                            is_extended_id=False))
+            master_bus.send(can.Message(arbitration_id=0x080, data=b"", is_extended_id=False))
+            done.wait(1.0)
+        for k in range(200):
+            one(k)
+        wall = time.perf_counter()
+        for k in range(cycles):
+            one(k)
+        wall = time.perf_counter() - wall
+    finally:
+        for n in notifiers:
+            n.stop()
+        master_bus.shutdown()
+        drive_bus.shutdown()
+    return {"ceiling_bare_python_can_cycles_per_s": round(cycles / wall, 1)}
+
+
+def bench_realtime(robot, period: float, seconds: float) -> dict:
+    name = f"bench-rt-{period * 1e3:g}"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BusLoadWarning)
+        with emulate_drives(robot, channel=name):
+            with CanopenMaster(robot, channel=name, clock="realtime", period=period) as master:
+                master.start()
+                cycles = int(seconds / period)
+                targets = trajectory(master.feedback.position.copy(), cycles, period)
+                master.clock.rebase(master.time)  # measure from here: start-up is not cyclic
+                master.clock._jitter.clear()
+                master.clock.late_cycles = master.clock.overruns = 0
+                missing0 = master.statistics().missing_tpdos
+                for q in targets:
+                    master.cycle(q)
+                stats = master.statistics()
+                _, _, _, on_time = master.clock.jitter_stats()
+                return {
+                    "period_ms": period * 1e3,
+                    "seconds": seconds,
+                    "cycles": cycles,
+                    "on_time_share_within_1ms": round(on_time, 5),
+                    "jitter_p50_ms": round(stats.jitter_p50 * 1e3, 4),
+                    "jitter_p99_ms": round(stats.jitter_p99 * 1e3, 4),
+                    "jitter_max_ms": round(stats.jitter_max * 1e3, 3),
+                    "late_cycles": stats.late_cycles,
+                    "overruns": stats.overruns,
+                    "stale_tpdos": stats.missing_tpdos - missing0,
+                    "measured_load": round(stats.load, 4),
+                    "alarms": [str(a) for a in master.active_alarms],
+                }
+
+
+def bus_load_table() -> dict:
+    table = {}
+    for ms in (1, 2, 3, 4, 8, 16):
+        est = predict_load(6, ms * 1e-3, 1_000_000, RPDO_BYTES, TPDO_BYTES, 0.05)
+        table[f"{ms}ms"] = {"nominal": round(est.nominal, 4), "worst": round(est.worst, 4),
+                            "fits": est.fits, "frames_per_cycle": round(est.frames_per_cycle, 2)}
+    return table
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--realtime-seconds", type=float, default=60.0)
+    parser.add_argument("--lockstep-cycles", type=int, default=6000)
+    args = parser.parse_args()
+    robot = load_robot("sr4c")
+    result = {"benchmark": "bus", "load_average_at_start": os.getloadavg()[0], "cpus": os.cpu_count()}
+    result.update(bench_lockstep(robot, args.lockstep_cycles))
+    result.update(bench_bare_python_can(args.lockstep_cycles - 200))
+    result["lockstep_share_of_ceiling"] = round(
+        result["lockstep_cycles_per_s"] / result["ceiling_bare_python_can_cycles_per_s"], 3)
+    result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)
+    result["realtime_2ms"] = bench_realtime(robot, 0.002, args.realtime_seconds)
+    result["bus_load"] = bus_load_table()
+    result["load_average_at_end"] = os.getloadavg()[0]
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
