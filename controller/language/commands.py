@@ -91,7 +91,8 @@ def _run_plan(args: argparse.Namespace) -> int:
     trajectory = Planner(robot, period=args.period).plan(requests, robot.home)
     trajectory.write_txt(args.out)
     skipped = len(actions) - len(requests)
-    print(f"{path}: {len(requests)} motions planned, {trajectory.t[-1]:.3f} s, "
+    plural = "" if len(requests) == 1 else "s"
+    print(f"{path}: {len(requests)} motion{plural} planned, {trajectory.t[-1]:.3f} s, "
           f"{len(trajectory.t)} samples -> {args.out}"
           + (f" ({skipped} I/O and WAIT actions are not part of the trajectory)" if skipped else ""))
     return 0

@@ -58,3 +58,15 @@ def test_plan_refuses_a_program_with_errors(tmp_path, capsys):
     assert main(["plan", str(bad), "--out", str(tmp_path / "t.txt")]) == 1
     assert "bad.prg:2:8: undefined point 'P1'" in capsys.readouterr().err
     assert not (tmp_path / "t.txt").exists()
+
+
+def test_plan_takes_input_states_for_if_and_while(tmp_path, capsys):
+    prog = tmp_path / "branch.prg"
+    prog.write_text("PROGRAM branch\n  IF DI[4] THEN\n    MOVJ A VJ=50%\n  ELSE\n"
+                    "    MOVJ B VJ=50%\n    MOVJ A VJ=50%\n  ENDIF\nEND\nPOINTS\n"
+                    "  A = JOINT(10, 0, 0, 0, 30, 0)\n  B = JOINT(-10, 0, 0, 0, 30, 0)\n")
+    out = tmp_path / "t.txt"
+    assert main(["plan", str(prog), "--out", str(out), "--input", "4=ON"]) == 0
+    assert "1 motion planned" in capsys.readouterr().out
+    assert main(["plan", str(prog), "--out", str(out)]) == 0
+    assert "2 motions planned" in capsys.readouterr().out

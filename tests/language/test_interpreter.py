@@ -174,3 +174,8 @@ def test_a_called_program_inherits_tool_frame_speed_and_they_end_with_it(robot, 
     moves = [a.request for a in dry_run(Interpreter(folder.lib.load("outer"), robot, folder.lib))]
     assert [m.velocity for m in moves] == pytest.approx([0.25, 0.05, 0.25])
     assert [m.tool[2, 3] for m in moves] == pytest.approx([0.1, 0.05, 0.1])
+
+
+def test_movs_mode_control_uses_the_points_as_control_vertices(robot):
+    _, actions = run("  MOVS A B A V=100mm/s MODE=CONTROL\n  MOVS A B V=100mm/s MODE=THROUGH\n", robot)
+    assert [a.request.mode for a in actions] == ["control", "interpolate"]

@@ -90,6 +90,10 @@ CASES = [
     ("an arc whose via point is its end", "PROGRAM t\n  MOVC P1 P1 V=100mm/s\n" + POINTS,
      ["t.prg:2:11: MOVC's via point and end point are both P1: an arc needs three distinct "
       "points"]),
+    ("an unknown MOVS mode", "PROGRAM t\n  MOVS P1 P2 V=100mm/s MODE=FAST\n" + POINTS
+     + "  P2 = JOINT(10, 0, 0, 0, 30, 0)\n",
+     ["t.prg:2:29: MODE= is THROUGH (the spline passes through the points) or CONTROL (the "
+      "points are its control vertices)"]),
     ("undefined tool", "PROGRAM t\n  TOOL GRIP\nEND\n",
      ["t.prg:2:8: undefined tool 'GRIP': define it in the POINTS table, as in "
       "GRIP = TOOL(x, y, z, rx, ry, rz), or use TOOL0"]),
