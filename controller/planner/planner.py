@@ -21,7 +21,7 @@ Per Cartesian group (ROBOT.md errata 2, 3, 5):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, Iterator, Sequence
 
 import numpy as np
@@ -112,7 +112,8 @@ class Planner:
     def iter_plan(self, requests: Iterable[MotionRequest], q_start: np.ndarray,
                   override: float = 1.0, t1: bool = False) -> Iterator[Trajectory]:
         """Plan group by group, yielding one Trajectory chunk per group (each starts at rest
-        where the previous one ended), so a long program never holds every sample.
+        where and when the previous one ended: its first sample repeats the previous last), so a
+        long program never holds every sample.
 
         Requests are read lazily, one group ahead (a MOVJ looks at the Cartesian group after it
         to choose an arm configuration that can follow it).
@@ -130,6 +131,7 @@ class Planner:
         for r in reqs:
             self._validate(r)
         i = 0
+        t_offset = 0.0
         while i < len(reqs):
             r = reqs[i]
             if isinstance(r, MoveJ):
@@ -142,6 +144,9 @@ class Planner:
                 chunk = self._plan_cartesian(reqs[i:j + 1], q, override, t1)
                 i = j + 1
             q = chunk.q[-1].copy()
+            if t_offset:
+                chunk = replace(chunk, t=chunk.t + t_offset)
+            t_offset = float(chunk.t[-1])
             yield chunk
 
     # --- validation and grouping ----------------------------------------------------------

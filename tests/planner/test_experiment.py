@@ -1,0 +1,84 @@
+"""The seed paper's experiment: NURBS without stops and with continuous acceleration; the
+quintic baseline stopping at each corner; files and figures written."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from controller.cli import main
+from controller.planner.experiment import (deviation, lemniscate_vertices, lemniscate_yz,
+                                           run_lemniscate, taught_points)
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory, robot):
+    return run_lemniscate(tmp_path_factory.mktemp("lemniscate"), robot=robot)
+
+
+def test_inputs_match_robot_md():
+    v = lemniscate_vertices()
+    assert v.shape == (316, 4, 4)
+    assert np.allclose(v[0, :3, 3], [0.42, 0.1, 0.715])
+    assert np.allclose(v[-1, :3, 3], v[0, :3, 3])
+    t = np.linspace(0, 2 * np.pi, 100001)
+    p = lemniscate_yz(t)
+    length = np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))
+    assert length == pytest.approx(0.52441, abs=1e-5)                 # ROBOT.md: 524.41 mm
+    assert p[:, 2].max() == pytest.approx(0.75036, abs=1e-5)           # highest point z
+    assert deviation(taught_points()[[0, 2, 4], :3, 3]).max() < 1e-9   # P1, P3, P5 on it
+
+
+def test_nurbs_follows_the_lemniscate_without_stops(result, robot):
+    m = result.metrics["nurbs"]
+    assert m["stops"] == 0
+    assert m["deviation_max_mm"] < 0.1
+    assert m["velocity_within_limits"] and m["acceleration_within_limits"]
+    assert m["jerk_within_limits"]               # bounded jerk: the acceleration is continuous
+    assert m["feed_fluctuation_pct"] < 2.0
+    assert m["tcp_speed_max_mm_s"] <= 100.0 + 1e-6
+    tr = result.trajectories["nurbs"]
+    # the whole figure in one motion, joint 5 passing through zero on the way
+    q5 = np.degrees(tr.q[:, 4])
+    assert q5.min() < 0 < q5.max()
+
+
+def test_quintic_baseline_stops_at_each_corner(result):
+    m = result.metrics["quintic"]
+    assert m["stops"] == 7                        # P2 .. P8
+    assert m["feed_fluctuation_pct"] > 90
+    assert m["curvature_nonzero_fraction"] < 0.1  # straight lines, curvature only at corners
+    assert result.metrics["nurbs"]["curvature_nonzero_fraction"] > 0.95
+    assert m["cycle_time_s"] > result.metrics["nurbs"]["cycle_time_s"]
+
+
+def test_continuous_spline_through_nine_points(result):
+    m = result.metrics["spline9"]
+    assert m["stops"] == 0 and m["acceleration_within_limits"]
+    tr = result.trajectories["spline9"]
+    p = tr.tcp_position
+    for T in taught_points():
+        assert np.min(np.linalg.norm(p - T[:3, 3], axis=1)) < 0.1 * tr.period + 1e-6
+
+
+def test_files_written(result):
+    names = {p.name for p in result.files}
+    assert {"nurbs.txt", "quintic.txt", "spline9.txt", "metrics.json", "metrics.md",
+            "fig11_paths.png", "fig12_joints.png", "fig13_curvature.png"} <= names
+    for p in result.files:
+        if p.suffix == ".png":
+            assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 20_000
+    data = json.loads(next(p for p in result.files if p.name == "metrics.json").read_text())
+    assert data["methods"]["quintic"]["stops"] == 7
+
+
+def test_cli(tmp_path, capsys):
+    assert main(["experiment", "lemniscate", "--out", str(tmp_path), "--no-figures",
+                 "--period", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "stops inside the path" in out
+    assert (tmp_path / "nurbs.txt").exists() and (tmp_path / "metrics.md").exists()
+    with pytest.raises(SystemExit):
+        main(["experiment", "lemniscate", "--out", str(tmp_path), "--period", "40"])
