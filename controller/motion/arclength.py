@@ -28,7 +28,7 @@ _CHEB_X = np.cos(np.pi * (_CHEB_J + 0.5) / _DEG)                  # first-kind n
 _CHEB_T = np.cos(np.outer(_CHEB_J + 0.5, _CHEB_J) * np.pi / _DEG)  # T_m(x_j), (nodes, m)
 _TAIL_REL = 2e-13                # a piece is split until its last coefficients are below this (x mean speed; rounding noise is ~1e-14)
 _MAX_LEVELS = 12
-_NEWTON_STEPS = 6
+_NEWTON_STEPS = 64             # cap; smooth pieces converge in 2-3 steps
 
 
 def _spans(curve, u0: float = 0.0, u1: float = 1.0) -> np.ndarray:
@@ -155,15 +155,22 @@ class ArcLengthTable:
         t = np.clip(np.where(np.isfinite(guess), guess, t), 0.0, 1.0)
         x = 2.0 * t - 1.0
         tol = 2e-15 * max(self.total, 1e-300)           # a few ulps of the total length
+        # safeguarded Newton: s(x) increases on the piece, so keep a bracket [xl, xh] and bisect
+        # when a step leaves it (where the speed vanishes, e.g. at repeated control points)
+        xl, xh = -np.ones_like(x), np.ones_like(x)
         act = np.arange(flat.size)
         for _ in range(_NEWTON_STEPS):
             xa, ka = x[act], k[act]
             f = s0[act] + _clenshaw(self._int_c, xa, ka) - flat[act]
             dsdx = 0.5 * h[act] * _clenshaw(self._speed_c, xa, ka)
+            la = np.where(f <= 0, xa, xl[act])
+            ha = np.where(f > 0, xa, xh[act])
             with np.errstate(divide="ignore", invalid="ignore"):
-                step = np.where(dsdx > 0, f / dsdx, 0.0)
-            x[act] = np.clip(xa - step, -1.0, 1.0)
-            act = act[np.abs(f) > tol]
+                xn = xa - f / dsdx
+            xn = np.where(np.isfinite(xn) & (xn >= la) & (xn <= ha), xn, 0.5 * (la + ha))
+            converged = np.abs(f) <= tol
+            x[act], xl[act], xh[act] = np.where(converged, xa, xn), la, ha
+            act = act[~converged & (ha - la > 4e-16)]
             if act.size == 0:
                 break
         u = self.u[k] + 0.5 * (x + 1.0) * h

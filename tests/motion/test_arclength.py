@@ -100,3 +100,15 @@ def test_interpolated_lemniscate_length_approaches_the_true_one():
 def test_simpson_rejects_a_bad_tolerance(lemniscate):
     with pytest.raises(ValueError, match="tol must be > 0"):
         lemniscate.length(method="simpson", tol=0)
+
+
+def test_inverse_map_where_the_speed_vanishes():
+    # a control point taught three times: the cubic stops there (|C'| = 0) and turns 90 degrees
+    points = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0], [1, 0, 0], [1, 1, 0], [2, 1, 0.0]])
+    curve = NurbsCurve.from_control_points(points)
+    L = curve.total_length
+    assert L == pytest.approx(curve.length(method="simpson", tol=1e-12), rel=1e-9)
+    s = np.linspace(0, L, 5001)
+    u = curve.param_at_length(s)
+    assert np.all(np.diff(u) >= 0)
+    assert np.max(np.abs(curve.arc_length(u) - s)) <= 1e-12 * L
