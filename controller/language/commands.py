@@ -19,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     check = subparsers.add_parser(
         "check", help="check robot programs; print errors as file:line:col: message")
     check.add_argument("programs", nargs="+", metavar="PROGRAM",
-                       help="program files (NAME.prg), or names of programs in ./programs")
+                       help="program files (NAME.prg), folders of them, or names of programs "
+                            "in ./programs")
     check.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     check.set_defaults(func=_run_check)
 
@@ -48,8 +49,11 @@ def _run_check(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     libraries: dict[Path, ProgramLibrary] = {}
     failed = 0
+    paths = []
     for arg in args.programs:
         path = resolve(arg)
+        paths.extend(sorted(path.glob(f"*{SUFFIX}")) if path.is_dir() else [path])
+    for path in paths:
         library = libraries.setdefault(path.parent, ProgramLibrary(path.parent, robot))
         try:
             _, errors = check_text(read_text(path), str(path), robot, library)

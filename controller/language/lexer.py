@@ -88,7 +88,8 @@ def tokenize_line(source: str, line_no: int, file: str,
     tokens: list[Token] = []
     append = tokens.append
     match = _TOKEN_RE.match
-    pos = 0
+    # A byte-order mark (some editors write one) is no character of the program.
+    pos = 1 if line_no == 1 and source.startswith("\ufeff") else 0
     n = len(source)
     while pos < n:
         m = match(source, pos)

@@ -13,6 +13,8 @@ def test_check_clean_programs_exits_zero(capsys):
     assert main(["check", *map(str, sorted(PROGRAMS.glob("*.prg")))]) == 0
     out = capsys.readouterr().out
     assert out.count(": ok") == len(list(PROGRAMS.glob("*.prg")))
+    assert main(["check", str(PROGRAMS)]) == 0                 # a folder: every program in it
+    assert capsys.readouterr().out == out
 
 
 def test_check_prints_compiler_style_errors_and_exits_non_zero(tmp_path, capsys):

@@ -154,3 +154,11 @@ def test_teaching_over_a_tool_entry_is_refused(robot, tmp_path):
     with pytest.raises(ProgramError, match="G is a tool in the POINTS table"):
         teach_point(path, "G", np.radians([0, 0, 0, 0, 30, 0]), robot)
     assert path.read_text() == text
+
+
+def test_a_byte_order_mark_is_kept_and_ignored(tmp_path):
+    text = "\ufeffPROGRAM bom\n  WAIT 1s\nEND\n"
+    program = parse(text, "bom.prg")
+    assert program.name == "BOM" and program.line == 1 and program.column == 1
+    save(program, tmp_path / "bom.prg")
+    assert (tmp_path / "bom.prg").read_bytes() == text.encode("utf-8")
