@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.errors import ScurveInfeasibleError
-from controller.motion.scurve_math import (build_segments, change_distance, general_peak,
+from controller.motion.scurve_math import (build_segments, change_distance, general_peak, phase,
                                            profile_label, rest_peak, stretch_peak)
 from controller.motion.scurve_scalar import plan_one
 
@@ -254,6 +254,54 @@ class ScurveProfile:
 
 
 # --- planning -----------------------------------------------------------------------------
+
+
+def speed_change_distance(v0, v1, a_max, j_max) -> np.ndarray:
+    """Distance [m] a monotone jerk-limited speed change v0 → v1 needs (zero end accelerations).
+
+    The shortest distance over which a profile can start at v0 and end at v1 (the feasibility
+    bound of :func:`plan_scurve`). Arrays broadcast; speeds >= 0 [m/s], limits > 0.
+    """
+    v0, v1 = np.asarray(v0, dtype=float), np.asarray(v1, dtype=float)
+    _, _, T, _ = phase(v1 - v0, np.asarray(a_max, dtype=float), np.asarray(j_max, dtype=float))
+    return 0.5 * (v0 + v1) * T
+
+
+def reachable_speed(v0, distance, a_max, j_max, cap=np.inf) -> np.ndarray:
+    """The highest speed [m/s] reachable from v0 within ``distance`` [m], at most ``cap``.
+
+    Closed form (vectorised): where a_max is reached, ``(v²-v0²)/(2a) + (v0+v)a/(2J) = d`` is a
+    quadratic in v; otherwise ``y = sqrt(v - v0)`` solves the cubic ``y³ + 2 v0 y = d sqrt(J)``
+    (hyperbolic form, no cancellation). By symmetry it is also the highest speed from which a
+    stop-to-v0 fits in ``distance`` (the backward pass of a blended chain). The result always
+    satisfies ``speed_change_distance(v0, v) <= distance`` to rounding, so
+    ``plan_scurve(distance, ..., v0, v)`` is feasible.
+    """
+    v0 = np.asarray(v0, dtype=float)
+    d = np.maximum(np.asarray(distance, dtype=float), 0.0)
+    a = np.asarray(a_max, dtype=float)
+    J = np.asarray(j_max, dtype=float)
+    v0, d, a, J, cap = np.broadcast_arrays(v0, d, a, J, np.asarray(cap, dtype=float))
+    # not reaching a: y³ + p y = q with p = 2 v0 >= 0, q = d sqrt(J)
+    p, q = 2.0 * v0, d * np.sqrt(J)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.sqrt(p / 3.0)
+        y_h = 2.0 * r * np.sinh(np.arcsinh(q / (2.0 * r ** 3)) / 3.0)
+    y = np.where(p > 0, y_h, np.cbrt(q))
+    v_partial = v0 + y * y
+    # reaching a: v² + v a²/J + (v0 a²/J - v0² - 2 a d) = 0
+    b = a * a / J
+    c = v0 * b - v0 * v0 - 2.0 * a * d
+    v_full = 0.5 * (-b + np.sqrt(np.maximum(b * b - 4.0 * c, 0.0)))
+    v = np.where(v_partial - v0 >= b, v_full, v_partial)
+    v = np.maximum(v, v0)
+    # never promise more than the distance holds (rounding of the closed forms)
+    for _ in range(16):                  # one ulp at a time (D grows like sqrt(v - v0))
+        over = speed_change_distance(v0, v, a, J) > d
+        if not np.any(over):
+            break
+        v = np.where(over, np.maximum(np.nextafter(v, v0), v0), v)
+    return np.minimum(v, cap)
 
 
 def plan_scurve_batch(distance, v_max, a_max, j_max, v0=0.0, v1=0.0) -> ScurveBatch:

@@ -290,3 +290,22 @@ def test_stretch_beyond_what_boundary_speeds_allow_raises():
         p.stretch(100.0)
     assert err.value.bound == "duration" and err.value.limit < 100.0
     assert p.stretch(err.value.limit).duration == pytest.approx(err.value.limit, rel=1e-9)
+
+
+def test_reachable_speed_is_the_largest_that_fits_the_distance():
+    from controller.motion.scurve import reachable_speed, speed_change_distance
+    rng = np.random.default_rng(21)
+    n = 20_000
+    v0 = _log_uniform(rng, 1e-3, 3.0, n) * (rng.uniform(size=n) > 0.2)
+    d = _log_uniform(rng, 1e-5, 5.0, n)
+    a = _log_uniform(rng, 1e-2, 50.0, n)
+    j = _log_uniform(rng, 1e-1, 1e3, n)
+    v = reachable_speed(v0, d, a, j)
+    need = speed_change_distance(v0, v, a, j)
+    assert np.all(need <= d)                                  # never promises too much
+    well = (v - v0) > 1e-6 * np.maximum(v, 1e-12)             # D ~ sqrt(v - v0) amplifies ulps
+    assert np.all((d - need)[well] <= 1e-9 * d[well])         # and is the largest that fits
+    # feeding it to the planner is always feasible and ends there exactly
+    batch = plan_scurve_batch(d, np.maximum(v, v0) * 1.01, a, j, v0, v)
+    assert np.all(np.abs(batch.starts[:, 7, 0] - d) <= 1e-9 * np.maximum(d, 1e-300) + 1e-15)
+    assert np.all(reachable_speed(v0, d, a, j, cap=0.5 * v) == 0.5 * v)
