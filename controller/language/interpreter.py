@@ -307,16 +307,17 @@ class Interpreter:
         opts = {o.key: o for o in m.options}
         source = SourceRef(frame.program.file, m.line, m.column,
                            self._line_text(frame.program, m.line).split(";")[0].strip())
-        common = {"source": source, "tool": self.tool,
-                  "zone": FINE if "Z" not in opts else
-                  Zone(to_si(self._num(opts["Z"].value.expr, frame), "mm"))}
+        top = self.robot.description.max_tcp_speed
+        common = {"source": source, "tool": self.tool, "zone": FINE}
+        if "Z" in opts:
+            common["zone"] = Zone(self._option(opts["Z"], frame, 0.0, 0.5, "Z=", "mm"))
         if "ACC" in opts:
-            common["acceleration"] = to_si(self._num(opts["ACC"].value.expr, frame), "%")
+            common["acceleration"] = self._option(opts["ACC"], frame, 0.0, 1.0, "ACC=", "%")
         targets = [self._target(t, frame, joint_ok=(m.kind == "MOVJ")) for t in m.targets]
         if m.kind == "MOVJ":
-            vj = to_si(self._num(opts["VJ"].value.expr, frame), "%") * self.speed_scale
+            vj = self._option(opts["VJ"], frame, 0.0, 1.0, "VJ=", "%") * self.speed_scale
             return MoveJ(target=targets[0], velocity=vj, **common)
-        speed = to_si(self._num(opts["V"].value.expr, frame), "mm/s") * self.speed_scale
+        speed = self._option(opts["V"], frame, 0.0, top, "V=", "mm/s") * self.speed_scale
         if m.kind == "MOVL":
             return MoveL(target=targets[0], speed=speed, **common)
         if m.kind == "MOVC":
@@ -325,6 +326,18 @@ class Interpreter:
         if "MODE" in opts and opts["MODE"].value.expr.name == "CONTROL":
             mode = "control"
         return MoveS(points=tuple(targets), speed=speed, mode=mode, **common)
+
+    def _option(self, opt: n.Option, frame: _Frame, lo: float, hi: float, what: str,
+                unit: str) -> float:
+        """An option's value in SI, checked against (lo, hi] (a zone may also be 0)."""
+        written = self._num(opt.value.expr, frame)
+        value = to_si(written, opt.value.unit)
+        if not (lo < value <= hi or (what == "Z=" and value == 0.0)):
+            limit = hi / to_si(1.0, unit)
+            raise self._error(f"{what}{written:g}{unit} is out of range: it must be above "
+                              f"{'or at ' if what == 'Z=' else ''}0{unit} and at most "
+                              f"{limit:g}{unit}", opt.value)
+        return value
 
     def _target(self, t: n.Target, frame: _Frame, joint_ok: bool):
         ref = t.point if isinstance(t, n.Offset) else t

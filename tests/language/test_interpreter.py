@@ -179,3 +179,12 @@ def test_a_called_program_inherits_tool_frame_speed_and_they_end_with_it(robot, 
 def test_movs_mode_control_uses_the_points_as_control_vertices(robot):
     _, actions = run("  MOVS A B A V=100mm/s MODE=CONTROL\n  MOVS A B V=100mm/s MODE=THROUGH\n", robot)
     assert [a.request.mode for a in actions] == ["control", "interpolate"]
+
+
+def test_computed_speeds_are_checked_when_they_are_computed(robot):
+    interp = Interpreter(program("  VAR v = -5\n  MOVL A V=(v * 10)mm/s\n"), robot)
+    with pytest.raises(ProgramError) as info:
+        interp.next()
+    assert info.value.message == ("V=-50mm/s is out of range: it must be above 0mm/s and at most "
+                                  "2000mm/s")
+    assert (info.value.line, info.value.column) == (3, 12)
