@@ -28,6 +28,7 @@ from functools import cached_property
 from math import comb
 
 import numpy as np
+from scipy.linalg import solve_banded
 
 from controller.errors import CurveError
 
@@ -177,10 +178,17 @@ class NurbsCurve:
         U = np.concatenate([np.zeros(p + 1), inner, np.ones(p + 1)])
         span = _find_span(U, p, n1 - 1, ubar)
         basis = _all_basis(U, p, span, ubar)[:, p, :].T
-        A = np.zeros((n1, n1))
+        # the collocation matrix is banded (semi-bandwidth < p, P&T 9.2.1): solve it as such
+        rows = np.repeat(np.arange(n1)[:, None], p + 1, axis=1)
         cols = span[:, None] - p + np.arange(p + 1)
-        A[np.arange(n1)[:, None], cols] = basis
-        P = np.linalg.solve(A, Q)
+        lower, upper = int(np.max(rows - cols)), int(np.max(cols - rows))
+        ab = np.zeros((lower + upper + 1, n1))
+        ab[upper + rows - cols, cols] = basis
+        try:
+            P = solve_banded((lower, upper), ab, Q)
+        except np.linalg.LinAlgError as err:
+            raise CurveError(f"interpolation through these {n1} points is singular ({err}); "
+                             f"remove near-duplicate points") from err
         curve = cls(P, degree=p, knots=U)
         curve.params = ubar
         return curve
