@@ -156,3 +156,24 @@ def test_parameters_outside_the_curve_are_refused():
     curve = NurbsCurve(np.eye(4, 2))
     with pytest.raises(ValueError, match=r"u must lie in \[0, 1\], got 1.5"):
         curve.evaluate(np.array([0.2, 1.5]))
+
+
+def _max_distance_to_polyline(X, Q):
+    best = np.full(len(X), np.inf)
+    for a, b in zip(Q[:-1], Q[1:]):
+        ab = b - a
+        t = np.clip(((X - a) @ ab) / (ab @ ab), 0, 1)
+        best = np.minimum(best, np.linalg.norm(X - (a + t[:, None] * ab), axis=1))
+    return best.max()
+
+
+def test_centripetal_parameters_overshoot_less_than_chord_length_on_taught_corners():
+    # a pick-and-place path: up 300 mm, a short rounded corner, across 500 mm, down
+    taught = np.array([[0, 0, 0], [0, 0, 0.3], [0.02, 0, 0.32], [0.5, 0, 0.32],
+                       [0.52, 0, 0.3], [0.52, 0, 0]])
+    u = np.linspace(0, 1, 20001)
+    overshoot = {p: _max_distance_to_polyline(
+        NurbsCurve.interpolate(taught, parametrization=p).evaluate(u), taught)
+        for p in ("centripetal", "chord")}
+    assert overshoot["centripetal"] < 0.5 * overshoot["chord"]
+    assert overshoot["centripetal"] < 0.03               # 25 mm, against 85 mm for chord length
