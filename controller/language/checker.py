@@ -250,11 +250,16 @@ class Checker:
             q = np.radians([u[1].joint for u in uses])
             dist, angle = self.reach.disagreements(q, np.array([u[2] for u in uses]),
                                                    self.transform(tool_name))
-            for (ref, _, _, where, _), d, a in zip(uses, dist, angle):
+            confs = self.reach.configurations_of_joints(q)
+            for (ref, pdef, _, where, _), d, a, conf in zip(uses, dist, angle, confs):
                 if d > AGREE_POSITION or a > AGREE_ANGLE:
                     self.at(ref, f"point {ref.text}: its JOINT values put the TCP {d * 1e3:.1f} mm "
                                  f"and {np.degrees(a):.2f} deg away from its CART values{where}: "
                                  "teach it again, or delete the wrong one of the two")
+                elif pdef.conf is not None and CONF_RE.match(pdef.conf) and conf \
+                        and conf != pdef.conf:
+                    self.at(ref, f"point {ref.text}: CONF={pdef.conf} but its JOINT values are in "
+                                 f"CONF={conf} ({conf_label(conf)}): correct CONF= or teach it again")
         for tool_name, uses in self._pending_ik.items():
             confs = self.reach.configurations_of_poses(np.array([u[2] for u in uses]),
                                                        self.transform(tool_name))

@@ -69,6 +69,15 @@ class Reach:
         except KinematicsError:
             return None
 
+    def configurations_of_joints(self, q: np.ndarray) -> list[str | None]:
+        """CONF codes of joints ``q`` (N, 6) [rad] (None each for an arm without closed form)."""
+        if len(q) == 0:
+            return []
+        try:
+            return [branch_code(int(b)) for b in np.atleast_1d(self.robot.branch_of(q))]
+        except KinematicsError:
+            return [None] * len(q)
+
     def configurations_of_poses(self, world2tcp: np.ndarray,
                                 tool: np.ndarray | None) -> list[set[str]]:
         """For N poses (N, 4, 4): the set of CONF codes reaching each within the limits (empty:

@@ -92,7 +92,10 @@ def generate(n_lines: int, seed: int = 7) -> str:
     table.append("  GRIP = TOOL(0, 0, 0, 0, 0, 0)")
     table.append("  BASE = FRAME(0, 0, 0, 0, 0, 0)")
     body = ["  VAR n = 0", "  VAR k = 3", "  TOOL GRIP", "  FRAME BASE", "  SPEED 80%"]
-    pick = lambda: f"P{rng.integers(n_points)}"   # noqa: E731
+    def pick(k: int = 1) -> str:
+        """``k`` distinct point names (a spline or an arc needs distinct neighbours)."""
+        return " ".join(f"P{i}" for i in rng.choice(n_points, size=k, replace=False))
+
     while len(body) + len(table) + 4 < n_lines:
         r = rng.integers(8)
         if r == 0:
@@ -105,9 +108,9 @@ def generate(n_lines: int, seed: int = 7) -> str:
             body += ["  WHILE n < 5", "    n = n + 1", f"    MOVL OFFS({pick()}, 0, 0, 0) V=100mm/s",
                      "  ENDWHILE", "  n = 0"]
         elif r == 3:
-            body += ["  LOOP 2", f"    MOVC {pick()} {pick()} V=150mm/s Z=10mm", "  ENDLOOP"]
+            body += ["  LOOP 2", f"    MOVC {pick(2)} V=150mm/s Z=10mm", "  ENDLOOP"]
         elif r == 4:
-            body.append(f"  MOVS {pick()} {pick()} {pick()} {pick()} V=200mm/s FINE")
+            body.append(f"  MOVS {pick(4)} V=200mm/s FINE")
         elif r == 5:
             body += ["  WAIT 0.2s", "  SET DO[1]=OFF"]
         else:

@@ -79,6 +79,10 @@ CASES = [
      "  P1 = CART(420, -61.74, 679.6, 0, 33.78, -33.81) CONF=FDN\n",
      ["t.prg:2:8: point P1 cannot be reached in CONF=FDN (front down noflip); it can in "
       "CONF=BUF, BUN, FUF, FUN"]),
+    ("CONF that contradicts the JOINT values", "PROGRAM t\n  MOVL P1 V=100mm/s\nEND\nPOINTS\n"
+     "  P1 = CART(420, 100, 715, 0, 0, 0) CONF=FUF JOINT(-166.61, 29.83, 129.9, 0, 20.27, -103.39)\n",
+     ["t.prg:2:8: point P1: CONF=FUF but its JOINT values are in CONF=BUF (back up flip): correct "
+      "CONF= or teach it again"]),
     ("'#' comment", "PROGRAM t\n  WAIT 1s # one second\nEND\n",
      ["t.prg:2:11: unexpected '#': comments start with ';'"]),
     ("override above 100 %", "PROGRAM t\n  SPEED 150%\nEND\n",
