@@ -13,8 +13,9 @@ Prints one JSON object; each figure sits beside its peer, measured in this run o
   Ruckig's Python ``calculate`` per call, on the same seeded rest-to-rest cases, and the
   largest relative duration difference; moving-boundary (v0, v1 != 0) batched as well.
 - ``sampling``: cost per sample point of ``profile.sample``, of a batch, and of a whole path
-  sample (S-curve s(t) → u(s) → NURBS point); feed fluctuation at 1 ms and 4 ms beside the
-  paper's first-order Taylor update ``u += v T / |C'(u)|``.
+  sample (S-curve s(t) → u(s) → NURBS point).
+- ``arc_length.feed_fluctuation_at_100mm_s``: ``max |ΔC| / (v T) - 1`` at 1 ms and 4 ms, ours
+  beside the common first-order Taylor update ``u += v T / |C'(u)|`` (the paper gives no u(s)).
 
 Run: ``.venv/bin/python tests/benchmarks/bench_motion.py [--profiles 10000]``.
 """
@@ -31,7 +32,8 @@ import numpy as np
 from controller.motion.arclength import adaptive_simpson_length
 from controller.motion.lemniscate import lemniscate_control_vertices
 from controller.motion.nurbs import NurbsCurve
-from controller.motion.scurve import _change_distance, plan_scurve, plan_scurve_batch
+from controller.motion.scurve import plan_scurve, plan_scurve_batch
+from controller.motion.scurve_math import change_distance
 
 
 def best_time(fn, repeats: int) -> float:
@@ -72,7 +74,7 @@ def feed_fluctuation(points: np.ndarray, step: float) -> float:
 
 
 def taylor_pass(curve: NurbsCurve, step: float) -> np.ndarray:
-    """The paper's first-order update u_{k+1} = u_k + Δs / |C'(u_k)| (one point at a time)."""
+    """The textbook first-order update u_{k+1} = u_k + Δs / |C'(u_k)| (one point at a time)."""
     u, out = 0.0, []
     while u < 1.0:
         out.append(u)
@@ -103,7 +105,7 @@ def bench_arc_length(n_queries: int) -> dict:
         step = speed * period
         pts = curve.evaluate(curve.param_at_length(np.arange(0, table.total, step)))
         feed[f"{period * 1e3:.0f}ms"] = {"ours": feed_fluctuation(pts, step),
-                                         "paper_taylor": feed_fluctuation(taylor_pass(curve, step), step)}
+                                         "first_order_taylor": feed_fluctuation(taylor_pass(curve, step), step)}
     return {
         "vertices": positions.shape[0], "length_m": table.total,
         "table_build_ms": build * 1e3, "table_pieces": table.pieces,
@@ -146,7 +148,7 @@ def bench_scurve(rng, n: int) -> dict:
     ruckig_t = best_time(run_ruckig, 3)
     batch = plan_scurve_batch(d, v, a, j)
     v0, v1 = v * rng.uniform(0, 1, n), v * rng.uniform(0, 1, n)
-    need, _, _ = _change_distance(np.maximum(v0, v1), v0, v1, a, j)
+    need, _, _ = change_distance(np.maximum(v0, v1), v0, v1, a, j)
     dm = need * _log_uniform(rng, 1.0, 100.0, n)
     moving_t = best_time(lambda: plan_scurve_batch(dm, v, a, j, v0, v1), 5)
     return {
