@@ -39,8 +39,15 @@ column, instruction text):
 - ``WaitTime(seconds)``.
 - ``WaitInput(condition, text, timeout)``: ``text`` is the condition as written (for the pendant).
 
-Run / step / hold / resume: the runtime decides when to call ``next``. Stepping is one call per
-instruction; holding is not calling; resuming is calling again. ``interp.line`` and
+State the runtime may read: ``interp.finished``; ``interp.file`` (the program now running, a
+CALLed one included); ``interp.tool`` (flange2tcp (4, 4) of the active TOOL, None for TOOL0) and
+``interp.world2frame`` (the active FRAME, None for WORLD), e.g. to teach in the program's frame;
+``interp.speed_scale`` (SPEED as a fraction). A CALLed program starts with its caller's TOOL,
+FRAME and SPEED; what it selects ends with it.
+
+Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
+runs to the next instruction that acts (a motion, SET or WAIT); the logic between (VAR, IF,
+loops, CALL) takes no time and does not stop. Holding is not calling; resuming is calling again. ``interp.line`` and
 ``interp.stack`` always say where the program is (the instruction that produced the last
 action, or the next one to run before the first call). ``Interpreter(..., start_line=n)`` starts
 at a top-level instruction (not inside a block); the VAR/TOOL/FRAME/SPEED/assignment lines above
@@ -50,8 +57,8 @@ Errors at run time are ``ProgramError`` with the position of the instruction:
 - a runaway loop: more than ``step_limit`` instructions (default 100 000) without a motion or a
   WAIT raises "endless loop: ...";
 - CALL deeper than ``max_call_depth`` (default 16) raises "CALL nesting deeper than 16 ...";
-- a computed point (``OFFS``) outside the workspace, a division by zero, an I/O index out of
-  range: raised when executed.
+- a computed point (``OFFS``) outside the workspace, a computed speed, zone or ACC out of
+  range, a division by zero, an I/O index out of range: raised when executed.
 After an error the interpreter is finished; ``next`` returns None.
 """
 
