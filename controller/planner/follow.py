@@ -170,3 +170,35 @@ def fit_turns(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, q_near: np.nd
         best = ks[np.argmin(np.abs(q[0, j] + ks * TWO_PI - q_near[j]))]
         out[:, j] += best * TWO_PI
     return out
+
+
+def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
+              tool: np.ndarray | None = None, q_ref: np.ndarray | None = None):
+    """One continuous track from ``start_branch`` (the fast form of :func:`track` for sampling).
+
+    Returns ``(q, reachable, branch)``: joints (N, 6) [rad] unwrapped by continuity from the
+    start branch's solution, reachability (N,) and the branch at each sample (N,).
+    """
+    sol = robot.ik_branches(poses, tool, q_ref=q_ref)
+    q, reach = sol.q, sol.reachable
+    n = q.shape[0]
+    branch = np.full(n, int(start_branch), dtype=int)
+    k0, cur = 0, int(start_branch)
+    while k0 < n - 1:
+        same = np.abs(wrap_pi(q[k0 + 1:, cur] - q[k0:-1, cur])).sum(axis=-1)
+        big = np.nonzero(same > _SAME_BRANCH_STEP)[0]
+        if big.size == 0:
+            break
+        k = k0 + int(big[0])                                   # step k -> k+1 is large
+        diff = np.abs(wrap_pi(q[k + 1] - q[k, cur])).sum(axis=-1)
+        nxt = int(np.argmin(diff))
+        if nxt != cur:
+            branch[k + 1:] = nxt
+            cur = nxt
+        k0 = k + 1
+    rows = np.arange(n)
+    qt = q[rows, branch]
+    if n > 1:
+        d = wrap_pi(np.diff(qt, axis=0))
+        qt = np.concatenate([qt[:1], qt[:1] + np.cumsum(d, axis=0)], axis=0)
+    return qt, reach[rows, branch], branch

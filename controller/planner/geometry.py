@@ -204,12 +204,21 @@ class Spline(Segment):
 
     def __init__(self, curve: NurbsCurve, orientation_curve: NurbsCurve, q_ref: np.ndarray):
         self.curve = curve
+        self._last = None
         self.length = float(curve.total_length)
         self.orientation = Orientation(q_ref, self.length, curve=orientation_curve,
                                        u_of_s=self.param)
 
     def param(self, s: np.ndarray) -> np.ndarray:
-        return self.curve.param_at_length(np.clip(np.asarray(s, dtype=float), 0.0, self.length))
+        """u(s) by the motion library's inverse; the last answer is kept, since position,
+        orientation and curvature of the same samples are asked for one after the other."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        last = self._last
+        if last is not None and last[0].shape == s.shape and np.array_equal(last[0], s):
+            return last[1]
+        u = self.curve.param_at_length(s)
+        self._last = (s, u)
+        return u
 
     def position(self, s):
         return np.atleast_2d(self.curve.evaluate(self.param(s)))

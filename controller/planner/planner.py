@@ -30,7 +30,7 @@ from controller.errors import IKError, PlanningError
 from controller.motion.nurbs import NurbsCurve
 from controller.motion.rotations import matrix_to_quaternion
 from controller.motion.scurve import plan_scurve
-from controller.planner.follow import Problem, first_problem, track
+from controller.planner.follow import Problem, first_problem, track, track_one
 from controller.planner.geometry import (Arc, Blend, CompositePath, Line, Orientation, Rotation,
                                          Segment, Spline, Trimmed, relative_rotvec)
 from controller.planner.requests import (CartesianTarget, JointTarget, MotionRequest, MoveC,
@@ -376,9 +376,23 @@ class Planner:
         return moves, path, stops, tool, q[0], q[1], b
 
     def _follow(self, path: CompositePath, s: np.ndarray, q0: np.ndarray, tool: np.ndarray,
-                moves: list[_Move], refine: bool, branch: int | None = None):
-        """Joints along s from q0 on one continuous track; refine the grid where joints jump."""
-        for _ in range(30 if refine else 1):
+                moves: list[_Move], refine: bool, branch: int | None = None,
+                poses: np.ndarray | None = None):
+        """Joints along s from q0 on one continuous track; refine the grid where joints jump.
+
+        ``refine=False`` (sampling): follow ``branch`` through ``poses`` (= path.pose(s)).
+        """
+        if not refine:
+            poses = path.pose(s) if poses is None else poses
+            qb, _, _ = track_one(self.robot, poses, branch, tool, q_ref=q0)
+            for j in range(6):
+                qb[:, j] += 2.0 * np.pi * np.round((q0[j] - qb[0, j]) / (2.0 * np.pi))
+            if np.max(np.abs(qb[0] - q0)) >= 1e-5:
+                m = moves[0]
+                raise PlanningError("the start joints do not match the path's start pose",
+                                    reason="invalid", move=m.label, source=m.request.source)
+            return (qb, None), branch
+        for _ in range(30):          # refinement rounds: each halves the flagged intervals
             poses = path.pose(s)
             tr = track(self.robot, poses, tool, q_ref=q0)
             cands = []
@@ -390,8 +404,6 @@ class Planner:
                 m = moves[0]
                 raise PlanningError("the start joints do not match the path's start pose",
                                     reason="invalid", move=m.label, source=m.request.source)
-            if not refine:
-                return (cands[0][1], tr), cands[0][0]
             ds = np.diff(s)
             big = np.zeros(s.shape[0], dtype=bool)
             for b, qb in cands:
@@ -473,7 +485,8 @@ class Planner:
             stop_edges = np.nonzero(np.isin(edges, stop_idx))[0]
             timing = time_pieces(s_grid[edges], vp, ap, jp, self.period, stop_edges)
             poses = path.pose(timing.s)
-            (q, _), _ = self._follow(path, timing.s, q0, tool, moves, refine=False, branch=branch)
+            (q, _), _ = self._follow(path, timing.s, q0, tool, moves, refine=False, branch=branch,
+                                     poses=poses)
             q[-1] = self._end_joints(q[-1], moves[-1])
             owner = path.owner(timing.s)
             traj = self._trajectory(timing.t, q, tool, owner, [m.request for m in moves],
@@ -554,9 +567,8 @@ class Planner:
 
     def _trajectory(self, t, q, tool, move, reqs, labels, poses=None) -> Trajectory:
         qd, qdd, jerk = derivatives(q, self.period)
+        # the commanded poses where known (the IK solves them to ~1e-12 m), else FK
         tcp = self.robot.fk(q, tool) if poses is None else poses
-        if poses is not None:
-            tcp = self.robot.fk(q, tool)
         return Trajectory(t=np.asarray(t, dtype=float), q=q, qd=qd, qdd=qdd, jerk=jerk, tcp=tcp,
                           move=np.asarray(move, dtype=int), sources=tuple(r.source for r in reqs),
                           labels=tuple(labels), period=self.period,
