@@ -345,11 +345,17 @@ class CanopenMaster:
             self._wanted[a - 1] = sm.QUICK_STOP_ACTIVE
 
     def fault_reset(self, axes=None, timeout: float = 0.5) -> Feedback:
-        """Fault reset (bit 7 edge) on faulted axes; clears their alarms; ends in SWITCH ON DISABLED."""
+        """Fault reset (bit-7 edges) of those ``axes`` in FAULT, which end in SWITCH ON DISABLED
+        (enable them again with :meth:`enable`); clears the active alarms of all ``axes``.
+        Runs cycles: call it from the thread that cycles. Raises DriveStateError if a fault
+        persists."""
         axes = self._axes(axes)
-        for a in axes:
+        fb = self.feedback if self.feedback is not None else self.cycle(None)
+        faulted = [a for a in axes if fb.state[a - 1].startswith("FAULT")]
+        for a in faulted:
             self._reset_phase[a - 1] = 1
-        fb = self._steer(sm.SWITCH_ON_DISABLED, axes, timeout, lambda s: not s.startswith("FAULT"))
+        if faulted:
+            fb = self._steer(sm.SWITCH_ON_DISABLED, faulted, timeout, lambda s: not s.startswith("FAULT"))
         with self._alarm_lock:
             self._active = [al for al in self._active if al.axis not in axes]
         for a in axes:
