@@ -34,7 +34,7 @@ def _geomdl_curve(points, weights, knots, p):
 
 
 @pytest.mark.parametrize("p", [1, 2, 3, 4, 5])
-@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("dim", [2, 3, 6])
 def test_evaluation_and_derivatives_agree_with_geomdl(p, dim):
     rng = np.random.default_rng(100 * p + dim)
     for _ in range(4):
@@ -177,3 +177,15 @@ def test_centripetal_parameters_overshoot_less_than_chord_length_on_taught_corne
         for p in ("centripetal", "chord")}
     assert overshoot["centripetal"] < 0.5 * overshoot["chord"]
     assert overshoot["centripetal"] < 0.03               # 25 mm, against 85 mm for chord length
+
+
+def test_one_dimensional_curves_are_the_coordinates_of_higher_ones():
+    rng = np.random.default_rng(9)
+    points, weights, knots = _random_curve(rng, 3, 3)
+    full = NurbsCurve(points, weights=weights, knots=knots)
+    u = rng.uniform(0, 1, 50)
+    for axis in range(3):
+        one = NurbsCurve(points[:, axis], weights=weights, knots=knots)
+        assert one.dim == 1
+        assert np.allclose(one.derivatives(u, 3)[..., 0], full.derivatives(u, 3)[..., axis],
+                           rtol=1e-12, atol=1e-12)
