@@ -148,6 +148,28 @@ class ScurveBatch:
                               np.concatenate([self.jerks, np.zeros((n, 1))], axis=1)[rows, idx],
                               self.direction[:, None])
 
+    def sample_rows(self, rows: np.ndarray, t: np.ndarray):
+        """Each query in its own profile: ``rows`` (M,) profile indices, ``t`` (M,) times [s].
+
+        For a chain of profiles sampled on one clock (a blended path: query k at local time
+        ``t[k]`` of profile ``rows[k]``) in one pass instead of a loop over profiles.
+
+        Returns
+        -------
+        s, v, a, j : ndarray, each (M,), signed like each profile's distance
+        """
+        rows = np.asarray(rows)
+        t = np.asarray(t, dtype=float)
+        if rows.shape != t.shape or rows.ndim != 1:
+            raise ValueError(f"rows and t must both have shape (M,), got {rows.shape} and {t.shape}")
+        if rows.size and (rows.min() < 0 or rows.max() >= len(self)):
+            raise ValueError(f"rows must index the {len(self)} profiles, got {rows.min()}..{rows.max()}")
+        tb = self.times[rows]
+        idx = (t[:, None] >= tb[:, 1:]).sum(axis=1)
+        jerks = np.concatenate([self.jerks, np.zeros((len(self), 1))], axis=1)
+        return self._evaluate(t, tb[np.arange(t.size), idx], self.starts[rows, idx],
+                              jerks[rows, idx], self.direction[rows])
+
     @staticmethod
     def _evaluate(t, t_start, state, jerk, sign):
         before = t < 0

@@ -309,3 +309,18 @@ def test_reachable_speed_is_the_largest_that_fits_the_distance():
     batch = plan_scurve_batch(d, np.maximum(v, v0) * 1.01, a, j, v0, v)
     assert np.all(np.abs(batch.starts[:, 7, 0] - d) <= 1e-9 * np.maximum(d, 1e-300) + 1e-15)
     assert np.all(reachable_speed(v0, d, a, j, cap=0.5 * v) == 0.5 * v)
+
+
+def test_sample_rows_evaluates_each_query_in_its_own_profile():
+    d, v, a, j, v0, v1 = _moving_cases(30, 13)
+    batch = plan_scurve_batch(d, v, a, j, v0, v1)
+    rng = np.random.default_rng(1)
+    rows = rng.integers(0, 30, 500)
+    t = rng.uniform(-0.1, 1.1, 500) * batch.duration[rows]
+    got = batch.sample_rows(rows, t)
+    for k in (0, 17, 499):
+        want = batch[rows[k]].sample(np.array([t[k]]))
+        for g, w in zip(got, want):
+            assert g[k] == pytest.approx(w[0], rel=1e-14, abs=1e-15)
+    with pytest.raises(ValueError, match="rows must index the 30 profiles"):
+        batch.sample_rows(np.array([30]), np.array([0.0]))
