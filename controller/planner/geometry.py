@@ -21,7 +21,7 @@ import numpy as np
 from controller.errors import PlanningError
 from controller.motion.nurbs import NurbsCurve
 from controller.motion.rotations import (matrix_to_quaternion, quaternion_conjugate,
-                                         quaternion_multiply, quaternion_to_matrix)
+                                         quaternion_multiply, quaternion_to_matrix, slerp)
 
 _TINY = 1e-12
 
@@ -73,6 +73,7 @@ class Orientation:
         self.r_end = np.zeros(3) if r_end is None else np.asarray(r_end, dtype=float)
         self.curve = curve
         self.u_of_s = u_of_s
+        self.q_end = quaternion_multiply(self.q_ref, quat_exp(self.r_end))
 
     @classmethod
     def slerp(cls, q0: np.ndarray, q1: np.ndarray, length: float) -> "Orientation":
@@ -104,6 +105,11 @@ class Orientation:
 
     def quaternion(self, s: np.ndarray) -> np.ndarray:
         """q(s) (M, 4)."""
+        s = np.asarray(s, dtype=float)
+        if self.curve is None:                          # the motion library's Slerp
+            h = s / self.length if self.length > 0 else np.ones_like(s)
+            q0 = np.broadcast_to(self.q_ref, (s.shape[0], 4))
+            return slerp(q0, np.broadcast_to(self.q_end, (s.shape[0], 4)), h)
         return quaternion_multiply(self.q_ref[None, :], quat_exp(self.rotvec(s)))
 
 
@@ -356,9 +362,7 @@ class Blend(Segment):
         s = np.asarray(s, dtype=float)
         qa, qb = self._qa(s), self._qb(s)
         w = smoothstep5(s / self.length)
-        # slerp qa -> qb by w (shortest arc): qa * exp(w log(qa^-1 qb))
-        rel = relative_rotvec(qa, qb)
-        return quaternion_multiply(qa, quat_exp(w[:, None] * rel))
+        return slerp(qa, qb, w)
 
 
 # --- the composite path of a continuous group ------------------------------------------------

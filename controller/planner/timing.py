@@ -18,33 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controller.motion.scurve import plan_scurve_batch
-
-_SAFETY = 1.0 - 1e-9
-
-
-def speed_change_distance(v0: float, v1: float, a: float, J: float) -> float:
-    """Distance [m] of a monotone jerk-limited speed change v0 → v1 with zero end accelerations."""
-    dv = abs(v1 - v0)
-    if dv >= a * a / J:
-        T = dv / a + a / J
-    else:
-        T = 2.0 * math.sqrt(dv / J)
-    return 0.5 * (v0 + v1) * T
-
-
-def reachable_speed(v0: float, d: float, a: float, J: float, cap: float) -> float:
-    """The largest v1 <= cap [m/s] reachable from v0 within distance d (monotone change)."""
-    if cap <= v0 or speed_change_distance(v0, cap, a, J) <= d:
-        return cap
-    lo, hi = v0, cap
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if speed_change_distance(v0, mid, a, J) <= d:
-            lo = mid
-        else:
-            hi = mid
-    return lo * _SAFETY + v0 * (1 - _SAFETY)
+from controller.motion.scurve import plan_scurve_batch, reachable_speed
 
 
 def pieces_from_limits(v_lim: np.ndarray, ratio: float = 1.08,
@@ -114,9 +88,10 @@ def time_pieces(edges_s: np.ndarray, v_lim: np.ndarray, a_lim: np.ndarray, j_lim
     if stop_edges is not None and len(stop_edges):
         vb[np.asarray(stop_edges, dtype=int)] = 0.0
     for i in range(k):                                   # forward: what can be reached
-        vb[i + 1] = min(vb[i + 1], reachable_speed(vb[i], d[i], a_lim[i], j_lim[i], vb[i + 1]))
+        vb[i + 1] = min(vb[i + 1], float(reachable_speed(vb[i], d[i], a_lim[i], j_lim[i],
+                                                         vb[i + 1])))
     for i in range(k - 1, -1, -1):                       # backward: what can still be braked
-        vb[i] = min(vb[i], reachable_speed(vb[i + 1], d[i], a_lim[i], j_lim[i], vb[i]))
+        vb[i] = min(vb[i], float(reachable_speed(vb[i + 1], d[i], a_lim[i], j_lim[i], vb[i])))
     batch = plan_scurve_batch(d, v_lim, a_lim, j_lim, vb[:-1], vb[1:])
     durations = batch.duration
     t_edges = np.concatenate([[0.0], np.cumsum(durations)])

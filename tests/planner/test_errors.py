@@ -100,3 +100,20 @@ def test_invalid_requests(robot, planner, q_start):
         planner.plan([MoveL(target=a, speed=0.0)], q_start)
     with pytest.raises(ValueError, match="override"):
         planner.plan([MoveL(target=a, speed=0.1)], q_start, override=1.5)
+
+
+def test_exactly_through_the_wrist_singularity_is_followed(robot, planner):
+    # The flange circles the wrist centre about joint 5's axis while turning with it: joint 5
+    # crosses 90 deg (the SR4C's wrist singularity, -90 deg offset) and joints 4 and 6 hold.
+    qa = np.radians([10, -20, 30, 30, 80, 20])
+    qv = qa.copy()
+    qv[4] = np.radians(90)
+    qb = qa.copy()
+    qb[4] = np.radians(100)
+    T = robot.fk(np.array([qa, qv, qb]))
+    traj = planner.plan([MoveC(via=CartesianTarget(T[1]), target=CartesianTarget(T[2], "B"),
+                               speed=0.05)], qa)
+    assert np.max(np.abs(traj.q[-1] - qb)) < 1e-6
+    assert np.max(np.abs(traj.q[:, [0, 1, 2, 3, 5]] - qa[[0, 1, 2, 3, 5]])) < 1e-6
+    q5 = np.degrees(traj.q[:, 4])
+    assert q5.min() < 90 < q5.max() and np.all(np.diff(q5) >= -1e-9)
