@@ -55,6 +55,27 @@ class CellVirtualBus(VirtualBus):
             raise can.CanOperationError("Could not send message to one or more recipients")
 
 
+    def send_frame(self, arbitration_id: int, data: bytes, timestamp: float) -> None:
+        """Send an 11-bit data frame without building a Message of our own first."""
+        self._check_if_open()
+        if not self.preserve_timestamps:
+            timestamp = time.time()
+        dlc = len(data)
+        failed = False
+        for bus_queue in self.channel:
+            if bus_queue is self.queue and not self.receive_own_messages:
+                continue
+            copy = can.Message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
+                               channel=self.channel_id, dlc=dlc, data=data,
+                               is_rx=bus_queue is not self.queue, check=False)
+            try:
+                bus_queue.put(copy, block=True)
+            except queue.Full:
+                failed = True
+        if failed:
+            raise can.CanOperationError("Could not send message to one or more recipients")
+
+
 def open_bus(interface: str = "virtual", channel="cell", bitrate: int = 1_000_000, **kwargs) -> can.BusABC:
     """A python-can bus: :class:`CellVirtualBus` for ``virtual``, ``can.Bus`` otherwise."""
     if interface == "virtual":
@@ -195,6 +216,7 @@ class CellNetwork(canopen.Network):
         self.tx_bits = self.rx_bits = self.tx_bits_worst = self.rx_bits_worst = 0
         self.dropped = 0
         self._held: list[tuple[float, int, bytes]] = []
+        self._fast = isinstance(bus, CellVirtualBus)
 
     def stamp(self, dlc: int) -> float:
         """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""
@@ -228,11 +250,17 @@ class CellNetwork(canopen.Network):
 
     def _transmit(self, can_id: int, data: bytes, remote: bool = False) -> None:
         dlc = len(data)
-        msg = can.Message(timestamp=self.stamp(dlc), arbitration_id=can_id, data=data,
-                          is_extended_id=can_id > 0x7FF, is_remote_frame=remote, is_rx=False,
-                          check=False)
+        stamp = self.stamp(dlc)
+        msg = None
+        if self.taps or remote or can_id > 0x7FF or not self._fast:
+            msg = can.Message(timestamp=stamp, arbitration_id=can_id, data=data,
+                              is_extended_id=can_id > 0x7FF, is_remote_frame=remote, is_rx=False,
+                              check=False)
         with self.send_lock:
-            self.bus.send(msg)
+            if msg is None:
+                self.bus.send_frame(can_id, data, stamp)
+            else:
+                self.bus.send(msg)
             self.tx_frames += 1
             self.tx_bits += NOMINAL_BITS[dlc]
             self.tx_bits_worst += WORST_BITS[dlc]
@@ -240,8 +268,9 @@ class CellNetwork(canopen.Network):
                 self.link.drive_tx += 1
             else:
                 self.link.master_tx += 1
-        for tap in self.taps:
-            tap(msg)
+        if msg is not None:
+            for tap in self.taps:
+                tap(msg)
 
     def _release_held(self) -> None:
         now = max(self.bus_time, self.floor) if self.simulated() else time.time()
