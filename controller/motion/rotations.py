@@ -60,9 +60,9 @@ def matrix_to_rpy(R: np.ndarray) -> np.ndarray:
     set to 0 and rz carries the whole rotation about the vertical.
     """
     R = _check_last("R", R, (3, 3))
-    sy = np.clip(-R[..., 2, 0], -1.0, 1.0)
-    ry = np.arcsin(sy)
+    sy = -R[..., 2, 0]
     cy = np.hypot(R[..., 0, 0], R[..., 1, 0])
+    ry = np.arctan2(sy, cy)  # arcsin would lose precision near +-90 deg
     regular = cy > _GIMBAL_EPS
     rx = np.where(regular, np.arctan2(R[..., 2, 1], R[..., 2, 2]), 0.0)
     rz_regular = np.arctan2(R[..., 1, 0], R[..., 0, 0])
