@@ -262,7 +262,9 @@ class EmulatedDrive(canopen.LocalNode):
 
     def on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
         self.rpdo_pending[can_id] = bytes(data)
-        self.check_watchdog(timestamp)
+        if self.last_sync is not None and self.state == sm.OPERATION_ENABLED:
+            with self.drive_set.lock:   # the realtime service thread watches too
+                self.check_watchdog(timestamp)
 
     def latch(self, now: float) -> None:
         """At SYNC: take the RPDOs received since the last one and watch for lost SYNC/RPDO."""

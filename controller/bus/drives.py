@@ -118,6 +118,11 @@ class DriveSet:
         return tuple(n.state for n in self.nodes)
 
     @property
+    def lock(self):
+        """Held while a frame or the realtime service tick changes the drives."""
+        return self._lock
+
+    @property
     def faults(self):
         """The channel's FaultInjector (the same object as the master's ``faults``)."""
         return self.link.faults

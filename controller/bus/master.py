@@ -506,7 +506,7 @@ class CanopenMaster:
         finally:
             if self.log is not None:
                 self.log.close()
-            self.link.lockstep = False if self.link.users <= 1 else self.link.lockstep
+            self.link.lockstep = False   # drives left on the channel run on wall-clock time again
             release_link(self.interface, self.channel, self.link)
 
     def __enter__(self) -> "CanopenMaster":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import threading
+import time
 
 import pytest
 
@@ -43,3 +44,15 @@ def _bus_threads() -> list[threading.Thread]:
     return [t for t in threading.enumerate()
             if t is not threading.main_thread() and ("drives-" in t.name or "can.notifier" in t.name.lower()
                                                      or "Notifier" in t.name)]
+
+
+@pytest.fixture(autouse=True)
+def no_threads_left_behind():
+    """Every bus test must leave no notifier or drive thread running once it is done."""
+    before = set(_bus_threads())
+    yield
+    end = time.monotonic() + 2.0
+    while set(_bus_threads()) - before and time.monotonic() < end:
+        time.sleep(0.01)
+    left = set(_bus_threads()) - before
+    assert not left, f"threads left behind: {[t.name for t in left]}"
