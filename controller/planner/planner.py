@@ -21,6 +21,7 @@ Per Cartesian group (ROBOT.md errata 2, 3, 5):
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, replace
 from typing import Iterable, Iterator, Sequence
 
@@ -107,7 +108,12 @@ class Planner:
         Raises :class:`~controller.errors.PlanningError` before producing anything if a move
         cannot be followed.
         """
-        return concatenate(list(self.iter_plan(requests, q_start, override, t1)))
+        chunks = list(self.iter_plan(requests, q_start, override, t1))
+        if not chunks:                       # nothing to do: the robot stays where it is
+            q0 = np.asarray(q_start, dtype=float)[None, :].copy()
+            return self._trajectory(np.zeros(1), q0, self.robot.flange2tcp,
+                                    np.zeros(1, dtype=int), [], [])
+        return concatenate(chunks)
 
     def iter_plan(self, requests: Iterable[MotionRequest], q_start: np.ndarray,
                   override: float = 1.0, t1: bool = False) -> Iterator[Trajectory]:
@@ -116,7 +122,10 @@ class Planner:
         long program never holds every sample.
 
         Requests are read lazily, one group ahead (a MOVJ looks at the Cartesian group after it
-        to choose an arm configuration that can follow it).
+        to choose an arm configuration that can follow it), so ``requests`` may be a generator
+        (e.g. fed by the interpreter). A group that cannot be followed raises
+        :class:`PlanningError` when it is reached, before any of its samples is yielded;
+        :meth:`plan` therefore raises before returning anything.
         """
         if not 0.0 < override <= 1.0:
             raise ValueError(f"override must be in (0, 1], got {override!r}")
@@ -127,22 +136,41 @@ class Planner:
             j = int(np.argmax((q < self.lim.lower - 1e-6) | (q > self.lim.upper + 1e-6)))
             raise PlanningError(f"the start joints are outside the limits of joint {j + 1} "
                                 f"({math.degrees(q[j]):.3f} deg)", reason="joint_limit", joint=j + 1)
-        reqs = list(requests)
-        for r in reqs:
-            self._validate(r)
-        i = 0
+        source = iter(requests)
+        pending: deque = deque()
+
+        def peek(k: int):
+            """Request k ahead (validated on arrival), or None past the end."""
+            while len(pending) <= k:
+                nxt = next(source, None)
+                if nxt is None:
+                    return None
+                self._validate(nxt)
+                pending.append(nxt)
+            return pending[k]
+
+        def group_end(k: int) -> int:
+            """Last index of the Cartesian group starting at k (joined by zones, same tool)."""
+            while True:
+                nxt = peek(k + 1)
+                if nxt is None or isinstance(nxt, MoveJ) or pending[k].zone.fine \
+                        or not _same_tool(pending[k].tool, nxt.tool):
+                    return k
+                k += 1
+
         t_offset = 0.0
-        while i < len(reqs):
-            r = reqs[i]
+        while (r := peek(0)) is not None:
             if isinstance(r, MoveJ):
-                j = self._group_end(reqs, i + 1) if i + 1 < len(reqs) and \
-                    not isinstance(reqs[i + 1], MoveJ) else i
-                chunk = self._plan_movej(r, q, override, t1, reqs[i + 1:j + 1])
-                i += 1
+                nxt = peek(1)
+                following = [] if nxt is None or isinstance(nxt, MoveJ) else \
+                    [pending[k] for k in range(1, group_end(1) + 1)]
+                chunk = self._plan_movej(r, q, override, t1, following)
+                pending.popleft()
             else:
-                j = self._group_end(reqs, i)
-                chunk = self._plan_cartesian(reqs[i:j + 1], q, override, t1)
-                i = j + 1
+                j = group_end(0)
+                chunk = self._plan_cartesian([pending[k] for k in range(j + 1)], q, override, t1)
+                for _ in range(j + 1):
+                    pending.popleft()
             q = chunk.q[-1].copy()
             if t_offset:
                 chunk = replace(chunk, t=chunk.t + t_offset)
@@ -168,15 +196,6 @@ class Planner:
                 raise bad("MOVS needs at least one point")
             if r.mode not in ("interpolate", "control"):
                 raise bad(f"MOVS mode must be 'interpolate' or 'control', got {r.mode!r}")
-
-    @staticmethod
-    def _group_end(reqs: list, i: int) -> int:
-        """Last index of the Cartesian group starting at i (moves joined by zones, same tool)."""
-        j = i
-        while j + 1 < len(reqs) and not isinstance(reqs[j + 1], MoveJ) and not reqs[j].zone.fine \
-                and _same_tool(reqs[j].tool, reqs[j + 1].tool):
-            j += 1
-        return j
 
     def _tool(self, r: MotionRequest) -> np.ndarray:
         return self.robot.flange2tcp if r.tool is None else np.asarray(r.tool, dtype=float)
@@ -242,7 +261,20 @@ class Planner:
         T = np.asarray(tgt.pose, dtype=float)
         near = q0 if tgt.q_hint is None else np.asarray(tgt.q_hint, dtype=float)
         cands = self.robot.ik_candidates(T, tool, q_ref=near)
-        valid = cands.q[0][cands.valid[0]]
+        ok = cands.valid[0]
+        if tgt.config and ok.any():
+            b = _config_branch(tgt.config)
+            if b is None:
+                raise PlanningError(f"target {tgt.name or ''} has an unknown configuration "
+                                    f"{tgt.config!r}; write three letters such as FUN",
+                                    reason="invalid", move=label, source=r.source)
+            ok = ok & (cands.branch == b)
+            if not ok.any():
+                raise PlanningError(
+                    f"target {tgt.name or ''} cannot be reached in configuration {tgt.config} "
+                    f"within the joint limits; teach it again or change CONF", reason="joint_limit",
+                    move=label, source=r.source, position=T[:3, 3], fraction=1.0)
+        valid = cands.q[0][ok]
         if valid.shape[0] == 0:
             try:
                 self.robot.ik(T, near, tool=tool)
@@ -600,3 +632,12 @@ def _same_tool(a, b) -> bool:
     if a is None or b is None:
         return False
     return bool(np.allclose(a, b))
+
+
+def _config_branch(code: str) -> int | None:
+    """Branch index ``4 shoulder + 2 elbow + wrist`` of a CONF code such as ``"FUN"``."""
+    code = code.strip().upper()
+    if len(code) != 3 or code[0] not in "FB" or code[1] not in "UD" or code[2] not in "NF":
+        return None
+    return 4 * (code[0] == "B") + 2 * (code[1] == "D") + (code[2] == "F")
+

@@ -160,3 +160,14 @@ def test_period_one_ms(robot, q_start):
     assert_at(traj, robot, tgt.pose)
     with pytest.raises(ValueError, match="period"):
         Planner(robot, period=0.02)
+
+
+def test_movj_respects_the_taught_configuration(robot, planner, q_start):
+    from controller.planner import CartesianTarget
+    from controller.planner.experiment import taught_points
+    T = taught_points()[0]
+    fuf = planner.plan([MoveJ(target=CartesianTarget(T, "P1", config="FUF"))], q_start)
+    buf = planner.plan([MoveJ(target=CartesianTarget(T, "P1", config="BUF"))], q_start)
+    assert robot.branch_of(fuf.q[-1]) == 1 and robot.branch_of(buf.q[-1]) == 5
+    for traj in (fuf, buf):
+        assert_at(traj, robot, T)

@@ -93,3 +93,10 @@ def test_derivatives_of_a_cubic():
     assert np.allclose(qd[:, 0], 6 * tt ** 2 + 2 * h * h, atol=1e-12)
     assert np.allclose(qdd[:, 0], 12 * tt, atol=1e-9)
     assert np.allclose(jerk[:, 0], 12.0, atol=1e-6)
+
+
+def test_requests_from_a_generator_and_nothing_to_do(robot, planner, program, q_start):
+    chunks = list(planner.iter_plan((r for r in program), q_start))
+    assert len(chunks) == 2 and chunks[1].t[0] == pytest.approx(chunks[0].t[-1])
+    still = planner.plan([], q_start)
+    assert len(still) == 1 and np.allclose(still.q[0], q_start)
