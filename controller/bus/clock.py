@@ -8,8 +8,11 @@ records the start jitter and counts late cycles and overruns.
 from __future__ import annotations
 
 import time
+from collections import deque
 
 import numpy as np
+
+JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
 
 SPIN = 0.0003  # [s] the realtime clock sleeps until this close to a deadline, then spins
 
@@ -63,7 +66,10 @@ class RealtimeClock:
         self.start = 0.0
         self.late_cycles = 0
         self.overruns = 0
-        self._jitter: list[float] = []
+        self._jitter: deque[float] = deque(maxlen=JITTER_HISTORY)
+        self._max_jitter = 0.0
+        self._cycles = 0
+        self._cached: tuple[float, tuple] | None = None
 
     @property
     def time(self) -> float:
@@ -92,6 +98,9 @@ class RealtimeClock:
             pass
         jitter = time.perf_counter() - deadline
         self._jitter.append(jitter)
+        self._cycles += 1
+        if jitter > self._max_jitter:
+            self._max_jitter = jitter
         late = jitter > self.late_tolerance
         if late:
             self.late_cycles += 1
@@ -106,10 +115,26 @@ class RealtimeClock:
             return self.period
         return self.t0 + (self.k + 1) * self.period - time.perf_counter()
 
-    def jitter_stats(self) -> tuple[float, float, float, float]:
-        """(p50, p99, max [s], share of cycles on time)."""
+    def jitter_stats(self, fresh: bool = False) -> tuple[float, float, float, float]:
+        """(p50, p99 over the last ``JITTER_HISTORY`` cycles, max since the start [s],
+        share of all cycles on time). Recomputed at most every 0.2 s (a pendant polls it)
+        unless ``fresh``."""
+        now = time.perf_counter()
+        if not fresh and self._cached is not None and now - self._cached[0] < 0.2:
+            return self._cached[1]
         if not self._jitter:
-            return 0.0, 0.0, 0.0, 1.0
-        j = np.asarray(self._jitter)
-        on_time = float(np.mean(j <= self.late_tolerance))
-        return float(np.percentile(j, 50)), float(np.percentile(j, 99)), float(j.max()), on_time
+            stats = (0.0, 0.0, 0.0, 1.0)
+        else:
+            j = np.fromiter(self._jitter, float, len(self._jitter))
+            p50, p99 = np.percentile(j, [50, 99])
+            stats = (float(p50), float(p99), self._max_jitter, 1.0 - self.late_cycles / max(self._cycles, 1))
+        self._cached = (now, stats)
+        return stats
+
+    def reset_statistics(self) -> None:
+        """Forget jitters and late cycles so far (e.g. after start-up)."""
+        self._jitter.clear()
+        self._max_jitter = 0.0
+        self._cycles = 0
+        self.late_cycles = self.overruns = 0
+        self._cached = None

@@ -119,22 +119,20 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
                 master.start()
                 cycles = int(seconds / period)
                 targets = trajectory(master.feedback.position.copy(), cycles, period)
-                master.clock.rebase(master.time)  # measure from here: start-up is not cyclic
-                master.clock._jitter.clear()
-                master.clock.late_cycles = master.clock.overruns = 0
+                master.clock.reset_statistics()  # measure from here: start-up is not cyclic
                 missing0 = master.statistics().missing_tpdos
                 for q in targets:
                     master.cycle(q)
+                p50, p99, worst, on_time = master.clock.jitter_stats(fresh=True)
                 stats = master.statistics()
-                _, _, _, on_time = master.clock.jitter_stats()
                 return {
                     "period_ms": period * 1e3,
                     "seconds": seconds,
                     "cycles": cycles,
                     "on_time_share_within_1ms": round(on_time, 5),
-                    "jitter_p50_ms": round(stats.jitter_p50 * 1e3, 4),
-                    "jitter_p99_ms": round(stats.jitter_p99 * 1e3, 4),
-                    "jitter_max_ms": round(stats.jitter_max * 1e3, 3),
+                    "jitter_p50_ms": round(p50 * 1e3, 4),
+                    "jitter_p99_ms": round(p99 * 1e3, 4),
+                    "jitter_max_ms": round(worst * 1e3, 3),
                     "late_cycles": stats.late_cycles,
                     "overruns": stats.overruns,
                     "stale_tpdos": stats.missing_tpdos - missing0,
