@@ -32,6 +32,7 @@ from controller.motion.nurbs import NurbsCurve
 from controller.motion.rotations import matrix_to_quaternion
 from controller.motion.scurve import plan_scurve
 from controller.planner.follow import Problem, first_problem, track, track_one
+from controller.planner.overlap import overlap
 from controller.planner.geometry import (Arc, Blend, CompositePath, Line, Orientation, Rotation,
                                          Segment, Spline, Trimmed, relative_rotvec)
 from controller.planner.requests import (CartesianTarget, JointTarget, MotionRequest, MoveC,
@@ -159,23 +160,37 @@ class Planner:
                 k += 1
 
         t_offset = 0.0
+        held: Trajectory | None = None          # the last chunk, kept to blend a MOVJ corner
+        held_zone, held_joint = 0.0, False
         while (r := peek(0)) is not None:
             if isinstance(r, MoveJ):
                 nxt = peek(1)
                 following = [] if nxt is None or isinstance(nxt, MoveJ) else \
                     [pending[k] for k in range(1, group_end(1) + 1)]
                 chunk = self._plan_movej(r, q, override, t1, following)
-                pending.popleft()
+                last = pending.popleft()
             else:
                 j = group_end(0)
                 chunk = self._plan_cartesian([pending[k] for k in range(j + 1)], q, override, t1)
                 for _ in range(j + 1):
-                    pending.popleft()
+                    last = pending.popleft()
             q = chunk.q[-1].copy()
-            if t_offset:
-                chunk = replace(chunk, t=chunk.t + t_offset)
-            t_offset = float(chunk.t[-1])
-            yield chunk
+            is_joint = isinstance(r, MoveJ)
+            merged = None
+            if held is not None and held_zone > 0 and (held_joint or is_joint):
+                tool = self._tool(last)
+                merged = overlap(held, chunk, held_zone, lambda x: self.robot.fk(x, tool),
+                                 self._excess_for_overlap(t1))
+            if merged is not None:
+                held = merged
+            else:
+                if held is not None:
+                    yield held
+                    t_offset = float(held.t[-1])
+                held = replace(chunk, t=chunk.t - chunk.t[0] + t_offset)
+            held_zone, held_joint = last.zone.radius, isinstance(last, MoveJ)
+        if held is not None:
+            yield held
 
     # --- validation and grouping ----------------------------------------------------------
 
@@ -621,6 +636,11 @@ class Planner:
         if tcp_cap is not None:
             ratio = np.maximum(ratio, traj.tcp_speed / tcp_cap)
         return ratio
+
+    def _excess_for_overlap(self, t1: bool):
+        cap = T1_SPEED if t1 else None
+        # velocity and acceleration (and the T1 cap): the superposed jerks may add up
+        return lambda traj, _cap=None: self._excess_per_sample(traj, cap, jerk=False)
 
     def _excess(self, traj: Trajectory, tcp_cap: float | None) -> float:
         return float(np.max(self._excess_per_sample(traj, tcp_cap, jerk=True)))

@@ -93,3 +93,33 @@ def test_blend_between_line_arc_and_spline(robot, planner, q_start):
     for k in (a, b):
         d = np.linalg.norm(p - k.pose[:3, 3], axis=1)
         assert d.min() <= 0.01 + 1e-9
+
+
+@pytest.mark.parametrize("kinds", ["JJ", "JL", "LJ"])
+def test_zone_at_a_joint_move_blends_in_joint_space(robot, planner, q_start, kinds):
+    from controller.planner import MoveJ
+    a = cart(robot, q_start, dy=120, name="A")
+    b = cart(robot, q_start, dy=120, dz=120, name="B")
+    z = Zone(0.03)
+
+    def move(kind, tgt, zone):
+        return MoveJ(target=tgt, velocity=0.3, zone=zone) if kind == "J" else \
+            MoveL(target=tgt, speed=0.3, zone=zone)
+
+    reqs = [move(kinds[0], a, z), move(kinds[1], b, FINE)]
+    traj = planner.plan(reqs, q_start)
+    stop = planner.plan([move(kinds[0], a, FINE), move(kinds[1], b, FINE)], q_start)
+    assert_at(traj, robot, b.pose)
+    assert_within_limits(traj, robot)
+    # acceleration continuous: its steps are bounded like those of the unblended motion
+    steps = np.max(np.abs(np.diff(traj.qdd, axis=0)))
+    assert steps <= 2.0 * np.max(np.abs(np.diff(stop.qdd, axis=0)))
+    assert traj.duration < stop.duration                 # it did not stop at A
+    speed = traj.tcp_speed
+    moving = np.nonzero(speed > 1e-3)[0]
+    assert np.all(speed[moving[0]:moving[-1]] > 1e-3)
+    p = robot.fk(traj.q)[:, :3, 3]
+    d = np.linalg.norm(p - a.pose[:3, 3], axis=1)
+    assert d.min() > 1e-4                                # the corner is cut ...
+    k = int(np.argmin(d))
+    assert d[k] <= 0.03                                  # ... inside the zone
