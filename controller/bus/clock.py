@@ -12,6 +12,7 @@ from collections import deque
 
 import numpy as np
 
+_sleep = time.sleep
 JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
 
 SPIN = 0.0003  # [s] the realtime clock sleeps until this close to a deadline, then spins
@@ -32,7 +33,7 @@ class LockstepClock:
         """Bus time of the current cycle's start [s]."""
         return self.start + self.k * self.period
 
-    def wait(self) -> tuple[float, bool]:
+    def wait(self, idle=None) -> tuple[float, bool]:
         """(jitter [s], late) of the cycle about to start: always (0, False)."""
         return 0.0, False
 
@@ -80,8 +81,12 @@ class RealtimeClock:
         self.t0 = None
         self.k = 0
 
-    def wait(self) -> tuple[float, bool]:
-        """Sleep until this cycle's deadline; return (jitter [s], late)."""
+    def wait(self, idle=None) -> tuple[float, bool]:
+        """Wait for this cycle's deadline; return (jitter [s], late).
+
+        ``idle(seconds)`` passes the time until shortly before the deadline (default: sleep;
+        the master receives frames meanwhile); the last ``SPIN`` seconds are spun.
+        """
         now = time.perf_counter()
         if self.t0 is None:
             self.t0 = now
@@ -93,9 +98,9 @@ class RealtimeClock:
             deadline += skipped * self.period
         remaining = deadline - now
         if remaining > SPIN:
-            time.sleep(remaining - SPIN)
+            (idle or _sleep)(remaining - SPIN)
         while time.perf_counter() < deadline:
-            pass
+            time.sleep(0)   # spin, but let the bus threads have the GIL
         jitter = time.perf_counter() - deadline
         self._jitter.append(jitter)
         self._cycles += 1

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import queue
 import threading
+import time
 
 import canopen
 import numpy as np
@@ -33,6 +34,11 @@ from controller.bus.units import scalings_of
 from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 
 HEARTBEAT_LOST = 0x8130
+
+
+def _never() -> bool:
+    return False
+
 LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
 
 
@@ -166,6 +172,13 @@ class CanopenMaster:
                     self._count_rx()
         return on_tpdo2
 
+    def _all_tpdos_in(self) -> bool:
+        return self._rx_count >= self._rx_expected
+
+    def _idle(self, seconds: float) -> None:
+        """Realtime, between cycles: handle frames (heartbeats, EMCY) until ``seconds`` pass."""
+        self.network.pump_until(_never, seconds, poll=seconds)
+
     def _count_rx(self) -> None:
         self._rx_count += 1
         if self._rx_count >= self._rx_expected:
@@ -291,9 +304,10 @@ class CanopenMaster:
         self.clock.rebase(start)
         self._last_heartbeat = [None] * self.n
         self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
-        if self.link.lockstep and self.link.drives_attached:
-            # Lockstep cycles read their answers in the caller's thread: one thread hand-over
-            # fewer per cycle, and frames handled in a fixed order.
+        if not self.link.lockstep or self.link.drives_attached:
+            # Cycles read their answers in the caller's thread: one thread hand-over fewer per
+            # cycle, and (lockstep) frames handled in a fixed order. Realtime: between cycles
+            # too, while waiting for the next deadline.
             self.network.stop_receiving()
             self._pumping = True
 
@@ -410,7 +424,7 @@ class CanopenMaster:
             if np.any(np.abs(targets) > 2**31 - 1):
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             self._target_inc = [int(t) for t in targets]
-        jitter, late = self.clock.wait()
+        jitter, late = self.clock.wait(self._idle if self._pumping else time.sleep)
         fb = self.feedback
         states = fb.state if fb is not None else (sm.SWITCH_ON_DISABLED,) * self.n
         net = self.network
@@ -441,8 +455,14 @@ class CanopenMaster:
         if self.link.lockstep and self.link.drives_attached:
             self._settle(f"SYNC of cycle {self._stats.cycles}")
         else:
-            wait = self.clock.deadline_remaining() - 0.0005 if isinstance(self.clock, RealtimeClock) else 1.0
-            self._rx_event.wait(max(wait, 0.0))
+            # realtime: TPDOs normally follow SYNC within a fraction of a millisecond; give them
+            # half a period, leaving the caller the other half (late ones count as stale)
+            wait = (min(self.clock.deadline_remaining() - 0.0005, 0.5 * self.period)
+                    if isinstance(self.clock, RealtimeClock) else 1.0)
+            if self._pumping:
+                self.network.pump_until(self._all_tpdos_in, max(wait, 0.0))
+            else:
+                self._rx_event.wait(max(wait, 0.0))
         self.clock.advance()
         fb = self._feedback(sent_targets, late)
         self.feedback = fb
@@ -483,7 +503,6 @@ class CanopenMaster:
 
     @staticmethod
     def _busy_wait(delay: float) -> None:
-        import time
         end = time.perf_counter() + delay
         while time.perf_counter() < end:
             pass

@@ -292,17 +292,18 @@ class CellNetwork(canopen.Network):
             self.notifier.stop(self.NOTIFIER_SHUTDOWN_TIMEOUT)
             self.notifier = None
 
-    def pump_until(self, done, timeout: float) -> bool:
+    def pump_until(self, done, timeout: float, poll: float | None = None) -> bool:
         """Receive and handle frames in the calling thread until ``done()`` (True) or
         ``timeout`` wall-clock seconds (False). Only while no Notifier runs.
 
         ``done`` may turn True without a frame arriving (the drives processed a frame and had
-        nothing to answer), so reception waits at most ``POLL`` seconds at a time.
+        nothing to answer), so reception waits at most ``poll`` (default ``POLL``) seconds at a
+        time.
         """
         deadline = time.monotonic() + timeout
         receive = self.listeners[0].on_message_received
         recv = self.bus.recv
-        poll = self.POLL
+        poll = self.POLL if poll is None else poll
         while not done():
             remaining = deadline - time.monotonic()
             if remaining <= 0:
