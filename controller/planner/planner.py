@@ -3,7 +3,9 @@
 Moves are planned in *groups*: a MOVJ alone, or consecutive Cartesian moves (MOVL, MOVC, MOVS)
 joined by zones. A group starts and ends at rest; inside it the corners are blended
 (:class:`~controller.planner.geometry.Blend`) and the speed never drops to zero. Each group is
-one chunk of :meth:`Planner.iter_plan`; :meth:`Planner.plan` joins them.
+one chunk of :meth:`Planner.iter_plan`; :meth:`Planner.plan` joins them. Where a zone joins a
+MOVJ to its neighbour, the two chunks are blended by superposition in joint space
+(:mod:`controller.planner.overlap`) and yielded as one.
 
 Per Cartesian group (ROBOT.md errata 2, 3, 5):
 
@@ -545,10 +547,13 @@ class Planner:
             bad = np.nonzero(ratio > 1.0)[0]
             factor = np.ones(s_grid.shape[0])
             for k in bad:
-                lo = timing.s[max(k - 3, 0)]
-                hi = timing.s[min(k + 3, len(timing.s) - 1)]
-                sel = (s_grid >= lo) & (s_grid <= hi)
+                # the grid points around the sample (at least the two that bracket it)
+                i0 = max(int(np.searchsorted(s_grid, timing.s[max(k - 3, 0)])) - 1, 0)
+                i1 = int(np.searchsorted(s_grid, timing.s[min(k + 3, len(timing.s) - 1)])) + 1
+                sel = slice(i0, min(i1 + 1, s_grid.shape[0]))
                 factor[sel] = np.minimum(factor[sel], 0.98 / ratio[k])
+            if attempt >= 6:                 # local slow-downs did not settle: slow it all
+                factor = np.minimum(factor, 0.98 / float(np.max(ratio)))
             scale *= factor
         else:
             # lowering the speed did not help: the joints jump between samples there

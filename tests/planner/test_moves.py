@@ -171,3 +171,40 @@ def test_movj_respects_the_taught_configuration(robot, planner, q_start):
     assert robot.branch_of(fuf.q[-1]) == 1 and robot.branch_of(buf.q[-1]) == 5
     for traj in (fuf, buf):
         assert_at(traj, robot, T)
+
+
+def test_seeded_random_programs(robot, planner, q_start):
+    """Random chains of moves (seeded): each either plans within every limit and ends at its
+    target, or is refused with a PlanningError that names it; never anything else."""
+    from controller.errors import PlanningError
+    rng = np.random.default_rng(20261212)
+    planned = 0
+    for trial in range(12):
+        reqs = []
+        for k in range(3):
+            kind = rng.choice(["J", "L", "C", "S"])
+            d = rng.uniform(-80, 80, 3)
+            tgt = cart(robot, q_start, *d, drpy=tuple(rng.uniform(-25, 25, 3)), name=f"R{trial}{k}")
+            zone = Zone(rng.choice([0.0, 0.005, 0.02]))
+            speed = float(rng.uniform(0.05, 0.5))
+            if kind == "J":
+                reqs.append(MoveJ(target=tgt, velocity=float(rng.uniform(0.1, 1.0)), zone=zone))
+            elif kind == "L":
+                reqs.append(MoveL(target=tgt, speed=speed, zone=zone))
+            elif kind == "C":
+                via = cart(robot, q_start, *(d * 0.5 + rng.uniform(-30, 30, 3)))
+                reqs.append(MoveC(via=via, target=tgt, speed=speed, zone=zone))
+            else:
+                pts = tuple(cart(robot, q_start, *(d * f + rng.uniform(-10, 10, 3)))
+                            for f in (0.3, 0.6)) + (tgt,)
+                reqs.append(MoveS(points=pts, speed=speed, zone=zone))
+        try:
+            traj = planner.plan(reqs, q_start)
+        except PlanningError as exc:
+            assert exc.move and exc.reason in ("unreachable", "joint_limit", "singular", "invalid")
+            continue
+        planned += 1
+        assert_within_limits(traj, robot)
+        assert_at(traj, robot, (reqs[-1].points[-1] if isinstance(reqs[-1], MoveS)
+                                else reqs[-1].target).pose)
+    assert planned >= 10
