@@ -82,6 +82,7 @@ class PendantApp(App):
         self.event_log: deque[tuple[float, str]] = deque(maxlen=500)
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
+        self._override_target: int | None = None
         for mode in self.SCREEN_CLASSES:
             self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
 
@@ -137,6 +138,13 @@ class PendantApp(App):
             self._screens_made[mode] = self.SCREEN_CLASSES[mode]()
         return self._screens_made[mode]
 
+    def _current_screen(self) -> Screen | None:
+        """The screen shown, or None while the app starts or closes."""
+        try:
+            return self.screen
+        except Exception:  # ScreenStackError / UnknownModeError outside the app's run
+            return None
+
     # -- commands ---------------------------------------------------------------------------
     def send(self, name: str, on_ok: Callable[[dict[str, Any]], None] | None = None, quiet: bool = False, **args: Any) -> None:
         """Send a command off the UI thread; show a refusal as a notification."""
@@ -160,8 +168,10 @@ class PendantApp(App):
     def on_state_changed(self, _: StateChanged) -> None:
         snap = self.connection.latest()
         self.snapshot = snap
-        if isinstance(self.screen, PendantScreen):
-            self.screen.snapshot = snap
+        if self._override_target is not None and round(snap.override) == self._override_target:
+            self._override_target = None
+        if isinstance(self._current_screen(), PendantScreen):
+            self.screen.snapshot = snap  # type: ignore[attr-defined]
 
     def on_alarm_raised(self, message: AlarmRaised) -> None:
         a = message.alarm
@@ -175,11 +185,11 @@ class PendantApp(App):
         self._forward_log(message.time, message.text)
 
     def _forward_log(self, t: float, text: str) -> None:
-        if isinstance(self.screen, AlarmsScreen):
+        if isinstance(self._current_screen(), AlarmsScreen):
             self.screen.add_log(t, text)
 
     def on_frames_received(self, message: FramesReceived) -> None:
-        if isinstance(self.screen, DrivesScreen):
+        if isinstance(self._current_screen(), DrivesScreen):
             self.screen.add_frames(message.frames)
 
     def on_switch_dropped(self, message: SwitchDropped) -> None:
@@ -189,7 +199,7 @@ class PendantApp(App):
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
         self.snapshot = Snapshot(connected=False)
-        if isinstance(self.screen, PendantScreen):
+        if isinstance(self._current_screen(), PendantScreen):
             self.screen.snapshot = self.snapshot
         self.notify(message.reason, title="connection lost", severity="error", timeout=30)
 
@@ -198,7 +208,7 @@ class PendantApp(App):
 
     # -- actions ----------------------------------------------------------------------------
     def watch_in_control(self, value: bool) -> None:
-        if isinstance(self.screen, PendantScreen):
+        if isinstance(self._current_screen(), PendantScreen):
             self.screen.in_control = value
 
     def action_estop(self) -> None:
@@ -247,7 +257,11 @@ class PendantApp(App):
         self.action_set_mode(OPERATING_MODES[(OPERATING_MODES.index(current) + 1) % len(OPERATING_MODES)])
 
     def action_override(self, delta: int) -> None:
-        percent = int(min(100, max(1, round(self.snapshot.override) + delta)))
+        """Override +/- delta %, counting from the last value asked for (keys repeat faster
+        than the state comes back)."""
+        base = self._override_target if self._override_target is not None else round(self.snapshot.override)
+        percent = int(min(100, max(1, base + delta)))
+        self._override_target = percent
         self.send("set_override", percent=percent)
 
     def action_take_control(self) -> None:

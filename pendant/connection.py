@@ -202,6 +202,11 @@ class JogRepeater:
                 conn.command("jog_stop")
                 continue
             result = conn.command("jog", **args)
+            if not result.ok and "still" in (result.error or ""):
+                # the previous jog is still ramping down: keep offering this one until it stands
+                self._wake.wait(self.REFRESH)
+                self._wake.clear()
+                continue
             if not result.ok:
                 with self._lock:
                     if self._args is args:

@@ -110,10 +110,18 @@ def start_cabinet(robot: str = "sr4c", programs: str | None = None) -> tuple[Cab
         raise
 
 
+def virtual_controller_class() -> type:
+    """``controller.runtime.VirtualController`` (docs/api.md), wherever the package keeps it."""
+    try:
+        from controller.runtime import VirtualController
+    except ImportError:
+        from controller.runtime.controller import VirtualController
+    return VirtualController
+
+
 def in_process(robot: str = "sr4c", programs: str = "programs", clock: str = "realtime") -> Connection:
     """A controller in this process (debugging and tests: the UI then shares the GIL with it)."""
-    from controller.runtime import VirtualController
-
+    VirtualController = virtual_controller_class()
     controller = VirtualController(robot=robot, programs_dir=programs, clock=clock, channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}")
     session = controller.connect()
     return Connection(session, description="in-process controller", closers=(controller.shutdown,))

@@ -147,7 +147,7 @@ class Snapshot:
             enabling=str(d.get("enabling", "released")),
             estop=bool(d.get("estop", False)),
             program=d.get("program") or None,
-            line=int(line) if line is not None else None,
+            line=int(line) if line else None,  # 0 or null: no line
             program_state=str(d.get("program_state") or "none"),
             joints=_floats(d.get("joints", ()), AXES),
             joint_velocities=_floats(d.get("joint_velocities", ()), AXES),

@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING, Any, Callable, cast
 
 from textual.app import ComposeResult
 from textual.reactive import reactive
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer
 
@@ -40,13 +41,26 @@ class PendantScreen(Screen):
     def compose_body(self) -> ComposeResult:
         yield from ()
 
+    _body_ready = False
+
+    def on_mount(self) -> None:
+        self._body_ready = True  # the body is composed: show() may query it
+
     def on_screen_resume(self) -> None:
         self.in_control = self.pendant.in_control
         self.snapshot = self.pendant.snapshot
+        self._show(self.snapshot)
 
     def watch_snapshot(self, snap: Snapshot) -> None:
-        if self.is_mounted:
+        self._show(snap)
+
+    def _show(self, snap: Snapshot) -> None:
+        if not self._body_ready:
+            return
+        try:
             self.show(snap)
+        except NoMatches:  # the body is still being mounted: the next state will show
+            pass
 
     def show(self, snap: Snapshot) -> None:
         """Update the body from a new state (called at the app's display rate)."""

@@ -128,6 +128,7 @@ class PickDialog(ModalScreen[str | None]):
 
     def on_mount(self) -> None:
         for option_list in self.query(OptionList):
+            option_list.highlighted = 0
             option_list.focus()
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:

@@ -21,6 +21,7 @@ STATE_COLORS = {"OPERATION_ENABLED": "green", "FAULT": "bold red", "FAULT_REACTI
 
 class DrivesScreen(PendantScreen):
     TITLE = "DRIVES"
+    AUTO_FOCUS = "#drive-table"
     BINDINGS = [
         Binding("slash", "focus_filter", "Filter"),
         Binding("space", "pause", "Pause mon."),

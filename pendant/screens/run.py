@@ -88,7 +88,7 @@ class RunScreen(PendantScreen):
         if snap.program and snap.program != self.listing_program:
             self.listing_program = snap.program
             self._fetch_listing(snap.program)
-        marked = snap.line if snap.program == self.listing_program and snap.program_state not in ("none", "idle", "loaded") else None
+        marked = snap.line if snap.program == self.listing_program and snap.program_state not in ("none", "ready") else None
         self.listing.set_current_line(marked)
         if marked:
             top = self.listing.scroll_offset.y

@@ -12,7 +12,8 @@ from pendant.app import PendantApp
 from pendant.connection import Connection
 from pendant.widgets.frame_monitor import FrameMonitor
 
-from .conftest import make_controller, wait_for
+from conftest import make_controller
+from pendant_helpers import wait_for
 
 SIZE = (120, 36)
 

@@ -13,7 +13,7 @@ from pendant.widgets.program_editor import ProgramTextArea
 from pendant.widgets.readouts import JointReadout
 from pendant.widgets.status_bar import StatusBar
 
-from .conftest import visible_text, wait_for
+from pendant_helpers import press, visible_text, wait_for
 
 SIZE = (130, 40)
 
@@ -22,15 +22,15 @@ async def ready_to_move(app, pilot) -> None:
     """Servo on (F10) and hold the enabling switch (F9), as an operator does in T1."""
     await wait_for(pilot, lambda: app.snapshot.connected and app.snapshot.state != "booting", "the first state event")
     await wait_for(pilot, lambda: app.in_control, "control of the controller")
-    await pilot.press("f10")
+    await press(pilot, "f10")
     await wait_for(pilot, lambda: app.snapshot.servo, "servo on after F10")
-    await pilot.press("f9")
+    await press(pilot, "f9")
     await wait_for(pilot, lambda: app.snapshot.enabling == "enabled", "the enabling switch reported enabled")
 
 
 async def jog_increment(app, pilot, key: str, axis: int) -> None:
     before = app.snapshot.joints[axis - 1]
-    await pilot.press(key)
+    await press(pilot, key)
     await wait_for(pilot, lambda: abs(app.snapshot.joints[axis - 1] - before) > 4.9 and app.snapshot.state == "idle",
                    f"axis {axis} to move one 5 deg increment and stop")
 
@@ -41,37 +41,39 @@ async def test_jog_an_axis_and_see_its_readout_change(app):
         readout = app.screen.query_one(JointReadout)
         start = app.snapshot.joints[1]
         assert f"{start:9.2f}".strip() in visible_text(readout)
-        await pilot.press("i", "right_square_bracket")  # incremental, step 1 -> 5 deg
+        await press(pilot, "i", "right_square_bracket")  # incremental, step 1 -> 5 deg
         await jog_increment(app, pilot, "w", 2)  # J2 plus
         moved = app.snapshot.joints[1]
         assert moved == pytest.approx(start + 5.0, abs=0.05)
         await wait_for(pilot, lambda: f"{app.snapshot.joints[1]:9.2f}".strip() in visible_text(readout), "the J2 readout to show the new value")
         # continuous: one key press moves, and the motion stops by itself once the key no longer repeats
-        await pilot.press("i")
-        await pilot.press("s")
-        await wait_for(pilot, lambda: app.snapshot.state == "jogging", "a continuous jog to start")
-        await wait_for(pilot, lambda: app.snapshot.state == "idle", "the continuous jog to stop after the last repeat")
-        assert app.snapshot.joints[1] < moved - 0.1
+        await press(pilot, "i")
+        await press(pilot, "s")
+        await wait_for(pilot, lambda: app.snapshot.joints[1] < moved - 0.1, "a continuous jog to move J2 down")
+        await wait_for(pilot, lambda: app.snapshot.state == "idle" and not any(app.snapshot.joint_velocities), "the continuous jog to stop after the last repeat")
+        stopped = app.snapshot.joints[1]
+        await pilot.pause(0.5)
+        assert app.snapshot.joints[1] == stopped  # and it stays stopped
 
 
 async def test_teach_three_points_write_save_run(app, programs_dir):
     async with app.run_test(size=SIZE) as pilot:
         await ready_to_move(app, pilot)
-        await pilot.press("i", "right_square_bracket")  # incremental 5 deg steps on the jog screen
-        await pilot.press("f3", "ctrl+n")
-        await pilot.press(*"demo", "enter")
+        await press(pilot, "i", "right_square_bracket", *["plus"] * 3)  # incremental 5 deg steps at 100 %
+        await press(pilot, "f3", "ctrl+n")
+        await press(pilot, *"demo", "enter")
         program: ProgramScreen = app.screen
         await wait_for(pilot, lambda: (programs_dir / "demo.prg").exists() and program.program_name == "demo", "demo.prg created")
         taught = []
         for insert, (key, axis) in zip(("ctrl+g", "ctrl+l", "ctrl+l"), (("e", 3), ("w", 2), ("e", 3))):
-            await pilot.press("f2")
+            await press(pilot, "f2")
             await jog_increment(app, pilot, key, axis)
             taught.append(np.array(app.snapshot.joints))
-            await pilot.press("f3")
+            await press(pilot, "f3")
             lines_before = program.editor.document.line_count
-            await pilot.press(insert)
+            await press(pilot, insert)
             await wait_for(pilot, lambda: program.editor.document.line_count == lines_before + 2, f"{insert} to teach a point and insert its motion")
-        await pilot.press("ctrl+s")
+        await press(pilot, "ctrl+s")
         await wait_for(pilot, lambda: not program.dirty, "the program saved")
         saved = (programs_dir / "demo.prg").read_text()
         body = [line.split()[0:2] for line in saved.splitlines() if re.match(r"\s+MOV", line)]
@@ -79,9 +81,11 @@ async def test_teach_three_points_write_save_run(app, programs_dir):
         assert all(re.search(rf"^\s*P{i}\s*=", saved, re.M) for i in (1, 2, 3))
         assert not program.editor.errors
 
-        await pilot.press("f4")
+        await press(pilot, "f4")
         run: RunScreen = app.screen
-        await pilot.press("r")
+        await press(pilot, *["minus"] * 7)  # override 30 %: slow enough to watch each line
+        await wait_for(pilot, lambda: app.snapshot.override == 30, "override 30 %")
+        await press(pilot, "r")
         seen: list[int] = []
 
         def watch() -> bool:
@@ -101,28 +105,28 @@ async def test_teach_three_points_write_save_run(app, programs_dir):
 async def test_estop_during_a_run(app):
     async with app.run_test(size=SIZE) as pilot:
         await ready_to_move(app, pilot)
-        await pilot.press("f4", "o")
-        await pilot.pause()
+        await press(pilot, "f4", "o")
+        await pilot.pause(0.1)
         picker = app.screen
         names = picker.choices
-        await pilot.press(*["down"] * names.index("lemniscate"), "enter")
+        await press(pilot, *["down"] * names.index("lemniscate"), "enter")
         await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
-        await pilot.press("r")
+        await press(pilot, "r")
         await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "the run to move")
-        await pilot.press("f12")
+        await press(pilot, "f12")
         await wait_for(pilot, lambda: app.snapshot.estop and app.snapshot.state == "estop", "the E-stop state")
         await wait_for(pilot, lambda: max(abs(v) for v in app.snapshot.joint_velocities) < 0.01, "the arm to stand")
         bar = app.screen.query_one(StatusBar)
         assert "ESTOP" in visible_text(bar.query_one("#status-text"))
         assert app.snapshot.enabling != "enabled"
-        await pilot.press("ctrl+r")
+        await press(pilot, "ctrl+r")
         await wait_for(pilot, lambda: not app.snapshot.estop and app.snapshot.state not in ("estop", "fault"), "release and reset")
 
 
 async def test_syntax_error_shown_at_its_line(app):
     async with app.run_test(size=SIZE) as pilot:
         await wait_for(pilot, lambda: "pick_place" in app.programs, "the program list")
-        await pilot.press("f3")
+        await press(pilot, "f3")
         program: ProgramScreen = app.screen
         program.open("pick_place")
         await wait_for(pilot, lambda: program.program_name == "pick_place" and not program.dirty, "pick_place open")
@@ -131,28 +135,30 @@ async def test_syntax_error_shown_at_its_line(app):
         row = next(i for i, line in enumerate(editor.document.lines) if line.strip().startswith("MOV"))
         editor.focus()
         editor.move_cursor((row, len(editor.document.get_line(row))))
-        await pilot.press(*" BOGUS=1")
+        await press(pilot, *" BOGUS=1")
         await wait_for(pilot, lambda: any(e.line == row + 1 for e in editor.errors), f"an error at line {row + 1}")
         shown = visible_text(program.query_one("#program-errors"))
         assert f"{row + 1}:" in shown and "^" in shown
         assert any(h[2] == "error.line" for h in editor._highlights[row])
-        await pilot.press(*["backspace"] * 8)
+        await press(pilot, *["backspace"] * 8)
         await wait_for(pilot, lambda: editor.errors == [], "the error to go away once fixed")
 
 
 async def test_drive_fault_raises_an_alarm_that_can_be_reset(app):
     async with app.run_test(size=SIZE) as pilot:
         await ready_to_move(app, pilot)
-        await pilot.press("f7")
-        await pilot.press("down", "down")  # axis 3 in the drive table
-        await pilot.press("ctrl+f")
-        await pilot.pause()
-        await pilot.press("enter")  # following_error, the first kind
+        await press(pilot, "f7")
+        await wait_for(pilot, lambda: app.focused is not None and app.focused.id == "drive-table", "the drive table focused")
+        await press(pilot, "down", "down")  # axis 3 in the drive table
+        await wait_for(pilot, lambda: app.focused.cursor_row == 2, "axis 3 selected")
+        await press(pilot, "ctrl+f")
+        await pilot.pause(0.1)
+        await press(pilot, "down", "enter")  # encoder, the second kind (the drive sends EMCY 0x7305)
         await wait_for(pilot, lambda: any(a.active and a.axis == 3 for a in app.snapshot.alarms), "an active alarm on axis 3")
         assert app.snapshot.state == "fault"
         assert "ALM 0" not in visible_text(app.screen.query_one("#status-text"))
-        await pilot.press("f6")
+        await press(pilot, "f6")
         table = app.screen.query_one("#alarm-table")
         await wait_for(pilot, lambda: table.row_count >= 1, "the alarm listed")
-        await pilot.press("ctrl+r")
+        await press(pilot, "ctrl+r")
         await wait_for(pilot, lambda: app.snapshot.state != "fault" and not app.snapshot.active_alarms, "the fault reset and alarms acknowledged")

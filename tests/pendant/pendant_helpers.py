@@ -1,0 +1,56 @@
+"""Helpers for the pendant tests: bounded waiting, what a widget shows."""
+
+from __future__ import annotations
+
+import os
+import time
+from typing import Callable
+
+from rich.console import Console
+
+
+async def wait_for(pilot, predicate: Callable[[], bool], what: str, timeout: float = 20.0) -> None:
+    """Let the app run until ``predicate()`` holds (bounded: fails saying what never happened)."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            app = pilot.app
+            notes = [n.message for n in getattr(app, "_notifications", [])]
+            raise AssertionError(f"timed out after {timeout:g} s waiting for: {what}; the app shows {app.snapshot}; notifications: {notes}")
+        await pilot.pause(0.05)
+
+
+def visible_text(widget) -> str:
+    """What a Static-like widget shows, as plain text at its width."""
+    console = Console(width=max(widget.size.width, 40), record=True, color_system=None, file=open(os.devnull, "w"))
+    content = getattr(widget, "content", None)
+    console.print(content if content is not None else widget.render())
+    return console.export_text()
+
+
+async def press(pilot, *keys: str, gap: float = 0.02) -> None:
+    """Type keys as a terminal sends them, ``gap`` seconds apart.
+
+    ``Pilot.press`` waits for the process to go idle after every key, which never happens while
+    the in-process controller runs (it then waits its 1 s maximum, twice per key); this sends
+    the same key events and lets the app handle each one before the next.
+    """
+    import unicodedata
+
+    from textual import events
+    from textual.keys import REPLACED_KEYS, _character_to_key, _get_unicode_name_from_key
+
+    app = pilot.app
+    for key in keys:
+        if len(key) == 1 and not key.isalnum():
+            key = _character_to_key(key)
+        original = REPLACED_KEYS.get(key, key)
+        try:
+            char = unicodedata.lookup(_get_unicode_name_from_key(original))
+        except KeyError:
+            char = key if len(key) == 1 else None
+        event = events.Key(key, char)
+        event.set_sender(app)
+        app._driver.send_message(event)
+        await pilot.pause(gap)
+        await pilot._wait_for_screen()
