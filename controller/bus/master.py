@@ -15,19 +15,20 @@ from __future__ import annotations
 
 import math
 import queue
-import threading
 import time
 
 import canopen
 import numpy as np
 
 from controller.bus import cia402 as sm
+from controller.bus.alarms import AlarmBook
 from controller.bus.busload import predict_load, warn_if_overloaded
 from controller.bus.clock import LockstepClock, RealtimeClock
-from controller.bus.config import RPDO1, RPDO_BYTES, TPDO1, TPDO2, TPDO_BYTES, AxisConfig, configure_axis
+from controller.bus.config import RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis
 from controller.bus.drive import EDS_PATH
 from controller.bus.faults import FaultInjector
 from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
+from controller.bus.image import ProcessImage
 from controller.bus.logs import BusLog
 from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
 from controller.bus.units import scalings_of
@@ -99,25 +100,11 @@ class CanopenMaster:
             node = canopen.RemoteNode(node_id, canopen.import_od(str(EDS_PATH), node_id))
             node.sdo.RESPONSE_TIMEOUT = sdo_timeout
             self.network.add_node(node)
-            node.emcy.add_callback(lambda entry, axis=i + 1: self._on_emcy(axis, entry))
-            self.network.subscribe(0x180 + node_id, self._tpdo1_handler(i))
-            self.network.subscribe(0x280 + node_id, self._tpdo2_handler(i))
-            self.network.subscribe(0x700 + node_id, self._heartbeat_handler(i))
+            node.emcy.add_callback(lambda entry, axis=i + 1: self._alarms.on_emcy(axis, entry, self.time))
             self.nodes.append(node)
-
-        # received process data (written by the receive thread)
-        self._status = [0] * self.n
-        self._pos = [0] * self.n
-        self._vel = [0] * self.n
-        self._tq = [0] * self.n
-        self._fresh1 = [False] * self.n
-        self._fresh2 = [False] * self.n
-        self._rx_count = 0
-        self._rx_expected = 2 * self.n
-        self._rx_event = threading.Event()
-        self._booted = [False] * self.n
-        self._boot_event = threading.Event()
-        self._last_heartbeat = [None] * self.n
+        self.image = ProcessImage(self.n)
+        self.image.subscribe(self.network, self.node_ids)
+        self._heartbeat_seen: list[float | None] = [None] * self.n
         self._heartbeat_lost = [False] * self.n
 
         # commands
@@ -127,10 +114,8 @@ class CanopenMaster:
         self.feedback: Feedback | None = None
 
         # alarms and statistics
-        self.alarms: queue.Queue[Alarm] = queue.Queue()
-        self._alarm_callbacks: list = []
-        self._active: list[Alarm] = []
-        self._alarm_lock = threading.Lock()
+        self._alarms = AlarmBook()
+        self.alarms: queue.Queue[Alarm] = self._alarms.queue
         self._stats = BusStatistics()
         self._listeners: dict = {}
         estimate = predict_load(self.n, self.period, self.bitrate, RPDO_BYTES, TPDO_BYTES, self.heartbeat_period)
@@ -152,65 +137,11 @@ class CanopenMaster:
             self.shutdown()
             raise
 
-    # --- receive thread ------------------------------------------------------------------------
-
-    def _tpdo1_handler(self, i: int):
-        def on_tpdo1(can_id, data, timestamp):
-            if len(data) == TPDO1.size:
-                self._status[i], self._pos[i] = TPDO1.unpack(data)
-                if not self._fresh1[i]:
-                    self._fresh1[i] = True
-                    self._count_rx()
-        return on_tpdo1
-
-    def _tpdo2_handler(self, i: int):
-        def on_tpdo2(can_id, data, timestamp):
-            if len(data) == TPDO2.size:
-                self._vel[i], self._tq[i] = TPDO2.unpack(data)
-                if not self._fresh2[i]:
-                    self._fresh2[i] = True
-                    self._count_rx()
-        return on_tpdo2
-
-    def _all_tpdos_in(self) -> bool:
-        return self._rx_count >= self._rx_expected
+    # --- receiving ---------------------------------------------------------------------------
 
     def _idle(self, seconds: float) -> None:
         """Realtime, between cycles: handle frames (heartbeats, EMCY) until ``seconds`` pass."""
         self.network.pump_until(_never, seconds, poll=seconds)
-
-    def _count_rx(self) -> None:
-        self._rx_count += 1
-        if self._rx_count >= self._rx_expected:
-            self._rx_event.set()
-
-    def _heartbeat_handler(self, i: int):
-        def on_heartbeat(can_id, data, timestamp):
-            if not data:
-                return
-            self._last_heartbeat[i] = timestamp
-            if data[0] == 0:
-                self._booted[i] = True
-                if all(self._booted):
-                    self._boot_event.set()
-            if self._heartbeat_lost[i]:
-                self._heartbeat_lost[i] = False
-        return on_heartbeat
-
-    def _on_emcy(self, axis: int, entry) -> None:
-        if entry.code == 0:
-            with self._alarm_lock:
-                self._active = [a for a in self._active if a.axis != axis or a.source != "emcy"]
-            return
-        self._raise_alarm(Alarm(axis, entry.code, emcy_meaning(entry.code), self.time, "emcy",
-                                entry.register, bytes(entry.data)))
-
-    def _raise_alarm(self, alarm: Alarm) -> None:
-        with self._alarm_lock:
-            self._active.append(alarm)
-        self.alarms.put(alarm)
-        for callback in list(self._alarm_callbacks):
-            callback(alarm)
 
     # --- observation ---------------------------------------------------------------------------
 
@@ -229,19 +160,17 @@ class CanopenMaster:
 
     @property
     def active_alarms(self) -> list[Alarm]:
-        with self._alarm_lock:
-            return list(self._active)
+        return self._alarms.active
 
     @property
     def fault(self) -> Alarm | None:
         """The oldest active alarm, or None: the master is in a fault state while there is one
         (``str(master.fault)`` names the axis, the code and its meaning)."""
-        with self._alarm_lock:
-            return self._active[0] if self._active else None
+        return self._alarms.oldest
 
     def add_alarm_callback(self, callback) -> None:
-        """``callback(alarm)``, called from the bus's receive thread or the caller's thread."""
-        self._alarm_callbacks.append(callback)
+        """``callback(alarm)``, called from the thread that receives (usually the cycling one)."""
+        self._alarms.add_callback(callback)
 
     def add_listener(self, listener) -> None:
         """A ``can.Listener`` (or a callable) that sees every frame sent and received."""
@@ -280,12 +209,11 @@ class CanopenMaster:
     def boot(self, timeout: float = 2.0) -> None:
         """NMT reset node to all drives, then wait for every boot-up message."""
         self._check_open()
-        self._booted = [False] * self.n
-        self._boot_event.clear()
+        self.image.expect_boot()
         self.network.nmt.send_command(0x81)
         self._settle("the NMT reset")
-        if not self._boot_event.wait(0 if self.link.lockstep and self.link.drives_attached else timeout):
-            missing = [i + 1 for i, b in enumerate(self._booted) if not b]
+        if not self.image.all_booted.wait(0 if self.link.lockstep and self.link.drives_attached else timeout):
+            missing = [i + 1 for i, b in enumerate(self.image.booted) if not b]
             raise BusTimeoutError(
                 f"no boot-up from axis {', '.join(map(str, missing))} (node "
                 f"{', '.join(str(self.node_ids[a - 1]) for a in missing)}) within {timeout:g} s after "
@@ -302,7 +230,7 @@ class CanopenMaster:
         # lockstep: the cycle grid continues after the configuration's frames; realtime: from 0
         start = math.ceil(self.network.bus_time / self.period + 1e-9) * self.period if self.link.lockstep else 0.0
         self.clock.rebase(start)
-        self._last_heartbeat = [None] * self.n
+        self._heartbeat_seen = [None] * self.n
         self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
         if not self.link.lockstep or self.link.drives_attached:
             # Cycles read their answers in the caller's thread: one thread hand-over fewer per
@@ -334,7 +262,7 @@ class CanopenMaster:
         for a in axes:
             state = fb.state[a - 1]
             if not done(state):
-                code = next((al.code for al in reversed(self.active_alarms) if al.axis == a), None)
+                code = self._alarms.last_code(a)
                 hint = (f" (0x{code:04X} {emcy_meaning(code)}): call fault_reset() first"
                         if state.startswith("FAULT") and code else "")
                 raise DriveStateError(f"axis {a} ({self.robot.joints[a - 1].name}, node {self.node_ids[a - 1]}) "
@@ -370,8 +298,7 @@ class CanopenMaster:
             self._reset_phase[a - 1] = 1
         if faulted:
             fb = self._steer(sm.SWITCH_ON_DISABLED, faulted, timeout, lambda s: not s.startswith("FAULT"))
-        with self._alarm_lock:
-            self._active = [al for al in self._active if al.axis not in axes]
+        self._alarms.clear(axes)
         for a in axes:
             self._heartbeat_lost[a - 1] = False
             self._reset_phase[a - 1] = 0
@@ -437,13 +364,10 @@ class CanopenMaster:
             if states[i] == sm.OPERATION_ENABLED:
                 target = self._target_inc[i]
             else:  # hold the actual position, also for the cycles after enabling
-                target = self._target_inc[i] = self._pos[i]
+                target = self._target_inc[i] = self.image.position[i]
             sent_targets.append(target)
             net.send_message(0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target))
-        self._fresh1 = [False] * self.n
-        self._fresh2 = [False] * self.n
-        self._rx_count = 0
-        self._rx_event.clear()
+        self.image.new_cycle()
         faults = self.link.faults
         if faults.active and faults.sync_jitter:
             delay = faults.sync_delay()
@@ -460,9 +384,9 @@ class CanopenMaster:
             wait = (min(self.clock.deadline_remaining() - 0.0005, 0.5 * self.period)
                     if isinstance(self.clock, RealtimeClock) else 1.0)
             if self._pumping:
-                self.network.pump_until(self._all_tpdos_in, max(wait, 0.0))
+                self.network.pump_until(self.image.all_in, max(wait, 0.0))
             else:
-                self._rx_event.wait(max(wait, 0.0))
+                self.image.complete.wait(max(wait, 0.0))
         self.clock.advance()
         fb = self._feedback(sent_targets, late)
         self.feedback = fb
@@ -477,29 +401,32 @@ class CanopenMaster:
         return fb
 
     def _feedback(self, sent_targets, late: bool) -> Feedback:
-        ipr = self._ipr
-        position = np.array(self._pos, dtype=float) / ipr
+        ipr, image = self._ipr, self.image
+        position = np.array(image.position, dtype=float) / ipr
         target = np.array(sent_targets, dtype=float) / ipr
-        status = tuple(self._status)
+        status = tuple(image.status)
         return Feedback(
             time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
-            velocity=np.array(self._vel, dtype=float) / ipr,
-            torque=np.array(self._tq, dtype=float) * self._rated / 1000.0,
+            velocity=np.array(image.velocity, dtype=float) / ipr,
+            torque=np.array(image.torque, dtype=float) * self._rated / 1000.0,
             following_error=target - position, statusword=status,
             state=tuple(sm.decode_state(s) for s in status),
-            fresh=np.array(self._fresh1) & np.array(self._fresh2), late=late)
+            fresh=np.array(image.fresh1) & np.array(image.fresh2), late=late)
 
     def _check_heartbeats(self) -> None:
         if self.heartbeat_period <= 0:
             return
         now = self.network.bus_time if self.link.lockstep else self.network.stamp(0)
-        for i, last in enumerate(self._last_heartbeat):
-            if last is None:
-                self._last_heartbeat[i] = now  # monitoring starts with the first cycle
-                continue
-            if not self._heartbeat_lost[i] and now - last > self.heartbeat_timeout:
+        for i, heard in enumerate(self.image.last_heartbeat):
+            if self._heartbeat_seen[i] is None:
+                self._heartbeat_seen[i] = now  # monitoring starts with the first cycle
+            if heard is not None and heard > self._heartbeat_seen[i]:
+                self._heartbeat_seen[i] = heard
+                self._heartbeat_lost[i] = False
+            elif not self._heartbeat_lost[i] and now - self._heartbeat_seen[i] > self.heartbeat_timeout:
                 self._heartbeat_lost[i] = True
-                self._raise_alarm(Alarm(i + 1, HEARTBEAT_LOST, emcy_meaning(HEARTBEAT_LOST), self.time, "master"))
+                self._alarms.raise_alarm(Alarm(i + 1, HEARTBEAT_LOST, emcy_meaning(HEARTBEAT_LOST),
+                                               self.time, "master"))
 
     @staticmethod
     def _busy_wait(delay: float) -> None:
