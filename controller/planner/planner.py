@@ -50,6 +50,7 @@ ROTATION_RHO = 0.1
 MIN_SPEED = 1e-3
 """Below this TCP speed [m/s] a path is not followed but refused as singular."""
 _REFINE_STEP = 0.03  # [rad] a larger joint step between grid points is looked at more closely
+_TRACK_TOL = 0.05    # [rad] samples farther than this from the grid's track left the branch
 _ORIENT_EPS = 1e-6   # a MOVS point's rotation vector scale in the 6-D interpolation [m/rad]
 
 
@@ -537,6 +538,7 @@ class Planner:
             (q, _), _ = self._follow(path, timing.s, q0, tool, moves, refine=False, branch=branch,
                                      poses=poses)
             q[-1] = self._end_joints(q[-1], moves[-1])
+            self._check_same_track(q, timing.s, q_grid, s_grid, path, moves)
             owner = path.owner(timing.s)
             traj = self._trajectory(timing.t, q, tool, owner, [m.request for m in moves],
                                     [m.label for m in moves], poses=poses)
@@ -565,6 +567,16 @@ class Planner:
                                 timing.s, traj.q, moves)
         self._check_positions(traj, path, timing.s, moves)
         return traj
+
+    def _check_same_track(self, q, s, q_grid, s_grid, path, moves) -> None:
+        """The samples must follow the grid's track: where they leave it (by more than
+        _TRACK_TOL) the path is so close to a singularity that the branch is undefined."""
+        ref = np.stack([np.interp(s, s_grid, q_grid[:, j]) for j in range(6)], axis=1)
+        dev = np.abs(q - ref)
+        if np.max(dev) > _TRACK_TOL:
+            k = int(np.argmax(np.max(dev, axis=1) > _TRACK_TOL))
+            j = int(np.argmax(dev[k]))
+            self._raise_problem(Problem(k, "singular", j + 1, float(q[k, j])), path, s, q, moves)
 
     def _end_joints(self, q_end: np.ndarray, m: _Move) -> np.ndarray:
         """The last sample exactly: a joint target's own joints when it matches the path's end."""

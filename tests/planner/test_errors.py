@@ -78,8 +78,10 @@ def test_path_through_a_singularity(robot, planner, miss):
     with pytest.raises(PlanningError) as err:
         planner.plan([MoveL(target=target, speed=0.1, source=_src(3, "MOVL B"))], q0)
     e = err.value
-    assert e.reason == "singular" and e.joint == 1
-    assert "MOVL B" in str(e) and "singularity" in str(e)
+    assert e.reason == "singular" and e.joint is not None
+    if miss >= 1e-4:
+        assert e.joint == 1                       # joint 1 would swing round the axis
+    assert "MOVL B" in str(e) and "singularity" in str(e) and f"joint {e.joint}" in str(e)
     assert abs(e.fraction - 0.5) < 0.02            # halfway along the line
 
 
