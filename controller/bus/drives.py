@@ -16,7 +16,6 @@ import time
 import canopen
 import numpy as np
 
-from controller.bus import cia402 as sm
 from controller.bus.axis import AxisBank, AxisParameters
 from controller.bus.drive import EDS_PATH, EmulatedDrive
 from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
