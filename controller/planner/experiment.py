@@ -214,7 +214,7 @@ def metrics(traj: Trajectory, robot: RobotModel, programmed_speed: float) -> dic
     dev = deviation(p)
     _, kappa = path_curvature(p)
     speed = traj.tcp_speed
-    hi = speed >= 0.99 * speed.max()
+    hi = speed >= 0.999 * speed.max()
     i0, i1 = int(np.argmax(hi)), int(len(hi) - 1 - np.argmax(hi[::-1]))
     window = speed[i0:i1 + 1]
     deg = 180.0 / np.pi
@@ -300,6 +300,10 @@ def metrics_markdown(table: dict, period: float, speed: float) -> str:
              "|---|" + "---|" * len(names)]
     for title, key, fmt in rows:
         lines.append(f"| {title} | " + " | ".join(fmt.format(table[n][key]) for n in names) + " |")
+    lines += ["", "Feed fluctuation: (max - min) of the TCP speed between the first and the last "
+              "sample at 99.9 % of its top speed, in % of the programmed speed. Stops: runs of "
+              "samples inside the path with TCP speed < 1 mm/s and every joint < 0.06 deg/s. "
+              "Curvature: circle through samples about 3 mm apart along the path."]
     for title, key in (("max joint velocity [deg/s]", "joint_velocity_max_deg_s"),
                        ("max joint acceleration [deg/s²]", "joint_acceleration_max_deg_s2"),
                        ("max joint jerk [deg/s³]", "joint_jerk_max_deg_s3"),
