@@ -294,7 +294,7 @@ def metrics_markdown(table: dict, period: float, speed: float) -> str:
         ("joint jerks within limits", "jerk_within_limits", "{}"),
     ]
     names = list(table)
-    lines = [f"# Lemniscate experiment (seed paper, Section 5)", "",
+    lines = ["# Lemniscate experiment (seed paper, Section 5)", "",
              f"Interpolation period {period * 1e3:g} ms, programmed speed {speed * 1e3:g} mm/s.", "",
              "| metric | " + " | ".join(_TITLES.get(n, n) for n in names) + " |",
              "|---|" + "---|" * len(names)]

@@ -24,57 +24,28 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Iterable, Iterator, Sequence
 
 import numpy as np
 
 from controller.errors import IKError, PlanningError
-from controller.motion.nurbs import NurbsCurve
-from controller.motion.rotations import matrix_to_quaternion
 from controller.motion.scurve import plan_scurve
 from controller.planner.follow import Problem, first_problem, track, track_one
+from controller.planner.geometry import CompositePath, relative_rotvec
 from controller.planner.overlap import overlap
-from controller.planner.geometry import (Arc, Blend, CompositePath, Line, Orientation, Rotation,
-                                         Segment, Spline, Trimmed, relative_rotvec)
-from controller.planner.requests import (CartesianTarget, JointTarget, MotionRequest, MoveC,
-                                         MoveJ, MoveL, MoveS, Target)
+from controller.planner.paths import ROTATION_RHO, Move, PathBuilder, label_of
+from controller.planner.requests import JointTarget, MotionRequest, MoveC, MoveJ, MoveL, MoveS
 from controller.planner.timing import pieces_from_limits, time_pieces
 from controller.planner.trajectory import Trajectory, concatenate, derivatives
 from controller.robot import RobotModel
 
 T1_SPEED = 0.250
 """TCP speed cap in the T1 (reduced speed) mode [m/s]."""
-ROTATION_RHO = 0.1
-"""Arc-length scale of a pure re-orientation [m/rad]: its path coordinate is rho * angle."""
 MIN_SPEED = 1e-3
 """Below this TCP speed [m/s] a path is not followed but refused as singular."""
 _REFINE_STEP = 0.03  # [rad] a larger joint step between grid points is looked at more closely
 _TRACK_TOL = 0.05    # [rad] samples farther than this from the grid's track left the branch
-_ORIENT_EPS = 1e-6   # a MOVS point's rotation vector scale in the 6-D interpolation [m/rad]
-
-
-@dataclass
-class _Move:
-    request: MotionRequest
-    label: str
-    tool: np.ndarray
-    start: np.ndarray       # world2tcp (4, 4)
-    end: np.ndarray         # world2tcp (4, 4)
-    segment: Segment | None = None
-
-
-def _label(req: MotionRequest) -> str:
-    if req.source is not None and req.source.text:
-        return req.source.text.strip()
-    kind = {MoveJ: "MOVJ", MoveL: "MOVL", MoveC: "MOVC", MoveS: "MOVS"}[type(req)]
-    if isinstance(req, MoveS):
-        names = " ".join(p.name for p in req.points if p.name)
-    elif isinstance(req, MoveC):
-        names = " ".join(n for n in (req.via.name, req.target.name) if n)
-    else:
-        names = req.target.name
-    return f"{kind} {names}".strip()
 
 
 class Planner:
@@ -95,6 +66,7 @@ class Planner:
         self.robot = robot
         self.period = float(period)
         self.grid_step = float(grid_step)
+        self.paths = PathBuilder(robot, grid_step)
         d = robot.description
         self.tcp_speed = d.max_tcp_speed
         self.tcp_acc = d.max_tcp_acceleration
@@ -199,7 +171,7 @@ class Planner:
 
     def _validate(self, r: MotionRequest) -> None:
         def bad(msg):
-            return PlanningError(msg, reason="invalid", move=_label(r), source=r.source)
+            return PlanningError(msg, reason="invalid", move=label_of(r), source=r.source)
         if not isinstance(r, (MoveJ, MoveL, MoveC, MoveS)):
             raise PlanningError(f"not a motion request: {r!r}", reason="invalid")
         if not 0.0 < r.acceleration <= 1.0:
@@ -218,17 +190,12 @@ class Planner:
     def _tool(self, r: MotionRequest) -> np.ndarray:
         return self.robot.flange2tcp if r.tool is None else np.asarray(r.tool, dtype=float)
 
-    def _pose(self, target: Target, tool: np.ndarray) -> np.ndarray:
-        if isinstance(target, JointTarget):
-            return self.robot.fk(np.asarray(target.q, dtype=float), tool)
-        return np.asarray(target.pose, dtype=float)
-
     # --- MOVJ -----------------------------------------------------------------------------
 
     def _plan_movej(self, r: MoveJ, q0: np.ndarray, override: float, t1: bool,
                     following: list) -> Trajectory:
         tool = self._tool(r)
-        label = _label(r)
+        label = label_of(r)
         q1 = self._joint_target(r, q0, tool, label, following)
         dq = q1 - q0
         dist = np.abs(dq)
@@ -318,115 +285,16 @@ class Planner:
 
     # --- Cartesian groups -----------------------------------------------------------------
 
-    def _build_moves(self, reqs: list, q0: np.ndarray) -> list[_Move]:
-        tool = self._tool(reqs[0])
-        start = self.robot.fk(q0, tool)
-        moves = []
-        for r in reqs:
-            label = _label(r)
-            if isinstance(r, MoveS):
-                end = self._pose(r.points[-1], tool)
-            else:
-                end = self._pose(r.target, tool)
-            m = _Move(r, label, tool, start, end)
-            m.segment = self._segment(m)
-            moves.append(m)
-            start = end
-        return moves
-
-    def _segment(self, m: _Move) -> Segment:
-        r = m.request
-        p0, p1 = m.start[:3, 3], m.end[:3, 3]
-        q0 = matrix_to_quaternion(m.start[:3, :3])
-        q1 = matrix_to_quaternion(m.end[:3, :3])
-        if isinstance(r, MoveL):
-            if np.linalg.norm(p1 - p0) < 1e-6:
-                return Rotation(p0, q0, q1, ROTATION_RHO)
-            return Line(p0, p1, Orientation.slerp(q0, q1, float(np.linalg.norm(p1 - p0))))
-        if isinstance(r, MoveC):
-            via = self._pose(r.via, m.tool)[:3, 3]
-            return Arc(p0, via, p1, lambda L: Orientation.slerp(q0, q1, L), move=m.label,
-                       source=r.source)
-        return self._spline(m, q0)
-
-    def _spline(self, m: _Move, q0: np.ndarray) -> Segment:
-        r = m.request
-        poses = np.array([self._pose(p, m.tool) for p in r.points])
-        P = poses[:, :3, 3]
-        Q = matrix_to_quaternion(poses[:, :3, :3])
-        if np.linalg.norm(P[0] - m.start[:3, 3]) > 1e-9:
-            P = np.vstack([m.start[:3, 3], P])
-            Q = np.vstack([q0, Q])
-        else:
-            Q[0] = q0
-        R = relative_rotvec(q0[None, :], Q)
-        if np.max(np.linalg.norm(R, axis=1)) > 0.95 * np.pi:
-            raise PlanningError("the points' orientations differ by more than 171 deg from the "
-                                "start; split the MOVS into shorter ones", reason="invalid",
-                                move=m.label, source=r.source)
-        if P.shape[0] < 2:
-            raise PlanningError("a MOVS needs at least one point other than the start",
-                                reason="invalid", move=m.label, source=r.source)
-        try:
-            if r.mode == "control":
-                pos = NurbsCurve.from_control_points(P)
-                rot = NurbsCurve(R, degree=pos.degree, knots=pos.knots)
-            else:
-                six = NurbsCurve.interpolate(np.hstack([P, _ORIENT_EPS * R]))
-                pos = NurbsCurve(six.points[:, :3], degree=six.degree, knots=six.knots)
-                rot = NurbsCurve(six.points[:, 3:] / _ORIENT_EPS, degree=six.degree, knots=six.knots)
-        except Exception as exc:   # CurveError from the motion library, with its reason
-            raise PlanningError(f"no spline through these points: {exc}", reason="invalid",
-                                move=m.label, source=r.source) from exc
-        return Spline(pos, rot, q0)
-
-    def _composite(self, moves: list[_Move]) -> tuple[CompositePath, list[int]]:
-        """Trim at the zones, add blends; returns the path and the piece indices that must stop."""
-        n = len(moves)
-        radius = np.zeros(max(n - 1, 0))
-        for k in range(n - 1):
-            a, b = moves[k].segment, moves[k + 1].segment
-            z = moves[k].request.zone.radius
-            if a.kind == "rotation" or b.kind == "rotation":
-                continue
-            radius[k] = min(z, 0.5 * a.length, 0.5 * b.length)
-        pieces: list[Segment] = []
-        owners: list[int] = []
-        stops: list[int] = []
-        for k, m in enumerate(moves):
-            seg = m.segment
-            s0 = radius[k - 1] if k > 0 else 0.0
-            s1 = seg.length - (radius[k] if k < n - 1 else 0.0)
-            if s1 - s0 > 1e-12 or seg.kind == "rotation":
-                pieces.append(Trimmed(seg, s0, s1) if (s0 > 0 or s1 < seg.length) else seg)
-                owners.append(k)
-            if k < n - 1:
-                if radius[k] > 1e-9:
-                    pieces.append(Blend(seg, radius[k], moves[k + 1].segment, radius[k],
-                                        m.end[:3, 3], radius[k]))
-                    owners.append(k + 1)
-                else:
-                    stops.append(len(pieces))          # a corner without a blend: stop there
-        return CompositePath(pieces, owners), stops
-
-    def _grid(self, path: CompositePath) -> np.ndarray:
-        grids = []
-        for i, p in enumerate(path.pieces):
-            n = max(5, int(math.ceil(p.length / self.grid_step)) + 1)
-            grids.append(path.starts[i] + np.linspace(0.0, p.length, n))
-        s = np.unique(np.concatenate(grids))
-        return s
-
     def _geometry_and_track(self, reqs: list, q0: np.ndarray):
-        moves = self._build_moves(reqs, q0)
-        path, stops = self._composite(moves)
+        moves = self.paths.build_moves(reqs, q0, self._tool(reqs[0]))
+        path, stops = self.paths.composite(moves)
         tool = moves[0].tool
-        s = self._grid(path)
+        s = self.paths.grid(path)
         q, b = self._follow(path, s, q0, tool, moves, refine=True)
         return moves, path, stops, tool, q[0], q[1], b
 
     def _follow(self, path: CompositePath, s: np.ndarray, q0: np.ndarray, tool: np.ndarray,
-                moves: list[_Move], refine: bool, branch: int | None = None,
+                moves: list[Move], refine: bool, branch: int | None = None,
                 poses: np.ndarray | None = None):
         """Joints along s from q0 on one continuous track; refine the grid where joints jump.
 
@@ -482,7 +350,7 @@ class Planner:
         self._raise_problem(prob, path, s, qb, moves)
 
     def _raise_problem(self, prob, path: CompositePath, s: np.ndarray, q: np.ndarray,
-                       moves: list[_Move]):
+                       moves: list[Move]):
         k = prob.index
         owner = int(path.owner(s[k:k + 1])[0])
         m = moves[owner]
@@ -578,7 +446,7 @@ class Planner:
             j = int(np.argmax(dev[k]))
             self._raise_problem(Problem(k, "singular", j + 1, float(q[k, j])), path, s, q, moves)
 
-    def _end_joints(self, q_end: np.ndarray, m: _Move) -> np.ndarray:
+    def _end_joints(self, q_end: np.ndarray, m: Move) -> np.ndarray:
         """The last sample exactly: a joint target's own joints when it matches the path's end."""
         r = m.request
         tgt = r.points[-1] if isinstance(r, MoveS) else r.target
@@ -614,7 +482,7 @@ class Planner:
         j = np.minimum(self.tcp_jerk * acc, np.min(0.45 * jmax / adq, axis=1) * acc)
         return np.maximum(v, MIN_SPEED * 0.5), a, j
 
-    def _move_speed(self, m: _Move, override: float) -> float:
+    def _move_speed(self, m: Move, override: float) -> float:
         if m.segment is not None and m.segment.kind == "rotation":
             return self.orientation_speed * override * ROTATION_RHO
         return min(m.request.speed, self.tcp_speed) * override

@@ -109,10 +109,10 @@ def bench_toppra(robot, planner, verts, q0, ours_duration):
     except Exception as exc:  # noqa: BLE001
         return {"error": f"{type(exc).__name__}: {exc}"}
     ta.setup_logging("WARNING")
-    moves = planner._build_moves([MoveS(points=tuple(CartesianTarget(T) for T in verts),
-                                        speed=SPEED, mode="control")], q0)
-    path, _ = planner._composite(moves)
-    s = planner._grid(path)
+    moves = planner.paths.build_moves([MoveS(points=tuple(CartesianTarget(T) for T in verts),
+                                             speed=SPEED, mode="control")], q0, robot.flange2tcp)
+    path, _ = planner.paths.composite(moves)
+    s = planner.paths.grid(path)
     (qg, sg), _ = planner._follow(path, s, q0, robot.flange2tcp, moves, refine=True)
     way = np.hstack([qg, sg[:, None]])                  # 7-D: joints + arc length
     t0 = time.perf_counter()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from controller.motion.rotations import rotation_angle
-from controller.planner import FINE, JointTarget, MoveC, MoveJ, MoveL, MoveS, T1_SPEED, Zone
+from controller.planner import JointTarget, MoveC, MoveJ, MoveL, MoveS, T1_SPEED, Zone
 
 from planner_helpers import assert_at, assert_within_limits, cart
 

@@ -7,7 +7,7 @@ import csv
 import numpy as np
 import pytest
 
-from controller.planner import FINE, MoveJ, MoveL, SourceRef, TrajectoryWriter, Zone, concatenate
+from controller.planner import FINE, MoveL, SourceRef, TrajectoryWriter, Zone, concatenate
 from controller.planner.trajectory import derivatives
 
 from planner_helpers import cart
