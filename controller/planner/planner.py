@@ -271,17 +271,27 @@ class Planner:
         order = np.argsort(np.linalg.norm(valid - near, axis=1))
         valid = valid[order]
         if following:
-            for q1 in valid:
-                if self._group_feasible(following, q1):
-                    return q1
+            q1 = self._first_feasible(following, valid)
+            if q1 is not None:
+                return q1
         return valid[0]
 
-    def _group_feasible(self, reqs: list, q0: np.ndarray) -> bool:
+    def _first_feasible(self, reqs: list, starts: np.ndarray) -> np.ndarray | None:
+        """The first of ``starts`` (K, 6) (all at the same pose) from which the Cartesian group
+        ``reqs`` can be followed, or None. The geometry is built once for all of them."""
         try:
-            self._geometry_and_track(reqs, q0)
+            moves = self.paths.build_moves(reqs, starts[0], self._tool(reqs[0]))
+            path, _ = self.paths.composite(moves)
         except PlanningError:
-            return False
-        return True
+            return None
+        s = self.paths.grid(path)
+        for q0 in starts:
+            try:
+                self._follow(path, s, q0, moves[0].tool, moves, refine=True)
+            except PlanningError:
+                continue
+            return q0
+        return None
 
     # --- Cartesian groups -----------------------------------------------------------------
 

@@ -47,6 +47,8 @@ class Trajectory:
         (``"MOVL P3"``).
     period : float
         Interpolation period [s].
+    stops : ndarray of int
+        Indices of the samples where the robot is at rest between moves (chunk ends).
     """
 
     t: np.ndarray
