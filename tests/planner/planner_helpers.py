@@ -28,6 +28,8 @@ def assert_within_limits(traj, robot, tcp_cap=None, rel=1e-9):
     a = np.max(np.abs(traj.qdd) / lim.acceleration)
     assert v <= 1 + rel, f"joint velocity at {v:.4f} of its limit"
     assert a <= 1 + rel, f"joint acceleration at {a:.4f} of its limit"
+    if len(traj) < 2:
+        return
     # the derivatives are what the samples say: recompute independently
     h = traj.period
     qd = np.diff(q, axis=0) / h

@@ -208,3 +208,12 @@ def test_seeded_random_programs(robot, planner, q_start):
         assert_at(traj, robot, (reqs[-1].points[-1] if isinstance(reqs[-1], MoveS)
                                 else reqs[-1].target).pose)
     assert planned >= 10
+
+
+@pytest.mark.parametrize("d_mm", [0.0, 0.002, 0.3])
+def test_tiny_and_empty_moves(robot, planner, q_start, d_mm):
+    tgt = cart(robot, q_start, dy=d_mm)
+    for req in (MoveL(target=tgt, speed=0.1), MoveJ(target=tgt)):
+        traj = planner.plan([req], q_start)
+        assert_at(traj, robot, tgt.pose)
+        assert_within_limits(traj, robot)
