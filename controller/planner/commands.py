@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 from controller.robot import load_robot
@@ -32,11 +33,13 @@ def _run_lemniscate(args: argparse.Namespace) -> int:
     from controller.planner.experiment import metrics_markdown, run_lemniscate
 
     if not 1.0 <= args.period <= 16.0:
-        raise SystemExit(f"controller experiment lemniscate: --period must be 1 to 16 ms, "
-                         f"got {args.period:g}")
+        print(f"controller experiment lemniscate: error: --period must be 1 to 16 ms, "
+              f"got {args.period:g}", file=sys.stderr)
+        return 2
     if not args.speed > 0:
-        raise SystemExit(f"controller experiment lemniscate: --speed must be > 0 mm/s, "
-                         f"got {args.speed:g}")
+        print(f"controller experiment lemniscate: error: --speed must be > 0 mm/s, "
+              f"got {args.speed:g}", file=sys.stderr)
+        return 2
     start = time.perf_counter()
     result = run_lemniscate(args.out, period=args.period * MM, speed=args.speed * MM,
                             robot=load_robot(args.robot), figures=not args.no_figures)

@@ -80,5 +80,5 @@ def test_cli(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "stops inside the path" in out
     assert (tmp_path / "nurbs.txt").exists() and (tmp_path / "metrics.md").exists()
-    with pytest.raises(SystemExit):
-        main(["experiment", "lemniscate", "--out", str(tmp_path), "--period", "40"])
+    assert main(["experiment", "lemniscate", "--out", str(tmp_path), "--period", "40"]) == 2
+    assert "--period must be 1 to 16 ms" in capsys.readouterr().err
