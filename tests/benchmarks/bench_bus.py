@@ -9,6 +9,8 @@ Prints one JSON object:
   model), i.e. the most a python-can virtual bus gives this frame pattern on this machine;
 - ``realtime_4ms`` / ``realtime_2ms``: share of cycles starting within 1 ms of their deadline
   (target >= 99.9 % at 4 ms), p50/p99/max start jitter, late cycles, overruns, stale TPDOs;
+- ``realtime_clock_only_4ms``: the peer of the realtime runs, measured in the same run: the same
+  deadline clock with no bus and no threads, i.e. the timing this machine allows at all;
 - ``bus_load``: predicted nominal/worst-case load per period, and the measured per-cycle load.
 
 Usage: ``python tests/benchmarks/bench_bus.py [--realtime-seconds 60] [--lockstep-cycles 6000]``
@@ -29,6 +31,7 @@ import numpy as np
 
 from controller.bus import CanopenMaster, emulate_drives, predict_load
 from controller.bus.busload import BusLoadWarning
+from controller.bus.clock import RealtimeClock
 from controller.bus.config import RPDO_BYTES, TPDO_BYTES
 from controller.robot import load_robot
 
@@ -141,6 +144,18 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
                 }
 
 
+def bench_clock_only(period: float, seconds: float) -> dict:
+    """The machine's own ceiling for realtime timing: the same clock, no bus, no threads."""
+    clock = RealtimeClock(period)
+    for _ in range(int(seconds / period)):
+        clock.wait()
+        clock.advance()
+    p50, p99, worst, on_time = clock.jitter_stats(fresh=True)
+    return {"period_ms": period * 1e3, "seconds": seconds, "on_time_share_within_1ms": round(on_time, 5),
+            "jitter_p50_ms": round(p50 * 1e3, 4), "jitter_p99_ms": round(p99 * 1e3, 4),
+            "jitter_max_ms": round(worst * 1e3, 3), "overruns": clock.overruns}
+
+
 def bus_load_table() -> dict:
     table = {}
     for ms in (1, 2, 3, 4, 8, 16):
@@ -163,6 +178,7 @@ def main() -> None:
         result["lockstep_cycles_per_s"] / result["ceiling_bare_python_can_cycles_per_s"], 3)
     result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)
     result["realtime_2ms"] = bench_realtime(robot, 0.002, args.realtime_seconds)
+    result["realtime_clock_only_4ms"] = bench_clock_only(0.004, args.realtime_seconds)
     result["bus_load"] = bus_load_table()
     result["load_average_at_end"] = os.getloadavg()[0]
     print(json.dumps(result))
