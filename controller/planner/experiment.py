@@ -194,7 +194,7 @@ def deviation(p: np.ndarray) -> np.ndarray:
     return best
 
 
-def count_stops(traj: Trajectory, speed_eps: float = 1e-3, joint_eps: float = 1e-3) -> int:
+def count_stops(traj: Trajectory, speed_eps: float = 1e-3, joint_eps: float = 1e-2) -> int:
     """Interior stops: runs of samples with TCP speed < speed_eps [m/s] and every joint slower
     than joint_eps [rad/s], not touching the first or last sample."""
     still = (traj.tcp_speed < speed_eps) & (np.max(np.abs(traj.qd), axis=1) < joint_eps)
@@ -302,7 +302,8 @@ def metrics_markdown(table: dict, period: float, speed: float) -> str:
         lines.append(f"| {title} | " + " | ".join(fmt.format(table[n][key]) for n in names) + " |")
     lines += ["", "Feed fluctuation: (max - min) of the TCP speed between the first and the last "
               "sample at 99.9 % of its top speed, in % of the programmed speed. Stops: runs of "
-              "samples inside the path with TCP speed < 1 mm/s and every joint < 0.06 deg/s. "
+              "samples inside the path with TCP speed < 1 mm/s and every joint < 0.6 deg/s "
+              "(central differences). "
               "Curvature: circle through samples about 3 mm apart along the path."]
     for title, key in (("max joint velocity [deg/s]", "joint_velocity_max_deg_s"),
                        ("max joint acceleration [deg/s²]", "joint_acceleration_max_deg_s2"),
