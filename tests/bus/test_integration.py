@@ -181,3 +181,23 @@ def test_holding_after_enable_keeps_every_axis_where_it_stands(cell):
         fb = master.cycle(None)
     assert fb.enabled
     np.testing.assert_allclose(fb.position, q0, atol=1e-6)
+
+
+def test_canopen_basenode402_walks_our_drive(robot, channel):
+    """canopen's own CiA 402 master (BaseNode402, over SDO) enables and disables node 2."""
+    with emulate_drives(robot, channel=channel):
+        network = canopen.Network()
+        network.NOTIFIER_CYCLE = 0.05
+        network.connect(interface="virtual", channel=channel)
+        try:
+            node = canopen.BaseNode402(2, str(EDS_PATH))
+            network.add_node(node)
+            node.setup_402_state_machine(read_pdos=False)
+            node.op_mode = "CYCLIC SYNCHRONOUS POSITION"
+            assert node.op_mode == "CYCLIC SYNCHRONOUS POSITION"
+            node.state = "OPERATION ENABLED"
+            assert node.state == "OPERATION ENABLED"
+            node.state = "SWITCH ON DISABLED"
+            assert node.state == "SWITCH ON DISABLED"
+        finally:
+            network.disconnect()
