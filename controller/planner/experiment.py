@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from controller.motion.baselines import plan_quintic
-from controller.motion.rotations import matrix_to_quaternion, pose_to_matrix
+from controller.motion.rotations import matrix_to_quaternion, pose_to_matrix, quaternion_to_matrix
 from controller.planner.follow import track
 from controller.planner.geometry import Line, Orientation
 from controller.planner.planner import Planner
@@ -124,7 +124,6 @@ def plan_quintic_baseline(planner: Planner, speed: float, q_start: np.ndarray) -
         prof = prof.stretch(steps * dt)
         s = np.clip(prof.sample(np.arange(steps + 1) * dt)[0], 0.0, L)
         T = np.zeros((s.shape[0], 4, 4))
-        from controller.motion.rotations import quaternion_to_matrix
         T[:, :3, :3] = quaternion_to_matrix(line.quaternion(s))
         T[:, :3, 3] = line.position(s)
         T[:, 3, 3] = 1.0
@@ -141,8 +140,9 @@ def plan_quintic_baseline(planner: Planner, speed: float, q_start: np.ndarray) -
     q = np.concatenate(qs)
     qd, qdd, jerk = derivatives(q, dt)
     t = np.arange(q.shape[0]) * dt
-    return Trajectory(t=t, q=q, qd=qd, qdd=qdd, jerk=jerk, tcp=robot.fk(q), move=np.concatenate(moves),
-                      sources=tuple(sources), labels=tuple(labels), period=dt)
+    return Trajectory(t=t, q=q, qd=qd, qdd=qdd, jerk=jerk, tcp=robot.fk(q),
+                      move=np.concatenate(moves), sources=tuple(sources), labels=tuple(labels),
+                      period=dt)
 
 
 # --- metrics -----------------------------------------------------------------------------------

@@ -153,25 +153,6 @@ def first_problem(q: np.ndarray, reachable: np.ndarray, step: np.ndarray, lower:
     return Problem(index=k, reason=reason, joint=joint, value=value)
 
 
-def fit_turns(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, q_near: np.ndarray,
-              turn_joints=(3, 5)) -> np.ndarray | None:
-    """Shift the turn joints of a whole track (N, 6) by whole turns to fit the limits, nearest q_near.
-
-    Returns the shifted track, or the unshifted one if no shift fits (the caller reports it).
-    """
-    out = q.copy()
-    for j in turn_joints:
-        lo, hi = q[:, j].min(), q[:, j].max()
-        k_min = np.ceil((lower[j] - lo) / TWO_PI - 1e-12)
-        k_max = np.floor((upper[j] - hi) / TWO_PI + 1e-12)
-        if k_min > k_max:
-            continue
-        ks = np.arange(k_min, k_max + 1)
-        best = ks[np.argmin(np.abs(q[0, j] + ks * TWO_PI - q_near[j]))]
-        out[:, j] += best * TWO_PI
-    return out
-
-
 def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
               tool: np.ndarray | None = None, q_ref: np.ndarray | None = None):
     """One continuous track from ``start_branch`` (the fast form of :func:`track` for sampling).
