@@ -16,6 +16,8 @@ orientations are cross-faded with a C2 weight.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
 from controller.errors import PlanningError
@@ -116,20 +118,20 @@ class Orientation:
 # --- segments -------------------------------------------------------------------------------
 
 
-class Segment:
+class Segment(ABC):
     """A curve by arc length s in [0, length] [m]; subclasses give positions and derivatives."""
 
     length: float
     orientation: Orientation
     kind: str = "segment"
 
+    @abstractmethod
     def position(self, s: np.ndarray) -> np.ndarray:
         """p(s) (M, 3) [m]."""
-        raise NotImplementedError  # abstract: every concrete segment below defines it
 
+    @abstractmethod
     def derivatives(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """p'(s) (unit tangent) and p''(s) (curvature vector) (M, 3) each."""
-        raise NotImplementedError  # abstract: every concrete segment below defines it
 
     def quaternion(self, s: np.ndarray) -> np.ndarray:
         return self.orientation.quaternion(s)
