@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "controller.robot.commands",
     "controller.language.commands",
     "controller.planner.commands",
+    "controller.bus.commands",
 )
 
 
