@@ -12,7 +12,7 @@ import argparse
 import shlex
 import sys
 
-from pendant.processes import PendantStartError, attach, in_process, parse_address, start_cabinet
+from pendant.processes import Cabinet, PendantStartError, attach, in_process, parse_address, start_cabinet
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,12 +33,16 @@ def _serve_web(args: argparse.Namespace) -> int:
     from textual_serve.server import Server
 
     cabinet = None
-    target = args.connect
-    if target is None:
-        cabinet, probe = start_cabinet(args.robot, args.programs)
-        probe.session.close() if hasattr(probe.session, "close") else None
-        target = f"{cabinet.host}:{cabinet.port}"
-    command = [sys.executable, "-m", "pendant", "--connect", target]
+    if args.in_process:  # each browser gets a pendant with a controller of its own
+        command = [sys.executable, "-m", "pendant", "--in-process", "--programs", args.programs, "--robot", args.robot]
+        target = "in each pendant's process"
+    else:  # one cabinet, every browser's pendant attaches to it (the first takes control)
+        target = args.connect
+        if target is None:
+            cabinet = Cabinet(robot=args.robot, programs=args.programs)
+            cabinet.wait_ready()
+            target = f"{cabinet.host}:{cabinet.port}"
+        command = [sys.executable, "-m", "pendant", "--connect", target]
     if args.program:
         command += ["--open", args.program]
     try:

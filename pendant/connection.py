@@ -274,6 +274,9 @@ class Connection:
         snap = Snapshot.from_event(data)
         self.history.add(snap)
         with self._state_lock:
+            previous = self._latest
+            if previous.connected and previous.time - 1.0 < snap.time < previous.time:
+                return  # an older event queued behind a get_state reply: keep the newer one
             self._latest = snap
             if self._state_pending:
                 return

@@ -95,7 +95,9 @@ class ProgramScreen(PendantScreen):
 
     def on_mount(self) -> None:
         table = self.query_one("#point-table", DataTable)
-        table.add_columns("point", "kind", "values")
+        table.add_column("point", width=6)
+        table.add_column("kind", width=5)
+        table.add_column("values")
         self.watch(self.app, "programs", self._show_programs)
         self._update_title()
         self._show_errors([])

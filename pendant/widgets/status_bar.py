@@ -34,11 +34,11 @@ def status_text(snap: Snapshot, screen_title: str, in_control: bool) -> Text:
     t.append(" ")
     t.append(f" {snap.state.upper()} ", style=STATE_STYLES.get(snap.state, "bold"))
     t.append(f" {snap.override:.0f}%", style="bold")
-    prog = snap.program or "-"
-    line = f":{snap.line}" if snap.line is not None else ""
-    t.append(f" {prog}{line}", style="bold")
-    if snap.program_state not in ("none", ""):
-        t.append(f" {snap.program_state}")
+    if snap.program:
+        line = f":{snap.line}" if snap.line is not None else ""
+        t.append(f" {snap.program}{line}", style="bold")
+        if snap.program_state not in ("none", ""):
+            t.append(f" {snap.program_state}")
     active = len(snap.active_alarms)
     t.append(" ")
     t.append(f" ALM {active} ", style="bold white on red" if active else "grey62")

@@ -87,6 +87,20 @@ class PacedLockstep:
         self._thread.join(timeout=10)
 
 
+class ManualLockstep:
+    """A lockstep controller advanced by the test (same state every run), taking turns with
+    the app's commands like :class:`PacedLockstep`."""
+
+    def __init__(self, controller) -> None:
+        self.controller = controller
+        self.lock = threading.Lock()
+        self.waiting = 0
+
+    def advance(self, seconds: float) -> None:
+        with self.lock:
+            self.controller.advance(seconds)
+
+
 class TakingTurns:
     """A controller session whose commands take turns with the pacer's cycles (a lockstep
     controller is single-threaded: a command such as servo_on runs bus cycles itself)."""

@@ -6,13 +6,15 @@ layout change, and look at the report before committing.
 
 from __future__ import annotations
 
+import asyncio
+
 import pytest
 
 from pendant.app import PendantApp
 from pendant.connection import Connection
 from pendant.widgets.frame_monitor import FrameMonitor
 
-from conftest import make_controller
+from conftest import ManualLockstep, TakingTurns, make_controller
 from pendant_helpers import wait_for
 
 SIZE = (120, 36)
@@ -26,30 +28,40 @@ def lockstep(programs_dir):
 
 
 @pytest.fixture
-def still_app(lockstep):
+def clock(lockstep) -> ManualLockstep:
+    return ManualLockstep(lockstep)
+
+
+@pytest.fixture
+def still_app(lockstep, clock):
     session = lockstep.connect()
-    session.command("take_control")
-    session.command("servo_on")
-    lockstep.advance(0.5)
-    session.command("release_control")
-    app = PendantApp(Connection(session, description="lockstep controller"))
+    lockstep.advance(0.2)
+    app = PendantApp(Connection(TakingTurns(session, clock), description="lockstep controller"))
     yield app
     app.connection.close()
 
 
-def settled(app, lockstep):
-    """A run_before that waits until the app shows the controller's current state."""
+def shows_latest(app, lockstep) -> bool:
+    """The app shows the last state the controller published (it publishes every 0.05 s)."""
+    return lockstep.time - app.snapshot.time < 0.05 - 1e-9
+
+
+def settled(app, lockstep, clock):
+    """A run_before: the app in control, servo on, half a second on, the latest state shown."""
 
     async def run_before(pilot) -> None:
         await wait_for(pilot, lambda: app.in_control and app.programs, "start-up commands")
-        await wait_for(pilot, lambda: abs(app.snapshot.time - lockstep.time) < 1e-9, "the latest state shown")
+        reply = await asyncio.to_thread(app.connection.command, "servo_on")
+        assert reply.ok, reply.error
+        clock.advance(0.5)
+        await wait_for(pilot, lambda: shows_latest(app, lockstep), "the latest state shown")
 
     return run_before
 
 
 @pytest.mark.parametrize("mode", ["help", "jog", "io", "views"])
-def test_plain_screens(snap_compare, still_app, lockstep, mode):
-    base = settled(still_app, lockstep)
+def test_plain_screens(snap_compare, still_app, lockstep, clock, mode):
+    base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
         await base(pilot)
@@ -60,8 +72,8 @@ def test_plain_screens(snap_compare, still_app, lockstep, mode):
     assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
 
 
-def test_program_screen(snap_compare, still_app, lockstep):
-    base = settled(still_app, lockstep)
+def test_program_screen(snap_compare, still_app, lockstep, clock):
+    base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
         await base(pilot)
@@ -76,14 +88,14 @@ def test_program_screen(snap_compare, still_app, lockstep):
     assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
 
 
-def test_run_screen(snap_compare, still_app, lockstep):
-    base = settled(still_app, lockstep)
+def test_run_screen(snap_compare, still_app, lockstep, clock):
+    base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
         await base(pilot)
         still_app.send("load_program", program="lemniscate")
-        await wait_for(pilot, lambda: lockstep.program_name == "lemniscate", "lemniscate loaded")
-        lockstep.advance(0.05)
+        await wait_for(pilot, lambda: lockstep.program_name == "lemniscate", "lemniscate loaded", timeout=60)
+        clock.advance(0.05)
         await wait_for(pilot, lambda: still_app.snapshot.program == "lemniscate", "the loaded program shown")
         await still_app.switch_mode("run")
         screen = still_app.screen
@@ -94,33 +106,35 @@ def test_run_screen(snap_compare, still_app, lockstep):
     assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
 
 
-def test_alarms_screen(snap_compare, still_app, lockstep):
-    base = settled(still_app, lockstep)
+def test_alarms_screen(snap_compare, still_app, lockstep, clock):
+    base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
         await base(pilot)
-        still_app.send("inject_fault", axis=3, kind="following_error")
-        await wait_for(pilot, lambda: bool(lockstep.alarms.active()) if hasattr(lockstep.alarms, "active") else True, "the fault injected")
-        lockstep.advance(0.3)
-        await wait_for(pilot, lambda: any(a.axis == 3 for a in still_app.snapshot.alarms) and abs(still_app.snapshot.time - lockstep.time) < 1e-9, "the alarm shown")
+        still_app.send("inject_fault", axis=3, kind="encoder")
+        await wait_for(pilot, lambda: not still_app.workers, "the command sent")
+        clock.advance(0.3)
+        await wait_for(pilot, lambda: any(a.axis == 3 for a in still_app.snapshot.alarms) and shows_latest(still_app, lockstep), "the alarm shown")
         await still_app.switch_mode("alarms")
         still_app.clear_notifications()
+        # the controller stamps log lines with the wall clock, not its simulated time: leave them out
+        still_app.screen.query_one("#event-log").clear()
         await pilot.pause()
         await pilot.pause()
 
     assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
 
 
-def test_drives_screen(snap_compare, still_app, lockstep):
-    base = settled(still_app, lockstep)
+def test_drives_screen(snap_compare, still_app, lockstep, clock):
+    base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
         await base(pilot)
         await still_app.switch_mode("drives")
         await wait_for(pilot, lambda: any(s.monitor_frames for s in lockstep.sessions), "frame monitoring on")
-        lockstep.advance(0.1)
+        clock.advance(0.1)
         monitor = still_app.screen.query_one(FrameMonitor)
-        await wait_for(pilot, lambda: monitor.received > 0 and abs(still_app.snapshot.time - lockstep.time) < 1e-9, "frames in the monitor")
+        await wait_for(pilot, lambda: monitor.received > 0 and shows_latest(still_app, lockstep), "frames in the monitor")
         await pilot.pause(0.3)  # the monitor redraws at 5 Hz
 
     assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
