@@ -201,3 +201,17 @@ def test_canopen_basenode402_walks_our_drive(robot, channel):
             assert node.state == "SWITCH ON DISABLED"
         finally:
             network.disconnect()
+
+
+def test_a_target_step_saturates_the_torque_and_sets_internal_limit(cell, robot):
+    drives, master = cell
+    q = master.feedback.position.copy()
+    q[5] += 0.02                                   # J6 jumps 1.1 deg in one period
+    fb = master.cycle(q)
+    peak = robot.joints[5].drive.peak_torque
+    assert 0.5 * peak < fb.torque[5] <= peak * 1.001   # the period's mean, clipped at the peak
+    assert fb.statusword[5] & (1 << 11)            # internal limit active
+    for _ in range(100):
+        fb = master.cycle(q)
+    assert fb.enabled and abs(fb.following_error[5]) < 1e-4
+    assert not fb.statusword[5] & (1 << 11)
