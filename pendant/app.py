@@ -7,6 +7,7 @@ resets, Ctrl+P opens the command palette with the common actions.
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -83,6 +84,7 @@ class PendantApp(App):
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
+        self._last_drop, self._last_drop_time = "", 0.0
         for mode in self.SCREEN_CLASSES:
             self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
 
@@ -195,7 +197,12 @@ class PendantApp(App):
     def on_switch_dropped(self, message: SwitchDropped) -> None:
         if message.what == "enabling":
             self.enabling_held = False
-        self.notify(f"{message.what}: {message.error}", title="released", severity="warning", timeout=6)
+        text = f"{message.what}: {message.error}"
+        now = time.monotonic()
+        if self._last_drop == text and now - self._last_drop_time < 3.0:
+            return  # a repeating key gets the same refusal each time: say it once
+        self._last_drop, self._last_drop_time = text, now
+        self.notify(text, title="released", severity="warning", timeout=6)
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
         self.snapshot = Snapshot(connected=False)
