@@ -246,7 +246,8 @@ class EmulatedDrive(canopen.LocalNode):
         self.state = new
 
     def fault(self, code: int, now: float) -> None:
-        """Fault reaction: EMCY, error code and register, brake; FAULT at the next SYNC."""
+        """Fault reaction: EMCY, error code and register, brake closed; the state reads FAULT
+        once this SYNC's step is done."""
         if self.state in (sm.FAULT, sm.FAULT_REACTION_ACTIVE):
             return
         self.error_code = code
