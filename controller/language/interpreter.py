@@ -365,11 +365,18 @@ class Interpreter:
         else:
             frame2tcp = cart_to_matrix(pdef.cart)
         world2tcp = frame2tcp if self.world2frame is None else self.world2frame @ frame2tcp
-        if len(self._reach.solutions(world2tcp, self.tool)) == 0:
+        name = f"OFFS({pdef.text}, ...)" if isinstance(t, n.Offset) else pdef.text
+        solutions = self._reach.solutions_by_conf(world2tcp, self.tool)
+        if not solutions:
             xyz = ", ".join(f"{v * 1e3:.1f}" for v in world2tcp[:3, 3])
-            name = f"OFFS({pdef.text}, ...)" if isinstance(t, n.Offset) else pdef.text
             raise self._error(f"point {name} is out of reach: no joint solution within the "
                               f"limits for x, y, z = {xyz} mm", t)
+        if q is None and pdef.conf is not None:
+            if pdef.conf not in solutions and "" not in solutions:
+                raise self._error(f"point {name} cannot be reached in CONF={pdef.conf}; it can "
+                                  f"in CONF={', '.join(sorted(solutions))}", t)
+            # The configuration asked for, as the hint the planner starts its IK from.
+            q = solutions.get(pdef.conf, solutions.get(""))
         return CartesianTarget(pose=world2tcp, name=pdef.text, q_hint=q, config=pdef.conf)
 
     # --- values --------------------------------------------------------------------------------

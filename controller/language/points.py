@@ -69,6 +69,26 @@ class Reach:
         except KinematicsError:
             return None
 
+    def solutions_by_conf(self, world2tcp: np.ndarray,
+                          tool: np.ndarray | None) -> dict[str, np.ndarray]:
+        """For one pose: per reachable CONF code, its solution (6,) [rad] nearest the robot's
+        home. Empty when out of reach; an arm without closed form gives ``{"": q}``."""
+        try:
+            cands = self.robot.ik_candidates(world2tcp, tool)
+        except KinematicsError:
+            q = self.solutions(world2tcp, tool)
+            return {"": q[0]} if len(q) else {}
+        out: dict[str, np.ndarray] = {}
+        best: dict[str, float] = {}
+        home = self.robot.home
+        for m in np.flatnonzero(cands.valid[0]):
+            code = branch_code(int(cands.branch[m]))
+            q = cands.q[0, m]
+            d = float(np.sum((q - home) ** 2))
+            if code not in best or d < best[code]:
+                out[code], best[code] = q, d
+        return out
+
     def configurations_of_joints(self, q: np.ndarray) -> list[str | None]:
         """CONF codes of joints ``q`` (N, 6) [rad] (None each for an arm without closed form)."""
         if len(q) == 0:

@@ -188,3 +188,11 @@ def test_computed_speeds_are_checked_when_they_are_computed(robot):
     assert info.value.message == ("V=-50mm/s is out of range: it must be above 0mm/s and at most "
                                   "2000mm/s")
     assert (info.value.line, info.value.column) == (3, 12)
+
+
+def test_conf_becomes_the_ik_hint_of_a_cartesian_point(robot):
+    _, actions = run("  MOVJ B VJ=50%\n  MOVL A V=100mm/s\n", robot)
+    hinted, plain = (a.request.target for a in actions)
+    assert robot.branch_of(hinted.q_hint) == 0            # B is CONF=FUN: front up noflip
+    np.testing.assert_allclose(robot.fk(hinted.q_hint), hinted.pose, atol=1e-9)
+    assert plain.q_hint is None                           # A names no configuration
