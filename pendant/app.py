@@ -85,6 +85,7 @@ class PendantApp(App):
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
         self._last_drop, self._last_drop_time = "", 0.0
+        self._last_refusal, self._last_refusal_time = "", 0.0
         for mode in self.SCREEN_CLASSES:
             self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
 
@@ -159,8 +160,15 @@ class PendantApp(App):
             if on_ok is not None:
                 self.call_from_thread(on_ok, result.data)
         elif not quiet:
-            self.call_from_thread(self.notify, f"{name}: {result.error}", title="refused", severity="error", timeout=6)
+            self.call_from_thread(self._refused, f"{name}: {result.error}")
         return result
+
+    def _refused(self, text: str) -> None:
+        now = time.monotonic()
+        if self._last_refusal == text and now - self._last_refusal_time < 3.0:
+            return  # a repeating key gets the same refusal each time: say it once
+        self._last_refusal, self._last_refusal_time = text, now
+        self.notify(text, title="refused", severity="error", timeout=6)
 
     def in_thread(self, fn: Callable[[], Any]) -> None:
         """Run a blocking call on a worker thread."""

@@ -119,9 +119,12 @@ def virtual_controller_class() -> type:
     return VirtualController
 
 
-def in_process(robot: str = "sr4c", programs: str = "programs", clock: str = "realtime") -> Connection:
-    """A controller in this process (debugging and tests: the UI then shares the GIL with it)."""
+def in_process(robot: str = "sr4c", programs: str = "programs") -> Connection:
+    """A controller in this process, lockstep paced to the wall clock (see pendant.embedded)."""
+    from pendant.embedded import PacedLockstep, TakingTurns
+
     VirtualController = virtual_controller_class()
-    controller = VirtualController(robot=robot, programs_dir=programs, clock=clock, channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}")
-    session = controller.connect()
-    return Connection(session, description="in-process controller", closers=(controller.shutdown,))
+    controller = VirtualController(robot=robot, programs_dir=programs, clock="lockstep", channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}")
+    pacer = PacedLockstep(controller)
+    session = TakingTurns(controller.connect(), pacer)
+    return Connection(session, description="in-process controller (paced lockstep)", closers=(pacer.stop, controller.shutdown))

@@ -14,7 +14,9 @@ from pendant.app import PendantApp
 from pendant.connection import Connection
 from pendant.widgets.frame_monitor import FrameMonitor
 
-from conftest import ManualLockstep, TakingTurns, make_controller
+from conftest import make_controller
+
+from pendant.embedded import ManualLockstep, TakingTurns
 from pendant_helpers import wait_for
 
 SIZE = (120, 36)
