@@ -118,6 +118,7 @@ class ContinuousJog:
         self.q = np.array(q, dtype=float)
         self.last_refresh = now
         self.stopping = False
+        self._rested = False
         self.message: str | None = None
         self.alarm_code: int | None = None
         lim = robot.limits
@@ -145,7 +146,7 @@ class ContinuousJog:
 
     @property
     def finished(self) -> bool:
-        return self.stopping and self.ramp.x == 0.0 and self.ramp.xd == 0.0
+        return self._rested
 
     @property
     def fraction(self) -> float:
@@ -156,11 +157,13 @@ class ContinuousJog:
 
     def step(self, now: float, dt: float) -> np.ndarray:
         """One period: the next joint setpoint (6,) [rad]."""
-        if not self.stopping and now + self.ramp.stop_time() + 2 * dt >= self.last_refresh + JOG_DEADLINE:
-            self.stopping = True   # refreshes stopped: be at rest by the deadline
-        target = 0.0 if self.stopping else self.spec.speed * self._guard_factor()
+        # refreshes late: slow down so as to be at rest by the deadline (a refresh re-arms it)
+        expiring = now + self.ramp.stop_time() + 2 * dt >= self.last_refresh + JOG_DEADLINE
+        target = 0.0 if (self.stopping or expiring) else self.spec.speed * self._guard_factor()
         before = self.ramp.x
         s = self.ramp.step(target, dt)
+        if s == 0.0 and self.ramp.xd == 0.0 and (self.stopping or expiring):
+            self._rested = True
         ds = 0.5 * (before + s) * dt   # integral of the fraction over this period
         if ds == 0.0:
             return self.q.copy()

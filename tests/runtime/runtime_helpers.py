@@ -1,0 +1,79 @@
+"""Helpers of the runtime tests: an operator at the pendant, path distances."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from controller.runtime.controller import VirtualController
+from controller.runtime.states import State
+
+
+class Operator:
+    """A person at the pendant: a session with control, who keeps the enabling switch held."""
+
+    def __init__(self, cabinet: VirtualController):
+        self.c = cabinet
+        self.s = cabinet.connect()
+        self.hold_enabling = False
+        self.ok("take_control")
+
+    def cmd(self, name, **args):
+        return self.s.command(name, **args)
+
+    def ok(self, name, **args):
+        reply = self.s.command(name, **args)
+        assert reply.ok, f"{name} {args}: {reply.error}"
+        return reply.data
+
+    def enable(self):
+        self.hold_enabling = True
+        self.ok("enabling", state="enabled")
+        self.last_refresh = self.c.time
+
+    def release(self):
+        self.hold_enabling = False
+        self.ok("enabling", state="released")
+
+    def ready(self, mode="T2", enabling=True):
+        self.ok("servo_on")
+        self.ok("set_mode", mode=mode)
+        if enabling:
+            self.enable()
+
+    def advance(self, seconds):
+        self.until(lambda: False, seconds)
+
+    def until(self, predicate, timeout):
+        """Run the cabinet (refreshing the enabling switch every 0.1 s) until ``predicate``."""
+        c = self.c
+        end = c.time + timeout
+        next_refresh = c.time
+        while c.time < end - 1e-9:
+            if predicate():
+                return True
+            if c.time >= next_refresh - 1e-9:
+                if self.hold_enabling:
+                    self.s.command("enabling", state="enabled")
+                    self.last_refresh = c.time
+                next_refresh = c.time + 0.1
+            c.run_until(lambda: c.time >= min(next_refresh, end) - 1e-9 or predicate(), timeout=0.1)
+        return bool(predicate())
+
+    def state(self) -> State:
+        return self.c.machine.state
+
+    def wait_state(self, state: State, timeout=30.0):
+        assert self.until(lambda: self.c.machine.state == state, timeout), \
+            f"state {self.c.machine.state}, expected {state}"
+
+
+def tcp_path_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """Distance of each point (M, k) to the polyline ``path`` (N, k)."""
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    denom = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30)
+    out = np.empty(len(points))
+    for i, p in enumerate(points):
+        h = np.clip(np.einsum("ij,ij->i", p - a, ab) / denom, 0.0, 1.0)
+        out[i] = np.min(np.linalg.norm(a + h[:, None] * ab - p, axis=1))
+    return out
