@@ -7,7 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from controller.errors import ProgramError
-from controller.language import Interpreter, ProgramLibrary, check_text
+from controller.language import Interpreter, IOState, ProgramLibrary, check_text
 from controller.language.interpreter import dry_run
 from controller.language.lexer import split_lines
 from controller.robot import load_robot
@@ -136,3 +136,96 @@ def test_deep_nesting_is_an_error_not_a_crash():
     messages = {e.message.split(":")[0] for e in errors}
     assert "expression nested deeper than 64 levels" in messages
     assert "blocks nested deeper than 32" in messages
+
+
+# --- valid programs: the interpreter runs them and fails only with ProgramError ----------------
+
+VALID_POINTS = ("  HOME = JOINT(0, 0, 0, 0, 30, 0)\n  A = CART(380, -220, 300, 180, 0, 0)\n"
+                "  B = CART(380, 220, 300, 180, 0, 90) CONF=FUN\n  G = TOOL(0, 0, 50, 0, 0, 0)\n")
+NUMBER = st.integers(-20, 20).map(str) | st.sampled_from(["0.5", "2.25", "1e3"])
+
+
+def expressions(names: list[str]):
+    leaf = NUMBER | (st.sampled_from(names) if names else NUMBER)
+    return st.recursive(
+        leaf,
+        lambda inner: st.tuples(inner, st.sampled_from(["+", "-", "*", "/", "MOD"]), inner)
+        .map(lambda t: f"({t[0]} {t[1]} {t[2]})")
+        | inner.map(lambda e: f"ABS({e})") | inner.map(lambda e: f"-{e}"),
+        max_leaves=6)
+
+
+def conditions(names: list[str]):
+    expr = expressions(names)
+    comparison = st.tuples(expr, st.sampled_from(["<", ">", "=", "<>", "<=", ">="]), expr) \
+        .map(" ".join)
+    return comparison | st.integers(1, 16).map(lambda i: f"DI[{i}]") | st.sampled_from(
+        ["ON", "OFF", "TIMEDOUT"])
+
+
+@st.composite
+def valid_programs(draw):
+    names = ["x", "y"]
+    lines = ["PROGRAM v", "  VAR x = 1", "  VAR y = 0"]
+
+    def body(depth: int, indent: str) -> None:
+        for _ in range(draw(st.integers(1, 4))):
+            kind = draw(st.sampled_from(["move", "set", "wait", "assign", "if", "while", "for",
+                                         "loop", "speed", "tool"] if depth < 3 else
+                                        ["move", "set", "wait", "assign"]))
+            e, c = expressions(names), conditions(names)
+            if kind == "move":
+                lines.append(indent + draw(st.sampled_from([
+                    "MOVJ HOME VJ=50%", "MOVL A V=200mm/s Z=5mm", "MOVJ B VJ=(10 + 5)% FINE",
+                    "MOVL OFFS(A, 0, 0, 20) V=100mm/s", "MOVC A B V=100mm/s"])))
+            elif kind == "set":
+                lines.append(indent + f"SET DO[{draw(st.integers(1, 16))}]={draw(c)}")
+            elif kind == "wait":
+                lines.append(indent + draw(st.sampled_from(
+                    ["WAIT 0.1s", "WAIT 5ms", "WAIT DI[1]=ON TIMEOUT=1s", "WAIT DI[2] OR DI[3]"])))
+            elif kind == "assign":
+                lines.append(indent + f"{draw(st.sampled_from(names))} = {draw(e)}")
+            elif kind == "speed":
+                lines.append(indent + f"SPEED {draw(st.integers(1, 100))}%")
+            elif kind == "tool":
+                lines.append(indent + draw(st.sampled_from(["TOOL G", "TOOL TOOL0"])))
+            elif kind == "if":
+                lines.append(indent + f"IF {draw(c)} THEN")
+                body(depth + 1, indent + "  ")
+                if draw(st.booleans()):
+                    lines.append(indent + "ELSE")
+                    body(depth + 1, indent + "  ")
+                lines.append(indent + "ENDIF")
+            elif kind == "while":
+                lines.append(indent + f"WHILE {draw(c)}")
+                body(depth + 1, indent + "  ")
+                lines.append(indent + "ENDWHILE")
+            elif kind == "for":
+                lines.append(indent + f"FOR i = {draw(e)} TO {draw(e)}")
+                body(depth + 1, indent + "  ")
+                lines.append(indent + "ENDFOR")
+            else:
+                lines.append(indent + f"LOOP {draw(st.integers(0, 3))}")
+                body(depth + 1, indent + "  ")
+                lines.append(indent + "ENDLOOP")
+
+    body(0, "  ")
+    return "\n".join(lines + ["END", "POINTS"]) + "\n" + VALID_POINTS
+
+
+@FAST
+@given(valid_programs(), st.lists(st.booleans(), min_size=16, max_size=16))
+def test_generated_programs_run_or_stop_with_a_program_error(text, inputs):
+    program, errors = check_text(text, "v.prg", ROBOT, LIBRARY)
+    assert_errors_point_into(text, errors, "v.prg")
+    if errors:
+        return
+    interp = Interpreter(program, ROBOT, LIBRARY, step_limit=500)
+    lines = split_lines(text)
+    try:
+        count = 0
+        while interp.next(IOState(inputs=tuple(inputs))) is not None and count < 200:
+            count += 1
+            assert 1 <= interp.line <= len(lines) and len(interp.stack) == 1
+    except ProgramError as exc:
+        assert 1 <= exc.line <= len(lines) and exc.source_line == lines[exc.line - 1]
