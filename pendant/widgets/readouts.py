@@ -28,16 +28,20 @@ class JointReadout(Static):
     """J1..J6: position (deg), where it is between its limits, velocity (deg/s)."""
 
     def show(self, snap: Snapshot, robot: RobotInfo | None, highlight: int | None = None) -> None:
-        table = Table(box=None, expand=True, padding=(0, 1), show_edge=False)
+        table = Table(box=None, expand=robot is not None, padding=(0, 1), show_edge=False)
         table.add_column("axis", style="bold", width=4)
         table.add_column("deg", justify="right", width=9)
-        table.add_column("limits", justify="center", ratio=1)
+        limits = robot is not None and len(robot.joints) >= len(snap.joints)
+        if limits:
+            table.add_column("limits", justify="center", ratio=1)
         table.add_column("deg/s", justify="right", width=8)
         for i, (q, qd) in enumerate(zip(snap.joints, snap.joint_velocities)):
-            name = robot.joints[i].name if robot and i < len(robot.joints) else f"J{i + 1}"
-            bar = limit_bar(q, robot.joints[i].min, robot.joints[i].max) if robot and i < len(robot.joints) else Text("")
+            name = robot.joints[i].name if limits else f"J{i + 1}"
             style = "reverse" if highlight == i else ""
-            table.add_row(Text(name, style=style), f"{q:9.2f}", bar, f"{qd:8.1f}")
+            cells = [Text(name, style=style), f"{q:9.2f}"]
+            if limits:
+                cells.append(limit_bar(q, robot.joints[i].min, robot.joints[i].max))
+            table.add_row(*cells, f"{qd:8.1f}")
         self.update(table)
 
 
