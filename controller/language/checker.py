@@ -33,7 +33,8 @@ OPTION_DIMENSION = {"V": "speed", "VJ": "percent", "Z": "length", "ACC": "percen
 OPTION_HELP = {"V": "V=100mm/s", "VJ": "VJ=20%", "Z": "Z=5mm", "ACC": "ACC=50%"}
 MAX_ZONE_MM = 500.0
 TARGET_COUNT = {"MOVJ": (1, 1), "MOVL": (1, 1), "MOVC": (2, 2), "MOVS": (2, 10_000)}
-TARGET_HELP = {"MOVJ": "MOVJ P1", "MOVL": "MOVL P1", "MOVC": "MOVC VIA END (a via point and an end point)",
+TARGET_HELP = {"MOVJ": "MOVJ P1", "MOVL": "MOVL P1",
+               "MOVC": "MOVC VIA END (a via point and an end point)",
                "MOVS": "MOVS P1 P2 P3 (two or more points)"}
 
 
@@ -91,7 +92,8 @@ class Checker:
     def check_name(self) -> None:
         stem = Path(self.p.file).stem if self.p.file.lower().endswith(".prg") else None
         if stem and self.p.name and stem.upper() != self.p.name:
-            self.error(f"PROGRAM {self.p.text} does not match the file name {Path(self.p.file).name}: "
+            self.error(f"PROGRAM {self.p.text} does not match the file name "
+                       f"{Path(self.p.file).name}: "
                        f"CALL finds a program by its file, so name it PROGRAM {stem}",
                        self.p.line, self.p.column)
 
@@ -195,7 +197,8 @@ class Checker:
         elif key in ("VJ", "ACC") and not 0 < value <= 100:
             self.at(opt.value, f"{key}= is a percentage above 0% and at most 100%, got {value:g}%")
         elif key == "Z" and not 0 <= value <= MAX_ZONE_MM:
-            self.at(opt.value, f"Z= is a zone radius from 0mm to {MAX_ZONE_MM:g}mm, got {value:g}mm "
+            self.at(opt.value, f"Z= is a zone radius from 0mm to {MAX_ZONE_MM:g}mm, "
+                               f"got {value:g}mm "
                                "(FINE stops exactly)")
 
     def target(self, m: n.Move, target: n.Target) -> None:
@@ -259,7 +262,8 @@ class Checker:
                 elif pdef.conf is not None and CONF_RE.match(pdef.conf) and conf \
                         and conf != pdef.conf:
                     self.at(ref, f"point {ref.text}: CONF={pdef.conf} but its JOINT values are in "
-                                 f"CONF={conf} ({conf_label(conf)}): correct CONF= or teach it again")
+                                 f"CONF={conf} ({conf_label(conf)}): correct CONF= or teach it "
+                                 "again")
         for tool_name, uses in self._pending_ik.items():
             confs = self.reach.configurations_of_poses(np.array([u[2] for u in uses]),
                                                        self.transform(tool_name))

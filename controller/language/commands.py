@@ -98,5 +98,6 @@ def _run_plan(args: argparse.Namespace) -> int:
     plural = "" if len(requests) == 1 else "s"
     print(f"{path}: {len(requests)} motion{plural} planned, {trajectory.t[-1]:.3f} s, "
           f"{len(trajectory.t)} samples -> {args.out}"
-          + (f" ({skipped} I/O and WAIT actions are not part of the trajectory)" if skipped else ""))
+          + (f" ({skipped} I/O and WAIT actions are not part of the trajectory)"
+             if skipped else ""))
     return 0

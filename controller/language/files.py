@@ -46,7 +46,8 @@ def read_text(path: str | Path) -> str:
                            "it as UTF-8", str(path), line, column) from None
 
 
-def check_text(text: str, file: str, robot=None, library=None) -> tuple[n.Program, list[ProgramError]]:
+def check_text(text: str, file: str, robot=None,
+               library=None) -> tuple[n.Program, list[ProgramError]]:
     """Parse and check; return the program and every error (syntax and checker) in line order."""
     program, errors = parse_program(text, file)
     errors = errors + check_program(program, robot, library)

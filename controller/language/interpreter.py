@@ -47,11 +47,12 @@ FRAME and SPEED; what it selects ends with it.
 
 Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
 runs to the next instruction that acts (a motion, SET or WAIT); the logic between (VAR, IF,
-loops, CALL) takes no time and does not stop. Holding is not calling; resuming is calling again. ``interp.line`` and
-``interp.stack`` always say where the program is (the instruction that produced the last
-action, or the next one to run before the first call). ``Interpreter(..., start_line=n)`` starts
-at a top-level instruction (not inside a block); the VAR/TOOL/FRAME/SPEED/assignment lines above
-it are executed silently first, motions and I/O above it are skipped.
+loops, CALL) takes no time and does not stop. Holding is not calling; resuming is calling
+again. ``interp.line`` and ``interp.stack`` always say where the program is (the instruction
+that produced the last action, or the next one to run before the first call).
+``Interpreter(..., start_line=n)`` starts at a top-level instruction (not inside a block); the
+VAR/TOOL/FRAME/SPEED/assignment lines above it are executed silently first, motions and I/O
+above it are skipped.
 
 Errors at run time are ``ProgramError`` with the position of the instruction:
 - a runaway loop: more than ``step_limit`` instructions (default 100 000) without a motion or a
@@ -234,7 +235,8 @@ class Interpreter:
                 raise self._error(f"SPEED is above 0% and at most 100%, got {percent * 100:g}%", s)
             self.speed_scale = percent
         elif isinstance(s, n.SelectTool):
-            self.tool = None if s.name == "TOOL0" else cart_to_matrix(frame.program.points[s.name].cart)
+            self.tool = None if s.name == "TOOL0" else \
+                cart_to_matrix(frame.program.points[s.name].cart)
         elif isinstance(s, n.SelectFrame):
             self.world2frame = None if s.name == "WORLD" else \
                 cart_to_matrix(frame.program.points[s.name].cart)
