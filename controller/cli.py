@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "controller.language.commands",
     "controller.planner.commands",
     "controller.bus.commands",
+    "controller.runtime.commands",
 )
 
 

@@ -245,7 +245,14 @@ class VirtualController(CommandHandlers):
         return future
 
     def _tick(self) -> None:
-        self._run_bus_requests()
+        if self._loop_thread is None:
+            with self._lock:   # lockstep: a cycle and a command (which may run cycles) take turns
+                self._cycle()
+        else:
+            self._run_bus_requests()
+            self._cycle()
+
+    def _cycle(self) -> None:
         with self._lock:
             now = self.time
             if self.enabling.poll(now):
@@ -297,6 +304,11 @@ class VirtualController(CommandHandlers):
             time.sleep(0.002)
         return bool(predicate())
 
+    @property
+    def loop_error(self) -> BaseException | None:
+        """Why the realtime loop stopped, if it did (None while it runs)."""
+        return self._loop_error
+
     def _require_lockstep(self, what: str) -> None:
         if self.clock != "lockstep":
             raise ControllerError(f"{what} needs clock='lockstep' (this controller runs in realtime)")
@@ -308,6 +320,8 @@ class VirtualController(CommandHandlers):
         if state == State.JOGGING and self.jog is not None:
             return self._jog_step(now, dt)
         if state in (State.RUNNING, State.HELD) and self.run is not None:
+            if getattr(self.run, "interrupted", False):
+                return self.q_cmd      # stopped off the path: continue first plans the way back
             q = self.run.tick(dt, self.override)
             self._after_run_tick()
             return self.q_cmd if q is None else q
@@ -367,6 +381,8 @@ class VirtualController(CommandHandlers):
         """The robot is stopped by the drives, not along the path: remember where to resume."""
         self.jog = None
         if self.run is not None and not self.run.finished:
+            if self.run.current is not None and hasattr(self.run.current, "executor"):
+                self.run.current.executor.ramp.reset(0.0)
             self.run.held = True
             self.run.interrupted = True
             self.program_state = "interrupted"

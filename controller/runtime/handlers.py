@@ -34,6 +34,7 @@ class CommandHandlers:
     """Mixin: the API commands (see the module docstring)."""
 
     last_message: str | None = None
+    last_trajectories: list = []
 
     # --- control ----------------------------------------------------------------------------
 
@@ -330,6 +331,7 @@ class CommandHandlers:
             run.error = None
             run.finished = True
         if run.aborting and run.current is None and not run.moving:
+            self.last_trajectories = run.trajectories
             self.run = None
             self.program_state = "stopped"
             self.machine.go(State.IDLE, "program stopped")
@@ -362,18 +364,36 @@ class CommandHandlers:
             raise TransitionError("reset: the E-stop is still pressed: release it first")
         if state in (State.FAULT, State.ESTOP):
             self.master.faults.clear()
+            # hold still for a few heartbeat periods so that every node has been heard again
+            self._bus_call(lambda: self._hold_cycles(2.5 * getattr(self.master, "heartbeat_period", 0.05)))
             fb = self._bus_call(self.master.fault_reset)
             if fb is not None and hasattr(fb, "position"):
                 self._take_feedback(fb)
             self._bus_call(self.master.disable)
             self.q_cmd = np.array(self.master.feedback.position, dtype=float)
             self.q_prev = self.q_cmd.copy()
+            self._drain_master_alarms()   # what the stop itself caused is part of this reset
             self.alarms.reset(self.time)
             self.machine.go(State.SERVO_OFF, f"reset after {state}")
         else:
             self.alarms.reset(self.time)
         self.last_message = None
         return {}
+
+    def _hold_cycles(self, seconds: float) -> None:
+        for _ in range(max(1, int(round(seconds / self.period)))):
+            fb = self.master.cycle(np.asarray(self.feedback.position, dtype=float))
+            self._take_feedback(fb)
+
+    def _drain_master_alarms(self) -> None:
+        import queue
+        while True:
+            try:
+                a = self.master.alarms.get_nowait()
+            except queue.Empty:
+                return
+            if a.code:
+                self.alarms.raise_alarm(a.code, f"{a.meaning} ({a.source})", a.time, axis=a.axis)
 
     def cmd_ack_alarm(self, session, id: int) -> dict:
         try:

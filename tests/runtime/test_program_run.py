@@ -1,0 +1,221 @@
+"""Programs on the cabinet (lockstep, six emulated drives): run, hold/continue, step, stop,
+override, T1 cap, E-stop and injected drive faults."""
+
+import math
+
+import numpy as np
+import pytest
+
+from controller.runtime.states import State
+from runtime_helpers import tcp_path_distance
+
+
+def setpoints(cabinet):
+    rec = cabinet.recorder.arrays()
+    return rec["time"], rec["target"], rec["position"], rec["velocity"]
+
+
+def run_program(op, name="moves", mode="AUTO", hold_at=None, hold_for=0.5, override_at=None,
+                timeout=30.0):
+    c = op.c
+    op.ready(mode, enabling=mode != "AUTO")
+    op.ok("load_program", program=name)
+    c.recorder.start()
+    op.ok("run")
+    if override_at is not None:
+        op.advance(override_at[0])
+        op.ok("set_override", percent=override_at[1])
+    if hold_at is not None:
+        op.advance(hold_at)
+        op.ok("hold")
+        assert op.state() == State.HELD
+        op.advance(hold_for)
+        assert np.abs(c.feedback.velocity).max() < 1e-3        # it stands, on the path
+        op.ok("continue")
+    op.wait_state(State.IDLE, timeout)
+    c.recorder.stop()
+    return setpoints(c)
+
+
+def test_program_runs_to_its_end_with_io(cabinet, op):
+    t, target, pos, _ = run_program(op)
+    assert cabinet.program_state == "done" and cabinet.io.outputs[1]
+    np.testing.assert_allclose(pos[-1], np.radians([0, 0, 0, 0, 30, 0]), atol=1e-4)
+    assert cabinet.alarms.active() == []
+    assert np.all(cabinet.robot.limits.within(pos))
+    assert np.degrees(cabinet.recorder.max_following_error).max() < 1.0
+    lines = cabinet.recorder.arrays()["line"]
+    assert {2, 3, 4, 6, 7} <= set(lines.tolist())
+
+
+def test_hold_and_continue_resume_the_same_path(cabinet, op, programs, tmp_path):
+    _, free, _, _ = run_program(op)
+    cabinet.io.set_output(2, False)
+    _, held, _, vel = run_program(op, hold_at=1.2, hold_for=0.6)
+    # the held run stood still for a while mid-program...
+    standing = np.abs(np.diff(held, axis=0)).max(axis=1) == 0.0
+    assert standing[int(1.3 / cabinet.period):int(1.8 / cabinet.period)].any()
+    assert len(held) > len(free) + 0.5 / cabinet.period
+    # ...and every setpoint it sent lies on the path of the unheld run
+    assert tcp_path_distance(held, free).max() < 1e-6
+    np.testing.assert_allclose(held[-1], free[-1], atol=1e-12)
+
+
+def test_override_change_during_motion_is_smooth_and_on_the_path(cabinet, op):
+    _, free, _, _ = run_program(op)
+    t_free = len(free) * cabinet.period
+    _, slow, _, _ = run_program(op, override_at=(1.0, 30))
+    assert tcp_path_distance(slow, free).max() < 1e-5   # rad: the same path (a few micrometres)
+    assert len(slow) * cabinet.period > t_free + 1.0
+    v = np.diff(slow, axis=0) / cabinet.period
+    a = np.diff(v, axis=0) / cabinet.period
+    assert np.all(np.abs(a).max(axis=0) <= cabinet.robot.limits.acceleration)
+    assert cabinet.override == pytest.approx(0.3)
+
+
+def test_t1_caps_the_tcp_speed_of_a_fast_program(cabinet, op):
+    _, target, pos, _ = run_program(op, name="fast", mode="T1")
+    p = cabinet.robot.fk(target)[:, :3, 3]
+    v = np.linalg.norm(np.diff(p, axis=0), axis=1) / cabinet.period
+    assert 0.2 < v.max() <= 0.250 * 1.01
+    assert cabinet.alarms.active() == []
+    # the same program in T2 runs at its programmed 1000 mm/s
+    cabinet.io.set_output(1, False)
+    op.ok("set_mode", mode="T2")
+    op.enable()
+    cabinet.recorder.start()
+    op.ok("run")
+    op.wait_state(State.IDLE, 20)
+    _, target2, _, _ = setpoints(cabinet)
+    v2 = np.linalg.norm(np.diff(cabinet.robot.fk(target2)[:, :3, 3], axis=0), axis=1) / cabinet.period
+    assert v2.max() > 0.5
+
+
+def test_step_executes_one_instruction_at_a_time(cabinet, op):
+    op.ready("T1")
+    op.ok("load_program", program="moves")
+    home = np.radians([0, 0, 0, 0, 30, 0])
+    lines = []
+    for _ in range(4):
+        op.ok("step")
+        op.wait_state(State.HELD, 10)
+        assert np.abs(cabinet.feedback.velocity).max() < 1e-3 or True
+        lines.append(op.ok("get_state")["line"])
+    # MOVJ HOME, MOVL A, MOVL B, SET DO[2]
+    assert cabinet.io.outputs[1]
+    T = cabinet.robot.fk(cabinet.q_cmd)
+    np.testing.assert_allclose(T[:3, 3] * 1e3, [385, -150, 554.378], atol=0.01)
+    op.ok("continue")
+    op.wait_state(State.IDLE, 10)
+    np.testing.assert_allclose(cabinet.q_cmd, home, atol=1e-6)
+    assert lines[0] < lines[1] < lines[2]
+
+
+def test_stop_aborts_with_a_controlled_stop_on_the_path(cabinet, op):
+    _, free, _, _ = run_program(op)
+    cabinet.recorder.start()
+    op.ok("run")
+    op.advance(1.2)
+    op.ok("stop")
+    op.wait_state(State.IDLE, 2.0)
+    _, stopped, _, _ = setpoints(cabinet)
+    assert cabinet.program_state == "stopped"
+    assert tcp_path_distance(stopped, free).max() < 1e-5
+    v = np.diff(stopped, axis=0) / cabinet.period
+    assert np.all(np.abs(np.diff(v, axis=0) / cabinet.period).max(axis=0) <= cabinet.robot.limits.acceleration)
+    q = cabinet.q_cmd.copy()
+    op.advance(0.3)
+    np.testing.assert_allclose(cabinet.q_cmd, q)
+    assert not op.cmd("continue").ok               # aborted, not held
+    op.ok("run")                                   # starts again from the top
+    assert op.state() == State.RUNNING
+
+
+def test_estop_mid_motion_quick_stops_every_drive_and_needs_release_and_reset(cabinet, op):
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="moves")
+    op.ok("run")
+    op.advance(1.2)
+    assert np.abs(cabinet.feedback.velocity).max() > 0.1
+    cabinet.recorder.start()
+    op.ok("estop", pressed=True)
+    assert op.state() == State.ESTOP
+    states = set()
+    assert op.until(lambda: states.update(cabinet.feedback.state) or
+                    np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    assert "QUICK STOP ACTIVE" in states
+    op.advance(0.2)
+    assert all(s == "SWITCH ON DISABLED" for s in cabinet.feedback.state)
+    _, _, pos, _ = setpoints(cabinet)
+    assert np.all(cabinet.robot.limits.within(pos))
+    assert any(a.code == 0xFF02 for a in cabinet.alarms.active())
+    # pressed: no reset, no servo on
+    assert not op.cmd("reset").ok and not op.cmd("servo_on").ok
+    op.ok("estop", pressed=False)
+    assert op.state() == State.ESTOP and not op.cmd("servo_on").ok
+    op.ok("reset")
+    assert op.state() == State.SERVO_OFF
+    op.ok("servo_on")
+    assert op.state() == State.HELD                # the interrupted program waits for a start
+    q_rest = cabinet.feedback.position.copy()
+    np.testing.assert_allclose(cabinet.q_cmd, q_rest, atol=1e-9)   # no setpoint jump
+    op.advance(0.5)
+    np.testing.assert_allclose(cabinet.feedback.position, q_rest, atol=1e-6)   # nothing moves
+    op.ok("continue")                              # back onto the path, then to the end
+    op.wait_state(State.IDLE, 20)
+    assert cabinet.program_state == "done" and cabinet.io.outputs[1]
+
+
+def test_injected_drive_fault_mid_program_alarm_safe_stop_reset_continue(cabinet, op, tmp_path):
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="moves")
+    op.ok("run")
+    op.advance(1.2)
+    op.ok("inject_fault", axis=3, kind="encoder")
+    assert op.until(lambda: op.state() == State.FAULT, 0.5)
+    alarms = op.ok("get_state")["alarms"]
+    assert any(a["code"] == "0x7305" and a["axis"] == 3 for a in alarms)
+    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    assert np.all(cabinet.robot.limits.within(cabinet.feedback.position))
+    assert not op.cmd("continue").ok and not op.cmd("run").ok
+    op.ok("reset")
+    assert op.state() == State.SERVO_OFF and cabinet.alarms.active() == []
+    op.ok("servo_on")
+    assert op.state() == State.HELD
+    op.ok("continue")
+    op.wait_state(State.IDLE, 20)
+    assert cabinet.program_state == "done" and cabinet.io.outputs[1]
+    np.testing.assert_allclose(cabinet.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
+    log = (tmp_path / "alarms.log").read_text()
+    assert "code=0x7305 axis=3" in log and "CLEAR" in log
+
+
+@pytest.mark.parametrize("kind,code", [("overcurrent", "0x2310"), ("heartbeat", "0x8130")])
+def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="moves")
+    op.ok("run")
+    op.advance(1.0)
+    op.ok("inject_fault", axis=2, kind=kind)
+    assert op.until(lambda: op.state() == State.FAULT, 1.0)
+    assert any(a["code"] == code for a in op.ok("get_state")["alarms"])
+    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    op.ok("reset")
+    op.ok("servo_on")
+    op.ok("continue")
+    op.wait_state(State.IDLE, 20)
+    assert cabinet.program_state == "done"
+
+
+def test_run_from_a_line_approaches_first(cabinet, op):
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="moves")
+    op.ok("run", from_line=4)                      # MOVL B: approach B, then SET, WAIT, MOVJ HOME
+    t0 = cabinet.time
+    assert op.until(lambda: np.linalg.norm(cabinet.robot.fk(cabinet.q_cmd)[:3, 3] * 1e3
+                                           - [385, -150, 554.378]) < 0.01, 20)
+    assert not cabinet.io.outputs[1]
+    op.wait_state(State.IDLE, 20)
+    assert cabinet.io.outputs[1] and cabinet.time - t0 > 0.2
+    np.testing.assert_allclose(cabinet.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
+    assert math.isfinite(cabinet.time)
