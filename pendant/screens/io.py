@@ -15,6 +15,7 @@ class IOScreen(PendantScreen):
     """16 digital inputs (buttons that toggle) and 16 digital outputs (lamps)."""
 
     TITLE = "I/O"
+    AUTO_FOCUS = "#di-1"
     BINDINGS = [Binding("up,left", "app.focus_previous", "Prev", show=False), Binding("down,right", "app.focus_next", "Next", show=False)]
 
     def compose_body(self) -> ComposeResult:

@@ -162,3 +162,30 @@ async def test_drive_fault_raises_an_alarm_that_can_be_reset(app):
         await wait_for(pilot, lambda: table.row_count >= 1, "the alarm listed")
         await press(pilot, "ctrl+r")
         await wait_for(pilot, lambda: app.snapshot.state != "fault" and not app.snapshot.active_alarms, "the fault reset and alarms acknowledged")
+
+
+async def test_jog_in_the_world_frame_moves_the_tcp_along_x(app):
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        await press(pilot, "j", "i", "right_square_bracket")  # world frame, incremental 5 mm
+        assert "[world]" in visible_text(app.screen.query_one("#jog-settings"))
+        x0, y0, z0 = app.snapshot.pose[:3]
+        await press(pilot, "q")  # X plus
+        await wait_for(pilot, lambda: app.snapshot.pose[0] > x0 + 4.9 and app.snapshot.state == "idle", "the TCP 5 mm further along X")
+        x, y, z = app.snapshot.pose[:3]
+        assert x == pytest.approx(x0 + 5.0, abs=0.05) and y == pytest.approx(y0, abs=0.05) and z == pytest.approx(z0, abs=0.05)
+
+
+async def test_palette_servo_on_and_an_input_toggled(app):
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.in_control and app.snapshot.state == "servo_off", "control, servo off")
+        await press(pilot, "ctrl+p")
+        await press(pilot, *"servo on", gap=0.01)
+        await pilot.pause(0.3)
+        await press(pilot, "enter")
+        await wait_for(pilot, lambda: app.snapshot.servo, "servo on from the command palette")
+        await press(pilot, "f5")
+        await wait_for(pilot, lambda: app.focused is not None and app.focused.id == "di-1", "DI[1] focused")
+        await press(pilot, "enter")
+        await wait_for(pilot, lambda: app.snapshot.inputs[0], "DI[1] on")
+        assert "DI[1] ON" in str(app.screen.query_one("#di-1").label)
