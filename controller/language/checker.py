@@ -25,9 +25,8 @@ from controller.language import nodes as n
 from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
                                         cart_to_matrix, conf_label)
 from controller.language.syntax import KEYWORDS
-from controller.language.units import ALL_UNITS, DIMENSION_UNIT, DIMENSION_WORD, UNITS
+from controller.language.values import BOOL, NUM, ValueChecker
 
-N_IO = 16
 SPEED_OPTIONS = {"MOVJ": "VJ", "MOVL": "V", "MOVC": "V", "MOVS": "V"}
 OPTION_DIMENSION = {"V": "speed", "VJ": "percent", "Z": "length", "ACC": "percent"}
 OPTION_HELP = {"V": "V=100mm/s", "VJ": "VJ=20%", "Z": "Z=5mm", "ACC": "ACC=50%"}
@@ -46,10 +45,9 @@ class Library(Protocol):
     def describe(self, name: str) -> str: ...
 
 
-NUM, BOOL = "number", "condition"
+class Checker(ValueChecker):
+    """Checks one parsed program: :meth:`check` returns every error in line order."""
 
-
-class Checker:
     def __init__(self, program: n.Program, robot=None, library: Library | None = None):
         self.p = program
         self.robot = robot
@@ -397,130 +395,8 @@ class Checker:
                        f"{'s' if len(errs) > 1 else ''} (first: {errs[0].location}: "
                        f"{errs[0].message})")
 
-    # --- values ----------------------------------------------------------------------------
-
-    def quantity(self, q: n.Quantity, dim: str, what: str) -> float | None:
-        """Check ``q`` is a number in ``dim``; its constant value in the written unit, or None."""
-        inner = _units_inside(q.expr)
-        if inner:
-            if any(u in ALL_UNITS for u in inner):
-                self.at(q, f"write the unit once, after the whole value, as in "
-                           f"{what}{'' if what.endswith('=') else ' '}(2*50){DIMENSION_UNIT[dim]}")
-            return None
-        kind = self.expr(q.expr)
-        if kind == BOOL:
-            self.at(q, f"{what} needs {DIMENSION_WORD[dim]}, not a condition")
-            return None
-        value = self.const(q.expr)
-        unit = DIMENSION_UNIT[dim]
-        if q.unit is None:
-            shown = f"{value:g}" if value is not None else "(...)"
-            sep = "" if what.endswith("=") else " "
-            self.at(q, f"{what} needs a unit: write {what}{sep}{shown}{unit}")
-            return None
-        if q.unit not in ALL_UNITS:
-            return None     # an unknown unit: the lexer has reported it
-        if q.unit not in UNITS or UNITS[q.unit][0] != dim:
-            accepted = " or ".join(u for u, (d, _) in UNITS.items() if d == dim)
-            self.at(q, f"{what} takes {DIMENSION_WORD[dim]} in {accepted}, not {q.unit}")
-            return None
-        if value is None:
-            return None
-        return value * UNITS[q.unit][1] / UNITS[unit][1]
-
-    def expect(self, e: n.Expr, kind: str, what: str) -> None:
-        got = self.expr(e)
-        if got is not None and got != kind:
-            self.at(e, f"expected {what}, found a {got}")
-
-    def io_index(self, e: n.Expr, kind: str) -> None:
-        self.expect(e, NUM, f"a {kind} number 1..{N_IO}")
-        c = self.const(e)
-        if c is not None and (c != int(c) or not 1 <= c <= N_IO):
-            self.at(e, f"{kind}[{c:g}] does not exist: the cell has {kind}[1] to {kind}[{N_IO}]")
-
-    def expr(self, e: n.Expr) -> str | None:
-        """Check an expression; its type (NUM or BOOL), or None when an error was reported."""
-        if isinstance(e, n.Number):
-            if e.unit is not None and e.unit in ALL_UNITS:
-                self.at(e, f"a unit belongs after the whole value, once: write (...){e.unit}, "
-                           f"as in V=(2*50)mm/s")
-                return None
-            return NUM
-        if isinstance(e, n.Bool):
-            return BOOL
-        if isinstance(e, n.Name):
-            if e.name == "TIMEDOUT":
-                return BOOL
-            if e.name in self.vars:
-                return NUM
-            if (e.line, e.name) in self._reported:
-                return None
-            self._reported.add((e.line, e.name))
-            if e.name in self.p.points:
-                self.at(e, f"{e.text} is a point, not a number")
-            else:
-                self.at(e, f"undefined variable '{e.text}': declare it first with VAR {e.text} = 0")
-            return None
-        if isinstance(e, n.Input):
-            self.io_index(e.index, "DI")
-            return BOOL
-        if isinstance(e, n.Unary):
-            want = NUM if e.op == "-" else BOOL
-            self.expect(e.operand, want, "a number" if want == NUM else "a condition")
-            return want
-        if isinstance(e, n.Function):
-            for a in e.args:
-                self.expect(a, NUM, f"a number in {e.name}(...)")
-            return NUM
-        if isinstance(e, n.Binary):
-            if e.op in ("AND", "OR"):
-                self.expect(e.left, BOOL, f"a condition before {e.op}")
-                self.expect(e.right, BOOL, f"a condition after {e.op}")
-                return BOOL
-            left, right = self.expr(e.left), self.expr(e.right)
-            if e.op in ("=", "<>"):
-                if left is not None and right is not None and left != right:
-                    self.at(e, f"'{e.op}' compares a {left} with a {right}")
-                return BOOL
-            for side, kind in ((e.left, left), (e.right, right)):
-                if kind == BOOL:
-                    self.at(side, f"'{e.op}' needs numbers, found a condition")
-            return BOOL if e.op in ("<", ">", "<=", ">=") else NUM
-        return None
-
-    def const(self, e: n.Expr) -> float | None:
-        """The value of a constant numeric expression, or None."""
-        if isinstance(e, n.Number):
-            return e.value
-        if isinstance(e, n.Unary) and e.op == "-":
-            v = self.const(e.operand)
-            return -v if v is not None else None
-        if isinstance(e, n.Binary) and e.op in ("+", "-", "*", "/"):
-            a, b = self.const(e.left), self.const(e.right)
-            if a is None or b is None:
-                return None
-            if e.op == "/":
-                return a / b if b != 0 else None
-            v = a + b if e.op == "+" else a - b if e.op == "-" else a * b
-            return v if np.isfinite(v) else None
-        return None
-
 
 def check_program(program: n.Program, robot=None, library: Library | None = None
                   ) -> list[ProgramError]:
     """Every checker error of a parsed program, in line order."""
     return Checker(program, robot, library).check()
-
-
-def _units_inside(e: n.Expr) -> list[str]:
-    """Units written on numbers inside an expression (they belong after the whole value)."""
-    if isinstance(e, n.Number):
-        return [e.unit] if e.unit is not None else []
-    if isinstance(e, n.Unary):
-        return _units_inside(e.operand)
-    if isinstance(e, n.Binary):
-        return _units_inside(e.left) + _units_inside(e.right)
-    if isinstance(e, n.Function):
-        return [u for a in e.args for u in _units_inside(a)]
-    return []
