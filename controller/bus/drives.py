@@ -71,6 +71,8 @@ class DriveSet:
         interface, channel = self.interface, self.channel
         self.link = attach_link(interface, channel)
         self.link.drives_attached = True
+        self.link.drive_set = self
+        self._co_simulated = False
         self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
         self.bank = AxisBank([AxisParameters.of_joint(j) for j in robot.joints], 0.004)
         self.bank.reset(q0)
@@ -219,6 +221,28 @@ class DriveSet:
                     node.check_watchdog(now)
                 self._heartbeats(now)
 
+    # --- lockstep co-simulation -------------------------------------------------------------
+
+    def co_simulate(self, on: bool) -> None:
+        """Lockstep: hand the drives' reception to the master's thread (:meth:`pump`) or take
+        it back into the drives' own receive thread. In simulated time nothing is lost: the
+        drives still handle every frame, in order, as they arrive on their bus."""
+        with self._lock:
+            if on and not self._co_simulated and not self._closed:
+                self.network.stop_receiving()
+                self._co_simulated = True
+            elif not on and self._co_simulated:
+                self._co_simulated = False
+                if not self._closed:
+                    self.network.connect()
+
+    def pump(self) -> int:
+        """Handle the frames waiting on the drives' bus (co-simulation); returns how many."""
+        with self._lock:
+            if not self._co_simulated or self._closed:
+                return 0
+            return self.network.pump_available()
+
     # --- lifecycle -----------------------------------------------------------------------------
 
     def shutdown(self) -> None:
@@ -232,6 +256,8 @@ class DriveSet:
             self._thread.join(timeout=2.0)
         self.network.disconnect()
         self.link.drives_attached = False
+        if self.link.drive_set is self:
+            self.link.drive_set = None
         release_link(self.interface, self.channel, self.link)
 
     def __enter__(self) -> "DriveSet":

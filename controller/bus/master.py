@@ -126,6 +126,7 @@ class CanopenMaster:
             self._stats.warnings.append(text)
         self.log = None
         self._pumping = False
+        self._co_simulating = False
         self._closed = False
         self.configured = False
         try:
@@ -200,11 +201,28 @@ class CanopenMaster:
     def _settle(self, what: str) -> None:
         """Lockstep: wait until the drives processed all we sent and we got all they sent."""
         if self.link.lockstep and self.link.drives_attached:
-            settled = (self.network.pump_until(self.link.settled, LOCKSTEP_WAIT) if self._pumping
-                       else self.link.wait_settled(LOCKSTEP_WAIT))
+            if self._co_simulating:
+                settled = self._co_settle()
+            elif self._pumping:
+                settled = self.network.pump_until(self.link.settled, LOCKSTEP_WAIT)
+            else:
+                settled = self.link.wait_settled(LOCKSTEP_WAIT)
             if not settled:
                 raise BusTimeoutError(f"lockstep: the emulated drives did not finish processing {what} "
                                       f"within {LOCKSTEP_WAIT:g} s (wall clock)")
+
+    def _co_settle(self) -> bool:
+        """Co-simulation: let the drives, then us, handle what waits on each bus, until settled."""
+        link, drives, mine = self.link, self.link.drive_set, self.network.pump_available
+        deadline = None
+        while not link.settled():
+            moved = (drives.pump() if drives is not None else 0) + mine()
+            if moved == 0:   # frames of a third sender, or a drive set going away: wait a little
+                deadline = deadline or time.monotonic() + LOCKSTEP_WAIT
+                if time.monotonic() > deadline:
+                    return False
+                time.sleep(0.0001)
+        return True
 
     def boot(self, timeout: float = 2.0) -> None:
         """NMT reset node to all drives, then wait for every boot-up message."""
@@ -238,6 +256,17 @@ class CanopenMaster:
             # too, while waiting for the next deadline.
             self.network.stop_receiving()
             self._pumping = True
+            if self.link.lockstep and self.link.drive_set is not None:
+                # Lockstep co-simulation: the drives' frames are handled in this thread too, so
+                # a cycle needs no thread hand-over at all (and no OS scheduling between them).
+                self.link.drive_set.co_simulate(True)
+                self._co_simulating = True
+
+    def _end_co_simulation(self) -> None:
+        if self._co_simulating:
+            self._co_simulating = False
+            if self.link.drive_set is not None:
+                self.link.drive_set.co_simulate(False)
 
     def sdo(self, axis: int):
         """A context manager giving canopen's SDO client of ``axis`` (1-based), usable also
@@ -447,6 +476,7 @@ class CanopenMaster:
                 self._settle("the NMT pre-operational")
         except Exception:  # the bus may be gone already; shutting down must not fail
             pass
+        self._end_co_simulation()
         try:
             self.network.disconnect()
         finally:
@@ -469,11 +499,19 @@ class _SdoSession:
         self.master, self.axis = master, axis
 
     def __enter__(self):
-        self.master._check_open()
-        if self.master._pumping:
-            self.master.network.connect()
-        return self.master.nodes[self.axis - 1].sdo
+        master = self.master
+        master._check_open()
+        self.co_simulating = master._co_simulating
+        if self.co_simulating:
+            master._end_co_simulation()
+        if master._pumping:
+            master.network.connect()
+        return master.nodes[self.axis - 1].sdo
 
     def __exit__(self, *exc) -> None:
-        if self.master._pumping:
-            self.master.network.stop_receiving()
+        master = self.master
+        if master._pumping:
+            master.network.stop_receiving()
+        if self.co_simulating and master.link.drive_set is not None:
+            master.link.drive_set.co_simulate(True)
+            master._co_simulating = True

@@ -96,6 +96,7 @@ class LockstepLink:
         self.faults = FaultInjector()
         self.lockstep = False
         self.drives_attached = False
+        self.drive_set = None       # the DriveSet on this channel, for lockstep co-simulation
         self.period = 0.004
         self.master_tx = 0
         self.master_rx = 0
@@ -291,6 +292,16 @@ class CellNetwork(canopen.Network):
         if self.notifier is not None:
             self.notifier.stop(self.NOTIFIER_SHUTDOWN_TIMEOUT)
             self.notifier = None
+
+    def pump_available(self) -> int:
+        """Handle every frame already received, without waiting; returns how many."""
+        receive = self.listeners[0].on_message_received
+        recv = self.bus.recv
+        count = 0
+        while (msg := recv(0.0)) is not None:
+            receive(msg)
+            count += 1
+        return count
 
     def pump_until(self, done, timeout: float, poll: float | None = None) -> bool:
         """Receive and handle frames in the calling thread until ``done()`` (True) or
