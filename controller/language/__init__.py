@@ -1,9 +1,10 @@
 """Robot programs: text -> AST with source positions -> checked program -> interpreter.
 
 Phases: :mod:`lexer`, :mod:`parser` (with :mod:`expressions` and :mod:`table`; into
-:mod:`nodes`), :mod:`checker`, :mod:`interpreter` (yielding :mod:`actions`); :mod:`files` reads,
-saves and teaches program files and finds the programs CALL uses; :mod:`units` converts the
-units programs are written in. The language itself: LANGUAGE.md.
+:mod:`nodes`), :mod:`checker` (with :mod:`values`), :mod:`interpreter` (yielding :mod:`actions`).
+:mod:`files` reads, saves and teaches program files and finds the programs CALL uses;
+:mod:`points` turns table values into poses; :mod:`units` converts the units programs are
+written in. The language itself: LANGUAGE.md.
 """
 
 from controller.errors import ProgramError, ProgramErrors
