@@ -162,3 +162,23 @@ def test_a_byte_order_mark_is_kept_and_ignored(tmp_path):
     assert program.name == "BOM" and program.line == 1 and program.column == 1
     save(program, tmp_path / "bom.prg")
     assert (tmp_path / "bom.prg").read_bytes() == text.encode("utf-8")
+
+
+def test_a_point_taught_in_a_frame_with_a_tool_checks_clean_where_it_is_used(robot, folder):
+    from controller.language import check_text
+
+    source = (PROGRAMS / "palletise.prg").read_text(encoding="utf-8")
+    path = folder.write("palletise", source)
+    program = parse(source, str(path))
+    tool = cart_to_matrix(program.points["GRIPPER"].cart)
+    frame = cart_to_matrix(program.points["PALLET"].cart)
+    # The robot stands a little beside ABOVE; the operator teaches ABOVE there.
+    target = frame @ cart_to_matrix([100, 60, 170, 180, 0, 10])
+    q = robot.ik(target, robot.home, tool=tool)
+    teach_point(path, "ABOVE", q, robot, world2frame=frame, tool=tool)
+    after = path.read_text(encoding="utf-8")
+    [(old, new)] = changed_lines(source, after)
+    assert old.startswith("  ABOVE = CART(90, 70, 150,")
+    assert new.startswith("  ABOVE = CART(100, 60, 170,")
+    _, errors = check_text(after, str(path), robot, folder.lib)
+    assert [str(e) for e in errors] == []
