@@ -122,6 +122,7 @@ COMMANDS: dict[str, CommandSpec] = {
     "take_control": CommandSpec(False, {"force": Arg(bool, False)}),
     "release_control": CommandSpec(False, {"force": Arg(bool, False)}),
     "get_state": CommandSpec(False),
+    "get_robot": CommandSpec(False),
     "list_programs": CommandSpec(False),
     "read_program": CommandSpec(False, {"program": _PROGRAM}),
     "check_program": CommandSpec(False, {"program": Arg(str, None, nullable=True),

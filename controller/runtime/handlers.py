@@ -8,6 +8,7 @@ the reply's error, having changed nothing.
 
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
@@ -60,6 +61,27 @@ class CommandHandlers:
     def cmd_get_state(self, session) -> dict:
         from controller.runtime.snapshot import build_snapshot
         return build_snapshot(self)
+
+    def cmd_get_robot(self, session) -> dict:
+        from controller.motion.rotations import matrix_to_pose
+        r = self.robot
+        deg = 180.0 / math.pi
+
+        def pose(T):
+            p = matrix_to_pose(T)
+            return [round(float(v) * 1e3, 6) for v in p[:3]] + [round(float(v) * deg, 6) for v in p[3:]]
+
+        return {
+            "name": r.name,
+            "joints": [{"name": j.name, "min": round(j.lower * deg, 6), "max": round(j.upper * deg, 6),
+                        "max_velocity": round(j.max_velocity * deg, 6)} for j in r.joints],
+            "dh": [{"a": round(float(a) * 1e3, 6), "alpha": round(float(al) * deg, 6),
+                    "d": round(float(d) * 1e3, 6), "offset": round(float(off) * deg, 6)}
+                   for a, al, d, off in r.dh],
+            "base": pose(r.world2base), "tool": pose(r.flange2tcp),
+            "home": [round(float(v) * deg, 6) for v in r.home],
+            "period": self.period,
+        }
 
     def cmd_monitor_frames(self, session, on: bool) -> dict:
         session.monitor_frames = on

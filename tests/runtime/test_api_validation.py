@@ -9,14 +9,14 @@ from controller.runtime.server import parse_request
 
 def test_every_documented_command_is_known():
     documented = {
-        "take_control", "release_control", "get_state", "servo_on", "servo_off", "set_mode",
+        "take_control", "release_control", "get_state", "get_robot", "servo_on", "servo_off", "set_mode",
         "enabling", "jog", "jog_stop", "teach", "list_programs", "read_program", "save_program",
         "check_program", "load_program", "run", "step", "hold", "continue", "stop", "set_override",
         "estop", "reset", "ack_alarm", "set_input", "inject_fault", "monitor_frames",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}
-    assert {"get_state", "list_programs", "read_program"} <= readonly
+    assert {"get_state", "get_robot", "list_programs", "read_program"} <= readonly
     assert "jog" not in readonly and "estop" not in readonly
 
 

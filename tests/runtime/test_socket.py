@@ -1,0 +1,205 @@
+"""The loopback socket API: two clients, control handover, bad requests, losing the pendant.
+
+The cabinet runs in lockstep, advanced by a thread of the test, so simulated time moves on its
+own while the clients talk to it; every wait polls a condition with a bounded timeout.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from controller.runtime.client import ControllerClient
+from controller.runtime.controller import VirtualController
+from controller.runtime.server import ControllerServer
+from controller.runtime.states import State
+
+
+def poll(predicate, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.002)
+    return bool(predicate())
+
+
+class Driver:
+    """Advances a lockstep cabinet from a thread, a period at a time."""
+
+    def __init__(self, cabinet):
+        self.cabinet = cabinet
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        while not self.stop.is_set():
+            self.cabinet.advance(self.cabinet.period)
+            time.sleep(0.0005)
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(5)
+
+
+@pytest.fixture
+def served(programs):
+    cabinet = VirtualController(clock="lockstep", programs_dir=programs, channel=f"rt-sock-{os.getpid()}-{id(programs)}")
+    driver = Driver(cabinet)
+    server = ControllerServer(cabinet, "127.0.0.1", 0)
+    yield cabinet, server
+    server.shutdown()
+    driver.close()
+    cabinet.shutdown()
+
+
+def connect(server):
+    return ControllerClient(server.host, server.port, timeout=10.0)
+
+
+def state_of(client):
+    return client.command("get_state").data["state"]
+
+
+def test_two_clients_one_controls_both_observe(served):
+    cabinet, server = served
+    with connect(server) as a, connect(server) as b:
+        assert poll(lambda: server.connections == 2)
+        assert a.command("take_control").ok
+        reply = b.command("servo_on")
+        assert not reply.ok and "needs control" in reply.error
+        assert a.command("servo_on").ok
+        assert b.command("get_state").data["state"] == "idle"
+        # both receive state events
+        for client in (a, b):
+            assert poll(lambda c=client: not c.events().empty())
+            event = client.events().get(timeout=2)
+            assert event.kind in ("state", "log", "alarm")
+        got = []
+        assert poll(lambda: (got.append(b.events().get(timeout=1)) or got[-1].kind == "state"), 5)
+        assert {"joints", "pose", "bus", "drives"} <= set(got[-1].data)
+
+
+def test_control_handover(served):
+    cabinet, server = served
+    with connect(server) as a, connect(server) as b:
+        assert a.command("take_control").ok
+        reply = b.command("take_control")
+        assert not reply.ok and "force=true" in reply.error
+        assert b.command("take_control", force=True).ok
+        assert not a.command("set_input", index=1, value=True).ok
+        assert b.command("set_input", index=1, value=True).ok
+        assert not a.command("release_control").ok
+        assert b.command("release_control").ok
+        assert a.command("take_control").ok
+
+
+def test_malformed_unknown_and_unauthorised_requests_change_nothing(served):
+    cabinet, server = served
+    with connect(server) as a, connect(server) as observer:
+        assert a.command("take_control").ok
+        assert a.command("servo_on").ok
+        before = a.command("get_state").data
+        raw = socket.create_connection((server.host, server.port), timeout=5)
+        f = raw.makefile("rwb")
+
+        def ask(line: bytes) -> dict:
+            f.write(line + b"\n")
+            f.flush()
+            while True:
+                msg = json.loads(f.readline())
+                if "event" not in msg:
+                    return msg
+
+        reply = ask(b'{"id": 1, "cmd": "jog", "args": {"frame": "joint"')
+        assert reply["ok"] is False and "malformed JSON" in reply["error"] and reply["id"] is None
+        reply = ask(b'\xff\xfe')
+        assert reply["ok"] is False and "UTF-8" in reply["error"]
+        reply = ask(b'"just a string"')
+        assert reply["ok"] is False and "JSON object" in reply["error"]
+        reply = ask(b'{"id": 2, "cmd": "teleport", "args": {}}')
+        assert reply == {"id": 2, "ok": False, "error": reply["error"]} and "unknown command" in reply["error"]
+        reply = ask(b'{"id": 3, "cmd": "servo_off"}')
+        assert reply["ok"] is False and "needs control" in reply["error"]
+        reply = ask(b'{"id": 4, "cmd": "estop", "args": {"pressed": "yes"}}')
+        assert reply["ok"] is False and "must be bool" in reply["error"]
+        reply = ask(b'{"id": 5, "cmd": "get_state", "args": {}}')
+        assert reply["ok"] is True and reply["data"]["state"] == "idle"
+        assert not observer.command("jog", frame="joint", axis=1, direction=1).ok
+        assert a.command("get_state").ok
+        raw.close()
+        after = a.command("get_state").data
+        assert after["state"] == "idle" and after["servo"] and not after["estop"]
+        np.testing.assert_allclose(after["joints"], before["joints"], atol=1e-4)
+        assert cabinet.loop_error is None
+
+
+def test_losing_the_controlling_client_stops_motion(served):
+    cabinet, server = served
+    pendant = connect(server)
+    assert pendant.command("take_control").ok
+    for name, args in (("servo_on", {}), ("set_mode", {"mode": "AUTO"}), ("load_program", {"program": "moves"}),
+                       ("run", {})):
+        assert pendant.command(name, **args).ok, name
+    assert poll(lambda: np.abs(cabinet.feedback.velocity).max() > 0.05, 10)
+    pendant.close()                                    # the cable is pulled
+    assert poll(lambda: cabinet.machine.state == State.HELD, 5)
+    assert poll(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 10)
+    with connect(server) as other:
+        snap = other.command("get_state").data
+        assert snap["state"] == "held" and snap["control"] is None
+        assert any(a["code"] == "0xFF07" for a in snap["alarms"])
+        assert other.command("take_control").ok
+        assert other.command("stop").ok
+
+
+def test_events_and_frame_monitor_per_session(served):
+    cabinet, server = served
+    with connect(server) as a, connect(server) as b:
+        assert a.command("monitor_frames", on=True).ok
+
+        def saw_frames(client):
+            while not client.events().empty():
+                e = client.events().get_nowait()
+                if e.kind == "frames" and e.data:
+                    return e.data
+            return None
+
+        frames = []
+        assert poll(lambda: bool(frames.append(saw_frames(a)) or frames[-1]), 5)
+        f = frames[-1][0]
+        assert set(f) == {"t", "id", "data", "dir"} and f["dir"] in ("rx", "tx")
+        time.sleep(0)  # b did not ask for frames
+        assert all(e.kind != "frames" for e in list(b.events().queue))
+
+
+@pytest.mark.slow
+def test_controller_serve_runs_the_cabinet_in_its_own_process(programs, tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "controller", "serve", "--port", "0",
+                             "--programs", str(programs)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        line = proc.stdout.readline()
+        assert "listening on 127.0.0.1:" in line, line + proc.stderr.read()
+        port = int(line.split("127.0.0.1:")[1].split()[0])
+        with ControllerClient("127.0.0.1", port) as client:
+            assert client.command("take_control").ok
+            assert client.command("servo_on").ok
+            assert client.command("get_state").data["state"] == "idle"
+            bad = client.command("set_mode", mode="FAST")
+            assert not bad.ok and "must be one of" in bad.error
+            assert poll(lambda: any(e.kind == "state" for e in list(client.events().queue)), 5)
+    finally:
+        proc.terminate()
+        out, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "stopped" in out
