@@ -79,23 +79,24 @@ class Cursor:
 
     def expect_op(self, text: str, what: str) -> Token:
         if not self.is_op(text):
-            raise self.fail(f"expected '{text}' {what}{self._found()}")
+            raise self.fail(f"expected '{text}' {what}{self.found()}")
         return self.next()
 
     def expect_word(self, word: str, what: str) -> Token:
         if not self.is_word(word):
-            raise self.fail(f"expected {word} {what}{self._found()}")
+            raise self.fail(f"expected {word} {what}{self.found()}")
         return self.next()
 
     def expect_name(self, what: str) -> Token:
         tok = self.peek()
         if tok is None or tok.kind != NAME:
-            raise self.fail(f"expected {what}{self._found()}")
+            raise self.fail(f"expected {what}{self.found()}")
         if tok.upper in KEYWORDS:
             raise self.fail(f"expected {what}, found the keyword {tok.upper}")
         return self.next()
 
-    def _found(self) -> str:
+    def found(self) -> str:
+        """", found ..." naming the next token (or the end of the line), for messages."""
         tok = self.peek()
         return ", found the end of the line" if tok is None else f", found '{tok.text}'"
 

@@ -89,7 +89,7 @@ class TableParser:
                 cur.pos += 1
                 tok = tokens[cur.pos] if cur.pos < count else None
             if tok is None or tok.kind != NUMBER:
-                raise cur.fail(f"expected a number in {word}(...){cur._found()}")
+                raise cur.fail(f"expected a number in {word}(...){cur.found()}")
             cur.pos += 1
             if tok.unit is not None:
                 raise cur.fail(f"write {word} values without units: they are "
