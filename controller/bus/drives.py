@@ -4,7 +4,8 @@ The drive set owns the canopen Network the six :class:`~controller.bus.drive.Emu
 nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
 vectorised :class:`~controller.bus.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
 in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
-also watches for a lost SYNC while no frame arrives.
+also watches for a lost SYNC while no frame arrives. Frames are received in the drives' own
+Notifier thread, except while a lockstep master co-simulates them (:meth:`DriveSet.co_simulate`).
 """
 
 from __future__ import annotations

@@ -5,10 +5,13 @@ then SYNC, and collects TPDO 1/2 (statusword, position, velocity, torque) into a
 :class:`~controller.bus.feedback.Feedback`. EMCY frames become :class:`Alarm` s; the heartbeat
 consumer raises 0x8130 when a drive goes quiet. See ``controller/bus/API.md``.
 
-Threads: the canopen Network receives in python-can's Notifier thread (TPDO decoding, EMCY,
-heartbeats, SDO answers); everything else runs in the caller's thread. In lockstep the master
-waits on the :class:`~controller.bus.network.LockstepLink` frame counters, so a run's frames and
-their simulated timestamps are the same every time.
+Threads: during boot and SDO configuration the canopen Network receives in python-can's
+Notifier thread (SDO answers, boot-ups). Once configured, the cycling thread receives itself
+(TPDO decoding, EMCY, heartbeats). In lockstep it also runs the emulated drives' reception
+(co-simulation: their frames, handled in order as they arrive on their bus), and a cycle is
+done when the :class:`~controller.bus.network.LockstepLink` frame counters balance: no thread
+hand-over, no wall-clock time, so a run's frames and simulated timestamps are the same every
+time. The drives get their own receive thread back for SDO sessions and after shutdown.
 """
 
 from __future__ import annotations

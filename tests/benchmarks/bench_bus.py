@@ -6,7 +6,9 @@ Prints one JSON object:
   axis models, master decoding) per wall-clock second; target >= 2000 (8x real time at 4 ms);
 - ``ceiling_bare_python_can_cycles_per_s``: the peer, measured in the same run: a bare python-can
   loop with the same frames (stock virtual bus, a Notifier-driven responder, no CANopen, no
-  model), i.e. the most a python-can virtual bus gives this frame pattern on this machine;
+  model); ``ceiling_bare_python_can_one_thread_cycles_per_s`` the same frames with one thread
+  playing both sides, as lockstep co-simulation does: the most a python-can virtual bus gives
+  this frame pattern on this machine (``lockstep_share_of_ceiling`` is against this one);
 - ``realtime_4ms`` / ``realtime_2ms``: share of cycles starting within 1 ms of their deadline
   (target >= 99.9 % at 4 ms), p50/p99/max start jitter, late cycles, overruns, stale TPDOs;
 - ``realtime_clock_only_4ms``: the peer of the realtime runs, measured in the same run: the same
@@ -59,6 +61,7 @@ def bench_lockstep(robot, cycles: int) -> dict:
                 "lockstep_cycles_per_s": round(n / wall, 1),
                 "lockstep_realtime_factor_at_4ms": round(n / wall * 0.004, 2),
                 "lockstep_cpu_us_per_cycle": round(cpu / n * 1e6, 1),
+                "lockstep_cycles_per_cpu_s": round(n / cpu, 1),   # what a core of its own would give
                 "lockstep_cycles": n,
                 "lockstep_all_enabled_at_end": fb.enabled,
                 "lockstep_measured_load": round(stats.load, 4),
@@ -111,6 +114,39 @@ def bench_bare_python_can(cycles: int) -> dict:
         master_bus.shutdown()
         drive_bus.shutdown()
     return {"ceiling_bare_python_can_cycles_per_s": round(cycles / wall, 1)}
+
+
+def bench_bare_single_thread(cycles: int) -> dict:
+    """The same frames, stock virtual bus, one thread playing both sides (as lockstep does)."""
+    channel = "bench-bare-1"
+    master_bus = can.Bus(interface="virtual", channel=channel)
+    drive_bus = can.Bus(interface="virtual", channel=channel)
+    tpdo = bytes(6)
+    try:
+        def one(k):
+            for node in range(1, 7):
+                master_bus.send(can.Message(arbitration_id=0x200 + node, data=struct.pack("<Hi", 0x0F, k),
+                                            is_extended_id=False))
+            master_bus.send(can.Message(arbitration_id=0x080, data=b"", is_extended_id=False))
+            while (msg := drive_bus.recv(0.0)) is not None:
+                if msg.arbitration_id == 0x080:
+                    for node in range(1, 7):
+                        drive_bus.send(can.Message(arbitration_id=0x180 + node, data=tpdo, is_extended_id=False))
+                        drive_bus.send(can.Message(arbitration_id=0x280 + node, data=tpdo, is_extended_id=False))
+            got = 0
+            while got < 12 and master_bus.recv(0.0) is not None:
+                got += 1
+        for k in range(200):
+            one(k)
+        wall, cpu = time.perf_counter(), time.process_time()
+        for k in range(cycles):
+            one(k)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    finally:
+        master_bus.shutdown()
+        drive_bus.shutdown()
+    return {"ceiling_bare_python_can_one_thread_cycles_per_s": round(cycles / wall, 1),
+            "ceiling_bare_python_can_one_thread_cycles_per_cpu_s": round(cycles / cpu, 1)}
 
 
 def bench_realtime(robot, period: float, seconds: float) -> dict:
@@ -174,8 +210,11 @@ def main() -> None:
     result = {"benchmark": "bus", "load_average_at_start": os.getloadavg()[0], "cpus": os.cpu_count()}
     result.update(bench_lockstep(robot, args.lockstep_cycles))
     result.update(bench_bare_python_can(args.lockstep_cycles - 200))
+    result.update(bench_bare_single_thread(args.lockstep_cycles - 200))
     result["lockstep_share_of_ceiling"] = round(
-        result["lockstep_cycles_per_s"] / result["ceiling_bare_python_can_cycles_per_s"], 3)
+        result["lockstep_cycles_per_s"] / result["ceiling_bare_python_can_one_thread_cycles_per_s"], 3)
+    result["lockstep_cpu_share_of_ceiling"] = round(
+        result["lockstep_cycles_per_cpu_s"] / result["ceiling_bare_python_can_one_thread_cycles_per_cpu_s"], 3)
     result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)
     result["realtime_2ms"] = bench_realtime(robot, 0.002, args.realtime_seconds)
     result["realtime_clock_only_4ms"] = bench_clock_only(0.004, args.realtime_seconds)
