@@ -102,14 +102,8 @@ def time_pieces(edges_s: np.ndarray, v_lim: np.ndarray, a_lim: np.ndarray, j_lim
     t = np.arange(steps + 1) * period
     tau = np.minimum(t * c, total)
     piece = np.clip(np.searchsorted(t_edges, tau, side="right") - 1, 0, k - 1)
-    s = np.empty_like(t)
-    v = np.empty_like(t)
-    a = np.empty_like(t)
-    j = np.empty_like(t)
-    for i in np.unique(piece):
-        sel = piece == i
-        si, vi, ai, ji = batch[i].sample(tau[sel] - t_edges[i])
-        s[sel], v[sel], a[sel], j[sel] = edges_s[i] + si, vi, ai, ji
+    s, v, a, j = batch.sample_rows(piece, tau - t_edges[piece])   # each sample in its piece
+    s = s + edges_s[piece]
     s[-1] = edges_s[-1]
     s = np.minimum(s, edges_s[-1])
     return PathTiming(t=t, s=s, sd=v * c, sdd=a * c * c, sddd=j * c ** 3, duration=duration,
