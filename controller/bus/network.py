@@ -21,6 +21,7 @@ import time
 import can
 import canopen
 from can.interfaces.virtual import VirtualBus
+from can.interfaces.virtual import channels_lock as virtual_channels_lock
 
 from controller.bus.busload import NOMINAL_BITS, WORST_BITS
 from controller.bus.faults import FaultInjector
@@ -29,10 +30,11 @@ logger = logging.getLogger(__name__)
 
 
 class CellVirtualBus(VirtualBus):
-    """python-can's virtual bus, copying frames with the Message constructor (``deepcopy``
-    costs 7 us a frame); otherwise unchanged. Interoperates with plain
-    ``can.Bus(interface="virtual", channel=...)`` instances on the same channel (a monitor or
-    logger of a test, a third-party tool).
+    """python-can's virtual bus, cheaper per frame: frames are copied with the Message
+    constructor (``deepcopy`` costs 7 us a frame) and the receive queue is a C-implemented
+    ``queue.SimpleQueue`` (unbounded: ``rx_queue_size`` is refused). Otherwise unchanged, and it
+    interoperates with plain ``can.Bus(interface="virtual", channel=...)`` instances on the same
+    channel (a monitor or logger of a test, a third-party tool).
     """
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
@@ -54,6 +56,16 @@ class CellVirtualBus(VirtualBus):
         if failed:
             raise can.CanOperationError("Could not send message to one or more recipients")
 
+
+    def __init__(self, channel="channel-0", **kwargs):
+        if kwargs.get("rx_queue_size"):
+            raise ValueError("CellVirtualBus has an unbounded receive queue; rx_queue_size is not supported")
+        super().__init__(channel=channel, **kwargs)
+        # queue.SimpleQueue: the same put/get signature as queue.Queue, implemented in C
+        simple = queue.SimpleQueue()
+        with virtual_channels_lock:
+            self.channel[self.channel.index(self.queue)] = simple
+        self.queue = simple
 
     def send_frame(self, arbitration_id: int, data: bytes, timestamp: float) -> None:
         """Send an 11-bit data frame without building a Message of our own first."""
