@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import os
 import queue
+import sys
 import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -31,7 +32,7 @@ from typing import Callable
 import numpy as np
 
 from controller.bus import CanopenMaster, emulate_drives
-from controller.errors import ControllerError
+from controller.errors import CommandError, ControllerError
 from controller.language import ProgramLibrary
 from controller.planner import Planner
 from controller.robot import load_robot
@@ -128,6 +129,9 @@ class VirtualController(CommandHandlers):
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
         self._flush_events()
         if clock == "realtime":
+            # the loop must get the interpreter back within a fraction of a period when a command
+            # or the planner thread runs Python code (the default switch interval is 5 ms)
+            sys.setswitchinterval(min(sys.getswitchinterval(), 0.0005))
             self._loop_thread = threading.Thread(target=self._loop, name="cabinet-loop", daemon=True)
             self._loop_thread.start()
 
@@ -148,10 +152,11 @@ class VirtualController(CommandHandlers):
             with self._lock:
                 if spec.needs_control and self.control is not session:
                     holder = f"session {self.control.id} holds it" if self.control else "nobody holds it"
-                    from controller.errors import CommandError
                     raise CommandError(f"{name} needs control ({holder}): send take_control first")
                 handler = getattr(self, "cmd_" + name)
-                return handler(session, **args)
+                if not getattr(handler, "unlocked", False):
+                    return handler(session, **args)
+            return handler(session, **args)
         finally:
             self._flush_events()
 

@@ -31,6 +31,13 @@ def _program_errors(exc: ProgramError) -> list[dict]:
     return [e.as_dict() for e in errors]
 
 
+def unlocked(handler):
+    """Mark a handler that takes the controller's lock itself, only around its state changes,
+    so that its slow part (checking a program, planning, IK, files) never delays a cycle."""
+    handler.unlocked = True
+    return handler
+
+
 class CommandHandlers:
     """Mixin: the API commands (see the module docstring)."""
 
@@ -62,6 +69,7 @@ class CommandHandlers:
         from controller.runtime.snapshot import build_snapshot
         return build_snapshot(self)
 
+    @unlocked
     def cmd_get_robot(self, session) -> dict:
         from controller.motion.rotations import matrix_to_pose
         r = self.robot
@@ -143,32 +151,46 @@ class CommandHandlers:
 
     # --- jog --------------------------------------------------------------------------------
 
-    def cmd_jog(self, session, frame, axis, direction, mode, step, speed) -> dict:
+    def _jog_allowed(self, mode: str) -> None:
         state = self.machine.state
         if state not in (State.IDLE, State.JOGGING):
             self.machine.require(State.IDLE, action="jog")
         check_motion_allowed(self.mode, self.enabling.state, jog=True)
+        if mode == "incremental" and state == State.JOGGING:
+            raise JogError("jog: the robot is still jogging; wait until it stands")
+
+    @unlocked
+    def cmd_jog(self, session, frame, axis, direction, mode, step, speed) -> dict:
         spec = JogSpec.from_command(frame, axis, direction, speed)
-        reduced = ModeRules.of(self.mode).reduced_speed
-        if mode == "continuous":
-            if isinstance(self.jog, ContinuousJog) and state == State.JOGGING:
-                if self.jog.spec == spec and not self.jog.stopping:
-                    self.jog.refresh(self.time)
-                    return {}
-                raise JogError(f"jog: still stopping the {self.jog.spec.describe(self.robot)} jog; "
-                               "repeat the command once it stands")
-            if state == State.JOGGING:
-                raise JogError("jog: an incremental jog is moving; wait for it to end or send jog_stop")
-            self.jog = ContinuousJog(self.robot, spec, self.q_cmd, self.time, reduced)
-        else:
-            if state == State.JOGGING:
-                raise JogError("jog: the robot is still jogging; wait until it stands")
-            t, q = incremental_path(self.robot, spec, self.q_cmd, step, self.period, reduced)
-            qd = np.gradient(q, self.period, axis=0) if len(q) > 1 else np.zeros_like(q)
-            rate, accel = rate_limits(qd, self.robot.limits.acceleration, self.robot.limits.jerk)
+        with self._lock:
+            self._jog_allowed(mode)
+            reduced = ModeRules.of(self.mode).reduced_speed
+            q_start = self.q_cmd.copy()
+            if mode == "continuous":
+                state = self.machine.state
+                if isinstance(self.jog, ContinuousJog) and state == State.JOGGING:
+                    if self.jog.spec == spec and not self.jog.stopping:
+                        self.jog.refresh(self.time)
+                        return {}
+                    raise JogError(f"jog: still stopping the {self.jog.spec.describe(self.robot)} jog; "
+                                   "repeat the command once it stands")
+                if state == State.JOGGING:
+                    raise JogError("jog: an incremental jog is moving; wait for it to end or send jog_stop")
+                self.jog = ContinuousJog(self.robot, spec, q_start, self.time, reduced)
+                self.last_message = None
+                self.machine.go(State.JOGGING, f"jog {spec.describe(self.robot)} (continuous)")
+                return {}
+        # incremental: plan the step outside the lock (IK per sample), then start it
+        t, q = incremental_path(self.robot, spec, q_start, step, self.period, reduced)
+        qd = np.gradient(q, self.period, axis=0) if len(q) > 1 else np.zeros_like(q)
+        rate, accel = rate_limits(qd, self.robot.limits.acceleration, self.robot.limits.jerk)
+        with self._lock:
+            self._jog_allowed(mode)
+            if not np.array_equal(self.q_cmd, q_start):
+                raise JogError("jog: the robot moved while the step was planned; send it again")
             self.jog = TrajectoryExecutor(t, q, None, rate, accel, initial_rate=1.0)
-        self.last_message = None
-        self.machine.go(State.JOGGING, f"jog {spec.describe(self.robot)} ({mode})")
+            self.last_message = None
+            self.machine.go(State.JOGGING, f"jog {spec.describe(self.robot)} by {step:g} (incremental)")
         return {}
 
     def cmd_jog_stop(self, session) -> dict:
@@ -204,11 +226,13 @@ class CommandHandlers:
 
     # --- teach ------------------------------------------------------------------------------
 
+    @unlocked
     def cmd_teach(self, session, program: str, point: str) -> dict:
-        if self.machine.state in (State.RUNNING, State.JOGGING):
-            raise TransitionError(f"teach: the robot is moving ({self.machine.state}); teach at rest")
+        with self._lock:
+            if self.machine.state in (State.RUNNING, State.JOGGING):
+                raise TransitionError(f"teach: the robot is moving ({self.machine.state}); teach at rest")
+            q = (self.q_cmd if self.feedback.enabled else np.asarray(self.feedback.position, dtype=float)).copy()
         path = self._program_path(program, must_exist=True)
-        q = self.q_cmd if self.feedback.enabled else np.asarray(self.feedback.position, dtype=float)
         entry = teach_point(path, point, q, self.robot)
         self.log(f"taught {point} in {path.name}: {entry}")
         return {"entry": entry, "path": str(path)}
@@ -225,22 +249,27 @@ class CommandHandlers:
             raise CommandError(f"no program {name!r} in {self.programs_dir} (programs: {known})")
         return path
 
+    @unlocked
     def cmd_list_programs(self, session) -> dict:
         return {"programs": self.library.names()}
 
+    @unlocked
     def cmd_read_program(self, session, program: str) -> dict:
         path = self._program_path(program, must_exist=True)
         return {"text": read_text(path), "path": str(path)}
 
+    @unlocked
     def cmd_save_program(self, session, program: str, text: str) -> dict:
         path = self._program_path(program, must_exist=False)
-        if self.run is not None and self.program_name == program and not self.run.finished:
-            raise TransitionError(f"save_program: {program} is running or held; stop it first")
+        with self._lock:
+            if self.run is not None and self.program_name == program and not self.run.finished:
+                raise TransitionError(f"save_program: {program} is running or held; stop it first")
         self.programs_dir.mkdir(parents=True, exist_ok=True)
         write_atomic(path, text)
         _, errors = check_text(text, str(path), self.robot, self.library)
         return {"path": str(path), "errors": [e.as_dict() for e in errors]}
 
+    @unlocked
     def cmd_check_program(self, session, program: str | None, text: str | None) -> dict:
         if program is not None:
             path = self._program_path(program, must_exist=True)
@@ -250,55 +279,82 @@ class CommandHandlers:
         _, errors = check_text(text, file, self.robot, self.library)
         return {"errors": [e.as_dict() for e in errors]}
 
-    def cmd_load_program(self, session, program: str) -> dict:
+    def _may_load(self) -> None:
         if self.machine.state in (State.RUNNING, State.HELD) or (self.run is not None and not self.run.finished):
             raise TransitionError("load_program: a program is running or held; stop it first")
+
+    @unlocked
+    def cmd_load_program(self, session, program: str) -> dict:
+        with self._lock:
+            self._may_load()
         self._program_path(program, must_exist=True)
         try:
-            prog = self.library.load(program)
+            prog = self.library.load(program)      # parse and check: outside the lock
         except ProgramError as exc:
             render = exc.render() if hasattr(exc, "render") else str(exc)
             raise CommandError(f"load_program: {program} has errors; fix them first:\n{render}") from None
-        self.program, self.program_name, self.run = prog, program, None
-        self.program_state = "ready"
-        self.log(f"program {program} loaded")
+        with self._lock:
+            self._may_load()
+            self.program, self.program_name, self.run = prog, program, None
+            self.program_state = "ready"
+            self.log(f"program {program} loaded")
         return {"program": program}
 
     # --- program execution ------------------------------------------------------------------
 
-    def _new_run(self, step_mode: bool, from_line: int | None) -> None:
-        if self.program is None:
+    def _interpreter(self, program, from_line: int | None):
+        """A fresh interpreter for ``program`` (checks it again: call outside the lock)."""
+        if program is None:
             raise CommandError("no program loaded: send load_program first")
         try:
-            interp = Interpreter(self.program, self.robot, self.library, start_line=from_line)
+            return Interpreter(program, self.robot, self.library, start_line=from_line)
         except ProgramError as exc:
             raise CommandError(f"cannot start {self.program_name} at line {from_line}: {exc}") from None
+
+    def _start_run(self, program, interp, step_mode: bool, from_line: int | None) -> None:
+        if self.program is not program:
+            raise TransitionError("run: another program was loaded meanwhile; send the command again")
         self.run = ProgramRun(interp, self.planner, self.robot, self.io, self.q_cmd,
                               ModeRules.of(self.mode).reduced_speed, self._submit,
                               step_mode=step_mode, approach=from_line is not None)
         self.run.interrupted = False
 
+    @unlocked
     def cmd_run(self, session, from_line: int | None) -> dict:
-        self.machine.require(State.IDLE, action="run")
-        check_motion_allowed(self.mode, self.enabling.state, jog=False)
-        self._new_run(False, from_line)
-        self.program_state = "running"
-        where = f" from line {from_line}" if from_line else ""
-        self.machine.go(State.RUNNING, f"run {self.program_name}{where}")
+        with self._lock:
+            self.machine.require(State.IDLE, action="run")
+            check_motion_allowed(self.mode, self.enabling.state, jog=False)
+            program = self.program
+        interp = self._interpreter(program, from_line)
+        with self._lock:
+            self.machine.require(State.IDLE, action="run")
+            check_motion_allowed(self.mode, self.enabling.state, jog=False)
+            self._start_run(program, interp, False, from_line)
+            self.program_state = "running"
+            where = f" from line {from_line}" if from_line else ""
+            self.machine.go(State.RUNNING, f"run {self.program_name}{where}")
         return {}
 
+    @unlocked
     def cmd_step(self, session) -> dict:
-        self.machine.require(State.IDLE, State.HELD, action="step")
-        check_motion_allowed(self.mode, self.enabling.state, jog=False)
-        if self.machine.state == State.IDLE:
-            self._new_run(True, None)
-        else:
-            self._resume_prepare()
-            self.run.step_mode = True
-        self.run.step_done = False
-        self.run.held = False
-        self.program_state = "stepping"
-        self.machine.go(State.RUNNING, f"step {self.program_name} line {self.run.line}")
+        with self._lock:
+            self.machine.require(State.IDLE, State.HELD, action="step")
+            check_motion_allowed(self.mode, self.enabling.state, jog=False)
+            program, fresh = self.program, self.machine.state == State.IDLE
+        interp = self._interpreter(program, None) if fresh else None
+        approach = None if fresh else self._plan_resume()
+        with self._lock:
+            self.machine.require(State.IDLE if fresh else State.HELD, action="step")
+            check_motion_allowed(self.mode, self.enabling.state, jog=False)
+            if fresh:
+                self._start_run(program, interp, True, None)
+            else:
+                self._resume(approach)
+                self.run.step_mode = True
+            self.run.step_done = False
+            self.run.held = False
+            self.program_state = "stepping"
+            self.machine.go(State.RUNNING, f"step {self.program_name} line {self.run.line}")
         return {}
 
     def cmd_hold(self, session) -> dict:
@@ -310,21 +366,38 @@ class CommandHandlers:
         self.machine.go(State.HELD, "hold")
         return {}
 
-    def _resume_prepare(self) -> None:
+    def _plan_resume(self):
+        """After a stop off the path: plan the way back (outside the lock); None if not needed."""
+        with self._lock:
+            run = self.run
+            if run is None or not getattr(run, "interrupted", False):
+                return None
+            q_now = np.asarray(self.feedback.position, dtype=float).copy()
+        return (run, run.plan_approach(q_now))
+
+    def _resume(self, approach) -> None:
         run = self.run
         if getattr(run, "interrupted", False):
-            run.approach_to(np.asarray(self.feedback.position, dtype=float))
+            if approach is None or approach[0] is not run:
+                raise TransitionError("continue: the program changed meanwhile; send the command again")
+            run.insert_approach(approach[1])
             run.interrupted = False
 
+    @unlocked
     def cmd_continue(self, session) -> dict:
-        self.machine.require(State.HELD, action="continue")
-        check_motion_allowed(self.mode, self.enabling.state, jog=False)
-        self._resume_prepare()
-        self.run.held = False
-        self.run.step_mode = False
-        self.run.step_done = False
-        self.program_state = "running"
-        self.machine.go(State.RUNNING, "continue")
+        with self._lock:
+            self.machine.require(State.HELD, action="continue")
+            check_motion_allowed(self.mode, self.enabling.state, jog=False)
+        approach = self._plan_resume()
+        with self._lock:
+            self.machine.require(State.HELD, action="continue")
+            check_motion_allowed(self.mode, self.enabling.state, jog=False)
+            self._resume(approach)
+            self.run.held = False
+            self.run.step_mode = False
+            self.run.step_done = False
+            self.program_state = "running"
+            self.machine.go(State.RUNNING, "continue")
         return {}
 
     def cmd_stop(self, session) -> dict:
@@ -350,6 +423,7 @@ class CommandHandlers:
             self.alarms.raise_alarm(codes.PROGRAM_ERROR, f"{self.program_name}: {text}", self.time,
                                     severity="warning")
             self.last_message = text
+            self.program_state = "error"
             run.error = None
             run.finished = True
         if run.aborting and run.current is None and not run.moving:
@@ -358,7 +432,8 @@ class CommandHandlers:
             self.program_state = "stopped"
             self.machine.go(State.IDLE, "program stopped")
         elif run.finished and run.current is None:
-            self.program_state = "done" if self.program_state != "error" else "error"
+            if self.program_state != "error":
+                self.program_state = "done"
             self.machine.go(State.IDLE, f"program {self.program_name} ended")
         elif state == State.RUNNING and run.step_mode and run.step_done:
             run.held = True

@@ -168,18 +168,25 @@ class ProgramRun:
             steps.append(action)
         return steps
 
-    def approach_to(self, q_now: np.ndarray) -> None:
-        """After a stop off the path (fault, E-stop): queue a slow joint move back onto it."""
+    def plan_approach(self, q_now: np.ndarray) -> Segment | None:
+        """After a stop off the path (fault, E-stop): a slow joint move from ``q_now`` back to
+        where the path was left, or None when the robot is still on it (no state changes)."""
         if isinstance(self.current, Segment):
             q_path = self.current.executor.setpoint()
+        else:
+            q_path = self.q_end
+        if np.max(np.abs(np.asarray(q_now) - q_path)) <= RESUME_TOLERANCE:
+            return None
+        return self._segment([MoveJ(target=JointTarget(np.array(q_path)), velocity=APPROACH_VELOCITY)],
+                             np.asarray(q_now, dtype=float), approach=True)
+
+    def insert_approach(self, seg: Segment | None) -> None:
+        """Queue the way back (from :meth:`plan_approach`) before the interrupted segment."""
+        if isinstance(self.current, Segment):
             self.current.executor.ramp.reset(0.0)
             self.steps.appendleft(self.current)
             self.current = None
-        else:
-            q_path = self.q_end
-        if np.max(np.abs(np.asarray(q_now) - q_path)) > RESUME_TOLERANCE:
-            seg = self._segment([MoveJ(target=JointTarget(np.array(q_path)), velocity=APPROACH_VELOCITY)],
-                                np.asarray(q_now, dtype=float), approach=True)
+        if seg is not None:
             self.steps.appendleft(seg)
 
     def set_reduced(self, reduced: bool) -> None:
