@@ -49,12 +49,15 @@ class Tracks:
     reachable: np.ndarray
     step: np.ndarray
 
-    def shifted_to(self, b: int, q_start: np.ndarray, turn_joints=(3, 5)) -> np.ndarray:
-        """Track ``b`` (N, 6) with its turn joints shifted by whole turns to start nearest q_start."""
-        q = self.q[:, b].copy()
-        for j in range(6):
-            q[:, j] += TWO_PI * np.round((q_start[j] - q[0, j]) / TWO_PI)
-        return q
+    def shifted_to(self, b: int, q_start: np.ndarray) -> np.ndarray:
+        """Track ``b`` (N, 6), each joint shifted by whole turns to start nearest q_start."""
+        return start_near(self.q[:, b], q_start)
+
+
+def start_near(q: np.ndarray, q_start: np.ndarray) -> np.ndarray:
+    """A joint track ``q`` (N, 6) [rad], each joint shifted by whole turns so that its first
+    sample lies nearest ``q_start`` (6,) (the track's shape is unchanged; limits not checked)."""
+    return q + TWO_PI * np.round((np.asarray(q_start) - q[0]) / TWO_PI)
 
 
 def track(robot: RobotModel, poses: np.ndarray, tool: np.ndarray | None = None,

@@ -22,8 +22,8 @@ import numpy as np
 
 from controller.errors import PlanningError
 from controller.motion.nurbs import NurbsCurve
-from controller.motion.rotations import (matrix_to_quaternion, quaternion_conjugate,
-                                         quaternion_multiply, quaternion_to_matrix, slerp)
+from controller.motion.rotations import (quaternion_conjugate, quaternion_multiply,
+                                         quaternion_to_matrix, slerp)
 
 _TINY = 1e-12
 
@@ -116,6 +116,15 @@ class Orientation:
 
 
 # --- segments -------------------------------------------------------------------------------
+
+
+def by_arc_length(pu: np.ndarray, puu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A curve's first two derivatives by its parameter u, (M, 3) each, re-expressed by arc
+    length s: the unit tangent p'(s) and the curvature vector p''(s) [1/m], (M, 3) each."""
+    speed = np.linalg.norm(pu, axis=1, keepdims=True)
+    t = pu / speed
+    return t, (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
+
 
 
 class Segment(ABC):
@@ -233,11 +242,7 @@ class Spline(Segment):
 
     def derivatives(self, s):
         d = self.curve.derivatives(self.param(s), 2)
-        pu, puu = d[1], d[2]
-        speed = np.linalg.norm(pu, axis=1, keepdims=True)
-        t = pu / speed
-        pss = (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
-        return t, pss
+        return by_arc_length(d[1], d[2])
 
 
 class Trimmed(Segment):
@@ -355,10 +360,7 @@ class Blend(Segment):
 
     def derivatives(self, s):
         u = self.param(s)
-        pu, puu = _bezier(self.ctrl, u, 1), _bezier(self.ctrl, u, 2)
-        speed = np.linalg.norm(pu, axis=1, keepdims=True)
-        t = pu / speed
-        return t, (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
+        return by_arc_length(_bezier(self.ctrl, u, 1), _bezier(self.ctrl, u, 2))
 
     def quaternion(self, s):
         s = np.asarray(s, dtype=float)
@@ -427,11 +429,6 @@ class CompositePath:
     def piece_edges(self) -> np.ndarray:
         """Arc length at every piece boundary (K+1,) [m]."""
         return self.starts.copy()
-
-
-def quaternion_of(T: np.ndarray) -> np.ndarray:
-    """Unit quaternion (4,) of a pose (4, 4)."""
-    return matrix_to_quaternion(np.asarray(T)[:3, :3])
 
 
 class Rotation(Segment):

@@ -31,7 +31,7 @@ import numpy as np
 
 from controller.errors import IKError, PlanningError
 from controller.motion.scurve import plan_scurve
-from controller.planner.follow import Problem, first_problem, track, track_one
+from controller.planner.follow import Problem, first_problem, start_near, track, track_one
 from controller.planner.geometry import CompositePath, relative_rotvec
 from controller.planner.overlap import overlap
 from controller.planner.paths import ROTATION_RHO, Move, PathBuilder, label_of
@@ -313,8 +313,7 @@ class Planner:
         if not refine:
             poses = path.pose(s) if poses is None else poses
             qb, _, _ = track_one(self.robot, poses, branch, tool, q_ref=q0)
-            for j in range(6):
-                qb[:, j] += 2.0 * np.pi * np.round((q0[j] - qb[0, j]) / (2.0 * np.pi))
+            qb = start_near(qb, q0)
             if np.max(np.abs(qb[0] - q0)) >= 1e-5:
                 m = moves[0]
                 raise PlanningError("the start joints do not match the path's start pose",
