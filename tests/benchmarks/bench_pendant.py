@@ -1,17 +1,19 @@
 """Share of late controller cycles with and without the pendant attached.
 
 The cabinet runs as the pendant runs it by default: ``controller serve`` in its own process
-(realtime clock, 4 ms). Three phases of ``--seconds`` each, measured in the same run:
+(realtime clock, 4 ms). Phases of ``--seconds`` each, on the same cabinet, twice in turn:
 
-1. ``bare``: only a silent observer session (the peer to compare against);
-2. ``pendant``: the real pendant app (headless, over the socket) holding the enabling switch,
-   jogging continuously and cycling through its busiest screens (views plots at 10 Hz, the
-   drives screen with the CAN frame monitor on);
-3. ``in_process``: the same pendant work with the controller inside the pendant's process,
-   the arrangement the subprocess default avoids (GIL shared with the UI).
+1. ``bare``: only a silent observer session (the peer);
+2. ``script``: the pendant's commands from a bare API client, no UI (servo on, the enabling
+   switch refreshed every 80 ms, continuous J1 jogs refreshed at 25 Hz);
+3. ``pendant``: the real app (headless, over the socket) doing the same while it shows the jog,
+   views (plots at 10 Hz), program and run screens in turn;
+4. ``pendant_monitor``: the same with the drives screen's CAN frame monitor on (the cabinet then
+   streams every frame to the pendant).
 
-Prints one JSON object: per phase the cycles, late cycles, their share and the jitter p99 the
-controller reports, and whether the pendant phase stays within the realtime target.
+Prints one JSON object: per phase the share of late cycles (all runs pooled and per run) and the
+jitter p99 the controller reports, and whether the pendant stays within the realtime target.
+The machine's load average is printed too: on a shared machine the bare share moves with it.
 
     .venv/bin/python tests/benchmarks/bench_pendant.py --seconds 10
 """
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
 import shutil
 import sys
 import tempfile
@@ -32,7 +35,7 @@ sys.path.insert(0, str(REPO))
 
 from pendant.app import PendantApp  # noqa: E402
 from pendant.connection import Connection  # noqa: E402
-from pendant.processes import Cabinet, attach, in_process  # noqa: E402
+from pendant.processes import Cabinet, attach  # noqa: E402
 
 LATE_SHARE_TARGET = 0.01  # realtime target: at most 1 % of cycles late
 
@@ -51,72 +54,111 @@ def phase_result(before: dict, after: dict, seconds: float) -> dict:
     return {"seconds": seconds, "cycles": cycles, "late_cycles": late, "late_share": late / cycles if cycles else None, "jitter_p99_ms": after["jitter_p99_ms"]}
 
 
-async def drive_pendant(connection: Connection, seconds: float) -> dict:
-    """Run the real app headless and work it like an operator for ``seconds``."""
+JOG_PATTERN = ("q", "a")  # J1 plus for a while, then minus: the arm stays near home
+
+
+async def drive_pendant(connection: Connection, seconds: float, screens: tuple[str, ...]) -> dict:
+    """Run the real app headless and work it like an operator for ``seconds``: jog J1 with a
+    key repeating at 25 Hz on the jog screen, and look at the other ``screens`` in turn."""
     app = PendantApp(connection)
     presses = 0
     async with app.run_test(size=(120, 36)) as pilot:
         deadline = time.monotonic() + 20
         while not (app.in_control and app.snapshot.connected) and time.monotonic() < deadline:
             await pilot.pause(0.05)
-        await pilot.press("f10")
-        await pilot.press("f9")
+        app.action_toggle_servo()
+        app.action_toggle_enabling()
+        await pilot.pause(1.0)
         before = bus_counters(connection)
         start = time.monotonic()
-        screens = ("jog", "views", "drives", "views", "program", "jog")
         while time.monotonic() - start < seconds:
-            i = int((time.monotonic() - start) / 1.5)
+            i = int((time.monotonic() - start) / 1.0)
             mode = screens[i % len(screens)]
             if app.current_mode != mode:
                 await app.switch_mode(mode)
             if mode == "jog":
-                for _ in range(5):  # a held key repeating at 25 Hz
-                    await pilot.press("q" if (i // len(screens)) % 2 == 0 else "a")
-                    presses += 1
-                    await pilot.pause(0.04)
-            else:
-                await pilot.pause(0.1)
+                key = JOG_PATTERN[(i // len(screens)) % 2]
+                app.screen.action_jog(1, 1 if key == "q" else -1)
+                presses += 1
+            await pilot.pause(0.04)
         after = bus_counters(connection)
-        await pilot.press("f9")
-    return {**phase_result(before, after, seconds), "key_presses": presses}
+        app.action_toggle_enabling()
+        await pilot.pause(0.3)
+    return {**phase_result(before, after, seconds), "jog_presses": presses, "screens": list(screens)}
+
+
+def drive_script(connection: Connection, seconds: float) -> dict:
+    """The same commands as the pendant phase from a bare API client (no UI): servo on, the
+    enabling switch refreshed, continuous J1 jogs refreshed at 25 Hz."""
+    class Sink:
+        def post_message(self, message) -> None:
+            pass
+
+    connection.attach(Sink())
+    connection.command("take_control")
+    connection.command("servo_on")
+    connection.enabling.set(True)
+    time.sleep(1.0)
+    before = bus_counters(connection)
+    start = time.monotonic()
+    presses = 0
+    while time.monotonic() - start < seconds:
+        i = int(time.monotonic() - start)
+        connection.jog.press(mode="continuous", frame="joint", axis=1, direction=1 if i % 4 < 2 else -1, speed=25.0)
+        presses += 1
+        time.sleep(0.04)  # a key repeating at 25 Hz
+    after = bus_counters(connection)
+    connection.close()
+    return {**phase_result(before, after, seconds), "jog_presses": presses}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--seconds", type=float, default=10.0, help="length of each phase")
     args = parser.parse_args()
     programs = Path(tempfile.mkdtemp(prefix="bench-pendant-")) / "programs"
     shutil.copytree(REPO / "programs", programs)
 
     cabinet = Cabinet(programs=str(programs))
     cabinet.wait_ready()
+    results: dict[str, list[dict]] = {"bare": [], "script": [], "pendant": [], "pendant_monitor": []}
     try:
-        observer = attach(cabinet.host, cabinet.port)
-        time.sleep(1.0)  # let the cabinet settle after boot before counting
-        before = bus_counters(observer)
-        time.sleep(args.seconds)  # the bare phase: nothing but the cabinet itself
-        bare = phase_result(before, bus_counters(observer), args.seconds)
-        observer.close()
-        pendant = asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds))
+        for _ in range(2):  # twice, so that a drift of the machine's load shows as spread
+            observer = attach(cabinet.host, cabinet.port)
+            time.sleep(0.5)
+            before = bus_counters(observer)
+            time.sleep(args.seconds)  # nothing but the cabinet itself (and one silent observer)
+            results["bare"].append(phase_result(before, bus_counters(observer), args.seconds))
+            observer.close()
+            results["script"].append(drive_script(attach(cabinet.host, cabinet.port), args.seconds))
+            reset = attach(cabinet.host, cabinet.port)
+            reset.command("take_control")
+            reset.command("reset")
+            reset.close()
+            results["pendant"].append(asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds, ("jog", "views", "jog", "program", "jog", "run"))))
+            results["pendant_monitor"].append(asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds, ("jog", "drives"))))
     finally:
         cabinet.shutdown()
 
-    connection = in_process(programs=str(programs))
-    try:
-        embedded = asyncio.run(drive_pendant(connection, args.seconds))
-    finally:
-        connection.close()
+    def summary(rows: list[dict]) -> dict:
+        cycles = sum(r["cycles"] for r in rows)
+        late = sum(r["late_cycles"] for r in rows)
+        return {"late_share": late / cycles if cycles else None, "cycles": cycles, "late_cycles": late,
+                "late_share_per_run": [r["late_share"] for r in rows], "jitter_p99_ms": [r["jitter_p99_ms"] for r in rows]}
 
-    share = pendant["late_share"] or 0.0
+    out = {name: summary(rows) for name, rows in results.items()}
+    share = out["pendant"]["late_share"] or 0.0
     print(json.dumps({
         "benchmark": "pendant_late_cycles",
         "period_ms": 4.0,
+        "seconds_per_phase": args.seconds,
         "target_late_share": LATE_SHARE_TARGET,
-        "bare": bare,
-        "pendant": pendant,
-        "in_process": embedded,
+        **out,
+        "pendant_minus_script": share - (out["script"]["late_share"] or 0.0),
         "pendant_within_target": share <= LATE_SHARE_TARGET,
-        "peer": "bare (same cabinet process, no pendant attached)",
+        "peer": "bare cabinet, and the same commands from a bare API client (script), in the same run",
+        "cpus": os.cpu_count(),
+        "load_average_1min": os.getloadavg()[0],
     }))
 
 
