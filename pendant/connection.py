@@ -246,7 +246,7 @@ class Connection:
         try:  # both sessions are thread-safe: no lock, so a slow save never delays the enabling refresh
             return Result.of(self.session.command(name, **args))
         except Exception as exc:  # a transport failure is shown like a refusal
-            log.exception("command %s failed", name)
+            log.debug("command %s failed", name, exc_info=True)  # never stderr: the UI draws there
             return Result(False, f"{name}: {exc}")
 
     # -- events -----------------------------------------------------------------------------
@@ -312,7 +312,7 @@ class Connection:
                 elif name in ("closed", "disconnected"):
                     break
             except Exception:
-                log.exception("bad %s event: %r", name, data)
+                log.debug("bad %s event: %r", name, data, exc_info=True)
         if not self.closed:
             self.post(ConnectionLost("the controller closed the connection"))
 
@@ -335,4 +335,4 @@ class Connection:
                 try:
                     closer()
                 except Exception:
-                    log.exception("closing %s", self.description)
+                    log.debug("closing %s", self.description, exc_info=True)

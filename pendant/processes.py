@@ -59,6 +59,18 @@ def attach(host: str, port: int, closers: tuple = ()) -> Connection:
     return Connection(client, description=f"controller at {host}:{port}", closers=closers)
 
 
+CABINET_NICE = -10  # the cyclic loop before the UI (and before other work on the machine)
+
+
+def _raise_priority() -> None:
+    """In the cabinet's child process: a better scheduling priority when allowed (root or
+    CAP_SYS_NICE), as a real cabinet's cyclic task runs above its HMI; otherwise unchanged."""
+    try:
+        os.nice(CABINET_NICE)
+    except OSError:
+        pass
+
+
 class Cabinet:
     """A ``controller serve`` subprocess on a free loopback port (its output goes to a log file)."""
 
@@ -70,7 +82,9 @@ class Cabinet:
         if programs:
             cmd += ["--programs", programs]
         self._log = open(self.log_path, "w")
-        self.process = subprocess.Popen(cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy())
+        self.process = subprocess.Popen(
+            cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy(), preexec_fn=_raise_priority
+        )
 
     def wait_ready(self, timeout: float = STARTUP_TIMEOUT) -> None:
         deadline = time.monotonic() + timeout
