@@ -175,7 +175,8 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
                     "late_cycles": stats.late_cycles,
                     "overruns": stats.overruns,
                     "stale_tpdos": stats.missing_tpdos - missing0,
-                    "measured_load": round(stats.load, 4),
+                    "measured_load_last_cycle": round(stats.load, 4),
+                    "measured_load_mean": round(stats.bits / (stats.cycles * period * 1_000_000), 4),
                     "alarms": [str(a) for a in master.active_alarms],
                 }
 
