@@ -154,7 +154,12 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BusLoadWarning)
         with emulate_drives(robot, channel=name):
-            with CanopenMaster(robot, channel=name, clock="realtime", period=period) as master:
+            # a busy machine stalls a Python process for tens of ms now and then; the drives'
+            # SYNC watchdog is set to 100 ms so that such a stall shows as late cycles, not as
+            # drives in FAULT for the rest of the run
+            patience = max(3, round(0.1 / period))
+            with CanopenMaster(robot, channel=name, clock="realtime", period=period,
+                               sync_timeout_periods=patience, heartbeat_timeout=0.5) as master:
                 master.start()
                 cycles = int(seconds / period)
                 targets = trajectory(master.feedback.position.copy(), cycles, period)
@@ -166,6 +171,7 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
                 stats = master.statistics()
                 return {
                     "period_ms": period * 1e3,
+                    "sync_timeout_periods": patience,
                     "seconds": seconds,
                     "cycles": cycles,
                     "on_time_share_within_1ms": round(on_time, 5),
