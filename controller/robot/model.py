@@ -22,6 +22,7 @@ from controller.robot.kinematics_closed import (
     nearest_turns,
 )
 from controller.robot.ik_single import solve_one
+from controller.robot.poses import checked_poses
 
 
 _EYE4 = np.eye(4)
@@ -103,6 +104,7 @@ class RobotModel:
         self.world2base = description.world2base.copy()
         self._base_is_identity = bool(np.array_equal(self.world2base, np.eye(4)))
         self._base2world = np.linalg.inv(self.world2base)
+        self._tool_inverses: dict[bytes, np.ndarray | None] = {}
         #: The closed-form solver, or None when the DH rows are not of its class (the reason is
         #: in ``closed_form_problem``); then :meth:`ik` uses the numeric IK.
         self.closed_form: SphericalWristArm | None = None
@@ -203,31 +205,25 @@ class RobotModel:
         return ik_select.TurnTable.for_limits(self.limits.lower, self.limits.upper,
                                               (self.limits.lower + self.limits.upper) / 2)
 
-    def _base2flange(self, T: np.ndarray, tool: np.ndarray | None) -> tuple[np.ndarray, bool]:
-        T = np.asarray(T, dtype=float)
-        if T.shape == (4, 4):
-            T, single = T[None], True
-        elif T.ndim == 3 and T.shape[1:] == (4, 4):
-            single = False
-        else:
-            raise ValueError(f"T must be a (4, 4) or (N, 4, 4) world2tcp pose, got shape {T.shape}")
-        if not np.all(np.isfinite(T)):
-            raise ValueError("T contains NaN or infinite values")
-        R = T[:, :3, :3]
-        defect = np.abs(np.swapaxes(R, 1, 2) @ R - _EYE4[:3, :3]).max(axis=(1, 2))
-        defect = np.maximum(defect, np.abs(T[:, 3] - _EYE4[3]).max(axis=1))
-        if defect.size and defect.max() > 1e-6:
-            i = int(np.argmax(defect))
-            where = "T" if single else f"T[{i}]"
-            raise ValueError(f"{where} is not a rigid transform (rotation not orthonormal or last "
-                             f"row not [0 0 0 1], off by {defect[i]:.3g}): build it with "
-                             "controller.motion.rotations.pose_to_matrix")
+    def _base2flange(self, T: np.ndarray, tool: np.ndarray | None) -> np.ndarray:
+        """Checked world2tcp poses (N, 4, 4) (:func:`~controller.robot.poses.checked_poses`)
+        → base2flange (N, 4, 4): the base and the tool taken off; no checks of T here."""
         if not self._base_is_identity:
             T = self._base2world @ T
-        tcp = self._tool(tool)
-        if not np.array_equal(tcp, _EYE4):
-            T = T @ np.linalg.inv(tcp)
-        return T, single
+        tcp2flange = self._tcp2flange(self._tool(tool))
+        return T if tcp2flange is None else T @ tcp2flange
+
+    def _tcp2flange(self, tcp: np.ndarray) -> np.ndarray | None:
+        """The inverse of a flange2tcp transform (None for the identity), kept per tool value:
+        the planner asks with the same tool for every batch of samples."""
+        key = tcp.tobytes()
+        inverse = self._tool_inverses.get(key, False)
+        if inverse is False:
+            if len(self._tool_inverses) >= 32:
+                self._tool_inverses.clear()
+            inverse = None if np.array_equal(tcp, _EYE4) else np.linalg.inv(tcp)
+            self._tool_inverses[key] = inverse
+        return inverse
 
     def _require_closed_form(self) -> SphericalWristArm:
         arm = self.closed_form
@@ -275,18 +271,21 @@ class RobotModel:
             Every ``q`` is finite; where ``reachable`` is False it is the clipped
             nearest-reach answer.
         """
-        P, single = self._base2flange(T, tool)
-        if single:
-            return self._solve_one(P[0], q_ref, wrist_tol, elbow_tol, shoulder_tol)
-        return self._require_closed_form().solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol,
-                                                 shoulder_tol=shoulder_tol)
+        T, single = checked_poses(T)
+        return self._solve(self._base2flange(T, tool), single, q_ref, wrist_tol, elbow_tol,
+                           shoulder_tol)
 
-    def _solve_one(self, P: np.ndarray, q_ref: np.ndarray | None, wrist_tol: float = WRIST_TOL,
-                   elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """One base2flange pose (4, 4) → (8, 6) / (8,): the plain-float path, same answers."""
+    def _solve(self, P: np.ndarray, single: bool, q_ref: np.ndarray | None,
+               wrist_tol: float = WRIST_TOL, elbow_tol: float = ELBOW_TOL,
+               shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
+        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one pose
+        takes the plain-float path (same answers, about ten times faster than numpy on one)."""
         arm = self._require_closed_form()
-        ref = None if q_ref is None else _ref_array(q_ref, 1)[0]
-        return solve_one(arm, P, ref, wrist_tol, elbow_tol, shoulder_tol)
+        if single:
+            ref = None if q_ref is None else _ref_array(q_ref, 1)[0]
+            return solve_one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
+        return arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol,
+                         shoulder_tol=shoulder_tol)
 
     def ik_candidates(self, T: np.ndarray, tool: np.ndarray | None = None,
                       q_ref: np.ndarray | None = None) -> ik_select.IKCandidates:
@@ -295,12 +294,15 @@ class RobotModel:
         Returns :class:`~controller.robot.ik_select.IKCandidates`: ``q`` (N, M, 6) with
         ``valid`` (N, M) = reachable and within limits (N = 1 for one pose).
         """
-        P, single = self._base2flange(T, tool)
+        T, single = checked_poses(T)
+        return self._candidates(self._base2flange(T, tool), single, q_ref)
+
+    def _candidates(self, P: np.ndarray, single: bool,
+                    q_ref: np.ndarray | None) -> ik_select.IKCandidates:
+        """:meth:`ik_candidates` of base2flange poses (N, 4, 4), N = 1 when ``single``."""
+        sol = self._solve(P, single, q_ref)
         if single:
-            one = self._solve_one(P[0], q_ref)
-            sol = BranchSolutions(*(np.asarray(getattr(one, f.name))[None] for f in fields(one)))
-        else:
-            sol = self._require_closed_form().solve(P, q_ref)
+            sol = BranchSolutions(*(np.asarray(getattr(sol, f.name))[None] for f in fields(sol)))
         return ik_select.expand_turns(sol, self.turns, self.limits.lower, self.limits.upper)
 
     def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None,
@@ -361,7 +363,10 @@ class RobotModel:
             return self.ik_numeric(T, q_near, tool=tool)
         if np.shape(T) != (4, 4):
             raise ValueError(f"ik takes one (4, 4) pose, got shape {np.shape(T)}")
-        cands = self.ik_candidates(T, tool, q_ref=q_near)
+        T, _ = checked_poses(T)
+        P = self._base2flange(T, tool)
+        T = T[0]
+        cands = self._candidates(P, True, q_near)
         allow = ~cands.singular[0] if reject_singular else None
         m = ik_select.nearest(cands, q_near, w, allow)
         if m is not None:
@@ -371,7 +376,7 @@ class RobotModel:
                           "(wrist, elbow or shoulder); move the target away from it", reason="singular")
         raise ik_select.explain_no_solution(cands, self.limits.lower, self.limits.upper,
                                             self.joint_names, self._pose_text(T),
-                                            self._reach_text(T, tool))
+                                            self._reach_text(P))
 
     def branch_of(self, q: np.ndarray) -> np.ndarray | int:
         """The :meth:`ik_branches` branch index (0..7) of joints ``q`` (6,) or (N, 6) [rad]:
@@ -414,9 +419,9 @@ class RobotModel:
         p = matrix_to_pose(np.asarray(T, dtype=float))
         return "(" + ", ".join(f"{v:.2f}" for v in np.r_[p[:3] * 1e3, np.degrees(p[3:])]) + ") mm/deg"
 
-    def _reach_text(self, T: np.ndarray, tool: np.ndarray | None) -> str:
+    def _reach_text(self, P: np.ndarray) -> str:
+        """How far the wrist centre of base2flange poses (N, 4, 4) is from what the arm reaches."""
         arm = self._require_closed_form()
-        P, _ = self._base2flange(T, tool)
         dist = float(arm.shoulder_distance(P).min())
         near, far = arm.reach()
         return (f"the wrist centre is {dist * 1e3:.1f} mm from the shoulder, the arm reaches "

@@ -321,6 +321,28 @@ def test_bad_arguments_are_value_errors_with_the_shape(sr4c):
         sr4c.ik_branches(sheared)
 
 
+
+@pytest.mark.parametrize("entry, delta", [((0, 1), 0.01), ((3, 2), 0.01), ((3, 3), -0.01)])
+def test_one_pose_and_a_batch_are_checked_alike(sr4c, entry, delta):
+    """One (4, 4) pose is checked in plain floats, a batch per Gram entry: both refuse a shear or
+    a wrong last row with the same message, and every IK entry point refuses it."""
+    T = sr4c.fk(sr4c.home)
+    bad = T.copy()
+    bad[entry] += delta
+    for call in (sr4c.ik_branches, sr4c.ik_candidates, sr4c.ik_all,
+                 lambda P: sr4c.ik(P, sr4c.home)):
+        with pytest.raises(ValueError, match=r"^T is not a rigid transform .* off by \d"):
+            call(bad)
+    batch = np.stack([T, T, bad, T])
+    with pytest.raises(ValueError, match=r"^T\[2\] is not a rigid transform .* off by \d"):
+        sr4c.ik_branches(batch)
+    batch[2] = T
+    batch[1, 2, 3] = np.inf
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        sr4c.ik_candidates(batch)
+    batch[1] = T
+    assert sr4c.ik_branches(batch).q.shape == (4, 8, 6)
+
 def test_nearest_turns_moves_only_joints_4_and_6():
     q = np.radians([170.0, 10.0, 20.0, 170.0, 30.0, -175.0])
     ref = np.radians([-170.0, 10.0, 20.0, -170.0, 30.0, 540.0])
