@@ -41,6 +41,7 @@ from controller.runtime.alarms import Alarm, AlarmList
 from controller.runtime.api import Event, Session
 from controller.runtime.handlers import CommandHandlers
 from controller.runtime.io import VirtualIO
+from controller.runtime.planning import PlannerService
 from controller.runtime.modes import T1_TCP_SPEED, EnablingSwitch, Mode, ModeRules
 from controller.runtime.recorder import Recorder
 from controller.runtime.snapshot import build_snapshot
@@ -48,6 +49,9 @@ from controller.runtime.states import State, StateMachine, Transition
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
+#: Realtime only: the emulated drives share the CPU with everything else on this machine, so
+#: they tolerate 40 ms without SYNC (10 periods of 4 ms) before they fault, instead of 3 periods.
+REALTIME_MASTER_OPTIONS = {"sync_timeout_periods": 10}
 #: The T1 monitor trips above this commanded TCP speed [m/s] (cap plus sampling noise).
 T1_MONITOR = T1_TCP_SPEED * 1.03 + 1e-3
 
@@ -80,6 +84,9 @@ class VirtualController(CommandHandlers):
         self.programs_dir = Path(programs_dir)
         self.library = ProgramLibrary(self.programs_dir, self.robot)
         self.planner = Planner(self.robot, period=self.period)
+        # realtime: plan in a process of its own (a robot given by name or file can be loaded there)
+        source = robot if clock == "realtime" and isinstance(robot, (str, Path)) else None
+        self.planning = PlannerService(self.planner, source, self.period)
         self._lock = threading.RLock()
         self._events: list[Event] = []
         self.io = VirtualIO()
@@ -114,9 +121,11 @@ class VirtualController(CommandHandlers):
                                       **(drive_options or {}))
         self._drives.__enter__()
         try:
+            options = dict(REALTIME_MASTER_OPTIONS if clock == "realtime" else {})
+            options.update(master_options or {})
             self.master = CanopenMaster(self.robot, interface=interface, channel=self.channel,
                                         clock=clock, period=self.period, log=str(bus_log) if bus_log else None,
-                                        **(master_options or {}))
+                                        **options)
             self.master.boot()
             self.master.configure()
             fb = self.master.cycle(np.zeros(6))   # disabled axes hold their actual position
@@ -125,6 +134,7 @@ class VirtualController(CommandHandlers):
             self.q_prev = self.q_cmd.copy()
         except BaseException:
             self._drives.__exit__(None, None, None)
+            self.planning.shutdown()
             raise
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
         self._flush_events()
@@ -134,6 +144,7 @@ class VirtualController(CommandHandlers):
             sys.setswitchinterval(min(sys.getswitchinterval(), 0.0005))
             self._loop_thread = threading.Thread(target=self._loop, name="cabinet-loop", daemon=True)
             self._loop_thread.start()
+        self.planning.wait_ready()   # (the loop already cycles, so the drives see their SYNCs)
 
     # --- sessions -------------------------------------------------------------------------
 
@@ -420,6 +431,7 @@ class VirtualController(CommandHandlers):
             self._loop_thread.join(timeout=5.0)
         if self._worker is not None:
             self._worker.shutdown(wait=False, cancel_futures=True)
+        self.planning.shutdown()
         with self._lock:
             sessions = list(self.sessions)
         for s in sessions:

@@ -314,7 +314,7 @@ class CommandHandlers:
     def _start_run(self, program, interp, step_mode: bool, from_line: int | None) -> None:
         if self.program is not program:
             raise TransitionError("run: another program was loaded meanwhile; send the command again")
-        self.run = ProgramRun(interp, self.planner, self.robot, self.io, self.q_cmd,
+        self.run = ProgramRun(interp, self.planning, self.robot, self.io, self.q_cmd,
                               ModeRules.of(self.mode).reduced_speed, self._submit,
                               step_mode=step_mode, approach=from_line is not None)
         self.run.interrupted = False

@@ -89,7 +89,7 @@ class ProgramRun:
     Parameters
     ----------
     interpreter : controller.language.Interpreter
-    planner : controller.planner.Planner
+    planner : an object with ``plan(requests, q_start, t1) -> Trajectory`` (a PlannerService)
     robot : RobotModel
     io : VirtualIO
     q_start : (6,) joints where the robot is [rad]
@@ -125,7 +125,7 @@ class ProgramRun:
     # --- planning (worker side) -----------------------------------------------------------
 
     def _segment(self, requests: list, q_start: np.ndarray, approach: bool = False) -> Segment:
-        traj = self.planner.plan(requests, q_start, override=1.0, t1=self.reduced)
+        traj = self.planner.plan(requests, q_start, t1=self.reduced)
         rate, accel = rate_limits(traj.qd, self.robot.limits.acceleration, self.robot.limits.jerk)
         executor = TrajectoryExecutor(traj.t - traj.t[0], traj.q, _lines(traj), rate, accel,
                                       cap=speed_cap(traj, self.robot, self.reduced), initial_rate=1.0)

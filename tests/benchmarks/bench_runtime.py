@@ -104,45 +104,71 @@ def latency_lockstep(robot, programs: Path) -> dict:
     return out
 
 
+def _recover(c, s) -> bool:
+    """After a fault of the loaded machine (late SYNCs): reset and servo on; True if it faulted."""
+    if c.machine.state not in (State.FAULT, State.ESTOP):
+        return False
+    s.command("reset")
+    s.command("servo_on")
+    if c.machine.state == State.HELD:
+        s.command("stop")
+    c.run_until(lambda: c.machine.state == State.IDLE, 5.0)
+    return True
+
+
+def _first_motion(c, q0, t0, limit) -> float | None:
+    while time.perf_counter() - t0 < limit:
+        if _moving(c, q0):
+            return time.perf_counter() - t0
+        time.sleep(0.0005)
+    return None
+
+
 def latency_realtime(robot, programs: Path, trials: int) -> dict:
-    jog, run = [], []
-    with VirtualController(robot, programs_dir=programs, clock="realtime", channel=f"bench-rt-rt-{os.getpid()}") as c:
+    jog, run, faults = [], [], 0
+    with VirtualController("sr4c", programs_dir=programs, clock="realtime", channel=f"bench-rt-rt-{os.getpid()}") as c:
         s = c.connect()
         for name, args in (("take_control", {}), ("servo_on", {}), ("set_mode", {"mode": "T1"})):
             assert s.command(name, **args).ok, name
-        for _ in range(trials):
-            assert s.command("enabling", state="enabled").ok
+        for k in range(trials):
+            s.command("enabling", state="enabled")
             q0 = c.q_cmd.copy()
             t0 = time.perf_counter()
-            reply = s.command("jog", frame="joint", axis=1, direction=1 if len(jog) % 2 == 0 else -1, speed=20)
-            assert reply.ok, reply.error
-            while not _moving(c, q0) and time.perf_counter() - t0 < 1.0:
-                time.sleep(0.0001)
-            jog.append(time.perf_counter() - t0)
+            if s.command("jog", frame="joint", axis=1, direction=1 if k % 2 == 0 else -1, speed=20).ok:
+                dt = _first_motion(c, q0, t0, 1.0)
+                if dt is not None:
+                    jog.append(dt)
             s.command("jog_stop")
-            c.run_until(lambda: c.machine.state == State.IDLE, 2.0)
-        assert s.command("set_mode", mode="AUTO").ok and s.command("load_program", program="line").ok
+            c.run_until(lambda: c.machine.state != State.JOGGING, 2.0)
+            faults += _recover(c, s)
         for k in range(trials):
+            s.command("set_mode", mode="AUTO")
+            s.command("load_program", program="line")
             c.run_until(lambda: c.machine.state == State.IDLE, 5.0)
             q0 = c.q_cmd.copy()
             t0 = time.perf_counter()
-            reply = s.command("run")
-            assert reply.ok, f"run: {reply.error} ({c.machine.state}, {c.alarms.snapshot()})"
-            while not _moving(c, q0) and time.perf_counter() - t0 < 2.0:
-                time.sleep(0.0001)
-            run.append(time.perf_counter() - t0)
-            c.run_until(lambda: c.machine.state == State.IDLE, 10.0)
+            if s.command("run").ok:
+                dt = _first_motion(c, q0, t0, 2.0)
+                if dt is not None:
+                    run.append(dt)
+            c.run_until(lambda: c.machine.state != State.RUNNING, 10.0)
+            faults += _recover(c, s)
             s.command("set_mode", mode="T1")
             s.command("enabling", state="enabled")
             s.command("jog", frame="joint", axis=1, direction=-1, mode="incremental", step=10.0)
-            c.run_until(lambda: c.machine.state == State.IDLE, 5.0)
-            s.command("set_mode", mode="AUTO")
-        late = c.master.statistics().late_cycles
+            c.run_until(lambda: c.machine.state != State.JOGGING, 5.0)
+            faults += _recover(c, s)
+        stats = c.master.statistics()
 
-    def stats(xs):
+    def summary(xs):
+        if not xs:
+            return {"n": 0}
         return {"median_ms": round(statistics.median(xs) * 1e3, 3), "max_ms": round(max(xs) * 1e3, 3), "n": len(xs)}
 
-    return {"jog": stats(jog), "run": stats(run), "floor_period_ms": 4.0, "late_cycles": late}
+    return {"jog": summary(jog), "run": summary(run), "floor_period_ms": 4.0,
+            "late_cycles": stats.late_cycles, "cycles": stats.cycles,
+            "jitter_p99_ms": round(stats.jitter_p99 * 1e3, 3), "faults_from_load": faults,
+            "load_average": round(os.getloadavg()[0], 2)}
 
 
 def main() -> None:

@@ -1,0 +1,80 @@
+"""Where planning runs: in the caller (lockstep), or in a process of its own (realtime).
+
+Planning a long spline is tens to hundreds of milliseconds of Python. In a thread it would hold
+the interpreter lock against the cyclic loop and the emulated drives' threads, and the drives
+would see late SYNCs; in a separate process it runs in parallel and the loop keeps its period.
+The interpreter stays in the cabinet's process (it is cheap); only ``Planner.plan`` calls travel,
+as motion requests out and a Trajectory back (both plain picklable dataclasses).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from controller.errors import PlanningError
+from controller.planner import Planner
+from controller.robot import load_robot
+
+_planner: Planner | None = None
+
+
+def _init(robot_source: str, period: float) -> None:
+    global _planner
+    _planner = Planner(load_robot(robot_source), period=period)
+
+
+def _ping() -> bool:
+    return _planner is not None
+
+
+def _plan(requests, q_start, t1: bool):
+    try:
+        return ("ok", _planner.plan(requests, q_start, override=1.0, t1=t1))
+    except PlanningError as exc:       # PlanningError does not survive pickling: send its text
+        return ("error", str(exc), exc.reason)
+    except Exception as exc:           # noqa: BLE001 - any other failure, said as it is
+        return ("error", f"the planner failed: {exc!r}", "invalid")
+
+
+class PlannerService:
+    """``plan(requests, q_start, t1) -> Trajectory`` with the cabinet's planner.
+
+    Parameters
+    ----------
+    planner : the in-process Planner (used directly when ``robot_source`` is None).
+    robot_source : robot name or file to load in the planning process; None plans in-process.
+    period : interpolation period [s].
+    """
+
+    def __init__(self, planner: Planner, robot_source: str | Path | None, period: float):
+        self.planner = planner
+        self._pool: ProcessPoolExecutor | None = None
+        if robot_source is not None:
+            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_init, initargs=(str(robot_source), period))
+            self._ready = self._pool.submit(_ping)   # start it now, while the cabinet boots
+
+    def wait_ready(self, timeout: float = 60.0) -> None:
+        """Block until the planning process has loaded the robot (so the first run starts at once)."""
+        if self._pool is not None:
+            self._ready.result(timeout=timeout)
+
+    @property
+    def separate(self) -> bool:
+        return self._pool is not None
+
+    def plan(self, requests, q_start, t1: bool):
+        if self._pool is None:
+            return self.planner.plan(requests, q_start, override=1.0, t1=t1)
+        result = self._pool.submit(_plan, list(requests), q_start, t1).result()
+        if result[0] == "ok":
+            return result[1]
+        raise PlanningError(result[1], reason=result[2])
+
+    def shutdown(self) -> None:
+        """Stop the planning process (idempotent)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
