@@ -128,6 +128,8 @@ class Snapshot:
     alarms: tuple[Alarm, ...] = ()
     drives: tuple[Drive, ...] = ()
     bus: BusHealth = field(default_factory=BusHealth)
+    waiting_for: str | None = None  # the condition of a WAIT DI being waited on
+    message: str | None = None  # why the last jog or program stopped by itself
 
     @property
     def active_alarms(self) -> tuple[Alarm, ...]:
@@ -158,6 +160,8 @@ class Snapshot:
             alarms=tuple(Alarm.from_dict(a) for a in d.get("alarms", ()) or ()),
             drives=tuple(Drive.from_dict(x) for x in d.get("drives", ()) or ()),
             bus=BusHealth.from_dict(d.get("bus")),
+            waiting_for=d.get("waiting_for") or None,
+            message=d.get("message") or None,
         )
 
 

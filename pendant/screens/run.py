@@ -105,6 +105,10 @@ class RunScreen(PendantScreen):
         info.add_row("override", f"{snap.override:.0f} %  (- +)")
         info.add_row("TCP speed", f"{snap.tcp_speed:.1f} mm/s")
         info.add_row("enabling", snap.enabling + ("" if snap.mode == "AUTO" else "  (F9)"))
+        if snap.waiting_for:
+            info.add_row("waiting for", Text(snap.waiting_for, style="bold yellow"))
+        if snap.message:
+            info.add_row("stopped", Text(snap.message, style="yellow"))
         self.query_one("#run-info", Static).update(info)
         self._update_title(snap)
 
@@ -140,7 +144,7 @@ class RunScreen(PendantScreen):
         self._load_and_run(name, from_line)
 
     @work(thread=True, exclusive=True, group="run")
-    def _load_and_run(self, name: str, from_line: int | None) -> None:
+    def _load_and_run(self, name: str, from_line: int | None, command: str = "run") -> None:
         conn = self.pendant.connection
         if self.pendant.snapshot.program_state not in ("running", "held"):
             loaded = conn.command("load_program", program=name)
@@ -150,15 +154,23 @@ class RunScreen(PendantScreen):
             read = conn.command("read_program", program=name)
             if read.ok:
                 self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
-        ran = conn.command("run", from_line=from_line)
+        ran = conn.command("run", from_line=from_line) if command == "run" else conn.command("step")
         if not ran.ok:
-            self.app.call_from_thread(self.app.notify, f"run: {ran.error}", severity="error", timeout=8)
+            self.app.call_from_thread(self.app.notify, f"{command}: {ran.error}", severity="error", timeout=8)
 
     def run_action(self, name: str) -> None:
         getattr(self, f"action_{name}")()
 
     def action_step(self) -> None:
-        self.send("step")
+        """One instruction; from idle it starts the program (loading it first, as run does)."""
+        if self.pendant.snapshot.state == "held" or self.pendant.snapshot.program_state in ("held", "stepping"):
+            self.send("step")
+            return
+        name = self._program_to_run()
+        if name is None:
+            self.app.notify("no program: O loads one", severity="warning")
+            return
+        self._load_and_run(name, None, "step")
 
     def action_hold(self) -> None:
         self.send("hold")

@@ -51,15 +51,16 @@ class ArmView(Widget):
         canvas = BrailleCanvas(w, h)
         P = view_matrix(*VIEWS.get(self.view, VIEWS["iso"]))
         # dots are 2 wide x 4 high per cell, and a cell is about twice as tall as wide: square dots
-        scale = 0.9 * min(canvas.dots_x, canvas.dots_y) / (2.0 * self.reach)
-        cx, cy = canvas.dots_x / 2, canvas.dots_y * 0.62
+        # the window spans 1.5 reaches: a stretched arm fits, a working pose fills it
+        scale = min(canvas.dots_x, canvas.dots_y) / (1.5 * self.reach)
+        cx, cy = canvas.dots_x / 2, canvas.dots_y * (0.5 if self.view == "top" else 0.78)
 
         def project(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             uv = pts @ P.T
             return cx + uv[:, 0] * scale, cy - uv[:, 1] * scale
 
         # floor grid and world axes
-        g = self.reach * 0.8
+        g = self.reach * 0.5
         for s in np.linspace(-g, g, 5):
             for a, b in (((s, -g, 0), (s, g, 0)), ((-g, s, 0), (g, s, 0))):
                 x, y = project(np.array([a, b], dtype=float))

@@ -21,6 +21,7 @@ STATE_STYLES = {
     "servo_off": "bold grey70",
     "booting": "bold grey50",
 }
+STATE_LABELS = {"servo_off": "SERVO OFF", "estop": "E-STOP"}
 
 
 def status_text(snap: Snapshot, screen_title: str, in_control: bool) -> Text:
@@ -32,7 +33,7 @@ def status_text(snap: Snapshot, screen_title: str, in_control: bool) -> Text:
         return t
     t.append(f" {snap.mode} ", style="bold black on yellow" if snap.mode != "AUTO" else "bold black on dodger_blue1")
     t.append(" ")
-    t.append(f" {snap.state.upper()} ", style=STATE_STYLES.get(snap.state, "bold"))
+    t.append(f" {STATE_LABELS.get(snap.state, snap.state.upper())} ", style=STATE_STYLES.get(snap.state, "bold"))
     t.append(f" {snap.override:.0f}%", style="bold")
     if snap.program:
         line = f":{snap.line}" if snap.line is not None else ""

@@ -117,7 +117,7 @@ async def test_estop_during_a_run(app):
         await wait_for(pilot, lambda: app.snapshot.estop and app.snapshot.state == "estop", "the E-stop state")
         await wait_for(pilot, lambda: max(abs(v) for v in app.snapshot.joint_velocities) < 0.01, "the arm to stand")
         bar = app.screen.query_one(StatusBar)
-        assert "ESTOP" in visible_text(bar.query_one("#status-text"))
+        assert "E-STOP" in visible_text(bar.query_one("#status-text"))
         assert app.snapshot.enabling != "enabled"
         await press(pilot, "ctrl+r")
         await wait_for(pilot, lambda: not app.snapshot.estop and app.snapshot.state not in ("estop", "fault"), "release and reset")
