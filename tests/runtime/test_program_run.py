@@ -190,7 +190,8 @@ def test_injected_drive_fault_mid_program_alarm_safe_stop_reset_continue(cabinet
     assert "code=0x7305 axis=3" in log and "CLEAR" in log
 
 
-@pytest.mark.parametrize("kind,code", [("overcurrent", "0x2310"), ("heartbeat", "0x8130")])
+@pytest.mark.parametrize("kind,code", [("overcurrent", "0x2310"), ("heartbeat", "0x8130"),
+                                       ("following_error", "0x8611"), ("silence", "0x8130")])
 def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
     op.ready("AUTO", enabling=False)
     op.ok("load_program", program="moves")
@@ -199,7 +200,8 @@ def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
     op.ok("inject_fault", axis=2, kind=kind)
     assert op.until(lambda: op.state() == State.FAULT, 1.0)
     assert any(a["code"] == code for a in op.ok("get_state")["alarms"])
-    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    # every drive that still answers comes to rest (a silenced one reports nothing new)
+    assert op.until(lambda: np.abs(cabinet.feedback.velocity[cabinet.feedback.fresh]).max() < 1e-6, 2.0)
     op.ok("reset")
     op.ok("servo_on")
     op.ok("continue")
