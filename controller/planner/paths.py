@@ -52,6 +52,10 @@ def label_of(req: MotionRequest) -> str:
     return f"{kind} {names}".strip()
 
 
+def tool_of(robot: RobotModel, req: MotionRequest) -> np.ndarray:
+    """The flange2tcp (4, 4) a request moves with: its own tool, else the robot file's."""
+    return robot.flange2tcp if req.tool is None else np.asarray(req.tool, dtype=float)
+
 
 class PathBuilder:
     """Builds a group's geometry for one robot; ``grid_step`` [m] spaces the IK grid."""
