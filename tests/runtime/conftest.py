@@ -8,51 +8,7 @@ import os
 import pytest
 
 from controller.runtime.controller import VirtualController
-from runtime_helpers import Operator
-
-MOVES = """\
-PROGRAM moves
-  MOVJ HOME VJ=50% FINE
-  MOVL A V=300mm/s FINE
-  MOVL B V=300mm/s FINE
-  SET DO[2]=ON
-  WAIT 0.2s
-  MOVJ HOME VJ=50% FINE
-END
-
-POINTS
-  HOME = JOINT(0, 0, 0, 0, 30, 0)
-  A = CART(385, 150, 654.378, -150, 0, -90)
-  B = CART(385, -150, 554.378, -150, 0, -90)
-"""
-
-FAST = """\
-PROGRAM fast
-  MOVJ HOME VJ=50% FINE
-  MOVL A V=1000mm/s FINE
-  MOVL B V=1000mm/s FINE
-END
-
-POINTS
-  HOME = JOINT(0, 0, 0, 0, 30, 0)
-  A = CART(385, 150, 654.378, -150, 0, -90)
-  B = CART(385, -150, 554.378, -150, 0, -90)
-"""
-
-WAITS = """\
-PROGRAM waits
-  MOVJ HOME VJ=50% FINE
-  WAIT DI[3]=ON TIMEOUT=5s
-  IF TIMEDOUT THEN
-    SET DO[5]=ON
-  ELSE
-    SET DO[4]=ON
-  ENDIF
-END
-
-POINTS
-  HOME = JOINT(0, 0, 0, 0, 30, 0)
-"""
+from runtime_helpers import FAST, MOVES, WAITS, Operator
 
 _channels = itertools.count()
 

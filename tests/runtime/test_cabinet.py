@@ -7,7 +7,7 @@ import pytest
 
 from controller.runtime.states import State
 
-from runtime_helpers import Operator
+from runtime_helpers import MOVES, Operator
 
 
 def log_texts(session):
@@ -206,8 +206,9 @@ def test_teach_stores_the_current_pose_atomically(cabinet, op, programs):
     joints = [float(v) for v in data["entry"].split("JOINT(")[1].rstrip(")").split(",")]
     np.testing.assert_allclose(joints, [10, 0, 0, 0, 30, 0], atol=1e-4)
     text = (programs / "moves.prg").read_text()
-    assert text.startswith(open(programs / "moves.prg").read()[:20])
-    assert "  TAUGHT = " in text and text.count("HOME = JOINT(0, 0, 0, 0, 30, 0)") == 1
+    added = [ln for ln in text.splitlines() if ln not in MOVES.splitlines()]
+    assert added == ["  " + data["entry"]]                    # one line added, every other kept
+    assert text.replace("  " + data["entry"] + "\n", "") == MOVES
     assert op.ok("check_program", program="moves")["errors"] == []
     reply = op.cmd("teach", program="../etc", point="X")
     assert not reply.ok and "not valid" in reply.error

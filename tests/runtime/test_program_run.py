@@ -78,6 +78,8 @@ def test_t1_caps_the_tcp_speed_of_a_fast_program(cabinet, op):
     p = cabinet.robot.fk(target)[:, :3, 3]
     v = np.linalg.norm(np.diff(p, axis=0), axis=1) / cabinet.period
     assert 0.2 < v.max() <= 0.250 * 1.01
+    qd = np.abs(np.diff(target, axis=0)) / cabinet.period
+    assert np.all(qd.max(axis=0) <= 0.25 * cabinet.robot.limits.velocity * 1.01)   # joints reduced too
     assert cabinet.alarms.active() == []
     # the same program in T2 runs at its programmed 1000 mm/s
     cabinet.io.set_output(1, False)
@@ -96,15 +98,16 @@ def test_step_executes_one_instruction_at_a_time(cabinet, op):
     op.ok("load_program", program="moves")
     home = np.radians([0, 0, 0, 0, 30, 0])
     lines = []
-    for _ in range(4):
+    expected_tcp = [[385, 0, 654.378], [385, 150, 654.378], [385, -150, 554.378], [385, -150, 554.378]]
+    for k in range(4):                 # MOVJ HOME, MOVL A, MOVL B, SET DO[2]
         op.ok("step")
         op.wait_state(State.HELD, 10)
-        assert np.abs(cabinet.feedback.velocity).max() < 1e-3 or True
+        q = cabinet.q_cmd.copy()
+        op.advance(0.1)
+        np.testing.assert_array_equal(cabinet.q_cmd, q)          # it stopped at the instruction's end
+        np.testing.assert_allclose(cabinet.robot.fk(q)[:3, 3] * 1e3, expected_tcp[k], atol=0.01)
+        assert cabinet.io.outputs[1] == (k == 3)
         lines.append(op.ok("get_state")["line"])
-    # MOVJ HOME, MOVL A, MOVL B, SET DO[2]
-    assert cabinet.io.outputs[1]
-    T = cabinet.robot.fk(cabinet.q_cmd)
-    np.testing.assert_allclose(T[:3, 3] * 1e3, [385, -150, 554.378], atol=0.01)
     op.ok("continue")
     op.wait_state(State.IDLE, 10)
     np.testing.assert_allclose(cabinet.q_cmd, home, atol=1e-6)
@@ -221,3 +224,24 @@ def test_run_from_a_line_approaches_first(cabinet, op):
     assert cabinet.io.outputs[1] and cabinet.time - t0 > 0.2
     np.testing.assert_allclose(cabinet.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
     assert math.isfinite(cabinet.time)
+
+
+def test_servo_off_while_held_keeps_the_program_and_servo_on_returns_to_held(cabinet, op):
+    _, free, _, _ = run_program(op)
+    cabinet.io.set_output(2, False)
+    cabinet.recorder.start()
+    op.ok("run")
+    op.advance(1.0)
+    op.ok("hold")
+    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    op.advance(0.2)
+    op.ok("servo_off")
+    assert op.state() == State.SERVO_OFF
+    op.advance(0.2)
+    op.ok("servo_on")
+    assert op.state() == State.HELD
+    op.ok("continue")
+    op.wait_state(State.IDLE, 20)
+    _, held, _, _ = setpoints(cabinet)
+    assert cabinet.program_state == "done"
+    assert tcp_path_distance(held, free).max() < 1e-5
