@@ -51,19 +51,15 @@ def checked_poses(T, name: str = "T") -> tuple[np.ndarray, bool]:
 
 def _one_pose_ok(T: np.ndarray) -> bool:
     """Finite and rigid to RIGID_TOL, one (4, 4) pose in plain floats."""
-    rows = T.tolist()
-    if not all(math.isfinite(x) for row in rows for x in row):
+    (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), (l0, l1, l2, l3) = T.tolist()
+    off = (r00 * r00 + r10 * r10 + r20 * r20 - 1.0, r01 * r01 + r11 * r11 + r21 * r21 - 1.0,
+           r02 * r02 + r12 * r12 + r22 * r22 - 1.0, r00 * r01 + r10 * r11 + r20 * r21,
+           r00 * r02 + r10 * r12 + r20 * r22, r01 * r02 + r11 * r12 + r21 * r22,
+           l0, l1, l2, l3 - 1.0)
+    # every entry reaches ``off`` or the translation, so a NaN or an infinity shows here
+    if not all(map(math.isfinite, off + (x, y, z))):
         return False
-    (r00, r01, r02, _), (r10, r11, r12, _), (r20, r21, r22, _), last = rows
-    cols = ((r00, r10, r20), (r01, r11, r21), (r02, r12, r22))
-    worst = max(abs(last[0]), abs(last[1]), abs(last[2]), abs(last[3] - 1.0))
-    for u in range(3):
-        cu = cols[u]
-        for v in range(u, 3):
-            cv = cols[v]
-            g = cu[0] * cv[0] + cu[1] * cv[1] + cu[2] * cv[2]
-            worst = max(worst, abs(g - 1.0 if u == v else g))
-    return worst <= RIGID_TOL
+    return max(map(abs, off)) <= RIGID_TOL
 
 
 def _poses_ok(T: np.ndarray) -> bool:

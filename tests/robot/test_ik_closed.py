@@ -343,6 +343,19 @@ def test_one_pose_and_a_batch_are_checked_alike(sr4c, entry, delta):
     batch[1] = T
     assert sr4c.ik_branches(batch).q.shape == (4, 8, 6)
 
+
+def test_a_nan_or_infinity_in_any_entry_of_a_pose_is_refused(sr4c):
+    T = sr4c.fk(sr4c.home)
+    for i in range(4):
+        for j in range(4):
+            for bad in (np.nan, np.inf, -np.inf):
+                one = T.copy()
+                one[i, j] = bad
+                with pytest.raises(ValueError, match="NaN or infinite"):
+                    sr4c.ik_branches(one)
+                with pytest.raises(ValueError, match="NaN or infinite"):
+                    sr4c.ik_branches(np.stack([T, one]))
+
 def test_nearest_turns_moves_only_joints_4_and_6():
     q = np.radians([170.0, 10.0, 20.0, 170.0, 30.0, -175.0])
     ref = np.radians([-170.0, 10.0, 20.0, -170.0, 30.0, 540.0])
