@@ -336,7 +336,7 @@ class VirtualController(CommandHandlers):
         if state == State.JOGGING and self.jog is not None:
             return self._jog_step(now, dt)
         if state in (State.RUNNING, State.HELD) and self.run is not None:
-            if getattr(self.run, "interrupted", False):
+            if self.run.interrupted:
                 return self.q_cmd      # stopped off the path: continue first plans the way back
             q = self.run.tick(dt, self.override)
             self._after_run_tick()

@@ -201,7 +201,7 @@ class CommandHandlers(ProgramFileHandlers):
                 self.jog = None
                 self.machine.go(State.IDLE, "jog stopped")
             return q
-        halting = getattr(self, "_jog_halting", False)
+        halting = self._jog_halting
         q = jog.step(dt, 0.0 if halting else 1.0)
         if jog.done or (halting and jog.stopped):
             self.jog = None
@@ -226,7 +226,6 @@ class CommandHandlers(ProgramFileHandlers):
         self.run = ProgramRun(interp, self.planning, self.robot, self.io, self.q_cmd,
                               ModeRules.of(self.mode).reduced_speed, self._submit,
                               step_mode=step_mode, approach=from_line is not None)
-        self.run.interrupted = False
 
     @unlocked
     def cmd_run(self, session, from_line: int | None) -> dict:
@@ -279,14 +278,14 @@ class CommandHandlers(ProgramFileHandlers):
         """After a stop off the path: plan the way back (outside the lock); None if not needed."""
         with self._lock:
             run = self.run
-            if run is None or not getattr(run, "interrupted", False):
+            if run is None or not run.interrupted:
                 return None
             q_now = np.asarray(self.feedback.position, dtype=float).copy()
         return (run, run.plan_approach(q_now))
 
     def _resume(self, approach) -> None:
         run = self.run
-        if getattr(run, "interrupted", False):
+        if run.interrupted:
             if approach is None or approach[0] is not run:
                 raise TransitionError("continue: the program changed meanwhile; send the command again")
             run.insert_approach(approach[1])

@@ -57,6 +57,7 @@ class Segment:
     traj: object
     executor: TrajectoryExecutor
     approach: bool = False
+    recorded: bool = False     # already in ProgramRun.trajectories (a resumed segment is not twice)
 
     @property
     def line(self) -> int:
@@ -119,6 +120,7 @@ class ProgramRun:
         self.aborting = False
         self.finished = False
         self.step_done = False
+        self.interrupted = False     # stopped off the path (fault, E-stop): continue returns first
         self.error: Exception | None = None
         self.trajectories: list = []   # every planned segment, in order (for export)
 
@@ -206,9 +208,9 @@ class ProgramRun:
                 self.current = Dwell(self.current, self.current.seconds)
             elif isinstance(self.current, WaitInput):
                 self.current = Await(self.current)
-            elif isinstance(self.current, Segment) and not self.current.approach:
-                if not any(t is self.current.traj for t in self.trajectories[-2:]):
-                    self.trajectories.append(self.current.traj)
+            elif isinstance(self.current, Segment) and not (self.current.approach or self.current.recorded):
+                self.current.recorded = True
+                self.trajectories.append(self.current.traj)
             return True
         if self.future is None:
             if self.interp.finished and self.pending is None:
