@@ -7,6 +7,7 @@ resets, Ctrl+P opens the command palette with the common actions.
 
 from __future__ import annotations
 
+import gc
 import time
 from collections import deque
 from pathlib import Path
@@ -94,6 +95,14 @@ class PendantApp(App):
         self.theme = "textual-dark"
         self.connection.attach(self)
         self._start_session()
+        self.call_after_refresh(self._freeze_startup_objects)
+
+    @staticmethod
+    def _freeze_startup_objects() -> None:
+        """Move everything made at start-up out of the collector's sight: a full collection of
+        the app's many objects holds the GIL long enough to delay the enabling refresh."""
+        gc.collect()
+        gc.freeze()
 
     @work(thread=True, exclusive=True, group="session")
     def _start_session(self) -> None:

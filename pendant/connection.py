@@ -101,7 +101,7 @@ class TelemetryHistory:
 class EnablingSwitch:
     """The enabling switch held as a toggle, refreshed every ``REFRESH`` seconds while held."""
 
-    REFRESH = 0.08  # s, well inside the controller's 0.25 s watchdog
+    REFRESH = 0.05  # s: a UI stall of up to 0.2 s (the GIL is shared with the app) keeps it held
 
     def __init__(self, connection: "Connection") -> None:
         self._connection = connection
