@@ -58,25 +58,13 @@ class Planner:
         self.cartesian = CartesianGroups(robot, self.paths, self.checks)
         self.joint_moves = JointMoves(robot, self.checks, self.cartesian.first_feasible)
 
-    @property
-    def tcp_speed(self) -> float:
-        """The robot file's TCP speed limit [m/s]."""
-        return self.cartesian.tcp_speed
-
-    @property
-    def tcp_acc(self) -> float:
-        """The robot file's TCP (path) acceleration limit [m/s²]."""
-        return self.cartesian.tcp_acc
-
-    @property
-    def tcp_jerk(self) -> float:
-        """The robot file's TCP (path) jerk limit [m/s³]."""
-        return self.cartesian.tcp_jerk
-
-    @property
-    def orientation_speed(self) -> float:
-        """The robot file's orientation speed limit [rad/s]."""
-        return self.cartesian.orientation_speed
+    # the robot file's TCP limits, as the Cartesian planner uses them (read only)
+    tcp_speed = property(lambda self: self.cartesian.tcp_speed, doc="TCP speed limit [m/s].")
+    tcp_acc = property(lambda self: self.cartesian.tcp_acc,
+                       doc="TCP (path) acceleration limit [m/s²].")
+    tcp_jerk = property(lambda self: self.cartesian.tcp_jerk, doc="TCP (path) jerk limit [m/s³].")
+    orientation_speed = property(lambda self: self.cartesian.orientation_speed,
+                                 doc="Orientation speed limit [rad/s].")
 
     # --- public -------------------------------------------------------------------------------
 
