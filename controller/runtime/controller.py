@@ -23,6 +23,7 @@ from __future__ import annotations
 import os
 import queue
 import sys
+from collections import deque
 import threading
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -108,7 +109,7 @@ class VirtualController(CommandHandlers):
         self.last_message: str | None = None
         self._jog_halting = False
         self._next_snapshot = 0.0
-        self._frames: list[dict] = []
+        self._frames: deque[dict] = deque(maxlen=5000)   # filled by the bus threads
         self._frame_listener = None
         self._shutdown = False
         self._bus_requests: queue.Queue = queue.Queue()
@@ -175,6 +176,9 @@ class VirtualController(CommandHandlers):
         with self._lock:
             if session in self.sessions:
                 self.sessions.remove(session)
+            if session.monitor_frames:
+                session.monitor_frames = False
+                self._update_frame_listener()
             if self.control is session:
                 self.control = None
                 self._control_lost(f"the controlling session {session.id} disconnected")
@@ -286,8 +290,8 @@ class VirtualController(CommandHandlers):
                 self._next_snapshot = self.time + 1.0 / STATE_RATE
                 if self.sessions:
                     if self._frames:
-                        self._emit("frames", self._frames)
-                        self._frames = []
+                        batch = [self._frames.popleft() for _ in range(len(self._frames))]
+                        self._emit("frames", batch)
                     self._emit("state", build_snapshot(self))
         self._flush_events()
 

@@ -427,9 +427,8 @@ class CommandHandlers(ProgramFileHandlers):
 
             class _Frames(can.Listener):
                 def on_message_received(self, msg):
-                    if len(controller._frames) < 5000:
-                        controller._frames.append({"t": round(msg.timestamp, 6), "id": msg.arbitration_id,
-                                                   "data": msg.data.hex(), "dir": "rx" if msg.is_rx else "tx"})
+                    controller._frames.append({"t": round(msg.timestamp, 6), "id": msg.arbitration_id,
+                                               "data": msg.data.hex(), "dir": "rx" if msg.is_rx else "tx"})
 
             self._frame_listener = _Frames()
             self.master.add_listener(self._frame_listener)
