@@ -15,8 +15,9 @@ import numpy as np
 from controller.errors import PlanningError
 from controller.motion.nurbs import NurbsCurve
 from controller.motion.rotations import matrix_to_quaternion
-from controller.planner.geometry import (Arc, Blend, CompositePath, Line, Orientation, Rotation,
-                                         Segment, Spline, Trimmed, relative_rotvec)
+from controller.planner.blend import Blend
+from controller.planner.geometry import (Arc, CompositePath, Line, Orientation, Rotation, Segment,
+                                         Spline, Trimmed, relative_rotvec)
 from controller.planner.requests import (JointTarget, MotionRequest, MoveC, MoveJ, MoveL, MoveS,
                                          Target)
 from controller.robot import RobotModel
