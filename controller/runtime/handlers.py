@@ -355,9 +355,9 @@ class CommandHandlers(ProgramFileHandlers):
             self.estop_pressed = True
             if self.machine.state != State.ESTOP:
                 self._interrupt_motion()
-                self._bus_call(self.master.quick_stop)
                 self.alarms.raise_alarm(codes.ESTOP, "E-stop pressed: quick stop on every drive", self.time)
-                self.machine.go(State.ESTOP, "E-stop pressed")
+                self.machine.go(State.ESTOP, "E-stop pressed")     # from now on no setpoint moves
+                self._bus_call(self.master.quick_stop)
         else:
             self.estop_pressed = False
             self.log("E-stop released: reset to clear it")
