@@ -255,3 +255,25 @@ def test_operator_helper_keeps_enabling(cabinet):
     o.ready("T1")
     o.advance(1.0)
     assert cabinet.enabling.enabled
+
+
+def test_jog_into_a_joint_limit_stops_with_a_message(cabinet, op):
+    op.ready("T2")
+    upper = math.degrees(cabinet.robot.limits.upper[4])          # J5: 200 deg
+    op.ok("save_program", program="near", text="PROGRAM near\n  MOVJ N VJ=50% FINE\nEND\n\nPOINTS\n"
+          f"  N = JOINT(0, 0, 0, 0, {upper - 3:g}, 0)\n")
+    op.ok("load_program", program="near")
+    op.ok("run")
+    op.wait_state(State.IDLE, 10.0)
+    for _ in range(60):                                          # hold the key for up to 3 s
+        op.cmd("jog", frame="joint", axis=5, direction=1)
+        op.advance(0.05)
+        if op.state() == State.IDLE:
+            break
+    op.wait_state(State.IDLE, 1.0)
+    snap = op.ok("get_state")
+    assert "J5 is at its upper limit" in snap["message"]
+    assert upper - 1.0 < snap["joints"][4] < upper
+    assert any(a["code"] == "0xFF05" and a["severity"] == "info" for a in snap["alarms"])
+    reply = op.cmd("jog", frame="joint", axis=5, direction=1)
+    assert not reply.ok and "jog the other way" in reply.error
