@@ -39,7 +39,7 @@ JOG_DEADLINE = 0.200
 #: Joints stop this far before their limits [rad].
 LIMIT_MARGIN = math.radians(0.5)
 #: Singularity guard on the smallest singular value of the (length-scaled) Jacobian.
-SIGMA_SLOW = 0.10
+SIGMA_SLOW = 0.20
 SIGMA_STOP = 0.03
 CHARACTERISTIC_LENGTH = 0.5  # m: makes linear and angular Jacobian rows comparable
 
@@ -180,11 +180,16 @@ class ContinuousJog:
         q[i] = min(max(q[i], lim.lower[i] + LIMIT_MARGIN * 0.5), lim.upper[i] - LIMIT_MARGIN * 0.5)
         self.q = q
 
-    def _step_cartesian(self, ds: float, dt: float) -> None:
-        twist = _unit_twist(self.spec, self.T_ref) * self.speed * ds
+    def _advanced(self, distance: float) -> np.ndarray:
+        """The reference pose moved ``distance`` (m or rad) along the jogged axis."""
+        twist = _unit_twist(self.spec, self.T_ref) * distance
         T = self.T_ref.copy()
         T[:3, 3] += twist[:3]
         T[:3, :3] = _rotation(twist[3:]) @ T[:3, :3]
+        return T
+
+    def _step_cartesian(self, ds: float, dt: float) -> None:
+        T = self._advanced(self.speed * ds)
         try:
             q_new = self.robot.ik(T, self.q, tool=self.tool)
         except IKError as exc:
@@ -239,6 +244,14 @@ class ContinuousJog:
                 return 0.0
             if sigma < SIGMA_SLOW:
                 factor = min(factor, (sigma - SIGMA_STOP) / (SIGMA_SLOW - SIGMA_STOP))
+            # look one stopping distance ahead: stop smoothly before a pose IK cannot reach
+            ahead = self.speed * max(self.ramp.x, 0.05) * (self.ramp.stop_time() + 0.02) * 1.5
+            try:
+                self.robot.ik(self._advanced(ahead), self.q, tool=self.tool)
+            except IKError as exc:
+                code = alarms.JOG_JOINT_LIMIT if exc.reason == "joint_limit" else alarms.JOG_SINGULARITY
+                self.stop(f"jog {self.spec.describe(self.robot)} stopped before {exc}", code)
+                return 0.0
         # joint limits: stop while the remaining distance still allows it
         t_stop = self.ramp.stop_time() + 0.02
         for i in np.flatnonzero(np.abs(qd) > 1e-9):

@@ -119,3 +119,14 @@ def test_incremental_jog_beyond_a_limit_is_refused(robot):
     q[0] = robot.limits.upper[0] - math.radians(1)
     with pytest.raises(JogError, match="J1 would leave its limits"):
         incremental_path(robot, JogSpec("joint", 0, 1, 1.0), q, 5.0, DT, True)
+
+
+@pytest.mark.parametrize("spec", [JogSpec("world", 0, 1, 1.0), JogSpec("world", 2, 1, 1.0)])
+def test_cartesian_jog_to_the_edge_of_the_workspace_slows_and_stops_within_limits(robot, spec):
+    jog, qs = jog_until_rest(robot, spec, robot.home, refresh_until=30.0, reduced=False, limit=30.0)
+    assert jog.finished and jog.message and "singular" in jog.message
+    v = np.diff(qs, axis=0) / DT
+    a = np.diff(v, axis=0) / DT
+    assert np.all(np.abs(a).max(axis=0) <= robot.limits.acceleration)
+    assert np.all(np.abs(v).max(axis=0) <= 0.25 * robot.limits.velocity + 1e-9)
+    assert robot.limits.within(qs).all()
