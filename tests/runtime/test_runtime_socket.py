@@ -198,6 +198,15 @@ def test_controller_serve_runs_the_cabinet_in_its_own_process(programs, tmp_path
             bad = client.command("set_mode", mode="FAST")
             assert not bad.ok and "must be one of" in bad.error
             assert poll(lambda: any(e.kind == "state" for e in list(client.events().queue)), 5)
+            # a program end to end on the realtime clock (planned in the cabinet's planning process)
+            for name, args in (("set_mode", {"mode": "AUTO"}), ("load_program", {"program": "moves"}),
+                               ("run", {})):
+                reply = client.command(name, **args)
+                assert reply.ok, f"{name}: {reply.error}"
+            assert poll(lambda: client.command("get_state").data["state"] != "running", 30)
+            snap = client.command("get_state").data
+            assert snap["program_state"] == "done", snap["alarms"]
+            assert snap["outputs"][1]
     finally:
         proc.terminate()
         out, err = proc.communicate(timeout=10)
