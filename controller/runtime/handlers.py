@@ -1,9 +1,11 @@
 """The command handlers of :class:`~controller.runtime.controller.VirtualController`.
 
 One method ``cmd_<name>(session, **args)`` per command of docs/api.md. Arguments arrive already
-validated (``api.validate``); the controller's lock is held. A handler either changes state and
-returns the reply's data, or raises a :class:`~controller.errors.ControllerError` whose text is
-the reply's error, having changed nothing.
+validated (``api.validate``) and the controller's lock is held, except for handlers marked
+``@unlocked``: those do their slow part (an interpreter, an incremental jog's IK, a way back to
+the path) outside it and take the lock around their checks and state changes. A handler either
+changes state and returns the reply's data, or raises a :class:`~controller.errors.ControllerError`
+whose text is the reply's error, having changed nothing.
 """
 
 from __future__ import annotations
