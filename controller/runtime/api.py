@@ -225,6 +225,10 @@ class Session:
             return Reply.success(self._controller._execute(self, name, spec, checked) or {})
         except ControllerError as exc:
             return Reply.failure(str(exc))
+        except Exception as exc:   # a bug must not take the session (or the cabinet) down: say it
+            self._controller.last_error = f"{name}: {exc!r}"
+            return Reply.failure(f"{name} failed inside the controller: {exc!r}; this is a bug, "
+                                 "please report it with the command and its arguments")
 
     def events(self) -> queue.Queue:
         return self._events
