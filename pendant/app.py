@@ -10,7 +10,6 @@ from __future__ import annotations
 import gc
 import time
 from collections import deque
-from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from textual import work
@@ -28,7 +27,7 @@ from pendant.screens.drives import DrivesScreen
 from pendant.screens.help import HelpScreen
 from pendant.screens.io import IOScreen
 from pendant.screens.jog import JogScreen
-from pendant.screens.program import ProgramScreen
+from pendant.screens.program import ProgramScreen, new_program_text
 from pendant.screens.run import RunScreen
 from pendant.screens.views import ViewsScreen
 from pendant.snapshot import RobotInfo, Snapshot
@@ -140,9 +139,26 @@ class PendantApp(App):
     def teach(self, program: str, point: str) -> None:
         """Teach the current pose as ``point`` of ``program`` (through the editor, which saves
         unsaved text first and reloads the point table after)."""
-        screen = self.get_mode_screen("program")
-        assert isinstance(screen, ProgramScreen)
-        screen.teach(program, point)
+        screen = self._screens_made.get("program")
+        if isinstance(screen, ProgramScreen) and screen.is_mounted:
+            screen.teach(program, point)
+        else:
+            self._teach_without_editor(program, point)
+
+    @work(thread=True, group="commands")
+    def _teach_without_editor(self, program: str, point: str) -> None:
+        conn = self.connection
+        if program not in self.programs:
+            made = conn.command("save_program", program=program, text=new_program_text(program))
+            if not made.ok:
+                self.call_from_thread(self.notify, f"new {program}: {made.error}", severity="error")
+                return
+            self.refresh_programs_now()
+        taught = conn.command("teach", program=program, point=point)
+        if taught.ok:
+            self.call_from_thread(self.notify, f"taught {point} in {program}", timeout=2)
+        else:
+            self.call_from_thread(self.notify, f"teach {point}: {taught.error}", severity="error")
 
     def get_mode_screen(self, mode: str) -> PendantScreen:
         """The one screen of a mode, created on first use (the mode's factory returns it)."""

@@ -12,7 +12,7 @@ import pytest
 
 from pendant.app import PendantApp
 from pendant.connection import Connection
-from pendant.embedded import ManualLockstep, PacedLockstep, TakingTurns  # noqa: F401 (used by the tests)
+from pendant.embedded import PacedLockstep, TakingTurns
 
 REPO = Path(__file__).resolve().parents[2]
 _channels = itertools.count()

@@ -189,3 +189,32 @@ async def test_palette_servo_on_and_an_input_toggled(app):
         await press(pilot, "enter")
         await wait_for(pilot, lambda: app.snapshot.inputs[0], "DI[1] on")
         assert "DI[1] ON" in str(app.screen.query_one("#di-1").label)
+
+
+async def test_hold_continue_stop_a_run(app):
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        app.send("load_program", program="lemniscate")
+        await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
+        await press(pilot, "f4", "r")
+        await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "the run to move")
+        await press(pilot, "h")
+        await wait_for(pilot, lambda: app.snapshot.state == "held" and app.snapshot.tcp_speed < 0.01, "held, standing on the path")
+        held_line = app.snapshot.line
+        await press(pilot, "c")
+        await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "running again after continue")
+        assert app.snapshot.line >= held_line
+        await press(pilot, "x")
+        await wait_for(pilot, lambda: app.snapshot.state == "idle" and app.snapshot.program_state == "stopped", "stopped")
+
+
+async def test_teach_key_stores_the_pose_as_a_point(app, programs_dir):
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        await wait_for(pilot, lambda: bool(app.programs), "the program list")
+        await press(pilot, "p")
+        await wait_for(pilot, lambda: app.screen.__class__.__name__ == "TeachDialog", "the teach dialog")
+        await press(pilot, "enter")  # program 'taught' (none open), point P1 as suggested
+        path = programs_dir / "taught.prg"
+        await wait_for(pilot, lambda: path.exists() and "P1" in path.read_text(), "P1 taught into taught.prg")
+        assert re.search(r"^\s*P1\s*=.*JOINT\(", path.read_text(), re.M)
