@@ -62,9 +62,18 @@ def attach(host: str, port: int, closers: tuple = ()) -> Connection:
 CABINET_NICE = -10  # the cyclic loop before the UI (and before other work on the machine)
 
 
-def _raise_priority() -> None:
-    """In the cabinet's child process: a better scheduling priority when allowed (root or
-    CAP_SYS_NICE), as a real cabinet's cyclic task runs above its HMI; otherwise unchanged."""
+def _prepare_cabinet_process() -> None:
+    """In the cabinet's child process, before it runs: end with the pendant that started it
+    (Linux: a SIGTERM when the parent dies, even by SIGKILL), and a better scheduling priority
+    when allowed (root or CAP_SYS_NICE), as a real cabinet's cyclic task runs above its HMI."""
+    try:
+        import ctypes
+        import signal
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):
+        pass
     try:
         os.nice(CABINET_NICE)
     except OSError:
@@ -83,7 +92,7 @@ class Cabinet:
             cmd += ["--programs", programs]
         self._log = open(self.log_path, "w")
         self.process = subprocess.Popen(
-            cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy(), preexec_fn=_raise_priority
+            cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy(), preexec_fn=_prepare_cabinet_process
         )
 
     def wait_ready(self, timeout: float = STARTUP_TIMEOUT) -> None:
