@@ -121,6 +121,8 @@ async def test_estop_during_a_run(app):
         assert app.snapshot.enabling != "enabled"
         await press(pilot, "ctrl+r")
         await wait_for(pilot, lambda: not app.snapshot.estop and app.snapshot.state not in ("estop", "fault"), "release and reset")
+        await pilot.click("#estop-button")  # the red button does the same as F12
+        await wait_for(pilot, lambda: app.snapshot.estop, "the E-stop pressed by the red button")
 
 
 async def test_syntax_error_shown_at_its_line(app):
