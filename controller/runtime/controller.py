@@ -53,6 +53,8 @@ STATE_RATE = 20.0
 #: Realtime only: the emulated drives share the CPU with everything else on this machine, so
 #: they tolerate 40 ms without SYNC (10 periods of 4 ms) before they fault, instead of 3 periods.
 REALTIME_MASTER_OPTIONS = {"sync_timeout_periods": 10}
+#: Realtime: a get_state within this many wall seconds of the last snapshot gets that one.
+SNAPSHOT_REUSE = 0.010
 #: The T1 monitor trips above this commanded TCP speed [m/s] (cap plus sampling noise).
 T1_MONITOR = T1_TCP_SPEED * 1.03 + 1e-3
 
@@ -109,6 +111,8 @@ class VirtualController(CommandHandlers):
         self.last_message: str | None = None
         self._jog_halting = False
         self._next_snapshot = 0.0
+        self._snapshot: dict | None = None
+        self._snapshot_at = float("-inf")
         self._frames: deque[dict] = deque(maxlen=5000)   # filled by the bus threads
         self._frame_listener = None
         self._shutdown = False
@@ -215,8 +219,15 @@ class VirtualController(CommandHandlers):
         self._emit("log", {"time": round(self.time, 4), "text": text})
 
     def snapshot(self) -> dict:
+        """The state snapshot now. On the realtime clock one built less than 10 ms ago is reused,
+        so clients polling ``get_state`` cannot load the loop's process with snapshots."""
         with self._lock:
-            return build_snapshot(self)
+            now = time.monotonic()
+            if self._loop_thread is not None and self._snapshot is not None \
+                    and now - self._snapshot_at < SNAPSHOT_REUSE:
+                return self._snapshot
+            self._snapshot, self._snapshot_at = build_snapshot(self), now
+            return self._snapshot
 
     # --- the cyclic loop --------------------------------------------------------------------
 
@@ -292,7 +303,8 @@ class VirtualController(CommandHandlers):
                     if self._frames:
                         batch = [self._frames.popleft() for _ in range(len(self._frames))]
                         self._emit("frames", batch)
-                    self._emit("state", build_snapshot(self))
+                    self._snapshot, self._snapshot_at = build_snapshot(self), time.monotonic()
+                    self._emit("state", self._snapshot)
         self._flush_events()
 
     def _take_feedback(self, fb) -> None:

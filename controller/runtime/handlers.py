@@ -53,8 +53,7 @@ class CommandHandlers(ProgramFileHandlers):
         return {}
 
     def cmd_get_state(self, session) -> dict:
-        from controller.runtime.snapshot import build_snapshot
-        return build_snapshot(self)
+        return self.snapshot()
 
     @unlocked
     def cmd_get_robot(self, session) -> dict:

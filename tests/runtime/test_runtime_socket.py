@@ -23,12 +23,12 @@ from controller.runtime.server import ControllerServer
 from controller.runtime.states import State
 
 
-def poll(predicate, timeout=5.0):
+def poll(predicate, timeout=5.0, interval=0.002):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if predicate():
             return True
-        time.sleep(0.002)
+        time.sleep(interval)
     return bool(predicate())
 
 
@@ -203,7 +203,7 @@ def test_controller_serve_runs_the_cabinet_in_its_own_process(programs, tmp_path
                                ("run", {})):
                 reply = client.command(name, **args)
                 assert reply.ok, f"{name}: {reply.error}"
-            assert poll(lambda: client.command("get_state").data["state"] != "running", 30)
+            assert poll(lambda: client.command("get_state").data["state"] != "running", 30, interval=0.05)
             snap = client.command("get_state").data
             assert snap["program_state"] == "done", snap["alarms"]
             assert snap["outputs"][1]
