@@ -3,8 +3,6 @@ clock for the pilot tests, advanced by hand where a screen must look the same ev
 
 from __future__ import annotations
 
-import itertools
-import os
 import shutil
 from pathlib import Path
 
@@ -13,13 +11,8 @@ import pytest
 from pendant.app import PendantApp
 from pendant.connection import Connection
 from pendant.embedded import PacedLockstep, TakingTurns
+from pendant_helpers import REPO, make_controller
 
-REPO = Path(__file__).resolve().parents[2]
-_channels = itertools.count()
-
-
-def unique_channel() -> str:
-    return f"pendant-test-{os.getpid()}-{next(_channels)}"
 
 
 @pytest.fixture
@@ -30,14 +23,6 @@ def programs_dir(tmp_path: Path) -> Path:
     for prg in (REPO / "programs").glob("*.prg"):
         shutil.copy(prg, target / prg.name)
     return target
-
-
-def make_controller(programs_dir: Path, clock: str):
-    from pendant.processes import virtual_controller_class
-
-    VirtualController = virtual_controller_class()
-
-    return VirtualController(robot="sr4c", programs_dir=programs_dir, clock=clock, channel=unique_channel())
 
 
 @pytest.fixture

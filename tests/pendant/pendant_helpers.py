@@ -2,11 +2,28 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 import time
+from pathlib import Path
 from typing import Callable
 
 from rich.console import Console
+
+REPO = Path(__file__).resolve().parents[2]
+_channels = itertools.count()
+
+
+def unique_channel() -> str:
+    return f"pendant-test-{os.getpid()}-{next(_channels)}"
+
+
+def make_controller(programs_dir: Path, clock: str):
+    from pendant.processes import virtual_controller_class
+
+    VirtualController = virtual_controller_class()
+
+    return VirtualController(robot="sr4c", programs_dir=programs_dir, clock=clock, channel=unique_channel())
 
 
 async def wait_for(pilot, predicate: Callable[[], bool], what: str, timeout: float = 20.0) -> None:

@@ -14,10 +14,9 @@ from pendant.app import PendantApp
 from pendant.connection import Connection
 from pendant.widgets.frame_monitor import FrameMonitor
 
-from conftest import make_controller
 
 from pendant.embedded import ManualLockstep, TakingTurns
-from pendant_helpers import wait_for
+from pendant_helpers import make_controller, wait_for
 
 SIZE = (120, 36)
 
