@@ -220,3 +220,20 @@ async def test_teach_key_stores_the_pose_as_a_point(app, programs_dir):
         path = programs_dir / "taught.prg"
         await wait_for(pilot, lambda: path.exists() and "P1" in path.read_text(), "P1 taught into taught.prg")
         assert re.search(r"^\s*P1\s*=.*JOINT\(", path.read_text(), re.M)
+
+
+async def test_run_from_the_cursor_line(app):
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        app.send("load_program", program="lemniscate")
+        await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
+        await press(pilot, "f4")
+        run: RunScreen = app.screen
+        await wait_for(pilot, lambda: "SET DO[1]" in run.listing.text, "the listing")
+        target = next(i for i, line in enumerate(run.listing.document.lines) if "SET DO[1]" in line)
+        run.listing.focus()
+        await press(pilot, *["down"] * target)
+        assert run.listing.cursor_location[0] == target
+        await press(pilot, "l")  # run from the cursor line: only SET DO[1]=ON is left
+        await wait_for(pilot, lambda: app.snapshot.outputs[0] and app.snapshot.program_state == "done", "DO[1] set and the run done")
+        assert app.snapshot.joints == pytest.approx((0, 0, 0, 0, 30, 0), abs=0.01)  # no motion was run
