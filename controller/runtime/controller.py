@@ -174,6 +174,8 @@ class VirtualController(CommandHandlers):
                     return handler(session, **args)
             return handler(session, **args)
         finally:
+            if name != "get_state":
+                self._snapshot_at = float("-inf")   # a command's effect shows in the next get_state
             self._flush_events()
 
     def _session_closed(self, session: Session) -> None:
@@ -206,6 +208,7 @@ class VirtualController(CommandHandlers):
                     self.last_error = f"event subscriber of session {s.id} failed: {exc!r}"
 
     def _on_transition(self, tr: Transition) -> None:
+        self._snapshot_at = float("-inf")
         self._emit("log", {"time": round(tr.time, 4), "text": tr.text()})
 
     def _on_alarm(self, alarm: Alarm) -> None:
