@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
+
 from rich.table import Table
 from rich.text import Text
 from textual.app import ComposeResult
@@ -15,6 +17,7 @@ from textual.widgets import Static
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.snapshot import CARTESIAN_AXES, Snapshot
+from pendant.widgets.arm_view import ArmView
 from pendant.widgets.readouts import CartesianReadout, JointReadout
 
 FRAMES = ("joint", "world", "tool")
@@ -66,8 +69,11 @@ class JogScreen(PendantScreen):
             with Vertical(id="jog-readouts"):
                 yield Static("Joints (drive feedback)", classes="panel-title")
                 yield JointReadout(id="joint-readout")
-                yield Static("TCP in world (mm, deg RPY Z-Y-X)", classes="panel-title")
-                yield CartesianReadout(id="cart-readout")
+                with Horizontal(id="jog-lower"):
+                    with Vertical(id="jog-cart"):
+                        yield Static("TCP in world", classes="panel-title")
+                        yield CartesianReadout(id="cart-readout")
+                    yield ArmView(id="jog-arm")
             with Vertical(id="jog-side"):
                 yield Static(id="enabling-indicator")
                 yield Static(id="jog-settings")
@@ -75,6 +81,11 @@ class JogScreen(PendantScreen):
 
     def on_mount(self) -> None:
         self._render_settings()
+        self.watch(self.app, "robot", self._set_robot)
+
+    def _set_robot(self, robot) -> None:
+        if robot is not None and robot.dh:
+            self.query_one("#jog-arm", ArmView).set_robot(np.array(robot.dh))
 
     @property
     def step(self) -> float:
@@ -87,6 +98,7 @@ class JogScreen(PendantScreen):
     def show(self, snap: Snapshot) -> None:
         self.query_one(JointReadout).show(snap, self.pendant.robot, self.last_axis - 1 if self.frame == "joint" and self.last_axis else None)
         self.query_one(CartesianReadout).show(snap)
+        self.query_one("#jog-arm", ArmView).joints = snap.joints
         self._render_enabling(snap)
 
     def _render_enabling(self, snap: Snapshot) -> None:
