@@ -49,9 +49,11 @@ def _client(host: str, port: int) -> Any:
 
 def attach(host: str, port: int, closers: tuple = ()) -> Connection:
     """A connection to a running ``controller serve``."""
+    from controller.errors import ControllerError
+
     try:
         client = _client(host, port)
-    except OSError as exc:
+    except (OSError, ControllerError) as exc:
         raise PendantStartError(
             f"cannot reach a controller at {host}:{port} ({exc}); start one with "
             f"`controller serve --host {host} --port {port}` or run `pendant` alone"
