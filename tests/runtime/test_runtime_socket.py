@@ -178,7 +178,7 @@ def test_events_and_frame_monitor_per_session(served):
         assert poll(lambda: bool(frames.append(saw_frames(a)) or frames[-1]), 5)
         f = frames[-1][0]
         assert set(f) == {"t", "id", "data", "dir"} and f["dir"] in ("rx", "tx")
-        time.sleep(0)  # b did not ask for frames
+        # b did not ask for frames: the same publications that brought a its frames brought b none
         assert all(e.kind != "frames" for e in list(b.events().queue))
 
 
