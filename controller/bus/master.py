@@ -333,6 +333,7 @@ class CanopenMaster:
         self._alarms.clear(axes)
         for a in axes:
             self._heartbeat_lost[a - 1] = False
+            self._heartbeat_seen[a - 1] = None  # monitoring restarts: a full time-out before the next loss
             self._reset_phase[a - 1] = 0
         return fb
 

@@ -370,8 +370,6 @@ class CommandHandlers(ProgramFileHandlers):
             raise TransitionError("reset: the E-stop is still pressed: release it first")
         if state in (State.FAULT, State.ESTOP):
             self.master.faults.clear()
-            # hold still for a few heartbeat periods so that every node has been heard again
-            self._bus_call(lambda: self._hold_cycles(2.5 * getattr(self.master, "heartbeat_period", 0.05)))
             fb = self._bus_call(self.master.fault_reset)
             if fb is not None and hasattr(fb, "position"):
                 self._take_feedback(fb)
@@ -385,11 +383,6 @@ class CommandHandlers(ProgramFileHandlers):
             self.alarms.reset(self.time)
         self.last_message = None
         return {}
-
-    def _hold_cycles(self, seconds: float) -> None:
-        for _ in range(max(1, int(round(seconds / self.period)))):
-            fb = self.master.cycle(np.asarray(self.feedback.position, dtype=float))
-            self._take_feedback(fb)
 
     def _drain_master_alarms(self) -> None:
         import queue

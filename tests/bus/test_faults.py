@@ -71,6 +71,20 @@ def test_heartbeat_loss_is_an_alarm_of_the_master(cell):
     assert "heartbeat" in lost[0].meaning
 
 
+def test_fault_reset_after_heartbeat_loss_stays_clear(cell):
+    """Once the node speaks again, a reset clears the loss for good: no alarm on the next cycles."""
+    drives, master = cell
+    master.faults.inject(4, "heartbeat")
+    ramp(master, np.zeros(6), int(master.heartbeat_timeout / master.period) + 20)
+    assert alarms_of(master, 0x8130) == [4]
+    master.faults.clear()
+    master.fault_reset()
+    ramp(master, np.zeros(6), 3)
+    assert alarms_of(master, 0x8130) == []
+    ramp(master, np.zeros(6), int(master.heartbeat_timeout / master.period) + 20)
+    assert alarms_of(master, 0x8130) == []
+
+
 def test_sync_loss_faults_every_drive(cell):
     drives, master = cell
     master.faults.drop(1.0, cob_ids=[0x080])
