@@ -62,7 +62,9 @@ class PendantApp(App):
     }
     DEFAULT_MODE = "jog"
     BINDINGS = [
-        *(Binding(key, f"switch_mode('{mode}')", label, priority=True) for key, mode, label in SCREEN_KEYS),
+        # F2-F8 stay out of the footer (the help screen and the palette list them): the footer
+        # keeps room for the screen's own keys and the safety keys
+        *(Binding(key, f"switch_mode('{mode}')", label, priority=True, show=mode == "help") for key, mode, label in SCREEN_KEYS),
         Binding("f9", "toggle_enabling", "Enable", priority=True),
         Binding("f10", "toggle_servo", "Servo", priority=True),
         Binding("f12", "estop", "E-STOP", priority=True),
