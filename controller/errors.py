@@ -142,6 +142,10 @@ class CabinetError(ControllerError):
     """Base of what the virtual controller refuses; the text says why and what to do."""
 
 
+class ConnectionLost(CabinetError):
+    """The connection to the cabinet closed (or never opened): says where to and why."""
+
+
 class CommandError(CabinetError):
     """A malformed, unknown or unauthorised API command (names the command and the argument)."""
 

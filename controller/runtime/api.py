@@ -195,6 +195,40 @@ def validate(cmd: Any, args: Any) -> tuple[CommandSpec, dict]:
 _session_ids = itertools.count(1)
 
 
+class EventInbox:
+    """Where one client's events go: to its subscribers if it has any, else to a bounded queue.
+
+    The queue never blocks the publisher: when a slow reader lets it fill up, the oldest event
+    is dropped to make room (state snapshots supersede one another).
+    """
+
+    def __init__(self, max_events: int = 2000):
+        self.queue: queue.Queue[Event] = queue.Queue(maxsize=max_events)
+        self._subscribers: list[Callable[[Event], None]] = []
+        self._lock = threading.Lock()
+
+    def subscribe(self, fn: Callable[[Event], None]) -> None:
+        with self._lock:
+            self._subscribers.append(fn)
+
+    def put(self, event: Event) -> None:
+        with self._lock:
+            subscribers = list(self._subscribers)
+        if subscribers:
+            for fn in subscribers:
+                fn(event)
+            return
+        while True:
+            try:
+                self.queue.put_nowait(event)
+                return
+            except queue.Full:
+                try:
+                    self.queue.get_nowait()
+                except queue.Empty:
+                    pass
+
+
 class Session:
     """One client of the controller (the in-process pendant, or one socket connection).
 
@@ -206,9 +240,7 @@ class Session:
     def __init__(self, controller: "VirtualController", max_events: int = 2000):
         self.id = next(_session_ids)
         self._controller = controller
-        self._events: queue.Queue[Event] = queue.Queue(maxsize=max_events)
-        self._subscribers: list[Callable[[Event], None]] = []
-        self._lock = threading.Lock()
+        self._inbox = EventInbox(max_events)
         self.monitor_frames = False
         self.closed = False
 
@@ -231,31 +263,16 @@ class Session:
                                  "please report it with the command and its arguments")
 
     def events(self) -> queue.Queue:
-        return self._events
+        return self._inbox.queue
 
     def subscribe(self, fn: Callable[[Event], None]) -> None:
-        with self._lock:
-            self._subscribers.append(fn)
+        self._inbox.subscribe(fn)
 
     def deliver(self, event: Event) -> None:
         """Called by the controller for each event (never blocks)."""
         if event.kind == "frames" and not self.monitor_frames:
             return
-        with self._lock:
-            subscribers = list(self._subscribers)
-        if subscribers:
-            for fn in subscribers:
-                fn(event)
-            return
-        while True:
-            try:
-                self._events.put_nowait(event)
-                return
-            except queue.Full:
-                try:
-                    self._events.get_nowait()
-                except queue.Empty:
-                    pass
+        self._inbox.put(event)
 
     def close(self) -> None:
         """Disconnect (idempotent): if this session held control, motion stops."""

@@ -17,13 +17,9 @@ import socket
 import threading
 from typing import Any, Callable
 
-from controller.errors import CabinetError
-from controller.runtime.api import Event, Reply
+from controller.errors import ConnectionLost
+from controller.runtime.api import Event, EventInbox, Reply
 from controller.runtime.server import encode
-
-
-class ConnectionLost(CabinetError):
-    """The connection to the cabinet closed (or never opened): says where to and why."""
 
 
 class ControllerClient:
@@ -49,8 +45,7 @@ class ControllerClient:
         self._pending: dict[int, queue.Queue] = {}
         self._lock = threading.Lock()
         self._send_lock = threading.Lock()
-        self._events: queue.Queue[Event] = queue.Queue(maxsize=max_events)
-        self._subscribers: list[Callable[[Event], None]] = []
+        self._inbox = EventInbox(max_events)
         self._closed = False
         self.unanswered: list[dict] = []  # replies whose id we did not send (e.g. to raw lines)
         self._reader = threading.Thread(target=self._read, name="api-client-read", daemon=True)
@@ -87,11 +82,10 @@ class ControllerClient:
                 raise ConnectionLost(f"sending to {self.host}:{self.port} failed: {exc}") from exc
 
     def events(self) -> queue.Queue:
-        return self._events
+        return self._inbox.queue
 
     def subscribe(self, fn: Callable[[Event], None]) -> None:
-        with self._lock:
-            self._subscribers.append(fn)
+        self._inbox.subscribe(fn)
 
     def _read(self) -> None:
         f = self._sock.makefile("rb")
@@ -102,7 +96,7 @@ class ControllerClient:
                 except json.JSONDecodeError:
                     continue
                 if "event" in msg:
-                    self._deliver(Event(msg["event"], msg.get("data")))
+                    self._inbox.put(Event(msg["event"], msg.get("data")))
                     continue
                 with self._lock:
                     box = self._pending.pop(msg.get("id"), None) if isinstance(msg.get("id"), int) else None
@@ -118,23 +112,6 @@ class ControllerClient:
                 pending, self._pending = self._pending, {}
             for box in pending.values():
                 box.put(None)
-
-    def _deliver(self, event: Event) -> None:
-        with self._lock:
-            subscribers = list(self._subscribers)
-        if subscribers:
-            for fn in subscribers:
-                fn(event)
-            return
-        while True:
-            try:
-                self._events.put_nowait(event)
-                return
-            except queue.Full:
-                try:
-                    self._events.get_nowait()
-                except queue.Empty:
-                    pass
 
     @property
     def closed(self) -> bool:
