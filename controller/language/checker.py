@@ -164,7 +164,7 @@ class Checker(ValueChecker):
             return
         if key == "MODE":
             if m.kind != "MOVS":
-                self.at(opt, f"MODE= belongs to MOVS only")
+                self.at(opt, "MODE= belongs to MOVS only")
             elif not (isinstance(opt.value.expr, n.Name) and opt.value.unit is None
                       and opt.value.expr.name in ("THROUGH", "CONTROL")):
                 self.at(opt.value, "MODE= is THROUGH (the spline passes through the points) or "
@@ -188,7 +188,7 @@ class Checker(ValueChecker):
         if key == "V":
             top = self.robot.description.max_tcp_speed * 1e3 if self.robot is not None else None
             if value <= 0:
-                self.at(opt.value, f"V= must be more than 0mm/s")
+                self.at(opt.value, "V= must be more than 0mm/s")
             elif top is not None and value > top:
                 self.at(opt.value, f"V={value:g}mm/s is faster than the robot's top speed "
                                    f"{top:g}mm/s")
