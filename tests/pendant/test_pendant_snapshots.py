@@ -118,7 +118,8 @@ def test_alarms_screen(snap_compare, still_app, lockstep, clock):
         await wait_for(pilot, lambda: any(a.axis == 3 for a in still_app.snapshot.alarms) and shows_latest(still_app, lockstep), "the alarm shown")
         await still_app.switch_mode("alarms")
         still_app.clear_notifications()
-        # the controller stamps log lines with the wall clock, not its simulated time: leave them out
+        # the event log names session ids (counted per process, so they depend on which tests ran
+        # before) and time stamps: leave it out of the picture; the alarm table stays
         still_app.screen.query_one("#event-log").clear()
         await pilot.pause()
         await pilot.pause()
