@@ -86,6 +86,7 @@ class PendantApp(App):
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
+        self.session_id: int | None = None  # ours, once we hold control
         self._last_drop, self._last_drop_time = "", 0.0
         self._last_refusal, self._last_refusal_time = "", 0.0
         for mode in self.SCREEN_CLASSES:
@@ -109,6 +110,8 @@ class PendantApp(App):
     def _start_session(self) -> None:
         conn = self.connection
         control = conn.command("take_control")
+        if control.ok:
+            self.session_id = control.data.get("session")
         self.call_from_thread(setattr, self, "in_control", control.ok)
         if not control.ok:
             self.call_from_thread(self.notify, f"view only: {control.error}", severity="warning", timeout=8)
@@ -207,6 +210,9 @@ class PendantApp(App):
         self.snapshot = snap
         if self._override_target is not None and round(snap.override) == self._override_target:
             self._override_target = None
+        if self.session_id is not None and self.in_control and snap.control != self.session_id:
+            self.in_control = False  # another pendant took control (force): we only watch now
+            self.notify("another session took control: this pendant only watches (palette: Take control)", severity="warning", timeout=8)
         if isinstance(self._current_screen(), PendantScreen):
             self.screen.snapshot = snap  # type: ignore[attr-defined]
 
@@ -307,7 +313,11 @@ class PendantApp(App):
         self.send("set_override", percent=percent)
 
     def action_take_control(self) -> None:
-        self.send("take_control", on_ok=lambda _: setattr(self, "in_control", True), force=True)
+        def taken(data: dict[str, Any]) -> None:
+            self.session_id = data.get("session", self.session_id)
+            self.in_control = True
+
+        self.send("take_control", on_ok=taken, force=True)
 
     def action_inject_fault(self, axis: int, kind: str) -> None:
         self.send("inject_fault", axis=axis, kind=kind)

@@ -130,6 +130,7 @@ class Snapshot:
     bus: BusHealth = field(default_factory=BusHealth)
     waiting_for: str | None = None  # the condition of a WAIT DI being waited on
     message: str | None = None  # why the last jog or program stopped by itself
+    control: int | None = None  # id of the session holding control
 
     @property
     def active_alarms(self) -> tuple[Alarm, ...]:
@@ -162,6 +163,7 @@ class Snapshot:
             bus=BusHealth.from_dict(d.get("bus")),
             waiting_for=d.get("waiting_for") or None,
             message=d.get("message") or None,
+            control=d.get("control"),
         )
 
 

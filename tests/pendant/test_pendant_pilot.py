@@ -237,3 +237,21 @@ async def test_run_from_the_cursor_line(app):
         await press(pilot, "l")  # run from the cursor line: only SET DO[1]=ON is left
         await wait_for(pilot, lambda: app.snapshot.outputs[0] and app.snapshot.program_state == "done", "DO[1] set and the run done")
         assert app.snapshot.joints == pytest.approx((0, 0, 0, 0, 30, 0), abs=0.01)  # no motion was run
+
+
+async def test_another_pendant_taking_control_leaves_this_one_watching(app, paced):
+    from pendant.embedded import TakingTurns
+
+    controller, pacer = paced
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.in_control and app.snapshot.control == app.session_id, "control")
+        other = TakingTurns(controller.connect(), pacer)
+        assert other.command("take_control", force=True).ok
+        await wait_for(pilot, lambda: not app.in_control, "this pendant to notice it lost control")
+        assert "VIEW ONLY" in visible_text(app.screen.query_one("#status-text"))
+        await press(pilot, "ctrl+p")
+        await press(pilot, *"take control", gap=0.01)
+        await pilot.pause(0.3)
+        await press(pilot, "enter")
+        await wait_for(pilot, lambda: app.in_control and app.snapshot.control == app.session_id, "control taken back")
+        other.close()
