@@ -210,7 +210,8 @@ class PendantApp(App):
         self.snapshot = snap
         if self._override_target is not None and round(snap.override) == self._override_target:
             self._override_target = None
-        if self.session_id is not None and self.in_control and snap.control != self.session_id:
+        # another session's id (None is also what a state from before our take_control says)
+        if self.session_id is not None and self.in_control and snap.control not in (None, self.session_id):
             self.in_control = False  # another pendant took control (force): we only watch now
             self.notify("another session took control: this pendant only watches (palette: Take control)", severity="warning", timeout=8)
         if isinstance(self._current_screen(), PendantScreen):
