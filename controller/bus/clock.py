@@ -7,8 +7,11 @@ records the start jitter and counts late cycles and overruns.
 
 from __future__ import annotations
 
+import os
 import time
 from collections import deque
+from contextlib import contextmanager
+from typing import Iterator
 
 import numpy as np
 
@@ -16,6 +19,38 @@ _sleep = time.sleep
 JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
 
 SPIN = 0.0003  # [s] the realtime clock sleeps until this close to a deadline, then spins
+
+
+CYCLIC_PRIORITY = 20  # SCHED_FIFO priority of the cyclic task (1..99; kernel threads use 50)
+
+
+@contextmanager
+def realtime_priority(priority: int = CYCLIC_PRIORITY, enabled: bool = True) -> Iterator[bool]:
+    """Run the calling thread under ``SCHED_FIFO`` for the ``with`` block, as a real controller
+    runs its interpolation task, and restore its policy afterwards.
+
+    Yields whether the OS granted it (it needs root or CAP_SYS_NICE, and Linux); without it the
+    thread runs at normal priority and the realtime clock reports more late cycles on a busy
+    machine. The thread sleeps most of each period, so it never starves the others.
+    ``enabled=False`` leaves the thread as it is (to measure the difference).
+    """
+    granted = False
+    previous = None
+    if enabled and hasattr(os, "sched_setscheduler"):
+        try:
+            previous = (os.sched_getscheduler(0), os.sched_getparam(0))
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+            granted = True
+        except (OSError, ValueError):
+            granted = False
+    try:
+        yield granted
+    finally:
+        if granted and previous is not None:
+            try:
+                os.sched_setscheduler(0, previous[0], previous[1])
+            except OSError:
+                pass
 
 
 class LockstepClock:

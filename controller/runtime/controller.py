@@ -33,6 +33,7 @@ from typing import Callable
 import numpy as np
 
 from controller.bus import CanopenMaster, emulate_drives
+from controller.bus.clock import realtime_priority
 from controller.errors import CommandError, ControllerError
 from controller.language import ProgramLibrary
 from controller.planner import Planner
@@ -236,8 +237,11 @@ class VirtualController(CommandHandlers):
 
     def _loop(self) -> None:
         try:
-            while not self._shutdown:
-                self._tick()
+            with realtime_priority() as granted:
+                self.log("cyclic task: realtime priority (SCHED_FIFO)" if granted
+                         else "cyclic task: normal priority (the OS refused SCHED_FIFO: expect more late cycles)")
+                while not self._shutdown:
+                    self._tick()
         except BaseException as exc:   # keep the reason: shutdown() and get_state report it
             self._loop_error = exc
             self.last_error = f"the cyclic loop stopped: {exc!r}"

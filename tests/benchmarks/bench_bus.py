@@ -11,8 +11,12 @@ Prints one JSON object:
   this frame pattern on this machine (``lockstep_share_of_ceiling`` is against this one);
 - ``realtime_4ms`` / ``realtime_2ms``: share of cycles starting within 1 ms of their deadline
   (target >= 99.9 % at 4 ms), p50/p99/max start jitter, late cycles, overruns, stale TPDOs;
-- ``realtime_clock_only_4ms``: the peer of the realtime runs, measured in the same run: the same
-  deadline clock with no bus and no threads, i.e. the timing this machine allows at all;
+  the cycling thread runs under SCHED_FIFO (``realtime_priority`` says whether the OS granted it),
+  as a real controller's interpolation task does; ``realtime_4ms_normal_priority`` is the same
+  run without it;
+- ``realtime_clock_only_4ms`` (and ``..._normal_priority``): the peer of the realtime runs,
+  measured in the same run: the same deadline clock with no bus and no threads, i.e. the timing
+  this machine allows at all;
 - ``bus_load``: predicted nominal/worst-case load per period, and the measured per-cycle load.
 
 Usage: ``python tests/benchmarks/bench_bus.py [--realtime-seconds 60] [--lockstep-cycles 6000]``
@@ -33,7 +37,7 @@ import numpy as np
 
 from controller.bus import CanopenMaster, emulate_drives, predict_load
 from controller.bus.busload import BusLoadWarning
-from controller.bus.clock import RealtimeClock
+from controller.bus.clock import RealtimeClock, realtime_priority
 from controller.bus.config import RPDO_BYTES, TPDO_BYTES
 from controller.robot import load_robot
 
@@ -149,8 +153,8 @@ def bench_bare_single_thread(cycles: int) -> dict:
             "ceiling_bare_python_can_one_thread_cycles_per_cpu_s": round(cycles / cpu, 1)}
 
 
-def bench_realtime(robot, period: float, seconds: float) -> dict:
-    name = f"bench-rt-{period * 1e3:g}"
+def bench_realtime(robot, period: float, seconds: float, priority: bool = True) -> dict:
+    name = f"bench-rt-{period * 1e3:g}-{int(priority)}"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BusLoadWarning)
         with emulate_drives(robot, channel=name):
@@ -165,12 +169,14 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
                 targets = trajectory(master.feedback.position.copy(), cycles, period)
                 master.clock.reset_statistics()  # measure from here: start-up is not cyclic
                 missing0 = master.statistics().missing_tpdos
-                for q in targets:
-                    master.cycle(q)
+                with realtime_priority(enabled=priority) as granted:
+                    for q in targets:
+                        master.cycle(q)
                 p50, p99, worst, on_time = master.clock.jitter_stats(fresh=True)
                 stats = master.statistics()
                 return {
                     "period_ms": period * 1e3,
+                    "realtime_priority": granted,
                     "sync_timeout_periods": patience,
                     "seconds": seconds,
                     "cycles": cycles,
@@ -187,14 +193,16 @@ def bench_realtime(robot, period: float, seconds: float) -> dict:
                 }
 
 
-def bench_clock_only(period: float, seconds: float) -> dict:
+def bench_clock_only(period: float, seconds: float, priority: bool = True) -> dict:
     """The machine's own ceiling for realtime timing: the same clock, no bus, no threads."""
     clock = RealtimeClock(period)
-    for _ in range(int(seconds / period)):
-        clock.wait()
-        clock.advance()
+    with realtime_priority(enabled=priority) as granted:
+        for _ in range(int(seconds / period)):
+            clock.wait()
+            clock.advance()
     p50, p99, worst, on_time = clock.jitter_stats(fresh=True)
-    return {"period_ms": period * 1e3, "seconds": seconds, "on_time_share_within_1ms": round(on_time, 5),
+    return {"period_ms": period * 1e3, "realtime_priority": granted, "seconds": seconds,
+            "on_time_share_within_1ms": round(on_time, 5),
             "jitter_p50_ms": round(p50 * 1e3, 4), "jitter_p99_ms": round(p99 * 1e3, 4),
             "jitter_max_ms": round(worst * 1e3, 3), "overruns": clock.overruns}
 
@@ -224,7 +232,9 @@ def main() -> None:
         result["lockstep_cycles_per_cpu_s"] / result["ceiling_bare_python_can_one_thread_cycles_per_cpu_s"], 3)
     result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)
     result["realtime_2ms"] = bench_realtime(robot, 0.002, args.realtime_seconds)
+    result["realtime_4ms_normal_priority"] = bench_realtime(robot, 0.004, args.realtime_seconds, priority=False)
     result["realtime_clock_only_4ms"] = bench_clock_only(0.004, args.realtime_seconds)
+    result["realtime_clock_only_4ms_normal_priority"] = bench_clock_only(0.004, args.realtime_seconds, priority=False)
     result["bus_load"] = bus_load_table()
     result["load_average_at_end"] = os.getloadavg()[0]
     print(json.dumps(result))

@@ -98,3 +98,16 @@ def test_socketcan_vcan0_lockstep_cell(robot):
             for k in range(1, 50):
                 fb = master.cycle(q0 + np.radians(10) * k / 50)
             assert fb.enabled and fb.fresh.all()
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setscheduler"), reason="no POSIX scheduling on this OS")
+def test_realtime_priority_holds_for_the_block_and_is_restored():
+    from controller.bus.clock import realtime_priority
+
+    before = os.sched_getscheduler(0)
+    with realtime_priority() as granted:
+        inside = os.sched_getscheduler(0)
+    assert inside == (os.SCHED_FIFO if granted else before)
+    assert os.sched_getscheduler(0) == before
+    with realtime_priority(enabled=False) as granted:
+        assert not granted and os.sched_getscheduler(0) == before
