@@ -28,6 +28,7 @@ import argparse
 import json
 import os
 import struct
+import sys
 import threading
 import time
 import warnings
@@ -217,6 +218,9 @@ def bus_load_table() -> dict:
 
 
 def main() -> None:
+    # as the virtual controller does on the realtime clock: the cycling thread gets the
+    # interpreter back within a fraction of a period when a bus thread runs Python code
+    sys.setswitchinterval(0.0005)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--realtime-seconds", type=float, default=60.0)
     parser.add_argument("--lockstep-cycles", type=int, default=6000)
