@@ -87,6 +87,7 @@ class PendantApp(App):
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
         self.session_id: int | None = None  # ours, once we hold control
+        self._control_seen = False  # a state has shown us in control since we took it
         self._last_drop, self._last_drop_time = "", 0.0
         self._last_refusal, self._last_refusal_time = "", 0.0
         for mode in self.SCREEN_CLASSES:
@@ -210,8 +211,11 @@ class PendantApp(App):
         self.snapshot = snap
         if self._override_target is not None and round(snap.override) == self._override_target:
             self._override_target = None
-        # another session's id (None is also what a state from before our take_control says)
-        if self.session_id is not None and self.in_control and snap.control not in (None, self.session_id):
+        # lost control: a state after one that showed ours names another session
+        if snap.control == self.session_id:
+            self._control_seen = True
+        elif self._control_seen and self.in_control and snap.control is not None:
+            self._control_seen = False
             self.in_control = False  # another pendant took control (force): we only watch now
             self.notify("another session took control: this pendant only watches (palette: Take control)", severity="warning", timeout=8)
         if isinstance(self._current_screen(), PendantScreen):
@@ -316,6 +320,7 @@ class PendantApp(App):
     def action_take_control(self) -> None:
         def taken(data: dict[str, Any]) -> None:
             self.session_id = data.get("session", self.session_id)
+            self._control_seen = False  # states still on their way may show the other session
             self.in_control = True
 
         self.send("take_control", on_ok=taken, force=True)

@@ -71,3 +71,24 @@ async def press(pilot, *keys: str, gap: float = 0.02) -> None:
         app._driver.send_message(event)
         await pilot.pause(gap)
         await pilot._wait_for_screen()
+
+
+async def palette(pilot, text: str) -> None:
+    """Run a command-palette entry as a user does: Ctrl+P, type, wait for it on top, Enter."""
+    from textual.command import CommandList
+
+    await press(pilot, "ctrl+p")
+    await press(pilot, *text, gap=0.01)
+
+    def on_top() -> bool:
+        try:
+            results = pilot.app.screen.query_one(CommandList)
+        except Exception:
+            return False
+        if not results.option_count:
+            return False
+        first = results.get_option_at_index(results.highlighted or 0)
+        return text.lower() in str(first.prompt).lower()
+
+    await wait_for(pilot, on_top, f"{text!r} on top of the command palette")
+    await press(pilot, "enter")

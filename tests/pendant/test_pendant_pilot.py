@@ -13,7 +13,7 @@ from pendant.widgets.program_editor import ProgramTextArea
 from pendant.widgets.readouts import JointReadout
 from pendant.widgets.status_bar import StatusBar
 
-from pendant_helpers import press, visible_text, wait_for
+from pendant_helpers import palette, press, visible_text, wait_for
 
 SIZE = (130, 40)
 
@@ -181,10 +181,7 @@ async def test_jog_in_the_world_frame_moves_the_tcp_along_x(app):
 async def test_palette_servo_on_and_an_input_toggled(app):
     async with app.run_test(size=SIZE) as pilot:
         await wait_for(pilot, lambda: app.in_control and app.snapshot.state == "servo_off", "control, servo off")
-        await press(pilot, "ctrl+p")
-        await press(pilot, *"servo on", gap=0.01)
-        await pilot.pause(0.3)
-        await press(pilot, "enter")
+        await palette(pilot, "Servo on")
         await wait_for(pilot, lambda: app.snapshot.servo, "servo on from the command palette")
         await press(pilot, "f5")
         await wait_for(pilot, lambda: app.focused is not None and app.focused.id == "di-1", "DI[1] focused")
@@ -249,9 +246,6 @@ async def test_another_pendant_taking_control_leaves_this_one_watching(app, pace
         assert other.command("take_control", force=True).ok
         await wait_for(pilot, lambda: not app.in_control, "this pendant to notice it lost control")
         assert "VIEW ONLY" in visible_text(app.screen.query_one("#status-text"))
-        await press(pilot, "ctrl+p")
-        await press(pilot, *"take control", gap=0.01)
-        await pilot.pause(0.3)
-        await press(pilot, "enter")
+        await palette(pilot, "Take control")
         await wait_for(pilot, lambda: app.in_control and app.snapshot.control == app.session_id, "control taken back")
         other.close()
