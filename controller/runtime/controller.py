@@ -51,9 +51,10 @@ from controller.runtime.states import State, StateMachine, Transition
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
-#: Realtime only: the emulated drives share the CPU with everything else on this machine, so
-#: they tolerate 40 ms without SYNC (10 periods of 4 ms) before they fault, instead of 3 periods.
-REALTIME_MASTER_OPTIONS = {"sync_timeout_periods": 10}
+#: Realtime only: the emulated drives share the CPU with everything else on this machine (a
+#: desktop, not a realtime kernel), so they tolerate 100 ms without SYNC (25 periods of 4 ms)
+#: before they fault, instead of 3 periods; a stall shorter than that shows as late cycles.
+REALTIME_MASTER_OPTIONS = {"sync_timeout_periods": 25}
 #: Realtime: a get_state within this many wall seconds of the last snapshot gets that one.
 SNAPSHOT_REUSE = 0.010
 #: The T1 monitor trips above this commanded TCP speed [m/s] (cap plus sampling noise).
