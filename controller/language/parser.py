@@ -104,13 +104,7 @@ class _Parser(ExpressionParser, TableParser):
             self.after_end()
         if self.i < len(self.lines) and self.first_word() == "POINTS":
             program.points_line = self.i + 1
-            cur = self.cursor()
-            cur.next()
-            try:
-                cur.finish()
-            except LineError as fail:
-                self.errors.append(fail.error)
-            self.i += 1
+            self.keyword_line()
             self.points(program)
         return program
 
@@ -163,6 +157,11 @@ class _Parser(ExpressionParser, TableParser):
             self.error(f"{kind} without END{kind}: add END{kind} to close the {kind} opened at "
                        f"line {line}", line, column)
             return line
+        self.keyword_line()
+        return end
+
+    def keyword_line(self) -> None:
+        """Take a line that holds its keyword alone (POINTS, ENDIF, ...): anything after it is an error."""
         cur = self.cursor()
         cur.next()
         try:
@@ -170,7 +169,6 @@ class _Parser(ExpressionParser, TableParser):
         except LineError as fail:
             self.errors.append(fail.error)
         self.i += 1
-        return end
 
     # --- statements --------------------------------------------------------------------
 
