@@ -24,6 +24,7 @@ import os
 import time
 
 import numpy as np
+from timing import best_time  # this folder is on sys.path when a script runs
 
 from controller.robot import load_robot
 from controller.robot.ik_numeric import solve_dls
@@ -33,15 +34,6 @@ from controller.robot.ik_numeric import solve_dls
 OPW_OFFSETS = (0.0, 0.0, -np.pi / 2, 0.0, -np.pi / 2, np.pi / 2)
 OPW_FLIPS = (False, True, True, False, True, False)
 
-
-def best_time(fn, repeats: int) -> float:
-    """Smallest wall time [s] of ``repeats`` calls of ``fn``."""
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def opw_robot(robot):

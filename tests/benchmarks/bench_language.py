@@ -21,9 +21,9 @@ from __future__ import annotations
 import argparse
 import importlib.metadata
 import json
-import time
 
 import numpy as np
+from timing import best_time  # this folder is on sys.path when a script runs
 
 from controller.language import check_program, parse_program
 from controller.language.points import matrix_to_cart
@@ -118,14 +118,6 @@ def generate(n_lines: int, seed: int = 7) -> str:
     return "\n".join(["; generated benchmark program", "PROGRAM bench", *body, "END", "POINTS",
                       *table]) + "\n"
 
-
-def best_time(fn, repeats: int) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def main() -> None:

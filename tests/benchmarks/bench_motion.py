@@ -25,9 +25,9 @@ from __future__ import annotations
 import argparse
 import importlib.metadata
 import json
-import time
 
 import numpy as np
+from timing import best_time  # this folder is on sys.path when a script runs
 
 from controller.motion.arclength import adaptive_simpson_length
 from controller.motion.lemniscate import lemniscate_control_vertices
@@ -35,15 +35,6 @@ from controller.motion.nurbs import NurbsCurve
 from controller.motion.scurve import plan_scurve, plan_scurve_batch
 from controller.motion.scurve_math import change_distance
 
-
-def best_time(fn, repeats: int) -> float:
-    """Smallest wall time [s] of ``repeats`` calls of ``fn``."""
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def bench_nurbs(rng, n_points: int, n_geomdl: int) -> dict:

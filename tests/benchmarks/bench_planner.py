@@ -25,6 +25,7 @@ import time
 import tracemalloc
 
 import numpy as np
+from timing import best_time_with_result  # this folder is on sys.path when a script runs
 
 from controller.planner import CartesianTarget, MoveS, Planner
 from controller.planner.experiment import lemniscate_vertices
@@ -44,12 +45,7 @@ def _start_joints(robot, planner, verts):
 
 
 def _best_time(fn, repeats=REPEATS):
-    best, out = np.inf, None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
+    return best_time_with_result(fn, repeats)
 
 
 def _violations(qd, qdd, robot, tol=1e-6):
