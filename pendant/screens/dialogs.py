@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from typing import TypeVar
 
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -12,11 +13,30 @@ from textual.widgets import Button, Input, Label, OptionList
 
 NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
+ResultT = TypeVar("ResultT")
 
-class NameDialog(ModalScreen[str | None]):
-    """Ask for one identifier-like name; Enter accepts, Escape cancels."""
+
+class Dialog(ModalScreen[ResultT]):
+    """A modal dialog: Escape or a button other than ``#ok`` cancels (result None); ``#ok``
+    calls :meth:`_accept`, which dismisses with the dialog's result."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def _accept(self) -> None:
+        self.dismiss(None)
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "ok":
+            self._accept()
+        else:
+            self.dismiss(None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class NameDialog(Dialog[str | None]):
+    """Ask for one identifier-like name; Enter accepts, Escape cancels."""
 
     def __init__(self, title: str, value: str = "", placeholder: str = "") -> None:
         super().__init__(classes="dialog")
@@ -48,20 +68,9 @@ class NameDialog(ModalScreen[str | None]):
     def on_input_submitted(self, _: Input.Submitted) -> None:
         self._accept()
 
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._accept()
-        else:
-            self.dismiss(None)
 
-    def action_cancel(self) -> None:
-        self.dismiss(None)
-
-
-class TeachDialog(ModalScreen[tuple[str, str] | None]):
+class TeachDialog(Dialog[tuple[str, str] | None]):
     """Teach the current pose: which program's point table, which point (new or existing)."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, program: str, point: str) -> None:
         super().__init__(classes="dialog")
@@ -98,20 +107,10 @@ class TeachDialog(ModalScreen[tuple[str, str] | None]):
         else:
             self._accept()
 
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._accept()
-        else:
-            self.dismiss(None)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)
 
 
-class PickDialog(ModalScreen[str | None]):
+class PickDialog(Dialog[str | None]):
     """Pick one of a list (programs to open, fault kinds)."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, title: str, choices: list[str]) -> None:
         super().__init__(classes="dialog")
@@ -133,6 +132,3 @@ class PickDialog(ModalScreen[str | None]):
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
         self.dismiss(self.choices[event.option_index])
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)
