@@ -47,8 +47,7 @@ def run_to_end(controller, program: str, override: float = 100.0, timeout: float
             result = "estop"
         else:
             result = controller.program_state
-        run = controller.run
-        trajectories = run.trajectories if run is not None else controller.last_trajectories
+        trajectories = controller.trajectories
         plan = concatenate(trajectories) if trajectories else None
         rec = controller.recorder.arrays()
         moving = np.isin(rec["state"], ["running", "held"])

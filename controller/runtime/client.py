@@ -6,20 +6,24 @@
         client.command("take_control")
         reply = client.command("jog", frame="joint", axis=1, direction=1)
         event = client.events().get(timeout=1.0)     # Event(kind="state", data={...})
+
+It speaks :mod:`controller.runtime.wire` (JSON-RPC 2.0 lines); with a ``token`` it
+authenticates first, as a server off loopback requires.
 """
 
 from __future__ import annotations
 
 import itertools
-import json
 import queue
 import socket
 import threading
 from typing import Any, Callable
 
 from controller.errors import ConnectionLost
-from controller.runtime.api import Event, EventInbox, Reply
-from controller.runtime.server import encode
+from controller.runtime import wire
+from controller.runtime.registry import COMMANDS
+from controller.runtime.sessions import EventInbox
+from controller.runtime.wire import Event, Reply, WireError
 
 
 class ControllerClient:
@@ -29,16 +33,17 @@ class ControllerClient:
     ----------
     host, port : where the cabinet serves (``controller serve --host --port``).
     timeout : seconds to wait for each reply before raising :class:`ConnectionLost`.
+    token : the server's token (needed off loopback).
     """
 
     def __init__(self, host: str = "127.0.0.1", port: int = 5020, timeout: float = 10.0,
-                 max_events: int = 2000):
+                 max_events: int = 2000, token: str | None = None):
         self.host, self.port, self.timeout = host, port, timeout
         try:
             self._sock = socket.create_connection((host, port), timeout=timeout)
-        except OSError as exc:
+        except (OSError, OverflowError) as exc:
             raise ConnectionLost(f"cannot connect to the controller at {host}:{port}: {exc}; "
-                                 "is `controller serve` running there?") from exc
+                                 "is `controller serve` running there?") from None
         self._sock.settimeout(None)
         self._sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self._ids = itertools.count(1)
@@ -47,9 +52,14 @@ class ControllerClient:
         self._send_lock = threading.Lock()
         self._inbox = EventInbox(max_events)
         self._closed = False
-        self.unanswered: list[dict] = []  # replies whose id we did not send (e.g. to raw lines)
+        self.unanswered: list[Reply] = []  # replies whose id we did not send (e.g. to raw lines)
         self._reader = threading.Thread(target=self._read, name="api-client-read", daemon=True)
         self._reader.start()
+        if token is not None:
+            reply = self.request("authenticate", {"token": token})
+            if not reply.ok:
+                self.close()
+                raise ConnectionLost(f"the controller at {host}:{port} refused the token: {reply.error}")
 
     def command(self, name: str, **args: Any) -> Reply:
         return self.request(name, args)
@@ -62,16 +72,21 @@ class ControllerClient:
             if self._closed:
                 raise ConnectionLost(f"the connection to {self.host}:{self.port} is closed")
             self._pending[rid] = box
-        self.send_raw(encode({"id": rid, "cmd": name, "args": args}))
         try:
-            msg = box.get(timeout=self.timeout)
+            self.send_raw(wire.encode_request(rid, name, args))
+        except ValueError as exc:   # a NaN or an object JSON cannot carry: refused before sending
+            with self._lock:
+                self._pending.pop(rid, None)
+            return Reply.failure(f"{name}: {exc}", wire.INVALID_PARAMS)
+        try:
+            reply = box.get(timeout=self.timeout)
         except queue.Empty:
             with self._lock:
                 self._pending.pop(rid, None)
-            raise ConnectionLost(f"no reply to {name!r} from {self.host}:{self.port} within {self.timeout} s")
-        if msg is None:
+            raise ConnectionLost(f"no reply to {name!r} from {self.host}:{self.port} within {self.timeout} s") from None
+        if reply is None:
             raise ConnectionLost(f"the controller at {self.host}:{self.port} closed the connection")
-        return Reply(bool(msg.get("ok")), msg.get("data") or {}, msg.get("error"))
+        return reply
 
     def send_raw(self, data: bytes) -> None:
         """Send bytes as they are (tests use it for malformed lines)."""
@@ -88,24 +103,32 @@ class ControllerClient:
         self._inbox.subscribe(fn)
 
     def _read(self) -> None:
-        f = self._sock.makefile("rb")
+        lines = wire.LineBuffer(wire.MAX_LINE)
         try:
-            for line in f:
+            while True:
                 try:
-                    msg = json.loads(line)
-                except json.JSONDecodeError:
-                    continue
-                if "event" in msg:
-                    self._inbox.put(Event(msg["event"], msg.get("data")))
-                    continue
-                with self._lock:
-                    box = self._pending.pop(msg.get("id"), None) if isinstance(msg.get("id"), int) else None
-                    if box is None:
-                        self.unanswered.append(msg)
-                if box is not None:
-                    box.put(msg)
-        except (OSError, ValueError):
-            pass
+                    chunk = self._sock.recv(65536)
+                except OSError:
+                    break
+                if not chunk:
+                    break
+                for line in lines.feed(chunk):
+                    try:
+                        msg = wire.loads(line)
+                    except WireError:
+                        continue
+                    if not isinstance(msg, dict):
+                        continue
+                    kind, rid, item = wire.decode_message(msg)
+                    if kind == "event":
+                        self._inbox.put(item)
+                        continue
+                    with self._lock:
+                        box = self._pending.pop(rid, None) if isinstance(rid, int) else None
+                        if box is None:
+                            self.unanswered.append(item)
+                    if box is not None:
+                        box.put(item)
         finally:
             with self._lock:
                 self._closed = True
@@ -128,10 +151,26 @@ class ControllerClient:
             self._sock.close()
         except OSError:
             pass
-        self._reader.join(timeout=2.0)
+        if threading.current_thread() is not self._reader:
+            self._reader.join(timeout=2.0)
 
     def __enter__(self) -> "ControllerClient":
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _command_method(spec):
+    def method(self, **args):
+        return self.request(spec.name, args)
+    method.__name__ = spec.name
+    method.__doc__ = f"{spec.doc} (args: {', '.join(spec.args) or 'none'})"
+    return method
+
+
+# One method per registered command: ``client.servo_on()``, ``client.jog(frame=..., ...)``.
+for _spec in COMMANDS.values():
+    _name = _spec.name if _spec.name != "continue" else "continue_"
+    if not hasattr(ControllerClient, _name):
+        setattr(ControllerClient, _name, _command_method(_spec))

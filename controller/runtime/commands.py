@@ -46,7 +46,7 @@ def _check_period(period: float) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from controller.runtime.batch import run_to_end
-    from controller.runtime.controller import VirtualController
+    from controller.runtime import VirtualController
 
     _check_period(args.period)
     if not 1.0 <= args.override <= 100.0:
@@ -74,7 +74,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    from controller.runtime.controller import VirtualController
+    from controller.runtime import VirtualController
     from controller.runtime.server import ControllerServer
 
     _check_period(args.period)

@@ -1,53 +1,62 @@
-"""The loopback socket server: one :class:`~controller.runtime.api.Session` per connection.
+"""The socket server: one :class:`~controller.runtime.sessions.Session` per connection.
 
-Wire format (docs/api.md): newline-delimited JSON in UTF-8. A request is
-``{"id": 7, "cmd": "jog", "args": {...}}``; its reply carries the same ``id``; events have no id.
-A line that is not JSON, not an object or has no ``cmd`` is answered with ``ok: false`` (and the
-``id`` when one could be read) and changes nothing. A closed connection closes its session, which
-stops motion if it held control. Each connection has a writer thread with a bounded queue, so a
-slow client loses old ``state`` events rather than stalling the cabinet; replies are never dropped.
+Wire format: :mod:`controller.runtime.wire` (JSON-RPC 2.0, one object per line). Each
+connection has a reader thread and a writer thread with a bounded outbox: events are encoded
+once for all connections, a slow client loses old ``state`` events rather than stalling
+anybody, and a client that lets its replies pile up (it sends without reading) is disconnected
+with a log line. Connections are limited in number; off loopback every connection must first
+authenticate with the server's token (``{"method": "authenticate", "params": {"token": ...}}``).
 """
 
 from __future__ import annotations
 
-import json
-import queue
+import hmac
+import ipaddress
+import logging
 import socket
 import threading
-from typing import TYPE_CHECKING, Any
+from collections import deque
+from typing import TYPE_CHECKING
 
-from controller.runtime.api import Event, Reply
+from controller.errors import ControllerError
+from controller.runtime import wire
+from controller.runtime.wire import Event, Reply, WireError
 
 if TYPE_CHECKING:
-    from controller.runtime.controller import VirtualController
+    from controller.runtime.cabinet import VirtualController
 
-MAX_LINE = 4 * 1024 * 1024  # a saved program travels in one line
+logger = logging.getLogger(__name__)
+
+#: Connections served at once; one more is answered with an error and closed.
+MAX_CONNECTIONS = 64
+#: Events queued per connection; beyond, the oldest is dropped (a snapshot supersedes it).
+MAX_QUEUED_EVENTS = 200
+#: Replies queued per connection; beyond, the client is not reading: it is disconnected.
+MAX_QUEUED_REPLIES = 1000
 
 
-def encode(message: dict) -> bytes:
-    return (json.dumps(message, separators=(",", ":"), allow_nan=False) + "\n").encode("utf-8")
-
-
-def parse_request(line: bytes) -> tuple[Any, Any, Any, str | None]:
-    """``(id, cmd, args, error)`` of one request line; ``error`` says what is wrong with it."""
+def is_loopback(host: str) -> bool:
     try:
-        text = line.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        return None, None, None, f"request is not UTF-8 (byte {exc.start}): send UTF-8 JSON, one object per line"
-    try:
-        msg = json.loads(text)
-    except json.JSONDecodeError as exc:
-        return None, None, None, (f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}; "
-                                  'send one object per line like {"id": 1, "cmd": "get_state", "args": {}}')
-    if not isinstance(msg, dict):
-        return None, None, None, f"a request must be a JSON object, got {type(msg).__name__}"
-    rid = msg.get("id")
-    if "cmd" not in msg:
-        return rid, None, None, "request has no 'cmd': add the command name, e.g. \"cmd\": \"get_state\""
-    extra = sorted(set(msg) - {"id", "cmd", "args"})
-    if extra:
-        return rid, None, None, f"unknown request field(s) {', '.join(map(repr, extra))}: use id, cmd, args"
-    return rid, msg["cmd"], msg.get("args", {}), None
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return host == "localhost"
+
+
+class _EncodedEvents:
+    """Encode each event once, however many connections send it."""
+
+    def __init__(self) -> None:
+        self._last: tuple[int, bytes] | None = None
+        self._lock = threading.Lock()
+
+    def encode(self, event: Event) -> bytes:
+        with self._lock:
+            last = self._last
+            if last is not None and last[0] == id(event):
+                return last[1]
+            data = wire.encode_event(event)
+            self._last = (id(event), data)
+            return data
 
 
 class _Connection:
@@ -55,10 +64,12 @@ class _Connection:
         self.server = server
         self.sock = sock
         self.address = address
+        self.authenticated = server.token is None
         self.session = server.controller.connect()
-        self.outbox: queue.Queue[bytes | None] = queue.Queue()
-        self.pending_events = 0
-        self._lock = threading.Lock()
+        self._events: deque[bytes] = deque(maxlen=server.max_queued_events)
+        self._replies: deque[bytes] = deque()
+        self._wake = threading.Condition()
+        self._closed = False
         self.session.subscribe(self._on_event)
         self.reader = threading.Thread(target=self._read, name=f"api-read-{self.session.id}", daemon=True)
         self.writer = threading.Thread(target=self._write, name=f"api-write-{self.session.id}", daemon=True)
@@ -68,53 +79,82 @@ class _Connection:
         self.reader.start()
 
     def _on_event(self, event: Event) -> None:
-        with self._lock:
-            if self.pending_events >= self.server.max_queued_events:
-                return  # this client is slow: drop the event, the next snapshot supersedes it
-            self.pending_events += 1
-        self.outbox.put(b"E" + encode(event.to_wire()))
+        if not self.authenticated:
+            return
+        data = self.server.encoded.encode(event)
+        with self._wake:
+            self._events.append(data)     # a full deque drops its oldest
+            self._wake.notify()
 
-    def _send_reply(self, rid: Any, reply: Reply) -> None:
-        self.outbox.put(b"R" + encode(reply.to_wire(rid)))
+    def _send_reply(self, rid, reply: Reply) -> None:
+        data = wire.encode_reply(rid, reply)
+        with self._wake:
+            if len(self._replies) >= self.server.max_queued_replies:
+                overflow = True
+            else:
+                overflow = False
+                self._replies.append(data)
+                self._wake.notify()
+        if overflow:
+            logger.warning("client %s does not read its replies (%d queued): disconnected",
+                           self.address, len(self._replies))
+            self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
+                                              f"without reading the replies")
+            self.close()
 
     def _read(self) -> None:
-        buf = b""
+        lines = wire.LineBuffer(wire.MAX_LINE)
         try:
-            while True:
+            while not self._closed:
                 try:
                     chunk = self.sock.recv(65536)
                 except OSError:
                     break
                 if not chunk:
                     break
-                buf += chunk
-                while b"\n" in buf:
-                    line, buf = buf.split(b"\n", 1)
-                    if line.strip():
-                        self._handle(line)
-                if len(buf) > MAX_LINE:
-                    self._send_reply(None, Reply.failure(f"request line longer than {MAX_LINE} bytes: dropped"))
-                    buf = b""
+                before = lines.overflowed
+                for line in lines.feed(chunk):
+                    self._handle(line)
+                    if self._closed:
+                        return
+                if lines.overflowed > before:
+                    self._send_reply(None, Reply.failure(f"request line longer than {wire.MAX_LINE} bytes: "
+                                                         "dropped", wire.LIMIT))
         finally:
             self.close()
 
     def _handle(self, line: bytes) -> None:
-        rid, cmd, args, error = parse_request(line)
-        if error is not None:
-            self._send_reply(rid, Reply.failure(error))
+        try:
+            req = wire.parse_request(line)
+        except WireError as exc:
+            self._send_reply(exc.request_id, Reply.failure(str(exc), exc.code))
             return
-        self._send_reply(rid, self.session.request(cmd, args))
+        if req.method == "authenticate":
+            token = req.params.get("token")
+            if self.server.token is None or (isinstance(token, str) and
+                                             hmac.compare_digest(token.encode(), self.server.token.encode())):
+                self.authenticated = True
+                self._send_reply(req.id, Reply.success({"session": self.session.id}))
+            else:
+                self._send_reply(req.id, Reply.failure("authenticate: wrong token", wire.AUTH))
+            return
+        if not self.authenticated:
+            self._send_reply(req.id, Reply.failure("this server needs a token: send "
+                                                   '{"method": "authenticate", "params": {"token": ...}} first '
+                                                   "(controller serve printed where the token file is)", wire.AUTH))
+            return
+        self._send_reply(req.id, self.session.request(req.method, req.params))
 
     def _write(self) -> None:
         while True:
-            item = self.outbox.get()
-            if item is None:
-                break
-            if item[:1] == b"E":
-                with self._lock:
-                    self.pending_events -= 1
+            with self._wake:
+                while not self._replies and not self._events and not self._closed:
+                    self._wake.wait()
+                if self._closed and not self._replies:
+                    break
+                data = self._replies.popleft() if self._replies else self._events.popleft()
             try:
-                self.sock.sendall(item[1:])
+                self.sock.sendall(data)
             except OSError:
                 break
         try:
@@ -123,8 +163,12 @@ class _Connection:
             pass
 
     def close(self) -> None:
+        with self._wake:
+            if self._closed:
+                return
+            self._closed = True
+            self._wake.notify()
         self.session.close()
-        self.outbox.put(None)
         try:
             self.sock.shutdown(socket.SHUT_RDWR)
         except OSError:
@@ -135,15 +179,30 @@ class _Connection:
 class ControllerServer:
     """Serve ``controller``'s API on ``host:port`` (port 0 picks a free one; see :attr:`port`).
 
-    A context manager; :meth:`shutdown` is idempotent and closes every connection (each closing
-    its session). The controller itself is not shut down: it belongs to the caller.
+    Off loopback a ``token`` is required (:class:`ControllerError` otherwise). A context
+    manager; :meth:`shutdown` is idempotent and closes every connection (each closing its
+    session). The controller itself is not shut down: it belongs to the caller.
     """
 
     def __init__(self, controller: "VirtualController", host: str = "127.0.0.1", port: int = 5020,
-                 max_queued_events: int = 200):
+                 token: str | None = None, max_connections: int = MAX_CONNECTIONS,
+                 max_queued_events: int = MAX_QUEUED_EVENTS, max_queued_replies: int = MAX_QUEUED_REPLIES):
+        if not is_loopback(host) and not token:
+            raise ControllerError(f"--host {host} is not loopback: anyone who reaches it could move the "
+                                  "robot; give a token (--token or --token-file) or serve on 127.0.0.1")
         self.controller = controller
+        self.token = token or None
+        self.max_connections = max_connections
         self.max_queued_events = max_queued_events
-        self._sock = socket.create_server((host, port), reuse_port=False)
+        self.max_queued_replies = max_queued_replies
+        self.encoded = _EncodedEvents()
+        try:
+            self._sock = socket.create_server((host, port), reuse_port=False)
+        except OverflowError:
+            raise ControllerError(f"--port {port}: use a port from 0 to 65535") from None
+        except OSError as exc:
+            raise ControllerError(f"cannot listen on {host}:{port}: {exc.strerror or exc}; "
+                                  "pick another --port (0 picks a free one) or stop the other server") from None
         self.host, self.port = self._sock.getsockname()[:2]
         self._connections: set[_Connection] = set()
         self._lock = threading.Lock()
@@ -158,11 +217,21 @@ class ControllerServer:
             except OSError:
                 return
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            with self._lock:
+                full = len(self._connections) >= self.max_connections
+                closed = self._closed
+            if closed:
+                sock.close()
+                return
+            if full:
+                try:
+                    sock.sendall(wire.encode_reply(None, Reply.failure(
+                        f"too many connections (at most {self.max_connections}): close one and retry", wire.LIMIT)))
+                finally:
+                    sock.close()
+                continue
             conn = _Connection(self, sock, address)
             with self._lock:
-                if self._closed:
-                    conn.close()
-                    return
                 self._connections.add(conn)
             conn.start()
 

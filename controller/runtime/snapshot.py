@@ -4,6 +4,7 @@ units people see (mm, degrees, mm/s, deg/s, %)."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -17,14 +18,14 @@ def _r(x: float, nd: int = 4) -> float:
 
 
 def build_snapshot(c) -> dict:
-    """The snapshot of controller ``c`` (call with its lock held)."""
+    """The snapshot of motion kernel ``c`` (in its thread, between cycles)."""
     fb = c.feedback
     q = np.asarray(fb.position, dtype=float)
     qd = np.asarray(fb.velocity, dtype=float)
     T = c.robot.fk(q)
     pose = matrix_to_pose(T)
     v_tcp = (c.robot.jacobian(q) @ qd)[:3]
-    run = c.run
+    run = c.supervisor.run
     rated = np.array([j.drive.rated_torque for j in c.robot.joints], dtype=float) \
         if hasattr(c.robot.joints[0], "drive") else np.ones(6)
     torque_pct = np.asarray(fb.torque, dtype=float) / rated * 100.0
@@ -56,6 +57,11 @@ def build_snapshot(c) -> dict:
         "alarms": c.alarms.snapshot(),
         "drives": drives,
         "bus": bus,
-        "control": c.control.id if c.control is not None else None,
+        "control": c.control_id,
         "message": c.last_message,
+        "enabling_reason": c.enabling_reason,
+        "hold_reason": c.hold_reason,
+        "late_cycles": int(c.safety.late_cycles),
+        "driven_inputs": list(getattr(c.io, "driven_inputs", ())),
+        "wall": time.time(),
     }

@@ -133,7 +133,7 @@ def test_drives_screen(snap_compare, still_app, lockstep, clock):
     async def run_before(pilot) -> None:
         await base(pilot)
         await still_app.switch_mode("drives")
-        await wait_for(pilot, lambda: any(s.monitor_frames for s in lockstep.sessions), "frame monitoring on")
+        await wait_for(pilot, lambda: any(s.monitor_frames for s in lockstep.hub.sessions), "frame monitoring on")
         clock.advance(0.1)
         monitor = still_app.screen.query_one(FrameMonitor)
         await wait_for(pilot, lambda: monitor.received > 0 and shows_latest(still_app, lockstep), "frames in the monitor")

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from controller.runtime.controller import VirtualController
+from controller.runtime import VirtualController
 from runtime_helpers import FAST, MOVES, WAITS, Operator
 
 _channels = itertools.count()

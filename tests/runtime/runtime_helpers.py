@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.runtime.controller import VirtualController
+from controller.runtime import VirtualController
 from controller.runtime.states import State
 
 

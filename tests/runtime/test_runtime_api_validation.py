@@ -1,10 +1,12 @@
 """Command validation and the wire format, without a cabinet behind them."""
 
+import json
+
 import pytest
 
 from controller.errors import CommandError
-from controller.runtime.api import COMMANDS, Reply, validate
-from controller.runtime.server import parse_request
+from controller.runtime.registry import COMMANDS, validate
+from controller.runtime.wire import Reply, Request, WireError, encode_reply, parse_request
 
 
 def test_every_documented_command_is_known():
@@ -54,16 +56,23 @@ def test_bad_commands_say_what_is_wrong(cmd, args, message):
 
 
 def test_wire_requests():
-    assert parse_request(b'{"id": 3, "cmd": "get_state"}') == (3, "get_state", {}, None)
-    rid, _, _, error = parse_request(b'{"id": 4, "cmd": "jog", "args": {}, "x": 1}')
-    assert rid == 4 and "unknown request field(s) 'x'" in error
-    assert "malformed JSON at line 1 column" in parse_request(b'{"id": 1, "cmd": ')[3]
-    assert "must be a JSON object" in parse_request(b"[1, 2]")[3]
-    assert "has no 'cmd'" in parse_request(b'{"id": 9}')[3]
-    assert parse_request(b'{"id": 9}')[0] == 9
-    assert "not UTF-8" in parse_request(b'{"id": "\xff"}')[3]
+    assert parse_request(b'{"jsonrpc": "2.0", "id": 3, "method": "get_state"}') == Request(3, "get_state", {})
+
+    def error(line: bytes) -> WireError:
+        with pytest.raises(WireError) as err:
+            parse_request(line)
+        return err.value
+
+    e = error(b'{"jsonrpc": "2.0", "id": 4, "method": "jog", "params": {}, "x": 1}')
+    assert e.request_id == 4 and "unknown request field(s) 'x'" in str(e)
+    assert "malformed JSON at line 1 column" in str(error(b'{"id": 1, "method": '))
+    assert "must be a JSON object" in str(error(b"[1, 2]"))
+    assert "has no method" in str(error(b'{"jsonrpc": "2.0", "id": 9}'))
+    assert error(b'{"jsonrpc": "2.0", "id": 9}').request_id == 9
+    assert "not UTF-8" in str(error(b'{"id": "\xff"}'))
 
 
 def test_reply_wire_form():
-    assert Reply.success({"a": 1}).to_wire(5) == {"id": 5, "ok": True, "data": {"a": 1}}
-    assert Reply.failure("no").to_wire(None) == {"id": None, "ok": False, "error": "no"}
+    assert json.loads(encode_reply(5, Reply.success({"a": 1}))) == {"jsonrpc": "2.0", "id": 5, "result": {"a": 1}}
+    assert json.loads(encode_reply(None, Reply.failure("no"))) == {
+        "jsonrpc": "2.0", "id": None, "error": {"code": -32001, "message": "no"}}

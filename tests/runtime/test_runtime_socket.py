@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from controller.runtime.client import ControllerClient
-from controller.runtime.controller import VirtualController
+from controller.runtime import VirtualController
 from controller.runtime.server import ControllerServer
 from controller.runtime.states import State
 
@@ -113,26 +113,31 @@ def test_malformed_unknown_and_unauthorised_requests_change_nothing(served):
         f = raw.makefile("rwb")
 
         def ask(line: bytes) -> dict:
+            """Send one line; the JSON-RPC reply as {id, ok, data | error}."""
             f.write(line + b"\n")
             f.flush()
             while True:
                 msg = json.loads(f.readline())
-                if "event" not in msg:
-                    return msg
+                if "id" not in msg:
+                    continue       # an event (a notification)
+                assert msg["jsonrpc"] == "2.0"
+                if "error" in msg:
+                    return {"id": msg["id"], "ok": False, "error": msg["error"]["message"]}
+                return {"id": msg["id"], "ok": True, "data": msg["result"]}
 
-        reply = ask(b'{"id": 1, "cmd": "jog", "args": {"frame": "joint"')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 1, "method": "jog", "params": {"frame": "joint"')
         assert reply["ok"] is False and "malformed JSON" in reply["error"] and reply["id"] is None
         reply = ask(b'\xff\xfe')
         assert reply["ok"] is False and "UTF-8" in reply["error"]
         reply = ask(b'"just a string"')
         assert reply["ok"] is False and "JSON object" in reply["error"]
-        reply = ask(b'{"id": 2, "cmd": "teleport", "args": {}}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 2, "method": "teleport", "params": {}}')
         assert reply == {"id": 2, "ok": False, "error": reply["error"]} and "unknown command" in reply["error"]
-        reply = ask(b'{"id": 3, "cmd": "servo_off"}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 3, "method": "servo_off"}')
         assert reply["ok"] is False and "needs control" in reply["error"]
-        reply = ask(b'{"id": 4, "cmd": "estop", "args": {"pressed": "yes"}}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 4, "method": "estop", "params": {"pressed": "yes"}}')
         assert reply["ok"] is False and "must be bool" in reply["error"]
-        reply = ask(b'{"id": 5, "cmd": "get_state", "args": {}}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 5, "method": "get_state", "params": {}}')
         assert reply["ok"] is True and reply["data"]["state"] == "idle"
         assert not observer.command("jog", frame="joint", axis=1, direction=1).ok
         assert a.command("get_state").ok

@@ -1,0 +1,131 @@
+"""The service side of a program run: the interpreter's actions turned into planned steps.
+
+The interpreter (``controller.language``) yields one action per instruction that touches the
+world. :class:`RunFeeder` collects consecutive motions into one batch (so the planner can blend
+them), plans the batch, and returns the batch's :class:`~controller.runtime.run_state.SegmentStep`
+followed by the non-motion action that ended it. The kernel asks for the next batch only when
+its queue is empty (:class:`~controller.runtime.run_state.KernelRun`), with the inputs as they
+are then. Every planned trajectory is kept (:attr:`RunFeeder.trajectories`) for export.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from controller.language.actions import IOState, Motion
+from controller.planner.requests import JointTarget, MoveC, MoveJ, MoveL, MoveS
+from controller.runtime.executor import rate_limits
+from controller.runtime.modes import T1_JOINT_FRACTION, T1_TCP_SPEED
+from controller.runtime.run_state import SegmentStep
+
+#: Most motions planned as one batch (a program looping over motions without I/O still runs).
+MAX_BATCH = 32
+#: Speed of approach moves (start from a line, return to the path after a fault) as VJ fraction.
+APPROACH_VELOCITY = 0.10
+#: Off the path by more than this [rad] (any joint) after a stop: return to it before continuing.
+RESUME_TOLERANCE = math.radians(0.01)
+
+
+def speed_cap(traj, robot, reduced: bool) -> float:
+    """Largest time-scale that keeps ``traj`` within T1 speeds (1 when not reduced)."""
+    if not reduced or len(traj) < 2:
+        return 1.0
+    cap = 1.0
+    v_tcp = float(np.max(traj.tcp_speed))
+    if v_tcp > T1_TCP_SPEED:
+        cap = min(cap, T1_TCP_SPEED / v_tcp)
+    qd = np.max(np.abs(traj.qd), axis=0)
+    ratio = np.max(qd / (T1_JOINT_FRACTION * robot.limits.velocity))
+    if ratio > 1.0:
+        cap = min(cap, 1.0 / ratio)
+    return cap
+
+
+def _final_target(request):
+    if isinstance(request, (MoveJ, MoveL, MoveC)):
+        return request.target
+    if isinstance(request, MoveS):
+        return request.points[-1]
+    raise TypeError(f"not a motion request: {request!r}")
+
+
+def _lines(traj) -> np.ndarray:
+    """Program line of each sample of a planner Trajectory (0 where unknown)."""
+    if not getattr(traj, "sources", None):
+        return np.zeros(len(traj), dtype=int)
+    per_move = np.array([(s.line if s is not None else 0) for s in traj.sources], dtype=int)
+    return per_move[traj.move]
+
+
+class RunFeeder:
+    """Interpreter and planner of one run (service side).
+
+    Parameters
+    ----------
+    interpreter : controller.language.Interpreter
+    planner : an object with ``plan(requests, q_start, t1) -> Trajectory`` (a PlannerService)
+    robot : RobotModel
+    q_start : (6,) joints where the robot is [rad]
+    approach : the first motion becomes a slow joint move to its target (start from a line)
+    """
+
+    def __init__(self, interpreter, planner, robot, q_start: np.ndarray, approach: bool = False):
+        self.interp = interpreter
+        self.planner = planner
+        self.robot = robot
+        self.approach = approach
+        self.q_end = np.array(q_start, dtype=float)
+        self.trajectories: list = []   # every planned program segment, in order (for export)
+
+    def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False) -> SegmentStep:
+        traj = self.planner.plan(requests, q_start, t1=reduced)
+        rate, accel = rate_limits(traj.qd, self.robot.limits.acceleration, self.robot.limits.jerk)
+        caps = (speed_cap(traj, self.robot, False), speed_cap(traj, self.robot, True))
+        if not approach:
+            self.trajectories.append(traj)
+        return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
+                           _lines(traj), rate, accel, caps, approach)
+
+    def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
+        """The next steps: motions up to the next non-motion action (one instruction in step
+        mode), planned; and whether the program has ended after them."""
+        motions = []
+        action = None
+        io = IOState(inputs=tuple(inputs), timed_out=timed_out)
+        while len(motions) < MAX_BATCH:
+            action = self.interp.next(io)
+            io = IOState(inputs=tuple(inputs), timed_out=False)
+            if action is None:
+                break
+            if isinstance(action, Motion):
+                request = action.request
+                if self.approach:
+                    self.approach = False
+                    seg = self.segment([MoveJ(target=_final_target(request), velocity=APPROACH_VELOCITY,
+                                              source=request.source)], self.q_end, reduced, approach=True)
+                    self.q_end = seg.q[-1]
+                    return [seg], False
+                motions.append(request)
+                action = None
+                if step_mode:
+                    break
+                continue
+            break
+        steps: list = []
+        if motions:
+            seg = self.segment(motions, self.q_end, reduced)
+            self.q_end = seg.q[-1]
+            steps.append(seg)
+        if action is not None:
+            steps.append(action)
+        return steps, not steps and self.interp.finished
+
+    def plan_approach(self, q_now: np.ndarray, q_path: np.ndarray, reduced: bool) -> SegmentStep | None:
+        """After a stop off the path (fault, E-stop): a slow joint move from ``q_now`` back to
+        ``q_path``, or None when the robot is still on it."""
+        if np.max(np.abs(np.asarray(q_now) - q_path)) <= RESUME_TOLERANCE:
+            return None
+        return self.segment([MoveJ(target=JointTarget(np.array(q_path)), velocity=APPROACH_VELOCITY)],
+                            np.asarray(q_now, dtype=float), reduced, approach=True)

@@ -1,0 +1,184 @@
+"""The motion kernel: the cyclic task of the cabinet, and nothing else.
+
+Every interpolation period :meth:`MotionKernel.cycle` does:
+
+1. the enabling switch's watchdog, the simulated cell's inputs (``io.tick``);
+2. the next setpoint from the :class:`~controller.runtime.supervisor.MotionSupervisor` (jog,
+   program, stand still), checked by the :class:`~controller.runtime.safety.SafetyMonitor`;
+3. ``master.cycle(setpoint)``: one SYNC, the drives' feedback;
+4. supervision of the answer, the recorder, and a state snapshot every 1/20 s.
+
+Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel_commands`)
+and events leave through ``sink(kind, data)``. The kernel never reads files, parses programs,
+plans or talks to sockets: on the realtime clock it runs in a process of its own
+(:mod:`controller.runtime.port`), so no other work of the cabinet can delay a cycle; on the
+lockstep clock the same code runs in the caller's process, deterministic.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections import deque
+from typing import Callable
+
+import numpy as np
+
+from controller.errors import CommandError
+from controller.runtime.alarms import Alarm, AlarmList
+from controller.runtime.io import VirtualIO
+from controller.runtime.kernel_commands import HANDLERS
+from controller.runtime.modes import EnablingSwitch, Mode
+from controller.runtime.recorder import Recorder
+from controller.runtime.safety import SafetyMonitor
+from controller.runtime.snapshot import build_snapshot
+from controller.runtime.states import State, StateMachine, Transition
+from controller.runtime.supervisor import MotionSupervisor
+
+#: Snapshot ("state" event) rate [Hz] in controller time.
+STATE_RATE = 20.0
+
+
+class MotionKernel:
+    """The realtime side of the cabinet (see the module docstring).
+
+    Parameters
+    ----------
+    robot : RobotModel
+    cell : a :class:`controller.cell.Cell` (the master on its bus; ``faults`` where simulated).
+    sink : ``sink(kind, data)`` receives every event (state, log, alarm, frames, need_steps).
+    alarm_log : file the alarms are appended to, or None.
+    io : the cell's VirtualIO (with its simulated peripherals, if any).
+    """
+
+    def __init__(self, robot, cell, sink: Callable[[str, object], None], alarm_log=None,
+                 io: VirtualIO | None = None):
+        self.robot = robot
+        self.cell = cell
+        self.master = cell.master
+        self.period = float(cell.period)
+        self._sink = sink
+        self.io = io if io is not None else VirtualIO()
+        self.alarms = AlarmList(alarm_log, on_alarm=self._on_alarm)
+        self.machine = StateMachine(lambda: self.time, self._on_transition)
+        self.mode = Mode.T1
+        self.override = 1.0
+        self.enabling = EnablingSwitch()
+        self.enabling_reason: str | None = None
+        self.estop_pressed = False
+        self.recorder = Recorder()
+        self.program_name: str | None = None
+        self.last_message: str | None = None
+        self.hold_reason: str | None = None
+        self.control_id: int | None = None
+        self.time = 0.0
+        self.feedback = None
+        self.frames: deque[dict] | None = None     # collected while a session monitors frames
+        self._frame_tap = None
+        self._next_snapshot = 0.0
+        self._next_run_id = 1
+        fb = self.master.cycle(np.zeros(6))   # disabled axes hold their actual position
+        self._take_feedback(fb)
+        self.supervisor = MotionSupervisor(self, fb.position)
+        self.safety = SafetyMonitor(self)
+        self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
+
+    # --- events -----------------------------------------------------------------------------
+
+    def emit(self, kind: str, data) -> None:
+        self._sink(kind, data)
+
+    def log(self, text: str) -> None:
+        """A line for every session's log (not a state change)."""
+        self.emit("log", {"time": round(self.time, 4), "wall": _time.time(), "text": text})
+
+    def _on_transition(self, tr: Transition) -> None:
+        self.emit("log", {"time": round(tr.time, 4), "wall": _time.time(), "text": tr.text()})
+
+    def _on_alarm(self, alarm: Alarm) -> None:
+        data = alarm.as_dict()
+        data["wall"] = _time.time()
+        self.emit("alarm", data)
+
+    def snapshot(self) -> dict:
+        return build_snapshot(self)
+
+    # --- the cycle --------------------------------------------------------------------------
+
+    def cycle(self) -> None:
+        """One interpolation period (see the module docstring)."""
+        now = self.time
+        self.safety.poll_enabling(now)
+        tick = getattr(self.io, "tick", None)
+        if tick is not None:
+            tick(now)
+        q = self.supervisor.step(now, self.period)
+        q_send = self.safety.check_setpoint(q)
+        fb = self.master.cycle(q_send)
+        self._take_feedback(fb)
+        self.safety.monitor(fb)
+        self.recorder.record(self, fb)
+        if self.time + 1e-9 >= self._next_snapshot:
+            self._next_snapshot = self.time + 1.0 / STATE_RATE
+            if self.frames:
+                batch = [self.frames.popleft() for _ in range(len(self.frames))]
+                self.emit("frames", batch)
+            self.emit("state", self.snapshot())
+
+    def _take_feedback(self, fb) -> None:
+        self.feedback = fb
+        self.time = float(fb.time)
+
+    # --- commands ---------------------------------------------------------------------------
+
+    def handle(self, name: str, args: dict):
+        """Run one kernel command (validated by the registry, or internal); returns its data."""
+        handler = HANDLERS.get(name)
+        if handler is None:
+            raise CommandError(f"the motion kernel has no command {name!r}")
+        return handler(self, **args)
+
+    def new_run_id(self) -> int:
+        rid, self._next_run_id = self._next_run_id, self._next_run_id + 1
+        return rid
+
+    def request_steps(self, run_id: int, inputs: tuple, timed_out: bool) -> None:
+        """The run's queue is empty: ask the service side for the next steps."""
+        run = self.supervisor.run
+        self.emit("need_steps", {"run": run_id, "inputs": list(inputs), "timed_out": timed_out,
+                                 "reduced": bool(run.reduced) if run else False,
+                                 "step_mode": bool(run.step_mode) if run else False})
+
+    @property
+    def run(self):
+        """The program run (KernelRun) or None."""
+        return self.supervisor.run
+
+    @property
+    def program_state(self) -> str:
+        run = self.supervisor.run
+        if run is not None:
+            return run.state.value
+        return "ready" if self.program_name else "none"
+
+    # --- frames -----------------------------------------------------------------------------
+
+    def monitor_frames(self, on: bool) -> None:
+        if on and self._frame_tap is None:
+            self.frames = deque(maxlen=5000)
+            frames = self.frames
+
+            def tap(msg) -> None:
+                frames.append({"t": round(msg.timestamp, 6), "id": msg.arbitration_id,
+                               "data": msg.data.hex(), "dir": "rx" if msg.is_rx else "tx"})
+
+            self._frame_tap = tap
+            self.master.add_listener(tap)
+        elif not on and self._frame_tap is not None:
+            self.master.remove_listener(self._frame_tap)
+            self._frame_tap = None
+            self.frames = None
+
+    def shutdown(self) -> None:
+        """Close the alarm log (the cell, which owns the bus, is shut down by its owner)."""
+        self.alarms.close()
+

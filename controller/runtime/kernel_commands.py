@@ -1,0 +1,378 @@
+"""The motion kernel's commands: API commands that change motion or safety, and the internal
+ones the service side uses to feed a program run or an incremental jog.
+
+Each handler ``fn(kernel, **args)`` runs between two cycles, in the kernel's thread; it either
+changes state and returns the reply's data, or raises a :class:`~controller.errors.ControllerError`
+whose text is the reply's error, having changed nothing. Nothing here plans, parses or reads
+files: what needs that arrives already done (trajectories as :class:`SegmentStep`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Callable
+
+import numpy as np
+
+from controller.errors import CommandError, JogError, TransitionError
+from controller.runtime.executor import TrajectoryExecutor
+from controller.runtime.jog import ContinuousJog, JogSpec
+from controller.runtime.modes import EnablingState, Mode, ModeRules, check_motion_allowed
+from controller.runtime.run_state import KernelRun, RunState, SegmentStep
+from controller.runtime.states import State
+
+if TYPE_CHECKING:
+    from controller.runtime.kernel import MotionKernel
+
+HANDLERS: dict[str, Callable] = {}
+
+
+def handler(fn: Callable) -> Callable:
+    HANDLERS[fn.__name__.removeprefix("cmd_")] = fn
+    return fn
+
+
+def _reduced(k: "MotionKernel") -> bool:
+    return ModeRules.of(k.mode).reduced_speed
+
+
+# --- drives -------------------------------------------------------------------------------------
+
+@handler
+def cmd_servo_on(k: "MotionKernel") -> dict:
+    state = k.machine.state
+    if state in (State.IDLE, State.HELD, State.JOGGING, State.RUNNING):
+        return {}   # already on
+    k.machine.require(State.SERVO_OFF, action="servo_on")
+    if k.estop_pressed:
+        raise TransitionError("servo_on: the E-stop is pressed: release it and reset first")
+    fb = k.master.enable()
+    if fb is not None and hasattr(fb, "position"):
+        k._take_feedback(fb)
+    k.supervisor.hold_actual(k.master.feedback.position)
+    k.machine.go(State.HELD if k.supervisor.run_active else State.IDLE, "servo on: drives enabled")
+    return {}
+
+
+@handler
+def cmd_servo_off(k: "MotionKernel") -> dict:
+    if k.machine.state == State.SERVO_OFF:
+        return {}
+    k.machine.require(State.IDLE, State.HELD, action="servo_off")
+    run = k.supervisor.run
+    if run is not None and run.moving:
+        raise TransitionError("servo_off: the robot is still stopping; wait until it stands")
+    k.master.disable()
+    k.machine.go(State.SERVO_OFF, "servo off: drives disabled")
+    return {}
+
+
+# --- mode, enabling switch, override --------------------------------------------------------------
+
+@handler
+def cmd_set_mode(k: "MotionKernel", mode: str) -> dict:
+    new = Mode(mode)
+    if new == k.mode:
+        return {}
+    k.supervisor.stop(f"mode changed from {k.mode} to {new}")
+    k.mode = new
+    if k.supervisor.run is not None:
+        k.supervisor.run.set_reduced(ModeRules.of(new).reduced_speed)
+    k.log(f"mode {new}")
+    return {}
+
+
+@handler
+def cmd_enabling(k: "MotionKernel", state: str) -> dict:
+    new = EnablingState(state)
+    was = k.enabling.state
+    k.enabling.set(new, k.time)
+    k.enabling_reason = None if new == EnablingState.ENABLED else "operator"
+    if new != EnablingState.ENABLED and was == EnablingState.ENABLED:
+        k.safety.enabling_dropped(f"enabling switch {new}")
+    return {}
+
+
+@handler
+def cmd_set_override(k: "MotionKernel", percent: float) -> dict:
+    if not 1.0 <= percent <= 100.0:      # (the registry checked it; the motion guards itself too)
+        raise CommandError(f"set_override: percent must be within 1..100, got {percent!r}")
+    k.override = percent / 100.0
+    return {}
+
+
+# --- jog ------------------------------------------------------------------------------------------
+
+def _jog_allowed(k: "MotionKernel", mode: str) -> None:
+    state = k.machine.state
+    if state not in (State.IDLE, State.JOGGING):
+        k.machine.require(State.IDLE, action="jog")
+    check_motion_allowed(k.mode, k.enabling.state, jog=True)
+    if mode == "incremental" and state == State.JOGGING:
+        raise JogError("jog: the robot is still jogging; wait until it stands")
+
+
+@handler
+def cmd_jog(k: "MotionKernel", frame, axis, direction, speed) -> dict:
+    """A continuous jog (start, or refresh while the key is held)."""
+    spec = JogSpec.from_command(frame, axis, direction, speed)
+    _jog_allowed(k, "continuous")
+    sup = k.supervisor
+    state = k.machine.state
+    if isinstance(sup.jog, ContinuousJog) and state == State.JOGGING:
+        if sup.jog.spec == spec and not sup.jog.stopping:
+            sup.jog.refresh(k.time)
+            return {}
+        raise JogError(f"jog: still stopping the {sup.jog.spec.describe(k.robot)} jog; "
+                       "repeat the command once it stands")
+    if state == State.JOGGING:
+        raise JogError("jog: an incremental jog is moving; wait for it to end or send jog_stop")
+    sup.jog = ContinuousJog(k.robot, spec, sup.q_cmd.copy(), k.time, _reduced(k))
+    k.last_message = None
+    k.machine.go(State.JOGGING, f"jog {spec.describe(k.robot)} (continuous)")
+    return {}
+
+
+@handler
+def cmd_jog_prepare(k: "MotionKernel") -> dict:
+    """Before an incremental jog is planned: may it start, and from where."""
+    _jog_allowed(k, "incremental")
+    return {"q": k.supervisor.q_cmd.tolist(), "reduced": _reduced(k)}
+
+
+@handler
+def cmd_jog_path(k: "MotionKernel", q_start, t, q, rate, accel, text) -> dict:
+    """Start a planned incremental jog (from ``jog_prepare``'s ``q``)."""
+    _jog_allowed(k, "incremental")
+    if not np.array_equal(k.supervisor.q_cmd, np.asarray(q_start, dtype=float)):
+        raise JogError("jog: the robot moved while the step was planned; send it again")
+    k.supervisor.jog = TrajectoryExecutor(np.asarray(t), np.asarray(q), None, rate, accel, initial_rate=1.0)
+    k.last_message = None
+    k.machine.go(State.JOGGING, text)
+    return {}
+
+
+@handler
+def cmd_jog_stop(k: "MotionKernel") -> dict:
+    if k.machine.state == State.JOGGING:
+        k.supervisor.stop_jog()
+    return {}
+
+
+@handler
+def cmd_teach_pose(k: "MotionKernel") -> dict:
+    """The joints to store when teaching: the setpoint with servos on, else the actual position."""
+    if k.machine.state in (State.RUNNING, State.JOGGING):
+        raise TransitionError(f"teach: the robot is moving ({k.machine.state}); teach at rest")
+    q = k.supervisor.q_cmd if k.feedback.enabled else np.asarray(k.feedback.position, dtype=float)
+    return {"q": np.asarray(q, dtype=float).tolist()}
+
+
+# --- programs ---------------------------------------------------------------------------------------
+
+def _may_load(k: "MotionKernel") -> None:
+    if k.machine.state in (State.RUNNING, State.HELD) or k.supervisor.run_active:
+        raise TransitionError("load_program: a program is running or held; stop it first")
+
+
+@handler
+def cmd_set_program(k: "MotionKernel", name: str | None) -> dict:
+    _may_load(k)
+    k.program_name = name
+    k.supervisor.run = None
+    return {}
+
+
+@handler
+def cmd_may_save(k: "MotionKernel", name: str) -> dict:
+    if k.program_name == name and k.supervisor.run_active:
+        raise TransitionError(f"save_program: {name} is running or held; stop it first")
+    return {}
+
+
+@handler
+def cmd_run_prepare(k: "MotionKernel", fresh: bool) -> dict:
+    """Before the service builds an interpreter: may the program start (or step on) now."""
+    if fresh:
+        k.machine.require(State.IDLE, action="run")
+    else:
+        k.machine.require(State.HELD, action="step")
+    check_motion_allowed(k.mode, k.enabling.state, jog=False)
+    run = k.supervisor.run
+    out = {"q": k.supervisor.q_cmd.tolist(), "reduced": _reduced(k), "run": run.id if run else None,
+           "interrupted": bool(run and run.state == RunState.INTERRUPTED)}
+    if run is not None:
+        out["q_now"] = np.asarray(k.feedback.position, dtype=float).tolist()
+        out["q_path"] = run.path_point().tolist()
+    return out
+
+
+@handler
+def cmd_run_start(k: "MotionKernel", program: str, step_mode: bool, from_line: int | None) -> dict:
+    k.machine.require(State.IDLE, action="step" if step_mode else "run")
+    check_motion_allowed(k.mode, k.enabling.state, jog=False)
+    if k.program_name != program:
+        raise TransitionError("run: another program was loaded meanwhile; send the command again")
+    rid = k.new_run_id()
+    k.supervisor.run = KernelRun(rid, k.io, lambda inputs, timed_out: k.request_steps(rid, inputs, timed_out),
+                                 _reduced(k), step_mode, k.supervisor.q_cmd)
+    k.last_message = None
+    k.hold_reason = None
+    where = f" from line {from_line}" if from_line else ""
+    k.machine.go(State.RUNNING, f"{'step' if step_mode else 'run'} {program}{where}")
+    return {"run": rid}
+
+
+@handler
+def cmd_run_steps(k: "MotionKernel", run: int, steps: list, exhausted: bool) -> dict:
+    r = k.supervisor.run
+    if r is not None and r.id == run:
+        r.add_steps(steps, exhausted)
+    return {}
+
+
+@handler
+def cmd_run_error(k: "MotionKernel", run: int, text: str) -> dict:
+    r = k.supervisor.run
+    if r is not None and r.id == run:
+        r.fail(text)
+    return {}
+
+
+@handler
+def cmd_run_resume(k: "MotionKernel", run: int, approach: SegmentStep | None, step_mode: bool) -> dict:
+    """Continue (or step) a held run; ``approach`` returns to the path after a stop off it."""
+    k.machine.require(State.HELD, action="step" if step_mode else "continue")
+    check_motion_allowed(k.mode, k.enabling.state, jog=False)
+    r = k.supervisor.run
+    if r is None or r.id != run:
+        raise TransitionError("continue: the program changed meanwhile; send the command again")
+    if r.state == RunState.INTERRUPTED and approach is None:
+        q_now = np.asarray(k.feedback.position, dtype=float)
+        from controller.runtime.feeder import RESUME_TOLERANCE
+        if np.max(np.abs(q_now - r.path_point())) > RESUME_TOLERANCE:
+            raise TransitionError("continue: the robot moved off the path meanwhile; send the command again")
+    r.resume(approach, step_mode)
+    k.hold_reason = None
+    k.machine.go(State.RUNNING, f"step {k.program_name} line {r.line}" if step_mode else "continue")
+    return {}
+
+
+@handler
+def cmd_hold(k: "MotionKernel") -> dict:
+    if k.machine.state == State.HELD:
+        return {}
+    k.machine.require(State.RUNNING, action="hold")
+    k.supervisor.run.hold()
+    k.hold_reason = "hold"
+    k.machine.go(State.HELD, "hold")
+    return {}
+
+
+@handler
+def cmd_stop(k: "MotionKernel") -> dict:
+    state = k.machine.state
+    run = k.supervisor.run
+    if state not in (State.RUNNING, State.HELD):
+        if run is not None and state in (State.SERVO_OFF, State.FAULT, State.ESTOP):
+            run.state = RunState.STOPPED      # an interrupted program is dropped
+            return {}
+        k.machine.require(State.RUNNING, State.HELD, action="stop")
+    run.abort()
+    k.log("stop: program aborted, stopping on the path")
+    return {}
+
+
+# --- E-stop, faults, alarms, I/O ----------------------------------------------------------------------
+
+@handler
+def cmd_estop(k: "MotionKernel", pressed: bool) -> dict:
+    if pressed:
+        k.estop_pressed = True
+        k.safety.estop()
+    else:
+        k.estop_pressed = False
+        k.log("E-stop released: reset to clear it")
+    return {}
+
+
+@handler
+def cmd_reset(k: "MotionKernel") -> dict:
+    state = k.machine.state
+    if state == State.ESTOP and k.estop_pressed:
+        raise TransitionError("reset: the E-stop is still pressed: release it first")
+    if state in (State.FAULT, State.ESTOP):
+        if k.cell.faults is not None:
+            k.cell.faults.clear()
+        fb = k.master.fault_reset()
+        if fb is not None and hasattr(fb, "position"):
+            k._take_feedback(fb)
+        k.master.disable()
+        k.supervisor.hold_actual(k.master.feedback.position)
+        k.safety.drain_master_alarms(stop=False)   # what the stop itself caused is part of this reset
+        k.alarms.reset(k.time)
+        k.machine.go(State.SERVO_OFF, f"reset after {state}")
+    else:
+        k.alarms.reset(k.time)
+    k.last_message = None
+    return {}
+
+
+@handler
+def cmd_ack_alarm(k: "MotionKernel", id: int) -> dict:
+    try:
+        k.alarms.acknowledge(id, k.time)
+    except KeyError:
+        raise CommandError(f"ack_alarm: no alarm with id {id}") from None
+    return {}
+
+
+@handler
+def cmd_set_input(k: "MotionKernel", index: int, value: bool) -> dict:
+    k.io.set_input(index, value)
+    return {}
+
+
+@handler
+def cmd_inject_fault(k: "MotionKernel", axis: int, kind: str) -> dict:
+    if k.cell.faults is None:
+        raise CommandError("inject_fault: the drives on this bus are real, not simulated: nothing to inject")
+    k.cell.faults.inject(axis, kind)
+    k.log(f"fault injected: {kind} on axis {axis}")
+    return {}
+
+
+# --- sessions, observation ----------------------------------------------------------------------------
+
+@handler
+def cmd_control_changed(k: "MotionKernel", control: int | None, lost: str | None) -> dict:
+    k.control_id = control
+    if lost:
+        k.safety.control_lost(lost)
+    elif control is not None:
+        k.log(f"session {control} has control")
+    return {}
+
+
+@handler
+def cmd_monitor_frames(k: "MotionKernel", on: bool) -> dict:
+    k.monitor_frames(on)
+    return {}
+
+
+@handler
+def cmd_snapshot(k: "MotionKernel") -> dict:
+    return k.snapshot()
+
+
+@handler
+def cmd_recording(k: "MotionKernel", start: bool | None = None) -> dict:
+    """Start/stop the recorder (``start``) or get what it kept (``None``)."""
+    if start is True:
+        k.recorder.start()
+        return {}
+    if start is False:
+        k.recorder.stop()
+        return {}
+    return {"arrays": k.recorder.arrays(), "max_following_error": k.recorder.max_following_error.copy(),
+            "cycles": k.master.cycle_count, "alarms": k.alarms.snapshot(), "message": k.last_message,
+            "position": np.asarray(k.feedback.position, dtype=float).copy()}

@@ -1,0 +1,181 @@
+"""The motion kernel's process: build the cell and the kernel, then cycle and serve the pipe.
+
+The loop is the whole process: each period one :meth:`MotionKernel.cycle` (which waits for its
+deadline inside the master, receiving frames meanwhile), then the commands that arrived on the
+pipe, at most :data:`COMMANDS_PER_CYCLE` of them. Events leave through a sender thread with a
+bounded queue, so a service side that stops reading can never block a cycle: state and frames
+events are dropped first (the next snapshot supersedes them).
+"""
+
+from __future__ import annotations
+
+import collections
+import signal
+import sys
+import threading
+import traceback
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from controller import errors as error_types
+
+#: Kernel commands handled after one cycle at most (the rest wait for the next one).
+COMMANDS_PER_CYCLE = 8
+#: Events queued for the service side at most; beyond, state and frames events are dropped.
+MAX_OUTBOX = 200
+
+
+@dataclass
+class KernelConfig:
+    """Everything the kernel process needs to build its cell (picklable)."""
+
+    robot: Any                      # robot name or file (or a RobotModel, in-process only)
+    clock: str = "lockstep"
+    period: float = 0.004
+    interface: str = "virtual"
+    channel: str = "cell"
+    alarm_log: str | None = None
+    bus_log: str | None = None
+    cell_file: str | None = None
+    master_options: dict = field(default_factory=dict)
+    drive_options: dict = field(default_factory=dict)
+
+
+def build_kernel(config: KernelConfig, sink: Callable[[str, Any], None]):
+    """The cell and its kernel from ``config`` (in whichever process runs the kernel)."""
+    from controller.cell import build_cell
+    from controller.robot import load_robot
+    from controller.runtime.io import VirtualIO
+    from controller.runtime.kernel import MotionKernel
+
+    robot = config.robot if hasattr(config.robot, "fk") else load_robot(config.robot)
+    io = VirtualIO()
+    if config.cell_file is not None:
+        from controller.runtime.peripherals import load_cell_file   # simulated peripherals
+        io.attach(load_cell_file(config.cell_file))
+    cell = build_cell(robot, clock=config.clock, period=config.period, interface=config.interface,
+                      channel=config.channel, bus_log=config.bus_log, master_options=config.master_options,
+                      drive_options=config.drive_options)
+    try:
+        kernel = MotionKernel(robot, cell, sink, alarm_log=config.alarm_log, io=io)
+    except BaseException:
+        cell.shutdown()
+        raise
+    return cell, kernel
+
+
+def describe_error(exc: BaseException) -> tuple[str, str]:
+    return type(exc).__name__, str(exc)
+
+
+def rebuild_error(payload) -> BaseException:
+    """The exception a kernel command raised, rebuilt on the service side from its name and text."""
+    name, text = payload
+    cls = getattr(error_types, name, None)
+    if isinstance(cls, type) and issubclass(cls, error_types.ControllerError):
+        try:
+            return cls(text)
+        except TypeError:
+            pass
+    return error_types.CabinetError(text)
+
+
+def _die_with_parent() -> None:
+    try:
+        import ctypes
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):
+        pass
+
+
+class _Sender:
+    """The kernel process's outbox: a thread that sends, a bounded queue that never blocks."""
+
+    def __init__(self, conn):
+        self.conn = conn
+        self._queue: collections.deque = collections.deque()
+        self._wake = threading.Condition()
+        self._stop = False
+        self.dropped = 0
+        self._thread = threading.Thread(target=self._run, name="kernel-sender", daemon=True)
+        self._thread.start()
+
+    def put(self, msg, droppable: bool = False) -> None:
+        with self._wake:
+            if droppable and len(self._queue) >= MAX_OUTBOX:
+                self.dropped += 1
+                return
+            self._queue.append(msg)
+            self._wake.notify()
+
+    def _run(self) -> None:
+        while True:
+            with self._wake:
+                while not self._queue and not self._stop:
+                    self._wake.wait()
+                if not self._queue and self._stop:
+                    return
+                msg = self._queue.popleft()
+            try:
+                self.conn.send(msg)
+            except (OSError, ValueError, BrokenPipeError):
+                return
+
+    def close(self) -> None:
+        with self._wake:
+            self._stop = True
+            self._wake.notify()
+        self._thread.join(timeout=2.0)
+
+
+def kernel_main(conn, config: KernelConfig) -> None:
+    """Entry point of the kernel process (see the module docstring)."""
+    from controller.bus.clock import realtime_priority
+
+    _die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the service side's to handle
+    sender = _Sender(conn)
+    try:
+        cell, kernel = build_kernel(config, lambda kind, data: sender.put(("event", kind, data),
+                                                                          droppable=kind in ("state", "frames")))
+    except BaseException as exc:   # noqa: BLE001 - said to the parent, then the process ends
+        sender.put(("fatal", f"{type(exc).__name__}: {exc}"))
+        sender.close()
+        return
+    sender.put(("ready", kernel.snapshot()))
+    stop = False
+    try:
+        sys.setswitchinterval(0.0005)
+        with realtime_priority() as granted:
+            kernel.log("cyclic task: realtime priority (SCHED_FIFO)" if granted
+                       else "cyclic task: normal priority (the OS refused SCHED_FIFO: expect more late cycles)")
+            while not stop:
+                kernel.cycle()
+                handled = 0
+                while handled < COMMANDS_PER_CYCLE and conn.poll(0):
+                    msg = conn.recv()
+                    handled += 1
+                    if msg[0] == "shutdown":
+                        stop = True
+                        break
+                    _, rid, name, args = msg
+                    try:
+                        data = kernel.handle(name, args)
+                        ok = True
+                    except error_types.ControllerError as exc:
+                        data, ok = describe_error(exc), False
+                    except Exception as exc:   # noqa: BLE001 - a bug answers, never kills the cycle
+                        data, ok = ("CabinetError", f"{name} failed inside the motion kernel: {exc!r}; "
+                                                    "this is a bug, please report it"), False
+                        traceback.print_exc()
+                    if rid:
+                        sender.put(("reply", rid, ok, data, kernel.snapshot() if name != "snapshot" else None))
+    except BaseException as exc:   # noqa: BLE001 - the reason goes to the parent
+        sender.put(("fatal", f"{type(exc).__name__}: {exc}"))
+    finally:
+        try:
+            cell.shutdown()
+        finally:
+            kernel.shutdown()
+            sender.close()

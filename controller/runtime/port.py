@@ -1,0 +1,195 @@
+"""How the service side reaches the motion kernel: in this process (lockstep) or in its own.
+
+Both ports offer the same three things to :class:`~controller.runtime.cabinet.VirtualController`:
+``call(name, args) -> data`` (a kernel command, raising its ControllerError), the kernel's
+events handed to ``on_event(kind, data)``, and ``snapshot()`` (the latest state).
+
+- :class:`LocalKernel` (lockstep): the kernel object itself; cycles run only when the caller
+  advances time, commands and cycles take turns on one lock, a request for program steps is
+  answered at once. Deterministic: the same run gives the same CAN log byte for byte.
+- :class:`KernelProcess` (realtime): the kernel runs in a child process
+  (:mod:`controller.runtime.kernel_process`) under SCHED_FIFO where granted, fed over a pipe;
+  its state arrives with every state event (20 Hz) and after every command, so ``get_state``
+  never waits for the kernel. Sockets, JSON, files, the checker, the interpreter and the planner
+  all stay in this process: none of them can delay a cycle.
+"""
+
+from __future__ import annotations
+
+import itertools
+import multiprocessing
+import queue
+import threading
+import time
+from typing import Any, Callable
+
+from controller.errors import CabinetError, ControllerError
+from controller.runtime.kernel_process import KernelConfig, kernel_main, rebuild_error
+
+#: How long a kernel command may take before the call gives up [s] (enable runs bus cycles).
+CALL_TIMEOUT = 10.0
+#: How long the kernel process may take to start (imports, boot of the drives) [s].
+START_TIMEOUT = 60.0
+
+
+class LocalKernel:
+    """The kernel in this process, advanced by the caller (lockstep)."""
+
+    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None]):
+        from controller.runtime.kernel_process import build_kernel
+
+        self._on_event = on_event
+        self._lock = threading.RLock()
+        self.cell, self.kernel = build_kernel(config, self._sink)
+        self.loop_error: BaseException | None = None
+
+    def _sink(self, kind: str, data: Any) -> None:
+        self._on_event(kind, data)
+
+    @property
+    def time(self) -> float:
+        return self.kernel.time
+
+    def call(self, name: str, args: dict | None = None) -> Any:
+        with self._lock:
+            return self.kernel.handle(name, args or {})
+
+    def cycle(self) -> None:
+        with self._lock:
+            self.kernel.cycle()
+
+    def snapshot(self) -> dict:
+        with self._lock:
+            return self.kernel.snapshot()
+
+    def shutdown(self) -> None:
+        try:
+            self.cell.shutdown()
+        finally:
+            self.kernel.shutdown()
+
+
+class KernelProcess:
+    """The kernel in a child process (realtime); see the module docstring."""
+
+    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None]):
+        self._on_event = on_event
+        ctx = multiprocessing.get_context("spawn")
+        self._conn, child = ctx.Pipe(duplex=True)
+        self._send_lock = threading.Lock()
+        self._ids = itertools.count(1)
+        self._pending: dict[int, queue.Queue] = {}
+        self._pending_lock = threading.Lock()
+        self._snapshot: dict | None = None
+        self._ready = threading.Event()
+        self._closed = False
+        self.loop_error: BaseException | None = None
+        self.process = ctx.Process(target=kernel_main, args=(child, config), name="motion-kernel", daemon=True)
+        self.process.start()
+        child.close()
+        self._reader = threading.Thread(target=self._read, name="kernel-reader", daemon=True)
+        self._reader.start()
+        if not self._ready.wait(START_TIMEOUT) or self.loop_error is not None:
+            self.shutdown()
+            raise ControllerError(f"the motion kernel did not start: {self.loop_error or 'no answer'}")
+
+    @property
+    def time(self) -> float:
+        snap = self._snapshot
+        return float(snap["time"]) if snap else 0.0
+
+    def snapshot(self) -> dict:
+        return self._snapshot or {}
+
+    def _read(self) -> None:
+        try:
+            while True:
+                msg = self._conn.recv()
+                kind = msg[0]
+                if kind == "event":
+                    if msg[1] == "state":
+                        self._snapshot = msg[2]
+                    self._on_event(msg[1], msg[2])
+                elif kind == "reply":
+                    _, rid, ok, payload, snap = msg
+                    if snap is not None:
+                        self._snapshot = snap
+                    with self._pending_lock:
+                        box = self._pending.pop(rid, None)
+                    if box is not None:
+                        box.put((ok, payload))
+                elif kind == "ready":
+                    self._snapshot = msg[1]
+                    self._ready.set()
+                elif kind == "fatal":
+                    self.loop_error = ControllerError(f"the motion kernel stopped: {msg[1]}")
+                    self._ready.set()
+        except (EOFError, OSError):
+            if not self._closed and self.loop_error is None:
+                self.loop_error = ControllerError("the motion kernel process ended")
+        finally:
+            self._ready.set()
+            with self._pending_lock:
+                pending, self._pending = self._pending, {}
+            for box in pending.values():
+                box.put((False, ("CabinetError", "the motion kernel is not running")))
+
+    def send(self, name: str, args: dict | None = None) -> None:
+        """A kernel command whose reply nobody waits for (feeding a run)."""
+        self._send(("cmd", 0, name, args or {}))
+
+    def _send(self, msg) -> None:
+        with self._send_lock:
+            try:
+                self._conn.send(msg)
+            except (OSError, ValueError) as exc:
+                raise CabinetError(f"the motion kernel is not running ({exc})") from None
+
+    def call(self, name: str, args: dict | None = None, timeout: float = CALL_TIMEOUT) -> Any:
+        if self.loop_error is not None:
+            raise CabinetError(str(self.loop_error))
+        rid = next(self._ids)
+        box: queue.Queue = queue.Queue(maxsize=1)
+        with self._pending_lock:
+            self._pending[rid] = box
+        self._send(("cmd", rid, name, args or {}))
+        try:
+            ok, payload = box.get(timeout=timeout)
+        except queue.Empty:
+            with self._pending_lock:
+                self._pending.pop(rid, None)
+            raise CabinetError(f"{name}: the motion kernel did not answer within {timeout:g} s") from None
+        if ok:
+            return payload
+        raise rebuild_error(payload)
+
+    def shutdown(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._send(("shutdown",))
+        except CabinetError:
+            pass
+        self.process.join(timeout=5.0)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(timeout=2.0)
+        try:
+            self._conn.close()
+        except OSError:
+            pass
+        self._reader.join(timeout=2.0)
+
+
+def wait_for(predicate: Callable[[], bool], timeout: float, error: Callable[[], BaseException | None]) -> bool:
+    """Wait (wall clock) until ``predicate()``; raises what ``error()`` returns once it is set."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        exc = error()
+        if exc is not None:
+            raise exc
+        time.sleep(0.002)
+    return bool(predicate())

@@ -1,0 +1,276 @@
+"""The kernel's side of a program run: one :class:`RunState`, a queue of steps, the executor.
+
+The service side (:mod:`controller.runtime.feeder`) runs the interpreter and the planner and
+hands the kernel *steps*: planned segments (:class:`SegmentStep`) and the I/O actions between
+them (``SetOutput``, ``WaitTime``, ``WaitInput`` of ``controller.language.actions``). Each
+period :meth:`KernelRun.tick` advances the current step and returns the setpoint; when its queue
+runs dry it asks for more through ``request(inputs, timed_out)`` exactly once, so ``IF DI``
+and ``WAIT`` see the inputs as they are after the preceding motion, never ahead of it.
+
+The run's life is one enum whose transitions are methods (:meth:`hold`, :meth:`resume`,
+:meth:`abort`, :meth:`interrupt`); the API's ``program_state`` is derived from it.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from controller.language.actions import SetOutput, WaitInput, WaitTime
+from controller.runtime.executor import TrajectoryExecutor
+
+
+class RunState(str, enum.Enum):
+    """Where a program run is (the ``program_state`` of the snapshot)."""
+
+    RUNNING = "running"
+    STEPPING = "stepping"
+    HELD = "held"
+    STOPPING = "stopping"
+    STOPPED = "stopped"
+    INTERRUPTED = "interrupted"     # stopped off the path (fault, E-stop): continue returns first
+    DONE = "done"
+    ERROR = "error"
+
+    @property
+    def ended(self) -> bool:
+        return self in (RunState.STOPPED, RunState.DONE, RunState.ERROR)
+
+
+@dataclass
+class SegmentStep:
+    """A planned trajectory as the kernel executes it (picklable: plain arrays).
+
+    ``t`` (N,) s, ``q`` (N, 6) rad, ``lines`` (N,) program line per sample; ``rate``/``accel``
+    bound the time-scale ramp; ``caps`` is the largest time-scale (normal, reduced speed).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    lines: np.ndarray
+    rate: float
+    accel: float
+    caps: tuple[float, float]
+    approach: bool = False
+    executor: TrajectoryExecutor | None = field(default=None, repr=False)
+
+    def start(self, reduced: bool) -> TrajectoryExecutor:
+        if self.executor is None:
+            self.executor = TrajectoryExecutor(self.t, self.q, self.lines, self.rate, self.accel,
+                                               cap=self.caps[1 if reduced else 0], initial_rate=1.0)
+        return self.executor
+
+    @property
+    def line(self) -> int:
+        return self.executor.line if self.executor is not None else int(self.lines[0]) if len(self.lines) else 0
+
+
+@dataclass
+class _Dwell:
+    action: WaitTime
+    remaining: float
+
+
+@dataclass
+class _Await:
+    action: WaitInput
+    waited: float = 0.0
+
+
+class KernelRun:
+    """One program execution inside the kernel.
+
+    Parameters
+    ----------
+    run_id : identifies the run in messages between service and kernel.
+    io : the kernel's VirtualIO.
+    request : called with ``(inputs, timed_out)`` when more steps are needed (at most one
+        request is outstanding; :meth:`add_steps` or :meth:`fail` answers it).
+    reduced : T1 speed caps.
+    step_mode : hold after each instruction.
+    q_start : (6,) where the robot is [rad] (the path's end until a segment arrives).
+    """
+
+    def __init__(self, run_id: int, io, request: Callable[[tuple, bool], None], reduced: bool,
+                 step_mode: bool, q_start: np.ndarray):
+        self.id = run_id
+        self.io = io
+        self._request = request
+        self.reduced = reduced
+        self.step_mode = step_mode
+        self.state = RunState.STEPPING if step_mode else RunState.RUNNING
+        self.steps: deque = deque()
+        self.current = None
+        self.waiting = False          # a request for steps is outstanding
+        self.exhausted = False        # the service said the program has no more steps
+        self.timed_out = False
+        self.step_done = False
+        self.error: str | None = None
+        self.q_path_end = np.array(q_start, dtype=float)
+        self.line_hint = 0
+
+    # --- fed by the service ---------------------------------------------------------------
+
+    def add_steps(self, steps: list, exhausted: bool) -> None:
+        self.waiting = False
+        for s in steps:
+            if isinstance(s, SegmentStep):
+                self.q_path_end = np.array(s.q[-1], dtype=float)
+        self.steps.extend(steps)
+        if exhausted or not steps:
+            self.exhausted = True
+
+    def fail(self, text: str) -> None:
+        """A run-time error of the interpreter or the planner: the run ends with it."""
+        self.waiting = False
+        self.exhausted = True
+        self.error = text
+
+    # --- transitions ------------------------------------------------------------------------
+
+    def hold(self) -> None:
+        if self.state in (RunState.RUNNING, RunState.STEPPING):
+            self.state = RunState.HELD
+
+    def resume(self, approach: SegmentStep | None, step_mode: bool) -> None:
+        """Continue (or step) from HELD or INTERRUPTED; ``approach`` first returns to the path."""
+        if self.state == RunState.INTERRUPTED:
+            if isinstance(self.current, SegmentStep):
+                self.current.executor.ramp.reset(0.0)
+                self.steps.appendleft(self.current)
+                self.current = None
+            if approach is not None:
+                self.steps.appendleft(approach)
+        self.step_mode = step_mode
+        self.step_done = False
+        self.state = RunState.STEPPING if step_mode else RunState.RUNNING
+
+    def abort(self) -> None:
+        if not self.state.ended:
+            self.state = RunState.STOPPING
+
+    def interrupt(self) -> None:
+        """The drives stopped the robot, not the path: remember where to resume."""
+        if self.state.ended:
+            return
+        if isinstance(self.current, SegmentStep) and self.current.executor is not None:
+            self.current.executor.ramp.reset(0.0)
+        self.state = RunState.INTERRUPTED
+
+    def set_reduced(self, reduced: bool) -> None:
+        self.reduced = reduced
+        for seg in [self.current, *self.steps]:
+            if isinstance(seg, SegmentStep) and seg.executor is not None:
+                seg.executor.cap = seg.caps[1 if reduced else 0]
+
+    # --- the cycle --------------------------------------------------------------------------
+
+    @property
+    def holding(self) -> bool:
+        return self.state in (RunState.HELD, RunState.STOPPING, RunState.INTERRUPTED)
+
+    def _advance(self) -> bool:
+        if self.steps:
+            cur = self.steps.popleft()
+            if isinstance(cur, WaitTime):
+                cur = _Dwell(cur, cur.seconds)
+            elif isinstance(cur, WaitInput):
+                cur = _Await(cur)
+            elif isinstance(cur, SegmentStep):
+                cur.start(self.reduced)
+            self.current = cur
+            return True
+        if self.exhausted or self.holding or self.waiting:
+            return False
+        self.waiting = True
+        timed_out, self.timed_out = self.timed_out, False
+        self._request(self.io.inputs, timed_out)
+        if self.steps:      # answered at once (lockstep)
+            return self._advance()
+        return False
+
+    @property
+    def finished(self) -> bool:
+        """Nothing more to execute: the queue is empty and the program said it has ended."""
+        return self.current is None and not self.steps and (self.exhausted or self.error is not None)
+
+    def tick(self, dt: float, rate: float) -> np.ndarray | None:
+        """One period; returns the setpoint of a moving segment or None (stay put)."""
+        if self.state == RunState.INTERRUPTED or self.state.ended:
+            return None
+        target = 0.0 if self.holding else rate
+        for _ in range(4):   # a few instantaneous steps (SET) may follow each other in one period
+            if self.current is None:
+                if self.state == RunState.STOPPING or (self.step_done and self.step_mode):
+                    return None
+                if not self._advance():
+                    return None
+            cur = self.current
+            if isinstance(cur, SegmentStep):
+                ex = cur.executor
+                q = ex.step(dt, target)
+                self.line_hint = ex.line
+                if ex.done:
+                    self.current = None
+                    if self.step_mode and not cur.approach:
+                        self.step_done = True
+                elif self.state == RunState.STOPPING and ex.stopped:
+                    self.current = None
+                return q
+            if self.holding:
+                return None
+            if isinstance(cur, SetOutput):
+                self.io.set_output(cur.index, cur.value)
+                self.line_hint = cur.source.line
+                self.current = None
+                if self.step_mode:
+                    self.step_done = True
+                continue
+            if isinstance(cur, _Dwell):
+                cur.remaining -= dt
+                if cur.remaining <= 1e-12:
+                    self.current = None
+                    if self.step_mode:
+                        self.step_done = True
+                return None
+            if isinstance(cur, _Await):
+                cur.waited += dt
+                if cur.action.satisfied(self.io.inputs):
+                    self.current = None
+                elif cur.action.timeout is not None and cur.waited >= cur.action.timeout - 1e-12:
+                    self.timed_out = True
+                    self.current = None
+                if self.current is None and self.step_mode:
+                    self.step_done = True
+                return None
+            raise TypeError(f"unknown program step {cur!r}")
+        return None
+
+    # --- what the snapshot shows ------------------------------------------------------------
+
+    @property
+    def moving(self) -> bool:
+        return isinstance(self.current, SegmentStep) and not self.current.executor.stopped
+
+    @property
+    def line(self) -> int:
+        cur = self.current
+        if isinstance(cur, SegmentStep):
+            return cur.line
+        if isinstance(cur, (_Dwell, _Await)):
+            return cur.action.source.line
+        return self.line_hint
+
+    @property
+    def waiting_for(self) -> str | None:
+        return self.current.action.text if isinstance(self.current, _Await) else None
+
+    def path_point(self) -> np.ndarray:
+        """Where the path was left: the current segment's setpoint, else the last segment's end."""
+        if isinstance(self.current, SegmentStep) and self.current.executor is not None:
+            return self.current.executor.setpoint()
+        return self.q_path_end.copy()

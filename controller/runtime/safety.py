@@ -1,0 +1,156 @@
+"""The safety monitor: what stops the robot, and the alarms that say why.
+
+Each cycle it checks the setpoint (joint limits, the T1 speed monitor) before it is sent and
+the drives' answer after (EMCY alarms, drive faults, heartbeats), applies the enabling switch's
+watchdog, and counts late cycles. A late cycle is a warning in the log and the statistics; it
+becomes an alarm only when :data:`LATE_WINDOW` consecutive periods are missed, well below the
+drives' SYNC timeout (then the drives would notice). A fault or E-stop means a quick stop on
+every drive and an interrupted program.
+"""
+
+from __future__ import annotations
+
+import queue
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from controller.runtime import alarms as codes
+from controller.runtime.modes import T1_TCP_SPEED, ModeRules
+from controller.runtime.states import State
+
+if TYPE_CHECKING:
+    from controller.runtime.kernel import MotionKernel
+
+#: The T1 monitor trips above this commanded TCP speed [m/s] (cap plus sampling noise).
+T1_MONITOR = T1_TCP_SPEED * 1.03 + 1e-3
+#: Consecutive missed periods that raise the late-cycle alarm (the realtime drives fault after 25).
+LATE_WINDOW = 10
+#: At most one late-cycle warning line per this many seconds of controller time.
+LATE_LOG_INTERVAL = 1.0
+
+
+class SafetyMonitor:
+    """Supervision of one kernel (see the module docstring)."""
+
+    def __init__(self, kernel: "MotionKernel"):
+        self.kernel = kernel
+        self.late_cycles = 0
+        self.consecutive_late = 0
+        self._late_logged_at = float("-inf")
+        self._late_unlogged = 0
+        self._overruns_seen = 0
+
+    # --- before the setpoint goes out ----------------------------------------------------------
+
+    def poll_enabling(self, now: float) -> None:
+        k = self.kernel
+        if k.enabling.poll(now):
+            why = (f"enabling switch released by its watchdog (no refresh for {k.enabling.watchdog:g} s)")
+            k.enabling_reason = "watchdog"
+            self.enabling_dropped(why)
+
+    def enabling_dropped(self, why: str) -> None:
+        k = self.kernel
+        if ModeRules.of(k.mode).needs_enabling:
+            k.supervisor.stop(why)
+
+    def check_setpoint(self, q: np.ndarray) -> np.ndarray:
+        """The setpoint to send: ``q``, or clipped to the limits (and a fault) beyond them."""
+        k = self.kernel
+        lim = k.robot.limits
+        if not np.all(np.isfinite(q)):
+            q = k.supervisor.q_prev.copy()
+            k.supervisor.q_cmd = q
+            self.fault(codes.JOINT_LIMIT, "setpoint not finite: motion stopped (this is a bug)")
+            return q
+        if not lim.within(q, tol=1e-6):
+            bad = int(np.argmax((q < lim.lower - 1e-6) | (q > lim.upper + 1e-6)))
+            q = np.clip(q, lim.lower, lim.upper)
+            k.supervisor.q_cmd = q
+            self.fault(codes.JOINT_LIMIT, f"setpoint beyond the limit of {k.robot.joint_names[bad]}: "
+                       "motion stopped", axis=bad + 1)
+            return q
+        if ModeRules.of(k.mode).reduced_speed and k.machine.state in (State.RUNNING, State.HELD, State.JOGGING):
+            p = k.robot.fk(np.stack([k.supervisor.q_prev, q]))[:, :3, 3]
+            v = float(np.linalg.norm(p[1] - p[0])) / k.period
+            if v > T1_MONITOR:
+                self.fault(codes.T1_SPEED, f"T1 speed monitor: TCP at {v * 1e3:.0f} mm/s, above "
+                           f"{T1_TCP_SPEED * 1e3:.0f} mm/s")
+        return q
+
+    # --- after the drives answered -------------------------------------------------------------
+
+    def monitor(self, fb) -> None:
+        k = self.kernel
+        self.drain_master_alarms(stop=True)
+        faulted = fb.faulted_axes
+        if faulted and k.machine.state not in (State.FAULT, State.ESTOP):
+            self.fault(codes.DRIVE_FAULT, f"drive fault on axis {', '.join(map(str, faulted))}", axis=faulted[0])
+        self._late(fb)
+        if k.machine.state in (State.SERVO_OFF, State.FAULT, State.ESTOP, State.BOOTING):
+            k.supervisor.hold_actual(fb.position)
+
+    def drain_master_alarms(self, stop: bool) -> None:
+        """The master's alarms (EMCY, heartbeat) into the alarm list; a fault stops (``stop``)."""
+        k = self.kernel
+        while True:
+            try:
+                a = k.master.alarms.get_nowait()
+            except queue.Empty:
+                return
+            if a.code == 0x0000:
+                continue
+            k.alarms.raise_alarm(a.code, f"{a.meaning} ({a.source})", a.time, axis=a.axis)
+            if stop and k.machine.state not in (State.FAULT, State.ESTOP, State.BOOTING):
+                self.fault(None, f"axis {a.axis}: 0x{a.code:04X} {a.meaning}")
+
+    def _late(self, fb) -> None:
+        k = self.kernel
+        overruns = getattr(k.master.clock, "overruns", 0)
+        skipped, self._overruns_seen = overruns - self._overruns_seen, overruns
+        if not getattr(fb, "late", False) and skipped <= 0:
+            self.consecutive_late = 0
+            return
+        missed = 1 + max(skipped, 0)
+        self.late_cycles += missed
+        self.consecutive_late += missed
+        self._late_unlogged += missed
+        if k.time - self._late_logged_at >= LATE_LOG_INTERVAL:
+            k.log(f"warning: {self._late_unlogged} late cycle(s) (the machine is busy); "
+                  f"{self.late_cycles} since start")
+            self._late_logged_at, self._late_unlogged = k.time, 0
+        if self.consecutive_late >= LATE_WINDOW:
+            k.alarms.raise_alarm(codes.LATE_CYCLE, f"late cycles: {self.consecutive_late} periods in a row "
+                                 "missed their deadline (the drives may lose SYNC)", k.time, severity="warning")
+
+    # --- stops ---------------------------------------------------------------------------------
+
+    def fault(self, code: int | None, text: str, axis: int | None = None) -> None:
+        """Enter FAULT: alarm, safe stop (quick stop on every drive), program interrupted."""
+        k = self.kernel
+        if code is not None:
+            k.alarms.raise_alarm(code, text, k.time, axis=axis)
+        if k.machine.state in (State.FAULT, State.ESTOP, State.BOOTING):
+            return
+        k.supervisor.interrupt()
+        k.master.quick_stop()
+        k.hold_reason = text
+        k.machine.go(State.FAULT, text)
+
+    def estop(self) -> None:
+        k = self.kernel
+        if k.machine.state == State.ESTOP:
+            return
+        k.supervisor.interrupt()
+        k.alarms.raise_alarm(codes.ESTOP, "E-stop pressed: quick stop on every drive", k.time)
+        k.hold_reason = "E-stop pressed"
+        k.machine.go(State.ESTOP, "E-stop pressed")     # from now on no setpoint moves
+        k.master.quick_stop()
+
+    def control_lost(self, why: str) -> None:
+        k = self.kernel
+        k.enabling.release()
+        k.enabling_reason = "control lost"
+        k.alarms.raise_alarm(codes.CONTROL_LOST, f"{why}: motion stopped", k.time, severity="warning")
+        k.supervisor.stop(why)
