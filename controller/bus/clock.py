@@ -18,7 +18,10 @@ import numpy as np
 _sleep = time.sleep
 JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
 
-SPIN = 0.0003  # [s] the realtime clock sleeps until this close to a deadline, then spins
+SPIN = 0.0001  # [s] the realtime clock sleeps until this close to a deadline, then spins
+#: Start-jitter histogram: bins of this width [s], the last bin holds everything beyond.
+HISTOGRAM_BIN = 0.00005
+HISTOGRAM_BINS = 400          # 0 .. 20 ms
 
 
 CYCLIC_PRIORITY = 20  # SCHED_FIFO priority of the cyclic task (1..99; kernel threads use 50)
@@ -106,6 +109,7 @@ class RealtimeClock:
         self._max_jitter = 0.0
         self._cycles = 0
         self._cached: tuple[float, tuple] | None = None
+        self.histogram = [0] * HISTOGRAM_BINS
 
     @property
     def time(self) -> float:
@@ -139,6 +143,7 @@ class RealtimeClock:
         jitter = time.perf_counter() - deadline
         self._jitter.append(jitter)
         self._cycles += 1
+        self.histogram[min(int(jitter / HISTOGRAM_BIN), HISTOGRAM_BINS - 1) if jitter > 0 else 0] += 1
         if jitter > self._max_jitter:
             self._max_jitter = jitter
         late = jitter > self.late_tolerance
@@ -178,3 +183,4 @@ class RealtimeClock:
         self._cycles = 0
         self.late_cycles = self.overruns = 0
         self._cached = None
+        self.histogram = [0] * HISTOGRAM_BINS

@@ -19,10 +19,15 @@ import numpy as np
 
 from controller.bus.axis import AxisBank, AxisParameters
 from controller.bus.drive import EDS_PATH, EmulatedDrive
-from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
+from controller.bus.clock import CYCLIC_PRIORITY
+from controller.bus.network import CellNetwork, attach_link, open_bus, release_link, set_thread_priority
 from controller.bus.units import AxisScaling
 
 DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
+#: SCHED_FIFO priority of the plant's threads (just below the master's cyclic task).
+PLANT_PRIORITY = CYCLIC_PRIORITY - 1
+#: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
+SERVICE_INTERVAL = 0.010
 DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
 
 
@@ -79,6 +84,9 @@ class DriveSet:
         self.bank.reset(q0)
         self.rated = [j.drive.rated_torque for j in robot.joints]
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
+        # The plant runs beside the master's cyclic task, as real drives run beside it: just below
+        # its priority, so that other work on the machine cannot starve them (SCHED_FIFO if granted).
+        self.network.receive_priority = PLANT_PRIORITY
         self.nodes: list[EmulatedDrive] = []
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
             od = canopen.import_od(str(EDS_PATH), node_id)
@@ -211,7 +219,8 @@ class DriveSet:
 
     def _service(self) -> None:
         """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
-        while not self._stop.wait(0.005):
+        set_thread_priority(PLANT_PRIORITY)
+        while not self._stop.wait(SERVICE_INTERVAL):
             if self.link.lockstep:
                 continue
             with self._lock:

@@ -161,6 +161,19 @@ def release_link(interface: str, channel, link: LockstepLink) -> None:
             del _links[key]
 
 
+_thread_flags = threading.local()
+
+
+def set_thread_priority(priority: int) -> bool:
+    """Put the calling thread under SCHED_FIFO at ``priority`` if the OS grants it."""
+    import os
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        return True
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 class _Receiver(can.Listener):
     """Feeds received frames to the network: bus time, counters, taps, then canopen."""
 
@@ -169,6 +182,9 @@ class _Receiver(can.Listener):
 
     def on_message_received(self, msg: can.Message) -> None:
         net = self.network
+        if net.receive_priority is not None and not getattr(_thread_flags, "prioritised", False):
+            _thread_flags.prioritised = True
+            set_thread_priority(net.receive_priority)
         if msg.is_error_frame or msg.is_remote_frame:
             return
         if msg.timestamp > net.bus_time:
@@ -230,6 +246,8 @@ class CellNetwork(canopen.Network):
         self.dropped = 0
         self._held: list[tuple[float, int, bytes]] = []
         self._fast = isinstance(bus, CellVirtualBus)
+        #: SCHED_FIFO priority for the thread that receives (None: leave it as it is)
+        self.receive_priority: int | None = None
 
     def stamp(self, dlc: int) -> float:
         """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""

@@ -18,6 +18,7 @@ from controller.runtime.executor import TrajectoryExecutor
 from controller.runtime.jog import ContinuousJog, JogSpec
 from controller.runtime.modes import EnablingState, Mode, ModeRules, check_motion_allowed
 from controller.runtime.run_state import KernelRun, RunState, SegmentStep
+from controller.runtime.safety import LATE_WINDOW
 from controller.runtime.states import State
 
 if TYPE_CHECKING:
@@ -376,3 +377,13 @@ def cmd_recording(k: "MotionKernel", start: bool | None = None) -> dict:
     return {"arrays": k.recorder.arrays(), "max_following_error": k.recorder.max_following_error.copy(),
             "cycles": k.master.cycle_count, "alarms": k.alarms.snapshot(), "message": k.last_message,
             "position": np.asarray(k.feedback.position, dtype=float).copy()}
+
+
+@handler
+def cmd_get_statistics(k: "MotionKernel") -> dict:
+    from controller.bus.clock import HISTOGRAM_BIN
+    clock = k.master.clock
+    return {"cycles": k.master.cycle_count, "late_cycles": int(getattr(clock, "late_cycles", 0)),
+            "overruns": int(getattr(clock, "overruns", 0)),
+            "late_alarm_window": LATE_WINDOW,
+            "bin_ms": HISTOGRAM_BIN * 1e3, "jitter_histogram": list(getattr(clock, "histogram", []))}

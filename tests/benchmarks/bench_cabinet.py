@@ -1,0 +1,311 @@
+"""The cabinet's cyclic task under load from other sessions, next to the bare deadline clock.
+
+``controller serve`` runs as users run it (realtime clock, 4 ms, the motion kernel in a process
+of its own). Phases of ``--seconds`` each; before each cabinet phase the bare deadline clock
+(:class:`controller.bus.clock.RealtimeClock` alone in a process, SCHED_FIFO where granted, no
+bus, no work) is measured under the same load, in the same run:
+
+- ``rest``: servo on, nothing moves;
+- ``program``: the lemniscate in AUTO, over and over;
+- ``idle_connections``: 200 connections that never send anything;
+- ``observer_check``: an observer session checking a 1.8 MB program again and again;
+- ``get_state_flood``: a client sending get_state as fast as it can without reading replies;
+- ``cpu_hogs``: two processes spinning on the CPU.
+
+Per phase: the share of late cycles and the jitter p99 (from the kernel's start-jitter
+histogram, ``get_statistics``), overruns, and whether any fault or alarm came up; the bare
+clock's share and p99 beside them. Then the cabinet's CPU (kernel, service and planning
+processes together, % of one core): servo off with no client, and servo on with one pendant-like
+client attached (events read, enabling refreshed). Prints one JSON object.
+
+    python tests/benchmarks/bench_cabinet.py --seconds 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO))
+
+from controller.runtime.client import ControllerClient  # noqa: E402
+
+PERIOD = 0.004
+LATE = 0.001          # a cycle starting later than this after its deadline is late [s]
+TARGET_PP = 0.1       # the cabinet's late share may exceed the bare clock's by this (percentage points)
+CPU_TARGET = 10.0     # % of one core, idle
+
+
+# --- the bare clock -----------------------------------------------------------------------------
+
+def _bare_clock(seconds: float, out) -> None:
+    from controller.bus.clock import HISTOGRAM_BIN, RealtimeClock, realtime_priority
+
+    clock = RealtimeClock(PERIOD, LATE)
+    with realtime_priority() as granted:
+        end = time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            clock.wait()
+            clock.advance()
+    out.put({"cycles": sum(clock.histogram), "late_cycles": clock.late_cycles,
+             "overruns": clock.overruns, "histogram": clock.histogram, "bin_ms": HISTOGRAM_BIN * 1e3,
+             "sched_fifo": granted})
+
+
+def bare_clock(seconds: float) -> dict:
+    ctx = multiprocessing.get_context("spawn")
+    q = ctx.Queue()
+    p = ctx.Process(target=_bare_clock, args=(seconds, q))
+    p.start()
+    result = q.get(timeout=seconds + 30)
+    p.join()
+    return summarise(result["cycles"], result["late_cycles"], result["overruns"], result["histogram"],
+                     result["bin_ms"])
+
+
+def p99_ms(histogram: list[int], bin_ms: float) -> float:
+    total = sum(histogram)
+    if total == 0:
+        return 0.0
+    need, seen = 0.99 * total, 0
+    for i, n in enumerate(histogram):
+        seen += n
+        if seen >= need:
+            return round((i + 1) * bin_ms, 3)
+    return round(len(histogram) * bin_ms, 3)
+
+
+def summarise(cycles: int, late: int, overruns: int, histogram: list[int], bin_ms: float) -> dict:
+    return {"cycles": cycles, "late_cycles": late, "overruns": overruns,
+            "late_share_pct": round(100.0 * late / cycles, 3) if cycles else None,
+            "jitter_p99_ms": p99_ms(histogram, bin_ms)}
+
+
+# --- the cabinet ------------------------------------------------------------------------------------
+
+class Served:
+    def __init__(self, programs: Path):
+        self.port = _free_port()
+        self.proc = subprocess.Popen([sys.executable, "-m", "controller", "serve", "--port", str(self.port),
+                                      "--programs", str(programs)], stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True, cwd=REPO)
+        line = self.proc.stdout.readline()
+        if "listening" not in line:
+            raise SystemExit(f"controller serve did not start: {line}{self.proc.stdout.read()}")
+        threading.Thread(target=self.proc.stdout.read, daemon=True).start()
+
+    def client(self) -> ControllerClient:
+        return ControllerClient("127.0.0.1", self.port, timeout=30.0)
+
+    def pids(self) -> list[int]:
+        """The serve process and its children (kernel, planner)."""
+        out = [self.proc.pid]
+        for entry in Path("/proc").iterdir():
+            if entry.name.isdigit():
+                try:
+                    stat = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+                except OSError:
+                    continue
+                if int(stat[1]) == self.proc.pid:
+                    out.append(int(entry.name))
+        return out
+
+    def cpu_seconds(self) -> float:
+        total = 0.0
+        tick = os.sysconf("SC_CLK_TCK")
+        for pid in self.pids():
+            try:
+                stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            total += (int(stat[11]) + int(stat[12])) / tick
+        return total
+
+    def stop(self) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def statistics(client: ControllerClient) -> dict:
+    reply = client.command("get_statistics")
+    if not reply.ok:
+        raise SystemExit(f"get_statistics: {reply.error}")
+    return reply.data
+
+
+def window(before: dict, after: dict) -> dict:
+    hist = [a - b for a, b in zip(after["jitter_histogram"], before["jitter_histogram"])]
+    return summarise(after["cycles"] - before["cycles"], after["late_cycles"] - before["late_cycles"],
+                     after["overruns"] - before["overruns"], hist, after["bin_ms"])
+
+
+# --- loads --------------------------------------------------------------------------------------------
+
+class Load:
+    def __init__(self):
+        self.stop = threading.Event()
+        self.threads: list[threading.Thread] = []
+        self.procs: list[subprocess.Popen] = []
+        self.sockets: list[socket.socket] = []
+
+    def thread(self, fn) -> None:
+        t = threading.Thread(target=fn, daemon=True)
+        t.start()
+        self.threads.append(t)
+
+    def end(self) -> None:
+        self.stop.set()
+        for p in self.procs:
+            p.kill()
+            p.wait()
+        for s in self.sockets:
+            s.close()
+        for t in self.threads:
+            t.join(10)
+
+
+def big_program() -> str:
+    body = "".join(f"  MOVJ P{i % 3} VJ=10% FINE\n" for i in range(150_000))
+    text = ("PROGRAM big\n" + body + "END\n\nPOINTS\n  P0 = JOINT(0, 0, 0, 0, 30, 0)\n"
+            "  P1 = JOINT(10, 0, 0, 0, 30, 0)\n  P2 = JOINT(-10, 0, 0, 0, 30, 0)\n")
+    return text
+
+
+def start_load(name: str, served: Served, operator: ControllerClient) -> Load:
+    load = Load()
+    if name == "program":
+        operator.command("set_mode", mode="AUTO")
+        operator.command("load_program", program="lemniscate")
+
+        def runner():
+            while not load.stop.is_set():
+                if operator.command("get_state").data.get("state") == "idle":
+                    operator.command("run")
+                load.stop.wait(0.2)
+        load.thread(runner)
+    elif name == "idle_connections":
+        for _ in range(200):
+            load.sockets.append(socket.create_connection(("127.0.0.1", served.port)))
+    elif name == "observer_check":
+        text = big_program()
+
+        def checker():
+            with served.client() as observer:
+                observer.timeout = 120.0
+                while not load.stop.is_set():
+                    observer.command("check_program", text=text)
+        load.thread(checker)
+    elif name == "get_state_flood":
+        line = b'{"jsonrpc":"2.0","id":1,"method":"get_state"}\n' * 64
+
+        def flooder():
+            while not load.stop.is_set():
+                try:
+                    with socket.create_connection(("127.0.0.1", served.port)) as s:
+                        while not load.stop.is_set():
+                            s.sendall(line)
+                except OSError:
+                    load.stop.wait(0.01)     # disconnected for not reading: come back
+        load.thread(flooder)
+    elif name == "cpu_hogs":
+        for _ in range(2):
+            load.procs.append(subprocess.Popen([sys.executable, "-c", "while True: pass"]))
+    return load
+
+
+def end_load(name: str, load: Load, operator: ControllerClient) -> None:
+    load.end()
+    if name == "program":
+        operator.command("stop")
+        deadline = time.monotonic() + 10
+        while operator.command("get_state").data.get("state") != "idle" and time.monotonic() < deadline:
+            time.sleep(0.05)
+        operator.command("set_mode", mode="T1")
+
+
+def faults_and_alarms(client: ControllerClient) -> dict:
+    snap = client.command("get_state").data
+    return {"state": snap.get("state"), "alarms": [f"{a['code']} {a['text']}" for a in snap.get("alarms", [])]}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=10.0)
+    parser.add_argument("--phases", default="rest,program,idle_connections,observer_check,get_state_flood,cpu_hogs")
+    args = parser.parse_args()
+    programs = Path(tempfile.mkdtemp(prefix="bench-cabinet-"))
+    for prg in (REPO / "programs").glob("*.prg"):
+        (programs / prg.name).write_text(prg.read_text())
+    out: dict = {"period_ms": PERIOD * 1e3, "seconds": args.seconds, "late_after_ms": LATE * 1e3,
+                 "load_average": os.getloadavg(), "phases": {}}
+
+    served = Served(programs)
+    try:
+        time.sleep(2.0)
+        out["startup"] = faults_and_alarms(served.client())
+        with served.client() as idle:     # idle CPU, servo off, no client (this one only reads twice)
+            pass
+        c0, t0 = served.cpu_seconds(), time.monotonic()
+        time.sleep(args.seconds)
+        out["cpu_idle_servo_off_pct"] = round(100 * (served.cpu_seconds() - c0) / (time.monotonic() - t0), 1)
+
+        with served.client() as operator:
+            assert operator.command("take_control").ok
+            assert operator.command("servo_on").ok
+            # one pendant-like client: reads every event, refreshes nothing moving
+            c0, t0 = served.cpu_seconds(), time.monotonic()
+            end = t0 + args.seconds
+            while time.monotonic() < end:
+                while not operator.events().empty():
+                    operator.events().get_nowait()
+                time.sleep(0.05)
+            out["cpu_servo_on_one_client_pct"] = round(100 * (served.cpu_seconds() - c0) / (time.monotonic() - t0), 1)
+
+            for name in args.phases.split(","):
+                load = start_load(name, served, operator)
+                try:
+                    time.sleep(0.5)
+                    bare = bare_clock(args.seconds)
+                    before = statistics(operator)
+                    time.sleep(args.seconds)
+                    after = statistics(operator)
+                finally:
+                    end_load(name, load, operator)
+                cab = window(before, after)
+                health = faults_and_alarms(operator)
+                delta = (cab["late_share_pct"] or 0) - (bare["late_share_pct"] or 0)
+                out["phases"][name] = {"cabinet": cab, "bare_clock": bare, "state_after": health["state"],
+                                       "alarms": health["alarms"], "late_share_above_bare_pp": round(delta, 3),
+                                       "meets_target": delta <= TARGET_PP and not health["alarms"]
+                                       and health["state"] not in ("fault", "estop")}
+                operator.command("reset")
+                if operator.command("get_state").data.get("state") == "servo_off":
+                    operator.command("servo_on")
+    finally:
+        served.stop()
+    out["cpu_target_pct"] = CPU_TARGET
+    out["meets_cpu_target"] = max(out.get("cpu_idle_servo_off_pct", 1e9), out.get("cpu_servo_on_one_client_pct", 1e9)) <= CPU_TARGET
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
