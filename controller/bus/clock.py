@@ -18,7 +18,7 @@ import numpy as np
 _sleep = time.sleep
 JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
 
-SPIN = 0.0001  # [s] the realtime clock sleeps until this close to a deadline, then spins
+SPIN = 0.00002  # [s] the realtime clock sleeps until this close to a deadline, then spins
 #: Start-jitter histogram: bins of this width [s], the last bin holds everything beyond.
 HISTOGRAM_BIN = 0.00005
 HISTOGRAM_BINS = 400          # 0 .. 20 ms

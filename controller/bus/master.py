@@ -130,6 +130,8 @@ class CanopenMaster:
         self.log = None
         self._pumping = False
         self._co_simulating = False
+        #: CPU time the co-simulated emulated drives took in the cycling thread [s]
+        self.plant_cpu_seconds = 0.0
         self._closed = False
         self.configured = False
         try:
@@ -203,7 +205,7 @@ class CanopenMaster:
 
     def _settle(self, what: str) -> None:
         """Lockstep: wait until the drives processed all we sent and we got all they sent."""
-        if self.link.lockstep and self.link.drives_attached:
+        if self._co_simulating or (self.link.lockstep and self.link.drives_attached):
             if self._co_simulating:
                 settled = self._co_settle()
             elif self._pumping:
@@ -219,7 +221,13 @@ class CanopenMaster:
         link, drives, mine = self.link, self.link.drive_set, self.network.pump_available
         deadline = None
         while not link.settled():
-            moved = (drives.pump() if drives is not None else 0) + mine()
+            if drives is not None:
+                t0 = time.thread_time()
+                moved = drives.pump()
+                self.plant_cpu_seconds += time.thread_time() - t0
+            else:
+                moved = 0
+            moved += mine()
             if moved == 0:   # frames of a third sender, or a drive set going away: wait a little
                 deadline = deadline or time.monotonic() + LOCKSTEP_WAIT
                 if time.monotonic() > deadline:
@@ -259,7 +267,7 @@ class CanopenMaster:
             # too, while waiting for the next deadline.
             self.network.stop_receiving()
             self._pumping = True
-            if self.link.lockstep and self.link.drive_set is not None:
+            if self.link.drive_set is not None:
                 # Lockstep co-simulation: the drives' frames are handled in this thread too, so
                 # a cycle needs no thread hand-over at all (and no OS scheduling between them).
                 self.link.drive_set.co_simulate(True)
@@ -409,7 +417,7 @@ class CanopenMaster:
             else:
                 self._busy_wait(delay)
         net.send_message(0x080, b"")
-        if self.link.lockstep and self.link.drives_attached:
+        if self._co_simulating or (self.link.lockstep and self.link.drives_attached):
             self._settle(f"SYNC of cycle {self._stats.cycles}")
         else:
             # realtime: TPDOs normally follow SYNC within a fraction of a millisecond; give them

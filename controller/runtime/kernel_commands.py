@@ -9,6 +9,7 @@ files: what needs that arrives already done (trajectories as :class:`SegmentStep
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
@@ -386,4 +387,6 @@ def cmd_get_statistics(k: "MotionKernel") -> dict:
     return {"cycles": k.master.cycle_count, "late_cycles": int(getattr(clock, "late_cycles", 0)),
             "overruns": int(getattr(clock, "overruns", 0)),
             "late_alarm_window": LATE_WINDOW,
-            "bin_ms": HISTOGRAM_BIN * 1e3, "jitter_histogram": list(getattr(clock, "histogram", []))}
+            "bin_ms": HISTOGRAM_BIN * 1e3, "jitter_histogram": list(getattr(clock, "histogram", [])),
+            "plant_cpu_seconds": float(getattr(k.master, "plant_cpu_seconds", 0.0)), "time": k.time,
+            "pid": os.getpid()}

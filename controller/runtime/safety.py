@@ -87,7 +87,7 @@ class SafetyMonitor:
         faulted = fb.faulted_axes
         if faulted and k.machine.state not in (State.FAULT, State.ESTOP):
             self.fault(codes.DRIVE_FAULT, f"drive fault on axis {', '.join(map(str, faulted))}", axis=faulted[0])
-        self._late(fb)
+        self.count_late(fb)
         if k.machine.state in (State.SERVO_OFF, State.FAULT, State.ESTOP, State.BOOTING):
             k.supervisor.hold_actual(fb.position)
 
@@ -105,7 +105,9 @@ class SafetyMonitor:
             if stop and k.machine.state not in (State.FAULT, State.ESTOP, State.BOOTING):
                 self.fault(None, f"axis {a.axis}: 0x{a.code:04X} {a.meaning}")
 
-    def _late(self, fb) -> None:
+    def count_late(self, fb) -> None:
+        """Count this cycle's missed deadlines (``fb.late``, skipped periods): a warning line at
+        most every second, an alarm once :data:`LATE_WINDOW` periods in a row were missed."""
         k = self.kernel
         overruns = getattr(k.master.clock, "overruns", 0)
         skipped, self._overruns_seen = overruns - self._overruns_seen, overruns

@@ -12,6 +12,10 @@ bus, no work) is measured under the same load, in the same run:
 - ``get_state_flood``: a client sending get_state as fast as it can without reading replies;
 - ``cpu_hogs``: two processes spinning on the CPU.
 
+The emulated drives are co-simulated in the kernel's thread (no thread hand-over per frame);
+the CPU they take there is measured separately (``plant_cpu_seconds``) and reported beside the
+total, since a real cabinet's CPU would not include its drives.
+
 Per phase: the share of late cycles and the jitter p99 (from the kernel's start-jitter
 histogram, ``get_statistics``), overruns, and whether any fault or alarm came up; the bare
 clock's share and p99 beside them. Then the cabinet's CPU (kernel, service and planning
@@ -242,9 +246,15 @@ def end_load(name: str, load: Load, operator: ControllerClient) -> None:
         operator.command("set_mode", mode="T1")
 
 
-def faults_and_alarms(client: ControllerClient) -> dict:
+def faults_and_alarms(client: ControllerClient, after_id: int = 0) -> dict:
+    """The state, and the alarms raised after alarm ``after_id``."""
     snap = client.command("get_state").data
-    return {"state": snap.get("state"), "alarms": [f"{a['code']} {a['text']}" for a in snap.get("alarms", [])]}
+    return {"state": snap.get("state"), "alarms": [f"{a['code']} {a['text']}" for a in snap.get("alarms", [])
+                                                   if a["id"] > after_id]}
+
+
+def last_alarm_id(client: ControllerClient) -> int:
+    return max((a["id"] for a in client.command("get_state").data.get("alarms", [])), default=0)
 
 
 def main() -> None:
@@ -262,25 +272,35 @@ def main() -> None:
     try:
         time.sleep(2.0)
         out["startup"] = faults_and_alarms(served.client())
-        with served.client() as idle:     # idle CPU, servo off, no client (this one only reads twice)
-            pass
+        # idle CPU, servo off, no client (a client connects only to read the counters before and after)
+        with served.client() as probe:
+            p0 = statistics(probe)["plant_cpu_seconds"]
         c0, t0 = served.cpu_seconds(), time.monotonic()
         time.sleep(args.seconds)
-        out["cpu_idle_servo_off_pct"] = round(100 * (served.cpu_seconds() - c0) / (time.monotonic() - t0), 1)
+        c1, t1 = served.cpu_seconds(), time.monotonic()
+        with served.client() as probe:
+            p1 = statistics(probe)["plant_cpu_seconds"]
+        out["cpu_idle_servo_off_pct"] = round(100 * (c1 - c0) / (t1 - t0), 1)
+        out["cpu_idle_servo_off_plant_pct"] = round(100 * (p1 - p0) / (t1 - t0), 1)
 
         with served.client() as operator:
             assert operator.command("take_control").ok
             assert operator.command("servo_on").ok
             # one pendant-like client: reads every event, refreshes nothing moving
+            p0 = statistics(operator)["plant_cpu_seconds"]
             c0, t0 = served.cpu_seconds(), time.monotonic()
             end = t0 + args.seconds
             while time.monotonic() < end:
                 while not operator.events().empty():
                     operator.events().get_nowait()
                 time.sleep(0.05)
-            out["cpu_servo_on_one_client_pct"] = round(100 * (served.cpu_seconds() - c0) / (time.monotonic() - t0), 1)
+            c1, t1 = served.cpu_seconds(), time.monotonic()
+            p1 = statistics(operator)["plant_cpu_seconds"]
+            out["cpu_servo_on_one_client_pct"] = round(100 * (c1 - c0) / (t1 - t0), 1)
+            out["cpu_servo_on_one_client_plant_pct"] = round(100 * (p1 - p0) / (t1 - t0), 1)
 
             for name in args.phases.split(","):
+                seen = last_alarm_id(operator)
                 load = start_load(name, served, operator)
                 try:
                     time.sleep(0.5)
@@ -291,7 +311,7 @@ def main() -> None:
                 finally:
                     end_load(name, load, operator)
                 cab = window(before, after)
-                health = faults_and_alarms(operator)
+                health = faults_and_alarms(operator, seen)
                 delta = (cab["late_share_pct"] or 0) - (bare["late_share_pct"] or 0)
                 out["phases"][name] = {"cabinet": cab, "bare_clock": bare, "state_after": health["state"],
                                        "alarms": health["alarms"], "late_share_above_bare_pp": round(delta, 3),
@@ -304,6 +324,10 @@ def main() -> None:
         served.stop()
     out["cpu_target_pct"] = CPU_TARGET
     out["meets_cpu_target"] = max(out.get("cpu_idle_servo_off_pct", 1e9), out.get("cpu_servo_on_one_client_pct", 1e9)) <= CPU_TARGET
+    # the emulated drives run inside the kernel's thread (co-simulated); a real cabinet's CPU excludes them
+    out["cpu_without_plant_pct"] = {
+        "servo_off": round(out["cpu_idle_servo_off_pct"] - out["cpu_idle_servo_off_plant_pct"], 1),
+        "servo_on_one_client": round(out["cpu_servo_on_one_client_pct"] - out["cpu_servo_on_one_client_plant_pct"], 1)}
     print(json.dumps(out, indent=1))
 
 

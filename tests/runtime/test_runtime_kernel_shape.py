@@ -1,0 +1,115 @@
+"""The cabinet's shape: a motion kernel no session can starve, late cycles as warnings, small modules."""
+
+from __future__ import annotations
+
+import ast
+import os
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+
+from controller.runtime import VirtualController
+from controller.runtime import alarms as codes
+from controller.runtime.safety import LATE_WINDOW
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_a_late_cycle_is_a_warning_and_a_window_of_them_an_alarm(cabinet):
+    safety, kernel = cabinet.kernel.safety, cabinet.kernel
+    logs = []
+    cabinet.connect().subscribe(lambda e: logs.append(e) if e.kind == "log" else None)
+    for _ in range(LATE_WINDOW - 1):
+        safety.count_late(SimpleNamespace(late=True))
+    safety.count_late(SimpleNamespace(late=False))
+    assert not kernel.alarms.active(), "late cycles below the window raise no alarm"
+    assert safety.late_cycles == LATE_WINDOW - 1
+    assert sum("late cycle" in e.data["text"] for e in logs) == 1, "one warning line, not one per cycle"
+    for _ in range(LATE_WINDOW):
+        safety.count_late(SimpleNamespace(late=True))
+    late = [a for a in kernel.alarms.active() if a.code == codes.LATE_CYCLE]
+    assert len(late) == 1 and late[0].severity == "warning"
+    assert f"{LATE_WINDOW} periods in a row" in late[0].text
+    assert cabinet.machine.state.value == "servo_off", "a late-cycle alarm does not stop the cabinet"
+
+
+def test_snapshot_says_why_the_program_was_held(op, cabinet):
+    op.ready(mode="T2")
+    op.ok("load_program", program="moves")
+    op.ok("run")
+    op.advance(0.3)
+    op.hold_enabling = False          # the pendant stops refreshing: the watchdog drops the switch
+    op.advance(0.6)
+    snap = op.ok("get_state")
+    assert snap["state"] == "held" and snap["enabling"] == "released"
+    assert snap["enabling_reason"] == "watchdog"
+    assert "watchdog" in snap["hold_reason"]
+
+
+@pytest.mark.slow
+def test_realtime_kernel_runs_apart_and_a_big_check_does_not_starve_it(tmp_path):
+    programs = tmp_path / "programs"
+    programs.mkdir()
+    with VirtualController("sr4c", programs_dir=programs, clock="realtime",
+                           channel=f"rt-shape-{os.getpid()}") as cabinet:
+        observer = cabinet.connect()
+        stats0 = observer.command("get_statistics").data
+        assert stats0["pid"] != os.getpid(), "the kernel runs in a process of its own"
+        time.sleep(1.0)
+        assert observer.command("get_state").data["alarms"] == [], "no alarm at start-up"
+        text = "PROGRAM big\n" + "  MOVJ P1 VJ=10% FINE\n" * 30_000 + "END\n\nPOINTS\n  P1 = JOINT(0, 0, 0, 0, 30, 0)\n"
+        before = observer.command("get_statistics").data
+        reply = observer.command("check_program", text=text)       # an observer, seconds of checking
+        assert reply.ok and reply.data["errors"] == []
+        after = observer.command("get_statistics").data
+        snap = observer.command("get_state").data
+        assert snap["state"] == "servo_off" and not [a for a in snap["alarms"] if a["severity"] == "fault"]
+        elapsed = after["time"] - before["time"]
+        assert after["cycles"] - before["cycles"] >= 0.9 * elapsed / cabinet.period, "the cycles kept coming"
+
+
+def _runtime_modules():
+    return sorted((REPO / "controller" / "runtime").glob("*.py"))
+
+
+@pytest.mark.parametrize("path", _runtime_modules(), ids=lambda p: p.name)
+def test_no_runtime_module_is_over_400_lines(path):
+    assert len(path.read_text().splitlines()) <= 400, f"{path.name}: split it by responsibility"
+
+
+def test_no_import_cycle_between_packages():
+    """controller's sub-packages import one another in one direction only."""
+    root = REPO / "controller"
+    graph: dict[str, set[str]] = {}
+    for path in root.rglob("*.py"):
+        rel = path.relative_to(root).parts
+        if len(rel) < 2:
+            continue
+        package = rel[0]
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [node.module]
+            for name in names:
+                parts = name.split(".")
+                if parts[0] == "controller" and len(parts) > 1 and parts[1] != package \
+                        and (root / parts[1]).is_dir():
+                    graph.setdefault(package, set()).add(parts[1])
+
+    def cycle_from(start, node, seen):
+        for nxt in graph.get(node, ()):
+            if nxt == start:
+                return seen + [nxt]
+            if nxt not in seen:
+                found = cycle_from(start, nxt, seen + [nxt])
+                if found:
+                    return found
+        return None
+
+    for package in graph:
+        found = cycle_from(package, package, [package])
+        assert found is None, "import cycle: " + " -> ".join(found)
