@@ -86,9 +86,11 @@ class ProgramError(ControllerError):
     """A mistake in a robot program, found by the lexer, parser, checker or interpreter.
 
     ``file`` is the program's name or path, ``line`` and ``column`` are 1-based and point into
-    the text, ``source_line`` is that line's text (without its line break). ``str(err)`` is
-    ``file:line:col: message`` followed by the source line and a caret under the column, as a
-    compiler prints it.
+    the text, ``source_line`` is that line's text (without its line break): the program's own
+    string, shared, never copied, so an error costs the same whatever the line's length.
+    ``str(err)`` is ``file:line:col: message`` followed by the source line and a caret under
+    the column, as a compiler prints it; it is rendered when printed, and of a long line only
+    a window around the caret is shown (:func:`excerpt`).
     """
 
     def __init__(self, message: str, file: str, line: int, column: int, source_line: str = ""):
@@ -97,7 +99,10 @@ class ProgramError(ControllerError):
         self.line = line
         self.column = column
         self.source_line = source_line
-        super().__init__(self.render())
+        super().__init__(message)
+
+    def __str__(self) -> str:
+        return self.render()
 
     @property
     def location(self) -> str:
@@ -107,13 +112,31 @@ class ProgramError(ControllerError):
         head = f"{self.location}: {self.message}"
         if not self.source_line:
             return head
-        shown = self.source_line.expandtabs(1)
-        return f"{head}\n    {shown}\n    {' ' * (self.column - 1)}^"
+        shown, caret = excerpt(self.source_line, self.column)
+        return f"{head}\n    {shown}\n    {' ' * (caret - 1)}^"
 
     def as_dict(self) -> dict:
         """The fields the runtime API sends (``check_program``'s ``data.errors``)."""
         return {"file": self.file, "line": self.line, "column": self.column,
                 "message": self.message, "source_line": self.source_line}
+
+
+def excerpt(line: str, column: int) -> tuple[str, int]:
+    """The part of ``line`` an error prints and the 1-based caret column in it.
+
+    A line up to ``ERROR_WINDOW`` characters (controller.language.limits) is shown whole; of a
+    longer one the window around ``column``, with "..." where text is left out. Tabs show as
+    one space each, so the caret stays under its character.
+    """
+    from controller.language.limits import ERROR_WINDOW     # not at the top: no import cycle
+
+    if len(line) <= ERROR_WINDOW:
+        return line.expandtabs(1), column
+    start = max(0, min(column - 1 - ERROR_WINDOW // 2, len(line) - ERROR_WINDOW))
+    end = start + ERROR_WINDOW
+    head = "..." if start > 0 else ""
+    tail = "..." if end < len(line) else ""
+    return head + line[start:end].expandtabs(1) + tail, column - start + len(head)
 
 
 class ProgramErrors(ProgramError):
@@ -133,6 +156,20 @@ class ProgramErrors(ProgramError):
 
     def render(self) -> str:
         return "\n".join(e.render() for e in self.errors)
+
+
+class MoreErrors(ProgramError):
+    """Stands for the errors of a program beyond the number reported
+    (``controller.language.limits.MAX_ERRORS``): "and N more errors", at the first of them.
+
+    ``count`` is how many were left out.
+    """
+
+    def __init__(self, count: int, file: str, line: int, column: int):
+        self.count = count
+        plural = "s" if count != 1 else ""
+        super().__init__(f"and {count} more error{plural} not shown: correct the ones above "
+                         "and check again", file, line, column)
 
 
 # --- the virtual controller (controller.runtime) ------------------------------------------

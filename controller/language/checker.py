@@ -22,6 +22,8 @@ import numpy as np
 
 from controller.errors import ProgramError
 from controller.language import nodes as n
+from controller.language.errorlog import ErrorLog, count
+from controller.language.names import name_problem
 from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
                                         cart_to_matrix, conf_label)
 from controller.language.syntax import KEYWORDS
@@ -53,7 +55,7 @@ class Checker(ValueChecker):
         self.robot = robot
         self.library = library
         self.reach = Reach(robot) if robot is not None else None
-        self.errors: list[ProgramError] = []
+        self.errors = ErrorLog()
         self.vars: dict[str, int] = {}
         self.tool: str = "TOOL0"
         self.frame: str = "WORLD"
@@ -85,9 +87,12 @@ class Checker(ValueChecker):
         self.block(self.p.body)
         if self.reach is not None:
             self.flush_reach()
-        return sorted(self.errors, key=lambda e: (e.line, e.column))
+        return self.errors.report()
 
     def check_name(self) -> None:
+        problem = name_problem(self.p.text, "program") if self.p.text else None
+        if problem is not None:
+            self.error(problem, self.p.line, self.p.column)
         stem = Path(self.p.file).stem if self.p.file.lower().endswith(".prg") else None
         if stem and self.p.name and stem.upper() != self.p.name:
             self.error(f"PROGRAM {self.p.text} does not match the file name "
@@ -100,6 +105,9 @@ class Checker(ValueChecker):
     def check_point(self, pdef: n.PointDef) -> None:
         if pdef.name in KEYWORDS:
             self.at(pdef, f"{pdef.text} is a keyword and cannot name a point")
+        elif (problem := name_problem(pdef.text, pdef.kind.lower()
+                                      if pdef.kind in ("TOOL", "FRAME") else "point")):
+            self.at(pdef, problem)
         if pdef.conf is not None and not CONF_RE.match(pdef.conf):
             self.error(f"CONF={pdef.conf}: write {CONF_HELP}", *pdef.conf_pos)
         if pdef.joint is not None and self.robot is not None:
@@ -333,6 +341,8 @@ class Checker(ValueChecker):
             self.frame = s.name
 
     def declare(self, node: n.Node, name: str, text: str) -> None:
+        if (problem := name_problem(text, "variable")) is not None:
+            self.at(node, problem)
         if name in self.p.points:
             self.at(node, f"{text} is already a point; a variable needs another name")
         self.vars.setdefault(name, node.line)
@@ -391,8 +401,9 @@ class Checker(ValueChecker):
             return
         errs = self.library.errors_of(s.name)
         if errs:
-            self.at(s, f"CALL {s.text}: {Path(errs[0].file).name} has {len(errs)} error"
-                       f"{'s' if len(errs) > 1 else ''} (first: {errs[0].location}: "
+            total = count(errs)
+            self.at(s, f"CALL {s.text}: {Path(errs[0].file).name} has {total} error"
+                       f"{'s' if total > 1 else ''} (first: {errs[0].location}: "
                        f"{errs[0].message})")
 
 

@@ -18,7 +18,9 @@ class ExpressionParser:
 
     def climb(self, cur: Cursor, min_prec: int, depth: int) -> n.Expr:
         """Precedence climbing over :data:`PRECEDENCE`; ``depth`` counts nesting (parentheses,
-        signs, NOT, function calls), which is limited so that no input exhausts the stack."""
+        signs, NOT, function calls, the right operand of an operator), which is limited so that
+        no input exhausts the stack. A chain of operators (``1 + 2 + 3 ...``) is built by the
+        loop, not by recursion: it nests one level, however long, and grows to the left."""
         if depth > MAX_EXPR_DEPTH:
             raise cur.fail(f"expression nested deeper than {MAX_EXPR_DEPTH} levels: split it "
                            "with a VAR")
@@ -30,7 +32,7 @@ class ExpressionParser:
             if prec is None or prec < min_prec:
                 return left
             cur.pos += 1
-            right = self.climb(cur, prec + 1, depth)
+            right = self.climb(cur, prec + 1, depth + 1)
             left = n.Binary(tok.line, tok.column, tok.upper, left, right)
             if prec == COMPARE and cur.pos < len(tokens) and \
                     PRECEDENCE.get(tokens[cur.pos].upper) == COMPARE:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import re
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -18,45 +19,60 @@ import numpy as np
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
 from controller.language.checker import check_program
-from controller.language.lexer import split_lines_keepends
+from controller.language.errorlog import merge
+from controller.language.lexer import split_lines, split_lines_keepends
+from controller.language.limits import MAX_TEXT_CHARS
+from controller.language.names import check_name
 from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
-from controller.language.syntax import KEYWORDS
 
 SUFFIX = ".prg"
-_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+#: The temporary file of an interrupted :func:`write_atomic` of NAME.prg: ``.NAME.prg.XXXXXXXX.tmp``
+#: (``tempfile.mkstemp`` puts 8 characters of ``[a-z0-9_]`` in the middle).
+_TEMPORARY_RE = re.compile(r"\.(?P<target>.+\.prg)\.[a-z0-9_]{8}\.tmp")
+#: A temporary file younger than this [s] may belong to a save still running.
+TEMPORARY_AGE = 10.0
 
 
 def read_text(path: str | Path) -> str:
-    """A program file's text; undecodable bytes are a ProgramError at their line and column."""
+    """A program file's text; undecodable bytes are a ProgramError at their line and column.
+
+    Lines are counted as the lexer counts them (``\\n``, ``\\r\\n`` and ``\\r`` each break
+    one). A file larger than a program may be (``MAX_TEXT_CHARS``) is refused unread.
+    """
     path = Path(path)
     try:
-        data = path.read_bytes()
+        with path.open("rb") as f:
+            data = f.read(4 * MAX_TEXT_CHARS + 1)       # UTF-8: at most 4 bytes a character
     except FileNotFoundError:
         raise ProgramError("no such program file", str(path), 1, 1) from None
     except OSError as exc:
         raise ProgramError(f"cannot read the file: {exc.strerror}", str(path), 1, 1) from None
+    if len(data) > 4 * MAX_TEXT_CHARS:
+        raise ProgramError(f"the file is larger than a program may be ({MAX_TEXT_CHARS} "
+                           "characters): split it into programs that CALL each other",
+                           str(path), 1, 1)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        before = data[:exc.start].decode("utf-8", errors="replace")
-        line = before.count("\n") + 1
-        column = len(before) - (before.rfind("\n") + 1) + 1
+        # The bytes before the first bad one are valid UTF-8.
+        lines = split_lines_keepends(data[:exc.start].decode("utf-8"))
+        ended = bool(lines) and lines[-1].endswith(("\n", "\r"))
+        line = len(lines) + (1 if ended or not lines else 0)
+        column = 1 if ended or not lines else len(lines[-1]) + 1
+        shown = split_lines(data[exc.start:].decode("utf-8", errors="replace"))[:1]
         raise ProgramError(f"this file is not UTF-8 text (byte 0x{data[exc.start]:02X}): save "
-                           "it as UTF-8", str(path), line, column) from None
+                           "it as UTF-8", str(path), line, column,
+                           (lines[-1] if lines and not ended else "") + (shown[0] if shown else "")
+                           ) from None
 
 
 def check_text(text: str, file: str, robot=None,
                library=None) -> tuple[n.Program, list[ProgramError]]:
-    """Parse and check; return the program and every error (syntax and checker) in line order."""
+    """Parse and check; return the program and every error (syntax and checker) in line order,
+    at most MAX_ERRORS of them and then one MoreErrors ("and N more errors")."""
     program, errors = parse_program(text, file)
-    errors = errors + check_program(program, robot, library)
-    seen, unique = set(), []
-    for e in sorted(errors, key=lambda e: (e.line, e.column)):
-        if (e.line, e.column, e.message) not in seen:
-            seen.add((e.line, e.column, e.message))
-            unique.append(e)
-    return program, unique
+    return program, merge(errors, check_program(program, robot, library))
 
 
 def load(path: str | Path, robot=None, library=None) -> n.Program:
@@ -138,9 +154,7 @@ def taught_line(name: str, q: np.ndarray, robot, world2frame: np.ndarray | None 
 def set_point_line(text: str, name: str, entry: str, file: str = "<program>") -> str:
     """``text`` with the POINTS entry of ``name`` replaced by ``entry`` (or added after the last
     entry), every other byte unchanged. A comment at the end of a replaced line is kept."""
-    if not _NAME_RE.match(name) or name.upper() in KEYWORDS:
-        raise ProgramError(f"'{name}' cannot name a point: use letters, digits and _, starting "
-                           "with a letter, and no keyword", file, 1, 1)
+    check_name(name, "point", file)
     program, _ = parse_program(text, file)
     lines = split_lines_keepends(text)
     newline = "\r\n" if "\r\n" in text else "\n"
@@ -181,8 +195,11 @@ def teach_point(path: str | Path, name: str, q: np.ndarray, robot,
     """Store joints ``q`` (6,) [rad] as point ``name`` in a program file and save it atomically.
 
     Adds or replaces exactly one line of the POINTS table; returns the new entry's text.
+    A name that cannot name a point (:func:`~controller.language.names.check_name`) is refused
+    before the file is read.
     """
     path = Path(path)
+    check_name(name, "point", str(path))
     text = read_text(path)
     entry = taught_line(name, q, robot, world2frame, tool)
     write_atomic(path, set_point_line(text, name, entry, str(path)))
@@ -192,16 +209,49 @@ def teach_point(path: str | Path, name: str, q: np.ndarray, robot,
 # --- the programs folder ---------------------------------------------------------------------
 
 
+def remove_stale_temporaries(folder: str | Path, min_age: float = TEMPORARY_AGE) -> list[Path]:
+    """Delete what interrupted saves left in ``folder``; return the paths deleted.
+
+    Only regular files named as :func:`write_atomic` names its temporary files
+    (``.NAME.prg.XXXXXXXX.tmp``), owned by this user and not modified for ``min_age`` seconds
+    (a younger one may belong to a save still running) are ours; nothing else is touched.
+    """
+    folder = Path(folder)
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    now = time.time()
+    for entry in entries:
+        if not entry.name.startswith(".") or _TEMPORARY_RE.fullmatch(entry.name) is None:
+            continue
+        try:
+            st = entry.stat(follow_symlinks=False)
+            if not entry.is_file(follow_symlinks=False) or st.st_uid != os.getuid() \
+                    or now - st.st_mtime < min_age:
+                continue
+            os.unlink(entry.path)
+        except OSError:
+            continue
+        removed.append(Path(entry.path))
+    return removed
+
+
+
 class ProgramLibrary:
     """The folder of ``*.prg`` files: finds a program by name for CALL, loads and checks it.
 
     Names are case-insensitive (``CALL Pick`` finds ``pick.prg``). Results are cached until any
     file of the folder changes, so an edited program (or one it calls) is checked again.
+    Opening the folder removes the temporary files that interrupted saves left in it
+    (:func:`remove_stale_temporaries`).
     """
 
     def __init__(self, folder: str | Path, robot=None):
         self.folder = Path(folder)
         self.robot = robot
+        self.removed = remove_stale_temporaries(self.folder)
         self._cache: dict[Path, tuple[n.Program, list[ProgramError]]] = {}
         self._busy: set[Path] = set()
         self._folder_stamp: tuple = ()

@@ -76,6 +76,7 @@ from controller.language import nodes as n
 from controller.language.actions import (N_OUTPUTS, Action, IOState, Motion, SetOutput,
                                          WaitInput, WaitTime)
 from controller.language.checker import check_program
+from controller.language.errorlog import merge
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
 from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
@@ -105,7 +106,7 @@ class Interpreter:
 
     def __init__(self, program: n.Program, robot, library=None, *, start_line: int | None = None,
                  step_limit: int = STEP_LIMIT, max_call_depth: int = MAX_CALL_DEPTH):
-        errors = list(program.syntax_errors) + check_program(program, robot, library)
+        errors = merge(program.syntax_errors, check_program(program, robot, library))
         if errors:
             raise ProgramErrors(errors)
         self.program = program
@@ -412,11 +413,23 @@ class Interpreter:
             return -v if e.op == "-" else not v
         if isinstance(e, n.Function):
             return self._function(e, [float(self._value(a, frame, io)) for a in e.args])
+        # A chain (1 + 2 + 3 ...) is as deep as it is long, to the left: evaluate it in a loop
+        # from its innermost left operand up (everything else the parser keeps shallow).
+        chain = [e]
+        while isinstance(chain[-1].left, n.Binary):
+            chain.append(chain[-1].left)
+        value = self._value(chain[-1].left, frame, io)
+        for b in reversed(chain):
+            value = self._binary(b, value, frame, io)
+        return value
+
+    def _binary(self, e: n.Binary, a, frame: _Frame, io: IOState):
+        """The value of ``e`` whose left operand has the value ``a``."""
         if e.op == "AND":
-            return bool(self._value(e.left, frame, io)) and bool(self._value(e.right, frame, io))
+            return bool(a) and bool(self._value(e.right, frame, io))
         if e.op == "OR":
-            return bool(self._value(e.left, frame, io)) or bool(self._value(e.right, frame, io))
-        a, b = self._value(e.left, frame, io), self._value(e.right, frame, io)
+            return bool(a) or bool(self._value(e.right, frame, io))
+        b = self._value(e.right, frame, io)
         op = e.op
         if op in ("/", "MOD") and b == 0:
             raise self._error("division by zero", e)

@@ -21,7 +21,9 @@ Grammar (one instruction per line; keywords are case-insensitive; ``;`` starts a
 
 Errors never stop the parse: a bad line is reported and skipped, an unclosed block is closed
 where the enclosing one ends. :func:`parse_program` returns the program with the errors;
-:func:`parse` raises them together as :class:`ProgramErrors`.
+:func:`parse` raises them together as :class:`ProgramErrors`. The limits of
+:mod:`~controller.language.limits` (text size, line length, nesting, errors reported) keep the
+work linear in the text and the memory bounded.
 """
 
 from __future__ import annotations
@@ -30,8 +32,10 @@ import difflib
 
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
+from controller.language.errorlog import ErrorLog
 from controller.language.expressions import ExpressionParser
 from controller.language.lexer import NAME, UNIT, split_lines, tokenize_line
+from controller.language.limits import MAX_LINE_CHARS, MAX_TEXT_CHARS
 from controller.language.syntax import (CLOSERS, INSTRUCTIONS, KEYWORDS,
                                         MAX_BLOCK_DEPTH, MOTIONS, Cursor, LineError)
 from controller.language.table import TableParser
@@ -45,10 +49,19 @@ class _Parser(ExpressionParser, TableParser):
         self.file = file
         self.text = text
         self.lines = split_lines(text)
-        self.errors: list[ProgramError] = []
-        self.tokens = [tokenize_line(src, i + 1, file, self.errors)
-                       for i, src in enumerate(self.lines)]
+        self.errors = ErrorLog()
+        self.tokens = [self.tokenize(src, i + 1) for i, src in enumerate(self.lines)]
         self.i = 0          # index of the current line
+
+    def tokenize(self, source: str, line: int) -> list:
+        """The tokens of one line; a line over MAX_LINE_CHARS is one error and no tokens."""
+        if len(source) > MAX_LINE_CHARS:
+            self.errors.append(ProgramError(
+                f"line {line} has {len(source)} characters, more than the {MAX_LINE_CHARS} a "
+                "line may have: split it (a VAR can hold part of an expression)", self.file,
+                line, MAX_LINE_CHARS + 1, source))
+            return []
+        return tokenize_line(source, line, self.file, self.errors)
 
     # --- structure -------------------------------------------------------------------
 
@@ -401,10 +414,17 @@ _SIMPLE = {
 
 
 def parse_program(text: str, file: str) -> tuple[n.Program, list[ProgramError]]:
-    """Parse ``text``; return the program (as much as could be parsed) and every syntax error."""
-    parser = _Parser(text, file)
-    program = parser.parse()
-    errors = sorted(parser.errors, key=lambda e: (e.line, e.column))
+    """Parse ``text``; return the program (as much as could be parsed) and the syntax errors in
+    line order (at most MAX_ERRORS, then one MoreErrors for the rest)."""
+    if len(text) > MAX_TEXT_CHARS:
+        program = n.Program(1, 1, "", "", file, [], {}, text, [])
+        errors = [ProgramError(f"the program has {len(text)} characters, more than the "
+                               f"{MAX_TEXT_CHARS} a program may have: split it into programs "
+                               "that CALL each other", file, 1, 1)]
+    else:
+        parser = _Parser(text, file)
+        program = parser.parse()
+        errors = parser.errors.report()
     program.syntax_errors = list(errors)
     return program, errors
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from controller.errors import ProgramError
 from controller.language.lexer import NAME, OP, Token
+from controller.language.limits import MAX_BLOCK_DEPTH, MAX_EXPR_DEPTH  # noqa: F401 (re-exported)
 
 MOTIONS = ("MOVJ", "MOVL", "MOVC", "MOVS")
 INSTRUCTIONS = MOTIONS + ("SET", "WAIT", "SPEED", "TOOL", "FRAME", "CALL", "VAR", "IF", "ELSE",
@@ -14,11 +15,9 @@ KEYWORDS = frozenset(INSTRUCTIONS + tuple(FUNCTIONS) + (
     "PROGRAM", "POINTS", "THEN", "TO", "STEP", "AND", "OR", "NOT", "MOD", "ON", "OFF", "TRUE",
     "FALSE", "DI", "DO", "TIMEOUT", "TIMEDOUT", "OFFS", "CART", "JOINT", "CONF", "FINE"))
 CLOSERS = {"ENDIF": "IF", "ENDWHILE": "WHILE", "ENDFOR": "FOR", "ENDLOOP": "LOOP"}
-MAX_BLOCK_DEPTH = 32
 COMPARE = 3
 PRECEDENCE = {"OR": 1, "AND": 2, "=": COMPARE, "<>": COMPARE, "<": COMPARE, ">": COMPARE,
               "<=": COMPARE, ">=": COMPARE, "+": 4, "-": 4, "*": 5, "/": 5, "MOD": 5}
-MAX_EXPR_DEPTH = 64
 POINT_VALUES = {"CART": "x, y, z, rx, ry, rz in mm and degrees",
                 "JOINT": "J1..J6 in degrees",
                 "TOOL": "x, y, z, rx, ry, rz of the TCP on the flange, mm and degrees",

@@ -47,7 +47,9 @@ class ValueChecker:
         return value * UNITS[q.unit][1] / UNITS[unit][1]
 
     def expect(self, e: n.Expr, kind: str, what: str) -> None:
-        got = self.expr(e)
+        self._want(e, self.expr(e), kind, what)
+
+    def _want(self, e: n.Expr, got: str | None, kind: str, what: str) -> None:
         if got is not None and got != kind:
             self.at(e, f"expected {what}, found a {got}")
 
@@ -92,20 +94,31 @@ class ValueChecker:
                 self.expect(a, NUM, f"a number in {e.name}(...)")
             return NUM
         if isinstance(e, n.Binary):
-            if e.op in ("AND", "OR"):
-                self.expect(e.left, BOOL, f"a condition before {e.op}")
-                self.expect(e.right, BOOL, f"a condition after {e.op}")
-                return BOOL
-            left, right = self.expr(e.left), self.expr(e.right)
-            if e.op in ("=", "<>"):
-                if left is not None and right is not None and left != right:
-                    self.at(e, f"'{e.op}' compares a {left} with a {right}")
-                return BOOL
-            for side, kind in ((e.left, left), (e.right, right)):
-                if kind == BOOL:
-                    self.at(side, f"'{e.op}' needs numbers, found a condition")
-            return BOOL if e.op in ("<", ">", "<=", ">=") else NUM
+            # A chain (1 + 2 + 3 ...) grows to the left as deep as it is long: walk down its
+            # left operands in a loop and back up, so that no chain exhausts the stack (the
+            # parser limits the nesting of everything else).
+            chain = _left_chain(e, BINARY_OPS)
+            kind = self.expr(chain[-1].left)
+            for b in reversed(chain):
+                kind = self._binary(b, kind)
+            return kind
         return None
+
+    def _binary(self, e: n.Binary, left: str | None) -> str | None:
+        """The type of ``e`` whose left operand has type ``left`` (already checked)."""
+        if e.op in ("AND", "OR"):
+            self._want(e.left, left, BOOL, f"a condition before {e.op}")
+            self.expect(e.right, BOOL, f"a condition after {e.op}")
+            return BOOL
+        right = self.expr(e.right)
+        if e.op in ("=", "<>"):
+            if left is not None and right is not None and left != right:
+                self.at(e, f"'{e.op}' compares a {left} with a {right}")
+            return BOOL
+        for side, kind in ((e.left, left), (e.right, right)):
+            if kind == BOOL:
+                self.at(side, f"'{e.op}' needs numbers, found a condition")
+        return BOOL if e.op in ("<", ">", "<=", ">=") else NUM
 
     def const(self, e: n.Expr) -> float | None:
         """The value of a constant numeric expression, or None."""
@@ -114,25 +127,50 @@ class ValueChecker:
         if isinstance(e, n.Unary) and e.op == "-":
             v = self.const(e.operand)
             return -v if v is not None else None
-        if isinstance(e, n.Binary) and e.op in ("+", "-", "*", "/"):
-            a, b = self.const(e.left), self.const(e.right)
-            if a is None or b is None:
-                return None
-            if e.op == "/":
-                return a / b if b != 0 else None
-            v = a + b if e.op == "+" else a - b if e.op == "-" else a * b
-            return v if np.isfinite(v) else None
+        if isinstance(e, n.Binary) and e.op in ARITHMETIC:
+            chain = _left_chain(e, ARITHMETIC)
+            a = self.const(chain[-1].left)
+            for b in reversed(chain):
+                c = self.const(b.right) if a is not None else None
+                if c is None:
+                    return None
+                if b.op == "/":
+                    if c == 0:
+                        return None
+                    a = a / c
+                else:
+                    a = a + c if b.op == "+" else a - c if b.op == "-" else a * c
+                if not np.isfinite(a):
+                    return None
+            return a
         return None
+
+
+BINARY_OPS = frozenset(("+", "-", "*", "/", "MOD", "=", "<>", "<", ">", "<=", ">=", "AND", "OR"))
+ARITHMETIC = frozenset(("+", "-", "*", "/"))
+
+
+def _left_chain(e: n.Binary, ops: frozenset[str]) -> list[n.Binary]:
+    """``e`` and its left operands as long as they are Binary with an operator of ``ops``."""
+    chain = [e]
+    while isinstance(chain[-1].left, n.Binary) and chain[-1].left.op in ops:
+        chain.append(chain[-1].left)
+    return chain
 
 
 def _units_inside(e: n.Expr) -> list[str]:
     """Units written on numbers inside an expression (they belong after the whole value)."""
-    if isinstance(e, n.Number):
-        return [e.unit] if e.unit is not None else []
-    if isinstance(e, n.Unary):
-        return _units_inside(e.operand)
-    if isinstance(e, n.Binary):
-        return _units_inside(e.left) + _units_inside(e.right)
-    if isinstance(e, n.Function):
-        return [u for a in e.args for u in _units_inside(a)]
-    return []
+    units: list[str] = []
+    todo = [e]
+    while todo:
+        e = todo.pop()
+        if isinstance(e, n.Number):
+            if e.unit is not None:
+                units.append(e.unit)
+        elif isinstance(e, n.Unary):
+            todo.append(e.operand)
+        elif isinstance(e, n.Binary):
+            todo += (e.right, e.left)
+        elif isinstance(e, n.Function):
+            todo += reversed(e.args)
+    return units

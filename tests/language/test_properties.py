@@ -6,7 +6,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from controller.errors import ProgramError
+from controller.errors import MoreErrors, ProgramError
 from controller.language import Interpreter, IOState, ProgramLibrary, check_text
 from controller.language.interpreter import dry_run
 from controller.language.lexer import split_lines
@@ -88,7 +88,8 @@ def assert_errors_point_into(text: str, errors: list[ProgramError], file: str = 
             continue
         assert 1 <= e.line <= len(lines), e
         assert 1 <= e.column <= len(lines[e.line - 1]) + 1, e
-        assert e.source_line == lines[e.line - 1]
+        # "and N more errors" has no line of its own; every other error shows its line
+        assert e.source_line == ("" if isinstance(e, MoreErrors) else lines[e.line - 1])
         assert str(e).startswith(f"{file}:{e.line}:{e.column}: ")
 
 

@@ -1,0 +1,26 @@
+"""The size limits of robot programs, in one place (LANGUAGE.md, "Limits", lists them).
+
+Every limit keeps the work of reading, checking and reporting a program linear in the size of
+its text and its memory bounded, whatever the text holds; a text beyond a limit gets a clear
+:class:`~controller.errors.ProgramError` at the place where the limit is passed, never a crash
+or a hang.
+"""
+
+from __future__ import annotations
+
+#: Characters of a program's text (about 1 MB of ASCII); a longer text is refused as a whole.
+MAX_TEXT_CHARS = 1_000_000
+#: Characters of one line (line break excluded); a longer line is reported and not parsed.
+MAX_LINE_CHARS = 20_000
+#: Errors reported per program: the first ones in line order, then "and N more errors".
+MAX_ERRORS = 100
+#: Nesting of one expression: parentheses, signs, NOT, function calls, DI[...] and each
+#: change of operator precedence (``a + b * c`` nests 1 deep). Chains of one operator
+#: (``1 + 2 + 3 + ...``) do not nest: only the line length limits them.
+MAX_EXPR_DEPTH = 64
+#: Nesting of IF / WHILE / FOR / LOOP blocks.
+MAX_BLOCK_DEPTH = 32
+#: Characters of a program or point name (and of a variable, tool or frame name).
+MAX_NAME_CHARS = 64
+#: Characters of the source line an error prints around its caret (the window of a long line).
+ERROR_WINDOW = 100
