@@ -6,8 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from controller.errors import ProgramError
+from controller.errors import ControllerError, ProgramError
 from controller.language.actions import Motion
+from controller.language.errorlog import count
 from controller.language.files import SUFFIX, ProgramLibrary, check_text, read_text
 from controller.language.interpreter import Interpreter, dry_run
 from controller.robot import load_robot
@@ -63,7 +64,8 @@ def _run_check(args: argparse.Namespace) -> int:
             print(err.render(), file=sys.stderr)
         if errors:
             failed += 1
-            print(f"{path}: {len(errors)} error{'s' if len(errors) > 1 else ''}", file=sys.stderr)
+            total = count(errors)
+            print(f"{path}: {total} error{'s' if total > 1 else ''}", file=sys.stderr)
         else:
             print(f"{path}: ok")
     return 1 if failed else 0
@@ -81,6 +83,23 @@ def _parse_inputs(specs: list[str]) -> tuple[bool, ...]:
 
 
 def _run_plan(args: argparse.Namespace) -> int:
+    """Plan a program; every failure is one message (no traceback), a ControllerError's with
+    its position (the CLI prints it), anything else as the bug it is."""
+    try:
+        return _plan(args)
+    except (ControllerError, BrokenPipeError):
+        raise
+    except OSError as exc:        # the --out file cannot be written, a folder cannot be read
+        print(f"controller plan: error: {exc}", file=sys.stderr)
+        return 1
+    except Exception as exc:      # a bug: still one message a person can report
+        print(f"controller plan: internal error while planning {args.program}: "
+              f"{type(exc).__name__}: {exc} (this is a bug: please report it with the program)",
+              file=sys.stderr)
+        return 3
+
+
+def _plan(args: argparse.Namespace) -> int:
     from controller.planner import Planner
 
     robot = load_robot(args.robot)

@@ -199,7 +199,8 @@ def concatenate(parts: Sequence[Trajectory]) -> Trajectory:
     """Join chunks planned one after the other into one trajectory (times made continuous).
 
     Each part's first sample repeats the previous part's last (the same rest position); that
-    duplicate is dropped.
+    duplicate is dropped. A part that is only that sample (a move to where the robot already
+    is) adds no sample; its sources and labels are kept.
     """
     parts = [p for p in parts if len(p)]
     if not parts:
@@ -211,11 +212,14 @@ def concatenate(parts: Sequence[Trajectory]) -> Trajectory:
     stops = []
     t0 = parts[0].t[0]
     offset = 0
-    for i, p in enumerate(parts):
-        skip = 1 if i and np.allclose(p.q[0], pieces[-1]["q"][-1], atol=1e-12, rtol=0) else 0
+    last_q = None                   # the last sample kept so far
+    for p in parts:
+        skip = 1 if last_q is not None and np.allclose(p.q[0], last_q, atol=1e-12, rtol=0) \
+            else 0
         n = len(p) - skip
         sl = slice(skip, None)
         t = t0 + (np.arange(n) + offset) * period
+        last_q = p.q[-1]
         pieces.append({"t": t, "q": p.q[sl], "qd": p.qd[sl], "qdd": p.qdd[sl], "jerk": p.jerk[sl],
                        "tcp": p.tcp[sl], "move": p.move[sl] + len(sources)})
         stops.extend(int(s) - skip + offset for s in p.stops if int(s) - skip >= 0)
