@@ -392,6 +392,9 @@ class Checker(ValueChecker):
         self.block(s.body)
 
     def stmt_Call(self, s: n.Call) -> None:
+        if (problem := name_problem(s.text, "program")) is not None:
+            self.at(s, f"CALL {s.text[:40]}: {problem}")
+            return
         if self.library is None:
             return
         if not self.library.exists(s.name):

@@ -22,7 +22,7 @@ from controller.language.checker import check_program
 from controller.language.errorlog import merge
 from controller.language.lexer import split_lines, split_lines_keepends
 from controller.language.limits import MAX_TEXT_CHARS
-from controller.language.names import check_name
+from controller.language.names import check_name, name_problem
 from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
 
@@ -260,6 +260,10 @@ class ProgramLibrary:
         return sorted(p.stem for p in self.folder.glob(f"*{SUFFIX}"))
 
     def path(self, name: str) -> Path | None:
+        """The file of program ``name``, or None; a name that cannot name a program
+        (:mod:`~controller.language.names`) is never looked up."""
+        if name_problem(name, "program") is not None:
+            return None
         exact = self.folder / f"{name}{SUFFIX}"
         if exact.exists():
             return exact

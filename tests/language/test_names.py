@@ -67,3 +67,15 @@ def test_names_in_a_program_text_longer_than_the_limit_are_errors():
     assert "cannot name a program" in errors[0].message
     assert "cannot name a variable" in errors[1].message
     assert "cannot name a point" in errors[2].message
+
+
+def test_a_call_of_a_name_no_file_can_have_is_an_error_not_an_oserror(tmp_path, robot):
+    from controller.language import ProgramLibrary
+
+    library = ProgramLibrary(tmp_path, robot)
+    long = "x" * 300                # longer than a file name may be (OSError 36 before)
+    _, errors = check_text(f"PROGRAM t\n  CALL {long}\nEND\n", "t.prg", robot, library)
+    assert [(e.line, e.column) for e in errors] == [(2, 8)]
+    assert errors[0].message.startswith(f"CALL {'x' * 40}: 'xxxx")
+    assert errors[0].message.endswith(f"it has 300 characters, a name at most {MAX_NAME_CHARS}")
+    assert library.path(long) is None and library.path("pick\n") is None
