@@ -109,7 +109,7 @@ class ProgramError(ControllerError):
         return f"{self.file}:{self.line}:{self.column}"
 
     def render(self) -> str:
-        head = f"{self.location}: {self.message}"
+        head = f"{self.location}: {_shorten(self.message)}"
         if not self.source_line:
             return head
         shown, caret = excerpt(self.source_line, self.column)
@@ -137,6 +137,16 @@ def excerpt(line: str, column: int) -> tuple[str, int]:
     head = "..." if start > 0 else ""
     tail = "..." if end < len(line) else ""
     return head + line[start:end].expandtabs(1) + tail, column - start + len(head)
+
+
+def _shorten(message: str) -> str:
+    """A message as printed: one that quotes a very long token (a 20,000-digit number) keeps
+    its beginning and its end (the advice), with "..." between."""
+    from controller.language.limits import ERROR_WINDOW
+
+    if len(message) <= 4 * ERROR_WINDOW:
+        return message
+    return message[:2 * ERROR_WINDOW] + " ... " + message[-ERROR_WINDOW:]
 
 
 class ProgramErrors(ProgramError):

@@ -14,9 +14,9 @@ MAX_TEXT_CHARS = 1_000_000
 MAX_LINE_CHARS = 20_000
 #: Errors reported per program: the first ones in line order, then "and N more errors".
 MAX_ERRORS = 100
-#: Nesting of one expression: parentheses, signs, NOT, function calls, DI[...] and each
-#: change of operator precedence (``a + b * c`` nests 1 deep). Chains of one operator
-#: (``1 + 2 + 3 + ...``) do not nest: only the line length limits them.
+#: Nesting of one expression: parentheses, signs, NOT, function calls, DI[...] and each right
+#: operand (``a + b * c`` is 2 deep, ``a * b + c`` 1). A chain (``1 + 2 + 3 + ...``) nests one
+#: level however long (it is built and evaluated in a loop): only the line length limits it.
 MAX_EXPR_DEPTH = 64
 #: Nesting of IF / WHILE / FOR / LOOP blocks.
 MAX_BLOCK_DEPTH = 32

@@ -188,7 +188,7 @@ def positions_ok(text: str | None, errors: list[ProgramError]) -> bool:
             line = lines[e.line - 1] if lines else ""
             if e.column > len(line) + 1:
                 return False
-        if len(str(e)) > len(e.location) + len(e.message) + 2 * ERROR_WINDOW + 30:
+        if len(str(e)) > len(e.location) + 9 * ERROR_WINDOW:     # message, line, caret
             return False
     return True
 

@@ -58,6 +58,15 @@ def test_an_error_in_a_long_line_shows_a_window_with_the_caret_under_the_mistake
     assert errors[0].source_line == line            # the API still gets the whole line
 
 
+def test_a_message_quoting_a_huge_token_prints_its_start_and_its_end():
+    text = "PROGRAM t\n  WAIT " + "9" * 5000 + "s\nEND\n"
+    _, errors = check_text(text, "t.prg")
+    assert len(errors) == 1 and len(errors[0].message) > 5000
+    head = str(errors[0]).split("\n")[0]
+    assert head.startswith("t.prg:2:8: number 999") and head.endswith("999 is too large")
+    assert " ... " in head and len(head) < 6 * ERROR_WINDOW
+
+
 def test_a_short_line_is_shown_whole_as_before():
     _, errors = check_text("PROGRAM t\n  MOVEL P1\nEND\n", "t.prg")
     assert str(errors[0]).split("\n")[1:] == ["      MOVEL P1", "      ^"]
