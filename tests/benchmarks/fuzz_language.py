@@ -241,6 +241,9 @@ def main() -> None:
             samples.setdefault(key, data[:SHOWN].decode("utf-8", errors="replace"))
 
         for k in range(args.n):
+            if k and k % 10_000 == 0:
+                print(f"... {k} mutants, {sum(crashes.values())} crashes, "
+                      f"{time.perf_counter() - started:.0f} s", file=sys.stderr, flush=True)
             name = rng.choice(sorted(shipped))
             data = mutator.mutate(shipped[name])
             mutant = mutants / name                 # so that PROGRAM matches the file's name
@@ -290,8 +293,6 @@ def main() -> None:
                     planning_errors += 1
             except Exception as exc:                    # noqa: BLE001
                 crash("plan", exc, data)
-            if (k + 1) % 10_000 == 0:
-                print(f"... {k + 1} mutants, {sum(crashes.values())} crashes", file=sys.stderr)
 
     print(json.dumps({
         "n": args.n, "seed": args.seed,
