@@ -257,7 +257,10 @@ class ProgramLibrary:
         self._folder_stamp: tuple = ()
 
     def names(self) -> list[str]:
-        return sorted(p.stem for p in self.folder.glob(f"*{SUFFIX}"))
+        """The programs of the folder: the ``*.prg`` files whose stem can name a program (a
+        file ``evil\\n.prg`` cannot be CALLed or loaded, so it is not listed)."""
+        return sorted(p.stem for p in self.folder.glob(f"*{SUFFIX}")
+                      if name_problem(p.stem, "program") is None)
 
     def path(self, name: str) -> Path | None:
         """The file of program ``name``, or None; a name that cannot name a program

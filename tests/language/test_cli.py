@@ -72,3 +72,19 @@ def test_plan_takes_input_states_for_if_and_while(tmp_path, capsys):
     assert "1 motion planned" in capsys.readouterr().out
     assert main(["plan", str(prog), "--out", str(out)]) == 0
     assert "2 motions planned" in capsys.readouterr().out
+
+
+def test_plan_of_a_program_with_a_duplicated_move_plans_it(tmp_path, capsys):
+    """Issue 12, item 9: a duplicated ``MOVJ ABOVE VJ=40% Z=20mm`` (a move to where the robot
+    already is) checks clean, so it plans; it used to end in an IndexError traceback."""
+    for p in PROGRAMS.glob("*.prg"):
+        (tmp_path / p.name).write_bytes(p.read_bytes())
+    path = tmp_path / "palletise.prg"
+    text = path.read_text()
+    line = "  MOVJ ABOVE VJ=40% Z=20mm\n"
+    assert line in text
+    path.write_text(text.replace(line, line * 2))
+    assert main(["plan", str(path), "--out", str(tmp_path / "p.txt")]) == 0
+    captured = capsys.readouterr()
+    assert "39 motions planned" in captured.out and captured.err == ""
+    assert (tmp_path / "p.txt").stat().st_size > 0

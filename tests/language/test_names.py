@@ -79,3 +79,13 @@ def test_a_call_of_a_name_no_file_can_have_is_an_error_not_an_oserror(tmp_path, 
     assert errors[0].message.startswith(f"CALL {'x' * 40}: 'xxxx")
     assert errors[0].message.endswith(f"it has 300 characters, a name at most {MAX_NAME_CHARS}")
     assert library.path(long) is None and library.path("pick\n") is None
+
+
+def test_the_library_lists_and_finds_only_programs_with_good_names(tmp_path):
+    from controller.language import ProgramLibrary
+
+    for name in ("pick", "evil\n", "two words", "x" * 100):
+        (tmp_path / f"{name}.prg").write_text(f"PROGRAM {name}\nEND\n")
+    library = ProgramLibrary(tmp_path)
+    assert library.names() == ["pick"]
+    assert library.path("evil\n") is None and library.path("pick") == tmp_path / "pick.prg"

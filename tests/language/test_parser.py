@@ -13,18 +13,19 @@ PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 
 
 def walk(node):
-    """Every node of a tree (dataclass fields, lists, dicts)."""
-    if isinstance(node, n.Node):
-        yield node
-        for f in dataclasses.fields(node):
-            if f.name not in ("source", "lines", "syntax_errors"):
-                yield from walk(getattr(node, f.name))
-    elif isinstance(node, (list, tuple)):
-        for item in node:
-            yield from walk(item)
-    elif isinstance(node, dict):
-        for item in node.values():
-            yield from walk(item)
+    """Every node of a tree (dataclass fields, lists, dicts), parents first; a loop, not a
+    recursion, so that a chain of thousands of operators is walked too."""
+    todo = [node]
+    while todo:
+        node = todo.pop()
+        if isinstance(node, n.Node):
+            yield node
+            todo.extend(getattr(node, f.name) for f in reversed(dataclasses.fields(node))
+                        if f.name not in ("source", "lines", "syntax_errors"))
+        elif isinstance(node, (list, tuple)):
+            todo.extend(reversed(node))
+        elif isinstance(node, dict):
+            todo.extend(reversed(list(node.values())))
 
 
 NAMED = {n.PointRef: "text", n.Name: "text", n.Move: "kind", n.Call: "text",

@@ -230,3 +230,27 @@ def test_generated_programs_run_or_stop_with_a_program_error(text, inputs):
             assert 1 <= interp.line <= len(lines) and len(interp.stack) == 1
     except ProgramError as exc:
         assert 1 <= exc.line <= len(lines) and exc.source_line == lines[exc.line - 1]
+
+
+@st.composite
+def stretched(draw):
+    """A shipped program with a long chain, a deep nesting or a long run of one character put
+    after one of its '=' (issue 12: chains of ~1,100 terms, deep nesting, 10,000 é)."""
+    name = draw(st.sampled_from(sorted(SHIPPED)))
+    text = SHIPPED[name]
+    count = draw(st.sampled_from([2, 63, 64, 65, 1_100, 3_000]))
+    kind = draw(st.sampled_from(["chain", "and", "parens", "not", "minus", "abs", "run"]))
+    inner = {"chain": " + ".join(["1"] * count), "and": " AND ".join(["ON"] * count),
+             "parens": "(" * count + "1" + ")" * count, "not": "NOT " * count + "ON",
+             "minus": "-" * count + "1", "abs": "ABS(" * count + "1" + ")" * count,
+             "run": draw(st.sampled_from(["\u00e9", "x", "#", "%", "9"])) * count}[kind]
+    places = [i + 1 for i, ch in enumerate(text) if ch == "="]
+    i = draw(st.sampled_from(places))
+    return name, text[:i] + " " + inner + " " + text[i:]
+
+
+@FAST
+@given(stretched())
+def test_long_chains_and_deep_nesting_give_only_program_errors(named):
+    name, text = named
+    check_and_run(text, f"{name}.prg")
