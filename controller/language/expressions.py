@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from controller.language import nodes as n
 from controller.language.lexer import NAME, NUMBER, OP
-from controller.language.syntax import (COMPARE, FUNCTIONS, KEYWORDS, MAX_EXPR_DEPTH, PRECEDENCE,
-                                        Cursor)
+from controller.language.limits import MAX_EXPR_DEPTH
+from controller.language.syntax import COMPARE, FUNCTIONS, KEYWORDS, PRECEDENCE, Cursor
 
 
 class ExpressionParser:

@@ -238,7 +238,6 @@ def remove_stale_temporaries(folder: str | Path, min_age: float = TEMPORARY_AGE)
     return removed
 
 
-
 class ProgramLibrary:
     """The folder of ``*.prg`` files: finds a program by name for CALL, loads and checks it.
 

@@ -35,9 +35,8 @@ from controller.language import nodes as n
 from controller.language.errorlog import ErrorLog
 from controller.language.expressions import ExpressionParser
 from controller.language.lexer import NAME, UNIT, split_lines, tokenize_line
-from controller.language.limits import MAX_LINE_CHARS, MAX_TEXT_CHARS
-from controller.language.syntax import (CLOSERS, INSTRUCTIONS, KEYWORDS,
-                                        MAX_BLOCK_DEPTH, MOTIONS, Cursor, LineError)
+from controller.language.limits import MAX_BLOCK_DEPTH, MAX_LINE_CHARS, MAX_TEXT_CHARS
+from controller.language.syntax import CLOSERS, INSTRUCTIONS, KEYWORDS, MOTIONS, Cursor, LineError
 from controller.language.table import TableParser
 
 

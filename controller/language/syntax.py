@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from controller.errors import ProgramError
 from controller.language.lexer import NAME, OP, Token
-from controller.language.limits import MAX_BLOCK_DEPTH, MAX_EXPR_DEPTH  # noqa: F401 (re-exported)
 
 MOTIONS = ("MOVJ", "MOVL", "MOVC", "MOVS")
 INSTRUCTIONS = MOTIONS + ("SET", "WAIT", "SPEED", "TOOL", "FRAME", "CALL", "VAR", "IF", "ELSE",
