@@ -15,6 +15,7 @@ are checked by the interpreter when it computes them.
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 from typing import Protocol
 
@@ -43,6 +44,7 @@ class Library(Protocol):
     def exists(self, name: str) -> bool: ...
     def errors_of(self, name: str) -> list[ProgramError]: ...
     def describe(self, name: str) -> str: ...
+    def cell_table(self) -> tuple: ...      # (CellTable, [ProgramError]): named tools, frames
 
 
 class Checker(ValueChecker):
@@ -62,6 +64,7 @@ class Checker(ValueChecker):
         self._pending_fk: dict[str, list] = {}
         self._pending_ik: dict[str, list] = {}
         self._transforms: dict[str, np.ndarray | None] = {}
+        self._cell: tuple | None = None
         self._lower = np.degrees(robot.limits.lower) if robot is not None else None
         self._upper = np.degrees(robot.limits.upper) if robot is not None else None
 
@@ -285,7 +288,17 @@ class Checker(ValueChecker):
             pdef = self.p.points.get(name)
             ok = name not in ("TOOL0", "WORLD") and pdef is not None and pdef.cart is not None
             self._transforms[name] = cart_to_matrix(pdef.cart) if ok else None
+            table = self.cell()[0]
+            if pdef is None and table is not None and name not in ("TOOL0", "WORLD"):
+                entry = table.get("TOOL", name) or table.get("FRAME", name)
+                self._transforms[name] = entry.transform if entry is not None else None
         return self._transforms[name]
+
+    def cell(self) -> tuple:
+        """The cell's named tools and frames from the library, and the problems of its file."""
+        if self._cell is None:
+            self._cell = self.library.cell_table() if self.library is not None else (None, [])
+        return self._cell
 
     def stmt_SetOutput(self, s: n.SetOutput) -> None:
         self.io_index(s.index, "DO")
@@ -316,8 +329,10 @@ class Checker(ValueChecker):
             return True
         pdef = self.p.points.get(s.name)
         if pdef is None:
-            self.at(s, f"undefined {kind.lower()} '{s.text}': define it in the POINTS table, as "
-                       f"in {s.text} = {kind}(x, y, z, rx, ry, rz), or use {default}")
+            table, problems = self.cell()
+            if table is not None and table.get(kind, s.name) is not None:
+                return True
+            self.at(s, unknown_name(s.text, kind, default, table, problems))
             return False
         if pdef.kind != kind and pdef.kind != "BROKEN":
             self.at(s, f"{s.text} is not a {kind.lower()}: define it as {s.text} = {kind}(...)")
@@ -394,6 +409,29 @@ class Checker(ValueChecker):
             self.at(s, f"CALL {s.text}: {Path(errs[0].file).name} has {len(errs)} error"
                        f"{'s' if len(errs) > 1 else ''} (first: {errs[0].location}: "
                        f"{errs[0].message})")
+
+
+def unknown_name(text: str, kind: str, default: str, table, problems: list) -> str:
+    """The message for a TOOL or FRAME name defined nowhere: which names exist, how to add one."""
+    what = kind.lower()
+    add = f"define it in the POINTS table, as in {text} = {kind}(x, y, z, rx, ry, rz)"
+    if table is None:
+        return f"undefined {what} '{text}': {add}, or use {default}"
+    names = table.names(kind)
+    known, none = "", ""
+    if problems:
+        first = problems[0]
+        known = (f"{Path(table.file).name} has {len(problems)} error"
+                 f"{'s' if len(problems) > 1 else ''} (first: {first.location}: "
+                 f"{first.message}); ")
+    elif names:
+        guess = difflib.get_close_matches(text.upper(), [m.upper() for m in names], n=1)
+        hint = next((f"did you mean {m}? " for m in names if guess and m.upper() == guess[0]), "")
+        known = f"{hint}the cell's {what}s are {', '.join(names)}; "
+    else:
+        none = " (none yet)"
+    return (f"undefined {what} '{text}': {known}{add}, add it to the cell's {what}s in "
+            f"{table.file}{none}, or use {default}")
 
 
 def check_program(program: n.Program, robot=None, library: Library | None = None

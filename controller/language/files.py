@@ -205,6 +205,7 @@ class ProgramLibrary:
         self._cache: dict[Path, tuple[n.Program, list[ProgramError]]] = {}
         self._busy: set[Path] = set()
         self._folder_stamp: tuple = ()
+        self._table: tuple | None = None      # (stamp, CellTable, errors) of tools.yaml
 
     def names(self) -> list[str]:
         return sorted(p.stem for p in self.folder.glob(f"*{SUFFIX}"))
@@ -224,9 +225,38 @@ class ProgramLibrary:
     def describe(self, name: str) -> str:
         return f"{name.lower()}{SUFFIX} in {self.folder}"
 
+    def cell_table(self):
+        """The cell's named tools and frames (``tools.yaml`` in the folder) and the problems of
+        that file: ``(CellTable, [ProgramError, ...])``; re-read when the file changes."""
+        # controller.teach.table reads the language's keywords: imported here, not at the top
+        from controller.teach.table import CellTable, parse_table, read_table_text, table_path
+
+        path = table_path(self.folder)
+        stamp = self._file_stamp(path)
+        if self._table is None or self._table[0] != stamp:
+            try:
+                text = read_table_text(path)
+                table, errors = (CellTable(str(path)), []) if text is None else \
+                    parse_table(text, str(path))
+            except ProgramError as exc:
+                table, errors = CellTable(str(path)), [exc]
+            self._table = (stamp, table, errors)
+        return self._table[1], self._table[2]
+
+    @staticmethod
+    def _file_stamp(path: Path) -> tuple:
+        try:
+            st = path.stat()
+        except OSError:
+            return ()
+        return (path.name, st.st_size, st.st_mtime_ns)
+
     def _stamp(self) -> tuple:
-        """Names, sizes and modification times of every program in the folder."""
-        out = []
+        """Names, sizes and modification times of every program in the folder and of its table
+        of tools and frames (the checks depend on both)."""
+        from controller.teach.table import table_path
+
+        out = [self._file_stamp(table_path(self.folder))]
         for p in sorted(self.folder.glob(f"*{SUFFIX}")):
             try:
                 st = p.stat()

@@ -235,11 +235,9 @@ class Interpreter:
                 raise self._error(f"SPEED is above 0% and at most 100%, got {percent * 100:g}%", s)
             self.speed_scale = percent
         elif isinstance(s, n.SelectTool):
-            self.tool = None if s.name == "TOOL0" else \
-                cart_to_matrix(frame.program.points[s.name].cart)
+            self.tool = None if s.name == "TOOL0" else self._named(s, "TOOL", frame)
         elif isinstance(s, n.SelectFrame):
-            self.world2frame = None if s.name == "WORLD" else \
-                cart_to_matrix(frame.program.points[s.name].cart)
+            self.world2frame = None if s.name == "WORLD" else self._named(s, "FRAME", frame)
         elif isinstance(s, (n.VarDecl, n.Assign)):
             if isinstance(s, n.Assign) and s.name not in frame.vars:
                 raise self._error(f"variable {s.text} is used before its VAR line ran", s)
@@ -254,6 +252,18 @@ class Interpreter:
                 self._loops.pop()
         elif isinstance(s, n.Call):
             yield from self._call(s, frame)
+
+    def _named(self, s: n.SelectTool | n.SelectFrame, kind: str, frame: _Frame) -> np.ndarray:
+        """The (4, 4) of a TOOL or FRAME: the program's POINTS entry, else the cell's table."""
+        pdef = frame.program.points.get(s.name)
+        if pdef is not None:
+            return cart_to_matrix(pdef.cart)
+        table = self.library.cell_table()[0] if self.library is not None else None
+        matrix = table.transform(kind, s.name) if table is not None else None
+        if matrix is None:      # the table changed since the check
+            raise self._error(f"{kind} {s.text}: the cell's table has no {kind.lower()} "
+                              f"{s.text} any more: add it again, or check the program", s)
+        return matrix
 
     def _loop(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
         if isinstance(s, n.For):

@@ -372,7 +372,8 @@ class _Parser(ExpressionParser, TableParser):
         what = "tool" if tok.upper == "TOOL" else "frame"
         name = cur.next() if cur.peek() is not None and cur.peek().kind == NAME else None
         if name is None:
-            raise cur.fail(f"{tok.upper} needs the name of a {what} from the POINTS table"
+            raise cur.fail(f"{tok.upper} needs the name of a {what} from the POINTS table or "
+                           f"the cell's tools.yaml"
                            + (" (or TOOL0)" if what == "tool" else " (or WORLD)"))
         cls = n.SelectTool if what == "tool" else n.SelectFrame
         return cls(name.line, name.column, name.upper, name.text)

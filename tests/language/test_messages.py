@@ -100,7 +100,8 @@ CASES = [
       "points are its control vertices)"]),
     ("undefined tool", "PROGRAM t\n  TOOL GRIP\nEND\n",
      ["t.prg:2:8: undefined tool 'GRIP': define it in the POINTS table, as in "
-      "GRIP = TOOL(x, y, z, rx, ry, rz), or use TOOL0"]),
+      "GRIP = TOOL(x, y, z, rx, ry, rz), add it to the cell's tools in {folder}/tools.yaml "
+      "(none yet), or use TOOL0"]),
     ("unit inside an expression", "PROGRAM t\n  MOVL P1 V=2*50mm/s\n" + POINTS,
      ["t.prg:2:13: write the unit once, after the whole value, as in V=(2*50)mm/s"]),
     ("POINTS before END", "PROGRAM t\n  WAIT 1s\nPOINTS\n" + J0,

@@ -1,0 +1,338 @@
+"""The cell's named tools and frames: ``tools.yaml`` beside the programs.
+
+Programs select them by name (``TOOL gripper``, ``FRAME table``) as well as the TOOL(...) and
+FRAME(...) entries of their own POINTS table; the calibrations of :mod:`controller.teach` save
+their results here. The file, in mm and degrees like the POINTS table::
+
+    # Tools and frames of the cell ...
+    tools:
+      gripper: [0, 0, 100, 0, 0, 0]     # x, y, z, rx, ry, rz of the TCP on the flange
+    frames:
+      table: [600, -200, 150, 0, 0, 90] # x, y, z, rx, ry, rz of the frame in the world
+
+Every problem of the file is a :class:`~controller.errors.ProgramError` at its line and column
+(collected into one :class:`~controller.errors.ProgramErrors`), as a program's errors are.
+Storing an entry replaces (or adds) exactly one line and saves the file atomically; every other
+byte, comments included, stays as it was.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from controller.errors import ProgramError, ProgramErrors
+from controller.language.lexer import split_lines, split_lines_keepends
+from controller.language.points import cart_to_matrix, matrix_to_cart
+from controller.language.syntax import KEYWORDS
+
+TABLE_FILE = "tools.yaml"
+#: Sections of the file and the kind of entry each holds.
+SECTIONS = {"tools": "TOOL", "frames": "FRAME"}
+#: The built-in names: the robot file's tool and the world frame.
+BUILT_IN = {"TOOL": "TOOL0", "FRAME": "WORLD"}
+NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+MAX_NAME = 32
+MAX_ENTRIES = 500
+MAX_BYTES = 256 * 1024
+#: Largest |x|, |y|, |z| [mm] and |rx|, |ry|, |rz| [deg] of an entry.
+MAX_POSITION_MM = 10_000.0
+MAX_ANGLE_DEG = 360.0
+_HEADER = ("# Tools and frames of the cell: TOOL name / FRAME name in the programs of this folder.\n"
+           "# x, y, z, rx, ry, rz in mm and degrees (RPY Z-Y-X), as TOOL(...) and FRAME(...) in a\n"
+           "# POINTS table: a tool is its TCP on the flange, a frame is a user frame in the world.\n")
+
+
+def name_problem(name: str, kind: str) -> str | None:
+    """Why ``name`` cannot name a tool or frame (``kind`` "TOOL" or "FRAME"), or None."""
+    what = kind.lower()
+    if not NAME_RE.match(name):
+        return (f"'{name}' cannot name a {what}: use letters, digits and _, starting with a "
+                "letter or _")
+    if len(name) > MAX_NAME:
+        return f"the {what} name '{name[:12]}...' is {len(name)} characters long, at most {MAX_NAME}"
+    if name.upper() in KEYWORDS or name.upper() in BUILT_IN.values():
+        return f"'{name}' is a keyword of the language and cannot name a {what}"
+    return None
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One named tool or frame: ``values`` are x, y, z [mm] and rx, ry, rz [deg]."""
+
+    kind: str
+    name: str
+    values: tuple[float, ...]
+    line: int = 0
+
+    @property
+    def transform(self) -> np.ndarray:
+        """(4, 4) in metres: ``flange2tcp`` for a tool, ``world2frame`` for a frame."""
+        return cart_to_matrix(list(self.values))
+
+
+@dataclass(frozen=True)
+class CellTable:
+    """The named tools and frames of a cell, keyed by upper-case name (names are
+    case-insensitive, as everywhere in the language)."""
+
+    file: str = TABLE_FILE
+    tools: dict[str, Entry] = field(default_factory=dict)
+    frames: dict[str, Entry] = field(default_factory=dict)
+
+    def section(self, kind: str) -> dict[str, Entry]:
+        if kind not in BUILT_IN:
+            raise ValueError(f"kind must be 'TOOL' or 'FRAME', got {kind!r}")
+        return self.tools if kind == "TOOL" else self.frames
+
+    def get(self, kind: str, name: str) -> Entry | None:
+        return self.section(kind).get(name.upper())
+
+    def transform(self, kind: str, name: str) -> np.ndarray | None:
+        """The (4, 4) of a named tool or frame [m], None when there is none by that name."""
+        entry = self.get(kind, name)
+        return None if entry is None else entry.transform
+
+    def names(self, kind: str) -> list[str]:
+        """The names as written in the file, sorted."""
+        return sorted((e.name for e in self.section(kind).values()), key=str.upper)
+
+
+# --- reading -------------------------------------------------------------------------------
+
+
+def table_path(folder: str | Path) -> Path:
+    return Path(folder) / TABLE_FILE
+
+
+def parse_table(text: str, file: str = TABLE_FILE) -> tuple[CellTable, list[ProgramError]]:
+    """The table in ``text`` and every problem found (the table holds the entries that are fine)."""
+    lines = split_lines(text)
+    errors: list[ProgramError] = []
+
+    def error(message: str, line: int, column: int = 1) -> None:
+        source = lines[line - 1] if 1 <= line <= len(lines) else ""
+        errors.append(ProgramError(message, file, line, max(1, min(column, len(source) + 1)),
+                                   source))
+
+    def at(node, message: str) -> None:
+        error(message, node.start_mark.line + 1, node.start_mark.column + 1)
+
+    table = CellTable(file)
+    if len(text.encode("utf-8")) > MAX_BYTES:
+        error(f"the file is larger than {MAX_BYTES // 1024} KiB: a cell's tools and frames "
+              "need far less", 1)
+        return table, errors
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        error(f"not valid YAML: {problem}", mark.line + 1 if mark else 1,
+              mark.column + 1 if mark else 1)
+        return table, errors
+    if root is None:
+        return table, errors
+    if not isinstance(root, yaml.MappingNode):
+        at(root, "the file holds two sections, 'tools:' and 'frames:', each name: [x, y, z, "
+                 "rx, ry, rz]")
+        return table, errors
+    seen_sections: set[str] = set()
+    for key, value in root.value:
+        section = key.value if isinstance(key, yaml.ScalarNode) else None
+        if section not in SECTIONS:
+            at(key, f"unknown section '{section}': the sections are 'tools:' and 'frames:'")
+            continue
+        if section in seen_sections:
+            at(key, f"section '{section}:' is given twice")
+            continue
+        seen_sections.add(section)
+        kind = SECTIONS[section]
+        if isinstance(value, yaml.ScalarNode) and value.value == "":
+            continue                                    # an empty section
+        if not isinstance(value, yaml.MappingNode):
+            at(value, f"'{section}:' holds entries name: [x, y, z, rx, ry, rz]")
+            continue
+        if len(value.value) > MAX_ENTRIES:
+            at(value, f"'{section}:' has {len(value.value)} entries, at most {MAX_ENTRIES}")
+            continue
+        entries = table.section(kind)
+        for name_node, values_node in value.value:
+            entry = _entry(kind, name_node, values_node, at)
+            if entry is None:
+                continue
+            other = table.get("FRAME" if kind == "TOOL" else "TOOL", entry.name)
+            if entry.name.upper() in entries:
+                at(name_node, f"{kind.lower()} {entry.name} is defined twice (first at line "
+                              f"{entries[entry.name.upper()].line})")
+            elif other is not None:
+                at(name_node, f"{entry.name} is already a {other.kind.lower()} (line "
+                              f"{other.line}): a tool and a frame need different names")
+            else:
+                entries[entry.name.upper()] = entry
+    return table, errors
+
+
+def _entry(kind: str, name_node, values_node, at) -> Entry | None:
+    what = kind.lower()
+    if not isinstance(name_node, yaml.ScalarNode) or name_node.style not in (None, "'", '"'):
+        at(name_node, f"a {what} name is one word, as in gripper: [0, 0, 100, 0, 0, 0]")
+        return None
+    name = name_node.value
+    problem = name_problem(name, kind)
+    if problem:
+        at(name_node, problem)
+        return None
+    example = f"{name}: [x, y, z, rx, ry, rz] in mm and degrees"
+    if not isinstance(values_node, yaml.SequenceNode) or len(values_node.value) != 6:
+        count = f", got {len(values_node.value)}" if isinstance(values_node, yaml.SequenceNode) \
+            else ""
+        at(values_node, f"{what} {name} needs six values{count}: write {example}")
+        return None
+    values = []
+    for i, node in enumerate(values_node.value):
+        try:
+            if not isinstance(node, yaml.ScalarNode) or node.style is not None:
+                raise ValueError
+            v = float(node.value)
+        except ValueError:
+            at(node, f"{what} {name}: '{getattr(node, 'value', '?')}' is not a number: write "
+                     f"{example}")
+            return None
+        limit, unit = (MAX_POSITION_MM, "mm") if i < 3 else (MAX_ANGLE_DEG, "deg")
+        if not np.isfinite(v) or abs(v) > limit:
+            at(node, f"{what} {name}: {'xyz'[i % 3] if i < 3 else 'r' + 'xyz'[i - 3]} = "
+                     f"{node.value} is outside -{limit:g} .. {limit:g} {unit}")
+            return None
+        values.append(v)
+    return Entry(kind, name, tuple(values), name_node.start_mark.line + 1)
+
+
+def read_table_text(path: str | Path) -> str | None:
+    """The table file's text, None when it does not exist; unreadable or non-UTF-8 text is a
+    :class:`ProgramError` at its position."""
+    from controller.language.files import read_text    # files finds the table: no import cycle
+
+    if not Path(path).exists():
+        return None
+    return read_text(path)
+
+
+def load_table(path: str | Path) -> CellTable:
+    """The table in ``path`` (empty when the file does not exist); raises :class:`ProgramErrors`
+    with every problem of the file."""
+    text = read_table_text(path)
+    if text is None:
+        return CellTable(str(path))
+    table, errors = parse_table(text, str(path))
+    if errors:
+        raise ProgramErrors(errors)
+    return table
+
+
+# --- storing -------------------------------------------------------------------------------
+
+
+def _fmt(value: float, decimals: int) -> str:
+    text = f"{value:.{decimals}f}".rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def entry_values(transform: np.ndarray) -> tuple[float, ...]:
+    """A (4, 4) transform [m] as the six values of an entry (mm and degrees, rounded as written:
+    0.001 mm and 0.0001 deg)."""
+    T = np.asarray(transform, dtype=float)
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ValueError(f"a tool or frame must be one finite (4, 4) transform, got shape {T.shape}")
+    cart = matrix_to_cart(T)
+    return tuple(float(_fmt(v, 3 if i < 3 else 4)) for i, v in enumerate(cart))
+
+
+def entry_line(name: str, values: tuple[float, ...]) -> str:
+    """``name: [x, y, z, rx, ry, rz]`` (no indentation, no line break)."""
+    return f"{name}: [" + ", ".join(_fmt(v, 3 if i < 3 else 4) for i, v in enumerate(values)) + "]"
+
+
+def set_entry(text: str, kind: str, name: str, values: tuple[float, ...],
+              file: str = TABLE_FILE) -> str:
+    """``text`` with entry ``name`` of ``kind`` set to ``values``, every other line unchanged.
+
+    An existing one-line entry is replaced in place (its trailing comment kept); a new one is added
+    after the last entry of its section (the section is added at the end when missing).
+    """
+    problem = name_problem(name, kind)
+    if problem:
+        raise ProgramError(problem, file, 1, 1)
+    if len(values) != 6 or not all(np.isfinite(values)):
+        raise ValueError(f"an entry needs six finite values, got {values!r}")
+    table, errors = parse_table(text, file)
+    if errors:
+        raise ProgramErrors(errors)
+    other = table.get("FRAME" if kind == "TOOL" else "TOOL", name)
+    if other is not None:
+        raise ProgramError(f"{other.name} is already a {other.kind.lower()} (line {other.line}): "
+                           "a tool and a frame need different names", file, other.line, 1)
+    entry = entry_line(name, values)
+    lines = split_lines_keepends(text) if text else [_HEADER]
+    newline = "\r\n" if "\r\n" in text else "\n"
+    if lines and not lines[-1].endswith(("\n", "\r")):
+        lines[-1] += newline
+    root = yaml.compose("".join(lines), Loader=yaml.SafeLoader)
+    section_name = "tools" if kind == "TOOL" else "frames"
+    section = None
+    if isinstance(root, yaml.MappingNode):
+        section = next((v for k, v in root.value if k.value == section_name), None)
+    old = table.get(kind, name)
+    if old is not None:
+        key, node = next((k, v) for k, v in section.value if k.value.upper() == name.upper())
+        if node.start_mark.line == node.end_mark.line == key.start_mark.line:
+            body = lines[old.line - 1].rstrip("\r\n")
+            ending = lines[old.line - 1][len(body):]
+            start = key.start_mark.column
+            rest = body[node.end_mark.column:]
+            lines[old.line - 1] = body[:start] + entry + rest + ending
+            return "".join(lines)
+        # a value over several lines: rewrite those lines as one
+        first = old.line - 1
+        last = node.end_mark.line - (1 if node.end_mark.column == 0 else 0)
+        indent = lines[first][:len(lines[first]) - len(lines[first].lstrip())]
+        lines[first:last + 1] = [indent + entry + newline]
+        return "".join(lines)
+    if isinstance(section, yaml.MappingNode) and section.value and section.flow_style is False:
+        last_key, last_value = section.value[-1]
+        indent = " " * last_key.start_mark.column
+        at = last_value.end_mark.line if last_value.end_mark.column > 0 else \
+            last_value.end_mark.line - 1
+        lines.insert(at + 1, indent + entry + newline)
+        return "".join(lines)
+    if section is not None:
+        # an empty or flow-style section: write it out as a block with this entry
+        key_line = next(k for k, v in root.value if k.value == section_name).start_mark.line
+        entries = [entry_line(e.name, e.values) for e in table.section(kind).values()]
+        block = [f"{section_name}:{newline}"] + [f"  {e}{newline}" for e in entries + [entry]]
+        end = section.end_mark.line if section.end_mark.column > 0 else section.end_mark.line - 1
+        lines[key_line:max(end, key_line) + 1] = block
+        return "".join(lines)
+    return "".join(lines) + f"{section_name}:{newline}  {entry}{newline}"
+
+
+def store(path: str | Path, kind: str, name: str, transform: np.ndarray) -> Entry:
+    """Save ``transform`` (4, 4) [m] as the named tool or frame in the table file ``path``,
+    atomically; returns the stored entry. Raises :class:`ProgramErrors` when the file has
+    errors (it is then left alone: fix it first)."""
+    from controller.language.files import write_atomic   # see read_table_text
+
+    path = Path(path)
+    values = entry_values(transform)
+    text = read_table_text(path) or ""
+    new_text = set_entry(text, kind, name, values, str(path))
+    table, errors = parse_table(new_text, str(path))
+    if errors or table.get(kind, name) is None:
+        raise ProgramErrors(errors or [ProgramError(f"could not store {kind.lower()} {name}",
+                                                    str(path), 1, 1)])
+    write_atomic(path, new_text)
+    return table.get(kind, name)
