@@ -8,9 +8,18 @@ along the very same samples, and an override change during motion only changes h
 is traversed. Since ``d/dt q(tau) = q'(tau) * rate``, the ramp's bounds are chosen from the
 trajectory's own peak joint speeds so that the extra acceleration and jerk the scaling adds stay
 within half the robot's limits.
+
+The rate may be negative: the executor then runs the same time-scaling in reverse, back along
+the very samples it came (backward stepping, ABB's StepBack). A target of the other sign ramps
+the rate through zero, so the turn is as smooth as a hold and a continue. Going back it stops
+at ``tau = 0``; a ``stop_at`` trajectory time (the start of the previous instruction,
+:meth:`TrajectoryExecutor.previous_boundary`) is never crossed: the executor brakes in time and
+lands on it exactly (see :meth:`TrajectoryExecutor._brake_plan`).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -65,6 +74,7 @@ class TrajectoryExecutor:
         self.cap = float(cap)
         self.ramp = Ramp(rate, accel, min(max(initial_rate, 0.0), self.cap))
         self._i = int(np.searchsorted(t, self.tau, side="right")) - 1
+        self._plan: tuple | None = None    # (stop_at, direction, taus, dt) while braking onto a stop
 
     @property
     def rate(self) -> float:
@@ -76,13 +86,44 @@ class TrajectoryExecutor:
         return self.tau >= self.duration
 
     @property
+    def at_start(self) -> bool:
+        """Back at the trajectory's first sample (``tau = 0``)."""
+        return self.tau <= 0.0
+
+    @property
     def stopped(self) -> bool:
         """At rest on the path (held, or not started)."""
         return self.ramp.x == 0.0 and self.ramp.xd == 0.0
 
     @property
+    def braking(self) -> bool:
+        """Braking onto a ``stop_at`` (following the plan of :meth:`_brake_plan`)."""
+        return self._plan is not None
+
+    @property
     def line(self) -> int:
         return int(self.lines[max(self._i, 0)])
+
+    def boundaries(self) -> np.ndarray:
+        """Trajectory times [s] where an instruction starts (the line changes), with 0 and the
+        end: shape (K,), increasing."""
+        change = np.flatnonzero(self.lines[1:] != self.lines[:-1]) + 1
+        return np.unique(np.concatenate([[0.0], self.t[change], [self.duration]]))
+
+    def previous_boundary(self, tau: float | None = None) -> float:
+        """Where stepping back from ``tau`` (default: now) stops: the start of the instruction it
+        is in, or of the one before when it stands at a start."""
+        tau = self.tau if tau is None else float(tau)
+        b = self.boundaries()
+        before = b[b < tau - 1e-12]
+        return float(before[-1]) if len(before) else 0.0
+
+    def next_boundary(self, tau: float | None = None) -> float:
+        """Where stepping forward from ``tau`` stops: the start of the next instruction."""
+        tau = self.tau if tau is None else float(tau)
+        b = self.boundaries()
+        after = b[b > tau + 1e-12]
+        return float(after[0]) if len(after) else self.duration
 
     def setpoint(self) -> np.ndarray:
         """``q(tau)`` by linear interpolation between the two samples around ``tau``."""
@@ -93,13 +134,111 @@ class TrajectoryExecutor:
         h = (self.tau - t[i]) / (t[i + 1] - t[i])
         return self.q[i] + h * (self.q[i + 1] - self.q[i])
 
-    def step(self, dt: float, target_rate: float) -> np.ndarray:
-        """Advance one period ``dt`` [s] toward ``target_rate`` (0 = hold); returns the setpoint."""
+    def step(self, dt: float, target_rate: float, stop_at: float | None = None) -> np.ndarray:
+        """Advance one period ``dt`` [s] toward ``target_rate``; returns the setpoint.
+
+        ``target_rate`` is clipped to ``[-cap, cap]``: 0 holds, a negative rate runs back along
+        the path. ``stop_at`` [s] is a trajectory time not to be crossed in the direction of
+        travel: the executor brakes so as to come to rest on it exactly (a hold or a lower
+        target while it brakes keeps that braking: it is the ramp's quickest stop). Going
+        forward the trajectory ends at ``duration`` (it is planned to end at rest), going back
+        at 0; at an end or a stop the rate is 0 (:attr:`stopped`).
+        """
+        target = min(max(float(target_rate), -self.cap), self.cap)
+        plan = self._plan
+        if plan is not None and (plan[0] != stop_at or target * plan[1] < 0.0):
+            self._plan = plan = None       # another stop or the other way: the ramp takes over
+        if plan is not None:
+            self._follow_plan()
+            return self.setpoint()
         before = self.ramp.x
-        rate = self.ramp.step(min(max(target_rate, 0.0), self.cap), dt)
-        if (rate > 0.0 or before > 0.0) and not self.done:
-            self.tau = min(self.tau + 0.5 * (before + rate) * dt, self.duration)
-            t = self.t
-            while self._i < len(t) - 1 and t[self._i + 1] <= self.tau:
-                self._i += 1
+        state = (self.ramp.x, self.ramp.xd)
+        rate = self.ramp.step(target, dt)
+        if rate == 0.0 and before == 0.0:
+            return self.setpoint()
+        direction = 1.0 if rate + before > 0.0 else -1.0
+        end = self.duration if direction > 0 else 0.0
+        if stop_at is not None and (stop_at - self.tau) * direction > 0.0:
+            end = min(end, stop_at) if direction > 0 else max(end, stop_at)
+            moved = self.tau + 0.5 * (before + rate) * dt
+            if (end - moved) * direction <= self._braking_bound(dt) and \
+                    (end - moved) * direction <= self._braking_distance(dt):
+                self.ramp.x, self.ramp.xd = state
+                self._plan = (stop_at, direction) + self._brake_plan(end, dt)
+                self._follow_plan()
+                return self.setpoint()
+        tau = self.tau + 0.5 * (before + rate) * dt
+        if (tau - end) * direction >= 0.0:
+            tau = end
+            self.ramp.reset(0.0)   # at the end, the start or a stop: at rest on the path there
+        self._move_to(tau)
         return self.setpoint()
+
+    # --- braking onto a stop ---------------------------------------------------------------
+
+    def _braking_bound(self, dt: float) -> float:
+        """An upper bound of the trajectory time [s] braking to rest from now travels."""
+        r = self.ramp
+        peak = abs(r.x) + r.xd * r.xd / (2.0 * r.accel)
+        return peak * (r.stop_time() + 2.0 * dt)
+
+    def _braking_distance(self, dt: float) -> float:
+        """Trajectory time [s] travelled while braking to rest from the ramp's present state."""
+        return float(np.sum(self._braking_steps(dt)))
+
+    def _braking_steps(self, dt: float) -> np.ndarray:
+        """The tau increments [s] (in the direction of travel) of braking to rest, period by
+        period, as the ramp does it."""
+        r = Ramp(self.ramp.rate, self.ramp.accel, self.ramp.x)
+        r.xd = self.ramp.xd
+        sign = 1.0 if r.x > 0.0 or (r.x == 0.0 and r.xd > 0.0) else -1.0
+        steps, before = [], r.x
+        while not (r.x == 0.0 and r.xd == 0.0) and len(steps) < 100_000:
+            r.step(0.0, dt)
+            steps.append(0.5 * (before + r.x) * dt * sign)
+            before = r.x
+        return np.maximum(np.array(steps), 0.0)
+
+    def _brake_plan(self, end: float, dt: float) -> tuple:
+        """The tau of each coming period while braking onto ``end``, landing on it exactly.
+
+        The ramp's own braking increments ``d_k`` (k = 1..K) travel D, a little less than the
+        distance R left (the step before still fitted); they are stretched by a smooth bump,
+        ``d_k (1 + c sin^2(pi k / (K + 1)))`` with ``c`` such that they add up to R. The bump is 0
+        at both ends, so the rate stays continuous and the added acceleration is of order
+        ``c``, a few percent.
+        """
+        d = self._braking_steps(dt)
+        remaining = abs(end - self.tau)
+        if len(d) == 0:
+            return (np.array([end]), dt)
+        k = np.arange(1, len(d) + 1)
+        w = np.sin(np.pi * k / (len(d) + 1)) ** 2
+        weight = float(np.sum(d * w))
+        c = (remaining - float(np.sum(d))) / weight if weight > 0.0 else 0.0
+        stretched = d * (1.0 + max(c, -1.0) * w)
+        taus = self.tau + math.copysign(1.0, end - self.tau) * np.cumsum(stretched)
+        taus[-1] = end
+        return (taus, dt)
+
+    def _follow_plan(self) -> None:
+        """One period of the braking plan: tau, and the ramp's state to match it (so that the
+        ramp takes over smoothly when the plan is dropped)."""
+        stop, direction, taus, dt = self._plan
+        rate = (float(taus[0]) - self.tau) / dt
+        self._move_to(float(taus[0]))
+        if len(taus) == 1:
+            self._plan = None
+            self.ramp.reset(0.0)
+            return
+        self._plan = (stop, direction, taus[1:], dt)
+        self.ramp.xd = (rate - self.ramp.x) / dt
+        self.ramp.x = rate
+
+    def _move_to(self, tau: float) -> None:
+        self.tau = min(max(tau, 0.0), self.duration)
+        t = self.t
+        while self._i < len(t) - 1 and t[self._i + 1] <= self.tau:
+            self._i += 1
+        while self._i > 0 and t[self._i] > self.tau:
+            self._i -= 1
