@@ -217,8 +217,16 @@ def read_table_text(path: str | Path) -> str | None:
     :class:`ProgramError` at its position."""
     from controller.language.files import read_text    # files finds the table: no import cycle
 
-    if not Path(path).exists():
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+    except FileNotFoundError:
         return None
+    except OSError as exc:
+        raise ProgramError(f"cannot read the file: {exc.strerror}", str(path), 1, 1) from None
+    if size > MAX_BYTES:
+        raise ProgramError(f"the file is larger than {MAX_BYTES // 1024} KiB: a cell's tools "
+                           "and frames need far less", str(path), 1, 1)
     return read_text(path)
 
 

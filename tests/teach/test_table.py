@@ -140,3 +140,10 @@ def test_seeded_round_trip_through_the_file(seed, tmp_path):
     assert np.linalg.norm(back[:3, 3] - T[:3, 3]) < 1e-6                 # 0.001 mm
     assert rotation_angle(back[:3, :3], T[:3, :3]) < np.radians(1e-4)
     assert entry_values(back) == entry_values(T)
+
+
+def test_a_huge_file_is_refused_without_reading_it(tmp_path):
+    path = tmp_path / "tools.yaml"
+    path.write_text("# " + "x" * 300_000 + "\n")
+    with pytest.raises(ProgramError, match="larger than 256 KiB"):
+        load_table(path)
