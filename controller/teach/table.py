@@ -145,7 +145,9 @@ def parse_table(text: str, file: str = TABLE_FILE) -> tuple[CellTable, list[Prog
     for key, value in root.value:
         section = key.value if isinstance(key, yaml.ScalarNode) else None
         if section not in SECTIONS:
-            at(key, f"unknown section '{section}': the sections are 'tools:' and 'frames:'")
+            shown = f"unknown section '{section}'" if section is not None else \
+                "a section is named by one word"
+            at(key, f"{shown}: the sections are 'tools:' and 'frames:'")
             continue
         if section in seen_sections:
             at(key, f"section '{section}:' is given twice")
@@ -285,7 +287,7 @@ def set_entry(text: str, kind: str, name: str, values: tuple[float, ...],
         raise ProgramError(f"{other.name} is already a {other.kind.lower()} (line {other.line}): "
                            "a tool and a frame need different names", file, other.line, 1)
     entry = entry_line(name, values)
-    lines = split_lines_keepends(text) if text else [_HEADER]
+    lines = split_lines_keepends(text if text else _HEADER)
     newline = "\r\n" if "\r\n" in text else "\n"
     if lines and not lines[-1].endswith(("\n", "\r")):
         lines[-1] += newline
@@ -305,27 +307,37 @@ def set_entry(text: str, kind: str, name: str, values: tuple[float, ...],
             lines[old.line - 1] = body[:start] + entry + rest + ending
             return "".join(lines)
         # a value over several lines: rewrite those lines as one
-        first = old.line - 1
-        last = node.end_mark.line - (1 if node.end_mark.column == 0 else 0)
+        first, last = old.line - 1, _last_line(node)
         indent = lines[first][:len(lines[first]) - len(lines[first].lstrip())]
         lines[first:last + 1] = [indent + entry + newline]
         return "".join(lines)
     if isinstance(section, yaml.MappingNode) and section.value and section.flow_style is False:
         last_key, last_value = section.value[-1]
         indent = " " * last_key.start_mark.column
-        at = last_value.end_mark.line if last_value.end_mark.column > 0 else \
-            last_value.end_mark.line - 1
-        lines.insert(at + 1, indent + entry + newline)
+        lines.insert(_last_line(last_value) + 1, indent + entry + newline)
         return "".join(lines)
     if section is not None:
         # an empty or flow-style section: write it out as a block with this entry
         key_line = next(k for k, v in root.value if k.value == section_name).start_mark.line
         entries = [entry_line(e.name, e.values) for e in table.section(kind).values()]
-        block = [f"{section_name}:{newline}"] + [f"  {e}{newline}" for e in entries + [entry]]
-        end = section.end_mark.line if section.end_mark.column > 0 else section.end_mark.line - 1
-        lines[key_line:max(end, key_line) + 1] = block
+        head = lines[key_line].rstrip("\r\n")
+        comment = head[head.find("#"):] if "#" in head and head.find("#") > 0 else ""
+        block = [f"{section_name}:{'  ' + comment if comment else ''}{newline}"] + \
+            [f"  {e}{newline}" for e in entries + [entry]]
+        lines[key_line:max(_last_line(section), key_line) + 1] = block
         return "".join(lines)
     return "".join(lines) + f"{section_name}:{newline}  {entry}{newline}"
+
+
+def _last_line(node) -> int:
+    """0-based line of the last character of a node (a block collection's end mark lies at the
+    next token, so look at its last item instead)."""
+    if isinstance(node, yaml.ScalarNode) or getattr(node, "flow_style", False) or not node.value:
+        mark = node.end_mark
+        return mark.line if mark.column > 0 or isinstance(node, yaml.ScalarNode) and \
+            mark.line == node.start_mark.line else mark.line - 1
+    last = node.value[-1]
+    return _last_line(last[1] if isinstance(last, tuple) else last)
 
 
 def store(path: str | Path, kind: str, name: str, transform: np.ndarray) -> Entry:

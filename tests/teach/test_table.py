@@ -147,3 +147,32 @@ def test_a_huge_file_is_refused_without_reading_it(tmp_path):
     path.write_text("# " + "x" * 300_000 + "\n")
     with pytest.raises(ProgramError, match="larger than 256 KiB"):
         load_table(path)
+
+
+def test_sections_and_entries_in_other_yaml_forms(tmp_path):
+    assert messages("? [a, b]\n: 1\n") == [
+        "tools.yaml:1:3: a section is named by one word: the sections are 'tools:' and 'frames:'"]
+    assert messages("- 1\n- 2\n")[0].startswith("tools.yaml:1:1: the file holds two sections")
+    assert messages("tools: [1, 2]\n") == [
+        "tools.yaml:1:8: 'tools:' holds entries name: [x, y, z, rx, ry, rz]"]
+    # an entry written over several lines is replaced by one line, the rest stays
+    path = tmp_path / "tools.yaml"
+    path.write_text("tools:\n  g:\n    - 0\n    - 0\n    - 100\n    - 0\n    - 0\n    - 0\n"
+                    "  h: [1, 0, 0, 0, 0, 0]\n")
+    assert load_table(path).get("TOOL", "g").values == (0, 0, 100, 0, 0, 0)
+    store(path, "TOOL", "g", np.eye(4))
+    assert path.read_text() == "tools:\n  g: [0, 0, 0, 0, 0, 0]\n  h: [1, 0, 0, 0, 0, 0]\n"
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("tools:\nframes:\n", "tools:\n  g: [0, 0, 1, 0, 0, 0]\nframes:\n"),
+    ("tools:   # none yet\nframes:\n", "tools:  # none yet\n  g: [0, 0, 1, 0, 0, 0]\nframes:\n"),
+    ("tools: {a: [0,0,0,0,0,0]}  # two\n",
+     "tools:  # two\n  a: [0, 0, 0, 0, 0, 0]\n  g: [0, 0, 1, 0, 0, 0]\n"),
+    ("tools:\n\n# c\nframes:\n  f: [1,0,0,0,0,0]\n",
+     "tools:\n  g: [0, 0, 1, 0, 0, 0]\n\n# c\nframes:\n  f: [1,0,0,0,0,0]\n"),
+    ("frames:\r\n  f: [1, 0, 0, 0, 0, 0]\r\n",
+     "frames:\r\n  f: [1, 0, 0, 0, 0, 0]\r\ntools:\r\n  g: [0, 0, 1, 0, 0, 0]\r\n"),
+])
+def test_an_empty_or_flow_section_becomes_a_block_with_the_entry(text, expected):
+    assert set_entry(text, "TOOL", "g", (0, 0, 1, 0, 0, 0)) == expected
