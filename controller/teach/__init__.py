@@ -5,6 +5,8 @@ the cell's table of named tools and frames, cycle-time bookkeeping.
 - :mod:`user_frame` a user frame from three points (:func:`calibrate_frame`);
 - :mod:`table` reads and stores ``tools.yaml`` beside the programs (:func:`load_table`,
   :func:`store`), which programs use by name (``TOOL gripper``);
+- :mod:`touchup` stores the robot's pose into the point of the motion under the cursor
+  (:func:`touch_up`), with the TOOL and FRAME in effect at that line;
 - :mod:`cycle_times` keeps the last and best cycle time of a program and the time of each
   instruction (:class:`CycleTimer`, fed by the runtime).
 
@@ -16,8 +18,9 @@ Transforms are named ``a2b`` in the style of pytransform3d; as everywhere in thi
 from controller.teach.cycle_times import Cycle, CycleTimer
 from controller.teach.table import CellTable, Entry, load_table, store, table_path
 from controller.teach.tcp import MIN_SPREAD, TcpCalibration, calibrate_tcp
+from controller.teach.touchup import touch_up, touch_up_target
 from controller.teach.user_frame import FrameCalibration, calibrate_frame
 
 __all__ = ["MIN_SPREAD", "CellTable", "Cycle", "CycleTimer", "Entry", "FrameCalibration",
            "TcpCalibration", "calibrate_frame", "calibrate_tcp", "load_table", "store",
-           "table_path"]
+           "table_path", "touch_up", "touch_up_target"]
