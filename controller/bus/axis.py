@@ -135,12 +135,16 @@ class AxisBank:
         self.torque[:] = 0.0
         self.saturated[:] = False
 
-    def step(self, target: np.ndarray, powered: np.ndarray, blocked: np.ndarray | None = None) -> None:
+    def step(self, target: np.ndarray, powered: np.ndarray, blocked: np.ndarray | None = None,
+             torque: np.ndarray | None = None) -> None:
         """Advance one period towards ``target`` (N,) [rad].
 
         Axes not ``powered`` (N,) bool stand still with their brake closed and follow no target;
         ``blocked`` (N,) bool axes are held mechanically (a collision): the loops push with
-        peak torque and the position does not move.
+        peak torque and the position does not move. ``torque`` (N,) [N m at the joint, NaN for
+        position-controlled axes]: those axes are torque controlled (cyclic synchronous torque):
+        the torque, clipped at the peak, accelerates the inertia directly, and the position
+        loop's reference follows the axis (no jump when it takes over again).
         """
         target = np.asarray(target, dtype=float)
         dr = (target - self.r) / self.period
@@ -165,6 +169,17 @@ class AxisBank:
             q[b], w[b] = self.q[b], 0.0
             tau[b] = np.sign(target[b] - self.q[b]) * limit[b]
             saturated = saturated | b
+        if torque is not None:
+            t = ~np.isnan(torque) & powered
+            if blocked is not None:
+                t &= ~blocked
+            if t.any():
+                applied = np.clip(torque[t], -limit[t], limit[t])
+                w1 = self.w[t] + applied / self.J[t] * self.period
+                q[t] = self.q[t] + 0.5 * (self.w[t] + w1) * self.period
+                w[t], z[t], tau[t] = w1, 0.0, applied
+                target = np.where(t, q, target)
+                saturated = saturated | (t & (np.abs(np.nan_to_num(torque)) > limit))
         self.q, self.w, self.z, self.r = q, w, z, target
         self.torque = tau / self.N
         self.saturated = saturated

@@ -1,11 +1,12 @@
-"""One emulated CiA 402 servo drive: a canopen LocalNode with its power state machine and CSP.
+"""One emulated CiA 402 servo drive: a canopen LocalNode with its power state machine and modes.
 
 The drive answers every object of its EDS over SDO (live values such as the statusword are read
 through a read callback), and a controlword written by SDO walks the state machine exactly as
 one received in RPDO 1 does. What happens at SYNC (latch RPDOs, step the axis, send TPDOs) is
 run by the :class:`~controller.bus.drives.DriveSet` for all six drives together, which calls the
 methods below in order: :meth:`latch`, :meth:`demand`, then :meth:`settle` with the axis model's
-new state, then :meth:`send_tpdos`.
+new state, then :meth:`send_tpdos`. Cyclic synchronous position (0x6060 = 8) takes a fast path;
+the other modes and every stop ramp are run by :class:`~controller.bus.modes.Motion`.
 """
 
 from __future__ import annotations
@@ -20,9 +21,12 @@ from canopen.sdo import SdoAbortedError
 
 from controller.bus import cia402 as sm
 from controller.bus.feedback import emcy_meaning
+from controller.bus.homing import METHODS as HOMING_METHODS
+from controller.bus.modes import CSP, CST, CSV, PV, SUPPORTED_MODES, Motion
+from controller.bus.switches import Switches
 
 EDS_PATH = Path(__file__).with_name("sr4c_drive.eds")
-CSP_MODE = 8
+CSP_MODE = CSP
 
 _STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
                  (8, True): "b", (16, True): "h", (32, True): "i"}
@@ -31,7 +35,10 @@ _ABORT_VALUE_RANGE = 0x06090030
 _ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
 _ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
                0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
-               0x60F4: "following_error"}
+               0x60F4: "following_error", 0x60FD: "digital_inputs"}
+_CYCLIC = (CSP, 9, CST)
+# objects whose value the drive keeps in attributes: re-read on every write
+_CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
 _ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
 
 
@@ -81,10 +88,20 @@ class EmulatedDrive(canopen.LocalNode):
         limits...), applied on power-up and on NMT reset node.
     increments_per_rad : float
         From the mechanics: encoder increments x gear ratio / 2 pi.
+    switches : Switches
+        The joint's home and limit switches (0x60FD, homing).
+    travel : (float, float)
+        The joint's mechanical travel [rad]; a homing search beyond it is a homing error.
+    rated_torque, gear_ratio : float
+        Motor rated torque [N m] (0x6071/0x6077 = 1000) and motor turns per joint turn.
+    torque_limit_decel : float
+        Deceleration [increments/s^2] at peak torque (the "current limit" stop ramps).
     """
 
     def __init__(self, node_id: int, axis_index: int, object_dictionary, factory: dict,
-                 increments_per_rad: float):
+                 increments_per_rad: float, *, switches: Switches | None = None,
+                 travel: tuple[float, float] = (-math.inf, math.inf), rated_torque: float = 1.0,
+                 gear_ratio: float = 1.0, torque_limit_decel: float = 1e9):
         super().__init__(node_id, object_dictionary)
         # NMT and the heartbeat are run by the drive set on bus time, not by wall-clock timers.
         self._write_callbacks.remove(self.nmt.on_write)
@@ -93,7 +110,13 @@ class EmulatedDrive(canopen.LocalNode):
         self.axis_index = axis_index
         self.factory = dict(factory)
         self.increments_per_rad = increments_per_rad
+        self.switches = switches or Switches()
+        self.travel = travel
+        self.rated_torque, self.gear_ratio = rated_torque, gear_ratio
+        self.torque_limit_decel = torque_limit_decel
         self.drive_set = None
+        self.rpdo_ids = {0x200 + node_id}      # the drive set subscribes RPDO 1's default COB-ID
+        self.motion = Motion(self)
         self.power_on()
 
     # --- power-up, NMT ---------------------------------------------------------------------
@@ -126,6 +149,10 @@ class EmulatedDrive(canopen.LocalNode):
             self.error_code = 0
             self.error_register = 0
             self.flags = 0
+            self.homed = False
+            self.offset = 0
+            self.motion.clear()
+            self.motion.end_stop()
         self.rpdo_pending: dict[int, bytes] = {}
         self.rpdo_codecs: list[PdoCodec] = []
         self.tpdo_codecs: list[PdoCodec] = []
@@ -133,10 +160,47 @@ class EmulatedDrive(canopen.LocalNode):
         self.last_sync: float | None = None
         self.syncs_without_rpdo = 0
         self.fe_since: float | None = None
-        self.ramp_velocity = 0.0
         self.blocked = False
         self.next_heartbeat: float | None = None
+        self.torque_demand: float | None = None
         self._configure_from_od()
+        if not communication_only:
+            self._encoder_power_up()
+
+    def attach(self, drive_set) -> None:
+        """Join the drive set that runs this drive's axis model (then the encoder powers up)."""
+        self.drive_set = drive_set
+        self._encoder_power_up()
+
+    def _encoder_power_up(self) -> None:
+        """An absolute encoder knows where it is (homed, 0x6064 = joint angle x increments);
+        an incremental one (0x2011 = 1, homing required) counts from 0 where it powered up and
+        gives no valid position until homed."""
+        self.homed = not self.homing_required
+        self.offset = 0
+        if self.homing_required and self.drive_set is not None:
+            q = self.drive_set.axis_position(self.axis_index)
+            self.offset = -round(q * self.increments_per_rad)
+            self.position = 0
+
+    def set_position_offset(self, offset: int) -> None:
+        """Homing done: 0x6064 = joint angle x increments + ``offset`` from now on."""
+        self.position += offset - self.offset
+        self.demand_position += offset - self.offset
+        self.target += offset - self.offset
+        self.offset = offset
+        self.homed = True
+
+    @property
+    def position_valid(self) -> bool:
+        return self.homed
+
+    @property
+    def digital_inputs(self) -> int:
+        """0x60FD: the joint's limit and home switches at its actual position."""
+        if self.drive_set is None:
+            return 0
+        return self.switches.inputs(self.drive_set.axis_position(self.axis_index))
 
     def _configure_from_od(self) -> None:
         self.heartbeat_time = self.read_int(0x1017, 0) / 1000.0
@@ -145,7 +209,8 @@ class EmulatedDrive(canopen.LocalNode):
         self.limit_min = self.read_int(0x607D, 1)
         self.limit_max = self.read_int(0x607D, 2)
         self.quick_stop_option = self.read_int(0x605A, 0)
-        self.quick_stop_decel = self.read_int(0x6085, 0) / self.increments_per_rad
+        self.quick_stop_decel_inc = self.read_int(0x6085, 0)
+        self.homing_required = bool(self.read_int(0x2011, 0))
         self.loss_periods = self.read_int(0x2010, 0)
         self.period = self.read_int(0x60C2, 1) * 10.0 ** self.read_int(0x60C2, 2)
 
@@ -195,9 +260,15 @@ class EmulatedDrive(canopen.LocalNode):
         """SDO writes (and our own PDO latching): validate, then act like a real drive."""
         value = od.decode_raw(data) if od.data_type in canopen.objectdictionary.NUMBER_TYPES else None
         if index == 0x6060:
-            if value not in (0, CSP_MODE):
+            if value not in (0,) + SUPPORTED_MODES:
                 raise SdoAbortedError(_ABORT_VALUE_RANGE)
-            self.mode = value
+            self.set_mode(value)
+        elif index == 0x6098 and value not in (0,) + HOMING_METHODS:
+            raise SdoAbortedError(_ABORT_VALUE_RANGE)
+        elif index == 0x6086 and value != 0:
+            raise SdoAbortedError(_ABORT_VALUE_RANGE)
+        elif index in (0x605A, 0x605B, 0x605C, 0x605D, 0x605E) and not _option_allowed(index, value):
+            raise SdoAbortedError(_ABORT_VALUE_RANGE)
         elif index == 0x6040:
             self.apply_controlword(value, self.drive_set.now() if self.drive_set else 0.0)
         elif index == 0x607A:
@@ -206,7 +277,7 @@ class EmulatedDrive(canopen.LocalNode):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
         elif 0x1400 <= index <= 0x1BFF:
             self.codecs_valid = False
-        if index in (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2):
+        if index in _CONFIG_OBJECTS:
             self.data_store.setdefault(index, {})[subindex] = bytes(data)
             self._configure_from_od()
             if index == 0x60C2 and self.drive_set is not None:
@@ -216,9 +287,14 @@ class EmulatedDrive(canopen.LocalNode):
 
     def build_codecs(self) -> None:
         """Read the PDO mapping objects into struct layouts (on NMT start or on first use)."""
-        self.rpdo_codecs = [c for c in (PdoCodec.read(self, 0x1400 + n, 0x1600 + n) for n in range(2)) if c]
-        self.tpdo_codecs = [c for c in (PdoCodec.read(self, 0x1800 + n, 0x1A00 + n) for n in range(2)) if c]
+        self.rpdo_codecs = [c for c in (PdoCodec.read(self, 0x1400 + n, 0x1600 + n) for n in range(4)) if c]
+        self.tpdo_codecs = [c for c in (PdoCodec.read(self, 0x1800 + n, 0x1A00 + n) for n in range(4)) if c]
         self.codecs_valid = True
+        if self.network is not None:           # receive RPDOs on whatever COB-IDs they were given
+            for codec in self.rpdo_codecs:
+                if codec.cob_id not in self.rpdo_ids:
+                    self.rpdo_ids.add(codec.cob_id)
+                    self.network.subscribe(codec.cob_id, self.on_rpdo)
 
     # --- CiA 402 ---------------------------------------------------------------------------
 
@@ -226,10 +302,23 @@ class EmulatedDrive(canopen.LocalNode):
     def statusword(self) -> int:
         return sm.state_bits(self.state) | sm.SW_REMOTE | self.flags
 
+    def set_mode(self, mode: int) -> None:
+        """0x6060: switch the mode of operation (also while enabled: the new mode's generator
+        starts from the present reference, so the axis does not jump)."""
+        if mode == self.mode:
+            return
+        self.mode = mode
+        self.motion.clear()
+        if self.drive_set is not None:
+            self.motion.take_reference()
+            if mode == CSP:
+                self.target = round(self.motion.p)
+
     def apply_controlword(self, controlword: int, now: float) -> None:
         previous, self.controlword = self.controlword, controlword
         new, transition = sm.next_state(self.state, controlword, previous, self.quick_stop_option)
         if transition is None:
+            self.motion.on_controlword(controlword, previous)
             return
         if transition == 15:
             self.error_code = 0
@@ -237,27 +326,55 @@ class EmulatedDrive(canopen.LocalNode):
             self.flags = 0
             self.blocked = False
             self.emcy.reset()
+        motion = self.motion
         if new == sm.OPERATION_ENABLED:
-            self.drive_set.hold_axis(self.axis_index)
+            if self.state != sm.QUICK_STOP_ACTIVE:
+                self.drive_set.hold_axis(self.axis_index)
+            motion.end_stop()
+            motion.clear()
+            motion.take_reference()
+            if self.mode == CSP:
+                self.target = round(motion.p)
             self.fe_since = None
             self.syncs_without_rpdo = 0
-        if new == sm.QUICK_STOP_ACTIVE:
-            self.ramp_velocity = self.drive_set.axis_velocity(self.axis_index)
+        elif self.state == sm.OPERATION_ENABLED and transition in (5, 8, 11):
+            option = {5: self.read_int(0x605C, 0), 8: self.read_int(0x605B, 0),
+                      11: self.quick_stop_option}[transition]
+            ramp = motion.ramp_of(option) if transition == 11 or option == 1 else None
+            if ramp is None:                       # option 0: disable the drive function now
+                new = sm.SWITCH_ON_DISABLED if transition == 11 else new
+            elif transition == 11:
+                motion.begin_stop(ramp, sm.SWITCH_ON_DISABLED if option <= 4 else None)
+            else:                                  # stay enabled while the slow-down ramp runs
+                motion.begin_stop(ramp, new)
+                return
+        else:
+            motion.end_stop()
         self.state = new
+        motion.on_controlword(controlword, previous)
 
     def fault(self, code: int, now: float) -> None:
-        """Fault reaction: EMCY, error code and register, brake closed; the state reads FAULT
-        once this SYNC's step is done."""
+        """Fault reaction (0x605E): EMCY, error code and register; option 0 closes the brake at
+        once, 1-4 brake on a ramp first. The state reads FAULT once the axis stands."""
         if self.state in (sm.FAULT, sm.FAULT_REACTION_ACTIVE):
             return
         self.error_code = code
         self.error_register = _ERROR_REGISTER.get(code >> 12, 0x01)
+        powered = self.powered
         self.state = sm.FAULT_REACTION_ACTIVE
+        option = self.read_int(0x605E, 0)
+        ramp = self.motion.ramp_of(option) if option else None
+        if powered and ramp is not None and code not in (0x7305,):   # no ramp without an encoder
+            self.motion.begin_stop(ramp, sm.FAULT)
+        else:
+            self.motion.end_stop()
         self.emcy.send(code, self.error_register, struct.pack("<H", self.statusword))
 
     @property
     def powered(self) -> bool:
-        return self.state in (sm.OPERATION_ENABLED, sm.QUICK_STOP_ACTIVE)
+        state = self.state
+        return (state == sm.OPERATION_ENABLED or state == sm.QUICK_STOP_ACTIVE
+                or (state == sm.FAULT_REACTION_ACTIVE and self.motion.stop_decel is not None))
 
     # --- the SYNC cycle --------------------------------------------------------------------
 
@@ -289,10 +406,13 @@ class EmulatedDrive(canopen.LocalNode):
                         self.apply_controlword(value, now)
                     elif index == 0x607A:
                         self.target = value
+                    elif index == 0x6060:
+                        if value in SUPPORTED_MODES:
+                            self.set_mode(value)
                     else:
                         self.write_int(index, sub, value)
             self.syncs_without_rpdo = 0
-        elif enabled and self.loss_periods:
+        elif enabled and self.loss_periods and self.rpdo_codecs and self.mode in _CYCLIC:
             self.syncs_without_rpdo += 1
             if self.syncs_without_rpdo > self.loss_periods:
                 self.fault(0x8250, now)
@@ -304,23 +424,35 @@ class EmulatedDrive(canopen.LocalNode):
             self.fault(0x8700, now)
 
     def demand(self, q_now: float) -> float:
-        """The position [rad] the axis is to reach at the end of this period."""
-        if self.state == sm.OPERATION_ENABLED and self.mode == CSP_MODE:
+        """The position [rad] the axis is to reach at the end of this period (and, in torque
+        mode, :attr:`torque_demand` [N m at the joint])."""
+        motion = self.motion
+        if self.state == sm.OPERATION_ENABLED and self.mode == CSP and motion.stop_decel is None:
+            if not self.homed:                       # no valid position: hold
+                self.demand_position = self.position
+                return q_now
             if self.limit_min < self.limit_max and not self.limit_min <= self.target <= self.limit_max:
                 self.fault(0x8612, self.last_sync or 0.0)
                 return q_now
             self.demand_position = self.target
-            return self.target / self.increments_per_rad
-        if self.state == sm.QUICK_STOP_ACTIVE:
-            v0 = self.ramp_velocity
-            dv = self.quick_stop_decel * self.period
-            v1 = math.copysign(max(abs(v0) - dv, 0.0), v0)
-            self.ramp_velocity = v1
-            reference = self.drive_set.axis_reference(self.axis_index) + 0.5 * (v0 + v1) * self.period
-            self.demand_position = round(reference * self.increments_per_rad)
-            return reference
-        self.demand_position = self.position
-        return q_now
+            return (self.target - self.offset) / self.increments_per_rad
+        if not self.powered:
+            self.torque_demand = None
+            self.demand_position = self.position
+            return q_now
+        if self.mode == CST and motion.stop_decel is None and self.state == sm.OPERATION_ENABLED:
+            self.torque_demand = motion.torque_demand()
+            self.demand_position = self.position
+            return q_now
+        if self.torque_demand is not None:           # leaving torque mode: brake from here
+            self.torque_demand = None
+            motion.take_reference()
+        if self.state == sm.OPERATION_ENABLED and self.mode in (0, CSP) and motion.stop_decel is None:
+            self.demand_position = self.position
+            return q_now
+        reference = motion.demand(self.last_sync or 0.0)
+        self.demand_position = round(reference)
+        return (reference - self.offset) / self.increments_per_rad
 
     def settle(self, q: float, w: float, motor_torque: float, saturated: bool, rated: float,
                now: float) -> None:
@@ -328,16 +460,36 @@ class EmulatedDrive(canopen.LocalNode):
         if self.state == sm.FAULT_REACTION_ACTIVE:
             self.state = sm.FAULT
         ipr = self.increments_per_rad
-        self.position = round(q * ipr)
+        self.position = round(q * ipr) + self.offset
         self.velocity = round(w * ipr)
         self.torque = max(-32768, min(32767, round(1000.0 * motor_torque / rated)))
         flags = 0
         if saturated:
             flags |= sm.SW_INTERNAL_LIMIT
+        motion = self.motion
+        if motion.stop_decel is not None:
+            if motion.v == 0.0 and abs(w) < max(motion.stop_decel * self.period / ipr, 1e-4):
+                flags |= sm.SW_TARGET_REACHED
+                then = motion.stop_then
+                if then is not None:
+                    motion.end_stop()
+                    self.state = then
+        elif self.state == sm.FAULT_REACTION_ACTIVE:
+            self.state = sm.FAULT
         if self.state == sm.OPERATION_ENABLED:
             error = abs(self.demand_position - self.position)
-            if self.mode == CSP_MODE:
-                flags |= sm.SW_FOLLOWING
+            if self.mode == CSP:
+                if self.homed:
+                    flags |= sm.SW_FOLLOWING
+            else:
+                flags |= motion.status_bits(now)
+                if (self.homed and self.mode in (PV, CSV, CST) and self.limit_min < self.limit_max
+                        and not self.limit_min <= self.position <= self.limit_max):
+                    self.flags = flags
+                    self.fault(0x8612, now)
+                    return
+            if self.mode == CST:
+                error = 0
             if self.window != 0xFFFFFFFF and error > self.window:
                 flags |= sm.SW_FOLLOWING_ERROR
                 if self.fe_since is None:
@@ -348,11 +500,6 @@ class EmulatedDrive(canopen.LocalNode):
                     return
             else:
                 self.fe_since = None
-        elif self.state == sm.QUICK_STOP_ACTIVE and self.ramp_velocity == 0.0:
-            if abs(w) < max(self.quick_stop_decel * self.period, 1e-4):
-                flags |= sm.SW_TARGET_REACHED
-                if self.quick_stop_option in (1, 2):
-                    self.state = sm.SWITCH_ON_DISABLED
         self.flags = flags
 
     @property
@@ -374,3 +521,31 @@ class EmulatedDrive(canopen.LocalNode):
 
     def describe_fault(self) -> str:
         return f"0x{self.error_code:04X} {emcy_meaning(self.error_code)}"
+
+
+def _option_allowed(index: int, value: int) -> bool:
+    """Option codes this drive implements: 0x605A 0-8, 0x605B/0x605C 0-1, 0x605D 1-4, 0x605E 0-4."""
+    return value in {0x605A: range(0, 9), 0x605B: range(0, 2), 0x605C: range(0, 2),
+                     0x605D: range(1, 5), 0x605E: range(0, 5)}[index]
+
+
+def drive_mechanics(joint, scaling, params, switches: Switches) -> dict:
+    """The keyword arguments of :class:`EmulatedDrive` that come from a joint's mechanics."""
+    ipr = scaling.increments_per_rad
+    return dict(switches=switches, travel=(joint.lower, joint.upper),
+                rated_torque=joint.drive.rated_torque, gear_ratio=joint.gear_ratio,
+                torque_limit_decel=params.peak_torque * params.gear_ratio / params.inertia * ipr)
+
+
+def profile_defaults(joint, scaling) -> dict:
+    """Factory values of the profile, homing and stop objects, from the joint's limits."""
+    ipr = scaling.increments_per_rad
+    v, a = joint.max_velocity * ipr, joint.max_acceleration * ipr
+    return {
+        (0x6081, 0): round(0.5 * v), (0x6083, 0): round(a), (0x6084, 0): round(a),
+        (0x6067, 0): round(math.radians(0.01) * ipr), (0x6068, 0): 10,
+        (0x606D, 0): round(math.radians(0.5) * ipr), (0x606E, 0): 10,
+        (0x606F, 0): round(math.radians(0.1) * ipr), (0x6070, 0): 10,
+        (0x6099, 1): round(0.1 * v), (0x6099, 2): round(0.02 * v), (0x609A, 0): round(a),
+        (0x6080, 0): round(joint.max_velocity * joint.gear_ratio * 60 / (2 * math.pi)),
+    }

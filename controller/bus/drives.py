@@ -18,7 +18,8 @@ import canopen
 import numpy as np
 
 from controller.bus.axis import AxisBank, AxisParameters
-from controller.bus.drive import EDS_PATH, EmulatedDrive
+from controller.bus.drive import EDS_PATH, EmulatedDrive, drive_mechanics, profile_defaults
+from controller.bus.switches import switches_of
 from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
 from controller.bus.units import AxisScaling
 
@@ -80,10 +81,13 @@ class DriveSet:
         self.rated = [j.drive.rated_torque for j in robot.joints]
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
         self.nodes: list[EmulatedDrive] = []
+        switches = switches_of(robot)
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
             od = canopen.import_od(str(EDS_PATH), node_id)
-            node = EmulatedDrive(node_id, i, od, factory_settings(joint, scaling), scaling.increments_per_rad)
-            node.drive_set = self
+            factory = {**factory_settings(joint, scaling), **profile_defaults(joint, scaling)}
+            node = EmulatedDrive(node_id, i, od, factory, scaling.increments_per_rad,
+                                 **drive_mechanics(joint, scaling, self.bank.params[i], switches[i]))
+            node.attach(self)
             self.network.add_node(node)
             self.network.subscribe(0x200 + node_id, node.on_rpdo)
             self.nodes.append(node)
@@ -139,6 +143,9 @@ class DriveSet:
         self.bank.w[i] = 0.0
         self.bank.z[i] = 0.0
 
+    def axis_position(self, i: int) -> float:
+        return float(self.bank.q[i])
+
     def axis_velocity(self, i: int) -> float:
         return float(self.bank.w[i])
 
@@ -181,7 +188,10 @@ class DriveSet:
             targets = [node.demand(float(q_now[i])) for i, node in enumerate(nodes)]
             powered = np.array([node.powered for node in nodes])
             blocked = np.array([node.blocked for node in nodes])
-            bank.step(np.array(targets), powered, blocked if blocked.any() else None)
+            torque = [node.torque_demand for node in nodes]
+            torque = None if torque.count(None) == len(torque) else np.array(
+                [math.nan if t is None else t for t in torque])
+            bank.step(np.array(targets), powered, blocked if blocked.any() else None, torque)
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             for i, node in enumerate(nodes):
                 node.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)

@@ -167,7 +167,9 @@ def test_a_third_party_master_walks_the_state_machine_over_sdo(robot, channel):
             node.sdo[0x6040].raw = 0x0F
             assert node.sdo[0x6041].raw & 0x6F == 0x27           # OPERATION ENABLED
             with pytest.raises(canopen.SdoAbortedError):
-                node.sdo[0x6060].raw = 3                         # only CSP (8) is supported
+                node.sdo[0x6060].raw = 2                         # velocity mode is not supported
+            node.sdo[0x6060].raw = 3                             # profile velocity is, while enabled
+            assert node.sdo[0x6061].raw == 3
             with pytest.raises(canopen.SdoAbortedError):
                 node.sdo[0x6041].raw = 0                         # read-only
         finally:

@@ -1,0 +1,247 @@
+"""The drive's modes of operation other than the CSP fast path, and its stop ramps.
+
+:class:`Motion` holds one drive's profile generator state (reference position ``p``
+[increments] and velocity ``v`` [increments/s]) and, at each SYNC, turns the drive's objects into
+the reference the axis model follows:
+
+- profile position (1): 0x607A with the new-set-point handshake (controlword bit 4, statusword
+  bit 12 set-point acknowledge), change set immediately (bit 5), relative (bit 6; relative to
+  the preceding target), one buffered set-point, 0x6081/0x6083/0x6084, target reached (bit 10)
+  within 0x6067 for 0x6068 ms;
+- profile velocity (3): 0x60FF ramped with 0x6083/0x6084; bit 10 within 0x606D for 0x606E ms,
+  bit 12 "speed = 0" within 0x606F for 0x6070 ms;
+- homing (6): :mod:`controller.bus.homing`;
+- cyclic synchronous velocity (9): 0x60FF + 0x60B1 each SYNC; torque (10): 0x6071 + 0x60B2
+  per mille of the rated torque (the axis model integrates the torque);
+- stops: halt (bit 8, 0x605D), quick stop (0x605A), shutdown (0x605B), disable operation
+  (0x605C) and fault reaction (0x605E) ramps: slow-down ramp (0x6084), quick-stop ramp
+  (0x6085) or the torque limit ("current limit"; the model has no voltage limit, so
+  "voltage limit" brakes at the torque limit too).
+"""
+
+from __future__ import annotations
+
+import math
+
+from controller.bus import cia402 as sm
+from controller.bus.homing import Homing
+from controller.bus.profiles import position_step, stopping_step, velocity_step
+
+PP, PV, HM, CSP, CSV, CST = 1, 3, 6, 8, 9, 10
+SUPPORTED_MODES = (PP, PV, HM, CSP, CSV, CST)
+SUPPORTED_MASK = 0x1 | 0x4 | 0x20 | 0x80 | 0x100 | 0x200    # 0x6502 bits of the modes above
+
+CW_NEW_SET_POINT = 1 << 4     # profile position; homing: start
+CW_IMMEDIATELY = 1 << 5
+CW_RELATIVE = 1 << 6
+CW_HALT = 1 << 8
+SW_SET_POINT_ACK = 1 << 12    # profile position
+SW_SPEED_ZERO = 1 << 12       # profile velocity
+
+
+class Motion:
+    """One drive's profile generator and stop ramp (drive units). Owned by an EmulatedDrive."""
+
+    def __init__(self, node):
+        self.node = node
+        self.homing = Homing(self)
+        self.p = 0.0
+        self.v = 0.0
+        self.stop_decel: float | None = None   # a stop ramp is running at this deceleration
+        self.stop_then: str | None = None      # the state entered once stopped (None: stay)
+        self.halted = False
+        self.clear()
+
+    def clear(self) -> None:
+        """Forget set-points (mode change, power-up)."""
+        self.pp_target: float | None = None
+        self.pp_buffer: float | None = None
+        self.pp_done = True
+        self.last_target = 0.0
+        self.ack = False
+        self.edge = False
+        self.in_window_since: float | None = None
+        self.zero_since: float | None = None
+        self.homing.stop()
+
+    def take_reference(self) -> None:
+        """Start from where the axis model's reference is: no jump at a mode change or stop."""
+        node = self.node
+        ipr = node.increments_per_rad
+        self.p = node.drive_set.axis_reference(node.axis_index) * ipr + node.offset
+        self.v = node.drive_set.axis_velocity(node.axis_index) * ipr
+
+    # --- controlword ---------------------------------------------------------------------------
+
+    def on_controlword(self, controlword: int, previous: int) -> None:
+        """The mode-specific controlword bits (any controlword, SDO or RPDO)."""
+        rising = controlword & CW_NEW_SET_POINT and not previous & CW_NEW_SET_POINT
+        mode = self.node.mode
+        if mode == PP:
+            if rising:
+                self.edge = True
+            if not controlword & CW_NEW_SET_POINT:
+                self.ack = False
+        elif mode == HM:
+            if rising and self.node.state == sm.OPERATION_ENABLED:
+                self.take_reference()
+                self.homing.start()
+            elif not controlword & CW_NEW_SET_POINT and self.homing.running:
+                self.homing.interrupt()
+
+    # --- stop ramps ----------------------------------------------------------------------------
+
+    def ramp_of(self, option: int) -> float | None:
+        """Deceleration [increments/s^2] of a stop option code's ramp; None: no ramp (coast/brake)."""
+        node = self.node
+        kind = option if option <= 4 else option - 4
+        if kind == 1:
+            return max(1.0, float(node.read_int(0x6084, 0)))
+        if kind == 2:
+            return max(1.0, float(node.quick_stop_decel_inc))
+        if kind in (3, 4):
+            return node.torque_limit_decel
+        return None
+
+    def begin_stop(self, deceleration: float, then: str | None) -> None:
+        if self.stop_decel is None:
+            self.take_reference()
+        self.stop_decel = deceleration
+        self.stop_then = then
+
+    def end_stop(self) -> None:
+        self.stop_decel = None
+        self.stop_then = None
+
+    @property
+    def stopping(self) -> bool:
+        return self.stop_decel is not None
+
+    # --- one SYNC ------------------------------------------------------------------------------
+
+    def demand(self, now: float) -> float:
+        """The reference [increments] for this period (the node is powered)."""
+        node = self.node
+        dt = node.period
+        if self.stop_decel is not None:
+            self.p, self.v = stopping_step(self.p, self.v, self.stop_decel, dt)
+            return self.p
+        mode = node.mode
+        halt = node.controlword & CW_HALT and mode in (PP, PV, HM)
+        if halt:
+            if not self.halted:
+                self.halted = True
+                if mode == HM and self.homing.running:
+                    self.homing.interrupt()
+            decel = self.ramp_of(node.read_int(0x605D, 0)) or node.torque_limit_decel
+            self.p, self.v = stopping_step(self.p, self.v, decel, dt)
+            return self.p
+        self.halted = False
+        if mode == PP:
+            self._profile_position(now)
+        elif mode == PV:
+            v = self._ramp(self.v, node.read_int(0x60FF, 0), dt)
+            self.p += 0.5 * (self.v + v) * dt
+            self.v = v
+        elif mode == HM:
+            self.p, self.v = self.homing.step(self.p, self.v, dt, now)
+        elif mode == CSV:
+            v = node.read_int(0x60FF, 0) + node.read_int(0x60B1, 0)
+            self.p += 0.5 * (self.v + v) * dt
+            self.v = float(v)
+        return self.p
+
+    def _ramp(self, v: float, target: float, dt: float) -> float:
+        node = self.node
+        return velocity_step(v, float(target), max(1.0, node.read_int(0x6083, 0)),
+                             max(1.0, node.read_int(0x6084, 0)), dt)
+
+    def _profile_position(self, now: float) -> None:
+        node = self.node
+        if self.edge and not self.ack and node.position_valid:
+            cw = node.controlword
+            target = float(node.target)
+            if cw & CW_RELATIVE:
+                target += self.last_target
+            lo, hi = node.limit_min, node.limit_max
+            if lo < hi:
+                target = min(max(target, lo), hi)
+            immediate = cw & CW_IMMEDIATELY or self.pp_target is None or self.pp_done
+            if immediate:
+                self.pp_target, self.pp_buffer, self.pp_done = target, None, False
+                self.ack, self.edge = True, False
+                self.last_target = target
+                self.in_window_since = None
+            elif self.pp_buffer is None:
+                self.pp_buffer = target
+                self.ack, self.edge = True, False
+                self.last_target = target
+        if self.pp_target is None or self.pp_done:
+            self.v = 0.0
+            return
+        v_max = max(1.0, float(node.read_int(0x6081, 0)))
+        self.p, self.v, done = position_step(self.p, self.v, self.pp_target, v_max,
+                                             max(1.0, node.read_int(0x6083, 0)),
+                                             max(1.0, node.read_int(0x6084, 0)), node.period)
+        if done:
+            if self.pp_buffer is not None:
+                self.pp_target, self.pp_buffer = self.pp_buffer, None
+                self.in_window_since = None
+            else:
+                self.pp_done = True
+
+    def torque_demand(self) -> float:
+        """CST: the joint torque [N m] of 0x6071 + 0x60B2, none beyond 0x6080 max motor speed."""
+        node = self.node
+        permille = node.read_int(0x6071, 0) + node.read_int(0x60B2, 0)
+        torque = permille / 1000.0 * node.rated_torque * node.gear_ratio
+        w = node.drive_set.axis_velocity(node.axis_index)
+        max_speed = node.read_int(0x6080, 0) * 2 * math.pi / 60 / node.gear_ratio   # rpm at the motor
+        if abs(w) >= max_speed and torque * w > 0:
+            return 0.0
+        return torque
+
+    # --- statusword --------------------------------------------------------------------------
+
+    def status_bits(self, now: float) -> int:
+        """Bits 10, 12 and 13 of the present mode (OPERATION ENABLED)."""
+        node = self.node
+        mode = node.mode
+        if self.halted:
+            return sm.SW_TARGET_REACHED if self.v == 0.0 else 0
+        if mode == PP:
+            bits = SW_SET_POINT_ACK if self.ack else 0
+            if self.pp_done and self.pp_target is not None:
+                if abs(node.position - self.pp_target) <= node.read_int(0x6067, 0):
+                    if self.in_window_since is None:
+                        self.in_window_since = now
+                    if now - self.in_window_since >= node.read_int(0x6068, 0) / 1000.0 - 1e-9:
+                        bits |= sm.SW_TARGET_REACHED
+                else:
+                    self.in_window_since = None
+            elif self.pp_target is None:
+                bits |= sm.SW_TARGET_REACHED
+            return bits
+        if mode == PV:
+            bits = 0
+            target = node.read_int(0x60FF, 0)
+            if abs(node.velocity - target) <= node.read_int(0x606D, 0):
+                if self.in_window_since is None:
+                    self.in_window_since = now
+                if now - self.in_window_since >= node.read_int(0x606E, 0) / 1000.0 - 1e-9:
+                    bits |= sm.SW_TARGET_REACHED
+            else:
+                self.in_window_since = None
+            if abs(node.velocity) <= node.read_int(0x606F, 0):
+                if self.zero_since is None:
+                    self.zero_since = now
+                if now - self.zero_since >= node.read_int(0x6070, 0) / 1000.0 - 1e-9:
+                    bits |= SW_SPEED_ZERO
+            else:
+                self.zero_since = None
+            return bits
+        if mode == HM:
+            return self.homing.status_bits()
+        if mode in (CSV, CST):
+            return sm.SW_FOLLOWING
+        return 0
