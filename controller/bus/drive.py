@@ -284,6 +284,8 @@ class EmulatedDrive(canopen.LocalNode):
                 self.drive_set.period_changed(self.period)
             if index == 0x1017:
                 self.next_heartbeat = None
+            if index == 0x2011:                    # another encoder: it powers up anew
+                self._encoder_power_up()
 
     def build_codecs(self) -> None:
         """Read the PDO mapping objects into struct layouts (on NMT start or on first use)."""

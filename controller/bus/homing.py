@@ -13,8 +13,8 @@ final approach at 0x6099:2 (speed during search for zero) in the method's direct
 switch changes state; the edge is latched at the switch position (as a hardware capture
 would), or the next index pulse (one per motor revolution, at whole multiples of 0x608F:1
 absolute increments) beyond it. The drive then moves back onto that home position with
-0x6099:2 and 0x609A and sets the position there to the home offset 0x607C: from then
-``0x6064 = 0x607C`` at home. A method whose switch the joint does not have, or a search that
+0x6099:2 and 0x609A and, once the axis stands there within the position window 0x6067, sets
+the position to the home offset 0x607C (homing attained): from then ``0x6064 = 0x607C`` at home. A method whose switch the joint does not have, or a search that
 runs past the joint's travel (its limits plus :data:`TRAVEL_MARGIN`), ends in homing error.
 
 Statusword bits 13, 12, 10 (CiA 402): 0 0 0 in progress, 0 0 1 interrupted or not started,
@@ -135,7 +135,8 @@ class Homing:
         if phase == "position":
             speed = max(1.0, float(node.read_int(0x6099, 2)))
             p, v, done = position_step(p, v, self.target, speed, acc, acc, dt)
-            if done:
+            window = node.read_int(0x6067, 0)
+            if done and abs(node.position - self.target) <= window:   # the axis stands at home
                 shift = node.read_int(0x607C, 0) - round(self.home * node.increments_per_rad) - node.offset
                 node.set_position_offset(node.offset + shift)
                 self.phase = "done"

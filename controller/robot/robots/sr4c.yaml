@@ -24,7 +24,10 @@ dh:
 #   drive: servo parameters for the emulated drive's axis model (assumed):
 #     rated_torque / peak_torque  N m at the motor shaft,
 #     rotor_inertia kg m^2 at the motor, load_inertia kg m^2 at the joint (nominal, arm stretched),
-#     velocity_bandwidth / position_bandwidth  Hz of the drive's control loops.
+#     velocity_bandwidth / position_bandwidth  Hz of the drive's control loops;
+#   switches (optional, deg, assumed): the emulated drive's home switch (a cam active at and
+#     above `home`; `home_active: below` for one active below it) and limit switches (active at
+#     and beyond their positions), read on 0x60FD and used by homing (0x6098 methods 1-6, 17-22).
 joints:
   - name: J1
     min: -180
@@ -36,6 +39,7 @@ joints:
     gear_ratio: 121           # assumed: strain-wave gear
     drive: {rated_torque: 0.64, peak_torque: 1.91, rotor_inertia: 2.6e-5, load_inertia: 0.60,
             velocity_bandwidth: 100, position_bandwidth: 20}
+    switches: {home: 0, negative_limit: -178, positive_limit: 178}   # assumed
   - name: J2
     min: -130
     max: 80
@@ -46,6 +50,7 @@ joints:
     gear_ratio: 121           # assumed
     drive: {rated_torque: 1.27, peak_torque: 3.82, rotor_inertia: 5.0e-5, load_inertia: 0.80,
             velocity_bandwidth: 100, position_bandwidth: 20}
+    switches: {home: 0, negative_limit: -128, positive_limit: 78}   # assumed
   - name: J3
     min: -70
     max: 160
@@ -56,6 +61,7 @@ joints:
     gear_ratio: 101           # assumed
     drive: {rated_torque: 0.64, peak_torque: 1.91, rotor_inertia: 2.6e-5, load_inertia: 0.25,
             velocity_bandwidth: 100, position_bandwidth: 20}
+    switches: {home: 0, negative_limit: -68, positive_limit: 158}   # assumed
   - name: J4
     min: -240
     max: 240
@@ -66,6 +72,7 @@ joints:
     gear_ratio: 80            # assumed
     drive: {rated_torque: 0.32, peak_torque: 0.95, rotor_inertia: 1.0e-5, load_inertia: 0.02,
             velocity_bandwidth: 120, position_bandwidth: 25}
+    switches: {home: 0, negative_limit: -238, positive_limit: 238}   # assumed
   - name: J5
     min: -30
     max: 200
@@ -76,6 +83,7 @@ joints:
     gear_ratio: 80            # assumed
     drive: {rated_torque: 0.32, peak_torque: 0.95, rotor_inertia: 1.0e-5, load_inertia: 0.02,
             velocity_bandwidth: 120, position_bandwidth: 25}
+    switches: {home: 30, negative_limit: -28, positive_limit: 198}   # assumed
   - name: J6
     min: -360
     max: 360
@@ -86,6 +94,7 @@ joints:
     gear_ratio: 50            # assumed
     drive: {rated_torque: 0.16, peak_torque: 0.48, rotor_inertia: 0.5e-5, load_inertia: 0.01,
             velocity_bandwidth: 150, position_bandwidth: 30}
+    switches: {home: 0, negative_limit: -358, positive_limit: 358}   # assumed
 
 # Tool centre point relative to the flange, and the base relative to the world: x y z rx ry rz
 # (mm, deg, RPY Z-Y-X). The paper's Table 2 poses are of the flange, so the default tool is none.
