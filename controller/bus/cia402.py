@@ -109,8 +109,9 @@ def next_state(state: str, controlword: int, previous_controlword: int,
     controlword, previous_controlword : int
         The new controlword and the one before it (for the fault-reset edge of bit 7).
     quick_stop_option : int
-        Object 0x605A: 1, 2 (default) end in SWITCH ON DISABLED once stopped, 5, 6 stay in
-        QUICK STOP ACTIVE; the ramp itself is the drive's business.
+        Object 0x605A: 1-4 (2 default) end in SWITCH ON DISABLED once stopped, 5-8 stay in
+        QUICK STOP ACTIVE (and may go back to OPERATION ENABLED, transition 16); the ramp
+        itself is the drive's business.
 
     Returns
     -------
@@ -159,7 +160,7 @@ def next_state(state: str, controlword: int, previous_controlword: int,
     if state == QUICK_STOP_ACTIVE:
         if command == "disable voltage":
             return SWITCH_ON_DISABLED, 12
-        if command == "enable operation" and quick_stop_option in (5, 6):
+        if command == "enable operation" and quick_stop_option in (5, 6, 7, 8):
             return OPERATION_ENABLED, 16
         return state, None
     raise ValueError(f"unknown CiA 402 state {state!r}; expected one of {', '.join(STATES)}")

@@ -37,6 +37,7 @@ _ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statuswo
                0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
                0x60F4: "following_error", 0x60FD: "digital_inputs"}
 _CYCLIC = (CSP, 9, CST)
+ERROR_HISTORY = 8   # sub-indices of 0x1003
 # objects whose value the drive keeps in attributes: re-read on every write
 _CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
 _ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
@@ -148,6 +149,7 @@ class EmulatedDrive(canopen.LocalNode):
             self.demand_position = 0
             self.error_code = 0
             self.error_register = 0
+            self.error_history: list[int] = []
             self.flags = 0
             self.homed = False
             self.offset = 0
@@ -248,6 +250,10 @@ class EmulatedDrive(canopen.LocalNode):
     def _on_read(self, index: int, subindex: int, od):
         if index in _ATTRIBUTES:
             return getattr(self, _ATTRIBUTES[index])
+        if index == 0x1003:                    # pre-defined error field, newest first
+            if subindex == 0:
+                return len(self.error_history)
+            return self.error_history[subindex - 1] if subindex <= len(self.error_history) else 0
         if index == 0x6040:
             return self.controlword
         if index == 0x6060:
@@ -269,6 +275,10 @@ class EmulatedDrive(canopen.LocalNode):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
         elif index in (0x605A, 0x605B, 0x605C, 0x605D, 0x605E) and not _option_allowed(index, value):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
+        elif index == 0x1003:
+            if subindex != 0 or value != 0:    # CiA 301: only 0 may be written, to sub 0: clear
+                raise SdoAbortedError(_ABORT_VALUE_RANGE)
+            self.error_history = []
         elif index == 0x6040:
             self.apply_controlword(value, self.drive_set.now() if self.drive_set else 0.0)
         elif index == 0x607A:
@@ -362,6 +372,7 @@ class EmulatedDrive(canopen.LocalNode):
             return
         self.error_code = code
         self.error_register = _ERROR_REGISTER.get(code >> 12, 0x01)
+        self.error_history = [code] + self.error_history[:ERROR_HISTORY - 1]
         powered = self.powered
         self.state = sm.FAULT_REACTION_ACTIVE
         option = self.read_int(0x605E, 0)
@@ -459,8 +470,6 @@ class EmulatedDrive(canopen.LocalNode):
     def settle(self, q: float, w: float, motor_torque: float, saturated: bool, rated: float,
                now: float) -> None:
         """After the axis step: actual values, monitoring, the drive's own state changes."""
-        if self.state == sm.FAULT_REACTION_ACTIVE:
-            self.state = sm.FAULT
         ipr = self.increments_per_rad
         self.position = round(q * ipr) + self.offset
         self.velocity = round(w * ipr)
