@@ -17,15 +17,18 @@ import struct
 from pathlib import Path
 
 import canopen
+import logging
 from canopen.sdo import SdoAbortedError
 
 from controller.bus import cia402 as sm
 from controller.bus.feedback import emcy_meaning
 from controller.bus.homing import METHODS as HOMING_METHODS
 from controller.bus.modes import CSP, CST, CSV, PV, SUPPORTED_MODES, Motion
+from controller.bus.storage import LOAD, SAVE, GROUPS, ParameterStore, storable
 from controller.bus.switches import Switches
 
 EDS_PATH = Path(__file__).with_name("sr4c_drive.eds")
+logger = logging.getLogger(__name__)
 CSP_MODE = CSP
 
 _STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
@@ -33,6 +36,9 @@ _STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
 _SIGNED = canopen.objectdictionary.SIGNED_TYPES
 _ABORT_VALUE_RANGE = 0x06090030
 _ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
+_ABORT_NO_SUB = 0x06090011
+_ABORT_SIGNATURE = 0x08000020  # data cannot be transferred or stored (wrong signature)
+_ABORT_HARDWARE = 0x06060000   # access failed due to a hardware error (the file)
 _ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
                0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
                0x60F4: "following_error", 0x60FD: "digital_inputs"}
@@ -97,12 +103,15 @@ class EmulatedDrive(canopen.LocalNode):
         Motor rated torque [N m] (0x6071/0x6077 = 1000) and motor turns per joint turn.
     torque_limit_decel : float
         Deceleration [increments/s^2] at peak torque (the "current limit" stop ramps).
+    parameter_dir : path or None
+        Folder of the stored parameters (0x1010/0x1011; :mod:`controller.bus.storage`).
     """
 
     def __init__(self, node_id: int, axis_index: int, object_dictionary, factory: dict,
                  increments_per_rad: float, *, switches: Switches | None = None,
                  travel: tuple[float, float] = (-math.inf, math.inf), rated_torque: float = 1.0,
-                 gear_ratio: float = 1.0, torque_limit_decel: float = 1e9):
+                 gear_ratio: float = 1.0, torque_limit_decel: float = 1e9,
+                 parameter_dir=None):
         super().__init__(node_id, object_dictionary)
         # NMT and the heartbeat are run by the drive set on bus time, not by wall-clock timers.
         self._write_callbacks.remove(self.nmt.on_write)
@@ -116,6 +125,7 @@ class EmulatedDrive(canopen.LocalNode):
         self.rated_torque, self.gear_ratio = rated_torque, gear_ratio
         self.torque_limit_decel = torque_limit_decel
         self.drive_set = None
+        self.parameters = ParameterStore(parameter_dir, node_id)
         self.rpdo_ids = {0x200 + node_id}      # the drive set subscribes RPDO 1's default COB-ID
         self.motion = Motion(self)
         self.power_on()
@@ -125,6 +135,9 @@ class EmulatedDrive(canopen.LocalNode):
     def associate_network(self, network) -> None:
         super().associate_network(network)
         network.unsubscribe(0, self.nmt.on_command)
+        handlers = getattr(network, "remote_handlers", None)
+        if handlers is not None:
+            handlers[0x700 + self.id] = self.on_guard_request
 
     def power_on(self, communication_only: bool = False) -> None:
         """Factory state: objects to their defaults (only 0x1000-0x1FFF for a reset
@@ -137,6 +150,9 @@ class EmulatedDrive(canopen.LocalNode):
         for (index, sub), value in self.factory.items():
             if not communication_only or 0x1000 <= index < 0x2000:
                 self.write_int(index, sub, value)
+        self._load_stored(communication_only)
+        self.guard_toggle = 0
+        self.last_guard: float | None = None
         self.nmt._state = 127
         if not communication_only:
             self.state = sm.SWITCH_ON_DISABLED
@@ -168,6 +184,31 @@ class EmulatedDrive(canopen.LocalNode):
         self._configure_from_od()
         if not communication_only:
             self._encoder_power_up()
+
+    def _load_stored(self, communication_only: bool) -> None:
+        """Stored parameters over the factory values (skipping any the EDS no longer has)."""
+        for (index, sub), raw in self.parameters.load().items():
+            if communication_only and not 0x1000 <= index < 0x2000:
+                continue
+            try:
+                od = self._find_object(index, sub)
+            except SdoAbortedError:
+                continue
+            if storable(self.object_dictionary, index) and od.writable and len(raw) * 8 == len(od):
+                self.data_store.setdefault(index, {})[sub] = raw
+
+    def _store(self, group: int) -> None:
+        values = {}
+        for index, subs in self.data_store.items():
+            if not storable(self.object_dictionary, index):
+                continue
+            for sub, raw in subs.items():
+                try:
+                    if self._find_object(index, sub).writable:
+                        values[(index, sub)] = bytes(raw)
+                except SdoAbortedError:
+                    continue
+        self.parameters.save(values, group)
 
     def attach(self, drive_set) -> None:
         """Join the drive set that runs this drive's axis model (then the encoder powers up)."""
@@ -250,6 +291,8 @@ class EmulatedDrive(canopen.LocalNode):
     def _on_read(self, index: int, subindex: int, od):
         if index in _ATTRIBUTES:
             return getattr(self, _ATTRIBUTES[index])
+        if index in (0x1010, 0x1011) and subindex:
+            return 1                           # stores on command / restores the defaults
         if index == 0x1003:                    # pre-defined error field, newest first
             if subindex == 0:
                 return len(self.error_history)
@@ -275,6 +318,17 @@ class EmulatedDrive(canopen.LocalNode):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
         elif index in (0x605A, 0x605B, 0x605C, 0x605D, 0x605E) and not _option_allowed(index, value):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
+        elif index in (0x1010, 0x1011):
+            if subindex not in GROUPS:
+                raise SdoAbortedError(_ABORT_NO_SUB)
+            if value != (SAVE if index == 0x1010 else LOAD):
+                raise SdoAbortedError(_ABORT_SIGNATURE)
+            try:
+                self._store(subindex) if index == 0x1010 else self.parameters.forget(subindex)
+            except OSError as exc:
+                logger.error("node %d: cannot store parameters in %s: %s", self.id,
+                             self.parameters.path, exc)
+                raise SdoAbortedError(_ABORT_HARDWARE) from exc
         elif index == 0x1003:
             if subindex != 0 or value != 0:    # CiA 301: only 0 may be written, to sub 0: clear
                 raise SdoAbortedError(_ABORT_VALUE_RANGE)
@@ -430,8 +484,25 @@ class EmulatedDrive(canopen.LocalNode):
             if self.syncs_without_rpdo > self.loss_periods:
                 self.fault(0x8250, now)
 
+    def on_guard_request(self, timestamp: float) -> None:
+        """Node guarding (RTR on 0x700 + id): answer with the toggle bit and the NMT state,
+        while no heartbeat is configured (CiA 301: heartbeat and node guarding exclude each
+        other)."""
+        if self.heartbeat_time > 0 or self.drive_set is None:
+            return
+        with self.drive_set.lock:
+            self.last_guard = timestamp
+            self.network.send_message(0x700 + self.id, bytes([self.guard_toggle | self.nmt_state]))
+            self.guard_toggle ^= 0x80
+
     def check_watchdog(self, now: float) -> None:
-        """Between SYNCs (any frame, or the realtime service tick): has SYNC stopped?"""
+        """Between SYNCs (any frame, or the realtime service tick): has SYNC stopped? Has the
+        guarding master gone quiet for the life time 0x100C x 0x100D (EMCY 0x8130)?"""
+        if self.last_guard is not None:
+            life = self.read_int(0x100C, 0) * self.read_int(0x100D, 0) / 1000.0
+            if life > 0 and now - self.last_guard > life:
+                self.last_guard = None
+                self.life_guard_lost(now)
         if (self.state == sm.OPERATION_ENABLED and self.loss_periods and self.last_sync is not None
                 and now - self.last_sync > (self.loss_periods + 0.5) * self.period):
             self.fault(0x8700, now)
@@ -529,6 +600,14 @@ class EmulatedDrive(canopen.LocalNode):
                 values = [getattr(self, _ATTRIBUTES[i]) if i in _ATTRIBUTES else self.read_int(i, s)
                           for i, s in codec.objects]
             send(codec.cob_id, codec.struct.pack(*values))
+
+    def life_guard_lost(self, now: float) -> None:
+        """Life guarding event: an enabled drive faults (0x8130, its fault reaction applies);
+        otherwise it only reports the EMCY."""
+        if self.powered:
+            self.fault(0x8130, now)
+        else:
+            self.emcy.send(0x8130, self.error_register | 0x11, struct.pack("<H", self.statusword))
 
     def describe_fault(self) -> str:
         return f"0x{self.error_code:04X} {emcy_meaning(self.error_code)}"

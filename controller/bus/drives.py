@@ -49,10 +49,12 @@ class DriveSet:
     """
 
     def __init__(self, robot, interface: str = "virtual", channel="cell", *,
-                 node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None):
+                 node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None,
+                 parameter_dir=None):
         self.robot = robot
         self.interface, self.channel = interface, channel
         self.node_ids = tuple(node_ids)
+        self.parameter_dir = parameter_dir
         if len(self.node_ids) != len(robot.joints):
             raise ValueError(f"need {len(robot.joints)} node ids, got {len(self.node_ids)}")
         self._lock = threading.RLock()
@@ -86,6 +88,7 @@ class DriveSet:
             od = canopen.import_od(str(EDS_PATH), node_id)
             factory = {**factory_settings(joint, scaling), **profile_defaults(joint, scaling)}
             node = EmulatedDrive(node_id, i, od, factory, scaling.increments_per_rad,
+                                 parameter_dir=self.parameter_dir,
                                  **drive_mechanics(joint, scaling, self.bank.params[i], switches[i]))
             node.attach(self)
             self.network.add_node(node)
@@ -282,6 +285,7 @@ def emulate_drives(robot, interface: str = "virtual", channel="cell", **options)
     """Six emulated CiA 402 drives (nodes 1..6) on ``channel``, powered on (boot-ups sent).
 
     Use as a context manager; options: ``node_ids``, ``bitrate``, ``start_position`` (6,) rad
-    (default the robot's home).
+    (default the robot's home), ``parameter_dir`` (folder of the parameters stored with 0x1010;
+    default the user's state directory, see :mod:`controller.bus.storage`).
     """
     return DriveSet(robot, interface, channel, **options)

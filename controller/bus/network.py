@@ -169,7 +169,12 @@ class _Receiver(can.Listener):
 
     def on_message_received(self, msg: can.Message) -> None:
         net = self.network
-        if msg.is_error_frame or msg.is_remote_frame:
+        if msg.is_error_frame:
+            return
+        if msg.is_remote_frame:                 # node guarding requests (RTR on 0x700 + id)
+            handler = net.remote_handlers.get(msg.arbitration_id)
+            if handler is not None:
+                handler(msg.timestamp)
             return
         if msg.timestamp > net.bus_time:
             net.bus_time = msg.timestamp
@@ -225,6 +230,7 @@ class CellNetwork(canopen.Network):
         self.floor = 0.0          # frames are not stamped before this bus time [s]
         self.period = 0.004       # for delayed frames [s]
         self.taps: list = []      # callables (can.Message) -> None, for tx and rx frames
+        self.remote_handlers: dict = {}   # COB-ID -> callable (timestamp) for remote frames
         self.tx_frames = self.rx_frames = 0
         self.tx_bits = self.rx_bits = self.tx_bits_worst = self.rx_bits_worst = 0
         self.dropped = 0

@@ -16,9 +16,10 @@ SYNC_PERIOD = 0.01   # [s]; the drives' interpolation period 0x60C2 is set to ma
 
 
 @contextlib.contextmanager
-def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True):
+def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True, configure: bool = True):
     """A canopen Network with BaseNode402 nodes, TPDO1 = statusword + position actual,
-    TPDO2 = velocity + torque actual, TPDO3 = mode display + digital inputs (every SYNC)."""
+    TPDO2 = velocity + torque actual, TPDO3 = mode display + digital inputs (every SYNC);
+    ``configure=False`` leaves the drives' configuration as it is (PDOs, period, watchdog)."""
     network = canopen.Network()
     network.NOTIFIER_CYCLE = 0.05
     network.connect(interface="virtual", channel=channel)
@@ -28,6 +29,9 @@ def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True):
             node = canopen.BaseNode402(node_id, eds)
             network.add_node(node)
             node.nmt.state = "PRE-OPERATIONAL"
+            nodes[node_id] = node
+            if not configure:
+                continue
             node.sdo[0x60C2][1].raw = round(SYNC_PERIOD * 1000)
             node.sdo[0x60C2][2].raw = -3
             node.sdo[0x2010].raw = 0          # no SYNC/RPDO loss watchdog: the SYNC is wall-clock here

@@ -47,6 +47,12 @@ def _bus_threads() -> list[threading.Thread]:
 
 
 @pytest.fixture(autouse=True)
+def private_state_dir(tmp_path, monkeypatch):
+    """Parameters a test stores (0x1010) go to its own folder, never the user's state dir."""
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "state"))
+
+
+@pytest.fixture(autouse=True)
 def no_threads_left_behind():
     """Every bus test must leave no notifier or drive thread running once it is done."""
     before = set(_bus_threads())
