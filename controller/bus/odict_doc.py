@@ -1,0 +1,110 @@
+"""Write ``docs/object-dictionary.md`` from the emulated drive's EDS.
+
+``python -m controller.bus.odict_doc [PATH]`` (default ``docs/object-dictionary.md`` under the
+repository root). The page is generated, never edited by hand: ``tests/bus/test_object_dictionary.py``
+checks that it matches the EDS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import canopen
+from canopen.objectdictionary import ODArray, ODRecord, ODVariable, datatypes
+
+from controller.bus.drive import EDS_PATH
+
+DOC_PATH = Path(__file__).resolve().parents[2] / "docs" / "object-dictionary.md"
+_TYPES = {datatypes.BOOLEAN: "BOOL", datatypes.INTEGER8: "INT8", datatypes.INTEGER16: "INT16",
+          datatypes.INTEGER32: "INT32", datatypes.UNSIGNED8: "UINT8", datatypes.UNSIGNED16: "UINT16",
+          datatypes.UNSIGNED32: "UINT32", datatypes.VISIBLE_STRING: "VISIBLE_STRING"}
+# The drive's units (no factor group: user units are drive units).
+_UNITS = {
+    0x6062: "inc", 0x6064: "inc", 0x6065: "inc", 0x6067: "inc", 0x607A: "inc", 0x607C: "inc",
+    0x607D: "inc", 0x60F4: "inc", 0x606C: "inc/s", 0x606D: "inc/s", 0x606F: "inc/s",
+    0x60FF: "inc/s", 0x60B1: "inc/s", 0x6081: "inc/s", 0x6099: "inc/s", 0x6083: "inc/s²",
+    0x6084: "inc/s²", 0x6085: "inc/s²", 0x609A: "inc/s²", 0x6071: "‰ rated", 0x6077: "‰ rated",
+    0x60B2: "‰ rated", 0x6080: "rpm", 0x6066: "ms", 0x6068: "ms", 0x606E: "ms", 0x6070: "ms",
+    0x1017: "ms", 0x100C: "ms", 0x1006: "µs", 0x2010: "SYNC periods",
+}
+HEADER = """# Object dictionary of the emulated drive
+
+Generated from `controller/bus/sr4c_drive.eds` by `python -m controller.bus.odict_doc`; do not
+edit by hand. Units: `inc` = encoder increments at the motor (0x608F:1 per motor revolution),
+`‰ rated` = per mille of the motor's rated torque; every node has the same dictionary
+(`$NODEID` in a default is the node id).
+
+Modes of operation (0x6060/0x6061, 0x6502 = 0x3A5): profile position 1, profile velocity 3,
+homing 6, cyclic synchronous position 8, velocity 9, torque 10. Homing methods (0x6098): 1-6,
+17-22, 35, 37. Stop option codes: 0x605A 0-8, 0x605B 0-1, 0x605C 0-1, 0x605D 1-4, 0x605E 0-4.
+Digital inputs 0x60FD: bit 0 negative limit switch, bit 1 positive limit switch, bit 2 home
+switch (their positions are in the robot file). 0x2010 and 0x2011 are the drive's own.
+Defaults are the EDS's; at power-up the emulated drive sets the axis-dependent ones (encoder
+and gear, position limits, windows, profile and homing speeds and accelerations, 0x6080)
+from the robot file, then any parameters stored with 0x1010.
+
+| index | sub | name | type | access | PDO | default | unit |
+|---|---|---|---|---|---|---|---|
+"""
+
+
+def _default(var: ODVariable) -> str:
+    raw = getattr(var, "default_raw", None)
+    if isinstance(raw, str) and raw.startswith("$NODEID"):
+        return raw.replace(" ", "")
+    value = var.default
+    if value is None:
+        return ""
+    if isinstance(value, int) and var.data_type in (datatypes.UNSIGNED32,) and value >= 0x80:
+        return f"0x{value:08X}"
+    return str(value)
+
+
+def _row(index: int, sub: str, var: ODVariable, name: str) -> str:
+    unit = "" if sub == "0" else _UNITS.get(index, "")
+    return (f"| 0x{index:04X} | {sub} | {name} | {_TYPES.get(var.data_type, hex(var.data_type))} | "
+            f"{var.access_type} | {'yes' if var.pdo_mappable else ''} | {_default(var)} | {unit} |\n")
+
+
+def render(eds: Path = EDS_PATH) -> str:
+    """The page for ``eds`` (markdown)."""
+    od = canopen.import_od(str(eds))
+    lines = [HEADER]
+    for index in sorted(od.indices):
+        obj = od[index]
+        if isinstance(obj, ODVariable):
+            lines.append(_row(index, "", obj, obj.name))
+            continue
+        kind = "array" if isinstance(obj, ODArray) else "record"
+        lines.append(f"| 0x{index:04X} | | **{obj.name}** ({kind}) | | | | | |\n")
+        for sub in sorted(obj.subindices):
+            var = obj.subindices[sub]
+            lines.append(_row(index, str(sub), var, var.name))
+    return "".join(lines)
+
+
+def write(path: Path) -> None:
+    """Write the page atomically."""
+    text = render()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("path", nargs="?", default=str(DOC_PATH), help="output (default: %(default)s)")
+    args = parser.parse_args(argv)
+    write(Path(args.path))
+    print(f"wrote {args.path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

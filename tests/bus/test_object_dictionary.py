@@ -1,0 +1,52 @@
+"""The EDS: complete, loads in canopen without a warning, and docs/object-dictionary.md matches it."""
+
+from __future__ import annotations
+
+import logging
+import re
+import warnings
+from pathlib import Path
+
+import canopen
+
+from controller.bus import drive, homing, modes
+from controller.bus.drive import EDS_PATH
+from controller.bus.odict_doc import DOC_PATH, render
+
+
+def test_the_eds_loads_without_warnings(caplog):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with caplog.at_level(logging.DEBUG, logger="canopen"):
+            od = canopen.import_od(str(EDS_PATH), 1)
+    assert not [r for r in caplog.records if r.levelno >= logging.WARNING]
+    assert od[0x6502].default == 0x3A5
+
+
+def test_the_object_lists_of_the_eds_name_every_object_once():
+    text = EDS_PATH.read_text(encoding="utf-8")
+    sections = {int(m, 16) for m in re.findall(r"^\[([0-9A-F]{4})\]$", text, re.M)}
+    listed = []
+    for block in ("MandatoryObjects", "OptionalObjects", "ManufacturerObjects"):
+        body = re.search(rf"^\[{block}\]\n((?:.+\n)+)", text, re.M).group(1)
+        count = int(re.search(r"SupportedObjects=(\d+)", body).group(1))
+        entries = [int(v, 16) for v in re.findall(r"^\d+=0x([0-9A-F]{4})$", body, re.M)]
+        assert len(entries) == count, block
+        listed += entries
+    assert sorted(listed) == sorted(sections)
+
+
+def test_every_object_the_drive_uses_is_in_the_eds():
+    od = canopen.import_od(str(EDS_PATH), 1)
+    used = set(drive._ATTRIBUTES)
+    for module in (drive, homing, modes):
+        source = Path(module.__file__).read_text(encoding="utf-8")
+        used |= {int(m, 16) for m in re.findall(r"read_int\((0x[0-9A-F]{4})", source)}
+        used |= {int(m, 16) for m in re.findall(r"index == (0x[0-9A-F]{4})", source)}
+    missing = sorted(i for i in used if i not in od)
+    assert not missing, [hex(i) for i in missing]
+
+
+def test_the_object_dictionary_page_is_up_to_date():
+    assert DOC_PATH.read_text(encoding="utf-8") == render(), \
+        "docs/object-dictionary.md is stale: run python -m controller.bus.odict_doc"
