@@ -1,4 +1,4 @@
-"""``controller bus load | demo | dump``: the virtual CAN from the command line.
+"""``controller bus load | demo | dump`` and ``controller drives``: the virtual CAN from the command line.
 
 The CLI edge of the bus package: periods in ms, speeds in deg/s, following errors in degrees,
 loads in percent; converted to SI here.
@@ -40,6 +40,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     dump.add_argument("path", help="the log file")
     dump.add_argument("--limit", type=int, default=0, help="print at most this many frames (0: all)")
     dump.set_defaults(func=_run_dump)
+
+    from controller.bus import standalone_command
+    standalone_command.register(subparsers)
 
 
 def _run_load(args: argparse.Namespace) -> int:

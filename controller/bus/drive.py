@@ -16,8 +16,10 @@ import operator
 import struct
 from pathlib import Path
 
-import canopen
 import logging
+
+import canopen
+from canopen.nmt import NMT_STATES
 from canopen.sdo import SdoAbortedError
 
 from controller.bus import cia402 as sm
@@ -126,6 +128,8 @@ class EmulatedDrive(canopen.LocalNode):
         self.torque_limit_decel = torque_limit_decel
         self.drive_set = None
         self.parameters = ParameterStore(parameter_dir, node_id)
+        self.observer = None                   # callable (node, what, old, new) on NMT/CiA 402 changes
+        self._state = sm.SWITCH_ON_DISABLED
         self.rpdo_ids = {0x200 + node_id}      # the drive set subscribes RPDO 1's default COB-ID
         self.motion = Motion(self)
         self.power_on()
@@ -153,7 +157,7 @@ class EmulatedDrive(canopen.LocalNode):
         self._load_stored(communication_only)
         self.guard_toggle = 0
         self.last_guard: float | None = None
-        self.nmt._state = 127
+        self._set_nmt(127)
         if not communication_only:
             self.state = sm.SWITCH_ON_DISABLED
             self.controlword = 0
@@ -260,20 +264,37 @@ class EmulatedDrive(canopen.LocalNode):
     def nmt_command(self, command: int, timestamp: float) -> bool:
         """Apply an NMT command addressed to this node; True if a boot-up is due."""
         if command in (129, 130):
+            self._set_nmt(0)                   # initialising, then boot-up in pre-operational
             self.power_on(communication_only=command == 130)
             return True
         if command == 1:
             self.build_codecs()
-            self.nmt._state = 5
+            self._set_nmt(5)
         elif command == 2:
-            self.nmt._state = 4
+            self._set_nmt(4)
         elif command == 128:
-            self.nmt._state = 127
+            self._set_nmt(127)
         return False
 
     @property
     def nmt_state(self) -> int:
         return self.nmt._state
+
+    def _set_nmt(self, code: int) -> None:
+        old, self.nmt._state = self.nmt._state, code
+        if old != code and self.observer is not None:
+            self.observer(self, "nmt", NMT_STATES.get(old, str(old)), NMT_STATES[code])
+
+    @property
+    def state(self) -> str:
+        """The CiA 402 state (power state machine)."""
+        return self._state
+
+    @state.setter
+    def state(self, new: str) -> None:
+        old, self._state = self._state, new
+        if old != new and self.observer is not None:
+            self.observer(self, "state", old, new)
 
     # --- object access ---------------------------------------------------------------------
 

@@ -1,0 +1,58 @@
+"""``controller drives``: the emulated drives alone on a CAN bus, for someone else's master.
+
+Prints one line per NMT and CiA 402 state change until Ctrl-C (or ``--seconds``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import threading
+
+from controller.errors import BusConfigError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    cmd = subparsers.add_parser(
+        "drives", help="run the emulated CiA 402 drives alone for your own CANopen master",
+        description="Run the robot's emulated CiA 402 servo drives (one node per joint) on a CAN "
+                    "bus and print each NMT and state change. Stop with Ctrl-C.")
+    cmd.add_argument("--nodes", default="1-6", help="node ids, one per joint (default 1-6; e.g. 11-16)")
+    cmd.add_argument("--interface", default="virtual",
+                     help="python-can interface: virtual (this process only) or socketcan (default virtual)")
+    cmd.add_argument("--channel", default="drives", help="CAN channel, e.g. vcan0 (default: drives)")
+    cmd.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
+    cmd.add_argument("--bus-log", metavar="FILE", help="log every frame (.log candump, .asc, .blf)")
+    cmd.add_argument("--bitrate", type=int, default=1_000_000, help="bit/s (default 1000000)")
+    cmd.add_argument("--parameter-dir", metavar="DIR",
+                     help="folder of the parameters stored with 0x1010 (default: the user's state dir)")
+    cmd.add_argument("--seconds", type=float, default=0.0,
+                     help="stop after this many seconds (default 0: run until Ctrl-C)")
+    cmd.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
+    """The command; ``stop`` (set from another thread) ends it early (for the Python API and tests)."""
+    from controller.bus.standalone import StandaloneDrives, parse_nodes
+    if not math.isfinite(args.seconds) or args.seconds < 0:
+        raise BusConfigError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or positive")
+    nodes = parse_nodes(args.nodes)
+    stop = stop or threading.Event()
+
+    def show(event):
+        print(event, flush=True)
+
+    options = {"bitrate": args.bitrate}
+    if args.parameter_dir:
+        options["parameter_dir"] = args.parameter_dir
+    with StandaloneDrives(args.robot, nodes, args.interface, args.channel, bus_log=args.bus_log,
+                          on_event=show, **options) as bench:
+        print(f"{len(nodes)} emulated CiA 402 drives of {bench.robot.name} (nodes "
+              f"{', '.join(map(str, nodes))}) on {args.interface} channel {args.channel!r}; "
+              f"EDS: {bench.eds}; Ctrl-C stops", flush=True)
+        try:
+            stop.wait(args.seconds if args.seconds > 0 else None)
+        except KeyboardInterrupt:
+            print("stopped", file=sys.stderr)
+    return 0
