@@ -4,7 +4,9 @@ Each sub-package that offers commands has a ``commands`` module with
 ``register(subparsers)``; it adds its sub-parsers and sets ``func`` on each, a callable taking
 the parsed arguments and returning the exit code. Errors derived from
 :class:`controller.errors.ControllerError` are printed (they say where and what to do) and
-give exit code 1; bad command lines give 2, as argparse does.
+give exit code 1; bad command lines give 2, as argparse does. Every failure is one line on
+stderr (``controller CMD: error: what; what to do``); Ctrl-C ends a command with exit code 130
+(``serve`` handles it itself: "stopped", exit code 0).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import argparse
 import importlib
 import sys
 
+from controller.cli_support import OneLineParser, UsageError
 from controller.errors import ControllerError
 
 COMMAND_MODULES = (
@@ -25,7 +28,7 @@ COMMAND_MODULES = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="controller",
         description="The virtual robot controller cabinet (SR4C arm, CANopen drives).",
     )
@@ -40,11 +43,21 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(f"controller {args.command}: error: {exc}", file=sys.stderr)
+        return 2
     except ControllerError as exc:
         print(f"controller {args.command}: error: {exc}", file=sys.stderr)
         return 1
     except BrokenPipeError:
         return 0
+    except OSError as exc:   # a file or socket the command needed; say which and why
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"controller {args.command}: error:{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"controller {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

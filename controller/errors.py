@@ -162,6 +162,11 @@ class JogError(CabinetError):
     """A jog that cannot start or had to stop (joint limit, singularity, unreachable)."""
 
 
+class CellFileError(ControllerError):
+    """A cell file (simulated peripherals, ``programs/cell.yaml``) that cannot be used; the
+    text starts with ``file:line:`` and says what to write instead."""
+
+
 # --- motion planning ----------------------------------------------------------------------
 
 

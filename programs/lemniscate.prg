@@ -11,14 +11,14 @@ END
 
 ; Cartesian values: mm and degrees (RPY Z-Y-X). Joint values: degrees, as printed in Table 2.
 ; P2's printed joint row is a misprint (about 3 mm off its pose), so P2 keeps only its pose,
-; in the configuration the path runs in (shoulder back, elbow up, wrist flipped).
+; in the configuration the path runs in (front up flip: shoulder front, elbow up, wrist flipped).
 POINTS
   ; Table 2's joint row of P1 is in the back configuration (BUF), from which the figure would
   ; take joint 1 across its -180 deg limit; START is P1's pose in the front configuration,
   ; from which the whole figure is reachable.
   START = CART(420, 100, 715, 0, 0, 0) CONF=FUF
   P1 = CART(420, 100, 715, 0, 0, 0) JOINT(-166.61, 29.83, 129.9, 0, 20.27, -103.39)
-  P2 = CART(420, 61.74, 750.4, 0, 11.25, -11.25) CONF=BUF
+  P2 = CART(420, 61.74, 750.4, 0, 11.25, -11.25) CONF=FUF
   P3 = CART(420, 0, 715, 0, 22.52, -22.49) JOINT(-178.5, 22.16, 139.94, 11.4, 38.08, -119.42)
   P4 = CART(420, -61.74, 679.6, 0, 33.78, -33.81) JOINT(174.1, 20.81, 147, 20.16, 40.97, -127.3)
   P5 = CART(420, -100, 715, 0, 44.96, -45.01) JOINT(-9.58, -6.1, -2.61, -152.5, 27.52, -130.24)

@@ -11,6 +11,7 @@ PROGRAM palletise
   VAR count = 0
   TOOL GRIPPER
   FRAME PALLET
+  SET DO[1]=ON                                 ; close the gripper: the feeder puts the first part in
   MOVJ ABOVE VJ=40% Z=20mm
   FOR row = 0 TO rows - 1
     FOR col = 0 TO cols - 1

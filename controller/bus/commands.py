@@ -13,7 +13,9 @@ import warnings
 import can
 import numpy as np
 
+from controller.cli_support import PERIOD_HELP, finite_float, parse_period
 from controller.errors import BusConfigError
+from controller.outputs import check_writable
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -21,16 +23,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     sub = bus.add_subparsers(dest="bus_command", metavar="ACTION", required=True)
 
     load = sub.add_parser("load", help="predicted bus load of six axes per interpolation period")
-    load.add_argument("periods", nargs="*", type=float, default=[1, 2, 4, 8, 16], metavar="MS",
-                      help="periods in ms (default: 1 2 4 8 16)")
+    load.add_argument("periods", nargs="*", default=["1", "2", "4", "8", "16"], metavar="PERIOD",
+                      help="periods: 4ms or 0.004s, a plain number is ms (default: 1 2 4 8 16)")
     load.add_argument("--bitrate", type=int, default=1_000_000, help="bit/s (default 1000000)")
     load.set_defaults(func=_run_load)
 
     demo = sub.add_parser("demo", help="boot, configure and enable six emulated drives, stream a "
                                        "motion in lockstep, report following errors and the bus")
     demo.add_argument("--cycles", type=int, default=1000, help="interpolation periods (default 1000)")
-    demo.add_argument("--period", type=float, default=4.0, metavar="MS", help="ms (default 4)")
-    demo.add_argument("--speed", type=float, default=30.0, metavar="DEG_S",
+    demo.add_argument("--period", default="4ms", help=PERIOD_HELP)
+    demo.add_argument("--speed", type=finite_float, default=30.0, metavar="DEG_S",
                       help="peak joint speed of the swing in deg/s (default 30)")
     demo.add_argument("--log", help="write the bus log here (.log candump, .asc, .blf)")
     demo.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
@@ -48,9 +50,10 @@ def _run_load(args: argparse.Namespace) -> int:
     print(f"six axes, RPDO {RPDO_BYTES} + TPDO {TPDO_BYTES} bytes, SYNC, heartbeats at 50 ms, "
           f"{args.bitrate / 1e6:g} Mbit/s")
     print(" period   frames/cycle   load nominal   worst case   fits")
-    for ms in args.periods:
-        if ms <= 0:
-            raise BusConfigError(f"period {ms:g} ms: must be positive")
+    if args.bitrate <= 0:
+        raise BusConfigError(f"--bitrate {args.bitrate}: give a positive bit rate, e.g. 1000000")
+    for text in args.periods:
+        ms = parse_period(text, check_range=False) * 1e3
         est = predict_load(6, ms * 1e-3, args.bitrate, RPDO_BYTES, TPDO_BYTES, 0.05)
         print(f"{ms:5g} ms   {est.frames_per_cycle:12.1f}   {100 * est.nominal:11.1f} %   "
               f"{100 * est.worst:8.1f} %   {'yes' if est.fits else 'NO'}")
@@ -62,8 +65,10 @@ def _run_demo(args: argparse.Namespace) -> int:
     from controller.robot import load_robot
     if args.cycles < 1:
         raise BusConfigError(f"--cycles {args.cycles}: must be at least 1")
+    period = parse_period(args.period)
+    if args.log:
+        check_writable(args.log, "--log")
     robot = load_robot(args.robot)
-    period = args.period * 1e-3
     channel = f"cli-demo-{id(args)}"
     swing = math.radians(args.speed) * 1.2 / math.pi     # amplitude of a 1.2 s cosine swing
     with warnings.catch_warnings(record=True) as caught:
@@ -82,7 +87,7 @@ def _run_demo(args: argparse.Namespace) -> int:
                 master.disable()
     for w in caught:
         print(f"warning: {w.message}")
-    print(f"{args.cycles} cycles of {args.period:g} ms in lockstep ({args.cycles * period:g} s simulated)")
+    print(f"{args.cycles} cycles of {period * 1e3:g} ms in lockstep ({args.cycles * period:g} s simulated)")
     print("joint   state                 max following error (deg)")
     for name, state, err in zip(robot.joint_names, fb.state, np.degrees(worst)):
         print(f"{name:5}   {state:20}  {err:10.4f}")

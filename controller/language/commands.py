@@ -6,31 +6,32 @@ import argparse
 import sys
 from pathlib import Path
 
-from controller.errors import ProgramError
+from controller.cli_support import (DEFAULT_PROGRAMS, PERIOD_HELP, inputs_tuple, parse_inputs,
+                                    parse_period, resolve_check_argument, resolve_program)
+from controller.errors import ControllerError, ProgramError
+from controller.outputs import check_writable
 from controller.language.actions import Motion
 from controller.language.files import SUFFIX, ProgramLibrary, check_text, read_text
 from controller.language.interpreter import Interpreter, dry_run
 from controller.robot import load_robot
-
-DEFAULT_PROGRAMS = Path("programs")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     check = subparsers.add_parser(
         "check", help="check robot programs; print errors as file:line:col: message")
     check.add_argument("programs", nargs="+", metavar="PROGRAM",
-                       help="program files (NAME.prg), folders of them, or names of programs "
-                            "in ./programs")
+                       help="program files (NAME.prg), names of programs in ./programs, or "
+                            "folders of programs (a name is a program first)")
     check.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     check.set_defaults(func=_run_check)
 
     plan = subparsers.add_parser(
         "plan", help="plan a program's motions into a sampled joint trajectory, without running")
     plan.add_argument("program", metavar="PROGRAM", help="program file, or a name in ./programs")
-    plan.add_argument("--out", required=True, help="trajectory text file to write")
+    plan.add_argument("--out", required=True, metavar="FILE",
+                      help="trajectory file to write: .txt (the paper's Step 5 format) or .csv")
     plan.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
-    plan.add_argument("--period", type=float, default=0.004,
-                      help="interpolation period in seconds (default 0.004)")
+    plan.add_argument("--period", default="4ms", help=PERIOD_HELP)
     plan.add_argument("--input", action="append", default=[], metavar="N=ON|OFF",
                       help="state of digital input DI[N] for IF/WHILE (default: all OFF); "
                            "every WAIT for an input counts as satisfied")
@@ -39,10 +40,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def resolve(name: str) -> Path:
     """A program argument: a path to a file, or the name of a program in ./programs."""
-    path = Path(name)
-    if path.suffix == SUFFIX or path.exists():
-        return path
-    return DEFAULT_PROGRAMS / f"{name}{SUFFIX}"
+    return resolve_program(name, DEFAULT_PROGRAMS)
+
+
+def trajectory_output(text: str, option: str = "--out") -> Path:
+    """A trajectory file to write (.txt or .csv), checked writable before any work."""
+    out = Path(text)
+    if out.suffix not in (".txt", ".csv"):
+        raise ControllerError(f"{option} {out}: the trajectory file must end in .txt or .csv")
+    return check_writable(out, option)
 
 
 def _run_check(args: argparse.Namespace) -> int:
@@ -51,8 +57,15 @@ def _run_check(args: argparse.Namespace) -> int:
     failed = 0
     paths = []
     for arg in args.programs:
-        path = resolve(arg)
-        paths.extend(sorted(path.glob(f"*{SUFFIX}")) if path.is_dir() else [path])
+        path, folder = resolve_check_argument(arg, DEFAULT_PROGRAMS)
+        if folder:
+            found = sorted(p for p in path.glob(f"*{SUFFIX}") if p.is_file())
+            if not found:
+                raise ControllerError(f"{path}: no {SUFFIX} programs in this folder; give "
+                                      "program files, names in ./programs or a folder of programs")
+            paths.extend(found)
+        else:
+            paths.append(path)
     for path in paths:
         library = libraries.setdefault(path.parent, ProgramLibrary(path.parent, robot))
         try:
@@ -66,38 +79,32 @@ def _run_check(args: argparse.Namespace) -> int:
             print(f"{path}: {len(errors)} error{'s' if len(errors) > 1 else ''}", file=sys.stderr)
         else:
             print(f"{path}: ok")
+    plural = "" if len(paths) == 1 else "s"
+    print(f"{len(paths)} program{plural} checked, {failed} with errors")
     return 1 if failed else 0
-
-
-def _parse_inputs(specs: list[str]) -> tuple[bool, ...]:
-    inputs = [False] * 16
-    for spec in specs:
-        index, _, value = spec.partition("=")
-        if not index.isdigit() or not 1 <= int(index) <= 16 or value.upper() not in ("ON", "OFF"):
-            raise SystemExit(f"controller plan: error: --input {spec!r}: write N=ON or N=OFF "
-                             "with N from 1 to 16")
-        inputs[int(index) - 1] = value.upper() == "ON"
-    return tuple(inputs)
 
 
 def _run_plan(args: argparse.Namespace) -> int:
     from controller.planner import Planner
 
-    robot = load_robot(args.robot)
+    period = parse_period(args.period)
+    inputs = inputs_tuple(parse_inputs(args.input))
     path = resolve(args.program)
+    out = trajectory_output(args.out)
+    robot = load_robot(args.robot)
     library = ProgramLibrary(path.parent, robot)
     program = library.load(path.stem)
-    actions = dry_run(Interpreter(program, robot, library), _parse_inputs(args.input))
+    actions = dry_run(Interpreter(program, robot, library), inputs)
     requests = [a.request for a in actions if isinstance(a, Motion)]
     if not requests:
         print(f"{path}: no motion to plan")
         return 1
-    trajectory = Planner(robot, period=args.period).plan(requests, robot.home)
-    trajectory.write_txt(args.out)
+    trajectory = Planner(robot, period=period).plan(requests, robot.home)
+    (trajectory.write_csv if out.suffix == ".csv" else trajectory.write_txt)(out)
     skipped = len(actions) - len(requests)
     plural = "" if len(requests) == 1 else "s"
     print(f"{path}: {len(requests)} motion{plural} planned, {trajectory.t[-1]:.3f} s, "
-          f"{len(trajectory.t)} samples -> {args.out}"
+          f"{len(trajectory.t)} samples -> {out}"
           + (f" ({skipped} I/O and WAIT actions are not part of the trajectory)"
              if skipped else ""))
     return 0

@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 
+from controller.cli_support import UsageError, finite_float
 from controller.motion.rotations import matrix_to_pose, pose_to_matrix
 from controller.robot import load_robot
 from controller.robot.kinematics_closed import BRANCH_LABELS
@@ -17,16 +18,17 @@ from controller.robot.kinematics_closed import BRANCH_LABELS
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     fk = subparsers.add_parser("fk", help="forward kinematics: joints (deg) -> TCP pose (mm, deg)")
-    fk.add_argument("joints", nargs=6, type=float, metavar="J", help="joint values J1..J6 in degrees")
+    fk.add_argument("joints", nargs="*", type=finite_float, metavar="J",
+                    help="the six joint values J1 J2 J3 J4 J5 J6 in degrees")
     fk.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     fk.set_defaults(func=_run_fk)
 
     ik = subparsers.add_parser(
         "ik", help="inverse kinematics: TCP pose (mm, deg) -> every joint solution within limits")
-    ik.add_argument("pose", nargs=6, type=float, metavar="P",
+    ik.add_argument("pose", nargs=6, type=finite_float, metavar="P",
                     help="X Y Z in mm and RX RY RZ in degrees (RPY Z-Y-X)")
     ik.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
-    ik.add_argument("--near", nargs=6, type=float, metavar="J",
+    ik.add_argument("--near", nargs=6, type=finite_float, metavar="J",
                     help="joints (deg) to pick the nearest solution to (default: the robot's home)")
     ik.set_defaults(func=_run_ik)
 
@@ -51,8 +53,17 @@ def parse_pose(values: list[float]) -> np.ndarray:
 
 
 def _run_fk(args: argparse.Namespace) -> int:
+    if len(args.joints) != 6:
+        raise UsageError(f"six joint values are needed (J1 J2 J3 J4 J5 J6 in degrees), got "
+                         f"{len(args.joints)}")
     robot = load_robot(args.robot)
-    T = robot.fk(np.radians(args.joints))
+    q = np.radians(args.joints)
+    lim = robot.limits
+    for i in np.flatnonzero((q < lim.lower - 1e-9) | (q > lim.upper + 1e-9)):
+        print(f"controller fk: warning: {robot.joint_names[i]} = {args.joints[i]:g} deg is outside "
+              f"its limits {np.degrees(lim.lower[i]):g} to {np.degrees(lim.upper[i]):g} deg; "
+              "the robot cannot reach this pose with these joints", file=sys.stderr)
+    T = robot.fk(q)
     print("        X         Y         Z        RX        RY        RZ   (mm, deg)")
     print(format_pose(T))
     return 0
@@ -88,8 +99,11 @@ def _run_ik(args: argparse.Namespace) -> int:
 def _run_urdf(args: argparse.Namespace) -> int:
     from controller.robot.urdf import robot_to_urdf, write_urdf
 
+    from controller.outputs import check_writable
+
     robot = load_robot(args.robot)
     if args.output:
+        check_writable(args.output, "-o")
         path = write_urdf(robot, args.output)
         print(f"wrote {path}", file=sys.stderr)
     else:

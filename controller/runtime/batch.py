@@ -2,10 +2,14 @@
 
 The program runs in AUTO (no enabling switch) through the cabinet's own API, exactly as a
 pendant would start it; the recorder keeps every cycle, from which the summary is computed.
+The measured path is the TCP of the drives' actual positions under the tool the program had
+active at each instant (its TOOL), in world coordinates like the planned path (a FRAME only
+changes where the targets are, not the world path).
 """
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -16,16 +20,37 @@ from controller.runtime.states import State
 from controller.runtime.summary import RunSummary, path_deviation
 
 
-def run_to_end(controller, program: str, override: float = 100.0, timeout: float = 3600.0):
+def _timeout_message(controller, timeout: float) -> str:
+    """What the program was doing when ``timeout`` ran out (file:line and the awaited input)."""
+    run = controller.run
+    cur = getattr(run, "current", None) if run is not None else None
+    action = getattr(cur, "action", None)
+    if action is not None and hasattr(action, "condition"):
+        src = action.source
+        m = re.fullmatch(r"\s*DI\[(\d+)\]\s*=\s*(ON|OFF)\s*", action.text, re.IGNORECASE)
+        fix = f"--input {m.group(1)}={m.group(2).upper()}" if m else "--input N=ON"
+        return (f"{src.file}:{src.line}: still waiting for {action.text} after {timeout:g} s: "
+                f"nothing sets that input; give {fix}, a rule in the cell file (--cell), "
+                "or a TIMEOUT= on the WAIT")
+    line = f" at line {run.line}" if run is not None and run.line else ""
+    return f"the program had not ended after {timeout:g} s{line}; give a larger --timeout"
+
+
+def run_to_end(controller, program: str, override: float = 100.0, timeout: float = 3600.0,
+               inputs: dict[int, bool] | None = None):
     """Servo on, load and run ``program`` until it ends (or faults); returns (summary, plan).
 
     ``plan`` is the planned trajectory of the whole run (a planner Trajectory) or None when
     nothing was planned. ``timeout`` is in controller seconds (lockstep) or wall seconds.
+    ``inputs`` ({1-based index: state}) are set through the API before the run.
     """
     session = controller.connect()
     try:
-        for name, args in (("take_control", {}), ("servo_on", {}), ("set_mode", {"mode": "AUTO"}),
-                           ("set_override", {"percent": float(override)}), ("load_program", {"program": program})):
+        steps = [("take_control", {}), ("servo_on", {}), ("set_mode", {"mode": "AUTO"}),
+                 ("set_override", {"percent": float(override)})]
+        steps += [("set_input", {"index": int(i), "value": bool(v)}) for i, v in (inputs or {}).items()]
+        steps.append(("load_program", {"program": program}))
+        for name, args in steps:
             reply = session.command(name, **args)
             if not reply.ok:
                 raise ControllerError(f"{name}: {reply.error}")
@@ -39,8 +64,10 @@ def run_to_end(controller, program: str, override: float = 100.0, timeout: float
         wall = time.perf_counter() - wall0
         controller.recorder.stop()
         state = controller.machine.state
+        message = controller.last_message
         if not finished:
             result = "timeout"
+            message = _timeout_message(controller, timeout)
         elif state == State.FAULT:
             result = "fault"
         elif state == State.ESTOP:
@@ -52,10 +79,11 @@ def run_to_end(controller, program: str, override: float = 100.0, timeout: float
         plan = concatenate(trajectories) if trajectories else None
         rec = controller.recorder.arrays()
         moving = np.isin(rec["state"], ["running", "held"])
-        measured = controller.robot.fk(rec["position"][moving])[:, :3, 3] if moving.any() else np.zeros((0, 3))
+        measured = controller.recorder.measured_tcp(controller.robot, moving)[:, :3, 3]
         if plan is not None and len(measured):
             deviation = float(path_deviation(measured, plan.tcp[:, :3, 3]).max())
-            end_error = float(np.linalg.norm(controller.robot.fk(controller.feedback.position)[:3, 3]
+            tool = controller.recorder.tools(controller.robot)[-1]
+            end_error = float(np.linalg.norm(controller.robot.fk(controller.feedback.position, tool)[:3, 3]
                                              - plan.tcp[-1, :3, 3]))
         else:
             deviation, end_error = 0.0, 0.0
@@ -65,7 +93,7 @@ def run_to_end(controller, program: str, override: float = 100.0, timeout: float
             cycles=cycles, period=controller.period, loop_time=wall / max(cycles, 1),
             max_following_error=controller.recorder.max_following_error.copy(),
             max_deviation=deviation, end_error=end_error, alarms=controller.alarms.snapshot(),
-            message=controller.last_message,
+            message=message,
         ), plan
     finally:
         session.close()

@@ -8,8 +8,14 @@ import sys
 import threading
 from pathlib import Path
 
+from controller.cli_support import (PERIOD_HELP, UsageError, add_cell_options, cell_file_argument,
+                                    finite_float, parse_inputs, parse_period)
 from controller.errors import ControllerError
-from controller.language.commands import resolve
+from controller.language.commands import resolve, trajectory_output
+from controller.outputs import check_writable
+
+#: Largest --timeout [s] (controller seconds in lockstep).
+MAX_TIMEOUT = 7 * 24 * 3600.0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -21,10 +27,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument("--out", metavar="FILE", help="write the planned trajectory (mm, deg; .txt or .csv)")
     run.add_argument("--bus-log", metavar="FILE", help="log every CAN frame (.asc, .log or .blf)")
     run.add_argument("--alarm-log", metavar="FILE", help="append the alarms to this file")
-    run.add_argument("--override", type=float, default=100.0, help="speed override in %% (1-100, default 100)")
+    run.add_argument("--override", type=finite_float, default=100.0, help="speed override in %% (1-100, default 100)")
     run.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
-    run.add_argument("--period", type=float, default=0.004, help="interpolation period in s (default 0.004)")
-    run.add_argument("--timeout", type=float, default=3600.0, help="give up after this many seconds (default 3600)")
+    run.add_argument("--period", default="4ms", help=PERIOD_HELP)
+    run.add_argument("--timeout", type=finite_float, default=3600.0,
+                     help="give up after this many seconds of controller time (default 3600)")
+    run.add_argument("--input", action="append", default=[], metavar="N=ON|OFF",
+                     help="set digital input DI[N] before the run (not one the cell file drives)")
+    add_cell_options(run)
     run.set_defaults(func=_run)
 
     serve = subparsers.add_parser(
@@ -33,34 +43,50 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     serve.add_argument("--port", type=int, default=5020, help="TCP port (default 5020; 0 picks a free one)")
     serve.add_argument("--programs", default="programs", help="folder of *.prg programs (default ./programs)")
     serve.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
-    serve.add_argument("--period", type=float, default=0.004, help="interpolation period in s (default 0.004)")
+    serve.add_argument("--period", default="4ms", help=PERIOD_HELP)
     serve.add_argument("--alarm-log", metavar="FILE", help="append the alarms to this file")
     serve.add_argument("--bus-log", metavar="FILE", help="log every CAN frame (.asc, .log or .blf)")
+    add_cell_options(serve)
     serve.set_defaults(func=_serve)
 
 
-def _check_period(period: float) -> None:
-    if not 0.001 <= period <= 0.016:
-        raise ControllerError(f"--period {period}: the interpolation period must be 0.001 to 0.016 s")
+def _logs(args: argparse.Namespace) -> None:
+    if args.alarm_log:
+        check_writable(args.alarm_log, "--alarm-log")
+    if args.bus_log:
+        if Path(args.bus_log).suffix.lower() not in (".asc", ".log", ".blf"):
+            raise ControllerError(f"--bus-log {args.bus_log}: the bus log must end in .asc, .log or .blf")
+        check_writable(args.bus_log, "--bus-log")
 
 
 def _run(args: argparse.Namespace) -> int:
     from controller.runtime.batch import run_to_end
     from controller.runtime.controller import VirtualController
 
-    _check_period(args.period)
+    period = parse_period(args.period)
     if not 1.0 <= args.override <= 100.0:
-        raise ControllerError(f"--override {args.override}: use 1 to 100 (%)")
+        raise ControllerError(f"--override {args.override:g}: use 1 to 100 (%)")
+    if not 0.0 < args.timeout <= MAX_TIMEOUT:
+        raise ControllerError(f"--timeout {args.timeout:g}: give 0 < seconds <= {MAX_TIMEOUT:g}")
+    inputs = parse_inputs(args.input)
     path = resolve(args.program)
-    if not path.exists():
-        raise ControllerError(f"{path}: no such program file (give a .prg file or a name in ./programs)")
-    out = Path(args.out) if args.out else None
-    if out is not None and out.suffix not in (".txt", ".csv"):
-        raise ControllerError(f"--out {out}: the trajectory file must end in .txt or .csv")
+    cell = cell_file_argument(args.cell, args.no_cell, path.parent)
+    if cell is not None:
+        from controller.runtime.peripherals import load_cell_file
+        driven = set(load_cell_file(cell).driven_inputs) & set(inputs)
+        if driven:
+            n = min(driven)
+            raise UsageError(f"--input {n}: DI[{n}] is driven by the cell file {cell}; drop the "
+                             "--input or give --no-cell")
+    out = trajectory_output(args.out) if args.out else None
+    _logs(args)
     clock = "realtime" if args.realtime else "lockstep"
-    with VirtualController(args.robot, programs_dir=path.parent, clock=clock, period=args.period,
-                           alarm_log=args.alarm_log, bus_log=args.bus_log) as cabinet:
-        summary, plan = run_to_end(cabinet, path.stem, override=args.override, timeout=args.timeout)
+    with VirtualController(args.robot, programs_dir=path.parent, clock=clock, period=period,
+                           alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
+        summary, plan = run_to_end(cabinet, path.stem, override=args.override, timeout=args.timeout,
+                                   inputs=inputs)
+    if cell is not None:
+        print(f"cell file        {cell} (drives {', '.join(f'DI[{i}]' for i in cabinet.io.driven_inputs)})")
     for line in summary.lines():
         print(line)
     if out is not None and plan is not None:
@@ -68,7 +94,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"trajectory       {len(plan)} planned samples written to {out}")
     faults = [a for a in summary.alarms if a["severity"] == "fault"]
     if summary.result != "done" or faults:
-        print(f"controller run: {path}: the program did not end cleanly ({summary.result})", file=sys.stderr)
+        why = f": {summary.message}" if summary.result == "timeout" and summary.message else ""
+        print(f"controller run: {path}: the program did not end cleanly ({summary.result}){why}",
+              file=sys.stderr)
         return 1
     return 0
 
@@ -77,18 +105,39 @@ def _serve(args: argparse.Namespace) -> int:
     from controller.runtime.controller import VirtualController
     from controller.runtime.server import ControllerServer
 
-    _check_period(args.period)
+    period = parse_period(args.period)
+    if not 0 <= args.port <= 65535:
+        raise UsageError(f"--port {args.port}: give a TCP port from 1 to 65535 (0 picks a free one)")
+    programs = Path(args.programs)
+    if not programs.is_dir():
+        raise ControllerError(f"--programs {programs}: no such folder; give the folder of your .prg programs")
+    cell = cell_file_argument(args.cell, args.no_cell, programs)
+    _logs(args)
     stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
-    with VirtualController(args.robot, programs_dir=args.programs, clock="realtime", period=args.period,
-                           alarm_log=args.alarm_log, bus_log=args.bus_log) as cabinet:
-        with ControllerServer(cabinet, args.host, args.port) as server:
-            print(f"controller serve: listening on {server.host}:{server.port} "
-                  f"(programs in {Path(args.programs).resolve()}); Ctrl-C stops", flush=True)
-            while not stop.wait(0.5):
-                if cabinet.loop_error is not None:
-                    print(f"controller serve: {cabinet.last_error}", file=sys.stderr)
-                    return 1
+    # Ctrl-C reaches the whole process group: the planning process the cabinet starts inherits
+    # "ignore SIGINT" (so it prints no KeyboardInterrupt traceback) and this process stops cleanly.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with VirtualController(args.robot, programs_dir=programs, clock="realtime", period=period,
+                               alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda *_: stop.set())
+            try:
+                server = ControllerServer(cabinet, args.host, args.port)
+            except OSError as exc:
+                raise ControllerError(f"cannot listen on {args.host}:{args.port} "
+                                      f"({(exc.strerror or str(exc)).lower()}); stop what uses that "
+                                      "port or give another --port (0 picks a free one)") from None
+            with server:
+                where = f"; cell file {cell}" if cell is not None else ""
+                print(f"controller serve: listening on {server.host}:{server.port} "
+                      f"(programs in {programs.resolve()}{where}); Ctrl-C stops", flush=True)
+                while not stop.wait(0.5):
+                    if cabinet.loop_error is not None:
+                        print(f"controller serve: error: {cabinet.last_error}", file=sys.stderr)
+                        return 1
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
     print("controller serve: stopped", flush=True)
     return 0

@@ -43,6 +43,7 @@ from controller.runtime.alarms import Alarm, AlarmList
 from controller.runtime.api import Event, Session
 from controller.runtime.handlers import CommandHandlers
 from controller.runtime.io import VirtualIO
+from controller.runtime.peripherals import load_cell_file
 from controller.runtime.planning import PlannerService
 from controller.runtime.modes import T1_TCP_SPEED, EnablingSwitch, Mode, ModeRules
 from controller.runtime.recorder import Recorder
@@ -75,12 +76,14 @@ class VirtualController(CommandHandlers):
     alarm_log : file to append alarms to (None: no file).
     bus_log : CAN log file (.asc, .log, .blf) of every frame, or None.
     master_options, drive_options : extra keyword options for ``CanopenMaster`` / ``emulate_drives``.
+    cell_file : a cell file (simulated peripherals, ``controller.runtime.peripherals``) or None.
     """
 
     def __init__(self, robot="sr4c", programs_dir: str | Path = "programs", clock: str = "realtime",
                  period: float = 0.004, interface: str = "virtual", channel: str | None = None,
                  alarm_log: str | Path | None = None, bus_log: str | Path | None = None,
-                 master_options: dict | None = None, drive_options: dict | None = None):
+                 master_options: dict | None = None, drive_options: dict | None = None,
+                 cell_file: str | Path | None = None):
         if clock not in ("realtime", "lockstep"):
             raise ValueError(f"clock must be 'realtime' or 'lockstep', got {clock!r}")
         self.robot = robot if hasattr(robot, "fk") else load_robot(robot)
@@ -95,6 +98,8 @@ class VirtualController(CommandHandlers):
         self._lock = threading.RLock()
         self._events: list[Event] = []
         self.io = VirtualIO()
+        if cell_file is not None:
+            self.io.attach(load_cell_file(cell_file))
         self.alarms = AlarmList(alarm_log, on_alarm=self._on_alarm)
         self.machine = StateMachine(lambda: self.time, self._on_transition)
         self.mode = Mode.T1
@@ -294,6 +299,7 @@ class VirtualController(CommandHandlers):
     def _cycle(self) -> None:
         with self._lock:
             now = self.time
+            self.io.tick(now)
             if self.enabling.poll(now):
                 self._enabling_dropped("enabling switch released by its watchdog (no refresh for "
                                        f"{self.enabling.watchdog:g} s)")

@@ -52,6 +52,7 @@ def build_snapshot(c) -> dict:
         "pose": [_r(v * 1e3) for v in pose[:3]] + [_r(v * _DEG) for v in pose[3:]],
         "tcp_speed": _r(float(np.linalg.norm(v_tcp)) * 1e3, 3),
         "inputs": list(c.io.inputs),
+        "driven_inputs": list(c.io.driven_inputs),
         "outputs": list(c.io.outputs),
         "alarms": c.alarms.snapshot(),
         "drives": drives,

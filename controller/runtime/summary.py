@@ -1,6 +1,7 @@
 """After a program run: how well the measured motion followed the plan (``controller run``).
 
-The measured path is the drives' actual joint positions through forward kinematics; its
+The measured path is the drives' actual joint positions through forward kinematics, with the
+tool the program had active at each instant (its TOOL: the same TCP the plan is of); its
 deviation from the planned path is geometric (the distance of each measured TCP point to the
 planned TCP polyline), so the drives' lag behind their setpoints does not count as deviation.
 """
@@ -70,7 +71,7 @@ class RunSummary:
             f"{self.wall_time:.2f} s wall, {self.realtime_factor:.1f}x real time, "
             f"{self.loop_time * 1e3:.3f} ms per cycle)",
             f"following error  max per axis (deg): {fe}",
-            f"path deviation   max planned vs measured (FK of drive feedback): {self.max_deviation * 1e3:.4f} mm",
+            f"path deviation   max planned vs measured (TCP of drive feedback, program's tool): {self.max_deviation * 1e3:.4f} mm",
             f"end point        {self.end_error * 1e3:.4f} mm from the planned last point",
         ]
         if self.alarms:

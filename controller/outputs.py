@@ -1,0 +1,72 @@
+"""Output files the controller writes for people: checked before the work, created with the umask.
+
+The writers (trajectories, URDF, programs) write atomically through a temporary file from
+:func:`tempfile.mkstemp`, which is created mode 0600; :func:`file_mode` is the mode an ordinary
+``open(path, "w")`` would give (0666 minus the user's umask), so that a trajectory gets the same
+permissions as a figure next to it. :func:`check_writable` lets a command fail at once, with
+one line naming the option and the reason, instead of after a long run.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from controller.errors import ControllerError
+
+
+def _umask() -> int:
+    try:   # Linux: read it without changing it (os.umask would race other threads)
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def file_mode() -> int:
+    """The permission bits of a newly created file under the present umask (e.g. 0o644)."""
+    return 0o666 & ~_umask()
+
+
+def _why(exc: OSError) -> str:
+    return (exc.strerror or str(exc)).lower()
+
+
+def check_writable(path: str | Path, what: str, folder: bool = False) -> Path:
+    """Check that ``path`` (a file, or with ``folder`` a folder that may not exist yet) can be
+    written, by creating and removing a probe file where it will go; raises ControllerError
+    ``"{what} {path}: cannot write there (reason); ..."``. Returns the path."""
+    path = Path(path)
+    if folder:
+        if path.exists() and not path.is_dir():
+            raise ControllerError(f"{what} {path}: is a file, not a folder; give a folder name")
+        target_dir = path
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ControllerError(f"{what} {path}: cannot create the folder ({_why(exc)}); "
+                                  "give a folder you can write to") from None
+    else:
+        if path.is_dir():
+            raise ControllerError(f"{what} {path}: is a folder; give a file name")
+        target_dir = path.parent
+        if not target_dir.is_dir():
+            raise ControllerError(f"{what} {path}: the folder {target_dir} does not exist; "
+                                  "create it or give another path")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".write-check-", dir=target_dir)
+        os.close(fd)
+        os.unlink(probe)
+        if not folder and path.exists():
+            with open(path, "a"):
+                pass
+    except OSError as exc:
+        raise ControllerError(f"{what} {path}: cannot write there ({_why(exc)}); "
+                              "give a path you can write to") from None
+    return path
