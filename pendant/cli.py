@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 
 from pendant.processes import Cabinet, PendantStartError, attach, in_process, parse_address, start_cabinet
 
@@ -22,6 +23,8 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--in-process", action="store_true", help="run the controller inside the pendant's process")
     parser.add_argument("--robot", default="sr4c", help="robot name or file for a controller the pendant starts (default sr4c)")
     parser.add_argument("--programs", default="programs", help="programs folder for a controller the pendant starts (default ./programs)")
+    parser.add_argument("--cell", metavar="FILE", help="cell file (simulated peripherals) for a controller the pendant starts (default: cell.yaml beside the programs, when present)")
+    parser.add_argument("--no-cell", action="store_true", help="no simulated peripherals in a controller the pendant starts")
     parser.add_argument("--open", metavar="PROGRAM", dest="program", help="open this program in the editor at start")
     parser.add_argument("--web", action="store_true", help="serve the pendant to a browser (textual-serve) instead of this terminal")
     parser.add_argument("--web-host", default="localhost", help="address for --web (default localhost)")
@@ -34,12 +37,12 @@ def _serve_web(args: argparse.Namespace) -> int:
 
     cabinet = None
     if args.in_process:  # each browser gets a pendant with a controller of its own
-        command = [sys.executable, "-m", "pendant", "--in-process", "--programs", args.programs, "--robot", args.robot]
+        command = [sys.executable, "-m", "pendant", "--in-process", "--programs", args.programs, "--robot", args.robot, *_cell_options(args)]
         target = "in each pendant's process"
     else:  # one cabinet, every browser's pendant attaches to it (the first takes control)
         target = args.connect
         if target is None:
-            cabinet = Cabinet(robot=args.robot, programs=args.programs)
+            cabinet = Cabinet(robot=args.robot, programs=args.programs, cell=_cell_options(args))
             cabinet.wait_ready()
             target = f"{cabinet.host}:{cabinet.port}"
         command = [sys.executable, "-m", "pendant", "--connect", target]
@@ -54,17 +57,48 @@ def _serve_web(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cell_options(args: argparse.Namespace) -> list[str]:
+    """The cell options to hand to the controller the pendant starts."""
+    if args.no_cell:
+        return ["--no-cell"]
+    return ["--cell", str(Path(args.cell).resolve())] if args.cell else []
+
+
+def _in_process_cell(args: argparse.Namespace) -> str | None:
+    """The cell file of an in-process controller (validated), as ``controller serve`` picks it."""
+    from controller.cli_support import UsageError, cell_file_argument
+    from controller.errors import ControllerError
+
+    try:
+        path = cell_file_argument(args.cell, args.no_cell, Path(args.programs))
+    except (UsageError, ControllerError) as exc:
+        raise PendantStartError(str(exc)) from None
+    return str(path) if path is not None else None
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    try:
+        return _main(args)
+    except KeyboardInterrupt:   # Ctrl-C in the terminal (while starting, or with --web)
+        print("pendant: stopped", file=sys.stderr)
+        return 0
+
+
+def _main(args: argparse.Namespace) -> int:
+    if args.cell and args.connect:
+        print("pendant: error: --cell is for a controller the pendant starts; give it to "
+              "`controller serve --cell FILE` instead", file=sys.stderr)
+        return 2
     try:
         if args.web:
             return _serve_web(args)
         if args.connect:
             connection = attach(*parse_address(args.connect))
         elif args.in_process:
-            connection = in_process(args.robot, args.programs)
+            connection = in_process(args.robot, args.programs, _in_process_cell(args))
         else:
-            _, connection = start_cabinet(args.robot, args.programs)
+            _, connection = start_cabinet(args.robot, args.programs, _cell_options(args))
     except PendantStartError as exc:
         print(f"pendant: error: {exc}", file=sys.stderr)
         return 1

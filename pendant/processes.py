@@ -85,13 +85,15 @@ def _prepare_cabinet_process() -> None:
 class Cabinet:
     """A ``controller serve`` subprocess on a free loopback port (its output goes to a log file)."""
 
-    def __init__(self, robot: str = "sr4c", programs: str | None = None, port: int | None = None, host: str = "127.0.0.1") -> None:
+    def __init__(self, robot: str = "sr4c", programs: str | None = None, port: int | None = None, host: str = "127.0.0.1",
+                 cell: list[str] | None = None) -> None:
         self.host = host
         self.port = port or free_port(host)
         self.log_path = Path(tempfile.gettempdir()) / f"pendant-cabinet-{self.port}.log"
         cmd = [sys.executable, "-m", "controller", "serve", "--host", host, "--port", str(self.port), "--robot", robot]
         if programs:
             cmd += ["--programs", programs]
+        cmd += cell or []  # ["--cell", FILE] or ["--no-cell"]; default: cell.yaml beside the programs
         self._log = open(self.log_path, "w")
         self.process = subprocess.Popen(
             cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy(), preexec_fn=_prepare_cabinet_process
@@ -124,9 +126,9 @@ class Cabinet:
         self._log.close()
 
 
-def start_cabinet(robot: str = "sr4c", programs: str | None = None) -> tuple[Cabinet, Connection]:
+def start_cabinet(robot: str = "sr4c", programs: str | None = None, cell: list[str] | None = None) -> tuple[Cabinet, Connection]:
     """Start a cabinet process and connect to it; the connection's close ends the process."""
-    cabinet = Cabinet(robot=robot, programs=programs)
+    cabinet = Cabinet(robot=robot, programs=programs, cell=cell)
     cabinet.wait_ready()
     try:
         return cabinet, attach(cabinet.host, cabinet.port, closers=(cabinet.shutdown,))
@@ -144,12 +146,12 @@ def virtual_controller_class() -> type:
     return VirtualController
 
 
-def in_process(robot: str = "sr4c", programs: str = "programs") -> Connection:
+def in_process(robot: str = "sr4c", programs: str = "programs", cell_file: str | None = None) -> Connection:
     """A controller in this process, lockstep paced to the wall clock (see pendant.embedded)."""
     from pendant.embedded import PacedLockstep, TakingTurns
 
     VirtualController = virtual_controller_class()
-    controller = VirtualController(robot=robot, programs_dir=programs, clock="lockstep", channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}")
+    controller = VirtualController(robot=robot, programs_dir=programs, clock="lockstep", channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}", cell_file=cell_file)
     pacer = PacedLockstep(controller)
     session = TakingTurns(controller.connect(), pacer)
     return Connection(session, description="in-process controller (paced lockstep)", closers=(pacer.stop, controller.shutdown))

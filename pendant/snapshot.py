@@ -125,6 +125,7 @@ class Snapshot:
     tcp_speed: float = 0.0
     inputs: tuple[bool, ...] = (False,) * IO_CHANNELS
     outputs: tuple[bool, ...] = (False,) * IO_CHANNELS
+    driven_inputs: tuple[int, ...] = ()  # 1-based inputs the controller's cell file drives
     alarms: tuple[Alarm, ...] = ()
     drives: tuple[Drive, ...] = ()
     bus: BusHealth = field(default_factory=BusHealth)
@@ -158,6 +159,7 @@ class Snapshot:
             tcp_speed=float(d.get("tcp_speed", 0.0) or 0.0),
             inputs=_bools(d.get("inputs", ()), IO_CHANNELS),
             outputs=_bools(d.get("outputs", ()), IO_CHANNELS),
+            driven_inputs=tuple(int(i) for i in d.get("driven_inputs", ()) or () if isinstance(i, int) and 1 <= i <= IO_CHANNELS),
             alarms=tuple(Alarm.from_dict(a) for a in d.get("alarms", ()) or ()),
             drives=tuple(Drive.from_dict(x) for x in d.get("drives", ()) or ()),
             bus=BusHealth.from_dict(d.get("bus")),

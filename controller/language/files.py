@@ -22,6 +22,7 @@ from controller.language.lexer import split_lines_keepends
 from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
 from controller.language.syntax import KEYWORDS
+from controller.outputs import file_mode
 
 SUFFIX = ".prg"
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -72,6 +73,7 @@ def write_atomic(path: str | Path, text: str) -> None:
     part: write a temporary file in the same folder, fsync it, rename it over the old one."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
             f.write(text)

@@ -21,6 +21,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from controller.motion.rotations import matrix_to_rpy
+from controller.outputs import file_mode
 from controller.planner.requests import SourceRef
 
 _RAD2DEG = 180.0 / np.pi
@@ -281,6 +282,7 @@ class TrajectoryWriter:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         fd, self._tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
+        os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
         self._fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
         if self.kind == "txt":
             self._fh.write("# trajectory: one interpolation sample per line (seed paper, Step 5)\n")

@@ -17,6 +17,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from controller.motion.rotations import matrix_to_rpy
+from controller.outputs import file_mode
 from controller.robot.pinocchio_model import FLANGE_FRAME, TCP_FRAME, dh_placements
 
 if TYPE_CHECKING:
@@ -63,6 +64,7 @@ def write_urdf(robot: "RobotModel", path: str | Path) -> Path:
     path = Path(path)
     text = robot_to_urdf(robot)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path("."))
+    os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)

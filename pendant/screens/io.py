@@ -1,4 +1,7 @@
-"""I/O: toggle the simulated inputs, watch the outputs the program sets."""
+"""I/O: toggle the simulated inputs, watch the outputs the program sets.
+
+Inputs the controller's cell file drives (simulated peripherals) are labelled ``cell``: the
+cell sets them in answer to the outputs; a toggle here lasts until the cell changes them again."""
 
 from __future__ import annotations
 
@@ -34,7 +37,7 @@ class IOScreen(PendantScreen):
     def show(self, snap: Snapshot) -> None:
         for i, value in enumerate(snap.inputs, start=1):
             button = self.query_one(f"#di-{i}", Button)
-            label = f"DI[{i}] {'ON' if value else 'off'}"
+            label = f"DI[{i}] {'ON' if value else 'off'}" + (" cell" if i in snap.driven_inputs else "")
             if str(button.label) != label:
                 button.label = label
             button.set_class(value, "-on")
