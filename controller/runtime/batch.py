@@ -53,7 +53,8 @@ def run_to_end(controller, program: str, override: float = 100.0, timeout: float
         for name, args in steps:
             reply = session.command(name, **args)
             if not reply.ok:
-                raise ControllerError(f"{name}: {reply.error}")
+                error = str(reply.error)
+                raise ControllerError(error if error.startswith(name) else f"{name}: {error}")
         controller.recorder.start()
         wall0, t0 = time.perf_counter(), controller.time
         cycles0 = controller.master.cycle_count
