@@ -56,6 +56,9 @@ def check_writable(path: str | Path, what: str, folder: bool = False) -> Path:
         if path.is_dir():
             raise ControllerError(f"{what} {path}: is a folder; give a file name")
         target_dir = path.parent
+        if target_dir.exists() and not target_dir.is_dir():
+            raise ControllerError(f"{what} {path}: {target_dir} is a file, not a folder; "
+                                  "give a path in a folder")
         if not target_dir.is_dir():
             raise ControllerError(f"{what} {path}: the folder {target_dir} does not exist; "
                                   "create it or give another path")

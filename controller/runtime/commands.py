@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -125,8 +126,9 @@ def _serve(args: argparse.Namespace) -> int:
             try:
                 server = ControllerServer(cabinet, args.host, args.port)
             except OSError as exc:
+                why = os.strerror(exc.errno) if exc.errno else str(exc)
                 raise ControllerError(f"cannot listen on {args.host}:{args.port} "
-                                      f"({(exc.strerror or str(exc)).lower()}); stop what uses that "
+                                      f"({why.lower()}); stop what uses that "
                                       "port or give another --port (0 picks a free one)") from None
             with server:
                 where = f"; cell file {cell}" if cell is not None else ""
