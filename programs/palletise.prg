@@ -1,7 +1,6 @@
-; palletise.prg: put parts on a pallet in a grid of ROWS x COLS places, one layer.
-; The pallet has its own frame: its corner place is PLACE0 in it, the rows run along the
-; pallet's x axis and the columns along its y axis. Moving the pallet means re-teaching
-; PALLET only. I/O: DI[3] a part is in the gripper, DO[1] gripper closed.
+; palletise.prg: parts onto a pallet in a grid of ROWS x COLS places, one layer. The pallet has its
+; own frame (corner place PLACE0, rows along its x axis, columns along y): moving it means
+; re-teaching PALLET only. I/O: DI[3] a part is in the gripper, DO[1] gripper closed.
 PROGRAM palletise
   VAR rows = 3
   VAR cols = 4
@@ -11,7 +10,7 @@ PROGRAM palletise
   VAR count = 0
   TOOL GRIPPER
   FRAME PALLET
-  SET DO[1]=ON                                 ; close the gripper: the feeder puts the first part in
+  SET DO[1]=ON                                 ; close: the feeder puts the first part in
   MOVJ ABOVE VJ=40% Z=20mm
   FOR row = 0 TO rows - 1
     FOR col = 0 TO cols - 1

@@ -110,8 +110,8 @@ def _serve(args: argparse.Namespace) -> int:
     if not 0 <= args.port <= 65535:
         raise UsageError(f"--port {args.port}: give a TCP port from 1 to 65535 (0 picks a free one)")
     programs = Path(args.programs)
-    if not programs.is_dir():
-        raise ControllerError(f"--programs {programs}: no such folder; give the folder of your .prg programs")
+    if programs.exists() and not programs.is_dir():
+        raise ControllerError(f"--programs {programs}: is a file; give the folder of your .prg programs")
     cell = cell_file_argument(args.cell, args.no_cell, programs)
     _logs(args)
     stop = threading.Event()

@@ -95,7 +95,7 @@ def test_a_wait_nobody_answers_times_out_naming_file_line_and_input(capsys):
     captured = capsys.readouterr()
     assert code == 1 and "palletise: timeout" in captured.out
     assert captured.err.strip().splitlines()[-1].endswith(
-        "palletise.prg:18: still waiting for DI[3]=ON after 3 s: nothing sets that input; give "
+        "palletise.prg:17: still waiting for DI[3]=ON after 3 s: nothing sets that input; give "
         "--input 3=ON, a rule in the cell file (--cell), or a TIMEOUT= on the WAIT")
 
 
