@@ -51,6 +51,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     serve.set_defaults(func=_serve)
 
 
+def _cabinet(**kwargs):
+    """A VirtualController whose child processes (the realtime planner) ignore SIGINT: Ctrl-C
+    reaches the whole process group, and only this process should answer it. A child inherits
+    "ignored" (Python then installs no KeyboardInterrupt handler in it); this process gets its
+    previous handler back."""
+    from controller.runtime.controller import VirtualController
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        return VirtualController(**kwargs)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _logs(args: argparse.Namespace) -> None:
     if args.alarm_log:
         check_writable(args.alarm_log, "--alarm-log")
@@ -62,7 +76,6 @@ def _logs(args: argparse.Namespace) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from controller.runtime.batch import run_to_end
-    from controller.runtime.controller import VirtualController
 
     period = parse_period(args.period)
     if not 1.0 <= args.override <= 100.0:
@@ -82,8 +95,8 @@ def _run(args: argparse.Namespace) -> int:
     out = trajectory_output(args.out) if args.out else None
     _logs(args)
     clock = "realtime" if args.realtime else "lockstep"
-    with VirtualController(args.robot, programs_dir=path.parent, clock=clock, period=period,
-                           alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
+    with _cabinet(robot=args.robot, programs_dir=path.parent, clock=clock, period=period,
+                  alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
         summary, plan = run_to_end(cabinet, path.stem, override=args.override, timeout=args.timeout,
                                    inputs=inputs)
     if cell is not None:
@@ -103,7 +116,6 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    from controller.runtime.controller import VirtualController
     from controller.runtime.server import ControllerServer
 
     period = parse_period(args.period)
@@ -115,21 +127,17 @@ def _serve(args: argparse.Namespace) -> int:
     cell = cell_file_argument(args.cell, args.no_cell, programs)
     _logs(args)
     stop = threading.Event()
-    # Ctrl-C reaches the whole process group: the planning process the cabinet starts inherits
-    # "ignore SIGINT" (so it prints no KeyboardInterrupt traceback) and this process stops cleanly.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        with VirtualController(args.robot, programs_dir=programs, clock="realtime", period=period,
-                               alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                signal.signal(sig, lambda *_: stop.set())
+        with _cabinet(robot=args.robot, programs_dir=programs, clock="realtime", period=period,
+                      alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
             try:
                 server = ControllerServer(cabinet, args.host, args.port)
             except OSError as exc:
                 why = os.strerror(exc.errno) if exc.errno else str(exc)
                 raise ControllerError(f"cannot listen on {args.host}:{args.port} "
-                                      f"({why.lower()}); stop what uses that "
-                                      "port or give another --port (0 picks a free one)") from None
+                                      f"({why.lower()}); stop what uses that port or give another "
+                                      "--port (0 picks a free one)") from None
             with server:
                 where = f"; cell file {cell}" if cell is not None else ""
                 print(f"controller serve: listening on {server.host}:{server.port} "
@@ -139,7 +147,7 @@ def _serve(args: argparse.Namespace) -> int:
                         print(f"controller serve: error: {cabinet.last_error}", file=sys.stderr)
                         return 1
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     print("controller serve: stopped", flush=True)
     return 0
