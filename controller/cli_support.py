@@ -104,6 +104,8 @@ def resolve_program(arg: str, programs: Path = DEFAULT_PROGRAMS) -> Path:
     (never a folder of that name). Raises ControllerError naming both places when neither is."""
     path = Path(arg)
     if path.is_file():
+        if path.suffix != SUFFIX:
+            raise ControllerError(f"{arg}: not a program file; programs are {SUFFIX} files")
         return path
     if _looks_like_path(arg):
         if path.is_dir():

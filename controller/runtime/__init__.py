@@ -4,7 +4,7 @@
 :class:`Session`; ``ControllerServer`` serves it on a loopback socket and ``ControllerClient``
 talks to that. Modules: ``states`` (state machine), ``modes`` (T1/T2/AUTO, enabling switch),
 ``jog``, ``program`` (a program run), ``executor`` and ``ramp`` (time-scaled execution),
-``alarms``, ``io``, ``api`` (commands, validation, sessions), ``handlers`` and
+``alarms``, ``io`` and ``peripherals`` (the cell file that answers the outputs), ``api`` (commands, validation, sessions), ``handlers`` and
 ``program_files`` (the commands), ``server``/``client``, ``planning`` (where planning runs),
 ``batch``/``summary`` (``controller run``), ``commands`` (the CLI).
 """

@@ -32,7 +32,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     run.add_argument("--period", default="4ms", help=PERIOD_HELP)
     run.add_argument("--timeout", type=finite_float, default=3600.0,
-                     help="give up after this many seconds of controller time (default 3600)")
+                     help="give up after this many seconds: controller time in lockstep, wall time "
+                          "with --realtime (default 3600)")
     run.add_argument("--input", action="append", default=[], metavar="N=ON|OFF",
                      help="set digital input DI[N] before the run (not one the cell file drives)")
     add_cell_options(run)
