@@ -177,6 +177,9 @@ class _Parser:
             problem = getattr(exc, "problem", None) or str(exc)
             raise CellFileError(f"{self.path}:{line}: not valid YAML ({problem}); "
                                 "see the README's cell file section") from None
+        except RecursionError:
+            raise CellFileError(f"{self.path}:1: nested too deeply; a cell file is a mapping "
+                                "with 'initial:' and a list of 'rules:'") from None
         if root is None:
             return CellFile(self.path, (), (), ())
         top = self.mapping(root, "the cell file")
