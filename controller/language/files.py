@@ -25,6 +25,8 @@ from controller.language.limits import MAX_TEXT_CHARS
 from controller.language.names import check_name, name_problem
 from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
+from controller.language.syntax import KEYWORDS
+from controller.outputs import file_mode
 
 SUFFIX = ".prg"
 #: The temporary file of an interrupted :func:`write_atomic` of NAME.prg: ``.NAME.prg.XXXXXXXX.tmp``
@@ -88,6 +90,7 @@ def write_atomic(path: str | Path, text: str) -> None:
     part: write a temporary file in the same folder, fsync it, rename it over the old one."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
             f.write(text)
