@@ -28,7 +28,7 @@ DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
 #: SCHED_FIFO priority of the plant's threads (just below the master's cyclic task).
 PLANT_PRIORITY = CYCLIC_PRIORITY - 1
 #: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
-SERVICE_INTERVAL = 0.010
+SERVICE_INTERVAL = 0.005
 DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
 
 
@@ -87,9 +87,6 @@ class DriveSet:
         self.bank.reset(q0)
         self.rated = [j.drive.rated_torque for j in robot.joints]
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
-        # The plant runs beside the master's cyclic task, as real drives run beside it: just below
-        # its priority, so that other work on the machine cannot starve them (SCHED_FIFO if granted).
-        self.network.receive_priority = PLANT_PRIORITY
         self.nodes: list[EmulatedDrive] = []
         switches = switches_of(robot)
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
@@ -232,7 +229,6 @@ class DriveSet:
 
     def _service(self) -> None:
         """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
-        set_thread_priority(PLANT_PRIORITY)
         while not self._stop.wait(SERVICE_INTERVAL):
             if self.link.lockstep:
                 continue
@@ -254,6 +250,10 @@ class DriveSet:
             if on and not self._co_simulated and not self._closed:
                 self.network.stop_receiving()
                 self._co_simulated = True
+                if not self.link.lockstep and self._thread is not None and self._thread.native_id:
+                    # a realtime master steps the drives in its cyclic thread; their heartbeats and
+                    # SYNC watchdog must not be starved by other work either
+                    set_thread_priority(PLANT_PRIORITY, self._thread.native_id)
             elif not on and self._co_simulated:
                 self._co_simulated = False
                 if not self._closed:

@@ -161,14 +161,12 @@ def release_link(interface: str, channel, link: LockstepLink) -> None:
             del _links[key]
 
 
-_thread_flags = threading.local()
-
-
-def set_thread_priority(priority: int) -> bool:
-    """Put the calling thread under SCHED_FIFO at ``priority`` if the OS grants it."""
+def set_thread_priority(priority: int, thread_id: int = 0) -> bool:
+    """Put a thread (the calling one, or the one of native ``thread_id``) under SCHED_FIFO at
+    ``priority`` if the OS grants it."""
     import os
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        os.sched_setscheduler(thread_id, os.SCHED_FIFO, os.sched_param(priority))
         return True
     except (OSError, ValueError, AttributeError):
         return False
@@ -182,9 +180,6 @@ class _Receiver(can.Listener):
 
     def on_message_received(self, msg: can.Message) -> None:
         net = self.network
-        if net.receive_priority is not None and not getattr(_thread_flags, "prioritised", False):
-            _thread_flags.prioritised = True
-            set_thread_priority(net.receive_priority)
         if msg.is_error_frame:
             return
         if msg.is_remote_frame:                 # node guarding requests (RTR on 0x700 + id)
@@ -252,8 +247,6 @@ class CellNetwork(canopen.Network):
         self.dropped = 0
         self._held: list[tuple[float, int, bytes]] = []
         self._fast = isinstance(bus, CellVirtualBus)
-        #: SCHED_FIFO priority for the thread that receives (None: leave it as it is)
-        self.receive_priority: int | None = None
 
     def stamp(self, dlc: int) -> float:
         """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""

@@ -159,7 +159,8 @@ class VirtualController:
     def start_run(self, step_mode: bool, from_line: int | None) -> dict:
         ready = self.kernel_call("run_prepare", {"fresh": True})
         interp = self._interpreter(from_line)
-        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None)
+        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None,
+                           keep_trajectory=self.clock == "lockstep")
         self.feeder = feeder
         self.kernel_call("run_start", {"program": self.program_name, "step_mode": step_mode, "from_line": from_line})
         return {}
@@ -262,6 +263,7 @@ class VirtualController:
     override = property(lambda self: self.kernel.override)
     program_state = property(lambda self: self.kernel.program_state)
     last_message = property(lambda self: self.kernel.last_message)
+    run = property(lambda self: self.kernel.run)
 
     def wait_ready(self) -> None:
         """Compatibility: the cabinet is ready when the constructor returns."""

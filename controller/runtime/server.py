@@ -13,6 +13,7 @@ from __future__ import annotations
 import hmac
 import ipaddress
 import logging
+import os
 import socket
 import threading
 from collections import deque
@@ -201,8 +202,9 @@ class ControllerServer:
         except OverflowError:
             raise ControllerError(f"--port {port}: use a port from 0 to 65535") from None
         except OSError as exc:
-            raise ControllerError(f"cannot listen on {host}:{port}: {exc.strerror or exc}; "
-                                  "pick another --port (0 picks a free one) or stop the other server") from None
+            why = (os.strerror(exc.errno) if exc.errno else str(exc)).lower()
+            raise ControllerError(f"cannot listen on {host}:{port} ({why}); stop what uses that port or "
+                                  "give another --port (0 picks a free one)") from None
         self.host, self.port = self._sock.getsockname()[:2]
         self._connections: set[_Connection] = set()
         self._lock = threading.Lock()
