@@ -48,6 +48,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     serve.add_argument("--period", default="4ms", help=PERIOD_HELP)
     serve.add_argument("--alarm-log", metavar="FILE", help="append the alarms to this file")
     serve.add_argument("--bus-log", metavar="FILE", help="log every CAN frame (.asc, .log or .blf)")
+    serve.add_argument("--token", help="the token clients must send first (needed off loopback)")
+    serve.add_argument("--token-file", metavar="FILE",
+                       help="read the token from FILE, or create it there (owner-only) when missing")
     add_cell_options(serve)
     serve.set_defaults(func=_serve)
 
@@ -116,6 +119,29 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _serve_token(args: argparse.Namespace) -> str | None:
+    """The token to require, checked before anything starts; off loopback there must be one."""
+    from controller.runtime.server import is_loopback
+    from controller.runtime.tokens import load_or_create_token
+
+    if args.token and args.token_file:
+        raise UsageError("--token and --token-file: give one of them")
+    token = args.token
+    if args.token_file:
+        token, created = load_or_create_token(args.token_file)
+        if created:
+            print(f"controller serve: created the token file {args.token_file} (owner-only)", flush=True)
+    if token is not None and (not token or len(token) > 256 or any(c.isspace() for c in token)):
+        raise UsageError("--token: give 1 to 256 characters without spaces")
+    if not is_loopback(args.host):
+        if token is None:
+            raise ControllerError(f"--host {args.host} is not loopback: anyone who reaches it could move "
+                                  "the robot; give --token-file FILE (or --token) or serve on 127.0.0.1")
+        print(f"controller serve: warning: serving on {args.host}: this API moves a robot; only clients "
+              "with the token can connect", file=sys.stderr, flush=True)
+    return token
+
+
 def _serve(args: argparse.Namespace) -> int:
     from controller.runtime.server import ControllerServer
 
@@ -125,6 +151,7 @@ def _serve(args: argparse.Namespace) -> int:
     programs = Path(args.programs)
     if programs.exists() and not programs.is_dir():
         raise ControllerError(f"--programs {programs}: is a file; give the folder of your .prg programs")
+    token = _serve_token(args)
     cell = cell_file_argument(args.cell, args.no_cell, programs)
     _logs(args)
     stop = threading.Event()
@@ -133,7 +160,7 @@ def _serve(args: argparse.Namespace) -> int:
         with _cabinet(robot=args.robot, programs_dir=programs, clock="realtime", period=period,
                       alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
             try:
-                server = ControllerServer(cabinet, args.host, args.port)
+                server = ControllerServer(cabinet, args.host, args.port, token=token)
             except OSError as exc:
                 why = os.strerror(exc.errno) if exc.errno else str(exc)
                 raise ControllerError(f"cannot listen on {args.host}:{args.port} "
@@ -145,7 +172,7 @@ def _serve(args: argparse.Namespace) -> int:
                       f"(programs in {programs.resolve()}{where}); Ctrl-C stops", flush=True)
                 while not stop.wait(0.5):
                     if cabinet.loop_error is not None:
-                        print(f"controller serve: error: {cabinet.last_error}", file=sys.stderr)
+                        print(f"controller serve: error: {cabinet.loop_error}", file=sys.stderr)
                         return 1
     finally:
         for sig, handler in previous.items():

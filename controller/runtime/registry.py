@@ -207,3 +207,4 @@ def markdown_table() -> str:
         args = ", ".join(f"`{n}: {a.describe()}`" for n, a in spec.args.items()) or ""
         rows.append(f"| `{spec.name}` | {'yes' if spec.needs_control else 'no'} | {spec.side} | {args} | {spec.doc} |")
     return "\n".join(rows)
+

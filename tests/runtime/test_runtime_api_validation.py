@@ -76,3 +76,40 @@ def test_reply_wire_form():
     assert json.loads(encode_reply(5, Reply.success({"a": 1}))) == {"jsonrpc": "2.0", "id": 5, "result": {"a": 1}}
     assert json.loads(encode_reply(None, Reply.failure("no"))) == {
         "jsonrpc": "2.0", "id": None, "error": {"code": -32001, "message": "no"}}
+
+
+def test_the_api_docs_command_table_is_the_registry():
+    from pathlib import Path
+
+    from controller.runtime.api_doc import render
+
+    page = Path(__file__).resolve().parents[2] / "docs" / "api.md"
+    text = page.read_text(encoding="utf-8")
+    assert render(text) == text, "docs/api.md is stale: run python -m controller.runtime.api_doc"
+    for name in COMMANDS:
+        assert f"| `{name}` |" in text
+
+
+@pytest.mark.parametrize("args,message", [
+    ({"percent": float("nan")}, "must be a finite number"),
+    ({"percent": float("inf")}, "must be a finite number"),
+    ({"percent": 10**400}, "too large"),
+])
+def test_non_finite_numbers_are_refused(args, message):
+    with pytest.raises(CommandError) as err:
+        validate("set_override", args)
+    assert message in str(err.value)
+
+
+def test_the_wire_refuses_nan_deep_nesting_and_odd_ids():
+    for line, message in [
+        (b'{"jsonrpc": "2.0", "id": 1, "method": "set_override", "params": {"percent": NaN}}', "not a JSON number"),
+        (b'{"jsonrpc": "2.0", "id": 1, "method": "x", "params": {"a": Infinity}}', "not a JSON number"),
+        (b'{"jsonrpc": "2.0", "id": 1, "method": "x", "params": ' + b"[" * 100000 + b"]" * 100000 + b"}", "nested deeper"),
+        (b'{"jsonrpc": "2.0", "id": NaN, "method": "get_state"}', "not a JSON number"),
+        (b'{"jsonrpc": "2.0", "id": 1e400, "method": "get_state"}', "'id' must be"),
+        (b'{"jsonrpc": "2.0", "id": ' + b"9" * 5000 + b', "method": "get_state"}', "malformed JSON"),
+    ]:
+        with pytest.raises(WireError) as err:
+            parse_request(line)
+        assert message in str(err.value), (line[:60], str(err.value))

@@ -217,3 +217,58 @@ def test_controller_serve_runs_the_cabinet_in_its_own_process(programs, tmp_path
         out, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
     assert "stopped" in out
+
+
+def test_off_loopback_needs_a_token_and_a_token_guards_every_command(programs, tmp_path):
+    from controller.errors import ConnectionLost, ControllerError
+    from controller.runtime.tokens import load_or_create_token
+
+    cabinet = VirtualController(clock="lockstep", programs_dir=programs, channel=f"rt-tok-{os.getpid()}")
+    try:
+        with pytest.raises(ControllerError, match="not loopback"):
+            ControllerServer(cabinet, "0.0.0.0", 0)          # refused before anything listens
+        token, created = load_or_create_token(tmp_path / "token")
+        assert created and (tmp_path / "token").stat().st_mode & 0o077 == 0, "owner-only"
+        assert load_or_create_token(tmp_path / "token") == (token, False)
+        with ControllerServer(cabinet, "127.0.0.1", 0, token=token) as server:
+            with ControllerClient(server.host, server.port) as anonymous:
+                reply = anonymous.command("get_state")
+                assert not reply.ok and "needs a token" in reply.error
+            with pytest.raises(ConnectionLost, match="refused the token"):
+                ControllerClient(server.host, server.port, token="wrong")
+            with ControllerClient(server.host, server.port, token=token) as client:
+                assert client.command("take_control").ok and client.command("get_state").ok
+    finally:
+        cabinet.shutdown()
+
+
+def test_a_client_that_never_reads_is_disconnected_and_the_server_stays_small(served):
+    cabinet, server = served
+    raw = socket.create_connection((server.host, server.port), timeout=5)
+    raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    line = b'{"jsonrpc": "2.0", "id": 1, "method": "get_state"}\n' * 200
+    try:
+        for _ in range(200):
+            raw.sendall(line)
+    except OSError:
+        pass                                       # the server closed it: that is the point
+    assert poll(lambda: server.connections == 0, 10), "the flooding client was disconnected"
+    with connect(server) as other:                 # everybody else is still served
+        assert other.command("get_state").ok
+    raw.close()
+
+
+def test_connections_are_limited(programs):
+    cabinet = VirtualController(clock="lockstep", programs_dir=programs, channel=f"rt-lim-{os.getpid()}")
+    try:
+        with ControllerServer(cabinet, "127.0.0.1", 0, max_connections=3) as server:
+            held = [connect(server) for _ in range(3)]
+            assert poll(lambda: server.connections == 3)
+            extra = socket.create_connection((server.host, server.port), timeout=5)
+            msg = json.loads(extra.makefile("rb").readline())
+            assert msg["error"]["code"] == -32002 and "too many connections" in msg["error"]["message"]
+            extra.close()
+            for c in held:
+                c.close()
+    finally:
+        cabinet.shutdown()
