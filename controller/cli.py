@@ -21,7 +21,7 @@ from controller.errors import ControllerError
 COMMAND_MODULES = (
     "controller.robot.commands",
     "controller.language.commands",
-    "controller.planner.commands",
+    "controller.experiment.commands",
     "controller.bus.commands",
     "controller.runtime.commands",
 )

@@ -28,7 +28,7 @@ import numpy as np
 from timing import best_time_with_result  # this folder is on sys.path when a script runs
 
 from controller.planner import CartesianTarget, MoveS, Planner
-from controller.planner.experiment import lemniscate_vertices
+from controller.experiment.lemniscate import lemniscate_vertices
 from controller.planner.trajectory import derivatives
 from controller.robot import load_robot
 

@@ -51,7 +51,7 @@ def test_path_through_a_joint_limit(robot, planner):
     # Table 2's P1 joints are in the back configuration, where a line to P4 would take
     # joint 1 across its -180 deg limit (Table 2 itself jumps to +174 there).
     q1 = np.radians([-166.61, 29.83, 129.9, 0, 20.27, -103.39])
-    from controller.planner.experiment import taught_points
+    from controller.experiment.lemniscate import taught_points
     p4 = CartesianTarget(taught_points()[3], name="P4")
     with pytest.raises(PlanningError) as err:
         planner.plan([MoveL(target=p4, speed=0.1, source=_src(9, "MOVL P4"))], q1)

@@ -164,7 +164,7 @@ def test_period_one_ms(robot, q_start):
 
 def test_movj_respects_the_taught_configuration(robot, planner, q_start):
     from controller.planner import CartesianTarget
-    from controller.planner.experiment import taught_points
+    from controller.experiment.lemniscate import taught_points
     T = taught_points()[0]
     fuf = planner.plan([MoveJ(target=CartesianTarget(T, "P1", config="FUF"))], q_start)
     buf = planner.plan([MoveJ(target=CartesianTarget(T, "P1", config="BUF"))], q_start)

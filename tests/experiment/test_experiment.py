@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from controller.cli import main
-from controller.planner.experiment import (deviation, lemniscate_vertices, lemniscate_yz,
-                                           run_lemniscate, taught_points)
+from controller.experiment.lemniscate import (deviation, lemniscate_vertices, lemniscate_yz,
+                                              run_lemniscate, taught_points)
 
 
 @pytest.fixture(scope="module")

@@ -269,7 +269,7 @@ def run_lemniscate(out_dir: str | Path, period: float = 0.004, speed: float = 0.
     (out / "metrics.md").write_text(metrics_markdown(table, period, speed))
     files += [out / "metrics.json", out / "metrics.md"]
     if figures:
-        from controller.planner.figures import write_figures
+        from controller.experiment.figures import write_figures
         files += write_figures(trajs, out)
     return ExperimentResult(trajectories=trajs, metrics=table, files=files)
 

@@ -24,7 +24,7 @@ def write_figures(trajs: dict[str, Trajectory], out: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from controller.planner.experiment import lemniscate_yz, path_curvature, taught_points
+    from controller.experiment.lemniscate import lemniscate_yz, path_curvature, taught_points
 
     out = Path(out)
     files = []

@@ -31,7 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_lemniscate(args: argparse.Namespace) -> int:
-    from controller.planner.experiment import metrics_markdown, run_lemniscate
+    from controller.experiment.lemniscate import metrics_markdown, run_lemniscate
 
     period = parse_period(args.period)
     if not args.speed > 0:
