@@ -1,6 +1,6 @@
 """The seed paper's Section 5 experiment, reproduced and made measurable.
 
-Three motions along Bernoulli's lemniscate in the plane x = 420 mm (ROBOT.md):
+Three motions along Bernoulli's lemniscate in the plane x = 420 mm (docs/robot.md):
 
 - ``nurbs``: the paper's method, the 316-vertex NURBS (control-vertex mode, cubic, clamped
   uniform knots) with the vertices' orientations, planned by our Planner (one continuous S-curve
@@ -57,7 +57,7 @@ def _mm_deg_to_pose(rows: np.ndarray) -> np.ndarray:
 
 
 def lemniscate_yz(t: np.ndarray) -> np.ndarray:
-    """The true lemniscate at parameter t (M,) → (M, 3) [m] (ROBOT.md's parametric reading)."""
+    """The true lemniscate at parameter t (M,) → (M, 3) [m] (docs/robot.md's parametric reading)."""
     d = 1.0 + np.sin(t) ** 2
     y = HALF_WIDTH * np.cos(t) / d
     z = HALF_WIDTH * np.sin(t) * np.cos(t) / d

@@ -1,6 +1,6 @@
 """The seed paper's test path: Bernoulli's lemniscate and its 316 control vertices (Section 5).
 
-ROBOT.md: in the plane x = 420 mm, centred at (y, z) = (0, 715) mm, half-width 100 mm,
+docs/robot.md: in the plane x = 420 mm, centred at (y, z) = (0, 715) mm, half-width 100 mm,
 ``y = a cos t / (1 + sin² t)``, ``z = z0 + a sin t cos t / (1 + sin² t)``, t in [0, 2π]
 (the reading of Formula 65 that matches Table 2's point order). 316 control vertices
 i = 0..315 at ``t = 2π i / 315`` (so the first and last coincide), orientation

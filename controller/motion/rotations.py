@@ -1,6 +1,6 @@
 """Rotations as pure numpy: RPY angles, rotation matrices, unit quaternions, poses.
 
-Conventions (ROBOT.md, Formula 18 and 22):
+Conventions (docs/robot.md, Formula 18 and 22):
 
 - RPY is Z-Y-X: ``R = Rot(z, rz) @ Rot(y, ry) @ Rot(x, rx)``; angles in radians.
 - Quaternions are ``(s, a, b, c)`` = ``s + a i + b j + c k``, scalar first, unit norm.

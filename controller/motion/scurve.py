@@ -7,7 +7,7 @@ monotonically from v0 to a peak ``vc``, cruises there, and changes monotonically
 speed change is a symmetric jerk pulse of three segments (``+J, 0, -J`` or ``-J, 0, +J``),
 which gives the paper's seven segments: ``[tj1, tc1, tj1, tv, tj2, tc2, tj2]``.
 
-The piecewise polynomials are derived from the jerk directly (ROBOT.md erratum 1: the paper's
+The piecewise polynomials are derived from the jerk directly (docs/robot.md erratum 1: the paper's
 Formulas 50/51 mix segment durations and end times), and the rest-to-rest case uses the
 corrected case conditions. With ``s1 = v²/(2a) + v a/(2J)`` and ``s2 = a³/J²``:
 

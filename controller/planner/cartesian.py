@@ -1,6 +1,6 @@
 """One Cartesian group (MOVL, MOVC, MOVS joined by zones): geometry, IK track, timing, samples.
 
-ROBOT.md errata 2, 3 and 5:
+docs/robot.md errata 2, 3 and 5:
 
 1. geometry: lines, arcs, NURBS (through the points or on them as control vertices) with their
    orientation (Slerp / rotation-vector NURBS), trimmed at the zones and joined by blends

@@ -1,6 +1,6 @@
 """Time along a path: speed limits from curvature and joints, one chain of S-curves, sampling.
 
-Erratum 2 of ROBOT.md: planning one rest-to-rest S-curve per interval stops at every point. Here
+Erratum 2 of docs/robot.md: planning one rest-to-rest S-curve per interval stops at every point. Here
 the whole continuous path gets one speed-limit profile ``v_lim(s)`` (programmed speed x override,
 T1 cap, ``sqrt(a_max / kappa)``, joint velocity ``v_i / |dq_i/ds|``, joint acceleration
 ``sqrt(a_i / 2 / |d2q_i/ds2|)``, orientation speed), cut into pieces of nearly constant limit.

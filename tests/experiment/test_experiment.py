@@ -26,7 +26,7 @@ def test_inputs_match_robot_md():
     t = np.linspace(0, 2 * np.pi, 100001)
     p = lemniscate_yz(t)
     length = np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))
-    assert length == pytest.approx(0.52441, abs=1e-5)                 # ROBOT.md: 524.41 mm
+    assert length == pytest.approx(0.52441, abs=1e-5)                 # docs/robot.md: 524.41 mm
     assert p[:, 2].max() == pytest.approx(0.75036, abs=1e-5)           # highest point z
     assert deviation(taught_points()[[0, 2, 4], :3, 3]).max() < 1e-9   # P1, P3, P5 on it
 

@@ -13,7 +13,7 @@ from controller.planner import Planner
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 SHIPPED = sorted(PROGRAMS.glob("*.prg"))
-TABLE2 = {  # ROBOT.md, Table 2: Cartesian (mm, deg)
+TABLE2 = {  # docs/robot.md, Table 2: Cartesian (mm, deg)
     "P1": (420, 100, 715, 0, 0, 0), "P2": (420, 61.74, 750.4, 0, 11.25, -11.25),
     "P3": (420, 0, 715, 0, 22.52, -22.49), "P4": (420, -61.74, 679.6, 0, 33.78, -33.81),
     "P5": (420, -100, 715, 0, 44.96, -45.01), "P6": (420, -61.74, 750.4, 0, 56.19, -56.3),

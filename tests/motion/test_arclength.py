@@ -33,7 +33,7 @@ def test_lemniscate_vertices_follow_the_paper():
     assert np.allclose(positions[0], [0.420, 0.100, 0.715])          # P1
     assert np.allclose(positions[-1], positions[0])
     assert np.allclose(rpy[:, 0], 0) and np.allclose(np.degrees(rpy[315]), [0, 90 * 315 / 316, -90 * 315 / 316])
-    assert lemniscate_length() == pytest.approx(0.52441, abs=1e-5)      # ROBOT.md: 524.41 mm
+    assert lemniscate_length() == pytest.approx(0.52441, abs=1e-5)      # docs/robot.md: 524.41 mm
     top = lemniscate_points(np.linspace(0, 2 * np.pi, 200001))
     assert np.max(top[:, 2]) == pytest.approx(0.75036, abs=1e-5)
 

@@ -10,7 +10,7 @@ ROUNDING = np.radians(0.005)  # Table 2 prints joints to 0.01 deg
 
 
 def test_q_zero_pose_is_350_0_645_flange_down(sr4c):
-    """ROBOT.md's erratum: at q = 0 the flange is at (350, 0, 645) mm pointing down, not at the
+    """docs/robot.md's erratum: at q = 0 the flange is at (350, 0, 645) mm pointing down, not at the
     lemniscate centre (420, 0, 715); that pose is q = (0, 0, 0, 0, 90, 0), a wrist singularity."""
     T = sr4c.fk(np.zeros(6))
     np.testing.assert_allclose(T[:3, 3], [0.350, 0.0, 0.645], atol=1e-12)
@@ -29,7 +29,7 @@ def test_table2_fk_reproduces_cartesian_row(sr4c, name, cart, joints):
     target = pose_mm_deg(cart)
     dist = np.linalg.norm(T[:3, 3] - target[:3, 3])
     angle = np.degrees(rotation_angle(T[:3, :3], target[:3, :3]))
-    if name == "P2":  # the paper's misprinted row (ROBOT.md): about 3 mm off
+    if name == "P2":  # the paper's misprinted row (docs/robot.md): about 3 mm off
         assert dist < 5e-3
         return
     assert angle < 0.05

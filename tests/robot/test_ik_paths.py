@@ -9,7 +9,7 @@ from controller.robot import BRANCH_LABELS
 
 @pytest.fixture(scope="module")
 def lemniscate():
-    """The 316 vertices of ROBOT.md's lemniscate with its orientation ramp, (316, 4, 4) m."""
+    """The 316 vertices of docs/robot.md's lemniscate with its orientation ramp, (316, 4, 4) m."""
     i = np.arange(316)
     t = 2 * np.pi * i / 316
     y = 100 * np.cos(t) / (1 + np.sin(t) ** 2)

@@ -1,6 +1,6 @@
 # SR4C six-axis arm of the seed paper ("S-Velocity Profile of Industrial Robot Based on NURBS
 # Curve and Slerp Interpolation"), Table 1, with the joint zero offsets under which Table 2
-# reproduces (see shared/ROBOT.md).
+# reproduces (see docs/robot.md).
 #
 # Units in this file: millimetres and degrees (seconds for time).
 # Values marked "assumed" are not in the paper: they are plausible for a 4 kg-payload six-axis
