@@ -13,8 +13,10 @@ The rate may be negative: the executor then runs the same time-scaling in revers
 the very samples it came (backward stepping, ABB's StepBack). A target of the other sign ramps
 the rate through zero, so the turn is as smooth as a hold and a continue. Going back it stops
 at ``tau = 0``; a ``stop_at`` trajectory time (the start of the previous instruction,
-:meth:`TrajectoryExecutor.previous_boundary`) is never crossed: the executor brakes in time and
-lands on it exactly (see :meth:`TrajectoryExecutor._brake_plan`).
+:meth:`TrajectoryExecutor.previous_boundary`) is never crossed: where the path moves there (a
+blended corner) the executor brakes in time and lands on it exactly (see
+:meth:`TrajectoryExecutor._brake_plan`); where it is at rest (a FINE point) the path itself
+stops there, at the planned timing.
 """
 
 from __future__ import annotations
@@ -28,6 +30,9 @@ from controller.runtime.ramp import Ramp
 #: Bounds of the time-scale ramp [1/s, 1/s^2]: a hold from full speed takes 0.1 to 0.6 s.
 RATE_RATE = (2.0, 20.0)
 RATE_ACCEL = (8.0, 400.0)
+#: Joint speed [rad/s] below which the planned path counts as at rest at a stop (a FINE point
+#: sampled a few milliseconds from its exact rest moves about 1e-3 rad/s there).
+REST_SPEED = 0.01
 
 
 def rate_limits(qd: np.ndarray, accel: np.ndarray, jerk: np.ndarray) -> tuple[float, float]:
@@ -75,6 +80,7 @@ class TrajectoryExecutor:
         self.ramp = Ramp(rate, accel, min(max(initial_rate, 0.0), self.cap))
         self._i = int(np.searchsorted(t, self.tau, side="right")) - 1
         self._plan: tuple | None = None    # (stop_at, direction, taus, dt) while braking onto a stop
+        self._rest: dict[float, bool] = {}   # stop_at -> the path is at rest there
 
     @property
     def rate(self) -> float:
@@ -161,8 +167,9 @@ class TrajectoryExecutor:
         if stop_at is not None and (stop_at - self.tau) * direction > 0.0:
             end = min(end, stop_at) if direction > 0 else max(end, stop_at)
             moved = self.tau + 0.5 * (before + rate) * dt
-            if (end - moved) * direction <= self._braking_bound(dt) and \
-                    (end - moved) * direction <= self._braking_distance(dt):
+            left = (end - moved) * direction
+            if not self._rests_at(end) and left <= self._braking_bound(dt) and \
+                    left <= self._braking_distance(dt):
                 self.ramp.x, self.ramp.xd = state
                 self._plan = (stop_at, direction) + self._brake_plan(end, dt)
                 self._follow_plan()
@@ -175,6 +182,20 @@ class TrajectoryExecutor:
         return self.setpoint()
 
     # --- braking onto a stop ---------------------------------------------------------------
+
+    def _rests_at(self, tau: float) -> bool:
+        """The planned path is (nearly) at rest at ``tau`` (a FINE point): arriving there at any
+        rate stops the joints, so no braking is needed, as at the trajectory's ends."""
+        if tau not in self._rest:
+            t, q = self.t, self.q
+            i = int(np.clip(np.searchsorted(t, tau), 0, len(t) - 1))
+            lo, hi = max(i - 1, 0), min(i + 1, len(t) - 1)
+            speed = 0.0
+            for a, b in ((lo, i), (i, hi)):
+                if b > a:
+                    speed = max(speed, float(np.max(np.abs(q[b] - q[a]))) / (t[b] - t[a]))
+            self._rest[tau] = speed <= REST_SPEED
+        return self._rest[tau]
 
     def _braking_bound(self, dt: float) -> float:
         """An upper bound of the trajectory time [s] braking to rest from now travels."""

@@ -148,11 +148,33 @@ def test_going_back_stops_at_the_first_sample(planned):
 def test_a_hold_while_braking_onto_a_stop_still_lands_on_it(planned):
     robot, traj, lines = planned
     ex = executor(robot, traj, lines)
-    stop = ex.next_boundary()
-    while not ex.braking:
+    stop = ex.boundaries()[2]                   # the start of MOVL C, in the zone of B
+    for _ in range(5000):
         ex.step(DT, 1.0, stop_at=stop)
+        if ex.braking:
+            break
+    assert ex.braking
     for _ in range(2000):
         ex.step(DT, 0.0, stop_at=stop)
         if ex.stopped:
             break
     assert ex.tau == stop and ex.stopped
+
+
+def test_onto_a_fine_point_the_path_itself_stops_at_the_planned_timing(planned):
+    robot, traj, lines = planned
+    ex = executor(robot, traj, lines)
+    stop = ex.next_boundary()                   # the end of MOVJ A: a FINE point, at rest
+    q = step_to(ex, 1.0, stop)
+    i = int(np.flatnonzero(np.isclose(ex.t, stop))[0])
+    np.testing.assert_allclose(q, traj.q[1:i + 1], atol=1e-12)     # exactly the planned samples
+    # onto the start of MOVL C, inside the zone of B, it has to brake (and is slower than planned)
+    ex = executor(robot, traj, lines)
+    stop_c = ex.boundaries()[2]
+    seen_braking = False
+    for _ in range(5000):
+        ex.step(DT, 1.0, stop_at=stop_c)
+        seen_braking |= ex.braking
+        if ex.stopped and ex.tau == stop_c:
+            break
+    assert seen_braking and ex.tau == stop_c
