@@ -6,7 +6,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from controller.errors import ProgramError
+from controller.errors import MoreErrors, ProgramError
 from controller.language import Interpreter, IOState, ProgramLibrary, check_text
 from controller.language.interpreter import dry_run
 from controller.language.lexer import split_lines
@@ -88,7 +88,8 @@ def assert_errors_point_into(text: str, errors: list[ProgramError], file: str = 
             continue
         assert 1 <= e.line <= len(lines), e
         assert 1 <= e.column <= len(lines[e.line - 1]) + 1, e
-        assert e.source_line == lines[e.line - 1]
+        # "and N more errors" has no line of its own; every other error shows its line
+        assert e.source_line == ("" if isinstance(e, MoreErrors) else lines[e.line - 1])
         assert str(e).startswith(f"{file}:{e.line}:{e.column}: ")
 
 
@@ -229,3 +230,27 @@ def test_generated_programs_run_or_stop_with_a_program_error(text, inputs):
             assert 1 <= interp.line <= len(lines) and len(interp.stack) == 1
     except ProgramError as exc:
         assert 1 <= exc.line <= len(lines) and exc.source_line == lines[exc.line - 1]
+
+
+@st.composite
+def stretched(draw):
+    """A shipped program with a long chain, a deep nesting or a long run of one character put
+    after one of its '=' (issue 12: chains of ~1,100 terms, deep nesting, 10,000 é)."""
+    name = draw(st.sampled_from(sorted(SHIPPED)))
+    text = SHIPPED[name]
+    count = draw(st.sampled_from([2, 63, 64, 65, 1_100, 3_000]))
+    kind = draw(st.sampled_from(["chain", "and", "parens", "not", "minus", "abs", "run"]))
+    inner = {"chain": " + ".join(["1"] * count), "and": " AND ".join(["ON"] * count),
+             "parens": "(" * count + "1" + ")" * count, "not": "NOT " * count + "ON",
+             "minus": "-" * count + "1", "abs": "ABS(" * count + "1" + ")" * count,
+             "run": draw(st.sampled_from(["\u00e9", "x", "#", "%", "9"])) * count}[kind]
+    places = [i + 1 for i, ch in enumerate(text) if ch == "="]
+    i = draw(st.sampled_from(places))
+    return name, text[:i] + " " + inner + " " + text[i:]
+
+
+@FAST
+@given(stretched())
+def test_long_chains_and_deep_nesting_give_only_program_errors(named):
+    name, text = named
+    check_and_run(text, f"{name}.prg")
