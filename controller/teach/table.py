@@ -18,7 +18,6 @@ byte, comments included, stays as it was.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,17 +25,15 @@ import numpy as np
 import yaml
 
 from controller.errors import ProgramError, ProgramErrors
+from controller.language import names
 from controller.language.lexer import split_lines, split_lines_keepends
 from controller.language.points import cart_to_matrix, matrix_to_cart
-from controller.language.syntax import KEYWORDS
 
 TABLE_FILE = "tools.yaml"
 #: Sections of the file and the kind of entry each holds.
 SECTIONS = {"tools": "TOOL", "frames": "FRAME"}
 #: The built-in names: the robot file's tool and the world frame.
 BUILT_IN = {"TOOL": "TOOL0", "FRAME": "WORLD"}
-NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-MAX_NAME = 32
 MAX_ENTRIES = 500
 MAX_BYTES = 256 * 1024
 #: Largest |x|, |y|, |z| [mm] and |rx|, |ry|, |rz| [deg] of an entry.
@@ -48,16 +45,14 @@ _HEADER = ("# Tools and frames of the cell: TOOL name / FRAME name in the progra
 
 
 def name_problem(name: str, kind: str) -> str | None:
-    """Why ``name`` cannot name a tool or frame (``kind`` "TOOL" or "FRAME"), or None."""
+    """Why ``name`` cannot name a tool or frame (``kind`` "TOOL" or "FRAME"), or None: the
+    language's one rule for names (:mod:`controller.language.names`), and not TOOL0 or WORLD."""
     what = kind.lower()
-    if not NAME_RE.match(name):
-        return (f"'{name}' cannot name a {what}: use letters, digits and _, starting with a "
-                "letter or _")
-    if len(name) > MAX_NAME:
-        return f"the {what} name '{name[:12]}...' is {len(name)} characters long, at most {MAX_NAME}"
-    if name.upper() in KEYWORDS or name.upper() in BUILT_IN.values():
-        return f"'{name}' is a keyword of the language and cannot name a {what}"
-    return None
+    problem = names.name_problem(name, what)
+    if problem is None and name.upper() in BUILT_IN.values():
+        problem = f"{name!r} cannot name a {what}: {name.upper()} is the built-in " \
+                  f"{'tool' if name.upper() == 'TOOL0' else 'frame'}"
+    return problem
 
 
 @dataclass(frozen=True)

@@ -53,11 +53,14 @@ def test_an_empty_or_missing_file_is_an_empty_table(tmp_path):
      "degrees"),
     ("tools:\n  2nd: [0, 0, 0, 0, 0, 0]\n",
      "tools.yaml:2:3: '2nd' cannot name a tool: use letters, digits and _, starting with a letter "
-     "or _"),
+     "or _ (no spaces, line breaks, dots or folders)"),
     ("tools:\n  movj: [0, 0, 0, 0, 0, 0]\n",
-     "tools.yaml:2:3: 'movj' is a keyword of the language and cannot name a tool"),
-    ("tools:\n  " + "a" * 40 + ": [0, 0, 0, 0, 0, 0]\n",
-     "tools.yaml:2:3: the tool name 'aaaaaaaaaaaa...' is 40 characters long, at most 32"),
+     "tools.yaml:2:3: 'movj' cannot name a tool: MOVJ is a keyword of the language"),
+    ("frames:\n  world: [0, 0, 0, 0, 0, 0]\n",
+     "tools.yaml:2:3: 'world' cannot name a frame: WORLD is the built-in frame"),
+    ("tools:\n  " + "a" * 70 + ": [0, 0, 0, 0, 0, 0]\n",
+     "tools.yaml:2:3: '" + "a" * 40 + "'... cannot name a tool: it has 70 characters, a name at "
+     "most 64"),
     ("tools:\n  g: [0, 0, 0, 0, 0, 0]\n  G: [1, 0, 0, 0, 0, 0]\n",
      "tools.yaml:3:3: tool G is defined twice (first at line 2)"),
     ("tools:\n  g: [0, 0, 0, 0, 0, 0]\nframes:\n  g: [1, 0, 0, 0, 0, 0]\n",
@@ -127,8 +130,10 @@ def test_a_file_with_errors_is_left_alone(tmp_path):
     with pytest.raises(ProgramErrors):
         store(path, "TOOL", "h", np.eye(4))
     assert path.read_text() == "tools:\n  g: [0, 0]\n"
-    with pytest.raises(ProgramError, match="keyword"):
+    with pytest.raises(ProgramError, match="WORLD is the built-in frame"):
         set_entry("", "TOOL", "world", (0,) * 6)
+    with pytest.raises(ProgramError, match="keyword"):
+        set_entry("", "TOOL", "wait", (0,) * 6)
 
 
 @pytest.mark.parametrize("seed", range(10))
