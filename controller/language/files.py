@@ -287,8 +287,9 @@ class ProgramLibrary:
     def cell_table(self):
         """The cell's named tools and frames (``tools.yaml`` in the folder) and the problems of
         that file: ``(CellTable, [ProgramError, ...])``; re-read when the file changes."""
-        # controller.teach.table reads the language's keywords: imported here, not at the top
-        from controller.teach.table import CellTable, parse_table, read_table_text, table_path
+        # cell_table reads files with read_text: imported here, not at the top
+        from controller.language.cell_table import (CellTable, parse_table, read_table_text,
+                                                    table_path)
 
         path = table_path(self.folder)
         stamp = self._file_stamp(path)
@@ -313,7 +314,7 @@ class ProgramLibrary:
     def _stamp(self) -> tuple:
         """Names, sizes and modification times of every program in the folder and of its table
         of tools and frames (the checks depend on both)."""
-        from controller.teach.table import table_path
+        from controller.language.cell_table import table_path
 
         out = [self._file_stamp(table_path(self.folder))]
         for p in sorted(self.folder.glob(f"*{SUFFIX}")):
