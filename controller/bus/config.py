@@ -86,13 +86,34 @@ def configure_axis(node: canopen.RemoteNode, axis: int, joint, scaling: AxisScal
                               "is the drive powered and on the bus?", axis) from exc
 
 
+#: The cyclic PDOs the master maps: (kind, number, communication index, mapping index, COB-ID
+#: base, mapped objects).
+PDO_LAYOUT = (
+    ("RPDO", 1, 0x1400, 0x1600, 0x200, (0x6040, 0x607A)),
+    ("TPDO", 1, 0x1800, 0x1A00, 0x180, (0x6041, 0x6064)),
+    ("TPDO", 2, 0x1801, 0x1A01, 0x280, (0x606C, 0x6077)),
+)
+
+
+def mapping_problem(node: canopen.RemoteNode) -> str | None:
+    """What differs between the drive's PDO mapping (read over SDO) and :data:`PDO_LAYOUT`."""
+    for kind, number, comm, mapping, base, objects in PDO_LAYOUT:
+        cob = int(node.sdo[comm][1].raw)
+        if cob & 0x7FF != base + node.id or cob & 0x80000000:
+            return f"{kind}{number} COB-ID 0x{comm:04X}:1 is 0x{cob:08X}, configured 0x{base + node.id:03X} (enabled)"
+        count = int(node.sdo[mapping][0].raw)
+        got = [int(node.sdo[mapping][k].raw) >> 16 for k in range(1, count + 1)]
+        if got != list(objects):
+            shown = ", ".join(f"0x{o:04X}" for o in got) or "nothing"
+            want = ", ".join(f"0x{o:04X}" for o in objects)
+            return f"{kind}{number} mapping 0x{mapping:04X} holds {shown}, configured {want}"
+    return None
+
+
 def _map_pdos(node: canopen.RemoteNode) -> None:
     network = node.network
-    layouts = (
-        (node.rpdo, 1, 0x200, (0x6040, 0x607A)),
-        (node.tpdo, 1, 0x180, (0x6041, 0x6064)),
-        (node.tpdo, 2, 0x280, (0x606C, 0x6077)),
-    )
+    layouts = [((node.rpdo if kind == "RPDO" else node.tpdo), number, base, objects)
+               for kind, number, _, _, base, objects in PDO_LAYOUT]
     for pdos, number, base, objects in layouts:
         pdo = pdos[number]
         pdo.clear()

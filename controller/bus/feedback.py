@@ -21,7 +21,14 @@ EMCY_MEANINGS = {
     0x8611: "following error too large",
     0x8612: "software position limit reached",
     0x8700: "SYNC lost (no SYNC for too many periods)",
+    # found by the master itself (device-specific range)
+    0xFF10: "drive left OPERATION ENABLED without the master asking",
+    0xFF11: "PDO mapping differs from the one the master configured",
+    0xFF12: "SDO write to the drive by another node",
 }
+DRIVE_LEFT_ENABLED = 0xFF10
+PDO_MAPPING_CHANGED = 0xFF11
+FOREIGN_SDO_WRITE = 0xFF12
 _CLASSES = (  # (mask, code, meaning) for codes not listed above
     (0xFF00, 0x1000, "generic error"),
     (0xF000, 0x2000, "current"),

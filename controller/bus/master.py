@@ -27,10 +27,11 @@ from controller.bus import cia402 as sm
 from controller.bus.alarms import AlarmBook
 from controller.bus.busload import predict_load, warn_if_overloaded
 from controller.bus.clock import LockstepClock, RealtimeClock
-from controller.bus.config import RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis
+from controller.bus.config import RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis, mapping_problem
 from controller.bus.drive import EDS_PATH
 from controller.bus.faults import FaultInjector
-from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
+from controller.bus.feedback import (DRIVE_LEFT_ENABLED, FOREIGN_SDO_WRITE, PDO_MAPPING_CHANGED, Alarm,
+                                     BusStatistics, Feedback, emcy_meaning)
 from controller.bus.image import ProcessImage
 from controller.bus.logs import BusLog
 from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
@@ -38,6 +39,8 @@ from controller.bus.units import scalings_of
 from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 
 HEARTBEAT_LOST = 0x8130
+#: The master's own following-error window, as a multiple of the one it configures in the drives.
+MASTER_WINDOW_FACTOR = 1.5
 
 
 def _never() -> bool:
@@ -104,6 +107,8 @@ class CanopenMaster:
             node.sdo.RESPONSE_TIMEOUT = sdo_timeout
             self.network.add_node(node)
             node.emcy.add_callback(lambda entry, axis=i + 1: self._alarms.on_emcy(axis, entry, self.time))
+            # SDO requests to our drives that we did not send: another node on the bus
+            self.network.subscribe(0x600 + node_id, lambda can_id, data, ts, axis=i + 1: self._foreign_sdo(axis, data))
             self.nodes.append(node)
         self.image = ProcessImage(self.n)
         self.image.subscribe(self.network, self.node_ids)
@@ -112,6 +117,14 @@ class CanopenMaster:
 
         # commands
         self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
+        # supervision of what the drives do with them (see _supervise)
+        # the drives watch their window first; the master is the second line (a drive whose window
+        # another node widened or switched off), a little wider so that it never pre-empts them
+        self._window = MASTER_WINDOW_FACTOR * np.array(window, dtype=float)
+        self._fe_cycles = max(1, math.ceil(following_error_timeout / self.period))
+        self._fe_count = np.zeros(self.n, dtype=int)
+        self._supervised = [False] * self.n     # an alarm was raised for the axis: once until reset
+        self._touched = [False] * self.n        # another node wrote to the drive over SDO
         self._reset_phase = [0] * self.n
         self._target_inc = [0] * self.n
         self.feedback: Feedback | None = None
@@ -311,9 +324,42 @@ class CanopenMaster:
         return fb
 
     def enable(self, timeout: float = 0.5, axes=None) -> Feedback:
-        """The CiA 402 enable sequence, holding the actual position; raises DriveStateError."""
+        """The CiA 402 enable sequence, holding the actual position; raises DriveStateError.
+
+        First the PDO mapping is read back from every axis and compared with what
+        :meth:`configure` wrote (BusConfigError naming the axis and the object when another node
+        changed it)."""
         axes = self._axes(axes)
+        touched = [a for a in axes if self._touched[a - 1]]
+        if touched:
+            self.verify_mapping(touched)
+        for a in axes:
+            self._supervised[a - 1] = False
+            self._fe_count[a - 1] = 0
         return self._steer(sm.OPERATION_ENABLED, axes, timeout, lambda s: s == sm.OPERATION_ENABLED)
+
+    def verify_mapping(self, axes=None) -> list[str]:
+        """Read back the configuration of ``axes`` over SDO; where another node changed it,
+        configure the axis again. Returns what was found and restored; raises BusConfigError
+        when an axis cannot be restored."""
+        if not self.configured:
+            return []
+        axes = self._axes(axes)
+        restored = []
+        with _SdoSession(self, axes[0]):
+            for a in axes:
+                node = self.nodes[a - 1]
+                where = f"axis {a} ({self.robot.joints[a - 1].name}, node {node.id})"
+                problem = mapping_problem(node)
+                if problem is not None:
+                    configure_axis(node, a, self.robot.joints[a - 1], self.scalings[a - 1], self._axis_configs[a - 1])
+                    again = mapping_problem(node)
+                    if again is not None:
+                        raise BusConfigError(f"{where}: {again}; the drive keeps a mapping the master did not "
+                                             "configure: check what else is on the bus", a)
+                    restored.append(f"{where}: {problem}: configured again")
+                self._touched[a - 1] = False
+        return restored
 
     def disable(self, timeout: float = 0.5, axes=None) -> Feedback:
         """To SWITCH ON DISABLED (power off, brakes closed)."""
@@ -430,6 +476,7 @@ class CanopenMaster:
                 self.image.complete.wait(max(wait, 0.0))
         self.clock.advance()
         fb = self._feedback(sent_targets, late)
+        self._supervise(states, fb)
         self.feedback = fb
         s = self._stats
         s.cycles += 1
@@ -453,6 +500,45 @@ class CanopenMaster:
             following_error=target - position, statusword=status,
             state=tuple(sm.decode_state(s) for s in status),
             fresh=np.array(image.fresh1) & np.array(image.fresh2), late=late)
+
+    def _foreign_sdo(self, axis: int, data: bytes) -> None:
+        """An SDO request to drive ``axis`` from another node: a write is an alarm (it may change
+        how the drive moves), and the mapping is read back before the next enable."""
+        if len(data) < 4 or data[0] >> 5 != 1:      # only "initiate download" (a write) matters
+            return
+        index, sub = data[1] | data[2] << 8, data[3]
+        self._touched[axis - 1] = True
+        self._alarms.raise_alarm(Alarm(axis, FOREIGN_SDO_WRITE, f"{emcy_meaning(FOREIGN_SDO_WRITE)} "
+                                       f"(object 0x{index:04X}:{sub})", self.time, "master"))
+
+    def _supervise(self, before, fb: Feedback) -> None:
+        """What the master watches itself, whatever the drives are configured to watch: a drive
+        that leaves OPERATION ENABLED without being asked (another node wrote its controlword,
+        remapped its PDOs...) is never re-enabled behind the operator's back: it is told to stay
+        disabled and an alarm names the axis and its state; a following error beyond the axis's
+        window for longer than the time-out raises 0x8611 from the master's side."""
+        for i in range(self.n):
+            if self._supervised[i]:
+                continue
+            now_state = fb.state[i]
+            if (self._wanted[i] == sm.OPERATION_ENABLED and before[i] == sm.OPERATION_ENABLED
+                    and now_state != sm.OPERATION_ENABLED and not now_state.startswith("FAULT")):
+                self._supervised[i] = True
+                self._wanted[i] = sm.SWITCH_ON_DISABLED
+                self._alarms.raise_alarm(Alarm(i + 1, DRIVE_LEFT_ENABLED,
+                                               f"drive left OPERATION ENABLED for {now_state} without the "
+                                               "master asking", self.time, "master"))
+                continue
+            if now_state == sm.OPERATION_ENABLED and fb.fresh[i] and abs(fb.following_error[i]) > self._window[i]:
+                self._fe_count[i] += 1
+                if self._fe_count[i] >= self._fe_cycles:
+                    self._supervised[i] = True
+                    self._alarms.raise_alarm(Alarm(i + 1, 0x8611, emcy_meaning(0x8611) +
+                                                   f" (master: {math.degrees(abs(fb.following_error[i])):.2f} deg, "
+                                                   f"window {math.degrees(self._window[i]):.2f} deg)",
+                                                   self.time, "master"))
+            else:
+                self._fe_count[i] = 0
 
     def _check_heartbeats(self) -> None:
         if self.heartbeat_period <= 0:

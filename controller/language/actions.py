@@ -79,4 +79,25 @@ class WaitInput:
         return bool(self.condition(inputs))
 
 
+@dataclass(frozen=True)
+class InputCondition:
+    """A WAIT's condition as a truth table over the inputs it reads (picklable, so that a
+    motion kernel in another process can evaluate it every cycle).
+
+    ``indices`` are the 1-based inputs the condition reads; ``holds`` the bit patterns (bit k =
+    DI[indices[k]]) for which it is true. Variables in the condition are fixed while the program
+    waits, so the inputs are all that can change.
+    """
+
+    indices: tuple[int, ...]
+    holds: frozenset[int]
+
+    def __call__(self, inputs: Sequence[bool]) -> bool:
+        bits = 0
+        for k, i in enumerate(self.indices):
+            if 1 <= i <= len(inputs) and inputs[i - 1]:
+                bits |= 1 << k
+        return bits in self.holds
+
+
 Action = Union[Motion, SetOutput, WaitTime, WaitInput]

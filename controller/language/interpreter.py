@@ -73,7 +73,7 @@ import numpy as np
 
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
-from controller.language.actions import (N_OUTPUTS, Action, IOState, Motion, SetOutput,
+from controller.language.actions import (N_INPUTS, N_OUTPUTS, Action, InputCondition, IOState, Motion, SetOutput,
                                          WaitInput, WaitTime)
 from controller.language.checker import check_program
 from controller.language.errorlog import merge
@@ -224,9 +224,7 @@ class Interpreter:
             if s.timeout is not None:
                 timeout = to_si(self._num(s.timeout.expr, frame), s.timeout.unit)
 
-            def condition(inputs, cond=s.condition, frame=frame):
-                return self._value(cond, frame, IOState(tuple(bool(x) for x in inputs)))
-
+            condition = self._input_condition(s.condition, frame)
             self._timed_out = False
             yield WaitInput(condition, s.text, timeout, frame.source())
             self._timed_out = bool(self._io.timed_out) and timeout is not None
@@ -396,6 +394,31 @@ class Interpreter:
 
     def _num(self, e: n.Expr, frame: _Frame) -> float:
         return float(self._value(e, frame, self._io))
+
+    def _input_condition(self, cond: n.Expr, frame: _Frame) -> InputCondition:
+        """The WAIT condition ``cond`` as a truth table over the inputs it reads."""
+        indices, stack = [], [cond]
+        while stack:                      # iterative: a long chain is as deep as it is long
+            e = stack.pop()
+            if isinstance(e, n.Input):
+                i = self._index(e.index, frame, "DI")
+                if i not in indices:
+                    indices.append(i)
+            elif isinstance(e, n.Unary):
+                stack.append(e.operand)
+            elif isinstance(e, n.Binary):
+                stack += [e.left, e.right]
+            elif isinstance(e, n.Function):
+                stack += list(e.args)
+        indices.sort()
+        holds = set()
+        for bits in range(1 << len(indices)):
+            inputs = [False] * N_INPUTS
+            for k, i in enumerate(indices):
+                inputs[i - 1] = bool(bits >> k & 1)
+            if self._value(cond, frame, IOState(tuple(inputs))):
+                holds.add(bits)
+        return InputCondition(tuple(indices), frozenset(holds))
 
     def _truth(self, e: n.Expr, frame: _Frame) -> bool:
         return bool(self._value(e, frame, self._io))

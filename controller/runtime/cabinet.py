@@ -189,7 +189,11 @@ class VirtualController:
         except Exception as exc:   # noqa: BLE001 - the run ends with the reason, the cabinet stays up
             self._kernel_send("run_error", {"run": rid, "text": f"the planner failed: {exc!r}"})
             return
-        self._kernel_send("run_steps", {"run": rid, "steps": steps, "exhausted": exhausted})
+        try:
+            self._kernel_send("run_steps", {"run": rid, "steps": steps, "exhausted": exhausted})
+        except Exception as exc:   # noqa: BLE001 - e.g. a step that cannot travel: the run ends saying so
+            self._kernel_send("run_error", {"run": rid, "text": f"the steps could not be handed to the motion "
+                                                               f"kernel ({exc!r}); this is a bug"})
 
     def _kernel_send(self, name: str, args: dict) -> None:
         send = getattr(self.port, "send", None)
