@@ -20,9 +20,17 @@ from controller.runtime.states import State
 from controller.runtime.summary import RunSummary, path_deviation
 
 
+def _kernel_run(controller):
+    """The kernel's program run (lockstep: the kernel is in this process), or None."""
+    try:
+        return controller.kernel.run
+    except Exception:   # noqa: BLE001 - realtime: the kernel lives in another process
+        return None
+
+
 def _timeout_message(controller, timeout: float) -> str:
     """What the program was doing when ``timeout`` ran out (file:line and the awaited input)."""
-    run = controller.run
+    run = _kernel_run(controller)
     cur = getattr(run, "current", None) if run is not None else None
     action = getattr(cur, "action", None)
     if action is not None and hasattr(action, "condition"):
@@ -75,15 +83,14 @@ def run_to_end(controller, program: str, override: float = 100.0, timeout: float
             result = "estop"
         else:
             result = controller.program_state
-        run = controller.run
-        trajectories = run.trajectories if run is not None else controller.last_trajectories
+        trajectories = controller.trajectories
         plan = concatenate(trajectories) if trajectories else None
         rec = controller.recorder.arrays()
         moving = np.isin(rec["state"], ["running", "held"])
-        measured = controller.recorder.measured_tcp(controller.robot, moving)[:, :3, 3]
+        measured = controller.recorder.measured_tcp(controller.robot, trajectories, moving)[:, :3, 3]
         if plan is not None and len(measured):
             deviation = float(path_deviation(measured, plan.tcp[:, :3, 3]).max())
-            tool = controller.recorder.tools(controller.robot)[-1]
+            tool = controller.recorder.tools(controller.robot, trajectories)[-1]
             end_error = float(np.linalg.norm(controller.robot.fk(controller.feedback.position, tool)[:3, 3]
                                              - plan.tcp[-1, :3, 3]))
         else:

@@ -17,16 +17,17 @@ from controller.runtime.states import State
 _MOVING = (State.RUNNING, State.HELD, State.JOGGING)
 
 
-def _planned_sample(run):
-    """(trajectory, sample index) the program run executes now, or None (not in a motion)."""
+def _executed_sample(run):
+    """(segment, sample index) of the program segment the run executes now, or None (not in a
+    planned program motion: a dwell, a wait, an approach move back to the path)."""
     if run is None:
         return None
     seg = run.current
-    traj, executor = getattr(seg, "traj", None), getattr(seg, "executor", None)
-    if traj is None or executor is None or not len(traj):
+    executor = getattr(seg, "executor", None)
+    if executor is None or getattr(seg, "approach", False) or not len(seg.t):
         return None
-    k = int(np.searchsorted(traj.t - traj.t[0], executor.tau, side="right")) - 1
-    return traj, min(max(k, 0), len(traj) - 1)
+    k = int(np.searchsorted(seg.t, executor.tau, side="right")) - 1
+    return seg, min(max(k, 0), len(seg.t) - 1)
 
 
 class Recorder:
@@ -34,12 +35,14 @@ class Recorder:
         self.active = False
         self.max_following_error = np.zeros(6)
         self._rows: list[tuple] = []
-        self._samples: list = []
+        self._samples: list[tuple[int, int] | None] = []   # (program segment number, sample)
+        self._segments: list = []                          # the program segments, in order
 
     def start(self) -> None:
         """Start (or restart) keeping every cycle."""
         self._rows = []
         self._samples = []
+        self._segments = []
         self.max_following_error = np.zeros(6)
         self.active = True
 
@@ -55,7 +58,19 @@ class Recorder:
             line = run.line if run is not None else 0
             self._rows.append((fb.time, np.array(fb.target, dtype=float), np.array(fb.position, dtype=float),
                                np.array(fb.velocity, dtype=float), state.value, line))
-            self._samples.append(_planned_sample(run))
+            self._samples.append(self._number(_executed_sample(run)))
+
+    def _number(self, sample) -> tuple[int, int] | None:
+        """(n, k): the executed segment as the n-th program segment of the run (the order the
+        service side planned them in: ``trajectories[n]``), and its sample ``k``."""
+        if sample is None:
+            return None
+        seg, k = sample
+        for n in range(len(self._segments) - 1, -1, -1):   # a resumed segment is one seen before
+            if self._segments[n] is seg:
+                return n, k
+        self._segments.append(seg)
+        return len(self._segments) - 1, k
 
     def __len__(self) -> int:
         return len(self._rows)
@@ -71,19 +86,22 @@ class Recorder:
         return {"time": np.array(t), "target": np.stack(target), "position": np.stack(pos),
                 "velocity": np.stack(vel), "state": np.array(state, dtype=object), "line": np.array(line)}
 
-    def tools(self, robot) -> np.ndarray:
+    def tools(self, robot, trajectories) -> np.ndarray:
         """The flange2tcp (N, 4, 4) [m] active at each recorded cycle.
 
-        It is the tool the executed planned sample was planned with (the program's TOOL at that
-        instruction: ``inv(fk_flange(q_plan)) @ tcp_plan``); cycles outside a motion keep the
-        tool of the motion before them (the robot file's tool before the first).
+        ``trajectories`` are the run's planned program segments in order (the planner's
+        Trajectory objects; ``VirtualController.trajectories``). The tool of a cycle is the one
+        the executed sample was planned with (the program's TOOL there:
+        ``inv(fk_flange(q_plan)) @ tcp_plan``); cycles outside a program motion keep the tool of
+        the motion before them (the robot file's tool before the first).
         """
         n = len(self._rows)
         tools = np.broadcast_to(robot.flange2tcp, (n, 4, 4)).copy()
-        rows = [i for i, s in enumerate(self._samples) if s is not None]
+        rows = [i for i, s in enumerate(self._samples) if s is not None and s[0] < len(trajectories)]
         if rows:
-            q = np.stack([self._samples[i][0].q[self._samples[i][1]] for i in rows])
-            tcp = np.stack([self._samples[i][0].tcp[self._samples[i][1]] for i in rows])
+            picks = [self._samples[i] for i in rows]
+            q = np.stack([trajectories[m].q[min(k, len(trajectories[m]) - 1)] for m, k in picks])
+            tcp = np.stack([trajectories[m].tcp[min(k, len(trajectories[m]) - 1)] for m, k in picks])
             flange = robot.fk(q, np.eye(4)).reshape(-1, 4, 4)
             planned = np.linalg.inv(flange) @ tcp
             index = np.full(n, -1)
@@ -93,13 +111,13 @@ class Recorder:
             tools[have] = planned[index[have]]
         return tools
 
-    def measured_tcp(self, robot, mask: np.ndarray | None = None) -> np.ndarray:
+    def measured_tcp(self, robot, trajectories, mask: np.ndarray | None = None) -> np.ndarray:
         """world2tcp (M, 4, 4) [m] of the drives' actual positions under the tool active at each
         recorded cycle (see :meth:`tools`); ``mask`` (N,) bool selects cycles."""
         if not self._rows:
             return np.zeros((0, 4, 4))
         position = self.arrays()["position"]
-        tools = self.tools(robot)
+        tools = self.tools(robot, trajectories)
         if mask is not None:
             position, tools = position[mask], tools[mask]
         if not len(position):

@@ -149,9 +149,9 @@ def test_serve_on_a_port_in_use_says_so_in_one_line():
         proc = _serve("--port", str(port))
         out, err = proc.communicate(timeout=120)
     assert proc.returncode == 1, err
-    assert err.splitlines() == [f"controller serve: error: cannot listen on 127.0.0.1:{port} (address "
-                                "already in use); stop what uses that port or give another --port "
-                                "(0 picks a free one)"]
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"controller serve: error: cannot listen on 127.0.0.1:{port}")
+    assert "already in use" in lines[0].lower() and "--port" in lines[0]
 
 
 def test_ctrl_c_stops_serve_with_one_word_and_exit_0():

@@ -148,7 +148,7 @@ def test_the_shipped_cell_file_is_valid():
 def test_the_cabinet_ticks_the_cell_each_cycle_and_reports_the_driven_inputs(tmp_path):
     import os
 
-    from controller.runtime.controller import VirtualController
+    from controller.runtime import VirtualController
     from pendant.snapshot import Snapshot
 
     cell = tmp_path / "cell.yaml"
