@@ -18,8 +18,9 @@ import canopen
 import numpy as np
 
 from controller.bus.axis import AxisBank, AxisParameters
-from controller.bus.drive import EDS_PATH, EmulatedDrive
 from controller.bus.clock import CYCLIC_PRIORITY
+from controller.bus.drive import EDS_PATH, EmulatedDrive, drive_mechanics, profile_defaults
+from controller.bus.switches import switches_of
 from controller.bus.network import CellNetwork, attach_link, open_bus, release_link, set_thread_priority
 from controller.bus.units import AxisScaling
 
@@ -53,10 +54,12 @@ class DriveSet:
     """
 
     def __init__(self, robot, interface: str = "virtual", channel="cell", *,
-                 node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None):
+                 node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None,
+                 parameter_dir=None):
         self.robot = robot
         self.interface, self.channel = interface, channel
         self.node_ids = tuple(node_ids)
+        self.parameter_dir = parameter_dir
         if len(self.node_ids) != len(robot.joints):
             raise ValueError(f"need {len(robot.joints)} node ids, got {len(self.node_ids)}")
         self._lock = threading.RLock()
@@ -88,10 +91,14 @@ class DriveSet:
         # its priority, so that other work on the machine cannot starve them (SCHED_FIFO if granted).
         self.network.receive_priority = PLANT_PRIORITY
         self.nodes: list[EmulatedDrive] = []
+        switches = switches_of(robot)
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
             od = canopen.import_od(str(EDS_PATH), node_id)
-            node = EmulatedDrive(node_id, i, od, factory_settings(joint, scaling), scaling.increments_per_rad)
-            node.drive_set = self
+            factory = {**factory_settings(joint, scaling), **profile_defaults(joint, scaling)}
+            node = EmulatedDrive(node_id, i, od, factory, scaling.increments_per_rad,
+                                 parameter_dir=self.parameter_dir,
+                                 **drive_mechanics(joint, scaling, self.bank.params[i], switches[i]))
+            node.attach(self)
             self.network.add_node(node)
             self.network.subscribe(0x200 + node_id, node.on_rpdo)
             self.nodes.append(node)
@@ -147,6 +154,9 @@ class DriveSet:
         self.bank.w[i] = 0.0
         self.bank.z[i] = 0.0
 
+    def axis_position(self, i: int) -> float:
+        return float(self.bank.q[i])
+
     def axis_velocity(self, i: int) -> float:
         return float(self.bank.w[i])
 
@@ -189,7 +199,10 @@ class DriveSet:
             targets = [node.demand(float(q_now[i])) for i, node in enumerate(nodes)]
             powered = np.array([node.powered for node in nodes])
             blocked = np.array([node.blocked for node in nodes])
-            bank.step(np.array(targets), powered, blocked if blocked.any() else None)
+            torque = [node.torque_demand for node in nodes]
+            torque = None if torque.count(None) == len(torque) else np.array(
+                [math.nan if t is None else t for t in torque])
+            bank.step(np.array(targets), powered, blocked if blocked.any() else None, torque)
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             for i, node in enumerate(nodes):
                 node.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
@@ -281,6 +294,7 @@ def emulate_drives(robot, interface: str = "virtual", channel="cell", **options)
     """Six emulated CiA 402 drives (nodes 1..6) on ``channel``, powered on (boot-ups sent).
 
     Use as a context manager; options: ``node_ids``, ``bitrate``, ``start_position`` (6,) rad
-    (default the robot's home).
+    (default the robot's home), ``parameter_dir`` (folder of the parameters stored with 0x1010;
+    default the user's state directory, see :mod:`controller.bus.storage`).
     """
     return DriveSet(robot, interface, channel, **options)

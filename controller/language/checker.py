@@ -15,6 +15,7 @@ are checked by the interpreter when it computes them.
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 from typing import Protocol
 
@@ -22,6 +23,8 @@ import numpy as np
 
 from controller.errors import ProgramError
 from controller.language import nodes as n
+from controller.language.errorlog import ErrorLog, count
+from controller.language.names import name_problem
 from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
                                         cart_to_matrix, conf_label)
 from controller.language.syntax import KEYWORDS
@@ -43,6 +46,7 @@ class Library(Protocol):
     def exists(self, name: str) -> bool: ...
     def errors_of(self, name: str) -> list[ProgramError]: ...
     def describe(self, name: str) -> str: ...
+    def cell_table(self) -> tuple: ...      # (CellTable, [ProgramError]): named tools, frames
 
 
 class Checker(ValueChecker):
@@ -53,7 +57,7 @@ class Checker(ValueChecker):
         self.robot = robot
         self.library = library
         self.reach = Reach(robot) if robot is not None else None
-        self.errors: list[ProgramError] = []
+        self.errors = ErrorLog()
         self.vars: dict[str, int] = {}
         self.tool: str = "TOOL0"
         self.frame: str = "WORLD"
@@ -62,6 +66,7 @@ class Checker(ValueChecker):
         self._pending_fk: dict[str, list] = {}
         self._pending_ik: dict[str, list] = {}
         self._transforms: dict[str, np.ndarray | None] = {}
+        self._cell: tuple | None = None
         self._lower = np.degrees(robot.limits.lower) if robot is not None else None
         self._upper = np.degrees(robot.limits.upper) if robot is not None else None
 
@@ -85,9 +90,12 @@ class Checker(ValueChecker):
         self.block(self.p.body)
         if self.reach is not None:
             self.flush_reach()
-        return sorted(self.errors, key=lambda e: (e.line, e.column))
+        return self.errors.report()
 
     def check_name(self) -> None:
+        problem = name_problem(self.p.text, "program") if self.p.text else None
+        if problem is not None:
+            self.error(problem, self.p.line, self.p.column)
         stem = Path(self.p.file).stem if self.p.file.lower().endswith(".prg") else None
         if stem and self.p.name and stem.upper() != self.p.name:
             self.error(f"PROGRAM {self.p.text} does not match the file name "
@@ -100,6 +108,9 @@ class Checker(ValueChecker):
     def check_point(self, pdef: n.PointDef) -> None:
         if pdef.name in KEYWORDS:
             self.at(pdef, f"{pdef.text} is a keyword and cannot name a point")
+        elif (problem := name_problem(pdef.text, pdef.kind.lower()
+                                      if pdef.kind in ("TOOL", "FRAME") else "point")):
+            self.at(pdef, problem)
         if pdef.conf is not None and not CONF_RE.match(pdef.conf):
             self.error(f"CONF={pdef.conf}: write {CONF_HELP}", *pdef.conf_pos)
         if pdef.joint is not None and self.robot is not None:
@@ -285,7 +296,17 @@ class Checker(ValueChecker):
             pdef = self.p.points.get(name)
             ok = name not in ("TOOL0", "WORLD") and pdef is not None and pdef.cart is not None
             self._transforms[name] = cart_to_matrix(pdef.cart) if ok else None
+            table = self.cell()[0]
+            if pdef is None and table is not None and name not in ("TOOL0", "WORLD"):
+                entry = table.get("TOOL", name) or table.get("FRAME", name)
+                self._transforms[name] = entry.transform if entry is not None else None
         return self._transforms[name]
+
+    def cell(self) -> tuple:
+        """The cell's named tools and frames from the library, and the problems of its file."""
+        if self._cell is None:
+            self._cell = self.library.cell_table() if self.library is not None else (None, [])
+        return self._cell
 
     def stmt_SetOutput(self, s: n.SetOutput) -> None:
         self.io_index(s.index, "DO")
@@ -316,8 +337,10 @@ class Checker(ValueChecker):
             return True
         pdef = self.p.points.get(s.name)
         if pdef is None:
-            self.at(s, f"undefined {kind.lower()} '{s.text}': define it in the POINTS table, as "
-                       f"in {s.text} = {kind}(x, y, z, rx, ry, rz), or use {default}")
+            table, problems = self.cell()
+            if table is not None and table.get(kind, s.name) is not None:
+                return True
+            self.at(s, unknown_name(s.text, kind, default, table, problems))
             return False
         if pdef.kind != kind and pdef.kind != "BROKEN":
             self.at(s, f"{s.text} is not a {kind.lower()}: define it as {s.text} = {kind}(...)")
@@ -333,6 +356,8 @@ class Checker(ValueChecker):
             self.frame = s.name
 
     def declare(self, node: n.Node, name: str, text: str) -> None:
+        if (problem := name_problem(text, "variable")) is not None:
+            self.at(node, problem)
         if name in self.p.points:
             self.at(node, f"{text} is already a point; a variable needs another name")
         self.vars.setdefault(name, node.line)
@@ -382,6 +407,9 @@ class Checker(ValueChecker):
         self.block(s.body)
 
     def stmt_Call(self, s: n.Call) -> None:
+        if (problem := name_problem(s.text, "program")) is not None:
+            self.at(s, f"CALL {s.text[:40]}: {problem}")
+            return
         if self.library is None:
             return
         if not self.library.exists(s.name):
@@ -391,9 +419,33 @@ class Checker(ValueChecker):
             return
         errs = self.library.errors_of(s.name)
         if errs:
-            self.at(s, f"CALL {s.text}: {Path(errs[0].file).name} has {len(errs)} error"
-                       f"{'s' if len(errs) > 1 else ''} (first: {errs[0].location}: "
+            total = count(errs)
+            self.at(s, f"CALL {s.text}: {Path(errs[0].file).name} has {total} error"
+                       f"{'s' if total > 1 else ''} (first: {errs[0].location}: "
                        f"{errs[0].message})")
+
+
+def unknown_name(text: str, kind: str, default: str, table, problems: list) -> str:
+    """The message for a TOOL or FRAME name defined nowhere: which names exist, how to add one."""
+    what = kind.lower()
+    add = f"define it in the POINTS table, as in {text} = {kind}(x, y, z, rx, ry, rz)"
+    if table is None:
+        return f"undefined {what} '{text}': {add}, or use {default}"
+    names = table.names(kind)
+    known, none = "", ""
+    if problems:
+        first = problems[0]
+        known = (f"{Path(table.file).name} has {len(problems)} error"
+                 f"{'s' if len(problems) > 1 else ''} (first: {first.location}: "
+                 f"{first.message}); ")
+    elif names:
+        guess = difflib.get_close_matches(text.upper(), [m.upper() for m in names], n=1)
+        hint = next((f"did you mean {m}? " for m in names if guess and m.upper() == guess[0]), "")
+        known = f"{hint}the cell's {what}s are {', '.join(names)}; "
+    else:
+        none = " (none yet)"
+    return (f"undefined {what} '{text}': {known}{add}, add it to the cell's {what}s in "
+            f"{table.file}{none}, or use {default}")
 
 
 def check_program(program: n.Program, robot=None, library: Library | None = None
