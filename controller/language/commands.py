@@ -6,8 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from controller.cli_support import (DEFAULT_PROGRAMS, PERIOD_HELP, inputs_tuple, parse_inputs,
-                                    parse_period, resolve_check_argument, resolve_program)
+from controller.cli_support import (DEFAULT_PROGRAMS, PERIOD_HELP, UsageError, inputs_tuple,
+                                    parse_inputs, parse_period, resolve_check_argument,
+                                    resolve_program)
 from controller.errors import ControllerError, ProgramError
 from controller.outputs import check_writable
 from controller.language.actions import Motion
@@ -91,7 +92,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     its position (the CLI prints it), anything else as the bug it is."""
     try:
         return _plan(args)
-    except (ControllerError, BrokenPipeError):
+    except (ControllerError, UsageError, BrokenPipeError):
         raise
     except OSError as exc:        # the --out file cannot be written, a folder cannot be read
         print(f"controller plan: error: {exc}", file=sys.stderr)

@@ -77,49 +77,64 @@ class Recorder:
 
     def arrays(self) -> dict:
         """``time`` (N,), ``target``, ``position``, ``velocity`` (N, 6) [s, rad, rad/s],
-        ``state`` (N,) str, ``line`` (N,) int."""
+        ``state`` (N,) str, ``line`` (N,) int, ``segment`` and ``sample`` (N,) int: the program
+        segment executed (its number in the run, -1 outside one) and its sample."""
         if not self._rows:
             z = np.zeros((0, 6))
+            e = np.zeros(0, dtype=int)
             return {"time": np.zeros(0), "target": z, "position": z, "velocity": z,
-                    "state": np.zeros(0, dtype=object), "line": np.zeros(0, dtype=int)}
+                    "state": np.zeros(0, dtype=object), "line": e, "segment": e, "sample": e}
         t, target, pos, vel, state, line = zip(*self._rows)
+        picks = np.array([s if s is not None else (-1, 0) for s in self._samples], dtype=int).reshape(-1, 2)
         return {"time": np.array(t), "target": np.stack(target), "position": np.stack(pos),
-                "velocity": np.stack(vel), "state": np.array(state, dtype=object), "line": np.array(line)}
+                "velocity": np.stack(vel), "state": np.array(state, dtype=object), "line": np.array(line),
+                "segment": picks[:, 0], "sample": picks[:, 1]}
 
     def tools(self, robot, trajectories) -> np.ndarray:
-        """The flange2tcp (N, 4, 4) [m] active at each recorded cycle.
-
-        ``trajectories`` are the run's planned program segments in order (the planner's
-        Trajectory objects; ``VirtualController.trajectories``). The tool of a cycle is the one
-        the executed sample was planned with (the program's TOOL there:
-        ``inv(fk_flange(q_plan)) @ tcp_plan``); cycles outside a program motion keep the tool of
-        the motion before them (the robot file's tool before the first).
-        """
-        n = len(self._rows)
-        tools = np.broadcast_to(robot.flange2tcp, (n, 4, 4)).copy()
-        rows = [i for i, s in enumerate(self._samples) if s is not None and s[0] < len(trajectories)]
-        if rows:
-            picks = [self._samples[i] for i in rows]
-            q = np.stack([trajectories[m].q[min(k, len(trajectories[m]) - 1)] for m, k in picks])
-            tcp = np.stack([trajectories[m].tcp[min(k, len(trajectories[m]) - 1)] for m, k in picks])
-            flange = robot.fk(q, np.eye(4)).reshape(-1, 4, 4)
-            planned = np.linalg.inv(flange) @ tcp
-            index = np.full(n, -1)
-            index[rows] = np.arange(len(rows))
-            index = np.maximum.accumulate(index)          # forward fill between motions
-            have = index >= 0
-            tools[have] = planned[index[have]]
-        return tools
+        """The flange2tcp (N, 4, 4) [m] active at each recorded cycle (see :func:`cycle_tools`)."""
+        a = self.arrays()
+        return cycle_tools(robot, trajectories, a["segment"], a["sample"])
 
     def measured_tcp(self, robot, trajectories, mask: np.ndarray | None = None) -> np.ndarray:
         """world2tcp (M, 4, 4) [m] of the drives' actual positions under the tool active at each
-        recorded cycle (see :meth:`tools`); ``mask`` (N,) bool selects cycles."""
-        if not self._rows:
-            return np.zeros((0, 4, 4))
-        position = self.arrays()["position"]
-        tools = self.tools(robot, trajectories)
-        if mask is not None:
-            position, tools = position[mask], tools[mask]
-        if not len(position):
-            return np.zeros((0, 4, 4))
-        return robot.fk(position, np.eye(4)).reshape(-1, 4, 4) @ tools
+        recorded cycle; ``mask`` (N,) bool selects cycles (see :func:`measured_tcp`)."""
+        return measured_tcp(robot, trajectories, self.arrays(), mask)
+
+
+def cycle_tools(robot, trajectories, segment: np.ndarray, sample: np.ndarray) -> np.ndarray:
+    """The flange2tcp (N, 4, 4) [m] active at each recorded cycle.
+
+    ``trajectories`` are the run's planned program segments in order (the planner's Trajectory
+    objects: ``VirtualController.trajectories``); ``segment``/``sample`` (N,) from
+    :meth:`Recorder.arrays`. The tool of a cycle is the one its executed sample was planned with
+    (the program's TOOL there: ``inv(fk_flange(q_plan)) @ tcp_plan``); cycles outside a program
+    motion keep the tool of the motion before them (the robot file's tool before the first).
+    """
+    segment, sample = np.asarray(segment, dtype=int), np.asarray(sample, dtype=int)
+    n = len(segment)
+    tools = np.broadcast_to(robot.flange2tcp, (n, 4, 4)).copy()
+    rows = np.flatnonzero((segment >= 0) & (segment < len(trajectories)))
+    if len(rows):
+        picks = [(int(segment[i]), int(sample[i])) for i in rows]
+        q = np.stack([trajectories[m].q[min(k, len(trajectories[m]) - 1)] for m, k in picks])
+        tcp = np.stack([trajectories[m].tcp[min(k, len(trajectories[m]) - 1)] for m, k in picks])
+        flange = robot.fk(q, np.eye(4)).reshape(-1, 4, 4)
+        planned = np.linalg.inv(flange) @ tcp
+        index = np.full(n, -1)
+        index[rows] = np.arange(len(rows))
+        index = np.maximum.accumulate(index)          # forward fill between motions
+        have = index >= 0
+        tools[have] = planned[index[have]]
+    return tools
+
+
+def measured_tcp(robot, trajectories, arrays: dict, mask: np.ndarray | None = None) -> np.ndarray:
+    """world2tcp (M, 4, 4) [m]: FK of ``arrays["position"]`` (a :meth:`Recorder.arrays` result)
+    under each cycle's tool (:func:`cycle_tools`); ``mask`` (N,) bool selects cycles."""
+    position = np.asarray(arrays["position"], dtype=float).reshape(-1, 6)
+    tools = cycle_tools(robot, trajectories, arrays["segment"], arrays["sample"])
+    if mask is not None:
+        position, tools = position[mask], tools[mask]
+    if not len(position):
+        return np.zeros((0, 4, 4))
+    return robot.fk(position, np.eye(4)).reshape(-1, 4, 4) @ tools

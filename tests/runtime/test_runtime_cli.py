@@ -105,3 +105,13 @@ def test_run_takes_fixed_inputs(tmp_path, capsys):
                    "  A = JOINT(5, 0, 0, 0, 30, 0)\n")
     assert main(["run", str(prg), "--input", "7=ON", "--timeout", "20"]) == 0
     assert "gate: done" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_run_on_the_realtime_clock_reads_the_kernels_recording(capsys):
+    code = main(["run", str(ROOT / "programs" / "lemniscate.prg"), "--realtime"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.out + captured.err
+    assert "lemniscate: done" in captured.out
+    deviation, end = _deviation_and_end(captured.out)
+    assert deviation < 0.1 and end < 0.1
