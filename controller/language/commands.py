@@ -6,8 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from controller.cli_support import (DEFAULT_PROGRAMS, UsageError, PERIOD_HELP, inputs_tuple, parse_inputs,
-                                    parse_period, resolve_check_argument, resolve_program)
+from controller.cli_support import (DEFAULT_PROGRAMS, PERIOD_HELP, UsageError, inputs_tuple,
+                                    parse_inputs, parse_period, resolve_check_argument,
+                                    resolve_program)
 from controller.errors import ControllerError, ProgramError
 from controller.outputs import check_writable
 from controller.language.actions import Motion
