@@ -159,8 +159,7 @@ class VirtualController:
     def start_run(self, step_mode: bool, from_line: int | None) -> dict:
         ready = self.kernel_call("run_prepare", {"fresh": True})
         interp = self._interpreter(from_line)
-        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None,
-                           keep_trajectory=self.clock == "lockstep")
+        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None)
         self.feeder = feeder
         self.kernel_call("run_start", {"program": self.program_name, "step_mode": step_mode, "from_line": from_line})
         return {}

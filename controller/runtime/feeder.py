@@ -69,12 +69,9 @@ class RunFeeder:
     robot : RobotModel
     q_start : (6,) joints where the robot is [rad]
     approach : the first motion becomes a slow joint move to its target (start from a line)
-    keep_trajectory : hand the planned Trajectory itself to the kernel (when it runs in-process)
     """
 
-    def __init__(self, interpreter, planner, robot, q_start: np.ndarray, approach: bool = False,
-                 keep_trajectory: bool = False):
-        self.keep_trajectory = keep_trajectory
+    def __init__(self, interpreter, planner, robot, q_start: np.ndarray, approach: bool = False):
         self.interp = interpreter
         self.planner = planner
         self.robot = robot
@@ -89,8 +86,7 @@ class RunFeeder:
         if not approach:
             self.trajectories.append(traj)
         return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
-                           _lines(traj), rate, accel, caps, approach,
-                           traj=traj if self.keep_trajectory else None)
+                           _lines(traj), rate, accel, caps, approach)
 
     def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
         """The next steps: motions up to the next non-motion action (one instruction in step

@@ -47,8 +47,6 @@ class SegmentStep:
 
     ``t`` (N,) s, ``q`` (N, 6) rad, ``lines`` (N,) program line per sample; ``rate``/``accel``
     bound the time-scale ramp; ``caps`` is the largest time-scale (normal, reduced speed).
-    ``traj`` is the planned Trajectory itself when the kernel runs in this process (the recorder
-    takes each sample's tool from it); it does not travel to a kernel process.
     """
 
     t: np.ndarray
@@ -59,7 +57,6 @@ class SegmentStep:
     caps: tuple[float, float]
     approach: bool = False
     executor: TrajectoryExecutor | None = field(default=None, repr=False)
-    traj: object = field(default=None, repr=False)   # the planner's Trajectory (in-process kernels only)
 
     def start(self, reduced: bool) -> TrajectoryExecutor:
         if self.executor is None:
