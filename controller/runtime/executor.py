@@ -150,7 +150,10 @@ class TrajectoryExecutor:
         forward the trajectory ends at ``duration`` (it is planned to end at rest), going back
         at 0; at an end or a stop the rate is 0 (:attr:`stopped`).
         """
-        target = min(max(float(target_rate), -self.cap), self.cap)
+        target = float(target_rate)
+        if not math.isfinite(target) or not math.isfinite(dt) or dt <= 0:
+            target, dt = 0.0, (dt if math.isfinite(dt) and dt > 0 else 0.0)   # never a NaN setpoint: hold
+        target = min(max(target, -self.cap), self.cap)
         plan = self._plan
         if plan is not None and (plan[0] != stop_at or target * plan[1] < 0.0):
             self._plan = plan = None       # another stop or the other way: the ramp takes over

@@ -58,6 +58,10 @@ class JogSpec:
 
     @staticmethod
     def from_command(frame: str, axis: int | str, direction: int, speed_percent: float) -> "JogSpec":
+        if not (isinstance(speed_percent, (int, float)) and math.isfinite(speed_percent) and 1 <= speed_percent <= 100):
+            raise JogError(f"jog: speed must be a finite 1..100 %, got {speed_percent!r}")
+        if direction not in (1, -1):
+            raise JogError(f"jog: direction must be +1 or -1, got {direction!r}")
         index = axis - 1 if frame == "joint" else CARTESIAN_AXES.index(axis)
         return JogSpec(frame, int(index), int(direction), float(speed_percent) / 100.0)
 
@@ -288,6 +292,8 @@ def incremental_path(robot, spec: JogSpec, q: np.ndarray, step: float, period: f
     """
     lim = robot.limits
     q = np.asarray(q, dtype=float)
+    if not (isinstance(step, (int, float)) and math.isfinite(step) and 0.01 <= step <= 10.0):
+        raise JogError(f"jog {spec.describe(robot)}: the step must be a finite 0.01..10 mm or deg, got {step!r}")
     if spec.frame == "joint":
         distance = math.radians(step)
         i = spec.axis

@@ -24,6 +24,8 @@ if TYPE_CHECKING:
 
 #: The T1 monitor trips above this commanded TCP speed [m/s] (cap plus sampling noise).
 T1_MONITOR = T1_TCP_SPEED * 1.03 + 1e-3
+#: A setpoint may move a joint at most this multiple of its velocity limit in one period.
+STEP_MARGIN = 1.10
 #: Consecutive missed periods that raise the late-cycle alarm (the realtime drives fault after 25).
 LATE_WINDOW = 10
 #: At most one late-cycle warning line per this many seconds of controller time.
@@ -63,6 +65,15 @@ class SafetyMonitor:
             q = k.supervisor.q_prev.copy()
             k.supervisor.q_cmd = q
             self.fault(codes.JOINT_LIMIT, "setpoint not finite: motion stopped (this is a bug)")
+            return q
+        step = np.abs(q - k.supervisor.q_prev)
+        too_fast = step > lim.velocity * k.period * STEP_MARGIN + 1e-9
+        if np.any(too_fast) and k.machine.state in (State.RUNNING, State.HELD, State.JOGGING):
+            bad = int(np.argmax(too_fast))
+            q = k.supervisor.q_prev.copy()
+            k.supervisor.q_cmd = q
+            self.fault(codes.JOINT_LIMIT, f"setpoint step of {k.robot.joint_names[bad]} beyond its velocity "
+                       f"limit ({np.degrees(step[bad]) / k.period:.0f} deg/s): motion stopped", axis=bad + 1)
             return q
         if not lim.within(q, tol=1e-6):
             bad = int(np.argmax((q < lim.lower - 1e-6) | (q > lim.upper + 1e-6)))
