@@ -129,7 +129,7 @@ class EmulatedDrive(canopen.LocalNode):
         self.drive_set = None
         self.parameters = ParameterStore(parameter_dir, node_id)
         self.observer = None                   # callable (node, what, old, new) on NMT/CiA 402 changes
-        self._state = sm.SWITCH_ON_DISABLED
+        self.state = sm.SWITCH_ON_DISABLED
         self.rpdo_ids = {0x200 + node_id}      # the drive set subscribes RPDO 1's default COB-ID
         self.motion = Motion(self)
         self.power_on()
@@ -159,7 +159,7 @@ class EmulatedDrive(canopen.LocalNode):
         self.last_guard: float | None = None
         self._set_nmt(127)
         if not communication_only:
-            self.state = sm.SWITCH_ON_DISABLED
+            self._set_state(sm.SWITCH_ON_DISABLED)
             self.controlword = 0
             self.mode = 0
             self.target = 0
@@ -285,14 +285,10 @@ class EmulatedDrive(canopen.LocalNode):
         if old != code and self.observer is not None:
             self.observer(self, "nmt", NMT_STATES.get(old, str(old)), NMT_STATES[code])
 
-    @property
-    def state(self) -> str:
-        """The CiA 402 state (power state machine)."""
-        return self._state
-
-    @state.setter
-    def state(self, new: str) -> None:
-        old, self._state = self._state, new
+    def _set_state(self, new: str) -> None:
+        """Change the CiA 402 state (a plain attribute for the SYNC path; changes go through
+        here so that an observer hears of each)."""
+        old, self.state = self.state, new
         if old != new and self.observer is not None:
             self.observer(self, "state", old, new)
 
@@ -405,7 +401,8 @@ class EmulatedDrive(canopen.LocalNode):
         previous, self.controlword = self.controlword, controlword
         new, transition = sm.next_state(self.state, controlword, previous, self.quick_stop_option)
         if transition is None:
-            self.motion.on_controlword(controlword, previous)
+            if self.mode != CSP:
+                self.motion.on_controlword(controlword, previous)
             return
         if transition == 15:
             self.error_code = 0
@@ -437,7 +434,7 @@ class EmulatedDrive(canopen.LocalNode):
                 return
         else:
             motion.end_stop()
-        self.state = new
+        self._set_state(new)
         motion.on_controlword(controlword, previous)
 
     def fault(self, code: int, now: float) -> None:
@@ -449,7 +446,7 @@ class EmulatedDrive(canopen.LocalNode):
         self.error_register = _ERROR_REGISTER.get(code >> 12, 0x01)
         self.error_history = [code] + self.error_history[:ERROR_HISTORY - 1]
         powered = self.powered
-        self.state = sm.FAULT_REACTION_ACTIVE
+        self._set_state(sm.FAULT_REACTION_ACTIVE)
         option = self.read_int(0x605E, 0)
         ramp = self.motion.ramp_of(option) if option else None
         if powered and ramp is not None and code not in (0x7305,):   # no ramp without an encoder
@@ -576,9 +573,9 @@ class EmulatedDrive(canopen.LocalNode):
                 then = motion.stop_then
                 if then is not None:
                     motion.end_stop()
-                    self.state = then
+                    self._set_state(then)
         elif self.state == sm.FAULT_REACTION_ACTIVE:
-            self.state = sm.FAULT
+            self._set_state(sm.FAULT)
         if self.state == sm.OPERATION_ENABLED:
             error = abs(self.demand_position - self.position)
             if self.mode == CSP:
@@ -591,8 +588,8 @@ class EmulatedDrive(canopen.LocalNode):
                     self.flags = flags
                     self.fault(0x8612, now)
                     return
-            if self.mode == CST:
-                error = 0
+                if self.mode == CST:
+                    error = 0
             if self.window != 0xFFFFFFFF and error > self.window:
                 flags |= sm.SW_FOLLOWING_ERROR
                 if self.fe_since is None:

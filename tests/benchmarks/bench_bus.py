@@ -17,9 +17,15 @@ Prints one JSON object:
 - ``realtime_clock_only_4ms`` (and ``..._normal_priority``): the peer of the realtime runs,
   measured in the same run: the same deadline clock with no bus and no threads, i.e. the timing
   this machine allows at all;
-- ``bus_load``: predicted nominal/worst-case load per period, and the measured per-cycle load.
+- ``bus_load``: predicted nominal/worst-case load per period, and the measured per-cycle load;
+- ``drive_modes``: a third-party canopen master (public API only) against node 1: SDO upload,
+  RPDO + SYNC -> TPDO cycle, a profile-position move with the set-point handshake and homing
+  (methods 35 and 19) round trips (see ``bench_drive_modes.py``); its peer measured in the same
+  run, ``bare_python_can_round_trips``: the same SDO and PDO frames on stock python-can with a
+  Notifier responder and no CANopen.
 
-Usage: ``python tests/benchmarks/bench_bus.py [--realtime-seconds 60] [--lockstep-cycles 6000]``
+Usage: ``python tests/benchmarks/bench_bus.py [--realtime-seconds 60] [--lockstep-cycles 6000]
+[--no-realtime]``
 """
 
 from __future__ import annotations
@@ -41,6 +47,9 @@ from controller.bus.busload import BusLoadWarning
 from controller.bus.clock import RealtimeClock, realtime_priority
 from controller.bus.config import RPDO_BYTES, TPDO_BYTES
 from controller.robot import load_robot
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_drive_modes import bench_bare_round_trips, bench_drive_modes  # noqa: E402
 
 
 def trajectory(q0: np.ndarray, n: int, period: float) -> np.ndarray:
@@ -224,6 +233,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--realtime-seconds", type=float, default=60.0)
     parser.add_argument("--lockstep-cycles", type=int, default=6000)
+    parser.add_argument("--no-realtime", action="store_true", help="skip the realtime runs")
     args = parser.parse_args()
     robot = load_robot("sr4c")
     result = {"benchmark": "bus", "load_average_at_start": os.getloadavg()[0], "cpus": os.cpu_count()}
@@ -234,11 +244,16 @@ def main() -> None:
         result["lockstep_cycles_per_s"] / result["ceiling_bare_python_can_one_thread_cycles_per_s"], 3)
     result["lockstep_cpu_share_of_ceiling"] = round(
         result["lockstep_cycles_per_cpu_s"] / result["ceiling_bare_python_can_one_thread_cycles_per_cpu_s"], 3)
-    result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)
-    result["realtime_2ms"] = bench_realtime(robot, 0.002, args.realtime_seconds)
-    result["realtime_4ms_normal_priority"] = bench_realtime(robot, 0.004, args.realtime_seconds, priority=False)
-    result["realtime_clock_only_4ms"] = bench_clock_only(0.004, args.realtime_seconds)
-    result["realtime_clock_only_4ms_normal_priority"] = bench_clock_only(0.004, args.realtime_seconds, priority=False)
+    result["drive_modes"] = bench_drive_modes(robot)
+    result["bare_python_can_round_trips"] = bench_bare_round_trips()
+    if not args.no_realtime:
+        result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)
+        result["realtime_2ms"] = bench_realtime(robot, 0.002, args.realtime_seconds)
+        result["realtime_4ms_normal_priority"] = bench_realtime(robot, 0.004, args.realtime_seconds,
+                                                                priority=False)
+        result["realtime_clock_only_4ms"] = bench_clock_only(0.004, args.realtime_seconds)
+        result["realtime_clock_only_4ms_normal_priority"] = bench_clock_only(0.004, args.realtime_seconds,
+                                                                             priority=False)
     result["bus_load"] = bus_load_table()
     result["load_average_at_end"] = os.getloadavg()[0]
     print(json.dumps(result))
