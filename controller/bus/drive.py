@@ -12,79 +12,37 @@ the other modes and every stop ramp are run by :class:`~controller.bus.modes.Mot
 from __future__ import annotations
 
 import math
-import operator
 import struct
 from pathlib import Path
 
-import logging
-
 import canopen
-from canopen.nmt import NMT_STATES
 from canopen.sdo import SdoAbortedError
 
 from controller.bus import cia402 as sm
+from controller.bus.drive_nmt import NetworkManagement
 from controller.bus.feedback import emcy_meaning
 from controller.bus.homing import METHODS as HOMING_METHODS
-from controller.bus.modes import CSP, CST, CSV, PV, SUPPORTED_MODES, Motion
-from controller.bus.storage import LOAD, SAVE, GROUPS, ParameterStore, storable
+from controller.bus.modes import CSP, CST, CSV, PV, SUPPORTED_MODES, Motion, option_allowed
+from controller.bus.pdo_codec import ATTRIBUTES as _ATTRIBUTES
+from controller.bus.pdo_codec import PdoCodec
+from controller.bus.storage import ParameterStore
 from controller.bus.switches import Switches
 
 EDS_PATH = Path(__file__).with_name("sr4c_drive.eds")
-logger = logging.getLogger(__name__)
 CSP_MODE = CSP
 
-_STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
-                 (8, True): "b", (16, True): "h", (32, True): "i"}
-_SIGNED = canopen.objectdictionary.SIGNED_TYPES
 _ABORT_VALUE_RANGE = 0x06090030
-_ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
-_ABORT_NO_SUB = 0x06090011
-_ABORT_SIGNATURE = 0x08000020  # data cannot be transferred or stored (wrong signature)
-_ABORT_HARDWARE = 0x06060000   # access failed due to a hardware error (the file)
-_ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
-               0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
-               0x60F4: "following_error", 0x60FD: "digital_inputs"}
-_CYCLIC = (CSP, 9, CST)
+_CYCLIC = (CSP, CSV, CST)
 ERROR_HISTORY = 8   # sub-indices of 0x1003
 # objects whose value the drive keeps in attributes: re-read on every write
 _CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
 _ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
 
 
-class PdoCodec:
-    """The layout of one PDO read from the drive's mapping objects: struct format and objects."""
-
-    def __init__(self, cob_id: int, entries: list[tuple[int, int, bool]]):
-        self.cob_id = cob_id
-        self.objects = [(index, sub) for index, sub, _ in entries]
-        self.struct = struct.Struct("<" + "".join(code for _, _, code in entries))
-        live = [_ATTRIBUTES.get(index) for index, _ in self.objects]
-        # Objects with a live attribute are read in one call; others from the data store.
-        self.getter = operator.attrgetter(*live) if live and all(live) else None
-        if self.getter is not None and len(live) == 1:
-            single = self.getter
-            self.getter = lambda node: (single(node),)
-
-    @classmethod
-    def read(cls, node: "EmulatedDrive", comm: int, mapping: int) -> "PdoCodec | None":
-        """From 0x14xx/0x18xx and 0x16xx/0x1Axx of ``node``; None if the PDO is disabled."""
-        cob = node.read_int(comm, 1)
-        if cob & 0x80000000:
-            return None
-        entries = []
-        for k in range(1, node.read_int(mapping, 0) + 1):
-            value = node.read_int(mapping, k)
-            index, sub, bits = value >> 16, (value >> 8) & 0xFF, value & 0xFF
-            od = node._find_object(index, sub)
-            code = _STRUCT_CODES.get((bits, od.data_type in _SIGNED))
-            if code is None or len(od) != bits:
-                raise SdoAbortedError(_ABORT_MAPPING)
-            entries.append((index, sub, code))
-        return cls(cob & 0x7FF, entries)
-
-
-class EmulatedDrive(canopen.LocalNode):
-    """A CiA 402 drive in cyclic synchronous position mode (0x6060 = 8).
+class EmulatedDrive(NetworkManagement, canopen.LocalNode):
+    """A CiA 402 servo drive: profile position, profile velocity, homing, cyclic synchronous
+    position, velocity and torque (0x6502), the stop option codes, NMT with heartbeat or node
+    guarding, and stored parameters.
 
     Parameters
     ----------
@@ -189,31 +147,6 @@ class EmulatedDrive(canopen.LocalNode):
         if not communication_only:
             self._encoder_power_up()
 
-    def _load_stored(self, communication_only: bool) -> None:
-        """Stored parameters over the factory values (skipping any the EDS no longer has)."""
-        for (index, sub), raw in self.parameters.load().items():
-            if communication_only and not 0x1000 <= index < 0x2000:
-                continue
-            try:
-                od = self._find_object(index, sub)
-            except SdoAbortedError:
-                continue
-            if storable(self.object_dictionary, index) and od.writable and len(raw) * 8 == len(od):
-                self.data_store.setdefault(index, {})[sub] = raw
-
-    def _store(self, group: int) -> None:
-        values = {}
-        for index, subs in self.data_store.items():
-            if not storable(self.object_dictionary, index):
-                continue
-            for sub, raw in subs.items():
-                try:
-                    if self._find_object(index, sub).writable:
-                        values[(index, sub)] = bytes(raw)
-                except SdoAbortedError:
-                    continue
-        self.parameters.save(values, group)
-
     def attach(self, drive_set) -> None:
         """Join the drive set that runs this drive's axis model (then the encoder powers up)."""
         self.drive_set = drive_set
@@ -260,30 +193,6 @@ class EmulatedDrive(canopen.LocalNode):
         self.homing_required = bool(self.read_int(0x2011, 0))
         self.loss_periods = self.read_int(0x2010, 0)
         self.period = self.read_int(0x60C2, 1) * 10.0 ** self.read_int(0x60C2, 2)
-
-    def nmt_command(self, command: int, timestamp: float) -> bool:
-        """Apply an NMT command addressed to this node; True if a boot-up is due."""
-        if command in (129, 130):
-            self._set_nmt(0)                   # initialising, then boot-up in pre-operational
-            self.power_on(communication_only=command == 130)
-            return True
-        if command == 1:
-            self.build_codecs()
-            self._set_nmt(5)
-        elif command == 2:
-            self._set_nmt(4)
-        elif command == 128:
-            self._set_nmt(127)
-        return False
-
-    @property
-    def nmt_state(self) -> int:
-        return self.nmt._state
-
-    def _set_nmt(self, code: int) -> None:
-        old, self.nmt._state = self.nmt._state, code
-        if old != code and self.observer is not None:
-            self.observer(self, "nmt", NMT_STATES.get(old, str(old)), NMT_STATES[code])
 
     def _set_state(self, new: str) -> None:
         """Change the CiA 402 state (a plain attribute for the SYNC path; changes go through
@@ -333,19 +242,10 @@ class EmulatedDrive(canopen.LocalNode):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
         elif index == 0x6086 and value != 0:
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
-        elif index in (0x605A, 0x605B, 0x605C, 0x605D, 0x605E) and not _option_allowed(index, value):
+        elif index in (0x605A, 0x605B, 0x605C, 0x605D, 0x605E) and not option_allowed(index, value):
             raise SdoAbortedError(_ABORT_VALUE_RANGE)
         elif index in (0x1010, 0x1011):
-            if subindex not in GROUPS:
-                raise SdoAbortedError(_ABORT_NO_SUB)
-            if value != (SAVE if index == 0x1010 else LOAD):
-                raise SdoAbortedError(_ABORT_SIGNATURE)
-            try:
-                self._store(subindex) if index == 0x1010 else self.parameters.forget(subindex)
-            except OSError as exc:
-                logger.error("node %d: cannot store parameters in %s: %s", self.id,
-                             self.parameters.path, exc)
-                raise SdoAbortedError(_ABORT_HARDWARE) from exc
+            self.parameter_command(index, subindex, value)
         elif index == 0x1003:
             if subindex != 0 or value != 0:    # CiA 301: only 0 may be written, to sub 0: clear
                 raise SdoAbortedError(_ABORT_VALUE_RANGE)
@@ -502,17 +402,6 @@ class EmulatedDrive(canopen.LocalNode):
             if self.syncs_without_rpdo > self.loss_periods:
                 self.fault(0x8250, now)
 
-    def on_guard_request(self, timestamp: float) -> None:
-        """Node guarding (RTR on 0x700 + id): answer with the toggle bit and the NMT state,
-        while no heartbeat is configured (CiA 301: heartbeat and node guarding exclude each
-        other)."""
-        if self.heartbeat_time > 0 or self.drive_set is None:
-            return
-        with self.drive_set.lock:
-            self.last_guard = timestamp
-            self.network.send_message(0x700 + self.id, bytes([self.guard_toggle | self.nmt_state]))
-            self.guard_toggle ^= 0x80
-
     def check_watchdog(self, now: float) -> None:
         """Between SYNCs (any frame, or the realtime service tick): has SYNC stopped? Has the
         guarding master gone quiet for the life time 0x100C x 0x100D (EMCY 0x8130)?"""
@@ -619,41 +508,5 @@ class EmulatedDrive(canopen.LocalNode):
                           for i, s in codec.objects]
             send(codec.cob_id, codec.struct.pack(*values))
 
-    def life_guard_lost(self, now: float) -> None:
-        """Life guarding event: an enabled drive faults (0x8130, its fault reaction applies);
-        otherwise it only reports the EMCY."""
-        if self.powered:
-            self.fault(0x8130, now)
-        else:
-            self.emcy.send(0x8130, self.error_register | 0x11, struct.pack("<H", self.statusword))
-
     def describe_fault(self) -> str:
         return f"0x{self.error_code:04X} {emcy_meaning(self.error_code)}"
-
-
-def _option_allowed(index: int, value: int) -> bool:
-    """Option codes this drive implements: 0x605A 0-8, 0x605B/0x605C 0-1, 0x605D 1-4, 0x605E 0-4."""
-    return value in {0x605A: range(0, 9), 0x605B: range(0, 2), 0x605C: range(0, 2),
-                     0x605D: range(1, 5), 0x605E: range(0, 5)}[index]
-
-
-def drive_mechanics(joint, scaling, params, switches: Switches) -> dict:
-    """The keyword arguments of :class:`EmulatedDrive` that come from a joint's mechanics."""
-    ipr = scaling.increments_per_rad
-    return dict(switches=switches, travel=(joint.lower, joint.upper),
-                rated_torque=joint.drive.rated_torque, gear_ratio=joint.gear_ratio,
-                torque_limit_decel=params.peak_torque * params.gear_ratio / params.inertia * ipr)
-
-
-def profile_defaults(joint, scaling) -> dict:
-    """Factory values of the profile, homing and stop objects, from the joint's limits."""
-    ipr = scaling.increments_per_rad
-    v, a = joint.max_velocity * ipr, joint.max_acceleration * ipr
-    return {
-        (0x6081, 0): round(0.5 * v), (0x6083, 0): round(a), (0x6084, 0): round(a),
-        (0x6067, 0): round(math.radians(0.01) * ipr), (0x6068, 0): 10,
-        (0x606D, 0): round(math.radians(0.5) * ipr), (0x606E, 0): 10,
-        (0x606F, 0): round(math.radians(0.1) * ipr), (0x6070, 0): 10,
-        (0x6099, 1): round(0.1 * v), (0x6099, 2): round(0.02 * v), (0x609A, 0): round(a),
-        (0x6080, 0): round(joint.max_velocity * joint.gear_ratio * 60 / (2 * math.pi)),
-    }

@@ -18,7 +18,8 @@ import canopen
 import numpy as np
 
 from controller.bus.axis import AxisBank, AxisParameters
-from controller.bus.drive import EDS_PATH, EmulatedDrive, drive_mechanics, profile_defaults
+from controller.bus.drive import EDS_PATH, EmulatedDrive
+from controller.bus.modes import drive_mechanics, profile_defaults
 from controller.bus.switches import switches_of
 from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
 from controller.bus.units import AxisScaling

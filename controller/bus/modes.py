@@ -26,6 +26,7 @@ import math
 from controller.bus import cia402 as sm
 from controller.bus.homing import Homing
 from controller.bus.profiles import position_step, stopping_step, velocity_step
+from controller.bus.switches import Switches
 
 PP, PV, HM, CSP, CSV, CST = 1, 3, 6, 8, 9, 10
 SUPPORTED_MODES = (PP, PV, HM, CSP, CSV, CST)
@@ -245,3 +246,31 @@ class Motion:
         if mode in (CSV, CST):
             return sm.SW_FOLLOWING
         return 0
+
+
+def option_allowed(index: int, value: int) -> bool:
+    """Option codes this drive implements: 0x605A 0-8, 0x605B/0x605C 0-1, 0x605D 1-4, 0x605E 0-4."""
+    return value in {0x605A: range(0, 9), 0x605B: range(0, 2), 0x605C: range(0, 2),
+                     0x605D: range(1, 5), 0x605E: range(0, 5)}[index]
+
+
+def drive_mechanics(joint, scaling, params, switches: Switches) -> dict:
+    """The keyword arguments of :class:`EmulatedDrive` that come from a joint's mechanics."""
+    ipr = scaling.increments_per_rad
+    return dict(switches=switches, travel=(joint.lower, joint.upper),
+                rated_torque=joint.drive.rated_torque, gear_ratio=joint.gear_ratio,
+                torque_limit_decel=params.peak_torque * params.gear_ratio / params.inertia * ipr)
+
+
+def profile_defaults(joint, scaling) -> dict:
+    """Factory values of the profile, homing and stop objects, from the joint's limits."""
+    ipr = scaling.increments_per_rad
+    v, a = joint.max_velocity * ipr, joint.max_acceleration * ipr
+    return {
+        (0x6081, 0): round(0.5 * v), (0x6083, 0): round(a), (0x6084, 0): round(a),
+        (0x6067, 0): round(math.radians(0.01) * ipr), (0x6068, 0): 10,
+        (0x606D, 0): round(math.radians(0.5) * ipr), (0x606E, 0): 10,
+        (0x606F, 0): round(math.radians(0.1) * ipr), (0x6070, 0): 10,
+        (0x6099, 1): round(0.1 * v), (0x6099, 2): round(0.02 * v), (0x609A, 0): round(a),
+        (0x6080, 0): round(joint.max_velocity * joint.gear_ratio * 60 / (2 * math.pi)),
+    }

@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 
 import canopen
-from canopen.objectdictionary import ODArray, ODRecord, ODVariable, datatypes
+from canopen.objectdictionary import ODArray, ODVariable, datatypes
 
 from controller.bus.drive import EDS_PATH
 

@@ -107,6 +107,6 @@ class ParameterStore:
             raise
 
 
-def storable(od, index: int) -> bool:
-    """Whether object ``index`` of ``od`` is a parameter 0x1010 stores."""
+def storable(index: int) -> bool:
+    """Whether object ``index`` is a parameter 0x1010 stores."""
     return index not in NOT_STORED and index < 0xA000

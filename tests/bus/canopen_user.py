@@ -27,6 +27,11 @@ def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True, confi
     try:
         for node_id in node_ids:
             node = canopen.BaseNode402(node_id, eds)
+            # patient time-outs: the machine running the tests may be busy (2 cores, many jobs)
+            node.sdo.RESPONSE_TIMEOUT = 2.0
+            node.TIMEOUT_SWITCH_OP_MODE = node.TIMEOUT_SWITCH_STATE_SINGLE = 2.0
+            node.TIMEOUT_SWITCH_STATE_FINAL = 4.0
+            node.TIMEOUT_CHECK_TPDO = node.TIMEOUT_RESET_FAULT = 1.0
             network.add_node(node)
             node.nmt.state = "PRE-OPERATIONAL"
             nodes[node_id] = node

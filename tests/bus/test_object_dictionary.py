@@ -9,7 +9,7 @@ from pathlib import Path
 
 import canopen
 
-from controller.bus import drive, homing, modes
+from controller.bus import drive, drive_nmt, homing, modes, pdo_codec
 from controller.bus.drive import EDS_PATH
 from controller.bus.odict_doc import DOC_PATH, render
 
@@ -38,8 +38,8 @@ def test_the_object_lists_of_the_eds_name_every_object_once():
 
 def test_every_object_the_drive_uses_is_in_the_eds():
     od = canopen.import_od(str(EDS_PATH), 1)
-    used = set(drive._ATTRIBUTES)
-    for module in (drive, homing, modes):
+    used = set(pdo_codec.ATTRIBUTES)
+    for module in (drive, drive_nmt, homing, modes):
         source = Path(module.__file__).read_text(encoding="utf-8")
         used |= {int(m, 16) for m in re.findall(r"read_int\((0x[0-9A-F]{4})", source)}
         used |= {int(m, 16) for m in re.findall(r"index == (0x[0-9A-F]{4})", source)}

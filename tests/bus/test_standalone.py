@@ -55,6 +55,7 @@ def test_the_command_prints_each_nmt_and_state_change_and_logs_the_bus(channel, 
         network.connect(interface="virtual", channel=channel)
         try:
             node = canopen.BaseNode402(23, str(ROOT / "controller" / "bus" / "sr4c_drive.eds"))
+            node.sdo.RESPONSE_TIMEOUT = 2.0
             network.add_node(node)
             network.nmt.state = "OPERATIONAL"
             node.setup_402_state_machine(read_pdos=False)

@@ -1,0 +1,54 @@
+"""PDO layouts of the emulated drive, read from its mapping objects (0x14xx-0x1Bxx).
+
+One :class:`PdoCodec` per enabled PDO: its COB-ID, the mapped objects and a ``struct`` that
+packs or unpacks the frame in one call; objects the drive keeps as attributes (statusword,
+actual values) are read by one ``attrgetter`` call for the TPDOs of the SYNC path.
+"""
+
+from __future__ import annotations
+
+import operator
+import struct
+
+import canopen
+from canopen.sdo import SdoAbortedError
+
+_STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
+                 (8, True): "b", (16, True): "h", (32, True): "i"}
+_SIGNED = canopen.objectdictionary.SIGNED_TYPES
+_ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
+ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
+               0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
+               0x60F4: "following_error", 0x60FD: "digital_inputs"}
+
+
+class PdoCodec:
+    """The layout of one PDO read from the drive's mapping objects: struct format and objects."""
+
+    def __init__(self, cob_id: int, entries: list[tuple[int, int, bool]]):
+        self.cob_id = cob_id
+        self.objects = [(index, sub) for index, sub, _ in entries]
+        self.struct = struct.Struct("<" + "".join(code for _, _, code in entries))
+        live = [ATTRIBUTES.get(index) for index, _ in self.objects]
+        # Objects with a live attribute are read in one call; others from the data store.
+        self.getter = operator.attrgetter(*live) if live and all(live) else None
+        if self.getter is not None and len(live) == 1:
+            single = self.getter
+            self.getter = lambda node: (single(node),)
+
+    @classmethod
+    def read(cls, node: "EmulatedDrive", comm: int, mapping: int) -> "PdoCodec | None":
+        """From 0x14xx/0x18xx and 0x16xx/0x1Axx of ``node``; None if the PDO is disabled."""
+        cob = node.read_int(comm, 1)
+        if cob & 0x80000000:
+            return None
+        entries = []
+        for k in range(1, node.read_int(mapping, 0) + 1):
+            value = node.read_int(mapping, k)
+            index, sub, bits = value >> 16, (value >> 8) & 0xFF, value & 0xFF
+            od = node._find_object(index, sub)
+            code = _STRUCT_CODES.get((bits, od.data_type in _SIGNED))
+            if code is None or len(od) != bits:
+                raise SdoAbortedError(_ABORT_MAPPING)
+            entries.append((index, sub, code))
+        return cls(cob & 0x7FF, entries)
