@@ -16,10 +16,12 @@ SYNC_PERIOD = 0.01   # [s]; the drives' interpolation period 0x60C2 is set to ma
 
 
 @contextlib.contextmanager
-def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True, configure: bool = True):
+def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True, configure: bool = True,
+                 rpdos=None):
     """A canopen Network with BaseNode402 nodes, TPDO1 = statusword + position actual,
     TPDO2 = velocity + torque actual, TPDO3 = mode display + digital inputs (every SYNC);
-    ``configure=False`` leaves the drives' configuration as it is (PDOs, period, watchdog)."""
+    ``configure=False`` leaves the drives' configuration as it is (PDOs, period, watchdog);
+    ``rpdos`` ``{number: (index, ...)}`` maps RPDOs (on SYNC), sent by canopen every SYNC period."""
     network = canopen.Network()
     network.NOTIFIER_CYCLE = 0.05
     network.connect(interface="virtual", channel=channel)
@@ -50,16 +52,28 @@ def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True, confi
                 pdo.trans_type = 1
                 pdo.enabled = True
             node.tpdo.save()
-            for number in (1, 2):
-                node.rpdo[number].enabled = False
+            node.rpdo.read()
+            for number in (1, 2, 3, 4):
+                pdo = node.rpdo[number]
+                pdo.clear()
+                for obj in (rpdos or {}).get(number, ()):
+                    pdo.add_variable(obj)
+                pdo.trans_type = 1
+                pdo.enabled = number in (rpdos or {})
             node.rpdo.save()
             node.setup_402_state_machine(read_pdos=False)
             nodes[node_id] = node
         network.nmt.state = "OPERATIONAL"
         if sync:
             network.sync.start(SYNC_PERIOD)
+        for node in nodes.values():
+            for number in (rpdos or {}):
+                node.rpdo[number].start(SYNC_PERIOD)
         yield network, nodes
     finally:
+        for node in nodes.values():
+            for number in (rpdos or {}):
+                node.rpdo[number].stop()
         network.sync.stop()
         network.disconnect()
 

@@ -132,3 +132,22 @@ def test_cyclic_synchronous_torque_with_offset(user, robot):
     assert value(node, 0x606C) > 0                            # the torque accelerates the axis
     node.sdo[0x6071].raw = -50
     assert wait_until(node, lambda: abs(value(node, 0x6077)) <= 2)   # -5 % + 5 %: no torque
+
+
+def test_profile_position_over_pdos(robot, channel):
+    """Controlword, target and mode in RPDOs, sent every SYNC period: BaseNode402 uses them."""
+    with emulate_drives(robot, channel=channel) as drives:
+        rpdos = {1: (0x6040, 0x607A), 2: (0x6060,)}
+        with user_network(channel, str(EDS_PATH), node_ids=(2,), rpdos=rpdos) as (network, nodes):
+            node = nodes[2]
+            assert 0x6040 in node.rpdo_pointers and 0x6060 in node.rpdo_pointers
+            node.op_mode = "PROFILED POSITION"                   # via RPDO 2, read back in TPDO 3
+            node.state = "OPERATION ENABLED"                     # controlword via RPDO 1
+            start = value(node, 0x6064)
+            target = start - round(math.radians(3.0) * drives[2].increments_per_rad)
+            node.rpdo[1]["Target position"].raw = target
+            node.controlword = 0x1F
+            assert wait_until(node, lambda: node.statusword & ACK)
+            node.controlword = 0x0F
+            assert wait_until(node, lambda: node.statusword & TARGET_REACHED and not node.statusword & ACK)
+            assert abs(value(node, 0x6064) - target) <= node.sdo[0x6067].raw

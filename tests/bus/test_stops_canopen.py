@@ -2,7 +2,9 @@
 
 Each test runs J1 at 90 deg/s in profile velocity, then stops it; the distance it travels
 after the command is ``v**2 / (2 d)`` of the option's deceleration ``d`` (plus at most one SYNC
-period of travel: the command arrives between two SYNCs).
+period of travel: the command arrives between two SYNCs). ``d`` is the slow-down ramp 0x6084,
+the quick-stop ramp 0x6085, or, for "current limit" and "voltage limit", the peak torque's
+deceleration (the axis model has no voltage limit); "disable drive function" (0) brakes at once.
 """
 
 from __future__ import annotations
@@ -64,8 +66,9 @@ def current_limit_deceleration(robot):
 @pytest.mark.parametrize("option, deceleration, final", [
     (0, None, "SWITCH ON DISABLED"), (1, SLOW_DOWN, "SWITCH ON DISABLED"),
     (2, QUICK, "SWITCH ON DISABLED"), (3, "torque", "SWITCH ON DISABLED"),
-    (5, SLOW_DOWN, "QUICK STOP ACTIVE"), (6, QUICK, "QUICK STOP ACTIVE"),
-    (7, "torque", "QUICK STOP ACTIVE"),
+    (4, "torque", "SWITCH ON DISABLED"), (5, SLOW_DOWN, "QUICK STOP ACTIVE"),
+    (6, QUICK, "QUICK STOP ACTIVE"), (7, "torque", "QUICK STOP ACTIVE"),
+    (8, "torque", "QUICK STOP ACTIVE"),
 ])
 def test_quick_stop_option_codes(running, robot, option, deceleration, final):
     node, drives = running
@@ -106,9 +109,11 @@ def test_disable_operation_option_code(running, option):
     assert wait_until(node, lambda: node.state == "SWITCHED ON")
 
 
-@pytest.mark.parametrize("option, deceleration", [(1, SLOW_DOWN), (2, QUICK)])
-def test_halt_option_code_stops_and_resumes(running, option, deceleration):
+@pytest.mark.parametrize("option, deceleration", [(1, SLOW_DOWN), (2, QUICK), (3, "torque"), (4, "torque")])
+def test_halt_option_code_stops_and_resumes(running, robot, option, deceleration):
     node, drives = running
+    if deceleration == "torque":
+        deceleration = current_limit_deceleration(robot)
     node.sdo[0x605D].raw = option
     start = run(node)
     node.controlword = 0x10F                                  # halt
@@ -119,9 +124,12 @@ def test_halt_option_code_stops_and_resumes(running, option, deceleration):
     assert wait_until(node, lambda: value(node, 0x606C) > 0.9 * V * IPR)
 
 
-@pytest.mark.parametrize("option, deceleration", [(0, None), (1, SLOW_DOWN), (2, QUICK)])
-def test_fault_reaction_option_code_and_error_objects(running, option, deceleration):
+@pytest.mark.parametrize("option, deceleration", [(0, None), (1, SLOW_DOWN), (2, QUICK), (3, "torque"),
+                                                 (4, "torque")])
+def test_fault_reaction_option_code_and_error_objects(running, robot, option, deceleration):
     node, drives = running
+    if deceleration == "torque":
+        deceleration = current_limit_deceleration(robot)
     node.sdo[0x605E].raw = option
     node.sdo[0x1003][0].raw = 0                               # clear the error history
     start = run(node)
