@@ -34,6 +34,7 @@ CSP_MODE = CSP
 _ABORT_VALUE_RANGE = 0x06090030
 _CYCLIC = (CSP, CSV, CST)
 ERROR_HISTORY = 8   # sub-indices of 0x1003
+# The cyclic modes need a set-point every SYNC: only they watch for lost SYNCs and RPDOs (0x2010).
 # objects whose value the drive keeps in attributes: re-read on every write
 _CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
 _ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
@@ -374,7 +375,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         if not self.codecs_valid:
             self.build_codecs()
         enabled = self.state == sm.OPERATION_ENABLED
-        if self.last_sync is not None and enabled and self.loss_periods:
+        if self.last_sync is not None and enabled and self.loss_periods and self.mode in _CYCLIC:
             if now - self.last_sync > (self.loss_periods + 0.5) * self.period:
                 self.fault(0x8700, now)
         self.last_sync = now
@@ -411,7 +412,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                 self.last_guard = None
                 self.life_guard_lost(now)
         if (self.state == sm.OPERATION_ENABLED and self.loss_periods and self.last_sync is not None
-                and now - self.last_sync > (self.loss_periods + 0.5) * self.period):
+                and self.mode in _CYCLIC and now - self.last_sync > (self.loss_periods + 0.5) * self.period):
             self.fault(0x8700, now)
 
     def demand(self, q_now: float) -> float:

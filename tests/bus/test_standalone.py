@@ -98,16 +98,17 @@ import canopen
 import pytest
 
 
-def test_my_master_enables_drive_1(emulated_drives):
+def test_my_master_homes_drive_1(emulated_drives):
     network = canopen.Network()
     network.connect(interface="virtual", channel=emulated_drives.channel)
     node = canopen.BaseNode402(1, emulated_drives.eds)
     network.add_node(node)
     node.setup_402_state_machine(read_pdos=False)
-    node.op_mode = "PROFILED POSITION"
-    node.state = "OPERATION ENABLED"
+    network.sync.start(0.004)                 # the drives step at each SYNC
+    node.sdo[0x6098].raw = 35                 # homing on the current position
+    assert node.homing(timeout=5)
     assert node.state == "OPERATION ENABLED"
-    network.disconnect()
+    network.sync.stop(); network.disconnect()
 
 
 @pytest.mark.emulated_drives(node_ids=(11, 12, 13, 14, 15, 16))
@@ -115,17 +116,25 @@ def test_a_silenced_drive_does_not_answer(emulated_drives):
     network = canopen.Network()
     network.connect(interface="virtual", channel=emulated_drives.channel)
     node = network.add_node(12, emulated_drives.eds)
-    node.sdo.RESPONSE_TIMEOUT = 0.2
     assert node.sdo[0x1018][1].raw == 0xABC
     emulated_drives.faults.silence(12)
     with pytest.raises(canopen.SdoCommunicationError):
         node.sdo[0x1018][1].raw
     network.disconnect()
 '''
+# the user's own conftest: patient SDO time-outs on a busy test machine
+USER_CONFTEST = "import canopen.sdo.client\ncanopen.sdo.client.SdoClient.RESPONSE_TIMEOUT = 1.0\n"
+
+
+def readme_example() -> str:
+    """The pytest example of README.md's last section."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return text.split("```python\n")[-1].split("```")[0]
 
 
 def test_the_pytest_plugin_gives_a_users_suite_emulated_drives(tmp_path):
     (tmp_path / "test_user_master.py").write_text(textwrap.dedent(USER_TEST))
+    (tmp_path / "conftest.py").write_text(USER_CONFTEST)
     env = dict(os.environ, PYTHONPATH=str(ROOT), PYTEST_DISABLE_PLUGIN_AUTOLOAD="1",
                XDG_STATE_HOME=str(tmp_path / "state"))
     result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "controller.bus.pytest_plugin",
@@ -133,3 +142,11 @@ def test_the_pytest_plugin_gives_a_users_suite_emulated_drives(tmp_path):
                             cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "2 passed" in result.stdout
+
+
+def test_the_readme_example_is_the_one_tested_here():
+    example = readme_example()
+    assert "def test_my_master_homes_drive_1(emulated_drives):" in example
+    body = example.split("def test_my_master_homes_drive_1")[1]
+    assert body in USER_TEST
+    assert len(example.strip().splitlines()) <= 14
