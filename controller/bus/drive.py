@@ -140,6 +140,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.codecs_valid = False
         self.last_sync: float | None = None
         self.syncs_without_rpdo = 0
+        self.sync_clock = 0.0                  # periods since power-up x period [s]: profile timers
         self.fe_since: float | None = None
         self.blocked = False
         self.next_heartbeat: float | None = None
@@ -379,6 +380,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             if now - self.last_sync > (self.loss_periods + 0.5) * self.period:
                 self.fault(0x8700, now)
         self.last_sync = now
+        self.sync_clock += self.period
         if self.rpdo_pending:
             pending, self.rpdo_pending = self.rpdo_pending, {}
             for codec in self.rpdo_codecs:
@@ -472,7 +474,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                 if self.homed:
                     flags |= sm.SW_FOLLOWING
             else:
-                flags |= motion.status_bits(now)
+                flags |= motion.status_bits(self.sync_clock)
                 if (self.homed and self.mode in (PV, CSV, CST) and self.limit_min < self.limit_max
                         and not self.limit_min <= self.position <= self.limit_max):
                     self.flags = flags

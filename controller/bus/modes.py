@@ -205,7 +205,9 @@ class Motion:
     # --- statusword --------------------------------------------------------------------------
 
     def status_bits(self, now: float) -> int:
-        """Bits 10, 12 and 13 of the present mode (OPERATION ENABLED)."""
+        """Bits 10, 12 and 13 of the present mode (OPERATION ENABLED); ``now`` [s] counts SYNC
+        periods, so the window times (0x6068, 0x606E, 0x6070) pass with the profile's own time
+        however fast the master sends SYNC."""
         node = self.node
         mode = node.mode
         if self.halted:
