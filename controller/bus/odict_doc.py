@@ -39,8 +39,25 @@ edit by hand. Units: `inc` = encoder increments at the motor (0x608F:1 per motor
 (`$NODEID` in a default is the node id).
 
 Modes of operation (0x6060/0x6061, 0x6502 = 0x3A5): profile position 1, profile velocity 3,
-homing 6, cyclic synchronous position 8, velocity 9, torque 10. Homing methods (0x6098): 1-6,
-17-22, 35, 37. Stop option codes: 0x605A 0-8, 0x605B 0-1, 0x605C 0-1, 0x605D 1-4, 0x605E 0-4.
+homing 6, cyclic synchronous position 8, velocity 9, torque 10; motion profile type 0x6086: 0
+(linear ramp) only. Homing methods (0x6098): 1-6, 17-22, 35, 37. An incremental drive (0x2011 =
+1) has no valid position before homing: it acknowledges no profile-position set-point and holds
+in CSP.
+
+How the drive stops (the ramp, then the state it ends in):
+
+| option code | 0 | 1 | 2 | 3 / 4 | 5 | 6 | 7 / 8 |
+|---|---|---|---|---|---|---|---|
+| 0x605A quick stop | brake at once, SWITCH ON DISABLED | 0x6084, SWITCH ON DISABLED | 0x6085, SWITCH ON DISABLED | torque limit, SWITCH ON DISABLED | 0x6084, stays QUICK STOP ACTIVE | 0x6085, stays | torque limit, stays |
+| 0x605B shutdown | brake at once | 0x6084, then READY TO SWITCH ON | | | | | |
+| 0x605C disable operation | brake at once | 0x6084, then SWITCHED ON | | | | | |
+| 0x605D halt (bit 8) | | 0x6084, stays enabled | 0x6085 | torque limit | | | |
+| 0x605E fault reaction | brake at once | 0x6084, then FAULT | 0x6085, then FAULT | torque limit, then FAULT | | | |
+
+"Torque limit" brakes at the peak torque (current limit; the axis model has no voltage limit,
+so 4 and 8 do the same); an encoder fault (0x7305) brakes at once whatever 0x605E says.
+Factory settings: 0x605A 2, 0x605B 0, 0x605C 1, 0x605D 1, 0x605E 0.
+
 Digital inputs 0x60FD: bit 0 negative limit switch, bit 1 positive limit switch, bit 2 home
 switch (their positions are in the robot file). 0x2010 and 0x2011 are the drive's own.
 Defaults are the EDS's; at power-up the emulated drive sets the axis-dependent ones (encoder
