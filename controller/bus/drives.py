@@ -18,13 +18,18 @@ import canopen
 import numpy as np
 
 from controller.bus.axis import AxisBank, AxisParameters
+from controller.bus.clock import CYCLIC_PRIORITY
 from controller.bus.drive import EDS_PATH, EmulatedDrive
 from controller.bus.modes import drive_mechanics, profile_defaults
+from controller.bus.network import CellNetwork, attach_link, open_bus, release_link, set_thread_priority
 from controller.bus.switches import switches_of
-from controller.bus.network import CellNetwork, attach_link, open_bus, release_link
 from controller.bus.units import AxisScaling
 
 DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
+#: SCHED_FIFO priority of the plant's threads (just below the master's cyclic task).
+PLANT_PRIORITY = CYCLIC_PRIORITY - 1
+#: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
+SERVICE_INTERVAL = 0.005
 DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
 
 
@@ -225,7 +230,7 @@ class DriveSet:
 
     def _service(self) -> None:
         """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
-        while not self._stop.wait(0.005):
+        while not self._stop.wait(SERVICE_INTERVAL):
             if self.link.lockstep:
                 continue
             with self._lock:
@@ -246,6 +251,10 @@ class DriveSet:
             if on and not self._co_simulated and not self._closed:
                 self.network.stop_receiving()
                 self._co_simulated = True
+                if not self.link.lockstep and self._thread is not None and self._thread.native_id:
+                    # a realtime master steps the drives in its cyclic thread; their heartbeats and
+                    # SYNC watchdog must not be starved by other work either
+                    set_thread_priority(PLANT_PRIORITY, self._thread.native_id)
             elif not on and self._co_simulated:
                 self._co_simulated = False
                 if not self._closed:

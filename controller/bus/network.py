@@ -161,6 +161,17 @@ def release_link(interface: str, channel, link: LockstepLink) -> None:
             del _links[key]
 
 
+def set_thread_priority(priority: int, thread_id: int = 0) -> bool:
+    """Put a thread (the calling one, or the one of native ``thread_id``) under SCHED_FIFO at
+    ``priority`` if the OS grants it."""
+    import os
+    try:
+        os.sched_setscheduler(thread_id, os.SCHED_FIFO, os.sched_param(priority))
+        return True
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 class _Receiver(can.Listener):
     """Feeds received frames to the network: bus time, counters, taps, then canopen."""
 
