@@ -37,6 +37,9 @@ ERROR_HISTORY = 8   # sub-indices of 0x1003
 # The cyclic modes need a set-point every SYNC: only they watch for lost SYNCs and RPDOs (0x2010).
 # objects whose value the drive keeps in attributes: re-read on every write
 _CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
+# the SYNC path's constants as module globals (one lookup each)
+_ENABLED, _FAULT_REACTION = sm.OPERATION_ENABLED, sm.FAULT_REACTION_ACTIVE
+_SW_INTERNAL_LIMIT, _SW_FOLLOWING, _SW_FOLLOWING_ERROR = sm.SW_INTERNAL_LIMIT, sm.SW_FOLLOWING, sm.SW_FOLLOWING_ERROR
 _ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
 
 
@@ -144,7 +147,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.fe_since: float | None = None
         self.blocked = False
         self.next_heartbeat: float | None = None
-        self.torque_demand: float | None = None
+        self._torque(None)
         self._configure_from_od()
         if not communication_only:
             self._encoder_power_up()
@@ -360,8 +363,8 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
     @property
     def powered(self) -> bool:
         state = self.state
-        return (state == sm.OPERATION_ENABLED or state == sm.QUICK_STOP_ACTIVE
-                or (state == sm.FAULT_REACTION_ACTIVE and self.motion.stop_decel is not None))
+        return (state == _ENABLED or state == sm.QUICK_STOP_ACTIVE
+                or (state == _FAULT_REACTION and self.motion.stop_decel is not None))
 
     # --- the SYNC cycle --------------------------------------------------------------------
 
@@ -421,7 +424,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         """The position [rad] the axis is to reach at the end of this period (and, in torque
         mode, :attr:`torque_demand` [N m at the joint])."""
         motion = self.motion
-        if self.state == sm.OPERATION_ENABLED and self.mode == CSP and motion.stop_decel is None:
+        if self.state == _ENABLED and self.mode == CSP and motion.stop_decel is None:
             if not self.homed:                       # no valid position: hold
                 self.demand_position = self.position
                 return q_now
@@ -431,15 +434,15 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             self.demand_position = self.target
             return (self.target - self.offset) / self.increments_per_rad
         if not self.powered:
-            self.torque_demand = None
+            self._torque(None)
             self.demand_position = self.position
             return q_now
         if self.mode == CST and motion.stop_decel is None and self.state == sm.OPERATION_ENABLED:
-            self.torque_demand = motion.torque_demand()
+            self._torque(motion.torque_demand())
             self.demand_position = self.position
             return q_now
         if self.torque_demand is not None:           # leaving torque mode: brake from here
-            self.torque_demand = None
+            self._torque(None)
             motion.take_reference()
         if self.state == sm.OPERATION_ENABLED and self.mode in (0, CSP) and motion.stop_decel is None:
             self.demand_position = self.position
@@ -448,6 +451,13 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.demand_position = round(reference)
         return (reference - self.offset) / self.increments_per_rad
 
+    def _torque(self, torque: float | None) -> None:
+        """Torque control on (joint N m) or off; the drive set steps torque axes only while any is."""
+        self.torque_demand = torque
+        if self.drive_set is not None:
+            (self.drive_set.torque_axes.discard if torque is None else self.drive_set.torque_axes.add)(
+                self.axis_index)
+
     def settle(self, q: float, w: float, motor_torque: float, saturated: bool, rated: float,
                now: float) -> None:
         """After the axis step: actual values, monitoring, the drive's own state changes."""
@@ -455,9 +465,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.position = round(q * ipr) + self.offset
         self.velocity = round(w * ipr)
         self.torque = max(-32768, min(32767, round(1000.0 * motor_torque / rated)))
-        flags = 0
-        if saturated:
-            flags |= sm.SW_INTERNAL_LIMIT
+        flags = _SW_INTERNAL_LIMIT if saturated else 0
         motion = self.motion
         if motion.stop_decel is not None:
             if motion.v == 0.0 and abs(w) < max(motion.stop_decel * self.period / ipr, 1e-4):
@@ -466,13 +474,13 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                 if then is not None:
                     motion.end_stop()
                     self._set_state(then)
-        elif self.state == sm.FAULT_REACTION_ACTIVE:
+        elif self.state == _FAULT_REACTION:
             self._set_state(sm.FAULT)
-        if self.state == sm.OPERATION_ENABLED:
+        if self.state == _ENABLED:
             error = abs(self.demand_position - self.position)
             if self.mode == CSP:
                 if self.homed:
-                    flags |= sm.SW_FOLLOWING
+                    flags |= _SW_FOLLOWING
             else:
                 flags |= motion.status_bits(self.sync_clock)
                 if (self.homed and self.mode in (PV, CSV, CST) and self.limit_min < self.limit_max
@@ -483,7 +491,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                 if self.mode == CST:
                     error = 0
             if self.window != 0xFFFFFFFF and error > self.window:
-                flags |= sm.SW_FOLLOWING_ERROR
+                flags |= _SW_FOLLOWING_ERROR
                 if self.fe_since is None:
                     self.fe_since = now
                 if now - self.fe_since >= self.fe_timeout:

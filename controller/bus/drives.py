@@ -89,6 +89,7 @@ class DriveSet:
         self.rated = [j.drive.rated_torque for j in robot.joints]
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
         self.nodes: list[EmulatedDrive] = []
+        self.torque_axes: set[int] = set()      # axes in cyclic synchronous torque (0-based)
         switches = switches_of(robot)
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
             od = canopen.import_od(str(EDS_PATH), node_id)
@@ -197,9 +198,8 @@ class DriveSet:
             targets = [node.demand(float(q_now[i])) for i, node in enumerate(nodes)]
             powered = np.array([node.powered for node in nodes])
             blocked = np.array([node.blocked for node in nodes])
-            torque = [node.torque_demand for node in nodes]
-            torque = None if torque.count(None) == len(torque) else np.array(
-                [math.nan if t is None else t for t in torque])
+            torque = None if not self.torque_axes else np.array(
+                [math.nan if node.torque_demand is None else node.torque_demand for node in nodes])
             bank.step(np.array(targets), powered, blocked if blocked.any() else None, torque)
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             for i, node in enumerate(nodes):
