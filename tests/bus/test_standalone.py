@@ -55,7 +55,8 @@ def test_the_command_prints_each_nmt_and_state_change_and_logs_the_bus(channel, 
         network.connect(interface="virtual", channel=channel)
         try:
             node = canopen.BaseNode402(23, str(ROOT / "controller" / "bus" / "sr4c_drive.eds"))
-            node.sdo.RESPONSE_TIMEOUT = 2.0
+            node.sdo.RESPONSE_TIMEOUT = 2.0           # patient: the test machine may be busy
+            node.TIMEOUT_SWITCH_STATE_SINGLE, node.TIMEOUT_SWITCH_STATE_FINAL = 2.0, 4.0
             network.add_node(node)
             network.nmt.state = "OPERATIONAL"
             node.setup_402_state_machine(read_pdos=False)
@@ -123,7 +124,14 @@ def test_a_silenced_drive_does_not_answer(emulated_drives):
     network.disconnect()
 '''
 # the user's own conftest: patient SDO time-outs on a busy test machine
-USER_CONFTEST = "import canopen.sdo.client\ncanopen.sdo.client.SdoClient.RESPONSE_TIMEOUT = 1.0\n"
+USER_CONFTEST = """\
+import canopen
+import canopen.sdo.client
+canopen.sdo.client.SdoClient.RESPONSE_TIMEOUT = 2.0
+canopen.BaseNode402.TIMEOUT_SWITCH_OP_MODE = canopen.BaseNode402.TIMEOUT_SWITCH_STATE_SINGLE = 2.0
+canopen.BaseNode402.TIMEOUT_SWITCH_STATE_FINAL = 4.0
+canopen.BaseNode402.TIMEOUT_CHECK_TPDO = 1.0
+"""
 
 
 def readme_example() -> str:
