@@ -9,7 +9,6 @@ nothing here runs inside a cycle, so nothing here can delay one.
 from __future__ import annotations
 
 import math
-import re
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
@@ -17,6 +16,7 @@ import numpy as np
 from controller.errors import CommandError, ProgramError
 from controller.language import check_text
 from controller.language.files import read_text, teach_point, write_atomic
+from controller.language.names import name_problem
 from controller.runtime.executor import rate_limits
 from controller.runtime.jog import JogSpec, incremental_path
 
@@ -25,19 +25,15 @@ if TYPE_CHECKING:
 
 HANDLERS: dict[str, Callable] = {}
 
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,63}")
-
-
 def handler(fn: Callable) -> Callable:
     HANDLERS[fn.__name__.removeprefix("cmd_")] = fn
     return fn
 
 
 def program_path(c: "VirtualController", name: str, must_exist: bool):
-    if not _NAME.fullmatch(name):
-        shown = name if len(name) <= 40 else name[:40] + "..."
-        raise CommandError(f"program name {shown!r} is not valid: use up to 64 letters, digits and _, "
-                           "starting with a letter (no folders, no .prg)")
+    problem = name_problem(name, "program")       # the language's one rule for names
+    if problem is not None:
+        raise CommandError(f"program name is not valid: {problem} (give the name without folder or .prg)")
     path = c.library.path(name) or (c.programs_dir / f"{name}.prg")
     if must_exist and not path.exists():
         known = ", ".join(c.library.names()) or "none"
