@@ -7,6 +7,10 @@ State names are those of CiA 402 and of ``canopen.profiles.p402`` (upper case, s
 
 from __future__ import annotations
 
+from canopen.profiles.p402 import State402
+
+# The states and their statusword coding come from canopen's CiA 402 tables (State402), so the
+# master, the emulated drives and canopen's BaseNode402 agree by construction.
 NOT_READY_TO_SWITCH_ON = "NOT READY TO SWITCH ON"
 SWITCH_ON_DISABLED = "SWITCH ON DISABLED"
 READY_TO_SWITCH_ON = "READY TO SWITCH ON"
@@ -16,32 +20,13 @@ QUICK_STOP_ACTIVE = "QUICK STOP ACTIVE"
 FAULT_REACTION_ACTIVE = "FAULT REACTION ACTIVE"
 FAULT = "FAULT"
 
-STATES = (
-    NOT_READY_TO_SWITCH_ON, SWITCH_ON_DISABLED, READY_TO_SWITCH_ON, SWITCHED_ON,
-    OPERATION_ENABLED, QUICK_STOP_ACTIVE, FAULT_REACTION_ACTIVE, FAULT,
-)
+STATES = tuple(State402.SW_MASK)
+assert set(STATES) == {NOT_READY_TO_SWITCH_ON, SWITCH_ON_DISABLED, READY_TO_SWITCH_ON, SWITCHED_ON,
+                       OPERATION_ENABLED, QUICK_STOP_ACTIVE, FAULT_REACTION_ACTIVE, FAULT}
 
-# Statusword bits 0-3, 5, 6 per state (CiA 402 table "state coding"), and the masks that decode them.
-_STATE_BITS = {
-    NOT_READY_TO_SWITCH_ON: 0x0000,
-    SWITCH_ON_DISABLED: 0x0040,
-    READY_TO_SWITCH_ON: 0x0021,
-    SWITCHED_ON: 0x0023,
-    OPERATION_ENABLED: 0x0027,
-    QUICK_STOP_ACTIVE: 0x0007,
-    FAULT_REACTION_ACTIVE: 0x000F,
-    FAULT: 0x0008,
-}
-_DECODE = (  # (mask, value, state), most specific first
-    (0x4F, 0x00, NOT_READY_TO_SWITCH_ON),
-    (0x4F, 0x40, SWITCH_ON_DISABLED),
-    (0x6F, 0x21, READY_TO_SWITCH_ON),
-    (0x6F, 0x23, SWITCHED_ON),
-    (0x6F, 0x27, OPERATION_ENABLED),
-    (0x6F, 0x07, QUICK_STOP_ACTIVE),
-    (0x4F, 0x0F, FAULT_REACTION_ACTIVE),
-    (0x4F, 0x08, FAULT),
-)
+# Statusword bits 0-3, 5, 6 per state, and the (mask, value, state) triples that decode them.
+_STATE_BITS = {state: value for state, (_, value) in State402.SW_MASK.items()}
+_DECODE = tuple((mask, value, state) for state, (mask, value) in State402.SW_MASK.items())
 
 # Other statusword bits.
 SW_VOLTAGE_ENABLED = 1 << 4
@@ -54,13 +39,13 @@ SW_FOLLOWING = 1 << 12          # CSP: drive follows the command value
 SW_FOLLOWING_ERROR = 1 << 13    # CSP: following error beyond the window for the time-out
 
 # Controlword commands (the bits the master writes) and bit 7 (fault reset, on its 0 -> 1 edge).
-CW_SHUTDOWN = 0x0006
-CW_SWITCH_ON = 0x0007
-CW_ENABLE_OPERATION = 0x000F
-CW_DISABLE_VOLTAGE = 0x0000
-CW_QUICK_STOP = 0x0002
-CW_DISABLE_OPERATION = 0x0007
-CW_FAULT_RESET = 0x0080
+CW_SHUTDOWN = State402.CW_SHUTDOWN                    # 0x0006
+CW_SWITCH_ON = State402.CW_SWITCH_ON                  # 0x0007
+CW_ENABLE_OPERATION = State402.CW_OPERATION_ENABLED   # 0x000F
+CW_DISABLE_VOLTAGE = State402.CW_DISABLE_VOLTAGE      # 0x0000
+CW_QUICK_STOP = State402.CW_QUICK_STOP                # 0x0002
+CW_DISABLE_OPERATION = State402.CW_SWITCH_ON          # 0x0007 (the same pattern as switch on)
+CW_FAULT_RESET = State402.CW_SWITCH_ON_DISABLED       # 0x0080 (bit 7: fault reset on its rising edge)
 
 
 def decode_state(statusword: int) -> str:

@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import struct
 
+from canopen import nmt as canopen_nmt
+
 from controller.bus import cia402 as sm
 from controller.bus.feedback import emcy_meaning
 
 NMT_COMMANDS = {0x01: "start", 0x02: "stop", 0x80: "enter pre-operational", 0x81: "reset node",
                 0x82: "reset communication"}
-NMT_STATES = {0x00: "boot-up", 0x04: "stopped", 0x05: "operational", 0x7F: "pre-operational"}
+# canopen's table of NMT states, in lower case; a heartbeat of state 0 is a boot-up message
+NMT_STATES = {code: name.lower() for code, name in canopen_nmt.NMT_STATES.items()} | {0x00: "boot-up"}
 _SDO_REQUESTS = {0x20: "download", 0x40: "upload", 0x60: "download segment", 0x00: "download segment",
                  0x80: "abort"}
 _SDO_RESPONSES = {0x60: "download ok", 0x40: "upload", 0x20: "download segment ok", 0x00: "upload segment",
