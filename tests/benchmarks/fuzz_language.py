@@ -12,8 +12,9 @@ Prints one JSON object (issue 12's targets at N = 100,000: 0 crashes, 0 checks o
   is longer than its window allows (a line copied whole);
 - ``rss_start_mb``, ``rss_peak_mb``: the process's resident memory before the first mutant
   and at its peak (``ru_maxrss``), the robot model and libraries included;
-- ``check_s``: mean and max time of one check; the peer in the same run is the check of the
-  unmutated shipped programs (``shipped_check_ms``);
+- ``check_s``: mean and max time of one check, and the slowest mutant checked again alone at
+  the end (``slowest_again``: a real cost, or a moment the machine was busy); the peer in the
+  same run is the check of the unmutated shipped programs (``shipped_check_ms``);
 - ``clean``: mutants without any error; ``planned``: how many of them were planned (at most
   ``--plan-max``, as planning takes ~0.5 s), ``planning_errors``: refused with a PlanningError
   that names its program line.
@@ -229,6 +230,7 @@ def main() -> None:
         samples: dict[str, str] = {}
         slow = bad_positions = clean = planned = planning_errors = unreadable = 0
         total_s = max_s = 0.0
+        slowest = ("", b"")
         started = time.perf_counter()
 
         def crash(where: str, exc: BaseException, data: bytes) -> None:
@@ -265,7 +267,8 @@ def main() -> None:
             finally:
                 dt = time.perf_counter() - t
                 total_s += dt
-                max_s = max(max_s, dt)
+                if dt > max_s:
+                    max_s, slowest = dt, (name, data)
                 slow += dt > 1.0
             if not positions_ok(text, errors):
                 bad_positions += 1
@@ -294,12 +297,25 @@ def main() -> None:
             except Exception as exc:                    # noqa: BLE001
                 crash("plan", exc, data)
 
+        # the slowest mutant again, alone: a real cost, or the machine busy at that moment?
+        mutant = mutants / slowest[0]
+        mutant.write_bytes(slowest[1])
+        t = time.perf_counter()
+        try:
+            check_text(read_text(mutant), str(mutant), robot, library)
+        except ProgramError:
+            pass
+        recheck_s = time.perf_counter() - t
+
     print(json.dumps({
         "n": args.n, "seed": args.seed,
         "crashes": sum(crashes.values()), "crash_kinds": dict(crashes),
         "slow_checks": slow, "bad_positions": bad_positions,
         "rss_start_mb": round(rss_start, 1), "rss_peak_mb": round(rss_mb(), 1),
-        "check_s": {"mean": round(total_s / max(args.n, 1), 5), "max": round(max_s, 3)},
+        "check_s": {"mean": round(total_s / max(args.n, 1), 5), "max": round(max_s, 3),
+                    "slowest_again": round(recheck_s, 4),
+                    "slowest_mutant": {"program": slowest[0], "bytes": len(slowest[1]),
+                                       "start": slowest[1][:120].decode("utf-8", "replace")}},
         "shipped_check_ms": round(shipped_ms, 2),
         "unreadable": unreadable, "clean": clean, "planned": planned,
         "planning_errors": planning_errors,
