@@ -53,6 +53,7 @@ class Token(NamedTuple):
 
 
 _BREAK = re.compile(r"\r\n|\r|\n")
+_RUN = re.compile(r"(.)\1*", re.DOTALL)     # a character and its repetitions
 
 
 def split_lines(text: str) -> list[str]:
@@ -95,9 +96,12 @@ def tokenize_line(source: str, line_no: int, file: str,
         m = match(source, pos)
         col = pos + 1
         if m is None:
-            if _bad_character(source, pos, line_no, file, errors):
+            # A character repeated is one mistake: one error for the run, not one each ('.'
+            # alone may start a number further on: ..5 is '.' and .5).
+            end = pos + 1 if source[pos] == "." else _RUN.match(source, pos).end()
+            if _bad_character(source, pos, end - pos, line_no, file, errors):
                 break
-            pos += 1
+            pos = end
             continue
         kind = m.lastgroup
         pos = m.end()
@@ -135,9 +139,10 @@ def tokenize_line(source: str, line_no: int, file: str,
     return tokens
 
 
-def _bad_character(source: str, pos: int, line_no: int, file: str,
+def _bad_character(source: str, pos: int, count: int, line_no: int, file: str,
                    errors: list[ProgramError]) -> bool:
-    """Report the character at ``pos``; True when the rest of the line is to be skipped."""
+    """Report the character at ``pos`` (repeated ``count`` times from there); True when the
+    rest of the line is to be skipped."""
     col = pos + 1
     ch = source[pos]
     if ch == "%":
@@ -149,7 +154,8 @@ def _bad_character(source: str, pos: int, line_no: int, file: str,
                                    file, line_no, col, source))
         return True
     shown = repr(ch) if ch.isprintable() else f"U+{ord(ch):04X}"
+    times = f" ({count} in a row)" if count > 1 else ""
     errors.append(ProgramError(
-        f"unexpected character {shown}: only letters, digits, operators and ';' comments "
+        f"unexpected character {shown}{times}: only letters, digits, operators and ';' comments "
         f"belong in a program", file, line_no, col, source))
     return False

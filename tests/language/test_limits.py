@@ -31,19 +31,28 @@ def run_vars(text: str) -> dict:
 
 # --- item 7: a long line full of errors costs its length, not its square ---------------------
 
-def test_ten_thousand_bad_characters_give_the_first_errors_and_a_count():
-    text = "PROGRAM t\n  WAIT 1s\n  " + "\u00e9" * 10_000 + "\nEND\n"
+def test_nine_thousand_bad_characters_give_the_first_errors_and_a_count():
+    text = "PROGRAM t\n  WAIT 1s\n  " + "\u00e9 " * 9_000 + "\nEND\n"
     _, errors = check_text(text, "t.prg")
     assert len(errors) == MAX_ERRORS + 1
-    assert [e.column for e in errors[:3]] == [3, 4, 5]
+    assert [e.column for e in errors[:3]] == [3, 5, 7]
     more = errors[-1]
-    assert isinstance(more, MoreErrors) and more.count == 10_000 - MAX_ERRORS
-    assert (more.line, more.column) == (3, 3 + MAX_ERRORS)
-    assert str(more) == (f"t.prg:3:{3 + MAX_ERRORS}: and {10_000 - MAX_ERRORS} more errors not "
-                         "shown: correct the ones above and check again")
+    assert isinstance(more, MoreErrors) and more.count == 9_000 - MAX_ERRORS
+    assert (more.line, more.column) == (3, 3 + 2 * MAX_ERRORS)
+    assert str(more) == (f"t.prg:3:{3 + 2 * MAX_ERRORS}: and {9_000 - MAX_ERRORS} more errors "
+                         "not shown: correct the ones above and check again")
     # each error prints a window of the line, not the whole of it
     for e in errors[:-1]:
         assert len(str(e)) < 2 * ERROR_WINDOW + len(e.location) + len(e.message) + 20
+
+
+def test_a_run_of_one_bad_character_is_one_error():
+    text = "PROGRAM t\n  " + "\u00e9" * 10_000 + "\n  WAIT 1s %%%\n  VAR x = ..5\nEND\n"
+    _, errors = check_text(text, "t.prg")
+    assert [(e.line, e.column, e.message.split(":")[0]) for e in errors] == [
+        (2, 3, "unexpected character 'é' (10000 in a row)"),
+        (3, 11, "'%' must follow a number with no space, as in VJ=20%"),
+        (4, 11, "unexpected character '.'")]      # then .5 is the number
 
 
 def test_an_error_in_a_long_line_shows_a_window_with_the_caret_under_the_mistake():
