@@ -161,6 +161,17 @@ def release_link(interface: str, channel, link: LockstepLink) -> None:
             del _links[key]
 
 
+def set_thread_priority(priority: int, thread_id: int = 0) -> bool:
+    """Put a thread (the calling one, or the one of native ``thread_id``) under SCHED_FIFO at
+    ``priority`` if the OS grants it."""
+    import os
+    try:
+        os.sched_setscheduler(thread_id, os.SCHED_FIFO, os.sched_param(priority))
+        return True
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 class _Receiver(can.Listener):
     """Feeds received frames to the network: bus time, counters, taps, then canopen."""
 
@@ -169,7 +180,12 @@ class _Receiver(can.Listener):
 
     def on_message_received(self, msg: can.Message) -> None:
         net = self.network
-        if msg.is_error_frame or msg.is_remote_frame:
+        if msg.is_error_frame:
+            return
+        if msg.is_remote_frame:                 # node guarding requests (RTR on 0x700 + id)
+            handler = net.remote_handlers.get(msg.arbitration_id)
+            if handler is not None:
+                handler(msg.timestamp)
             return
         if msg.timestamp > net.bus_time:
             net.bus_time = msg.timestamp
@@ -225,6 +241,7 @@ class CellNetwork(canopen.Network):
         self.floor = 0.0          # frames are not stamped before this bus time [s]
         self.period = 0.004       # for delayed frames [s]
         self.taps: list = []      # callables (can.Message) -> None, for tx and rx frames
+        self.remote_handlers: dict = {}   # COB-ID -> callable (timestamp) for remote frames
         self.tx_frames = self.rx_frames = 0
         self.tx_bits = self.rx_bits = self.tx_bits_worst = self.rx_bits_worst = 0
         self.dropped = 0

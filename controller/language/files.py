@@ -25,6 +25,8 @@ from controller.language.limits import MAX_TEXT_CHARS
 from controller.language.names import check_name, name_problem
 from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
+from controller.language.syntax import KEYWORDS
+from controller.outputs import file_mode
 
 SUFFIX = ".prg"
 #: The temporary file of an interrupted :func:`write_atomic` of NAME.prg: ``.NAME.prg.XXXXXXXX.tmp``
@@ -88,6 +90,7 @@ def write_atomic(path: str | Path, text: str) -> None:
     part: write a temporary file in the same folder, fsync it, rename it over the old one."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
             f.write(text)
@@ -254,6 +257,7 @@ class ProgramLibrary:
         self._cache: dict[Path, tuple[n.Program, list[ProgramError]]] = {}
         self._busy: set[Path] = set()
         self._folder_stamp: tuple = ()
+        self._table: tuple | None = None      # (stamp, CellTable, errors) of tools.yaml
 
     def names(self) -> list[str]:
         """The programs of the folder: the ``*.prg`` files whose stem can name a program (a
@@ -280,9 +284,39 @@ class ProgramLibrary:
     def describe(self, name: str) -> str:
         return f"{name.lower()}{SUFFIX} in {self.folder}"
 
+    def cell_table(self):
+        """The cell's named tools and frames (``tools.yaml`` in the folder) and the problems of
+        that file: ``(CellTable, [ProgramError, ...])``; re-read when the file changes."""
+        # cell_table reads files with read_text: imported here, not at the top
+        from controller.language.cell_table import (CellTable, parse_table, read_table_text,
+                                                    table_path)
+
+        path = table_path(self.folder)
+        stamp = self._file_stamp(path)
+        if self._table is None or self._table[0] != stamp:
+            try:
+                text = read_table_text(path)
+                table, errors = (CellTable(str(path)), []) if text is None else \
+                    parse_table(text, str(path))
+            except ProgramError as exc:
+                table, errors = CellTable(str(path)), [exc]
+            self._table = (stamp, table, errors)
+        return self._table[1], self._table[2]
+
+    @staticmethod
+    def _file_stamp(path: Path) -> tuple:
+        try:
+            st = path.stat()
+        except OSError:
+            return ()
+        return (path.name, st.st_size, st.st_mtime_ns)
+
     def _stamp(self) -> tuple:
-        """Names, sizes and modification times of every program in the folder."""
-        out = []
+        """Names, sizes and modification times of every program in the folder and of its table
+        of tools and frames (the checks depend on both)."""
+        from controller.language.cell_table import table_path
+
+        out = [self._file_stamp(table_path(self.folder))]
         for p in sorted(self.folder.glob(f"*{SUFFIX}")):
             try:
                 st = p.stat()

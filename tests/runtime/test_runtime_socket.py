@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from controller.runtime.client import ControllerClient
-from controller.runtime.controller import VirtualController
+from controller.runtime import VirtualController
 from controller.runtime.server import ControllerServer
 from controller.runtime.states import State
 
@@ -113,26 +113,31 @@ def test_malformed_unknown_and_unauthorised_requests_change_nothing(served):
         f = raw.makefile("rwb")
 
         def ask(line: bytes) -> dict:
+            """Send one line; the JSON-RPC reply as {id, ok, data | error}."""
             f.write(line + b"\n")
             f.flush()
             while True:
                 msg = json.loads(f.readline())
-                if "event" not in msg:
-                    return msg
+                if "id" not in msg:
+                    continue       # an event (a notification)
+                assert msg["jsonrpc"] == "2.0"
+                if "error" in msg:
+                    return {"id": msg["id"], "ok": False, "error": msg["error"]["message"]}
+                return {"id": msg["id"], "ok": True, "data": msg["result"]}
 
-        reply = ask(b'{"id": 1, "cmd": "jog", "args": {"frame": "joint"')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 1, "method": "jog", "params": {"frame": "joint"')
         assert reply["ok"] is False and "malformed JSON" in reply["error"] and reply["id"] is None
         reply = ask(b'\xff\xfe')
         assert reply["ok"] is False and "UTF-8" in reply["error"]
         reply = ask(b'"just a string"')
         assert reply["ok"] is False and "JSON object" in reply["error"]
-        reply = ask(b'{"id": 2, "cmd": "teleport", "args": {}}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 2, "method": "teleport", "params": {}}')
         assert reply == {"id": 2, "ok": False, "error": reply["error"]} and "unknown command" in reply["error"]
-        reply = ask(b'{"id": 3, "cmd": "servo_off"}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 3, "method": "servo_off"}')
         assert reply["ok"] is False and "needs control" in reply["error"]
-        reply = ask(b'{"id": 4, "cmd": "estop", "args": {"pressed": "yes"}}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 4, "method": "estop", "params": {"pressed": "yes"}}')
         assert reply["ok"] is False and "must be bool" in reply["error"]
-        reply = ask(b'{"id": 5, "cmd": "get_state", "args": {}}')
+        reply = ask(b'{"jsonrpc": "2.0", "id": 5, "method": "get_state", "params": {}}')
         assert reply["ok"] is True and reply["data"]["state"] == "idle"
         assert not observer.command("jog", frame="joint", axis=1, direction=1).ok
         assert a.command("get_state").ok
@@ -212,3 +217,58 @@ def test_controller_serve_runs_the_cabinet_in_its_own_process(programs, tmp_path
         out, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
     assert "stopped" in out
+
+
+def test_off_loopback_needs_a_token_and_a_token_guards_every_command(programs, tmp_path):
+    from controller.errors import ConnectionLost, ControllerError
+    from controller.runtime.tokens import load_or_create_token
+
+    cabinet = VirtualController(clock="lockstep", programs_dir=programs, channel=f"rt-tok-{os.getpid()}")
+    try:
+        with pytest.raises(ControllerError, match="not loopback"):
+            ControllerServer(cabinet, "0.0.0.0", 0)          # refused before anything listens
+        token, created = load_or_create_token(tmp_path / "token")
+        assert created and (tmp_path / "token").stat().st_mode & 0o077 == 0, "owner-only"
+        assert load_or_create_token(tmp_path / "token") == (token, False)
+        with ControllerServer(cabinet, "127.0.0.1", 0, token=token) as server:
+            with ControllerClient(server.host, server.port) as anonymous:
+                reply = anonymous.command("get_state")
+                assert not reply.ok and "needs a token" in reply.error
+            with pytest.raises(ConnectionLost, match="refused the token"):
+                ControllerClient(server.host, server.port, token="wrong")
+            with ControllerClient(server.host, server.port, token=token) as client:
+                assert client.command("take_control").ok and client.command("get_state").ok
+    finally:
+        cabinet.shutdown()
+
+
+def test_a_client_that_never_reads_is_disconnected_and_the_server_stays_small(served):
+    cabinet, server = served
+    raw = socket.create_connection((server.host, server.port), timeout=5)
+    raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    line = b'{"jsonrpc": "2.0", "id": 1, "method": "get_state"}\n' * 200
+    try:
+        for _ in range(200):
+            raw.sendall(line)
+    except OSError:
+        pass                                       # the server closed it: that is the point
+    assert poll(lambda: server.connections == 0, 10), "the flooding client was disconnected"
+    with connect(server) as other:                 # everybody else is still served
+        assert other.command("get_state").ok
+    raw.close()
+
+
+def test_connections_are_limited(programs):
+    cabinet = VirtualController(clock="lockstep", programs_dir=programs, channel=f"rt-lim-{os.getpid()}")
+    try:
+        with ControllerServer(cabinet, "127.0.0.1", 0, max_connections=3) as server:
+            held = [connect(server) for _ in range(3)]
+            assert poll(lambda: server.connections == 3)
+            extra = socket.create_connection((server.host, server.port), timeout=5)
+            msg = json.loads(extra.makefile("rb").readline())
+            assert msg["error"]["code"] == -32002 and "too many connections" in msg["error"]["message"]
+            extra.close()
+            for c in held:
+                c.close()
+    finally:
+        cabinet.shutdown()

@@ -1,6 +1,6 @@
 """The seed paper's Section 5 experiment, reproduced and made measurable.
 
-Three motions along Bernoulli's lemniscate in the plane x = 420 mm (ROBOT.md):
+Three motions along Bernoulli's lemniscate in the plane x = 420 mm (docs/robot.md):
 
 - ``nurbs``: the paper's method, the 316-vertex NURBS (control-vertex mode, cubic, clamped
   uniform knots) with the vertices' orientations, planned by our Planner (one continuous S-curve
@@ -57,7 +57,7 @@ def _mm_deg_to_pose(rows: np.ndarray) -> np.ndarray:
 
 
 def lemniscate_yz(t: np.ndarray) -> np.ndarray:
-    """The true lemniscate at parameter t (M,) → (M, 3) [m] (ROBOT.md's parametric reading)."""
+    """The true lemniscate at parameter t (M,) → (M, 3) [m] (docs/robot.md's parametric reading)."""
     d = 1.0 + np.sin(t) ** 2
     y = HALF_WIDTH * np.cos(t) / d
     z = HALF_WIDTH * np.sin(t) * np.cos(t) / d
@@ -269,7 +269,7 @@ def run_lemniscate(out_dir: str | Path, period: float = 0.004, speed: float = 0.
     (out / "metrics.md").write_text(metrics_markdown(table, period, speed))
     files += [out / "metrics.json", out / "metrics.md"]
     if figures:
-        from controller.planner.figures import write_figures
+        from controller.experiment.figures import write_figures
         files += write_figures(trajs, out)
     return ExperimentResult(trajectories=trajs, metrics=table, files=files)
 
