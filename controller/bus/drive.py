@@ -508,7 +508,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         return self.demand_position - self.position
 
     def send_tpdos(self) -> None:
-        if self.nmt._state != 5:
+        if self.nmt_state != 5:
             return
         send = self.network.send_message
         for codec in self.tpdo_codecs:

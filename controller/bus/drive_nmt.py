@@ -85,10 +85,13 @@ class NetworkManagement:
 
     @property
     def nmt_state(self) -> int:
-        return self.nmt._state
+        """The drive's NMT state code (0 boot-up/initialising, 4 stopped, 5 operational, 127
+        pre-operational). The drive keeps it itself: canopen's NmtSlave is its NMT command
+        listener, not its store."""
+        return getattr(self, "_nmt_code", 0)
 
     def _set_nmt(self, code: int) -> None:
-        old, self.nmt._state = self.nmt._state, code
+        old, self._nmt_code = self.nmt_state, code
         if old != code and self.observer is not None:
             self.observer(self, "nmt", NMT_STATES.get(old, str(old)), NMT_STATES[code])
 
