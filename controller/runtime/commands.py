@@ -48,6 +48,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     serve.add_argument("--period", default="4ms", help=PERIOD_HELP)
     serve.add_argument("--alarm-log", metavar="FILE", help="append the alarms to this file")
     serve.add_argument("--bus-log", metavar="FILE", help="log every CAN frame (.asc, .log or .blf)")
+    serve.add_argument("--interface", default="virtual",
+                       help="python-can interface of the cell's bus (default virtual: six emulated drives; "
+                            "socketcan: real drives on --channel, e.g. can0)")
+    serve.add_argument("--channel", default=None, help="the bus channel (default: one of its own on virtual)")
     serve.add_argument("--token", help="the token clients must send first (needed off loopback)")
     serve.add_argument("--token-file", metavar="FILE",
                        help="read the token from FILE, or create it there (owner-only) when missing")
@@ -160,7 +164,8 @@ def _serve(args: argparse.Namespace) -> int:
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         with _cabinet(robot=args.robot, programs_dir=programs, clock="realtime", period=period,
-                      alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
+                      alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell,
+                      interface=args.interface, channel=args.channel) as cabinet:
             try:
                 server = ControllerServer(cabinet, args.host, args.port, token=token)
             except OSError as exc:

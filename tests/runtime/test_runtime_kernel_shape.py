@@ -113,3 +113,18 @@ def test_no_import_cycle_between_packages():
     for package in graph:
         found = cycle_from(package, package, [package])
         assert found is None, "import cycle: " + " -> ".join(found)
+
+
+def test_a_real_bus_replaces_the_plant_in_the_cell_root(robot_name="sr4c"):
+    """The composition root builds emulated drives only on the virtual interface; on another
+    interface it opens that bus for real drives (here absent: a one-line error naming it)."""
+    import subprocess
+    import sys
+
+    if Path("/sys/class/net/vcan0").exists():
+        pytest.skip("vcan0 exists: this test shows the error of a missing interface")
+    proc = subprocess.run([sys.executable, "-m", "controller", "serve", "--port", "0", "--interface", "socketcan",
+                           "--channel", "vcan0"], capture_output=True, text=True, timeout=60, cwd=REPO)
+    assert proc.returncode == 1
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "socketcan" in lines[0] and "vcan0" in lines[0], proc.stderr
