@@ -21,8 +21,9 @@ from __future__ import annotations
 import json
 import logging
 import os
-import tempfile
 from pathlib import Path
+
+from controller.outputs import write_atomic
 
 logger = logging.getLogger(__name__)
 
@@ -92,19 +93,7 @@ class ParameterStore:
         body = json.dumps({"format": FORMAT, "objects": {f"{i:04X}:{s:02X}": v.hex()
                                                          for (i, s), v in sorted(values.items())}},
                           indent=1)
-        fd, tmp = tempfile.mkstemp(prefix=self.path.name, suffix=".tmp", dir=self.folder)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(body)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, self.path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-            raise
+        write_atomic(self.path, body)
 
 
 def storable(index: int) -> bool:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 import time
 from pathlib import Path
 
@@ -26,7 +25,7 @@ from controller.language.names import check_name, name_problem
 from controller.language.parser import parse_program
 from controller.language.points import Reach, matrix_to_cart
 from controller.language.syntax import KEYWORDS
-from controller.outputs import file_mode
+from controller.outputs import write_atomic  # noqa: F401 - re-exported: the language saves through it
 
 SUFFIX = ".prg"
 #: The temporary file of an interrupted :func:`write_atomic` of NAME.prg: ``.NAME.prg.XXXXXXXX.tmp``
@@ -83,36 +82,6 @@ def load(path: str | Path, robot=None, library=None) -> n.Program:
     if errors:
         raise ProgramErrors(errors)
     return program
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` so that readers see the old or the new file, never a
-    part: write a temporary file in the same folder, fsync it, rename it over the old one."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    try:
-        dir_fd = os.open(path.parent, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(dir_fd)
-    except OSError:
-        pass
-    finally:
-        os.close(dir_fd)
 
 
 def save(program: n.Program | str, path: str | Path) -> None:

@@ -2,6 +2,8 @@
 back along exactly the samples the trajectory came, and forward again."""
 
 import numpy as np
+
+from runtime_helpers import tcp_path_distance
 import pytest
 
 from controller.language import Interpreter, ProgramLibrary
@@ -47,15 +49,7 @@ def executor(robot, traj, lines):
     return TrajectoryExecutor(traj.t - traj.t[0], traj.q, lines, rate, accel, initial_rate=1.0)
 
 
-def distance_to_path(points, path):
-    a, b = path[:-1], path[1:]
-    ab = b - a
-    denom = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-30)
-    out = np.empty(len(points))
-    for i, p in enumerate(points):
-        h = np.clip(np.einsum("ij,ij->i", p - a, ab) / denom, 0.0, 1.0)
-        out[i] = np.min(np.linalg.norm(a + h[:, None] * ab - p, axis=1))
-    return out
+distance_to_path = tcp_path_distance
 
 
 def step_to(ex, rate, stop, limit=20_000):
