@@ -81,24 +81,40 @@ def settings(node):
             node.sdo[0x1A02][0].raw == 1 and node.sdo[0x1A02][1].raw == 0x60FD0020)
 
 
+def reset_and_wait(network, node, timeout: float = 5.0) -> None:
+    """NMT reset of ``node`` and its boot-up, listened for before the reset is sent (canopen's
+    ``wait_for_bootup`` starts listening only when called, and a fast drive answers before)."""
+    import threading
+
+    booted = threading.Event()
+
+    def on_heartbeat(can_id, data, timestamp):
+        if data and data[0] == 0:
+            booted.set()
+
+    network.subscribe(0x700 + node.id, on_heartbeat)
+    try:
+        node.nmt.state = "RESET"
+        assert booted.wait(timeout), f"no boot-up from node {node.id} within {timeout:g} s after the reset"
+    finally:
+        network.unsubscribe(0x700 + node.id, on_heartbeat)
+
+
 def test_parameters_survive_a_store_and_a_restart(robot, channel, tmp_path):
     folder = tmp_path / "eeprom"
     with emulate_drives(robot, channel=channel, parameter_dir=folder):
         with user_network(channel, str(EDS_PATH), node_ids=(4,), sync=False) as (network, nodes):
             node = nodes[4]
-            node.nmt.state = "RESET"
-            node.nmt.wait_for_bootup(2.0)
+            reset_and_wait(network, node)
             factory = settings(node)
             configure(node)
             configured = settings(node)
             assert configured != factory
-            node.nmt.state = "RESET"                          # not stored: lost on reset
-            node.nmt.wait_for_bootup(2.0)
+            reset_and_wait(network, node)                     # not stored: lost on reset
             assert settings(node) == factory
             configure(node)
             node.store()                                      # 0x1010:1 = "save"
-            node.nmt.state = "RESET"
-            node.nmt.wait_for_bootup(2.0)
+            reset_and_wait(network, node)
             assert settings(node) == configured
     stored = json.loads((folder / "node-4.json").read_text())
     assert stored["format"] == 1 and "6081:00" in stored["objects"]
@@ -108,8 +124,7 @@ def test_parameters_survive_a_store_and_a_restart(robot, channel, tmp_path):
             assert settings(node) == configured
             node.restore()                                    # 0x1011:1 = "load": factory from the next reset
             assert settings(node) == configured
-            node.nmt.state = "RESET"
-            node.nmt.wait_for_bootup(2.0)
+            reset_and_wait(network, node)
             assert settings(node) == factory
     assert not (folder / "node-4.json").exists()
 
