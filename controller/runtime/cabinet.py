@@ -34,6 +34,7 @@ from controller.runtime.kernel_process import KernelConfig
 from controller.runtime.planning import PlannerService
 from controller.runtime.port import KernelProcess, LocalKernel
 from controller.runtime.registry import CommandSpec
+import controller.runtime.teach_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
 from controller.runtime.service_commands import HANDLERS as SERVICE_HANDLERS
 from controller.runtime.sessions import Session, SessionHub
 from controller.runtime.wire import Event

@@ -33,6 +33,7 @@ from controller.runtime.safety import SafetyMonitor
 from controller.runtime.snapshot import build_snapshot
 from controller.runtime.states import State, StateMachine, Transition
 from controller.runtime.supervisor import MotionSupervisor
+from controller.teach.cycle_times import CycleTimer
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
@@ -66,6 +67,7 @@ class MotionKernel:
         self.enabling_reason: str | None = None
         self.estop_pressed = False
         self.recorder = Recorder()
+        self.cycles = CycleTimer()        # cycle times of the programs run (fed every period)
         self.program_name: str | None = None
         self.last_message: str | None = None
         self.hold_reason: str | None = None

@@ -179,8 +179,16 @@ def _may_load(k: "MotionKernel") -> None:
 @handler
 def cmd_set_program(k: "MotionKernel", name: str | None) -> dict:
     _may_load(k)
+    k.cycles.abort()
     k.program_name = name
     k.supervisor.run = None
+    return {}
+
+
+@handler
+def cmd_forget_cycles(k: "MotionKernel", name: str) -> dict:
+    """The program was changed (saved, touched up): its old cycle times measure another one."""
+    k.cycles.forget(name)
     return {}
 
 
@@ -219,6 +227,10 @@ def cmd_run_start(k: "MotionKernel", program: str, step_mode: bool, from_line: i
                                  _reduced(k), step_mode, k.supervisor.q_cmd)
     k.last_message = None
     k.hold_reason = None
+    if from_line is None:
+        k.cycles.start(program, k.mode.value)      # a cycle: from the program's first instruction
+    else:
+        k.cycles.abort()
     where = f" from line {from_line}" if from_line else ""
     k.machine.go(State.RUNNING, f"{'step' if step_mode else 'run'} {program}{where}")
     return {"run": rid}
@@ -260,6 +272,29 @@ def cmd_run_resume(k: "MotionKernel", run: int, approach: SegmentStep | None, st
 
 
 @handler
+def cmd_step_back(k: "MotionKernel") -> dict:
+    """Step back one instruction along the path just executed (T1/T2, a held program)."""
+    k.machine.require(State.HELD, action="step_back")
+    if k.mode == Mode.AUTO:
+        raise TransitionError("step_back: stepping back is a teaching tool of T1 and T2; switch mode")
+    check_motion_allowed(k.mode, k.enabling.state, jog=False)
+    r = k.supervisor.run
+    if r is None or r.state != RunState.HELD:
+        state = r.state.value if r is not None else "none"
+        raise TransitionError(f"step_back: the program must be held on its path (it is {state}); "
+                              "after a stop off the path, continue or step first")
+    if r.moving:
+        raise TransitionError("step_back: the robot is still stopping on the path; wait until it stands")
+    try:
+        line = r.step_back()
+    except ValueError as exc:
+        raise TransitionError(f"step_back: {exc}") from None
+    k.hold_reason = None
+    k.machine.go(State.RUNNING, f"step back {k.program_name} to line {line}")
+    return {"line": line}
+
+
+@handler
 def cmd_hold(k: "MotionKernel") -> dict:
     if k.machine.state == State.HELD:
         return {}
@@ -277,6 +312,7 @@ def cmd_stop(k: "MotionKernel") -> dict:
     if state not in (State.RUNNING, State.HELD):
         if run is not None and state in (State.SERVO_OFF, State.FAULT, State.ESTOP):
             run.state = RunState.STOPPED      # an interrupted program is dropped
+            k.cycles.abort()
             return {}
         k.machine.require(State.RUNNING, State.HELD, action="stop")
     run.abort()

@@ -111,6 +111,8 @@ def _check_program_or_text(a: dict) -> None:
 
 _PROGRAM = Arg(str, max_length=MAX_NAME, doc="program name")
 _TEXT = Arg(str, max_length=MAX_PROGRAM_TEXT)
+_LINE = Arg(int, low=1, high=1e9, doc="1-based program line")
+_COLUMN = Arg(int, None, low=1, high=1e9, nullable=True, doc="1-based column (MOVC, MOVS)")
 
 COMMANDS: dict[str, CommandSpec] = {}
 
@@ -150,6 +152,25 @@ _declare("jog", True, "service", "jog one axis (continuous: repeat every 0.05 s 
 _declare("jog_stop", True, "kernel", "stop jogging now (jerk-limited)")
 _declare("teach", True, "service", "store the current pose as a point of a program (saved atomically)",
          {"program": _PROGRAM, "point": Arg(str, max_length=MAX_NAME)})
+_declare("touch_up", True, "service", "store the current pose into the point of the motion at `line` (for "
+         "MOVC/MOVS the one under `column`), in the TOOL and FRAME in effect there; every other byte "
+         "stays (saved atomically)", {"program": _PROGRAM, "line": _LINE, "column": _COLUMN})
+_declare("move_to_point", True, "service", "T1/T2, enabling held: a slow joint move to the point of the "
+         "motion at `line` (`column` as for touch_up), executed like an incremental jog",
+         {"program": _PROGRAM, "line": _LINE, "column": _COLUMN})
+_declare("record_touch", False, "service", "the pose to record for a calibration touch: `joints` [deg], "
+         "`flange` and `tcp` poses [mm, deg] (the setpoint at rest)")
+_declare("calibrate_tool", True, "service", "TCP from 4 to 16 touches of one fixed point (`touches`: joints "
+         "[deg] of record_touch); optional `z`, `x` (TCP and Z, X); `name` saves it in tools.yaml; "
+         "`data` has `tool`, `errors_mm`, `mean_error_mm`, `max_error_mm`, `warning`",
+         {"touches": Arg(list), "z": Arg(list, None, nullable=True), "x": Arg(list, None, nullable=True),
+          "save_as": Arg(str, None, nullable=True, max_length=MAX_NAME)})
+_declare("calibrate_frame", True, "service", "user frame from three touches (joints [deg]): origin, a point "
+         "on +X, a point in the XY plane (+Y side), touched with `tool` (a tools.yaml name, null: the "
+         "robot's tool); `save_as` (a name) saves it in tools.yaml", {
+             "origin": Arg(list), "on_x": Arg(list), "in_xy": Arg(list),
+             "tool": Arg(str, None, nullable=True, max_length=MAX_NAME),
+             "save_as": Arg(str, None, nullable=True, max_length=MAX_NAME)})
 _declare("save_program", True, "service", "atomic save; `data.errors` lists checker errors",
          {"program": _PROGRAM, "text": _TEXT})
 _declare("load_program", True, "service", "select the program to run (must check clean); `data` has its "
@@ -157,6 +178,8 @@ _declare("load_program", True, "service", "select the program to run (must check
 _declare("run", True, "service", "run the loaded program (from a line: approach first)",
          {"from_line": Arg(int, None, low=1, high=1e9, nullable=True)})
 _declare("step", True, "service", "execute one instruction and hold at its end")
+_declare("step_back", True, "kernel", "T1/T2, a held program: step back one instruction on the path just "
+         "executed, at reduced speed (`step`/`continue` go forward again); `data.line` is where it stops")
 _declare("hold", True, "kernel", "jerk-limited stop on the path")
 _declare("continue", True, "service", "resume on the same path (returns to it first after a stop off it)")
 _declare("stop", True, "kernel", "abort the program with a controlled stop")

@@ -23,6 +23,11 @@ import numpy as np
 from controller.language.actions import SetOutput, WaitInput, WaitTime
 from controller.runtime.executor import TrajectoryExecutor
 
+#: Executed segments a run keeps for stepping back (ABB's StepBack goes back a few instructions).
+HISTORY = 32
+#: Time-scale of a step back, as a fraction of the override (reduced speed).
+BACK_RATE = 0.5
+
 
 class RunState(str, enum.Enum):
     """Where a program run is (the ``program_state`` of the snapshot)."""
@@ -115,6 +120,9 @@ class KernelRun:
         self.error: str | None = None
         self.q_path_end = np.array(q_start, dtype=float)
         self.line_hint = 0
+        self.history: deque[SegmentStep] = deque(maxlen=HISTORY)   # executed segments, oldest first
+        self.backward = False         # stepping back (toward ``stop_at``)
+        self.stop_at: float | None = None   # where the current segment's step (back or forward) stops
 
     # --- fed by the service ---------------------------------------------------------------
 
@@ -150,7 +158,39 @@ class KernelRun:
                 self.steps.appendleft(approach)
         self.step_mode = step_mode
         self.step_done = False
+        self.backward = False
+        self.stop_at = None
+        if step_mode and isinstance(self.current, SegmentStep) and not self.current.approach:
+            self.stop_at = self.current.executor.next_boundary()
         self.state = RunState.STEPPING if step_mode else RunState.RUNNING
+
+    def step_back(self) -> int:
+        """Start stepping back one instruction along the path just executed (from HELD).
+
+        The current segment runs its time-scaling backward to the start of the instruction it
+        is in; at a segment's start the previous executed segment (from :attr:`history`) takes
+        over, at its end, and the one it interrupted waits at the front of the queue. I/O steps
+        are not undone. Returns the line stepped back to; raises ``ValueError`` when there is
+        nothing to step back over."""
+        cur = self.current
+        if isinstance(cur, SegmentStep) and cur.approach:
+            raise ValueError("the robot is returning to the path: let it arrive (step or continue) first")
+        seg = cur if isinstance(cur, SegmentStep) and not cur.approach and not cur.executor.at_start else None
+        if seg is None:
+            if not self.history:
+                raise ValueError("nothing to step back over: the program is at the first motion "
+                                 f"it executed (the last {HISTORY} segments are kept)")
+            if cur is not None:
+                self.steps.appendleft(cur)
+            seg = self.history.pop()
+            self.current = seg
+        ex = seg.executor
+        self.stop_at = ex.previous_boundary()
+        self.backward = True
+        self.step_mode = True
+        self.step_done = False
+        self.state = RunState.STEPPING
+        return int(ex.lines[int(np.searchsorted(ex.t, self.stop_at, side="right")) - 1])
 
     def abort(self) -> None:
         if not self.state.ended:
@@ -166,7 +206,7 @@ class KernelRun:
 
     def set_reduced(self, reduced: bool) -> None:
         self.reduced = reduced
-        for seg in [self.current, *self.steps]:
+        for seg in [self.current, *self.steps, *self.history]:
             if isinstance(seg, SegmentStep) and seg.executor is not None:
                 seg.executor.cap = seg.caps[1 if reduced else 0]
 
@@ -184,7 +224,8 @@ class KernelRun:
             elif isinstance(cur, WaitInput):
                 cur = _Await(cur)
             elif isinstance(cur, SegmentStep):
-                cur.start(self.reduced)
+                ex = cur.start(self.reduced)
+                self.stop_at = ex.next_boundary() if self.step_mode and not cur.approach else None
             self.current = cur
             return True
         if self.exhausted or self.holding or self.waiting:
@@ -214,16 +255,7 @@ class KernelRun:
                     return None
             cur = self.current
             if isinstance(cur, SegmentStep):
-                ex = cur.executor
-                q = ex.step(dt, target)
-                self.line_hint = ex.line
-                if ex.done:
-                    self.current = None
-                    if self.step_mode and not cur.approach:
-                        self.step_done = True
-                elif self.state == RunState.STOPPING and ex.stopped:
-                    self.current = None
-                return q
+                return self._tick_segment(cur, dt, target)
             if self.holding:
                 return None
             if isinstance(cur, SetOutput):
@@ -252,6 +284,29 @@ class KernelRun:
                 return None
             raise TypeError(f"unknown program step {cur!r}")
         return None
+
+    def _tick_segment(self, cur: SegmentStep, dt: float, target: float) -> np.ndarray:
+        ex = cur.executor
+        if self.backward:
+            target = -BACK_RATE * target
+        q = ex.step(dt, target, stop_at=self.stop_at)
+        self.line_hint = ex.line
+        if self.backward:
+            if ex.stopped and (ex.tau == self.stop_at or ex.at_start):
+                self.step_done = True
+                if self.state == RunState.STOPPING:
+                    self.current = None
+        elif ex.done:
+            self.current = None
+            if not cur.approach:
+                self.history.append(cur)
+            if self.step_mode and not cur.approach:
+                self.step_done = True
+        elif self.state == RunState.STOPPING and ex.stopped:
+            self.current = None
+        elif self.step_mode and self.stop_at is not None and ex.stopped and ex.tau == self.stop_at:
+            self.step_done = True            # one instruction of a batch: held at its end
+        return q
 
     # --- what the snapshot shows ------------------------------------------------------------
 

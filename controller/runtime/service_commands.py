@@ -113,6 +113,7 @@ def cmd_save_program(c: "VirtualController", session, program: str, text: str) -
     _, errors = check_text(text, str(path), c.robot, c.library)   # check first: a crash saves nothing
     c.programs_dir.mkdir(parents=True, exist_ok=True)
     write_atomic(path, text)
+    c.kernel_call("forget_cycles", {"name": program})
     return {"path": str(path), "errors": [e.as_dict() for e in errors]}
 
 

@@ -17,6 +17,39 @@ def _r(x: float, nd: int = 4) -> float:
     return round(float(x), nd)
 
 
+#: Most instructions the snapshot's ``cycle_time.per_line`` lists (the slowest first beyond it).
+MAX_PER_LINE = 200
+
+
+def cycle_time(c) -> dict:
+    """``cycle_time`` of the snapshot for the loaded program: the last and best cycle [s] (best
+    in the present mode), the cycle in progress, and per instruction the seconds and runs of the
+    cycle in progress (else the last one) next to the best cycle's."""
+    timer, name = c.cycles, c.program_name
+    out = {"last": None, "last_complete": None, "best": None, "running": None, "per_line": []}
+    if not name:
+        return out
+    last, best = timer.last(name), timer.best(name, c.mode.value)
+    current = timer.current()
+    if current is not None and current.program != name.upper():
+        current = None
+    if last is not None:
+        out["last"], out["last_complete"] = _r(last.seconds, 3), last.complete
+    if best is not None:
+        out["best"] = _r(best.seconds, 3)
+    if current is not None:
+        out["running"] = _r(current.seconds, 3)
+    shown = current or last
+    if shown is not None:
+        rows = [i for i in shown.instructions if i.line > 0]
+        if len(rows) > MAX_PER_LINE:
+            rows = shown.slowest(MAX_PER_LINE)
+        out["per_line"] = [{"line": i.line, "seconds": _r(i.seconds, 3), "runs": i.runs,
+                            "best": _r(best.time_of(i.file, i.line), 3) if best is not None else None}
+                           for i in sorted(rows, key=lambda i: i.line)]
+    return out
+
+
 def build_snapshot(c) -> dict:
     """The snapshot of motion kernel ``c`` (in its thread, between cycles)."""
     fb = c.feedback
@@ -63,5 +96,6 @@ def build_snapshot(c) -> dict:
         "hold_reason": c.hold_reason,
         "late_cycles": int(c.safety.late_cycles),
         "driven_inputs": list(getattr(c.io, "driven_inputs", ())),
+        "cycle_time": cycle_time(c),
         "wall": time.time(),
     }

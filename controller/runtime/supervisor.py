@@ -50,6 +50,9 @@ class MotionSupervisor:
             q = self._jog_step(now, dt)
         elif state in (State.RUNNING, State.HELD) and self.run is not None:
             q_run = self.run.tick(dt, k.override)
+            if k.cycles.running:
+                k.cycles.tick(dt, k.program_name or "", self.run.line,
+                              held=self.run.holding or state == State.HELD)
             self._after_run_tick()
             if q_run is not None:
                 q = q_run
@@ -83,13 +86,16 @@ class MotionSupervisor:
             k.alarms.raise_alarm(codes.PROGRAM_ERROR, f"{k.program_name}: {run.error}", k.time, severity="warning")
             k.last_message = run.error
             run.state = RunState.ERROR
+            k.cycles.abort()
             k.machine.go(State.IDLE, f"program {k.program_name} ended with an error")
             return
         if run.state == RunState.STOPPING and run.current is None and not run.moving:
             run.state = RunState.STOPPED
+            k.cycles.abort()
             k.machine.go(State.IDLE, "program stopped")
         elif run.finished and not run.state.ended and run.state != RunState.HELD:
             run.state = RunState.DONE
+            k.cycles.finish()
             k.machine.go(State.IDLE, f"program {k.program_name} ended")
         elif run.state == RunState.STEPPING and run.step_done and k.machine.state == State.RUNNING:
             run.state = RunState.HELD
@@ -120,6 +126,7 @@ class MotionSupervisor:
         self.jog_halting = False
         if self.run is not None:
             self.run.interrupt()
+            self.kernel.cycles.abort()        # a fault or an E-stop ends the cycle
 
     @property
     def run_active(self) -> bool:

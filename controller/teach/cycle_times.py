@@ -134,6 +134,14 @@ class CycleTimer:
             entry[1] += 1
         run.previous = key
 
+    def current(self) -> Cycle | None:
+        """The cycle in progress as it stands (``complete`` False), None when none runs."""
+        run = self._running
+        if run is None:
+            return None
+        return Cycle(run.program, run.mode, run.seconds, run.held,
+                     tuple(InstructionTime(f, ln, s, n) for (f, ln), (s, n) in run.times.items()), False)
+
     def finish(self) -> Cycle | None:
         """The cycle reached the program's end: record it as the last (and maybe the best)."""
         return self._close(complete=True)

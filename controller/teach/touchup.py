@@ -61,6 +61,12 @@ def touch_up_target(program: n.Program, line: int, column: int | None = None) ->
     return TouchUpTarget(pdef.text if pdef is not None else target.text, line, tool, frame)
 
 
+def motion_at(program: n.Program, line: int) -> n.Move | None:
+    """The motion instruction (Move node) at ``line`` (1-based), inside blocks too, or None."""
+    found = _find(program.body, line, ["TOOL0", "WORLD"])
+    return found[0] if found is not None else None
+
+
 def _find(body: list[n.Statement], line: int, state: list[str]):
     """The Move at ``line`` with the TOOL and FRAME in effect (text order), or None."""
     for stmt in body:
