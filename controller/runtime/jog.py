@@ -73,12 +73,15 @@ def singularity_measure(robot, q: np.ndarray, tool: np.ndarray | None = None) ->
     return float(np.linalg.svd(J, compute_uv=False)[-1])
 
 
-def _unit_twist(spec: JogSpec, world2tcp: np.ndarray) -> np.ndarray:
-    """World twist (v, w) (6,) of a unit jog along ``spec``'s axis (tool axes rotate with the TCP)."""
+def _unit_twist(spec: JogSpec, world2tcp: np.ndarray, axes: np.ndarray | None = None) -> np.ndarray:
+    """World twist (v, w) (6,) of a unit jog along ``spec``'s axis (tool axes rotate with the TCP;
+    world axes are those of the user frame ``axes`` (3, 3) when one is given)."""
     e = np.zeros(3)
     e[spec.axis % 3] = spec.direction
     if spec.frame == "tool":
         e = world2tcp[:3, :3] @ e
+    elif axes is not None:
+        e = np.asarray(axes, dtype=float)[:3, :3] @ e
     twist = np.zeros(6)
     twist[(0 if spec.axis < 3 else 3):(3 if spec.axis < 3 else 6)] = e
     return twist
@@ -107,13 +110,19 @@ class ContinuousJog:
         Controller time of the command [s].
     reduced : bool
         T1: cap the TCP speed at 250 mm/s.
+    tool : ndarray (4, 4), optional
+        flange2tcp of the active tool (a named one of tools.yaml); the robot's own by default.
+    axes : ndarray (3, 3), optional
+        Rotation of the active user frame: a "world" jog moves along its axes.
     """
 
     def __init__(self, robot, spec: JogSpec, q: np.ndarray, now: float, reduced: bool,
-                 tool: np.ndarray | None = None):
+                 tool: np.ndarray | None = None, axes: np.ndarray | None = None):
         self.robot = robot
         self.spec = spec
         self.tool = tool
+        self.axes = axes
+        self.names: tuple = (None, None)   # the named tool and frame, as the jog command gave them
         self.reduced = reduced
         self.q = np.array(q, dtype=float)
         self.last_refresh = now
@@ -182,7 +191,7 @@ class ContinuousJog:
 
     def _advanced(self, distance: float) -> np.ndarray:
         """The reference pose moved ``distance`` (m or rad) along the jogged axis."""
-        twist = _unit_twist(self.spec, self.T_ref) * distance
+        twist = _unit_twist(self.spec, self.T_ref, self.axes) * distance
         T = self.T_ref.copy()
         T[:3, 3] += twist[:3]
         T[:3, :3] = _rotation(twist[3:]) @ T[:3, :3]
@@ -219,7 +228,7 @@ class ContinuousJog:
             v[self.spec.axis] = self.spec.direction * self.speed
             return v
         J = self.robot.jacobian(self.q, self.tool)
-        twist = _unit_twist(self.spec, self.T_ref) * self.speed
+        twist = _unit_twist(self.spec, self.T_ref, self.axes) * self.speed
         return np.linalg.lstsq(J, twist, rcond=None)[0]
 
     def _guard_factor(self) -> float:
@@ -280,7 +289,8 @@ class ContinuousJog:
 
 
 def incremental_path(robot, spec: JogSpec, q: np.ndarray, step: float, period: float,
-                     reduced: bool, tool: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     reduced: bool, tool: np.ndarray | None = None,
+                     axes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Joint samples of one incremental jog of ``step`` (mm or degrees as the pendant shows).
 
     Returns ``(t (N,), q (N, 6))`` sampled every ``period``; raises :class:`JogError` when the
@@ -312,7 +322,7 @@ def incremental_path(robot, spec: JogSpec, q: np.ndarray, step: float, period: f
                            f"limits ({math.degrees(lim.lower[j]):.1f}..{math.degrees(lim.upper[j]):.1f} deg)")
     else:
         T0 = robot.fk(q, tool)
-        twist = _unit_twist(spec, T0)
+        twist = _unit_twist(spec, T0, axes)
         qs = np.empty((n, 6))
         q_prev = q
         for k in range(n):

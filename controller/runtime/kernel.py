@@ -26,6 +26,7 @@ import numpy as np
 from controller.errors import CommandError
 from controller.runtime.alarms import Alarm, AlarmList
 from controller.runtime.io import VirtualIO
+from controller.runtime import kernel_program_commands  # noqa: F401  (its handlers join HANDLERS)
 from controller.runtime.kernel_commands import HANDLERS
 from controller.runtime.modes import EnablingSwitch, Mode
 from controller.runtime.recorder import Recorder

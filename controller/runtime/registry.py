@@ -141,13 +141,17 @@ _declare("servo_off", True, "kernel", "disable the drives")
 _declare("set_mode", True, "kernel", "operating mode; stops motion", {"mode": Arg(str, choices=("T1", "T2", "AUTO"))})
 _declare("enabling", True, "kernel", "the three-position enabling switch; `enabled` must be refreshed at "
          "least every 0.25 s", {"state": Arg(str, choices=("released", "enabled", "panic"))})
-_declare("jog", True, "service", "jog one axis (continuous: repeat every 0.05 s while held; incremental: one step)", {
+_declare("jog", True, "service", "jog one axis (continuous: repeat every 0.05 s while held; incremental: one "
+         "step); `tool` / `user_frame`: a named tool (its TCP for world and tool jogs) and frame (the "
+         "axes of a world jog) of tools.yaml", {
     "frame": Arg(str, choices=("joint", "world", "tool")),
     "axis": Arg((int, str)),
     "direction": Arg(int),
     "mode": Arg(str, "continuous", choices=("continuous", "incremental")),
     "step": Arg(float, None, low=0.01, high=10.0, nullable=True),
     "speed": Arg(float, 100.0, low=1.0, high=100.0),
+    "tool": Arg(str, None, nullable=True, max_length=MAX_NAME, doc="a named tool of tools.yaml"),
+    "user_frame": Arg(str, None, nullable=True, max_length=MAX_NAME, doc="a named frame of tools.yaml"),
 }, _check_jog)
 _declare("jog_stop", True, "kernel", "stop jogging now (jerk-limited)")
 _declare("teach", True, "service", "store the current pose as a point of a program (saved atomically)",

@@ -156,17 +156,38 @@ def cmd_teach(c: "VirtualController", session, program: str, point: str) -> dict
 # --- the slow halves of motion commands ------------------------------------------------------------
 
 @handler
-def cmd_jog(c: "VirtualController", session, frame, axis, direction, mode, step, speed) -> dict:
+def cmd_jog(c: "VirtualController", session, frame, axis, direction, mode, step, speed, tool, user_frame) -> dict:
+    flange2tcp, world2frame = _jog_tool_frame(c, tool, user_frame)
+    axes = None if world2frame is None else world2frame[:3, :3]
     if mode == "continuous":
-        return c.kernel_call("jog", {"frame": frame, "axis": axis, "direction": direction, "speed": speed})
+        return c.kernel_call("jog", {"frame": frame, "axis": axis, "direction": direction, "speed": speed,
+                                     "tool": flange2tcp, "axes": axes, "names": [tool, user_frame]})
     spec = JogSpec.from_command(frame, axis, direction, speed)
     start = c.kernel_call("jog_prepare", {})
     q_start = np.asarray(start["q"], dtype=float)
-    t, q = incremental_path(c.robot, spec, q_start, step, c.period, start["reduced"])
+    t, q = incremental_path(c.robot, spec, q_start, step, c.period, start["reduced"], tool=flange2tcp, axes=axes)
     qd = np.gradient(q, c.period, axis=0) if len(q) > 1 else np.zeros_like(q)
     rate, accel = rate_limits(qd, c.robot.limits.acceleration, c.robot.limits.jerk)
     return c.kernel_call("jog_path", {"q_start": q_start, "t": t, "q": q, "rate": rate, "accel": accel,
                                       "text": f"jog {spec.describe(c.robot)} by {step:g} (incremental)"})
+
+
+def _jog_tool_frame(c: "VirtualController", tool: str | None, user_frame: str | None):
+    """The (4, 4) of a jog's named tool and user frame (tools.yaml), None for the robot's own
+    tool and the world."""
+    if tool is None and user_frame is None:
+        return None, None
+    table, errors = c.library.cell_table()
+    if errors:
+        raise CommandError("jog: tools.yaml has errors; fix them first: " + str(errors[0]))
+    out = []
+    for kind, name in (("TOOL", tool), ("FRAME", user_frame)):
+        matrix = None if name is None else table.transform(kind, name)
+        if name is not None and matrix is None:
+            known = ", ".join(table.names(kind)) or "none"
+            raise CommandError(f"jog: no {kind.lower()} {name!r} in tools.yaml ({kind.lower()}s: {known})")
+        out.append(matrix)
+    return out[0], out[1]
 
 
 @handler

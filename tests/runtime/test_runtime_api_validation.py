@@ -27,7 +27,7 @@ def test_every_documented_command_is_known():
 def test_defaults_are_filled_in():
     _, args = validate("jog", {"frame": "joint", "axis": 2, "direction": -1})
     assert args == {"frame": "joint", "axis": 2, "direction": -1, "mode": "continuous",
-                    "step": None, "speed": 100.0}
+                    "step": None, "speed": 100.0, "tool": None, "user_frame": None}
     _, args = validate("set_override", {"percent": 50})
     assert args == {"percent": 50.0}
 
