@@ -29,6 +29,7 @@ from pendant.screens.io import IOScreen
 from pendant.screens.jog import JogScreen
 from pendant.screens.program import ProgramScreen, new_program_text
 from pendant.screens.run import RunScreen
+from pendant.screens.teach_tools import TeachJogScreen, TeachProgramScreen, TeachRunScreen
 from pendant.screens.views import ViewsScreen
 from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
@@ -52,9 +53,9 @@ class PendantApp(App):
     TITLE = "SR4C teach pendant"
     SCREEN_CLASSES: dict[str, type[PendantScreen]] = {
         "help": HelpScreen,
-        "jog": JogScreen,
-        "program": ProgramScreen,
-        "run": RunScreen,
+        "jog": TeachJogScreen,          # JogScreen + K: calibration
+        "program": TeachProgramScreen,  # ProgramScreen + touch-up, move to point
+        "run": TeachRunScreen,          # RunScreen + step back, cycle times
         "io": IOScreen,
         "alarms": AlarmsScreen,
         "drives": DrivesScreen,

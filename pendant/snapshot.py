@@ -132,6 +132,7 @@ class Snapshot:
     waiting_for: str | None = None  # the condition of a WAIT DI being waited on
     message: str | None = None  # why the last jog or program stopped by itself
     control: int | None = None  # id of the session holding control
+    cycle_time: Mapping[str, Any] = field(default_factory=dict)  # last/best/per_line (docs/api.md)
 
     @property
     def active_alarms(self) -> tuple[Alarm, ...]:
@@ -166,6 +167,7 @@ class Snapshot:
             waiting_for=d.get("waiting_for") or None,
             message=d.get("message") or None,
             control=d.get("control"),
+            cycle_time=dict(d.get("cycle_time") or {}),
         )
 
 

@@ -7,6 +7,7 @@ from textual.containers import VerticalScroll
 from textual.widgets import Markdown
 
 from pendant.screens.base import PendantScreen
+from pendant.screens.teach_help import TEACH_HELP
 
 HELP = """\
 # SR4C teach pendant
@@ -68,4 +69,4 @@ class HelpScreen(PendantScreen):
 
     def compose_body(self) -> ComposeResult:
         with VerticalScroll(id="help-body"):
-            yield Markdown(HELP)
+            yield Markdown(HELP + TEACH_HELP)

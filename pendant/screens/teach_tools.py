@@ -1,0 +1,101 @@
+"""The teaching tools on the pendant's screens: touch-up and move-to-point on the program screen,
+step back and cycle times on the run screen, the calibration screen from the jog screen.
+
+Each is a subclass of the screen it extends (the app uses these in its screen table), so the
+screens themselves stay as they are:
+
+- Program (F3), cursor on a motion instruction: Ctrl+F moves the robot to that point (a slow
+  joint approach; T1/T2 with the enabling switch held, F9), Ctrl+T stores the current pose into
+  that point (touch-up: only that point's line of the POINTS table changes).
+- Run (F4): B steps back one instruction along the path just executed (T1/T2, program held);
+  S or C go forward again. Under the listing: the last and best cycle time and the time of
+  each instruction.
+- Jog (F2): K opens the calibration screen (:mod:`pendant.screens.calibration`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from textual import work
+from textual.app import ComposeResult
+from textual.binding import Binding
+
+from pendant.screens.calibration import CalibrationScreen
+from pendant.screens.jog import JogScreen
+from pendant.screens.program import ProgramScreen
+from pendant.screens.run import RunScreen
+from pendant.snapshot import Snapshot
+from pendant.widgets.cycle_times import CycleTimePanel
+
+
+class TeachProgramScreen(ProgramScreen):
+    """The program editor with touch-up (Ctrl+T) and move to the point (Ctrl+F)."""
+
+    BINDINGS = [
+        Binding("ctrl+t", "touch_up", "Touch-up", show=False, priority=True),
+        Binding("ctrl+f", "move_to_point", "Move to point", show=False, priority=True),
+    ]
+
+    def _cursor_target(self, what: str) -> dict[str, Any] | None:
+        """program, line and column under the cursor, or None (said why) when the editor
+        holds no saved program: the controller works on the file."""
+        if self.program_name is None:
+            self.app.notify("open a program first (Ctrl+O)", severity="warning")
+            return None
+        if self.dirty:
+            self.app.notify(f"{what}: save the program first (Ctrl+S); the controller works on the saved file", severity="warning")
+            return None
+        row, column = self.editor.cursor_location
+        return {"program": self.program_name, "line": row + 1, "column": column + 1}
+
+    def action_move_to_point(self) -> None:
+        target = self._cursor_target("move to point")
+        if target is not None:
+            self.send("move_to_point", on_ok=lambda data: self.app.notify(
+                f"moving to the point of line {target['line']} (slow approach, {data.get('duration', 0):.1f} s; F9 lets go to stop)", timeout=4), **target)
+
+    def action_touch_up(self) -> None:
+        target = self._cursor_target("touch-up")
+        if target is not None:
+            self._touch_up(target)
+
+    @work(thread=True, exclusive=True, group="program-io")
+    def _touch_up(self, target: dict[str, Any]) -> None:
+        conn = self.pendant.connection
+        done = conn.command("touch_up", **target)
+        if not done.ok:
+            self.app.call_from_thread(self.app.notify, f"touch-up: {done.error}", severity="error", timeout=8)
+            return
+        read = conn.command("read_program", program=target["program"])
+        if read.ok and self.program_name == target["program"]:
+            self.app.call_from_thread(self._loaded, target["program"], read.data.get("text", ""), True)
+        self.app.call_from_thread(self.app.notify, f"touched up {done.data.get('point')} (line {target['line']})", timeout=3)
+
+
+class TeachRunScreen(RunScreen):
+    """The run screen with step back (B) and the cycle-time panel."""
+
+    BINDINGS = [Binding("b", "step_back", "Step back", show=False)]
+
+    def compose_body(self) -> ComposeResult:
+        yield from super().compose_body()
+        yield CycleTimePanel(id="cycle-times")
+
+    def show(self, snap: Snapshot) -> None:
+        super().show(snap)
+        if snap.program and snap.program == self.listing_program:
+            self.query_one(CycleTimePanel).show_cycle(snap.cycle_time, self.listing.document.lines)
+
+    def action_step_back(self) -> None:
+        self.send("step_back", on_ok=lambda data: self.app.notify(f"stepping back to line {data.get('line')}", timeout=2))
+
+
+class TeachJogScreen(JogScreen):
+    """The jog screen with K: the tool and frame calibration screen."""
+
+    BINDINGS = [Binding("k", "calibrate", "Calibrate", show=False)]
+
+    def action_calibrate(self) -> None:
+        self.action_jog_stop()
+        self.app.push_screen(CalibrationScreen())
