@@ -153,8 +153,8 @@ class CalibrationScreen(JogScreen):
         self.refresh_panel()
 
     def refresh_panel(self) -> None:
-        if self.is_mounted:
-            self.query_one("#calibration-panel", Static).update(self.wizard.describe())
+        for panel in self.query("#calibration-panel").results(Static):
+            panel.update(self.wizard.describe())
 
     # -- actions ----------------------------------------------------------------------------
     def action_method(self) -> None:
