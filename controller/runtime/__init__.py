@@ -7,7 +7,8 @@ and ``ControllerClient`` talks to that.
 Kernel side (the cyclic task; its own process on the realtime clock): ``kernel`` (the cycle),
 ``supervisor`` (the one owner of the setpoint), ``safety`` (alarms, E-stop, watchdogs),
 ``kernel_commands``, ``run_state`` (a program run's steps and its RunState), ``jog``,
-``executor`` and ``ramp`` (time-scaled execution), ``states``, ``modes``, ``io``, ``alarms``,
+``executor`` and ``ramp`` (time-scaled execution), ``states``, ``modes``, ``io`` and
+``peripherals`` (the cell file that answers the outputs), ``alarms``,
 ``recorder``, ``snapshot``. Service side: ``cabinet`` (the VirtualController), ``registry``
 (every command declared once), ``service_commands``, ``feeder`` (interpreter and planner of a
 run), ``planning``, ``sessions``, ``wire`` (JSON-RPC 2.0 framing), ``server``/``client``.

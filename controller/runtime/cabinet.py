@@ -160,8 +160,7 @@ class VirtualController:
     def start_run(self, step_mode: bool, from_line: int | None) -> dict:
         ready = self.kernel_call("run_prepare", {"fresh": True})
         interp = self._interpreter(from_line)
-        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None,
-                           keep_trajectory=self.clock == "lockstep")
+        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None)
         self.feeder = feeder
         self.kernel_call("run_start", {"program": self.program_name, "step_mode": step_mode, "from_line": from_line})
         return {}
@@ -190,7 +189,11 @@ class VirtualController:
         except Exception as exc:   # noqa: BLE001 - the run ends with the reason, the cabinet stays up
             self._kernel_send("run_error", {"run": rid, "text": f"the planner failed: {exc!r}"})
             return
-        self._kernel_send("run_steps", {"run": rid, "steps": steps, "exhausted": exhausted})
+        try:
+            self._kernel_send("run_steps", {"run": rid, "steps": steps, "exhausted": exhausted})
+        except Exception as exc:   # noqa: BLE001 - e.g. a step that cannot travel: the run ends saying so
+            self._kernel_send("run_error", {"run": rid, "text": f"the steps could not be handed to the motion "
+                                                               f"kernel ({exc!r}); this is a bug"})
 
     def _kernel_send(self, name: str, args: dict) -> None:
         send = getattr(self.port, "send", None)

@@ -89,9 +89,11 @@ def _run(args: argparse.Namespace) -> int:
     inputs = parse_inputs(args.input)
     path = resolve(args.program)
     cell = cell_file_argument(args.cell, args.no_cell, path.parent)
+    driven_inputs: tuple[int, ...] = ()
     if cell is not None:
         from controller.runtime.peripherals import load_cell_file
-        driven = set(load_cell_file(cell).driven_inputs) & set(inputs)
+        driven_inputs = load_cell_file(cell).driven_inputs
+        driven = set(driven_inputs) & set(inputs)
         if driven:
             n = min(driven)
             raise UsageError(f"--input {n}: DI[{n}] is driven by the cell file {cell}; drop the "
@@ -104,7 +106,7 @@ def _run(args: argparse.Namespace) -> int:
         summary, plan = run_to_end(cabinet, path.stem, override=args.override, timeout=args.timeout,
                                    inputs=inputs)
     if cell is not None:
-        print(f"cell file        {cell} (drives {', '.join(f'DI[{i}]' for i in cabinet.io.driven_inputs)})")
+        print(f"cell file        {cell} (drives {', '.join(f'DI[{i}]' for i in driven_inputs)})")
     for line in summary.lines():
         print(line)
     if out is not None and plan is not None:
