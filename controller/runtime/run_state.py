@@ -289,10 +289,10 @@ class KernelRun:
         q = ex.step(dt, target, stop_at=self.stop_at)
         self.line_hint = ex.line
         if self.backward:
-            if ex.stopped and (ex.tau == self.stop_at or ex.at_start):
+            if self.state == RunState.STOPPING and ex.stopped:
+                self.current = None              # stopped where the step back was stopped
+            elif ex.stopped and (ex.tau == self.stop_at or ex.at_start):
                 self.step_done = True
-                if self.state == RunState.STOPPING:
-                    self.current = None
         elif ex.done:
             self.current = None
             if not cur.approach:

@@ -111,3 +111,23 @@ def test_step_back_is_refused_in_auto_without_history_and_while_running(cabinet,
     op.ok("set_mode", mode="AUTO")
     reply = op.cmd("step_back")
     assert not reply.ok and "T1 and T2" in reply.error
+
+
+def test_a_step_back_holds_and_stops_on_the_path_like_a_step(cabinet, op, programs):
+    (programs / "four.prg").write_text(FOUR)
+    op.ready("T2")
+    op.ok("load_program", program="four")
+    for _ in range(3):
+        _setpoints(cabinet, op, "step")
+    path = _planned(cabinet)
+    op.ok("step_back")
+    op.advance(0.3)
+    op.ok("hold")
+    seg = []
+    op.until(lambda: seg.append(cabinet.q_cmd.copy()) or not cabinet.run.moving, 5.0)
+    assert cabinet.snapshot()["program_state"] == "held"
+    assert tcp_path_distance(np.array(seg), path).max() < 1e-6
+    op.ok("stop")
+    op.wait_state(State.IDLE, 5.0)
+    assert cabinet.program_state == "stopped"
+    assert cabinet.snapshot()["cycle_time"]["last_complete"] is False
