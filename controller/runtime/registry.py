@@ -162,6 +162,8 @@ _declare("touch_up", True, "service", "store the current pose into the point of 
 _declare("move_to_point", True, "service", "T1/T2, enabling held: a slow joint move to the point of the "
          "motion at `line` (`column` as for touch_up), executed like an incremental jog",
          {"program": _PROGRAM, "line": _LINE, "column": _COLUMN})
+_declare("list_tools", False, "service", "the cell's named tools and frames (tools.yaml): `data.tools`, "
+         "`data.frames` as `{name, values}` (mm, deg), `data.errors` of the file")
 _declare("record_touch", False, "service", "the pose to record for a calibration touch: `joints` [deg], "
          "`flange` and `tcp` poses [mm, deg] (the setpoint at rest)")
 _declare("calibrate_tool", True, "service", "TCP from 4 to 16 touches of one fixed point (`touches`: joints "

@@ -177,6 +177,16 @@ def cmd_move_to_point(c: "VirtualController", session, program: str, line: int, 
 # --- tool and frame calibration ---------------------------------------------------------------
 
 @handler
+def cmd_list_tools(c: "VirtualController", session) -> dict:
+    table, errors = c.library.cell_table()
+    rows = {kind: [{"name": e.name, "values": list(e.values)} for e in
+                   sorted(table.section(kind).values(), key=lambda e: e.name.upper())]
+            for kind in ("TOOL", "FRAME")}
+    return {"tools": rows["TOOL"], "frames": rows["FRAME"], "errors": [e.as_dict() for e in errors],
+            "path": str(table_path(c.programs_dir))}
+
+
+@handler
 def cmd_record_touch(c: "VirtualController", session) -> dict:
     q = np.asarray(c.kernel_call("teach_pose", {})["q"], dtype=float)
     return {"joints": [round(float(v) * _DEG, 6) for v in q], "flange": _pose(_flange(c, q)),

@@ -9,6 +9,7 @@ TEACH_HELP = """
 | Ctrl+F | Program (F3), cursor on a MOVJ/MOVL/MOVC/MOVS line | **move to the point**: a slow joint approach to that motion's target (T1/T2, enabling switch held with F9; letting go stops it; refused in AUTO). For MOVC/MOVS the point under the cursor |
 | Ctrl+T | Program (F3), cursor on a motion line | **touch-up** ("modify position"): the current pose becomes that point, written in the TOOL and FRAME in effect at that line; only that point's line in POINTS changes (save the program first) |
 | B | Run (F4), program held, T1/T2 | **step back** one instruction along the path just executed, at half speed, on exactly the same path; S steps forward again, C continues. I/O is not undone. The last 32 executed segments are kept |
+| U / N | Jog (F2) | the active **named tool** / **user frame** of tools.yaml (each press takes the next; the robot's own tool and the world come first): world and tool jogs then move that tool's TCP, a world jog along the frame's axes (shown under the jog screen) |
 | K | Jog (F2) | **calibration**: the jog screen with a wizard for a tool or a user frame |
 
 The run screen shows under the listing the **cycle time**: the last cycle (and whether it

@@ -10,7 +10,9 @@ screens themselves stay as they are:
 - Run (F4): B steps back one instruction along the path just executed (T1/T2, program held);
   S or C go forward again. Under the listing: the last and best cycle time and the time of
   each instruction.
-- Jog (F2): K opens the calibration screen (:mod:`pendant.screens.calibration`).
+- Jog (F2): U and N choose the active named tool and user frame of tools.yaml (world and tool
+  jogs then move its TCP, along the frame's axes); K opens the calibration screen
+  (:mod:`pendant.screens.calibration`).
 """
 
 from __future__ import annotations
@@ -19,13 +21,15 @@ from typing import Any
 
 from textual import work
 from textual.app import ComposeResult
+from rich.text import Text
 from textual.binding import Binding
+from textual.widgets import Static
 
 from pendant.screens.calibration import CalibrationScreen
 from pendant.screens.jog import JogScreen
 from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
-from pendant.snapshot import Snapshot
+from pendant.snapshot import CARTESIAN_AXES, Snapshot
 from pendant.widgets.cycle_times import CycleTimePanel
 
 
@@ -92,10 +96,62 @@ class TeachRunScreen(RunScreen):
 
 
 class TeachJogScreen(JogScreen):
-    """The jog screen with K: the tool and frame calibration screen."""
+    """The jog screen with the active named tool (U) and user frame (N) of tools.yaml, and K:
+    the tool and frame calibration screen."""
 
-    BINDINGS = [Binding("k", "calibrate", "Calibrate", show=False)]
+    BINDINGS = [
+        Binding("k", "calibrate", "Calibrate", show=False),
+        Binding("u", "next_named('tools')", "Tool", show=False),
+        Binding("n", "next_named('frames')", "User frame", show=False),
+    ]
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.named: dict[str, str | None] = {"tools": None, "frames": None}
+
+    def compose_body(self) -> ComposeResult:
+        yield from super().compose_body()
+        yield Static(id="jog-named")
+
+    def on_mount(self) -> None:   # (Textual runs JogScreen.on_mount too)
+        panel = self.query_one("#jog-named", Static)
+        panel.styles.display = "none"
+        panel.styles.height = "auto"
+        panel.styles.padding = (0, 1)
 
     def action_calibrate(self) -> None:
         self.action_jog_stop()
         self.app.push_screen(CalibrationScreen())
+
+    @work(thread=True, exclusive=True, group="named-tools")
+    def action_next_named(self, kind: str) -> None:
+        """Cycle the active tool (or user frame) through the robot's own and tools.yaml's."""
+        listed = self.pendant.connection.command("list_tools")
+        if not listed.ok:
+            self.app.call_from_thread(self.app.notify, f"list_tools: {listed.error}", severity="error")
+            return
+        names = [None] + [row["name"] for row in listed.data.get(kind, [])]
+        current = self.named[kind] if self.named[kind] in names else None
+        self.named[kind] = names[(names.index(current) + 1) % len(names)]
+        self.app.call_from_thread(self._named_changed)
+
+    def _named_changed(self) -> None:
+        self.action_jog_stop()
+        tool, frame = self.named["tools"], self.named["frames"]
+        panel = self.query_one("#jog-named", Static)
+        panel.styles.display = "block" if tool or frame else "none"
+        panel.update(Text(f"active tool: {tool or 'robot tool'} (U) · user frame: {frame or 'world'} (N): "
+                          "world jogs move along the frame's axes, world and tool jogs about the tool's TCP", style="bold"))
+
+    def action_jog(self, axis: int, sign: int) -> None:
+        tool, frame = self.named["tools"], self.named["frames"]
+        if tool is None and frame is None or self.frame == "joint":
+            super().action_jog(axis, sign)
+            return
+        self.last_axis = axis
+        args = {"frame": self.frame, "axis": CARTESIAN_AXES[axis - 1], "direction": sign, "speed": float(self.speed),
+                "tool": tool, "user_frame": frame}
+        if self.incremental:
+            self.send("jog", mode="incremental", step=self.step, **args)
+        else:
+            self.pendant.connection.jog.press(mode="continuous", **args)

@@ -175,3 +175,26 @@ async def test_calibrate_a_tool_with_four_touches_on_the_calibration_screen(app,
         assert "origin" in visible_text(panel) and "spike_tool" in visible_text(panel)
         await press(pilot, "ctrl+w")
         await wait_for(pilot, lambda: not isinstance(app.screen, CalibrationScreen), "back on the jog screen")
+
+
+async def test_jog_about_a_named_tools_tcp_on_the_jog_screen(app, programs_dir):
+    (programs_dir / "tools.yaml").write_text("tools:\n  gripper: [50, 0, 120, 0, 0, 0]\n")
+    tool = load_table(programs_dir / "tools.yaml").transform("TOOL", "gripper")
+    robot = load_robot("sr4c")
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        await press(pilot, "f2", "i", "right_square_bracket")          # incremental, 5 deg/mm
+        await press(pilot, "t")                                         # J5 +5: off the wrist singularity
+        await wait_for(pilot, lambda: at(app, (0, 0, 0, 0, 35, 0)), "J5 jogged", timeout=30)
+        await press(pilot, "u")
+        screen = app.screen
+        await wait_for(pilot, lambda: screen.named["tools"] == "gripper" and "gripper" in visible_text(screen.query_one("#jog-named")), "the gripper active")
+        before = robot.fk(np.radians(app.snapshot.joints), tool=tool)
+        await press(pilot, "j", "j")                                    # tool frame
+        await press(pilot, "h")                                         # RZ minus
+        await wait_for(pilot, lambda: app.snapshot.state == "jogging", "the jog to start", timeout=10)
+        await wait_for(pilot, lambda: app.snapshot.state == "idle" and max(abs(v) for v in app.snapshot.joint_velocities) < 1e-3, "the step done", timeout=30)
+        after = robot.fk(np.radians(app.snapshot.joints), tool=tool)
+        assert np.linalg.norm(after[:3, 3] - before[:3, 3]) < 2e-5, "the gripper's tip stayed put"
+        turn = before[:3, :3].T @ after[:3, :3]
+        assert math.degrees(math.atan2(turn[1, 0], turn[0, 0])) == pytest.approx(-5.0, abs=0.01)

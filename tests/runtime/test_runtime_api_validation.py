@@ -16,11 +16,11 @@ def test_every_documented_command_is_known():
         "check_program", "load_program", "run", "step", "hold", "continue", "stop", "set_override",
         "estop", "reset", "ack_alarm", "set_input", "inject_fault", "monitor_frames", "get_statistics",
         # the teaching tools (issue 16)
-        "touch_up", "move_to_point", "step_back", "record_touch", "calibrate_tool", "calibrate_frame",
+        "touch_up", "move_to_point", "step_back", "record_touch", "calibrate_tool", "calibrate_frame", "list_tools",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}
-    assert {"get_state", "get_robot", "list_programs", "read_program", "record_touch"} <= readonly
+    assert {"get_state", "get_robot", "list_programs", "read_program", "record_touch", "list_tools"} <= readonly
     assert "jog" not in readonly and "estop" not in readonly
 
 

@@ -65,3 +65,13 @@ def test_unknown_names_are_refused_and_nothing_moves(cabinet, op, programs):
     assert not reply.ok and "no frame 'nosuch'" in reply.error
     op.advance(0.2)
     assert np.array_equal(cabinet.q_cmd, q)
+
+
+def test_list_tools_names_the_cells_tools_and_frames(cabinet, op, programs):
+    _tables(programs)
+    data = op.ok("list_tools")
+    assert data["tools"] == [{"name": "gripper", "values": [50.0, 0.0, 120.0, 0.0, 0.0, 0.0]}]
+    assert [f["name"] for f in data["frames"]] == ["table"] and data["errors"] == []
+    (programs / "tools.yaml").write_text("tools:\n  bad name: [1, 2]\n")
+    data = op.ok("list_tools")
+    assert data["errors"] and data["tools"] == []
