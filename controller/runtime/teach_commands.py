@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controller.errors import CommandError, ProgramError, ProgramErrors
+from controller.errors import CommandError, ControllerError, ProgramError, ProgramErrors
 from controller.language.actions import IOState, Motion
 from controller.language.files import read_text, write_atomic
 from controller.language.interpreter import Interpreter
@@ -115,8 +115,8 @@ def cmd_touch_up(c: "VirtualController", session, program: str, line: int, colum
     if c.program_name == program:          # the loaded program is the file as it is now
         try:
             c.program = c.library.load(program)
-        except ProgramError:
-            pass
+        except ProgramError as exc:
+            c.kernel_log(f"touch-up: {program} no longer checks clean ({_render(exc)}); fix it and load it again")
     c.kernel_call("forget_cycles", {"name": program})
     point = entry.split("=", 1)[0].strip()
     c.kernel_log(f"touch-up {path.name} line {line}: {entry}")
@@ -157,14 +157,14 @@ def cmd_move_to_point(c: "VirtualController", session, program: str, line: int, 
     program_path(c, program, must_exist=True)
     try:
         start = c.kernel_call("jog_prepare", {})
-    except Exception as exc:           # noqa: BLE001 - the kernel's reason, said for this command
-        raise type(exc)(f"move_to_point: {exc}") from None
+    except ControllerError as exc:     # the kernel's reason (mode, enabling, state), said for this command
+        raise CommandError(f"move_to_point: {exc}") from None
     request, target = _target_of(c, program, line, column)
     q_start = np.asarray(start["q"], dtype=float)
     try:
         traj = c.planning.plan([MoveJ(target=target, velocity=APPROACH_VELOCITY, source=request.source)],
                                q_start, t1=start["reduced"])
-    except Exception as exc:           # noqa: BLE001 - an unreachable point is the operator's to fix
+    except ControllerError as exc:     # an unreachable point is the operator's to fix
         raise CommandError(f"move_to_point: cannot move to line {line}'s point: {_render(exc)}") from None
     t = np.asarray(traj.t - traj.t[0], dtype=float)
     q = np.asarray(traj.q, dtype=float)
