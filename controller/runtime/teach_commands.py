@@ -16,9 +16,10 @@ import numpy as np
 
 from controller.errors import CommandError, ControllerError, ProgramError, ProgramErrors
 from controller.language.actions import IOState, Motion
-from controller.language.files import read_text, write_atomic
+from controller.language.files import read_text
 from controller.language.interpreter import Interpreter
 from controller.motion.rotations import matrix_to_pose
+from controller.outputs import write_atomic
 from controller.planner.requests import MoveC, MoveJ, MoveS
 from controller.runtime.executor import rate_limits
 from controller.runtime.feeder import APPROACH_VELOCITY, _final_target
