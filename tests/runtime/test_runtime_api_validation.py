@@ -15,17 +15,19 @@ def test_every_documented_command_is_known():
         "enabling", "jog", "jog_stop", "teach", "list_programs", "read_program", "save_program",
         "check_program", "load_program", "run", "step", "hold", "continue", "stop", "set_override",
         "estop", "reset", "ack_alarm", "set_input", "inject_fault", "monitor_frames", "get_statistics",
+        # the teaching tools (issue 16)
+        "touch_up", "move_to_point", "step_back", "record_touch", "calibrate_tool", "calibrate_frame", "list_tools",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}
-    assert {"get_state", "get_robot", "list_programs", "read_program"} <= readonly
+    assert {"get_state", "get_robot", "list_programs", "read_program", "record_touch", "list_tools"} <= readonly
     assert "jog" not in readonly and "estop" not in readonly
 
 
 def test_defaults_are_filled_in():
     _, args = validate("jog", {"frame": "joint", "axis": 2, "direction": -1})
     assert args == {"frame": "joint", "axis": 2, "direction": -1, "mode": "continuous",
-                    "step": None, "speed": 100.0}
+                    "step": None, "speed": 100.0, "tool": None, "user_frame": None}
     _, args = validate("set_override", {"percent": 50})
     assert args == {"percent": 50.0}
 
