@@ -51,8 +51,36 @@ class DriveSpec:
 
 
 @dataclass(frozen=True)
+class LinkInertia:
+    """The rigid body a joint moves (SI units), in the link's DH frame {i}.
+
+    Attributes
+    ----------
+    mass : float
+        [kg].
+    com : ndarray, shape (3,)
+        Centre of mass [m] in DH frame {i} (the frame at the link's far end).
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor about the centre of mass [kg m^2], axes of DH frame {i}.
+    """
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class FrictionSpec:
+    """Joint friction at the joint side of the gear: viscous [N m s/rad], Coulomb [N m]."""
+
+    viscous: float
+    coulomb: float
+
+
+@dataclass(frozen=True)
 class JointSpec:
-    """One joint: limits in rad, rad/s, rad/s^2, rad/s^3; encoder and gear; drive."""
+    """One joint: limits in rad, rad/s, rad/s^2, rad/s^3; encoder and gear; drive; its link's
+    inertial data, friction and gear efficiency."""
 
     name: str
     lower: float
@@ -63,6 +91,9 @@ class JointSpec:
     encoder_increments: int
     gear_ratio: float
     drive: DriveSpec
+    link: LinkInertia
+    friction: FrictionSpec
+    gear_efficiency: float
 
 
 @dataclass(frozen=True)
@@ -196,6 +227,14 @@ def _parse_joint(checker: "_Checker", row: dict, i: int) -> JointSpec:
                     for key in _DRIVE_KEYS}
     if drive_raw and drive_values["peak_torque"] < drive_values["rated_torque"]:
         checker.problem(f"{where}.drive.peak_torque", "must be at least rated_torque")
+    link = _parse_link(checker, row, where)
+    friction_raw = checker.mapping(row, "friction", f"{where}.friction")
+    friction = FrictionSpec(*(checker.non_negative(friction_raw, key, f"{where}.friction.{key}")
+                              if friction_raw is not None else 0.0 for key in ("viscous", "coulomb")))
+    efficiency = checker.number(row, "gear_efficiency", f"{where}.gear_efficiency")
+    if not checker.failed_key(f"{where}.gear_efficiency") and not 0.0 < efficiency <= 1.0:
+        checker.problem(f"{where}.gear_efficiency", f"must be in (0, 1], got {efficiency:g}")
+        efficiency = 1.0
     return JointSpec(
         name=str(name),
         lower=math.radians(lower),
@@ -206,7 +245,33 @@ def _parse_joint(checker: "_Checker", row: dict, i: int) -> JointSpec:
         encoder_increments=int(increments),
         gear_ratio=gear,
         drive=DriveSpec(**drive_values),
+        link=link,
+        friction=friction,
+        gear_efficiency=efficiency if efficiency > 0 else 1.0,
     )
+
+
+def _parse_link(checker: "_Checker", row: dict, where: str) -> LinkInertia:
+    """``link: {mass: kg, com: [x, y, z] mm, inertia: [ixx, iyy, izz, ixy, ixz, iyz] kg m^2}``."""
+    key = f"{where}.link"
+    raw = checker.mapping(row, "link", key)
+    if raw is None:
+        return LinkInertia(1.0, np.zeros(3), np.eye(3) * 1e-3)
+    mass = checker.positive(raw, "mass", f"{key}.mass")
+    com = checker.vector(raw, "com", 3, f"{key}.com") * 1e-3
+    ixx, iyy, izz, ixy, ixz, iyz = checker.vector(raw, "inertia", 6, f"{key}.inertia")
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    if not checker.failed_key(f"{key}.inertia"):
+        principal = np.linalg.eigvalsh(inertia)
+        a, b, c = principal
+        if principal.min() <= 0 or a + b < c * (1 - 1e-9):
+            checker.problem(f"{key}.inertia", "not a physical inertia tensor (its principal moments "
+                            f"{a:.3g}, {b:.3g}, {c:.3g} kg m^2 must be positive and each at most the sum "
+                            "of the other two)")
+            inertia = np.eye(3) * 1e-3
+    else:
+        inertia = np.eye(3) * 1e-3
+    return LinkInertia(mass=mass, com=com, inertia=inertia)
 
 
 class _Checker:
@@ -232,6 +297,21 @@ class _Checker:
             self.problem(where, f"bad number {value!r}")
             return 0.0
         return float(value)
+
+    def non_negative(self, mapping: dict, key: str, where: str) -> float:
+        value = self.number(mapping, key, where)
+        if where not in self._failed and value < 0:
+            self.problem(where, f"must be zero or positive, got {value:g}")
+            return 0.0
+        return value
+
+    def mapping(self, row: dict, key: str, where: str) -> dict | None:
+        """A nested mapping, or None (with the problem noted) when missing or not a mapping."""
+        value = row.get(key)
+        if not isinstance(value, dict):
+            self.problem(where, "missing key" if value is None else "must be a mapping")
+            return None
+        return value
 
     def positive(self, mapping: dict, key: str, where: str) -> float:
         value = self.number(mapping, key, where)
@@ -259,19 +339,20 @@ class _Checker:
                 good.append(row)
         return good
 
-    def vector(self, raw: dict, key: str, n: int) -> np.ndarray:
+    def vector(self, raw: dict, key: str, n: int, where: str | None = None) -> np.ndarray:
+        where = key if where is None else where
         value = raw.get(key)
         if value is None:
-            self.problem(key, "missing key")
+            self.problem(where, "missing key")
             return np.zeros(n)
         if not isinstance(value, list) or len(value) != n:
-            self.problem(key, f"expected a list of {n} numbers, got {value!r}")
+            self.problem(where, f"expected a list of {n} numbers, got {value!r}")
             return np.zeros(n)
         out = np.zeros(n)
         for i, item in enumerate(value):
-            out[i] = self.number({"v": item}, "v", f"{key}[{i}]")
-        if any(k.startswith(f"{key}[") for k in self._failed):
-            self._failed.add(key)
+            out[i] = self.number({"v": item}, "v", f"{where}[{i}]")
+        if any(k.startswith(f"{where}[") for k in self._failed):
+            self._failed.add(where)
         return out
 
     def pose(self, raw: dict, key: str) -> np.ndarray:

@@ -6,7 +6,10 @@ model Pinocchio's own URDF loader builds from :mod:`controller.robot.urdf`'s exp
 
 Joint ``i``'s Pinocchio configuration is the controller's joint value ``q_i`` (the DH zero
 offset sits in the joint placement), so ``q`` passes unchanged between the two.
-The models are kinematic only: the robot file carries no link masses, so inertias are zero.
+Each joint carries its link's rigid body (mass, centre of mass, inertia from the robot file's
+``link`` block, given in the DH frame {i} and moved here into the joint's frame), so Pinocchio's
+dynamics (``rnea``, ``aba``, ``computeGeneralizedGravity``) apply to the model as built; motor
+rotor inertia (armature), friction and the payload are added by :mod:`controller.robot.dynamics`.
 """
 
 from __future__ import annotations
@@ -69,6 +72,25 @@ def dh_placements(dh: np.ndarray, world2base: np.ndarray) -> tuple[list[np.ndarr
     return placements, previous
 
 
+def dh_link_transforms(dh: np.ndarray) -> list[np.ndarray]:
+    """Per DH row, ``Trans(0,0,d) Trans(a,0,0) Rot(x, alpha)`` (4, 4): DH frame {i} in joint i's frame.
+
+    Parameters
+    ----------
+    dh : ndarray, shape (6, 4)
+        ``a, alpha, d, offset`` [m, rad].
+    """
+    return [_trans(0, 0, d) @ _trans(a, 0, 0) @ _rx(alpha) for a, alpha, d, _offset in dh]
+
+
+def link_inertia_in_joint_frame(link, link_transform: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """A link's ``(mass [kg], com (3,) [m], inertia (3, 3) [kg m^2] about the com)`` in its joint's
+    frame, from the robot file's values in DH frame {i} (``link_transform`` from
+    :func:`dh_link_transforms`)."""
+    R, p = link_transform[:3, :3], link_transform[:3, 3]
+    return link.mass, R @ link.com + p, R @ link.inertia @ R.T
+
+
 @dataclass
 class PinocchioArm:
     """A Pinocchio model with its data and the ids of the ``flange`` and ``tcp`` frames.
@@ -89,12 +111,14 @@ class PinocchioArm:
         model.name = robot.name
         placements, joint6_to_flange = dh_placements(robot.dh, robot.world2base)
         parent = 0
-        for i, placement in enumerate(placements):
+        for i, (placement, link_T) in enumerate(zip(placements, dh_link_transforms(robot.dh))):
             joint = robot.joints[i]
             effort = np.array([joint.drive.peak_torque * joint.gear_ratio])
             parent = model.addJoint(parent, pin.JointModelRZ(), pin.SE3(placement), joint.name,
                                     effort, np.array([joint.max_velocity]),
                                     np.array([joint.lower]), np.array([joint.upper]))
+            mass, com, inertia = link_inertia_in_joint_frame(joint.link, link_T)
+            model.appendBodyToJoint(parent, pin.Inertia(mass, com, inertia), pin.SE3.Identity())
         model.addFrame(pin.Frame(FLANGE_FRAME, parent, pin.SE3(joint6_to_flange), pin.FrameType.OP_FRAME))
         model.addFrame(pin.Frame(TCP_FRAME, parent, pin.SE3(joint6_to_flange @ robot.flange2tcp),
                                  pin.FrameType.OP_FRAME))

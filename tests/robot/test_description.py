@@ -23,6 +23,12 @@ def test_sr4c_loads_in_si_units():
     assert np.degrees(robot.limits.lower[1]) == pytest.approx(-130)
     assert np.degrees(robot.limits.upper[2]) == pytest.approx(160)
     assert robot.joints[0].encoder_increments == 131072
+    link2 = robot.joints[1].link   # the upper arm: 4.5 kg, centre of mass in mm → m
+    assert link2.mass == pytest.approx(4.5)
+    np.testing.assert_allclose(link2.com, [-0.160, 0, 0.020])
+    assert link2.inertia.shape == (3, 3) and np.allclose(link2.inertia, link2.inertia.T)
+    assert robot.joints[1].friction.coulomb == pytest.approx(6.0)
+    assert 0 < robot.joints[1].gear_efficiency <= 1
 
 
 def test_unknown_robot_name_lists_the_shipped_ones():
@@ -47,6 +53,15 @@ def test_missing_file_is_reported(tmp_path):
         (lambda r: r["joints"][0].pop("gear_ratio"), "joints[0].gear_ratio: missing key"),
         (lambda r: r.update(home=[0, 0, 0]), "home: expected a list of 6 numbers"),
         (lambda r: r.update(home=[0, 0, 0, 0, -90, 0]), "home[4]: -90 deg is outside J5's limits [-30, 200]"),
+        (lambda r: r["joints"][1].pop("link"), "joints[1].link: missing key"),
+        (lambda r: r["joints"][1]["link"].update(mass=-2), "joints[1].link.mass: must be positive, got -2"),
+        (lambda r: r["joints"][2]["link"].update(com=[0, 0]), "joints[2].link.com: expected a list of 3 numbers"),
+        (lambda r: r["joints"][3]["link"].update(inertia=[0.001, 0.001, 0.01, 0, 0, 0]),
+         "joints[3].link.inertia: not a physical inertia tensor"),
+        (lambda r: r["joints"][4]["link"]["inertia"].__setitem__(2, "x"), "joints[4].link.inertia[2]: bad number 'x'"),
+        (lambda r: r["joints"][0]["friction"].update(coulomb=-1), "joints[0].friction.coulomb: must be zero or positive, got -1"),
+        (lambda r: r["joints"][5].pop("friction"), "joints[5].friction: missing key"),
+        (lambda r: r["joints"][2].update(gear_efficiency=1.2), "joints[2].gear_efficiency: must be in (0, 1], got 1.2"),
     ],
 )
 def test_bad_robot_file_names_key_and_reason(mutate, expected):

@@ -36,6 +36,35 @@ def test_fk_equals_pinocchio_dh_model_and_urdf_reload(request, sr4c, random_join
     np.testing.assert_allclose(model.upperPositionLimit, robot.limits.upper)
     loaded = PinocchioArm(model, model.createData(), model.getFrameId("flange"), model.getFrameId("tcp"))
     np.testing.assert_allclose(loaded.fk(q), ours, atol=1e-12)
+    # the same rigid bodies: masses, centres of mass and inertias, joint by joint
+    ours_model = robot.pinocchio.model
+    for i in range(1, 7):
+        assert model.inertias[i].mass == pytest.approx(robot.joints[i - 1].link.mass)
+        np.testing.assert_allclose(model.inertias[i].matrix(), ours_model.inertias[i].matrix(), atol=1e-12)
+    assert pin.computeTotalMass(model) == pytest.approx(sum(j.link.mass for j in robot.joints))
+    data, ours_data = model.createData(), ours_model.createData()
+    for qi in q[:20]:
+        np.testing.assert_allclose(pin.computeGeneralizedGravity(model, data, qi),
+                                   pin.computeGeneralizedGravity(ours_model, ours_data, qi), atol=1e-9)
+
+
+def test_urdf_links_have_inertial_and_visual_cylinders_along_the_links(sr4c):
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(robot_to_urdf(sr4c))
+    links = {link.get("name"): link for link in root.findall("link")}
+    for i, joint in enumerate(sr4c.joints, start=1):
+        link = links[f"link{i}"]
+        assert float(link.find("inertial/mass").get("value")) == pytest.approx(joint.link.mass)
+        lengths = sorted(float(c.get("length")) for c in link.findall("visual/geometry/cylinder"))
+        a, d = abs(sr4c.dh[i - 1, 0]), abs(sr4c.dh[i - 1, 2])
+        for segment in (a, d):   # one cylinder per DH offset, of its length
+            if segment > 0:
+                assert any(abs(length - segment) < 1e-12 for length in lengths)
+    # link 2 is the upper arm: a cylinder 315 mm long half-way along x, turned onto x
+    upper = [v for v in links["link2"].findall("visual")
+             if float(v.find("geometry/cylinder").get("length")) == pytest.approx(0.315)][0]
+    assert upper.find("origin").get("xyz").split()[0] == "0.1575"
 
 
 def test_urdf_text_loads_from_a_string_too(sr4c, random_joints):

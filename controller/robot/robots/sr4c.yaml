@@ -25,6 +25,16 @@ dh:
 #     rated_torque / peak_torque  N m at the motor shaft,
 #     rotor_inertia kg m^2 at the motor, load_inertia kg m^2 at the joint (nominal, arm stretched),
 #     velocity_bandwidth / position_bandwidth  Hz of the drive's control loops;
+#   link (assumed): the rigid body that joint moves: mass kg, centre of mass com mm and
+#     inertia kg m^2 about the centre of mass ([ixx, iyy, izz, ixy, ixz, iyz]), both in the link's
+#     DH frame {i} (the frame at the link's far end, as in Corke's Robotics Toolbox). Estimated
+#     as aluminium cylinders of the link's length with the motors lumped in, scaled so the arm's
+#     moving mass (15.3 kg; 21 kg with the base) matches 4 kg-payload arms of this reach (ABB IRB
+#     120: 25 kg, Yaskawa GP4: 27 kg, both with their base);
+#   friction (assumed): viscous N m s/rad and Coulomb N m at the joint (3-5 % of the rated joint
+#     torque, typical of strain-wave gears);
+#   gear_efficiency (assumed): share of the power the gear passes on (0 < eta <= 1); the loss is
+#     modelled as a load-dependent friction;
 #   switches (optional, deg, assumed): the emulated drive's home switch (a cam active at and
 #     above `home`; `home_active: below` for one active below it) and limit switches (active at
 #     and beyond their positions), read on 0x60FD and used by homing (0x6098 methods 1-6, 17-22).
@@ -39,6 +49,9 @@ joints:
     gear_ratio: 121           # assumed: strain-wave gear
     drive: {rated_torque: 0.64, peak_torque: 1.91, rotor_inertia: 2.6e-5, load_inertia: 0.60,
             velocity_bandwidth: 100, position_bandwidth: 20}
+    link: {mass: 5.0, com: [-20, -100, 0], inertia: [0.0322, 0.0123, 0.0322, 0, 0, 0]}   # assumed
+    friction: {viscous: 6.0, coulomb: 4.0}   # assumed
+    gear_efficiency: 0.8      # assumed: strain-wave gear at rated load
     switches: {home: 0, negative_limit: -178, positive_limit: 178}   # assumed
   - name: J2
     min: -130
@@ -50,6 +63,9 @@ joints:
     gear_ratio: 121           # assumed
     drive: {rated_torque: 1.27, peak_torque: 3.82, rotor_inertia: 5.0e-5, load_inertia: 0.80,
             velocity_bandwidth: 100, position_bandwidth: 20}
+    link: {mass: 4.5, com: [-160, 0, 20], inertia: [0.0056, 0.0400, 0.0400, 0, 0, 0]}   # assumed
+    friction: {viscous: 8.0, coulomb: 6.0}   # assumed
+    gear_efficiency: 0.8      # assumed: strain-wave gear at rated load
     switches: {home: 0, negative_limit: -128, positive_limit: 78}   # assumed
   - name: J3
     min: -70
@@ -61,6 +77,9 @@ joints:
     gear_ratio: 101           # assumed
     drive: {rated_torque: 0.64, peak_torque: 1.91, rotor_inertia: 2.6e-5, load_inertia: 0.25,
             velocity_bandwidth: 100, position_bandwidth: 20}
+    link: {mass: 2.5, com: [-20, 0, 40], inertia: [0.0063, 0.0063, 0.0031, 0, 0, 0]}   # assumed
+    friction: {viscous: 4.0, coulomb: 3.0}   # assumed
+    gear_efficiency: 0.8      # assumed: strain-wave gear at rated load
     switches: {home: 0, negative_limit: -68, positive_limit: 158}   # assumed
   - name: J4
     min: -240
@@ -72,6 +91,9 @@ joints:
     gear_ratio: 80            # assumed
     drive: {rated_torque: 0.32, peak_torque: 0.95, rotor_inertia: 1.0e-5, load_inertia: 0.02,
             velocity_bandwidth: 120, position_bandwidth: 25}
+    link: {mass: 2.0, com: [0, 120, 0], inertia: [0.0112, 0.0016, 0.0112, 0, 0, 0]}   # assumed
+    friction: {viscous: 1.0, coulomb: 1.0}   # assumed
+    gear_efficiency: 0.8      # assumed: strain-wave gear at rated load
     switches: {home: 0, negative_limit: -238, positive_limit: 238}   # assumed
   - name: J5
     min: -30
@@ -83,6 +105,9 @@ joints:
     gear_ratio: 80            # assumed
     drive: {rated_torque: 0.32, peak_torque: 0.95, rotor_inertia: 1.0e-5, load_inertia: 0.02,
             velocity_bandwidth: 120, position_bandwidth: 25}
+    link: {mass: 1.0, com: [0, 0, 10], inertia: [0.00098, 0.00098, 0.00061, 0, 0, 0]}   # assumed
+    friction: {viscous: 1.0, coulomb: 1.0}   # assumed
+    gear_efficiency: 0.8      # assumed: strain-wave gear at rated load
     switches: {home: 30, negative_limit: -28, positive_limit: 198}   # assumed
   - name: J6
     min: -360
@@ -94,6 +119,9 @@ joints:
     gear_ratio: 50            # assumed
     drive: {rated_torque: 0.16, peak_torque: 0.48, rotor_inertia: 0.5e-5, load_inertia: 0.01,
             velocity_bandwidth: 150, position_bandwidth: 30}
+    link: {mass: 0.3, com: [0, 0, -10], inertia: [0.000078, 0.000078, 0.000135, 0, 0, 0]}   # assumed
+    friction: {viscous: 0.4, coulomb: 0.4}   # assumed
+    gear_efficiency: 0.8      # assumed: strain-wave gear at rated load
     switches: {home: 0, negative_limit: -358, positive_limit: 358}   # assumed
 
 # Tool centre point relative to the flange, and the base relative to the world: x y z rx ry rz
