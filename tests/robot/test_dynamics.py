@@ -1,0 +1,123 @@
+"""Rigid-body dynamics with a payload: against Pinocchio directly, and physical sanity checks."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from controller.robot.dynamics import (ArmDynamics, Payload, energy, forward_dynamics, friction_torque,
+                                       gravity_torque, inverse_dynamics, mass_matrix)
+from controller.robot.urdf import robot_to_urdf
+
+G = 9.81
+PAYLOAD = Payload.of(4.0, (0.01, -0.02, 0.06), (0.004, 0.005, 0.003))
+
+
+@pytest.fixture(scope="module")
+def dyn(sr4c):
+    return ArmDynamics.of_robot(sr4c, PAYLOAD)
+
+
+@pytest.fixture(scope="module")
+def states(random_joints):
+    rng = np.random.default_rng(7)
+    q = random_joints[:30]
+    return q, rng.normal(0, 1.0, q.shape), rng.normal(0, 5.0, q.shape)
+
+
+def test_gravity_equals_pinocchio_on_the_urdf_model_with_the_payload_added(sr4c, dyn, random_joints):
+    """An independent model: Pinocchio's own URDF parser, the payload appended at its flange frame."""
+    model = pin.buildModelFromXML(robot_to_urdf(sr4c))
+    flange = model.frames[model.getFrameId("flange")]
+    model.appendBodyToJoint(flange.parentJoint, pin.Inertia(4.0, np.array([0.01, -0.02, 0.06]),
+                                                            np.diag([0.004, 0.005, 0.003])), flange.placement)
+    data = model.createData()
+    for q in random_joints[:20]:
+        np.testing.assert_allclose(gravity_torque(dyn, q), pin.computeGeneralizedGravity(model, data, q), atol=1e-9)
+    batch = gravity_torque(dyn, random_joints[:5])
+    assert batch.shape == (5, 6)
+
+
+def test_aba_inverts_rnea_and_rnea_is_m_qdd_plus_h(dyn, states):
+    q, qd, qdd = states
+    tau = inverse_dynamics(dyn, q, qd, qdd)
+    np.testing.assert_allclose(forward_dynamics(dyn, q, qd, tau), qdd, atol=1e-8)
+    for k in range(5):
+        h = inverse_dynamics(dyn, q[k], qd[k], np.zeros(6))
+        np.testing.assert_allclose(tau[k], mass_matrix(dyn, q[k]) @ qdd[k] + h, atol=1e-9)
+
+
+def test_mass_matrix_is_symmetric_positive_definite_with_the_rotors_on_its_diagonal(sr4c, dyn, random_joints):
+    bare = ArmDynamics.of_robot(sr4c, PAYLOAD, armature=False)
+    rotors = np.array([j.drive.rotor_inertia * j.gear_ratio ** 2 for j in sr4c.joints])
+    for q in random_joints[:10]:
+        M = mass_matrix(dyn, q)
+        assert np.allclose(M, M.T) and np.linalg.eigvalsh(M).min() > 0
+        np.testing.assert_allclose(M - mass_matrix(bare, q), np.diag(rotors), atol=1e-12)
+
+
+def test_gravity_is_the_gradient_of_the_potential_energy(dyn, random_joints):
+    h = 1e-6
+    for q in random_joints[:10]:
+        grad = [(energy(dyn, q + h * e, np.zeros(6))[1] - energy(dyn, q - h * e, np.zeros(6))[1]) / (2 * h)
+                for e in np.eye(6)]
+        np.testing.assert_allclose(gravity_torque(dyn, q), grad, atol=1e-5)
+
+
+def test_joint1_about_the_vertical_carries_no_gravity_and_the_payload_adds_its_weight(sr4c, dyn, random_joints):
+    empty = ArmDynamics.of_robot(sr4c)
+    point_mass = empty.with_payload(Payload.of(4.0, (0.0, 0.0, 0.0)))
+    for q in random_joints[:10]:
+        assert abs(gravity_torque(dyn, q)[0]) < 1e-9
+        extra = gravity_torque(point_mass, q) - gravity_torque(empty, q)
+        # virtual work: 4 kg at the flange weighs J^T (0, 0, -m g) less on the drives' side
+        np.testing.assert_allclose(extra, -sr4c.jacobian(q)[:3].T @ [0, 0, -4.0 * G], atol=1e-9)
+
+
+def test_a_wrench_at_the_tool_is_taken_by_the_joints_through_the_jacobian(sr4c, dyn, random_joints):
+    wrench = np.array([30.0, -10.0, -50.0, 1.0, 2.0, -3.0])
+    tool = np.eye(4)
+    tool[:3, 3] = [0.0, 0.0, 0.12]
+    for q in random_joints[:10]:
+        zero = np.zeros(6)
+        tau = inverse_dynamics(dyn, q, zero, zero, wrench, point=(0.0, 0.0, 0.12))
+        np.testing.assert_allclose(tau - gravity_torque(dyn, q), -sr4c.jacobian(q, tool).T @ wrench, atol=1e-9)
+        qdd = forward_dynamics(dyn, q, zero, tau, wrench, point=(0.0, 0.0, 0.12))
+        np.testing.assert_allclose(qdd, zero, atol=1e-8)
+
+
+def test_power_balance_the_torques_do_the_work_the_energy_shows(dyn, random_joints):
+    """Free motion under gravity alone (tau = 0): d(T + V)/dt = 0 along a short integration."""
+    q, qd = random_joints[3].copy(), np.zeros(6)
+    e0 = sum(energy(dyn, q, qd))
+    dt = 1e-4
+    for _ in range(2000):   # 0.2 s, midpoint (RK2)
+        a1 = forward_dynamics(dyn, q, qd, np.zeros(6))
+        qm, vm = q + 0.5 * dt * qd, qd + 0.5 * dt * a1
+        a2 = forward_dynamics(dyn, qm, vm, np.zeros(6))
+        q, qd = q + dt * vm, qd + dt * a2
+    kinetic, potential = energy(dyn, q, qd)
+    assert kinetic > 1.0   # it fell
+    assert abs(kinetic + potential - e0) < 1e-3 * kinetic
+
+
+def test_friction_opposes_motion_is_zero_at_rest_and_grows_with_the_load(dyn):
+    qd = np.array([0.5, -0.5, 0.0, 1e-4, -2.0, 3.0])
+    f = friction_torque(qd, dyn.viscous, dyn.coulomb)
+    assert np.all(f * qd >= 0) and f[2] == 0.0
+    np.testing.assert_allclose(f[[0, 1, 4, 5]], (dyn.viscous * qd + dyn.coulomb * np.sign(qd))[[0, 1, 4, 5]],
+                               rtol=1e-6)
+    loaded = friction_torque(qd, dyn.viscous, dyn.coulomb, dyn.efficiency, np.full(6, 100.0))
+    assert np.all(np.abs(loaded[[0, 1, 4, 5]]) > np.abs(f[[0, 1, 4, 5]]))
+    np.testing.assert_allclose(loaded[0] - f[0], (1 - dyn.efficiency[0]) * 100.0, rtol=1e-6)
+
+
+@pytest.mark.parametrize("args, message", [
+    ((-1.0,), "payload mass must be 0 to 100 kg"),
+    ((float("nan"),), "payload mass"),
+    ((4.0, (0, 0, 3.0)), "3 m from the flange"),
+    ((4.0, (0, float("inf"), 0)), "3 finite numbers"),
+    ((4.0, (0, 0, 0), (0.001, 0.001, 0.01)), "payload inertia is not physical"),
+])
+def test_a_bad_payload_says_what_is_wrong(args, message):
+    with pytest.raises(ValueError, match=message):
+        Payload.of(*args)
