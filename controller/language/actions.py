@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Sequence, Union
 
+from controller.robot.dynamics import NO_PAYLOAD, Payload
 from controller.planner.requests import MotionRequest, SourceRef
 
 N_INPUTS = 16
@@ -41,6 +42,8 @@ class Motion:
 
     request: MotionRequest
     source: SourceRef
+    #: The payload at the flange during the move (the program's last LOAD), for the dynamics.
+    payload: Payload = NO_PAYLOAD
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from controller.language.names import name_problem
 from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, CONF_RE, Reach,
                                         cart_to_matrix, conf_label)
 from controller.language.syntax import KEYWORDS
+from controller.robot.dynamics import MAX_PAYLOAD_MASS, MAX_PAYLOAD_OFFSET
 from controller.language.values import BOOL, NUM, ValueChecker
 
 SPEED_OPTIONS = {"MOVJ": "VJ", "MOVL": "V", "MOVC": "V", "MOVS": "V"}
@@ -331,6 +332,17 @@ class Checker(ValueChecker):
         value = self.quantity(s.percent, "percent", "SPEED")
         if value is not None and not 0 < value <= 100:
             self.at(s.percent, f"SPEED is a percentage above 0% and at most 100%, got {value:g}%")
+
+    def stmt_Load(self, s: n.Load) -> None:
+        for e, what in zip([s.mass, *s.cog], ("the payload's mass in kg", "x in mm", "y in mm", "z in mm")):
+            self.expect(e, NUM, what)
+        mass = self.const(s.mass)
+        if mass is not None and not 0 <= mass <= MAX_PAYLOAD_MASS:
+            self.at(s.mass, f"LOAD's mass is 0 to {MAX_PAYLOAD_MASS:g} kg, got {mass:g}")
+        cog = [self.const(e) for e in s.cog]
+        if None not in cog and np.linalg.norm(cog) > MAX_PAYLOAD_OFFSET * 1e3:
+            self.at(s.cog[0], f"LOAD's centre of gravity is {np.linalg.norm(cog):.0f} mm from the flange; "
+                              f"at most {MAX_PAYLOAD_OFFSET * 1e3:.0f} mm")
 
     def select(self, s: n.Node, kind: str, default: str) -> bool:
         if s.name == default:

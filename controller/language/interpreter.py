@@ -42,8 +42,9 @@ column, instruction text):
 State the runtime may read: ``interp.finished``; ``interp.file`` (the program now running, a
 CALLed one included); ``interp.tool`` (flange2tcp (4, 4) of the active TOOL, None for TOOL0) and
 ``interp.world2frame`` (the active FRAME, None for WORLD), e.g. to teach in the program's frame;
-``interp.speed_scale`` (SPEED as a fraction). A CALLed program starts with its caller's TOOL,
-FRAME and SPEED; what it selects ends with it.
+``interp.speed_scale`` (SPEED as a fraction); ``interp.payload`` (the last LOAD, a
+:class:`~controller.robot.dynamics.Payload`, also on each ``Motion``). A CALLed program starts
+with its caller's TOOL, FRAME, SPEED and LOAD; what it selects ends with it.
 
 Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
 runs to the next instruction that acts (a motion, SET or WAIT); the logic between (VAR, IF,
@@ -79,6 +80,7 @@ from controller.language.checker import check_program
 from controller.language.errorlog import merge
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
+from controller.robot.dynamics import NO_PAYLOAD, Payload
 from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
                                          MoveS, SourceRef, Zone)
 
@@ -124,6 +126,7 @@ class Interpreter:
         self.tool: np.ndarray | None = None          # flange2tcp of the active TOOL (None: TOOL0)
         self.world2frame: np.ndarray | None = None   # the active FRAME (None: WORLD)
         self.speed_scale = 1.0                       # SPEED, as a fraction
+        self.payload: Payload = NO_PAYLOAD           # LOAD: the payload at the flange
         start = self._start_index(start_line)
         self._frames[0].node = program.body[start] if start < len(program.body) else program
         self._gen = self._main(start)
@@ -210,7 +213,7 @@ class Interpreter:
     def _exec(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
         if isinstance(s, n.Move):
             request = self._request(s, frame)
-            yield Motion(request, request.source)
+            yield Motion(request, request.source, self.payload)
         elif isinstance(s, n.SetOutput):
             index = self._index(s.index, frame, "DO")
             yield SetOutput(index, self._truth(s.value, frame), frame.source())
@@ -235,6 +238,12 @@ class Interpreter:
             if not 0 < percent <= 1:
                 raise self._error(f"SPEED is above 0% and at most 100%, got {percent * 100:g}%", s)
             self.speed_scale = percent
+        elif isinstance(s, n.Load):
+            mass, *cog = (self._num(e, frame) for e in (s.mass, *s.cog))
+            try:
+                self.payload = Payload.of(mass, np.array(cog) * 1e-3)
+            except ValueError as exc:
+                raise self._error(f"LOAD: {exc}", s) from None
         elif isinstance(s, n.SelectTool):
             self.tool = None if s.name == "TOOL0" else self._named(s, "TOOL", frame)
         elif isinstance(s, n.SelectFrame):
@@ -314,12 +323,12 @@ class Interpreter:
         # The callee starts with the caller's TOOL, FRAME and SPEED; what it selects ends with
         # it, so the caller's points mean after the CALL what they meant before (and what the
         # checker, reading the caller's text, assumed).
-        saved = (self.tool, self.world2frame, self.speed_scale)
+        saved = (self.tool, self.world2frame, self.speed_scale, self.payload)
         try:
             yield from self._block(callee.body, inner)
         finally:
             self._frames.pop()
-            self.tool, self.world2frame, self.speed_scale = saved
+            self.tool, self.world2frame, self.speed_scale, self.payload = saved
 
     # --- motion --------------------------------------------------------------------------------
 

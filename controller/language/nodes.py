@@ -143,6 +143,15 @@ class Speed(Node):
 
 
 @dataclass(eq=False)
+class Load(Node):
+    """``LOAD(mass, cx, cy, cz)``: the payload at the flange from here on, mass in kg and its
+    centre of gravity in mm in the flange frame (``LOAD(0, 0, 0, 0)``: no payload)."""
+
+    mass: Expr
+    cog: list[Expr]
+
+
+@dataclass(eq=False)
 class SelectTool(Node):
     name: str          # upper case; TOOL0 is the robot file's tool
     text: str = ""

@@ -8,6 +8,7 @@ Grammar (one instruction per line; keywords are case-insensitive; ``;`` starts a
                | "SET" "DO" "[" expr "]" "=" expr
                | "WAIT" quantity | "WAIT" expr ["TIMEOUT" "=" quantity]
                | "SPEED" quantity | "TOOL" NAME | "FRAME" NAME | "CALL" NAME
+               | "LOAD" "(" expr "," expr "," expr "," expr ")"      ; kg, mm, mm, mm
                | "VAR" NAME "=" expr | NAME "=" expr
                | "IF" expr "THEN" body ["ELSE" body] "ENDIF"
                | "WHILE" expr body "ENDWHILE"
@@ -379,6 +380,17 @@ class _Parser(ExpressionParser, TableParser):
             raise cur.fail("SPEED needs a percentage, as in SPEED 50%")
         return n.Speed(tok.line, tok.column, self.quantity(cur))
 
+    def load(self, cur: Cursor) -> n.Load:
+        tok = cur.next()
+        usage = "as in LOAD(4, 0, 0, 60): mass in kg, centre of gravity x, y, z in mm on the flange"
+        cur.expect_op("(", f"after LOAD, {usage}")
+        values = [self.expr(cur)]
+        for _ in range(3):
+            cur.expect_op(",", f"between LOAD's four values, {usage}")
+            values.append(self.expr(cur))
+        cur.expect_op(")", f"after LOAD's four values, {usage}")
+        return n.Load(tok.line, tok.column, values[0], values[1:])
+
     def select(self, cur: Cursor) -> n.Statement:
         tok = cur.next()
         what = "tool" if tok.upper == "TOOL" else "frame"
@@ -406,6 +418,7 @@ _SIMPLE = {
     "SET": _Parser.set_output,
     "WAIT": _Parser.wait,
     "SPEED": _Parser.speed,
+    "LOAD": _Parser.load,
     "TOOL": _Parser.select,
     "FRAME": _Parser.select,
     "CALL": _Parser.call,
