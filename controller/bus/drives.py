@@ -18,6 +18,7 @@ import canopen
 import numpy as np
 
 from controller.bus.axis import AxisBank, AxisParameters
+from controller.bus.plant import RigidBodyBank
 from controller.bus.clock import CYCLIC_PRIORITY
 from controller.bus.drive import EDS_PATH, EmulatedDrive
 from controller.bus.modes import drive_mechanics, profile_defaults
@@ -31,6 +32,11 @@ PLANT_PRIORITY = CYCLIC_PRIORITY - 1
 #: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
 SERVICE_INTERVAL = 0.005
 DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
+#: The plants an emulated drive set can run: each axis a lone inertia (no gravity, no coupling),
+#: or the arm's rigid-body dynamics with friction, payload and holding brakes.
+PLANTS = ("inertia", "dynamics")
+#: EMCY of a holding brake that does not hold (manufacturer-specific range of CiA 301).
+BRAKE_FAULT_CODE = 0xFF10
 
 
 def factory_settings(joint, scaling: AxisScaling) -> dict:
@@ -56,7 +62,11 @@ class DriveSet:
 
     def __init__(self, robot, interface: str = "virtual", channel="cell", *,
                  node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None,
-                 parameter_dir=None):
+                 parameter_dir=None, plant: str = "inertia", payload=None, friction: bool = True):
+        if plant not in PLANTS:
+            raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {plant!r}")
+        self.plant = plant
+        self._payload, self._friction = payload, friction
         self.robot = robot
         self.interface, self.channel = interface, channel
         self.node_ids = tuple(node_ids)
@@ -84,7 +94,13 @@ class DriveSet:
         self.link.drive_set = self
         self._co_simulated = False
         self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
-        self.bank = AxisBank([AxisParameters.of_joint(j) for j in robot.joints], 0.004)
+        params = [AxisParameters.of_joint(j) for j in robot.joints]
+        if self.plant == "dynamics":
+            from controller.robot.dynamics import NO_PAYLOAD
+            self.bank = RigidBodyBank.of_robot(robot, params, 0.004, self._payload or NO_PAYLOAD,
+                                               friction=self._friction)
+        else:
+            self.bank = AxisBank(params, 0.004)
         self.bank.reset(q0)
         self.rated = [j.drive.rated_torque for j in robot.joints]
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
@@ -145,6 +161,42 @@ class DriveSet:
     def now(self) -> float:
         return self._last_frame_time
 
+    # --- the physical arm (dynamics plant only) -----------------------------------------------
+
+    def _rigid(self, what: str) -> RigidBodyBank:
+        if not isinstance(self.bank, RigidBodyBank):
+            raise ValueError(f"{what} needs the dynamics plant (plant='dynamics'); this drive set "
+                             "runs the inertia-only plant")
+        return self.bank
+
+    def set_payload(self, payload) -> None:
+        """What is on the flange (a :class:`~controller.robot.dynamics.Payload`)."""
+        with self._lock:
+            self._rigid("a payload").set_payload(payload)
+
+    def set_wrench(self, wrench, point=(0.0, 0.0, 0.0)) -> None:
+        """An external wrench ``[fx, fy, fz, mx, my, mz]`` [N, N m, world axes] on the arm at
+        ``point`` (3,) [m] of the flange frame (a collision); None removes it."""
+        with self._lock:
+            bank = self._rigid("an external wrench")
+            if wrench is None:
+                bank.wrench = None
+                return
+            w = np.asarray(wrench, dtype=float)
+            p = np.asarray(point, dtype=float)
+            if w.shape != (6,) or p.shape != (3,) or not (np.all(np.isfinite(w)) and np.all(np.isfinite(p))):
+                raise ValueError("a wrench is 6 finite numbers [N, N m] at a point of 3 finite numbers [m]")
+            bank.wrench, bank.wrench_point = w, p
+
+    @property
+    def brakes_closed(self) -> tuple[bool, ...]:
+        """Per axis: its holding brake is closed (the inertia plant has no brakes: there an axis
+        counts as braked while its drive is not powered, and it simply stands)."""
+        bank = self.bank
+        if isinstance(bank, RigidBodyBank):
+            return tuple(bool(b) for b in bank.brake_closed)
+        return tuple(not n.powered for n in self.nodes)
+
     # --- called by the drives ------------------------------------------------------------------
 
     def hold_axis(self, i: int) -> None:
@@ -204,6 +256,9 @@ class DriveSet:
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             for i, node in enumerate(nodes):
                 node.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
+            if isinstance(bank, RigidBodyBank) and bank.brake_failed.any():
+                for i in np.flatnonzero(bank.brake_slipping):
+                    nodes[i].fault(BRAKE_FAULT_CODE, timestamp)
             if self.link.lockstep:
                 self._heartbeats(timestamp)
             for node in nodes:
@@ -217,6 +272,8 @@ class DriveSet:
             node.fault(0x7305, now)
         elif kind == "overcurrent":
             node.fault(0x2310, now)
+        elif kind == "brake" and isinstance(self.bank, RigidBodyBank):
+            self.bank.brake_failed[axis - 1] = True   # (the inertia plant has no gravity to sag)
 
     def _heartbeats(self, now: float) -> None:
         for node in self.nodes:
@@ -296,6 +353,9 @@ def emulate_drives(robot, interface: str = "virtual", channel="cell", **options)
 
     Use as a context manager; options: ``node_ids``, ``bitrate``, ``start_position`` (6,) rad
     (default the robot's home), ``parameter_dir`` (folder of the parameters stored with 0x1010;
-    default the user's state directory, see :mod:`controller.bus.storage`).
+    default the user's state directory, see :mod:`controller.bus.storage`), ``plant``
+    (``"inertia"``, the default: each axis a lone inertia; ``"dynamics"``: the arm's rigid-body
+    dynamics with friction and holding brakes, :mod:`controller.bus.plant`), ``payload`` (a
+    :class:`~controller.robot.dynamics.Payload` on the flange, dynamics only), ``friction``.
     """
     return DriveSet(robot, interface, channel, **options)

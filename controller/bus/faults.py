@@ -16,8 +16,10 @@ DRIVE_FAULTS = {
     "encoder": 0x7305,          # incremental encoder 1 fault
     "overcurrent": 0x2310,      # continuous over-current
     "following_error": None,    # the axis is blocked mechanically: the drive finds 0x8611 itself
+    "brake": None,              # its holding brake does not hold (dynamics plant): the arm sags
+                                # with the servo off and the drive reports EMCY 0xFF10
 }
-INJECT_KINDS = ("following_error", "encoder", "overcurrent", "silence", "heartbeat")
+INJECT_KINDS = ("following_error", "encoder", "overcurrent", "brake", "silence", "heartbeat")
 
 
 @dataclass
@@ -68,7 +70,8 @@ class FaultInjector:
 
     def drive_fault(self, axis: int, kind: str) -> None:
         """Make drive ``axis`` fail at its next SYNC: ``"encoder"`` (EMCY 0x7305),
-        ``"overcurrent"`` (0x2310) or ``"following_error"`` (the axis blocks; 0x8611 follows)."""
+        ``"overcurrent"`` (0x2310), ``"following_error"`` (the axis blocks; 0x8611 follows) or
+        ``"brake"`` (its holding brake fails; dynamics plant only)."""
         if kind not in DRIVE_FAULTS:
             raise ValueError(f"unknown drive fault {kind!r}; expected one of {', '.join(DRIVE_FAULTS)}")
         with self._lock:
@@ -84,7 +87,7 @@ class FaultInjector:
             self._update()
 
     def inject(self, axis: int, kind: str) -> None:
-        """The runtime's fault kinds: following_error, encoder, overcurrent, silence, heartbeat."""
+        """The runtime's fault kinds: following_error, encoder, overcurrent, brake, silence, heartbeat."""
         if kind == "silence":
             self.silence(axis)
         elif kind == "heartbeat":

@@ -21,6 +21,7 @@ EMCY_MEANINGS = {
     0x8611: "following error too large",
     0x8612: "software position limit reached",
     0x8700: "SYNC lost (no SYNC for too many periods)",
+    0xFF10: "holding brake does not hold (the axis moved with the brake closed)",
 }
 _CLASSES = (  # (mask, code, meaning) for codes not listed above
     (0xFF00, 0x1000, "generic error"),

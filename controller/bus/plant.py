@@ -1,0 +1,245 @@
+"""The rigid-body plant: the six axes integrated together with the arm's dynamics.
+
+A drop-in for :class:`~controller.bus.axis.AxisBank` (same ``step`` / ``reset`` / ``q`` / ``w`` /
+``torque``), selected with ``plant="dynamics"``. Where the inertia-only bank moves each axis as a
+lone inertia ``J``, this one moves the arm: ``M(q) qdd + C(q, qd) qd + g(q) = tau - friction +
+J(q)^T w_ext`` (Pinocchio's ``aba`` on :class:`~controller.robot.dynamics.ArmDynamics`: links,
+rotor inertia through the gears, payload), with
+
+- each drive's own cascade (P position loop with velocity feed-forward, PI velocity loop tuned
+  for its nominal inertia, the torque offset 0x60B2 added), run at :data:`SERVO_STEP` (the
+  drive's servo rate) and saturated at its peak torque, the integrator held while saturated;
+- friction: viscous, Coulomb and the gear's efficiency loss (:func:`friction_torque`);
+- an external wrench at a point of the flange (``wrench``, ``wrench_point``: a collision);
+- holding brakes: closed while the drive is not powered; on enable the drive holds the brake
+  closed for :data:`BRAKE_RELEASE_TIME` with its integrator preloaded with the gravity torque,
+  then releases; on disable it closes at once (the drives close it only after their stop
+  ramp, because they stay powered during it). A closed brake locks its joint. A failed brake
+  (``brake_failed``) does not hold: the arm sags; ``brake_slip`` says how far it has gone.
+
+Integration: semi-implicit Euler at :data:`SERVO_STEP`, with the velocity loop's damping and the
+friction's slope taken implicitly (folded into Pinocchio's ``armature``, so one ``aba`` call per
+sub-step solves ``(M + dt D) dqd = dt (tau - h)``); a locked joint gets an armature of
+:data:`LOCKED_ARMATURE`. Deterministic: the same inputs give the same floats.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from controller.robot.dynamics import (NO_PAYLOAD, SMOOTHING_VELOCITY, ArmDynamics, Payload,
+                                       tcp_forces)
+
+SERVO_STEP = 1.0e-3          # [s] the drives' velocity-loop period (1 kHz, assumed)
+BRAKE_RELEASE_TIME = 0.10    # [s] from enable to brake open (assumed, typical 50-150 ms)
+IMPLICIT = 1.0             # share of the damping taken at the end of a sub-step (1: backward Euler, no ringing at rest)
+LOCKED_ARMATURE = 1.0e12     # [kg m^2] a joint held by its brake or a block
+BRAKE_SLIP_FAULT = math.radians(0.5)   # [rad] a closed brake that let its joint move this far
+
+
+class RigidBodyBank:
+    """Six axes of one arm stepped together one interpolation period at a time.
+
+    Parameters
+    ----------
+    params : sequence of AxisParameters, length 6
+        The drives' loop tuning and limits (as for the inertia-only bank).
+    period : float
+        Interpolation period [s].
+    dynamics : ArmDynamics
+        The arm (use :meth:`of_robot`).
+    friction : bool
+        Off for tests of the integrator (energy conservation).
+
+    Attributes
+    ----------
+    q, w : ndarray (6,)
+        Joint position [rad] and velocity [rad/s].
+    torque : ndarray (6,)
+        Motor torque [N m] (joint torque / gear ratio), the mean over the last period.
+    saturated : ndarray of bool (6,)
+    offset : ndarray (6,)
+        Torque offset added to each loop's output [N m at the joint] (CiA 402 0x60B2).
+    wrench : ndarray (6,) or None
+        External ``[f, m]`` [N, N m] in world axes acting on the arm at ``wrench_point`` (3,)
+        [m, flange frame].
+    brake_closed, brake_failed : ndarray of bool (6,)
+    brake_slip : ndarray (6,)
+        [rad] moved since the brake last closed.
+    """
+
+    def __init__(self, params, period: float, dynamics: ArmDynamics, friction: bool = True):
+        self.params = tuple(params)
+        n = len(self.params)
+        if n != dynamics.model.nv:
+            raise ValueError(f"{n} axes for a model of {dynamics.model.nv} joints")
+        self.n = n
+        self.J = np.array([p.inertia for p in self.params])
+        self.N = np.array([p.gear_ratio for p in self.params])
+        self.peak = np.array([p.peak_torque for p in self.params])
+        self.kp = np.array([p.position_gain for p in self.params])
+        self.wv = np.array([p.velocity_bandwidth for p in self.params])
+        self.ki = np.array([p.integral_gain for p in self.params])
+        self.kff = np.array([p.feedforward for p in self.params])
+        self.limit = self.peak * self.N
+        self._Jwv, self._Jki = self.J * self.wv, self.J * self.ki
+        self.friction = friction
+        self.q = np.zeros(n)
+        self.w = np.zeros(n)
+        self.z = np.zeros(n)
+        self.r = np.zeros(n)
+        self.torque = np.zeros(n)
+        self.saturated = np.zeros(n, dtype=bool)
+        self.offset = np.zeros(n)
+        self.wrench: np.ndarray | None = None
+        self.wrench_point = np.zeros(3)
+        self.brake_closed = np.ones(n, dtype=bool)
+        self.brake_failed = np.zeros(n, dtype=bool)
+        self.brake_slip = np.zeros(n)
+        self._release_at = np.full(n, math.inf)   # simulated time the brake opens
+        self._powered = np.zeros(n, dtype=bool)
+        self._brake_q = np.zeros(n)
+        self.time = 0.0
+        self.set_dynamics(dynamics)
+        self.set_period(period)
+
+    @classmethod
+    def of_robot(cls, robot, params, period: float, payload: Payload = NO_PAYLOAD,
+                 friction: bool = True) -> "RigidBodyBank":
+        return cls(params, period, ArmDynamics.of_robot(robot, payload), friction)
+
+    def set_dynamics(self, dynamics: ArmDynamics) -> None:
+        self.dynamics = dynamics
+        self._model = dynamics.model.copy()   # its armature changes during a step
+        self._data = self._model.createData()
+        self._armature = dynamics.model.armature.copy()
+
+    @property
+    def payload(self) -> Payload:
+        return self.dynamics.payload
+
+    def set_payload(self, payload: Payload) -> None:
+        """Carry ``payload`` from the next period on (what is on the flange, not what the
+        controller believes: they differ when a program's LOAD is wrong)."""
+        self.set_dynamics(self.dynamics.with_payload(payload))
+
+    def set_period(self, period: float) -> None:
+        if not period > 0:
+            raise ValueError(f"period must be positive, got {period}")
+        self.period = float(period)
+        self.substeps = max(1, math.ceil(self.period / SERVO_STEP - 1e-9))
+
+    def reset(self, q: np.ndarray) -> None:
+        """Stand still at ``q`` (6,) [rad], brakes closed."""
+        self.q = np.array(q, dtype=float)
+        self.w[:] = 0.0
+        self.z[:] = 0.0
+        self.r = self.q.copy()
+        self.torque[:] = 0.0
+        self.saturated[:] = False
+        self.brake_closed[:] = True
+        self._brake_q = self.q.copy()
+        self.brake_slip[:] = 0.0
+
+    # --- brakes ----------------------------------------------------------------------------
+
+    def _brakes(self, powered: np.ndarray) -> None:
+        rising = powered & ~self._powered
+        falling = ~powered & self._powered
+        self._release_at[rising] = self.time + BRAKE_RELEASE_TIME
+        if falling.any():
+            self.brake_closed |= falling
+            self._release_at[falling] = math.inf
+            self._brake_q[falling] = self.q[falling]
+            self.brake_slip[falling] = 0.0
+        opening = self.brake_closed & powered & (self.time >= self._release_at - 1e-12)
+        self.brake_closed &= ~opening
+        holding = self.brake_closed & powered & ~self.brake_failed
+        if holding.any():   # preload: the loop carries the gravity torque before the brake opens
+            g = pin.computeGeneralizedGravity(self._model, self._data, self.q)
+            self.z[holding] = ((g - self.offset) / (self.J * self.ki))[holding]
+        self._powered = powered.copy()
+
+    # --- one period ------------------------------------------------------------------------
+
+    def step(self, target: np.ndarray, powered: np.ndarray, blocked: np.ndarray | None = None,
+             torque: np.ndarray | None = None) -> None:
+        """Advance one period towards ``target`` (6,) [rad] (see :meth:`AxisBank.step`):
+        ``powered`` (6,) bool, ``blocked`` (6,) bool joints held mechanically, ``torque`` (6,)
+        [N m at the joint, NaN for position-controlled axes] for torque-controlled axes."""
+        target = np.asarray(target, dtype=float)
+        powered = np.asarray(powered, dtype=bool)
+        self._brakes(powered)
+        locked = self.brake_closed & ~self.brake_failed
+        if blocked is not None:
+            locked = locked | (blocked & powered)
+        tmode = np.zeros(self.n, dtype=bool) if torque is None else (~np.isnan(torque) & powered)
+        target = np.where(powered & ~tmode, target, self.q)
+        steps, dt = self.substeps, self.period / self.substeps
+        dr = (target - self.r) / self.period
+        q, w = self.q, self.w
+        kp, limit, Jwv = self.kp, self.limit, self._Jwv
+        model, data, dyn = self._model, self._data, self.dynamics
+        on = powered.astype(float)
+        looped = (powered & ~tmode).astype(float)
+        unlocked = (~locked).astype(float)
+        base = self._armature + LOCKED_ARMATURE * (1.0 - unlocked)
+        # ev = kp (ref - q_mid) + kff dr - w with ref and q_mid = q + dt/2 w at mid-sub-step
+        c = kp * (self.r + 0.5 * dr * dt) + self.kff * dr
+        c_step = kp * dr * dt
+        b = kp * (0.5 * dt) + 1.0
+        u = self._Jki * self.z + self.offset        # the integral's torque and the offset
+        u_gain = self._Jki * dt
+        torque_mode = bool(tmode.any())
+        fixed = np.nan_to_num(torque) if torque_mode else None
+        applied_sum = np.zeros(self.n)
+        saturated = np.zeros(self.n, dtype=bool)
+        friction, vs = self.friction, SMOOTHING_VELOCITY
+        coulomb, viscous, slack = dyn.coulomb, dyn.viscous, 1.0 - dyn.efficiency
+        implicit_dt = IMPLICIT * dt
+        for _ in range(steps):
+            ev = c - kp * q - b * w
+            command = Jwv * ev + u
+            if torque_mode:
+                command = np.where(tmode, fixed, command)
+            tau = np.minimum(np.maximum(command, -limit), limit) * on
+            over = np.abs(command) > limit
+            saturated |= over
+            active = looped * (1.0 - over)           # the loop's damping acts (implicitly)
+            u += u_gain * active * ev
+            damping = Jwv * active
+            if friction:
+                th = np.tanh(w * (1.0 / vs))
+                level = coulomb + slack * np.abs(tau)
+                drive = tau - viscous * w - level * th
+                damping += viscous + level * (1.0 - th * th) * (1.0 / vs)
+            else:
+                drive = tau
+            model.armature = base + implicit_dt * damping
+            if self.wrench is not None:
+                qdd = pin.aba(model, data, q, w, drive, tcp_forces(dyn, q, self.wrench, self.wrench_point))
+            else:
+                qdd = pin.aba(model, data, q, w, drive)
+            w_new = (w + dt * qdd) * unlocked
+            # what the drive really applied: its command less the implicit damping's share
+            applied_sum += tau - (IMPLICIT * Jwv * active) * (w_new - w)
+            q = q + (0.5 * dt) * (w + w_new)
+            w = w_new
+            c += c_step
+        z = (u - self.offset) / self._Jki
+        saturated &= powered
+        model.armature = self._armature
+        self.q, self.w, self.z, self.r = q, w, z, target
+        self.torque = np.minimum(np.maximum(applied_sum / steps, -limit), limit) / self.N
+        self.saturated = saturated
+        self.time += self.period
+        closed = self.brake_closed & ~powered
+        self.brake_slip = np.where(closed, np.abs(q - self._brake_q), 0.0)
+
+    @property
+    def brake_slipping(self) -> np.ndarray:
+        """(6,) bool: a closed brake has let its joint move more than :data:`BRAKE_SLIP_FAULT`."""
+        return self.brake_slip > BRAKE_SLIP_FAULT

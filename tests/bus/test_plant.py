@@ -1,0 +1,157 @@
+"""The rigid-body plant: gravity held by the drives, brakes, a brake fault, a wrench, determinism."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from controller.bus import CanopenMaster, emulate_drives
+from controller.bus.axis import AxisParameters
+from controller.bus.plant import BRAKE_RELEASE_TIME, RigidBodyBank
+from controller.robot.dynamics import Payload, energy, inverse_dynamics
+from controller.robot.urdf import robot_to_urdf
+
+PERIOD = 0.004
+PAYLOAD = Payload.of(4.0, (0.0, 0.02, 0.08))
+ON, OFF = np.ones(6, dtype=bool), np.zeros(6, dtype=bool)
+
+
+def bank(robot, payload=PAYLOAD, friction=True, q0=None):
+    b = RigidBodyBank.of_robot(robot, [AxisParameters.of_joint(j) for j in robot.joints], PERIOD,
+                               payload, friction=friction)
+    b.reset(robot.home if q0 is None else q0)
+    return b
+
+
+def independent_gravity(robot, payload: Payload):
+    """Pinocchio's own URDF model with the payload appended at its flange frame: g(q)."""
+    model = pin.buildModelFromXML(robot_to_urdf(robot))
+    flange = model.frames[model.getFrameId("flange")]
+    model.appendBodyToJoint(flange.parentJoint, pin.Inertia(payload.mass, payload.cog, payload.inertia),
+                            flange.placement)
+    data = model.createData()
+    return lambda q: pin.computeGeneralizedGravity(model, data, q)
+
+
+def random_poses(robot, n, seed=3):
+    rng = np.random.default_rng(seed)
+    margin = np.radians(10)
+    return rng.uniform(robot.limits.lower + margin, robot.limits.upper - margin, size=(n, 6))
+
+
+def test_at_rest_with_servo_on_each_drive_holds_the_models_gravity_torque(robot):
+    gravity = independent_gravity(robot, PAYLOAD)
+    for q in random_poses(robot, 20):
+        b = bank(robot, q0=q)
+        for _ in range(round(0.5 / PERIOD)):     # brakes release after 0.1 s, then it settles
+            b.step(q, ON)
+        g = gravity(b.q)
+        np.testing.assert_allclose(b.torque * b.N, g, rtol=0.01, atol=1e-6)
+        assert np.abs(b.q - q).max() < np.radians(0.01)
+        assert not b.brake_closed.any()
+
+
+def test_with_servo_off_the_brakes_hold_the_arm_for_10_s(robot):
+    q = random_poses(robot, 1)[0]
+    b = bank(robot, q0=q)
+    for _ in range(round(10.0 / PERIOD)):
+        b.step(q + 0.3, OFF)                     # a target is ignored too
+    np.testing.assert_array_equal(b.q, q)
+    assert b.brake_closed.all() and not b.brake_slipping.any()
+
+
+def test_on_enable_the_brake_opens_after_its_release_time_without_a_sag(robot):
+    q = np.radians([0, -60, 40, 0, 30, 0])      # the upper arm forward: a big gravity torque on J2
+    b = bank(robot, q0=q)
+    periods = round(BRAKE_RELEASE_TIME / PERIOD)
+    for _ in range(periods - 1):
+        b.step(q, ON)
+        assert b.brake_closed.all()
+    worst = 0.0
+    for _ in range(100):
+        b.step(q, ON)
+        worst = max(worst, np.abs(b.q - q).max())
+    assert not b.brake_closed.any()
+    assert worst < np.radians(0.005)             # the loop was preloaded with the gravity torque
+    b.step(q, OFF)                               # disable: the brake closes at once
+    assert b.brake_closed.all()
+
+
+def test_a_failed_brake_lets_the_arm_fall_and_without_friction_energy_is_conserved(robot):
+    q = np.radians([20, -40, 60, 30, -50, 10])
+    b = bank(robot, friction=False, q0=q)
+    b.brake_failed[:] = True
+    e0 = sum(energy(b.dynamics, b.q, b.w))
+    for _ in range(round(0.5 / PERIOD)):
+        b.step(b.q, OFF)
+    kinetic, potential = energy(b.dynamics, b.q, b.w)
+    assert kinetic > 10.0                         # it fell: 10s of joules
+    assert abs(kinetic + potential - e0) < 0.01 * kinetic
+    assert b.brake_slipping.any()
+
+
+def test_a_wrench_at_the_tool_is_carried_by_the_drives_and_saturates_at_the_peak(robot):
+    q = np.radians([10, -30, 50, 20, -40, 0])
+    point = np.array([0.0, 0.0, 0.1])
+    wrench = np.array([0.0, 30.0, -50.0, 0.0, 0.0, 0.0])
+    b = bank(robot, q0=q)
+    b.wrench, b.wrench_point = wrench, point
+    for _ in range(150):
+        b.step(q, ON)
+    expected = inverse_dynamics(b.dynamics, b.q, np.zeros(6), np.zeros(6), wrench, point)
+    np.testing.assert_allclose(b.torque * b.N, expected, rtol=0.01, atol=1e-6)
+    b.wrench = np.array([0.0, 0.0, -5000.0, 0.0, 0.0, 0.0])   # far more than the arm can take
+    for _ in range(20):
+        b.step(q, ON)
+    assert b.saturated.any()
+    assert np.all(np.abs(b.torque) <= b.peak + 1e-12)
+
+
+def test_the_plant_is_deterministic(robot):
+    def run():
+        b = bank(robot)
+        t = np.arange(1, 301) * PERIOD
+        for k, tk in enumerate(t):
+            b.step(robot.home + np.radians(20) * np.sin(2 * np.pi * tk), ON)
+        return b.q.copy(), b.w.copy(), b.torque.copy()
+
+    for a, c in zip(run(), run()):
+        np.testing.assert_array_equal(a, c)
+
+
+def test_drives_on_the_bus_report_the_gravity_torque_and_a_failed_brake(robot, channel):
+    q = np.radians([0, -50, 70, 20, 40, 0])
+    gravity = independent_gravity(robot, PAYLOAD)
+    with emulate_drives(robot, channel=channel, plant="dynamics", payload=PAYLOAD, start_position=q) as drives:
+        with CanopenMaster(robot, channel=channel) as master:
+            fb = master.start()
+            for _ in range(round(0.5 / PERIOD)):
+                fb = master.cycle(q)
+            rated = np.array([j.drive.rated_torque for j in robot.joints])
+            ratio = np.array([j.gear_ratio for j in robot.joints])
+            g = gravity(drives.positions)
+            # 0x6077 is per mille of the rated torque: one count is the resolution
+            np.testing.assert_allclose(fb.torque * ratio, g, rtol=0.01, atol=(rated * ratio * 1e-3).max())
+            assert not any(drives.brakes_closed)
+            fb = master.disable()
+            assert all(drives.brakes_closed)
+            held = drives.positions
+            for _ in range(250):                 # 1 s with the servo off: nothing moves
+                fb = master.cycle(None)
+            np.testing.assert_array_equal(drives.positions, held)
+            drives.faults.inject(2, "brake")     # J2's brake fails: the arm sags, the drive says so
+            for _ in range(100):
+                fb = master.cycle(None)
+            assert drives.positions[1] < held[1] - np.radians(0.5)
+            assert fb.state[1].startswith("FAULT")
+            assert master.statistics() is not None
+            with master.sdo(2) as sdo:
+                assert sdo[0x603F].raw == 0xFF10
+
+
+def test_the_inertia_only_plant_stays_the_default(robot, channel):
+    with emulate_drives(robot, channel=channel) as drives:
+        assert drives.plant == "inertia"
+        with pytest.raises(ValueError, match="needs the dynamics plant"):
+            drives.set_payload(PAYLOAD)
+    with pytest.raises(ValueError, match="plant must be one of inertia, dynamics"):
+        emulate_drives(robot, channel=channel + "-x", plant="rigid")
