@@ -3,9 +3,11 @@
 Everything here runs over SDO through canopen's RemoteNode (expedited transfers), before the
 cyclic exchange starts. The PDO layouts are fixed by the master:
 
-- RPDO 1 (0x200 + id, on SYNC): controlword 0x6040 (16 bit), target position 0x607A (32 bit)
+- RPDO 1 (0x200 + id, on SYNC): controlword 0x6040 (16 bit), target position 0x607A (32 bit),
+  torque offset 0x60B2 (16 bit, per mille of the rated torque: the model's torque feed-forward)
 - TPDO 1 (0x180 + id, every SYNC): statusword 0x6041, position actual value 0x6064
-- TPDO 2 (0x280 + id, every SYNC): velocity actual value 0x606C, torque actual value 0x6077
+- TPDO 2 (0x280 + id, every SYNC): velocity actual value 0x606C, torque actual value 0x6077,
+  current actual value 0x6078
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ from canopen.sdo import SdoAbortedError, SdoCommunicationError
 from controller.bus.units import AxisScaling, interpolation_period_code
 from controller.errors import BusConfigError, BusTimeoutError
 
-RPDO1 = struct.Struct("<Hi")   # controlword, target position
+RPDO1 = struct.Struct("<Hih")  # controlword, target position, torque offset
 TPDO1 = struct.Struct("<Hi")   # statusword, position actual value
-TPDO2 = struct.Struct("<ih")   # velocity actual value, torque actual value
+TPDO2 = struct.Struct("<ihh")  # velocity actual value, torque actual value, current actual value
 RPDO_BYTES = (RPDO1.size,)
 TPDO_BYTES = (TPDO1.size, TPDO2.size)
 
@@ -89,9 +91,9 @@ def configure_axis(node: canopen.RemoteNode, axis: int, joint, scaling: AxisScal
 def _map_pdos(node: canopen.RemoteNode) -> None:
     network = node.network
     layouts = (
-        (node.rpdo, 1, 0x200, (0x6040, 0x607A)),
+        (node.rpdo, 1, 0x200, (0x6040, 0x607A, 0x60B2)),
         (node.tpdo, 1, 0x180, (0x6041, 0x6064)),
-        (node.tpdo, 2, 0x280, (0x606C, 0x6077)),
+        (node.tpdo, 2, 0x280, (0x606C, 0x6077, 0x6078)),
     )
     for pdos, number, base, objects in layouts:
         pdo = pdos[number]

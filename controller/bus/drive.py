@@ -503,6 +503,12 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.flags = flags
 
     @property
+    def current(self) -> int:
+        """0x6078 [per mille of the rated current]: the motor is modelled linear (a torque
+        constant), so it reads as 0x6077."""
+        return self.torque
+
+    @property
     def following_error(self) -> int:
         """0x60F4 [increments]."""
         return self.demand_position - self.position

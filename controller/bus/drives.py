@@ -103,6 +103,7 @@ class DriveSet:
             self.bank = AxisBank(params, 0.004)
         self.bank.reset(q0)
         self.rated = [j.drive.rated_torque for j in robot.joints]
+        self._offset_nm = np.array([j.drive.rated_torque * j.gear_ratio / 1000.0 for j in robot.joints])
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
         self.nodes: list[EmulatedDrive] = []
         self.torque_axes: set[int] = set()      # axes in cyclic synchronous torque (0-based)
@@ -252,6 +253,10 @@ class DriveSet:
             blocked = np.array([node.blocked for node in nodes])
             torque = None if not self.torque_axes else np.array(
                 [math.nan if node.torque_demand is None else node.torque_demand for node in nodes])
+            if isinstance(bank, RigidBodyBank):
+                # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
+                bank.offset = np.array([node.read_int(0x60B2, 0) if node.mode == 8 else 0 for node in nodes],
+                                       dtype=float) * self._offset_nm
             bank.step(np.array(targets), powered, blocked if blocked.any() else None, torque)
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             for i, node in enumerate(nodes):

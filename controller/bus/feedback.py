@@ -84,6 +84,8 @@ class Feedback:
         Actual joint position [rad] and velocity [rad/s] (0x6064, 0x606C).
     torque : ndarray (6,)
         Actual motor torque [N m] (0x6077 per mille of the rated torque).
+    current : ndarray (6,) or None
+        Actual motor current as a share of the rated current (0x6078 / 1000).
     following_error : ndarray (6,)
         ``target - position`` [rad].
     statusword : tuple of int, length 6
@@ -107,6 +109,7 @@ class Feedback:
     state: tuple[str, ...]
     fresh: np.ndarray
     late: bool = False
+    current: np.ndarray | None = None
 
     @property
     def enabled(self) -> bool:

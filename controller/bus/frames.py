@@ -2,8 +2,8 @@
 
 :func:`describe_frame` names the service by its COB-ID (CiA 301 predefined connection set) and
 decodes the payloads this cell uses: NMT, SYNC, EMCY, heartbeat, SDO, and the master's PDO
-layouts (RPDO 1 = controlword + target position, TPDO 1 = statusword + position, TPDO 2 =
-velocity + torque, drive units).
+layouts (RPDO 1 = controlword + target position [+ torque offset], TPDO 1 = statusword +
+position, TPDO 2 = velocity + torque [+ current], drive units).
 """
 
 from __future__ import annotations
@@ -45,13 +45,15 @@ def describe_frame(can_id: int, data: bytes) -> str:
         if data[0] & 0xE0 == 0x80 and len(data) >= 8:
             tail = f" code 0x{struct.unpack_from('<I', data, 4)[0]:08X}"
         return f"{who} node {node}: {kind} 0x{index:04X}:{sub}{tail}"
-    if function == 0x200 and len(data) == 6:
-        cw, target = struct.unpack("<Hi", data)
-        return f"RPDO1 node {node}: controlword 0x{cw:04X} ({sm.command_of(cw)}) target {target}"
+    if function == 0x200 and len(data) in (6, 8):
+        cw, target = struct.unpack_from("<Hi", data)
+        offset = f" torque offset {struct.unpack_from('<h', data, 6)[0] / 10:g} % rated" if len(data) == 8 else ""
+        return f"RPDO1 node {node}: controlword 0x{cw:04X} ({sm.command_of(cw)}) target {target}{offset}"
     if function == 0x180 and len(data) == 6:
         sw, position = struct.unpack("<Hi", data)
         return f"TPDO1 node {node}: {sm.decode_state(sw)} (0x{sw:04X}) position {position}"
-    if function == 0x280 and len(data) == 6:
-        velocity, torque = struct.unpack("<ih", data)
-        return f"TPDO2 node {node}: velocity {velocity} inc/s torque {torque / 10:g} % rated"
+    if function == 0x280 and len(data) in (6, 8):
+        velocity, torque = struct.unpack_from("<ih", data)
+        current = f" current {struct.unpack_from('<h', data, 6)[0] / 10:g} % rated" if len(data) == 8 else ""
+        return f"TPDO2 node {node}: velocity {velocity} inc/s torque {torque / 10:g} % rated{current}"
     return f"0x{can_id:03X} {data.hex().upper()}"

@@ -16,8 +16,9 @@ class ProcessImage:
 
     Attributes
     ----------
-    status, position, velocity, torque : list of int, length n
-        0x6041, 0x6064 [increments], 0x606C [increments/s], 0x6077 [per mille of rated].
+    status, position, velocity, torque, current : list of int, length n
+        0x6041, 0x6064 [increments], 0x606C [increments/s], 0x6077 [per mille of rated torque],
+        0x6078 [per mille of rated current].
     fresh1, fresh2 : list of bool
         TPDO 1 / 2 arrived since :meth:`new_cycle`.
     booted : list of bool
@@ -32,6 +33,7 @@ class ProcessImage:
         self.position = [0] * n
         self.velocity = [0] * n
         self.torque = [0] * n
+        self.current = [0] * n
         self.fresh1 = [False] * n
         self.fresh2 = [False] * n
         self.count = 0
@@ -79,7 +81,7 @@ class ProcessImage:
     def _tpdo2(self, i: int):
         def on_tpdo2(can_id, data, timestamp):
             if len(data) == TPDO2.size:
-                self.velocity[i], self.torque[i] = TPDO2.unpack(data)
+                self.velocity[i], self.torque[i], self.current[i] = TPDO2.unpack(data)
                 if not self.fresh2[i]:
                     self.fresh2[i] = True
                     self._arrived()

@@ -1,8 +1,8 @@
 """The cabinet's CANopen master: boot, configure and enable six CiA 402 drives, then cycle.
 
-Each :meth:`CanopenMaster.cycle` sends RPDO 1 (controlword + target position) to every drive,
-then SYNC, and collects TPDO 1/2 (statusword, position, velocity, torque) into a
-:class:`~controller.bus.feedback.Feedback`. EMCY frames become :class:`Alarm` s; the heartbeat
+Each :meth:`CanopenMaster.cycle` sends RPDO 1 (controlword, target position, torque offset) to
+every drive, then SYNC, and collects TPDO 1/2 (statusword, position, velocity, torque, current)
+into a :class:`~controller.bus.feedback.Feedback`. EMCY frames become :class:`Alarm` s; the heartbeat
 consumer raises 0x8130 when a drive goes quiet. See ``controller/bus/API.md``.
 
 Threads: during boot and SDO configuration the canopen Network receives in python-can's
@@ -74,6 +74,9 @@ class CanopenMaster:
         self.scalings = scalings_of(robot)
         self._ipr = np.array([s.increments_per_rad for s in self.scalings])
         self._rated = np.array([s.rated_torque for s in self.scalings])
+        #: 0x60B2 counts per N m at the joint: per mille of the rated motor torque, via the gear
+        self._permille_per_nm = 1000.0 / (self._rated * np.array([j.gear_ratio for j in robot.joints]))
+        self._no_offset = [0] * self.n
         window = np.broadcast_to(np.radians(2.0) if following_error_window is None
                                  else np.asarray(following_error_window, float), (self.n,))
         qs = (2.0 * robot.limits.acceleration if quick_stop_deceleration is None
@@ -374,11 +377,13 @@ class CanopenMaster:
             return sm.CW_QUICK_STOP
         return sm.controlword_towards(state, wanted)
 
-    def cycle(self, q_target=None) -> Feedback:
+    def cycle(self, q_target=None, torque_offset=None) -> Feedback:
         """One interpolation period: RPDOs with ``q_target`` (6,) [rad], SYNC, TPDOs -> Feedback.
 
         ``None`` holds the previous targets. Axes not in OPERATION ENABLED are sent their
-        actual position.
+        actual position. ``torque_offset`` (6,) [N m at the joint]: the model's torque for this
+        setpoint, sent as 0x60B2 (per mille of the rated motor torque, clipped to INT16) for the
+        drives to add to their loops (feed-forward); ``None`` sends 0.
         """
         self._check_open()
         if not self.configured:
@@ -392,6 +397,13 @@ class CanopenMaster:
             if np.any(np.abs(targets) > 2**31 - 1):
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             self._target_inc = [int(t) for t in targets]
+        if torque_offset is None:
+            offsets = self._no_offset
+        else:
+            tau = np.asarray(torque_offset, dtype=float)
+            if tau.shape != (self.n,) or not np.all(np.isfinite(tau)):
+                raise ValueError(f"torque_offset must be a finite ({self.n},) array [N m], got shape {tau.shape}")
+            offsets = [int(v) for v in np.clip(np.rint(tau * self._permille_per_nm), -32768, 32767)]
         jitter, late = self.clock.wait(self._idle if self._pumping else time.sleep)
         fb = self.feedback
         states = fb.state if fb is not None else (sm.SWITCH_ON_DISABLED,) * self.n
@@ -403,11 +415,12 @@ class CanopenMaster:
         sent_targets = []
         for i, node_id in enumerate(self.node_ids):
             if states[i] == sm.OPERATION_ENABLED:
-                target = self._target_inc[i]
+                target, offset = self._target_inc[i], offsets[i]
             else:  # hold the actual position, also for the cycles after enabling
                 target = self._target_inc[i] = self.image.position[i]
+                offset = 0
             sent_targets.append(target)
-            net.send_message(0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target))
+            net.send_message(0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target, offset))
         self.image.new_cycle()
         faults = self.link.faults
         if faults.active and faults.sync_jitter:
@@ -450,6 +463,7 @@ class CanopenMaster:
             time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
             velocity=np.array(image.velocity, dtype=float) / ipr,
             torque=np.array(image.torque, dtype=float) * self._rated / 1000.0,
+            current=np.array(image.current, dtype=float) / 1000.0,
             following_error=target - position, statusword=status,
             state=tuple(sm.decode_state(s) for s in status),
             fresh=np.array(image.fresh1) & np.array(image.fresh2), late=late)

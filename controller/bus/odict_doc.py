@@ -28,14 +28,14 @@ _UNITS = {
     0x607D: "inc", 0x60F4: "inc", 0x606C: "inc/s", 0x606D: "inc/s", 0x606F: "inc/s",
     0x60FF: "inc/s", 0x60B1: "inc/s", 0x6081: "inc/s", 0x6099: "inc/s", 0x6083: "inc/s²",
     0x6084: "inc/s²", 0x6085: "inc/s²", 0x609A: "inc/s²", 0x6071: "‰ rated", 0x6077: "‰ rated",
-    0x60B2: "‰ rated", 0x6080: "rpm", 0x6066: "ms", 0x6068: "ms", 0x606E: "ms", 0x6070: "ms",
+    0x6078: "‰ rated", 0x60B2: "‰ rated", 0x6080: "rpm", 0x6066: "ms", 0x6068: "ms", 0x606E: "ms", 0x6070: "ms",
     0x1017: "ms", 0x100C: "ms", 0x1006: "µs", 0x2010: "SYNC periods",
 }
 HEADER = """# Object dictionary of the emulated drive
 
 Generated from `controller/bus/sr4c_drive.eds` by `python -m controller.bus.odict_doc`; do not
 edit by hand. Units: `inc` = encoder increments at the motor (0x608F:1 per motor revolution),
-`‰ rated` = per mille of the motor's rated torque; every node has the same dictionary
+`‰ rated` = per mille of the motor's rated torque (0x6078: of its rated current); every node has the same dictionary
 (`$NODEID` in a default is the node id).
 
 Modes of operation (0x6060/0x6061, 0x6502 = 0x3A5): profile position 1, profile velocity 3,

@@ -18,7 +18,7 @@ _STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
 _SIGNED = canopen.objectdictionary.SIGNED_TYPES
 _ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
 ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
-               0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque",
+               0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque", 0x6078: "current",
                0x60F4: "following_error", 0x60FD: "digital_inputs"}
 
 

@@ -37,7 +37,7 @@ MAX_PAYLOAD_MASS = 100.0    # [kg] a bound for input checking, far above any arm
 MAX_PAYLOAD_OFFSET = 2.0    # [m] centre of gravity from the flange
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Payload:
     """The load at the flange: mass [kg], centre of gravity ``cog`` (3,) [m] in the flange frame,
     ``inertia`` (3, 3) [kg m^2] about the centre of gravity in flange axes (zeros: a point mass).
@@ -83,6 +83,11 @@ class Payload:
 
     def __bool__(self) -> bool:
         return self.mass > 0.0
+
+    def same(self, other: "Payload") -> bool:
+        """The same mass, centre of gravity and inertia."""
+        return (self.mass == other.mass and np.array_equal(self.cog, other.cog)
+                and np.array_equal(self.inertia, other.inertia))
 
 
 NO_PAYLOAD = Payload()

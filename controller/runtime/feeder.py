@@ -16,6 +16,7 @@ import numpy as np
 
 from controller.language.actions import IOState, Motion
 from controller.planner.requests import JointTarget, MoveC, MoveJ, MoveL, MoveS
+from controller.robot.dynamics import NO_PAYLOAD, Payload
 from controller.runtime.executor import rate_limits
 from controller.runtime.modes import T1_JOINT_FRACTION, T1_TCP_SPEED
 from controller.runtime.run_state import SegmentStep
@@ -81,15 +82,18 @@ class RunFeeder:
         self.approach = approach
         self.q_end = np.array(q_start, dtype=float)
         self.trajectories: list = []   # every planned program segment, in order (for export)
+        self._pending: Motion | None = None   # a motion with another LOAD: it starts the next batch
+        self.payload: Payload = NO_PAYLOAD      # the LOAD of the motions planned last
 
-    def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False) -> SegmentStep:
+    def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False,
+                payload: Payload = NO_PAYLOAD) -> SegmentStep:
         traj = self.planner.plan(requests, q_start, t1=reduced)
         rate, accel = rate_limits(traj.qd, self.robot.limits.acceleration, self.robot.limits.jerk)
         caps = (speed_cap(traj, self.robot, False), speed_cap(traj, self.robot, True))
         if not approach:
             self.trajectories.append(traj)
         return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
-                           _lines(traj), rate, accel, caps, approach,
+                           _lines(traj), rate, accel, caps, approach, payload,
                            traj=traj if self.keep_trajectory else None)
 
     def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
@@ -99,16 +103,24 @@ class RunFeeder:
         action = None
         io = IOState(inputs=tuple(inputs), timed_out=timed_out)
         while len(motions) < MAX_BATCH:
-            action = self.interp.next(io)
+            if self._pending is not None:
+                action, self._pending = self._pending, None
+            else:
+                action = self.interp.next(io)
             io = IOState(inputs=tuple(inputs), timed_out=False)
             if action is None:
                 break
             if isinstance(action, Motion):
+                if motions and not action.payload.same(self.payload):
+                    self._pending, action = action, None   # a new LOAD: a segment of its own
+                    break
+                self.payload = action.payload
                 request = action.request
                 if self.approach:
                     self.approach = False
                     seg = self.segment([MoveJ(target=_final_target(request), velocity=APPROACH_VELOCITY,
-                                              source=request.source)], self.q_end, reduced, approach=True)
+                                              source=request.source)], self.q_end, reduced, approach=True,
+                                       payload=self.payload)
                     self.q_end = seg.q[-1]
                     return [seg], False
                 motions.append(request)
@@ -119,7 +131,7 @@ class RunFeeder:
             break
         steps: list = []
         if motions:
-            seg = self.segment(motions, self.q_end, reduced)
+            seg = self.segment(motions, self.q_end, reduced, payload=self.payload)
             self.q_end = seg.q[-1]
             steps.append(seg)
         if action is not None:
@@ -132,4 +144,4 @@ class RunFeeder:
         if np.max(np.abs(np.asarray(q_now) - q_path)) <= RESUME_TOLERANCE:
             return None
         return self.segment([MoveJ(target=JointTarget(np.array(q_path)), velocity=APPROACH_VELOCITY)],
-                            np.asarray(q_now, dtype=float), reduced, approach=True)
+                            np.asarray(q_now, dtype=float), reduced, approach=True, payload=self.payload)

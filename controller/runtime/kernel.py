@@ -5,7 +5,9 @@ Every interpolation period :meth:`MotionKernel.cycle` does:
 1. the enabling switch's watchdog, the simulated cell's inputs (``io.tick``);
 2. the next setpoint from the :class:`~controller.runtime.supervisor.MotionSupervisor` (jog,
    program, stand still), checked by the :class:`~controller.runtime.safety.SafetyMonitor`;
-3. ``master.cycle(setpoint)``: one SYNC, the drives' feedback;
+3. the setpoint's model torque (inverse dynamics with the run's LOAD, and friction:
+   :class:`~controller.robot.feedforward.SetpointTorque`), and ``master.cycle(setpoint,
+   torque)``: one SYNC (the torque as each drive's feed-forward 0x60B2), the drives' feedback;
 4. supervision of the answer, the recorder, and a state snapshot every 1/20 s.
 
 Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel_commands`)
@@ -24,6 +26,7 @@ from typing import Callable
 import numpy as np
 
 from controller.errors import CommandError
+from controller.robot.feedforward import SetpointTorque
 from controller.runtime.alarms import Alarm, AlarmList
 from controller.runtime.io import VirtualIO
 from controller.runtime.kernel_commands import HANDLERS
@@ -32,6 +35,7 @@ from controller.runtime.recorder import Recorder
 from controller.runtime.safety import SafetyMonitor
 from controller.runtime.snapshot import build_snapshot
 from controller.runtime.states import State, StateMachine, Transition
+from controller.runtime.run_state import SegmentStep
 from controller.runtime.supervisor import MotionSupervisor
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
@@ -78,6 +82,10 @@ class MotionKernel:
         self._next_run_id = 1
         fb = self.master.cycle(np.zeros(6))   # disabled axes hold their actual position
         self._take_feedback(fb)
+        #: The model torque of each setpoint [N m at the joints], sent as torque feed-forward
+        self.feedforward = SetpointTorque(robot, self.period)
+        self.model_torque = np.zeros(6)
+        self.feedforward.reset(fb.position)
         self.supervisor = MotionSupervisor(self, fb.position)
         self.safety = SafetyMonitor(self)
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
@@ -113,7 +121,14 @@ class MotionKernel:
             tick(now)
         q = self.supervisor.step(now, self.period)
         q_send = self.safety.check_setpoint(q)
-        fb = self.master.cycle(q_send)
+        ff = self.feedforward
+        run = self.supervisor.run
+        if run is not None and isinstance(run.current, SegmentStep):
+            ff.set_payload(run.current.payload)
+        if self.feedback is not None and not self.feedback.enabled:
+            ff.reset(q_send)                          # no torque history across a servo off
+        self.model_torque = tau = ff.torque(q_send)
+        fb = self.master.cycle(q_send, tau)
         self._take_feedback(fb)
         self.safety.monitor(fb)
         self.recorder.record(self, fb)

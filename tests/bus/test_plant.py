@@ -155,3 +155,50 @@ def test_the_inertia_only_plant_stays_the_default(robot, channel):
             drives.set_payload(PAYLOAD)
     with pytest.raises(ValueError, match="plant must be one of inertia, dynamics"):
         emulate_drives(robot, channel=channel + "-x", plant="rigid")
+
+
+def _swing(robot, channel, plant, feed_forward):
+    """A fast 1.5 s swing of every axis with the payload; (following errors (N, 6) rad, last feedback)."""
+    from controller.robot.feedforward import SetpointTorque
+
+    q0 = np.radians([0, -30, 40, 0, 40, 0])
+    t = np.arange(1, 376) * PERIOD
+    targets = q0 + np.radians([40, 30, 35, 60, 50, 90]) * (1 - np.cos(2 * np.pi * t[:, None] / 1.5)) / 2
+    options = {"payload": PAYLOAD} if plant == "dynamics" else {}
+    with emulate_drives(robot, channel=channel, plant=plant, start_position=q0, **options):
+        with CanopenMaster(robot, channel=channel) as master:
+            master.start()
+            model = SetpointTorque(robot, PERIOD, PAYLOAD)
+            model.reset(q0)
+            errors = []
+            for q in np.vstack([np.repeat(q0[None], 50, axis=0), targets]):
+                fb = master.cycle(q, model.torque(q) if feed_forward else None)
+                errors.append(fb.following_error)
+            return np.array(errors[50:]), fb
+
+
+def test_torque_feed_forward_over_0x60b2_takes_the_arms_dynamics_out_of_the_following_error(robot, channel):
+    """The drives' loops are tuned for a lone nominal inertia: the following error of that
+    ideal axis is the reference; gravity, coupling and payload add to it unless the controller
+    sends their torque as feed-forward."""
+    ideal, _ = _swing(robot, channel + "-i", "inertia", False)
+    without, _ = _swing(robot, channel + "-n", "dynamics", False)
+    with_ff, fb = _swing(robot, channel + "-f", "dynamics", True)
+    extra_without = np.abs(without - ideal).max(axis=0)
+    extra_with = np.abs(with_ff - ideal).max(axis=0)
+    assert np.all(extra_with < extra_without), (np.degrees(extra_with), np.degrees(extra_without))
+    assert extra_with.sum() < 0.4 * extra_without.sum()
+    rated = np.array([j.drive.rated_torque for j in robot.joints])
+    assert fb.current is not None
+    np.testing.assert_allclose(fb.current, fb.torque / rated)   # a linear motor model: 0x6078 = 0x6077
+
+
+def test_the_bus_frames_carry_the_torque_offset_and_the_current(robot):
+    from controller.bus.config import RPDO_BYTES, TPDO_BYTES
+    from controller.bus.frames import describe_frame
+
+    assert RPDO_BYTES == (8,) and TPDO_BYTES == (6, 8)
+    rpdo = describe_frame(0x202, bytes.fromhex("0F00000001002C01"))
+    assert rpdo.endswith("target 65536 torque offset 30 % rated"), rpdo
+    tpdo = describe_frame(0x283, bytes.fromhex("00000000F401F401"))
+    assert tpdo.endswith("torque 50 % rated current 50 % rated"), tpdo
