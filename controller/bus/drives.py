@@ -37,6 +37,8 @@ DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window
 PLANTS = ("inertia", "dynamics")
 #: EMCY of a holding brake that does not hold (manufacturer-specific range of CiA 301).
 BRAKE_FAULT_CODE = 0xFF10
+#: [N] the force of an injected collision, at the TCP against its motion (down when it stands).
+COLLISION_FORCE = 50.0
 
 
 def factory_settings(joint, scaling: AxisScaling) -> dict:
@@ -121,6 +123,7 @@ class DriveSet:
         self.network.subscribe(0x000, self._on_nmt)
         self.network.subscribe(0x080, self._on_sync)
         self._last_frame_time = 0.0
+        self._fault_generation = self.link.faults.generation
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._closed = False
@@ -239,6 +242,11 @@ class DriveSet:
             self._last_frame_time = timestamp
             self.network.floor = timestamp
             faults = self.faults
+            if faults.generation != self._fault_generation:   # cleared: the obstacle is gone,
+                self._fault_generation = faults.generation     # the brake repaired
+                if isinstance(self.bank, RigidBodyBank):
+                    self.bank.wrench = None
+                    self.bank.brake_failed[:] = False
             if faults.active:
                 for axis, kind in faults.take_drive_faults():
                     self._inject(axis, kind, timestamp)
@@ -279,6 +287,16 @@ class DriveSet:
             node.fault(0x2310, now)
         elif kind == "brake" and isinstance(self.bank, RigidBodyBank):
             self.bank.brake_failed[axis - 1] = True   # (the inertia plant has no gravity to sag)
+        elif kind == "collision" and isinstance(self.bank, RigidBodyBank):
+            bank = self.bank
+            point = self.robot.flange2tcp[:3, 3]
+            tool = np.eye(4)
+            tool[:3, 3] = point
+            v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
+            speed = float(np.linalg.norm(v))
+            direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
+            bank.wrench = np.concatenate([COLLISION_FORCE * direction, np.zeros(3)])
+            bank.wrench_point = point
 
     def _heartbeats(self, now: float) -> None:
         for node in self.nodes:

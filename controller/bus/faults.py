@@ -18,8 +18,10 @@ DRIVE_FAULTS = {
     "following_error": None,    # the axis is blocked mechanically: the drive finds 0x8611 itself
     "brake": None,              # its holding brake does not hold (dynamics plant): the arm sags
                                 # with the servo off and the drive reports EMCY 0xFF10
+    "collision": None,          # from the next SYNC a 50 N force at the TCP against its motion
+                                # (dynamics plant; the axis number is not used)
 }
-INJECT_KINDS = ("following_error", "encoder", "overcurrent", "brake", "silence", "heartbeat")
+INJECT_KINDS = ("following_error", "encoder", "overcurrent", "brake", "collision", "silence", "heartbeat")
 
 
 @dataclass
@@ -49,6 +51,9 @@ class FaultInjector:
         self._drive_faults: list[tuple[int, str]] = []
         self.sync_jitter = 0.0
         self.active = False
+        #: Counts :meth:`clear` calls: the drives then also remove what was injected into the
+        #: plant (a collision's force, a failed brake).
+        self.generation = 0
 
     # --- arming ----------------------------------------------------------------------------
 
@@ -71,7 +76,8 @@ class FaultInjector:
     def drive_fault(self, axis: int, kind: str) -> None:
         """Make drive ``axis`` fail at its next SYNC: ``"encoder"`` (EMCY 0x7305),
         ``"overcurrent"`` (0x2310), ``"following_error"`` (the axis blocks; 0x8611 follows) or
-        ``"brake"`` (its holding brake fails; dynamics plant only)."""
+        ``"brake"`` (its holding brake fails) or ``"collision"`` (a 50 N force at the TCP against
+        the motion from the next SYNC on); the last two on the dynamics plant only."""
         if kind not in DRIVE_FAULTS:
             raise ValueError(f"unknown drive fault {kind!r}; expected one of {', '.join(DRIVE_FAULTS)}")
         with self._lock:
@@ -87,7 +93,8 @@ class FaultInjector:
             self._update()
 
     def inject(self, axis: int, kind: str) -> None:
-        """The runtime's fault kinds: following_error, encoder, overcurrent, brake, silence, heartbeat."""
+        """The runtime's fault kinds: following_error, encoder, overcurrent, brake, collision,
+        silence, heartbeat."""
         if kind == "silence":
             self.silence(axis)
         elif kind == "heartbeat":
@@ -104,6 +111,7 @@ class FaultInjector:
             self._silent.clear()
             self._drive_faults.clear()
             self.sync_jitter = 0.0
+            self.generation += 1
             self._update()
 
     # --- consulted by the networks ------------------------------------------------------------

@@ -28,6 +28,7 @@ import numpy as np
 from controller.errors import CommandError
 from controller.robot.feedforward import SetpointTorque
 from controller.runtime.alarms import Alarm, AlarmList
+from controller.runtime.collision import CollisionMonitor
 from controller.runtime.io import VirtualIO
 from controller.runtime.kernel_commands import HANDLERS
 from controller.runtime.modes import EnablingSwitch, Mode
@@ -40,6 +41,9 @@ from controller.runtime.supervisor import MotionSupervisor
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
+#: [s] servo_on's wait for the holding brakes to open (assumed: the drives' 0.1 s release time
+#: and a margin; a real cell would take its drives' brake parameters).
+BRAKE_RELEASE_WAIT = 0.12
 
 
 class MotionKernel:
@@ -85,7 +89,18 @@ class MotionKernel:
         #: The model torque of each setpoint [N m at the joints], sent as torque feed-forward
         self.feedforward = SetpointTorque(robot, self.period)
         self.model_torque = np.zeros(6)
+        #: Send the model torque to the drives (0x60B2); off, it is still computed and supervised
+        self.send_feedforward = True
         self.feedforward.reset(fb.position)
+        #: Motion supervision (measured vs model torque); None where the drives' torque cannot
+        #: mean anything: the inertia-only emulation has no gravity, friction or payload.
+        plant = getattr(cell, "plant", None)
+        physical = plant is None or getattr(plant, "plant", "inertia") != "inertia"
+        self.collision = CollisionMonitor(robot) if physical else None
+        #: After enabling, the drives hold while their holding brakes open: servo_on waits this
+        #: long [s] before anything moves (the inertia-only emulation has no brakes)
+        self.brake_release_wait = BRAKE_RELEASE_WAIT if physical else 0.0
+        self._gear = np.array([j.gear_ratio for j in robot.joints])
         self.supervisor = MotionSupervisor(self, fb.position)
         self.safety = SafetyMonitor(self)
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
@@ -128,7 +143,7 @@ class MotionKernel:
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off
         self.model_torque = tau = ff.torque(q_send)
-        fb = self.master.cycle(q_send, tau)
+        fb = self.master.cycle(q_send, tau if self.send_feedforward else None)
         self._take_feedback(fb)
         self.safety.monitor(fb)
         self.recorder.record(self, fb)

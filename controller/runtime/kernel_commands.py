@@ -9,6 +9,8 @@ files: what needs that arrives already done (trajectories as :class:`SegmentStep
 
 from __future__ import annotations
 
+import math
+
 import os
 from typing import TYPE_CHECKING, Callable
 
@@ -49,6 +51,13 @@ def cmd_servo_on(k: "MotionKernel") -> dict:
         raise TransitionError("servo_on: the E-stop is pressed: release it and reset first")
     fb = k.master.enable()
     if fb is not None and hasattr(fb, "position"):
+        k._take_feedback(fb)
+    if k.brake_release_wait > 0:               # hold, with the model's torque, while the brakes open
+        q = k.master.feedback.position.copy()
+        k.feedforward.reset(q)
+        for _ in range(math.ceil(k.brake_release_wait / k.period - 1e-9)):
+            k.model_torque = tau = k.feedforward.torque(q)
+            fb = k.master.cycle(q, tau if k.send_feedforward else None)
         k._take_feedback(fb)
     k.supervisor.hold_actual(k.master.feedback.position)
     k.machine.go(State.HELD if k.supervisor.run_active else State.IDLE, "servo on: drives enabled")

@@ -88,7 +88,7 @@ MAX_PROGRAM_TEXT = 2 * 1024 * 1024      # characters of one program text
 MAX_NAME = 64                           # characters of a program or point name
 
 CARTESIAN_AXES = ("x", "y", "z", "rx", "ry", "rz")
-FAULT_KINDS = ("following_error", "encoder", "overcurrent", "silence", "heartbeat")
+FAULT_KINDS = ("following_error", "encoder", "overcurrent", "brake", "collision", "silence", "heartbeat")
 
 
 def _check_jog(a: dict) -> None:

@@ -87,9 +87,26 @@ class SafetyMonitor:
         faulted = fb.faulted_axes
         if faulted and k.machine.state not in (State.FAULT, State.ESTOP):
             self.fault(codes.DRIVE_FAULT, f"drive fault on axis {', '.join(map(str, faulted))}", axis=faulted[0])
+        self.supervise_torque(fb)
         self.count_late(fb)
         if k.machine.state in (State.SERVO_OFF, State.FAULT, State.ESTOP, State.BOOTING):
             k.supervisor.hold_actual(fb.position)
+
+    def supervise_torque(self, fb) -> None:
+        """Collision detection: the drives' torque against the model's (while all are enabled)."""
+        k = self.kernel
+        col = k.collision
+        if col is None:
+            return
+        if not fb.enabled or k.machine.state in (State.FAULT, State.ESTOP, State.BOOTING, State.SERVO_OFF):
+            col.reset()
+            return
+        hit = col.check(fb.torque * k._gear, k.model_torque)
+        if hit is not None:
+            name = k.robot.joint_names[hit.axis - 1]
+            self.fault(codes.COLLISION, f"collision detected on axis {hit.axis} ({name}): its torque is "
+                       f"{hit.residual:+.1f} N m off the model's (threshold {hit.threshold:.1f} N m at "
+                       f"{col.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
 
     def drain_master_alarms(self, stop: bool) -> None:
         """The master's alarms (EMCY, heartbeat) into the alarm list; a fault stops (``stop``)."""

@@ -1,0 +1,122 @@
+"""Benchmark of the rigid-body plant: lockstep speed next to the inertia-only plant, and the
+lemniscate with a 4 kg payload with and without torque feed-forward.
+
+Prints one JSON object:
+
+- ``lockstep_cycles_per_s``: full lockstep cycles (6 RPDOs, SYNC, 12 TPDOs, six CiA 402 drives,
+  master decoding) per wall-clock second for ``inertia`` (each axis a lone inertia: the peer,
+  measured in the same run), ``dynamics`` (the arm's rigid-body dynamics with a 4 kg payload,
+  friction and brakes) and ``dynamics_feedforward`` (the same plus the controller's model
+  torque of every setpoint sent as 0x60B2); target >= 2000 for six drives, dynamics on;
+  ``..._cpu_us_per_cycle`` the CPU time per cycle;
+- ``lemniscate_4kg``: ``programs/lemniscate.prg`` with ``LOAD(4, 0, 0, 60)`` run end to end by
+  the cabinet (lockstep) on the dynamics plant carrying that payload, with and without the
+  torque feed-forward: the path deviation [mm] (geometric, TCP of the drives' feedback to the
+  planned path), the largest following error per axis [deg], the largest torque residual level
+  of collision supervision (1.0 = its threshold), and the result.
+
+Usage: ``python tests/benchmarks/bench_dynamics.py [--cycles 4000] [--no-lemniscate]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from controller.bus import CanopenMaster, emulate_drives
+from controller.robot import load_robot
+from controller.robot.dynamics import Payload
+from controller.robot.feedforward import SetpointTorque
+
+ROOT = Path(__file__).resolve().parents[2]
+PAYLOAD = Payload.of(4.0, (0.0, 0.0, 0.06))
+
+
+def trajectory(q0: np.ndarray, n: int, period: float) -> np.ndarray:
+    t = np.arange(1, n + 1)[:, None] * period
+    return q0 + np.radians([30, -20, 25, 40, 30, 60]) * np.sin(2 * np.pi * t / 2.0)
+
+
+def bench_lockstep(robot, cycles: int, plant: str, feedforward: bool) -> dict:
+    channel = f"bench-dyn-{plant}-{feedforward}-{os.getpid()}"
+    options = {"plant": plant, "payload": PAYLOAD} if plant == "dynamics" else {}
+    with emulate_drives(robot, channel=channel, **options):
+        with CanopenMaster(robot, channel=channel) as master:
+            master.start()
+            model = SetpointTorque(robot, master.period, PAYLOAD)
+            q0 = master.feedback.position.copy()
+            model.reset(q0)
+            for _ in range(50):                  # the holding brakes open (0.1 s)
+                master.cycle(q0, model.torque(q0) if feedforward else None)
+            targets = trajectory(q0, cycles, master.period)
+            warm = 200
+            for q in targets[:warm]:
+                master.cycle(q, model.torque(q) if feedforward else None)
+            cpu, wall = time.process_time(), time.perf_counter()
+            worst = np.zeros(6)
+            for q in targets[warm:]:
+                fb = master.cycle(q, model.torque(q) if feedforward else None)
+                worst = np.maximum(worst, np.abs(fb.following_error))
+            wall = time.perf_counter() - wall
+            cpu = time.process_time() - cpu
+            n = cycles - warm
+            return {"cycles_per_s": round(n / wall, 1), "cpu_us_per_cycle": round(cpu / n * 1e6, 1),
+                    "cycles_per_cpu_s": round(n / cpu, 1),   # what a core of its own would give
+                    "all_enabled_at_end": fb.enabled,
+                    "max_following_error_deg": [round(float(v), 4) for v in np.degrees(worst)]}
+
+
+def bench_lemniscate(feedforward: bool) -> dict:
+    from controller.runtime import VirtualController
+    from controller.runtime.batch import run_to_end
+
+    folder = Path(tempfile.mkdtemp(prefix="bench-dyn-"))
+    text = (ROOT / "programs" / "lemniscate.prg").read_text(encoding="utf-8")
+    lines = text.split("\n")
+    at = next(i for i, line in enumerate(lines) if line.upper().startswith("PROGRAM "))
+    lines.insert(at + 1, "  LOAD(4, 0, 0, 60)")
+    (folder / "lemniscate.prg").write_text("\n".join(lines), encoding="utf-8")
+    cabinet = VirtualController(clock="lockstep", programs_dir=folder,
+                                channel=f"bench-dyn-lem-{feedforward}-{os.getpid()}",
+                                drive_options={"plant": "dynamics", "payload": PAYLOAD})
+    try:
+        kernel = cabinet.port.kernel
+        kernel.send_feedforward = feedforward
+        summary, _ = run_to_end(cabinet, "lemniscate", timeout=600)
+        return {"result": summary.result, "message": summary.message,
+                "path_deviation_mm": round(summary.max_deviation * 1e3, 4),
+                "end_error_mm": round(summary.end_error * 1e3, 4),
+                "max_following_error_deg": [round(float(v), 4) for v in np.degrees(summary.max_following_error)],
+                "collision_level_peak": [round(float(v), 3) for v in kernel.collision.peak_level],
+                "cycles": summary.cycles}
+    finally:
+        cabinet.shutdown()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cycles", type=int, default=4000)
+    parser.add_argument("--no-lemniscate", action="store_true")
+    args = parser.parse_args()
+    robot = load_robot("sr4c")
+    out: dict = {"lockstep": {
+        "inertia": bench_lockstep(robot, args.cycles, "inertia", False),
+        "dynamics": bench_lockstep(robot, args.cycles, "dynamics", False),
+        "dynamics_feedforward": bench_lockstep(robot, args.cycles, "dynamics", True),
+    }}
+    out["lockstep_cycles_per_s"] = {k: v["cycles_per_s"] for k, v in out["lockstep"].items()}
+    out["target_cycles_per_s"] = 2000
+    if not args.no_lemniscate:
+        out["lemniscate_4kg"] = {"with_feedforward": bench_lemniscate(True),
+                                 "without_feedforward": bench_lemniscate(False)}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
