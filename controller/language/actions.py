@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Sequence, Union
 
-from controller.robot.dynamics import NO_PAYLOAD, Payload
+from controller.robot.dynamics import Payload
 from controller.planner.requests import MotionRequest, SourceRef
 
 N_INPUTS = 16
@@ -42,8 +42,9 @@ class Motion:
 
     request: MotionRequest
     source: SourceRef
-    #: The payload at the flange during the move (the program's last LOAD), for the dynamics.
-    payload: Payload = NO_PAYLOAD
+    #: The payload at the flange during the move (the program's last LOAD), for the dynamics;
+    #: None when the program has given none (the cabinet's active load applies).
+    payload: Payload | None = None
 
 
 @dataclass(frozen=True)

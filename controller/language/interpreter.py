@@ -43,7 +43,8 @@ State the runtime may read: ``interp.finished``; ``interp.file`` (the program no
 CALLed one included); ``interp.tool`` (flange2tcp (4, 4) of the active TOOL, None for TOOL0) and
 ``interp.world2frame`` (the active FRAME, None for WORLD), e.g. to teach in the program's frame;
 ``interp.speed_scale`` (SPEED as a fraction); ``interp.payload`` (the last LOAD, a
-:class:`~controller.robot.dynamics.Payload`, also on each ``Motion``). A CALLed program starts
+:class:`~controller.robot.dynamics.Payload`, also on each ``Motion``; None before the first
+LOAD: the cabinet's active load, ``set_load``, applies). A CALLed program starts
 with its caller's TOOL, FRAME, SPEED and LOAD; what it selects ends with it.
 
 Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
@@ -80,7 +81,7 @@ from controller.language.checker import check_program
 from controller.language.errorlog import merge
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
-from controller.robot.dynamics import NO_PAYLOAD, Payload
+from controller.robot.dynamics import Payload
 from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
                                          MoveS, SourceRef, Zone)
 
@@ -126,7 +127,7 @@ class Interpreter:
         self.tool: np.ndarray | None = None          # flange2tcp of the active TOOL (None: TOOL0)
         self.world2frame: np.ndarray | None = None   # the active FRAME (None: WORLD)
         self.speed_scale = 1.0                       # SPEED, as a fraction
-        self.payload: Payload = NO_PAYLOAD           # LOAD: the payload at the flange
+        self.payload: Payload | None = None          # LOAD; None: the cabinet's active load
         start = self._start_index(start_line)
         self._frames[0].node = program.body[start] if start < len(program.body) else program
         self._gen = self._main(start)

@@ -16,7 +16,7 @@ import numpy as np
 
 from controller.language.actions import IOState, Motion
 from controller.planner.requests import JointTarget, MoveC, MoveJ, MoveL, MoveS
-from controller.robot.dynamics import NO_PAYLOAD, Payload
+from controller.robot.dynamics import Payload
 from controller.runtime.executor import rate_limits
 from controller.runtime.modes import T1_JOINT_FRACTION, T1_TCP_SPEED
 from controller.runtime.run_state import SegmentStep
@@ -60,6 +60,10 @@ def _lines(traj) -> np.ndarray:
     return per_move[traj.move]
 
 
+def _same_load(a: Payload | None, b: Payload | None) -> bool:
+    return a is b or (a is not None and b is not None and a.same(b))
+
+
 class RunFeeder:
     """Interpreter and planner of one run (service side).
 
@@ -83,10 +87,10 @@ class RunFeeder:
         self.q_end = np.array(q_start, dtype=float)
         self.trajectories: list = []   # every planned program segment, in order (for export)
         self._pending: Motion | None = None   # a motion with another LOAD: it starts the next batch
-        self.payload: Payload = NO_PAYLOAD      # the LOAD of the motions planned last
+        self.payload: Payload | None = None     # the LOAD of the motions planned last (None: none given)
 
     def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False,
-                payload: Payload = NO_PAYLOAD) -> SegmentStep:
+                payload: Payload | None = None) -> SegmentStep:
         traj = self.planner.plan(requests, q_start, t1=reduced)
         rate, accel = rate_limits(traj.qd, self.robot.limits.acceleration, self.robot.limits.jerk)
         caps = (speed_cap(traj, self.robot, False), speed_cap(traj, self.robot, True))
@@ -111,7 +115,7 @@ class RunFeeder:
             if action is None:
                 break
             if isinstance(action, Motion):
-                if motions and not action.payload.same(self.payload):
+                if motions and not _same_load(action.payload, self.payload):
                     self._pending, action = action, None   # a new LOAD: a segment of its own
                     break
                 self.payload = action.payload

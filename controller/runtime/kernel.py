@@ -138,8 +138,8 @@ class MotionKernel:
         q_send = self.safety.check_setpoint(q)
         ff = self.feedforward
         run = self.supervisor.run
-        if run is not None and isinstance(run.current, SegmentStep):
-            ff.set_payload(run.current.payload)
+        if run is not None and isinstance(run.current, SegmentStep) and run.current.payload is not None:
+            ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off
         self.model_torque = tau = ff.torque(q_send)

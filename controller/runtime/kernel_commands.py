@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from controller.errors import CommandError, JogError, TransitionError
+from controller.robot.dynamics import Payload
 from controller.runtime.executor import TrajectoryExecutor
 from controller.runtime.jog import ContinuousJog, JogSpec
 from controller.runtime.modes import EnablingState, Mode, ModeRules, check_motion_allowed
@@ -340,6 +341,17 @@ def cmd_ack_alarm(k: "MotionKernel", id: int) -> dict:
 @handler
 def cmd_set_input(k: "MotionKernel", index: int, value: bool) -> dict:
     k.io.set_input(index, value)
+    return {}
+
+
+@handler
+def cmd_set_load(k: "MotionKernel", mass: float, cx: float = 0.0, cy: float = 0.0, cz: float = 0.0) -> dict:
+    try:
+        payload = Payload.of(mass, np.array([cx, cy, cz]) * 1e-3)
+    except ValueError as exc:
+        raise CommandError(f"set_load: {exc}") from None
+    k.feedforward.set_payload(payload)
+    k.log(f"load: {mass:g} kg at ({cx:g}, {cy:g}, {cz:g}) mm on the flange")
     return {}
 
 

@@ -165,6 +165,9 @@ _declare("estop", True, "kernel", "E-stop button: pressed = quick stop on every 
 _declare("reset", True, "kernel", "clear E-stop (once released) and faults; acknowledges alarms")
 _declare("ack_alarm", True, "kernel", "acknowledge one alarm", {"id": Arg(int, low=0, high=2**31)})
 _declare("set_input", True, "kernel", "simulated sensor", {"index": Arg(int, low=1, high=16), "value": Arg(bool)})
+_declare("set_load", True, "kernel", "the payload on the flange the dynamics assume until a program's LOAD (kg, mm in the flange frame)",
+         {"mass": Arg(float, low=0.0, high=100.0), "cx": Arg(float, 0.0, low=-2000.0, high=2000.0),
+          "cy": Arg(float, 0.0, low=-2000.0, high=2000.0), "cz": Arg(float, 0.0, low=-2000.0, high=2000.0)})
 _declare("inject_fault", True, "kernel", "test and training aid (simulated drives only)", {
     "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS)})
 

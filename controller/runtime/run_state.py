@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 
 from controller.language.actions import SetOutput, WaitInput, WaitTime
-from controller.robot.dynamics import NO_PAYLOAD, Payload
+from controller.robot.dynamics import Payload
 from controller.runtime.executor import TrajectoryExecutor
 
 
@@ -59,7 +59,7 @@ class SegmentStep:
     accel: float
     caps: tuple[float, float]
     approach: bool = False
-    payload: Payload = NO_PAYLOAD     # the program's LOAD during the segment (for the dynamics)
+    payload: Payload | None = None    # the program's LOAD during the segment (None: the active load)
     executor: TrajectoryExecutor | None = field(default=None, repr=False)
     traj: object = field(default=None, repr=False)   # the planner's Trajectory (in-process kernels only)
 

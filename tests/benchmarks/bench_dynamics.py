@@ -10,7 +10,8 @@ Prints one JSON object:
   torque of every setpoint sent as 0x60B2); target >= 2000 for six drives, dynamics on;
   ``..._cpu_us_per_cycle`` the CPU time per cycle;
 - ``lemniscate_4kg``: ``programs/lemniscate.prg`` with ``LOAD(4, 0, 0, 60)`` run end to end by
-  the cabinet (lockstep) on the dynamics plant carrying that payload, with and without the
+  the cabinet (lockstep) on the dynamics plant carrying that payload (the same load also given
+  with ``set_load`` before the run, as an operator declares the tool's load), with and without the
   torque feed-forward: the path deviation [mm] (geometric, TCP of the drives' feedback to the
   planned path), the largest following error per axis [deg], the largest torque residual level
   of collision supervision (1.0 = its threshold), and the result.
@@ -88,6 +89,7 @@ def bench_lemniscate(feedforward: bool) -> dict:
     try:
         kernel = cabinet.port.kernel
         kernel.send_feedforward = feedforward
+        kernel.handle("set_load", {"mass": 4.0, "cx": 0.0, "cy": 0.0, "cz": 60.0})   # the declared tool load
         summary, _ = run_to_end(cabinet, "lemniscate", timeout=600)
         return {"result": summary.result, "message": summary.message,
                 "path_deviation_mm": round(summary.max_deviation * 1e3, 4),

@@ -18,7 +18,7 @@ def moves(body: str, robot, folder=None):
 def test_moves_carry_the_last_load_in_si_units(robot):
     first, second, third = moves("  MOVJ P VJ=10%\n  LOAD(4, 10, -20, 60)\n  MOVJ Q VJ=10%\n"
                                  "  VAR m = 1.5\n  LOAD(m * 2, 0, 0, 0)\n  MOVJ P VJ=10%\n", robot)
-    assert not first.payload and first.payload.mass == 0.0
+    assert first.payload is None                 # no LOAD yet: the cabinet's active load applies
     assert second.payload.mass == pytest.approx(4.0)
     np.testing.assert_allclose(second.payload.cog, [0.010, -0.020, 0.060])
     assert third.payload.mass == pytest.approx(3.0)

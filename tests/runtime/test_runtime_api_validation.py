@@ -15,6 +15,7 @@ def test_every_documented_command_is_known():
         "enabling", "jog", "jog_stop", "teach", "list_programs", "read_program", "save_program",
         "check_program", "load_program", "run", "step", "hold", "continue", "stop", "set_override",
         "estop", "reset", "ack_alarm", "set_input", "inject_fault", "monitor_frames", "get_statistics",
+        "set_load",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}

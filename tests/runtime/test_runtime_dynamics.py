@@ -98,3 +98,21 @@ def test_a_missing_load_trips_motion_supervision_and_servo_off_holds_the_arm(tmp
         np.testing.assert_array_equal(c.feedback.position, held)   # the brakes hold
     finally:
         c.shutdown()
+
+
+def test_set_load_gives_the_model_the_payload_before_any_program(tmp_path):
+    c = cabinet(shipped_programs(tmp_path / "p", load=False), PAYLOAD)
+    try:
+        op = Operator(c)
+        bad = op.cmd("set_load", mass=4.0, cx=0.0, cy=1900.0, cz=900.0)
+        assert not bad.ok and "2.1 m from the flange" in str(bad.error)
+        op.ok("set_load", mass=4.0, cz=60.0)
+        op.ready("AUTO", enabling=False)
+        op.advance(1.0)
+        assert op.state() == State.IDLE              # the model knows the 4 kg: no collision alarm
+        op.ok("release_control")
+        summary, _ = run_to_end(c, "pick_place", timeout=600)   # a program without LOAD keeps it
+        assert summary.result == "done" and summary.max_deviation < 1e-4
+        assert c.port.kernel.feedforward.payload.mass == pytest.approx(4.0)
+    finally:
+        c.shutdown()
