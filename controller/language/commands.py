@@ -126,4 +126,12 @@ def _plan(args: argparse.Namespace) -> int:
           f"{len(trajectory.t)} samples -> {out}"
           + (f" ({skipped} I/O and WAIT actions are not part of the trajectory)"
              if skipped else ""))
+    from controller.planner.torque import torque_peaks
+
+    peaks = torque_peaks(robot, trajectory, [a.payload for a in actions if isinstance(a, Motion)])
+    print("torque peaks (% of each joint's peak torque, with the program's LOAD): "
+          + ", ".join(f"{name} {100 * v:.0f} %" for name, v in zip(robot.joint_names, peaks.overall)))
+    for move, joint, value in peaks.over():
+        print(f"warning: {peaks.labels[move]}: {robot.joint_names[joint]} needs {100 * value:.0f} % of its "
+              "peak torque: the drive saturates; lower the move's speed or acceleration", file=sys.stderr)
     return 0
