@@ -15,9 +15,9 @@ supervision compares the drives' measured torque with.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
-from controller.robot.dynamics import (NO_PAYLOAD, ArmDynamics, Payload, friction_torque,
-                                       inverse_dynamics)
+from controller.robot.dynamics import NO_PAYLOAD, SMOOTHING_VELOCITY, ArmDynamics, Payload
 
 
 class SetpointTorque:
@@ -41,6 +41,8 @@ class SetpointTorque:
         self.friction = friction
         self._base = ArmDynamics.of_robot(robot)
         self.dynamics = self._base.with_payload(payload)
+        self._slack = 1.0 - self._base.efficiency
+        self._inv_vs = 1.0 / SMOOTHING_VELOCITY
         self._history: list[np.ndarray] = []
         self.velocity = np.zeros(6)
         self.acceleration = np.zeros(6)
@@ -67,10 +69,10 @@ class SetpointTorque:
         T = self.period
         self.velocity = (q - q1) / T
         self.acceleration = (q - 2.0 * q1 + q2) / (T * T)
-        mid = 0.5 * (q + q1)
-        tau = inverse_dynamics(self.dynamics, mid, self.velocity, self.acceleration)
-        if self.friction:
-            d = self.dynamics
-            tau = tau + friction_torque(self.velocity, d.viscous, d.coulomb, d.efficiency, tau)
+        d = self.dynamics
+        tau = pin.rnea(d.model, d.data, 0.5 * (q + q1), self.velocity, self.acceleration)
+        if self.friction:   # friction_torque's formula, inline: this runs every cycle
+            v = self.velocity
+            tau = tau + d.viscous * v + (d.coulomb + self._slack * np.abs(tau)) * np.tanh(v * self._inv_vs)
         self._history = [q.copy(), q1]
         return tau

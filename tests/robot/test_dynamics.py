@@ -121,3 +121,23 @@ def test_friction_opposes_motion_is_zero_at_rest_and_grows_with_the_load(dyn):
 def test_a_bad_payload_says_what_is_wrong(args, message):
     with pytest.raises(ValueError, match=message):
         Payload.of(*args)
+
+
+def test_setpoint_torque_is_the_inverse_dynamics_of_the_commanded_motion(sr4c, dyn):
+    from controller.robot.feedforward import SetpointTorque
+
+    T = 0.004
+    model = SetpointTorque(sr4c, T, PAYLOAD)
+    t = np.arange(0, 40) * T
+    qs = sr4c.home + np.outer(np.sin(2 * np.pi * t), [0.3, -0.2, 0.4, 0.5, -0.3, 0.6])
+    model.reset(qs[0])
+    for k in range(1, 3):
+        model.torque(qs[k])
+    q2, q1, q = qs[1], qs[2], qs[3]
+    tau = model.torque(q)
+    v, a = (q - q1) / T, (q - 2 * q1 + q2) / T ** 2
+    expected = inverse_dynamics(dyn, 0.5 * (q + q1), v, a)
+    expected = expected + friction_torque(v, dyn.viscous, dyn.coulomb, dyn.efficiency, expected)
+    np.testing.assert_allclose(tau, expected, rtol=1e-12, atol=1e-12)
+    model.reset(sr4c.home)                                  # at rest: the gravity torque
+    np.testing.assert_allclose(model.torque(sr4c.home), gravity_torque(dyn, sr4c.home), atol=1e-9)
