@@ -19,6 +19,7 @@ lockstep clock the same code runs in the caller's process, deterministic.
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections import deque
 from typing import Callable
@@ -26,6 +27,7 @@ from typing import Callable
 import numpy as np
 
 from controller.errors import CommandError
+from controller.robot.dynamics import Payload
 from controller.robot.feedforward import SetpointTorque
 from controller.runtime.alarms import Alarm, AlarmList
 from controller.runtime.collision import CollisionMonitor
@@ -153,6 +155,27 @@ class MotionKernel:
                 batch = [self.frames.popleft() for _ in range(len(self.frames))]
                 self.emit("frames", batch)
             self.emit("state", self.snapshot())
+
+    def hold_while_brakes_open(self) -> None:
+        """After enabling: hold, with the model's torque, for :attr:`brake_release_wait`."""
+        if self.brake_release_wait <= 0:
+            return
+        q = self.master.feedback.position.copy()
+        self.feedforward.reset(q)
+        fb = self.master.feedback
+        for _ in range(math.ceil(self.brake_release_wait / self.period - 1e-9)):
+            self.model_torque = tau = self.feedforward.torque(q)
+            fb = self.master.cycle(q, tau if self.send_feedforward else None)
+        self._take_feedback(fb)
+
+    def set_load(self, mass: float, cog_mm) -> None:
+        """The active load the dynamics assume (kg, mm in the flange frame) until a LOAD."""
+        try:
+            payload = Payload.of(mass, np.asarray(cog_mm, dtype=float) * 1e-3)
+        except ValueError as exc:
+            raise CommandError(f"set_load: {exc}") from None
+        self.feedforward.set_payload(payload)
+        self.log(f"load: {mass:g} kg at ({', '.join(f'{c:g}' for c in cog_mm)}) mm on the flange")
 
     def _take_feedback(self, fb) -> None:
         self.feedback = fb

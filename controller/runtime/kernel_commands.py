@@ -9,7 +9,6 @@ files: what needs that arrives already done (trajectories as :class:`SegmentStep
 
 from __future__ import annotations
 
-import math
 
 import os
 from typing import TYPE_CHECKING, Callable
@@ -17,7 +16,6 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from controller.errors import CommandError, JogError, TransitionError
-from controller.robot.dynamics import Payload
 from controller.runtime.executor import TrajectoryExecutor
 from controller.runtime.jog import ContinuousJog, JogSpec
 from controller.runtime.modes import EnablingState, Mode, ModeRules, check_motion_allowed
@@ -53,13 +51,7 @@ def cmd_servo_on(k: "MotionKernel") -> dict:
     fb = k.master.enable()
     if fb is not None and hasattr(fb, "position"):
         k._take_feedback(fb)
-    if k.brake_release_wait > 0:               # hold, with the model's torque, while the brakes open
-        q = k.master.feedback.position.copy()
-        k.feedforward.reset(q)
-        for _ in range(math.ceil(k.brake_release_wait / k.period - 1e-9)):
-            k.model_torque = tau = k.feedforward.torque(q)
-            fb = k.master.cycle(q, tau if k.send_feedforward else None)
-        k._take_feedback(fb)
+    k.hold_while_brakes_open()
     k.supervisor.hold_actual(k.master.feedback.position)
     k.machine.go(State.HELD if k.supervisor.run_active else State.IDLE, "servo on: drives enabled")
     return {}
@@ -346,12 +338,7 @@ def cmd_set_input(k: "MotionKernel", index: int, value: bool) -> dict:
 
 @handler
 def cmd_set_load(k: "MotionKernel", mass: float, cx: float = 0.0, cy: float = 0.0, cz: float = 0.0) -> dict:
-    try:
-        payload = Payload.of(mass, np.array([cx, cy, cz]) * 1e-3)
-    except ValueError as exc:
-        raise CommandError(f"set_load: {exc}") from None
-    k.feedforward.set_payload(payload)
-    k.log(f"load: {mass:g} kg at ({cx:g}, {cy:g}, {cz:g}) mm on the flange")
+    k.set_load(mass, (cx, cy, cz))
     return {}
 
 
