@@ -5,7 +5,9 @@ Every interpolation period :meth:`MotionKernel.cycle` does:
 1. the enabling switch's watchdog, the simulated cell's inputs (``io.tick``);
 2. the next setpoint from the :class:`~controller.runtime.supervisor.MotionSupervisor` (jog,
    program, stand still), checked by the :class:`~controller.runtime.safety.SafetyMonitor`;
-3. ``master.cycle(setpoint)``: one SYNC, the drives' feedback;
+3. the setpoint's model torque (inverse dynamics with the run's LOAD, and friction:
+   :class:`~controller.robot.feedforward.SetpointTorque`), and ``master.cycle(setpoint,
+   torque)``: one SYNC (the torque as each drive's feed-forward 0x60B2), the drives' feedback;
 4. supervision of the answer, the recorder, and a state snapshot every 1/20 s.
 
 Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel_commands`)
@@ -17,6 +19,7 @@ lockstep clock the same code runs in the caller's process, deterministic.
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections import deque
 from typing import Callable
@@ -24,7 +27,10 @@ from typing import Callable
 import numpy as np
 
 from controller.errors import CommandError
+from controller.robot.dynamics import Payload
+from controller.robot.feedforward import SetpointTorque
 from controller.runtime.alarms import Alarm, AlarmList
+from controller.runtime.collision import CollisionMonitor
 from controller.runtime.io import VirtualIO
 from controller.runtime import kernel_program_commands  # noqa: F401  (its handlers join HANDLERS)
 from controller.runtime.kernel_commands import HANDLERS
@@ -33,11 +39,15 @@ from controller.runtime.recorder import Recorder
 from controller.runtime.safety import SafetyMonitor
 from controller.runtime.snapshot import build_snapshot
 from controller.runtime.states import State, StateMachine, Transition
+from controller.runtime.run_state import SegmentStep
 from controller.runtime.supervisor import MotionSupervisor
 from controller.teach.cycle_times import CycleTimer
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
+#: [s] servo_on's wait for the holding brakes to open (assumed: the drives' 0.1 s release time
+#: and a margin; a real cell would take its drives' brake parameters).
+BRAKE_RELEASE_WAIT = 0.12
 
 
 class MotionKernel:
@@ -81,6 +91,21 @@ class MotionKernel:
         self._next_run_id = 1
         fb = self.master.cycle(np.zeros(6))   # disabled axes hold their actual position
         self._take_feedback(fb)
+        #: The model torque of each setpoint [N m at the joints], sent as torque feed-forward
+        self.feedforward = SetpointTorque(robot, self.period)
+        self.model_torque = np.zeros(6)
+        #: Send the model torque to the drives (0x60B2); off, it is still computed and supervised
+        self.send_feedforward = True
+        self.feedforward.reset(fb.position)
+        #: Motion supervision (measured vs model torque); None where the drives' torque cannot
+        #: mean anything: the inertia-only emulation has no gravity, friction or payload.
+        plant = getattr(cell, "plant", None)
+        physical = plant is None or getattr(plant, "plant", "inertia") != "inertia"
+        self.collision = CollisionMonitor(robot) if physical else None
+        #: After enabling, the drives hold while their holding brakes open: servo_on waits this
+        #: long [s] before anything moves (the inertia-only emulation has no brakes)
+        self.brake_release_wait = BRAKE_RELEASE_WAIT if physical else 0.0
+        self._gear = np.array([j.gear_ratio for j in robot.joints])
         self.supervisor = MotionSupervisor(self, fb.position)
         self.safety = SafetyMonitor(self)
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
@@ -116,7 +141,14 @@ class MotionKernel:
             tick(now)
         q = self.supervisor.step(now, self.period)
         q_send = self.safety.check_setpoint(q)
-        fb = self.master.cycle(q_send)
+        ff = self.feedforward
+        run = self.supervisor.run
+        if run is not None and isinstance(run.current, SegmentStep) and run.current.payload is not None:
+            ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
+        if self.feedback is not None and not self.feedback.enabled:
+            ff.reset(q_send)                          # no torque history across a servo off
+        self.model_torque = tau = ff.torque(q_send)
+        fb = self.master.cycle(q_send, tau if self.send_feedforward else None)
         self._take_feedback(fb)
         self.safety.monitor(fb)
         self.recorder.record(self, fb)
@@ -126,6 +158,27 @@ class MotionKernel:
                 batch = [self.frames.popleft() for _ in range(len(self.frames))]
                 self.emit("frames", batch)
             self.emit("state", self.snapshot())
+
+    def hold_while_brakes_open(self) -> None:
+        """After enabling: hold, with the model's torque, for :attr:`brake_release_wait`."""
+        if self.brake_release_wait <= 0:
+            return
+        q = self.master.feedback.position.copy()
+        self.feedforward.reset(q)
+        fb = self.master.feedback
+        for _ in range(math.ceil(self.brake_release_wait / self.period - 1e-9)):
+            self.model_torque = tau = self.feedforward.torque(q)
+            fb = self.master.cycle(q, tau if self.send_feedforward else None)
+        self._take_feedback(fb)
+
+    def set_load(self, mass: float, cog_mm) -> None:
+        """The active load the dynamics assume (kg, mm in the flange frame) until a LOAD."""
+        try:
+            payload = Payload.of(mass, np.asarray(cog_mm, dtype=float) * 1e-3)
+        except ValueError as exc:
+            raise CommandError(f"set_load: {exc}") from None
+        self.feedforward.set_payload(payload)
+        self.log(f"load: {mass:g} kg at ({', '.join(f'{c:g}' for c in cog_mm)}) mm on the flange")
 
     def _take_feedback(self, fb) -> None:
         self.feedback = fb

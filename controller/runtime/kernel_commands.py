@@ -9,6 +9,7 @@ files: what needs that arrives already done (trajectories as :class:`SegmentStep
 
 from __future__ import annotations
 
+
 import os
 from typing import TYPE_CHECKING, Callable
 
@@ -49,6 +50,7 @@ def cmd_servo_on(k: "MotionKernel") -> dict:
     fb = k.master.enable()
     if fb is not None and hasattr(fb, "position"):
         k._take_feedback(fb)
+    k.hold_while_brakes_open()
     k.supervisor.hold_actual(k.master.feedback.position)
     k.machine.go(State.HELD if k.supervisor.run_active else State.IDLE, "servo on: drives enabled")
     return {}
@@ -220,6 +222,12 @@ def cmd_ack_alarm(k: "MotionKernel", id: int) -> dict:
 @handler
 def cmd_set_input(k: "MotionKernel", index: int, value: bool) -> dict:
     k.io.set_input(index, value)
+    return {}
+
+
+@handler
+def cmd_set_load(k: "MotionKernel", mass: float, cx: float = 0.0, cy: float = 0.0, cz: float = 0.0) -> dict:
+    k.set_load(mass, (cx, cy, cz))
     return {}
 
 

@@ -21,6 +21,7 @@ from typing import Callable
 import numpy as np
 
 from controller.language.actions import SetOutput, WaitInput, WaitTime
+from controller.robot.dynamics import Payload
 from controller.runtime.executor import TrajectoryExecutor
 
 #: Executed segments a run keeps for stepping back (ABB's StepBack goes back a few instructions).
@@ -61,6 +62,7 @@ class SegmentStep:
     accel: float
     caps: tuple[float, float]
     approach: bool = False
+    payload: Payload | None = None    # the program's LOAD during the segment (None: the active load)
     executor: TrajectoryExecutor | None = field(default=None, repr=False)
 
     def start(self, reduced: bool) -> TrajectoryExecutor:

@@ -17,6 +17,7 @@ def test_every_documented_command_is_known():
         "estop", "reset", "ack_alarm", "set_input", "inject_fault", "monitor_frames", "get_statistics",
         # the teaching tools (issue 16)
         "touch_up", "move_to_point", "step_back", "record_touch", "calibrate_tool", "calibrate_frame", "list_tools",
+        "set_load",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}

@@ -170,7 +170,7 @@ def test_a_third_node_remapping_a_drive_stops_the_cell_with_an_alarm(op, cabinet
     op.until(lambda: np.abs(cabinet.feedback.velocity[cabinet.feedback.fresh]).max() < 1e-6, 3.0)
     snap = op.ok("get_state")
     assert snap["state"] == "fault"
-    assert any(a["code"] == "0xFF12" and a["axis"] == 3 for a in snap["alarms"]), snap["alarms"]
+    assert any(a["code"] == "0xFF22" and a["axis"] == 3 for a in snap["alarms"]), snap["alarms"]
     assert cabinet.program_state == "interrupted"
     assert np.all(_max_step(cabinet) <= cabinet.robot.limits.velocity * 1.1 + 1e-6)
 
@@ -190,7 +190,7 @@ def test_a_third_node_switching_a_drive_off_and_on_is_never_silently_re_enabled(
     snap = op.ok("get_state")
     assert snap["state"] == "fault"
     codes = {(a["code"], a["axis"]) for a in snap["alarms"]}
-    assert ("0xFF12", 5) in codes, snap["alarms"]
+    assert ("0xFF22", 5) in codes, snap["alarms"]
     assert snap["drives"][4]["state"] != "OPERATION_ENABLED", "the master did not enable it again"
     assert np.all(_max_step(cabinet) <= cabinet.robot.limits.velocity * 1.1 + 1e-6), "no catch-up jump"
     assert np.abs(cabinet.feedback.velocity).max() < 1e-6
