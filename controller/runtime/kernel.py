@@ -102,6 +102,9 @@ class MotionKernel:
         plant = getattr(cell, "plant", None)
         physical = plant is None or getattr(plant, "plant", "inertia") != "inertia"
         self.collision = CollisionMonitor(robot) if physical else None
+        #: Whether the model torque is worth its cost each cycle: drives that feel the arm use
+        #: it (a real bus, the dynamics plant); the inertia-only emulation ignores 0x60B2.
+        self.physical = physical
         #: After enabling, the drives hold while their holding brakes open: servo_on waits this
         #: long [s] before anything moves (the inertia-only emulation has no brakes)
         self.brake_release_wait = BRAKE_RELEASE_WAIT if physical else 0.0
@@ -147,7 +150,11 @@ class MotionKernel:
             ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off
-        self.model_torque = tau = ff.torque(q_send)
+            tau = None
+        elif self.physical:
+            self.model_torque = tau = ff.torque(q_send)
+        else:
+            tau = None                                # the inertia-only emulation ignores it
         fb = self.master.cycle(q_send, tau if self.send_feedforward else None)
         self._take_feedback(fb)
         self.safety.monitor(fb)

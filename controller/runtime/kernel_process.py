@@ -110,6 +110,11 @@ class _Sender:
             self._wake.notify()
 
     def _run(self) -> None:
+        # Below the cyclic task, but above ordinary processes: a thread holding the interpreter
+        # lock must never be preempted by other load while the cyclic task waits for it.
+        from controller.bus.clock import CYCLIC_PRIORITY
+        from controller.bus.network import set_thread_priority
+        set_thread_priority(CYCLIC_PRIORITY - 2)
         while True:
             with self._wake:
                 while not self._queue and not self._stop:
