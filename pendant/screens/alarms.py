@@ -14,6 +14,7 @@ from pendant.snapshot import Snapshot
 
 class AlarmsScreen(PendantScreen):
     TITLE = "ALARMS"
+    AUTO_FOCUS = "#alarm-table"
     BINDINGS = [
         Binding("a", "ack", "Acknowledge"),
         Binding("ctrl+r", "app.reset", "Reset all"),
@@ -66,6 +67,11 @@ class AlarmsScreen(PendantScreen):
             )
         if rows:
             table.move_cursor(row=min(cursor, len(rows) - 1))
+
+    def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
+        """Enter on an alarm acknowledges it (the screen's obvious action)."""
+        if event.data_table.id == "alarm-table":
+            self.action_ack()
 
     def action_ack(self) -> None:
         table = self.query_one("#alarm-table", DataTable)

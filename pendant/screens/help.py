@@ -65,6 +65,7 @@ Errors of the checker are marked at their lines while you type, with the message
 
 class HelpScreen(PendantScreen):
     TITLE = "HELP"
+    AUTO_FOCUS = "#help-body"
 
     def compose_body(self) -> ComposeResult:
         with VerticalScroll(id="help-body"):

@@ -42,6 +42,7 @@ class JogScreen(PendantScreen):
     """Jog the arm axis by axis; teach the pose as a point."""
 
     TITLE = "JOG"
+    AUTO_FOCUS = ""
     BINDINGS = [
         *(
             Binding(key, f"jog({axis}, {sign})", f"{'+' if sign > 0 else '-'}{axis}", show=False)

@@ -63,6 +63,7 @@ class ProgramScreen(PendantScreen):
     """Edit robot programs stored in the controller's programs folder."""
 
     TITLE = "PROGRAM"
+    AUTO_FOCUS = "#editor"
     BINDINGS = [
         Binding("ctrl+s", "save", "Save"),
         Binding("ctrl+o", "open", "Open"),

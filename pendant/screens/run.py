@@ -21,6 +21,7 @@ class RunScreen(PendantScreen):
     """Execute the loaded program and watch it."""
 
     TITLE = "RUN"
+    AUTO_FOCUS = "#listing"
     BINDINGS = [
         Binding("o", "load", "Load"),
         Binding("r", "run", "Run"),

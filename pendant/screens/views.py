@@ -18,6 +18,7 @@ VIEW_KEYS = tuple(VIEWS)  # 1 front, 2 side, 3 top, 4 iso
 
 class ViewsScreen(PendantScreen):
     TITLE = "VIEWS"
+    AUTO_FOCUS = ""
     BINDINGS = [
         *(Binding(str(i), f"view('{name}')", name.capitalize()) for i, name in enumerate(VIEW_KEYS, start=1)),
     ]

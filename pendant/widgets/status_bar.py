@@ -73,7 +73,11 @@ class StatusBar(Horizontal):
 
     def compose(self) -> ComposeResult:
         yield Static(status_text(Snapshot(), self.title, True), id="status-text")
-        yield Button("E-STOP", id="estop-button", variant="error", compact=True)
+        button = Button("E-STOP", id="estop-button", variant="error", compact=True)
+        # never in the focus chain: Enter, Space or Tab must not reach it by accident; the mouse
+        # and F12 press it on every screen
+        button.can_focus = False
+        yield button
 
     def _refresh_text(self) -> None:
         self.query_one("#status-text", Static).update(status_text(self.snapshot, self.title, self.in_control))
