@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gc
 import time
+from pathlib import Path
 from collections import deque
 from typing import Any, Callable, Iterable
 
@@ -19,6 +20,7 @@ from textual.reactive import reactive
 from textual.screen import Screen
 
 from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
+from pendant.autosave import Autosave
 from pendant.connection import Connection, Result
 from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
 from pendant.screens.alarms import AlarmsScreen
@@ -77,11 +79,16 @@ class PendantApp(App):
     enabling_held: reactive[bool] = reactive(False, init=False)
     robot: reactive[RobotInfo | None] = reactive(None, init=False)
     programs: reactive[tuple[str, ...]] = reactive((), init=False)
+    programs_folder: reactive[str] = reactive("", init=False)  # "" until known
 
-    def __init__(self, connection: Connection, *, initial_program: str | None = None, **kwargs: Any) -> None:
+    def __init__(self, connection: Connection, *, initial_program: str | None = None, programs_folder: str | None = None,
+                 autosave: Autosave | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.connection = connection
         self.initial_program = initial_program
+        self.autosave = autosave or Autosave()
+        if programs_folder:
+            self.set_reactive(PendantApp.programs_folder, str(Path(programs_folder).resolve()))
         self.event_log: deque[tuple[float, str]] = deque(maxlen=500)
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
@@ -122,6 +129,11 @@ class PendantApp(App):
         else:
             self.robot_error = robot.error
         self.refresh_programs_now()
+        kept = [c for c in self.autosave.all() if c.program in self.programs]
+        if kept:
+            names = ", ".join(sorted({c.program for c in kept}))
+            self.call_from_thread(self.notify, f"unsaved edits kept from an earlier session: {names}; opening the program (F3, Ctrl+O) offers them back",
+                                  title="autosave", severity="warning", timeout=12)
         if self.initial_program:
             self.call_from_thread(self.open_program, self.initial_program)
 
@@ -130,6 +142,15 @@ class PendantApp(App):
         listed = self.connection.command("list_programs")
         if listed.ok:
             self.call_from_thread(setattr, self, "programs", tuple(listed.data.get("programs", ())))
+
+    def note_program_path(self, path: str) -> None:
+        """A read or save reply named a program's file: its folder is the programs folder."""
+        if path and not self.programs_folder:
+            self.programs_folder = str(Path(path).parent)
+
+    def programs_title(self, title: str) -> str:
+        """A picker's title naming the folder it lists."""
+        return f"{title} from {self.programs_folder}" if self.programs_folder else title
 
     def open_program(self, name: str) -> None:
         screen = self.get_mode_screen("program")
@@ -194,6 +215,10 @@ class PendantApp(App):
             self.call_from_thread(self._refused, f"{name}: {result.error}")
         return result
 
+    def refuse(self, what: str, error: str | None) -> None:
+        """Show a refusal of ``what`` (a command or an action) in the pendant's words."""
+        self._refused(f"{what}: {error or 'refused'}")
+
     def _refused(self, text: str) -> None:
         now = time.monotonic()
         if self._last_refusal == text and now - self._last_refusal_time < 3.0:
@@ -255,6 +280,14 @@ class PendantApp(App):
         if isinstance(self._current_screen(), PendantScreen):
             self.screen.snapshot = self.snapshot
         self.notify(message.reason, title="connection lost", severity="error", timeout=30)
+
+    async def action_quit(self) -> None:
+        """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""
+        screen = self._screens_made.get("program")
+        if isinstance(screen, ProgramScreen) and screen.dirty:
+            screen.ask_unsaved(self.exit, "quitting")
+        else:
+            self.exit()
 
     def on_status_bar_estop_pressed(self, _: StatusBar.EstopPressed) -> None:
         self.action_estop()

@@ -132,3 +132,39 @@ class PickDialog(Dialog[str | None]):
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
         self.dismiss(self.choices[event.option_index])
+
+
+class ChoiceDialog(Dialog[str | None]):
+    """A question with a few answers, each a button with its key (``choices``: (id, label,
+    key)); Escape cancels (None). Used for unsaved edits: save / discard / cancel."""
+
+    def __init__(self, title: str, text: str, choices: list[tuple[str, str, str]]) -> None:
+        super().__init__(classes="dialog")
+        self.title_text = title
+        self.text = text
+        self.choices = choices
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog-box"):
+            yield Label(self.title_text, classes="dialog-title")
+            yield Label(self.text)
+            with Horizontal(classes="dialog-buttons"):
+                for i, (choice_id, label, key) in enumerate(self.choices):
+                    yield Button(f"{label} ({key.upper()})", id=f"choice-{choice_id}", variant="primary" if i == 0 else "default")
+
+    def on_mount(self) -> None:
+        self.query(Button).first().focus()
+
+    def on_key(self, event) -> None:
+        for choice_id, _, key in self.choices:
+            if event.key == key:
+                event.stop()
+                self.dismiss(choice_id)
+                return
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        event.stop()
+        self.dismiss((event.button.id or "").removeprefix("choice-") or None)
+
+
+UNSAVED_CHOICES = [("save", "Save", "s"), ("discard", "Discard", "d"), ("cancel", "Cancel", "c")]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from typing import Callable
 
 from rich.text import Text
 from textual import work
@@ -14,11 +15,12 @@ from textual.timer import Timer
 from textual.widgets import DataTable, OptionList, Static, TextArea
 
 from pendant.screens.base import PendantScreen
-from pendant.screens.dialogs import NameDialog, PickDialog
+from pendant.screens.dialogs import UNSAVED_CHOICES, ChoiceDialog, NameDialog, PickDialog
 from pendant.screens.jog import next_point_name
 from pendant.widgets.program_editor import CheckError, ProgramTextArea
 
 CHECK_DELAY = 0.3  # s of typing pause before the checker runs
+AUTOSAVE_DELAY = 1.0  # s of typing pause before the unsaved text is copied to the autosave folder
 POINT_LINE = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*([A-Za-z_]\w*)\s*\(([^)]*)\)")
 HEADER = re.compile(r"^(\s*PROGRAM\s+)([A-Za-z_]\w*)", re.MULTILINE | re.IGNORECASE)
 
@@ -79,8 +81,9 @@ class ProgramScreen(PendantScreen):
     def __init__(self) -> None:
         super().__init__()
         self._check_timer: Timer | None = None
+        self._autosave_timer: Timer | None = None
         self._pending_open: str | None = None
-        self._discard_armed = False
+        self.program_path = ""  # where the controller keeps the open program (read/save reply)
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="program-body"):
@@ -157,13 +160,20 @@ class ProgramScreen(PendantScreen):
     def _open(self, name: str) -> None:
         read = self.pendant.connection.command("read_program", program=name)
         if not read.ok:
-            self.app.call_from_thread(self.app.notify, f"open {name}: {read.error}", severity="error")
+            self.app.call_from_thread(self.pendant.refuse, f"open {name}", read.error)
             return
-        self.app.call_from_thread(self._loaded, name, read.data.get("text", ""))
+        path = str(read.data.get("path", ""))
+        self.app.call_from_thread(self._loaded, name, read.data.get("text", ""), False, path)
+        kept = self.pendant.autosave.read(name, path)
+        if kept is not None:
+            self.app.call_from_thread(self._offer_autosave, name, read.data.get("text", ""), kept)
 
-    def _loaded(self, name: str, text: str, keep_cursor: bool = False) -> None:
+    def _loaded(self, name: str, text: str, keep_cursor: bool = False, path: str | None = None) -> None:
         cursor = self.editor.cursor_location
         self.program_name = name
+        if path is not None:
+            self.program_path = path
+            self.pendant.note_program_path(path)
         self.saved_text = text
         self.editor.load_text(text)
         if keep_cursor:
@@ -176,17 +186,52 @@ class ProgramScreen(PendantScreen):
         if event.option_list.id == "program-list":
             self._open_checked(str(event.option.prompt))
 
-    def _open_checked(self, name: str) -> None:
-        if self.dirty and not self._discard_armed:
-            self._discard_armed = True
-            self.app.notify(f"{self.program_name} has unsaved changes: Ctrl+S saves, opening again discards them", severity="warning")
+    def _offer_autosave(self, name: str, text: str, kept) -> None:
+        """A copy of unsaved edits survived (a crash, a kill): offer it back."""
+        if kept.text == text:
+            self.pendant.autosave.remove(name, self.program_path)
             return
-        self._discard_armed = False
-        self.open(name)
-        self.editor.focus()
+
+        def answered(choice: str | None) -> None:
+            if choice == "recover" and self.program_name == name:
+                self.editor.load_text(kept.text)
+                self.app.notify(f"recovered the unsaved edits of {name}: Ctrl+S saves them", timeout=5)
+            elif choice == "discard":
+                self.pendant.autosave.remove(name, self.program_path)
+
+        self.app.push_screen(
+            ChoiceDialog(f"Unsaved edits of {name}.prg found", f"The pendant kept a copy from {kept.when} that was never saved.",
+                         [("recover", "Recover", "r"), ("discard", "Discard", "d")]),
+            answered,
+        )
+
+    def ask_unsaved(self, then: Callable[[], object], doing: str) -> None:
+        """Run ``then`` now if nothing is unsaved, else after the operator chose to save
+        (and the save worked) or to discard the edits; cancel runs nothing."""
+        if not self.dirty:
+            then()
+            return
+        name = self.program_name or ""
+
+        def answered(choice: str | None) -> None:
+            if choice == "save":
+                self._save(name, self.editor.text, then)
+            elif choice == "discard":
+                self.pendant.autosave.remove(name, self.program_path)
+                self.editor.load_text(self.saved_text)
+                then()
+
+        self.app.push_screen(ChoiceDialog(f"{name}.prg has unsaved edits", f"Save them before {doing}?", UNSAVED_CHOICES), answered)
+
+    def _open_checked(self, name: str) -> None:
+        def open_it() -> None:
+            self.open(name)
+            self.editor.focus()
+
+        self.ask_unsaved(open_it, f"opening {name}")
 
     def action_open(self) -> None:
-        self.app.push_screen(PickDialog("Open program", list(self.pendant.programs)), lambda n: n and self._open_checked(n))
+        self.app.push_screen(PickDialog(self.pendant.programs_title("Open program"), list(self.pendant.programs)), lambda n: n and self._open_checked(n))
 
     def action_new(self) -> None:
         def made(name: str | None) -> None:
@@ -197,7 +242,7 @@ class ProgramScreen(PendantScreen):
                 return
             self._save_as(name, new_program_text(name))
 
-        self.app.push_screen(NameDialog("New program name", placeholder="e.g. pick_and_place"), made)
+        self.ask_unsaved(lambda: self.app.push_screen(NameDialog("New program name", placeholder="e.g. pick_and_place"), made), "making a new one")
 
     def action_save(self) -> None:
         if self.program_name is None:
@@ -219,16 +264,22 @@ class ProgramScreen(PendantScreen):
         self._save(name, text)
 
     @work(thread=True, exclusive=True, group="program-io")
-    def _save(self, name: str, text: str) -> None:
+    def _save(self, name: str, text: str, after: Callable[[], object] | None = None) -> None:
         saved = self.pendant.connection.command("save_program", program=name, text=text)
         if not saved.ok:
-            self.app.call_from_thread(self.app.notify, f"save {name}: {saved.error}", severity="error")
+            self.app.call_from_thread(self.pendant.refuse, f"save {name}", saved.error)
             return
         errors = [CheckError.from_dict(e) for e in saved.data.get("errors", [])]
-        self.app.call_from_thread(self._saved, name, text, errors)
+        self.app.call_from_thread(self._saved, name, text, errors, str(saved.data.get("path", "")))
         self.pendant.refresh_programs_now()
+        if after is not None:
+            self.app.call_from_thread(after)
 
-    def _saved(self, name: str, text: str, errors: list[CheckError]) -> None:
+    def _saved(self, name: str, text: str, errors: list[CheckError], path: str = "") -> None:
+        if path:
+            self.program_path = path
+            self.pendant.note_program_path(path)
+        self.pendant.autosave.remove(name, self.program_path)
         self.saved_text = text
         self._update_title()
         self._apply_errors(text, errors)
@@ -242,6 +293,20 @@ class ProgramScreen(PendantScreen):
         self._update_title()
         self._show_points(self.editor.text)
         self._schedule_check(CHECK_DELAY)
+        if self._autosave_timer is not None:
+            self._autosave_timer.stop()
+        self._autosave_timer = self.set_timer(AUTOSAVE_DELAY, self._autosave)
+
+    def _autosave(self) -> None:
+        if self.dirty and self.program_name:
+            self._write_autosave(self.program_name, self.program_path, self.editor.text)
+
+    @work(thread=True, exclusive=True, group="autosave")
+    def _write_autosave(self, name: str, where: str, text: str) -> None:
+        try:
+            self.pendant.autosave.write(name, where, text)
+        except OSError as exc:
+            self.app.call_from_thread(self.app.notify, f"cannot keep an autosave copy in {self.pendant.autosave.folder}: {exc.strerror}", severity="warning")
 
     def _schedule_check(self, delay: float) -> None:
         if self._check_timer is not None:

@@ -15,6 +15,14 @@ from pendant_helpers import REPO, make_controller
 
 
 
+@pytest.fixture(autouse=True)
+def state_folder(tmp_path: Path, monkeypatch) -> Path:
+    """The pendant's per-user state folder (autosave copies) inside the test's tmp folder."""
+    folder = tmp_path / "state"
+    monkeypatch.setenv("XDG_STATE_HOME", str(folder))
+    return folder
+
+
 @pytest.fixture
 def programs_dir(tmp_path: Path) -> Path:
     """A copy of the shipped programs/ (tests save and teach into it)."""

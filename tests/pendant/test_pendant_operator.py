@@ -44,3 +44,93 @@ async def test_enter_never_presses_the_estop(app):
         assert not app.snapshot.estop
         await press(pilot, "f12")  # the key still presses it
         await wait_for(pilot, lambda: app.snapshot.estop, "the E-stop pressed by F12")
+
+
+async def open_in_editor(app, pilot, name: str):
+    await press(pilot, "f3")
+    program = app.screen
+    program.open(name)
+    await wait_for(pilot, lambda: program.program_name == name and not program.dirty, f"{name} open")
+    return program
+
+
+async def type_at_end(pilot, program, text: str) -> None:
+    editor = program.editor
+    editor.focus()
+    editor.move_cursor((editor.document.line_count - 1, 0))
+    await press(pilot, *text)
+    await wait_for(pilot, lambda: program.dirty, "the edit to show as unsaved")
+
+
+async def test_quit_with_unsaved_edits_asks_and_saves(app, programs_dir):
+    from pendant.autosave import Autosave
+    from pendant.screens.dialogs import ChoiceDialog
+
+    async with app.run_test(size=SIZE) as pilot:
+        await started(app, pilot)
+        program = await open_in_editor(app, pilot, "pick_place")
+        await type_at_end(pilot, program, "; note one")
+        await wait_for(pilot, lambda: Autosave().read("pick_place", program.program_path) is not None, "an autosave copy of the edit")
+        await press(pilot, "ctrl+q")
+        await wait_for(pilot, lambda: isinstance(app.screen, ChoiceDialog), "the unsaved-edits question")
+        await press(pilot, "c")  # cancel: nothing lost, still running
+        await wait_for(pilot, lambda: not isinstance(app.screen, ChoiceDialog), "the question closed")
+        assert app.is_running and program.dirty
+        await press(pilot, "ctrl+q")
+        await wait_for(pilot, lambda: isinstance(app.screen, ChoiceDialog), "the question again")
+        await press(pilot, "s")
+        await wait_for(pilot, lambda: "; note one" in (programs_dir / "pick_place.prg").read_text(), "the edit saved")
+        await wait_for(pilot, lambda: not app.is_running, "the pendant to quit after saving")
+    assert Autosave().read("pick_place", program.program_path) is None
+
+
+async def test_opening_another_program_asks_and_discard_drops_the_edit(app, programs_dir):
+    from pendant.screens.dialogs import ChoiceDialog
+
+    async with app.run_test(size=SIZE) as pilot:
+        await started(app, pilot)
+        program = await open_in_editor(app, pilot, "pick_place")
+        before = (programs_dir / "pick_place.prg").read_text()
+        await type_at_end(pilot, program, "; scratch")
+        program._open_checked("lemniscate")
+        await wait_for(pilot, lambda: isinstance(app.screen, ChoiceDialog), "the unsaved-edits question")
+        await press(pilot, "d")
+        await wait_for(pilot, lambda: program.program_name == "lemniscate" and not program.dirty, "lemniscate open")
+        assert (programs_dir / "pick_place.prg").read_text() == before
+        await type_at_end(pilot, program, "; again")
+        await press(pilot, "ctrl+n")
+        await wait_for(pilot, lambda: isinstance(app.screen, ChoiceDialog), "the question before a new program")
+        await press(pilot, "escape")
+        await wait_for(pilot, lambda: app.screen is program, "back in the editor")
+        assert program.dirty and program.program_name == "lemniscate"
+
+
+async def test_an_autosave_copy_survives_a_crash_and_is_offered_back(app, paced, programs_dir):
+    from pendant.app import PendantApp
+    from pendant.connection import Connection
+    from pendant.embedded import TakingTurns
+    from pendant.screens.dialogs import ChoiceDialog
+    from pendant.autosave import Autosave
+
+    async with app.run_test(size=SIZE) as pilot:
+        await started(app, pilot)
+        program = await open_in_editor(app, pilot, "pick_place")
+        await type_at_end(pilot, program, "; survive me")
+        edited = program.editor.text
+        await wait_for(pilot, lambda: (Autosave().read("pick_place", program.program_path) or None) is not None
+                       and Autosave().read("pick_place", program.program_path).text == edited, "the autosave copy")
+    # the pendant died without saving (its process ends: nothing runs at exit); a new one starts
+    controller, pacer = paced
+    second = PendantApp(Connection(TakingTurns(controller.connect(), pacer), description="test controller"))
+    try:
+        async with second.run_test(size=SIZE) as pilot:
+            await wait_for(pilot, lambda: second.snapshot.connected and second.programs, "start-up")
+            assert any("pick_place" in str(n.message) for n in second._notifications)
+            await press(pilot, "f3")
+            program = second.screen
+            program.open("pick_place")
+            await wait_for(pilot, lambda: isinstance(second.screen, ChoiceDialog), "the offer to recover")
+            await press(pilot, "r")
+            await wait_for(pilot, lambda: program.editor.text == edited and program.dirty, "the edits recovered, unsaved")
+    finally:
+        second.connection.close()
