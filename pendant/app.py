@@ -21,6 +21,7 @@ from textual.screen import Screen
 
 from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
 from pendant.autosave import Autosave
+from pendant.hints import phrase
 from pendant.connection import Connection, Result
 from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
 from pendant.screens.alarms import AlarmsScreen
@@ -122,7 +123,7 @@ class PendantApp(App):
             self.session_id = control.data.get("session")
         self.call_from_thread(setattr, self, "in_control", control.ok)
         if not control.ok:
-            self.call_from_thread(self.notify, f"view only: {control.error}", severity="warning", timeout=8)
+            self.call_from_thread(self.notify, phrase("view only", control.error), severity="warning", timeout=8)
         robot = conn.command("get_robot")
         if robot.ok:
             self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
@@ -178,14 +179,14 @@ class PendantApp(App):
         if program not in self.programs:
             made = conn.command("save_program", program=program, text=new_program_text(program))
             if not made.ok:
-                self.call_from_thread(self.notify, f"new {program}: {made.error}", severity="error")
+                self.call_from_thread(self.refuse, f"new {program}", made.error)
                 return
             self.refresh_programs_now()
         taught = conn.command("teach", program=program, point=point)
         if taught.ok:
             self.call_from_thread(self.notify, f"taught {point} in {program}", timeout=2)
         else:
-            self.call_from_thread(self.notify, f"teach {point}: {taught.error}", severity="error")
+            self.call_from_thread(self.refuse, f"teach {point}", taught.error)
 
     def get_mode_screen(self, mode: str) -> PendantScreen:
         """The one screen of a mode, created on first use (the mode's factory returns it)."""
@@ -212,12 +213,12 @@ class PendantApp(App):
             if on_ok is not None:
                 self.call_from_thread(on_ok, result.data)
         elif not quiet:
-            self.call_from_thread(self._refused, f"{name}: {result.error}")
+            self.call_from_thread(self.refuse, name, result.error)
         return result
 
     def refuse(self, what: str, error: str | None) -> None:
         """Show a refusal of ``what`` (a command or an action) in the pendant's words."""
-        self._refused(f"{what}: {error or 'refused'}")
+        self._refused(phrase(what, error, programs_folder=self.programs_folder, connected=self.snapshot.connected))
 
     def _refused(self, text: str) -> None:
         now = time.monotonic()
@@ -268,7 +269,7 @@ class PendantApp(App):
     def on_switch_dropped(self, message: SwitchDropped) -> None:
         if message.what == "enabling":
             self.enabling_held = False
-        text = f"{message.what}: {message.error}"
+        text = phrase(message.what, message.error, programs_folder=self.programs_folder, connected=self.snapshot.connected)
         now = time.monotonic()
         if self._last_drop == text and now - self._last_drop_time < 3.0:
             return  # a repeating key gets the same refusal each time: say it once
@@ -312,11 +313,11 @@ class PendantApp(App):
             if estop:
                 released = self.connection.command("estop", pressed=False)
                 if not released.ok:
-                    self.call_from_thread(self.notify, f"estop: {released.error}", severity="error")
+                    self.call_from_thread(self.refuse, f"estop", released.error)
                     return
             result = self.connection.command("reset")
             if not result.ok:
-                self.call_from_thread(self.notify, f"reset: {result.error}", severity="error")
+                self.call_from_thread(self.refuse, f"reset", result.error)
 
         self.in_thread(release_and_reset)
 

@@ -247,7 +247,7 @@ class Connection:
             return Result.of(self.session.command(name, **args))
         except Exception as exc:  # a transport failure is shown like a refusal
             log.debug("command %s failed", name, exc_info=True)  # never stderr: the UI draws there
-            return Result(False, f"{name}: {exc}")
+            return Result(False, str(exc))  # the caller names the command (once)
 
     # -- events -----------------------------------------------------------------------------
     def attach(self, target: Any) -> None:

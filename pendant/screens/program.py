@@ -339,17 +339,17 @@ class ProgramScreen(PendantScreen):
         if text is not None and text != self.saved_text:
             saved = conn.command("save_program", program=program, text=text)
             if not saved.ok:
-                self.app.call_from_thread(self.app.notify, f"save {program}: {saved.error}", severity="error")
+                self.app.call_from_thread(self.pendant.refuse, f"save {program}", saved.error)
                 return
         elif text is None and program not in self.pendant.programs:
             made = conn.command("save_program", program=program, text=new_program_text(program))
             if not made.ok:
-                self.app.call_from_thread(self.app.notify, f"new {program}: {made.error}", severity="error")
+                self.app.call_from_thread(self.pendant.refuse, f"new {program}", made.error)
                 return
             self.pendant.refresh_programs_now()
         taught = conn.command("teach", program=program, point=point)
         if not taught.ok:
-            self.app.call_from_thread(self.app.notify, f"teach {point}: {taught.error}", severity="error")
+            self.app.call_from_thread(self.pendant.refuse, f"teach {point}", taught.error)
             return
         self.app.call_from_thread(self.app.notify, f"taught {point} in {program}", timeout=2)
         if self.is_mounted and (self.program_name == program or self.program_name is None):

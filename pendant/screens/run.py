@@ -150,14 +150,14 @@ class RunScreen(PendantScreen):
         if self.pendant.snapshot.program_state not in ("running", "held"):
             loaded = conn.command("load_program", program=name)
             if not loaded.ok:
-                self.app.call_from_thread(self.app.notify, f"load {name}: {loaded.error}", severity="error", timeout=8)
+                self.app.call_from_thread(self.pendant.refuse, f"load {name}", loaded.error)
                 return
             read = conn.command("read_program", program=name)
             if read.ok:
                 self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
         ran = conn.command("run", from_line=from_line) if command == "run" else conn.command("step")
         if not ran.ok:
-            self.app.call_from_thread(self.app.notify, f"{command}: {ran.error}", severity="error", timeout=8)
+            self.app.call_from_thread(self.pendant.refuse, f"{command}", ran.error)
 
     def run_action(self, name: str) -> None:
         getattr(self, f"action_{name}")()

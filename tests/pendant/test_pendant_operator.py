@@ -134,3 +134,19 @@ async def test_an_autosave_copy_survives_a_crash_and_is_offered_back(app, paced,
             await wait_for(pilot, lambda: program.editor.text == edited and program.dirty, "the edits recovered, unsaved")
     finally:
         second.connection.close()
+
+
+def notes(app) -> list[str]:
+    return [str(n.message) for n in app._notifications]
+
+
+async def test_refusals_name_the_pendant_key(app):
+    async with app.run_test(size=SIZE) as pilot:
+        await started(app, pilot)
+        await press(pilot, "f2", "i", "q")  # an incremental jog with the servos off
+        await wait_for(pilot, lambda: any("press F10 (servo on)" in n for n in notes(app)), "the refusal naming F10")
+        await press(pilot, "f10")
+        await wait_for(pilot, lambda: app.snapshot.servo, "servo on")
+        await press(pilot, "q")  # servo on, enabling switch not held
+        await wait_for(pilot, lambda: any("hold F9" in n for n in notes(app)), "the refusal naming F9")
+        assert not any("servo_on)" in n or "state=enabled" in n for n in notes(app)), notes(app)
