@@ -10,7 +10,6 @@ from __future__ import annotations
 import gc
 import time
 from pathlib import Path
-from collections import deque
 from typing import Any, Callable, Iterable
 
 from textual import work
@@ -23,7 +22,8 @@ from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
 from pendant.autosave import Autosave
 from pendant.hints import phrase
 from pendant.connection import Connection, Result
-from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
+from pendant.event_log import EventLog
+from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
 from pendant.screens.drives import DrivesScreen
@@ -81,6 +81,7 @@ class PendantApp(App):
     robot: reactive[RobotInfo | None] = reactive(None, init=False)
     programs: reactive[tuple[str, ...]] = reactive((), init=False)
     programs_folder: reactive[str] = reactive("", init=False)  # "" until known
+    link: reactive[str] = reactive("connected", init=False)  # connected | reconnecting | lost
 
     def __init__(self, connection: Connection, *, initial_program: str | None = None, programs_folder: str | None = None,
                  autosave: Autosave | None = None, **kwargs: Any) -> None:
@@ -90,10 +91,13 @@ class PendantApp(App):
         self.autosave = autosave or Autosave()
         if programs_folder:
             self.set_reactive(PendantApp.programs_folder, str(Path(programs_folder).resolve()))
-        self.event_log: deque[tuple[float, str]] = deque(maxlen=500)
+        self.event_log = EventLog(500)
+        self._last_time = 0.0  # controller time of the last state before a connection was lost
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
+        self.alarm_walls: dict[int, float] = {}  # alarm id -> wall-clock time it was raised
+        self.clock_offset: float | None = None  # wall clock minus controller time (latest state)
         self.session_id: int | None = None  # ours, once we hold control
         self._control_seen = False  # a state has shown us in control since we took it
         self._last_drop, self._last_drop_time = "", 0.0
@@ -234,7 +238,10 @@ class PendantApp(App):
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
         snap = self.connection.latest()
+        if not snap.connected:
+            return
         self.snapshot = snap
+        self.clock_offset = time.time() - snap.time
         if self._override_target is not None and round(snap.override) == self._override_target:
             self._override_target = None
         # lost control: a state after one that showed ours names another session
@@ -250,17 +257,18 @@ class PendantApp(App):
     def on_alarm_raised(self, message: AlarmRaised) -> None:
         a = message.alarm
         axis = f" axis {a.axis}" if a.axis else ""
-        self.event_log.append((a.time, f"ALARM {a.code}{axis}: {a.text}"))
+        self.alarm_walls[a.id] = message.wall
         self.notify(f"{a.code}{axis}: {a.text}", title="ALARM", severity="error", timeout=8)
-        self._forward_log(a.time, f"ALARM {a.code}{axis}: {a.text}")
+        self.log_event(message.wall, f"ALARM {a.code}{axis}: {a.text}", "alarm")
 
     def on_log_received(self, message: LogReceived) -> None:
-        self.event_log.append((message.time, message.text))
-        self._forward_log(message.time, message.text)
+        self.log_event(message.wall, message.text, "log")
 
-    def _forward_log(self, t: float, text: str) -> None:
+    def log_event(self, wall: float, text: str, kind: str = "pendant") -> None:
+        """One entry in the event log (the alarms screen shows it if it is open)."""
+        self.event_log.add(wall, text, kind)
         if isinstance(self._current_screen(), AlarmsScreen):
-            self.screen.add_log(t, text)
+            self.screen.show_log()
 
     def on_frames_received(self, message: FramesReceived) -> None:
         if isinstance(self._current_screen(), DrivesScreen):
@@ -277,10 +285,37 @@ class PendantApp(App):
         self.notify(text, title="released", severity="warning", timeout=6)
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
+        if self.snapshot.connected:
+            self._last_time = self.snapshot.time
         self.snapshot = Snapshot(connected=False)
+        self.enabling_held = False
+        self.in_control = False
+        self.session_id = None
+        self.link = "reconnecting" if message.reconnecting else "lost"
         if isinstance(self._current_screen(), PendantScreen):
             self.screen.snapshot = self.snapshot
-        self.notify(message.reason, title="connection lost", severity="error", timeout=30)
+        again = ": RECONNECTING by itself" if message.reconnecting else ": restart the pendant"
+        self.log_event(time.time(), f"{message.reason}{again}")
+        self.notify(message.reason + again, title="connection lost", severity="error", timeout=10)
+
+    def on_reconnected(self, message: Reconnected) -> None:
+        self.link = "connected"
+        self.connection.enabling.set(False)
+        snap = self.connection.latest()
+        if snap.connected and snap.time < self._last_time - 1.0:
+            self.log_event(time.time(), f"the controller restarted (its clock began again: {snap.time:.1f} s, was {self._last_time:.1f} s)")
+        text = f"reconnected to the {message.description}: this pendant only watches; Ctrl+P → Take control to operate"
+        self.log_event(time.time(), text)
+        self.notify(text, title="reconnected", severity="warning", timeout=10)
+        self.on_state_changed(StateChanged())
+        self._after_reconnect()
+
+    @work(thread=True, exclusive=True, group="session")
+    def _after_reconnect(self) -> None:
+        robot = self.connection.command("get_robot")
+        if robot.ok:
+            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
+        self.refresh_programs_now()
 
     async def action_quit(self) -> None:
         """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""
@@ -297,6 +332,10 @@ class PendantApp(App):
     def watch_in_control(self, value: bool) -> None:
         if isinstance(self._current_screen(), PendantScreen):
             self.screen.in_control = value
+
+    def watch_link(self, value: str) -> None:
+        if isinstance(self._current_screen(), PendantScreen):
+            self.screen.link = value
 
     def action_estop(self) -> None:
         """E-stop: press the button (a latch; Ctrl+R releases it and resets)."""

@@ -17,6 +17,7 @@ Two switches need refreshing because a terminal has no key-up events:
 from __future__ import annotations
 
 import logging
+import math
 import queue
 import threading
 import time
@@ -26,10 +27,22 @@ from typing import Any, Callable, Iterable, Protocol
 
 import numpy as np
 
-from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
+from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
 from pendant.snapshot import Alarm, Snapshot
 
 log = logging.getLogger(__name__)
+
+RECONNECT_FIRST = 0.5  # s before the first try to reconnect; doubled after each failure ...
+RECONNECT_MAX = 5.0  # ... up to this
+
+
+def _wall(data: dict[str, Any]) -> float:
+    """The event's wall-clock time (Unix s) from the controller, else the time it arrived."""
+    try:
+        wall = float(data.get("wall"))  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return time.time()
+    return wall if math.isfinite(wall) and wall > 0 else time.time()
 
 
 class Session(Protocol):
@@ -224,9 +237,13 @@ class Connection:
     cabinet subprocess the pendant started).
     """
 
-    def __init__(self, session: Session, *, description: str = "controller", closers: Iterable[Callable[[], Any]] = ()) -> None:
+    def __init__(self, session: Session, *, description: str = "controller", closers: Iterable[Callable[[], Any]] = (),
+                 reconnect: Callable[[], Session] | None = None) -> None:
         self.session = session
         self.description = description
+        self.connected = True
+        self._reconnect = reconnect  # makes a new session after the old one was lost
+        self._stop = threading.Event()
         self.history = TelemetryHistory()
         self.closed = False
         self._closers = list(closers)
@@ -241,8 +258,8 @@ class Connection:
     # -- commands ---------------------------------------------------------------------------
     def command(self, name: str, **args: Any) -> Result:
         """Send one command and wait for its reply (thread-safe; never raises for a refusal)."""
-        if self.closed:
-            return Result(False, "not connected to a controller")
+        if self.closed or not self.connected:
+            return Result(False, "not connected to the controller")
         try:  # both sessions are thread-safe: no lock, so a slow save never delays the enabling refresh
             return Result.of(self.session.command(name, **args))
         except Exception as exc:  # a transport failure is shown like a refusal
@@ -284,16 +301,60 @@ class Connection:
         self.post(StateChanged())
 
     def _read_events(self) -> None:
+        """Hand the session's events to the app; when the session ends, reconnect (if the
+        connection has a ``reconnect`` factory) with a growing pause between tries."""
+        while not self.closed:
+            reason = self._read_session_events(self.session)
+            if self.closed:
+                return
+            self.connected = False
+            with self._state_lock:
+                self._latest = Snapshot()
+            if self._reconnect is None:
+                self.post(ConnectionLost(reason, reconnecting=False))
+                return
+            self.post(ConnectionLost(reason, reconnecting=True))
+            if not self._reconnect_with_backoff():
+                return
+
+    def _reconnect_with_backoff(self) -> bool:
+        delay = RECONNECT_FIRST
+        tries = 0
+        while not self.closed:
+            self._stop.wait(delay)
+            if self.closed:
+                return False
+            tries += 1
+            try:
+                session = self._reconnect()  # type: ignore[misc]
+            except Exception as exc:
+                log.debug("reconnect %d failed: %s", tries, exc)
+                delay = min(delay * 2, RECONNECT_MAX)
+                continue
+            old, self.session = self.session, session
+            try:
+                getattr(old, "close", lambda: None)()
+            except Exception:
+                pass
+            self.connected = True
+            first = self.command("get_state")
+            if first.ok and first.data:
+                self._set_state(first.data)
+            self.post(Reconnected(self.description, tries))
+            return True
+        return False
+
+    def _read_session_events(self, session: Session) -> str:
+        """Read one session's events until it ends; returns why it ended."""
         try:
-            events = self.session.events()
+            events = session.events()
         except Exception as exc:
-            self.post(ConnectionLost(f"cannot read events: {exc}"))
-            return
+            return f"cannot read events: {exc}"
         while not self.closed:
             try:
                 event = events.get(timeout=0.2)
             except queue.Empty:
-                if getattr(self.session, "closed", False):
+                if getattr(session, "closed", False):
                     break
                 continue
             if event is None:
@@ -303,9 +364,9 @@ class Connection:
                 if name == "state" and isinstance(data, dict):
                     self._set_state(data)
                 elif name == "alarm" and isinstance(data, dict):
-                    self.post(AlarmRaised(Alarm.from_dict(data)))
+                    self.post(AlarmRaised(Alarm.from_dict(data), _wall(data)))
                 elif name == "log" and isinstance(data, dict):
-                    self.post(LogReceived(float(data.get("time", 0.0) or 0.0), str(data.get("text", ""))))
+                    self.post(LogReceived(float(data.get("time", 0.0) or 0.0), str(data.get("text", "")), _wall(data)))
                 elif name == "frames":
                     frames = data if isinstance(data, list) else (data or {}).get("frames", [])
                     self.post(FramesReceived(list(frames)))
@@ -313,8 +374,7 @@ class Connection:
                     break
             except Exception:
                 log.debug("bad %s event: %r", name, data, exc_info=True)
-        if not self.closed:
-            self.post(ConnectionLost("the controller closed the connection"))
+        return f"the connection to the {self.description} was lost"
 
     # -- life cycle -------------------------------------------------------------------------
     def close(self) -> None:
@@ -329,6 +389,7 @@ class Connection:
                 self.command("enabling", state="released")
         finally:
             self.closed = True
+            self._stop.set()
             for closer in [getattr(self.session, "close", None), *self._closers]:
                 if closer is None:
                     continue

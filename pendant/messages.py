@@ -14,15 +14,17 @@ class StateChanged(Message):
 
 
 class AlarmRaised(Message):
-    def __init__(self, alarm: Alarm) -> None:
+    def __init__(self, alarm: Alarm, wall: float) -> None:
         self.alarm = alarm
+        self.wall = wall  # Unix s: the controller's ``wall`` field, else when it arrived
         super().__init__()
 
 
 class LogReceived(Message):
-    def __init__(self, time: float, text: str) -> None:
-        self.time = time
+    def __init__(self, time: float, text: str, wall: float) -> None:
+        self.time = time  # controller time, s
         self.text = text
+        self.wall = wall  # Unix s: the controller's ``wall`` field, else when it arrived
         super().__init__()
 
 
@@ -33,8 +35,18 @@ class FramesReceived(Message):
 
 
 class ConnectionLost(Message):
-    def __init__(self, reason: str) -> None:
+    def __init__(self, reason: str, reconnecting: bool = False) -> None:
         self.reason = reason
+        self.reconnecting = reconnecting  # the connection tries again by itself
+        super().__init__()
+
+
+class Reconnected(Message):
+    """A new session to the controller after the old one was lost (we only watch again)."""
+
+    def __init__(self, description: str, tries: int) -> None:
+        self.description = description
+        self.tries = tries
         super().__init__()
 
 

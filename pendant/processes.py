@@ -58,7 +58,7 @@ def attach(host: str, port: int, closers: tuple = ()) -> Connection:
             f"cannot reach a controller at {host}:{port} ({exc}); start one with "
             f"`controller serve --host {host} --port {port}` or run `pendant` alone"
         ) from None
-    return Connection(client, description=f"controller at {host}:{port}", closers=closers)
+    return Connection(client, description=f"controller at {host}:{port}", closers=closers, reconnect=lambda: _client(host, port))
 
 
 CABINET_NICE = -10  # the cyclic loop before the UI (and before other work on the machine)

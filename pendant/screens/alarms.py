@@ -8,6 +8,7 @@ from textual.binding import Binding
 from textual.containers import Vertical
 from textual.widgets import DataTable, RichLog, Static
 
+from pendant.event_log import clock_text
 from pendant.screens.base import PendantScreen
 from pendant.snapshot import Snapshot
 
@@ -23,6 +24,8 @@ class AlarmsScreen(PendantScreen):
     def __init__(self) -> None:
         super().__init__()
         self._shown: tuple = ()
+        self._log_seq = 0  # the newest event-log entry written
+        self._log_changed = -1  # the event log's change count when it was last written whole
 
     def compose_body(self) -> ComposeResult:
         with Vertical(id="alarms-body"):
@@ -34,7 +37,7 @@ class AlarmsScreen(PendantScreen):
     def on_mount(self) -> None:
         table = self.query_one("#alarm-table", DataTable)
         table.add_column("id", key="id")
-        table.add_column("time s", key="time")
+        table.add_column("time", key="time")
         table.add_column("code", key="code")
         table.add_column("axis", key="axis")
         table.add_column("text", key="text")
@@ -42,14 +45,30 @@ class AlarmsScreen(PendantScreen):
 
     def on_screen_resume(self) -> None:
         super().on_screen_resume()
-        log = self.query_one("#event-log", RichLog)
-        log.clear()
-        for t, text in list(self.pendant.event_log):
-            self.add_log(t, text)
+        self.show_log()
 
-    def add_log(self, t: float, text: str) -> None:
-        style = "bold red" if text.startswith("ALARM") else ""
-        self.query_one("#event-log", RichLog).write(Text(f"{t:10.3f}  {text}", style=style))
+    def show_log(self) -> None:
+        """Write the entries not shown yet; follow the newest unless the operator scrolled up."""
+        log = self.query_one("#event-log", RichLog)
+        events = self.pendant.event_log
+        follow = log.max_scroll_y == 0 or log.scroll_y >= log.max_scroll_y
+        if events.changed != self._log_changed:  # an entry shown already changed: write all again
+            self._log_changed = events.changed
+            log.clear()
+            new = list(events)
+        else:
+            new = events.after(self._log_seq)
+        for entry in new:
+            style = "bold red" if entry.kind == "alarm" else ("yellow" if entry.kind == "pendant" else "")
+            log.write(Text(entry.line(), style=style), scroll_end=follow)
+            self._log_seq = max(self._log_seq, entry.seq)
+
+    def alarm_clock(self, alarm) -> str:
+        """When an alarm was raised, on the event log's clock (hh:mm:ss.mmm)."""
+        wall = self.pendant.alarm_walls.get(alarm.id)
+        if wall is None and self.pendant.clock_offset is not None:
+            wall = self.pendant.clock_offset + alarm.time
+        return clock_text(wall) if wall is not None else f"{alarm.time:.3f} s"
 
     def show(self, snap: Snapshot) -> None:
         rows = tuple(sorted(snap.alarms, key=lambda a: -a.id))
@@ -63,7 +82,7 @@ class AlarmsScreen(PendantScreen):
             status = ("ACTIVE" if a.active else "cleared") + (" ack" if a.acknowledged else " unack")
             style = "bold red" if a.active and not a.acknowledged else ("yellow" if a.active else "grey62")
             table.add_row(
-                str(a.id), f"{a.time:.3f}", a.code, str(a.axis) if a.axis else "-", Text(a.text, style=style), Text(status, style=style), key=str(a.id)
+                str(a.id), self.alarm_clock(a), a.code, str(a.axis) if a.axis else "-", Text(a.text, style=style), Text(status, style=style), key=str(a.id)
             )
         if rows:
             table.move_cursor(row=min(cursor, len(rows) - 1))

@@ -28,13 +28,14 @@ class PendantScreen(Screen):
 
     snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
     in_control: reactive[bool] = reactive(True, init=False)
+    link: reactive[str] = reactive("connected", init=False)
 
     @property
     def pendant(self) -> "PendantApp":
         return cast("PendantApp", self.app)
 
     def compose(self) -> ComposeResult:
-        yield StatusBar(self.TITLE).data_bind(PendantScreen.snapshot, PendantScreen.in_control)
+        yield StatusBar(self.TITLE).data_bind(PendantScreen.snapshot, PendantScreen.in_control, PendantScreen.link)
         yield from self.compose_body()
         yield Footer(compact=True)
 
@@ -48,6 +49,7 @@ class PendantScreen(Screen):
 
     def on_screen_resume(self) -> None:
         self.in_control = self.pendant.in_control
+        self.link = self.pendant.link
         self.snapshot = self.pendant.snapshot
         self._show(self.snapshot)
 

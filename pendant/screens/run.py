@@ -147,12 +147,16 @@ class RunScreen(PendantScreen):
     @work(thread=True, exclusive=True, group="run")
     def _load_and_run(self, name: str, from_line: int | None, command: str = "run") -> None:
         conn = self.pendant.connection
-        if self.pendant.snapshot.program_state not in ("running", "held"):
-            loaded = conn.command("load_program", program=name)
-            if not loaded.ok:
-                self.app.call_from_thread(self.pendant.refuse, f"load {name}", loaded.error)
-                return
+        snap = self.pendant.snapshot
+        if snap.program_state not in ("running", "held"):
             read = conn.command("read_program", program=name)
+            # loaded already and the file unchanged since (the listing shows it): no second load
+            unchanged = read.ok and snap.program == name and snap.program_state == "ready" and read.data.get("text") == self.listing.text
+            if not unchanged:
+                loaded = conn.command("load_program", program=name)
+                if not loaded.ok:
+                    self.app.call_from_thread(self.pendant.refuse, f"load {name}", loaded.error)
+                    return
             if read.ok:
                 self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
         ran = conn.command("run", from_line=from_line) if command == "run" else conn.command("step")

@@ -24,12 +24,16 @@ STATE_STYLES = {
 STATE_LABELS = {"servo_off": "SERVO OFF", "estop": "E-STOP"}
 
 
-def status_text(snap: Snapshot, screen_title: str, in_control: bool) -> Text:
+def status_text(snap: Snapshot, screen_title: str, in_control: bool, link: str = "connected") -> Text:
     """One line: screen, mode, state, override, program and line, alarms, cycle and bus health."""
     t = Text(no_wrap=True, overflow="ellipsis")
     t.append(f" {screen_title} ", style="bold black on grey70")
     if not snap.connected:
-        t.append("  NOT CONNECTED ", style="bold white on red")
+        if link == "reconnecting":
+            t.append("  RECONNECTING ", style="bold black on yellow")
+            t.append(" the controller is gone; the pendant tries again by itself")
+        else:
+            t.append("  NOT CONNECTED ", style="bold white on red")
         return t
     t.append(f" {snap.mode} ", style="bold black on yellow" if snap.mode != "AUTO" else "bold black on dodger_blue1")
     t.append(" ")
@@ -63,6 +67,7 @@ class StatusBar(Horizontal):
 
     snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
     in_control: reactive[bool] = reactive(True, init=False)
+    link: reactive[str] = reactive("connected", init=False)
 
     class EstopPressed(Message):
         """The red button was clicked."""
@@ -80,7 +85,7 @@ class StatusBar(Horizontal):
         yield button
 
     def _refresh_text(self) -> None:
-        self.query_one("#status-text", Static).update(status_text(self.snapshot, self.title, self.in_control))
+        self.query_one("#status-text", Static).update(status_text(self.snapshot, self.title, self.in_control, self.link))
         button = self.query_one("#estop-button", Button)
         button.label = "E-STOP ■" if self.snapshot.estop else "E-STOP"
         button.set_class(self.snapshot.estop, "pressed")
@@ -89,6 +94,9 @@ class StatusBar(Horizontal):
         self._refresh_text()
 
     def watch_in_control(self) -> None:
+        self._refresh_text()
+
+    def watch_link(self) -> None:
         self._refresh_text()
 
     def on_button_pressed(self, event: Button.Pressed) -> None:

@@ -150,3 +150,42 @@ async def test_refusals_name_the_pendant_key(app):
         await press(pilot, "q")  # servo on, enabling switch not held
         await wait_for(pilot, lambda: any("hold F9" in n for n in notes(app)), "the refusal naming F9")
         assert not any("servo_on)" in n or "state=enabled" in n for n in notes(app)), notes(app)
+
+
+async def test_event_log_one_clock_each_event_once_follows_the_newest(app):
+    import re as _re
+
+    from textual.widgets import RichLog
+
+    async with app.run_test(size=SIZE) as pilot:
+        await started(app, pilot)
+        await press(pilot, "f10")
+        await wait_for(pilot, lambda: app.snapshot.servo, "servo on")
+        await press(pilot, "f4", "o")
+        await pilot.pause(0.2)
+        names = app.screen.choices
+        await press(pilot, *["down"] * names.index("lemniscate"), "enter")
+        await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
+        app.send("inject_fault", axis=3, kind="encoder")
+        await wait_for(pilot, lambda: any(a.active for a in app.snapshot.alarms), "the alarm")
+        await press(pilot, "f6")
+        log = app.screen.query_one("#event-log", RichLog)
+        await wait_for(pilot, lambda: any("ALARM" in e.text for e in app.event_log), "the alarm in the log")
+        await pilot.pause(0.3)
+        texts = [e.text for e in app.event_log]
+        alarm_lines = [t for t in texts if t.lower().startswith("alarm 0x7305")]
+        assert len(alarm_lines) == 1, texts  # the alarm event and its log line are one entry
+        assert sum("program lemniscate loaded" in t for t in texts) == 1, texts
+        shown = [str(line.text) for line in log.lines]
+        assert shown and all(_re.match(r"\d\d:\d\d:\d\d\.\d{3}  ", line) for line in shown), shown
+        # follows the newest entry ...
+        for i in range(40):
+            app.log_event(1e9 + i, f"note {i}")
+        await pilot.pause(0.2)
+        assert log.max_scroll_y > 0 and log.scroll_y == log.max_scroll_y
+        # ... unless the operator scrolled up
+        log.scroll_to(y=0, animate=False)
+        await pilot.pause(0.1)
+        app.log_event(2e9, "one more")
+        await pilot.pause(0.2)
+        assert log.scroll_y == 0
