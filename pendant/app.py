@@ -16,7 +16,7 @@ from textual import work
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.reactive import reactive
-from textual.screen import Screen
+from textual.screen import ModalScreen, Screen
 
 from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
 from pendant.autosave import Autosave
@@ -191,6 +191,13 @@ class PendantApp(App):
             self.call_from_thread(self.notify, f"taught {point} in {program}", timeout=2)
         else:
             self.call_from_thread(self.refuse, f"teach {point}", taught.error)
+
+    def switch_mode(self, mode: str):
+        """Show another screen; a dialog open on the one left is cancelled (it would come
+        back stale when the operator returns)."""
+        while isinstance(self._current_screen(), ModalScreen) and len(self.screen_stack) > 1:
+            self.pop_screen()
+        return super().switch_mode(mode)
 
     def get_mode_screen(self, mode: str) -> PendantScreen:
         """The one screen of a mode, created on first use (the mode's factory returns it)."""
@@ -408,13 +415,30 @@ class PendantApp(App):
         yield SystemCommand("Servo on", "enable the six drives", lambda: self.send("servo_on"))
         yield SystemCommand("Servo off", "disable the six drives", lambda: self.send("servo_off"))
         yield SystemCommand("Enabling switch", "toggle the enabling switch (F9)", self.action_toggle_enabling)
-        yield SystemCommand("E-stop", "press the emergency stop (F12)", self.action_estop)
         yield SystemCommand("Reset", "release the E-stop, clear faults, acknowledge alarms (Ctrl+R)", self.action_reset)
         for mode in OPERATING_MODES:
             yield SystemCommand(f"Mode {mode}", f"set the operating mode to {mode}", lambda m=mode: self.action_set_mode(m))
         yield SystemCommand("Take control", "become the controlling pendant (force)", self.action_take_control)
         for cmd, text in (("run", "run the loaded program"), ("step", "execute one instruction"), ("hold", "hold the program on its path"), ("continue", "continue a held program"), ("stop", "stop the program")):
             yield SystemCommand(f"Program: {cmd}", text, lambda c=cmd: self.send(c, **({"from_line": None} if c == "run" else {})))
-        for axis in range(1, 7):
-            for kind in FAULT_KINDS:
-                yield SystemCommand(f"Inject fault: {kind} on axis {axis}", "training aid: make drive fail", lambda a=axis, k=kind: self.action_inject_fault(a, k))
+        yield SystemCommand("Inject fault…", "training aid: make one drive fail (asks which axis and which fault)", self.ask_inject_fault)
+        # last, and named so that no other entry's words pick it: F12 and the red button are the E-stop
+        yield SystemCommand("Emergency stop (F12)", "press the E-stop button", self.action_estop)
+
+    def ask_inject_fault(self, axis: int | None = None) -> None:
+        """Ask which axis (unless given) and which fault, then inject it."""
+        from pendant.screens.dialogs import PickDialog
+
+        def kind_chosen(chosen_axis: int, kind: str | None) -> None:
+            if kind:
+                self.action_inject_fault(chosen_axis, kind)
+
+        def axis_chosen(choice: str | None) -> None:
+            if choice:
+                a = int(choice.split()[-1])
+                self.push_screen(PickDialog(f"Inject a fault on axis {a} (training aid)", list(FAULT_KINDS)), lambda k: kind_chosen(a, k))
+
+        if axis is None:
+            self.push_screen(PickDialog("Inject a fault: which axis?", [f"axis {a}" for a in range(1, 7)]), axis_chosen)
+        else:
+            axis_chosen(f"axis {axis}")

@@ -10,9 +10,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.widgets import DataTable, Input, Static
 
-from pendant.app_constants import FAULT_KINDS
 from pendant.screens.base import PendantScreen
-from pendant.screens.dialogs import PickDialog
 from pendant.snapshot import Snapshot
 from pendant.widgets.frame_monitor import FrameMonitor
 
@@ -110,10 +108,4 @@ class DrivesScreen(PendantScreen):
 
     def action_inject(self) -> None:
         table = self.query_one("#drive-table", DataTable)
-        axis = table.cursor_row + 1
-
-        def chosen(kind: str | None) -> None:
-            if kind:
-                self.pendant.action_inject_fault(axis, kind)
-
-        self.app.push_screen(PickDialog(f"Inject a fault on axis {axis} (training aid)", list(FAULT_KINDS)), chosen)
+        self.pendant.ask_inject_fault(table.cursor_row + 1)

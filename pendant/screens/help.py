@@ -22,7 +22,7 @@ and the red **E-STOP** button.
 | F9 | enabling switch: hold / let go (a terminal has no key-up, so it is a toggle; the pendant keeps refreshing it while held, and the controller drops it within 0.25 s if the pendant stops) |
 | F10 | servo on / off |
 | F1 … F8 | Help, Jog, Program, Run, I/O, Alarms, Drives, Views |
-| Ctrl+P | command palette: servo, modes, screens, run/hold/stop, fault injection |
+| Ctrl+P | command palette: servo, modes, screens, run/hold/stop, Take control, Inject fault… (asks axis and fault); the E-stop is its last entry, F12 is quicker |
 | Ctrl+Q | quit |
 
 | key | Jog & teach (F2) |
@@ -43,6 +43,11 @@ enabling switch must be held (F9) in T1 and T2.
 | Ctrl+O / Ctrl+N | open / new (programs folder of the controller) |
 | Ctrl+S / Ctrl+B | save / save as |
 | Ctrl+G / Ctrl+L | teach the pose as the next point and insert a MOVJ / MOVL to it below the cursor |
+| Ctrl+A | select all (Home goes to the line start; Home, then Shift+End selects a line) |
+| Ctrl+Z / Ctrl+Y | undo / redo |
+
+Inside the editor the screen keys F1 … F8, F9, F10, F12 and Ctrl+R keep their meaning on every
+screen: the editor's own F6 (select line) and F7 (select all) are not used (Ctrl+A selects all).
 
 Errors of the checker are marked at their lines while you type, with the message under the editor.
 
@@ -56,7 +61,7 @@ Errors of the checker are marked at their lines while you type, with the message
 
 | key | other screens |
 |---|---|
-| I/O (F5) | Enter or click toggles an input; outputs are lamps |
+| I/O (F5) | arrows move in the grid as drawn; Enter or click toggles an input; outputs are lamps |
 | Alarms (F6) | A acknowledges the selected alarm, Ctrl+R resets all |
 | Drives (F7) | / edits the frame filter (candump syntax `181:7FF`, `080~7FF`), Space pauses, Ctrl+L clears, Ctrl+F injects a fault on the selected axis |
 | Views (F8) | 1 front, 2 side, 3 top, 4 iso |

@@ -16,7 +16,12 @@ class IOScreen(PendantScreen):
 
     TITLE = "I/O"
     AUTO_FOCUS = "#di-1"
-    BINDINGS = [Binding("up,left", "app.focus_previous", "Prev", show=False), Binding("down,right", "app.focus_next", "Next", show=False)]
+    BINDINGS = [
+        Binding("up", "move(0, -1)", "Up", show=False),
+        Binding("down", "move(0, 1)", "Down", show=False),
+        Binding("left", "move(-1, 0)", "Left", show=False),
+        Binding("right", "move(1, 0)", "Right", show=False),
+    ]
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="io-body"):
@@ -30,6 +35,20 @@ class IOScreen(PendantScreen):
                 with Grid(id="outputs", classes="io-grid"):
                     for i in range(1, IO_CHANNELS + 1):
                         yield Static(f"DO[{i}] ○", id=f"do-{i}", classes="io-out")
+
+    def action_move(self, dx: int, dy: int) -> None:
+        """Move the focus in the inputs grid as it is drawn: up/down a row, left/right a column."""
+        focused = self.focused
+        if focused is None or not (focused.id or "").startswith("di-"):
+            self.query_one("#di-1").focus()
+            return
+        columns = self.query_one("#inputs", Grid).styles.grid_size_columns or 1
+        index = int(focused.id.removeprefix("di-")) - 1
+        row, column = divmod(index, columns)
+        row, column = row + dy, column + dx
+        target = row * columns + column
+        if 0 <= column < columns and 0 <= target < IO_CHANNELS:
+            self.query_one(f"#di-{target + 1}").focus()
 
     def show(self, snap: Snapshot) -> None:
         for i, value in enumerate(snap.inputs, start=1):

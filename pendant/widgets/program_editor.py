@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any, Iterable
 
 from rich.style import Style
+from textual.binding import Binding
 from textual.widgets import TextArea
 from textual.widgets.text_area import TextAreaTheme
 
@@ -101,7 +102,14 @@ def lex_line(line: str) -> Iterable[tuple[int, int, str]]:
 
 
 class ProgramTextArea(TextArea):
-    """TextArea with the robot language's colours and line markers (errors, current line)."""
+    """TextArea with the robot language's colours and line markers (errors, current line).
+
+    Keys: F1-F8 stay the pendant's screen keys inside the editor too (TextArea's own F6 select
+    line / F7 select all would clash); Ctrl+A selects all instead (Home goes to the line start,
+    Home then Shift+End selects a line). The help screen (F1) says so.
+    """
+
+    BINDINGS = [Binding("ctrl+a", "select_all", "Select all", show=False)]
 
     def __init__(self, text: str = "", *, read_only: bool = False, **kwargs: Any) -> None:
         super().__init__(text, read_only=read_only, show_line_numbers=True, soft_wrap=False, tab_behavior="indent", **kwargs)

@@ -189,3 +189,59 @@ async def test_event_log_one_clock_each_event_once_follows_the_newest(app):
         app.log_event(2e9, "one more")
         await pilot.pause(0.2)
         assert log.scroll_y == 0
+
+
+async def test_editor_keys_dialogs_grid_and_palette(app):
+    from textual.command import CommandList
+
+    from pendant.screens.dialogs import PickDialog, TeachDialog
+    from pendant.screens.jog import JogScreen
+
+    async with app.run_test(size=SIZE) as pilot:
+        await started(app, pilot)
+        # inside the editor F6 is the alarms screen's key, Ctrl+A selects all
+        program = await open_in_editor(app, pilot, "pick_place")
+        program.editor.focus()
+        await press(pilot, "f6")
+        await wait_for(pilot, lambda: app.current_mode == "alarms", "F6 to show the alarms from inside the editor")
+        await press(pilot, "f3")
+        await wait_for(pilot, lambda: app.focused is program.editor, "the editor focused again")
+        await press(pilot, "ctrl+a")
+        assert program.editor.selected_text == program.editor.text
+        # a dialog closes when its screen is left
+        await press(pilot, "f2", "p")
+        await wait_for(pilot, lambda: isinstance(app.screen, TeachDialog), "the teach dialog")
+        await press(pilot, "f3", "f2")
+        await wait_for(pilot, lambda: isinstance(app.screen, JogScreen), "the jog screen without the dialog")
+        # the I/O grid: arrows move as the grid is drawn (two columns)
+        await press(pilot, "f5")
+        await wait_for(pilot, lambda: app.focused is not None and app.focused.id == "di-1", "DI[1] focused")
+        moves = []
+        for key in ("down", "right", "up", "left", "left", "down", "down"):
+            await press(pilot, key)
+            moves.append(app.focused.id)
+        assert moves == ["di-3", "di-4", "di-2", "di-1", "di-1", "di-3", "di-5"]
+        # the palette: one entry for fault injection, the E-stop last and not what "stop" picks
+        names = [c.title for c in app.get_system_commands(app.screen)]
+        assert names.count("Inject fault…") == 1 and not any(n.startswith("Inject fault:") for n in names)
+        assert names[-1] == "Emergency stop (F12)" and not any("emergency" in n.lower() for n in names[:-1])
+        assert len(names) < 40, names
+        await press(pilot, "ctrl+p")
+        await press(pilot, *"stop", gap=0.01)
+
+        def top() -> str:
+            try:
+                results = app.screen.query_one(CommandList)
+            except Exception:
+                return ""
+            if not results.option_count:
+                return ""
+            return str(results.get_option_at_index(results.highlighted or 0).prompt)
+
+        await wait_for(pilot, lambda: top() != "", "palette results")
+        await pilot.pause(0.3)
+        assert "Emergency" not in top(), top()
+        await press(pilot, "escape")
+        await pilot.pause(0.1)
+        app.ask_inject_fault()
+        await wait_for(pilot, lambda: isinstance(app.screen, PickDialog) and "which axis" in app.screen.title_text, "the axis question")
