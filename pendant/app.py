@@ -26,6 +26,7 @@ from pendant.event_log import EventLog
 from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import PickDialog
 from pendant.screens.drives import DrivesScreen
 from pendant.screens.help import HelpScreen
 from pendant.screens.io import IOScreen
@@ -156,6 +157,11 @@ class PendantApp(App):
     def programs_title(self, title: str) -> str:
         """A picker's title naming the folder it lists."""
         return f"{title} from {self.programs_folder}" if self.programs_folder else title
+
+    def pick_program(self, title: str, then: Callable[[str | None], Any]) -> None:
+        """Ask for one of the programs folder's programs (the dialog names the folder)."""
+        folder = self.programs_folder or "the controller's programs folder"
+        self.push_screen(PickDialog(self.programs_title(title), list(self.programs), empty=f"(no programs in {folder}: F3, then Ctrl+N makes one)"), then)
 
     def open_program(self, name: str) -> None:
         screen = self.get_mode_screen("program")
@@ -427,8 +433,6 @@ class PendantApp(App):
 
     def ask_inject_fault(self, axis: int | None = None) -> None:
         """Ask which axis (unless given) and which fault, then inject it."""
-        from pendant.screens.dialogs import PickDialog
-
         def kind_chosen(chosen_axis: int, kind: str | None) -> None:
             if kind:
                 self.action_inject_fault(chosen_axis, kind)

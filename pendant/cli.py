@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 
 from pendant.processes import Cabinet, PendantStartError, attach, in_process, parse_address, start_cabinet
 
@@ -54,9 +55,22 @@ def _serve_web(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_programs_folder(folder: str) -> Path:
+    """The programs folder of a controller the pendant starts: it must exist (a typo would
+    otherwise start an empty pendant that creates the folder on the first save)."""
+    path = Path(folder).expanduser().resolve()
+    if not path.is_dir():
+        what = "is not a folder" if path.exists() else "does not exist"
+        raise PendantStartError(f"programs folder {path} {what}: create it (mkdir -p {shlex.quote(str(path))}) or pass --programs FOLDER")
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    programs_folder: Path | None = None
     try:
+        if not args.connect:
+            programs_folder = check_programs_folder(args.programs)
         if args.web:
             return _serve_web(args)
         if args.connect:
@@ -71,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     from pendant.app import PendantApp
 
     try:
-        PendantApp(connection, initial_program=args.program).run()
+        PendantApp(connection, initial_program=args.program, programs_folder=str(programs_folder) if programs_folder else None).run()
     finally:
         connection.close()
     return 0

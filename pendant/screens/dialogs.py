@@ -112,10 +112,11 @@ class TeachDialog(Dialog[tuple[str, str] | None]):
 class PickDialog(Dialog[str | None]):
     """Pick one of a list (programs to open, fault kinds)."""
 
-    def __init__(self, title: str, choices: list[str]) -> None:
+    def __init__(self, title: str, choices: list[str], empty: str = "(nothing to pick)") -> None:
         super().__init__(classes="dialog")
         self.title_text = title
         self.choices = choices
+        self.empty = empty
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog-box"):
@@ -123,7 +124,7 @@ class PickDialog(Dialog[str | None]):
             if self.choices:
                 yield OptionList(*self.choices, id="pick-list")
             else:
-                yield Label("(nothing to pick)")
+                yield Label(self.empty)
 
     def on_mount(self) -> None:
         for option_list in self.query(OptionList):

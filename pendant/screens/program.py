@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from typing import Callable
 
 from rich.text import Text
@@ -15,7 +16,7 @@ from textual.timer import Timer
 from textual.widgets import DataTable, OptionList, Static, TextArea
 
 from pendant.screens.base import PendantScreen
-from pendant.screens.dialogs import UNSAVED_CHOICES, ChoiceDialog, NameDialog, PickDialog
+from pendant.screens.dialogs import UNSAVED_CHOICES, ChoiceDialog, NameDialog
 from pendant.screens.jog import next_point_name
 from pendant.widgets.program_editor import CheckError, ProgramTextArea
 
@@ -88,7 +89,7 @@ class ProgramScreen(PendantScreen):
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="program-body"):
             with Vertical(id="program-side"):
-                yield Static("Programs (Enter opens)", classes="panel-title")
+                yield Static("Programs (Enter opens)", classes="panel-title", id="programs-title")
                 yield OptionList(id="program-list")
                 yield Static("Points", classes="panel-title")
                 yield DataTable(id="point-table", cursor_type="row", zebra_stripes=True)
@@ -103,6 +104,7 @@ class ProgramScreen(PendantScreen):
         table.add_column("kind", width=5)
         table.add_column("values")
         self.watch(self.app, "programs", self._show_programs)
+        self.watch(self.app, "programs_folder", self._show_folder)
         self._update_title()
         self._show_errors([])
         if self._pending_open:
@@ -121,6 +123,20 @@ class ProgramScreen(PendantScreen):
         option_list = self.query_one("#program-list", OptionList)
         option_list.clear_options()
         option_list.add_options(programs)
+
+    def _show_folder(self, folder: str) -> None:
+        """The list's title names the folder it lists (long paths keep their end)."""
+        title = self.query_one("#programs-title", Static)
+        if not folder:
+            title.update("Programs (Enter opens)")
+            return
+        home = str(Path.home())
+        shown = "~" + folder[len(home):] if folder == home or folder.startswith(home + "/") else folder
+        width = max(8, (title.size.width or 34) - len("Programs in ") - 2)
+        if len(shown) > width:
+            shown = "…" + shown[-(width - 1):]
+        title.update(f"Programs in {shown}")
+        title.tooltip = folder
 
     def _update_title(self) -> None:
         name = self.program_name or "(no program: Ctrl+O opens, Ctrl+N makes a new one)"
@@ -231,7 +247,7 @@ class ProgramScreen(PendantScreen):
         self.ask_unsaved(open_it, f"opening {name}")
 
     def action_open(self) -> None:
-        self.app.push_screen(PickDialog(self.pendant.programs_title("Open program"), list(self.pendant.programs)), lambda n: n and self._open_checked(n))
+        self.pendant.pick_program("Open program", lambda n: n and self._open_checked(n))
 
     def action_new(self) -> None:
         def made(name: str | None) -> None:

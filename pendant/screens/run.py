@@ -12,7 +12,6 @@ from textual.widgets import Button, Static
 
 from pendant.app_constants import OPERATING_MODES
 from pendant.screens.base import PendantScreen
-from pendant.screens.dialogs import PickDialog
 from pendant.snapshot import Snapshot
 from pendant.widgets.program_editor import ProgramTextArea
 
@@ -126,7 +125,7 @@ class RunScreen(PendantScreen):
             if name:
                 self.send("load_program", on_ok=lambda _: self._fetch_listing(name), program=name)
 
-        self.app.push_screen(PickDialog("Load program to run", list(self.pendant.programs)), chosen)
+        self.pendant.pick_program("Load program to run", chosen)
 
     def _program_to_run(self) -> str | None:
         return self.listing_program or self.pendant.snapshot.program or self.pendant.current_program

@@ -245,3 +245,52 @@ async def test_editor_keys_dialogs_grid_and_palette(app):
         await pilot.pause(0.1)
         app.ask_inject_fault()
         await wait_for(pilot, lambda: isinstance(app.screen, PickDialog) and "which axis" in app.screen.title_text, "the axis question")
+
+
+def test_a_missing_programs_folder_is_an_error_at_start(tmp_path, capsys):
+    from pendant.cli import main
+
+    missing = tmp_path / "nonexistent"
+    assert main(["--in-process", "--programs", str(missing)]) == 1
+    err = capsys.readouterr().err
+    assert f"programs folder {missing} does not exist" in err and "--programs" in err
+    assert not missing.exists()
+
+
+async def test_the_programs_folder_is_named_and_a_read_only_one_refused_in_one_line(paced, programs_dir):
+    from pendant.app import PendantApp
+    from pendant.connection import Connection
+    from pendant.embedded import PacedLockstep, TakingTurns
+
+    from pendant_helpers import make_controller, visible_text
+
+    app = PendantApp(Connection(TakingTurns(paced[0].connect(), paced[1])), programs_folder=str(programs_dir))
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await started(app, pilot)
+            await press(pilot, "f3")
+            title = app.screen.query_one("#programs-title")
+            await wait_for(pilot, lambda: "Programs in" in visible_text(title), "the folder in the list's title")
+            assert str(programs_dir)[-12:] in visible_text(title)
+            await press(pilot, "ctrl+o")
+            await pilot.pause(0.2)
+            assert str(programs_dir) in app.screen.title_text
+    finally:
+        app.connection.close()
+    # a folder the controller cannot write (root may write anywhere but in /sys)
+    vc = make_controller("/sys", "lockstep")
+    pacer = PacedLockstep(vc)
+    app = PendantApp(Connection(TakingTurns(vc.connect(), pacer)), programs_folder="/sys")
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await wait_for(pilot, lambda: app.snapshot.connected and app.in_control, "start-up")
+            await press(pilot, "f3", "ctrl+n")
+            await pilot.pause(0.2)
+            await press(pilot, *"demo", "enter")
+            await wait_for(pilot, lambda: any("save demo" in n for n in notes(app)), "the refused save")
+            line = next(n for n in notes(app) if "save demo" in n)
+            assert line.startswith("save demo: cannot write to /sys: the folder is read-only") and "\n" not in line and "bug" not in line, line
+    finally:
+        app.connection.close()
+        pacer.stop()
+        vc.shutdown()
