@@ -36,12 +36,9 @@ class AlarmsScreen(PendantScreen):
 
     def on_mount(self) -> None:
         table = self.query_one("#alarm-table", DataTable)
-        table.add_column("id", key="id")
-        table.add_column("time", key="time")
-        table.add_column("code", key="code")
-        table.add_column("axis", key="axis")
-        table.add_column("text", key="text")
-        table.add_column("status", key="status")
+        # the text last: it is the long one, cut at the right edge, never the status
+        for label in ("id", "time", "code", "axis", "status", "text"):
+            table.add_column(label, key=label)
 
     def on_screen_resume(self) -> None:
         super().on_screen_resume()
@@ -82,7 +79,7 @@ class AlarmsScreen(PendantScreen):
             status = ("ACTIVE" if a.active else "cleared") + (" ack" if a.acknowledged else " unack")
             style = "bold red" if a.active and not a.acknowledged else ("yellow" if a.active else "grey62")
             table.add_row(
-                str(a.id), self.alarm_clock(a), a.code, str(a.axis) if a.axis else "-", Text(a.text, style=style), Text(status, style=style), key=str(a.id)
+                str(a.id), self.alarm_clock(a), a.code, str(a.axis) if a.axis else "-", Text(status, style=style), Text(a.text, style=style), key=str(a.id)
             )
         if rows:
             table.move_cursor(row=min(cursor, len(rows) - 1))

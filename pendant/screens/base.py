@@ -8,9 +8,9 @@ from textual.app import ComposeResult
 from textual.reactive import reactive
 from textual.css.query import NoMatches
 from textual.screen import Screen
-from textual.widgets import Footer
 
 from pendant.snapshot import Snapshot
+from pendant.widgets.key_bar import KeyBar
 from pendant.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
@@ -37,7 +37,7 @@ class PendantScreen(Screen):
     def compose(self) -> ComposeResult:
         yield StatusBar(self.TITLE).data_bind(PendantScreen.snapshot, PendantScreen.in_control, PendantScreen.link)
         yield from self.compose_body()
-        yield Footer(compact=True)
+        yield KeyBar()
 
     def compose_body(self) -> ComposeResult:
         yield from ()

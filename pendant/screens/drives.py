@@ -34,13 +34,13 @@ class DrivesScreen(PendantScreen):
                 yield Static(id="bus-health")
             with Horizontal(id="monitor-bar"):
                 yield Static("CAN monitor  filter:", classes="panel-title", id="monitor-label")
-                yield Input(placeholder="181:7FF,080~7FF (hex; empty shows all) ", id="frame-filter")
+                yield Input(placeholder="none: all frames (/ types one, e.g. 181:7FF or 080~7FF)", id="frame-filter")
             yield FrameMonitor(id="frame-monitor")
 
     def on_mount(self) -> None:
         table = self.query_one("#drive-table", DataTable)
-        for label, width in (("axis", 4), ("CiA 402 state", 22), ("statusword", 10), ("foll. err deg", 13), ("torque %", 9)):
-            table.add_column(label, key=label, width=width)
+        for label, key in (("ax", "axis"), ("CiA 402 state", "CiA 402 state"), ("status", "statusword"), ("foll.err °", "foll. err deg"), ("torque %", "torque %")):
+            table.add_column(label, key=key)  # as wide as the content
         for axis in range(1, 7):
             table.add_row(str(axis), "-", "-", "-", "-", key=str(axis))
 
@@ -61,20 +61,24 @@ class DrivesScreen(PendantScreen):
             if key not in table.rows:
                 continue
             color = STATE_COLORS.get(d.state, "")
-            table.update_cell(key, "CiA 402 state", Text(d.state, style=color))
-            table.update_cell(key, "statusword", f"0x{d.statusword:04X}")
-            table.update_cell(key, "foll. err deg", f"{d.following_error:9.4f}")
-            table.update_cell(key, "torque %", f"{d.torque:7.1f}")
+            table.update_cell(key, "CiA 402 state", Text(d.state, style=color), update_width=True)
+            table.update_cell(key, "statusword", f"0x{d.statusword:04X}", update_width=True)
+            table.update_cell(key, "foll. err deg", f"{d.following_error:9.4f}", update_width=True)
+            table.update_cell(key, "torque %", f"{d.torque:7.1f}", update_width=True)
         bus = snap.bus
         monitor = self.query_one(FrameMonitor)
         t = Text()
         t.append("Bus\n", style="bold")
-        t.append(f"load        {100 * bus.load:6.1f} %\n", style="bold red" if bus.load > 0.8 else "")
-        t.append(f"frames/s    {bus.frames_per_s:8.0f}\n")
-        t.append(f"cycles      {bus.cycles:8d}\n")
-        t.append(f"late        {bus.late_cycles:8d} ({100 * bus.late_share:.2f} %)\n", style="bold red" if bus.late_share > 0.01 else "")
-        t.append(f"jitter p99  {bus.jitter_p99_ms:8.3f} ms\n")
-        t.append(f"\nmonitor     {'PAUSED' if monitor.paused else 'live'}", style="yellow" if monitor.paused else "green")
+        rows = (
+            ("load", f"{100 * bus.load:.1f} %", bus.load > 0.8),
+            ("frames/s", f"{bus.frames_per_s:.0f}", False),
+            ("cycles", f"{bus.cycles:d}", False),
+            ("late", f"{bus.late_cycles:d} ({100 * bus.late_share:.1f}%)", bus.late_share > 0.01),
+            ("p99 jit.", f"{bus.jitter_p99_ms:.3f} ms", False),
+        )
+        for label, value, bad in rows:
+            t.append(f"{label:<9}{value:>13}\n", style="bold red" if bad else "")
+        t.append(f"{'monitor':<9}{'PAUSED' if monitor.paused else 'live':>13}", style="yellow" if monitor.paused else "green")
         self.query_one("#bus-health", Static).update(t)
 
     def on_input_changed(self, event: Input.Changed) -> None:

@@ -26,12 +26,12 @@ class IOScreen(PendantScreen):
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="io-body"):
             with Vertical(classes="io-column"):
-                yield Static("Inputs DI (simulated sensors: Enter/click toggles)", classes="panel-title")
+                yield Static("Inputs DI (Enter toggles)", classes="panel-title")
                 with Grid(id="inputs", classes="io-grid"):
                     for i in range(1, IO_CHANNELS + 1):
                         yield Button(f"DI[{i}] off", id=f"di-{i}", compact=True, classes="io-in")
             with Vertical(classes="io-column"):
-                yield Static("Digital outputs DO (set by programs)", classes="panel-title")
+                yield Static("Outputs DO (set by programs)", classes="panel-title")
                 with Grid(id="outputs", classes="io-grid"):
                     for i in range(1, IO_CHANNELS + 1):
                         yield Static(f"DO[{i}] ○", id=f"do-{i}", classes="io-out")

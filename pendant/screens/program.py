@@ -10,7 +10,7 @@ from rich.text import Text
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.timer import Timer
 from textual.widgets import DataTable, OptionList, Static, TextArea
@@ -21,6 +21,7 @@ from pendant.screens.jog import next_point_name
 from pendant.widgets.program_editor import CheckError, ProgramTextArea
 
 CHECK_DELAY = 0.3  # s of typing pause before the checker runs
+MAX_ERRORS_SHOWN = 100  # the error panel scrolls; beyond this it says how many more
 AUTOSAVE_DELAY = 1.0  # s of typing pause before the unsaved text is copied to the autosave folder
 POINT_LINE = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*([A-Za-z_]\w*)\s*\(([^)]*)\)")
 HEADER = re.compile(r"^(\s*PROGRAM\s+)([A-Za-z_]\w*)", re.MULTILINE | re.IGNORECASE)
@@ -95,14 +96,14 @@ class ProgramScreen(PendantScreen):
                 yield DataTable(id="point-table", cursor_type="row", zebra_stripes=True)
             with Vertical(id="program-main"):
                 yield Static(id="program-title", classes="panel-title")
-                yield ProgramTextArea(id="editor")
-                yield Static(id="program-errors")
+                yield ProgramTextArea(id="editor", soft_wrap=True)
+                with VerticalScroll(id="program-errors-box"):
+                    yield Static(id="program-errors")
 
     def on_mount(self) -> None:
         table = self.query_one("#point-table", DataTable)
-        table.add_column("point", width=6)
-        table.add_column("kind", width=5)
-        table.add_column("values")
+        for label in ("point", "kind", "values"):  # each as wide as its content
+            table.add_column(label, key=label)
         self.watch(self.app, "programs", self._show_programs)
         self.watch(self.app, "programs_folder", self._show_folder)
         self._update_title()
@@ -132,11 +133,14 @@ class ProgramScreen(PendantScreen):
             return
         home = str(Path.home())
         shown = "~" + folder[len(home):] if folder == home or folder.startswith(home + "/") else folder
-        width = max(8, (title.size.width or 34) - len("Programs in ") - 2)
-        if len(shown) > width:
-            shown = "…" + shown[-(width - 1):]
-        title.update(f"Programs in {shown}")
+        room = max(8, (title.size.width or 30) - len("Programs in ") - 3)
+        if len(shown) > room:
+            shown = "…" + shown[-(room - 1):]  # the end of a path says most
+        title.update(Text(f"Programs in {shown}", no_wrap=True, overflow="ellipsis"))
         title.tooltip = folder
+
+    def on_resize(self) -> None:
+        self._show_folder(self.pendant.programs_folder)
 
     def _update_title(self) -> None:
         name = self.program_name or "(no program: Ctrl+O opens, Ctrl+N makes a new one)"
@@ -145,23 +149,27 @@ class ProgramScreen(PendantScreen):
 
     def _show_errors(self, errors: list[CheckError]) -> None:
         box = self.query_one("#program-errors", Static)
+        scroller = self.query_one("#program-errors-box")
         if not errors:
             box.update(Text("✓ no errors" if self.program_name else "", style="green"))
             box.remove_class("has-errors")
+            scroller.remove_class("has-errors")
             return
         box.add_class("has-errors")
-        t = Text()
-        for err in errors[:4]:
+        scroller.add_class("has-errors")
+        t = Text(no_wrap=True, overflow="ellipsis")
+        t.append(f"{len(errors)} error(s) (scroll here for all):\n" if len(errors) > 2 else "", style="bold red")
+        for err in errors[:MAX_ERRORS_SHOWN]:
             t.append(err.caret() + "\n", style="red")
-        if len(errors) > 4:
-            t.append(f"... and {len(errors) - 4} more\n", style="red")
+        if len(errors) > MAX_ERRORS_SHOWN:
+            t.append(f"... and {len(errors) - MAX_ERRORS_SHOWN} more\n", style="red")
         box.update(t)
 
     def _show_points(self, text: str) -> None:
         table = self.query_one("#point-table", DataTable)
         table.clear()
-        for row in point_rows(text):
-            table.add_row(*row)
+        for name, kind, values in point_rows(text):
+            table.add_row(name, kind, ",".join(v.strip() for v in values.split(",")))  # compact: the panel is narrow
 
     # -- open / new / save ------------------------------------------------------------------
     def open(self, name: str) -> None:

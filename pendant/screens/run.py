@@ -37,12 +37,13 @@ class RunScreen(PendantScreen):
     def __init__(self) -> None:
         super().__init__()
         self.listing_program: str | None = None
+        self._scrolled_to: int | None = None
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="run-body"):
             with Vertical(id="run-main"):
                 yield Static(id="run-title", classes="panel-title")
-                yield ProgramTextArea(read_only=True, id="listing")
+                yield ProgramTextArea(read_only=True, soft_wrap=False, id="listing")  # Up/Down step whole lines (run from line)
             with Vertical(id="run-side"):
                 yield Static("Mode", classes="panel-title")
                 with Horizontal(id="mode-selector"):
@@ -90,11 +91,14 @@ class RunScreen(PendantScreen):
             self._fetch_listing(snap.program)
         marked = snap.line if snap.program == self.listing_program and snap.program_state not in ("none", "ready") else None
         self.listing.set_current_line(marked)
-        if marked:
+        if marked and marked != self._scrolled_to:
+            self._scrolled_to = marked
+            # rows on screen, not lines: long lines wrap (a wrapped line takes several rows)
+            row = self.listing.wrapped_document.location_to_offset((marked - 1, 0)).y
             top = self.listing.scroll_offset.y
             height = max(self.listing.size.height - 2, 1)
-            if not top <= marked - 1 < top + height:
-                self.listing.scroll_to(y=max(0, marked - 3), animate=False)
+            if not top <= row < top + height:
+                self.listing.scroll_to(y=max(0, row - 2), animate=False)
         for mode in OPERATING_MODES:
             self.query_one(f"#mode-{mode}", Button).set_class(snap.mode == mode, "-active")
         info = Table(box=None, show_header=False, padding=(0, 1))

@@ -69,6 +69,7 @@ class TimePlot(Widget):
         for s in self._series:
             legend.append(f"{s.label} ", style=s.color)
         legend.append(f"  last {self.window:g} s")
+        legend.truncate(w, overflow="ellipsis")  # the title never wraps into the plot
         out.append(legend)
         for i, row in enumerate(rows):
             out.append("\n")

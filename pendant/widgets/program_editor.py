@@ -111,8 +111,9 @@ class ProgramTextArea(TextArea):
 
     BINDINGS = [Binding("ctrl+a", "select_all", "Select all", show=False)]
 
-    def __init__(self, text: str = "", *, read_only: bool = False, **kwargs: Any) -> None:
-        super().__init__(text, read_only=read_only, show_line_numbers=True, soft_wrap=False, tab_behavior="indent", **kwargs)
+    def __init__(self, text: str = "", *, read_only: bool = False, soft_wrap: bool = True, **kwargs: Any) -> None:
+        # soft wrap: a long line wraps in place instead of scrolling every line sideways
+        super().__init__(text, read_only=read_only, show_line_numbers=True, soft_wrap=soft_wrap, tab_behavior="indent", **kwargs)
         self._errors: list[CheckError] = []
         self._current_line: int | None = None  # 1-based
         self.register_theme(PENDANT_THEME)

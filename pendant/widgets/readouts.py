@@ -28,19 +28,21 @@ class JointReadout(Static):
     """J1..J6: position (deg), where it is between its limits, velocity (deg/s)."""
 
     def show(self, snap: Snapshot, robot: RobotInfo | None, highlight: int | None = None) -> None:
-        table = Table(box=None, expand=robot is not None, padding=(0, 1), show_edge=False)
+        table = Table(box=None, expand=False, padding=(0, 1), show_edge=False)
         table.add_column("axis", style="bold", width=4)
         table.add_column("deg", justify="right", width=9)
         limits = robot is not None and len(robot.joints) >= len(snap.joints)
+        # the bar takes what the three number columns (and their padding) leave
+        bar_width = max(6, min(40, (self.size.width or 50) - (4 + 9 + 8) - 2 * 4 - 2 - 2))
         if limits:
-            table.add_column("limits", justify="center", ratio=1)
+            table.add_column("limits", justify="center", width=bar_width + 2)
         table.add_column("deg/s", justify="right", width=8)
         for i, (q, qd) in enumerate(zip(snap.joints, snap.joint_velocities)):
             name = robot.joints[i].name if limits else f"J{i + 1}"
             style = "reverse" if highlight == i else ""
             cells = [Text(name, style=style), f"{q:9.2f}"]
             if limits:
-                cells.append(limit_bar(q, robot.joints[i].min, robot.joints[i].max))
+                cells.append(limit_bar(q, robot.joints[i].min, robot.joints[i].max, bar_width))
             table.add_row(*cells, f"{qd:8.1f}")
         self.update(table)
 

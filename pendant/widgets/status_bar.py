@@ -22,43 +22,54 @@ STATE_STYLES = {
     "booting": "bold grey50",
 }
 STATE_LABELS = {"servo_off": "SERVO OFF", "estop": "E-STOP"}
+ESTOP_WIDTH = 12  # cells of the E-STOP button (pendant.tcss #estop-button)
 
 
-def status_text(snap: Snapshot, screen_title: str, in_control: bool, link: str = "connected") -> Text:
-    """One line: screen, mode, state, override, program and line, alarms, cycle and bus health."""
-    t = Text(no_wrap=True, overflow="ellipsis")
-    t.append(f" {screen_title} ", style="bold black on grey70")
+def status_segments(snap: Snapshot, screen_title: str, in_control: bool, link: str = "connected") -> list[tuple[int, Text]]:
+    """(priority, text) of each field in display order; a higher priority stays longer when
+    the line is too narrow: mode, state and the enabling switch go last."""
+    def seg(priority: int, text: str, style: str = "") -> tuple[int, Text]:
+        return priority, Text(text, style=style)
+
+    out = [seg(6, f" {screen_title} ", "bold black on grey70")]
     if not snap.connected:
         if link == "reconnecting":
-            t.append("  RECONNECTING ", style="bold black on yellow")
-            t.append(" the controller is gone; the pendant tries again by itself")
+            out.append(seg(10, "  RECONNECTING ", "bold black on yellow"))
+            out.append(seg(2, " the controller is gone; the pendant tries again by itself"))
         else:
-            t.append("  NOT CONNECTED ", style="bold white on red")
-        return t
-    t.append(f" {snap.mode} ", style="bold black on yellow" if snap.mode != "AUTO" else "bold black on dodger_blue1")
-    t.append(" ")
-    t.append(f" {STATE_LABELS.get(snap.state, snap.state.upper())} ", style=STATE_STYLES.get(snap.state, "bold"))
-    t.append(f" {snap.override:.0f}%", style="bold")
+            out.append(seg(10, "  NOT CONNECTED ", "bold white on red"))
+        return out
+    out.append(seg(10, f" {snap.mode} ", "bold black on yellow" if snap.mode != "AUTO" else "bold black on dodger_blue1"))
+    out.append(seg(10, f" {STATE_LABELS.get(snap.state, snap.state.upper())} ", STATE_STYLES.get(snap.state, "bold")))
+    if not in_control:
+        out.append(seg(9, " VIEW ONLY ", "bold magenta"))
+    out.append(seg(5, f" {snap.override:.0f}%", "bold"))
     if snap.program:
         line = f":{snap.line}" if snap.line is not None else ""
-        t.append(f" {snap.program}{line}", style="bold")
-        if snap.program_state not in ("none", ""):
-            t.append(f" {snap.program_state}")
+        state = f" {snap.program_state}" if snap.program_state not in ("none", "") else ""
+        out.append(seg(4, f" {snap.program}{line}{state}", "bold"))
     active = len(snap.active_alarms)
-    t.append(" ")
-    t.append(f" ALM {active} ", style="bold white on red" if active else "grey62")
-    t.append(" ")
-    t.append("SRV" if snap.servo else "srv off", style="bold green" if snap.servo else "grey62")
-    t.append(" ")
+    out.append(seg(8 if active else 3, f" ALM {active} ", "bold white on red" if active else "grey62"))
+    out.append(seg(7, " SRV" if snap.servo else " srv off", "bold green" if snap.servo else "grey62"))
     enabling_style = {"enabled": "bold black on green", "panic": "bold white on red"}.get(snap.enabling, "bold black on grey70")
-    t.append(f" EN {snap.enabling.upper()} ", style=enabling_style)
+    out.append(seg(9, f" EN {snap.enabling.upper()} ", enabling_style))
     bus = snap.bus
     late = 100.0 * bus.late_share
-    t.append(f" late {late:.1f}%", style="bold red" if late > 1.0 else "")
-    t.append(f" p99 {bus.jitter_p99_ms:.1f}ms")
-    t.append(f" bus {100 * bus.load:.0f}%", style="bold red" if bus.load > 0.8 else "")
-    if not in_control:
-        t.append("  VIEW ONLY", style="bold magenta")
+    out.append(seg(8 if late > 1.0 else 2, f" late {late:.1f}%", "bold red" if late > 1.0 else ""))
+    out.append(seg(1, f" p99 {bus.jitter_p99_ms:.1f}ms"))
+    out.append(seg(8 if bus.load > 0.8 else 1, f" bus {100 * bus.load:.0f}%", "bold red" if bus.load > 0.8 else ""))
+    return out
+
+
+def status_text(snap: Snapshot, screen_title: str, in_control: bool, link: str = "connected", width: int = 1000) -> Text:
+    """One line of at most ``width`` cells: whole fields, the least important dropped first."""
+    segments = status_segments(snap, screen_title, in_control, link)
+    while len(segments) > 1 and sum(t.cell_len for _, t in segments) > width:
+        lowest = min(range(len(segments)), key=lambda i: (segments[i][0], -i))  # the last of the lowest
+        del segments[lowest]
+    t = Text(no_wrap=True, overflow="crop")
+    for _, part in segments:
+        t.append_text(part)
     return t
 
 
@@ -85,10 +96,16 @@ class StatusBar(Horizontal):
         yield button
 
     def _refresh_text(self) -> None:
-        self.query_one("#status-text", Static).update(status_text(self.snapshot, self.title, self.in_control, self.link))
+        self.query_one("#status-text", Static).update(status_text(self.snapshot, self.title, self.in_control, self.link, self._text_width()))
         button = self.query_one("#estop-button", Button)
         button.label = "E-STOP ■" if self.snapshot.estop else "E-STOP"
         button.set_class(self.snapshot.estop, "pressed")
+
+    def _text_width(self) -> int:
+        return max(10, self.size.width - ESTOP_WIDTH) if self.size.width else 1000
+
+    def on_resize(self) -> None:
+        self._refresh_text()
 
     def watch_snapshot(self) -> None:
         self._refresh_text()

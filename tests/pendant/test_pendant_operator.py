@@ -294,3 +294,38 @@ async def test_the_programs_folder_is_named_and_a_read_only_one_refused_in_one_l
         app.connection.close()
         pacer.stop()
         vc.shutdown()
+
+
+async def test_small_terminal_keeps_safety_keys_and_the_important_fields(app):
+    from pendant.widgets.key_bar import KeyBar
+
+    from pendant_helpers import visible_text
+
+    async with app.run_test(size=(80, 24)) as pilot:
+        await started(app, pilot)
+        await press(pilot, "f10")
+        await wait_for(pilot, lambda: app.snapshot.servo, "servo on")
+        for key in ("f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8"):
+            await press(pilot, key)
+            await pilot.pause(0.2)
+            bar = visible_text(app.screen.query_one(KeyBar))
+            assert "F12 E-STOP" in bar and "^R Reset" in bar, (key, bar)
+            status = visible_text(app.screen.query_one("#status-text"))
+            assert " T1 " in status and "IDLE" in status and "EN RELEASED" in status, (key, status)
+            assert "…" not in status.split("EN RELEASED")[0], status  # whole fields, none cut in the middle
+        # the editor wraps long lines; the error panel lists every error and scrolls
+        program = await open_in_editor(app, pilot, "lemniscate")
+        assert program.editor.soft_wrap
+        row = next(i for i, line in enumerate(program.editor.document.lines) if line.strip().startswith("WAIT"))
+        program.editor.insert("".join(f"  MOVJ NOWHERE{i}\n" for i in range(8)), (row, 0))
+        await wait_for(pilot, lambda: len(program.editor.errors) >= 8, "eight errors checked")
+        await pilot.pause(0.2)
+        box = program.query_one("#program-errors-box")
+        shown = visible_text(program.query_one("#program-errors"))
+        assert all(f"{row + 1 + i}:" in shown for i in range(8)), shown
+        assert box.max_scroll_y > 0  # more than fits: it scrolls
+        # the points table sizes its columns to its content
+        table = program.query_one("#point-table")
+        values = list(table.columns.values())[2]
+        widest = max(len(str(table.get_cell_at((r, 2)))) for r in range(table.row_count))
+        assert values.content_width >= widest

@@ -7,6 +7,7 @@ layout change, and look at the report before committing.
 from __future__ import annotations
 
 import asyncio
+import time
 
 import pytest
 
@@ -18,7 +19,9 @@ from pendant.widgets.frame_monitor import FrameMonitor
 from pendant.embedded import ManualLockstep, TakingTurns
 from pendant_helpers import make_controller, wait_for
 
-SIZE = (120, 36)
+#: the sizes an operator gets: an SSH terminal, a laptop window, a big screen
+SIZES = [pytest.param((80, 24), id="80x24"), pytest.param((100, 30), id="100x30"), pytest.param((160, 50), id="160x50")]
+FOLDER = "/srv/cell/programs"  # shown instead of the test's tmp folder (the same in every run)
 
 
 @pytest.fixture
@@ -51,6 +54,7 @@ def settled(app, lockstep, clock):
     """A run_before: the app in control, servo on, half a second on, the latest state shown."""
 
     async def run_before(pilot) -> None:
+        app.programs_folder = FOLDER
         await wait_for(pilot, lambda: app.in_control and app.programs, "start-up commands")
         reply = await asyncio.to_thread(app.connection.command, "servo_on")
         assert reply.ok, reply.error
@@ -60,8 +64,9 @@ def settled(app, lockstep, clock):
     return run_before
 
 
+@pytest.mark.parametrize("size", SIZES)
 @pytest.mark.parametrize("mode", ["help", "jog", "io", "views"])
-def test_plain_screens(snap_compare, still_app, lockstep, clock, mode):
+def test_plain_screens(snap_compare, still_app, lockstep, clock, mode, size):
     base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
@@ -70,10 +75,12 @@ def test_plain_screens(snap_compare, still_app, lockstep, clock, mode):
         await pilot.pause()
         await pilot.pause()
 
-    assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
+    assert snap_compare(still_app, terminal_size=size, run_before=run_before)
 
 
-def test_program_screen(snap_compare, still_app, lockstep, clock):
+@pytest.mark.parametrize("size", SIZES)
+def test_program_screen(snap_compare, still_app, lockstep, clock, size):
+    """With three errors typed in: the error panel lists them all (it scrolls)."""
     base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
@@ -82,14 +89,19 @@ def test_program_screen(snap_compare, still_app, lockstep, clock):
         screen = still_app.screen
         screen.editor.cursor_blink = False
         screen.open("lemniscate")
-        await wait_for(pilot, lambda: screen.program_name == "lemniscate" and screen.query_one("#program-errors").has_class("has-errors") is False and "no errors" in str(screen.query_one("#program-errors").content), "lemniscate open and checked")
+        await wait_for(pilot, lambda: screen.program_name == "lemniscate" and "no errors" in str(screen.query_one("#program-errors").content), "lemniscate open and checked")
+        row = next(i for i, line in enumerate(screen.editor.document.lines) if line.strip().startswith("WAIT"))
+        screen.editor.insert("  MOVJ NOWHERE\n  MOVL P1 V=-5mm/s\n", (row, 0))
+        await wait_for(pilot, lambda: len(screen.editor.errors) >= 3, "the errors checked")
         screen.editor.focus()
+        screen.editor.move_cursor((row, 0))
         await pilot.pause()
 
-    assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
+    assert snap_compare(still_app, terminal_size=size, run_before=run_before)
 
 
-def test_run_screen(snap_compare, still_app, lockstep, clock):
+@pytest.mark.parametrize("size", SIZES)
+def test_run_screen(snap_compare, still_app, lockstep, clock, size):
     base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
@@ -104,11 +116,14 @@ def test_run_screen(snap_compare, still_app, lockstep, clock):
         await wait_for(pilot, lambda: screen.listing_program == "lemniscate" and "MOVS" in screen.listing.text, "the listing")
         await pilot.pause()
 
-    assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
+    assert snap_compare(still_app, terminal_size=size, run_before=run_before)
 
 
-def test_alarms_screen(snap_compare, still_app, lockstep, clock):
+@pytest.mark.parametrize("size", SIZES)
+def test_alarms_screen(snap_compare, still_app, lockstep, clock, size, monkeypatch):
     base = settled(still_app, lockstep, clock)
+    monkeypatch.setenv("TZ", "UTC")
+    time.tzset()
 
     async def run_before(pilot) -> None:
         await base(pilot)
@@ -116,18 +131,24 @@ def test_alarms_screen(snap_compare, still_app, lockstep, clock):
         await wait_for(pilot, lambda: not still_app.workers, "the command sent")
         clock.advance(0.3)
         await wait_for(pilot, lambda: any(a.axis == 3 for a in still_app.snapshot.alarms) and shows_latest(still_app, lockstep), "the alarm shown")
+        # wall-clock times differ per run: pin them to one instant (the table shows hh:mm:ss.mmm)
+        still_app.alarm_walls = {a.id: 1_781_000_000.125 + a.time for a in still_app.snapshot.alarms}
         await still_app.switch_mode("alarms")
         still_app.clear_notifications()
-        # the event log names session ids (counted per process, so they depend on which tests ran
-        # before) and time stamps: leave it out of the picture; the alarm table stays
+        # the event log names session ids (counted per process) and times: leave it out of the picture
         still_app.screen.query_one("#event-log").clear()
         await pilot.pause()
         await pilot.pause()
 
-    assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
+    try:
+        assert snap_compare(still_app, terminal_size=size, run_before=run_before)
+    finally:
+        monkeypatch.undo()
+        time.tzset()
 
 
-def test_drives_screen(snap_compare, still_app, lockstep, clock):
+@pytest.mark.parametrize("size", SIZES)
+def test_drives_screen(snap_compare, still_app, lockstep, clock, size):
     base = settled(still_app, lockstep, clock)
 
     async def run_before(pilot) -> None:
@@ -139,4 +160,4 @@ def test_drives_screen(snap_compare, still_app, lockstep, clock):
         await wait_for(pilot, lambda: monitor.received > 0 and shows_latest(still_app, lockstep), "frames in the monitor")
         await pilot.pause(0.3)  # the monitor redraws at 5 Hz
 
-    assert snap_compare(still_app, terminal_size=SIZE, run_before=run_before)
+    assert snap_compare(still_app, terminal_size=size, run_before=run_before)
