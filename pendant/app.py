@@ -37,6 +37,8 @@ from pendant.screens.views import ViewsScreen
 from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
+DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
+
 SCREEN_KEYS = (
     ("f1", "help", "Help"),
     ("f2", "jog", "Jog"),
@@ -76,13 +78,13 @@ class PendantApp(App):
         Binding("ctrl+q", "quit", "Quit", show=False, priority=True),
     ]
 
-    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
-    in_control: reactive[bool] = reactive(True, init=False)
-    enabling_held: reactive[bool] = reactive(False, init=False)
-    robot: reactive[RobotInfo | None] = reactive(None, init=False)
-    programs: reactive[tuple[str, ...]] = reactive((), init=False)
-    programs_folder: reactive[str] = reactive("", init=False)  # "" until known
-    link: reactive[str] = reactive("connected", init=False)  # connected | reconnecting | lost
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False, repaint=False)
+    in_control: reactive[bool] = reactive(True, init=False, repaint=False)
+    enabling_held: reactive[bool] = reactive(False, init=False, repaint=False)
+    robot: reactive[RobotInfo | None] = reactive(None, init=False, repaint=False)
+    programs: reactive[tuple[str, ...]] = reactive((), init=False, repaint=False)
+    programs_folder: reactive[str] = reactive("", init=False, repaint=False)  # "" until known
+    link: reactive[str] = reactive("connected", init=False, repaint=False)  # connected | reconnecting | lost
 
     def __init__(self, connection: Connection, *, initial_program: str | None = None, programs_folder: str | None = None,
                  autosave: Autosave | None = None, **kwargs: Any) -> None:
@@ -97,6 +99,8 @@ class PendantApp(App):
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
+        self._shown_at = 0.0  # monotonic time the last state was shown
+        self._display_timer = None
         self.alarm_walls: dict[int, float] = {}  # alarm id -> wall-clock time it was raised
         self.clock_offset: float | None = None  # wall clock minus controller time (latest state)
         self.session_id: int | None = None  # ours, once we hold control
@@ -250,6 +254,19 @@ class PendantApp(App):
 
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
+        """Show the newest state, at most every DISPLAY_PERIOD: states in between are skipped
+        (the connection keeps only the newest), the last one always shows."""
+        now = time.monotonic()
+        wait = self._shown_at + DISPLAY_PERIOD - now
+        if wait > 0:
+            if self._display_timer is None:
+                self._display_timer = self.set_timer(wait, self._show_latest)
+            return
+        self._show_latest()
+
+    def _show_latest(self) -> None:
+        self._display_timer = None
+        self._shown_at = time.monotonic()
         snap = self.connection.latest()
         if not snap.connected:
             return
@@ -320,7 +337,7 @@ class PendantApp(App):
         text = f"reconnected to the {message.description}: this pendant only watches; Ctrl+P → Take control to operate"
         self.log_event(time.time(), text)
         self.notify(text, title="reconnected", severity="warning", timeout=10)
-        self.on_state_changed(StateChanged())
+        self._show_latest()
         self._after_reconnect()
 
     @work(thread=True, exclusive=True, group="session")

@@ -26,9 +26,9 @@ class PendantScreen(Screen):
 
     TITLE = "Pendant"
 
-    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
-    in_control: reactive[bool] = reactive(True, init=False)
-    link: reactive[str] = reactive("connected", init=False)
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False, repaint=False)
+    in_control: reactive[bool] = reactive(True, init=False, repaint=False)
+    link: reactive[str] = reactive("connected", init=False, repaint=False)
 
     @property
     def pendant(self) -> "PendantApp":

@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Input, Static
 from pendant.screens.base import PendantScreen
 from pendant.snapshot import Snapshot
 from pendant.widgets.frame_monitor import FrameMonitor
+from pendant.widgets.live_text import LiveText
 
 STATE_COLORS = {"OPERATION_ENABLED": "green", "FAULT": "bold red", "FAULT_REACTION_ACTIVE": "bold red", "QUICK_STOP_ACTIVE": "yellow"}
 
@@ -27,11 +28,15 @@ class DrivesScreen(PendantScreen):
         Binding("ctrl+f", "inject", "Inject fault"),
     ]
 
+    def __init__(self) -> None:
+        super().__init__()
+        self._drives_shown: dict[str, object] = {}
+
     def compose_body(self) -> ComposeResult:
         with Vertical(id="drives-body"):
             with Horizontal(id="drives-top"):
                 yield DataTable(id="drive-table", cursor_type="row")
-                yield Static(id="bus-health")
+                yield LiveText(id="bus-health")
             with Horizontal(id="monitor-bar"):
                 yield Static("CAN monitor  filter:", classes="panel-title", id="monitor-label")
                 yield Input(placeholder="none: all frames (/ types one, e.g. 181:7FF or 080~7FF)", id="frame-filter")
@@ -52,14 +57,17 @@ class DrivesScreen(PendantScreen):
         self.pendant.send("monitor_frames", quiet=True, on=False)
 
     def add_frames(self, frames: list[dict[str, Any]]) -> None:
-        self.query_one(FrameMonitor).add(frames)
+        for monitor in self.query(FrameMonitor):  # none while the screen is still being composed
+            monitor.add(frames)
 
     def show(self, snap: Snapshot) -> None:
         table = self.query_one("#drive-table", DataTable)
         for d in snap.drives:
             key = str(d.axis)
-            if key not in table.rows:
-                continue
+            shown = (d.state, d.statusword, f"{d.following_error:9.4f}", f"{d.torque:7.1f}")
+            if key not in table.rows or self._drives_shown.get(key) == shown:
+                continue  # unchanged rows are not redrawn
+            self._drives_shown[key] = shown
             color = STATE_COLORS.get(d.state, "")
             table.update_cell(key, "CiA 402 state", Text(d.state, style=color), update_width=True)
             table.update_cell(key, "statusword", f"0x{d.statusword:04X}", update_width=True)
@@ -79,7 +87,7 @@ class DrivesScreen(PendantScreen):
         for label, value, bad in rows:
             t.append(f"{label:<9}{value:>13}\n", style="bold red" if bad else "")
         t.append(f"{'monitor':<9}{'PAUSED' if monitor.paused else 'live':>13}", style="yellow" if monitor.paused else "green")
-        self.query_one("#bus-health", Static).update(t)
+        self.query_one("#bus-health", LiveText).paint(t)
 
     def on_input_changed(self, event: Input.Changed) -> None:
         if event.input.id != "frame-filter":

@@ -9,6 +9,7 @@ from textual.widgets import Button, Static
 
 from pendant.screens.base import PendantScreen
 from pendant.snapshot import IO_CHANNELS, Snapshot
+from pendant.widgets.live_text import LiveText
 
 
 class IOScreen(PendantScreen):
@@ -34,7 +35,7 @@ class IOScreen(PendantScreen):
                 yield Static("Outputs DO (set by programs)", classes="panel-title")
                 with Grid(id="outputs", classes="io-grid"):
                     for i in range(1, IO_CHANNELS + 1):
-                        yield Static(f"DO[{i}] ○", id=f"do-{i}", classes="io-out")
+                        yield LiveText(f"DO[{i}] ○", id=f"do-{i}", classes="io-out")
 
     def action_move(self, dx: int, dy: int) -> None:
         """Move the focus in the inputs grid as it is drawn: up/down a row, left/right a column."""
@@ -58,9 +59,9 @@ class IOScreen(PendantScreen):
                 button.label = label
             button.set_class(value, "-on")
         for i, value in enumerate(snap.outputs, start=1):
-            lamp = self.query_one(f"#do-{i}", Static)
-            lamp.update(f"DO[{i}] {'●' if value else '○'}")
-            lamp.set_class(value, "-on")
+            lamp = self.query_one(f"#do-{i}", LiveText)
+            if lamp.paint(f"DO[{i}] {'●' if value else '○'}"):
+                lamp.set_class(value, "-on")
 
     def on_button_pressed(self, event: Button.Pressed) -> None:
         button_id = event.button.id or ""

@@ -18,6 +18,7 @@ from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.snapshot import CARTESIAN_AXES, Snapshot
 from pendant.widgets.arm_view import ArmView
+from pendant.widgets.live_text import LiveText
 from pendant.widgets.readouts import CartesianReadout, JointReadout
 
 FRAMES = ("joint", "world", "tool")
@@ -76,7 +77,7 @@ class JogScreen(PendantScreen):
                         yield CartesianReadout(id="cart-readout")
                     yield ArmView(id="jog-arm")
             with Vertical(id="jog-side"):
-                yield Static(id="enabling-indicator")
+                yield LiveText(id="enabling-indicator")
                 yield Static(id="jog-settings")
                 yield Static(id="jog-keys")
 
@@ -99,7 +100,7 @@ class JogScreen(PendantScreen):
     def show(self, snap: Snapshot) -> None:
         self.query_one(JointReadout).show(snap, self.pendant.robot, self.last_axis - 1 if self.frame == "joint" and self.last_axis else None)
         self.query_one(CartesianReadout).show(snap)
-        self.query_one("#jog-arm", ArmView).joints = snap.joints
+        self.query_one("#jog-arm", ArmView).show_joints(snap.joints)
         self._render_enabling(snap)
 
     def _render_enabling(self, snap: Snapshot) -> None:
@@ -112,7 +113,7 @@ class JogScreen(PendantScreen):
         t.append("HELD (F9 lets go)" if held else "released (F9)", style="bold green" if held else "grey70")
         t.append("\n servo: ")
         t.append("ON" if snap.servo else "OFF (F10)", style="bold green" if snap.servo else "bold yellow")
-        self.query_one("#enabling-indicator", Static).update(t)
+        self.query_one("#enabling-indicator", LiveText).paint(t)
 
     def _render_settings(self) -> None:
         table = Table(box=None, show_header=False, padding=(0, 1))

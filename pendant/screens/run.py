@@ -13,6 +13,7 @@ from textual.widgets import Button, Static
 from pendant.app_constants import OPERATING_MODES
 from pendant.screens.base import PendantScreen
 from pendant.snapshot import Snapshot
+from pendant.widgets.live_text import LiveText
 from pendant.widgets.program_editor import ProgramTextArea
 
 
@@ -38,11 +39,12 @@ class RunScreen(PendantScreen):
         super().__init__()
         self.listing_program: str | None = None
         self._scrolled_to: int | None = None
+        self._info_key: tuple | None = None
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="run-body"):
             with Vertical(id="run-main"):
-                yield Static(id="run-title", classes="panel-title")
+                yield LiveText(id="run-title", classes="panel-title")
                 yield ProgramTextArea(read_only=True, soft_wrap=False, id="listing")  # Up/Down step whole lines (run from line)
             with Vertical(id="run-side"):
                 yield Static("Mode", classes="panel-title")
@@ -53,7 +55,7 @@ class RunScreen(PendantScreen):
                 with Vertical(id="run-buttons"):
                     for key, label in (("run", "Run  R"), ("run_from_cursor", "From line  L"), ("step", "Step  S"), ("hold", "Hold  H"), ("continue", "Continue  C"), ("stop", "Stop  X")):
                         yield Button(label, id=f"btn-{key}", compact=True, variant="error" if key == "stop" else "default")
-                yield Static(id="run-info")
+                yield LiveText(id="run-info")
 
     @property
     def listing(self) -> ProgramTextArea:
@@ -71,7 +73,7 @@ class RunScreen(PendantScreen):
     def _update_title(self, snap: Snapshot | None) -> None:
         name = self.listing_program or "(no program: O loads one)"
         state = snap.program_state if snap else ""
-        self.query_one("#run-title", Static).update(Text(f"{name}  {state}", style="bold"))
+        self.query_one("#run-title", LiveText).paint(Text(f"{name}  {state}", style="bold"))
 
     @work(thread=True, exclusive=True, group="listing")
     def _fetch_listing(self, name: str) -> None:
@@ -91,7 +93,7 @@ class RunScreen(PendantScreen):
             self._fetch_listing(snap.program)
         marked = snap.line if snap.program == self.listing_program and snap.program_state not in ("none", "ready") else None
         self.listing.set_current_line(marked)
-        if marked and marked != self._scrolled_to:
+        if marked and marked != self._scrolled_to and marked <= self.listing.document.line_count:  # the listing may still load
             self._scrolled_to = marked
             # rows on screen, not lines: long lines wrap (a wrapped line takes several rows)
             row = self.listing.wrapped_document.location_to_offset((marked - 1, 0)).y
@@ -101,6 +103,13 @@ class RunScreen(PendantScreen):
                 self.listing.scroll_to(y=max(0, row - 2), animate=False)
         for mode in OPERATING_MODES:
             self.query_one(f"#mode-{mode}", Button).set_class(snap.mode == mode, "-active")
+        key = (snap.program_state, snap.line, round(snap.override), round(snap.tcp_speed, 1), snap.enabling, snap.mode, snap.waiting_for, snap.message)
+        if key != self._info_key:
+            self._info_key = key
+            self._show_info(snap)
+        self._update_title(snap)
+
+    def _show_info(self, snap: Snapshot) -> None:
         info = Table(box=None, show_header=False, padding=(0, 1))
         info.add_column(style="bold")
         info.add_column()
@@ -113,8 +122,7 @@ class RunScreen(PendantScreen):
             info.add_row("waiting for", Text(snap.waiting_for, style="bold yellow"))
         if snap.message:
             info.add_row("stopped", Text(snap.message, style="yellow"))
-        self.query_one("#run-info", Static).update(info)
-        self._update_title(snap)
+        self.query_one("#run-info", LiveText).paint(info, self._info_key)
 
     # -- actions ----------------------------------------------------------------------------
     def on_button_pressed(self, event: Button.Pressed) -> None:

@@ -13,6 +13,7 @@ from pendant.widgets.arm_view import VIEWS, ArmView
 from pendant.widgets.plot import SERIES_COLORS, Series, TimePlot
 
 PLOT_SECONDS = 10.0
+PLOT_PERIOD = 0.2  # s: the plots' own rate (a braille plot does not need more than 5 Hz)
 VIEW_KEYS = tuple(VIEWS)  # 1 front, 2 side, 3 top, 4 iso
 
 
@@ -33,14 +34,14 @@ class ViewsScreen(PendantScreen):
 
     def on_mount(self) -> None:
         self.watch(self.app, "robot", self._set_robot)
-        self.set_interval(0.1, self._update_plots)
+        self.set_interval(PLOT_PERIOD, self._update_plots)
 
     def _set_robot(self, robot: RobotInfo | None) -> None:
         if robot is not None and robot.dh:
             self.query_one(ArmView).set_robot(np.array(robot.dh))
 
     def show(self, snap: Snapshot) -> None:
-        self.query_one(ArmView).joints = snap.joints
+        self.query_one(ArmView).show_joints(snap.joints)
 
     def _update_plots(self) -> None:
         if not self.is_current:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from rich.text import Text
 from textual.reactive import reactive
@@ -32,6 +34,7 @@ class ArmView(Widget):
     """Draws the stick figure of the arm; ``joints`` in degrees, ``dh`` from ``get_robot``."""
 
     DEFAULT_CSS = "ArmView { height: 1fr; min-height: 8; }"
+    PERIOD = 0.2  # s between drawings while the arm moves
 
     joints: reactive[tuple[float, ...]] = reactive((0.0,) * 6, layout=False)
     view: reactive[str] = reactive("iso")
@@ -40,6 +43,27 @@ class ArmView(Widget):
         super().__init__(**kwargs)
         self.dh = None if dh is None else np.asarray(dh, dtype=float)
         self.reach = reach_mm or (float(np.abs(self.dh[:, [0, 2]]).sum()) if self.dh is not None else 1000.0)
+        self._pending: tuple[float, ...] | None = None
+        self._drawn_at = 0.0
+        self._timer = None
+
+    def show_joints(self, joints: tuple[float, ...]) -> None:
+        """Draw the arm at ``joints`` (deg) if it moved visibly since the last drawing and the
+        last drawing is at least ``PERIOD`` old (its own modest rate; the last pose always shows)."""
+        if max((abs(a - b) for a, b in zip(joints, self.joints)), default=0.0) < 0.05:
+            return
+        self._pending = joints
+        now = time.monotonic()
+        if now - self._drawn_at >= self.PERIOD:
+            self._draw_pending()
+        elif self._timer is None:
+            self._timer = self.set_timer(self.PERIOD - (now - self._drawn_at), self._draw_pending)
+
+    def _draw_pending(self) -> None:
+        self._timer = None
+        if self._pending is not None:
+            self._drawn_at = time.monotonic()
+            self.joints, self._pending = self._pending, None
 
     def set_robot(self, dh: np.ndarray) -> None:
         self.dh = np.asarray(dh, dtype=float)

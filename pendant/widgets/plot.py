@@ -32,10 +32,19 @@ class TimePlot(Widget):
         self.window = window
         self._t = np.zeros(0)
         self._series: list[Series] = []
+        self._key: tuple | None = None
 
     def set_data(self, t: np.ndarray, series: list[Series]) -> None:
-        self._t = np.asarray(t, dtype=float)
+        """New data; repainted only if the picture changes (flat lines that only move on in
+        time look the same: nothing is drawn then)."""
+        t = np.asarray(t, dtype=float)
+        key = (t.size > 0, tuple((s.label, s.y.size > 0 and float(np.min(s.y)), s.y.size > 0 and float(np.max(s.y)), s.y.size > 0 and float(s.y[-1])) for s in series))
+        flat = all(s.y.size == 0 or float(np.ptp(s.y)) == 0.0 for s in series)
+        self._t = t
         self._series = series
+        if flat and key == self._key:
+            return
+        self._key = key
         self.refresh()
 
     def render(self) -> Text:

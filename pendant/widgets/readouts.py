@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-from rich.table import Table
 from rich.text import Text
-from textual.widgets import Static
-
 from pendant.snapshot import CARTESIAN_NAMES, RobotInfo, Snapshot
+from pendant.widgets.live_text import LiveText
 
 
 def limit_bar(value: float, lo: float, hi: float, width: int = 18) -> Text:
@@ -24,38 +22,46 @@ def limit_bar(value: float, lo: float, hi: float, width: int = 18) -> Text:
     return bar
 
 
-class JointReadout(Static):
+class JointReadout(LiveText):
     """J1..J6: position (deg), where it is between its limits, velocity (deg/s)."""
 
     def show(self, snap: Snapshot, robot: RobotInfo | None, highlight: int | None = None) -> None:
-        table = Table(box=None, expand=False, padding=(0, 1), show_edge=False)
-        table.add_column("axis", style="bold", width=4)
-        table.add_column("deg", justify="right", width=9)
+        key = (tuple(round(q, 2) for q in snap.joints), tuple(round(v, 1) for v in snap.joint_velocities), robot is not None, highlight, self.size.width)
+        if key == self._key:
+            return
+        # plain lines, not a rich Table: this repaints ten times a second while the arm moves
         limits = robot is not None and len(robot.joints) >= len(snap.joints)
-        # the bar takes what the three number columns (and their padding) leave
-        bar_width = max(6, min(40, (self.size.width or 50) - (4 + 9 + 8) - 2 * 4 - 2 - 2))
+        bar_width = max(6, min(40, (self.size.width or 50) - (1 + 4 + 10 + 9) - 4 - 2))
+        t = Text(no_wrap=True, overflow="crop")
+        t.append(" axis       deg  ", style="bold")
         if limits:
-            table.add_column("limits", justify="center", width=bar_width + 2)
-        table.add_column("deg/s", justify="right", width=8)
+            t.append("limits".center(bar_width + 2), style="bold")
+        t.append("    deg/s", style="bold")
         for i, (q, qd) in enumerate(zip(snap.joints, snap.joint_velocities)):
             name = robot.joints[i].name if limits else f"J{i + 1}"
-            style = "reverse" if highlight == i else ""
-            cells = [Text(name, style=style), f"{q:9.2f}"]
+            t.append("\n ")
+            t.append(f"{name:<4}", style="bold reverse" if highlight == i else "bold")
+            t.append(f" {q:9.2f}  ")
             if limits:
-                cells.append(limit_bar(q, robot.joints[i].min, robot.joints[i].max, bar_width))
-            table.add_row(*cells, f"{qd:8.1f}")
-        self.update(table)
+                t.append_text(limit_bar(q, robot.joints[i].min, robot.joints[i].max, bar_width))
+            t.append(f" {qd:8.1f}")
+        self.paint(t, key)
 
 
-class CartesianReadout(Static):
+class CartesianReadout(LiveText):
     """X Y Z (mm), RX RY RZ (deg, RPY Z-Y-X) of the TCP in the world frame, and TCP speed."""
 
     def show(self, snap: Snapshot) -> None:
-        table = Table(box=None, expand=False, padding=(0, 1), show_edge=False)
-        table.add_column("", style="bold", width=3)
-        table.add_column("value", justify="right", width=10)
-        table.add_column("", width=4)
+        key = (tuple(round(v, 2) for v in snap.pose), round(snap.tcp_speed, 1))
+        if key == self._key:
+            return
+        t = Text(no_wrap=True, overflow="crop")
+        t.append("          value", style="bold")
         for name, value in zip(CARTESIAN_NAMES, snap.pose):
-            table.add_row(name, f"{value:10.2f}", "mm" if name in ("X", "Y", "Z") else "deg")
-        table.add_row("v", f"{snap.tcp_speed:10.1f}", "mm/s")
-        self.update(table)
+            t.append("\n ")
+            t.append(f"{name:<3}", style="bold")
+            t.append(f" {value:10.2f}  {'mm' if name in ('X', 'Y', 'Z') else 'deg'}")
+        t.append("\n ")
+        t.append("v  ", style="bold")
+        t.append(f" {snap.tcp_speed:10.1f}  mm/s")
+        self.paint(t, key)

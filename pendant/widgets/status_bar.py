@@ -7,9 +7,10 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.message import Message
 from textual.reactive import reactive
-from textual.widgets import Button, Static
+from textual.widgets import Button
 
 from pendant.snapshot import Snapshot
+from pendant.widgets.live_text import LiveText
 
 STATE_STYLES = {
     "idle": "bold green",
@@ -76,9 +77,9 @@ def status_text(snap: Snapshot, screen_title: str, in_control: bool, link: str =
 class StatusBar(Horizontal):
     """Mode, state, override, program:line, alarm count, cycle and bus health, E-stop button."""
 
-    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
-    in_control: reactive[bool] = reactive(True, init=False)
-    link: reactive[str] = reactive("connected", init=False)
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False, repaint=False)
+    in_control: reactive[bool] = reactive(True, init=False, repaint=False)
+    link: reactive[str] = reactive("connected", init=False, repaint=False)
 
     class EstopPressed(Message):
         """The red button was clicked."""
@@ -86,9 +87,10 @@ class StatusBar(Horizontal):
     def __init__(self, title: str) -> None:
         super().__init__(id="status-bar")
         self.title = title
+        self._estop_shown = False
 
     def compose(self) -> ComposeResult:
-        yield Static(status_text(Snapshot(), self.title, True), id="status-text")
+        yield LiveText(status_text(Snapshot(), self.title, True), id="status-text")
         button = Button("E-STOP", id="estop-button", variant="error", compact=True)
         # never in the focus chain: Enter, Space or Tab must not reach it by accident; the mouse
         # and F12 press it on every screen
@@ -96,10 +98,12 @@ class StatusBar(Horizontal):
         yield button
 
     def _refresh_text(self) -> None:
-        self.query_one("#status-text", Static).update(status_text(self.snapshot, self.title, self.in_control, self.link, self._text_width()))
-        button = self.query_one("#estop-button", Button)
-        button.label = "E-STOP ■" if self.snapshot.estop else "E-STOP"
-        button.set_class(self.snapshot.estop, "pressed")
+        self.query_one("#status-text", LiveText).paint(status_text(self.snapshot, self.title, self.in_control, self.link, self._text_width()))
+        if self.snapshot.estop != self._estop_shown:  # a new label means a new layout: only on a change
+            self._estop_shown = self.snapshot.estop
+            button = self.query_one("#estop-button", Button)
+            button.label = "E-STOP ■" if self.snapshot.estop else "E-STOP"
+            button.set_class(self.snapshot.estop, "pressed")
 
     def _text_width(self) -> int:
         return max(10, self.size.width - ESTOP_WIDTH) if self.size.width else 1000

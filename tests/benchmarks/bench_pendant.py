@@ -15,7 +15,14 @@ Prints one JSON object: per phase the share of late cycles (all runs pooled and 
 jitter p99 the controller reports, and whether the pendant stays within the realtime target.
 The machine's load average is printed too: on a shared machine the bare share moves with it.
 
-    .venv/bin/python tests/benchmarks/bench_pendant.py --seconds 10
+Then the pendant's own cost (``cpu``): the share of one core the pendant process uses on each
+screen (process CPU time over wall time, all its threads, headless at 120x36), ``idle`` on a
+cabinet at rest and ``running`` while the lemniscate runs again and again in AUTO with the CAN
+frame monitor streaming; the peer is a bare API client receiving the same events (no UI).
+Target: at most 10 % of one core on every screen in both.
+
+    .venv/bin/python tests/benchmarks/bench_pendant.py --seconds 10 --cpu-seconds 4
+    .venv/bin/python tests/benchmarks/bench_pendant.py --only-cpu
 """
 
 from __future__ import annotations
@@ -38,6 +45,8 @@ from pendant.connection import Connection  # noqa: E402
 from pendant.processes import Cabinet, attach  # noqa: E402
 
 LATE_SHARE_TARGET = 0.01  # realtime target: at most 1 % of cycles late
+CPU_TARGET = 0.10  # the pendant's share of one core on any screen
+SCREENS = ("help", "jog", "program", "run", "io", "alarms", "drives", "views")
 
 
 def bus_counters(connection: Connection) -> dict:
@@ -112,15 +121,92 @@ def drive_script(connection: Connection, seconds: float) -> dict:
     return {**phase_result(before, after, seconds), "jog_presses": presses}
 
 
+def cpu_share(seconds: float) -> tuple[float, float]:
+    """(process CPU s, wall s) counters to difference."""
+    return time.process_time(), time.monotonic()
+
+
+def share_since(start: tuple[float, float]) -> float:
+    cpu, wall = cpu_share(0)
+    return (cpu - start[0]) / max(wall - start[1], 1e-9)
+
+
+def peer_cpu(connection: Connection, seconds: float) -> float:
+    """The share of a core a bare API client takes to receive the same events (no UI)."""
+    class Sink:
+        def post_message(self, message) -> None:
+            pass
+
+    connection.attach(Sink())
+    connection.command("monitor_frames", on=True)
+    start = cpu_share(0)
+    time.sleep(seconds)
+    share = share_since(start)
+    connection.close()
+    return share
+
+
+async def pendant_cpu(connection: Connection, seconds: float, running: bool) -> dict:
+    """The pendant's share of one core on each screen, idle or with the lemniscate running and
+    the frame monitor streaming."""
+    app = PendantApp(connection)
+    out: dict[str, float] = {}
+    async with app.run_test(size=(120, 36)) as pilot:
+        deadline = time.monotonic() + 20
+        while not (app.in_control and app.snapshot.connected and app.programs) and time.monotonic() < deadline:
+            await pilot.pause(0.05)
+        if running:
+            for name, args in (("reset", {}), ("servo_on", {}), ("set_mode", {"mode": "AUTO"}), ("set_override", {"percent": 100}),
+                               ("load_program", {"program": "lemniscate"})):
+                reply = await asyncio.to_thread(connection.command, name, **args)
+                if not reply.ok:
+                    raise SystemExit(f"{name}: {reply.error}")
+        for screen in SCREENS:
+            await app.switch_mode(screen)
+            if running:  # the drives screen switches the monitor off when left: keep it streaming
+                await asyncio.to_thread(connection.command, "monitor_frames", on=True)
+            await pilot.pause(0.5)
+            start = cpu_share(0)
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                if running and app.snapshot.state == "idle":  # done (or not started): run it again
+                    await asyncio.to_thread(connection.command, "run", from_line=None)
+                await pilot.pause(0.2)
+            out[screen] = share_since(start)
+        if running:
+            await asyncio.to_thread(connection.command, "stop")
+    connection.close()
+    return out
+
+
+def cpu_phases(cabinet: Cabinet, seconds: float) -> dict:
+    idle = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False))
+    running = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=True))
+    peer = peer_cpu(attach(cabinet.host, cabinet.port), seconds)
+    worst = max([*idle.values(), *running.values()])
+    return {"idle": idle, "running_lemniscate_with_frame_monitor": running, "peer_bare_client": peer,
+            "worst": worst, "target": CPU_TARGET, "within_target": worst <= CPU_TARGET}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0, help="length of each phase")
+    parser.add_argument("--cpu-seconds", type=float, default=4.0, help="how long the CPU share is measured on each screen")
+    parser.add_argument("--only-cpu", action="store_true", help="measure the pendant's CPU share only (no late-cycle phases)")
     args = parser.parse_args()
     programs = Path(tempfile.mkdtemp(prefix="bench-pendant-")) / "programs"
     shutil.copytree(REPO / "programs", programs)
 
     cabinet = Cabinet(programs=str(programs))
     cabinet.wait_ready()
+    if args.only_cpu:
+        try:
+            cpu = cpu_phases(cabinet, args.cpu_seconds)
+        finally:
+            cabinet.shutdown()
+        print(json.dumps({"benchmark": "pendant_cpu", "seconds_per_screen": args.cpu_seconds, "cpu": cpu,
+                          "cpus": os.cpu_count(), "load_average_1min": os.getloadavg()[0]}))
+        return
     results: dict[str, list[dict]] = {"bare": [], "script": [], "pendant": [], "pendant_monitor": []}
     try:
         for _ in range(2):  # twice, so that a drift of the machine's load shows as spread
@@ -137,6 +223,7 @@ def main() -> None:
             reset.close()
             results["pendant"].append(asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds, ("jog", "views", "jog", "program", "jog", "run"))))
             results["pendant_monitor"].append(asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds, ("jog", "drives"))))
+        cpu = cpu_phases(cabinet, args.cpu_seconds)
     finally:
         cabinet.shutdown()
 
@@ -157,6 +244,7 @@ def main() -> None:
         "pendant_minus_script": share - (out["script"]["late_share"] or 0.0),
         "pendant_within_target": share <= LATE_SHARE_TARGET,
         "peer": "bare cabinet, and the same commands from a bare API client (script), in the same run",
+        "cpu": cpu,
         "cpus": os.cpu_count(),
         "load_average_1min": os.getloadavg()[0],
     }))
