@@ -18,12 +18,13 @@ from textual.binding import Binding
 from textual.reactive import reactive
 from textual.screen import ModalScreen, Screen
 
-from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
+from pendant.app_constants import FAULT_KINDS, OPERATING_MODES, SCREEN_KEYS
 from pendant.autosave import Autosave
 from pendant.hints import phrase
 from pendant.connection import Connection, Result
 from pendant.event_log import EventLog
 from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
+from pendant.palette import pendant_commands
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import PickDialog
@@ -39,16 +40,6 @@ from pendant.widgets.status_bar import StatusBar
 
 DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
 
-SCREEN_KEYS = (
-    ("f1", "help", "Help"),
-    ("f2", "jog", "Jog"),
-    ("f3", "program", "Program"),
-    ("f4", "run", "Run"),
-    ("f5", "io", "I/O"),
-    ("f6", "alarms", "Alarms"),
-    ("f7", "drives", "Drives"),
-    ("f8", "views", "Views"),
-)
 
 
 class PendantApp(App):
@@ -433,20 +424,7 @@ class PendantApp(App):
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
         yield from super().get_system_commands(screen)
-        for key, mode, label in SCREEN_KEYS:
-            yield SystemCommand(f"Screen: {label}", f"show the {label} screen ({key.upper()})", lambda m=mode: self.switch_mode(m))
-        yield SystemCommand("Servo on", "enable the six drives", lambda: self.send("servo_on"))
-        yield SystemCommand("Servo off", "disable the six drives", lambda: self.send("servo_off"))
-        yield SystemCommand("Enabling switch", "toggle the enabling switch (F9)", self.action_toggle_enabling)
-        yield SystemCommand("Reset", "release the E-stop, clear faults, acknowledge alarms (Ctrl+R)", self.action_reset)
-        for mode in OPERATING_MODES:
-            yield SystemCommand(f"Mode {mode}", f"set the operating mode to {mode}", lambda m=mode: self.action_set_mode(m))
-        yield SystemCommand("Take control", "become the controlling pendant (force)", self.action_take_control)
-        for cmd, text in (("run", "run the loaded program"), ("step", "execute one instruction"), ("hold", "hold the program on its path"), ("continue", "continue a held program"), ("stop", "stop the program")):
-            yield SystemCommand(f"Program: {cmd}", text, lambda c=cmd: self.send(c, **({"from_line": None} if c == "run" else {})))
-        yield SystemCommand("Inject fault…", "training aid: make one drive fail (asks which axis and which fault)", self.ask_inject_fault)
-        # last, and named so that no other entry's words pick it: F12 and the red button are the E-stop
-        yield SystemCommand("Emergency stop (F12)", "press the E-stop button", self.action_estop)
+        yield from pendant_commands(self)
 
     def ask_inject_fault(self, axis: int | None = None) -> None:
         """Ask which axis (unless given) and which fault, then inject it."""
