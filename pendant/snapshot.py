@@ -125,12 +125,14 @@ class Snapshot:
     tcp_speed: float = 0.0
     inputs: tuple[bool, ...] = (False,) * IO_CHANNELS
     outputs: tuple[bool, ...] = (False,) * IO_CHANNELS
+    driven_inputs: tuple[int, ...] = ()  # 1-based inputs the controller's cell file drives
     alarms: tuple[Alarm, ...] = ()
     drives: tuple[Drive, ...] = ()
     bus: BusHealth = field(default_factory=BusHealth)
     waiting_for: str | None = None  # the condition of a WAIT DI being waited on
     message: str | None = None  # why the last jog or program stopped by itself
     control: int | None = None  # id of the session holding control
+    cycle_time: Mapping[str, Any] = field(default_factory=dict)  # last/best/per_line (docs/api.md)
 
     @property
     def active_alarms(self) -> tuple[Alarm, ...]:
@@ -158,12 +160,14 @@ class Snapshot:
             tcp_speed=float(d.get("tcp_speed", 0.0) or 0.0),
             inputs=_bools(d.get("inputs", ()), IO_CHANNELS),
             outputs=_bools(d.get("outputs", ()), IO_CHANNELS),
+            driven_inputs=tuple(int(i) for i in d.get("driven_inputs", ()) or () if isinstance(i, int) and 1 <= i <= IO_CHANNELS),
             alarms=tuple(Alarm.from_dict(a) for a in d.get("alarms", ()) or ()),
             drives=tuple(Drive.from_dict(x) for x in d.get("drives", ()) or ()),
             bus=BusHealth.from_dict(d.get("bus")),
             waiting_for=d.get("waiting_for") or None,
             message=d.get("message") or None,
             control=d.get("control"),
+            cycle_time=dict(d.get("cycle_time") or {}),
         )
 
 

@@ -3,9 +3,11 @@
 Everything here runs over SDO through canopen's RemoteNode (expedited transfers), before the
 cyclic exchange starts. The PDO layouts are fixed by the master:
 
-- RPDO 1 (0x200 + id, on SYNC): controlword 0x6040 (16 bit), target position 0x607A (32 bit)
+- RPDO 1 (0x200 + id, on SYNC): controlword 0x6040 (16 bit), target position 0x607A (32 bit),
+  torque offset 0x60B2 (16 bit, per mille of the rated torque: the model's torque feed-forward)
 - TPDO 1 (0x180 + id, every SYNC): statusword 0x6041, position actual value 0x6064
-- TPDO 2 (0x280 + id, every SYNC): velocity actual value 0x606C, torque actual value 0x6077
+- TPDO 2 (0x280 + id, every SYNC): velocity actual value 0x606C, torque actual value 0x6077,
+  current actual value 0x6078
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ from canopen.sdo import SdoAbortedError, SdoCommunicationError
 from controller.bus.units import AxisScaling, interpolation_period_code
 from controller.errors import BusConfigError, BusTimeoutError
 
-RPDO1 = struct.Struct("<Hi")   # controlword, target position
+RPDO1 = struct.Struct("<Hih")  # controlword, target position, torque offset
 TPDO1 = struct.Struct("<Hi")   # statusword, position actual value
-TPDO2 = struct.Struct("<ih")   # velocity actual value, torque actual value
+TPDO2 = struct.Struct("<ihh")  # velocity actual value, torque actual value, current actual value
 RPDO_BYTES = (RPDO1.size,)
 TPDO_BYTES = (TPDO1.size, TPDO2.size)
 
@@ -86,13 +88,34 @@ def configure_axis(node: canopen.RemoteNode, axis: int, joint, scaling: AxisScal
                               "is the drive powered and on the bus?", axis) from exc
 
 
+#: The cyclic PDOs the master maps: (kind, number, communication index, mapping index, COB-ID
+#: base, mapped objects).
+PDO_LAYOUT = (
+    ("RPDO", 1, 0x1400, 0x1600, 0x200, (0x6040, 0x607A, 0x60B2)),
+    ("TPDO", 1, 0x1800, 0x1A00, 0x180, (0x6041, 0x6064)),
+    ("TPDO", 2, 0x1801, 0x1A01, 0x280, (0x606C, 0x6077, 0x6078)),
+)
+
+
+def mapping_problem(node: canopen.RemoteNode) -> str | None:
+    """What differs between the drive's PDO mapping (read over SDO) and :data:`PDO_LAYOUT`."""
+    for kind, number, comm, mapping, base, objects in PDO_LAYOUT:
+        cob = int(node.sdo[comm][1].raw)
+        if cob & 0x7FF != base + node.id or cob & 0x80000000:
+            return f"{kind}{number} COB-ID 0x{comm:04X}:1 is 0x{cob:08X}, configured 0x{base + node.id:03X} (enabled)"
+        count = int(node.sdo[mapping][0].raw)
+        got = [int(node.sdo[mapping][k].raw) >> 16 for k in range(1, count + 1)]
+        if got != list(objects):
+            shown = ", ".join(f"0x{o:04X}" for o in got) or "nothing"
+            want = ", ".join(f"0x{o:04X}" for o in objects)
+            return f"{kind}{number} mapping 0x{mapping:04X} holds {shown}, configured {want}"
+    return None
+
+
 def _map_pdos(node: canopen.RemoteNode) -> None:
     network = node.network
-    layouts = (
-        (node.rpdo, 1, 0x200, (0x6040, 0x607A)),
-        (node.tpdo, 1, 0x180, (0x6041, 0x6064)),
-        (node.tpdo, 2, 0x280, (0x606C, 0x6077)),
-    )
+    layouts = [((node.rpdo if kind == "RPDO" else node.tpdo), number, base, objects)
+               for kind, number, _, _, base, objects in PDO_LAYOUT]
     for pdos, number, base, objects in layouts:
         pdo = pdos[number]
         pdo.clear()

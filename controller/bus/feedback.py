@@ -21,7 +21,15 @@ EMCY_MEANINGS = {
     0x8611: "following error too large",
     0x8612: "software position limit reached",
     0x8700: "SYNC lost (no SYNC for too many periods)",
+    0xFF10: "holding brake does not hold (the axis moved with the brake closed)",
+    # found by the master itself (device-specific range)
+    0xFF20: "drive left OPERATION ENABLED without the master asking",
+    0xFF21: "PDO mapping differs from the one the master configured",
+    0xFF22: "SDO write to the drive by another node",
 }
+DRIVE_LEFT_ENABLED = 0xFF20
+PDO_MAPPING_CHANGED = 0xFF21
+FOREIGN_SDO_WRITE = 0xFF22
 _CLASSES = (  # (mask, code, meaning) for codes not listed above
     (0xFF00, 0x1000, "generic error"),
     (0xF000, 0x2000, "current"),
@@ -83,6 +91,8 @@ class Feedback:
         Actual joint position [rad] and velocity [rad/s] (0x6064, 0x606C).
     torque : ndarray (6,)
         Actual motor torque [N m] (0x6077 per mille of the rated torque).
+    current : ndarray (6,) or None
+        Actual motor current as a share of the rated current (0x6078 / 1000).
     following_error : ndarray (6,)
         ``target - position`` [rad].
     statusword : tuple of int, length 6
@@ -106,6 +116,7 @@ class Feedback:
     state: tuple[str, ...]
     fresh: np.ndarray
     late: bool = False
+    current: np.ndarray | None = None
 
     @property
     def enabled(self) -> bool:

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable, Sequence, Union
 
+from controller.robot.dynamics import Payload
 from controller.planner.requests import MotionRequest, SourceRef
 
 N_INPUTS = 16
@@ -41,6 +42,9 @@ class Motion:
 
     request: MotionRequest
     source: SourceRef
+    #: The payload at the flange during the move (the program's last LOAD), for the dynamics;
+    #: None when the program has given none (the cabinet's active load applies).
+    payload: Payload | None = None
 
 
 @dataclass(frozen=True)
@@ -77,6 +81,27 @@ class WaitInput:
     def satisfied(self, inputs: Sequence[bool]) -> bool:
         """Whether the awaited condition holds for ``inputs`` (DI[1]..DI[16])."""
         return bool(self.condition(inputs))
+
+
+@dataclass(frozen=True)
+class InputCondition:
+    """A WAIT's condition as a truth table over the inputs it reads (picklable, so that a
+    motion kernel in another process can evaluate it every cycle).
+
+    ``indices`` are the 1-based inputs the condition reads; ``holds`` the bit patterns (bit k =
+    DI[indices[k]]) for which it is true. Variables in the condition are fixed while the program
+    waits, so the inputs are all that can change.
+    """
+
+    indices: tuple[int, ...]
+    holds: frozenset[int]
+
+    def __call__(self, inputs: Sequence[bool]) -> bool:
+        bits = 0
+        for k, i in enumerate(self.indices):
+            if 1 <= i <= len(inputs) and inputs[i - 1]:
+                bits |= 1 << k
+        return bits in self.holds
 
 
 Action = Union[Motion, SetOutput, WaitTime, WaitInput]

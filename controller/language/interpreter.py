@@ -42,8 +42,10 @@ column, instruction text):
 State the runtime may read: ``interp.finished``; ``interp.file`` (the program now running, a
 CALLed one included); ``interp.tool`` (flange2tcp (4, 4) of the active TOOL, None for TOOL0) and
 ``interp.world2frame`` (the active FRAME, None for WORLD), e.g. to teach in the program's frame;
-``interp.speed_scale`` (SPEED as a fraction). A CALLed program starts with its caller's TOOL,
-FRAME and SPEED; what it selects ends with it.
+``interp.speed_scale`` (SPEED as a fraction); ``interp.payload`` (the last LOAD, a
+:class:`~controller.robot.dynamics.Payload`, also on each ``Motion``; None before the first
+LOAD: the cabinet's active load, ``set_load``, applies). A CALLed program starts
+with its caller's TOOL, FRAME, SPEED and LOAD; what it selects ends with it.
 
 Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
 runs to the next instruction that acts (a motion, SET or WAIT); the logic between (VAR, IF,
@@ -73,11 +75,13 @@ import numpy as np
 
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
-from controller.language.actions import (N_OUTPUTS, Action, IOState, Motion, SetOutput,
+from controller.language.actions import (N_INPUTS, N_OUTPUTS, Action, InputCondition, IOState, Motion, SetOutput,
                                          WaitInput, WaitTime)
 from controller.language.checker import check_program
+from controller.language.errorlog import merge
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
+from controller.robot.dynamics import Payload
 from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
                                          MoveS, SourceRef, Zone)
 
@@ -105,7 +109,7 @@ class Interpreter:
 
     def __init__(self, program: n.Program, robot, library=None, *, start_line: int | None = None,
                  step_limit: int = STEP_LIMIT, max_call_depth: int = MAX_CALL_DEPTH):
-        errors = list(program.syntax_errors) + check_program(program, robot, library)
+        errors = merge(program.syntax_errors, check_program(program, robot, library))
         if errors:
             raise ProgramErrors(errors)
         self.program = program
@@ -123,6 +127,7 @@ class Interpreter:
         self.tool: np.ndarray | None = None          # flange2tcp of the active TOOL (None: TOOL0)
         self.world2frame: np.ndarray | None = None   # the active FRAME (None: WORLD)
         self.speed_scale = 1.0                       # SPEED, as a fraction
+        self.payload: Payload | None = None          # LOAD; None: the cabinet's active load
         start = self._start_index(start_line)
         self._frames[0].node = program.body[start] if start < len(program.body) else program
         self._gen = self._main(start)
@@ -209,7 +214,7 @@ class Interpreter:
     def _exec(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
         if isinstance(s, n.Move):
             request = self._request(s, frame)
-            yield Motion(request, request.source)
+            yield Motion(request, request.source, self.payload)
         elif isinstance(s, n.SetOutput):
             index = self._index(s.index, frame, "DO")
             yield SetOutput(index, self._truth(s.value, frame), frame.source())
@@ -223,9 +228,7 @@ class Interpreter:
             if s.timeout is not None:
                 timeout = to_si(self._num(s.timeout.expr, frame), s.timeout.unit)
 
-            def condition(inputs, cond=s.condition, frame=frame):
-                return self._value(cond, frame, IOState(tuple(bool(x) for x in inputs)))
-
+            condition = self._input_condition(s.condition, frame)
             self._timed_out = False
             yield WaitInput(condition, s.text, timeout, frame.source())
             self._timed_out = bool(self._io.timed_out) and timeout is not None
@@ -234,12 +237,16 @@ class Interpreter:
             if not 0 < percent <= 1:
                 raise self._error(f"SPEED is above 0% and at most 100%, got {percent * 100:g}%", s)
             self.speed_scale = percent
+        elif isinstance(s, n.Load):
+            mass, *cog = (self._num(e, frame) for e in (s.mass, *s.cog))
+            try:
+                self.payload = Payload.of(mass, np.array(cog) * 1e-3)
+            except ValueError as exc:
+                raise self._error(f"LOAD: {exc}", s) from None
         elif isinstance(s, n.SelectTool):
-            self.tool = None if s.name == "TOOL0" else \
-                cart_to_matrix(frame.program.points[s.name].cart)
+            self.tool = None if s.name == "TOOL0" else self._named(s, "TOOL", frame)
         elif isinstance(s, n.SelectFrame):
-            self.world2frame = None if s.name == "WORLD" else \
-                cart_to_matrix(frame.program.points[s.name].cart)
+            self.world2frame = None if s.name == "WORLD" else self._named(s, "FRAME", frame)
         elif isinstance(s, (n.VarDecl, n.Assign)):
             if isinstance(s, n.Assign) and s.name not in frame.vars:
                 raise self._error(f"variable {s.text} is used before its VAR line ran", s)
@@ -254,6 +261,18 @@ class Interpreter:
                 self._loops.pop()
         elif isinstance(s, n.Call):
             yield from self._call(s, frame)
+
+    def _named(self, s: n.SelectTool | n.SelectFrame, kind: str, frame: _Frame) -> np.ndarray:
+        """The (4, 4) of a TOOL or FRAME: the program's POINTS entry, else the cell's table."""
+        pdef = frame.program.points.get(s.name)
+        if pdef is not None:
+            return cart_to_matrix(pdef.cart)
+        table = self.library.cell_table()[0] if self.library is not None else None
+        matrix = table.transform(kind, s.name) if table is not None else None
+        if matrix is None:      # the table changed since the check
+            raise self._error(f"{kind} {s.text}: the cell's table has no {kind.lower()} "
+                              f"{s.text} any more: add it again, or check the program", s)
+        return matrix
 
     def _loop(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
         if isinstance(s, n.For):
@@ -303,12 +322,12 @@ class Interpreter:
         # The callee starts with the caller's TOOL, FRAME and SPEED; what it selects ends with
         # it, so the caller's points mean after the CALL what they meant before (and what the
         # checker, reading the caller's text, assumed).
-        saved = (self.tool, self.world2frame, self.speed_scale)
+        saved = (self.tool, self.world2frame, self.speed_scale, self.payload)
         try:
             yield from self._block(callee.body, inner)
         finally:
             self._frames.pop()
-            self.tool, self.world2frame, self.speed_scale = saved
+            self.tool, self.world2frame, self.speed_scale, self.payload = saved
 
     # --- motion --------------------------------------------------------------------------------
 
@@ -386,6 +405,31 @@ class Interpreter:
     def _num(self, e: n.Expr, frame: _Frame) -> float:
         return float(self._value(e, frame, self._io))
 
+    def _input_condition(self, cond: n.Expr, frame: _Frame) -> InputCondition:
+        """The WAIT condition ``cond`` as a truth table over the inputs it reads."""
+        indices, stack = [], [cond]
+        while stack:                      # iterative: a long chain is as deep as it is long
+            e = stack.pop()
+            if isinstance(e, n.Input):
+                i = self._index(e.index, frame, "DI")
+                if i not in indices:
+                    indices.append(i)
+            elif isinstance(e, n.Unary):
+                stack.append(e.operand)
+            elif isinstance(e, n.Binary):
+                stack += [e.left, e.right]
+            elif isinstance(e, n.Function):
+                stack += list(e.args)
+        indices.sort()
+        holds = set()
+        for bits in range(1 << len(indices)):
+            inputs = [False] * N_INPUTS
+            for k, i in enumerate(indices):
+                inputs[i - 1] = bool(bits >> k & 1)
+            if self._value(cond, frame, IOState(tuple(inputs))):
+                holds.add(bits)
+        return InputCondition(tuple(indices), frozenset(holds))
+
     def _truth(self, e: n.Expr, frame: _Frame) -> bool:
         return bool(self._value(e, frame, self._io))
 
@@ -412,11 +456,23 @@ class Interpreter:
             return -v if e.op == "-" else not v
         if isinstance(e, n.Function):
             return self._function(e, [float(self._value(a, frame, io)) for a in e.args])
+        # A chain (1 + 2 + 3 ...) is as deep as it is long, to the left: evaluate it in a loop
+        # from its innermost left operand up (everything else the parser keeps shallow).
+        chain = [e]
+        while isinstance(chain[-1].left, n.Binary):
+            chain.append(chain[-1].left)
+        value = self._value(chain[-1].left, frame, io)
+        for b in reversed(chain):
+            value = self._binary(b, value, frame, io)
+        return value
+
+    def _binary(self, e: n.Binary, a, frame: _Frame, io: IOState):
+        """The value of ``e`` whose left operand has the value ``a``."""
         if e.op == "AND":
-            return bool(self._value(e.left, frame, io)) and bool(self._value(e.right, frame, io))
+            return bool(a) and bool(self._value(e.right, frame, io))
         if e.op == "OR":
-            return bool(self._value(e.left, frame, io)) or bool(self._value(e.right, frame, io))
-        a, b = self._value(e.left, frame, io), self._value(e.right, frame, io)
+            return bool(a) or bool(self._value(e.right, frame, io))
+        b = self._value(e.right, frame, io)
         op = e.op
         if op in ("/", "MOD") and b == 0:
             raise self._error("division by zero", e)
