@@ -9,20 +9,25 @@ from __future__ import annotations
 
 import gc
 import time
-from collections import deque
+from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from textual import work
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.reactive import reactive
-from textual.screen import Screen
+from textual.screen import ModalScreen, Screen
 
-from pendant.app_constants import FAULT_KINDS, OPERATING_MODES
+from pendant.app_constants import FAULT_KINDS, OPERATING_MODES, SCREEN_KEYS
+from pendant.autosave import Autosave
+from pendant.hints import phrase
 from pendant.connection import Connection, Result
-from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, StateChanged, SwitchDropped
+from pendant.event_log import EventLog
+from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
+from pendant.palette import pendant_commands
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import PickDialog
 from pendant.screens.drives import DrivesScreen
 from pendant.screens.help import HelpScreen
 from pendant.screens.io import IOScreen
@@ -34,16 +39,8 @@ from pendant.screens.views import ViewsScreen
 from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
-SCREEN_KEYS = (
-    ("f1", "help", "Help"),
-    ("f2", "jog", "Jog"),
-    ("f3", "program", "Program"),
-    ("f4", "run", "Run"),
-    ("f5", "io", "I/O"),
-    ("f6", "alarms", "Alarms"),
-    ("f7", "drives", "Drives"),
-    ("f8", "views", "Views"),
-)
+DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
+
 
 
 class PendantApp(App):
@@ -73,20 +70,31 @@ class PendantApp(App):
         Binding("ctrl+q", "quit", "Quit", show=False, priority=True),
     ]
 
-    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
-    in_control: reactive[bool] = reactive(True, init=False)
-    enabling_held: reactive[bool] = reactive(False, init=False)
-    robot: reactive[RobotInfo | None] = reactive(None, init=False)
-    programs: reactive[tuple[str, ...]] = reactive((), init=False)
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False, repaint=False)
+    in_control: reactive[bool] = reactive(True, init=False, repaint=False)
+    enabling_held: reactive[bool] = reactive(False, init=False, repaint=False)
+    robot: reactive[RobotInfo | None] = reactive(None, init=False, repaint=False)
+    programs: reactive[tuple[str, ...]] = reactive((), init=False, repaint=False)
+    programs_folder: reactive[str] = reactive("", init=False, repaint=False)  # "" until known
+    link: reactive[str] = reactive("connected", init=False, repaint=False)  # connected | reconnecting | lost
 
-    def __init__(self, connection: Connection, *, initial_program: str | None = None, **kwargs: Any) -> None:
+    def __init__(self, connection: Connection, *, initial_program: str | None = None, programs_folder: str | None = None,
+                 autosave: Autosave | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.connection = connection
         self.initial_program = initial_program
-        self.event_log: deque[tuple[float, str]] = deque(maxlen=500)
+        self.autosave = autosave or Autosave()
+        if programs_folder:
+            self.set_reactive(PendantApp.programs_folder, str(Path(programs_folder).resolve()))
+        self.event_log = EventLog(500)
+        self._last_time = 0.0  # controller time of the last state before a connection was lost
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
+        self._shown_at = 0.0  # monotonic time the last state was shown
+        self._display_timer = None
+        self.alarm_walls: dict[int, float] = {}  # alarm id -> wall-clock time it was raised
+        self.clock_offset: float | None = None  # wall clock minus controller time (latest state)
         self.session_id: int | None = None  # ours, once we hold control
         self._control_seen = False  # a state has shown us in control since we took it
         self._last_drop, self._last_drop_time = "", 0.0
@@ -116,13 +124,18 @@ class PendantApp(App):
             self.session_id = control.data.get("session")
         self.call_from_thread(setattr, self, "in_control", control.ok)
         if not control.ok:
-            self.call_from_thread(self.notify, f"view only: {control.error}", severity="warning", timeout=8)
+            self.call_from_thread(self.notify, phrase("view only", control.error), severity="warning", timeout=8)
         robot = conn.command("get_robot")
         if robot.ok:
             self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
         else:
             self.robot_error = robot.error
         self.refresh_programs_now()
+        kept = [c for c in self.autosave.all() if c.program in self.programs]
+        if kept:
+            names = ", ".join(sorted({c.program for c in kept}))
+            self.call_from_thread(self.notify, f"unsaved edits kept from an earlier session: {names}; opening the program (F3, Ctrl+O) offers them back",
+                                  title="autosave", severity="warning", timeout=12)
         if self.initial_program:
             self.call_from_thread(self.open_program, self.initial_program)
 
@@ -131,6 +144,20 @@ class PendantApp(App):
         listed = self.connection.command("list_programs")
         if listed.ok:
             self.call_from_thread(setattr, self, "programs", tuple(listed.data.get("programs", ())))
+
+    def note_program_path(self, path: str) -> None:
+        """A read or save reply named a program's file: its folder is the programs folder."""
+        if path and not self.programs_folder:
+            self.programs_folder = str(Path(path).parent)
+
+    def programs_title(self, title: str) -> str:
+        """A picker's title naming the folder it lists."""
+        return f"{title} from {self.programs_folder}" if self.programs_folder else title
+
+    def pick_program(self, title: str, then: Callable[[str | None], Any]) -> None:
+        """Ask for one of the programs folder's programs (the dialog names the folder)."""
+        folder = self.programs_folder or "the controller's programs folder"
+        self.push_screen(PickDialog(self.programs_title(title), list(self.programs), empty=f"(no programs in {folder}: F3, then Ctrl+N makes one)"), then)
 
     def open_program(self, name: str) -> None:
         screen = self.get_mode_screen("program")
@@ -158,14 +185,21 @@ class PendantApp(App):
         if program not in self.programs:
             made = conn.command("save_program", program=program, text=new_program_text(program))
             if not made.ok:
-                self.call_from_thread(self.notify, f"new {program}: {made.error}", severity="error")
+                self.call_from_thread(self.refuse, f"new {program}", made.error)
                 return
             self.refresh_programs_now()
         taught = conn.command("teach", program=program, point=point)
         if taught.ok:
             self.call_from_thread(self.notify, f"taught {point} in {program}", timeout=2)
         else:
-            self.call_from_thread(self.notify, f"teach {point}: {taught.error}", severity="error")
+            self.call_from_thread(self.refuse, f"teach {point}", taught.error)
+
+    def switch_mode(self, mode: str):
+        """Show another screen; a dialog open on the one left is cancelled (it would come
+        back stale when the operator returns)."""
+        while isinstance(self._current_screen(), ModalScreen) and len(self.screen_stack) > 1:
+            self.pop_screen()
+        return super().switch_mode(mode)
 
     def get_mode_screen(self, mode: str) -> PendantScreen:
         """The one screen of a mode, created on first use (the mode's factory returns it)."""
@@ -192,8 +226,12 @@ class PendantApp(App):
             if on_ok is not None:
                 self.call_from_thread(on_ok, result.data)
         elif not quiet:
-            self.call_from_thread(self._refused, f"{name}: {result.error}")
+            self.call_from_thread(self.refuse, name, result.error)
         return result
+
+    def refuse(self, what: str, error: str | None) -> None:
+        """Show a refusal of ``what`` (a command or an action) in the pendant's words."""
+        self._refused(phrase(what, error, programs_folder=self.programs_folder, connected=self.snapshot.connected))
 
     def _refused(self, text: str) -> None:
         now = time.monotonic()
@@ -208,8 +246,24 @@ class PendantApp(App):
 
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
+        """Show the newest state, at most every DISPLAY_PERIOD: states in between are skipped
+        (the connection keeps only the newest), the last one always shows."""
+        now = time.monotonic()
+        wait = self._shown_at + DISPLAY_PERIOD - now
+        if wait > 0:
+            if self._display_timer is None:
+                self._display_timer = self.set_timer(wait, self._show_latest)
+            return
+        self._show_latest()
+
+    def _show_latest(self) -> None:
+        self._display_timer = None
+        self._shown_at = time.monotonic()
         snap = self.connection.latest()
+        if not snap.connected:
+            return
         self.snapshot = snap
+        self.clock_offset = time.time() - snap.time
         if self._override_target is not None and round(snap.override) == self._override_target:
             self._override_target = None
         # lost control: a state after one that showed ours names another session
@@ -225,17 +279,18 @@ class PendantApp(App):
     def on_alarm_raised(self, message: AlarmRaised) -> None:
         a = message.alarm
         axis = f" axis {a.axis}" if a.axis else ""
-        self.event_log.append((a.time, f"ALARM {a.code}{axis}: {a.text}"))
+        self.alarm_walls[a.id] = message.wall
         self.notify(f"{a.code}{axis}: {a.text}", title="ALARM", severity="error", timeout=8)
-        self._forward_log(a.time, f"ALARM {a.code}{axis}: {a.text}")
+        self.log_event(message.wall, f"ALARM {a.code}{axis}: {a.text}", "alarm")
 
     def on_log_received(self, message: LogReceived) -> None:
-        self.event_log.append((message.time, message.text))
-        self._forward_log(message.time, message.text)
+        self.log_event(message.wall, message.text, "log")
 
-    def _forward_log(self, t: float, text: str) -> None:
+    def log_event(self, wall: float, text: str, kind: str = "pendant") -> None:
+        """One entry in the event log (the alarms screen shows it if it is open)."""
+        self.event_log.add(wall, text, kind)
         if isinstance(self._current_screen(), AlarmsScreen):
-            self.screen.add_log(t, text)
+            self.screen.show_log()
 
     def on_frames_received(self, message: FramesReceived) -> None:
         if isinstance(self._current_screen(), DrivesScreen):
@@ -244,7 +299,7 @@ class PendantApp(App):
     def on_switch_dropped(self, message: SwitchDropped) -> None:
         if message.what == "enabling":
             self.enabling_held = False
-        text = f"{message.what}: {message.error}"
+        text = phrase(message.what, message.error, programs_folder=self.programs_folder, connected=self.snapshot.connected)
         now = time.monotonic()
         if self._last_drop == text and now - self._last_drop_time < 3.0:
             return  # a repeating key gets the same refusal each time: say it once
@@ -252,10 +307,45 @@ class PendantApp(App):
         self.notify(text, title="released", severity="warning", timeout=6)
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
+        if self.snapshot.connected:
+            self._last_time = self.snapshot.time
         self.snapshot = Snapshot(connected=False)
+        self.enabling_held = False
+        self.in_control = False
+        self.session_id = None
+        self.link = "reconnecting" if message.reconnecting else "lost"
         if isinstance(self._current_screen(), PendantScreen):
             self.screen.snapshot = self.snapshot
-        self.notify(message.reason, title="connection lost", severity="error", timeout=30)
+        again = ": RECONNECTING by itself" if message.reconnecting else ": restart the pendant"
+        self.log_event(time.time(), f"{message.reason}{again}")
+        self.notify(message.reason + again, title="connection lost", severity="error", timeout=10)
+
+    def on_reconnected(self, message: Reconnected) -> None:
+        self.link = "connected"
+        self.connection.enabling.set(False)
+        snap = self.connection.latest()
+        if snap.connected and snap.time < self._last_time - 1.0:
+            self.log_event(time.time(), f"the controller restarted (its clock began again: {snap.time:.1f} s, was {self._last_time:.1f} s)")
+        text = f"reconnected to the {message.description}: this pendant only watches; Ctrl+P → Take control to operate"
+        self.log_event(time.time(), text)
+        self.notify(text, title="reconnected", severity="warning", timeout=10)
+        self._show_latest()
+        self._after_reconnect()
+
+    @work(thread=True, exclusive=True, group="session")
+    def _after_reconnect(self) -> None:
+        robot = self.connection.command("get_robot")
+        if robot.ok:
+            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
+        self.refresh_programs_now()
+
+    async def action_quit(self) -> None:
+        """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""
+        screen = self._screens_made.get("program")
+        if isinstance(screen, ProgramScreen) and screen.dirty:
+            screen.ask_unsaved(self.exit, "quitting")
+        else:
+            self.exit()
 
     def on_status_bar_estop_pressed(self, _: StatusBar.EstopPressed) -> None:
         self.action_estop()
@@ -264,6 +354,10 @@ class PendantApp(App):
     def watch_in_control(self, value: bool) -> None:
         if isinstance(self._current_screen(), PendantScreen):
             self.screen.in_control = value
+
+    def watch_link(self, value: str) -> None:
+        if isinstance(self._current_screen(), PendantScreen):
+            self.screen.link = value
 
     def action_estop(self) -> None:
         """E-stop: press the button (a latch; Ctrl+R releases it and resets)."""
@@ -280,11 +374,11 @@ class PendantApp(App):
             if estop:
                 released = self.connection.command("estop", pressed=False)
                 if not released.ok:
-                    self.call_from_thread(self.notify, f"estop: {released.error}", severity="error")
+                    self.call_from_thread(self.refuse, f"estop", released.error)
                     return
             result = self.connection.command("reset")
             if not result.ok:
-                self.call_from_thread(self.notify, f"reset: {result.error}", severity="error")
+                self.call_from_thread(self.refuse, f"reset", result.error)
 
         self.in_thread(release_and_reset)
 
@@ -331,18 +425,20 @@ class PendantApp(App):
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
         yield from super().get_system_commands(screen)
-        for key, mode, label in SCREEN_KEYS:
-            yield SystemCommand(f"Screen: {label}", f"show the {label} screen ({key.upper()})", lambda m=mode: self.switch_mode(m))
-        yield SystemCommand("Servo on", "enable the six drives", lambda: self.send("servo_on"))
-        yield SystemCommand("Servo off", "disable the six drives", lambda: self.send("servo_off"))
-        yield SystemCommand("Enabling switch", "toggle the enabling switch (F9)", self.action_toggle_enabling)
-        yield SystemCommand("E-stop", "press the emergency stop (F12)", self.action_estop)
-        yield SystemCommand("Reset", "release the E-stop, clear faults, acknowledge alarms (Ctrl+R)", self.action_reset)
-        for mode in OPERATING_MODES:
-            yield SystemCommand(f"Mode {mode}", f"set the operating mode to {mode}", lambda m=mode: self.action_set_mode(m))
-        yield SystemCommand("Take control", "become the controlling pendant (force)", self.action_take_control)
-        for cmd, text in (("run", "run the loaded program"), ("step", "execute one instruction"), ("hold", "hold the program on its path"), ("continue", "continue a held program"), ("stop", "stop the program")):
-            yield SystemCommand(f"Program: {cmd}", text, lambda c=cmd: self.send(c, **({"from_line": None} if c == "run" else {})))
-        for axis in range(1, 7):
-            for kind in FAULT_KINDS:
-                yield SystemCommand(f"Inject fault: {kind} on axis {axis}", "training aid: make drive fail", lambda a=axis, k=kind: self.action_inject_fault(a, k))
+        yield from pendant_commands(self)
+
+    def ask_inject_fault(self, axis: int | None = None) -> None:
+        """Ask which axis (unless given) and which fault, then inject it."""
+        def kind_chosen(chosen_axis: int, kind: str | None) -> None:
+            if kind:
+                self.action_inject_fault(chosen_axis, kind)
+
+        def axis_chosen(choice: str | None) -> None:
+            if choice:
+                a = int(choice.split()[-1])
+                self.push_screen(PickDialog(f"Inject a fault on axis {a} (training aid)", list(FAULT_KINDS)), lambda k: kind_chosen(a, k))
+
+        if axis is None:
+            self.push_screen(PickDialog("Inject a fault: which axis?", [f"axis {a}" for a in range(1, 7)]), axis_chosen)
+        else:
+            axis_chosen(f"axis {axis}")

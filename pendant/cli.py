@@ -57,6 +57,16 @@ def _serve_web(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_programs_folder(folder: str) -> Path:
+    """The programs folder of a controller the pendant starts: it must exist (a typo would
+    otherwise start an empty pendant that creates the folder on the first save)."""
+    path = Path(folder).expanduser().resolve()
+    if not path.is_dir():
+        what = "is not a folder" if path.exists() else "does not exist"
+        raise PendantStartError(f"programs folder {path} {what}: create it (mkdir -p {shlex.quote(str(path))}) or pass --programs FOLDER")
+    return path
+
+
 def _cell_options(args: argparse.Namespace) -> list[str]:
     """The cell options to hand to the controller the pendant starts."""
     if args.no_cell:
@@ -90,7 +100,10 @@ def _main(args: argparse.Namespace) -> int:
         print("pendant: error: --cell is for a controller the pendant starts; give it to "
               "`controller serve --cell FILE` instead", file=sys.stderr)
         return 2
+    programs_folder: Path | None = None
     try:
+        if not args.connect:
+            programs_folder = check_programs_folder(args.programs)
         if args.web:
             return _serve_web(args)
         if args.connect:
@@ -105,7 +118,7 @@ def _main(args: argparse.Namespace) -> int:
     from pendant.app import PendantApp
 
     try:
-        PendantApp(connection, initial_program=args.program).run()
+        PendantApp(connection, initial_program=args.program, programs_folder=str(programs_folder) if programs_folder else None).run()
     finally:
         connection.close()
     return 0

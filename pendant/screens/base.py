@@ -8,9 +8,9 @@ from textual.app import ComposeResult
 from textual.reactive import reactive
 from textual.css.query import NoMatches
 from textual.screen import Screen
-from textual.widgets import Footer
 
 from pendant.snapshot import Snapshot
+from pendant.widgets.key_bar import KeyBar
 from pendant.widgets.status_bar import StatusBar
 
 if TYPE_CHECKING:
@@ -26,17 +26,18 @@ class PendantScreen(Screen):
 
     TITLE = "Pendant"
 
-    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False)
-    in_control: reactive[bool] = reactive(True, init=False)
+    snapshot: reactive[Snapshot] = reactive(Snapshot, init=False, repaint=False)
+    in_control: reactive[bool] = reactive(True, init=False, repaint=False)
+    link: reactive[str] = reactive("connected", init=False, repaint=False)
 
     @property
     def pendant(self) -> "PendantApp":
         return cast("PendantApp", self.app)
 
     def compose(self) -> ComposeResult:
-        yield StatusBar(self.TITLE).data_bind(PendantScreen.snapshot, PendantScreen.in_control)
+        yield StatusBar(self.TITLE).data_bind(PendantScreen.snapshot, PendantScreen.in_control, PendantScreen.link)
         yield from self.compose_body()
-        yield Footer(compact=True)
+        yield KeyBar()
 
     def compose_body(self) -> ComposeResult:
         yield from ()
@@ -48,6 +49,7 @@ class PendantScreen(Screen):
 
     def on_screen_resume(self) -> None:
         self.in_control = self.pendant.in_control
+        self.link = self.pendant.link
         self.snapshot = self.pendant.snapshot
         self._show(self.snapshot)
 

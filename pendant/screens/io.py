@@ -12,6 +12,7 @@ from textual.widgets import Button, Static
 
 from pendant.screens.base import PendantScreen
 from pendant.snapshot import IO_CHANNELS, Snapshot
+from pendant.widgets.live_text import LiveText
 
 
 class IOScreen(PendantScreen):
@@ -19,20 +20,39 @@ class IOScreen(PendantScreen):
 
     TITLE = "I/O"
     AUTO_FOCUS = "#di-1"
-    BINDINGS = [Binding("up,left", "app.focus_previous", "Prev", show=False), Binding("down,right", "app.focus_next", "Next", show=False)]
+    BINDINGS = [
+        Binding("up", "move(0, -1)", "Up", show=False),
+        Binding("down", "move(0, 1)", "Down", show=False),
+        Binding("left", "move(-1, 0)", "Left", show=False),
+        Binding("right", "move(1, 0)", "Right", show=False),
+    ]
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="io-body"):
             with Vertical(classes="io-column"):
-                yield Static("Inputs DI (simulated sensors: Enter/click toggles)", classes="panel-title")
+                yield Static("Inputs DI (Enter toggles)", classes="panel-title")
                 with Grid(id="inputs", classes="io-grid"):
                     for i in range(1, IO_CHANNELS + 1):
                         yield Button(f"DI[{i}] off", id=f"di-{i}", compact=True, classes="io-in")
             with Vertical(classes="io-column"):
-                yield Static("Digital outputs DO (set by programs)", classes="panel-title")
+                yield Static("Outputs DO (set by programs)", classes="panel-title")
                 with Grid(id="outputs", classes="io-grid"):
                     for i in range(1, IO_CHANNELS + 1):
-                        yield Static(f"DO[{i}] ○", id=f"do-{i}", classes="io-out")
+                        yield LiveText(f"DO[{i}] ○", id=f"do-{i}", classes="io-out")
+
+    def action_move(self, dx: int, dy: int) -> None:
+        """Move the focus in the inputs grid as it is drawn: up/down a row, left/right a column."""
+        focused = self.focused
+        if focused is None or not (focused.id or "").startswith("di-"):
+            self.query_one("#di-1").focus()
+            return
+        columns = self.query_one("#inputs", Grid).styles.grid_size_columns or 1
+        index = int(focused.id.removeprefix("di-")) - 1
+        row, column = divmod(index, columns)
+        row, column = row + dy, column + dx
+        target = row * columns + column
+        if 0 <= column < columns and 0 <= target < IO_CHANNELS:
+            self.query_one(f"#di-{target + 1}").focus()
 
     def show(self, snap: Snapshot) -> None:
         for i, value in enumerate(snap.inputs, start=1):
@@ -42,9 +62,9 @@ class IOScreen(PendantScreen):
                 button.label = label
             button.set_class(value, "-on")
         for i, value in enumerate(snap.outputs, start=1):
-            lamp = self.query_one(f"#do-{i}", Static)
-            lamp.update(f"DO[{i}] {'●' if value else '○'}")
-            lamp.set_class(value, "-on")
+            lamp = self.query_one(f"#do-{i}", LiveText)
+            if lamp.paint(f"DO[{i}] {'●' if value else '○'}"):
+                lamp.set_class(value, "-on")
 
     def on_button_pressed(self, event: Button.Pressed) -> None:
         button_id = event.button.id or ""

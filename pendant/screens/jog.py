@@ -18,6 +18,7 @@ from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.snapshot import CARTESIAN_AXES, Snapshot
 from pendant.widgets.arm_view import ArmView
+from pendant.widgets.live_text import LiveText
 from pendant.widgets.readouts import CartesianReadout, JointReadout
 
 FRAMES = ("joint", "world", "tool")
@@ -42,6 +43,7 @@ class JogScreen(PendantScreen):
     """Jog the arm axis by axis; teach the pose as a point."""
 
     TITLE = "JOG"
+    AUTO_FOCUS = ""
     BINDINGS = [
         *(
             Binding(key, f"jog({axis}, {sign})", f"{'+' if sign > 0 else '-'}{axis}", show=False)
@@ -75,7 +77,7 @@ class JogScreen(PendantScreen):
                         yield CartesianReadout(id="cart-readout")
                     yield ArmView(id="jog-arm")
             with Vertical(id="jog-side"):
-                yield Static(id="enabling-indicator")
+                yield LiveText(id="enabling-indicator")
                 yield Static(id="jog-settings")
                 yield Static(id="jog-keys")
 
@@ -98,7 +100,7 @@ class JogScreen(PendantScreen):
     def show(self, snap: Snapshot) -> None:
         self.query_one(JointReadout).show(snap, self.pendant.robot, self.last_axis - 1 if self.frame == "joint" and self.last_axis else None)
         self.query_one(CartesianReadout).show(snap)
-        self.query_one("#jog-arm", ArmView).joints = snap.joints
+        self.query_one("#jog-arm", ArmView).show_joints(snap.joints)
         self._render_enabling(snap)
 
     def _render_enabling(self, snap: Snapshot) -> None:
@@ -108,34 +110,30 @@ class JogScreen(PendantScreen):
         t.append(" ENABLING SWITCH ", style="bold")
         t.append(f" {state.upper()} ", style="bold black on green" if state == "enabled" else ("bold white on red" if state == "panic" else "bold black on grey70"))
         t.append("\n pendant: ")
-        t.append("HELD (F9 lets go)" if held else "released (F9 holds)", style="bold green" if held else "grey70")
+        t.append("HELD (F9 lets go)" if held else "released (F9)", style="bold green" if held else "grey70")
         t.append("\n servo: ")
         t.append("ON" if snap.servo else "OFF (F10)", style="bold green" if snap.servo else "bold yellow")
-        self.query_one("#enabling-indicator", Static).update(t)
+        self.query_one("#enabling-indicator", LiveText).paint(t)
 
     def _render_settings(self) -> None:
         table = Table(box=None, show_header=False, padding=(0, 1))
         table.add_column(style="bold")
         table.add_column()
-        table.add_row("frame", Text("  ".join(f"[{f}]" if f == self.frame else f" {f} " for f in FRAMES)))
+        table.add_row("frame", Text(" ".join(f"[{f}]" if f == self.frame else f" {f} " for f in FRAMES), no_wrap=True))
         table.add_row("mode", "incremental" if self.incremental else "continuous")
         unit = "deg" if self.frame == "joint" else "mm/deg"
-        table.add_row("step", f"{self.step:g} {unit}" + ("" if self.incremental else "  (incremental only)"))
-        table.add_row("speed", f"{self.speed} % of jog speed")
+        table.add_row("step", f"{self.step:g} {unit}" + ("" if self.incremental else " (incr.)"))
+        table.add_row("speed", f"{self.speed} %")
         self.query_one("#jog-settings", Static).update(table)
-        keys = Table(box=None, show_header=True, padding=(0, 1))
+        keys = Table(box=None, show_header=True, padding=(0, 1), show_edge=False)
         keys.add_column("axis")
         keys.add_column("+", justify="center")
         keys.add_column("-", justify="center")
-        for axis, (plus, minus) in enumerate(AXIS_KEYS, start=1):
-            keys.add_row(axis_label(self.frame, axis), plus.upper(), minus.upper())
-        keys.add_row("", "", "")
-        keys.add_row("J", "frame", "")
-        keys.add_row("I", "cont/incr", "")
-        keys.add_row("[ ]", "step", "")
-        keys.add_row("- +", "speed", "")
-        keys.add_row("P", "teach", "")
-        keys.add_row("Space", "stop", "")
+        keys.add_column("key", style="bold")
+        keys.add_column("")
+        others = (("J", "frame"), ("I", "cont/incr"), ("[ ]", "step"), ("- +", "speed"), ("P", "teach"), ("Space", "stop"))
+        for axis, ((plus, minus), (key, what)) in enumerate(zip(AXIS_KEYS, others), start=1):
+            keys.add_row(axis_label(self.frame, axis), plus.upper(), minus.upper(), key, what)
         self.query_one("#jog-keys", Static).update(keys)
 
     def watch_frame(self) -> None:

@@ -3,22 +3,26 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
+from typing import Callable
 
 from rich.text import Text
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.timer import Timer
 from textual.widgets import DataTable, OptionList, Static, TextArea
 
 from pendant.screens.base import PendantScreen
-from pendant.screens.dialogs import NameDialog, PickDialog
+from pendant.screens.dialogs import UNSAVED_CHOICES, ChoiceDialog, NameDialog
 from pendant.screens.jog import next_point_name
 from pendant.widgets.program_editor import CheckError, ProgramTextArea
 
 CHECK_DELAY = 0.3  # s of typing pause before the checker runs
+MAX_ERRORS_SHOWN = 100  # the error panel scrolls; beyond this it says how many more
+AUTOSAVE_DELAY = 1.0  # s of typing pause before the unsaved text is copied to the autosave folder
 POINT_LINE = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*([A-Za-z_]\w*)\s*\(([^)]*)\)")
 HEADER = re.compile(r"^(\s*PROGRAM\s+)([A-Za-z_]\w*)", re.MULTILINE | re.IGNORECASE)
 
@@ -63,6 +67,7 @@ class ProgramScreen(PendantScreen):
     """Edit robot programs stored in the controller's programs folder."""
 
     TITLE = "PROGRAM"
+    AUTO_FOCUS = "#editor"
     BINDINGS = [
         Binding("ctrl+s", "save", "Save"),
         Binding("ctrl+o", "open", "Open"),
@@ -78,27 +83,29 @@ class ProgramScreen(PendantScreen):
     def __init__(self) -> None:
         super().__init__()
         self._check_timer: Timer | None = None
+        self._autosave_timer: Timer | None = None
         self._pending_open: str | None = None
-        self._discard_armed = False
+        self.program_path = ""  # where the controller keeps the open program (read/save reply)
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="program-body"):
             with Vertical(id="program-side"):
-                yield Static("Programs (Enter opens)", classes="panel-title")
+                yield Static("Programs (Enter opens)", classes="panel-title", id="programs-title")
                 yield OptionList(id="program-list")
                 yield Static("Points", classes="panel-title")
                 yield DataTable(id="point-table", cursor_type="row", zebra_stripes=True)
             with Vertical(id="program-main"):
                 yield Static(id="program-title", classes="panel-title")
-                yield ProgramTextArea(id="editor")
-                yield Static(id="program-errors")
+                yield ProgramTextArea(id="editor", soft_wrap=True)
+                with VerticalScroll(id="program-errors-box"):
+                    yield Static(id="program-errors")
 
     def on_mount(self) -> None:
         table = self.query_one("#point-table", DataTable)
-        table.add_column("point", width=6)
-        table.add_column("kind", width=5)
-        table.add_column("values")
+        for label in ("point", "kind", "values"):  # each as wide as its content
+            table.add_column(label, key=label)
         self.watch(self.app, "programs", self._show_programs)
+        self.watch(self.app, "programs_folder", self._show_folder)
         self._update_title()
         self._show_errors([])
         if self._pending_open:
@@ -118,6 +125,23 @@ class ProgramScreen(PendantScreen):
         option_list.clear_options()
         option_list.add_options(programs)
 
+    def _show_folder(self, folder: str) -> None:
+        """The list's title names the folder it lists (long paths keep their end)."""
+        title = self.query_one("#programs-title", Static)
+        if not folder:
+            title.update("Programs (Enter opens)")
+            return
+        home = str(Path.home())
+        shown = "~" + folder[len(home):] if folder == home or folder.startswith(home + "/") else folder
+        room = max(8, (title.size.width or 30) - len("Programs in ") - 3)
+        if len(shown) > room:
+            shown = "…" + shown[-(room - 1):]  # the end of a path says most
+        title.update(Text(f"Programs in {shown}", no_wrap=True, overflow="ellipsis"))
+        title.tooltip = folder
+
+    def on_resize(self) -> None:
+        self._show_folder(self.pendant.programs_folder)
+
     def _update_title(self) -> None:
         name = self.program_name or "(no program: Ctrl+O opens, Ctrl+N makes a new one)"
         mark = " ●modified" if self.dirty else ""
@@ -125,23 +149,27 @@ class ProgramScreen(PendantScreen):
 
     def _show_errors(self, errors: list[CheckError]) -> None:
         box = self.query_one("#program-errors", Static)
+        scroller = self.query_one("#program-errors-box")
         if not errors:
             box.update(Text("✓ no errors" if self.program_name else "", style="green"))
             box.remove_class("has-errors")
+            scroller.remove_class("has-errors")
             return
         box.add_class("has-errors")
-        t = Text()
-        for err in errors[:4]:
+        scroller.add_class("has-errors")
+        t = Text(no_wrap=True, overflow="ellipsis")
+        t.append(f"{len(errors)} error(s) (scroll here for all):\n" if len(errors) > 2 else "", style="bold red")
+        for err in errors[:MAX_ERRORS_SHOWN]:
             t.append(err.caret() + "\n", style="red")
-        if len(errors) > 4:
-            t.append(f"... and {len(errors) - 4} more\n", style="red")
+        if len(errors) > MAX_ERRORS_SHOWN:
+            t.append(f"... and {len(errors) - MAX_ERRORS_SHOWN} more\n", style="red")
         box.update(t)
 
     def _show_points(self, text: str) -> None:
         table = self.query_one("#point-table", DataTable)
         table.clear()
-        for row in point_rows(text):
-            table.add_row(*row)
+        for name, kind, values in point_rows(text):
+            table.add_row(name, kind, ",".join(v.strip() for v in values.split(",")))  # compact: the panel is narrow
 
     # -- open / new / save ------------------------------------------------------------------
     def open(self, name: str) -> None:
@@ -156,13 +184,20 @@ class ProgramScreen(PendantScreen):
     def _open(self, name: str) -> None:
         read = self.pendant.connection.command("read_program", program=name)
         if not read.ok:
-            self.app.call_from_thread(self.app.notify, f"open {name}: {read.error}", severity="error")
+            self.app.call_from_thread(self.pendant.refuse, f"open {name}", read.error)
             return
-        self.app.call_from_thread(self._loaded, name, read.data.get("text", ""))
+        path = str(read.data.get("path", ""))
+        self.app.call_from_thread(self._loaded, name, read.data.get("text", ""), False, path)
+        kept = self.pendant.autosave.read(name, path)
+        if kept is not None:
+            self.app.call_from_thread(self._offer_autosave, name, read.data.get("text", ""), kept)
 
-    def _loaded(self, name: str, text: str, keep_cursor: bool = False) -> None:
+    def _loaded(self, name: str, text: str, keep_cursor: bool = False, path: str | None = None) -> None:
         cursor = self.editor.cursor_location
         self.program_name = name
+        if path is not None:
+            self.program_path = path
+            self.pendant.note_program_path(path)
         self.saved_text = text
         self.editor.load_text(text)
         if keep_cursor:
@@ -175,17 +210,52 @@ class ProgramScreen(PendantScreen):
         if event.option_list.id == "program-list":
             self._open_checked(str(event.option.prompt))
 
-    def _open_checked(self, name: str) -> None:
-        if self.dirty and not self._discard_armed:
-            self._discard_armed = True
-            self.app.notify(f"{self.program_name} has unsaved changes: Ctrl+S saves, opening again discards them", severity="warning")
+    def _offer_autosave(self, name: str, text: str, kept) -> None:
+        """A copy of unsaved edits survived (a crash, a kill): offer it back."""
+        if kept.text == text:
+            self.pendant.autosave.remove(name, self.program_path)
             return
-        self._discard_armed = False
-        self.open(name)
-        self.editor.focus()
+
+        def answered(choice: str | None) -> None:
+            if choice == "recover" and self.program_name == name:
+                self.editor.load_text(kept.text)
+                self.app.notify(f"recovered the unsaved edits of {name}: Ctrl+S saves them", timeout=5)
+            elif choice == "discard":
+                self.pendant.autosave.remove(name, self.program_path)
+
+        self.app.push_screen(
+            ChoiceDialog(f"Unsaved edits of {name}.prg found", f"The pendant kept a copy from {kept.when} that was never saved.",
+                         [("recover", "Recover", "r"), ("discard", "Discard", "d")]),
+            answered,
+        )
+
+    def ask_unsaved(self, then: Callable[[], object], doing: str) -> None:
+        """Run ``then`` now if nothing is unsaved, else after the operator chose to save
+        (and the save worked) or to discard the edits; cancel runs nothing."""
+        if not self.dirty:
+            then()
+            return
+        name = self.program_name or ""
+
+        def answered(choice: str | None) -> None:
+            if choice == "save":
+                self._save(name, self.editor.text, then)
+            elif choice == "discard":
+                self.pendant.autosave.remove(name, self.program_path)
+                self.editor.load_text(self.saved_text)
+                then()
+
+        self.app.push_screen(ChoiceDialog(f"{name}.prg has unsaved edits", f"Save them before {doing}?", UNSAVED_CHOICES), answered)
+
+    def _open_checked(self, name: str) -> None:
+        def open_it() -> None:
+            self.open(name)
+            self.editor.focus()
+
+        self.ask_unsaved(open_it, f"opening {name}")
 
     def action_open(self) -> None:
-        self.app.push_screen(PickDialog("Open program", list(self.pendant.programs)), lambda n: n and self._open_checked(n))
+        self.pendant.pick_program("Open program", lambda n: n and self._open_checked(n))
 
     def action_new(self) -> None:
         def made(name: str | None) -> None:
@@ -196,7 +266,7 @@ class ProgramScreen(PendantScreen):
                 return
             self._save_as(name, new_program_text(name))
 
-        self.app.push_screen(NameDialog("New program name", placeholder="e.g. pick_and_place"), made)
+        self.ask_unsaved(lambda: self.app.push_screen(NameDialog("New program name", placeholder="e.g. pick_and_place"), made), "making a new one")
 
     def action_save(self) -> None:
         if self.program_name is None:
@@ -218,16 +288,22 @@ class ProgramScreen(PendantScreen):
         self._save(name, text)
 
     @work(thread=True, exclusive=True, group="program-io")
-    def _save(self, name: str, text: str) -> None:
+    def _save(self, name: str, text: str, after: Callable[[], object] | None = None) -> None:
         saved = self.pendant.connection.command("save_program", program=name, text=text)
         if not saved.ok:
-            self.app.call_from_thread(self.app.notify, f"save {name}: {saved.error}", severity="error")
+            self.app.call_from_thread(self.pendant.refuse, f"save {name}", saved.error)
             return
         errors = [CheckError.from_dict(e) for e in saved.data.get("errors", [])]
-        self.app.call_from_thread(self._saved, name, text, errors)
+        self.app.call_from_thread(self._saved, name, text, errors, str(saved.data.get("path", "")))
         self.pendant.refresh_programs_now()
+        if after is not None:
+            self.app.call_from_thread(after)
 
-    def _saved(self, name: str, text: str, errors: list[CheckError]) -> None:
+    def _saved(self, name: str, text: str, errors: list[CheckError], path: str = "") -> None:
+        if path:
+            self.program_path = path
+            self.pendant.note_program_path(path)
+        self.pendant.autosave.remove(name, self.program_path)
         self.saved_text = text
         self._update_title()
         self._apply_errors(text, errors)
@@ -241,6 +317,20 @@ class ProgramScreen(PendantScreen):
         self._update_title()
         self._show_points(self.editor.text)
         self._schedule_check(CHECK_DELAY)
+        if self._autosave_timer is not None:
+            self._autosave_timer.stop()
+        self._autosave_timer = self.set_timer(AUTOSAVE_DELAY, self._autosave)
+
+    def _autosave(self) -> None:
+        if self.dirty and self.program_name:
+            self._write_autosave(self.program_name, self.program_path, self.editor.text)
+
+    @work(thread=True, exclusive=True, group="autosave")
+    def _write_autosave(self, name: str, where: str, text: str) -> None:
+        try:
+            self.pendant.autosave.write(name, where, text)
+        except OSError as exc:
+            self.app.call_from_thread(self.app.notify, f"cannot keep an autosave copy in {self.pendant.autosave.folder}: {exc.strerror}", severity="warning")
 
     def _schedule_check(self, delay: float) -> None:
         if self._check_timer is not None:
@@ -273,17 +363,17 @@ class ProgramScreen(PendantScreen):
         if text is not None and text != self.saved_text:
             saved = conn.command("save_program", program=program, text=text)
             if not saved.ok:
-                self.app.call_from_thread(self.app.notify, f"save {program}: {saved.error}", severity="error")
+                self.app.call_from_thread(self.pendant.refuse, f"save {program}", saved.error)
                 return
         elif text is None and program not in self.pendant.programs:
             made = conn.command("save_program", program=program, text=new_program_text(program))
             if not made.ok:
-                self.app.call_from_thread(self.app.notify, f"new {program}: {made.error}", severity="error")
+                self.app.call_from_thread(self.pendant.refuse, f"new {program}", made.error)
                 return
             self.pendant.refresh_programs_now()
         taught = conn.command("teach", program=program, point=point)
         if not taught.ok:
-            self.app.call_from_thread(self.app.notify, f"teach {point}: {taught.error}", severity="error")
+            self.app.call_from_thread(self.pendant.refuse, f"teach {point}", taught.error)
             return
         self.app.call_from_thread(self.app.notify, f"taught {point} in {program}", timeout=2)
         if self.is_mounted and (self.program_name == program or self.program_name is None):

@@ -12,8 +12,8 @@ from textual.widgets import Button, Static
 
 from pendant.app_constants import OPERATING_MODES
 from pendant.screens.base import PendantScreen
-from pendant.screens.dialogs import PickDialog
 from pendant.snapshot import Snapshot
+from pendant.widgets.live_text import LiveText
 from pendant.widgets.program_editor import ProgramTextArea
 
 
@@ -21,6 +21,7 @@ class RunScreen(PendantScreen):
     """Execute the loaded program and watch it."""
 
     TITLE = "RUN"
+    AUTO_FOCUS = "#listing"
     BINDINGS = [
         Binding("o", "load", "Load"),
         Binding("r", "run", "Run"),
@@ -37,12 +38,14 @@ class RunScreen(PendantScreen):
     def __init__(self) -> None:
         super().__init__()
         self.listing_program: str | None = None
+        self._scrolled_to: int | None = None
+        self._info_key: tuple | None = None
 
     def compose_body(self) -> ComposeResult:
         with Horizontal(id="run-body"):
             with Vertical(id="run-main"):
-                yield Static(id="run-title", classes="panel-title")
-                yield ProgramTextArea(read_only=True, id="listing")
+                yield LiveText(id="run-title", classes="panel-title")
+                yield ProgramTextArea(read_only=True, soft_wrap=False, id="listing")  # Up/Down step whole lines (run from line)
             with Vertical(id="run-side"):
                 yield Static("Mode", classes="panel-title")
                 with Horizontal(id="mode-selector"):
@@ -52,7 +55,7 @@ class RunScreen(PendantScreen):
                 with Vertical(id="run-buttons"):
                     for key, label in (("run", "Run  R"), ("run_from_cursor", "From line  L"), ("step", "Step  S"), ("hold", "Hold  H"), ("continue", "Continue  C"), ("stop", "Stop  X")):
                         yield Button(label, id=f"btn-{key}", compact=True, variant="error" if key == "stop" else "default")
-                yield Static(id="run-info")
+                yield LiveText(id="run-info")
 
     @property
     def listing(self) -> ProgramTextArea:
@@ -70,7 +73,7 @@ class RunScreen(PendantScreen):
     def _update_title(self, snap: Snapshot | None) -> None:
         name = self.listing_program or "(no program: O loads one)"
         state = snap.program_state if snap else ""
-        self.query_one("#run-title", Static).update(Text(f"{name}  {state}", style="bold"))
+        self.query_one("#run-title", LiveText).paint(Text(f"{name}  {state}", style="bold"))
 
     @work(thread=True, exclusive=True, group="listing")
     def _fetch_listing(self, name: str) -> None:
@@ -90,13 +93,23 @@ class RunScreen(PendantScreen):
             self._fetch_listing(snap.program)
         marked = snap.line if snap.program == self.listing_program and snap.program_state not in ("none", "ready") else None
         self.listing.set_current_line(marked)
-        if marked:
+        if marked and marked != self._scrolled_to and marked <= self.listing.document.line_count:  # the listing may still load
+            self._scrolled_to = marked
+            # rows on screen, not lines: long lines wrap (a wrapped line takes several rows)
+            row = self.listing.wrapped_document.location_to_offset((marked - 1, 0)).y
             top = self.listing.scroll_offset.y
             height = max(self.listing.size.height - 2, 1)
-            if not top <= marked - 1 < top + height:
-                self.listing.scroll_to(y=max(0, marked - 3), animate=False)
+            if not top <= row < top + height:
+                self.listing.scroll_to(y=max(0, row - 2), animate=False)
         for mode in OPERATING_MODES:
             self.query_one(f"#mode-{mode}", Button).set_class(snap.mode == mode, "-active")
+        key = (snap.program_state, snap.line, round(snap.override), round(snap.tcp_speed, 1), snap.enabling, snap.mode, snap.waiting_for, snap.message)
+        if key != self._info_key:
+            self._info_key = key
+            self._show_info(snap)
+        self._update_title(snap)
+
+    def _show_info(self, snap: Snapshot) -> None:
         info = Table(box=None, show_header=False, padding=(0, 1))
         info.add_column(style="bold")
         info.add_column()
@@ -109,8 +122,7 @@ class RunScreen(PendantScreen):
             info.add_row("waiting for", Text(snap.waiting_for, style="bold yellow"))
         if snap.message:
             info.add_row("stopped", Text(snap.message, style="yellow"))
-        self.query_one("#run-info", Static).update(info)
-        self._update_title(snap)
+        self.query_one("#run-info", LiveText).paint(info, self._info_key)
 
     # -- actions ----------------------------------------------------------------------------
     def on_button_pressed(self, event: Button.Pressed) -> None:
@@ -125,7 +137,7 @@ class RunScreen(PendantScreen):
             if name:
                 self.send("load_program", on_ok=lambda _: self._fetch_listing(name), program=name)
 
-        self.app.push_screen(PickDialog("Load program to run", list(self.pendant.programs)), chosen)
+        self.pendant.pick_program("Load program to run", chosen)
 
     def _program_to_run(self) -> str | None:
         return self.listing_program or self.pendant.snapshot.program or self.pendant.current_program
@@ -146,17 +158,21 @@ class RunScreen(PendantScreen):
     @work(thread=True, exclusive=True, group="run")
     def _load_and_run(self, name: str, from_line: int | None, command: str = "run") -> None:
         conn = self.pendant.connection
-        if self.pendant.snapshot.program_state not in ("running", "held"):
-            loaded = conn.command("load_program", program=name)
-            if not loaded.ok:
-                self.app.call_from_thread(self.app.notify, f"load {name}: {loaded.error}", severity="error", timeout=8)
-                return
+        snap = self.pendant.snapshot
+        if snap.program_state not in ("running", "held"):
             read = conn.command("read_program", program=name)
+            # loaded already and the file unchanged since (the listing shows it): no second load
+            unchanged = read.ok and snap.program == name and snap.program_state == "ready" and read.data.get("text") == self.listing.text
+            if not unchanged:
+                loaded = conn.command("load_program", program=name)
+                if not loaded.ok:
+                    self.app.call_from_thread(self.pendant.refuse, f"load {name}", loaded.error)
+                    return
             if read.ok:
                 self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
         ran = conn.command("run", from_line=from_line) if command == "run" else conn.command("step")
         if not ran.ok:
-            self.app.call_from_thread(self.app.notify, f"{command}: {ran.error}", severity="error", timeout=8)
+            self.app.call_from_thread(self.pendant.refuse, f"{command}", ran.error)
 
     def run_action(self, name: str) -> None:
         getattr(self, f"action_{name}")()

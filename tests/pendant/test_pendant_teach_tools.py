@@ -166,7 +166,8 @@ async def test_calibrate_a_tool_with_four_touches_on_the_calibration_screen(app,
         await press(pilot, "ctrl+s")
         await pilot.pause(0.2)
         await press(pilot, *"spike_tool", "enter")
-        await wait_for(pilot, lambda: "spike_tool" in (programs_dir / "tools.yaml").read_text(), "the tool saved")
+        tools = programs_dir / "tools.yaml"
+        await wait_for(pilot, lambda: tools.exists() and "spike_tool" in tools.read_text(), "the tool saved")
         table = load_table(programs_dir / "tools.yaml")
         np.testing.assert_allclose(table.transform("TOOL", "spike_tool")[:3, 3], tool[:3, 3], atol=1e-5)
         # the frame method next: its first touch is the origin, touched with the tool just saved
