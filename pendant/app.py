@@ -285,6 +285,9 @@ class PendantApp(App):
 
     def on_log_received(self, message: LogReceived) -> None:
         self.log_event(message.wall, message.text, "log")
+        if "released by its watchdog" in message.text:   # the controller's own word, never coalesced
+            self.notify("the controller's watchdog released the enabling switch (no refresh for 0.25 s): "
+                        "motion stopped; hold F9 again", title="enabling dropped", severity="warning", timeout=8)
 
     def log_event(self, wall: float, text: str, kind: str = "pendant") -> None:
         """One entry in the event log (the alarms screen shows it if it is open)."""

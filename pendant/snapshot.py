@@ -104,6 +104,11 @@ class BusHealth:
         )
 
 
+def _text(value: Any, limit: int = 200) -> str | None:
+    """A short text from the controller, or None."""
+    return str(value)[:limit] if value else None
+
+
 @dataclass(frozen=True)
 class Snapshot:
     """The controller's latest state, as shown on every screen."""
@@ -133,6 +138,9 @@ class Snapshot:
     message: str | None = None  # why the last jog or program stopped by itself
     control: int | None = None  # id of the session holding control
     cycle_time: Mapping[str, Any] = field(default_factory=dict)  # last/best/per_line (docs/api.md)
+    enabling_reason: str | None = None  # why the switch is not held: operator, watchdog, control lost
+    hold_reason: str | None = None  # why motion last stopped (hold, a watchdog, a fault...)
+    boot: str | None = None  # changes with every start of the controller's kernel
 
     @property
     def active_alarms(self) -> tuple[Alarm, ...]:
@@ -168,6 +176,9 @@ class Snapshot:
             message=d.get("message") or None,
             control=d.get("control"),
             cycle_time=dict(d.get("cycle_time") or {}),
+            enabling_reason=_text(d.get("enabling_reason")),
+            hold_reason=_text(d.get("hold_reason")),
+            boot=_text(d.get("boot")),
         )
 
 

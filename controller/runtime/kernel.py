@@ -20,6 +20,7 @@ lockstep clock the same code runs in the caller's process, deterministic.
 from __future__ import annotations
 
 import math
+import secrets
 import time as _time
 from collections import deque
 from typing import Callable
@@ -83,6 +84,8 @@ class MotionKernel:
         self.last_message: str | None = None
         self.hold_reason: str | None = None
         self.control_id: int | None = None
+        #: Changes with every start of the kernel: a client sees a restart of the cabinet by it
+        self.boot_id = secrets.token_hex(4)
         self.time = 0.0
         self.feedback = None
         self.frames: deque[dict] | None = None     # collected while a session monitors frames

@@ -50,6 +50,7 @@ class SafetyMonitor:
         if k.enabling.poll(now):
             why = (f"enabling switch released by its watchdog (no refresh for {k.enabling.watchdog:g} s)")
             k.enabling_reason = "watchdog"
+            k.log(why)                       # shown as what it is, whether or not anything moved
             self.enabling_dropped(why)
 
     def enabling_dropped(self, why: str) -> None:

@@ -234,7 +234,12 @@ class ControllerServer:
                 continue
             conn = _Connection(self, sock, address)
             with self._lock:
-                self._connections.add(conn)
+                late = self._closed
+                if not late:
+                    self._connections.add(conn)
+            if late:                       # shut down meanwhile: close it outside the lock
+                conn.close()
+                return
             conn.start()
 
     def _forget(self, conn: _Connection) -> None:

@@ -93,7 +93,17 @@ def cmd_monitor_frames(c: "VirtualController", session, on: bool) -> dict:
 
 @handler
 def cmd_list_programs(c: "VirtualController", session) -> dict:
-    return {"programs": c.library.names()}
+    return {"programs": c.library.names(), "folder": str(c.programs_dir.resolve())}
+
+
+def write_program(c: "VirtualController", path, text: str, what: str) -> None:
+    """Save atomically; a folder that cannot be written is a refusal naming it, not a bug."""
+    try:
+        c.programs_dir.mkdir(parents=True, exist_ok=True)
+        write_atomic(path, text)
+    except OSError as exc:
+        raise CommandError(f"{what}: cannot write {path.parent}: {exc.strerror or exc}; give the "
+                           "pendant or the cabinet a programs folder you may write") from None
 
 
 @handler
@@ -107,8 +117,7 @@ def cmd_save_program(c: "VirtualController", session, program: str, text: str) -
     path = program_path(c, program, must_exist=False)
     c.kernel_call("may_save", {"name": program})
     _, errors = check_text(text, str(path), c.robot, c.library)   # check first: a crash saves nothing
-    c.programs_dir.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, text)
+    write_program(c, path, text, "save_program")
     c.kernel_call("forget_cycles", {"name": program})
     return {"path": str(path), "errors": [e.as_dict() for e in errors]}
 
@@ -144,7 +153,11 @@ def cmd_load_program(c: "VirtualController", session, program: str) -> dict:
 def cmd_teach(c: "VirtualController", session, program: str, point: str) -> dict:
     q = np.asarray(c.kernel_call("teach_pose", {})["q"], dtype=float)
     path = program_path(c, program, must_exist=True)
-    entry = teach_point(path, point, q, c.robot)
+    try:
+        entry = teach_point(path, point, q, c.robot)
+    except OSError as exc:
+        raise CommandError(f"teach: cannot write {path.parent}: {exc.strerror or exc}; give the "
+                           "cabinet a programs folder you may write") from None
     c.kernel_log(f"taught {point} in {path.name}: {entry}")
     return {"entry": entry, "path": str(path)}
 

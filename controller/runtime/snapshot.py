@@ -98,4 +98,5 @@ def build_snapshot(c) -> dict:
         "driven_inputs": list(getattr(c.io, "driven_inputs", ())),
         "cycle_time": cycle_time(c),
         "wall": time.time(),
+        "boot": c.boot_id,
     }

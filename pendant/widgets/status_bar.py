@@ -42,6 +42,8 @@ def status_segments(snap: Snapshot, screen_title: str, in_control: bool, link: s
         return out
     out.append(seg(10, f" {snap.mode} ", "bold black on yellow" if snap.mode != "AUTO" else "bold black on dodger_blue1"))
     out.append(seg(10, f" {STATE_LABELS.get(snap.state, snap.state.upper())} ", STATE_STYLES.get(snap.state, "bold")))
+    if snap.state in ("held", "fault", "estop") and snap.hold_reason:   # the controller's own reason
+        out.append(seg(3, f" {snap.hold_reason[:40]}", "italic"))
     if not in_control:
         out.append(seg(9, " VIEW ONLY ", "bold magenta"))
     out.append(seg(5, f" {snap.override:.0f}%", "bold"))
@@ -53,7 +55,8 @@ def status_segments(snap: Snapshot, screen_title: str, in_control: bool, link: s
     out.append(seg(8 if active else 3, f" ALM {active} ", "bold white on red" if active else "grey62"))
     out.append(seg(7, " SRV" if snap.servo else " srv off", "bold green" if snap.servo else "grey62"))
     enabling_style = {"enabled": "bold black on green", "panic": "bold white on red"}.get(snap.enabling, "bold black on grey70")
-    out.append(seg(9, f" EN {snap.enabling.upper()} ", enabling_style))
+    dropped = " (WATCHDOG)" if snap.enabling != "enabled" and snap.enabling_reason == "watchdog" else ""
+    out.append(seg(9, f" EN {snap.enabling.upper()}{dropped} ", enabling_style))
     bus = snap.bus
     late = 100.0 * bus.late_share
     out.append(seg(8 if late > 1.0 else 2, f" late {late:.1f}%", "bold red" if late > 1.0 else ""))

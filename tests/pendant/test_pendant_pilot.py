@@ -11,7 +11,9 @@ from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
 from pendant.widgets.program_editor import ProgramTextArea
 from pendant.widgets.readouts import JointReadout
-from pendant.widgets.status_bar import StatusBar
+from dataclasses import replace
+
+from pendant.widgets.status_bar import StatusBar, status_text
 
 from pendant_helpers import palette, press, visible_text, wait_for
 
@@ -249,3 +251,20 @@ async def test_another_pendant_taking_control_leaves_this_one_watching(app, pace
         await palette(pilot, "Take control")
         await wait_for(pilot, lambda: app.in_control and app.snapshot.control == app.session_id, "control taken back")
         other.close()
+
+
+async def test_a_watchdog_drop_shows_the_controllers_reason_and_a_toast(app, paced):
+    """The status bar shows the controller's enabling state and why, not the pendant's wish."""
+    controller, pacer = paced
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        with pacer.lock:          # the controller's watchdog fires as if the refreshes had stopped
+            controller.kernel.safety.poll_enabling(controller.kernel.time + 1.0)
+            controller.kernel.emit("state", controller.kernel.snapshot())
+        await wait_for(pilot, lambda: any("watchdog released the enabling switch" in n.message
+                                          for n in app._notifications), "a toast naming the watchdog")
+    bar_text = status_text(replace(app.snapshot, enabling="released", enabling_reason="watchdog"), "JOG", True)
+    assert "EN RELEASED (WATCHDOG)" in bar_text.plain
+    held = status_text(replace(app.snapshot, state="held", hold_reason="enabling switch released by its watchdog"),
+                       "RUN", True)
+    assert "HELD" in held.plain and "watchdog" in held.plain
