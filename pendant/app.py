@@ -68,6 +68,7 @@ class PendantApp(App):
         Binding("f12", "estop", "E-STOP", priority=True),
         Binding("ctrl+r", "reset", "Reset", priority=True),
         Binding("ctrl+q", "quit", "Quit", show=False, priority=True),
+        Binding("ctrl+c", "quit", "Quit", show=False),   # as a terminal program ends (the editor keeps it for copy)
     ]
 
     snapshot: reactive[Snapshot] = reactive(Snapshot, init=False, repaint=False)

@@ -20,6 +20,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pendant", description="The SR4C teach pendant (Textual).")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--connect", metavar="HOST:PORT", help="attach to a running `controller serve`")
+    parser.add_argument("--token-file", metavar="FILE", help="with --connect: the token file of a controller served off loopback")
     where.add_argument("--in-process", action="store_true", help="run the controller inside the pendant's process")
     parser.add_argument("--robot", default="sr4c", help="robot name or file for a controller the pendant starts (default sr4c)")
     parser.add_argument("--programs", default="programs", help="programs folder for a controller the pendant starts (default ./programs)")
@@ -107,7 +108,11 @@ def _main(args: argparse.Namespace) -> int:
         if args.web:
             return _serve_web(args)
         if args.connect:
-            connection = attach(*parse_address(args.connect))
+            token = None
+            if args.token_file:
+                from controller.runtime.tokens import read_token
+                token = read_token(args.token_file)
+            connection = attach(*parse_address(args.connect), token=token)
         elif args.in_process:
             connection = in_process(args.robot, args.programs, _in_process_cell(args))
         else:

@@ -41,24 +41,25 @@ def free_port(host: str = "127.0.0.1") -> int:
         return int(s.getsockname()[1])
 
 
-def _client(host: str, port: int) -> Any:
+def _client(host: str, port: int, token: str | None = None) -> Any:
     from controller.runtime.client import ControllerClient
 
-    return ControllerClient(host, port)
+    return ControllerClient(host, port, token=token)
 
 
-def attach(host: str, port: int, closers: tuple = ()) -> Connection:
-    """A connection to a running ``controller serve``."""
+def attach(host: str, port: int, closers: tuple = (), token: str | None = None) -> Connection:
+    """A connection to a running ``controller serve`` (``token``: the server's, off loopback)."""
     from controller.errors import ControllerError
 
     try:
-        client = _client(host, port)
+        client = _client(host, port, token)
     except (OSError, ControllerError) as exc:
         raise PendantStartError(
             f"cannot reach a controller at {host}:{port} ({exc}); start one with "
             f"`controller serve --host {host} --port {port}` or run `pendant` alone"
         ) from None
-    return Connection(client, description=f"controller at {host}:{port}", closers=closers, reconnect=lambda: _client(host, port))
+    return Connection(client, description=f"controller at {host}:{port}", closers=closers,
+                      reconnect=lambda: _client(host, port, token))
 
 
 CABINET_NICE = -10  # the cyclic loop before the UI (and before other work on the machine)

@@ -10,6 +10,7 @@ events are dropped first (the next snapshot supersedes them).
 from __future__ import annotations
 
 import collections
+import gc
 import signal
 import sys
 import threading
@@ -23,6 +24,8 @@ from controller import errors as error_types
 COMMANDS_PER_CYCLE = 8
 #: Events queued for the service side at most; beyond, state and frames events are dropped.
 MAX_OUTBOX = 200
+#: The collector's thresholds in the kernel process (young collections only, rarely older ones).
+GC_THRESHOLDS = (20_000, 50, 1_000)
 
 
 @dataclass
@@ -149,6 +152,12 @@ def kernel_main(conn, config: KernelConfig) -> None:
         sender.close()
         return
     sender.put(("ready", kernel.snapshot()))
+    # What was built so far lives as long as the process: keep it out of the collector's scans,
+    # so that a full collection (tens of ms over a heap with numpy, canopen and Pinocchio in it)
+    # never lands in a cycle; young collections stay, over the few objects a cycle makes.
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(*GC_THRESHOLDS)
     stop = False
     try:
         sys.setswitchinterval(0.0005)
