@@ -45,11 +45,12 @@ def test_the_command_prints_each_nmt_and_state_change_and_logs_the_bus(channel, 
     thread = threading.Thread(target=run, args=(args, stop))
     with can.Bus(interface="virtual", channel=channel) as watcher:
         thread.start()
-        end = time.monotonic() + 10.0                     # the drives power up: boot-up of node 26
-        while time.monotonic() < end:
+        end = time.monotonic() + 30.0                     # the drives power up: boot-up of node 26
+        booted = False
+        while time.monotonic() < end and not booted:
             msg = watcher.recv(0.1)
-            if msg is not None and msg.arbitration_id == 0x71A:
-                break
+            booted = msg is not None and msg.arbitration_id == 0x71A
+        assert booted, "the standalone drives sent no boot-up within 30 s"
     try:
         network = canopen.Network()
         network.connect(interface="virtual", channel=channel)
