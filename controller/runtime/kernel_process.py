@@ -44,8 +44,12 @@ class KernelConfig:
     drive_options: dict = field(default_factory=dict)
 
 
-def build_kernel(config: KernelConfig, sink: Callable[[str, Any], None]):
-    """The cell and its kernel from ``config`` (in whichever process runs the kernel)."""
+def build_kernel(config: KernelConfig, sink: Callable[[str, Any], None],
+                 before_first_cycle: Callable[[], None] | None = None):
+    """The cell and its kernel from ``config`` (in whichever process runs the kernel).
+
+    ``before_first_cycle`` runs once the cell is booted, just before the kernel's first cycle
+    starts the cycle grid (slow preparations belong there, not between two cycles)."""
     from controller.cell import build_cell
     from controller.robot import load_robot
     from controller.runtime.io import VirtualIO
@@ -60,6 +64,8 @@ def build_kernel(config: KernelConfig, sink: Callable[[str, Any], None]):
                       channel=config.channel, bus_log=config.bus_log, master_options=config.master_options,
                       drive_options=config.drive_options)
     try:
+        if before_first_cycle is not None:
+            before_first_cycle()
         kernel = MotionKernel(robot, cell, sink, alarm_log=config.alarm_log, io=io)
     except BaseException:
         cell.shutdown()
@@ -144,26 +150,33 @@ def kernel_main(conn, config: KernelConfig) -> None:
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the service side's to handle
     sender = _Sender(conn)
+    def freeze_the_heap() -> None:
+        # What was built so far lives as long as the process: keep it out of the collector's
+        # scans, so that a full collection (tens of ms over a heap with numpy, canopen and
+        # Pinocchio) never lands in a cycle; young collections stay, over the few objects a
+        # cycle makes. Done before the first cycle: the cycle grid starts there.
+        gc.collect()
+        gc.freeze()
+        gc.set_threshold(*GC_THRESHOLDS)
+
     try:
         cell, kernel = build_kernel(config, lambda kind, data: sender.put(("event", kind, data),
-                                                                          droppable=kind in ("state", "frames")))
+                                                                          droppable=kind in ("state", "frames")),
+                                    before_first_cycle=freeze_the_heap)
     except BaseException as exc:   # noqa: BLE001 - said to the parent, then the process ends
         sender.put(("fatal", f"{type(exc).__name__}: {exc}"))
         sender.close()
         return
     sender.put(("ready", kernel.snapshot()))
-    # What was built so far lives as long as the process: keep it out of the collector's scans,
-    # so that a full collection (tens of ms over a heap with numpy, canopen and Pinocchio in it)
-    # never lands in a cycle; young collections stay, over the few objects a cycle makes.
-    gc.collect()
-    gc.freeze()
-    gc.set_threshold(*GC_THRESHOLDS)
     stop = False
     try:
         sys.setswitchinterval(0.0005)
         with realtime_priority() as granted:
             kernel.log("cyclic task: realtime priority (SCHED_FIFO)" if granted
                        else "cyclic task: normal priority (the OS refused SCHED_FIFO: expect more late cycles)")
+            clock = kernel.master.clock
+            if getattr(clock, "realtime", False):
+                clock.rebase(clock.time)   # the grid starts now: the set-up above is no late cycle
             while not stop:
                 kernel.cycle()
                 handled = 0
