@@ -64,7 +64,8 @@ class DriveSet:
 
     def __init__(self, robot, interface: str = "virtual", channel="cell", *,
                  node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None,
-                 parameter_dir=None, plant: str = "inertia", payload=None, friction: bool = True):
+                 parameter_dir=None, plant: str = "inertia", payload=None, friction: bool = True,
+                 observer=None):
         if plant not in PLANTS:
             raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {plant!r}")
         self.plant = plant
@@ -82,6 +83,7 @@ class DriveSet:
         bus = open_bus(interface, channel, bitrate)
         self.link = None
         try:
+            self._observer = observer
             self._start(robot, bus, bitrate, q0)
         except BaseException:
             bus.shutdown()
@@ -117,6 +119,8 @@ class DriveSet:
                                  parameter_dir=self.parameter_dir,
                                  **drive_mechanics(joint, scaling, self.bank.params[i], switches[i]))
             node.attach(self)
+            if self._observer is not None:   # before the boot-up: no change after it goes unreported
+                node.observer = self._observer
             self.network.add_node(node)
             self.network.subscribe(0x200 + node_id, node.on_rpdo)
             self.nodes.append(node)

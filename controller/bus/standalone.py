@@ -94,18 +94,18 @@ class StandaloneDrives:
         self._lock = threading.Lock()
         self.log = BusLog(bus_log, channel=str(channel) if interface != "virtual" else "can0") if bus_log else None
         try:
-            self.drives = DriveSet(robot, interface, channel, node_ids=node_ids, **options)
+            self.drives = DriveSet(robot, interface, channel, node_ids=node_ids, observer=self._observe,
+                                   **options)
         except BaseException:
             if self.log is not None:
                 self.log.close()
             raise
         if self.log is not None:
             self.drives.network.taps.append(self.log)
-        for node in self.drives.nodes:
-            node.observer = self._observe
 
     def _observe(self, node, what: str, old: str, new: str) -> None:
-        event = Event(self.drives.network.bus_time, node.id, node.axis_index + 1, what, old, new)
+        # (called from the drives' threads, possibly before DriveSet() has returned)
+        event = Event(node.drive_set.network.bus_time, node.id, node.axis_index + 1, what, old, new)
         with self._lock:
             self.events.append(event)
         if self.on_event is not None:
