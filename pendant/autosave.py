@@ -12,10 +12,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from controller.outputs import write_atomic as save_atomically
 
 MAX_TEXT = 1_000_000  # characters: an autosave larger than any program is not read back
 
@@ -29,19 +30,7 @@ def state_folder() -> Path:
 def write_atomic(path: Path, text: str) -> None:
     """Write ``text`` so that a reader sees the old or the new file, never a part of one."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    save_atomically(path, text)
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,9 @@ class PdoCodec:
         for k in range(1, node.read_int(mapping, 0) + 1):
             value = node.read_int(mapping, k)
             index, sub, bits = value >> 16, (value >> 8) & 0xFF, value & 0xFF
-            od = node._find_object(index, sub)
+            od = node.object_dictionary.get_variable(index, sub)
+            if od is None:
+                raise SdoAbortedError(_ABORT_MAPPING)
             code = _STRUCT_CODES.get((bits, od.data_type in _SIGNED))
             if code is None or len(od) != bits:
                 raise SdoAbortedError(_ABORT_MAPPING)

@@ -12,8 +12,6 @@ reads it back to the same kinematics and masses (tested).
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
@@ -21,7 +19,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from controller.motion.rotations import matrix_to_rpy
-from controller.outputs import file_mode
+from controller.outputs import write_atomic
 from controller.robot.pinocchio_model import (FLANGE_FRAME, TCP_FRAME, dh_link_transforms, dh_placements,
                                               link_inertia_in_joint_frame)
 
@@ -104,15 +102,5 @@ def write_urdf(robot: "RobotModel", path: str | Path) -> Path:
     """Write the URDF atomically (temporary file, fsync, rename); returns the path."""
     path = Path(path)
     text = robot_to_urdf(robot)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent or Path("."))
-    os.fchmod(fd, file_mode())   # mkstemp makes 0600; the user's umask decides
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, text)
     return path
