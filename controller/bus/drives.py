@@ -65,7 +65,7 @@ class DriveSet:
     def __init__(self, robot, interface: str = "virtual", channel="cell", *,
                  node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None,
                  parameter_dir=None, plant: str = "inertia", payload=None, friction: bool = True,
-                 observer=None):
+                 observer=None, taps=()):
         if plant not in PLANTS:
             raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {plant!r}")
         self.plant = plant
@@ -84,6 +84,7 @@ class DriveSet:
         self.link = None
         try:
             self._observer = observer
+            self._taps = tuple(taps)
             self._start(robot, bus, bitrate, q0)
         except BaseException:
             bus.shutdown()
@@ -109,6 +110,7 @@ class DriveSet:
         self.rated = [j.drive.rated_torque for j in robot.joints]
         self._offset_nm = np.array([j.drive.rated_torque * j.gear_ratio / 1000.0 for j in robot.joints])
         self.network = CellNetwork(bus, "drives", self.link, bitrate, lambda: self.link.lockstep)
+        self.network.taps.extend(self._taps)   # (a bus log sees the frames from the first boot-up on)
         self.nodes: list[EmulatedDrive] = []
         self.torque_axes: set[int] = set()      # axes in cyclic synchronous torque (0-based)
         switches = switches_of(robot)

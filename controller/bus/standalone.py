@@ -95,13 +95,11 @@ class StandaloneDrives:
         self.log = BusLog(bus_log, channel=str(channel) if interface != "virtual" else "can0") if bus_log else None
         try:
             self.drives = DriveSet(robot, interface, channel, node_ids=node_ids, observer=self._observe,
-                                   **options)
+                                   taps=(self.log,) if self.log is not None else (), **options)
         except BaseException:
             if self.log is not None:
                 self.log.close()
             raise
-        if self.log is not None:
-            self.drives.network.taps.append(self.log)
 
     def _observe(self, node, what: str, old: str, new: str) -> None:
         # (called from the drives' threads, possibly before DriveSet() has returned)
