@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import os
 import time
-from collections import deque
 from contextlib import contextmanager
 from typing import Iterator
 
-import numpy as np
+from controller.bus.jitter import WindowedPercentiles
 
 _sleep = time.sleep
 JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
@@ -117,7 +116,7 @@ class RealtimeClock:
         self.long_works_busy = self.long_works_held = 0
         self._returned: tuple[float, float] | None = None
         self.overruns = 0
-        self._jitter: deque[float] = deque(maxlen=JITTER_HISTORY)
+        self._jitter = WindowedPercentiles(JITTER_HISTORY)
         self._max_jitter = 0.0
         self._cycles = 0
         self._cached: tuple[float, tuple] | None = None
@@ -162,7 +161,7 @@ class RealtimeClock:
         while time.perf_counter() < deadline:
             time.sleep(0)   # spin, but let the bus threads have the GIL
         jitter = time.perf_counter() - deadline
-        self._jitter.append(jitter)
+        self._jitter.add(jitter)
         self._cycles += 1
         self.histogram[min(int(jitter / HISTOGRAM_BIN), HISTOGRAM_BINS - 1) if jitter > 0 else 0] += 1
         if jitter > self._max_jitter:
@@ -190,12 +189,11 @@ class RealtimeClock:
         now = time.perf_counter()
         if not fresh and self._cached is not None and now - self._cached[0] < 0.2:
             return self._cached[1]
-        if not self._jitter:
+        if not len(self._jitter):
             stats = (0.0, 0.0, 0.0, 1.0)
         else:
-            j = np.fromiter(self._jitter, float, len(self._jitter))
-            p50, p99 = np.percentile(j, [50, 99])
-            stats = (float(p50), float(p99), self._max_jitter, 1.0 - self.late_cycles / max(self._cycles, 1))
+            p50, p99 = self._jitter.percentiles((50, 99))
+            stats = (p50, p99, self._max_jitter, 1.0 - self.late_cycles / max(self._cycles, 1))
         self._cached = (now, stats)
         return stats
 
