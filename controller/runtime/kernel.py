@@ -8,7 +8,8 @@ Every interpolation period :meth:`MotionKernel.cycle` does:
 3. the setpoint's model torque (inverse dynamics with the run's LOAD, and friction:
    :class:`~controller.robot.feedforward.SetpointTorque`), and ``master.cycle(setpoint,
    torque)``: one SYNC (the torque as each drive's feed-forward 0x60B2), the drives' feedback;
-4. supervision of the answer, the recorder, and a state snapshot every 1/20 s.
+4. supervision of the answer, the recorder, and the raw state every 1/20 s (the port renders
+   it into the snapshot, outside the cyclic task).
 
 Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel_commands`)
 and events leave through ``sink(kind, data)``. The kernel never reads files, parses programs,
@@ -38,7 +39,7 @@ from controller.runtime.kernel_commands import HANDLERS
 from controller.runtime.modes import EnablingSwitch, Mode
 from controller.runtime.recorder import Recorder
 from controller.runtime.safety import SafetyMonitor
-from controller.runtime.snapshot import build_snapshot
+from controller.runtime.snapshot import build_snapshot, capture_state
 from controller.runtime.states import State, StateMachine, Transition
 from controller.runtime.run_state import SegmentStep
 from controller.runtime.supervisor import MotionSupervisor
@@ -136,7 +137,13 @@ class MotionKernel:
         self.emit("alarm", data)
 
     def snapshot(self) -> dict:
+        """The state snapshot, rendered here (in-process uses)."""
         return build_snapshot(self)
+
+    def raw_state(self) -> dict:
+        """The raw state the ``state`` event carries (:func:`~controller.runtime.snapshot.capture_state`):
+        the port renders it outside the cyclic task."""
+        return capture_state(self)
 
     # --- the cycle --------------------------------------------------------------------------
 
@@ -170,7 +177,7 @@ class MotionKernel:
             if self.frames:
                 batch = [self.frames.popleft() for _ in range(len(self.frames))]
                 self.emit("frames", batch)
-            self.emit("state", self.snapshot())
+            self.emit("state", self.raw_state())
 
     def hold_while_brakes_open(self) -> None:
         """After enabling: hold, with the model's torque, for :attr:`brake_release_wait`."""

@@ -259,11 +259,6 @@ def cmd_monitor_frames(k: "MotionKernel", on: bool) -> dict:
 
 
 @handler
-def cmd_snapshot(k: "MotionKernel") -> dict:
-    return k.snapshot()
-
-
-@handler
 def cmd_recording(k: "MotionKernel", start: bool | None = None) -> dict:
     """Start/stop the recorder (``start``) or get what it kept (``None``)."""
     if start is True:

@@ -195,7 +195,7 @@ def kernel_main(conn, config: KernelConfig) -> None:
         sender.close()
         return
     kernel.collector_pauses = pauses
-    sender.put(("ready", kernel.snapshot()))
+    sender.put(("ready", kernel.raw_state()))
     stop = False
     try:
         sys.setswitchinterval(0.0005)
@@ -225,7 +225,7 @@ def kernel_main(conn, config: KernelConfig) -> None:
                                                     "this is a bug, please report it"), False
                         traceback.print_exc()
                     if rid:
-                        sender.put(("reply", rid, ok, data, kernel.snapshot() if name != "snapshot" else None))
+                        sender.put(("reply", rid, ok, data, kernel.raw_state()))
     except BaseException as exc:   # noqa: BLE001 - the reason goes to the parent
         sender.put(("fatal", f"{type(exc).__name__}: {exc}"))
     finally:

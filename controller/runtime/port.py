@@ -2,7 +2,9 @@
 
 Both ports offer the same three things to :class:`~controller.runtime.cabinet.VirtualController`:
 ``call(name, args) -> data`` (a kernel command, raising its ControllerError), the kernel's
-events handed to ``on_event(kind, data)``, and ``snapshot()`` (the latest state).
+events handed to ``on_event(kind, data)``, and ``snapshot()`` (the latest state). The kernel
+publishes its raw state (:func:`~controller.runtime.snapshot.capture_state`); the port renders
+it into the snapshot (:func:`~controller.runtime.snapshot.render_state`), on this side.
 
 - :class:`LocalKernel` (lockstep): the kernel object itself; cycles run only when the caller
   advances time, commands and cycles take turns on one lock, a request for program steps is
@@ -27,6 +29,7 @@ from typing import Any, Callable
 
 from controller.errors import CabinetError, ControllerError
 from controller.runtime.kernel_process import KernelConfig, kernel_main, rebuild_error
+from controller.runtime.snapshot import render_state
 
 #: How long a kernel command may take before the call gives up [s] (enable runs bus cycles).
 CALL_TIMEOUT = 10.0
@@ -48,6 +51,8 @@ class LocalKernel:
         self.loop_error: BaseException | None = None
 
     def _sink(self, kind: str, data: Any) -> None:
+        if kind == "state":
+            data = render_state(data, self.kernel.robot)
         self._on_event(kind, data)
 
     @property
@@ -93,8 +98,9 @@ def _single_threaded_blas():
 class KernelProcess:
     """The kernel in a child process (realtime); see the module docstring."""
 
-    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None]):
+    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot):
         self._on_event = on_event
+        self._robot = robot        # the model the kernel's raw state is rendered with
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe(duplex=True)
         self._send_lock = threading.Lock()
@@ -129,19 +135,19 @@ class KernelProcess:
                 msg = self._conn.recv()
                 kind = msg[0]
                 if kind == "event":
+                    data = msg[2]
                     if msg[1] == "state":
-                        self._snapshot = msg[2]
-                    self._on_event(msg[1], msg[2])
+                        data = self._snapshot = render_state(data, self._robot)
+                    self._on_event(msg[1], data)
                 elif kind == "reply":
-                    _, rid, ok, payload, snap = msg
-                    if snap is not None:
-                        self._snapshot = snap
+                    _, rid, ok, payload, raw = msg
+                    self._snapshot = render_state(raw, self._robot)
                     with self._pending_lock:
                         box = self._pending.pop(rid, None)
                     if box is not None:
                         box.put((ok, payload))
                 elif kind == "ready":
-                    self._snapshot = msg[1]
+                    self._snapshot = render_state(msg[1], self._robot)
                     self._ready.set()
                 elif kind == "fatal":
                     self.loop_error = ControllerError(f"the motion kernel stopped: {msg[1]}")

@@ -54,76 +54,54 @@ def cycle_time(c) -> dict:
 BRAKE_FAULT = "0xFF10"
 
 
-def brake_states(fb, alarms: list[dict]) -> list[str]:
-    """Per axis the holding brake as the drives report it (statusword bit 14, ``fb.brake_open``):
+def brake_states(brake_open, drive_states, alarms: list[dict]) -> list[str]:
+    """Per axis the holding brake as the drives report it (statusword bit 14, ``brake_open``):
     ``"fault"`` while the axis has an active brake-fault alarm (EMCY 0xFF10), ``"open"``,
     ``"releasing"`` (the drive is enabled, its brake not open yet), else ``"closed"``."""
     faulty = {a.get("axis") for a in alarms if a.get("code") == BRAKE_FAULT and a.get("active")}
     out = []
-    for i, released in enumerate(fb.brake_open):
+    for i, released in enumerate(brake_open):
         if i + 1 in faulty:
             out.append("fault")
         elif released:
             out.append("open")
-        elif fb.state[i] == "OPERATION ENABLED":
+        elif drive_states[i] == "OPERATION ENABLED":
             out.append("releasing")
         else:
             out.append("closed")
     return out
 
 
-def payload_of(c) -> dict | None:
-    """The active payload the kernel's dynamics assume (``set_load`` or a program's LOAD):
-    ``{"mass": kg, "cog": [x, y, z] mm in the flange frame}``, or None for an empty flange."""
-    payload = c.feedforward.payload
-    if not payload:
-        return None
-    return {"mass": _r(payload.mass, 3), "cog": [_r(v * 1e3, 2) for v in payload.cog]}
-
-
-def build_snapshot(c) -> dict:
-    """The snapshot of motion kernel ``c`` (in its thread, between cycles)."""
+def capture_state(c) -> dict:
+    """The raw state of motion kernel ``c``, in its thread between cycles: plain values, cheap
+    to take and to pickle. :func:`render_state` turns it into the snapshot, elsewhere (on the
+    realtime clock in the service process), so that kinematics, unit conversions and rounding
+    never run inside the cyclic task."""
     fb = c.feedback
-    q = np.asarray(fb.position, dtype=float)
-    qd = np.asarray(fb.velocity, dtype=float)
-    T = c.robot.fk(q)
-    pose = matrix_to_pose(T)
-    v_tcp = (c.robot.jacobian(q) @ qd)[:3] if qd.any() else qd[:3]   # at rest: no Jacobian needed
     run = c.supervisor.run
-    rated = np.array([j.drive.rated_torque for j in c.robot.joints], dtype=float)
-    torque_pct = np.asarray(fb.torque, dtype=float) / rated * 100.0   # = 0x6077 / 10: % of rated
-    alarms = c.alarms.snapshot()
-    brakes = brake_states(fb, alarms)
-    drives = [{"axis": i + 1, "state": fb.state[i].replace(" ", "_"), "statusword": int(fb.statusword[i]),
-               "following_error": _r(fb.following_error[i] * _DEG, 5), "torque": _r(torque_pct[i], 2),
-               "brake": brakes[i]}
-              for i in range(6)]
     stats = c.master.statistics()
-    bus = {"load": _r(stats.load, 4), "frames_per_s": _r(stats.frames_per_s, 1),
-           "late_cycles": int(stats.late_cycles), "cycles": int(stats.cycles),
-           "jitter_p99_ms": _r(stats.jitter_p99 * 1e3, 3), "missing_tpdos": int(stats.missing_tpdos)}
+    payload = c.feedforward.payload
     return {
-        "time": _r(c.time, 4),
+        "time": c.time,
+        "q": fb.position.tolist(), "qd": fb.velocity.tolist(), "torque": fb.torque.tolist(),
+        "following_error": fb.following_error.tolist(), "statusword": [int(s) for s in fb.statusword],
+        "drive_state": list(fb.state), "brake_open": [bool(b) for b in fb.brake_open],
+        "servo": bool(fb.enabled),
+        "bus": (stats.load, stats.frames_per_s, int(stats.late_cycles), int(stats.cycles),
+                stats.jitter_p99, int(stats.missing_tpdos)),
+        "payload": (payload.mass, tuple(payload.cog)) if payload else None,
         "state": c.machine.state.value,
         "mode": c.mode.value,
-        "override": _r(c.override * 100.0, 2),
-        "servo": bool(fb.enabled),
+        "override": c.override,
         "enabling": c.enabling.state.value,
         "estop": bool(c.estop_pressed),
         "program": c.program_name,
         "line": int(run.line) if run is not None else 0,
         "program_state": c.program_state,
         "waiting_for": run.waiting_for if run is not None else None,
-        "joints": [_r(v * _DEG) for v in q],
-        "joint_velocities": [_r(v * _DEG) for v in qd],
-        "pose": [_r(v * 1e3) for v in pose[:3]] + [_r(v * _DEG) for v in pose[3:]],
-        "tcp_speed": _r(float(np.linalg.norm(v_tcp)) * 1e3, 3),
         "inputs": list(c.io.inputs),
         "outputs": list(c.io.outputs),
-        "alarms": alarms,
-        "drives": drives,
-        "payload": payload_of(c),
-        "bus": bus,
+        "alarms": c.alarms.snapshot(),
         "control": c.control_id,
         "message": c.last_message,
         "enabling_reason": c.enabling_reason,
@@ -134,3 +112,60 @@ def build_snapshot(c) -> dict:
         "wall": time.time(),
         "boot": c.boot_id,
     }
+
+
+def render_state(raw: dict, robot) -> dict:
+    """The ``state`` snapshot (docs/api.md) from :func:`capture_state`'s ``raw`` and the robot
+    model: the pose and TCP speed, per-drive rows, and every value in the units people see."""
+    q = np.asarray(raw["q"], dtype=float)
+    qd = np.asarray(raw["qd"], dtype=float)
+    pose = matrix_to_pose(robot.fk(q))
+    v_tcp = (robot.jacobian(q) @ qd)[:3] if qd.any() else qd[:3]   # at rest: no Jacobian needed
+    rated = [j.drive.rated_torque for j in robot.joints]
+    alarms = raw["alarms"]
+    brakes = brake_states(raw["brake_open"], raw["drive_state"], alarms)
+    drives = [{"axis": i + 1, "state": raw["drive_state"][i].replace(" ", "_"), "statusword": raw["statusword"][i],
+               "following_error": _r(raw["following_error"][i] * _DEG, 5),
+               "torque": _r(raw["torque"][i] / rated[i] * 100.0, 2),   # = 0x6077 / 10: % of rated
+               "brake": brakes[i]}
+              for i in range(len(q))]
+    load, frames_per_s, late, cycles, jitter_p99, missing = raw["bus"]
+    payload = raw["payload"]
+    return {
+        "time": _r(raw["time"], 4),
+        "state": raw["state"],
+        "mode": raw["mode"],
+        "override": _r(raw["override"] * 100.0, 2),
+        "servo": raw["servo"],
+        "enabling": raw["enabling"],
+        "estop": raw["estop"],
+        "program": raw["program"],
+        "line": raw["line"],
+        "program_state": raw["program_state"],
+        "waiting_for": raw["waiting_for"],
+        "joints": [_r(v * _DEG) for v in q],
+        "joint_velocities": [_r(v * _DEG) for v in qd],
+        "pose": [_r(v * 1e3) for v in pose[:3]] + [_r(v * _DEG) for v in pose[3:]],
+        "tcp_speed": _r(float(np.linalg.norm(v_tcp)) * 1e3, 3),
+        "inputs": raw["inputs"],
+        "outputs": raw["outputs"],
+        "alarms": alarms,
+        "drives": drives,
+        "payload": None if payload is None else {"mass": _r(payload[0], 3), "cog": [_r(v * 1e3, 2) for v in payload[1]]},
+        "bus": {"load": _r(load, 4), "frames_per_s": _r(frames_per_s, 1), "late_cycles": late, "cycles": cycles,
+                "jitter_p99_ms": _r(jitter_p99 * 1e3, 3), "missing_tpdos": missing},
+        "control": raw["control"],
+        "message": raw["message"],
+        "enabling_reason": raw["enabling_reason"],
+        "hold_reason": raw["hold_reason"],
+        "late_cycles": raw["late_cycles"],
+        "driven_inputs": raw["driven_inputs"],
+        "cycle_time": raw["cycle_time"],
+        "wall": raw["wall"],
+        "boot": raw["boot"],
+    }
+
+
+def build_snapshot(c) -> dict:
+    """The snapshot of motion kernel ``c`` at once (in-process uses and tests)."""
+    return render_state(capture_state(c), c.robot)
