@@ -21,6 +21,7 @@ receive thread back for SDO sessions and after shutdown.
 from __future__ import annotations
 
 import math
+import operator
 import queue
 import time
 
@@ -415,20 +416,21 @@ class CanopenMaster:
             raise BusConfigError("cycle() before configure(): call start() (boot, configure, enable) first")
         if q_target is not None:
             q = np.asarray(q_target, dtype=float)
-            if q.shape != (self.n,) or not np.all(np.isfinite(q)):
-                raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
-                                 f"got shape {q.shape}")
-            targets = np.rint(q * self._ipr)
-            if np.any(np.abs(targets) > 2**31 - 1):
+            targets = np.rint(q * self._ipr) if q.shape == (self.n,) else None
+            if targets is None or not (np.abs(targets) <= 2**31 - 1).all():   # NaN fails it too
+                if targets is None or not np.all(np.isfinite(q)):
+                    raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
+                                     f"got shape {q.shape}")
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
-            self._target_inc = [int(t) for t in targets]
+            self._target_inc = targets.astype(np.int64).tolist()
         if torque_offset is None:
             offsets = self._no_offset
         else:
             tau = np.asarray(torque_offset, dtype=float)
-            if tau.shape != (self.n,) or not np.all(np.isfinite(tau)):
+            if tau.shape != (self.n,) or not np.isfinite(tau).all():
                 raise ValueError(f"torque_offset must be a finite ({self.n},) array [N m], got shape {tau.shape}")
-            offsets = [int(v) for v in np.clip(np.rint(tau * self._permille_per_nm), -32768, 32767)]
+            permille = np.rint(tau * self._permille_per_nm)
+            offsets = np.minimum(np.maximum(permille, -32768), 32767).astype(np.int64).tolist()
         jitter, late = self.clock.wait(self._idle if self._pumping else time.sleep)
         fb = self.feedback
         states = fb.state if fb is not None else (sm.SWITCH_ON_DISABLED,) * self.n
@@ -484,18 +486,21 @@ class CanopenMaster:
         return fb
 
     def _feedback(self, sent_targets, late: bool) -> Feedback:
-        ipr, image = self._ipr, self.image
-        position = np.array(image.position, dtype=float) / ipr
-        target = np.array(sent_targets, dtype=float) / ipr
+        image = self.image
+        # one array for the five rows (a numpy call each costs more than its arithmetic here)
+        rows = np.array((image.position, sent_targets, image.velocity, image.torque, image.current), dtype=float)
+        rows[:3] /= self._ipr
+        rows[3] *= self._rated
+        rows[3] /= 1000.0
+        rows[4] /= 1000.0
+        position, target = rows[0], rows[1]
         status = tuple(image.status)
         return Feedback(
             time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
-            velocity=np.array(image.velocity, dtype=float) / ipr,
-            torque=np.array(image.torque, dtype=float) * self._rated / 1000.0,
-            current=np.array(image.current, dtype=float) / 1000.0,
+            velocity=rows[2], torque=rows[3], current=rows[4],
             following_error=target - position, statusword=status,
-            state=tuple(sm.decode_state(s) for s in status),
-            fresh=np.array(image.fresh1) & np.array(image.fresh2), late=late)
+            state=tuple(map(sm.decode_state, status)),
+            fresh=np.fromiter(map(operator.and_, image.fresh1, image.fresh2), bool, len(status)), late=late)
 
     @staticmethod
     def _busy_wait(delay: float) -> None:

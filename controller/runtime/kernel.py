@@ -52,6 +52,29 @@ STATE_RATE = 20.0
 BRAKE_RELEASE_WAIT = 0.12
 
 
+class CommandTimes:
+    """Per kernel command: how often it ran, and its longest run [s] (wall, and CPU of the
+    thread): a command runs between two cycles, so one that takes long delays the next one
+    (servo_on and reset run bus cycles of their own, so their wall time is no delay)."""
+
+    def __init__(self) -> None:
+        self._times: dict[str, list] = {}
+
+    def add(self, name: str, wall: float, cpu: float) -> None:
+        entry = self._times.get(name)
+        if entry is None:
+            entry = self._times[name] = [0, 0.0, 0.0]
+        entry[0] += 1
+        if wall > entry[1]:
+            entry[1], entry[2] = wall, cpu
+
+    def slowest(self, count: int = 5) -> list[dict]:
+        """The ``count`` commands of the longest single runs, longest first."""
+        rows = sorted(self._times.items(), key=lambda kv: -kv[1][1])[:count]
+        return [{"command": name, "runs": n, "longest_ms": [round(wall * 1e3, 3), round(cpu * 1e3, 3)]}
+                for name, (n, wall, cpu) in rows]
+
+
 class MotionKernel:
     """The realtime side of the cabinet (see the module docstring).
 
@@ -93,6 +116,8 @@ class MotionKernel:
         self._frame_tap = None
         self._next_snapshot = 0.0
         self._next_run_id = 1
+        #: How long each kind of command held the kernel's thread (between two cycles)
+        self.command_times = CommandTimes()
         fb = self.master.cycle(np.zeros(6))   # disabled axes hold their actual position
         self._take_feedback(fb)
         #: The model torque of each setpoint [N m at the joints], sent as torque feed-forward
@@ -211,7 +236,11 @@ class MotionKernel:
         handler = HANDLERS.get(name)
         if handler is None:
             raise CommandError(f"the motion kernel has no command {name!r}")
-        return handler(self, **args)
+        wall, cpu = _time.perf_counter(), _time.thread_time()
+        try:
+            return handler(self, **args)
+        finally:
+            self.command_times.add(name, _time.perf_counter() - wall, _time.thread_time() - cpu)
 
     def new_run_id(self) -> int:
         rid, self._next_run_id = self._next_run_id, self._next_run_id + 1

@@ -285,4 +285,4 @@ def cmd_get_statistics(k: "MotionKernel") -> dict:
             "bin_ms": HISTOGRAM_BIN * 1e3, "jitter_histogram": list(getattr(clock, "histogram", [])),
             "plant_cpu_seconds": float(getattr(k.master, "plant_cpu_seconds", 0.0)), "time": k.time,
             "gc": k.collector_pauses.as_dict() if k.collector_pauses is not None else None,
-            "pid": os.getpid()}
+            "slowest_commands": k.command_times.slowest(), "pid": os.getpid()}

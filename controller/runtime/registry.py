@@ -131,7 +131,8 @@ _declare("get_statistics", False, "kernel", "cycle counters of the cyclic task: 
          "whose work took over 2 ms: [thread busy, thread held]), `longest_work_ms` ([wall, CPU]), "
          "`gc` (collections and longest pause per generation), `overruns` (skipped "
          "periods), `jitter_histogram` (cumulative start-jitter counts, `bin_ms` wide), "
-         "`plant_cpu_seconds` (the emulated drives' CPU in the kernel's thread)")
+         "`plant_cpu_seconds` (the emulated drives' CPU in the kernel's thread), `slowest_commands` "
+         "(the kernel commands of the longest single runs between two cycles: runs, [wall, CPU] ms)")
 _declare("get_robot", False, "service", "joints, DH table, base, tool, home and period of the robot")
 _declare("list_programs", False, "service", "`data.programs`: names of `*.prg` in the programs folder")
 _declare("read_program", False, "service", "`data.text`, `data.path` of one program", {"program": _PROGRAM})

@@ -20,7 +20,10 @@ Per phase: the share of late cycles and the jitter p99 (from the kernel's start-
 histogram, ``get_statistics``), overruns, and whether any fault or alarm came up; the bare
 clock's share and p99 beside them. Then the cabinet's CPU (kernel, service and planning
 processes together, % of one core): servo off with no client, and servo on with one pendant-like
-client attached (events read, enabling refreshed). Prints one JSON object.
+client attached (events read, enabling refreshed), next to the bare clock's own CPU (what
+waiting for 250 deadlines a second costs on this machine) and the CPU of one kernel cycle run
+back to back and after sleeping the rest of a period (``cycle_cpu``: on a shared machine the
+sleep costs the cycle its caches, and the realtime cabinet always sleeps). Prints one JSON object.
 
     python tests/benchmarks/bench_cabinet.py --seconds 10
 """
@@ -57,13 +60,15 @@ def _bare_clock(seconds: float, out) -> None:
 
     clock = RealtimeClock(PERIOD, LATE)
     with realtime_priority() as granted:
-        end = time.perf_counter() + seconds
+        cpu0, t0 = time.process_time(), time.perf_counter()
+        end = t0 + seconds
         while time.perf_counter() < end:
             clock.wait()
             clock.advance()
+        cpu_pct = 100 * (time.process_time() - cpu0) / (time.perf_counter() - t0)
     out.put({"cycles": sum(clock.histogram), "late_cycles": clock.late_cycles,
              "overruns": clock.overruns, "histogram": clock.histogram, "bin_ms": HISTOGRAM_BIN * 1e3,
-             "sched_fifo": granted})
+             "sched_fifo": granted, "cpu_pct": round(cpu_pct, 2)})
 
 
 def bare_clock(seconds: float) -> dict:
@@ -73,8 +78,35 @@ def bare_clock(seconds: float) -> dict:
     p.start()
     result = q.get(timeout=seconds + 30)
     p.join()
-    return summarise(result["cycles"], result["late_cycles"], result["overruns"], result["histogram"],
-                     result["bin_ms"])
+    out = summarise(result["cycles"], result["late_cycles"], result["overruns"], result["histogram"],
+                    result["bin_ms"])
+    out["cpu_pct"] = result["cpu_pct"]   # waiting for deadlines alone costs this much of a core here
+    return out
+
+
+def cycle_cost(cycles: int = 1000) -> dict:
+    """The CPU of one kernel cycle (servo off, emulated drives co-simulated) run back to back
+    (warm caches) and with the rest of a 4 ms period slept between cycles (as the realtime
+    cabinet runs): on a machine shared with others (a VM) the sleep costs the cycle its caches."""
+    from controller.runtime.kernel_process import KernelConfig, build_kernel
+
+    cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
+    try:
+        out = {}
+        for name, pause in (("back_to_back_us", 0.0), ("after_sleeping_us", PERIOD - 0.0003)):
+            cpu = 0.0
+            for _ in range(cycles):
+                if pause:
+                    time.sleep(pause)
+                c0 = time.thread_time()
+                kernel.cycle()
+                cpu += time.thread_time() - c0
+            out[name] = round(1e6 * cpu / cycles, 1)
+        out["ratio"] = round(out["after_sleeping_us"] / out["back_to_back_us"], 2)
+        return out
+    finally:
+        cell.shutdown()
+        kernel.shutdown()
 
 
 def p99_ms(histogram: list[int], bin_ms: float) -> float:
@@ -168,6 +200,7 @@ def window(before: dict, after: dict) -> dict:
     if after.get("gc") and before.get("gc"):   # collections in the kernel's process, the longest so far
         out["gc_collections"] = [a - b for a, b in zip(after["gc"]["collections"], before["gc"]["collections"])]
         out["gc_longest_ms_so_far"] = after["gc"]["longest_ms"]
+    out["slowest_commands_so_far"] = after.get("slowest_commands")
     return out
 
 
@@ -332,6 +365,8 @@ def main() -> None:
     finally:
         served.stop()
     out["cpu_target_pct"] = CPU_TARGET
+    out["cpu_bare_clock_pct"] = bare_clock(min(args.seconds, 10.0))["cpu_pct"]
+    out["cycle_cpu"] = cycle_cost()
     # The emulated drives run inside the kernel's thread (co-simulated), but they are the plant,
     # not the cabinet: a real cabinet's CPU excludes them. The target is judged on the cabinet
     # (kernel, master, services; the drives' own watchdog thread still counted in it), and the

@@ -35,6 +35,18 @@ def test_a_late_cycle_is_a_warning_and_a_window_of_them_an_alarm(cabinet):
     assert cabinet.machine.state.value == "servo_off", "a late-cycle alarm does not stop the cabinet"
 
 
+def test_statistics_name_the_commands_that_held_the_kernel_longest(op):
+    op.ready(mode="T2")
+    op.ok("set_override", percent=50)
+    slowest = op.ok("get_statistics")["slowest_commands"]
+    names = [row["command"] for row in slowest]
+    assert "servo_on" in names and "set_override" in names
+    walls = [row["longest_ms"][0] for row in slowest]
+    assert walls == sorted(walls, reverse=True), "longest first"
+    servo_on = slowest[names.index("servo_on")]
+    assert servo_on["runs"] >= 1 and servo_on["longest_ms"][0] > 0
+
+
 def test_snapshot_says_why_the_program_was_held(op, cabinet):
     op.ready(mode="T2")
     op.ok("load_program", program="moves")
