@@ -2,9 +2,12 @@
 
 The loop is the whole process: each period one :meth:`MotionKernel.cycle` (which waits for its
 deadline inside the master, receiving frames meanwhile), then the commands that arrived on the
-pipe, at most :data:`COMMANDS_PER_CYCLE` of them. Events leave through a sender thread with a
-bounded queue, so a service side that stops reading can never block a cycle: state and frames
-events are dropped first (the next snapshot supersedes them).
+pipe, at most :data:`COMMANDS_PER_CYCLE` of them. A receiver thread reads the pipe, so the cycle
+only ever takes whole messages: a batch of planned samples is larger than the pipe's buffer, and
+reading it in the cyclic thread waited, mid-message, for the service process to be scheduled and
+write the rest. Events leave through a sender thread with a bounded queue, so a service side
+that stops reading can never block a cycle: state and frames events are dropped first (the next
+snapshot supersedes them).
 """
 
 from __future__ import annotations
@@ -167,6 +170,29 @@ class _Sender:
         self._thread.join(timeout=2.0)
 
 
+class _Receiver:
+    """The kernel process's inbox: a thread that reads whole messages off the pipe."""
+
+    def __init__(self, conn):
+        self.conn = conn
+        self.messages: collections.deque = collections.deque()
+        self._thread = threading.Thread(target=self._run, name="kernel-receiver", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        from controller.bus.clock import CYCLIC_PRIORITY
+        from controller.bus.network import set_thread_priority
+        set_thread_priority(CYCLIC_PRIORITY - 1)   # see _Sender._run
+        try:
+            while True:
+                msg = self.conn.recv()
+                self.messages.append(msg)
+                if msg[0] == "shutdown":
+                    return
+        except (EOFError, OSError):
+            self.messages.append(("shutdown",))   # the service side is gone
+
+
 def kernel_main(conn, config: KernelConfig) -> None:
     """Entry point of the kernel process (see the module docstring)."""
     from controller.bus.clock import realtime_priority
@@ -195,6 +221,7 @@ def kernel_main(conn, config: KernelConfig) -> None:
         sender.close()
         return
     kernel.collector_pauses = pauses
+    inbox = _Receiver(conn).messages
     sender.put(("ready", kernel.raw_state()))
     stop = False
     try:
@@ -208,8 +235,8 @@ def kernel_main(conn, config: KernelConfig) -> None:
             while not stop:
                 kernel.cycle()
                 handled = 0
-                while handled < COMMANDS_PER_CYCLE and conn.poll(0):
-                    msg = conn.recv()
+                while handled < COMMANDS_PER_CYCLE and inbox:
+                    msg = inbox.popleft()
                     handled += 1
                     if msg[0] == "shutdown":
                         stop = True

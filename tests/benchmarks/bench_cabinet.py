@@ -1,9 +1,11 @@
 """The cabinet's cyclic task under load from other sessions, next to the bare deadline clock.
 
 ``controller serve`` runs as users run it (realtime clock, 4 ms, the motion kernel in a process
-of its own). Phases of ``--seconds`` each; before each cabinet phase the bare deadline clock
+of its own). Phases of ``--seconds`` each; in each, the bare deadline clock
 (:class:`controller.bus.clock.RealtimeClock` alone in a process, SCHED_FIFO where granted, no
-bus, no work) is measured under the same load, in the same run:
+bus, no work) is measured beside the cabinet, over the same seconds and under the same load (on
+a shared machine, a VM, how late a wake-up comes changes from one minute to the next: two
+windows one after the other would compare different weather):
 
 - ``rest``: servo on, nothing moves;
 - ``program``: the lemniscate in AUTO, over and over;
@@ -60,6 +62,7 @@ def _bare_clock(seconds: float, out) -> None:
 
     clock = RealtimeClock(PERIOD, LATE)
     with realtime_priority() as granted:
+        out.put("started")
         cpu0, t0 = time.process_time(), time.perf_counter()
         end = t0 + seconds
         while time.perf_counter() < end:
@@ -71,17 +74,33 @@ def _bare_clock(seconds: float, out) -> None:
              "sched_fifo": granted, "cpu_pct": round(cpu_pct, 2)})
 
 
+class BareClock:
+    """The bare deadline clock in a process of its own, for ``seconds`` from :meth:`start`."""
+
+    def __init__(self, seconds: float):
+        ctx = multiprocessing.get_context("spawn")
+        self.seconds = seconds
+        self._queue = ctx.Queue()
+        self._process = ctx.Process(target=_bare_clock, args=(seconds, self._queue))
+
+    def start(self) -> "BareClock":
+        """Returns once its first deadline is about to be waited for."""
+        self._process.start()
+        if self._queue.get(timeout=60) != "started":
+            raise SystemExit("the bare clock did not start")
+        return self
+
+    def result(self) -> dict:
+        result = self._queue.get(timeout=self.seconds + 30)
+        self._process.join()
+        out = summarise(result["cycles"], result["late_cycles"], result["overruns"], result["histogram"],
+                        result["bin_ms"])
+        out["cpu_pct"] = result["cpu_pct"]   # waiting for deadlines alone costs this much of a core here
+        return out
+
+
 def bare_clock(seconds: float) -> dict:
-    ctx = multiprocessing.get_context("spawn")
-    q = ctx.Queue()
-    p = ctx.Process(target=_bare_clock, args=(seconds, q))
-    p.start()
-    result = q.get(timeout=seconds + 30)
-    p.join()
-    out = summarise(result["cycles"], result["late_cycles"], result["overruns"], result["histogram"],
-                    result["bin_ms"])
-    out["cpu_pct"] = result["cpu_pct"]   # waiting for deadlines alone costs this much of a core here
-    return out
+    return BareClock(seconds).start().result()
 
 
 def cycle_cost(cycles: int = 1000) -> dict:
@@ -346,10 +365,13 @@ def main() -> None:
                 load = start_load(name, served, operator)
                 try:
                     time.sleep(0.5)
-                    bare = bare_clock(args.seconds)
+                    # the bare clock runs beside the cabinet, over the same seconds: on a shared
+                    # machine how late a wake-up comes changes from minute to minute
+                    clock = BareClock(args.seconds).start()
                     before = statistics(operator)
                     time.sleep(args.seconds)
                     after = statistics(operator)
+                    bare = clock.result()
                 finally:
                     end_load(name, load, operator)
                 cab = window(before, after)

@@ -69,9 +69,13 @@ def test_realtime_kernel_runs_apart_and_a_big_check_does_not_starve_it(tmp_path)
         observer = cabinet.connect()
         stats0 = observer.command("get_statistics").data
         assert stats0["pid"] != os.getpid(), "the kernel runs in a process of its own"
-        # its threads: the cycle, the event sender, the drives' watchdog; no BLAS pool at normal
-        # priority that a cycle could wait behind
-        assert len(os.listdir(f"/proc/{stats0['pid']}/task")) == 3
+        # its threads: the cycle, the pipe's receiver, the event sender, the drives' watchdog; no
+        # BLAS pool at normal priority that a cycle could wait behind
+        tasks = Path(f"/proc/{stats0['pid']}/task")
+        assert len(list(tasks.iterdir())) == 4
+        policies = [int((t / "stat").read_text().rsplit(")", 1)[1].split()[38]) for t in tasks.iterdir()]
+        if policies[0] == os.SCHED_FIFO:      # granted (root): then to every thread of the kernel
+            assert set(policies) == {os.SCHED_FIFO}
         time.sleep(1.0)
         assert observer.command("get_state").data["alarms"] == [], "no alarm at start-up"
         text = "PROGRAM big\n" + "  MOVJ P1 VJ=10% FINE\n" * 30_000 + "END\n\nPOINTS\n  P1 = JOINT(0, 0, 0, 0, 30, 0)\n"
