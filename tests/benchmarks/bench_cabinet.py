@@ -200,6 +200,17 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def stolen_seconds() -> float:
+    """CPU time the hypervisor gave to others while this machine's CPUs wanted it (``steal`` in
+    /proc/stat, all CPUs; 0 on bare metal): while the cyclic task is stolen from, no priority in
+    here can help it."""
+    try:
+        fields = Path("/proc/stat").read_text().splitlines()[0].split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
 def statistics(client: ControllerClient) -> dict:
     reply = client.command("get_statistics")
     if not reply.ok:
@@ -368,9 +379,9 @@ def main() -> None:
                     # the bare clock runs beside the cabinet, over the same seconds: on a shared
                     # machine how late a wake-up comes changes from minute to minute
                     clock = BareClock(args.seconds).start()
-                    before = statistics(operator)
+                    before, stolen0, t0 = statistics(operator), stolen_seconds(), time.monotonic()
                     time.sleep(args.seconds)
-                    after = statistics(operator)
+                    after, stolen1, t1 = statistics(operator), stolen_seconds(), time.monotonic()
                     bare = clock.result()
                 finally:
                     end_load(name, load, operator)
@@ -378,6 +389,7 @@ def main() -> None:
                 health = faults_and_alarms(operator, seen)
                 delta = (cab["late_share_pct"] or 0) - (bare["late_share_pct"] or 0)
                 out["phases"][name] = {"cabinet": cab, "bare_clock": bare, "state_after": health["state"],
+                                       "stolen_by_the_host_pct": round(100 * (stolen1 - stolen0) / (t1 - t0), 2),
                                        "alarms": health["alarms"], "late_share_above_bare_pp": round(delta, 3),
                                        "meets_target": delta <= TARGET_PP and not health["alarms"]
                                        and health["state"] not in ("fault", "estop")}
