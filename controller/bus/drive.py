@@ -77,6 +77,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                  gear_ratio: float = 1.0, torque_limit_decel: float = 1e9,
                  parameter_dir=None):
         super().__init__(node_id, object_dictionary)
+        self._variables: dict = {}     # (index, sub) -> the object dictionary's entry
         # NMT and the heartbeat are run by the drive set on bus time, not by wall-clock timers.
         self._write_callbacks.remove(self.nmt.on_write)
         self.add_read_callback(self._on_read)
@@ -209,15 +210,24 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
 
     # --- object access ---------------------------------------------------------------------
 
+    def variable(self, index: int, sub: int):
+        """The object dictionary's entry of ``index``/``sub`` (an SdoAbortedError where there is
+        none), looked up once: RPDOs write some every cycle."""
+        key = (index, sub)
+        od = self._variables.get(key)
+        if od is None:
+            od = self._variables[key] = self._find_object(index, sub)
+        return od
+
     def read_int(self, index: int, sub: int) -> int:
-        od = self._find_object(index, sub)
+        od = self.variable(index, sub)
         raw = self.data_store.get(index, {}).get(sub)
         if raw is None:
             return int(od.value if od.value is not None else od.default)
         return int(od.decode_raw(raw))
 
     def write_int(self, index: int, sub: int, value: int) -> None:
-        od = self._find_object(index, sub)
+        od = self.variable(index, sub)
         self.data_store.setdefault(index, {})[sub] = od.encode_raw(int(value))
 
     def _on_read(self, index: int, subindex: int, od):

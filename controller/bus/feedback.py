@@ -6,6 +6,7 @@ All arrays have shape (6,), one entry per axis (node 1..6), SI units.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -120,9 +121,9 @@ class Feedback:
     late: bool = False
     current: np.ndarray | None = None
 
-    @property
+    @cached_property
     def enabled(self) -> bool:
-        """Every axis is in OPERATION ENABLED."""
+        """Every axis is in OPERATION ENABLED (asked several times a cycle: worked out once)."""
         return all(s == "OPERATION ENABLED" for s in self.state)
 
     @property

@@ -22,6 +22,11 @@ from typing import Protocol
 
 from controller.bus.faults import FaultInjector
 
+#: The nodes' CPU is read on every 7th step and counted seven times: a thread's CPU clock is a
+#: system call, two a step cost more than some nodes' work; odd, so that a cycle's first and
+#: second steps (the SYNC, then the settling) take turns being sampled
+CPU_SAMPLE_EVERY = 7
+
 
 class SimulatedNodes(Protocol):
     """Nodes that can hand their reception to the master's thread."""
@@ -52,8 +57,10 @@ class BusSimulation:
         self.master_tx = self.master_rx = self.drive_rx = self.drive_tx = 0
         self.waiting = False
         self.event = threading.Event()
-        #: CPU time the simulated nodes took in the thread that steps them [s]
+        #: CPU time the simulated nodes took in the thread that steps them [s] (sampled:
+        #: :data:`CPU_SAMPLE_EVERY`)
         self.cpu_seconds = 0.0
+        self._steps = 0
         self._members: list[SimulatedNodes] = []
         self._stepping = False
 
@@ -91,11 +98,14 @@ class BusSimulation:
         """Let every simulated node handle what waits for it; returns how many frames."""
         if not self._stepping or not self._members:
             return 0
-        t0 = time.thread_time()
+        self._steps += 1
+        timed = self._steps % CPU_SAMPLE_EVERY == 0
+        t0 = time.thread_time() if timed else 0.0
         moved = 0
         for nodes in self._members:
             moved += nodes.pump()
-        self.cpu_seconds += time.thread_time() - t0
+        if timed:
+            self.cpu_seconds += (time.thread_time() - t0) * CPU_SAMPLE_EVERY
         return moved
 
     def settle(self, pump_own, timeout: float) -> bool:
