@@ -26,6 +26,9 @@ from controller import errors as error_types
 
 #: Kernel commands handled after one cycle at most (the rest wait for the next one).
 COMMANDS_PER_CYCLE = 8
+#: Messages read off the pipe and not yet handled, at most; beyond, the receiver stops reading,
+#: so the service side's sends wait on the pipe again (backpressure, not memory).
+MAX_INBOX = 256
 #: Events queued for the service side at most; beyond, state and frames events are dropped.
 MAX_OUTBOX = 200
 #: The collector's thresholds in the kernel process (young collections only, rarely older ones).
@@ -185,6 +188,8 @@ class _Receiver:
         set_thread_priority(CYCLIC_PRIORITY - 1)   # see _Sender._run
         try:
             while True:
+                while len(self.messages) >= MAX_INBOX:
+                    time.sleep(0.001)
                 msg = self.conn.recv()
                 self.messages.append(msg)
                 if msg[0] == "shutdown":
