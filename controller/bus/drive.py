@@ -19,7 +19,7 @@ import canopen
 from canopen.sdo import SdoAbortedError
 
 from controller.bus import cia402 as sm
-from controller.bus.drive_nmt import NetworkManagement
+from controller.bus.drive_nmt import ABORT_NO_OBJECT, ABORT_NO_SUB, NetworkManagement
 from controller.bus.feedback import emcy_meaning
 from controller.bus.homing import METHODS as HOMING_METHODS
 from controller.bus.config import EDS_PATH
@@ -78,8 +78,6 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                  parameter_dir=None):
         super().__init__(node_id, object_dictionary)
         self._variables: dict = {}     # (index, sub) -> the object dictionary's entry
-        # NMT and the heartbeat are run by the drive set on bus time, not by wall-clock timers.
-        self._write_callbacks.remove(self.nmt.on_write)
         self.add_read_callback(self._on_read)
         self.add_write_callback(self._on_write)
         self.axis_index = axis_index
@@ -210,13 +208,28 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
 
     # --- object access ---------------------------------------------------------------------
 
+    def add_write_callback(self, callback) -> None:
+        """canopen's LocalNode registers its NMT slave here, whose writes to 0x1017 would start
+        a wall-clock heartbeat timer; the drive set runs NMT and the heartbeats on bus time
+        instead, so that one callback is not taken."""
+        if getattr(callback, "__func__", None) is canopen.nmt.NmtSlave.on_write:
+            return
+        super().add_write_callback(callback)
+
     def variable(self, index: int, sub: int):
         """The object dictionary's entry of ``index``/``sub`` (an SdoAbortedError where there is
         none), looked up once: RPDOs write some every cycle."""
         key = (index, sub)
         od = self._variables.get(key)
         if od is None:
-            od = self._variables[key] = self._find_object(index, sub)
+            if index not in self.object_dictionary:
+                raise SdoAbortedError(ABORT_NO_OBJECT)
+            od = self.object_dictionary[index]
+            if not isinstance(od, canopen.objectdictionary.ODVariable):   # a record or an array
+                if sub not in od:
+                    raise SdoAbortedError(ABORT_NO_SUB)
+                od = od[sub]
+            self._variables[key] = od
         return od
 
     def read_int(self, index: int, sub: int) -> int:

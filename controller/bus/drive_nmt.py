@@ -19,7 +19,8 @@ from controller.bus.storage import GROUPS, LOAD, SAVE, storable
 
 logger = logging.getLogger(__name__)
 
-ABORT_NO_SUB = 0x06090011
+ABORT_NO_OBJECT = 0x06020000  # the object does not exist in the dictionary
+ABORT_NO_SUB = 0x06090011     # the sub-index does not exist
 ABORT_SIGNATURE = 0x08000020  # data cannot be transferred or stored (wrong signature)
 ABORT_HARDWARE = 0x06060000   # access failed due to a hardware error (the file)
 LIFE_GUARD_ERROR = 0x8130
@@ -49,7 +50,7 @@ class NetworkManagement:
             if communication_only and not 0x1000 <= index < 0x2000:
                 continue
             try:
-                od = self._find_object(index, sub)
+                od = self.variable(index, sub)
             except SdoAbortedError:
                 continue
             if storable(index) and od.writable and len(raw) * 8 == len(od):
@@ -62,7 +63,7 @@ class NetworkManagement:
                 continue
             for sub, raw in subs.items():
                 try:
-                    if self._find_object(index, sub).writable:
+                    if self.variable(index, sub).writable:
                         values[(index, sub)] = bytes(raw)
                 except SdoAbortedError:
                     continue

@@ -53,6 +53,21 @@ def test_heartbeat_producer(robot, channel):
             assert nodes[1].nmt.wait_for_heartbeat(0.5) == "OPERATIONAL"
 
 
+def test_the_heartbeat_comes_from_the_drive_alone(robot, channel):
+    """A write to 0x1017 sets the drive's own producer; canopen's NMT slave must not start a
+    second, wall-clock heartbeat timer beside it (that would double the rate)."""
+    import time
+    with emulate_drives(robot, channel=channel):
+        with user_network(channel, str(EDS_PATH), node_ids=(1,), sync=False) as (network, nodes):
+            nodes[1].sdo[0x1017].raw = 20
+            assert nodes[1].nmt.wait_for_heartbeat(0.5) == "OPERATIONAL"
+            seen = []
+            network.subscribe(0x701, lambda can_id, data, timestamp: seen.append(timestamp))
+            time.sleep(1.0)
+            network.unsubscribe(0x701)
+            assert 35 <= len(seen) <= 60, f"{len(seen)} heartbeats in 1 s at a 20 ms producer time"
+
+
 def test_identity_and_device_name(robot, channel):
     with emulate_drives(robot, channel=channel):
         with user_network(channel, str(EDS_PATH), node_ids=(5,), sync=False) as (network, nodes):
