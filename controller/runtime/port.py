@@ -98,16 +98,20 @@ def _single_threaded_blas():
 class KernelProcess:
     """The kernel in a child process (realtime); see the module docstring."""
 
-    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot):
+    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot,
+                 wants_state: Callable[[], bool] = lambda: True):
         self._on_event = on_event
         self._robot = robot        # the model the kernel's raw state is rendered with
+        #: Whether anyone listens to state events now: none rendered for nobody (an idle cabinet)
+        self._wants_state = wants_state
+        self._raw: dict | None = None
+        self._rendered: tuple[dict | None, dict] = (None, {})   # (raw, its snapshot)
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe(duplex=True)
         self._send_lock = threading.Lock()
         self._ids = itertools.count(1)
         self._pending: dict[int, queue.Queue] = {}
         self._pending_lock = threading.Lock()
-        self._snapshot: dict | None = None
         self._ready = threading.Event()
         self._closed = False
         self.loop_error: BaseException | None = None
@@ -123,11 +127,18 @@ class KernelProcess:
 
     @property
     def time(self) -> float:
-        snap = self._snapshot
-        return float(snap["time"]) if snap else 0.0
+        raw = self._raw
+        return float(raw["time"]) if raw else 0.0
 
     def snapshot(self) -> dict:
-        return self._snapshot or {}
+        """The latest state, rendered once per state the kernel sent (on first demand)."""
+        raw = self._raw
+        done_for, snap = self._rendered
+        if raw is None or done_for is raw:
+            return snap
+        snap = render_state(raw, self._robot)
+        self._rendered = (raw, snap)
+        return snap
 
     def _read(self) -> None:
         try:
@@ -135,19 +146,21 @@ class KernelProcess:
                 msg = self._conn.recv()
                 kind = msg[0]
                 if kind == "event":
-                    data = msg[2]
                     if msg[1] == "state":
-                        data = self._snapshot = render_state(data, self._robot)
-                    self._on_event(msg[1], data)
+                        self._raw = msg[2]
+                        if self._wants_state():
+                            self._on_event("state", self.snapshot())
+                    else:
+                        self._on_event(msg[1], msg[2])
                 elif kind == "reply":
                     _, rid, ok, payload, raw = msg
-                    self._snapshot = render_state(raw, self._robot)
+                    self._raw = raw
                     with self._pending_lock:
                         box = self._pending.pop(rid, None)
                     if box is not None:
                         box.put((ok, payload))
                 elif kind == "ready":
-                    self._snapshot = render_state(msg[1], self._robot)
+                    self._raw = msg[1]
                     self._ready.set()
                 elif kind == "fatal":
                     self.loop_error = ControllerError(f"the motion kernel stopped: {msg[1]}")
