@@ -4,7 +4,7 @@ for between two cycles.
 Sorting the window (``np.percentile`` over 32,768 samples) costs about 1 ms: asked for by the
 state snapshot five times a second, inside the cyclic task, that alone made cycles late. A
 window histogram of 1 µs bins answers the same question in a few tens of microseconds and costs
-two array increments per cycle.
+two array updates per cycle.
 """
 
 from __future__ import annotations
@@ -34,26 +34,24 @@ class WindowedPercentiles:
             raise ValueError(f"a window needs at least one value, got size={size}")
         self.size = int(size)
         self._values: deque[float] = deque(maxlen=self.size)
-        self._bins: deque[int] = deque(maxlen=self.size)
         self._counts = np.zeros(BINS, dtype=np.int64)
 
     def __len__(self) -> int:
         return len(self._values)
 
+    @staticmethod
+    def _bin(value: float) -> int:
+        return min(int(value / RESOLUTION), BINS - 1) if value > 0 else 0
+
     def add(self, value: float) -> None:
         """One more value; the oldest leaves once the window is full."""
-        b = int(value / RESOLUTION) if value > 0 else 0
-        if b >= BINS:
-            b = BINS - 1
-        if len(self._bins) == self.size:
-            self._counts[self._bins[0]] -= 1
-        self._bins.append(b)
+        if len(self._values) == self.size:
+            self._counts[self._bin(self._values[0])] -= 1
         self._values.append(value)
-        self._counts[b] += 1
+        self._counts[self._bin(value)] += 1
 
     def clear(self) -> None:
         self._values.clear()
-        self._bins.clear()
         self._counts[:] = 0
 
     def percentiles(self, qs) -> list[float]:

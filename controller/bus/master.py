@@ -416,11 +416,11 @@ class CanopenMaster:
             raise BusConfigError("cycle() before configure(): call start() (boot, configure, enable) first")
         if q_target is not None:
             q = np.asarray(q_target, dtype=float)
-            targets = np.rint(q * self._ipr) if q.shape == (self.n,) else None
-            if targets is None or not (np.abs(targets) <= 2**31 - 1).all():   # NaN fails it too
-                if targets is None or not np.all(np.isfinite(q)):
-                    raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
-                                     f"got shape {q.shape}")
+            if q.shape != (self.n,) or not np.isfinite(q).all():
+                raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
+                                 f"got shape {q.shape}")
+            targets = np.rint(q * self._ipr)
+            if (np.abs(targets) > 2**31 - 1).any():
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             self._target_inc = targets.astype(np.int64).tolist()
         if torque_offset is None:

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from controller.bus import cia402 as sm
 from controller.motion.rotations import matrix_to_pose
 
 _DEG = 180.0 / math.pi
@@ -85,8 +86,6 @@ def capture_state(c) -> dict:
         "time": c.time,
         "q": fb.position.tolist(), "qd": fb.velocity.tolist(), "torque": fb.torque.tolist(),
         "following_error": fb.following_error.tolist(), "statusword": [int(s) for s in fb.statusword],
-        "drive_state": list(fb.state), "brake_open": [bool(b) for b in fb.brake_open],
-        "servo": bool(fb.enabled),
         "bus": (stats.load, stats.frames_per_s, int(stats.late_cycles), int(stats.cycles),
                 stats.jitter_p99, int(stats.missing_tpdos)),
         "payload": (payload.mass, tuple(payload.cog)) if payload else None,
@@ -123,8 +122,10 @@ def render_state(raw: dict, robot) -> dict:
     v_tcp = (robot.jacobian(q) @ qd)[:3] if qd.any() else qd[:3]   # at rest: no Jacobian needed
     rated = [j.drive.rated_torque for j in robot.joints]
     alarms = raw["alarms"]
-    brakes = brake_states(raw["brake_open"], raw["drive_state"], alarms)
-    drives = [{"axis": i + 1, "state": raw["drive_state"][i].replace(" ", "_"), "statusword": raw["statusword"][i],
+    statuswords = raw["statusword"]
+    drive_states = [sm.decode_state(s) for s in statuswords]
+    brakes = brake_states([bool(s & sm.SW_BRAKE_OPEN) for s in statuswords], drive_states, alarms)
+    drives = [{"axis": i + 1, "state": drive_states[i].replace(" ", "_"), "statusword": statuswords[i],
                "following_error": _r(raw["following_error"][i] * _DEG, 5),
                "torque": _r(raw["torque"][i] / rated[i] * 100.0, 2),   # = 0x6077 / 10: % of rated
                "brake": brakes[i]}
@@ -136,7 +137,7 @@ def render_state(raw: dict, robot) -> dict:
         "state": raw["state"],
         "mode": raw["mode"],
         "override": _r(raw["override"] * 100.0, 2),
-        "servo": raw["servo"],
+        "servo": all(state == sm.OPERATION_ENABLED for state in drive_states),
         "enabling": raw["enabling"],
         "estop": raw["estop"],
         "program": raw["program"],
@@ -151,7 +152,8 @@ def render_state(raw: dict, robot) -> dict:
         "outputs": raw["outputs"],
         "alarms": alarms,
         "drives": drives,
-        "payload": None if payload is None else {"mass": _r(payload[0], 3), "cog": [_r(v * 1e3, 2) for v in payload[1]]},
+        "payload": None if payload is None else {"mass": _r(payload[0], 3),
+                                                 "cog": [_r(v * 1e3, 2) for v in payload[1]]},
         "bus": {"load": _r(load, 4), "frames_per_s": _r(frames_per_s, 1), "late_cycles": late, "cycles": cycles,
                 "jitter_p99_ms": _r(jitter_p99 * 1e3, 3), "missing_tpdos": missing},
         "control": raw["control"],

@@ -62,10 +62,16 @@ def test_the_heartbeat_comes_from_the_drive_alone(robot, channel):
             nodes[1].sdo[0x1017].raw = 20
             assert nodes[1].nmt.wait_for_heartbeat(0.5) == "OPERATIONAL"
             seen = []
-            network.subscribe(0x701, lambda can_id, data, timestamp: seen.append(timestamp))
-            time.sleep(1.0)
+            network.subscribe(0x701, lambda can_id, data, timestamp: seen.append(time.monotonic()))
+            deadline = time.monotonic() + 10.0
+            while len(seen) < 21 and time.monotonic() < deadline:
+                time.sleep(0.01)
             network.unsubscribe(0x701)
-            assert 35 <= len(seen) <= 60, f"{len(seen)} heartbeats in 1 s at a 20 ms producer time"
+            assert len(seen) >= 21, "the drive keeps producing heartbeats"
+            gaps = sorted(b - a for a, b in zip(seen, seen[1:]))
+            # one producer: gaps of about 20 ms (longer on a loaded machine, never many short);
+            # a second timer beside it would halve the typical gap
+            assert gaps[len(gaps) // 2] > 0.015, f"median gap {gaps[len(gaps) // 2] * 1e3:.1f} ms"
 
 
 def test_identity_and_device_name(robot, channel):
