@@ -7,6 +7,8 @@ State names are those of CiA 402 and of ``canopen.profiles.p402`` (upper case, s
 
 from __future__ import annotations
 
+import functools
+
 from canopen.profiles.p402 import State402
 
 # The states and their statusword coding come from canopen's CiA 402 tables (State402), so the
@@ -27,6 +29,9 @@ assert set(STATES) == {NOT_READY_TO_SWITCH_ON, SWITCH_ON_DISABLED, READY_TO_SWIT
 # Statusword bits 0-3, 5, 6 per state, and the (mask, value, state) triples that decode them.
 _STATE_BITS = {state: value for state, (_, value) in State402.SW_MASK.items()}
 _DECODE = tuple((mask, value, state) for state, (mask, value) in State402.SW_MASK.items())
+_STATE_MASK = 0
+for _mask, _, _ in _DECODE:
+    _STATE_MASK |= _mask
 
 # Other statusword bits.
 SW_VOLTAGE_ENABLED = 1 << 4
@@ -50,21 +55,29 @@ CW_DISABLE_OPERATION = State402.CW_SWITCH_ON          # 0x0007 (the same pattern
 CW_FAULT_RESET = State402.CW_SWITCH_ON_DISABLED       # 0x0080 (bit 7: fault reset on its rising edge)
 
 
-def decode_state(statusword: int) -> str:
-    """The CiA 402 state a statusword reports (``"NOT READY TO SWITCH ON"`` ... ``"FAULT"``)."""
+def _decode_by_table(statusword: int) -> str:
     for mask, value, state in _DECODE:
         if statusword & mask == value:
             return state
     return NOT_READY_TO_SWITCH_ON  # unreachable: the table covers every bit pattern
 
 
+# Every pattern of the state bits, decoded once: master and drives decode a dozen statuswords a
+# cycle, and canopen's table is walked in its own order (the first match wins) only here.
+_DECODED = tuple(_decode_by_table(bits) for bits in range(_STATE_MASK + 1))
+_POWERED_STATES = (READY_TO_SWITCH_ON, SWITCHED_ON, OPERATION_ENABLED, QUICK_STOP_ACTIVE, FAULT_REACTION_ACTIVE)
+_STATE_BITS_WITH_VOLTAGE = {state: bits | (SW_VOLTAGE_ENABLED if state in _POWERED_STATES else 0)
+                            for state, bits in _STATE_BITS.items()}
+
+
+def decode_state(statusword: int) -> str:
+    """The CiA 402 state a statusword reports (``"NOT READY TO SWITCH ON"`` ... ``"FAULT"``)."""
+    return _DECODED[statusword & _STATE_MASK]
+
+
 def state_bits(state: str) -> int:
     """Statusword bits 0-3, 5 and 6 of a state, plus bit 4 (voltage) where power is on."""
-    bits = _STATE_BITS[state]
-    if state in (READY_TO_SWITCH_ON, SWITCHED_ON, OPERATION_ENABLED, QUICK_STOP_ACTIVE,
-                 FAULT_REACTION_ACTIVE):
-        bits |= SW_VOLTAGE_ENABLED
-    return bits
+    return _STATE_BITS_WITH_VOLTAGE[state]
 
 
 def command_of(controlword: int) -> str:
@@ -85,6 +98,7 @@ def command_of(controlword: int) -> str:
     return "enable operation"
 
 
+@functools.lru_cache(maxsize=4096)   # pure: six drives ask it every SYNC, mostly the same question
 def next_state(state: str, controlword: int, previous_controlword: int,
                quick_stop_option: int = 2) -> tuple[str, int | None]:
     """One step of the state machine on a controlword.

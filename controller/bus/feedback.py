@@ -10,7 +10,7 @@ from functools import cached_property
 
 import numpy as np
 
-from controller.bus.cia402 import SW_BRAKE_OPEN
+from controller.bus.cia402 import FAULT, FAULT_REACTION_ACTIVE, OPERATION_ENABLED, SW_BRAKE_OPEN
 
 # EMCY error codes the emulated drives send and the master raises itself (CiA 301 / CiA 402).
 EMCY_MEANINGS = {
@@ -124,7 +124,7 @@ class Feedback:
     @cached_property
     def enabled(self) -> bool:
         """Every axis is in OPERATION ENABLED (asked several times a cycle: worked out once)."""
-        return all(s == "OPERATION ENABLED" for s in self.state)
+        return self.state.count(OPERATION_ENABLED) == len(self.state)
 
     @property
     def brake_open(self) -> tuple[bool, ...]:
@@ -135,7 +135,10 @@ class Feedback:
     @property
     def faulted_axes(self) -> tuple[int, ...]:
         """1-based axes in FAULT or FAULT REACTION ACTIVE."""
-        return tuple(i + 1 for i, s in enumerate(self.state) if s.startswith("FAULT"))
+        state = self.state
+        if FAULT not in state and FAULT_REACTION_ACTIVE not in state:
+            return ()                    # (every cycle: the common answer without a loop)
+        return tuple(i + 1 for i, s in enumerate(state) if s.startswith("FAULT"))
 
 
 @dataclass

@@ -50,6 +50,8 @@ def _never() -> bool:
     return False
 
 LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
+#: The range of an INT32 object (0x607A target position) [increments].
+INT32_MAX = 2**31 - 1
 
 
 class CanopenMaster:
@@ -84,6 +86,9 @@ class CanopenMaster:
         #: 0x60B2 counts per N m at the joint: per mille of the rated motor torque, via the gear
         self._permille_per_nm = 1000.0 / (self._rated * np.array([j.gear_ratio for j in robot.joints]))
         self._no_offset = [0] * self.n
+        # the divisors of the feedback rows (position, target, velocity: increments per rad;
+        # torque and current: per mille), so that one array operation scales them all
+        self._feedback_divisors = np.vstack([self._ipr] * 3 + [np.full(self.n, 1000.0)] * 2)
         window = np.broadcast_to(np.radians(2.0) if following_error_window is None
                                  else np.asarray(following_error_window, float), (self.n,))
         qs = (2.0 * robot.limits.acceleration if quick_stop_deceleration is None
@@ -416,13 +421,17 @@ class CanopenMaster:
             raise BusConfigError("cycle() before configure(): call start() (boot, configure, enable) first")
         if q_target is not None:
             q = np.asarray(q_target, dtype=float)
-            if q.shape != (self.n,) or not np.isfinite(q).all():
-                raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
-                                 f"got shape {q.shape}")
-            targets = np.rint(q * self._ipr)
-            if (np.abs(targets) > 2**31 - 1).any():
+            # rounded as Python ints (half to even, as np.rint): six numbers, fewer numpy calls
+            increments = (q * self._ipr).tolist() if q.shape == (self.n,) else None
+            if increments is None or not all(map(math.isfinite, increments)):
+                if increments is None or not np.isfinite(q).all():
+                    raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
+                                     f"got shape {q.shape}")
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
-            self._target_inc = targets.astype(np.int64).tolist()
+            increments = list(map(round, increments))
+            if not all(-INT32_MAX <= x <= INT32_MAX for x in increments):
+                raise ValueError(f"q_target {q} rad does not fit INT32 increments")
+            self._target_inc = increments
         if torque_offset is None:
             offsets = self._no_offset
         else:
@@ -489,10 +498,8 @@ class CanopenMaster:
         image = self.image
         # one array for the five rows (a numpy call each costs more than its arithmetic here)
         rows = np.array((image.position, sent_targets, image.velocity, image.torque, image.current), dtype=float)
-        rows[:3] /= self._ipr
         rows[3] *= self._rated
-        rows[3] /= 1000.0
-        rows[4] /= 1000.0
+        rows /= self._feedback_divisors
         position, target = rows[0], rows[1]
         status = tuple(image.status)
         return Feedback(

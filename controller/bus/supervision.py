@@ -88,6 +88,7 @@ class DriveSupervision:
     def after_cycle(self, wanted: list[str], before, fb: Feedback, now: float) -> None:
         """Compare what the drives did in this cycle with what the master asked (``wanted``, per
         axis; a drive that left on its own is set to stay disabled there)."""
+        fresh, errors = fb.fresh.tolist(), fb.following_error.tolist()   # (plain values index faster)
         for i in range(len(wanted)):
             if self._supervised[i]:
                 continue
@@ -100,12 +101,12 @@ class DriveSupervision:
                                               f"drive left OPERATION ENABLED for {now_state} without the "
                                               "master asking", now, "master"))
                 continue
-            if now_state == sm.OPERATION_ENABLED and fb.fresh[i] and abs(fb.following_error[i]) > self.window[i]:
+            if now_state == sm.OPERATION_ENABLED and fresh[i] and abs(errors[i]) > self.window[i]:
                 self._fe_count[i] += 1
                 if self._fe_count[i] >= self.fe_cycles:
                     self._supervised[i] = True
                     self.alarms.raise_alarm(Alarm(i + 1, 0x8611, emcy_meaning(0x8611) +
-                                                  f" (master: {math.degrees(abs(fb.following_error[i])):.2f} deg, "
+                                                  f" (master: {math.degrees(abs(errors[i])):.2f} deg, "
                                                   f"window {math.degrees(self.window[i]):.2f} deg)", now, "master"))
             else:
                 self._fe_count[i] = 0

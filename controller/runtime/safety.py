@@ -47,8 +47,8 @@ class SafetyMonitor:
         lim, period = kernel.robot.limits, kernel.period
         #: The bounds of an ordinary setpoint, checked in one pass (the precise checks below
         #: run only for a setpoint outside them)
-        self._max_step = lim.velocity * period * STEP_MARGIN + 1e-9
-        self._lower, self._upper = lim.lower - 1e-6, lim.upper + 1e-6
+        self._bounds = tuple(zip((lim.lower - 1e-6).tolist(), (lim.upper + 1e-6).tolist(),
+                                 (lim.velocity * period * STEP_MARGIN + 1e-9).tolist()))
 
     # --- before the setpoint goes out ----------------------------------------------------------
 
@@ -68,11 +68,11 @@ class SafetyMonitor:
     def check_setpoint(self, q: np.ndarray) -> np.ndarray:
         """The setpoint to send: ``q``, or clipped to the limits (and a fault) beyond them."""
         k = self.kernel
-        prev = k.supervisor.q_prev
         moving = k.machine.state in _MOVING
         reduced = moving and ModeRules.of(k.mode).reduced_speed
-        if (not reduced and (np.abs(q - prev) <= self._max_step).all()
-                and ((q >= self._lower) & (q <= self._upper)).all()):
+        # six joints: plain floats compare faster than numpy calls on six-element arrays
+        if not reduced and all(lower <= x <= upper and -step <= x - p <= step for x, p, (lower, upper, step)
+                               in zip(q.tolist(), k.supervisor.q_prev.tolist(), self._bounds)):
             return q       # finite (NaN fails every comparison), in its limits, no jump
         lim = k.robot.limits
         if not np.all(np.isfinite(q)):
@@ -136,9 +136,10 @@ class SafetyMonitor:
     def drain_master_alarms(self, stop: bool) -> None:
         """The master's alarms (EMCY, heartbeat) into the alarm list; a fault stops (``stop``)."""
         k = self.kernel
-        while True:
+        alarms = k.master.alarms
+        while not alarms.empty():                # (nearly every cycle: no exception raised)
             try:
-                a = k.master.alarms.get_nowait()
+                a = alarms.get_nowait()
             except queue.Empty:
                 return
             if a.code == 0x0000:
