@@ -154,6 +154,7 @@ class AxisBank:
             # q, w, z and the joint torque at the end of the period, the torque at its start
             rows.append(np.vstack([phi[:3], torque @ phi, torque]))
         self._m = np.stack(rows)   # (N, 5, 5), applied to [q, w, z, r0, dr]
+        self._last = None          # the last step's inputs and outputs (see step)
 
     def reset(self, q: np.ndarray) -> None:
         """Stand still at ``q`` (N,) [rad]; the reference follows (no jump when powered)."""
@@ -184,10 +185,26 @@ class AxisBank:
             self.saturated[:] = False
             return
         target = np.asarray(target, dtype=float)
+        # A step is a pure function of the state and the inputs, and an axis standing at its
+        # target reaches a fixed point (bit for bit) within about fifty periods: the same
+        # inputs as the last step give its outputs again, without the arithmetic.
+        inputs = b"".join((self.q.tobytes(), self.w.tobytes(), self.z.tobytes(), self.r.tobytes(),
+                           target.tobytes(), powered.tobytes(), b"" if blocked is None else blocked.tobytes(),
+                           b"" if torque is None else np.asarray(torque, dtype=float).tobytes()))
+        last = self._last
+        if last is not None and last[0] == inputs:
+            self.q, self.w, self.z, self.r, self.torque, self.saturated = (a.copy() for a in last[1])
+            return
+        self._step(target, powered, blocked, torque)
+        self._last = (inputs, tuple(a.copy() for a in (self.q, self.w, self.z, self.r, self.torque,
+                                                       self.saturated)))
+
+    def _step(self, target: np.ndarray, powered: np.ndarray, blocked: np.ndarray | None,
+              torque: np.ndarray | None) -> None:
         dr = (target - self.r) / self.period
         state = np.empty((self.n, 5))
         state[:, 0], state[:, 1], state[:, 2], state[:, 3], state[:, 4] = self.q, self.w, self.z, self.r, dr
-        out = np.einsum("aij,aj->ai", self._m, state)
+        out = np.matmul(self._m, state[:, :, None])[:, :, 0]
         q, w, z, tau = out[:, 0], out[:, 1], out[:, 2], out[:, 3]
         limit = self.limit
         over = powered & ((np.abs(tau) > limit) | (np.abs(out[:, 4]) > limit))

@@ -79,3 +79,38 @@ def test_unpowered_axes_stand_still(robot):
 def test_bad_period_is_refused(robot):
     with pytest.raises(ValueError, match="positive"):
         AxisBank([AxisParameters.of_joint(j) for j in robot.joints], 0.0)
+
+
+def _stand(b, target, steps):
+    for _ in range(steps):
+        b.step(target, np.ones(6, bool))
+
+
+def test_an_axis_standing_at_its_target_comes_to_rest_exactly_and_still_answers(robot):
+    """At rest a step repeats its last answer (the state is a fixed point): the answer is the
+    one a bank starting from that state computes, and a new target or a state changed in place
+    moves the axes again."""
+    b = bank(robot)
+    target = np.radians([10, -5, 20, 0, 30, -15])
+    b.step(target, np.ones(6, bool))       # a step: the loops saturate, then settle
+    _stand(b, target, 400)
+    rest = [a.copy() for a in (b.q, b.w, b.z, b.r)]
+    _stand(b, target, 3)
+    for before, after in zip(rest, (b.q, b.w, b.z, b.r)):
+        np.testing.assert_array_equal(before, after)          # standing still, bit for bit
+
+    fresh = bank(robot)                                        # the same state, never stepped
+    fresh.q, fresh.w, fresh.z, fresh.r = (a.copy() for a in rest)
+    fresh.step(target, np.ones(6, bool))
+    b.step(target, np.ones(6, bool))
+    for a, c in zip((b.q, b.w, b.z, b.r, b.torque, b.saturated),
+                    (fresh.q, fresh.w, fresh.z, fresh.r, fresh.torque, fresh.saturated)):
+        np.testing.assert_array_equal(a, c)
+
+    moved = target + np.radians(1.0)
+    b.step(moved, np.ones(6, bool))
+    assert np.all(np.abs(b.w) > 0)                             # a new target: the axes move
+    _stand(b, moved, 400)
+    b.q[2] += 0.01                                             # pushed in place (as a drive's
+    b.step(moved, np.ones(6, bool))                            # hold does): the loop answers
+    assert b.w[2] < 0 and abs(b.q[2] - moved[2]) < 0.01
