@@ -416,7 +416,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                     continue
                 if len(data) != codec.struct.size:
                     continue
-                for (index, sub), value in zip(codec.objects, codec.struct.unpack(data)):
+                for (index, sub), value, (start, end) in zip(codec.objects, codec.struct.unpack(data), codec.spans):
                     if index == 0x6040:
                         self.apply_controlword(value, now)
                     elif index == 0x607A:
@@ -424,8 +424,8 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
                     elif index == 0x6060:
                         if value in SUPPORTED_MODES:
                             self.set_mode(value)
-                    else:
-                        self.write_int(index, sub, value)
+                    else:   # the raw value as write_int would encode it (same width and sign)
+                        self.data_store.setdefault(index, {})[sub] = data[start:end]
             self.syncs_without_rpdo = 0
         elif enabled and self.loss_periods and self.rpdo_codecs and self.mode in _CYCLIC:
             self.syncs_without_rpdo += 1

@@ -266,17 +266,16 @@ class DriveSet:
                 if node.nmt_state == 5:
                     node.latch(timestamp)
             bank = self.bank
-            q_now = bank.q
-            targets = [node.demand(float(q_now[i])) for i, node in enumerate(nodes)]
-            powered = np.array([node.powered for node in nodes])
-            blocked = np.array([node.blocked for node in nodes])
+            targets = [node.demand(q) for node, q in zip(nodes, bank.q.tolist())]
+            powered = [node.powered for node in nodes]
+            blocked = [node.blocked for node in nodes]
             torque = None if not self.torque_axes else np.array(
                 [math.nan if node.torque_demand is None else node.torque_demand for node in nodes])
             if isinstance(bank, RigidBodyBank):
                 # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
                 bank.offset = np.array([node.read_int(0x60B2, 0) if node.mode == 8 else 0 for node in nodes],
                                        dtype=float) * self._offset_nm
-            bank.step(np.array(targets), powered, blocked if blocked.any() else None, torque)
+            bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             released = self._brakes_released(bank, powered)
             for i, node in enumerate(nodes):
@@ -295,7 +294,7 @@ class DriveSet:
             self.network.send_frames(frames)
 
     @staticmethod
-    def _brakes_released(bank, powered: np.ndarray) -> list[bool]:
+    def _brakes_released(bank, powered: list[bool]) -> list[bool]:
         """Per axis, whether its drive reports the holding brake released this period (statusword
         bit 14): the dynamics plant's brakes as they are (closed until the release time after
         enabling; a failed brake still counts as closed, it is engaged but does not hold); the
@@ -303,7 +302,7 @@ class DriveSet:
         while the power stage is on."""
         if isinstance(bank, RigidBodyBank):
             return (~bank.brake_closed).tolist()
-        return powered.tolist()
+        return powered
 
     def _inject(self, axis: int, kind: str, now: float) -> None:
         node = self[axis]

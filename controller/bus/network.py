@@ -80,21 +80,26 @@ class CellVirtualBus(VirtualBus):
 
     def send_frame(self, arbitration_id: int, data: bytes, timestamp: float) -> None:
         """Send an 11-bit data frame without building a Message of our own first."""
+        self.send_frames(((arbitration_id, data),), (timestamp,))
+
+    def send_frames(self, frames, timestamps) -> None:
+        """Send 11-bit data frames ``(arbitration_id, data)`` stamped ``timestamps``, in order
+        (the cyclic PDOs of a SYNC: the checks and the recipients' list once for them all)."""
         self._check_if_open()
         if not self.preserve_timestamps:
-            timestamp = time.time()
-        dlc = len(data)
+            timestamps = [time.time()] * len(frames)
+        recipients = [(bus_queue.put, bus_queue is not self.queue) for bus_queue in self.channel
+                      if bus_queue is not self.queue or self.receive_own_messages]
+        channel_id, message = self.channel_id, can.Message
         failed = False
-        for bus_queue in self.channel:
-            if bus_queue is self.queue and not self.receive_own_messages:
-                continue
-            copy = can.Message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
-                               channel=self.channel_id, dlc=dlc, data=data,
-                               is_rx=bus_queue is not self.queue, check=False)
-            try:
-                bus_queue.put(copy, block=True)
-            except queue.Full:
-                failed = True
+        for (arbitration_id, data), timestamp in zip(frames, timestamps):
+            dlc = len(data)
+            for put, is_rx in recipients:
+                try:
+                    put(message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
+                                channel=channel_id, dlc=dlc, data=data, is_rx=is_rx, check=False), block=True)
+                except queue.Full:
+                    failed = True
         if failed:
             raise can.CanOperationError("Could not send message to one or more recipients")
 
@@ -154,11 +159,12 @@ class _Receiver(can.Listener):
                 data, stamp = msg.data, msg.timestamp
                 for callback in callbacks:
                     callback(can_id, data, stamp)
-            net.scanner.on_message_received(can_id)
+            if net.scans:
+                net.scanner.on_message_received(can_id)
         except Exception:  # a callback's bug must not stop reception (canopen does the same)
             logger.exception("error handling frame 0x%03X", can_id)
         sim = net.simulation
-        if net.role == "drives":
+        if net.drive_side:
             sim.drive_rx += 1
         else:
             sim.master_rx += 1
@@ -192,6 +198,9 @@ class CellNetwork(canopen.Network):
         super().__init__(bus)
         self.listeners = [_Receiver(self)]
         self.role = role
+        self.drive_side = role == "drives"
+        #: canopen's NodeScanner notes the nodes heard; the simulated drives' side has no use for it
+        self.scans = not self.drive_side
         self.simulation = simulation
         self.bitrate = bitrate
         self.simulated = simulated
@@ -222,7 +231,7 @@ class CellNetwork(canopen.Network):
         if faults.active:
             if self._held:
                 self._release_held()
-            if self.role == "drives" and can_id & 0x780 and faults.silent(can_id & 0x7F):
+            if self.drive_side and can_id & 0x780 and faults.silent(can_id & 0x7F):
                 self.dropped += 1
                 return
             verdict = faults.verdict(can_id)
@@ -243,16 +252,14 @@ class CellNetwork(canopen.Network):
             for can_id, data in frames:
                 self.send_message(can_id, data)
             return
-        sim, bus = self.simulation, self.bus
-        nominal, worst = NOMINAL_BITS, WORST_BITS
+        sim = self.simulation
         with self.send_lock:
-            for can_id, data in frames:
-                dlc = len(data)
-                bus.send_frame(can_id, data, self.stamp(dlc))
-                self.tx_frames += 1
-                self.tx_bits += nominal[dlc]
-                self.tx_bits_worst += worst[dlc]
-            if self.role == "drives":
+            stamps = [self.stamp(len(data)) for _, data in frames]
+            self.bus.send_frames(frames, stamps)
+            self.tx_frames += len(frames)
+            self.tx_bits += sum(NOMINAL_BITS[len(data)] for _, data in frames)
+            self.tx_bits_worst += sum(WORST_BITS[len(data)] for _, data in frames)
+            if self.drive_side:
                 sim.drive_tx += len(frames)
             else:
                 sim.master_tx += len(frames)
@@ -273,7 +280,7 @@ class CellNetwork(canopen.Network):
             self.tx_frames += 1
             self.tx_bits += NOMINAL_BITS[dlc]
             self.tx_bits_worst += WORST_BITS[dlc]
-            if self.role == "drives":
+            if self.drive_side:
                 self.simulation.drive_tx += 1
             else:
                 self.simulation.master_tx += 1

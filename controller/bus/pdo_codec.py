@@ -29,6 +29,14 @@ class PdoCodec:
         self.cob_id = cob_id
         self.objects = [(index, sub) for index, sub, _ in entries]
         self.struct = struct.Struct("<" + "".join(code for _, _, code in entries))
+        # where each object's bytes sit in the frame: a PDO carries the objects' little-endian
+        # raw values, so an RPDO's object is stored as its slice of the frame (no re-encoding)
+        self.spans = []
+        start = 0
+        for _, _, code in entries:
+            end = start + struct.calcsize("<" + code)
+            self.spans.append((start, end))
+            start = end
         live = [ATTRIBUTES.get(index) for index, _ in self.objects]
         # Objects with a live attribute are read in one call; others from the data store.
         self.getter = operator.attrgetter(*live) if live and all(live) else None
