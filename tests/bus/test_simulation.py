@@ -38,9 +38,11 @@ def test_a_master_not_handed_the_simulation_treats_the_drives_as_real(robot, cha
         with CanopenMaster(robot, channel=channel, clock="realtime", sync_timeout_periods=100,
                            heartbeat_timeout=2.0) as master:
             fb = master.start()
-            for _ in range(20):
+            answered = 0                     # cycles whose TPDOs came within the wait (on a busy
+            for _ in range(20):              # machine the drives' own thread may miss a few)
                 fb = master.cycle(None)
-            assert fb.enabled and fb.fresh.any()
+                answered += bool(fb.fresh.any())
+            assert fb.enabled and answered >= 10
             assert not drives.simulation.stepping
             assert master.plant_cpu_seconds == 0.0
             assert master.simulation is not drives.simulation
