@@ -135,39 +135,51 @@ class _Receiver(can.Listener):
         self.network = network
 
     def on_message_received(self, msg: can.Message) -> None:
+        self.receive((msg,))
+
+    def receive(self, messages) -> None:
+        """Handle ``messages`` in order (the frames one pump took off the queue at once)."""
         net = self.network
-        if msg.is_error_frame:
-            return
-        if msg.is_remote_frame:                 # node guarding requests (RTR on 0x700 + id)
-            handler = net.remote_handlers.get(msg.arbitration_id)
-            if handler is not None:
-                handler(msg.timestamp)
-            return
-        if msg.timestamp > net.bus_time:
-            net.bus_time = msg.timestamp
-        net.rx_frames += 1
-        dlc = len(msg.data)
-        net.rx_bits += NOMINAL_BITS[dlc]
-        net.rx_bits_worst += WORST_BITS[dlc]
-        for tap in net.taps:
-            tap(msg)
-        can_id = msg.arbitration_id
-        try:
-            # canopen's Network.notify, one call less per frame: the subscribers, then the scanner
-            callbacks = net.subscribers.get(can_id)
-            if callbacks:
-                data, stamp = msg.data, msg.timestamp
-                for callback in callbacks:
-                    callback(can_id, data, stamp)
-            if net.scans:
-                net.scanner.on_message_received(can_id)
-        except Exception:  # a callback's bug must not stop reception (canopen does the same)
-            logger.exception("error handling frame 0x%03X", can_id)
+        subscribers, taps = net.subscribers, net.taps
+        scan = net.scanner.on_message_received if net.scans else None
+        frames = bits = bits_worst = 0
+        for msg in messages:
+            if msg.is_error_frame:
+                continue
+            stamp = msg.timestamp
+            if msg.is_remote_frame:             # node guarding requests (RTR on 0x700 + id)
+                handler = net.remote_handlers.get(msg.arbitration_id)
+                if handler is not None:
+                    handler(stamp)
+                continue
+            if stamp > net.bus_time:            # before the callbacks: their answers follow it
+                net.bus_time = stamp
+            frames += 1
+            dlc = len(msg.data)
+            bits += NOMINAL_BITS[dlc]
+            bits_worst += WORST_BITS[dlc]
+            for tap in taps:
+                tap(msg)
+            can_id = msg.arbitration_id
+            try:
+                # canopen's Network.notify, one call less per frame: the subscribers, then the scanner
+                callbacks = subscribers.get(can_id)
+                if callbacks:
+                    data = msg.data
+                    for callback in callbacks:
+                        callback(can_id, data, stamp)
+                if scan is not None:
+                    scan(can_id)
+            except Exception:  # a callback's bug must not stop reception (canopen does the same)
+                logger.exception("error handling frame 0x%03X", can_id)
+        net.rx_frames += frames
+        net.rx_bits += bits
+        net.rx_bits_worst += bits_worst
         sim = net.simulation
         if net.drive_side:
-            sim.drive_rx += 1
+            sim.drive_rx += frames
         else:
-            sim.master_rx += 1
+            sim.master_rx += frames
         if sim.waiting:
             sim.poke()
 
@@ -313,13 +325,16 @@ class CellNetwork(canopen.Network):
         receive = self.listeners[0].on_message_received
         count = 0
         if self._fast and not self.bus.filters:
-            take = self.bus.queue.get_nowait      # our own queue: no per-frame recv() layers
+            # our own queue: no per-frame recv() layers; what waits now is handled as one batch
+            take, batch = self.bus.queue.get_nowait, []
             try:
                 while True:
-                    receive(take())
-                    count += 1
+                    batch.append(take())
             except queue.Empty:
-                return count
+                pass
+            if batch:
+                self.listeners[0].receive(batch)
+            return len(batch)
         recv = self.bus.recv
         while (msg := recv(0.0)) is not None:
             receive(msg)

@@ -76,7 +76,7 @@ class VirtualController:
         self.planner = Planner(self.robot, period=self.period)
         source = robot if clock == "realtime" else None
         self.planning = PlannerService(self.planner, source, self.period)
-        self.hub = SessionHub(self._control_lost, self._monitors_changed)
+        self.hub = SessionHub(self._control_lost, self._monitors_changed, self._watched_changed)
         self.program = None            # the loaded, checked program
         self.program_name: str | None = None
         self.feeder: RunFeeder | None = None
@@ -97,6 +97,7 @@ class VirtualController:
             self.planning.shutdown()
             raise
         self.planning.wait_ready()
+        self._watched_changed(False)     # no session yet: the kernel publishes slowly
 
     # --- sessions and commands ---------------------------------------------------------------
 
@@ -136,6 +137,14 @@ class VirtualController:
         try:
             self.kernel_call("control_changed", {"control": None, "lost": why})
         except ControllerError as exc:
+            self.last_error = str(exc)
+
+    def _watched_changed(self, on: bool) -> None:
+        if self.clock != "realtime":
+            return                     # (in lockstep every state is rendered for its caller)
+        try:
+            self.kernel_call("watched", {"on": on})
+        except ControllerError as exc:   # the kernel is gone: nothing to slow down
             self.last_error = str(exc)
 
     def _monitors_changed(self, on: bool) -> None:

@@ -47,6 +47,9 @@ from controller.teach.cycle_times import CycleTimer
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
+#: The rate while no session listens (the realtime port says so): the service side keeps a
+#: recent state for the first session, every command's reply carries a fresh one anyway [Hz].
+UNWATCHED_STATE_RATE = 1.0
 #: [s] servo_on's wait for the holding brakes to open (assumed: the drives' 0.1 s release time
 #: and a margin; a real cell would take its drives' brake parameters).
 BRAKE_RELEASE_WAIT = 0.12
@@ -115,6 +118,7 @@ class MotionKernel:
         self.frames: deque[dict] | None = None     # collected while a session monitors frames
         self._frame_tap = None
         self._next_snapshot = 0.0
+        self.state_rate = STATE_RATE
         self._next_run_id = 1
         #: How long each kind of command held the kernel's thread (between two cycles)
         self.command_times = CommandTimes()
@@ -198,11 +202,18 @@ class MotionKernel:
         self.safety.monitor(fb)
         self.recorder.record(self, fb)
         if self.time + 1e-9 >= self._next_snapshot:
-            self._next_snapshot = self.time + 1.0 / STATE_RATE
+            self._next_snapshot = self.time + 1.0 / self.state_rate
             if self.frames:
                 batch = [self.frames.popleft() for _ in range(len(self.frames))]
                 self.emit("frames", batch)
             self.emit("state", self.raw_state())
+
+    def set_watched(self, on: bool) -> None:
+        """State events at :data:`STATE_RATE` while a session listens (the next cycle sends
+        one), at :data:`UNWATCHED_STATE_RATE` while none does."""
+        self.state_rate = STATE_RATE if on else UNWATCHED_STATE_RATE
+        if on:
+            self._next_snapshot = self.time
 
     def hold_while_brakes_open(self) -> None:
         """After enabling: hold, with the model's torque, for :attr:`brake_release_wait`."""

@@ -259,6 +259,14 @@ def cmd_monitor_frames(k: "MotionKernel", on: bool) -> dict:
 
 
 @handler
+def cmd_watched(k: "MotionKernel", on: bool) -> dict:
+    """Some session listens to state events (``on``), or none: the full state rate, or the
+    slow one (internal: the realtime port's hub says so)."""
+    k.set_watched(on)
+    return {}
+
+
+@handler
 def cmd_recording(k: "MotionKernel", start: bool | None = None) -> dict:
     """Start/stop the recorder (``start``) or get what it kept (``None``)."""
     if start is True:

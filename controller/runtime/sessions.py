@@ -126,9 +126,14 @@ class SessionHub:
     on_control_lost : called with a reason when the controlling session disconnects, releases
         control or has it taken over (the cabinet stops motion then).
     on_monitors_changed : called with whether any session now monitors CAN frames.
+    on_watched_changed : called with whether any session is connected, when that changes.
     """
 
-    def __init__(self, on_control_lost: Callable[[str], None], on_monitors_changed: Callable[[bool], None]):
+    def __init__(self, on_control_lost: Callable[[str], None], on_monitors_changed: Callable[[bool], None],
+                 on_watched_changed: Callable[[bool], None] = lambda watched: None):
+        self._on_watched_changed = on_watched_changed
+        self._watched = False
+        self._watch_lock = threading.Lock()   # the changes are told in order, the last one true
         self._lock = threading.RLock()
         self.sessions: list[Session] = []
         self.control: Session | None = None
@@ -139,6 +144,7 @@ class SessionHub:
     def add(self, session: Session) -> None:
         with self._lock:
             self.sessions.append(session)
+        self._watched_may_change()
 
     def remove(self, session: Session) -> None:
         with self._lock:
@@ -147,11 +153,21 @@ class SessionHub:
             lost = self.control is session
             if lost:
                 self.control = None
+        self._watched_may_change()
         if session.monitor_frames:
             session.monitor_frames = False
             self._monitors_changed()
         if lost:
             self._on_control_lost(f"the controlling session {session.id} disconnected")
+
+    def _watched_may_change(self) -> None:
+        """Tell whether any session is connected, when that changed (the kernel publishes
+        its state slowly while nobody watches)."""
+        with self._watch_lock:
+            watched = bool(self.sessions)
+            if watched != self._watched:
+                self._watched = watched
+                self._on_watched_changed(watched)
 
     @property
     def control_id(self) -> int | None:
