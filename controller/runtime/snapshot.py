@@ -3,6 +3,7 @@ units people see (mm, degrees, mm/s, deg/s, %)."""
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 
@@ -113,12 +114,20 @@ def capture_state(c) -> dict:
     }
 
 
+@functools.lru_cache(maxsize=16)
+def _pose_at(robot, tool: bytes, q: tuple[float, ...]) -> tuple[float, ...]:
+    """The TCP pose (x, y, z [m], roll, pitch, yaw [rad]) at joints ``q`` [rad] with the robot's
+    ``tool`` (its flange2tcp, as bytes: part of the key): an arm at rest is rendered twenty
+    times a second at the same joints, worked out once."""
+    return tuple(matrix_to_pose(robot.fk(np.asarray(q, dtype=float))).tolist())
+
+
 def render_state(raw: dict, robot) -> dict:
     """The ``state`` snapshot (docs/api.md) from :func:`capture_state`'s ``raw`` and the robot
     model: the pose and TCP speed, per-drive rows, and every value in the units people see."""
     q = np.asarray(raw["q"], dtype=float)
     qd = np.asarray(raw["qd"], dtype=float)
-    pose = matrix_to_pose(robot.fk(q))
+    pose = _pose_at(robot, robot.flange2tcp.tobytes(), tuple(raw["q"]))
     v_tcp = (robot.jacobian(q) @ qd)[:3] if qd.any() else qd[:3]   # at rest: no Jacobian needed
     rated = [j.drive.rated_torque for j in robot.joints]
     alarms = raw["alarms"]
