@@ -176,7 +176,7 @@ class AxisBank:
         the torque, clipped at the peak, accelerates the inertia directly, and the position
         loop's reference follows the axis (no jump when it takes over again).
         """
-        if not powered.any():
+        if not np.count_nonzero(powered):   # (ndarray.any() costs three times as much)
             # servo off: every axis stands with its brake closed (the common idle case, cheaply)
             self.w[:] = 0.0
             self.z[:] = 0.0
@@ -209,16 +209,16 @@ class AxisBank:
         limit = self.limit
         over = powered & ((np.abs(tau) > limit) | (np.abs(out[:, 4]) > limit))
         saturated = over
-        if over.any():
+        if np.count_nonzero(over):
             saturated = over.copy()
             for i in np.flatnonzero(over):
                 q[i], w[i], z[i], tau[i], saturated[i] = self._substeps(i, target[i], dr[i])
         tau = self.J * (w - self.w) / self.period   # the period's mean torque, as drives filter it
-        if not powered.all():
+        if np.count_nonzero(powered) < self.n:
             off = ~powered
             q[off], w[off], z[off], tau[off] = self.q[off], 0.0, 0.0, 0.0
             target = np.where(off, self.q, target)
-        if blocked is not None and blocked.any():
+        if blocked is not None and np.count_nonzero(blocked):
             b = blocked & powered
             q[b], w[b] = self.q[b], 0.0
             tau[b] = np.sign(target[b] - self.q[b]) * limit[b]
@@ -227,7 +227,7 @@ class AxisBank:
             t = ~np.isnan(torque) & powered
             if blocked is not None:
                 t &= ~blocked
-            if t.any():
+            if np.count_nonzero(t):
                 applied = np.clip(torque[t], -limit[t], limit[t])
                 w1 = self.w[t] + applied / self.J[t] * self.period
                 q[t] = self.q[t] + 0.5 * (self.w[t] + w1) * self.period
