@@ -105,6 +105,11 @@ class VirtualController:
         """A new client session (observer until it takes control)."""
         session = Session(self)
         self.hub.add(session)
+        if self.clock == "realtime":
+            try:   # the reply brings the present state: the first snapshot is not a slow one's
+                self.kernel_call("refresh_state")
+            except ControllerError as exc:   # the kernel is gone: the session's commands say so
+                self.last_error = str(exc)
         return session
 
     def execute(self, session: Session, spec: CommandSpec, args: dict) -> dict | None:
@@ -140,10 +145,12 @@ class VirtualController:
             self.last_error = str(exc)
 
     def _watched_changed(self, on: bool) -> None:
+        # Said without waiting for the reply (the hub tells the changes in order, from whichever
+        # thread closes a session); in lockstep every state is rendered for its caller anyway.
         if self.clock != "realtime":
-            return                     # (in lockstep every state is rendered for its caller)
+            return
         try:
-            self.kernel_call("watched", {"on": on})
+            self.port.send("watched", {"on": on})
         except ControllerError as exc:   # the kernel is gone: nothing to slow down
             self.last_error = str(exc)
 

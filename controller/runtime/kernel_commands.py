@@ -267,6 +267,13 @@ def cmd_watched(k: "MotionKernel", on: bool) -> dict:
 
 
 @handler
+def cmd_refresh_state(k: "MotionKernel") -> dict:
+    """Nothing: its reply carries the kernel's present raw state, as every reply does (internal:
+    a new session's first snapshot is fresh even while the state came slowly)."""
+    return {}
+
+
+@handler
 def cmd_recording(k: "MotionKernel", start: bool | None = None) -> dict:
     """Start/stop the recorder (``start``) or get what it kept (``None``)."""
     if start is True:
