@@ -432,6 +432,20 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             if self.syncs_without_rpdo > self.loss_periods:
                 self.fault(0x8250, now)
 
+    def watchdog_due(self) -> float | None:
+        """When :meth:`check_watchdog` next has something to find, if nothing arrives before
+        (the life guarding's end, the SYNC-loss window's end), or None; and when the next
+        heartbeat is due."""
+        due = [self.next_heartbeat] if self.heartbeat_time > 0 and self.next_heartbeat is not None else []
+        if self.last_guard is not None:
+            life = self.read_int(0x100C, 0) * self.read_int(0x100D, 0) / 1000.0
+            if life > 0:
+                due.append(self.last_guard + life)
+        if (self.state == sm.OPERATION_ENABLED and self.loss_periods and self.last_sync is not None
+                and self.mode in _CYCLIC):
+            due.append(self.last_sync + (self.loss_periods + 0.5) * self.period)
+        return min(due) if due else None
+
     def check_watchdog(self, now: float) -> None:
         """Between SYNCs (any frame, or the realtime service tick): has SYNC stopped? Has the
         guarding master gone quiet for the life time 0x100C x 0x100D (EMCY 0x8130)?"""

@@ -34,10 +34,10 @@ PLANT_PRIORITY = CYCLIC_PRIORITY - 1
 #: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
 SERVICE_INTERVAL = 0.005
 #: While a realtime master steps the drives in its cyclic thread (co-simulation), heartbeats go
-#: out at SYNC and the service thread is only the fallback for a master that stalls: it wakes at
-#: most this seldom [s], and at least four times per SYNC-loss window, so a lost SYNC is still
-#: caught within a quarter of that window.
-CO_SIMULATED_SERVICE_INTERVAL = 0.02
+#: out at SYNC and the service thread is only the fallback for a master that stalls: it sleeps
+#: until the first heartbeat, life-guarding end or SYNC-loss window end falls due (then a lost
+#: SYNC is caught when the window ends), and at most this long [s].
+CO_SIMULATED_SERVICE_INTERVAL = 0.1
 DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
 #: The plants an emulated drive set can run: each axis a lone inertia (no gravity, no coupling),
 #: or the arm's rigid-body dynamics with friction, payload and holding brakes.
@@ -339,9 +339,14 @@ class DriveSet:
         """The service thread's wake-up interval [s] (see :data:`CO_SIMULATED_SERVICE_INTERVAL`)."""
         if not self._co_simulated:
             return SERVICE_INTERVAL
-        windows = [n.loss_periods * n.period for n in self.nodes if n.loss_periods]
-        quarter = min(windows) / 4 if windows else CO_SIMULATED_SERVICE_INTERVAL
-        return max(SERVICE_INTERVAL, min(CO_SIMULATED_SERVICE_INTERVAL, quarter))
+        if self.simulation.lockstep:
+            return CO_SIMULATED_SERVICE_INTERVAL   # (bus time is simulated: nothing to watch)
+        with self._lock:
+            due = [d for d in (n.watchdog_due() for n in self.nodes) if d is not None]
+        if not due:
+            return CO_SIMULATED_SERVICE_INTERVAL
+        # a hair after the first due time, so that the check finds it due
+        return max(SERVICE_INTERVAL, min(CO_SIMULATED_SERVICE_INTERVAL, min(due) - time.time() + 0.0005))
 
     def _service(self) -> None:
         """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import time
 from pathlib import Path
 
 import numpy as np
@@ -66,3 +67,31 @@ def test_a_simulation_without_nodes_settles_at_once():
     sim = BusSimulation()
     assert not sim.has_nodes and sim.settled()
     assert sim.settle(lambda: 0, timeout=0.01)
+
+
+def test_co_simulated_drives_watch_a_realtime_master_that_stalls(robot, channel):
+    """Stepped in the master's thread, the drives still keep their heartbeats and SYNC watchdog
+    on their own when that thread stops cycling: heartbeats go on, and once the SYNC-loss window
+    has passed every enabled axis faults with 0x8700, as a real drive does."""
+    import can
+
+    from controller.bus import cia402 as sm
+
+    with emulate_drives(robot, channel=channel) as drives:
+        with CanopenMaster(robot, channel=channel, simulation=drives.simulation, clock="realtime",
+                           sync_timeout_periods=10, heartbeat_period=0.05) as master:
+            master.start()
+            for _ in range(10):
+                master.cycle(None)
+            assert all(node.state == sm.OPERATION_ENABLED for node in drives.nodes)
+            with can.Bus(interface="virtual", channel=channel) as listener:
+                stalled = time.monotonic()                  # the master's thread stops here
+                heartbeats = []
+                while time.monotonic() - stalled < 0.5:
+                    msg = listener.recv(0.05)
+                    if msg is not None and msg.arbitration_id == 0x701:
+                        heartbeats.append(time.monotonic() - stalled)
+            assert len(heartbeats) >= 5                        # 50 ms heartbeats through the stall
+            # the window is 10.5 periods (42 ms): well within the half second
+            assert all(node.state in (sm.FAULT, sm.FAULT_REACTION_ACTIVE) for node in drives.nodes)
+            assert all(node.error_code == 0x8700 for node in drives.nodes)
