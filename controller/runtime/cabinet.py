@@ -104,8 +104,7 @@ class VirtualController:
     def connect(self) -> Session:
         """A new client session (observer until it takes control)."""
         session = Session(self)
-        self.hub.add(session)
-        if self.clock == "realtime":
+        if self.hub.add(session) and self.clock == "realtime":
             try:   # the reply brings the present state: the first snapshot is not a slow one's
                 self.kernel_call("refresh_state")
             except ControllerError as exc:   # the kernel is gone: the session's commands say so

@@ -141,10 +141,11 @@ class SessionHub:
         self._on_monitors_changed = on_monitors_changed
         self.last_error: str | None = None
 
-    def add(self, session: Session) -> None:
+    def add(self, session: Session) -> bool:
+        """Add ``session``; True if it is the one that ended a time with no session."""
         with self._lock:
             self.sessions.append(session)
-        self._watched_may_change()
+        return self._watched_may_change()
 
     def remove(self, session: Session) -> None:
         with self._lock:
@@ -160,14 +161,16 @@ class SessionHub:
         if lost:
             self._on_control_lost(f"the controlling session {session.id} disconnected")
 
-    def _watched_may_change(self) -> None:
+    def _watched_may_change(self) -> bool:
         """Tell whether any session is connected, when that changed (the kernel publishes
-        its state slowly while nobody watches)."""
+        its state slowly while nobody watches); True if it changed to watched."""
         with self._watch_lock:
             watched = bool(self.sessions)
-            if watched != self._watched:
-                self._watched = watched
-                self._on_watched_changed(watched)
+            if watched == self._watched:
+                return False
+            self._watched = watched
+            self._on_watched_changed(watched)
+            return watched
 
     @property
     def control_id(self) -> int | None:
