@@ -347,11 +347,13 @@ def main() -> None:
         # idle CPU, servo off, no client (a client connects only to read the counters before and after)
         with served.client() as probe:
             p0 = statistics(probe)["plant_cpu_seconds"]
-        c0, t0 = served.cpu_seconds(), time.monotonic()
+        c0, t0, s0 = served.cpu_seconds(), time.monotonic(), stolen_seconds()
         time.sleep(args.seconds)
-        c1, t1 = served.cpu_seconds(), time.monotonic()
+        c1, t1, s1 = served.cpu_seconds(), time.monotonic(), stolen_seconds()
         with served.client() as probe:
             p1 = statistics(probe)["plant_cpu_seconds"]
+        # what the host stole meanwhile: the CPU figures are a quiet host's only where this is ~0
+        out["cpu_stolen_by_the_host_pct"] = {"servo_off": round(100 * (s1 - s0) / (t1 - t0), 2)}
         out["cpu_idle_servo_off_pct"] = round(100 * (c1 - c0) / (t1 - t0), 1)
         out["cpu_idle_servo_off_plant_pct"] = round(100 * (p1 - p0) / (t1 - t0), 1)
 
@@ -360,13 +362,14 @@ def main() -> None:
             assert operator.command("servo_on").ok
             # one pendant-like client: reads every event, refreshes nothing moving
             p0 = statistics(operator)["plant_cpu_seconds"]
-            c0, t0 = served.cpu_seconds(), time.monotonic()
+            c0, t0, s0 = served.cpu_seconds(), time.monotonic(), stolen_seconds()
             end = t0 + args.seconds
             while time.monotonic() < end:
                 while not operator.events().empty():
                     operator.events().get_nowait()
                 time.sleep(0.05)
-            c1, t1 = served.cpu_seconds(), time.monotonic()
+            c1, t1, s1 = served.cpu_seconds(), time.monotonic(), stolen_seconds()
+            out["cpu_stolen_by_the_host_pct"]["servo_on_one_client"] = round(100 * (s1 - s0) / (t1 - t0), 2)
             p1 = statistics(operator)["plant_cpu_seconds"]
             out["cpu_servo_on_one_client_pct"] = round(100 * (c1 - c0) / (t1 - t0), 1)
             out["cpu_servo_on_one_client_plant_pct"] = round(100 * (p1 - p0) / (t1 - t0), 1)
