@@ -321,8 +321,8 @@ def end_load(name: str, load: Load, operator: ControllerClient) -> None:
 def faults_and_alarms(client: ControllerClient, after_id: int = 0) -> dict:
     """The state, and the alarms raised after alarm ``after_id``."""
     snap = client.command("get_state").data
-    return {"state": snap.get("state"), "alarms": [f"{a['code']} {a['text']}" for a in snap.get("alarms", [])
-                                                   if a["id"] > after_id]}
+    return {"state": snap.get("state"), "hold_reason": snap.get("hold_reason"),
+            "alarms": [f"{a['code']} {a['text']}" for a in snap.get("alarms", []) if a["id"] > after_id]}
 
 
 def last_alarm_id(client: ControllerClient) -> int:
@@ -392,6 +392,7 @@ def main() -> None:
                 health = faults_and_alarms(operator, seen)
                 delta = (cab["late_share_pct"] or 0) - (bare["late_share_pct"] or 0)
                 out["phases"][name] = {"cabinet": cab, "bare_clock": bare, "state_after": health["state"],
+                                       "hold_reason_after": health["hold_reason"],
                                        "stolen_by_the_host_pct": round(100 * (stolen1 - stolen0) / (t1 - t0), 2),
                                        "alarms": health["alarms"], "late_share_above_bare_pp": round(delta, 3),
                                        "meets_target": delta <= TARGET_PP and not health["alarms"]
