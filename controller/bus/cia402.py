@@ -8,6 +8,7 @@ State names are those of CiA 402 and of ``canopen.profiles.p402`` (upper case, s
 from __future__ import annotations
 
 import functools
+import operator
 
 from canopen.profiles.p402 import State402
 
@@ -29,9 +30,7 @@ assert set(STATES) == {NOT_READY_TO_SWITCH_ON, SWITCH_ON_DISABLED, READY_TO_SWIT
 # Statusword bits 0-3, 5, 6 per state, and the (mask, value, state) triples that decode them.
 _STATE_BITS = {state: value for state, (_, value) in State402.SW_MASK.items()}
 _DECODE = tuple((mask, value, state) for state, (mask, value) in State402.SW_MASK.items())
-_STATE_MASK = 0
-for _mask, _, _ in _DECODE:
-    _STATE_MASK |= _mask
+_STATE_MASK = functools.reduce(operator.or_, (mask for mask, _, _ in _DECODE))   # the state bits
 
 # Other statusword bits.
 SW_VOLTAGE_ENABLED = 1 << 4

@@ -403,9 +403,9 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         if not self.codecs_valid:
             self.build_codecs()
         enabled = self.state == sm.OPERATION_ENABLED
-        if self.last_sync is not None and enabled and self.loss_periods and self.mode in _CYCLIC:
-            if now - self.last_sync > (self.loss_periods + 0.5) * self.period:
-                self.fault(0x8700, now)
+        sync_due = self._sync_deadline()
+        if sync_due is not None and now > sync_due:
+            self.fault(0x8700, now)
         self.last_sync = now
         self.sync_clock += self.period
         if self.rpdo_pending:
@@ -432,30 +432,40 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             if self.syncs_without_rpdo > self.loss_periods:
                 self.fault(0x8250, now)
 
-    def watchdog_due(self) -> float | None:
-        """When :meth:`check_watchdog` next has something to find, if nothing arrives before
-        (the life guarding's end, the SYNC-loss window's end), or None; and when the next
-        heartbeat is due."""
-        due = [self.next_heartbeat] if self.heartbeat_time > 0 and self.next_heartbeat is not None else []
-        if self.last_guard is not None:
-            life = self.read_int(0x100C, 0) * self.read_int(0x100D, 0) / 1000.0
-            if life > 0:
-                due.append(self.last_guard + life)
+    def _sync_deadline(self) -> float | None:
+        """Enabled in a cyclic mode: the time by which the next SYNC must come (the SYNC-loss
+        window 0x2010 after the last one), else None."""
         if (self.state == sm.OPERATION_ENABLED and self.loss_periods and self.last_sync is not None
                 and self.mode in _CYCLIC):
-            due.append(self.last_sync + (self.loss_periods + 0.5) * self.period)
+            return self.last_sync + (self.loss_periods + 0.5) * self.period
+        return None
+
+    def _guard_deadline(self) -> float | None:
+        """Guarded: the time by which the master's next guarding request must come (the life
+        time 0x100C x 0x100D after the last one), else None."""
+        if self.last_guard is None:
+            return None
+        life = self.read_int(0x100C, 0) * self.read_int(0x100D, 0) / 1000.0
+        return self.last_guard + life if life > 0 else None
+
+    def watchdog_due(self) -> float | None:
+        """When :meth:`check_watchdog` next has something to find if nothing arrives before
+        (the life guarding's end, the SYNC-loss window's end) or the next heartbeat is due;
+        None if none of them is pending."""
+        due = [d for d in (self._guard_deadline(), self._sync_deadline()) if d is not None]
+        if self.heartbeat_time > 0 and self.next_heartbeat is not None:
+            due.append(self.next_heartbeat)
         return min(due) if due else None
 
     def check_watchdog(self, now: float) -> None:
         """Between SYNCs (any frame, or the realtime service tick): has SYNC stopped? Has the
         guarding master gone quiet for the life time 0x100C x 0x100D (EMCY 0x8130)?"""
-        if self.last_guard is not None:
-            life = self.read_int(0x100C, 0) * self.read_int(0x100D, 0) / 1000.0
-            if life > 0 and now - self.last_guard > life:
-                self.last_guard = None
-                self.life_guard_lost(now)
-        if (self.state == sm.OPERATION_ENABLED and self.loss_periods and self.last_sync is not None
-                and self.mode in _CYCLIC and now - self.last_sync > (self.loss_periods + 0.5) * self.period):
+        guard_due = self._guard_deadline()
+        if guard_due is not None and now > guard_due:
+            self.last_guard = None
+            self.life_guard_lost(now)
+        sync_due = self._sync_deadline()
+        if sync_due is not None and now > sync_due:
             self.fault(0x8700, now)
 
     def demand(self, q_now: float) -> float:

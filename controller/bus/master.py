@@ -41,7 +41,7 @@ from controller.bus.logs import BusLog
 from controller.bus.network import CellNetwork, open_bus
 from controller.bus.simulation import BusSimulation
 from controller.bus.supervision import DriveSupervision
-from controller.bus.units import scalings_of
+from controller.bus.units import INT32_MAX, INT32_MIN, scalings_of
 from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 
 
@@ -50,8 +50,6 @@ def _never() -> bool:
     return False
 
 LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
-#: The range of an INT32 object (0x607A target position) [increments].
-INT32_MAX = 2**31 - 1
 
 
 class CanopenMaster:
@@ -98,7 +96,7 @@ class CanopenMaster:
             window=round(window[i] * self._ipr[i]), timeout_ms=round(following_error_timeout * 1000),
             limits=(self.scalings[i].position_to_increments(j.lower),
                     self.scalings[i].position_to_increments(j.upper)) if software_limits else None,
-            quick_stop_decel=min(0x7FFFFFFF, round(qs[i] * self._ipr[i])),
+            quick_stop_decel=min(INT32_MAX, round(qs[i] * self._ipr[i])),
             loss_periods=int(sync_timeout_periods)) for i, j in enumerate(robot.joints)]
         self.sdo_timeout = sdo_timeout
 
@@ -429,7 +427,7 @@ class CanopenMaster:
                                      f"got shape {q.shape}")
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             increments = list(map(round, increments))
-            if not all(-INT32_MAX <= x <= INT32_MAX for x in increments):
+            if not all(INT32_MIN <= x <= INT32_MAX for x in increments):
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             self._target_inc = increments
         if torque_offset is None:

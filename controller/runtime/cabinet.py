@@ -90,8 +90,7 @@ class VirtualController:
                               cell_file=str(cell_file) if cell_file else None,
                               master_options=dict(master_options or {}), drive_options=dict(drive_options or {}))
         try:
-            self.port = (KernelProcess(config, self._on_kernel_event, self.robot,
-                                       wants_state=lambda: bool(self.hub.sessions)) if clock == "realtime"
+            self.port = (KernelProcess(config, self._on_kernel_event, self.robot) if clock == "realtime"
                          else LocalKernel(config, self._on_kernel_event))
         except BaseException:
             self.planning.shutdown()

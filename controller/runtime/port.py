@@ -98,12 +98,9 @@ def _single_threaded_blas():
 class KernelProcess:
     """The kernel in a child process (realtime); see the module docstring."""
 
-    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot,
-                 wants_state: Callable[[], bool] = lambda: True):
+    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot):
         self._on_event = on_event
         self._robot = robot        # the model the kernel's raw state is rendered with
-        #: Whether anyone listens to state events now: none rendered for nobody (an idle cabinet)
-        self._wants_state = wants_state
         self._raw: dict | None = None
         self._rendered: tuple[dict | None, dict] = (None, {})   # (raw, its snapshot)
         ctx = multiprocessing.get_context("spawn")
@@ -148,8 +145,7 @@ class KernelProcess:
                 if kind == "event":
                     if msg[1] == "state":
                         self._raw = msg[2]
-                        if self._wants_state():
-                            self._on_event("state", self.snapshot())
+                        self._on_event("state", self.snapshot())
                     else:
                         self._on_event(msg[1], msg[2])
                 elif kind == "reply":
