@@ -255,6 +255,9 @@ class KernelRun:
             cur = self.current
             if isinstance(cur, SegmentStep):
                 return self._tick_segment(cur, dt, target)
+            if self.state == RunState.STOPPING:
+                self.current = None     # a stop ends a WAIT, a dwell or a SET not yet done: the
+                return None             # robot stands already (the run ends as stopped)
             if self.holding:
                 return None
             if isinstance(cur, SetOutput):

@@ -108,6 +108,8 @@ class MotionSupervisor:
         k = self.kernel
         state = k.machine.state
         if state == State.RUNNING and self.run is not None:
+            if self.run.state == RunState.STOPPING:
+                return          # already stopping on the path: the run ends stopped, not held
             self.run.hold()
             k.hold_reason = why
             k.machine.go(State.HELD, why)

@@ -134,6 +134,44 @@ def test_stop_aborts_with_a_controlled_stop_on_the_path(cabinet, op):
     assert op.state() == State.RUNNING
 
 
+@pytest.mark.parametrize("held_first", [False, True])
+def test_stop_ends_a_program_waiting_for_an_input(cabinet, op, held_first):
+    # A stop during WAIT (the robot stands) ends the run at once, whether it runs or is held;
+    # it never stays "stopping" with nothing left to stop.
+    op.ready("T2")
+    op.ok("load_program", program="waits")
+    op.ok("run")
+    assert op.until(lambda: op.ok("get_state")["waiting_for"] == "DI[3]=ON", 10)
+    if held_first:
+        op.ok("hold")
+        op.advance(0.1)
+    op.ok("stop")
+    op.wait_state(State.IDLE, 0.5)
+    snap = op.ok("get_state")
+    assert snap["program_state"] == "stopped" and snap["waiting_for"] is None
+    assert not cabinet.io.outputs[3] and not cabinet.io.outputs[4]   # neither branch ran
+    assert not op.cmd("continue").ok                                   # aborted, not held
+    op.ok("run")                                                       # starts again from the top
+    assert op.state() == State.RUNNING
+
+
+def test_a_mode_change_during_a_stop_lets_the_stop_end_the_run(cabinet, op):
+    # Switching mode holds a running program; a program already stopping on its path goes on
+    # stopping and ends stopped (it is not left held, where continue would resume it).
+    op.ready("T2")
+    op.ok("load_program", program="fast")
+    op.ok("run")
+    op.advance(0.6)
+    op.ok("stop")
+    op.advance(0.012)
+    assert op.ok("get_state")["program_state"] == "stopping"
+    op.ok("set_mode", mode="T1")
+    assert op.state() == State.RUNNING
+    op.wait_state(State.IDLE, 2.0)
+    assert op.ok("get_state")["program_state"] == "stopped"
+    assert not op.cmd("continue").ok
+
+
 def test_estop_mid_motion_quick_stops_every_drive_and_needs_release_and_reset(cabinet, op):
     op.ready("AUTO", enabling=False)
     op.ok("load_program", program="moves")
