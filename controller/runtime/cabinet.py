@@ -175,7 +175,7 @@ class VirtualController:
             raise ControllerError(f"cannot start {self.program_name} at line {from_line}: {exc}") from None
 
     def start_run(self, step_mode: bool, from_line: int | None) -> dict:
-        ready = self.kernel_call("run_prepare", {"fresh": True})
+        ready = self.kernel_call("run_prepare", {"fresh": True, "step_mode": step_mode})
         interp = self._interpreter(from_line)
         load = ready.get("load")
         feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None,
@@ -185,7 +185,7 @@ class VirtualController:
         return {}
 
     def resume_run(self, step_mode: bool) -> dict:
-        ready = self.kernel_call("run_prepare", {"fresh": False})
+        ready = self.kernel_call("run_prepare", {"fresh": False, "step_mode": step_mode})
         approach = None
         if ready["interrupted"] and self.feeder is not None:
             approach = self.feeder.plan_approach(np.asarray(ready["q_now"]), np.asarray(ready["q_path"]),

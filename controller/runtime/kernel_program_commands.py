@@ -50,12 +50,11 @@ def cmd_may_save(k: "MotionKernel", name: str) -> dict:
 
 
 @handler
-def cmd_run_prepare(k: "MotionKernel", fresh: bool) -> dict:
-    """Before the service builds an interpreter: may the program start (or step on) now."""
-    if fresh:
-        k.machine.require(State.IDLE, action="run")
-    else:
-        k.machine.require(State.HELD, action="step")
+def cmd_run_prepare(k: "MotionKernel", fresh: bool, step_mode: bool = False) -> dict:
+    """Before the service builds an interpreter: may the program start (or step on) now.
+    Refusals name the operator's command: run, step or continue."""
+    action = "step" if step_mode else "run" if fresh else "continue"
+    k.machine.require(State.IDLE if fresh else State.HELD, action=action)
     check_motion_allowed(k.mode, k.enabling.state, jog=False)
     run = k.supervisor.run
     load = k.feedforward.payload

@@ -271,6 +271,7 @@ class KernelRun:
                 cur.remaining -= dt
                 if cur.remaining <= 1e-12:
                     self.current = None
+                    self.line_hint = cur.action.source.line
                     if self.step_mode:
                         self.step_done = True
                 return None
@@ -281,6 +282,8 @@ class KernelRun:
                 elif cur.action.timeout is not None and cur.waited >= cur.action.timeout - 1e-12:
                     self.timed_out = True
                     self.current = None
+                if self.current is None:
+                    self.line_hint = cur.action.source.line    # the cursor stays on the WAIT
                 if self.current is None and self.step_mode:
                     self.step_done = True
                 return None

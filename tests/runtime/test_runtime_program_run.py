@@ -155,6 +155,25 @@ def test_stop_ends_a_program_waiting_for_an_input(cabinet, op, held_first):
     assert op.state() == State.RUNNING
 
 
+def test_refusals_name_the_command_and_a_finished_wait_keeps_the_cursor(cabinet, op):
+    op.ready("T2")
+    op.ok("load_program", program="waits")
+    op.ok("step")                                          # MOVJ HOME
+    op.wait_state(State.HELD, 10)
+    op.ok("step")                                          # WAIT DI[3]=ON TIMEOUT=5s
+    assert op.until(lambda: op.ok("get_state")["waiting_for"] == "DI[3]=ON", 2)
+    refused = op.cmd("continue")
+    assert not refused.ok and refused.error.startswith("continue needs state held")
+    refused = op.cmd("run")
+    assert not refused.ok and refused.error.startswith("run needs state idle")
+    op.ok("set_input", index=3, value=True)
+    op.wait_state(State.HELD, 1)
+    assert op.ok("get_state")["line"] == 3                 # on the WAIT just done, not the MOVJ
+    op.ok("continue")
+    op.wait_state(State.IDLE, 2)
+    assert cabinet.io.outputs[3] and not cabinet.io.outputs[4]
+
+
 def test_a_mode_change_during_a_stop_lets_the_stop_end_the_run(cabinet, op):
     # Switching mode holds a running program; a program already stopping on its path goes on
     # stopping and ends stopped (it is not left held, where continue would resume it).
