@@ -48,6 +48,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
 from controller.runtime.client import ControllerClient  # noqa: E402
+from timing import cpu_per_call_us, stolen_seconds  # noqa: E402
 
 PERIOD = 0.004
 LATE = 0.001          # a cycle starting later than this after its deadline is late [s]
@@ -106,21 +107,14 @@ def bare_clock(seconds: float) -> dict:
 def cycle_cost(cycles: int = 1000) -> dict:
     """The CPU of one kernel cycle (servo off, emulated drives co-simulated) run back to back
     (warm caches) and with the rest of a 4 ms period slept between cycles (as the realtime
-    cabinet runs): on a machine shared with others (a VM) the sleep costs the cycle its caches."""
+    cabinet runs): on a machine shared with others (a VM) the sleep costs the cycle its caches
+    (``bench_host.py`` measures that for other kinds of work too)."""
     from controller.runtime.kernel_process import KernelConfig, build_kernel
 
     cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
     try:
-        out = {}
-        for name, pause in (("back_to_back_us", 0.0), ("after_sleeping_us", PERIOD - 0.0003)):
-            cpu = 0.0
-            for _ in range(cycles):
-                if pause:
-                    time.sleep(pause)
-                c0 = time.thread_time()
-                kernel.cycle()
-                cpu += time.thread_time() - c0
-            out[name] = round(1e6 * cpu / cycles, 1)
+        out = {"back_to_back_us": round(cpu_per_call_us(kernel.cycle, cycles), 1),
+               "after_sleeping_us": round(cpu_per_call_us(kernel.cycle, cycles, PERIOD - 0.0003), 1)}
         out["ratio"] = round(out["after_sleeping_us"] / out["back_to_back_us"], 2)
         return out
     finally:
@@ -198,17 +192,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def stolen_seconds() -> float:
-    """CPU time the hypervisor gave to others while this machine's CPUs wanted it (``steal`` in
-    /proc/stat, all CPUs; 0 on bare metal): while the cyclic task is stolen from, no priority in
-    here can help it."""
-    try:
-        fields = Path("/proc/stat").read_text().splitlines()[0].split()
-        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
-    except (OSError, IndexError, ValueError):
-        return 0.0
 
 
 def statistics(client: ControllerClient) -> dict:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import time
+from pathlib import Path
 from typing import Any, Callable
 
 
@@ -22,3 +24,32 @@ def best_time_with_result(fn: Callable[[], Any], repeats: int) -> tuple[float, A
 def best_time(fn: Callable[[], Any], repeats: int) -> float:
     """Smallest wall time [s] of ``repeats`` calls of ``fn``."""
     return best_time_with_result(fn, repeats)[0]
+
+
+def cpu_per_call_us(fn: Callable[[], Any], calls: int, pause: float = 0.0, spin: bool = False) -> float:
+    """Mean CPU of the calling thread per call of ``fn`` [µs], each call after ``pause`` seconds
+    slept (or spun, ``spin=True``): with a pause, what a periodic task pays per period for the
+    same work, caches and all."""
+    cpu = 0.0
+    for _ in range(calls):
+        if pause and spin:
+            end = time.perf_counter() + pause
+            while time.perf_counter() < end:
+                pass
+        elif pause:
+            time.sleep(pause)
+        c0 = time.thread_time()
+        fn()
+        cpu += time.thread_time() - c0
+    return 1e6 * cpu / calls
+
+
+def stolen_seconds() -> float:
+    """CPU time the hypervisor gave to others while this machine's CPUs wanted it (``steal`` in
+    /proc/stat, all CPUs; 0 on bare metal): while the cyclic task is stolen from, no priority in
+    here can help it."""
+    try:
+        fields = Path("/proc/stat").read_text().splitlines()[0].split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0

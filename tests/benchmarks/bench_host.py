@@ -1,0 +1,106 @@
+"""What this machine charges a 250 Hz task: a wake-up, and work done after sleeping.
+
+A realtime cabinet sleeps most of every 4 ms period. On a virtual machine shared with other
+guests each wake-up costs CPU of its own, and the work after it runs on caches the host gave to
+others meanwhile. How much dearer that makes a stretch of work depends on how much code and
+memory it touches, so three kinds of work are measured, each back to back (warm), after
+sleeping 3.7 ms and after spinning 3.7 ms (the same time passes, the thread never sleeps):
+
+- ``python_loop``: a few hundred bytecodes on a handful of objects (the least to lose);
+- ``numpy_small``: numpy on six-element arrays, as a control cycle does it (each call runs
+  through numpy's dispatch, a lot of code for little arithmetic);
+- ``kernel_cycle``: the motion kernel's own cycle (servo off, the six emulated drives
+  co-simulated, lockstep clock), the cabinet's idle work.
+
+``wake_up_cpu_us`` is the CPU of one ``time.sleep`` of 3.9 ms (the bare clock's whole cost).
+The peer each figure compares against is the same work back to back, in the same run; the
+host's steal over the run says whether the machine was quiet.
+
+Run: ``python tests/benchmarks/bench_host.py`` (about 40 s).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO))
+
+from timing import cpu_per_call_us, stolen_seconds  # noqa: E402
+
+PERIOD = 0.004
+PAUSE = PERIOD - 0.0003     # the rest of a period, as the cabinet's cycle leaves it
+CALLS = 600
+
+
+def python_loop() -> int:
+    total = 0
+    for i in range(2000):
+        total += i * i
+    return total
+
+
+_A, _B = np.arange(6.0), np.ones(6)
+_M, _S = np.ones((6, 5, 5)), np.ones((6, 5, 1))
+_L = [float(i) for i in range(6)]
+
+
+def numpy_small() -> None:
+    for _ in range(3):
+        c = _A - _B
+        np.abs(c) > 0.5
+        np.array(_L).tolist()
+        np.matmul(_M, _S)
+        np.count_nonzero(c)
+
+
+def wake_up_cpu_us(calls: int = CALLS) -> float:
+    """CPU of the calling thread per sleep of the rest of a period [µs]."""
+    c0 = time.thread_time()
+    for _ in range(calls):
+        time.sleep(PERIOD - 0.0001)
+    return 1e6 * (time.thread_time() - c0) / calls
+
+
+def measure(fn) -> dict:
+    warm = cpu_per_call_us(fn, CALLS)
+    slept = cpu_per_call_us(fn, CALLS, PAUSE)
+    spun = cpu_per_call_us(fn, CALLS, PAUSE, spin=True)
+    return {"back_to_back_us": round(warm, 1), "after_sleeping_us": round(slept, 1),
+            "after_spinning_us": round(spun, 1), "ratio_after_sleeping": round(slept / warm, 2),
+            "ratio_after_spinning": round(spun / warm, 2)}
+
+
+def main() -> None:
+    from controller.runtime.kernel_process import KernelConfig, build_kernel
+
+    s0, t0 = stolen_seconds(), time.monotonic()
+    out: dict = {"period_ms": PERIOD * 1e3,
+                 "wake_up_cpu_us": round(wake_up_cpu_us(), 1)}
+    out["python_loop"] = measure(python_loop)
+    out["numpy_small"] = measure(numpy_small)
+    cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
+    try:
+        for _ in range(300):      # past start-up: the axes at rest, the caches of the code warm
+            kernel.cycle()
+        out["kernel_cycle"] = measure(kernel.cycle)
+    finally:
+        cell.shutdown()
+        kernel.shutdown()
+    wake = out["wake_up_cpu_us"]
+    # what the idle cabinet's cyclic thread would cost at 250 Hz on this machine, from these parts
+    out["kernel_cycle_at_250_hz_pct"] = round(100 * (out["kernel_cycle"]["after_sleeping_us"] + wake)
+                                              * 1e-6 / PERIOD, 1)
+    out["kernel_cycle_at_250_hz_if_caches_stayed_pct"] = round(
+        100 * (out["kernel_cycle"]["back_to_back_us"] + wake) * 1e-6 / PERIOD, 1)
+    out["stolen_by_the_host_pct"] = round(100 * (stolen_seconds() - s0) / (time.monotonic() - t0), 2)
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
