@@ -192,6 +192,8 @@ class KernelRun:
         return int(ex.lines[int(np.searchsorted(ex.t, self.stop_at, side="right")) - 1])
 
     def abort(self) -> None:
+        if self.state == RunState.INTERRUPTED:
+            self.current = None     # off its path: the robot stands where it is, nothing returns
         if not self.state.ended:
             self.state = RunState.STOPPING
 

@@ -269,6 +269,27 @@ def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
     assert cabinet.program_state == "done"
 
 
+def test_stop_after_a_fault_off_the_path_ends_the_run_where_the_robot_stands(cabinet, op):
+    # The drives stopped the robot off its path; a stop then must not pull the setpoint back
+    # to the path (a jump of the whole stopping distance in one period).
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="moves")
+    op.ok("run")
+    op.advance(1.0)
+    op.ok("inject_fault", axis=2, kind="overcurrent")
+    assert op.until(lambda: op.state() == State.FAULT, 1.0)
+    op.advance(0.5)
+    op.ok("reset")
+    op.ok("servo_on")
+    assert op.ok("get_state")["program_state"] == "interrupted"
+    q = cabinet.q_cmd.copy()
+    op.ok("stop")
+    op.wait_state(State.IDLE, 1.0)
+    assert cabinet.program_state == "stopped"
+    op.advance(0.2)
+    np.testing.assert_array_equal(cabinet.q_cmd, q)
+
+
 def test_run_from_a_line_approaches_first(cabinet, op):
     op.ready("AUTO", enabling=False)
     op.ok("load_program", program="moves")
