@@ -106,12 +106,23 @@ def cmd_set_override(k: "MotionKernel", percent: float) -> dict:
 # --- jog ------------------------------------------------------------------------------------------
 
 def _jog_allowed(k: "MotionKernel", mode: str) -> None:
+    """Jogging starts from idle or from a held program (T1/T2, as a vendor pendant jogs during a
+    program stop); a jog already moving takes refreshes."""
     state = k.machine.state
-    if state not in (State.IDLE, State.JOGGING):
-        k.machine.require(State.IDLE, action="jog")
+    if state not in (State.IDLE, State.JOGGING, State.HELD):
+        k.machine.require(State.IDLE, State.HELD, action="jog")
     check_motion_allowed(k.mode, k.enabling.state, jog=True)
     if mode == "incremental" and state == State.JOGGING:
         raise JogError("jog: the robot is still jogging; wait until it stands")
+    if state == State.HELD and k.supervisor.run is not None and k.supervisor.run.moving:
+        raise JogError("jog: the held program is still stopping on its path; wait until the robot stands")
+
+
+def _start_jog(k: "MotionKernel", text: str) -> None:
+    if k.machine.state == State.HELD:
+        k.supervisor.leave_path_to_jog()
+    k.last_message = None
+    k.machine.go(State.JOGGING, text)
 
 
 @handler
@@ -135,8 +146,7 @@ def cmd_jog(k: "MotionKernel", frame, axis, direction, speed, tool=None, axes=No
                             tool=None if tool is None else np.asarray(tool, dtype=float),
                             axes=None if axes is None else np.asarray(axes, dtype=float))
     sup.jog.names = names
-    k.last_message = None
-    k.machine.go(State.JOGGING, f"jog {spec.describe(k.robot)} (continuous)")
+    _start_jog(k, f"jog {spec.describe(k.robot)} (continuous)")
     return {}
 
 
@@ -154,8 +164,7 @@ def cmd_jog_path(k: "MotionKernel", q_start, t, q, rate, accel, text) -> dict:
     if not np.array_equal(k.supervisor.q_cmd, np.asarray(q_start, dtype=float)):
         raise JogError("jog: the robot moved while the step was planned; send it again")
     k.supervisor.jog = TrajectoryExecutor(np.asarray(t), np.asarray(q), None, rate, accel, initial_rate=1.0)
-    k.last_message = None
-    k.machine.go(State.JOGGING, text)
+    _start_jog(k, text)
     return {}
 
 

@@ -149,8 +149,10 @@ class KernelRun:
     def resume(self, approach: SegmentStep | None, step_mode: bool) -> None:
         """Continue (or step) from HELD or INTERRUPTED; ``approach`` first returns to the path."""
         if self.state == RunState.INTERRUPTED:
-            if isinstance(self.current, SegmentStep):
-                self.current.executor.ramp.reset(0.0)
+            # the path first: a motion (or, after a jog, a WAIT) resumes once the approach is back
+            if isinstance(self.current, SegmentStep) or (self.current is not None and approach is not None):
+                if isinstance(self.current, SegmentStep):
+                    self.current.executor.ramp.reset(0.0)
                 self.steps.appendleft(self.current)
                 self.current = None
             if approach is not None:

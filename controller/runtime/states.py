@@ -4,7 +4,8 @@
 
     booting → servo_off ⇄ idle ⇄ jogging
                           idle → running ⇄ held → idle      (program end, stop)
-                     servo_off ⇄ held                        (servo off/on keeps a held program)
+                     servo_off ⇄ held ⇄ jogging              (servo off/on keeps a held program;
+                                                             a jog from it leaves it off its path)
     any state → fault, any state → estop; fault/estop → servo_off only through ``reset``
 
 The machine only decides *whether* a change is allowed and records it; what a change does to the
@@ -42,9 +43,9 @@ TRANSITIONS: dict[State, frozenset[State]] = {
     State.BOOTING: frozenset({State.SERVO_OFF}),
     State.SERVO_OFF: frozenset({State.IDLE, State.HELD}),
     State.IDLE: frozenset({State.SERVO_OFF, State.JOGGING, State.RUNNING}),
-    State.JOGGING: frozenset({State.IDLE}),
+    State.JOGGING: frozenset({State.IDLE, State.HELD}),
     State.RUNNING: frozenset({State.HELD, State.IDLE}),
-    State.HELD: frozenset({State.RUNNING, State.IDLE, State.SERVO_OFF}),
+    State.HELD: frozenset({State.RUNNING, State.IDLE, State.SERVO_OFF, State.JOGGING}),
     # leaving FAULT or ESTOP is a reset: the drives come back disabled.
     State.FAULT: frozenset({State.SERVO_OFF}),
     State.ESTOP: frozenset({State.SERVO_OFF}),

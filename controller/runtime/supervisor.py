@@ -69,15 +69,31 @@ class MotionSupervisor:
                     k.last_message = jog.message
                     k.alarms.raise_alarm(jog.alarm_code or codes.JOG_JOINT_LIMIT, jog.message, now, severity="info")
                 self.jog = None
-                k.machine.go(State.IDLE, "jog stopped")
+                self._jog_ended("jog stopped")
             return q
         halting = self.jog_halting
         q = jog.step(dt, 0.0 if halting else 1.0)
         if jog.done or (halting and jog.stopped):
             self.jog = None
             self.jog_halting = False
-            k.machine.go(State.IDLE, "incremental jog done" if jog.done else "incremental jog stopped")
+            self._jog_ended("incremental jog done" if jog.done else "incremental jog stopped")
         return q
+
+    def _jog_ended(self, why: str) -> None:
+        """A jog came to rest: back to the program it interrupted (held, off its path), else idle."""
+        if self.run_active:
+            self.kernel.hold_reason = "jogged off the path: continue returns to it first"
+            self.kernel.machine.go(State.HELD, why)
+        else:
+            self.kernel.machine.go(State.IDLE, why)
+
+    def leave_path_to_jog(self) -> None:
+        """A jog starts from a held program: the program stays, off its path from now on
+        (continue first returns to where it was held, as after a fault); its cycle time ends."""
+        k = self.kernel
+        self.run.interrupt()
+        k.cycles.abort()
+        k.log(f"jog from the held program {k.program_name}: continue returns to its path first")
 
     def _after_run_tick(self) -> None:
         """Program bookkeeping after the run ticked (the state changes it implies)."""

@@ -14,9 +14,10 @@ ORDINARY = {
     (State.BOOTING, State.SERVO_OFF),
     (State.SERVO_OFF, State.IDLE), (State.SERVO_OFF, State.HELD),
     (State.IDLE, State.SERVO_OFF), (State.IDLE, State.JOGGING), (State.IDLE, State.RUNNING),
-    (State.JOGGING, State.IDLE),
+    (State.JOGGING, State.IDLE), (State.JOGGING, State.HELD),
     (State.RUNNING, State.HELD), (State.RUNNING, State.IDLE),
     (State.HELD, State.RUNNING), (State.HELD, State.IDLE), (State.HELD, State.SERVO_OFF),
+    (State.HELD, State.JOGGING),
     (State.FAULT, State.SERVO_OFF), (State.ESTOP, State.SERVO_OFF),
 }
 

@@ -1,0 +1,89 @@
+"""Jogging during a program stop (T1/T2), as on a vendor pendant: the program stays, off its
+path; continue first returns to where it was held, then goes on along the same path."""
+
+import numpy as np
+
+from controller.runtime.states import State
+from runtime_helpers import tcp_path_distance
+from test_runtime_program_run import run_program, setpoints
+
+
+def jog_away(op, seconds=0.4):
+    for _ in range(int(seconds / 0.05)):
+        op.ok("jog", frame="joint", axis=1, direction=1)
+        op.advance(0.05)
+    op.until(lambda: op.state() != State.JOGGING, 2.0)
+
+
+def test_a_jog_from_a_held_program_returns_to_the_path_on_continue(cabinet, op):
+    _, free, _, _ = run_program(op, mode="T2")            # the path without any stop
+    cabinet.recorder.start()
+    op.ok("run")
+    op.advance(1.0)
+    op.ok("hold")
+    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    q_held = cabinet.q_cmd.copy()
+    jog_away(op)
+    assert op.state() == State.HELD
+    snap = op.ok("get_state")
+    assert snap["program_state"] == "interrupted"
+    assert snap["hold_reason"] == "jogged off the path: continue returns to it first"
+    assert np.degrees(cabinet.q_cmd[0] - q_held[0]) > 1.0      # the jog moved axis 1
+    refused = op.cmd("step_back")
+    assert not refused.ok and "continue or step first" in refused.error
+    op.ok("continue")
+    assert op.until(lambda: np.max(np.abs(cabinet.q_cmd - q_held)) < 1e-9, 10)   # back first
+    op.wait_state(State.IDLE, 30)
+    assert cabinet.program_state == "done"
+    _, moved, _, _ = setpoints(cabinet)
+    back = np.flatnonzero(np.max(np.abs(moved - q_held), axis=1) < 1e-5)[-1]   # (increments)
+    assert tcp_path_distance(moved[back:], free).max() < 1e-5  # the rest on the same path
+
+
+def test_a_jog_from_a_held_wait_returns_before_the_wait_goes_on(cabinet, op):
+    op.ready("T2")
+    op.ok("load_program", program="waits")
+    op.ok("run")
+    assert op.until(lambda: op.ok("get_state")["waiting_for"] == "DI[3]=ON", 10)
+    q_wait = cabinet.q_cmd.copy()
+    op.ok("hold")
+    jog_away(op)
+    op.ok("continue")
+    op.ok("set_input", index=3, value=True)               # the WAIT is satisfied at once ...
+    op.advance(0.1)
+    assert not cabinet.io.outputs[3]                      # ... but only counts back on the path
+    op.wait_state(State.IDLE, 20)
+    np.testing.assert_allclose(cabinet.q_cmd, q_wait, atol=1e-9)
+    assert cabinet.io.outputs[3] and not cabinet.io.outputs[4]
+
+
+def test_a_jog_from_a_held_program_is_refused_in_auto_and_while_it_still_stops(cabinet, op):
+    op.ready("T2")
+    op.ok("load_program", program="fast")
+    op.ok("run")
+    op.advance(0.6)
+    op.ok("hold")
+    refused = op.cmd("jog", frame="joint", axis=1, direction=1)
+    assert not refused.ok and "still stopping on its path" in refused.error
+    assert op.until(lambda: not cabinet.kernel.supervisor.run.moving, 2.0)
+    op.ok("set_mode", mode="AUTO")
+    refused = op.cmd("jog", frame="joint", axis=1, direction=1)
+    assert not refused.ok and op.state() == State.HELD
+    assert op.ok("get_state")["program_state"] == "held"          # nothing left the path
+
+
+def test_stop_after_a_jog_from_a_held_program_ends_it_where_the_robot_stands(cabinet, op):
+    op.ready("T2")
+    op.ok("load_program", program="moves")
+    op.ok("run")
+    op.advance(1.0)
+    op.ok("hold")
+    assert op.until(lambda: not cabinet.kernel.supervisor.run.moving, 2.0)
+    jog_away(op)
+    q = cabinet.q_cmd.copy()
+    op.ok("stop")
+    op.wait_state(State.IDLE, 1.0)
+    assert cabinet.program_state == "stopped"
+    op.advance(0.3)
+    np.testing.assert_array_equal(cabinet.q_cmd, q)
+    assert not op.cmd("continue").ok
