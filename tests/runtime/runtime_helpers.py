@@ -84,6 +84,14 @@ class Operator:
         if enabling:
             self.enable()
 
+    def start(self, program, seconds=0.0, mode="T2"):
+        """Servo on in ``mode`` (enabling held outside AUTO), run ``program``, ``seconds`` on."""
+        self.ready(mode, enabling=mode != "AUTO")
+        self.ok("load_program", program=program)
+        self.ok("run")
+        if seconds:
+            self.advance(seconds)
+
     def advance(self, seconds):
         self.until(lambda: False, seconds)
 

@@ -5,7 +5,7 @@ import numpy as np
 
 from controller.runtime.states import State
 from runtime_helpers import tcp_path_distance
-from test_runtime_program_run import run_program, setpoints
+from test_runtime_program_run import run_program, setpoints, stop_where_the_robot_stands
 
 
 def jog_away(op, seconds=0.4):
@@ -41,9 +41,7 @@ def test_a_jog_from_a_held_program_returns_to_the_path_on_continue(cabinet, op):
 
 
 def test_a_jog_from_a_held_wait_returns_before_the_wait_goes_on(cabinet, op):
-    op.ready("T2")
-    op.ok("load_program", program="waits")
-    op.ok("run")
+    op.start("waits")
     assert op.until(lambda: op.ok("get_state")["waiting_for"] == "DI[3]=ON", 10)
     q_wait = cabinet.q_cmd.copy()
     op.ok("hold")
@@ -58,10 +56,7 @@ def test_a_jog_from_a_held_wait_returns_before_the_wait_goes_on(cabinet, op):
 
 
 def test_a_jog_from_a_held_program_is_refused_in_auto_and_while_it_still_stops(cabinet, op):
-    op.ready("T2")
-    op.ok("load_program", program="fast")
-    op.ok("run")
-    op.advance(0.6)
+    op.start("fast", 0.6)
     op.ok("hold")
     refused = op.cmd("jog", frame="joint", axis=1, direction=1)
     assert not refused.ok and "still stopping on its path" in refused.error
@@ -73,17 +68,8 @@ def test_a_jog_from_a_held_program_is_refused_in_auto_and_while_it_still_stops(c
 
 
 def test_stop_after_a_jog_from_a_held_program_ends_it_where_the_robot_stands(cabinet, op):
-    op.ready("T2")
-    op.ok("load_program", program="moves")
-    op.ok("run")
-    op.advance(1.0)
+    op.start("moves", 1.0)
     op.ok("hold")
     assert op.until(lambda: not cabinet.kernel.supervisor.run.moving, 2.0)
     jog_away(op)
-    q = cabinet.q_cmd.copy()
-    op.ok("stop")
-    op.wait_state(State.IDLE, 1.0)
-    assert cabinet.program_state == "stopped"
-    op.advance(0.3)
-    np.testing.assert_array_equal(cabinet.q_cmd, q)
-    assert not op.cmd("continue").ok
+    stop_where_the_robot_stands(op)

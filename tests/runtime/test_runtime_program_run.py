@@ -37,6 +37,17 @@ def run_program(op, name="moves", mode="AUTO", hold_at=None, hold_for=0.5, overr
     return setpoints(c)
 
 
+def stop_where_the_robot_stands(op):
+    """Stop a program held off its path: it ends stopped, and the setpoint stays put."""
+    q = op.c.q_cmd.copy()
+    op.ok("stop")
+    op.wait_state(State.IDLE, 1.0)
+    assert op.c.program_state == "stopped"
+    op.advance(0.3)
+    np.testing.assert_array_equal(op.c.q_cmd, q)
+    assert not op.cmd("continue").ok               # aborted, not held
+
+
 def test_program_runs_to_its_end_with_io(cabinet, op):
     t, target, pos, _ = run_program(op)
     assert cabinet.program_state == "done" and cabinet.io.outputs[1]
@@ -138,9 +149,7 @@ def test_stop_aborts_with_a_controlled_stop_on_the_path(cabinet, op):
 def test_stop_ends_a_program_waiting_for_an_input(cabinet, op, held_first):
     # A stop during WAIT (the robot stands) ends the run at once, whether it runs or is held;
     # it never stays "stopping" with nothing left to stop.
-    op.ready("T2")
-    op.ok("load_program", program="waits")
-    op.ok("run")
+    op.start("waits")
     assert op.until(lambda: op.ok("get_state")["waiting_for"] == "DI[3]=ON", 10)
     if held_first:
         op.ok("hold")
@@ -177,10 +186,7 @@ def test_refusals_name_the_command_and_a_finished_wait_keeps_the_cursor(cabinet,
 def test_a_mode_change_during_a_stop_lets_the_stop_end_the_run(cabinet, op):
     # Switching mode holds a running program; a program already stopping on its path goes on
     # stopping and ends stopped (it is not left held, where continue would resume it).
-    op.ready("T2")
-    op.ok("load_program", program="fast")
-    op.ok("run")
-    op.advance(0.6)
+    op.start("fast", 0.6)
     op.ok("stop")
     op.advance(0.012)
     assert op.ok("get_state")["program_state"] == "stopping"
@@ -272,22 +278,14 @@ def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
 def test_stop_after_a_fault_off_the_path_ends_the_run_where_the_robot_stands(cabinet, op):
     # The drives stopped the robot off its path; a stop then must not pull the setpoint back
     # to the path (a jump of the whole stopping distance in one period).
-    op.ready("AUTO", enabling=False)
-    op.ok("load_program", program="moves")
-    op.ok("run")
-    op.advance(1.0)
+    op.start("moves", 1.0, mode="AUTO")
     op.ok("inject_fault", axis=2, kind="overcurrent")
     assert op.until(lambda: op.state() == State.FAULT, 1.0)
     op.advance(0.5)
     op.ok("reset")
     op.ok("servo_on")
     assert op.ok("get_state")["program_state"] == "interrupted"
-    q = cabinet.q_cmd.copy()
-    op.ok("stop")
-    op.wait_state(State.IDLE, 1.0)
-    assert cabinet.program_state == "stopped"
-    op.advance(0.2)
-    np.testing.assert_array_equal(cabinet.q_cmd, q)
+    stop_where_the_robot_stands(op)
 
 
 def test_run_from_a_line_approaches_first(cabinet, op):
