@@ -82,7 +82,7 @@ class MotionSupervisor:
     def _jog_ended(self, why: str) -> None:
         """A jog came to rest: back to the program it interrupted (held, off its path), else idle."""
         if self.run_active:
-            self.kernel.hold_reason = "jogged off the path: continue returns to it first"
+            self.kernel.hold_reason = "jogged off the path (continue returns)"
             self.kernel.machine.go(State.HELD, why)
         else:
             self.kernel.machine.go(State.IDLE, why)

@@ -27,7 +27,7 @@ def test_a_jog_from_a_held_program_returns_to_the_path_on_continue(cabinet, op):
     assert op.state() == State.HELD
     snap = op.ok("get_state")
     assert snap["program_state"] == "interrupted"
-    assert snap["hold_reason"] == "jogged off the path: continue returns to it first"
+    assert snap["hold_reason"] == "jogged off the path (continue returns)"
     assert np.degrees(cabinet.q_cmd[0] - q_held[0]) > 1.0      # the jog moved axis 1
     refused = op.cmd("step_back")
     assert not refused.ok and "continue or step first" in refused.error
