@@ -125,7 +125,9 @@ async def test_an_autosave_copy_survives_a_crash_and_is_offered_back(app, paced,
     try:
         async with second.run_test(size=SIZE) as pilot:
             await wait_for(pilot, lambda: second.snapshot.connected and second.programs, "start-up")
-            assert any("pick_place" in str(n.message) for n in second._notifications)
+            # (told after the program list arrives, once the copies are read: waited for, bounded)
+            await wait_for(pilot, lambda: any("pick_place" in str(n.message) for n in second._notifications),
+                           "the notice of the kept copy")
             await press(pilot, "f3")
             program = second.screen
             program.open("pick_place")

@@ -209,6 +209,29 @@ async def test_hold_continue_stop_a_run(app):
         await wait_for(pilot, lambda: app.snapshot.state == "idle" and app.snapshot.program_state == "stopped", "stopped")
 
 
+async def test_jog_away_from_a_hold_and_continue_back_to_the_path(app):
+    async with app.run_test(size=SIZE) as pilot:
+        await ready_to_move(app, pilot)
+        app.send("load_program", program="lemniscate")
+        await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
+        await press(pilot, "f4", "r")
+        await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "the run to move")
+        await press(pilot, "h")
+        await wait_for(pilot, lambda: app.snapshot.state == "held" and app.snapshot.tcp_speed < 0.01, "held, standing on the path")
+        held = app.snapshot.joints
+        await press(pilot, "f2", "i", "right_square_bracket")    # jog screen, incremental 5 deg
+        await press(pilot, "q")                                   # J1 plus
+        await wait_for(pilot, lambda: app.snapshot.state == "held" and abs(app.snapshot.joints[0] - held[0]) > 4.9,
+                       "J1 jogged 5 deg away from the held program, held again")
+        assert app.snapshot.program_state == "interrupted"
+        assert "jogged off the path" in visible_text(app.screen.query_one("#status-text"))
+        await press(pilot, "f4", "c")
+        await wait_for(pilot, lambda: app.snapshot.state == "running", "continue")
+        await wait_for(pilot, lambda: app.snapshot.joints == pytest.approx(held, abs=0.01), "back where it was held",
+                       timeout=20)
+        await wait_for(pilot, lambda: app.snapshot.program_state == "done", "the run to its end", timeout=30)
+
+
 async def test_teach_key_stores_the_pose_as_a_point(app, programs_dir):
     async with app.run_test(size=SIZE) as pilot:
         await ready_to_move(app, pilot)
