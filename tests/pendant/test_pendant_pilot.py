@@ -30,6 +30,17 @@ async def ready_to_move(app, pilot) -> None:
     await wait_for(pilot, lambda: app.snapshot.enabling == "enabled", "the enabling switch reported enabled")
 
 
+async def run_and_hold(app, pilot) -> None:
+    """Ready to move, run the lemniscate (F4, R), hold it (H) once it moves; it stands on its path."""
+    await ready_to_move(app, pilot)
+    app.send("load_program", program="lemniscate")
+    await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
+    await press(pilot, "f4", "r")
+    await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "the run to move")
+    await press(pilot, "h")
+    await wait_for(pilot, lambda: app.snapshot.state == "held" and app.snapshot.tcp_speed < 0.01, "held, standing on the path")
+
+
 async def jog_increment(app, pilot, key: str, axis: int) -> None:
     before = app.snapshot.joints[axis - 1]
     await press(pilot, key)
@@ -194,13 +205,7 @@ async def test_palette_servo_on_and_an_input_toggled(app):
 
 async def test_hold_continue_stop_a_run(app):
     async with app.run_test(size=SIZE) as pilot:
-        await ready_to_move(app, pilot)
-        app.send("load_program", program="lemniscate")
-        await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
-        await press(pilot, "f4", "r")
-        await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "the run to move")
-        await press(pilot, "h")
-        await wait_for(pilot, lambda: app.snapshot.state == "held" and app.snapshot.tcp_speed < 0.01, "held, standing on the path")
+        await run_and_hold(app, pilot)
         held_line = app.snapshot.line
         await press(pilot, "c")
         await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "running again after continue")
@@ -211,13 +216,7 @@ async def test_hold_continue_stop_a_run(app):
 
 async def test_jog_away_from_a_hold_and_continue_back_to_the_path(app):
     async with app.run_test(size=SIZE) as pilot:
-        await ready_to_move(app, pilot)
-        app.send("load_program", program="lemniscate")
-        await wait_for(pilot, lambda: app.snapshot.program == "lemniscate", "lemniscate loaded")
-        await press(pilot, "f4", "r")
-        await wait_for(pilot, lambda: app.snapshot.state == "running" and app.snapshot.tcp_speed > 1.0, "the run to move")
-        await press(pilot, "h")
-        await wait_for(pilot, lambda: app.snapshot.state == "held" and app.snapshot.tcp_speed < 0.01, "held, standing on the path")
+        await run_and_hold(app, pilot)
         held = app.snapshot.joints
         await press(pilot, "f2", "i", "right_square_bracket")    # jog screen, incremental 5 deg
         await press(pilot, "q")                                   # J1 plus
