@@ -225,10 +225,13 @@ async def test_jog_away_from_a_hold_and_continue_back_to_the_path(app):
         assert app.snapshot.program_state == "interrupted"
         assert "jogged off the path" in visible_text(app.screen.query_one("#status-text"))
         await press(pilot, "f4", "c")
-        await wait_for(pilot, lambda: app.snapshot.state == "running", "continue")
-        await wait_for(pilot, lambda: app.snapshot.joints == pytest.approx(held, abs=0.01), "back where it was held",
-                       timeout=20)
-        await wait_for(pilot, lambda: app.snapshot.program_state == "done", "the run to its end", timeout=30)
+        closest = [float("inf")]     # the robot passes where it was held (seen at 20 Hz), then the path
+
+        def done() -> bool:
+            closest[0] = min(closest[0], max(abs(a - b) for a, b in zip(app.snapshot.joints, held)))
+            return app.snapshot.program_state == "done"
+        await wait_for(pilot, done, "the run, back on its path, to its end", timeout=40)
+        assert closest[0] < 0.2
 
 
 async def test_teach_key_stores_the_pose_as_a_point(app, programs_dir):
