@@ -231,7 +231,7 @@ async def test_jog_away_from_a_hold_and_continue_back_to_the_path(app):
             closest[0] = min(closest[0], max(abs(a - b) for a, b in zip(app.snapshot.joints, held)))
             return app.snapshot.program_state == "done"
         await wait_for(pilot, done, "the run, back on its path, to its end", timeout=40)
-        assert closest[0] < 0.2
+        assert closest[0] < 1.5      # it went back (the jog had taken J1 5 deg away; samples come at 20 Hz or less)
 
 
 async def test_teach_key_stores_the_pose_as_a_point(app, programs_dir):
