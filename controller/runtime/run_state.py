@@ -149,8 +149,8 @@ class KernelRun:
     def resume(self, approach: SegmentStep | None, step_mode: bool) -> None:
         """Continue (or step) from HELD or INTERRUPTED; ``approach`` first returns to the path."""
         if self.state == RunState.INTERRUPTED:
-            # the path first: a motion (or, after a jog, a WAIT) resumes once the approach is back
-            if isinstance(self.current, SegmentStep) or (self.current is not None and approach is not None):
+            # the path first: the step it was in (a motion, a WAIT) goes on after the approach
+            if self.current is not None:
                 if isinstance(self.current, SegmentStep):
                     self.current.executor.ramp.reset(0.0)
                 self.steps.appendleft(self.current)
@@ -194,10 +194,13 @@ class KernelRun:
         return int(ex.lines[int(np.searchsorted(ex.t, self.stop_at, side="right")) - 1])
 
     def abort(self) -> None:
-        if self.state == RunState.INTERRUPTED:
-            self.current = None     # off its path: the robot stands where it is, nothing returns
-        if not self.state.ended:
-            self.state = RunState.STOPPING
+        """Stop: a motion on the path ramps down (the run ends once it stands); off the path, or
+        in a WAIT, a dwell or a SET not yet done, the robot stands already and the step ends now."""
+        if self.state.ended:
+            return
+        if self.state == RunState.INTERRUPTED or not isinstance(self.current, SegmentStep):
+            self.current = None
+        self.state = RunState.STOPPING
 
     def interrupt(self) -> None:
         """The drives stopped the robot, not the path: remember where to resume."""
@@ -259,9 +262,6 @@ class KernelRun:
             cur = self.current
             if isinstance(cur, SegmentStep):
                 return self._tick_segment(cur, dt, target)
-            if self.state == RunState.STOPPING:
-                self.current = None     # a stop ends a WAIT, a dwell or a SET not yet done: the
-                return None             # robot stands already (the run ends as stopped)
             if self.holding:
                 return None
             if isinstance(cur, SetOutput):
