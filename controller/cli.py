@@ -1,7 +1,7 @@
 """The ``controller`` command: one sub-command per capability of the cabinet.
 
-Each sub-package that offers commands has a ``commands`` module with
-``register(subparsers)``; it adds its sub-parsers and sets ``func`` on each, a callable taking
+Each sub-package that offers commands has a CLI module (``robot_cli``, ``language_cli``, ...,
+listed in :data:`COMMAND_MODULES`) with ``register(subparsers)``; it adds its sub-parsers and sets ``func`` on each, a callable taking
 the parsed arguments and returning the exit code. Errors derived from
 :class:`controller.errors.ControllerError` are printed (they say where and what to do) and
 give exit code 1; bad command lines give 2, as argparse does. Every failure is one line on
@@ -19,11 +19,11 @@ from controller.cli_support import OneLineParser, UsageError
 from controller.errors import ControllerError
 
 COMMAND_MODULES = (
-    "controller.robot.commands",
-    "controller.language.commands",
-    "controller.experiment.commands",
+    "controller.robot.robot_cli",
+    "controller.language.language_cli",
+    "controller.experiment.experiment_cli",
     "controller.bus.commands",
-    "controller.runtime.commands",
+    "controller.runtime.service.cabinet_cli",
 )
 
 

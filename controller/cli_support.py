@@ -1,5 +1,5 @@
 """What every ``controller`` sub-command parses the same way: one-line usage errors, finite
-numbers, the interpolation period, input states, program names and the cell file.
+numbers, the interpolation period, input states and program names.
 
 Units at this edge: a plain ``--period`` number is **milliseconds** (``4``); ``4ms`` and
 ``0.004s`` say the unit. Failures of the user's input raise :class:`UsageError` (exit code 2)
@@ -136,27 +136,3 @@ def resolve_check_argument(arg: str, programs: Path = DEFAULT_PROGRAMS) -> tuple
     if arg.endswith(SUFFIX):
         return path, False            # the checker says file:1:1: no such program file
     return resolve_program(arg, programs), False
-
-
-def cell_file_argument(cell: str | None, no_cell: bool, programs: Path) -> Path | None:
-    """``--cell FILE`` / ``--no-cell``: the cell file to load (validated now), or None.
-
-    Default: ``programs/cell.yaml`` beside the programs when it exists."""
-    from controller.runtime.peripherals import default_cell_file, load_cell_file
-
-    if no_cell:
-        if cell is not None:
-            raise UsageError("--cell and --no-cell contradict each other; give one")
-        return None
-    path = Path(cell) if cell is not None else default_cell_file(programs)
-    if path is not None:
-        load_cell_file(path)          # every error as file:line: ... before anything starts
-    return path
-
-
-def add_cell_options(parser: argparse.ArgumentParser) -> None:
-    """``--cell FILE`` and ``--no-cell`` (for run, serve and the pendant)."""
-    parser.add_argument("--cell", metavar="FILE",
-                        help="cell file: how the simulated cell answers the outputs (default: "
-                             "cell.yaml beside the programs, when present)")
-    parser.add_argument("--no-cell", action="store_true", help="no simulated peripherals")

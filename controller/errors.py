@@ -121,15 +121,18 @@ class ProgramError(ControllerError):
                 "message": self.message, "source_line": self.source_line}
 
 
+#: Characters of the source line an error prints around its caret (the window of a long line;
+#: ``controller.language.limits`` lists it with the program limits).
+ERROR_WINDOW = 100
+
+
 def excerpt(line: str, column: int) -> tuple[str, int]:
     """The part of ``line`` an error prints and the 1-based caret column in it.
 
-    A line up to ``ERROR_WINDOW`` characters (controller.language.limits) is shown whole; of a
+    A line up to :data:`ERROR_WINDOW` characters is shown whole; of a
     longer one the window around ``column``, with "..." where text is left out. Tabs show as
     one space each, so the caret stays under its character.
     """
-    from controller.language.limits import ERROR_WINDOW     # not at the top: no import cycle
-
     if len(line) <= ERROR_WINDOW:
         return line.expandtabs(1), column
     start = max(0, min(column - 1 - ERROR_WINDOW // 2, len(line) - ERROR_WINDOW))
@@ -142,8 +145,6 @@ def excerpt(line: str, column: int) -> tuple[str, int]:
 def _shorten(message: str) -> str:
     """A message as printed: one that quotes a very long token (a 20,000-digit number) keeps
     its beginning and its end (the advice), with "..." between."""
-    from controller.language.limits import ERROR_WINDOW
-
     if len(message) <= 4 * ERROR_WINDOW:
         return message
     return message[:2 * ERROR_WINDOW] + " ... " + message[-ERROR_WINDOW:]

@@ -77,7 +77,8 @@ def _cell_options(args: argparse.Namespace) -> list[str]:
 
 def _in_process_cell(args: argparse.Namespace) -> str | None:
     """The cell file of an in-process controller (validated), as ``controller serve`` picks it."""
-    from controller.cli_support import UsageError, cell_file_argument
+    from controller.cli_support import UsageError
+    from controller.runtime.service.cabinet_cli import cell_file_argument
     from controller.errors import ControllerError
 
     try:
@@ -110,7 +111,7 @@ def _main(args: argparse.Namespace) -> int:
         if args.connect:
             token = None
             if args.token_file:
-                from controller.runtime.tokens import read_token
+                from controller.runtime.wire.tokens import read_token
                 token = read_token(args.token_file)
             connection = attach(*parse_address(args.connect), token=token)
         elif args.in_process:

@@ -42,7 +42,7 @@ def free_port(host: str = "127.0.0.1") -> int:
 
 
 def _client(host: str, port: int, token: str | None = None) -> Any:
-    from controller.runtime.client import ControllerClient
+    from controller.runtime.wire.client import ControllerClient
 
     return ControllerClient(host, port, token=token)
 

@@ -8,6 +8,8 @@ or a hang.
 
 from __future__ import annotations
 
+from controller.errors import ERROR_WINDOW as _ERROR_WINDOW
+
 #: Characters of a program's text (about 1 MB of ASCII); a longer text is refused as a whole.
 MAX_TEXT_CHARS = 1_000_000
 #: Characters of one line (line break excluded); a longer line is reported and not parsed.
@@ -22,5 +24,6 @@ MAX_EXPR_DEPTH = 64
 MAX_BLOCK_DEPTH = 32
 #: Characters of a program or point name (and of a variable, tool or frame name).
 MAX_NAME_CHARS = 64
-#: Characters of the source line an error prints around its caret (the window of a long line).
-ERROR_WINDOW = 100
+#: Characters of the source line an error prints around its caret (the window of a long line):
+#: the errors' own constant, listed here with the other limits.
+ERROR_WINDOW = _ERROR_WINDOW

@@ -47,7 +47,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-from controller.runtime.client import ControllerClient  # noqa: E402
+from controller.runtime.wire.client import ControllerClient  # noqa: E402
 from timing import cpu_per_call_us, stolen_seconds  # noqa: E402
 
 PERIOD = 0.004
@@ -109,7 +109,7 @@ def cycle_cost(cycles: int = 1000) -> dict:
     (warm caches) and with the rest of a 4 ms period slept between cycles (as the realtime
     cabinet runs): on a machine shared with others (a VM) the sleep costs the cycle its caches
     (``bench_host.py`` measures that for other kinds of work too)."""
-    from controller.runtime.kernel_process import KernelConfig, build_kernel
+    from controller.runtime.kernel.process import KernelConfig, build_kernel
 
     cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
     try:

@@ -83,7 +83,7 @@ def bench_lockstep(robot, cycles: int, plant: str, feedforward: bool) -> dict:
 
 def bench_lemniscate(feedforward: bool) -> dict:
     from controller.runtime import VirtualController
-    from controller.runtime.batch import run_to_end
+    from controller.runtime.service.run_to_end import run_to_end
 
     folder = Path(tempfile.mkdtemp(prefix="bench-dyn-"))
     text = (ROOT / "programs" / "lemniscate.prg").read_text(encoding="utf-8")

@@ -77,7 +77,7 @@ def measure(fn) -> dict:
 
 
 def main() -> None:
-    from controller.runtime.kernel_process import KernelConfig, build_kernel
+    from controller.runtime.kernel.process import KernelConfig, build_kernel
 
     s0, t0 = stolen_seconds(), time.monotonic()
     out: dict = {"period_ms": PERIOD * 1e3,

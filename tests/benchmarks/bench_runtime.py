@@ -31,9 +31,9 @@ import numpy as np
 
 from controller.bus import CanopenMaster, emulate_drives
 from controller.robot import load_robot
-from controller.runtime.batch import run_to_end
+from controller.runtime.service.run_to_end import run_to_end
 from controller.runtime import VirtualController
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 
 ROOT = Path(__file__).resolve().parents[2]
 LINE = """PROGRAM line

@@ -5,7 +5,7 @@ from __future__ import annotations
 import socket
 import threading
 
-from controller.runtime.server import ControllerServer
+from controller.runtime.service.server import ControllerServer
 from pendant.app import PendantApp
 from pendant.embedded import PacedLockstep
 from pendant.processes import attach

@@ -5,8 +5,8 @@ from __future__ import annotations
 import os
 
 from controller.runtime import VirtualController
-from controller.runtime.server import ControllerServer
-from controller.runtime.tokens import load_or_create_token
+from controller.runtime.service.server import ControllerServer
+from controller.runtime.wire.tokens import load_or_create_token
 from pendant.processes import attach
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from controller.runtime import VirtualController
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 
 
 MOVES = """\

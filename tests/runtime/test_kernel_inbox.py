@@ -4,7 +4,7 @@ import multiprocessing
 import threading
 import time
 
-from controller.runtime.kernel_process import MAX_INBOX, _Receiver
+from controller.runtime.kernel.process import MAX_INBOX, _Receiver
 
 
 def test_the_inbox_holds_whole_messages_in_order_and_pushes_back_beyond_its_bound():

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 from controller.errors import CellFileError
-from controller.runtime.io import VirtualIO
-from controller.runtime.peripherals import CellSimulator, load_cell_file, parse_cell
+from controller.runtime.kernel.digital_io import VirtualIO
+from controller.runtime.kernel.peripherals import CellSimulator, load_cell_file, parse_cell
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -5,8 +5,8 @@ import json
 import pytest
 
 from controller.errors import CommandError
-from controller.runtime.registry import COMMANDS, validate
-from controller.runtime.wire import Reply, Request, WireError, encode_reply, parse_request
+from controller.runtime.wire.registry import COMMANDS, validate
+from controller.runtime.wire.jsonrpc import Reply, Request, WireError, encode_reply, parse_request
 
 
 def test_every_documented_command_is_known():
@@ -84,11 +84,11 @@ def test_reply_wire_form():
 def test_the_api_docs_command_table_is_the_registry():
     from pathlib import Path
 
-    from controller.runtime.api_doc import render
+    from controller.runtime.wire.api_doc import render
 
     page = Path(__file__).resolve().parents[2] / "docs" / "api.md"
     text = page.read_text(encoding="utf-8")
-    assert render(text) == text, "docs/api.md is stale: run python -m controller.runtime.api_doc"
+    assert render(text) == text, "docs/api.md is stale: run python -m controller.runtime.wire.api_doc"
     for name in COMMANDS:
         assert f"| `{name}` |" in text
 

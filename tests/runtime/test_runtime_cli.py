@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from controller.cli import main
-from controller.runtime.summary import path_deviation
+from controller.runtime.service.summary import path_deviation
 
 ROOT = Path(__file__).resolve().parents[2]
 

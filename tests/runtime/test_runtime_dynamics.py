@@ -11,8 +11,8 @@ import pytest
 
 from controller.robot.dynamics import Payload
 from controller.runtime import VirtualController
-from controller.runtime.batch import run_to_end
-from controller.runtime.states import State
+from controller.runtime.service.run_to_end import run_to_end
+from controller.runtime.kernel.states import State
 from runtime_helpers import Operator
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"

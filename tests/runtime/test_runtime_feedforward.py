@@ -13,7 +13,7 @@ import numpy as np
 
 from controller.robot.dynamics import Payload
 from controller.runtime import VirtualController
-from controller.runtime.batch import run_to_end
+from controller.runtime.service.run_to_end import run_to_end
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 PAYLOAD = Payload.of(4.0, (0.0, 0.0, 0.06))

@@ -16,8 +16,8 @@ import pytest
 
 from controller.bus.drive import EDS_PATH
 from controller.runtime import VirtualController
-from controller.runtime.server import ControllerServer
-from controller.runtime.states import State
+from controller.runtime.service.server import ControllerServer
+from controller.runtime.kernel.states import State
 
 from runtime_helpers import Operator
 
@@ -87,7 +87,7 @@ def test_names_fullmatch_one_pattern_with_a_limit(op, cabinet, programs, name):
 
 
 def test_a_save_whose_check_fails_inside_writes_nothing(op, programs, monkeypatch):
-    import controller.runtime.service_commands as service
+    import controller.runtime.service.cabinet_commands as service
 
     def broken(*args, **kwargs):
         raise RuntimeError("checker exploded")

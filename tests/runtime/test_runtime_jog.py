@@ -7,8 +7,8 @@ import pytest
 
 from controller.errors import JogError
 from controller.robot import load_robot
-from controller.runtime.jog import JOG_DEADLINE, ContinuousJog, JogSpec, incremental_path
-from controller.runtime.modes import T1_TCP_SPEED
+from controller.runtime.kernel.jog import JOG_DEADLINE, ContinuousJog, JogSpec, incremental_path
+from controller.runtime.kernel.operating_modes import T1_TCP_SPEED
 
 DT = 0.004
 

@@ -3,7 +3,7 @@ path; continue first returns to where it was held, then goes on along the same p
 
 import numpy as np
 
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from runtime_helpers import tcp_path_distance
 from test_runtime_program_run import run_program, setpoints, stop_where_the_robot_stands
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from controller.teach.table import load_table
 
 TABLE = "tools:\n  gripper: [50, 0, 120, 0, 0, 0]\nframes:\n  table: [450, -100, 200, 0, 0, 30]\n"

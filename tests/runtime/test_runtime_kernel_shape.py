@@ -11,8 +11,8 @@ from types import SimpleNamespace
 import pytest
 
 from controller.runtime import VirtualController
-from controller.runtime import alarms as codes
-from controller.runtime.safety import LATE_WINDOW
+from controller.runtime.kernel import alarm_list as codes
+from controller.runtime.kernel.safety import LATE_WINDOW
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -90,34 +90,44 @@ def test_realtime_kernel_runs_apart_and_a_big_check_does_not_starve_it(tmp_path)
 
 
 def _runtime_modules():
-    return sorted((REPO / "controller" / "runtime").glob("*.py"))
+    return sorted((REPO / "controller" / "runtime").rglob("*.py"))
 
 
-@pytest.mark.parametrize("path", _runtime_modules(), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", _runtime_modules(), ids=lambda p: str(p.relative_to(REPO / "controller" / "runtime")))
 def test_no_runtime_module_is_over_400_lines(path):
     assert len(path.read_text().splitlines()) <= 400, f"{path.name}: split it by responsibility"
 
 
+def _unit(root: Path, dotted: list[str]) -> str | None:
+    """The package (``runtime``) or root-level module (``errors``) a ``controller.*`` name is in."""
+    if len(dotted) < 2 or dotted[0] != "controller":
+        return None
+    if (root / dotted[1]).is_dir() or (root / f"{dotted[1]}.py").is_file():
+        return dotted[1]
+    return None
+
+
 def test_no_import_cycle_between_packages():
-    """controller's sub-packages import one another in one direction only."""
+    """controller's sub-packages and its root-level modules (errors, cli_support, ...) import one
+    another in one direction only."""
     root = REPO / "controller"
     graph: dict[str, set[str]] = {}
     for path in root.rglob("*.py"):
         rel = path.relative_to(root).parts
-        if len(rel) < 2:
+        if rel == ("__init__.py",):
             continue
-        package = rel[0]
+        package = rel[0] if len(rel) > 1 else path.stem
         for node in ast.walk(ast.parse(path.read_text())):
             names = []
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                names = [node.module]
+                names = [node.module] if node.module != "controller" else \
+                    [f"controller.{a.name}" for a in node.names]
             for name in names:
-                parts = name.split(".")
-                if parts[0] == "controller" and len(parts) > 1 and parts[1] != package \
-                        and (root / parts[1]).is_dir():
-                    graph.setdefault(package, set()).add(parts[1])
+                unit = _unit(root, name.split("."))
+                if unit is not None and unit != package:
+                    graph.setdefault(package, set()).add(unit)
 
     def cycle_from(start, node, seen):
         for nxt in graph.get(node, ()):

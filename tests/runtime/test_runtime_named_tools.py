@@ -3,7 +3,7 @@
 import numpy as np
 
 from controller.language.points import matrix_to_cart
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from controller.teach.table import load_table
 
 TABLE = "tools:\n  gripper: [0, 0, 120, 0, 0, 0]\nframes:\n  table: [450, -100, 200, 0, 0, 30]\n"

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from runtime_helpers import tcp_path_distance
 
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from controller.runtime.executor import TrajectoryExecutor, rate_limits
-from controller.runtime.ramp import Ramp
+from controller.runtime.kernel.executor import TrajectoryExecutor, rate_limits
+from controller.runtime.kernel.ramp import Ramp
 
 DT = 0.004
 

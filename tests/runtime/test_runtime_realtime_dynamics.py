@@ -69,7 +69,7 @@ def test_realtime_dynamics_plant_holds_the_arm_and_the_brakes_hold_with_the_serv
 @pytest.mark.slow
 def test_the_4_kg_lemniscate_follows_its_path_in_realtime_as_in_lockstep(tmp_path):
     """The plant does not care which clock paces it: each SYNC is one period of the arm."""
-    from controller.runtime.batch import run_to_end
+    from controller.runtime.service.run_to_end import run_to_end
     from test_runtime_feedforward import lemniscate_with_payload
 
     folder = lemniscate_with_payload(tmp_path / "p")

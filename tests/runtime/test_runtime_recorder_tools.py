@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from controller.runtime import VirtualController
-from controller.runtime.batch import run_to_end
-from controller.runtime.recorder import measured_tcp
-from controller.runtime.summary import path_deviation
+from controller.runtime.service.run_to_end import run_to_end
+from controller.runtime.kernel.recorder import measured_tcp
+from controller.runtime.service.summary import path_deviation
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 _channels = itertools.count()

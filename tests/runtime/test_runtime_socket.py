@@ -17,10 +17,10 @@ import time
 import numpy as np
 import pytest
 
-from controller.runtime.client import ControllerClient
+from controller.runtime.wire.client import ControllerClient
 from controller.runtime import VirtualController
-from controller.runtime.server import ControllerServer
-from controller.runtime.states import State
+from controller.runtime.service.server import ControllerServer
+from controller.runtime.kernel.states import State
 
 
 def poll(predicate, timeout=5.0, interval=0.002):
@@ -221,7 +221,7 @@ def test_controller_serve_runs_the_cabinet_in_its_own_process(programs, tmp_path
 
 def test_off_loopback_needs_a_token_and_a_token_guards_every_command(programs, tmp_path):
     from controller.errors import ConnectionLost, ControllerError
-    from controller.runtime.tokens import load_or_create_token
+    from controller.runtime.wire.tokens import load_or_create_token
 
     cabinet = VirtualController(clock="lockstep", programs_dir=programs, channel=f"rt-tok-{os.getpid()}")
     try:

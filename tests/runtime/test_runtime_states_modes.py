@@ -5,10 +5,10 @@ import itertools
 import pytest
 
 from controller.errors import CommandError, ModeError, TransitionError
-from controller.runtime.alarms import FOLLOWING_ERROR, AlarmList
-from controller.runtime.io import VirtualIO
-from controller.runtime.modes import EnablingState, EnablingSwitch, Mode, ModeRules, check_motion_allowed
-from controller.runtime.states import TRANSITIONS, State, StateMachine
+from controller.runtime.kernel.alarm_list import FOLLOWING_ERROR, AlarmList
+from controller.runtime.kernel.digital_io import VirtualIO
+from controller.runtime.kernel.operating_modes import EnablingState, EnablingSwitch, Mode, ModeRules, check_motion_allowed
+from controller.runtime.kernel.states import TRANSITIONS, State, StateMachine
 
 ORDINARY = {
     (State.BOOTING, State.SERVO_OFF),

@@ -11,7 +11,7 @@ from controller.language.actions import Motion
 from controller.language.interpreter import dry_run
 from controller.planner import Planner
 from controller.robot import load_robot
-from controller.runtime.executor import TrajectoryExecutor, rate_limits
+from controller.runtime.kernel.executor import TrajectoryExecutor, rate_limits
 
 DT = 0.004
 PROGRAM = """\

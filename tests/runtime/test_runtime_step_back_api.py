@@ -3,7 +3,7 @@ on, at reduced speed, and forward again with step / continue."""
 
 import numpy as np
 
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from runtime_helpers import tcp_path_distance
 
 FOUR = """\

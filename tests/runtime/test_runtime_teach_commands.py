@@ -8,7 +8,7 @@ import pytest
 
 from controller.language.files import read_text
 from controller.motion.rotations import pose_to_matrix, rpy_to_matrix
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from controller.teach.table import load_table
 from runtime_helpers import MOVES
 

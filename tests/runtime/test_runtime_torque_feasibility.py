@@ -11,7 +11,7 @@ import pytest
 
 from controller.robot.dynamics import ArmDynamics, Payload, friction_torque, inverse_dynamics
 from controller.runtime import VirtualController
-from controller.runtime.batch import run_to_end
+from controller.runtime.service.run_to_end import run_to_end
 
 _channels = itertools.count()
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from controller.runtime.executor import TrajectoryExecutor
+from controller.runtime.kernel.executor import TrajectoryExecutor
 from controller.teach import cycle_times
 from controller.teach.cycle_times import CycleTimer, compare
 

@@ -15,12 +15,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controller.runtime import alarms as codes
-from controller.runtime.modes import T1_TCP_SPEED, ModeRules
-from controller.runtime.states import State
+from controller.runtime.kernel import alarm_list as codes
+from controller.runtime.kernel.operating_modes import T1_TCP_SPEED, ModeRules
+from controller.runtime.kernel.states import State
 
 if TYPE_CHECKING:
-    from controller.runtime.kernel import MotionKernel
+    from controller.runtime.kernel.motion_kernel import MotionKernel
 
 #: The T1 monitor trips above this commanded TCP speed [m/s] (cap plus sampling noise).
 T1_MONITOR = T1_TCP_SPEED * 1.03 + 1e-3

@@ -1,16 +1,16 @@
 """How the service side reaches the motion kernel: in this process (lockstep) or in its own.
 
-Both ports offer the same three things to :class:`~controller.runtime.cabinet.VirtualController`:
+Both ports offer the same three things to :class:`~controller.runtime.service.cabinet.VirtualController`:
 ``call(name, args) -> data`` (a kernel command, raising its ControllerError), the kernel's
 events handed to ``on_event(kind, data)``, and ``snapshot()`` (the latest state). The kernel
-publishes its raw state (:func:`~controller.runtime.snapshot.capture_state`); the port renders
-it into the snapshot (:func:`~controller.runtime.snapshot.render_state`), on this side.
+publishes its raw state (:func:`~controller.runtime.wire.snapshot.capture_state`); the port renders
+it into the snapshot (:func:`~controller.runtime.wire.snapshot.render_state`), on this side.
 
 - :class:`LocalKernel` (lockstep): the kernel object itself; cycles run only when the caller
   advances time, commands and cycles take turns on one lock, a request for program steps is
   answered at once. Deterministic: the same run gives the same CAN log byte for byte.
 - :class:`KernelProcess` (realtime): the kernel runs in a child process
-  (:mod:`controller.runtime.kernel_process`) under SCHED_FIFO where granted, fed over a pipe;
+  (:mod:`controller.runtime.kernel.process`) under SCHED_FIFO where granted, fed over a pipe;
   its state arrives with every state event (20 Hz) and after every command, so ``get_state``
   never waits for the kernel. Sockets, JSON, files, the checker, the interpreter and the planner
   all stay in this process: none of them can delay a cycle.
@@ -28,8 +28,8 @@ import time
 from typing import Any, Callable
 
 from controller.errors import CabinetError, ControllerError
-from controller.runtime.kernel_process import KernelConfig, kernel_main, rebuild_error
-from controller.runtime.snapshot import render_state
+from controller.runtime.kernel.process import KernelConfig, kernel_main, rebuild_error
+from controller.runtime.wire.snapshot import render_state
 
 #: How long a kernel command may take before the call gives up [s] (enable runs bus cycles).
 CALL_TIMEOUT = 10.0
@@ -43,7 +43,7 @@ class LocalKernel:
     """The kernel in this process, advanced by the caller (lockstep)."""
 
     def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None]):
-        from controller.runtime.kernel_process import build_kernel
+        from controller.runtime.kernel.process import build_kernel
 
         self._on_event = on_event
         self._lock = threading.RLock()

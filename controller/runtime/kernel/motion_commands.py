@@ -16,14 +16,14 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from controller.errors import CommandError, JogError, TransitionError
-from controller.runtime.executor import TrajectoryExecutor
-from controller.runtime.jog import ContinuousJog, JogSpec
-from controller.runtime.modes import EnablingState, Mode, ModeRules, check_motion_allowed
-from controller.runtime.safety import LATE_WINDOW
-from controller.runtime.states import State
+from controller.runtime.kernel.executor import TrajectoryExecutor
+from controller.runtime.kernel.jog import ContinuousJog, JogSpec
+from controller.runtime.kernel.operating_modes import EnablingState, Mode, ModeRules, check_motion_allowed
+from controller.runtime.kernel.safety import LATE_WINDOW
+from controller.runtime.kernel.states import State
 
 if TYPE_CHECKING:
-    from controller.runtime.kernel import MotionKernel
+    from controller.runtime.kernel.motion_kernel import MotionKernel
 
 HANDLERS: dict[str, Callable] = {}
 

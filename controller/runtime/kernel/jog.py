@@ -2,7 +2,7 @@
 
 Continuous jog (:class:`ContinuousJog`) moves while the pendant keeps repeating the command. Its
 speed is a fraction ``s`` of the jog speed that follows a jerk-limited
-:class:`~controller.runtime.ramp.Ramp`, so it starts and stops with bounded jerk. Each period it
+:class:`~controller.runtime.kernel.ramp.Ramp`, so it starts and stops with bounded jerk. Each period it
 checks how long a stop from the present state takes and starts stopping early enough to be at
 rest :data:`JOG_DEADLINE` after the last refresh: a lost pendant never moves the robot further.
 
@@ -23,9 +23,9 @@ import numpy as np
 
 from controller.errors import IKError, JogError
 from controller.motion.scurve import plan_scurve
-from controller.runtime import alarms
-from controller.runtime.modes import T1_TCP_SPEED
-from controller.runtime.ramp import Ramp
+from controller.runtime.kernel import alarm_list as alarms
+from controller.runtime.kernel.operating_modes import T1_TCP_SPEED
+from controller.runtime.kernel.ramp import Ramp
 
 #: Jog speeds at 100 %: joints as a fraction of their maximum, the TCP in m/s and rad/s.
 JOINT_FRACTION = 0.10

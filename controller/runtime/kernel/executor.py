@@ -2,7 +2,7 @@
 
 The planner gives joint samples ``q(t)`` on a grid. The executor keeps its own trajectory time
 ``tau`` and advances it by ``rate * dt`` each period, where ``rate`` follows
-``override * (0 if held else 1) * cap`` through a jerk-limited :class:`~controller.runtime.ramp.Ramp`.
+``override * (0 if held else 1) * cap`` through a jerk-limited :class:`~controller.runtime.kernel.ramp.Ramp`.
 The setpoint is always ``q(tau)``: a hold slows down and stops *on* the path, continue speeds up
 along the very same samples, and an override change during motion only changes how fast the path
 is traversed. Since ``d/dt q(tau) = q'(tau) * rate``, the ramp's bounds are chosen from the
@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from controller.runtime.ramp import Ramp
+from controller.runtime.kernel.ramp import Ramp
 
 #: Bounds of the time-scale ramp [1/s, 1/s^2]: a hold from full speed takes 0.1 to 0.6 s.
 RATE_RATE = (2.0, 20.0)

@@ -7,7 +7,7 @@
         reply = client.command("jog", frame="joint", axis=1, direction=1)
         event = client.events().get(timeout=1.0)     # Event(kind="state", data={...})
 
-It speaks :mod:`controller.runtime.wire` (JSON-RPC 2.0 lines); with a ``token`` it
+It speaks :mod:`controller.runtime.wire.jsonrpc` (JSON-RPC 2.0 lines); with a ``token`` it
 authenticates first, as a server off loopback requires.
 """
 
@@ -20,10 +20,10 @@ import threading
 from typing import Any, Callable
 
 from controller.errors import ConnectionLost
-from controller.runtime import wire
-from controller.runtime.registry import COMMANDS
-from controller.runtime.sessions import EventInbox
-from controller.runtime.wire import Event, Reply, WireError
+from controller.runtime.wire import jsonrpc as wire
+from controller.runtime.wire.registry import COMMANDS
+from controller.runtime.service.sessions import EventInbox
+from controller.runtime.wire.jsonrpc import Event, Reply, WireError
 
 
 class ControllerClient:

@@ -17,11 +17,11 @@ from controller.errors import CommandError, ProgramError
 from controller.language import check_text
 from controller.language.files import read_text, teach_point, write_atomic
 from controller.language.names import name_problem
-from controller.runtime.executor import rate_limits
-from controller.runtime.jog import JogSpec, incremental_path
+from controller.runtime.kernel.executor import rate_limits
+from controller.runtime.kernel.jog import JogSpec, incremental_path
 
 if TYPE_CHECKING:
-    from controller.runtime.cabinet import VirtualController
+    from controller.runtime.service.cabinet import VirtualController
 
 HANDLERS: dict[str, Callable] = {}
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 
 _MOVING = (State.RUNNING, State.HELD, State.JOGGING)
 

@@ -1,7 +1,7 @@
 """The service side of the teaching tools: touch-up, move to a point, tool and frame calibration.
 
 Each handler ``fn(cabinet, session, **args)`` gets arguments the registry validated (see
-:mod:`controller.runtime.service_commands`, whose handler table they join). The pure work is
+:mod:`controller.runtime.service.cabinet_commands`, whose handler table they join). The pure work is
 :mod:`controller.teach`; what moves goes to the motion kernel already planned: "move to the
 point" is a slow joint move the kernel executes like an incremental jog (``jog_path``), so the
 enabling switch stops it, T1 caps it and AUTO refuses it, as for a jog.
@@ -21,14 +21,14 @@ from controller.language.interpreter import Interpreter
 from controller.motion.rotations import matrix_to_pose
 from controller.outputs import write_atomic
 from controller.planner.requests import MoveC, MoveJ, MoveS
-from controller.runtime.executor import rate_limits
-from controller.runtime.feeder import APPROACH_VELOCITY, _final_target
-from controller.runtime.service_commands import handler, program_path
+from controller.runtime.kernel.executor import rate_limits
+from controller.runtime.service.feeder import APPROACH_VELOCITY, _final_target
+from controller.runtime.service.cabinet_commands import handler, program_path
 from controller.teach import calibrate_frame, calibrate_tcp, store, table_path, touch_up, touch_up_target
 from controller.teach.touchup import motion_at
 
 if TYPE_CHECKING:
-    from controller.runtime.cabinet import VirtualController
+    from controller.runtime.service.cabinet import VirtualController
 
 #: Most touches one calibration takes (4 are needed for a TCP, 3 for a frame).
 MAX_TOUCHES = 16

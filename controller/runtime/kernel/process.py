@@ -59,13 +59,13 @@ def build_kernel(config: KernelConfig, sink: Callable[[str, Any], None],
     starts the cycle grid (slow preparations belong there, not between two cycles)."""
     from controller.cell import build_cell
     from controller.robot import load_robot
-    from controller.runtime.io import VirtualIO
-    from controller.runtime.kernel import MotionKernel
+    from controller.runtime.kernel.digital_io import VirtualIO
+    from controller.runtime.kernel.motion_kernel import MotionKernel
 
     robot = config.robot if hasattr(config.robot, "fk") else load_robot(config.robot)
     io = VirtualIO()
     if config.cell_file is not None:
-        from controller.runtime.peripherals import load_cell_file   # simulated peripherals
+        from controller.runtime.kernel.peripherals import load_cell_file   # simulated peripherals
         io.attach(load_cell_file(config.cell_file))
     cell = build_cell(robot, clock=config.clock, period=config.period, interface=config.interface,
                       channel=config.channel, bus_log=config.bus_log, master_options=config.master_options,

@@ -3,18 +3,18 @@
 Every interpolation period :meth:`MotionKernel.cycle` does:
 
 1. the enabling switch's watchdog, the simulated cell's inputs (``io.tick``);
-2. the next setpoint from the :class:`~controller.runtime.supervisor.MotionSupervisor` (jog,
-   program, stand still), checked by the :class:`~controller.runtime.safety.SafetyMonitor`;
+2. the next setpoint from the :class:`~controller.runtime.kernel.supervisor.MotionSupervisor` (jog,
+   program, stand still), checked by the :class:`~controller.runtime.kernel.safety.SafetyMonitor`;
 3. the setpoint's model torque (inverse dynamics with the run's LOAD, and friction:
    :class:`~controller.robot.feedforward.SetpointTorque`), and ``master.cycle(setpoint,
    torque)``: one SYNC (the torque as each drive's feed-forward 0x60B2), the drives' feedback;
 4. supervision of the answer, the recorder, and the raw state every 1/20 s (the port renders
    it into the snapshot, outside the cyclic task).
 
-Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel_commands`)
+Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel.motion_commands`)
 and events leave through ``sink(kind, data)``. The kernel never reads files, parses programs,
 plans or talks to sockets: on the realtime clock it runs in a process of its own
-(:mod:`controller.runtime.port`), so no other work of the cabinet can delay a cycle; on the
+(:mod:`controller.runtime.wire.kernel_port`), so no other work of the cabinet can delay a cycle; on the
 lockstep clock the same code runs in the caller's process, deterministic.
 """
 
@@ -31,18 +31,18 @@ import numpy as np
 from controller.errors import CommandError
 from controller.robot.dynamics import Payload
 from controller.robot.feedforward import SetpointTorque
-from controller.runtime.alarms import Alarm, AlarmList
-from controller.runtime.collision import CollisionMonitor
-from controller.runtime.io import VirtualIO
-from controller.runtime import kernel_program_commands  # noqa: F401  (its handlers join HANDLERS)
-from controller.runtime.kernel_commands import HANDLERS
-from controller.runtime.modes import EnablingSwitch, Mode
-from controller.runtime.recorder import Recorder
-from controller.runtime.safety import SafetyMonitor
-from controller.runtime.snapshot import build_snapshot, capture_state
-from controller.runtime.states import State, StateMachine, Transition
-from controller.runtime.run_state import SegmentStep
-from controller.runtime.supervisor import MotionSupervisor
+from controller.runtime.kernel.alarm_list import Alarm, AlarmList
+from controller.runtime.kernel.collision import CollisionMonitor
+from controller.runtime.kernel.digital_io import VirtualIO
+from controller.runtime.kernel import program_commands as kernel_program_commands  # noqa: F401  (its handlers join HANDLERS)
+from controller.runtime.kernel.motion_commands import HANDLERS
+from controller.runtime.kernel.operating_modes import EnablingSwitch, Mode
+from controller.runtime.kernel.recorder import Recorder
+from controller.runtime.kernel.safety import SafetyMonitor
+from controller.runtime.wire.snapshot import build_snapshot, capture_state
+from controller.runtime.kernel.states import State, StateMachine, Transition
+from controller.runtime.kernel.run_state import SegmentStep
+from controller.runtime.kernel.supervisor import MotionSupervisor
 from controller.teach.cycle_times import CycleTimer
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
@@ -170,7 +170,7 @@ class MotionKernel:
         return build_snapshot(self)
 
     def raw_state(self) -> dict:
-        """The raw state the ``state`` event carries (:func:`~controller.runtime.snapshot.capture_state`):
+        """The raw state the ``state`` event carries (:func:`~controller.runtime.wire.snapshot.capture_state`):
         the port renders it outside the cyclic task."""
         return capture_state(self)
 

@@ -1,9 +1,9 @@
 """The virtual controller cabinet, service side: sessions, commands, files, interpreter, planner.
 
 :class:`VirtualController` is what a pendant connects to (docs/api.md). It validates every
-command against the registry (:mod:`controller.runtime.registry`), checks control, and either
-answers it here (:mod:`controller.runtime.service_commands`) or hands it to the motion kernel
-(:mod:`controller.runtime.kernel_commands`) through a port (:mod:`controller.runtime.port`):
+command against the registry (:mod:`controller.runtime.wire.registry`), checks control, and either
+answers it here (:mod:`controller.runtime.service.cabinet_commands`) or hands it to the motion kernel
+(:mod:`controller.runtime.kernel.motion_commands`) through a port (:mod:`controller.runtime.wire.kernel_port`):
 
 - ``clock="realtime"``: the kernel runs in a process of its own, paced by the wall clock;
   nothing this side does (sockets, JSON, checking a large program, planning) can delay a cycle.
@@ -11,7 +11,7 @@ answers it here (:mod:`controller.runtime.service_commands`) or hands it to the 
   :meth:`advance` / :meth:`run_until`; runs are deterministic and faster than real time.
 
 A program run is fed from here: the kernel asks for steps when its queue runs dry, and a
-:class:`~controller.runtime.feeder.RunFeeder` (interpreter + planner) answers with planned
+:class:`~controller.runtime.service.feeder.RunFeeder` (interpreter + planner) answers with planned
 segments and I/O actions.
 """
 
@@ -30,15 +30,15 @@ from controller.language import Interpreter, ProgramLibrary
 from controller.planner import Planner
 from controller.robot import load_robot
 from controller.robot.dynamics import Payload
-from controller.runtime.feeder import RunFeeder
-from controller.runtime.kernel_process import KernelConfig
-from controller.runtime.planning import PlannerService
-from controller.runtime.port import KernelProcess, LocalKernel
-from controller.runtime.registry import CommandSpec
-import controller.runtime.teach_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
-from controller.runtime.service_commands import HANDLERS as SERVICE_HANDLERS
-from controller.runtime.sessions import Session, SessionHub
-from controller.runtime.wire import Event
+from controller.runtime.service.feeder import RunFeeder
+from controller.runtime.kernel.process import KernelConfig
+from controller.runtime.service.planning import PlannerService
+from controller.runtime.wire.kernel_port import KernelProcess, LocalKernel
+from controller.runtime.wire.registry import CommandSpec
+import controller.runtime.service.teach_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
+from controller.runtime.service.cabinet_commands import HANDLERS as SERVICE_HANDLERS
+from controller.runtime.service.sessions import Session, SessionHub
+from controller.runtime.wire.jsonrpc import Event
 
 
 class VirtualController:

@@ -16,8 +16,8 @@ import numpy as np
 
 from controller.errors import ControllerError
 from controller.planner import concatenate
-from controller.runtime.recorder import cycle_tools, measured_tcp
-from controller.runtime.summary import RunSummary, path_deviation
+from controller.runtime.kernel.recorder import cycle_tools, measured_tcp
+from controller.runtime.service.summary import RunSummary, path_deviation
 
 
 def _kernel_run(controller):

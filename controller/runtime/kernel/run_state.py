@@ -1,6 +1,6 @@
 """The kernel's side of a program run: one :class:`RunState`, a queue of steps, the executor.
 
-The service side (:mod:`controller.runtime.feeder`) runs the interpreter and the planner and
+The service side (:mod:`controller.runtime.service.feeder`) runs the interpreter and the planner and
 hands the kernel *steps*: planned segments (:class:`SegmentStep`) and the I/O actions between
 them (``SetOutput``, ``WaitTime``, ``WaitInput`` of ``controller.language.actions``). Each
 period :meth:`KernelRun.tick` advances the current step and returns the setpoint; when its queue
@@ -22,7 +22,7 @@ import numpy as np
 
 from controller.language.actions import SetOutput, WaitInput, WaitTime
 from controller.robot.dynamics import Payload
-from controller.runtime.executor import TrajectoryExecutor
+from controller.runtime.kernel.executor import TrajectoryExecutor
 
 #: Executed segments a run keeps for stepping back (ABB's StepBack goes back a few instructions).
 HISTORY = 32

@@ -1,5 +1,5 @@
 """The motion kernel's program commands: select a program, start, feed, hold, step back and stop
-a run (see :mod:`controller.runtime.kernel_commands` for the conventions; the handlers join its
+a run (see :mod:`controller.runtime.kernel.motion_commands` for the conventions; the handlers join its
 table). Nothing here plans or reads files: segments arrive planned as :class:`SegmentStep`.
 """
 
@@ -10,13 +10,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from controller.errors import TransitionError
-from controller.runtime.kernel_commands import _reduced, handler
-from controller.runtime.modes import Mode, check_motion_allowed
-from controller.runtime.run_state import KernelRun, RunState, SegmentStep
-from controller.runtime.states import State
+from controller.runtime.kernel.motion_commands import _reduced, handler
+from controller.runtime.kernel.operating_modes import Mode, check_motion_allowed
+from controller.runtime.kernel.run_state import KernelRun, RunState, SegmentStep
+from controller.runtime.kernel.states import State
 
 if TYPE_CHECKING:
-    from controller.runtime.kernel import MotionKernel
+    from controller.runtime.kernel.motion_kernel import MotionKernel
 
 
 # --- programs ---------------------------------------------------------------------------------------
@@ -114,7 +114,7 @@ def cmd_run_resume(k: "MotionKernel", run: int, approach: SegmentStep | None, st
         raise TransitionError("continue: the program changed meanwhile; send the command again")
     if r.state == RunState.INTERRUPTED and approach is None:
         q_now = np.asarray(k.feedback.position, dtype=float)
-        from controller.runtime.feeder import RESUME_TOLERANCE
+        from controller.runtime.service.feeder import RESUME_TOLERANCE
         if np.max(np.abs(q_now - r.path_point())) > RESUME_TOLERANCE:
             raise TransitionError("continue: the robot moved off the path meanwhile; send the command again")
     r.resume(approach, step_mode)

@@ -1,7 +1,7 @@
 """Virtual digital I/O: 16 inputs (simulated sensors), 16 outputs programs set.
 
 The inputs are set by the pendant (``set_input``) and, when a cell file is attached
-(:meth:`VirtualIO.attach`, see :mod:`controller.runtime.peripherals`), by the simulated cell:
+(:meth:`VirtualIO.attach`, see :mod:`controller.runtime.kernel.peripherals`), by the simulated cell:
 the controller calls :meth:`VirtualIO.tick` once per cycle with its time, before it computes
 the setpoint, and the cell's answers to the outputs appear on the inputs.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import threading
 
 from controller.errors import CommandError
-from controller.runtime.peripherals import CellFile, CellSimulator
+from controller.runtime.kernel.peripherals import CellFile, CellSimulator
 
 N_INPUTS = 16
 N_OUTPUTS = 16

@@ -1,11 +1,11 @@
-"""Keep docs/api.md's command table in step with the registry: ``python -m controller.runtime.api_doc``."""
+"""Keep docs/api.md's command table in step with the registry: ``python -m controller.runtime.wire.api_doc``."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from controller.runtime.registry import markdown_table
+from controller.runtime.wire.registry import markdown_table
 
 BEGIN, END = "<!-- commands: generated -->\n", "<!-- end of commands -->"
 

@@ -9,14 +9,36 @@ import sys
 import threading
 from pathlib import Path
 
-from controller.cli_support import (PERIOD_HELP, UsageError, add_cell_options, cell_file_argument,
-                                    finite_float, parse_inputs, parse_period)
+from controller.cli_support import PERIOD_HELP, UsageError, finite_float, parse_inputs, parse_period
 from controller.errors import ControllerError
-from controller.language.commands import resolve, trajectory_output
+from controller.language.language_cli import resolve, trajectory_output
 from controller.outputs import check_writable
+from controller.runtime.kernel.peripherals import default_cell_file, load_cell_file
 
 #: Largest --timeout [s] (controller seconds in lockstep).
 MAX_TIMEOUT = 7 * 24 * 3600.0
+
+
+def cell_file_argument(cell: str | None, no_cell: bool, programs: Path) -> Path | None:
+    """``--cell FILE`` / ``--no-cell``: the cell file to load (validated now), or None.
+
+    Default: ``programs/cell.yaml`` beside the programs when it exists."""
+    if no_cell:
+        if cell is not None:
+            raise UsageError("--cell and --no-cell contradict each other; give one")
+        return None
+    path = Path(cell) if cell is not None else default_cell_file(programs)
+    if path is not None:
+        load_cell_file(path)          # every error as file:line: ... before anything starts
+    return path
+
+
+def add_cell_options(parser: argparse.ArgumentParser) -> None:
+    """``--cell FILE`` and ``--no-cell`` (for run, serve and the pendant)."""
+    parser.add_argument("--cell", metavar="FILE",
+                        help="cell file: how the simulated cell answers the outputs (default: "
+                             "cell.yaml beside the programs, when present)")
+    parser.add_argument("--no-cell", action="store_true", help="no simulated peripherals")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -83,7 +105,7 @@ def _logs(args: argparse.Namespace) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from controller.runtime.batch import run_to_end
+    from controller.runtime.service.run_to_end import run_to_end
 
     period = parse_period(args.period)
     if not 1.0 <= args.override <= 100.0:
@@ -95,7 +117,6 @@ def _run(args: argparse.Namespace) -> int:
     cell = cell_file_argument(args.cell, args.no_cell, path.parent)
     driven_inputs: tuple[int, ...] = ()
     if cell is not None:
-        from controller.runtime.peripherals import load_cell_file
         driven_inputs = load_cell_file(cell).driven_inputs
         driven = set(driven_inputs) & set(inputs)
         if driven:
@@ -127,8 +148,8 @@ def _run(args: argparse.Namespace) -> int:
 
 def _serve_token(args: argparse.Namespace) -> str | None:
     """The token to require, checked before anything starts; off loopback there must be one."""
-    from controller.runtime.server import is_loopback
-    from controller.runtime.tokens import load_or_create_token
+    from controller.runtime.service.server import is_loopback
+    from controller.runtime.wire.tokens import load_or_create_token
 
     if args.token and args.token_file:
         raise UsageError("--token and --token-file: give one of them")
@@ -149,7 +170,7 @@ def _serve_token(args: argparse.Namespace) -> str | None:
 
 
 def _serve(args: argparse.Namespace) -> int:
-    from controller.runtime.server import ControllerServer
+    from controller.runtime.service.server import ControllerServer
 
     period = parse_period(args.period)
     if not 0 <= args.port <= 65535:

@@ -1,6 +1,6 @@
-"""The socket server: one :class:`~controller.runtime.sessions.Session` per connection.
+"""The socket server: one :class:`~controller.runtime.service.sessions.Session` per connection.
 
-Wire format: :mod:`controller.runtime.wire` (JSON-RPC 2.0, one object per line). Each
+Wire format: :mod:`controller.runtime.wire.jsonrpc` (JSON-RPC 2.0, one object per line). Each
 connection has a reader thread and a writer thread with a bounded outbox: events are encoded
 once for all connections, a slow client loses old ``state`` events rather than stalling
 anybody, and a client that lets its replies pile up (it sends without reading) is disconnected
@@ -20,11 +20,11 @@ from collections import deque
 from typing import TYPE_CHECKING
 
 from controller.errors import ControllerError
-from controller.runtime import wire
-from controller.runtime.wire import Event, Reply, WireError
+from controller.runtime.wire import jsonrpc as wire
+from controller.runtime.wire.jsonrpc import Event, Reply, WireError
 
 if TYPE_CHECKING:
-    from controller.runtime.cabinet import VirtualController
+    from controller.runtime.service.cabinet import VirtualController
 
 logger = logging.getLogger(__name__)
 

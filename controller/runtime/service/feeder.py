@@ -2,9 +2,9 @@
 
 The interpreter (``controller.language``) yields one action per instruction that touches the
 world. :class:`RunFeeder` collects consecutive motions into one batch (so the planner can blend
-them), plans the batch, and returns the batch's :class:`~controller.runtime.run_state.SegmentStep`
+them), plans the batch, and returns the batch's :class:`~controller.runtime.kernel.run_state.SegmentStep`
 followed by the non-motion action that ended it. The kernel asks for the next batch only when
-its queue is empty (:class:`~controller.runtime.run_state.KernelRun`), with the inputs as they
+its queue is empty (:class:`~controller.runtime.kernel.run_state.KernelRun`), with the inputs as they
 are then. Every planned trajectory is kept (:attr:`RunFeeder.trajectories`) for export.
 """
 
@@ -18,9 +18,9 @@ import numpy as np
 from controller.language.actions import IOState, Motion
 from controller.planner.requests import JointTarget, MoveC, MoveJ, MoveL, MoveS
 from controller.robot.dynamics import Payload
-from controller.runtime.executor import rate_limits
-from controller.runtime.modes import T1_JOINT_FRACTION, T1_TCP_SPEED
-from controller.runtime.run_state import SegmentStep
+from controller.runtime.kernel.executor import rate_limits
+from controller.runtime.kernel.operating_modes import T1_JOINT_FRACTION, T1_TCP_SPEED
+from controller.runtime.kernel.run_state import SegmentStep
 
 #: Most motions planned as one batch (a program looping over motions without I/O still runs).
 MAX_BATCH = 32

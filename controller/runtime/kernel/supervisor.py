@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from controller.runtime import alarms as codes
-from controller.runtime.executor import TrajectoryExecutor
-from controller.runtime.jog import ContinuousJog
-from controller.runtime.run_state import KernelRun, RunState
-from controller.runtime.states import State
+from controller.runtime.kernel import alarm_list as codes
+from controller.runtime.kernel.executor import TrajectoryExecutor
+from controller.runtime.kernel.jog import ContinuousJog
+from controller.runtime.kernel.run_state import KernelRun, RunState
+from controller.runtime.kernel.states import State
 
 if TYPE_CHECKING:
-    from controller.runtime.kernel import MotionKernel
+    from controller.runtime.kernel.motion_kernel import MotionKernel
 
 
 class MotionSupervisor:

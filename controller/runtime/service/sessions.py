@@ -14,11 +14,11 @@ import threading
 from typing import TYPE_CHECKING, Any, Callable
 
 from controller.errors import ControllerError, CommandError
-from controller.runtime.registry import validate
-from controller.runtime.wire import INTERNAL_ERROR, INVALID_PARAMS, Event, Reply
+from controller.runtime.wire.registry import validate
+from controller.runtime.wire.jsonrpc import INTERNAL_ERROR, INVALID_PARAMS, Event, Reply
 
 if TYPE_CHECKING:
-    from controller.runtime.cabinet import VirtualController
+    from controller.runtime.service.cabinet import VirtualController
 
 _session_ids = itertools.count(1)
 
