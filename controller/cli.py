@@ -22,7 +22,8 @@ COMMAND_MODULES = (
     "controller.robot.commands",
     "controller.language.commands",
     "controller.experiment.commands",
-    "controller.bus.commands",
+    "controller.cell.bus_command",
+    "controller.drives.standalone_command",
     "controller.runtime.commands",
 )
 

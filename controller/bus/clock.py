@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from typing import Iterator
 
 from controller.bus.jitter import WindowedPercentiles
+from controller.fieldbus.network import CYCLIC_PRIORITY  # noqa: F401 (the clock's API)
 
 _sleep = time.sleep
 JITTER_HISTORY = 32768   # start jitters kept for the percentiles (over 60 s at 2 ms)
@@ -23,9 +24,6 @@ SPIN = 0.00002  # [s] the realtime clock sleeps until this close to a deadline, 
 #: Start-jitter histogram: bins of this width [s], the last bin holds everything beyond.
 HISTOGRAM_BIN = 0.00005
 HISTOGRAM_BINS = 400          # 0 .. 20 ms
-
-
-CYCLIC_PRIORITY = 20  # SCHED_FIFO priority of the cyclic task (1..99; kernel threads use 50)
 
 
 @contextmanager

@@ -14,17 +14,12 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass
-from pathlib import Path
 
 import canopen
 from canopen.sdo import SdoAbortedError, SdoCommunicationError
 
-from controller.bus.units import AxisScaling, interpolation_period_code
+from controller.fieldbus.scaling import AxisScaling, interpolation_period_code
 from controller.errors import BusConfigError, BusTimeoutError
-
-#: The drives' electronic data sheet: what the master configures against (and what the
-#: emulated drives implement).
-EDS_PATH = Path(__file__).with_name("sr4c_drive.eds")
 
 RPDO1 = struct.Struct("<Hih")  # controlword, target position, torque offset
 TPDO1 = struct.Struct("<Hi")   # statusword, position actual value

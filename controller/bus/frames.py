@@ -12,7 +12,7 @@ import struct
 
 from canopen import nmt as canopen_nmt
 
-from controller.bus import cia402 as sm
+from controller.fieldbus import cia402 as sm
 from controller.bus.feedback import emcy_meaning
 
 NMT_COMMANDS = {0x01: "start", 0x02: "stop", 0x80: "enter pre-operational", 0x81: "reset node",

@@ -6,7 +6,7 @@ into a :class:`~controller.bus.feedback.Feedback`. EMCY frames become :class:`Al
 consumer raises 0x8130 when a drive goes quiet. See ``controller/bus/API.md``.
 
 The master knows a bus, a clock and, where the other end of the bus is simulated, the
-:class:`~controller.bus.simulation.BusSimulation` the cell root hands it (``simulation=``): it
+:class:`~controller.fieldbus.simulation.BusSimulation` the cell root hands it (``simulation=``): it
 never sees what the simulated nodes are.
 
 Threads: during boot and SDO configuration the canopen Network receives in python-can's
@@ -28,20 +28,21 @@ import time
 import canopen
 import numpy as np
 
-from controller.bus import cia402 as sm
-from controller.bus.alarms import AlarmBook
-from controller.bus.busload import predict_load, warn_if_overloaded
+from controller.fieldbus import EDS_PATH
+from controller.fieldbus import cia402 as sm
+from controller.bus.alarm_book import AlarmBook
+from controller.fieldbus.busload import predict_load, warn_if_overloaded
 from controller.bus.clock import LockstepClock, RealtimeClock
-from controller.bus.config import (EDS_PATH, RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis,
+from controller.bus.config import (RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis,
                                    mapping_problem)
-from controller.bus.faults import FaultInjector
+from controller.fieldbus.faults import FaultInjector
 from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
 from controller.bus.image import ProcessImage
-from controller.bus.logs import BusLog
-from controller.bus.network import CellNetwork, open_bus
-from controller.bus.simulation import BusSimulation
+from controller.fieldbus.logs import BusLog
+from controller.fieldbus.network import CellNetwork, open_bus
+from controller.fieldbus.simulation import BusSimulation
 from controller.bus.supervision import DriveSupervision
-from controller.bus.units import INT32_MAX, INT32_MIN, scalings_of
+from controller.fieldbus.scaling import INT32_MAX, INT32_MIN, scalings_of
 from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 
 

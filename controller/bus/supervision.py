@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from controller.bus import cia402 as sm
-from controller.bus.alarms import AlarmBook
+from controller.fieldbus import cia402 as sm
+from controller.bus.alarm_book import AlarmBook
 from controller.bus.feedback import DRIVE_LEFT_ENABLED, FOREIGN_SDO_WRITE, Alarm, Feedback, emcy_meaning
 
 HEARTBEAT_LOST = 0x8130

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.faults import FaultInjector
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.fieldbus.faults import FaultInjector
 
 #: Realtime only: the emulated drives share the CPU with everything else on this machine (a
 #: desktop, not a realtime kernel), so they tolerate 100 ms without SYNC (25 periods of 4 ms)

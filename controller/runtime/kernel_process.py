@@ -152,7 +152,7 @@ class _Sender:
         # Below the cyclic task, but above ordinary processes: a thread holding the interpreter
         # lock must never be preempted by other load while the cyclic task waits for it.
         from controller.bus.clock import CYCLIC_PRIORITY
-        from controller.bus.network import set_thread_priority
+        from controller.fieldbus.network import set_thread_priority
         set_thread_priority(CYCLIC_PRIORITY - 2)
         while True:
             with self._wake:
@@ -184,7 +184,7 @@ class _Receiver:
 
     def _run(self) -> None:
         from controller.bus.clock import CYCLIC_PRIORITY
-        from controller.bus.network import set_thread_priority
+        from controller.fieldbus.network import set_thread_priority
         set_thread_priority(CYCLIC_PRIORITY - 1)   # see _Sender._run
         try:
             while True:

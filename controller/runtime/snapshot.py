@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from controller.bus import cia402 as sm
+from controller.fieldbus import cia402 as sm
 from controller.motion.rotations import matrix_to_pose
 
 _DEG = 180.0 / math.pi
@@ -52,7 +52,7 @@ def cycle_time(c) -> dict:
     return out
 
 
-#: The drives' EMCY code of a holding brake that does not hold (controller.bus.drives).
+#: The drives' EMCY code of a holding brake that does not hold (controller.drives.drive_set).
 BRAKE_FAULT = "0xFF10"
 
 

@@ -42,8 +42,9 @@ import warnings
 import can
 import numpy as np
 
-from controller.bus import CanopenMaster, emulate_drives, predict_load
-from controller.bus.busload import BusLoadWarning
+from controller.bus import CanopenMaster, predict_load
+from controller.drives import emulate_drives
+from controller.fieldbus.busload import BusLoadWarning
 from controller.bus.clock import RealtimeClock, realtime_priority
 from controller.bus.config import RPDO_BYTES, TPDO_BYTES
 from controller.robot import load_robot

@@ -26,8 +26,8 @@ import time
 import can
 import canopen
 
-from controller.bus import emulate_drives
-from controller.bus.drive import EDS_PATH
+from controller.drives import emulate_drives
+from controller.fieldbus import EDS_PATH
 
 TIMEOUT = 1.0
 

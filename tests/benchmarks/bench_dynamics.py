@@ -36,9 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.axis import AxisParameters
-from controller.bus.plant import RigidBodyBank
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.drives.axis import AxisParameters
+from controller.drives.plant import RigidBodyBank
 from controller.robot import load_robot
 from controller.robot.dynamics import Payload
 from controller.robot.feedforward import SetpointTorque

@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.bus import CanopenMaster, emulate_drives
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
 from controller.robot import load_robot
 from controller.runtime.batch import run_to_end
 from controller.runtime import VirtualController

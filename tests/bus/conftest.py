@@ -8,7 +8,8 @@ import time
 
 import pytest
 
-from controller.bus import CanopenMaster, emulate_drives
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
 from controller.robot import load_robot
 
 _numbers = itertools.count()

@@ -3,10 +3,11 @@ brake, in the TPDO the master already receives (no extra frame, no extra byte)."
 
 import numpy as np
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.cia402 import SW_BRAKE_OPEN
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.fieldbus.cia402 import SW_BRAKE_OPEN
 from controller.bus.config import TPDO_BYTES
-from controller.bus.plant import BRAKE_RELEASE_TIME
+from controller.drives.plant import BRAKE_RELEASE_TIME
 
 PERIOD = 0.004
 Q = np.radians([0, -50, 70, 20, 40, 0])

@@ -2,7 +2,7 @@
 
 import pytest
 
-from controller.bus import cia402 as sm
+from controller.fieldbus import cia402 as sm
 
 
 @pytest.mark.parametrize("statusword, state", [

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from controller.bus import CanopenMaster, FaultInjector, emulate_drives
+from controller.bus import CanopenMaster, FaultInjector
+from controller.drives import emulate_drives
 
 
 def run(robot, channel, path):

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from controller.bus import CanopenMaster, FaultInjector, emulate_drives
+from controller.bus import CanopenMaster, FaultInjector
+from controller.drives import emulate_drives
 from controller.errors import DriveStateError
 
 

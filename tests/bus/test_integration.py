@@ -10,9 +10,10 @@ import canopen
 import numpy as np
 import pytest
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.axis import AxisBank, AxisParameters
-from controller.bus.drive import EDS_PATH
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.drives.axis import AxisBank, AxisParameters
+from controller.fieldbus import EDS_PATH
 from controller.errors import BusConfigError, BusTimeoutError
 
 

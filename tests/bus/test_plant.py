@@ -4,9 +4,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.axis import AxisParameters
-from controller.bus.plant import BRAKE_RELEASE_TIME, RigidBodyBank
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.drives.axis import AxisParameters
+from controller.drives.plant import BRAKE_RELEASE_TIME, RigidBodyBank
 from controller.robot.dynamics import Payload, energy, inverse_dynamics
 from controller.robot.urdf import robot_to_urdf
 
@@ -168,7 +169,7 @@ def _swing_targets():
 def _ideal_swing(robot):
     """The swing's following errors (N, 6) [rad] on lone nominal inertias under the drives' own
     tuning on the arm (:meth:`AxisParameters.on_arm`): what the loops do with no arm behind them."""
-    from controller.bus.axis import AxisBank
+    from controller.drives.axis import AxisBank
 
     b = AxisBank([AxisParameters.of_joint(j).on_arm() for j in robot.joints], PERIOD)
     b.reset(SWING_START)

@@ -10,7 +10,8 @@ import can
 import numpy as np
 import pytest
 
-from controller.bus import CanopenMaster, emulate_drives
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
 from controller.errors import BusConfigError
 
 

@@ -8,28 +8,34 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.simulation import BusSimulation
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.fieldbus.simulation import BusSimulation
 
-MASTER_MODULES = ("master", "supervision", "config", "image", "network", "simulation", "clock", "alarms")
-EMULATOR_MODULES = {"drive", "drives", "drive_nmt", "plant", "axis", "modes", "homing", "switches", "storage",
-                    "profiles", "pdo_codec", "standalone", "standalone_command"}
+CONTROLLER = Path(__file__).parents[2] / "controller"
+#: package -> the controller packages it must never import (the master and the emulated drives
+#: meet only in controller.cell; what both need is in controller.fieldbus, below both)
+FORBIDDEN = {"bus": {"drives", "cell"}, "drives": {"bus", "cell"}, "fieldbus": {"bus", "drives", "cell"}}
 
 
-def _bus_imports(module: str) -> set[str]:
-    tree = ast.parse((Path(__file__).parents[2] / "controller" / "bus" / f"{module}.py").read_text())
-    found = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("controller.bus."):
-            found.add(node.module.split(".")[2])
-        elif isinstance(node, ast.ImportFrom) and node.module == "controller.bus":
-            found.update(alias.name for alias in node.names)
+def _controller_imports(package: str) -> dict[str, set[str]]:
+    """Per module of ``controller/<package>``, the controller packages it imports (anywhere in it)."""
+    found = {}
+    for path in sorted((CONTROLLER / package).glob("*.py")):
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names.add(node.module)
+            elif isinstance(node, ast.Import):
+                names.update(alias.name for alias in node.names)
+        found[path.name] = {n.split(".")[1] for n in names if n.startswith("controller.") and n.count(".") >= 1}
     return found
 
 
 def test_the_master_side_imports_nothing_of_the_emulator():
-    for module in MASTER_MODULES:
-        assert not _bus_imports(module) & EMULATOR_MODULES, f"controller/bus/{module}.py imports the emulator"
+    for package, forbidden in FORBIDDEN.items():
+        for module, packages in _controller_imports(package).items():
+            assert not packages & forbidden, f"controller/{package}/{module} imports {sorted(packages & forbidden)}"
 
 
 def test_a_master_not_handed_the_simulation_treats_the_drives_as_real(robot, channel):
@@ -75,7 +81,7 @@ def test_co_simulated_drives_watch_a_realtime_master_that_stalls(robot, channel)
     has passed every enabled axis faults with 0x8700, as a real drive does."""
     import can
 
-    from controller.bus import cia402 as sm
+    from controller.fieldbus import cia402 as sm
 
     with emulate_drives(robot, channel=channel) as drives:
         with CanopenMaster(robot, channel=channel, simulation=drives.simulation, clock="realtime",

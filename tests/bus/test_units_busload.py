@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from controller.bus import BusLoadWarning, CanopenMaster
-from controller.bus.busload import frame_bits, predict_load, shortest_period
-from controller.bus.units import AxisScaling, interpolation_period_code, interpolation_period_of
+from controller.fieldbus.busload import frame_bits, predict_load, shortest_period
+from controller.fieldbus.scaling import AxisScaling, interpolation_period_code, interpolation_period_of
 
 
 def test_position_round_trip_within_one_increment(robot):

@@ -14,7 +14,7 @@ import canopen
 import numpy as np
 import pytest
 
-from controller.bus.drive import EDS_PATH
+from controller.fieldbus import EDS_PATH
 from controller.runtime import VirtualController
 from controller.runtime.server import ControllerServer
 from controller.runtime.states import State

@@ -1,6 +1,6 @@
 """Write ``docs/object-dictionary.md`` from the emulated drive's EDS.
 
-``python -m controller.bus.odict_doc [PATH]`` (default ``docs/object-dictionary.md`` under the
+``python -m controller.drives.odict_doc [PATH]`` (default ``docs/object-dictionary.md`` under the
 repository root). The page is generated, never edited by hand: ``tests/bus/test_object_dictionary.py``
 checks that it matches the EDS.
 """
@@ -16,7 +16,7 @@ from pathlib import Path
 import canopen
 from canopen.objectdictionary import ODArray, ODVariable, datatypes
 
-from controller.bus.drive import EDS_PATH
+from controller.fieldbus import EDS_PATH
 
 DOC_PATH = Path(__file__).resolve().parents[2] / "docs" / "object-dictionary.md"
 _TYPES = {datatypes.BOOLEAN: "BOOL", datatypes.INTEGER8: "INT8", datatypes.INTEGER16: "INT16",
@@ -33,7 +33,7 @@ _UNITS = {
 }
 HEADER = """# Object dictionary of the emulated drive
 
-Generated from `controller/bus/sr4c_drive.eds` by `python -m controller.bus.odict_doc`; do not
+Generated from `controller/fieldbus/sr4c_drive.eds` by `python -m controller.drives.odict_doc`; do not
 edit by hand. Units: `inc` = encoder increments at the motor (0x608F:1 per motor revolution),
 `‰ rated` = per mille of the motor's rated torque (0x6078: of its rated current); every node has the same dictionary
 (`$NODEID` in a default is the node id).

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from controller.bus.axis import AxisBank, AxisParameters
+from controller.drives.axis import AxisBank, AxisParameters
 
 PERIOD = 0.004
 

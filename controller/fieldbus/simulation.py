@@ -20,7 +20,7 @@ import threading
 import time
 from typing import Protocol
 
-from controller.bus.faults import FaultInjector
+from controller.fieldbus.faults import FaultInjector
 
 #: The nodes' CPU is read on every 7th step and counted seven times: a thread's CPU clock is a
 #: system call, two a step cost more than some nodes' work; odd, so that a cycle's first and

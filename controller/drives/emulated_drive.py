@@ -3,11 +3,11 @@
 The drive answers every object of its EDS over SDO (live values such as the statusword are read
 through a read callback), and a controlword written by SDO walks the state machine exactly as
 one received in RPDO 1 does. What happens at SYNC (latch RPDOs, step the axis, send TPDOs) is
-run by the :class:`~controller.bus.drives.DriveSet` for all six drives together, which calls the
+run by the :class:`~controller.drives.drive_set.DriveSet` for all six drives together, which calls the
 methods below in order: :meth:`latch`, :meth:`demand`, then :meth:`settle` with the axis model's
 new state, then :meth:`tpdo_frames` (the drive set sends all drives' TPDOs at once). Cyclic
 synchronous position (0x6060 = 8) takes a fast path; the other modes and every stop ramp are run
-by :class:`~controller.bus.modes.Motion`.
+by :class:`~controller.drives.cia402_modes.Motion`.
 """
 
 from __future__ import annotations
@@ -18,16 +18,16 @@ import struct
 import canopen
 from canopen.sdo import SdoAbortedError
 
-from controller.bus import cia402 as sm
-from controller.bus.drive_nmt import ABORT_NO_OBJECT, ABORT_NO_SUB, NetworkManagement
-from controller.bus.feedback import emcy_meaning
-from controller.bus.homing import METHODS as HOMING_METHODS
-from controller.bus.config import EDS_PATH
-from controller.bus.modes import CSP, CST, CSV, PV, SUPPORTED_MODES, Motion, option_allowed
-from controller.bus.pdo_codec import ATTRIBUTES as _ATTRIBUTES
-from controller.bus.pdo_codec import PdoCodec
-from controller.bus.storage import ParameterStore
-from controller.bus.switches import Switches
+from controller.fieldbus import EDS_PATH
+from controller.fieldbus import cia402 as sm
+from controller.drives.drive_nmt import ABORT_NO_OBJECT, ABORT_NO_SUB, NetworkManagement
+from controller.fieldbus.emcy import emcy_meaning
+from controller.drives.homing import METHODS as HOMING_METHODS
+from controller.drives.cia402_modes import CSP, CST, CSV, PV, SUPPORTED_MODES, Motion, option_allowed
+from controller.drives.pdo_codec import ATTRIBUTES as _ATTRIBUTES
+from controller.drives.pdo_codec import PdoCodec
+from controller.drives.storage import ParameterStore
+from controller.drives.switches import Switches
 
 CSP_MODE = CSP
 
@@ -68,7 +68,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
     torque_limit_decel : float
         Deceleration [increments/s^2] at peak torque (the "current limit" stop ramps).
     parameter_dir : path or None
-        Folder of the stored parameters (0x1010/0x1011; :mod:`controller.bus.storage`).
+        Folder of the stored parameters (0x1010/0x1011; :mod:`controller.drives.storage`).
     """
 
     def __init__(self, node_id: int, axis_index: int, object_dictionary, factory: dict,

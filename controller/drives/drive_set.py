@@ -1,8 +1,8 @@
 """Six emulated drives on one network connection: ``emulate_drives(robot, ...)``.
 
-The drive set owns the canopen Network the six :class:`~controller.bus.drive.EmulatedDrive`
+The drive set owns the canopen Network the six :class:`~controller.drives.emulated_drive.EmulatedDrive`
 nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
-vectorised :class:`~controller.bus.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
+vectorised :class:`~controller.drives.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
 in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
 also watches for a lost SYNC while no frame arrives. Frames are received in the drives' own
 Notifier thread, except while a lockstep master co-simulates them (:meth:`DriveSet.co_simulate`).
@@ -17,16 +17,16 @@ import time
 import canopen
 import numpy as np
 
-from controller.bus.axis import AxisBank, AxisParameters
-from controller.bus.plant import RigidBodyBank
-from controller.bus.clock import CYCLIC_PRIORITY
-from controller.bus.cia402 import SW_BRAKE_OPEN
-from controller.bus.drive import EDS_PATH, EmulatedDrive
-from controller.bus.modes import drive_mechanics, profile_defaults
-from controller.bus.network import CellNetwork, open_bus, set_thread_priority
-from controller.bus.simulation import BusSimulation
-from controller.bus.switches import switches_of
-from controller.bus.units import AxisScaling
+from controller.drives.axis import AxisBank, AxisParameters
+from controller.drives.plant import RigidBodyBank
+from controller.fieldbus.cia402 import SW_BRAKE_OPEN
+from controller.drives.emulated_drive import EmulatedDrive
+from controller.fieldbus import EDS_PATH
+from controller.drives.cia402_modes import drive_mechanics, profile_defaults
+from controller.fieldbus.network import CYCLIC_PRIORITY, CellNetwork, open_bus, set_thread_priority
+from controller.fieldbus.simulation import BusSimulation
+from controller.drives.switches import switches_of
+from controller.fieldbus.scaling import AxisScaling
 
 DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
 #: SCHED_FIFO priority of the plant's threads (just below the master's cyclic task).
@@ -66,7 +66,7 @@ class DriveSet:
     """The six drives of a cell. Use :func:`emulate_drives` (a context manager).
 
     ``drives[axis]`` (1-based) is an :class:`EmulatedDrive`; ``faults`` the channel's
-    :class:`~controller.bus.faults.FaultInjector`.
+    :class:`~controller.fieldbus.faults.FaultInjector`.
     """
 
     def __init__(self, robot, interface: str = "virtual", channel="cell", *,
@@ -413,9 +413,9 @@ def emulate_drives(robot, interface: str = "virtual", channel="cell", **options)
 
     Use as a context manager; options: ``node_ids``, ``bitrate``, ``start_position`` (6,) rad
     (default the robot's home), ``parameter_dir`` (folder of the parameters stored with 0x1010;
-    default the user's state directory, see :mod:`controller.bus.storage`), ``plant``
+    default the user's state directory, see :mod:`controller.drives.storage`), ``plant``
     (``"inertia"``, the default: each axis a lone inertia; ``"dynamics"``: the arm's rigid-body
-    dynamics with friction and holding brakes, :mod:`controller.bus.plant`), ``payload`` (a
+    dynamics with friction and holding brakes, :mod:`controller.drives.plant`), ``payload`` (a
     :class:`~controller.robot.dynamics.Payload` on the flange, dynamics only), ``friction``.
     """
     return DriveSet(robot, interface, channel, **options)

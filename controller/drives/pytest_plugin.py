@@ -15,7 +15,7 @@ and load ``emulated_drives.eds``::
 
 Options with the marker ``@pytest.mark.emulated_drives(robot="sr4c", node_ids=(1, 2, 3, 4, 5, 6),
 start_position=..., bitrate=...)``. Fault injection through ``emulated_drives.faults``
-(a :class:`~controller.bus.faults.FaultInjector`): ``silence(node)``, ``drop(share, cob_ids)``,
+(a :class:`~controller.fieldbus.faults.FaultInjector`): ``silence(node)``, ``drop(share, cob_ids)``,
 ``delay(share, periods, cob_ids)``, ``drive_fault(axis, "encoder" | "overcurrent" |
 "following_error")`` (taken at the next SYNC). ``emulated_drives.events`` lists every NMT
 and CiA 402 state change so far; ``emulated_drives[axis]`` is the drive itself.
@@ -39,7 +39,7 @@ def pytest_configure(config) -> None:
 @pytest.fixture
 def emulated_drives(request, tmp_path):
     """Emulated CiA 402 drives on a virtual CAN channel of this test: a StandaloneDrives."""
-    from controller.bus.standalone import StandaloneDrives
+    from controller.drives.standalone import StandaloneDrives
     marker = request.node.get_closest_marker("emulated_drives")
     options = dict(marker.kwargs) if marker else {}
     robot = options.pop("robot", "sr4c")

@@ -5,8 +5,8 @@
   python-can's virtual bus with a cheaper frame copy and sender timestamps kept, so that frames
   carry bus time (simulated in lockstep).
 - :class:`CellNetwork` is a ``canopen.Network`` that stamps, counts and taps every frame it
-  sends or receives, and consults the bus's :class:`~controller.bus.faults.FaultInjector`; it
-  counts frames into the bus's :class:`~controller.bus.simulation.BusSimulation`, which tells a
+  sends or receives, and consults the bus's :class:`~controller.fieldbus.faults.FaultInjector`; it
+  counts frames into the bus's :class:`~controller.fieldbus.simulation.BusSimulation`, which tells a
   lockstep master when the simulated nodes have handled everything.
 """
 
@@ -21,8 +21,8 @@ import canopen
 from can.interfaces.virtual import VirtualBus
 from can.interfaces.virtual import channels_lock as virtual_channels_lock
 
-from controller.bus.busload import NOMINAL_BITS, WORST_BITS
-from controller.bus.simulation import BusSimulation
+from controller.fieldbus.busload import NOMINAL_BITS, WORST_BITS
+from controller.fieldbus.simulation import BusSimulation
 
 logger = logging.getLogger(__name__)
 
@@ -115,6 +115,9 @@ def open_bus(interface: str = "virtual", channel="cell", bitrate: int = 1_000_00
         raise BusConfigError(f"cannot open CAN interface {interface!r} channel {channel!r}: {exc}; "
                              "use interface='virtual' or create the interface first "
                              "(e.g. 'ip link add dev vcan0 type vcan')") from exc
+
+
+CYCLIC_PRIORITY = 20  # SCHED_FIFO priority of the cyclic task (1..99; kernel threads use 50)
 
 
 def set_thread_priority(priority: int, thread_id: int = 0) -> bool:

@@ -13,10 +13,10 @@ import math
 
 import pytest
 
-from controller.bus import emulate_drives
-from controller.bus.drive import EDS_PATH
+from controller.drives import emulate_drives
+from controller.fieldbus import EDS_PATH
 from controller.robot import load_robot
-from tests.bus.canopen_user import SYNC_PERIOD, user_network, value, wait_until
+from tests.drives.canopen_user import SYNC_PERIOD, user_network, value, wait_until
 
 J1 = load_robot("sr4c").joints[0]
 IPR = J1.encoder_increments * J1.gear_ratio / (2 * math.pi)

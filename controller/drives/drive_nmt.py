@@ -1,10 +1,10 @@
 """The CiA 301 side of the emulated drive: NMT, node and life guarding, store/restore parameters.
 
-A mixin of :class:`~controller.bus.drive.EmulatedDrive` (a canopen ``LocalNode``): NMT commands
+A mixin of :class:`~controller.drives.emulated_drive.EmulatedDrive` (a canopen ``LocalNode``): NMT commands
 are applied by the drive set on bus time; node guarding answers RTR frames on 0x700 + id with the
 toggle bit and the NMT state (while no heartbeat is configured, CiA 301); a guarding master that
 goes quiet for the life time 0x100C x 0x100D makes an enabled drive fault with 0x8130; 0x1010 /
-0x1011 store and forget parameters in the drive's file (:mod:`controller.bus.storage`).
+0x1011 store and forget parameters in the drive's file (:mod:`controller.drives.storage`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import struct
 from canopen.nmt import NMT_STATES
 from canopen.sdo import SdoAbortedError
 
-from controller.bus.storage import GROUPS, LOAD, SAVE, storable
+from controller.drives.storage import GROUPS, LOAD, SAVE, storable
 
 logger = logging.getLogger(__name__)
 

@@ -1,6 +1,6 @@
 """The rigid-body plant: the six axes integrated together with the arm's dynamics.
 
-A drop-in for :class:`~controller.bus.axis.AxisBank` (same ``step`` / ``reset`` / ``q`` / ``w`` /
+A drop-in for :class:`~controller.drives.axis.AxisBank` (same ``step`` / ``reset`` / ``q`` / ``w`` /
 ``torque``), selected with ``plant="dynamics"``. Where the inertia-only bank moves each axis as a
 lone inertia ``J``, this one moves the arm: ``M(q) qdd + C(q, qd) qd + g(q) = tau - friction +
 J(q)^T w_ext`` (Pinocchio's ``aba`` on :class:`~controller.robot.dynamics.ArmDynamics`: links,
@@ -8,7 +8,7 @@ rotor inertia through the gears, payload), with
 
 - each drive's own cascade (P position loop with 100 % velocity feed-forward, PI velocity loop
   tuned for its nominal inertia, the torque offset 0x60B2 added; tuned as on the arm:
-  :meth:`~controller.bus.axis.AxisParameters.on_arm`), run at :data:`SERVO_STEP` (the
+  :meth:`~controller.drives.axis.AxisParameters.on_arm`), run at :data:`SERVO_STEP` (the
   drive's servo rate) and saturated at its peak torque, the integrator held while saturated.
   Without the controller's torque feed-forward the velocity loop's integrator has to build the
   arm's torque (inertia, gravity, friction) out of a following error; with it the loops only
@@ -36,7 +36,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from controller.bus.axis import init_axes
+from controller.drives.axis import init_axes
 from controller.robot.dynamics import (NO_PAYLOAD, SMOOTHING_VELOCITY, ArmDynamics, Payload,
                                        tcp_forces)
 

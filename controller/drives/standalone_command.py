@@ -34,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
     """The command; ``stop`` (set from another thread) ends it early (for the Python API and tests)."""
-    from controller.bus.standalone import StandaloneDrives, parse_nodes
+    from controller.drives.standalone import StandaloneDrives, parse_nodes
     if not math.isfinite(args.seconds) or args.seconds < 0:
         raise BusConfigError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or positive")
     nodes = parse_nodes(args.nodes)

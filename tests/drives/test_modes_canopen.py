@@ -6,9 +6,9 @@ import math
 
 import pytest
 
-from controller.bus import emulate_drives
-from controller.bus.drive import EDS_PATH
-from tests.bus.canopen_user import user_network, value, wait_until
+from controller.drives import emulate_drives
+from controller.fieldbus import EDS_PATH
+from tests.drives.canopen_user import user_network, value, wait_until
 
 TARGET_REACHED, ACK = 1 << 10, 1 << 12
 

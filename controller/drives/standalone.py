@@ -1,7 +1,7 @@
 """The emulated drives alone, for someone else's master: ``controller drives`` and its Python API.
 
 ```python
-from controller.bus.standalone import StandaloneDrives
+from controller.drives.standalone import StandaloneDrives
 with StandaloneDrives("sr4c", channel="my-test", on_event=print) as bench:
     ...   # your master on python-can interface "virtual", channel "my-test"
     bench.faults.silence(3)
@@ -18,9 +18,9 @@ import re
 import threading
 from dataclasses import dataclass
 
-from controller.bus.drive import EDS_PATH
-from controller.bus.drives import DEFAULT_NODE_IDS, DriveSet
-from controller.bus.logs import BusLog
+from controller.fieldbus import EDS_PATH
+from controller.drives.drive_set import DEFAULT_NODE_IDS, DriveSet
+from controller.fieldbus.logs import BusLog
 from controller.errors import BusConfigError
 
 MAX_NODE_ID = 127
@@ -75,7 +75,7 @@ class StandaloneDrives:
     on_event : callable (Event) -> None or None
         Called from the drives' threads on every NMT and CiA 402 state change: keep it quick.
     **options
-        More :func:`~controller.bus.drives.emulate_drives` options (``start_position``,
+        More :func:`~controller.drives.drive_set.emulate_drives` options (``start_position``,
         ``parameter_dir``, ``bitrate``).
     """
 
@@ -111,7 +111,7 @@ class StandaloneDrives:
 
     @property
     def faults(self):
-        """The channel's :class:`~controller.bus.faults.FaultInjector`."""
+        """The channel's :class:`~controller.fieldbus.faults.FaultInjector`."""
         return self.drives.faults
 
     @property

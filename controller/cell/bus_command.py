@@ -1,7 +1,8 @@
-"""``controller bus load | demo | dump`` and ``controller drives``: the virtual CAN from the command line.
+"""``controller bus load | demo | dump``: the virtual CAN from the command line.
 
-The CLI edge of the bus package: periods in ms, speeds in deg/s, following errors in degrees,
-loads in percent; converted to SI here.
+The CLI edge of the master and the drives together (the demo runs both, so it lives where
+they are composed): periods in ms, speeds in deg/s, following errors in degrees, loads in
+percent; converted to SI here. ``controller drives`` is :mod:`controller.drives.standalone_command`.
 """
 
 from __future__ import annotations
@@ -43,12 +44,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     dump.add_argument("--limit", type=int, default=0, help="print at most this many frames (0: all)")
     dump.set_defaults(func=_run_dump)
 
-    from controller.bus import standalone_command
-    standalone_command.register(subparsers)
-
 
 def _run_load(args: argparse.Namespace) -> int:
-    from controller.bus.busload import predict_load
+    from controller.fieldbus.busload import predict_load
     from controller.bus.config import RPDO_BYTES, TPDO_BYTES
     print(f"six axes, RPDO {RPDO_BYTES} + TPDO {TPDO_BYTES} bytes, SYNC, heartbeats at 50 ms, "
           f"{args.bitrate / 1e6:g} Mbit/s")
@@ -64,7 +62,8 @@ def _run_load(args: argparse.Namespace) -> int:
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from controller.bus import CanopenMaster, emulate_drives
+    from controller.bus import CanopenMaster
+    from controller.drives import emulate_drives
     from controller.robot import load_robot
     if args.cycles < 1:
         raise BusConfigError(f"--cycles {args.cycles}: must be at least 1")

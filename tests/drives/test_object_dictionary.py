@@ -9,9 +9,9 @@ from pathlib import Path
 
 import canopen
 
-from controller.bus import drive, drive_nmt, homing, modes, pdo_codec
-from controller.bus.drive import EDS_PATH
-from controller.bus.odict_doc import DOC_PATH, render
+from controller.drives import cia402_modes, drive_nmt, emulated_drive, homing, pdo_codec
+from controller.fieldbus import EDS_PATH
+from controller.drives.odict_doc import DOC_PATH, render
 
 
 def test_the_eds_loads_without_warnings(caplog):
@@ -39,7 +39,7 @@ def test_the_object_lists_of_the_eds_name_every_object_once():
 def test_every_object_the_drive_uses_is_in_the_eds():
     od = canopen.import_od(str(EDS_PATH), 1)
     used = set(pdo_codec.ATTRIBUTES)
-    for module in (drive, drive_nmt, homing, modes):
+    for module in (emulated_drive, drive_nmt, homing, cia402_modes):
         source = Path(module.__file__).read_text(encoding="utf-8")
         used |= {int(m, 16) for m in re.findall(r"read_int\((0x[0-9A-F]{4})", source)}
         used |= {int(m, 16) for m in re.findall(r"index == (0x[0-9A-F]{4})", source)}
@@ -49,4 +49,4 @@ def test_every_object_the_drive_uses_is_in_the_eds():
 
 def test_the_object_dictionary_page_is_up_to_date():
     assert DOC_PATH.read_text(encoding="utf-8") == render(), \
-        "docs/object-dictionary.md is stale: run python -m controller.bus.odict_doc"
+        "docs/object-dictionary.md is stale: run python -m controller.drives.odict_doc"

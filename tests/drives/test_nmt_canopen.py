@@ -8,9 +8,9 @@ import json
 import canopen
 import pytest
 
-from controller.bus import emulate_drives
-from controller.bus.drive import EDS_PATH
-from tests.bus.canopen_user import user_network, wait_until
+from controller.drives import emulate_drives
+from controller.fieldbus import EDS_PATH
+from tests.drives.canopen_user import user_network, wait_until
 
 
 def test_node_guarding_detects_a_silenced_drive(robot, channel):

@@ -10,7 +10,7 @@ the reference the axis model follows:
   within 0x6067 for 0x6068 ms;
 - profile velocity (3): 0x60FF ramped with 0x6083/0x6084; bit 10 within 0x606D for 0x606E ms,
   bit 12 "speed = 0" within 0x606F for 0x6070 ms;
-- homing (6): :mod:`controller.bus.homing`;
+- homing (6): :mod:`controller.drives.homing`;
 - cyclic synchronous velocity (9): 0x60FF + 0x60B1 each SYNC; torque (10): 0x6071 + 0x60B2
   per mille of the rated torque (the axis model integrates the torque);
 - stops: halt (bit 8, 0x605D), quick stop (0x605A), shutdown (0x605B), disable operation
@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import math
 
-from controller.bus import cia402 as sm
-from controller.bus.homing import Homing
-from controller.bus.profiles import position_step, stopping_step, velocity_step
-from controller.bus.switches import Switches
+from controller.fieldbus import cia402 as sm
+from controller.drives.homing import Homing
+from controller.drives.profiles import position_step, stopping_step, velocity_step
+from controller.drives.switches import Switches
 
 PP, PV, HM, CSP, CSV, CST = 1, 3, 6, 8, 9, 10
 SUPPORTED_MODES = (PP, PV, HM, CSP, CSV, CST)

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import math
 
-from controller.bus import cia402 as sm
-from controller.bus.profiles import position_step, stopping_step, velocity_step
+from controller.fieldbus import cia402 as sm
+from controller.drives.profiles import position_step, stopping_step, velocity_step
 
 TRAVEL_MARGIN = math.radians(2.0)
 SW_HOMING_ATTAINED = 1 << 12
@@ -45,7 +45,7 @@ METHODS = tuple(sorted(SWITCH_METHODS)) + CURRENT_POSITION_METHODS
 
 
 class Homing:
-    """One drive's homing procedure; stepped by :class:`~controller.bus.modes.Motion`."""
+    """One drive's homing procedure; stepped by :class:`~controller.drives.cia402_modes.Motion`."""
 
     def __init__(self, motion):
         self.motion = motion

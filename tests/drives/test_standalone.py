@@ -15,8 +15,8 @@ import can
 import canopen
 import pytest
 
-from controller.bus.standalone import StandaloneDrives, parse_nodes
-from controller.bus.standalone_command import run
+from controller.drives.standalone import StandaloneDrives, parse_nodes
+from controller.drives.standalone_command import run
 from controller.cli import main
 from controller.errors import BusConfigError
 
@@ -55,7 +55,7 @@ def test_the_command_prints_each_nmt_and_state_change_and_logs_the_bus(channel, 
         network = canopen.Network()
         network.connect(interface="virtual", channel=channel)
         try:
-            node = canopen.BaseNode402(23, str(ROOT / "controller" / "bus" / "sr4c_drive.eds"))
+            node = canopen.BaseNode402(23, str(ROOT / "controller" / "fieldbus" / "sr4c_drive.eds"))
             node.sdo.RESPONSE_TIMEOUT = 2.0           # patient: the test machine may be busy
             node.TIMEOUT_SWITCH_STATE_SINGLE, node.TIMEOUT_SWITCH_STATE_FINAL = 2.0, 4.0
             network.add_node(node)
@@ -146,7 +146,7 @@ def test_the_pytest_plugin_gives_a_users_suite_emulated_drives(tmp_path):
     (tmp_path / "conftest.py").write_text(USER_CONFTEST)
     env = dict(os.environ, PYTHONPATH=str(ROOT), PYTEST_DISABLE_PLUGIN_AUTOLOAD="1",
                XDG_STATE_HOME=str(tmp_path / "state"))
-    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "controller.bus.pytest_plugin",
+    result = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "controller.drives.pytest_plugin",
                              "-p", "no:cacheprovider", "test_user_master.py"],
                             cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
