@@ -22,7 +22,8 @@ COMMAND_MODULES = (
     "controller.robot.robot_cli",
     "controller.language.language_cli",
     "controller.experiment.experiment_cli",
-    "controller.bus.commands",
+    "controller.cell.bus_command",
+    "controller.drives.standalone_command",
     "controller.runtime.service.cabinet_cli",
 )
 
