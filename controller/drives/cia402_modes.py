@@ -51,7 +51,15 @@ class Motion:
         self.stop_decel: float | None = None   # a stop ramp is running at this deceleration
         self.stop_then: str | None = None      # the state entered once stopped (None: stay)
         self.halted = False
-        self.clear()
+        # the set-points of profile position and the status windows (see clear)
+        self.pp_target: float | None = None
+        self.pp_buffer: float | None = None
+        self.pp_done = True
+        self.last_target = 0.0
+        self.ack = False
+        self.edge = False
+        self.in_window_since: float | None = None
+        self.zero_since: float | None = None
 
     def clear(self) -> None:
         """Forget set-points (mode change, power-up)."""
@@ -69,7 +77,7 @@ class Motion:
         """Start from where the axis model's reference is: no jump at a mode change or stop."""
         node = self.node
         ipr = node.increments_per_rad
-        self.p = node.drive_set.axis_reference(node.axis_index) * ipr + node.offset
+        self.p = node.drive_set.axis_reference(node.axis_index) * ipr + node.servo.offset
         self.v = node.drive_set.axis_velocity(node.axis_index) * ipr
 
     # --- controlword ---------------------------------------------------------------------------
@@ -77,14 +85,14 @@ class Motion:
     def on_controlword(self, controlword: int, previous: int) -> None:
         """The mode-specific controlword bits (any controlword, SDO or RPDO)."""
         rising = controlword & CW_NEW_SET_POINT and not previous & CW_NEW_SET_POINT
-        mode = self.node.mode
+        mode = self.node.servo.mode
         if mode == PP:
             if rising:
                 self.edge = True
             if not controlword & CW_NEW_SET_POINT:
                 self.ack = False
         elif mode == HM:
-            if rising and self.node.state == sm.OPERATION_ENABLED:
+            if rising and self.node.power.state == sm.OPERATION_ENABLED:
                 self.take_reference()
                 self.homing.start()
             elif not controlword & CW_NEW_SET_POINT and self.homing.running:
@@ -127,8 +135,8 @@ class Motion:
         if self.stop_decel is not None:
             self.p, self.v = stopping_step(self.p, self.v, self.stop_decel, dt)
             return self.p
-        mode = node.mode
-        halt = node.controlword & CW_HALT and mode in (PP, PV, HM)
+        mode = node.servo.mode
+        halt = node.power.controlword & CW_HALT and mode in (PP, PV, HM)
         if halt:
             if not self.halted:
                 self.halted = True
@@ -160,8 +168,8 @@ class Motion:
     def _profile_position(self, now: float) -> None:
         node = self.node
         if self.edge and not self.ack and node.position_valid:
-            cw = node.controlword
-            target = float(node.target)
+            cw = node.power.controlword
+            target = float(node.servo.target)
             if cw & CW_RELATIVE:
                 target += self.last_target
             lo, hi = node.limit_min, node.limit_max
@@ -209,13 +217,13 @@ class Motion:
         periods, so the window times (0x6068, 0x606E, 0x6070) pass with the profile's own time
         however fast the master sends SYNC."""
         node = self.node
-        mode = node.mode
+        mode = node.servo.mode
         if self.halted:
             return sm.SW_TARGET_REACHED if self.v == 0.0 else 0
         if mode == PP:
             bits = SW_SET_POINT_ACK if self.ack else 0
             if self.pp_done and self.pp_target is not None:
-                if abs(node.position - self.pp_target) <= node.read_int(0x6067, 0):
+                if abs(node.servo.position - self.pp_target) <= node.read_int(0x6067, 0):
                     if self.in_window_since is None:
                         self.in_window_since = now
                     if now - self.in_window_since >= node.read_int(0x6068, 0) / 1000.0 - 1e-9:
@@ -228,14 +236,14 @@ class Motion:
         if mode == PV:
             bits = 0
             target = node.read_int(0x60FF, 0)
-            if abs(node.velocity - target) <= node.read_int(0x606D, 0):
+            if abs(node.servo.velocity - target) <= node.read_int(0x606D, 0):
                 if self.in_window_since is None:
                     self.in_window_since = now
                 if now - self.in_window_since >= node.read_int(0x606E, 0) / 1000.0 - 1e-9:
                     bits |= sm.SW_TARGET_REACHED
             else:
                 self.in_window_since = None
-            if abs(node.velocity) <= node.read_int(0x606F, 0):
+            if abs(node.servo.velocity) <= node.read_int(0x606F, 0):
                 if self.zero_since is None:
                     self.zero_since = now
                 if now - self.zero_since >= node.read_int(0x6070, 0) / 1000.0 - 1e-9:

@@ -3,14 +3,14 @@
 A mixin of :class:`~controller.drives.emulated_drive.EmulatedDrive` (a canopen ``LocalNode``): NMT commands
 are applied by the drive set on bus time; node guarding answers RTR frames on 0x700 + id with the
 toggle bit and the NMT state (while no heartbeat is configured, CiA 301); a guarding master that
-goes quiet for the life time 0x100C x 0x100D makes an enabled drive fault with 0x8130; 0x1010 /
+goes quiet for the life time 0x100C x 0x100D makes an enabled drive fault with 0x8130
+(:mod:`controller.drives.drive_watchdogs`); 0x1010 /
 0x1011 store and forget parameters in the drive's file (:mod:`controller.drives.storage`).
 """
 
 from __future__ import annotations
 
 import logging
-import struct
 
 from canopen.nmt import NMT_STATES
 from canopen.sdo import SdoAbortedError
@@ -23,7 +23,6 @@ ABORT_NO_OBJECT = 0x06020000  # the object does not exist in the dictionary
 ABORT_NO_SUB = 0x06090011     # the sub-index does not exist
 ABORT_SIGNATURE = 0x08000020  # data cannot be transferred or stored (wrong signature)
 ABORT_HARDWARE = 0x06060000   # access failed due to a hardware error (the file)
-LIFE_GUARD_ERROR = 0x8130
 
 
 class NetworkManagement:
@@ -76,7 +75,7 @@ class NetworkManagement:
             self.power_on(communication_only=command == 130)
             return True
         if command == 1:
-            self.build_codecs()
+            self.image.build()
             self._set_nmt(5)
         elif command == 2:
             self._set_nmt(4)
@@ -89,7 +88,7 @@ class NetworkManagement:
         """The drive's NMT state code (0 boot-up/initialising, 4 stopped, 5 operational, 127
         pre-operational). The drive keeps it itself: canopen's NmtSlave is its NMT command
         listener, not its store."""
-        return getattr(self, "_nmt_code", 0)
+        return self._nmt_code
 
     def _set_nmt(self, code: int) -> None:
         old, self._nmt_code = self.nmt_state, code
@@ -103,14 +102,5 @@ class NetworkManagement:
         if self.heartbeat_time > 0 or self.drive_set is None:
             return
         with self.drive_set.lock:
-            self.last_guard = timestamp
-            self.network.send_message(0x700 + self.id, bytes([self.guard_toggle | self.nmt_state]))
-            self.guard_toggle ^= 0x80
-
-    def life_guard_lost(self, now: float) -> None:
-        """Life guarding event: an enabled drive faults (0x8130, its fault reaction applies);
-        otherwise it only reports the EMCY."""
-        if self.powered:
-            self.fault(LIFE_GUARD_ERROR, now)
-        else:
-            self.emcy.send(LIFE_GUARD_ERROR, self.error_register | 0x11, struct.pack("<H", self.statusword))
+            toggle = self.watchdogs.on_guard_request(timestamp)
+            self.network.send_message(0x700 + self.id, bytes([toggle | self.nmt_state]))

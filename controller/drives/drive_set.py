@@ -266,21 +266,21 @@ class DriveSet:
                 if node.nmt_state == 5:
                     node.latch(timestamp)
             bank = self.bank
-            targets = [node.demand(q) for node, q in zip(nodes, bank.q.tolist())]
+            targets = [node.servo.demand(q) for node, q in zip(nodes, bank.q.tolist())]
             powered = [node.powered for node in nodes]
-            blocked = [node.blocked for node in nodes]
+            blocked = [node.servo.blocked for node in nodes]
             torque = None if not self.torque_axes else np.array(
-                [math.nan if node.torque_demand is None else node.torque_demand for node in nodes])
+                [math.nan if node.servo.torque_demand is None else node.servo.torque_demand for node in nodes])
             if isinstance(bank, RigidBodyBank):
                 # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
-                bank.offset = np.array([node.read_int(0x60B2, 0) if node.mode == 8 else 0 for node in nodes],
+                bank.offset = np.array([node.read_int(0x60B2, 0) if node.servo.mode == 8 else 0 for node in nodes],
                                        dtype=float) * self._offset_nm
             bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
             q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
             released = self._brakes_released(bank, powered)
             for i, node in enumerate(nodes):
-                node.brake_status = SW_BRAKE_OPEN if released[i] else 0   # statusword bit 14
-                node.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
+                node.power.brake_status = SW_BRAKE_OPEN if released[i] else 0   # statusword bit 14
+                node.servo.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
             if isinstance(bank, RigidBodyBank) and bank.brake_failed.any():
                 for i in np.flatnonzero(bank.brake_slipping):
                     nodes[i].fault(BRAKE_FAULT_CODE, timestamp)
@@ -290,7 +290,7 @@ class DriveSet:
                 self._heartbeats(time.time())   # at SYNC, not in a wake-up of their own
             frames: list = []
             for node in nodes:
-                node.tpdo_frames(frames)
+                node.image.tpdo_frames(frames)
             self.network.send_frames(frames)
 
     @staticmethod
@@ -307,7 +307,7 @@ class DriveSet:
     def _inject(self, axis: int, kind: str, now: float) -> None:
         node = self[axis]
         if kind == "following_error":
-            node.blocked = True
+            node.servo.blocked = True
         elif kind == "encoder":
             node.fault(0x7305, now)
         elif kind == "overcurrent":
@@ -330,10 +330,10 @@ class DriveSet:
             period = node.heartbeat_time
             if period <= 0:
                 continue
-            due = node.next_heartbeat
+            due = node.watchdogs.next_heartbeat
             if due is None or now >= due:
                 self.network.send_message(0x700 + node.id, bytes([node.nmt_state]))
-                node.next_heartbeat = now + period if due is None or now - due >= period else due + period
+                node.watchdogs.next_heartbeat = now + period if due is None or now - due >= period else due + period
 
     def _service_interval(self) -> float:
         """The service thread's wake-up interval [s] (see :data:`CO_SIMULATED_SERVICE_INTERVAL`)."""
@@ -342,7 +342,7 @@ class DriveSet:
         if self.simulation.lockstep:
             return CO_SIMULATED_SERVICE_INTERVAL   # (bus time is simulated: nothing to watch)
         with self._lock:
-            due = [d for d in (n.watchdog_due() for n in self.nodes) if d is not None]
+            due = [d for d in (n.watchdogs.due() for n in self.nodes) if d is not None]
         if not due:
             return CO_SIMULATED_SERVICE_INTERVAL
         # a hair after the first due time, so that the check finds it due
@@ -358,7 +358,7 @@ class DriveSet:
                     return
                 now = time.time()
                 for node in self.nodes:
-                    node.check_watchdog(now)
+                    node.watchdogs.check(now)
                 self._heartbeats(now)
 
     # --- lockstep co-simulation -------------------------------------------------------------

@@ -51,6 +51,10 @@ class Homing:
         self.motion = motion
         self.phase = "idle"      # idle, search, approach, position, done, error, interrupted
         self.home = 0.0          # home position [rad, absolute joint angle]
+        self.method = 0          # 0x6098 of the running procedure
+        # the switch method's spec (see SWITCH_METHODS) and the reference target once found
+        self.switch, self.direction, self.until, self.index = "home", 1, False, False
+        self.target = 0.0        # [increments]
 
     @property
     def running(self) -> bool:
@@ -67,7 +71,7 @@ class Homing:
 
     def _joint_position(self) -> float:
         node = self.motion.node
-        return (node.position - node.offset) / node.increments_per_rad
+        return (node.servo.position - node.servo.offset) / node.increments_per_rad
 
     def _signal(self, switch: str, q: float) -> bool:
         switches = self.motion.node.switches
@@ -126,7 +130,7 @@ class Homing:
             if phase == "approach":
                 if self._signal(self.switch, q) == self.until:
                     self.home = self._home_of_edge()
-                    self.target = self.home * node.increments_per_rad + node.offset
+                    self.target = self.home * node.increments_per_rad + node.servo.offset
                     self.phase = "position"
                     return self.step(p, v, dt, now)
                 speed = self.direction * node.read_int(0x6099, 2)
@@ -136,9 +140,9 @@ class Homing:
             speed = max(1.0, float(node.read_int(0x6099, 2)))
             p, v, done = position_step(p, v, self.target, speed, acc, acc, dt)
             window = node.read_int(0x6067, 0)
-            if done and abs(node.position - self.target) <= window:   # the axis stands at home
-                shift = node.read_int(0x607C, 0) - round(self.home * node.increments_per_rad) - node.offset
-                node.set_position_offset(node.offset + shift)
+            if done and abs(node.servo.position - self.target) <= window:   # the axis stands at home
+                shift = node.read_int(0x607C, 0) - round(self.home * node.increments_per_rad) - node.servo.offset
+                node.servo.set_position_offset(node.servo.offset + shift)
                 self.phase = "done"
                 return p + shift, 0.0
             return p, v
@@ -146,11 +150,11 @@ class Homing:
 
     def status_bits(self) -> int:
         node = self.motion.node
-        still = abs(node.velocity) <= max(1, node.read_int(0x606F, 0))
+        still = abs(node.servo.velocity) <= max(1, node.read_int(0x606F, 0))
         if self.phase == "error":
             return SW_HOMING_ERROR | (sm.SW_TARGET_REACHED if still else 0)
         if self.running:
             return 0
-        if self.phase == "done" or (self.phase == "idle" and node.homed):
+        if self.phase == "done" or (self.phase == "idle" and node.servo.homed):
             return SW_HOMING_ATTAINED | (sm.SW_TARGET_REACHED if still else 0)
         return sm.SW_TARGET_REACHED      # interrupted or not started

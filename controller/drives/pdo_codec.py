@@ -17,9 +17,13 @@ _STRUCT_CODES = {(8, False): "B", (16, False): "H", (32, False): "I",
                  (8, True): "b", (16, True): "h", (32, True): "i"}
 _SIGNED = canopen.objectdictionary.SIGNED_TYPES
 _ABORT_MAPPING = 0x06040041  # object cannot be mapped to the PDO
-ATTRIBUTES = {0x1001: "error_register", 0x603F: "error_code", 0x6041: "statusword", 0x6061: "mode",
-               0x6062: "demand_position", 0x6064: "position", 0x606C: "velocity", 0x6077: "torque", 0x6078: "current",
-               0x60F4: "following_error", 0x60FD: "digital_inputs"}
+#: Objects the drive keeps in its parts' attributes (dotted paths from the drive), not in its data store.
+ATTRIBUTES = {0x1001: "errors.register", 0x603F: "errors.code", 0x6041: "power.statusword",
+              0x6061: "servo.mode", 0x6062: "servo.demand_position", 0x6064: "servo.position",
+              0x606C: "servo.velocity", 0x6077: "servo.torque", 0x6078: "servo.current",
+              0x60F4: "servo.following_error", 0x60FD: "digital_inputs"}
+#: Their getters: ``GETTERS[index](drive)``.
+GETTERS = {index: operator.attrgetter(path) for index, path in ATTRIBUTES.items()}
 
 
 class PdoCodec:
@@ -43,6 +47,12 @@ class PdoCodec:
         if self.getter is not None and len(live) == 1:
             single = self.getter
             self.getter = lambda node: (single(node),)
+
+    @staticmethod
+    def value_of(node, index: int, sub: int) -> int:
+        """The present value of a mapped object: a live attribute, or the data store's."""
+        getter = GETTERS.get(index)
+        return getter(node) if getter is not None else node.read_int(index, sub)
 
     @classmethod
     def read(cls, node: "EmulatedDrive", comm: int, mapping: int) -> "PdoCodec | None":
