@@ -13,21 +13,10 @@ from typing import TYPE_CHECKING, Union
 
 import numpy as np
 
+from controller.steps.source import SourceRef
+
 if TYPE_CHECKING:
     from controller.robot.dynamics import Payload
-
-
-@dataclass(frozen=True)
-class SourceRef:
-    """Where a request came from: program file, 1-based line and column, the instruction text."""
-
-    file: str
-    line: int
-    column: int = 1
-    text: str = ""
-
-    def __str__(self) -> str:
-        return f"{self.file}:{self.line}:{self.column}"
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 
 import os
+import sys
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
@@ -280,6 +281,13 @@ def cmd_refresh_state(k: "MotionKernel") -> dict:
     """Nothing: its reply carries the kernel's present raw state, as every reply does (internal:
     a new session's first snapshot is fresh even while the state came slowly)."""
     return {}
+
+
+@handler
+def cmd_loaded_modules(k: "MotionKernel") -> list[str]:
+    """The ``controller`` modules loaded in the kernel's process, sorted (internal: the kernel
+    promises never to parse or plan, and loads none of the packages that do)."""
+    return sorted(name for name in sys.modules if name == "controller" or name.startswith("controller."))
 
 
 @handler

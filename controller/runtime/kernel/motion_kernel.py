@@ -39,11 +39,11 @@ from controller.runtime.kernel.motion_commands import HANDLERS
 from controller.runtime.kernel.operating_modes import EnablingSwitch, Mode
 from controller.runtime.kernel.recorder import Recorder
 from controller.runtime.kernel.safety import SafetyMonitor
-from controller.runtime.wire.snapshot import build_snapshot, capture_state
+from controller.runtime.kernel.state_capture import capture_state
 from controller.runtime.kernel.states import State, StateMachine, Transition
-from controller.runtime.kernel.run_state import SegmentStep
+from controller.runtime.kernel.run_state import Segment
 from controller.runtime.kernel.supervisor import MotionSupervisor
-from controller.teach.cycle_times import CycleTimer
+from controller.runtime.kernel.cycle_times import CycleTimer
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
@@ -165,12 +165,8 @@ class MotionKernel:
         data["wall"] = _time.time()
         self.emit("alarm", data)
 
-    def snapshot(self) -> dict:
-        """The state snapshot, rendered here (in-process uses)."""
-        return build_snapshot(self)
-
     def raw_state(self) -> dict:
-        """The raw state the ``state`` event carries (:func:`~controller.runtime.wire.snapshot.capture_state`):
+        """The raw state the ``state`` event carries (:func:`~controller.runtime.kernel.state_capture.capture_state`):
         the port renders it outside the cyclic task."""
         return capture_state(self)
 
@@ -187,7 +183,7 @@ class MotionKernel:
         q_send = self.safety.check_setpoint(q)
         ff = self.feedforward
         run = self.supervisor.run
-        if run is not None and isinstance(run.current, SegmentStep) and run.current.payload is not None:
+        if run is not None and isinstance(run.current, Segment) and run.current.payload is not None:
             ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off

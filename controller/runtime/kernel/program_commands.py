@@ -12,8 +12,9 @@ import numpy as np
 from controller.errors import TransitionError
 from controller.runtime.kernel.motion_commands import _reduced, handler
 from controller.runtime.kernel.operating_modes import Mode, check_motion_allowed
-from controller.runtime.kernel.run_state import KernelRun, RunState, SegmentStep
+from controller.runtime.kernel.run_state import RESUME_TOLERANCE, KernelRun, RunState
 from controller.runtime.kernel.states import State
+from controller.steps import SegmentStep
 
 if TYPE_CHECKING:
     from controller.runtime.kernel.motion_kernel import MotionKernel
@@ -114,7 +115,6 @@ def cmd_run_resume(k: "MotionKernel", run: int, approach: SegmentStep | None, st
         raise TransitionError("continue: the program changed meanwhile; send the command again")
     if r.state == RunState.INTERRUPTED and approach is None:
         q_now = np.asarray(k.feedback.position, dtype=float)
-        from controller.runtime.service.feeder import RESUME_TOLERANCE
         if np.max(np.abs(q_now - r.path_point())) > RESUME_TOLERANCE:
             raise TransitionError("continue: the robot moved off the path meanwhile; send the command again")
     r.resume(approach, step_mode)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from controller.runtime.kernel.run_state import Segment
 from controller.runtime.kernel.states import State
 
 _MOVING = (State.RUNNING, State.HELD, State.JOGGING)
@@ -20,14 +21,14 @@ _MOVING = (State.RUNNING, State.HELD, State.JOGGING)
 def _executed_sample(run):
     """(segment, sample index) of the program segment the run executes now, or None (not in a
     planned program motion: a dwell, a wait, an approach move back to the path)."""
-    if run is None:
+    if run is None or not isinstance(run.current, Segment):
         return None
     seg = run.current
-    executor = getattr(seg, "executor", None)
-    if executor is None or getattr(seg, "approach", False) or not len(seg.t):
+    t = seg.step.t
+    if seg.executor is None or seg.approach or not len(t):
         return None
-    k = int(np.searchsorted(seg.t, executor.tau, side="right")) - 1
-    return seg, min(max(k, 0), len(seg.t) - 1)
+    k = int(np.searchsorted(t, seg.executor.tau, side="right")) - 1
+    return seg, min(max(k, 0), len(t) - 1)
 
 
 class Recorder:

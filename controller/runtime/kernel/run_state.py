@@ -2,7 +2,7 @@
 
 The service side (:mod:`controller.runtime.service.feeder`) runs the interpreter and the planner and
 hands the kernel *steps*: planned segments (:class:`SegmentStep`) and the I/O actions between
-them (``SetOutput``, ``WaitTime``, ``WaitInput`` of ``controller.language.actions``). Each
+them (``SetOutput``, ``WaitTime``, ``WaitInput``), all of :mod:`controller.steps`. Each
 period :meth:`KernelRun.tick` advances the current step and returns the setpoint; when its queue
 runs dry it asks for more through ``request(inputs, timed_out)`` exactly once, so ``IF DI``
 and ``WAIT`` see the inputs as they are after the preceding motion, never ahead of it.
@@ -14,18 +14,20 @@ The run's life is one enum whose transitions are methods (:meth:`hold`, :meth:`r
 from __future__ import annotations
 
 import enum
+import math
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from controller.language.actions import SetOutput, WaitInput, WaitTime
-from controller.robot.dynamics import Payload
 from controller.runtime.kernel.executor import TrajectoryExecutor
+from controller.steps import SegmentStep, SetOutput, WaitInput, WaitTime
 
 #: Executed segments a run keeps for stepping back (ABB's StepBack goes back a few instructions).
 HISTORY = 32
+#: Off the path by more than this [rad] (any joint) after a stop: return to it before continuing.
+RESUME_TOLERANCE = math.radians(0.01)
 #: Time-scale of a step back, as a fraction of the override (reduced speed).
 BACK_RATE = 0.5
 
@@ -47,33 +49,38 @@ class RunState(str, enum.Enum):
         return self in (RunState.STOPPED, RunState.DONE, RunState.ERROR)
 
 
-@dataclass
-class SegmentStep:
-    """A planned trajectory as the kernel executes it (picklable: plain arrays).
+class Segment:
+    """A :class:`~controller.steps.SegmentStep` in the kernel: the planned step and, once it
+    starts, the executor that time-scales it (kept with it for stepping back)."""
 
-    ``t`` (N,) s, ``q`` (N, 6) rad, ``lines`` (N,) program line per sample; ``rate``/``accel``
-    bound the time-scale ramp; ``caps`` is the largest time-scale (normal, reduced speed).
-    """
+    __slots__ = ("step", "executor")
 
-    t: np.ndarray
-    q: np.ndarray
-    lines: np.ndarray
-    rate: float
-    accel: float
-    caps: tuple[float, float]
-    approach: bool = False
-    payload: Payload | None = None    # the program's LOAD during the segment (None: the active load)
-    executor: TrajectoryExecutor | None = field(default=None, repr=False)
+    def __init__(self, step: SegmentStep):
+        self.step = step
+        self.executor: TrajectoryExecutor | None = None
+
+    @property
+    def approach(self) -> bool:
+        return self.step.approach
+
+    @property
+    def payload(self):
+        return self.step.payload
+
+    def cap(self, reduced: bool) -> float:
+        return self.step.caps[1 if reduced else 0]
 
     def start(self, reduced: bool) -> TrajectoryExecutor:
         if self.executor is None:
-            self.executor = TrajectoryExecutor(self.t, self.q, self.lines, self.rate, self.accel,
-                                               cap=self.caps[1 if reduced else 0], initial_rate=1.0)
+            st = self.step
+            self.executor = TrajectoryExecutor(st.t, st.q, st.lines, st.rate, st.accel,
+                                               cap=self.cap(reduced), initial_rate=1.0)
         return self.executor
 
     @property
     def line(self) -> int:
-        return self.executor.line if self.executor is not None else int(self.lines[0]) if len(self.lines) else 0
+        lines = self.step.lines
+        return self.executor.line if self.executor is not None else int(lines[0]) if len(lines) else 0
 
 
 @dataclass
@@ -119,7 +126,7 @@ class KernelRun:
         self.error: str | None = None
         self.q_path_end = np.array(q_start, dtype=float)
         self.line_hint = 0
-        self.history: deque[SegmentStep] = deque(maxlen=HISTORY)   # executed segments, oldest first
+        self.history: deque[Segment] = deque(maxlen=HISTORY)   # executed segments, oldest first
         self.backward = False         # stepping back (toward ``stop_at``)
         self.stop_at: float | None = None   # where the current segment's step (back or forward) stops
 
@@ -130,7 +137,7 @@ class KernelRun:
         for s in steps:
             if isinstance(s, SegmentStep):
                 self.q_path_end = np.array(s.q[-1], dtype=float)
-        self.steps.extend(steps)
+        self.steps.extend(Segment(s) if isinstance(s, SegmentStep) else s for s in steps)
         if exhausted or not steps:
             self.exhausted = True
 
@@ -151,17 +158,17 @@ class KernelRun:
         if self.state == RunState.INTERRUPTED:
             # the path first: the step it was in (a motion, a WAIT) goes on after the approach
             if self.current is not None:
-                if isinstance(self.current, SegmentStep):
+                if isinstance(self.current, Segment):
                     self.current.executor.ramp.reset(0.0)
                 self.steps.appendleft(self.current)
                 self.current = None
             if approach is not None:
-                self.steps.appendleft(approach)
+                self.steps.appendleft(Segment(approach))
         self.step_mode = step_mode
         self.step_done = False
         self.backward = False
         self.stop_at = None
-        if step_mode and isinstance(self.current, SegmentStep) and not self.current.approach:
+        if step_mode and isinstance(self.current, Segment) and not self.current.approach:
             self.stop_at = self.current.executor.next_boundary()
         self.state = RunState.STEPPING if step_mode else RunState.RUNNING
 
@@ -174,9 +181,9 @@ class KernelRun:
         are not undone. Returns the line stepped back to; raises ``ValueError`` when there is
         nothing to step back over."""
         cur = self.current
-        if isinstance(cur, SegmentStep) and cur.approach:
+        if isinstance(cur, Segment) and cur.approach:
             raise ValueError("the robot is returning to the path: let it arrive (step or continue) first")
-        seg = cur if isinstance(cur, SegmentStep) and not cur.approach and not cur.executor.at_start else None
+        seg = cur if isinstance(cur, Segment) and not cur.approach and not cur.executor.at_start else None
         if seg is None:
             if not self.history:
                 raise ValueError("nothing to step back over: the program is at the first motion "
@@ -198,7 +205,7 @@ class KernelRun:
         in a WAIT, a dwell or a SET not yet done, the robot stands already and the step ends now."""
         if self.state.ended:
             return
-        if self.state == RunState.INTERRUPTED or not isinstance(self.current, SegmentStep):
+        if self.state == RunState.INTERRUPTED or not isinstance(self.current, Segment):
             self.current = None
         self.state = RunState.STOPPING
 
@@ -206,15 +213,15 @@ class KernelRun:
         """The drives stopped the robot, not the path: remember where to resume."""
         if self.state.ended:
             return
-        if isinstance(self.current, SegmentStep) and self.current.executor is not None:
+        if isinstance(self.current, Segment) and self.current.executor is not None:
             self.current.executor.ramp.reset(0.0)
         self.state = RunState.INTERRUPTED
 
     def set_reduced(self, reduced: bool) -> None:
         self.reduced = reduced
         for seg in [self.current, *self.steps, *self.history]:
-            if isinstance(seg, SegmentStep) and seg.executor is not None:
-                seg.executor.cap = seg.caps[1 if reduced else 0]
+            if isinstance(seg, Segment) and seg.executor is not None:
+                seg.executor.cap = seg.cap(reduced)
 
     # --- the cycle --------------------------------------------------------------------------
 
@@ -229,7 +236,7 @@ class KernelRun:
                 cur = _Dwell(cur, cur.seconds)
             elif isinstance(cur, WaitInput):
                 cur = _Await(cur)
-            elif isinstance(cur, SegmentStep):
+            elif isinstance(cur, Segment):
                 ex = cur.start(self.reduced)
                 self.stop_at = ex.next_boundary() if self.step_mode and not cur.approach else None
             self.current = cur
@@ -260,7 +267,7 @@ class KernelRun:
                 if not self._advance():
                     return None
             cur = self.current
-            if isinstance(cur, SegmentStep):
+            if isinstance(cur, Segment):
                 return self._tick_segment(cur, dt, target)
             if self.holding:
                 return None
@@ -294,7 +301,7 @@ class KernelRun:
             raise TypeError(f"unknown program step {cur!r}")
         return None
 
-    def _tick_segment(self, cur: SegmentStep, dt: float, target: float) -> np.ndarray:
+    def _tick_segment(self, cur: Segment, dt: float, target: float) -> np.ndarray:
         ex = cur.executor
         if self.backward:
             target = -BACK_RATE * target
@@ -321,12 +328,12 @@ class KernelRun:
 
     @property
     def moving(self) -> bool:
-        return isinstance(self.current, SegmentStep) and not self.current.executor.stopped
+        return isinstance(self.current, Segment) and not self.current.executor.stopped
 
     @property
     def line(self) -> int:
         cur = self.current
-        if isinstance(cur, SegmentStep):
+        if isinstance(cur, Segment):
             return cur.line
         if isinstance(cur, (_Dwell, _Await)):
             return cur.action.source.line
@@ -338,6 +345,6 @@ class KernelRun:
 
     def path_point(self) -> np.ndarray:
         """Where the path was left: the current segment's setpoint, else the last segment's end."""
-        if isinstance(self.current, SegmentStep) and self.current.executor is not None:
+        if isinstance(self.current, Segment) and self.current.executor is not None:
             return self.current.executor.setpoint()
         return self.q_path_end.copy()

@@ -2,7 +2,7 @@
 
 The interpreter (``controller.language``) yields one action per instruction that touches the
 world. :class:`RunFeeder` collects consecutive motions into one batch (so the planner can blend
-them), plans the batch, and returns the batch's :class:`~controller.runtime.kernel.run_state.SegmentStep`
+them), plans the batch, and returns the batch's :class:`~controller.steps.SegmentStep`
 followed by the non-motion action that ended it. The kernel asks for the next batch only when
 its queue is empty (:class:`~controller.runtime.kernel.run_state.KernelRun`), with the inputs as they
 are then. Every planned trajectory is kept (:attr:`RunFeeder.trajectories`) for export.
@@ -10,24 +10,22 @@ are then. Every planned trajectory is kept (:attr:`RunFeeder.trajectories`) for 
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
 
-from controller.language.actions import IOState, Motion
+from controller.language.actions import Motion
 from controller.planner.requests import JointTarget, MoveC, MoveJ, MoveL, MoveS
 from controller.robot.dynamics import Payload
 from controller.runtime.kernel.executor import rate_limits
 from controller.runtime.kernel.operating_modes import T1_JOINT_FRACTION, T1_TCP_SPEED
-from controller.runtime.kernel.run_state import SegmentStep
+from controller.runtime.kernel.run_state import RESUME_TOLERANCE
+from controller.steps import IOState, SegmentStep
 
 #: Most motions planned as one batch (a program looping over motions without I/O still runs).
 MAX_BATCH = 32
 #: Speed of approach moves (start from a line, return to the path after a fault) as VJ fraction.
 APPROACH_VELOCITY = 0.10
-#: Off the path by more than this [rad] (any joint) after a stop: return to it before continuing.
-RESUME_TOLERANCE = math.radians(0.01)
 
 
 def speed_cap(traj, robot, reduced: bool) -> float:

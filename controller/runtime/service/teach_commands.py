@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from controller.errors import CommandError, ControllerError, ProgramError, ProgramErrors
-from controller.language.actions import IOState, Motion
+from controller.language.actions import Motion
 from controller.language.files import read_text
 from controller.language.interpreter import Interpreter
 from controller.motion.rotations import matrix_to_pose
@@ -24,6 +24,7 @@ from controller.planner.requests import MoveC, MoveJ, MoveS
 from controller.runtime.kernel.executor import rate_limits
 from controller.runtime.service.feeder import APPROACH_VELOCITY, _final_target
 from controller.runtime.service.cabinet_commands import handler, program_path
+from controller.steps import IOState
 from controller.teach import calibrate_frame, calibrate_tcp, store, table_path, touch_up, touch_up_target
 from controller.teach.touchup import motion_at
 

@@ -22,7 +22,7 @@ from typing import Any, Callable
 from controller.errors import ConnectionLost
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.wire.registry import COMMANDS
-from controller.runtime.service.sessions import EventInbox
+from controller.runtime.wire.event_inbox import EventInbox
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
 
 

@@ -3,7 +3,7 @@
 Both ports offer the same three things to :class:`~controller.runtime.service.cabinet.VirtualController`:
 ``call(name, args) -> data`` (a kernel command, raising its ControllerError), the kernel's
 events handed to ``on_event(kind, data)``, and ``snapshot()`` (the latest state). The kernel
-publishes its raw state (:func:`~controller.runtime.wire.snapshot.capture_state`); the port renders
+publishes its raw state (:func:`~controller.runtime.kernel.state_capture.capture_state`); the port renders
 it into the snapshot (:func:`~controller.runtime.wire.snapshot.render_state`), on this side.
 
 - :class:`LocalKernel` (lockstep): the kernel object itself; cycles run only when the caller
@@ -69,7 +69,7 @@ class LocalKernel:
 
     def snapshot(self) -> dict:
         with self._lock:
-            return self.kernel.snapshot()
+            return render_state(self.kernel.raw_state(), self.kernel.robot)
 
     def shutdown(self) -> None:
         try:

@@ -1,11 +1,14 @@
 """The ``state`` snapshot (docs/api.md): the one place where the cabinet's SI values become the
-units people see (mm, degrees, mm/s, deg/s, %)."""
+units people see (mm, degrees, mm/s, deg/s, %).
+
+The kernel captures its raw state (:func:`~controller.runtime.kernel.state_capture.capture_state`,
+plain values, in its thread); :func:`render_state` renders it on the service side, so the
+kinematics, unit conversions and rounding never run in the cyclic task."""
 
 from __future__ import annotations
 
 import functools
 import math
-import time
 
 import numpy as np
 
@@ -17,39 +20,6 @@ _DEG = 180.0 / math.pi
 
 def _r(x: float, nd: int = 4) -> float:
     return round(float(x), nd)
-
-
-#: Most instructions the snapshot's ``cycle_time.per_line`` lists (the slowest first beyond it).
-MAX_PER_LINE = 200
-
-
-def cycle_time(c) -> dict:
-    """``cycle_time`` of the snapshot for the loaded program: the last and best cycle [s] (best
-    in the present mode), the cycle in progress, and per instruction the seconds and runs of the
-    cycle in progress (else the last one) next to the best cycle's."""
-    timer, name = c.cycles, c.program_name
-    out = {"last": None, "last_complete": None, "best": None, "running": None, "per_line": []}
-    if not name:
-        return out
-    last, best = timer.last(name), timer.best(name, c.mode.value)
-    current = timer.current()
-    if current is not None and current.program != name.upper():
-        current = None
-    if last is not None:
-        out["last"], out["last_complete"] = _r(last.seconds, 3), last.complete
-    if best is not None:
-        out["best"] = _r(best.seconds, 3)
-    if current is not None:
-        out["running"] = _r(current.seconds, 3)
-    shown = current or last
-    if shown is not None:
-        rows = [i for i in shown.instructions if i.line > 0]
-        if len(rows) > MAX_PER_LINE:
-            rows = shown.slowest(MAX_PER_LINE)
-        out["per_line"] = [{"line": i.line, "seconds": _r(i.seconds, 3), "runs": i.runs,
-                            "best": _r(best.time_of(i.file, i.line), 3) if best is not None else None}
-                           for i in sorted(rows, key=lambda i: i.line)]
-    return out
 
 
 #: The drives' EMCY code of a holding brake that does not hold (controller.drives.drive_set).
@@ -74,46 +44,6 @@ def brake_states(brake_open, drive_states, alarms: list[dict]) -> list[str]:
     return out
 
 
-def capture_state(c) -> dict:
-    """The raw state of motion kernel ``c``, in its thread between cycles: plain values, cheap
-    to take and to pickle. :func:`render_state` turns it into the snapshot, elsewhere (on the
-    realtime clock in the service process), so that kinematics, unit conversions and rounding
-    never run inside the cyclic task."""
-    fb = c.feedback
-    run = c.supervisor.run
-    stats = c.master.statistics()
-    payload = c.feedforward.payload
-    return {
-        "time": c.time,
-        "q": fb.position.tolist(), "qd": fb.velocity.tolist(), "torque": fb.torque.tolist(),
-        "following_error": fb.following_error.tolist(), "statusword": [int(s) for s in fb.statusword],
-        "bus": (stats.load, stats.frames_per_s, int(stats.late_cycles), int(stats.cycles),
-                stats.jitter_p99, int(stats.missing_tpdos)),
-        "payload": (payload.mass, tuple(payload.cog)) if payload else None,
-        "state": c.machine.state.value,
-        "mode": c.mode.value,
-        "override": c.override,
-        "enabling": c.enabling.state.value,
-        "estop": bool(c.estop_pressed),
-        "program": c.program_name,
-        "line": int(run.line) if run is not None else 0,
-        "program_state": c.program_state,
-        "waiting_for": run.waiting_for if run is not None else None,
-        "inputs": list(c.io.inputs),
-        "outputs": list(c.io.outputs),
-        "alarms": c.alarms.snapshot(),
-        "control": c.control_id,
-        "message": c.last_message,
-        "enabling_reason": c.enabling_reason,
-        "hold_reason": c.hold_reason,
-        "late_cycles": int(c.safety.late_cycles),
-        "driven_inputs": list(getattr(c.io, "driven_inputs", ())),
-        "cycle_time": cycle_time(c),
-        "wall": time.time(),
-        "boot": c.boot_id,
-    }
-
-
 @functools.lru_cache(maxsize=16)
 def _pose_at(robot, tool: bytes, q: tuple[float, ...]) -> tuple[float, ...]:
     """The TCP pose (x, y, z [m], roll, pitch, yaw [rad]) at joints ``q`` [rad] with the robot's
@@ -123,7 +53,7 @@ def _pose_at(robot, tool: bytes, q: tuple[float, ...]) -> tuple[float, ...]:
 
 
 def render_state(raw: dict, robot) -> dict:
-    """The ``state`` snapshot (docs/api.md) from :func:`capture_state`'s ``raw`` and the robot
+    """The ``state`` snapshot (docs/api.md) from the kernel's raw state ``raw`` and the robot
     model: the pose and TCP speed, per-drive rows, and every value in the units people see."""
     q = np.asarray(raw["q"], dtype=float)
     qd = np.asarray(raw["qd"], dtype=float)
@@ -175,8 +105,3 @@ def render_state(raw: dict, robot) -> dict:
         "wall": raw["wall"],
         "boot": raw["boot"],
     }
-
-
-def build_snapshot(c) -> dict:
-    """The snapshot of motion kernel ``c`` at once (in-process uses and tests)."""
-    return render_state(capture_state(c), c.robot)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from controller.runtime.kernel.executor import TrajectoryExecutor
-from controller.teach import cycle_times
-from controller.teach.cycle_times import CycleTimer, compare
+from controller.runtime.kernel import cycle_times
+from controller.runtime.kernel.cycle_times import CycleTimer, compare
 
 DT = 0.004
 

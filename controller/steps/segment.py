@@ -1,0 +1,33 @@
+"""A planned segment of a program run: joint samples on the period's grid, as the kernel runs them.
+
+The service side plans a batch of motions into one :class:`SegmentStep`; the motion kernel
+executes it by time-scaling (``controller.runtime.kernel.executor``), which it keeps apart:
+the step itself is plain, picklable data that crosses the pipe to the kernel's process.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controller.robot.dynamics import Payload
+
+
+@dataclass
+class SegmentStep:
+    """A planned trajectory as the kernel executes it (picklable: plain arrays).
+
+    ``t`` (N,) s, ``q`` (N, 6) rad, ``lines`` (N,) program line per sample; ``rate``/``accel``
+    bound the time-scale ramp; ``caps`` is the largest time-scale (normal, reduced speed);
+    ``approach``: a return to the path (after a stop off it), not a program motion.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    lines: np.ndarray
+    rate: float
+    accel: float
+    caps: tuple[float, float]
+    approach: bool = False
+    payload: Payload | None = None    # the program's LOAD during the segment (None: the active load)
