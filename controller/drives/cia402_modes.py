@@ -38,6 +38,9 @@ CW_RELATIVE = 1 << 6
 CW_HALT = 1 << 8
 SW_SET_POINT_ACK = 1 << 12    # profile position
 SW_SPEED_ZERO = 1 << 12       # profile velocity
+#: the statusword bits whose meaning depends on the mode (10 target reached, 11 internal limit,
+#: 12 and 13 the mode's own)
+MODE_BITS = sm.SW_TARGET_REACHED | sm.SW_INTERNAL_LIMIT | (1 << 12) | (1 << 13)
 
 
 class Motion:
@@ -60,17 +63,19 @@ class Motion:
         self.edge = False
         self.in_window_since: float | None = None
         self.zero_since: float | None = None
+        self.limited = False                   # the PP target was clipped to a software limit
 
     def clear(self) -> None:
         """Forget set-points (mode change, power-up)."""
-        self.pp_target: float | None = None
-        self.pp_buffer: float | None = None
+        self.pp_target = None
+        self.pp_buffer = None
         self.pp_done = True
         self.last_target = 0.0
         self.ack = False
         self.edge = False
-        self.in_window_since: float | None = None
-        self.zero_since: float | None = None
+        self.in_window_since = None
+        self.zero_since = None
+        self.limited = False
         self.homing.stop()
 
     def take_reference(self) -> None:
@@ -89,6 +94,7 @@ class Motion:
         if mode == PP:
             if rising:
                 self.edge = True
+                self._accept_set_point()
             if not controlword & CW_NEW_SET_POINT:
                 self.ack = False
         elif mode == HM:
@@ -97,6 +103,7 @@ class Motion:
                 self.homing.start()
             elif not controlword & CW_NEW_SET_POINT and self.homing.running:
                 self.homing.interrupt()
+        self.refresh_status()                  # the bits this controlword changed, at once
 
     # --- stop ramps ----------------------------------------------------------------------------
 
@@ -128,13 +135,27 @@ class Motion:
 
     # --- one SYNC ------------------------------------------------------------------------------
 
-    def demand(self, now: float) -> float:
-        """The reference [increments] for this period (the node is powered)."""
+    def demand(self, now: float, substeps: int = 1) -> float:
+        """The reference [increments] at the end of this period (the node is powered): the
+        profile generators and stop ramps advance ``substeps`` drive cycles of the period."""
         node = self.node
-        dt = node.period
+        period = node.period
+        if node.servo.mode == CSV and self.stop_decel is None and not node.power.controlword & CW_HALT:
+            v = node.read_int(0x60FF, 0) + node.read_int(0x60B1, 0)   # cyclic: one set-point a period
+            self.p += 0.5 * (self.v + v) * period
+            self.v = float(v)
+            return self.p
+        dt = period / substeps
+        for k in range(substeps):
+            self._cycle(now + k * dt, dt)
+        return self.p
+
+    def _cycle(self, now: float, dt: float) -> None:
+        """One drive cycle of the profile generator or stop ramp."""
+        node = self.node
         if self.stop_decel is not None:
             self.p, self.v = stopping_step(self.p, self.v, self.stop_decel, dt)
-            return self.p
+            return
         mode = node.servo.mode
         halt = node.power.controlword & CW_HALT and mode in (PP, PV, HM)
         if halt:
@@ -144,54 +165,66 @@ class Motion:
                     self.homing.interrupt()
             decel = self.ramp_of(node.read_int(0x605D, 0)) or node.torque_limit_decel
             self.p, self.v = stopping_step(self.p, self.v, decel, dt)
-            return self.p
+            return
         self.halted = False
         if mode == PP:
-            self._profile_position(now)
+            self._profile_position(dt)
         elif mode == PV:
-            v = self._ramp(self.v, node.read_int(0x60FF, 0), dt)
+            limit = node.read_int(0x607F, 0)
+            v = self._ramp(self.v, max(-limit, min(limit, node.read_int(0x60FF, 0))), dt)
             self.p += 0.5 * (self.v + v) * dt
             self.v = v
         elif mode == HM:
             self.p, self.v = self.homing.step(self.p, self.v, dt, now)
-        elif mode == CSV:
-            v = node.read_int(0x60FF, 0) + node.read_int(0x60B1, 0)
-            self.p += 0.5 * (self.v + v) * dt
-            self.v = float(v)
-        return self.p
 
     def _ramp(self, v: float, target: float, dt: float) -> float:
         node = self.node
         return velocity_step(v, float(target), max(1.0, node.read_int(0x6083, 0)),
                              max(1.0, node.read_int(0x6084, 0)), dt)
 
-    def _profile_position(self, now: float) -> None:
+    def _accept_set_point(self) -> None:
+        """Profile position: take a new set-point (0x607A, bit 4's rising edge) if it can be,
+        now or into the buffer; statusword bit 12 acknowledges it, bit 11 says it was clipped
+        to a software position limit (0x607D)."""
         node = self.node
-        if self.edge and not self.ack and node.position_valid:
-            cw = node.power.controlword
-            target = float(node.servo.target)
-            if cw & CW_RELATIVE:
-                target += self.last_target
-            lo, hi = node.limit_min, node.limit_max
-            if lo < hi:
-                target = min(max(target, lo), hi)
-            immediate = cw & CW_IMMEDIATELY or self.pp_target is None or self.pp_done
-            if immediate:
-                self.pp_target, self.pp_buffer, self.pp_done = target, None, False
-                self.ack, self.edge = True, False
-                self.last_target = target
-                self.in_window_since = None
-            elif self.pp_buffer is None:
-                self.pp_buffer = target
-                self.ack, self.edge = True, False
-                self.last_target = target
+        if not (self.edge and not self.ack and node.position_valid
+                and node.power.state == sm.OPERATION_ENABLED and node.servo.mode == PP):
+            return
+        cw = node.power.controlword
+        target = float(node.servo.target)
+        if cw & CW_RELATIVE:
+            target += self.last_target
+        lo, hi = node.limit_min, node.limit_max
+        clipped = target
+        if lo < hi:
+            clipped = min(max(target, lo), hi)
+        immediate = cw & CW_IMMEDIATELY or self.pp_target is None or self.pp_done
+        if immediate:
+            self.pp_target, self.pp_buffer, self.pp_done = clipped, None, False
+            self.in_window_since = None
+        elif self.pp_buffer is None:
+            self.pp_buffer = clipped
+        else:
+            return
+        self.ack, self.edge = True, False
+        self.last_target = clipped
+        self.limited = clipped != target
+
+    def profile_velocity(self) -> float:
+        """0x6081 within 0x607F max profile velocity [increments/s]."""
+        node = self.node
+        return max(1.0, float(min(node.read_int(0x6081, 0), node.read_int(0x607F, 0))))
+
+    def _profile_position(self, dt: float) -> None:
+        node = self.node
+        self._accept_set_point()
         if self.pp_target is None or self.pp_done:
             self.v = 0.0
             return
-        v_max = max(1.0, float(node.read_int(0x6081, 0)))
+        v_max = self.profile_velocity()
         self.p, self.v, done = position_step(self.p, self.v, self.pp_target, v_max,
                                              max(1.0, node.read_int(0x6083, 0)),
-                                             max(1.0, node.read_int(0x6084, 0)), node.period)
+                                             max(1.0, node.read_int(0x6084, 0)), dt)
         if done:
             if self.pp_buffer is not None:
                 self.pp_target, self.pp_buffer = self.pp_buffer, None
@@ -202,7 +235,9 @@ class Motion:
     def torque_demand(self) -> float:
         """CST: the joint torque [N m] of 0x6071 + 0x60B2, none beyond 0x6080 max motor speed."""
         node = self.node
-        permille = node.read_int(0x6071, 0) + node.read_int(0x60B2, 0)
+        limit = node.read_int(0x6072, 0)                       # max torque [per mille]
+        permille = max(-limit, min(limit, node.read_int(0x6071, 0) + node.read_int(0x60B2, 0)))
+        node.servo.torque_command = permille
         torque = permille / 1000.0 * node.rated_torque * node.gear_ratio
         w = node.drive_set.axis_velocity(node.axis_index)
         max_speed = node.read_int(0x6080, 0) * 2 * math.pi / 60 / node.gear_ratio   # rpm at the motor
@@ -211,6 +246,20 @@ class Motion:
         return torque
 
     # --- statusword --------------------------------------------------------------------------
+
+    def refresh_status(self) -> None:
+        """The mode's statusword bits now, not at the next axis step (a mode change, a
+        set-point): bits 10-13 recomputed at the drive's present time."""
+        node = self.node
+        power = node.power
+        if power.state != sm.OPERATION_ENABLED or node.drive_set is None:
+            return
+        mode = node.servo.mode
+        if mode == CSP:
+            bits = sm.SW_FOLLOWING if node.servo.homed else 0
+        else:
+            bits = self.status_bits(node.drive_set.cycle.clock.plant_time)
+        power.flags = (power.flags & ~MODE_BITS) | bits
 
     def status_bits(self, now: float) -> int:
         """Bits 10, 12 and 13 of the present mode (OPERATION ENABLED); ``now`` [s] counts SYNC
@@ -222,6 +271,8 @@ class Motion:
             return sm.SW_TARGET_REACHED if self.v == 0.0 else 0
         if mode == PP:
             bits = SW_SET_POINT_ACK if self.ack else 0
+            if self.limited:
+                bits |= sm.SW_INTERNAL_LIMIT
             if self.pp_done and self.pp_target is not None:
                 if abs(node.servo.position - self.pp_target) <= node.read_int(0x6067, 0):
                     if self.in_window_since is None:

@@ -17,9 +17,35 @@ from controller.fieldbus.emcy import emcy_meaning
 
 ERROR_HISTORY = 8   # sub-indices of 0x1003
 ABORT_VALUE_RANGE = 0x06090030
-_ERROR_REGISTER = {0x2: 0x03, 0x7: 0x81, 0x8: 0x11}  # by the code's first hex digit: generic + class bit
 LIFE_GUARD_ERROR = 0x8130
 NO_ENCODER = 0x7305   # encoder fault: no ramp without a position
+# 0x1001 bits (CiA 301): generic, current, voltage, temperature, communication, device profile,
+# manufacturer-specific
+GENERIC, CURRENT, VOLTAGE, TEMPERATURE, COMMUNICATION, PROFILE, MANUFACTURER = 0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x80
+#: 0x6007 abort connection option codes and 0x1029:1 error behaviour values
+NO_ACTION, FAULT_SIGNAL, DISABLE_VOLTAGE, QUICK_STOP = 0, 1, 2, 3
+TO_PRE_OPERATIONAL, NO_STATE_CHANGE, TO_STOPPED = 0, 1, 2
+
+
+def error_register(code: int) -> int:
+    """0x1001 of an EMCY error code: the generic bit and the bit of its class (CiA 301 codes:
+    2xxx current, 3xxx voltage, 4xxx temperature, 81xx/82xx and the SYNC controller 87xx
+    communication, CiA 402's 86xx positioning errors the device profile; additional modules
+    7xxx and the device-specific FFxx the manufacturer's)."""
+    head = code >> 12
+    if head == 0x2:
+        return GENERIC | CURRENT
+    if head == 0x3:
+        return GENERIC | VOLTAGE
+    if head == 0x4:
+        return GENERIC | TEMPERATURE
+    if code >> 8 in (0x81, 0x82, 0x87):
+        return GENERIC | COMMUNICATION
+    if code >> 8 == 0x86:
+        return GENERIC | PROFILE
+    if head in (0x7, 0xF):
+        return GENERIC | MANUFACTURER
+    return GENERIC
 
 
 class DriveErrors:
@@ -51,7 +77,7 @@ class DriveErrors:
         if power.state in (sm.FAULT, sm.FAULT_REACTION_ACTIVE):
             return
         self.code = code
-        self.register = _ERROR_REGISTER.get(code >> 12, 0x01)
+        self.register = error_register(code)
         self.history = [code] + self.history[:ERROR_HISTORY - 1]
         powered = power.powered
         power.set_state(sm.FAULT_REACTION_ACTIVE)
@@ -62,16 +88,33 @@ class DriveErrors:
             motion.begin_stop(ramp, sm.FAULT)
         else:
             motion.end_stop()
-        node.emcy.send(code, self.register, struct.pack("<H", power.statusword))
+        self.send_emcy(code, self.register)
 
-    def life_guard_lost(self, now: float) -> None:
-        """Life guarding event: an enabled drive faults (0x8130, its fault reaction applies);
-        otherwise it only reports the EMCY."""
+    def send_emcy(self, code: int, register: int) -> None:
+        """An EMCY with the statusword as manufacturer data, unless 0x1014 disables EMCY."""
         node = self.node
-        if node.power.powered:
+        if node.read_int(0x1014, 0) & 0x80000000:
+            return
+        node.emcy.send(code, register, struct.pack("<H", node.power.statusword))
+
+    def communication_error(self, now: float) -> None:
+        """Life guarding or a consumed heartbeat lost (0x8130): an enabled drive reacts as
+        0x6007 says (fault, disable voltage, quick stop, nothing), then NMT as 0x1029:1 says
+        (pre-operational, no change, stopped); the EMCY goes out in any case."""
+        node = self.node
+        option = node.read_int(0x6007, 0)
+        if node.power.powered and option == FAULT_SIGNAL:
             self.fault(LIFE_GUARD_ERROR, now)
         else:
-            node.emcy.send(LIFE_GUARD_ERROR, self.register | 0x11, struct.pack("<H", node.power.statusword))
+            if node.power.powered and option in (DISABLE_VOLTAGE, QUICK_STOP):
+                node.power.apply_controlword(sm.CW_DISABLE_VOLTAGE if option == DISABLE_VOLTAGE
+                                             else sm.CW_QUICK_STOP, now)
+            self.send_emcy(LIFE_GUARD_ERROR, self.register | GENERIC | COMMUNICATION)
+        behaviour = node.read_int(0x1029, 1)
+        if node.nmt_state == 5 and behaviour == TO_PRE_OPERATIONAL:
+            node.enter_nmt(127)
+        elif behaviour == TO_STOPPED:
+            node.enter_nmt(4)
 
     # --- 0x1003 ------------------------------------------------------------------------------
 

@@ -90,6 +90,10 @@ class NetworkManagement:
         listener, not its store."""
         return self._nmt_code
 
+    def enter_nmt(self, code: int) -> None:
+        """The drive changes its NMT state itself (error behaviour 0x1029)."""
+        self._set_nmt(code)
+
     def _set_nmt(self, code: int) -> None:
         old, self._nmt_code = self.nmt_state, code
         if old != code and self.observer is not None:

@@ -18,8 +18,8 @@ import canopen
 import numpy as np
 
 from controller.drives.axis import AxisBank, AxisParameters
+from controller.drives.drive_cycle import DEFAULT_CYCLE, DriveCycle
 from controller.drives.plant import RigidBodyBank
-from controller.fieldbus.cia402 import SW_BRAKE_OPEN
 from controller.drives.emulated_drive import EmulatedDrive
 from controller.fieldbus import EDS_PATH
 from controller.drives.cia402_modes import drive_mechanics, profile_defaults
@@ -33,6 +33,8 @@ DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
 PLANT_PRIORITY = CYCLIC_PRIORITY - 1
 #: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
 SERVICE_INTERVAL = 0.005
+#: The shortest wake-up of the service thread [s] (an axis step or event timer falling due).
+MIN_SERVICE_INTERVAL = 0.0002
 #: While a realtime master steps the drives in its cyclic thread (co-simulation), heartbeats go
 #: out at SYNC and the service thread is only the fallback for a master that stalls: it sleeps
 #: until the first heartbeat, life-guarding end or SYNC-loss window end falls due (then a lost
@@ -42,8 +44,6 @@ DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window
 #: The plants an emulated drive set can run: each axis a lone inertia (no gravity, no coupling),
 #: or the arm's rigid-body dynamics with friction, payload and holding brakes.
 PLANTS = ("inertia", "dynamics")
-#: EMCY of a holding brake that does not hold (manufacturer-specific range of CiA 301).
-BRAKE_FAULT_CODE = 0xFF10
 #: [N] the force of an injected collision, at the TCP against its motion (down when it stands).
 COLLISION_FORCE = 50.0
 
@@ -113,7 +113,7 @@ class DriveSet:
             self.bank = AxisBank(params, 0.004)
         self.bank.reset(q0)
         self.rated = [j.drive.rated_torque for j in robot.joints]
-        self._offset_nm = np.array([j.drive.rated_torque * j.gear_ratio / 1000.0 for j in robot.joints])
+        self.offset_nm = np.array([j.drive.rated_torque * j.gear_ratio / 1000.0 for j in robot.joints])
         self.network = CellNetwork(bus, "drives", self.simulation, bitrate, lambda: self.simulation.lockstep)
         self.network.taps.extend(self._taps)   # (a bus log sees the frames from the first boot-up on)
         self.nodes: list[EmulatedDrive] = []
@@ -131,6 +131,9 @@ class DriveSet:
             self.network.add_node(node)
             self.network.subscribe(0x200 + node_id, node.on_rpdo)
             self.nodes.append(node)
+        cycle_us = self.nodes[0].read_int(0x2012, 0) if 0x2012 in self.nodes[0].object_dictionary else 0
+        #: SYNC, the axis steps and event-driven PDOs on the drives' own clock
+        self.cycle = DriveCycle(self, self.bank.period, cycle_us * 1e-6 if cycle_us else DEFAULT_CYCLE)
         self.network.subscribe(0x000, self._on_nmt)
         self.network.subscribe(0x080, self._on_sync)
         self._last_frame_time = 0.0
@@ -175,7 +178,13 @@ class DriveSet:
         return self.simulation.faults
 
     def now(self) -> float:
-        return self._last_frame_time
+        """Bus time: the last frame's (lockstep), or the wall clock."""
+        return self._last_frame_time if self.simulation.lockstep else time.time()
+
+    @property
+    def co_simulated(self) -> bool:
+        """A master steps the drives in its own thread (and sends SYNC every period)."""
+        return self._co_simulated
 
     # --- the physical arm (dynamics plant only) -----------------------------------------------
 
@@ -216,9 +225,11 @@ class DriveSet:
     # --- called by the drives ------------------------------------------------------------------
 
     def hold_axis(self, i: int) -> None:
+        """An axis is enabled: it holds where it stands, and the axes step from now on."""
         self.bank.r[i] = self.bank.q[i]
         self.bank.w[i] = 0.0
         self.bank.z[i] = 0.0
+        self.cycle.clock.arm(self.now())
 
     def axis_position(self, i: int) -> float:
         return float(self.bank.q[i])
@@ -232,6 +243,7 @@ class DriveSet:
     def period_changed(self, period: float) -> None:
         if abs(period - self.bank.period) > 1e-12:
             self.bank.set_period(period)
+            self.cycle.clock.set_period(period)
             self.simulation.period = period
             self.network.period = period
 
@@ -242,11 +254,18 @@ class DriveSet:
             return
         command, target = data[0], data[1]
         with self._lock:
-            self._last_frame_time = timestamp
-            self.network.floor = timestamp
+            self.frame_arrived(timestamp)
             for node in self.nodes:
                 if target in (0, node.id) and node.nmt_command(command, timestamp):
                     self.network.send_message(0x700 + node.id, b"\x00")
+
+    def frame_arrived(self, timestamp: float) -> None:
+        """Any frame for the drives at ``timestamp`` (under the lock): bus time moves on, and
+        what fell due on the drives' clock before it runs first."""
+        if timestamp > self._last_frame_time:
+            self._last_frame_time = timestamp
+            self.network.floor = timestamp
+        self.cycle.advance(timestamp)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
         with self._lock:
@@ -261,48 +280,7 @@ class DriveSet:
             if faults.active:
                 for axis, kind in faults.take_drive_faults():
                     self._inject(axis, kind, timestamp)
-            nodes = self.nodes
-            for node in nodes:
-                if node.nmt_state == 5:
-                    node.latch(timestamp)
-            bank = self.bank
-            targets = [node.servo.demand(q) for node, q in zip(nodes, bank.q.tolist())]
-            powered = [node.powered for node in nodes]
-            blocked = [node.servo.blocked for node in nodes]
-            torque = None if not self.torque_axes else np.array(
-                [math.nan if node.servo.torque_demand is None else node.servo.torque_demand for node in nodes])
-            if isinstance(bank, RigidBodyBank):
-                # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
-                bank.offset = np.array([node.read_int(0x60B2, 0) if node.servo.mode == 8 else 0 for node in nodes],
-                                       dtype=float) * self._offset_nm
-            bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
-            q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
-            released = self._brakes_released(bank, powered)
-            for i, node in enumerate(nodes):
-                node.power.brake_status = SW_BRAKE_OPEN if released[i] else 0   # statusword bit 14
-                node.servo.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
-            if isinstance(bank, RigidBodyBank) and bank.brake_failed.any():
-                for i in np.flatnonzero(bank.brake_slipping):
-                    nodes[i].fault(BRAKE_FAULT_CODE, timestamp)
-            if self.simulation.lockstep:
-                self._heartbeats(timestamp)
-            elif self._co_simulated:
-                self._heartbeats(time.time())   # at SYNC, not in a wake-up of their own
-            frames: list = []
-            for node in nodes:
-                node.image.tpdo_frames(frames)
-            self.network.send_frames(frames)
-
-    @staticmethod
-    def _brakes_released(bank, powered: list[bool]) -> list[bool]:
-        """Per axis, whether its drive reports the holding brake released this period (statusword
-        bit 14): the dynamics plant's brakes as they are (closed until the release time after
-        enabling; a failed brake still counts as closed, it is engaged but does not hold); the
-        inertia plant models no brake, so its drives report their brake output, released exactly
-        while the power stage is on."""
-        if isinstance(bank, RigidBodyBank):
-            return (~bank.brake_closed).tolist()
-        return powered
+            self.cycle.on_sync(timestamp)
 
     def _inject(self, axis: int, kind: str, now: float) -> None:
         node = self[axis]
@@ -325,22 +303,16 @@ class DriveSet:
             bank.wrench = np.concatenate([COLLISION_FORCE * direction, np.zeros(3)])
             bank.wrench_point = point
 
-    def _heartbeats(self, now: float) -> None:
-        for node in self.nodes:
-            period = node.heartbeat_time
-            if period <= 0:
-                continue
-            due = node.watchdogs.next_heartbeat
-            if due is None or now >= due:
-                self.network.send_message(0x700 + node.id, bytes([node.nmt_state]))
-                node.watchdogs.next_heartbeat = now + period if due is None or now - due >= period else due + period
-
     def _service_interval(self) -> float:
         """The service thread's wake-up interval [s] (see :data:`CO_SIMULATED_SERVICE_INTERVAL`)."""
-        if not self._co_simulated:
-            return SERVICE_INTERVAL
         if self.simulation.lockstep:
             return CO_SIMULATED_SERVICE_INTERVAL   # (bus time is simulated: nothing to watch)
+        if not self._co_simulated:
+            with self._lock:
+                due = self.cycle.next_due()
+            if due is None:
+                return SERVICE_INTERVAL
+            return max(MIN_SERVICE_INTERVAL, min(SERVICE_INTERVAL, due - time.time()))
         with self._lock:
             due = [d for d in (n.watchdogs.due() for n in self.nodes) if d is not None]
         if not due:
@@ -359,7 +331,9 @@ class DriveSet:
                 now = time.time()
                 for node in self.nodes:
                     node.watchdogs.check(now)
-                self._heartbeats(now)
+                self.cycle.heartbeats(now)
+                if not self._co_simulated:
+                    self.cycle.advance(now)
 
     # --- lockstep co-simulation -------------------------------------------------------------
 

@@ -25,17 +25,20 @@ class Watchdogs:
         self.node = node
         self.last_sync: float | None = None
         self.syncs_without_rpdo = 0
-        self.sync_clock = 0.0                  # periods since power-up x period [s]: profile timers
         self.last_guard: float | None = None
         self.guard_toggle = 0
         self.next_heartbeat: float | None = None
+        self.heartbeat_times: dict[int, float] = {}      # 0x1016: producer node -> time [s]
+        self.heartbeat_deadlines: dict[int, float] = {}  # producer -> its next heartbeat's deadline
+        self._heard: set[int] = set()                     # producers subscribed to
 
     def reset(self) -> None:
         """Power-up or reset communication: nothing watched yet."""
         self.last_sync = None
         self.syncs_without_rpdo = 0
-        self.sync_clock = 0.0
         self.next_heartbeat = None
+        self.heartbeat_times = {}
+        self.heartbeat_deadlines = {}
 
     def reset_guarding(self) -> None:
         self.guard_toggle = 0
@@ -64,6 +67,7 @@ class Watchdogs:
         guarding's end, the SYNC-loss window's end) or the next heartbeat is due; None if none
         of them is pending."""
         due = [d for d in (self.guard_deadline(), self.sync_deadline()) if d is not None]
+        due += self.heartbeat_deadlines.values()
         if self.node.heartbeat_time > 0 and self.next_heartbeat is not None:
             due.append(self.next_heartbeat)
         return min(due) if due else None
@@ -74,7 +78,11 @@ class Watchdogs:
         guard_due = self.guard_deadline()
         if guard_due is not None and now > guard_due:
             self.last_guard = None
-            self.node.errors.life_guard_lost(now)
+            self.node.errors.communication_error(now)
+        for producer, due in list(self.heartbeat_deadlines.items()):
+            if now > due:                          # monitoring resumes at its next heartbeat
+                del self.heartbeat_deadlines[producer]
+                self.node.errors.communication_error(now)
         sync_due = self.sync_deadline()
         if sync_due is not None and now > sync_due:
             self.node.errors.fault(SYNC_LOST, now)
@@ -86,7 +94,6 @@ class Watchdogs:
         if sync_due is not None and now > sync_due:
             node.errors.fault(SYNC_LOST, now)
         self.last_sync = now
-        self.sync_clock += node.period
 
     def on_rpdos(self, received: bool, enabled: bool, now: float) -> None:
         """After a SYNC's RPDOs: count the SYNCs without one while a cyclic mode needs them."""
@@ -97,6 +104,28 @@ class Watchdogs:
             self.syncs_without_rpdo += 1
             if self.syncs_without_rpdo > node.loss_periods:
                 node.errors.fault(RPDO_LOST, now)
+
+    def consume_heartbeat(self, subindex: int, value: int) -> None:
+        """A write to 0x1016:n (producer node id in bits 16-23, time [ms] in bits 0-15):
+        watch that node's heartbeat from its next one on (time 0: not at all)."""
+        node = self.node
+        self.heartbeat_times = {}
+        for sub in node.object_dictionary[0x1016].subindices:
+            if sub == 0:
+                continue
+            entry = value if sub == subindex else node.read_int(0x1016, sub)
+            producer, ms = (entry >> 16) & 0x7F, entry & 0xFFFF
+            if producer and ms:
+                self.heartbeat_times[producer] = ms / 1000.0
+                if node.network is not None and producer not in self._heard:
+                    self._heard.add(producer)
+                    node.network.subscribe(0x700 + producer, self.on_heartbeat)
+        self.heartbeat_deadlines = {p: d for p, d in self.heartbeat_deadlines.items() if p in self.heartbeat_times}
+
+    def on_heartbeat(self, can_id: int, data, timestamp: float) -> None:
+        time = self.heartbeat_times.get(can_id - 0x700)
+        if time is not None and len(data) == 1:
+            self.heartbeat_deadlines[can_id - 0x700] = timestamp + time
 
     def on_guard_request(self, timestamp: float) -> int:
         """A node guarding request: note it, and the toggle bit of this answer."""

@@ -30,6 +30,8 @@ from controller.drives.drive_nmt import ABORT_NO_OBJECT, ABORT_NO_SUB, NetworkMa
 from controller.drives.drive_watchdogs import Watchdogs
 from controller.drives.homing import METHODS as HOMING_METHODS
 from controller.drives.pdo_codec import GETTERS
+from controller.drives.pdo_config import check_write as check_pdo_write
+from controller.drives.pdo_config import is_pdo_object
 from controller.drives.pdo_image import PdoImage
 from controller.drives.power_state import PowerStateMachine
 from controller.drives.servo import Servo
@@ -37,6 +39,9 @@ from controller.drives.storage import ParameterStore
 from controller.drives.switches import Switches
 from controller.fieldbus import cia402 as sm
 
+STOPPED = 4
+ABORT_TOO_HIGH = 0x06090031
+ABORT_TOO_LOW = 0x06090032
 # objects whose value the drive keeps in attributes: re-read on every write
 _CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
 
@@ -113,6 +118,10 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
     def associate_network(self, network) -> None:
         super().associate_network(network)
         network.unsubscribe(0, self.nmt.on_command)
+        # SDO requests pass the drive first: none is served in STOPPED (CiA 301)
+        network.unsubscribe(self.sdo.rx_cobid, self.sdo.on_request)
+        network.subscribe(self.sdo.rx_cobid, self._on_sdo_request)
+        self.watchdogs.consume_heartbeat(0, 0)
         handlers = getattr(network, "remote_handlers", None)
         if handlers is not None:
             handlers[0x700 + self.id] = self.on_guard_request
@@ -143,6 +152,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.servo.blocked = False
         self.servo.set_torque(None)
         self._configure_from_od()
+        self.watchdogs.consume_heartbeat(0, 0)
         if not communication_only:
             self.servo.encoder_power_up()
 
@@ -238,7 +248,18 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         od = self.variable(index, sub)
         self.data_store.setdefault(index, {})[sub] = od.encode_raw(int(value))
 
+    def _check_subindex(self, index: int, subindex: int) -> None:
+        """CiA 301: a VAR has only sub-index 0; an array or record only the sub-indices it
+        declares (canopen would make up any sub-index of an array from its first entry)."""
+        entry = self.object_dictionary[index]
+        if isinstance(entry, canopen.objectdictionary.ODVariable):
+            if subindex != 0:
+                raise SdoAbortedError(ABORT_NO_SUB)
+        elif subindex not in entry.subindices:
+            raise SdoAbortedError(ABORT_NO_SUB)
+
     def _on_read(self, index: int, subindex: int, od):
+        self._check_subindex(index, subindex)
         getter = GETTERS.get(index)
         if getter is not None:
             return getter(self)
@@ -256,6 +277,7 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
 
     def _on_write(self, index: int, subindex: int, od, data: bytes) -> None:
         """SDO writes (and our own PDO latching): validate, then act like a real drive."""
+        self._check_subindex(index, subindex)
         value = od.decode_raw(data) if od.data_type in canopen.objectdictionary.NUMBER_TYPES else None
         if index == 0x6060:
             if value not in (0,) + SUPPORTED_MODES:
@@ -277,8 +299,20 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             self.servo.target = value
         elif index == 0x60C2 and subindex == 1 and value == 0:
             raise SdoAbortedError(ABORT_VALUE_RANGE)
-        elif 0x1400 <= index <= 0x1BFF:
+        elif is_pdo_object(index):
+            check_pdo_write(self, index, subindex, value)
             self.image.invalidate()
+        elif index == 0x1014:
+            if value & 0x3FFFF800:                 # (no extended frames)
+                raise SdoAbortedError(ABORT_VALUE_RANGE)
+            self.emcy.cob_id = value & 0x7FF
+        elif index == 0x1016:
+            self.watchdogs.consume_heartbeat(subindex, value)
+        if value is not None:                      # the EDS's LowLimit / HighLimit
+            if od.min is not None and value < od.min:
+                raise SdoAbortedError(ABORT_TOO_LOW)
+            if od.max is not None and value > od.max:
+                raise SdoAbortedError(ABORT_TOO_HIGH)
         if index in _CONFIG_OBJECTS:
             self.data_store.setdefault(index, {})[subindex] = bytes(data)
             self._configure_from_od()
@@ -291,11 +325,26 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
 
     # --- the SYNC cycle --------------------------------------------------------------------
 
+    def _on_sdo_request(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        if self.nmt_state == STOPPED:
+            return
+        if self.drive_set is None:
+            self.sdo.on_request(can_id, data, timestamp)
+            return
+        with self.drive_set.lock:   # (the realtime service thread steps the drives too)
+            self.drive_set.frame_arrived(timestamp)
+            self.sdo.on_request(can_id, data, timestamp)
+            self.drive_set.cycle.send_events(timestamp)
+
     def on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        self.image.receive(can_id, data)
-        if self.watchdogs.last_sync is not None and self.power.state == sm.OPERATION_ENABLED:
-            with self.drive_set.lock:   # the realtime service thread watches too
+        with self.drive_set.lock:   # the realtime service thread steps the drives too
+            self.drive_set.frame_arrived(timestamp)
+            image = self.image
+            image.receive(can_id, data, timestamp)
+            if self.watchdogs.last_sync is not None and self.power.state == sm.OPERATION_ENABLED:
                 self.watchdogs.check(timestamp)
+            if image.event_tpdos and image.received:
+                self.drive_set.cycle.send_events(timestamp)
 
     def latch(self, now: float) -> None:
         """At SYNC: take the RPDOs received since the last one and watch for lost SYNC/RPDO."""
@@ -305,3 +354,4 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         enabled = self.power.state == sm.OPERATION_ENABLED
         self.watchdogs.on_sync(now)
         self.watchdogs.on_rpdos(image.apply_pending(now), enabled, now)
+        self.servo.on_sync(now)

@@ -30,11 +30,17 @@ class Servo:
         self.velocity = 0
         self.torque = 0
         self.demand_position = 0
+        self.velocity_demand = 0               # 0x606B [increments/s]
+        self.torque_command = 0                # 0x6074 [per mille]: CST's set value, else the loop's
         self.offset = 0                        # 0x6064 = joint angle x increments + offset
         self.homed = False
         self.torque_demand: float | None = None   # CST: joint torque [N m]; None: position control
         self.blocked = False                   # an injected following error: the axis is held
         self.fe_since: float | None = None     # the following error is beyond its window since
+        # CSP between SYNCs: the set-points of the last two SYNCs and when the last came [s]
+        self.sync_target = 0
+        self.previous_target = 0
+        self.sync_time: float | None = None
 
     def reset(self) -> None:
         """Power-up: no mode, everything at 0 (the encoder then powers up)."""
@@ -44,8 +50,30 @@ class Servo:
         self.velocity = 0
         self.torque = 0
         self.demand_position = 0
+        self.velocity_demand = 0
+        self.torque_command = 0
         self.homed = False
         self.offset = 0
+        self.sync_time = None
+
+    def on_sync(self, now: float) -> None:
+        """A SYNC latched the cyclic set-point: CSP interpolates from the previous one."""
+        self.previous_target = self.sync_target if self.sync_time is not None else self.target
+        self.sync_target = self.target
+        self.sync_time = now
+
+    def _csp_goal(self, t: float) -> int | float:
+        """The CSP position for the end of an axis step from ``t`` that no SYNC paces: the
+        set-points interpolated over the SYNC interval actually observed (one interval behind,
+        as drives interpolate), the target itself where it came without SYNC."""
+        if self.sync_time is None or self.target != self.sync_target:
+            return self.target
+        node = self.node
+        interval = node.drive_set.cycle.clock.sync_interval or node.period
+        share = (t + node.period - self.sync_time) / interval
+        if share >= 1.0:
+            return self.target
+        return self.previous_target + (self.sync_target - self.previous_target) * max(0.0, share)
 
     @property
     def current(self) -> int:
@@ -70,6 +98,7 @@ class Servo:
             motion.take_reference()
             if mode == CSP:
                 self.target = round(motion.p)
+            motion.refresh_status()              # the new mode's bits within this drive cycle
 
     def encoder_power_up(self) -> None:
         """An absolute encoder knows where it is (homed, 0x6064 = joint angle x increments);
@@ -99,9 +128,10 @@ class Servo:
             (node.drive_set.torque_axes.discard if torque is None else node.drive_set.torque_axes.add)(
                 node.axis_index)
 
-    def demand(self, q_now: float) -> float:
-        """The position [rad] the axis is to reach at the end of this period (and, in torque
-        mode, :attr:`torque_demand` [N m at the joint])."""
+    def demand(self, q_now: float, t: float = 0.0, at_sync: bool = True, substeps: int = 1) -> float:
+        """The position [rad] the axis is to reach at the end of the period from ``t`` [s]
+        (and, in torque mode, :attr:`torque_demand` [N m at the joint]); ``at_sync``: the step
+        is paced by SYNC; ``substeps``: drive cycles in the period (profile generators)."""
         node = self.node
         motion = node.motion
         state = node.power.state
@@ -112,11 +142,14 @@ class Servo:
             if node.limit_min < node.limit_max and not node.limit_min <= self.target <= node.limit_max:
                 node.errors.fault(SOFTWARE_LIMIT, node.watchdogs.last_sync or 0.0)
                 return q_now
-            self.demand_position = self.target
-            return (self.target - self.offset) / node.increments_per_rad
+            goal = self.target if at_sync else self._csp_goal(t)
+            self.velocity_demand = round((goal - self.demand_position) / node.period)
+            self.demand_position = round(goal)
+            return (goal - self.offset) / node.increments_per_rad
         if not node.power.powered:
             self.set_torque(None)
             self.demand_position = self.position
+            self.velocity_demand = 0
             return q_now
         if self.mode == CST and motion.stop_decel is None and state == sm.OPERATION_ENABLED:
             self.set_torque(motion.torque_demand())
@@ -128,19 +161,23 @@ class Servo:
         if state == sm.OPERATION_ENABLED and self.mode in (0, CSP) and motion.stop_decel is None:
             self.demand_position = self.position
             return q_now
-        reference = motion.demand(node.watchdogs.last_sync or 0.0)
+        reference = motion.demand(t, substeps)
+        self.velocity_demand = round(motion.v)
         self.demand_position = round(reference)
         return (reference - self.offset) / node.increments_per_rad
 
     def settle(self, q: float, w: float, motor_torque: float, saturated: bool, rated: float,
-               now: float) -> None:
-        """After the axis step: actual values, monitoring, the drive's own state changes."""
+               now: float, profile_time: float) -> None:
+        """After the axis step: actual values, monitoring, the drive's own state changes;
+        ``profile_time`` [s] the drive's own time (the status windows 0x6068, 0x606E, 0x6070)."""
         node = self.node
         power = node.power
         ipr = node.increments_per_rad
         self.position = round(q * ipr) + self.offset
         self.velocity = round(w * ipr)
         self.torque = max(-32768, min(32767, round(1000.0 * motor_torque / rated)))
+        if self.torque_demand is None:
+            self.torque_command = self.torque
         flags = _SW_INTERNAL_LIMIT if saturated else 0
         motion = node.motion
         if motion.stop_decel is not None:
@@ -158,7 +195,7 @@ class Servo:
                 if self.homed:
                     flags |= _SW_FOLLOWING
             else:
-                flags |= motion.status_bits(node.watchdogs.sync_clock)
+                flags |= motion.status_bits(profile_time)
                 if (self.homed and self.mode in (PV, CSV, CST) and node.limit_min < node.limit_max
                         and not node.limit_min <= self.position <= node.limit_max):
                     power.flags = flags
