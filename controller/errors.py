@@ -259,6 +259,11 @@ class BusConfigError(BusError):
     """A bus setting or a drive's object dictionary is invalid (names the setting or object)."""
 
 
+class BridgeError(BusError):
+    """A client of the socketcand bridge (``controller.canbridge``) sent an element the bridge
+    cannot carry out; the message is what the client is answered (``< error ... >``)."""
+
+
 class BusTimeoutError(BusError):
     """A node did not answer in time (boot-up, SDO, PDO); names the axis and what was awaited."""
 
