@@ -27,9 +27,9 @@ from controller.canbridge import protocol
 from controller.errors import BridgeError, BusConfigError
 
 NO_BUS, BCM, RAW = "NO_BUS", "BCM", "RAW"
-#: After ``< ok >`` to ``< rawmode >`` frames are held this long [s]: python-can's client reads
-#: that answer with one ``recv`` and compares it whole, so a frame in the same read would fail
-#: its handshake.
+#: After ``< ok >`` to ``< rawmode >`` frames are held this long, or until the client sends its
+#: next element [s]: python-can's client reads that answer with one ``recv`` and compares it
+#: whole, so a frame in the same read would fail its handshake.
 HANDSHAKE_GRACE = 0.05
 #: socketcand's broadcast-manager commands, which this bridge does not serve (RAW mode only).
 BCM_JOBS = frozenset({"add", "update", "delete", "filter", "muxfilter", "subscribe", "unsubscribe"})
@@ -120,6 +120,8 @@ class Session:
     def handle(self, element) -> can.Message | None:
         """Carry out one element (or the reader's complaint about one): answer it and return
         the frame it puts on the bus, if any."""
+        if self.hold_until:      # it sends again, so it has read its handshake: frames may go
+            self.hold_until = 0.0
         try:
             if isinstance(element, BridgeError):
                 raise element

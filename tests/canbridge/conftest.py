@@ -75,8 +75,9 @@ class RawClient:
 
 
 @pytest.fixture
-def channel(request):
-    return f"bridge-{next(_numbers)}-{request.node.name}"
+def channel():
+    """A virtual channel of this test alone, short enough to be a socketcand bus name."""
+    return f"bridge-{next(_numbers)}"
 
 
 @pytest.fixture
@@ -119,11 +120,17 @@ def raw_clients():
         client.close()
 
 
+def _bridge_threads() -> set[threading.Thread]:
+    return {t for t in threading.enumerate() if t.name.startswith("canbridge-")}
+
+
 @pytest.fixture(autouse=True)
 def no_bridge_threads_left():
+    """A test leaves no bridge thread behind (a module's drives process keeps its own)."""
+    before = _bridge_threads()
     yield
     end = time.monotonic() + 2.0
-    while time.monotonic() < end and any(t.name.startswith("canbridge-") for t in threading.enumerate()):
+    while time.monotonic() < end and _bridge_threads() - before:
         time.sleep(0.01)
-    left = [t.name for t in threading.enumerate() if t.name.startswith("canbridge-")]
+    left = [t.name for t in _bridge_threads() - before]
     assert not left, f"bridge threads left behind: {left}"

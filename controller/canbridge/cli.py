@@ -1,0 +1,62 @@
+"""The options that let a command serve its bus to other processes: ``--socketcand PORT``.
+
+``controller drives --socketcand 29536`` serves the drives' bus on 127.0.0.1 port 29536 and prints
+one line saying where and how to connect (:func:`served_line`); a master in another process
+then uses python-can's ``socketcand`` interface with the same channel name.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+
+from controller.canbridge.protocol import check_bus_name
+from controller.canbridge.server import SocketcandServer
+from controller.cli_support import UsageError
+
+LOOPBACK = "127.0.0.1"
+
+
+def add_arguments(cmd: argparse.ArgumentParser) -> None:
+    """Add ``--socketcand PORT``, ``--host`` and ``--allow-remote`` to a command's parser."""
+    group = cmd.add_argument_group("serving the bus to masters in other processes")
+    group.add_argument("--socketcand", metavar="PORT", type=int,
+                       help="serve the bus over TCP in socketcand's protocol on PORT (0: a free one, "
+                            "printed); a master connects with python-can's interface 'socketcand'")
+    group.add_argument("--host", default=LOOPBACK,
+                       help="address to serve on (default 127.0.0.1; another one needs --allow-remote)")
+    group.add_argument("--allow-remote", action="store_true",
+                       help="allow a --host other than loopback: whoever reaches it can move the axes")
+
+
+def served_line(server: SocketcandServer) -> str:
+    """What the command prints once it serves: where, and python-can's client for it."""
+    host, port = server.address
+    return (f"socketcand: bus {server.channel!r} served on {host} port {port}; connect with "
+            f"can.Bus(interface=\"socketcand\", host=\"{host}\", port={port}, channel=\"{server.channel}\")")
+
+
+@contextlib.contextmanager
+def serving(args: argparse.Namespace, interface: str, channel, show=None):
+    """Serve ``interface``/``channel`` as the options ask while the block runs (None if they
+    do not ask): the server opens a bus of its own on the channel and prints :func:`served_line`."""
+    if args.socketcand is None:
+        if args.host != LOOPBACK or args.allow_remote:
+            raise UsageError("--host and --allow-remote go with --socketcand PORT")
+        yield None
+        return
+    from controller.bus.network import open_bus
+    name = check_bus_name(str(channel))
+    bus = open_bus(interface, channel)
+    try:
+        server = SocketcandServer(bus, name, args.host, args.socketcand, allow_remote=args.allow_remote,
+                                  own_bus=True)
+    except BaseException:
+        bus.shutdown()
+        raise
+    with server:
+        if show is None:
+            print(served_line(server), flush=True)
+        else:
+            show(served_line(server))
+        yield server
