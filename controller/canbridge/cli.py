@@ -11,8 +11,9 @@ import argparse
 import contextlib
 
 from controller.canbridge.protocol import check_bus_name
-from controller.canbridge.server import SocketcandServer
+from controller.canbridge.server import SocketcandServer, check_host
 from controller.cli_support import UsageError
+from controller.errors import BusConfigError
 
 LOOPBACK = "127.0.0.1"
 
@@ -36,21 +37,34 @@ def served_line(server: SocketcandServer) -> str:
             f"can.Bus(interface=\"socketcand\", host=\"{host}\", port={port}, channel=\"{server.channel}\")")
 
 
+def check_arguments(args: argparse.Namespace, channel) -> tuple[int | None, str, bool]:
+    """(port or None, host, allow_remote) of the options, checked before anything starts."""
+    port = getattr(args, "socketcand", None)     # (a Namespace built by hand may lack them all)
+    host, allow_remote = getattr(args, "host", LOOPBACK), getattr(args, "allow_remote", False)
+    if port is None:
+        if host != LOOPBACK or allow_remote:
+            raise UsageError("--host and --allow-remote go with --socketcand PORT")
+        return None, host, allow_remote
+    check_host(host, allow_remote)
+    if not 0 <= port <= 65535:
+        raise BusConfigError(f"--socketcand {port}: a TCP port 0..65535 (0: any free one)")
+    check_bus_name(str(channel))
+    return port, host, allow_remote
+
+
 @contextlib.contextmanager
 def serving(args: argparse.Namespace, interface: str, channel, show=None):
     """Serve ``interface``/``channel`` as the options ask while the block runs (None if they
     do not ask): the server opens a bus of its own on the channel and prints :func:`served_line`."""
-    if args.socketcand is None:
-        if args.host != LOOPBACK or args.allow_remote:
-            raise UsageError("--host and --allow-remote go with --socketcand PORT")
+    port, host, allow_remote = check_arguments(args, channel)
+    if port is None:
         yield None
         return
-    from controller.bus.network import open_bus
-    name = check_bus_name(str(channel))
+    from controller.fieldbus.network import open_bus
+    name = str(channel)
     bus = open_bus(interface, channel)
     try:
-        server = SocketcandServer(bus, name, args.host, args.socketcand, allow_remote=args.allow_remote,
-                                  own_bus=True)
+        server = SocketcandServer(bus, name, host, port, allow_remote=allow_remote, own_bus=True)
     except BaseException:
         bus.shutdown()
         raise

@@ -10,6 +10,7 @@ import math
 import sys
 import threading
 
+from controller.canbridge.cli import add_arguments, check_arguments, serving
 from controller.errors import BusConfigError
 
 
@@ -20,7 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "bus and print each NMT and state change. Stop with Ctrl-C.")
     cmd.add_argument("--nodes", default="1-6", help="node ids, one per joint (default 1-6; e.g. 11-16)")
     cmd.add_argument("--interface", default="virtual",
-                     help="python-can interface: virtual (this process only) or socketcan (default virtual)")
+                     help="python-can interface: virtual (this process only, unless --socketcand serves it) "
+                          "or socketcan (default virtual)")
     cmd.add_argument("--channel", default="drives", help="CAN channel, e.g. vcan0 (default: drives)")
     cmd.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     cmd.add_argument("--bus-log", metavar="FILE", help="log every frame (.log candump, .asc, .blf)")
@@ -29,6 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help="folder of the parameters stored with 0x1010 (default: the user's state dir)")
     cmd.add_argument("--seconds", type=float, default=0.0,
                      help="stop after this many seconds (default 0: run until Ctrl-C)")
+    add_arguments(cmd)                 # --socketcand PORT: masters in other processes, over loopback
     cmd.set_defaults(func=run)
 
 
@@ -38,6 +41,7 @@ def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
     if not math.isfinite(args.seconds) or args.seconds < 0:
         raise BusConfigError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or positive")
     nodes = parse_nodes(args.nodes)
+    check_arguments(args, args.channel)       # (before the drives start)
     stop = stop or threading.Event()
 
     def show(event):
@@ -51,8 +55,9 @@ def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
         print(f"{len(nodes)} emulated CiA 402 drives of {bench.robot.name} (nodes "
               f"{', '.join(map(str, nodes))}) on {args.interface} channel {args.channel!r}; "
               f"EDS: {bench.eds}; Ctrl-C stops", flush=True)
-        try:
-            stop.wait(args.seconds if args.seconds > 0 else None)
-        except KeyboardInterrupt:
-            print("stopped", file=sys.stderr)
+        with serving(args, args.interface, args.channel):
+            try:
+                stop.wait(args.seconds if args.seconds > 0 else None)
+            except KeyboardInterrupt:
+                print("stopped", file=sys.stderr)
     return 0

@@ -23,6 +23,10 @@ Prints one JSON object:
   (methods 35 and 19) round trips (see ``bench_drive_modes.py``); its peer measured in the same
   run, ``bare_python_can_round_trips``: the same SDO and PDO frames on stock python-can with a
   Notifier responder and no CANopen.
+- ``drive_modes_cross_process``: the same master and figures with ``controller drives`` in a
+  process of its own, the master connected over loopback with python-can's ``socketcand``
+  interface (``controller drives --socketcand 0``; ``bench_cross_process``), next to the
+  in-process ``drive_modes`` of the same run.
 
 Usage: ``python tests/benchmarks/bench_bus.py [--realtime-seconds 60] [--lockstep-cycles 6000]
 [--no-realtime]``
@@ -164,6 +168,15 @@ def bench_bare_single_thread(cycles: int) -> dict:
             "ceiling_bare_python_can_one_thread_cycles_per_cpu_s": round(cycles / cpu, 1)}
 
 
+def bench_cross_process(robot) -> dict:
+    """``drive_modes``'s round trips with the drives in another process, reached over loopback."""
+    import tempfile
+
+    from controller.canbridge.process import DrivesProcess
+    with tempfile.TemporaryDirectory() as parameters, DrivesProcess("--parameter-dir", parameters) as drives:
+        return bench_drive_modes(robot, bus=drives.bus_options(), eds=drives.eds)
+
+
 def bench_realtime(robot, period: float, seconds: float, priority: bool = True) -> dict:
     name = f"bench-rt-{period * 1e3:g}-{int(priority)}"
     with warnings.catch_warnings():
@@ -246,6 +259,7 @@ def main() -> None:
     result["lockstep_cpu_share_of_ceiling"] = round(
         result["lockstep_cycles_per_cpu_s"] / result["ceiling_bare_python_can_one_thread_cycles_per_cpu_s"], 3)
     result["drive_modes"] = bench_drive_modes(robot)
+    result["drive_modes_cross_process"] = bench_cross_process(robot)
     result["bare_python_can_round_trips"] = bench_bare_round_trips()
     if not args.no_realtime:
         result["realtime_4ms"] = bench_realtime(robot, 0.004, args.realtime_seconds)

@@ -17,6 +17,7 @@ responder and no CANopen at all: the same SDO request/answer and RPDO + SYNC -> 
 
 from __future__ import annotations
 
+import contextlib
 import math
 import statistics
 import struct
@@ -35,10 +36,10 @@ TIMEOUT = 1.0
 class Master:
     """canopen master of node 1 with RPDO 1 / TPDO 1 mapped, SYNC sent by hand."""
 
-    def __init__(self, channel: str):
+    def __init__(self, channel: str, bus: dict | None = None, eds: str = str(EDS_PATH)):
         self.network = canopen.Network()
-        self.network.connect(interface="virtual", channel=channel)
-        node = self.node = self.network.add_node(1, str(EDS_PATH))
+        self.network.connect(**(bus or {"interface": "virtual", "channel": channel}))
+        node = self.node = self.network.add_node(1, eds)
         node.sdo[0x2010].raw = 0
         node.tpdo.read()
         node.rpdo.read()
@@ -84,12 +85,15 @@ def _enable(master: Master, mode: int) -> int:
     return position
 
 
-def bench_drive_modes(robot, repeats: int = 300) -> dict:
-    with emulate_drives(robot, channel="bench-modes") as drives:
-        master = Master("bench-modes")
+def bench_drive_modes(robot, repeats: int = 300, bus: dict | None = None, eds: str = str(EDS_PATH)) -> dict:
+    """The figures; ``bus``: python-can keywords of drives elsewhere (another process, with
+    their ``eds``) instead of drives emulated here."""
+    with emulate_drives(robot, channel="bench-modes") if bus is None else contextlib.nullcontext():
+        master = Master("bench-modes", bus, eds)
         try:
             node = master.node
-            ipr = drives[1].increments_per_rad
+            j1 = robot.joints[0]
+            ipr = j1.encoder_increments * j1.gear_ratio / (2 * math.pi)
             sdo = []
             for _ in range(repeats):
                 t0 = time.perf_counter()

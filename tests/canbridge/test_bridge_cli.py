@@ -41,7 +41,7 @@ def test_without_the_option_nothing_is_served(channel):
     (("--host", "127.0.0.2"), UsageError, "go with --socketcand"),
     (("--allow-remote",), UsageError, "go with --socketcand"),
     (("--socketcand", "0", "--host", "0.0.0.0"), BusConfigError, "allow it explicitly"),
-    (("--socketcand", "99999"), BusConfigError, "port 99999"),
+    (("--socketcand", "99999"), BusConfigError, "--socketcand 99999: a TCP port"),
 ])
 def test_options_that_cannot_work_are_refused(channel, argv, error, match):
     with pytest.raises(error, match=match):
@@ -53,3 +53,10 @@ def test_a_channel_socketcand_cannot_name_is_refused():
     with pytest.raises(BusConfigError, match="bus name"):
         with serving(options("--socketcand", "0"), "virtual", "a-channel-name-too-long"):
             pass
+
+
+def test_the_drives_command_refuses_such_options_before_the_drives_start(capsys):
+    from controller.cli import main
+    assert main(["drives", "--socketcand", "0", "--host", "10.1.2.3"]) == 1
+    out, err = capsys.readouterr()
+    assert "allow it explicitly" in err and "emulated CiA 402 drives" not in out

@@ -4,6 +4,7 @@ and by hand-written protocol clients (what a C master or a hostile peer would se
 from __future__ import annotations
 
 import math
+import os
 import socket
 import time
 
@@ -16,6 +17,15 @@ from controller.errors import BusConfigError
 
 def frame(can_id, data=b"", extended=False, **kw):
     return can.Message(arbitration_id=can_id, data=data, is_extended_id=extended, **kw)
+
+
+def eventually(condition, timeout=5.0) -> bool:
+    end = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.001)
+    return True
 
 
 def received(bus, n, timeout=5.0):
@@ -143,6 +153,7 @@ def test_connections_beyond_the_limit_are_refused_and_served_again_later(serve, 
         assert extra.element().startswith(b"< error too many clients (3)")
         assert extra.closed_by_server()
         clients.pop().shutdown()
+        assert eventually(lambda: server.statistics().clients == 2)   # the server has seen it leave
         again = raw_clients(server.address)
         assert again.element() == b"< hi >"
         assert server.statistics().refused == 1
@@ -199,8 +210,7 @@ def test_bcmmode_stops_forwarding_and_echo_answers(serve, peer, raw_clients):
     client = raw_clients(server.address).open_raw("drives")
     assert client.ask(b"< bcmmode >") == b"< ok >"
     peer.send(frame(0x181, b"\x01"))
-    while server.statistics().frames_to_clients < 1:   # the bridge has taken it off the bus
-        time.sleep(0.001)
+    assert eventually(lambda: server.statistics().frames_to_clients == 1)   # taken off the bus
     assert client.ask(b"< echo >") == b"< echo >"                   # the frame was not forwarded
     assert client.ask(b"< rawmode >") == b"< ok >"
     peer.send(frame(0x182, b"\x02"))
@@ -248,3 +258,15 @@ def test_shutdown_is_idempotent_and_ends_every_session(serve, raw_clients):
     assert client.closed_by_server()
     with pytest.raises(OSError):
         socket.create_connection(address, timeout=1.0).close()
+
+
+@pytest.mark.socketcan
+@pytest.mark.skipif(not os.path.exists("/sys/class/net/vcan0"), reason="no vcan0 SocketCAN interface")
+def test_a_socketcan_bus_is_served_as_socketcand_would():
+    with can.Bus(interface="socketcan", channel="vcan0") as other, \
+            SocketcandServer(can.Bus(interface="socketcan", channel="vcan0"), channel="vcan0", own_bus=True) as server, \
+            can.Bus(**server.bus_options()) as client:
+        other.send(frame(0x123, b"\x01"))
+        assert bytes(received(client, 1)[0].data) == b"\x01"
+        client.send(frame(0x124, b"\x02"))
+        assert received(other, 1)[0].arbitration_id == 0x124

@@ -17,14 +17,15 @@ SYNC_PERIOD = 0.01   # [s]; the drives' interpolation period 0x60C2 is set to ma
 
 @contextlib.contextmanager
 def user_network(channel: str, eds: str, node_ids=(1,), sync: bool = True, configure: bool = True,
-                 rpdos=None):
+                 rpdos=None, bus=None):
     """A canopen Network with BaseNode402 nodes, TPDO1 = statusword + position actual,
     TPDO2 = velocity + torque actual, TPDO3 = mode display + digital inputs (every SYNC);
     ``configure=False`` leaves the drives' configuration as it is (PDOs, period, watchdog);
-    ``rpdos`` ``{number: (index, ...)}`` maps RPDOs (on SYNC), sent by canopen every SYNC period."""
+    ``rpdos`` ``{number: (index, ...)}`` maps RPDOs (on SYNC), sent by canopen every SYNC period;
+    ``bus`` the python-can keywords of another bus (default: the virtual ``channel``)."""
     network = canopen.Network()
     network.NOTIFIER_CYCLE = 0.05
-    network.connect(interface="virtual", channel=channel)
+    network.connect(**(bus or {"interface": "virtual", "channel": channel}))
     nodes = {}
     try:
         for node_id in node_ids:

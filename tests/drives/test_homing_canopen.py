@@ -55,22 +55,28 @@ def negative_switch_robot(tmp_path: Path):
     return load_robot(str(path))
 
 
+def home_node(node, method, speeds=(90.0, 10.0)):
+    """Home J1's ``node`` by ``method`` through BaseNode402.homing(): (ok, statusword)."""
+    node.sdo[0x6098].raw = method
+    node.sdo[0x6099][1].raw = inc(speeds[0])
+    node.sdo[0x6099][2].raw = inc(speeds[1])
+    node.sdo[0x609A].raw = inc(2000.0)
+    node.sdo[0x607C].raw = HOME_OFFSET
+    node.op_mode = "HOMING"
+    node.state = "OPERATION ENABLED"
+    ok = node.homing(timeout=20)
+    status = node.statusword
+    assert wait_until(node, lambda: True)
+    return ok, status
+
+
 def home_by(robot, channel, method, start_deg, speeds=(90.0, 10.0)):
     start = robot.description.home.copy()
     start[0] = math.radians(start_deg)
     with emulate_drives(robot, channel=channel, start_position=start) as drives:
         with user_network(channel, str(EDS_PATH)) as (network, nodes):
             node = nodes[1]
-            node.sdo[0x6098].raw = method
-            node.sdo[0x6099][1].raw = inc(speeds[0])
-            node.sdo[0x6099][2].raw = inc(speeds[1])
-            node.sdo[0x609A].raw = inc(2000.0)
-            node.sdo[0x607C].raw = HOME_OFFSET
-            node.op_mode = "HOMING"
-            node.state = "OPERATION ENABLED"
-            ok = node.homing(timeout=20)
-            status = node.statusword
-            assert wait_until(node, lambda: True)
+            ok, status = home_node(node, method, speeds)
             return ok, status, drives.positions[0], value(node, 0x6064), node
 
 
