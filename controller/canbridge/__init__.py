@@ -6,10 +6,12 @@ a master elsewhere is python-can's own
 ``can.Bus(interface="socketcand", host="127.0.0.1", port=PORT, channel=NAME)`` (or
 ``canopen.Network().connect(...)`` with the same keywords; a C or PLC master can use socketcand's
 protocol or ``socketcandcl``). :class:`SocketcandServer` is the server, :class:`Limits` what it
-accepts; :mod:`~controller.canbridge.protocol` the protocol itself.
+accepts, :class:`Beacon` socketcand's discovery beacon for it;
+:mod:`~controller.canbridge.protocol` the protocol itself.
 """
 
+from controller.canbridge.beacon import Beacon
 from controller.canbridge.server import BridgeStatistics, SocketcandServer, check_host
 from controller.canbridge.session import Limits
 
-__all__ = ["BridgeStatistics", "Limits", "SocketcandServer", "check_host"]
+__all__ = ["Beacon", "BridgeStatistics", "Limits", "SocketcandServer", "check_host"]

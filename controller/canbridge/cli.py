@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 
+from controller.canbridge.beacon import Beacon
 from controller.canbridge.protocol import check_bus_name
 from controller.canbridge.server import SocketcandServer, check_host
 from controller.cli_support import UsageError
@@ -28,6 +29,9 @@ def add_arguments(cmd: argparse.ArgumentParser) -> None:
                        help="address to serve on (default 127.0.0.1; another one needs --allow-remote)")
     group.add_argument("--allow-remote", action="store_true",
                        help="allow a --host other than loopback: whoever reaches it can move the axes")
+    group.add_argument("--beacon", action="store_true",
+                       help="announce the bus as socketcand does (UDP to 127.0.0.1 port 42000 every 2 s), "
+                            "for can.detect_available_configs(interfaces=['socketcand'])")
 
 
 def served_line(server: SocketcandServer) -> str:
@@ -42,8 +46,8 @@ def check_arguments(args: argparse.Namespace, channel) -> tuple[int | None, str,
     port = getattr(args, "socketcand", None)     # (a Namespace built by hand may lack them all)
     host, allow_remote = getattr(args, "host", LOOPBACK), getattr(args, "allow_remote", False)
     if port is None:
-        if host != LOOPBACK or allow_remote:
-            raise UsageError("--host and --allow-remote go with --socketcand PORT")
+        if host != LOOPBACK or allow_remote or getattr(args, "beacon", False):
+            raise UsageError("--host, --allow-remote and --beacon go with --socketcand PORT")
         return None, host, allow_remote
     check_host(host, allow_remote)
     if not 0 <= port <= 65535:
@@ -68,7 +72,7 @@ def serving(args: argparse.Namespace, interface: str, channel, show=None):
     except BaseException:
         bus.shutdown()
         raise
-    with server:
+    with server, (Beacon(server) if getattr(args, "beacon", False) else contextlib.nullcontext()):
         if show is None:
             print(served_line(server), flush=True)
         else:

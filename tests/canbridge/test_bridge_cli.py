@@ -39,6 +39,7 @@ def test_without_the_option_nothing_is_served(channel):
 
 @pytest.mark.parametrize("argv, error, match", [
     (("--host", "127.0.0.2"), UsageError, "go with --socketcand"),
+    (("--beacon",), UsageError, "go with --socketcand"),
     (("--allow-remote",), UsageError, "go with --socketcand"),
     (("--socketcand", "0", "--host", "0.0.0.0"), BusConfigError, "allow it explicitly"),
     (("--socketcand", "99999"), BusConfigError, "--socketcand 99999: a TCP port"),

@@ -62,3 +62,27 @@ def test_a_bus_of_the_wrong_kind_of_name_is_refused():
         protocol.check_bus_name("emulated-drives-17-test")
     with pytest.raises(BridgeError, match="standard ID"):
         protocol.parse_send(["800", "0"], 0.0)
+
+
+def test_the_beacon_names_the_served_bus_and_its_url(serve):
+    import socket
+    import xml.etree.ElementTree as ET
+
+    from controller.canbridge import Beacon
+    server = serve()
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as listener:
+        listener.bind(("127.0.0.1", 0))
+        listener.settimeout(5.0)
+        with Beacon(server, target=listener.getsockname(), interval=0.1, name="cell<&>"):
+            beacons = [ET.fromstring(listener.recv(1024).decode()) for _ in range(2)]   # it repeats
+    for root in beacons:            # what python-can's detect_beacon reads
+        assert root.tag == "CANBeacon" and root.attrib["name"] == "cell<&>"
+        assert root.find("URL").text == f"can://127.0.0.1:{server.port}"
+        assert [bus.attrib["name"] for bus in root.iter("Bus")] == ["drives"]
+
+
+def test_a_beacon_interval_beyond_socketcands_is_refused(serve):
+    from controller.canbridge import Beacon
+    from controller.errors import BusConfigError
+    with pytest.raises(BusConfigError, match="at least every 3 s"):
+        Beacon(serve(), interval=10.0)
