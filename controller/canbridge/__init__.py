@@ -11,7 +11,7 @@ accepts, :class:`Beacon` socketcand's discovery beacon for it;
 """
 
 from controller.canbridge.beacon import Beacon
-from controller.canbridge.server import BridgeStatistics, SocketcandServer, check_host
-from controller.canbridge.session import Limits
+from controller.canbridge.limits import Limits, check_host
+from controller.canbridge.server import BridgeStatistics, SocketcandServer
 
 __all__ = ["Beacon", "BridgeStatistics", "Limits", "SocketcandServer", "check_host"]

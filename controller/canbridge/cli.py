@@ -12,7 +12,8 @@ import contextlib
 
 from controller.canbridge.beacon import Beacon
 from controller.canbridge.protocol import check_bus_name
-from controller.canbridge.server import SocketcandServer, check_host
+from controller.canbridge.limits import check_host
+from controller.canbridge.server import SocketcandServer
 from controller.cli_support import UsageError
 from controller.errors import BusConfigError
 

@@ -25,7 +25,6 @@ the wall clock) as they are put on the bus.
 
 from __future__ import annotations
 
-import ipaddress
 import logging
 import selectors
 import socket
@@ -36,7 +35,8 @@ from dataclasses import dataclass
 import can
 
 from controller.canbridge import protocol
-from controller.canbridge.session import RAW, Limits, Session
+from controller.canbridge.limits import Limits, check_host
+from controller.canbridge.session import NO_BUS, RAW, Session
 from controller.errors import BusConfigError
 
 logger = logging.getLogger(__name__)
@@ -62,21 +62,6 @@ class BridgeStatistics:
     frames_from_clients: int  # frames clients put on the bus
     errors: int               # elements answered < error ... >
     not_carried: int          # bus frames socketcand's classic CAN cannot carry (CAN FD)
-
-
-def check_host(host: str, allow_remote: bool = False) -> str:
-    """``host`` as an IP address to listen on; loopback only unless ``allow_remote``."""
-    literal = "127.0.0.1" if host == "localhost" else host
-    try:
-        address = ipaddress.ip_address(literal)
-    except ValueError:
-        raise BusConfigError(f"host {host!r}: give an IP address to listen on, e.g. 127.0.0.1") from None
-    if not address.is_loopback and not allow_remote:
-        raise BusConfigError(
-            f"host {host}: the bridge listens on loopback (127.0.0.1 or ::1) only, since whoever reaches "
-            "the port can move the axes; to serve another address allow it explicitly "
-            "(allow_remote=True, --allow-remote)")
-    return str(address)
 
 
 class SocketcandServer:
@@ -327,6 +312,13 @@ class SocketcandServer:
             if session.closed or session.lagging:
                 self._drop(session, count=session.lagging and not session.closed)
                 continue
+            if session.mode == NO_BUS and not session.closing:
+                if now >= session.open_by:
+                    session.closing = True
+                    session.write(protocol.error_element(
+                        f"bus {self.channel!r} not opened within {self.limits.open_within:g} s"))
+                else:
+                    due = session.open_by if due is None else min(due, session.open_by)
             backlog = session.wants_write()
             if session.closing and not backlog:
                 self._drop(session, count=False)

@@ -19,12 +19,12 @@ import socket
 import threading
 import time
 from collections import deque
-from dataclasses import dataclass
 
 import can
 
 from controller.canbridge import protocol
-from controller.errors import BridgeError, BusConfigError
+from controller.canbridge.limits import Limits
+from controller.errors import BridgeError
 
 NO_BUS, BCM, RAW = "NO_BUS", "BCM", "RAW"
 #: After ``< ok >`` to ``< rawmode >`` frames are held this long, or until the client sends its
@@ -33,48 +33,6 @@ NO_BUS, BCM, RAW = "NO_BUS", "BCM", "RAW"
 HANDSHAKE_GRACE = 0.05
 #: socketcand's broadcast-manager commands, which this bridge does not serve (RAW mode only).
 BCM_JOBS = frozenset({"add", "update", "delete", "filter", "muxfilter", "subscribe", "unsubscribe"})
-
-
-@dataclass(frozen=True)
-class Limits:
-    """What one server and each of its clients may take.
-
-    Attributes
-    ----------
-    max_clients : int
-        Connections served at once; one more is answered ``< error too many clients ... >``
-        and closed.
-    max_element : int
-        Longest element accepted [characters, ``<`` to ``>``].
-    frames_per_s : float
-        Elements (frames and commands) read per client per second; above the 8,000 8-byte
-        frames a 1 Mbit/s CAN bus carries [1/s].
-    burst : int
-        Elements a client may send at once before ``frames_per_s`` applies.
-    backlog_bytes : int
-        Output a client may leave unread beyond its socket buffer before it is dropped [bytes].
-    send_buffer : int
-        The kernel's send buffer for each client socket (SO_SNDBUF) [bytes].
-    """
-
-    max_clients: int = 16
-    max_element: int = protocol.MAX_ELEMENT
-    frames_per_s: float = 20_000.0
-    burst: int = 500
-    backlog_bytes: int = 256 * 1024
-    send_buffer: int = 256 * 1024
-
-    def __post_init__(self):
-        for name in ("max_clients", "max_element", "burst", "backlog_bytes", "send_buffer"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise BusConfigError(f"bridge limit {name}={value!r}: must be a whole number >= 1")
-        if self.max_element < 16:
-            raise BusConfigError(f"bridge limit max_element={self.max_element}: at least 16 characters "
-                                 "(an open element with its bus name)")
-        rate = self.frames_per_s
-        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 < rate < float("inf"):
-            raise BusConfigError(f"bridge limit frames_per_s={rate!r}: must be a positive finite rate [1/s]")
 
 
 class Session:
@@ -93,6 +51,7 @@ class Session:
         self.tokens = float(limits.burst)
         self.refilled = time.monotonic()
         self.hold_until = 0.0                   # monotonic time before which frames wait [s]
+        self.open_by = self.refilled + limits.open_within   # ... by which it must open the bus [s]
         self.lock = threading.RLock()
         self.backlog = bytearray()
         self.lagging = False                    # backlog over the limit: to be dropped

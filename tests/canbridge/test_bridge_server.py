@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import os
+import random
 import socket
 import time
 
@@ -132,6 +133,35 @@ def test_before_open_only_the_served_bus_opens(serve, raw_clients):
     assert first.ask(b"< open drives >") == b"< ok >"
 
 
+def test_a_client_that_never_opens_the_bus_loses_its_place(serve, raw_clients):
+    server = serve(Limits(open_within=0.2))
+    idle, opened = raw_clients(server.address), raw_clients(server.address).open_raw("drives")
+    assert idle.element() == b"< hi >"
+    assert b"not opened within 0.2 s" in idle.element()
+    assert idle.closed_by_server()
+    assert opened.ask(b"< echo >") == b"< echo >"                 # an open session stays
+
+
+def test_a_stream_of_garbage_never_stops_the_server(serve, peer, raw_clients):
+    rng = random.Random(24)
+    pieces = [b"< send 123 1 ff >", b"< echo >", b"<", b">", b"< send ", b"800 0 >", b"\x00\xff\x80",
+              b"< open drives >", b"< rawmode >", b"< bcmmode >", b"x" * 300, b"<" + b"y" * 300 + b">", b" \n"]
+    server = serve()
+    client = raw_clients(server.address).open_raw("drives")
+    stream = b"".join(rng.choice(pieces) for _ in range(3000)) + b"> < sendrtr 7FF 0 >"
+    for start in range(0, len(stream), 977):
+        client.send(stream[start:start + 977])
+    ids = []
+    while not ids or ids[-1] != 0x7FF:             # everything handled, in order, to the end
+        msg = peer.recv(5.0)
+        assert msg is not None, f"the session stopped after {len(ids)} frames"
+        ids.append(msg.arbitration_id)
+    assert set(ids) == {0x123, 0x7FF} and server.statistics().errors > 100
+    other = raw_clients(server.address)
+    assert other.element() == b"< hi >" and other.ask(b"< open drives >") == b"< ok >"
+    assert other.ask(b"< echo >") == b"< echo >"
+
+
 def test_over_long_elements_are_refused_once_and_skipped(serve, peer, raw_clients):
     server = serve()
     client = raw_clients(server.address).open_raw("drives")
@@ -235,7 +265,7 @@ def test_bad_settings_are_clear_errors(channel, options, match):
 
 
 @pytest.mark.parametrize("limits", [dict(max_clients=0), dict(frames_per_s=float("inf")), dict(burst=1.5),
-                                    dict(max_element=8), dict(backlog_bytes=True)])
+                                    dict(max_element=8), dict(backlog_bytes=True), dict(open_within=0)])
 def test_bad_limits_are_refused(limits):
     with pytest.raises(BusConfigError, match="bridge limit"):
         Limits(**limits)
