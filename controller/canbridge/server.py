@@ -58,7 +58,8 @@ class BridgeStatistics:
     accepted: int             # connections served
     refused: int              # connections over max_clients
     dropped: int              # clients dropped for lagging (or a socket error)
-    frames_to_clients: int    # bus frames taken for the clients (once each, whatever their count)
+    bus_frames: int           # frames taken off the bus
+    frames_to_clients: int    # bus frames forwarded (once each, whatever the number of clients)
     frames_from_clients: int  # frames clients put on the bus
     errors: int               # elements answered < error ... >
     not_carried: int          # bus frames socketcand's classic CAN cannot carry (CAN FD)
@@ -114,7 +115,7 @@ class SocketcandServer:
         self._closed = False
         self._stop = threading.Event()
         self._sessions: tuple[Session, ...] = ()      # replaced, never changed in place
-        self._counts = dict(accepted=0, refused=0, dropped=0, frames_to_clients=0,
+        self._counts = dict(accepted=0, refused=0, dropped=0, bus_frames=0, frames_to_clients=0,
                             frames_from_clients=0, not_carried=0, closed_errors=0)
         self.failure: BaseException | None = None     # what stopped the bus thread, if anything
         self._wake_r, self._wake_w = socket.socketpair()
@@ -155,9 +156,9 @@ class SocketcandServer:
     def statistics(self) -> BridgeStatistics:
         sessions = self._sessions
         c = self._counts
-        return BridgeStatistics(len(sessions), c["accepted"], c["refused"], c["dropped"], c["frames_to_clients"],
-                                c["frames_from_clients"], c["closed_errors"] + sum(s.errors for s in sessions),
-                                c["not_carried"])
+        errors = c["closed_errors"] + sum(s.errors for s in sessions)
+        return BridgeStatistics(len(sessions), c["accepted"], c["refused"], c["dropped"], c["bus_frames"],
+                                c["frames_to_clients"], c["frames_from_clients"], errors, c["not_carried"])
 
     # --- the bus thread ---------------------------------------------------------------------
 
@@ -168,6 +169,10 @@ class SocketcandServer:
                 msg = recv(BUS_POLL)
                 if msg is None:
                     continue
+                counts["bus_frames"] += 1
+                sessions = self._sessions
+                if not any(session.mode == RAW for session in sessions):
+                    continue           # nobody to forward to: no formatting either
                 elements, taken = [], 0
                 while msg is not None:
                     element = protocol.format_frame(msg, protocol.wire_time(msg.timestamp, clock()))
@@ -177,10 +182,11 @@ class SocketcandServer:
                         elements.append(element)
                     taken += 1
                     msg = recv(0.0) if taken < BATCH else None
+                    counts["bus_frames"] += msg is not None
                 counts["frames_to_clients"] += len(elements)
                 if elements:
                     data = b"".join(elements)
-                    for session in self._sessions:
+                    for session in sessions:
                         session.forward(data)
         except Exception as exc:   # the bus failed (shut down under us, interface gone)
             if not self._stop.is_set():

@@ -110,11 +110,11 @@ class Session:
         if verb == "sendrtr":
             return protocol.parse_sendrtr(args, self.clock())
         if verb in ("rawmode", "bcmmode") and not args:
-            with self.lock:      # the answer, then the mode: no frame before it, none lost after
-                self.write(protocol.OK)
+            with self.lock:      # the mode, then the answer: frames forwarded after it follow it
                 if verb == "rawmode" and self.mode != RAW:
                     self.hold_until = time.monotonic() + HANDSHAKE_GRACE
                 self.mode = RAW if verb == "rawmode" else BCM
+                self.write(protocol.OK)
             return None
         if verb == "open":
             raise BridgeError(f"bus {self.bus_name!r} is open already")
@@ -126,13 +126,14 @@ class Session:
 
     # --- output -----------------------------------------------------------------------------
 
-    def write(self, data: bytes) -> bool:
-        """Send ``data`` now as far as the socket takes it, keep the rest; False once the
-        backlog is over the limit (the client is lagging and gets dropped)."""
+    def write(self, data: bytes, frames: bool = False) -> bool:
+        """Send ``data`` now as far as the socket takes it, keep the rest (``frames`` also
+        while the handshake hold lasts); False once the backlog is over the limit (the client
+        is lagging and gets dropped)."""
         with self.lock:
             if self.closed or self.lagging:
                 return False
-            if not self.backlog and time.monotonic() >= self.hold_until:
+            if not self.backlog and (not frames or time.monotonic() >= self.hold_until):
                 try:
                     sent = self.sock.send(data)
                 except (BlockingIOError, InterruptedError):
@@ -156,7 +157,7 @@ class Session:
         with self.lock:
             if self.mode != RAW:
                 return True
-            return self.write(data)
+            return self.write(data, frames=True)
 
     def flush(self) -> bool:
         """Send what the backlog holds (the socket is writable); True when it is empty."""

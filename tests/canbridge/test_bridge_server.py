@@ -240,7 +240,7 @@ def test_bcmmode_stops_forwarding_and_echo_answers(serve, peer, raw_clients):
     client = raw_clients(server.address).open_raw("drives")
     assert client.ask(b"< bcmmode >") == b"< ok >"
     peer.send(frame(0x181, b"\x01"))
-    assert eventually(lambda: server.statistics().frames_to_clients == 1)   # taken off the bus
+    assert eventually(lambda: server.statistics().bus_frames == 1)   # taken off the bus
     assert client.ask(b"< echo >") == b"< echo >"                   # the frame was not forwarded
     assert client.ask(b"< rawmode >") == b"< ok >"
     peer.send(frame(0x182, b"\x02"))
