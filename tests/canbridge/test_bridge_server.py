@@ -247,6 +247,17 @@ def test_bcmmode_stops_forwarding_and_echo_answers(serve, peer, raw_clients):
     assert client.element().startswith(b"< frame 182 ")
 
 
+def test_ipv6_loopback_is_served_too(channel):
+    with can.Bus(interface="virtual", channel=channel) as bus:
+        try:
+            server = SocketcandServer(bus, host="::1")
+        except BusConfigError as exc:
+            pytest.skip(f"no IPv6 loopback here: {exc}")
+        with server, socket.create_connection(server.address, timeout=5.0) as client:
+            assert server.url == f"can://[::1]:{server.port}"
+            assert client.recv(64) == b"< hi >"
+
+
 @pytest.mark.parametrize("host", ["0.0.0.0", "192.168.1.10", "::", "example.org"])
 def test_only_loopback_unless_allowed(channel, host):
     with can.Bus(interface="virtual", channel=channel) as bus:
