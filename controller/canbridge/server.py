@@ -94,6 +94,8 @@ class SocketcandServer:
         self.limits = limits if limits is not None else Limits()
         if not isinstance(self.limits, Limits):
             raise BusConfigError(f"limits {limits!r}: give a controller.canbridge.Limits")
+        if not callable(clock):
+            raise BusConfigError(f"clock {clock!r}: give a function returning bus time [s], e.g. time.time")
         self.clock = clock
         self._own_bus = own_bus
         host = check_host(host, allow_remote)
@@ -111,6 +113,7 @@ class SocketcandServer:
             raise BusConfigError(f"cannot listen on {host} port {port}: {exc.strerror or exc}; "
                                  "choose another port (or 0 for any free one)") from exc
         self._listener = listener
+        self._address = listener.getsockname()[:2]
         self._lock = threading.Lock()
         self._closed = False
         self._stop = threading.Event()
@@ -134,9 +137,8 @@ class SocketcandServer:
 
     @property
     def address(self) -> tuple[str, int]:
-        """(host, port) it listens on."""
-        host, port = self._listener.getsockname()[:2]
-        return host, port
+        """(host, port) it listens on (or listened on, once shut down)."""
+        return self._address
 
     @property
     def port(self) -> int:
