@@ -51,13 +51,13 @@ class Reach:
 
     def solutions(self, world2tcp: np.ndarray, tool: np.ndarray | None) -> np.ndarray:
         """Every joint solution within the limits, (K, 6) [rad]."""
-        return np.asarray(self.robot.ik_all(world2tcp, tool=tool))
+        return self.robot.ik_all(world2tcp, tool=tool).solutions()
 
     def reachable_configurations(self, world2tcp: np.ndarray,
                                  tool: np.ndarray | None) -> list[str]:
         """CONF codes (``"FUN"``, ...) of the configurations that reach the pose within limits."""
         try:
-            cands = self.robot.ik_candidates(world2tcp, tool)
+            cands = self.robot.ik_all(world2tcp, tool).candidates
         except KinematicsError:       # an arm without closed form has no configuration names
             return []
         return sorted({branch_code(int(b)) for b in cands.branch[cands.valid[0]]})
@@ -74,7 +74,7 @@ class Reach:
         """For one pose: per reachable CONF code, its solution (6,) [rad] nearest the robot's
         home. Empty when out of reach; an arm without closed form gives ``{"": q}``."""
         try:
-            cands = self.robot.ik_candidates(world2tcp, tool)
+            cands = self.robot.ik_all(world2tcp, tool).candidates
         except KinematicsError:
             q = self.solutions(world2tcp, tool)
             return {"": q[0]} if len(q) else {}
@@ -105,7 +105,7 @@ class Reach:
         if len(world2tcp) == 0:
             return []
         try:
-            cands = self.robot.ik_candidates(world2tcp, tool)
+            cands = self.robot.ik_all(world2tcp, tool).candidates
         except KinematicsError:
             return [{""} if len(self.solutions(T, tool)) else set() for T in world2tcp]
         codes = [branch_code(int(b)) for b in cands.branch]

@@ -1,6 +1,6 @@
 """Inverse kinematics along a path: one closed-form solution per sample, on one continuous branch.
 
-The robot's closed form gives eight branch solutions per pose (:meth:`RobotModel.ik_branches`).
+The robot's closed form gives eight branch solutions per pose (:meth:`RobotModel.ik_all`).
 Along a path a joint motion is continuous when each sample takes the solution nearest the
 previous sample's; away from singularities that is one fixed branch index, and *through* a
 singularity (the SR4C's wrist at q5 = 90 deg) it continues in the partner branch that meets it
@@ -71,13 +71,13 @@ def track(robot: RobotModel, poses: np.ndarray, tool: np.ndarray | None = None,
         ``world2tcp`` samples [m], close enough that no joint turns by pi between two.
     tool : ndarray, shape (4, 4), optional
     q_ref : ndarray, shape (6,), optional
-        Used only at an exactly singular sample (see :meth:`RobotModel.ik_branches`).
+        Used only at an exactly singular sample (see :meth:`RobotModel.ik_all`).
 
     Returns
     -------
     Tracks
     """
-    sol = robot.ik_branches(poses, tool, q_ref=q_ref)
+    sol = robot.ik_all(poses, tool, q_ref=q_ref)
     q, reach = sol.q, sol.reachable
     n = q.shape[0]
     branch = np.empty((n, N_BRANCHES), dtype=int)
@@ -163,7 +163,7 @@ def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
     Returns ``(q, reachable, branch)``: joints (N, 6) [rad] unwrapped by continuity from the
     start branch's solution, reachability (N,) and the branch at each sample (N,).
     """
-    sol = robot.ik_branches(poses, tool, q_ref=q_ref)
+    sol = robot.ik_all(poses, tool, q_ref=q_ref)
     q, reach = sol.q, sol.reachable
     n = q.shape[0]
     branch = np.full(n, int(start_branch), dtype=int)

@@ -126,7 +126,7 @@ class JointMoves:
             return q1
         T = np.asarray(tgt.pose, dtype=float)
         near = q0 if tgt.q_hint is None else np.asarray(tgt.q_hint, dtype=float)
-        cands = self.robot.ik_candidates(T, tool, q_ref=near)
+        cands = self.robot.ik_all(T, tool, q_ref=near).candidates
         ok = cands.valid[0]
         if tgt.config and ok.any():
             b = config_branch(tgt.config)
@@ -143,7 +143,7 @@ class JointMoves:
         valid = cands.q[0][ok]
         if valid.shape[0] == 0:
             try:
-                self.robot.ik(T, near, tool=tool)
+                self.robot.ik_nearest(T, near, tool=tool)
             except IKError as exc:
                 raise PlanningError(f"target {tgt.name or ''} cannot be reached: {exc}",
                                     reason="unreachable" if exc.reason == "unreachable"

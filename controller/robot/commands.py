@@ -73,9 +73,9 @@ def _run_ik(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     T = parse_pose(args.pose)
     q_near = robot.home if args.near is None else np.radians(args.near)
-    best = robot.ik(T, q_near)  # raises IKError saying why when there is no solution
-    cands = robot.ik_candidates(T, q_ref=q_near)
-    flags = robot.ik_branches(T, q_ref=q_near)
+    best = robot.ik_nearest(T, q_near)  # raises IKError saying why when there is no solution
+    flags = robot.ik_all(T, q_ref=q_near)
+    cands = flags.candidates
     valid = np.flatnonzero(cands.valid[0])
     print(f"{len(valid)} solution(s) within limits; * = nearest to "
           f"({', '.join(f'{v:g}' for v in np.degrees(q_near))}) deg")

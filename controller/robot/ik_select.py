@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -142,3 +143,30 @@ def explain_no_solution(cands: IKCandidates, lower: np.ndarray, upper: np.ndarra
         f"limit: the closest ({BRANCH_LABELS[cands.branch[m]]}) needs {joint_names[j]} = "
         f"{need:.2f} deg, outside its limits {lim}; change the orientation or the position",
         reason="joint_limit", joint=j + 1)
+
+
+@dataclass(frozen=True)
+class IKSolutions(BranchSolutions):
+    """Every branch of N poses (the :class:`BranchSolutions` fields), and on demand every turn
+    of the joints spanning more than a turn within the limits (:attr:`candidates`).
+
+    ``q`` is (N, 8, 6), the flags (N, 8); (8, 6) and (8,) for one (4, 4) pose.
+    """
+
+    turns: TurnTable
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @cached_property
+    def candidates(self) -> IKCandidates:
+        """Branches x turns with the limit mask, (N, M, 6) (N = 1 for one pose)."""
+        fields = [np.asarray(getattr(self, name)) for name in
+                  ("q", "reachable", "singular_wrist", "singular_elbow", "singular_shoulder")]
+        if fields[0].ndim == 2:
+            fields = [f[None] for f in fields]
+        return expand_turns(BranchSolutions(*fields), self.turns, self.lower, self.upper)
+
+    def solutions(self, i: int = 0) -> np.ndarray:
+        """The solutions of pose ``i`` within the limits, (K, 6) [rad], duplicates removed,
+        ordered by branch index then turn; K may be 0."""
+        return self.candidates.solutions(i)

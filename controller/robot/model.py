@@ -12,16 +12,18 @@ from controller.errors import IKError, KinematicsError
 from controller.motion.rotations import matrix_to_pose
 from controller.robot import ik_select
 from controller.robot.description import N_JOINTS, RobotDescription, load_description
+from controller.robot.dh import dh_transforms
+from controller.robot.ik_single import solve_one
 from controller.robot.kinematics_closed import (
     ELBOW_TOL,
     SHOULDER_TOL,
     WRIST_TOL,
     BranchSolutions,
-    SphericalWristArm,
-    _ref_array,
     nearest_turns,
+    ref_array,
 )
-from controller.robot.ik_single import solve_one
+from controller.robot.opw import OPWArm
+from controller.robot.ur import URArm
 from controller.robot.poses import checked_poses
 
 
@@ -42,41 +44,6 @@ class JointLimits:
         """True where every joint of ``q`` (6,) or (N, 6) is inside its position limits."""
         q = np.asarray(q, dtype=float)
         return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
-
-
-def dh_transforms(dh: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Link transforms of standard DH rows (Formula 55).
-
-    Parameters
-    ----------
-    dh : ndarray, shape (6, 4)
-        ``a, alpha, d, offset`` per joint [m, rad].
-    q : ndarray, shape (N, 6)
-        Joint values [rad].
-
-    Returns
-    -------
-    ndarray, shape (N, 6, 4, 4)
-        ``T_{i-1,i}`` for each joint.
-    """
-    a, alpha, d, offset = dh.T
-    theta = q + offset
-    ct, st = np.cos(theta), np.sin(theta)
-    ca, sa = np.cos(alpha), np.sin(alpha)
-    T = np.zeros(q.shape + (4, 4))
-    T[..., 0, 0] = ct
-    T[..., 0, 1] = -st * ca
-    T[..., 0, 2] = st * sa
-    T[..., 0, 3] = a * ct
-    T[..., 1, 0] = st
-    T[..., 1, 1] = ct * ca
-    T[..., 1, 2] = -ct * sa
-    T[..., 1, 3] = a * st
-    T[..., 2, 1] = sa
-    T[..., 2, 2] = ca
-    T[..., 2, 3] = d
-    T[..., 3, 3] = 1.0
-    return T
 
 
 class RobotModel:
@@ -105,14 +72,10 @@ class RobotModel:
         self._base_is_identity = bool(np.array_equal(self.world2base, np.eye(4)))
         self._base2world = np.linalg.inv(self.world2base)
         self._tool_inverses: dict[bytes, np.ndarray | None] = {}
-        #: The closed-form solver, or None when the DH rows are not of its class (the reason is
-        #: in ``closed_form_problem``); then :meth:`ik` uses the numeric IK.
-        self.closed_form: SphericalWristArm | None = None
-        self.closed_form_problem = ""
-        try:
-            self.closed_form = SphericalWristArm.from_dh(self.dh, (self.limits.lower + self.limits.upper) / 2)
-        except KinematicsError as exc:
-            self.closed_form_problem = str(exc)
+        #: The closed-form solver (OPW or UR), or None when the DH rows are of neither class
+        #: (the reasons are in ``closed_form_problem``); then :meth:`ik_nearest` is numeric.
+        self.closed_form, self.closed_form_problem = closed_form_for(
+            self.dh, (self.limits.lower + self.limits.upper) / 2)
 
     def _as_joints(self, q: np.ndarray) -> tuple[np.ndarray, bool]:
         q = np.asarray(q, dtype=float)
@@ -225,28 +188,40 @@ class RobotModel:
             self._tool_inverses[key] = inverse
         return inverse
 
-    def _require_closed_form(self) -> SphericalWristArm:
+    @property
+    def ik_family(self) -> str:
+        """``"opw"``, ``"ur"`` or ``"numeric"``: how :meth:`ik_nearest` solves this arm."""
+        return "numeric" if self.closed_form is None else self.closed_form.family
+
+    @property
+    def ik_description(self) -> str:
+        """One line saying which IK this arm uses and, for the numeric one, why."""
+        if self.closed_form is None:
+            return f"numeric IK (Pinocchio, damped least squares): no closed form applies ({self.closed_form_problem})"
+        return self.closed_form.description
+
+    def _require_closed_form(self) -> OPWArm | URArm:
         arm = self.closed_form
         if arm is None:
             raise KinematicsError(f"{self.name} has no closed-form IK: {self.closed_form_problem}; "
-                                  "use ik() or ik_numeric()")
+                                  "ik_nearest() solves it numerically")
         return arm
 
-    def ik_branches(self, T: np.ndarray, tool: np.ndarray | None = None,
-                    q_ref: np.ndarray | None = None, *, wrist_tol: float = WRIST_TOL,
-                    elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """Closed-form IK, all eight branches, vectorised: the form a path planner holds a branch in.
+    def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None,
+               q_ref: np.ndarray | None = None, *, wrist_tol: float = WRIST_TOL,
+               elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL) -> ik_select.IKSolutions:
+        """Every solution of one or N poses (closed form, vectorised): all eight branches, and
+        on demand every whole turn of the joints spanning more than a turn within the limits.
 
         Branch ``b = 4 * shoulder + 2 * elbow + wrist`` (shoulder 0 front / 1 back, elbow
         0 up / 1 down, wrist 0 noflip / 1 flip; labels in
         :data:`controller.robot.kinematics_closed.BRANCH_LABELS`) is a continuous family along a
-        smooth path away from singularities; :meth:`branch_of` gives the branch of a joint
-        vector (e.g. the path's start). No limit filtering and no turn unwrapping: each
-        joint is wrapped into ``[c - pi, c + pi)`` around the middle ``c`` of its limits; unwrap
-        joints 4 and 6 with :meth:`nearest_turns` and check :attr:`limits` yourself. The other
-        joints' windows wrap only outside their limits, except joint 1 of the SR4C, whose limits
-        are the window's edges (+-180 deg): a held branch whose joint 1 jumps by 2 pi between
-        samples has crossed that limit (the back branches along the lemniscate do).
+        smooth path away from singularities (the form a path planner holds a branch in);
+        :meth:`branch_of` gives the branch of a joint vector. The branch ``q`` is not limit
+        filtered and not unwrapped: each joint is wrapped into ``[c - pi, c + pi)`` around the
+        middle ``c`` of its limits; unwrap joints spanning more than a turn with
+        :meth:`nearest_turns`. A held branch whose joint jumps by 2 pi between samples has
+        crossed its window's edge (for the SR4C's joint 1 that edge is its limit, +-180 deg).
 
         Parameters
         ----------
@@ -256,82 +231,56 @@ class RobotModel:
             Flange-to-TCP transform; the robot file's tool by default.
         q_ref : array_like, shape (6,), (N, 6) or (N, 8, 6), optional
             Reference joints [rad] (e.g. the previous sample's solution per branch). Used only
-            where an angle is undefined: at the wrist singularity (``sin theta5 ~ 0``; SR4C
-            ``q5 = 90 deg``) joint 4 keeps ``q_ref[..., 3]`` and joint 6 takes the rest; at the
-            shoulder singularity joint 1 keeps ``q_ref[..., 0]``. Zeros by default.
+            where an angle is undefined: at the wrist singularity (OPW: joint 4 keeps
+            ``q_ref[..., 3]`` and joint 6 takes the rest; UR: joint 6 keeps ``q_ref[..., 5]``),
+            and when the wrist centre is on joint 1's axis (joint 1 keeps ``q_ref[..., 0]``).
+            Zeros by default.
         wrist_tol, elbow_tol, shoulder_tol : float
-            Thresholds of the flags: ``|sin theta5|``, ``|sin|`` of the elbow's interior angle,
-            the wrist centre's distance [m] from joint 1's axis.
+            Thresholds of the singularity flags: ``|sin theta5|``, ``|sin|`` of the elbow's
+            interior angle, the wrist centre's distance [m] from where front and back meet.
 
         Returns
         -------
-        BranchSolutions
+        IKSolutions
             ``q`` (N, 8, 6) [rad] and boolean ``reachable``, ``singular_wrist``,
             ``singular_elbow``, ``singular_shoulder`` (N, 8); (8, 6) and (8,) for one pose.
             Every ``q`` is finite; where ``reachable`` is False it is the clipped
-            nearest-reach answer.
+            nearest-reach answer. ``.candidates`` adds the turns and the limit mask
+            (:class:`~controller.robot.ik_select.IKCandidates`, (N, M, 6)); ``.solutions(i)``
+            lists pose ``i``'s solutions within limits, (K, 6).
+
+        Raises
+        ------
+        KinematicsError
+            for an arm without a closed form (:attr:`ik_family` ``"numeric"``).
         """
         T, single = checked_poses(T)
-        return self._solve(self._base2flange(T, tool), single, q_ref, wrist_tol, elbow_tol,
-                           shoulder_tol)
+        sol = self._solve(self._base2flange(T, tool), single, q_ref, wrist_tol, elbow_tol, shoulder_tol)
+        return ik_select.IKSolutions(sol.q, sol.reachable, sol.singular_wrist, sol.singular_elbow,
+                                     sol.singular_shoulder, self.turns, self.limits.lower,
+                                     self.limits.upper)
 
     def _solve(self, P: np.ndarray, single: bool, q_ref: np.ndarray | None,
                wrist_tol: float = WRIST_TOL, elbow_tol: float = ELBOW_TOL,
                shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one pose
-        takes the plain-float path (same answers, about ten times faster than numpy on one)."""
+        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one OPW
+        pose takes the plain-float path (same answers, about ten times faster than numpy on one)."""
         arm = self._require_closed_form()
-        if single:
-            ref = None if q_ref is None else _ref_array(q_ref, 1)[0]
+        if single and isinstance(arm, OPWArm):
+            ref = None if q_ref is None else ref_array(q_ref, 1)[0]
             return solve_one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
-        return arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol,
-                         shoulder_tol=shoulder_tol)
-
-    def ik_candidates(self, T: np.ndarray, tool: np.ndarray | None = None,
-                      q_ref: np.ndarray | None = None) -> ik_select.IKCandidates:
-        """Every branch with every whole turn of joints 4 and 6, for (4, 4) or (N, 4, 4) poses.
-
-        Returns :class:`~controller.robot.ik_select.IKCandidates`: ``q`` (N, M, 6) with
-        ``valid`` (N, M) = reachable and within limits (N = 1 for one pose).
-        """
-        T, single = checked_poses(T)
-        return self._candidates(self._base2flange(T, tool), single, q_ref)
-
-    def _candidates(self, P: np.ndarray, single: bool,
-                    q_ref: np.ndarray | None) -> ik_select.IKCandidates:
-        """:meth:`ik_candidates` of base2flange poses (N, 4, 4), N = 1 when ``single``."""
-        sol = self._solve(P, single, q_ref)
+        if single and q_ref is not None:
+            q_ref = ref_array(q_ref, 1)
+        sol = arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
         if single:
-            sol = BranchSolutions(*(np.asarray(getattr(sol, f.name))[None] for f in fields(sol)))
-        return ik_select.expand_turns(sol, self.turns, self.limits.lower, self.limits.upper)
+            return BranchSolutions(*(np.asarray(getattr(sol, f.name))[0] for f in fields(sol)))
+        return sol
 
-    def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None,
-               q_ref: np.ndarray | None = None) -> np.ndarray:
-        """Every solution within limits of one pose, including the extra turns of joints 4 and 6.
-
-        Parameters
-        ----------
-        T : array_like, shape (4, 4)
-            ``world2tcp`` [m].
-        tool : ndarray, shape (4, 4), optional
-        q_ref : array_like, shape (6,), optional
-            At a wrist singularity, where joint 4 could take any value, it takes ``q_ref[3]``
-            (0 by default); likewise joint 1 at the shoulder singularity.
-
-        Returns
-        -------
-        ndarray, shape (K, 6)
-            Joint values [rad], ordered by branch index then turn; K may be 0. Use
-            :meth:`ik_candidates` for N poses at once.
-        """
-        if np.shape(T) != (4, 4):
-            raise ValueError(f"ik_all takes one (4, 4) pose, got shape {np.shape(T)}; "
-                             "use ik_candidates for (N, 4, 4)")
-        return self.ik_candidates(T, tool, q_ref).solutions(0)
-
-    def ik(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
-           tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:
-        """The solution within limits nearest ``q_near`` (Formula 62 with per-joint weights).
+    def ik_nearest(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
+                   tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:
+        """The solution within limits nearest ``q_near`` (Formula 62 with per-joint weights):
+        the closed form's, or the numeric IK's warm-started from ``q_near`` for an arm without
+        one (:attr:`ik_family` says which).
 
         Parameters
         ----------
@@ -360,13 +309,17 @@ class RobotModel:
         q_near = self._one_q(q_near, "q_near")
         w = ik_select.check_weights(weights)
         if self.closed_form is None:
-            return self.ik_numeric(T, q_near, tool=tool)
+            from controller.robot.ik_numeric import solve_pose  # Pinocchio loads only when needed
+
+            return solve_pose(self, T, q_near, tool=tool)
         if np.shape(T) != (4, 4):
-            raise ValueError(f"ik takes one (4, 4) pose, got shape {np.shape(T)}")
+            raise ValueError(f"ik_nearest takes one (4, 4) pose, got shape {np.shape(T)}")
         T, _ = checked_poses(T)
         P = self._base2flange(T, tool)
         T = T[0]
-        cands = self._candidates(P, True, q_near)
+        sol = self._solve(P, True, q_near)
+        sol = BranchSolutions(*(np.asarray(getattr(sol, f.name))[None] for f in fields(sol)))
+        cands = ik_select.expand_turns(sol, self.turns, self.limits.lower, self.limits.upper)
         allow = ~cands.singular[0] if reject_singular else None
         m = ik_select.nearest(cands, q_near, w, allow)
         if m is not None:
@@ -379,7 +332,7 @@ class RobotModel:
                                             self._reach_text(P))
 
     def branch_of(self, q: np.ndarray) -> np.ndarray | int:
-        """The :meth:`ik_branches` branch index (0..7) of joints ``q`` (6,) or (N, 6) [rad]:
+        """The :meth:`ik_all` branch index (0..7) of joints ``q`` (6,) or (N, 6) [rad]:
         the branch a planner holds when it starts from ``q``. Int or (N,) ints."""
         b = self._require_closed_form().branch_of(q)
         return int(b) if np.ndim(b) == 0 else b
@@ -388,19 +341,6 @@ class RobotModel:
         """``q`` (..., 6) with joints 4 and 6 (every joint spanning > 2 pi) shifted by whole
         turns to lie nearest ``q_ref`` (broadcastable); limits not checked."""
         return nearest_turns(q, q_ref, self.turns.turn_joints)
-
-    def ik_numeric(self, T: np.ndarray, q_near: np.ndarray, tool: np.ndarray | None = None,
-                   **options) -> np.ndarray:
-        """Numeric IK (Pinocchio, damped least squares) warm-started from ``q_near``.
-
-        For arms without a closed form and to cross-check it. ``options`` go to
-        :func:`controller.robot.ik_numeric.solve_dls`. Returns (6,) within limits (joints 4
-        and 6 turned toward ``q_near``); raises ``IKError`` (``"no_convergence"`` or
-        ``"joint_limit"``).
-        """
-        from controller.robot.ik_numeric import solve_pose
-
-        return solve_pose(self, T, self._one_q(q_near, "q_near"), tool, **options)
 
     @cached_property
     def pinocchio(self):
@@ -426,6 +366,20 @@ class RobotModel:
         near, far = arm.reach()
         return (f"the wrist centre is {dist * 1e3:.1f} mm from the shoulder, the arm reaches "
                 f"{near * 1e3:.1f} to {far * 1e3:.1f} mm")
+
+
+def closed_form_for(dh: np.ndarray, centers: np.ndarray) -> tuple[OPWArm | URArm | None, str]:
+    """The closed form of DH rows (6, 4) [m, rad] and ``""``, or None and why neither applies.
+
+    ``centers`` (6,) [rad]: the middles of the joint windows the answers are wrapped into.
+    """
+    problems = []
+    for family in (OPWArm, URArm):
+        try:
+            return family.from_dh(dh, centers), ""
+        except KinematicsError as exc:
+            problems.append(f"{family.family.upper()}: {exc}")
+    return None, "; ".join(problems)
 
 
 def load_robot(name_or_path: str | Path = "sr4c") -> RobotModel:

@@ -1,6 +1,6 @@
 """The one check of a pose argument: shape, finite, rigid. Done once per public IK call.
 
-:meth:`RobotModel.ik_branches <controller.robot.model.RobotModel.ik_branches>` and the other IK
+:meth:`RobotModel.ik_all <controller.robot.model.RobotModel.ik_all>` and the other IK
 entry points call :func:`checked_poses` on what they are given, then hand the checked
 ``(N, 4, 4)`` array to the solvers behind them, which check nothing again. The rigidity test is
 written out per entry of ``R^T R`` (numpy's stacked 3x3 ``matmul`` costs several times more) and

@@ -7,7 +7,7 @@ checks how long a stop from the present state takes and starts stopping early en
 rest :data:`JOG_DEADLINE` after the last refresh: a lost pendant never moves the robot further.
 
 Cartesian jog integrates a reference TCP pose along the jogged axis and solves it with
-``robot.ik(T, q_near)`` each period; near a singularity (small singular value of the Jacobian) it
+``robot.ik_nearest(T, q_near)`` each period; near a singularity (small singular value of the Jacobian) it
 slows down and then stops with a message, and it stops before any joint reaches its limit.
 
 Incremental jog (:func:`incremental_path`) plans one short jerk-limited move of 0.01-10 mm or
@@ -204,7 +204,7 @@ class ContinuousJog:
     def _step_cartesian(self, ds: float, dt: float) -> None:
         T = self._advanced(self.speed * ds)
         try:
-            q_new = self.robot.ik(T, self.q, tool=self.tool)
+            q_new = self.robot.ik_nearest(T, self.q, tool=self.tool)
         except IKError as exc:
             self._halt(f"jog {self.spec.describe(self.robot)} stopped: {exc}", exc.reason)
             return
@@ -260,7 +260,7 @@ class ContinuousJog:
             # look one stopping distance ahead: stop smoothly before a pose IK cannot reach
             ahead = self.speed * max(self.ramp.x, 0.05) * (self.ramp.stop_time() + 0.02) * 1.5
             try:
-                self.robot.ik(self._advanced(ahead), self.q, tool=self.tool)
+                self.robot.ik_nearest(self._advanced(ahead), self.q, tool=self.tool)
             except IKError as exc:
                 code = alarms.JOG_JOINT_LIMIT if exc.reason == "joint_limit" else alarms.JOG_SINGULARITY
                 self.stop(f"jog {self.spec.describe(self.robot)} stopped before {exc}", code)
@@ -336,7 +336,7 @@ def incremental_path(robot, spec: JogSpec, q: np.ndarray, step: float, period: f
             T[:3, 3] += twist[:3] * s[k]
             T[:3, :3] = _rotation(twist[3:] * s[k]) @ T0[:3, :3]
             try:
-                q_prev = robot.ik(T, q_prev, tool=tool)
+                q_prev = robot.ik_nearest(T, q_prev, tool=tool)
             except IKError as exc:
                 raise JogError(f"jog {spec.describe(robot)} by {step:g}: {exc}") from exc
             qs[k] = q_prev

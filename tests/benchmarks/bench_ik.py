@@ -57,14 +57,14 @@ def main() -> None:
     q_true = rng.uniform(robot.limits.lower, robot.limits.upper, size=(n, 6))
     T = robot.fk(q_true)
 
-    robot.ik_branches(T[:10])  # warm up
-    t_branches = best_time(lambda: robot.ik_branches(T), args.repeats)
-    t_cands = best_time(lambda: robot.ik_candidates(T), max(3, args.repeats // 2))
+    robot.ik_all(T[:10])  # warm up
+    t_branches = best_time(lambda: robot.ik_all(T), args.repeats)
+    t_cands = best_time(lambda: robot.ik_all(T).candidates, max(3, args.repeats // 2))
 
     singles = 300
-    t_one_branch = best_time(lambda: [robot.ik_branches(T[i]) for i in range(singles)], 3) / singles
-    t_one_all = best_time(lambda: [robot.ik_all(T[i]) for i in range(singles)], 3) / singles
-    t_one_ik = best_time(lambda: [robot.ik(T[i], q_true[i] + 0.01) for i in range(singles)], 3) / singles
+    t_one_branch = best_time(lambda: [robot.ik_all(T[i]) for i in range(singles)], 3) / singles
+    t_one_all = best_time(lambda: [robot.ik_all(T[i]).solutions() for i in range(singles)], 3) / singles
+    t_one_ik = best_time(lambda: [robot.ik_nearest(T[i], q_true[i] + 0.01) for i in range(singles)], 3) / singles
 
     m = 300
     starts = q_true[:m] + rng.normal(0.0, 0.05, size=(m, 6))
@@ -77,7 +77,7 @@ def main() -> None:
     iters = np.array([r.iterations for r in results])
 
     peer = {"name": "py-opw-kinematics", "version": importlib.metadata.version("py-opw-kinematics")}
-    ours_b = robot.ik_branches(T)
+    ours_b = robot.ik_all(T)
     try:
         opw = opw_robot(robot)
         flat = np.ascontiguousarray(T.reshape(n, 16))

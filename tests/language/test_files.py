@@ -174,7 +174,7 @@ def test_a_point_taught_in_a_frame_with_a_tool_checks_clean_where_it_is_used(rob
     frame = cart_to_matrix(program.points["PALLET"].cart)
     # The robot stands a little beside ABOVE; the operator teaches ABOVE there.
     target = frame @ cart_to_matrix([100, 60, 170, 180, 0, 10])
-    q = robot.ik(target, robot.home, tool=tool)
+    q = robot.ik_nearest(target, robot.home, tool=tool)
     teach_point(path, "ABOVE", q, robot, world2frame=frame, tool=tool)
     after = path.read_text(encoding="utf-8")
     [(old, new)] = changed_lines(source, after)

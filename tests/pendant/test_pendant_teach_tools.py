@@ -131,7 +131,7 @@ def _touch_joints(tool, spike, tilts):
         T = np.eye(4)
         T[:3, :3] = rpy_to_matrix(np.radians(tilt)) @ down
         T[:3, 3] = spike
-        q = robot.ik(T, q, tool=tool)
+        q = robot.ik_nearest(T, q, tool=tool)
         out.append(np.degrees(q))
     return out
 

@@ -69,7 +69,7 @@ def _shoulder_line(robot, miss):
     A, B = T.copy(), T.copy()
     A[:3, 3] += off - [0.03, 0, 0]
     B[:3, 3] += off + [0.03, 0, 0]
-    return robot.ik(A, q_s), CartesianTarget(B, name="B")
+    return robot.ik_nearest(A, q_s), CartesianTarget(B, name="B")
 
 
 @pytest.mark.parametrize("miss", [1e-4, 1e-6])

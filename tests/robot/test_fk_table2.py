@@ -17,7 +17,7 @@ def test_q_zero_pose_is_350_0_645_flange_down(sr4c):
     np.testing.assert_allclose(T[:3, 2], [0.0, 0.0, -1.0], atol=1e-12)
     centre = sr4c.fk(np.radians([0, 0, 0, 0, 90, 0]))
     np.testing.assert_allclose(centre[:3, 3], [0.420, 0.0, 0.715], atol=1e-12)
-    branches = sr4c.ik_branches(centre)
+    branches = sr4c.ik_all(centre)
     b = np.argmin(np.abs(branches.q - np.radians([0, 0, 0, 0, 90, 0])).max(axis=1))
     assert branches.singular_wrist[b]
 
@@ -47,7 +47,7 @@ def test_table2_fk_reproduces_cartesian_row(sr4c, name, cart, joints):
 @pytest.mark.parametrize("name, cart, joints", [r for r in TABLE_2 if r[0] != "P2"],
                          ids=[r[0] for r in TABLE_2 if r[0] != "P2"])
 def test_table2_ik_all_lists_the_joint_row(sr4c, name, cart, joints):
-    solutions = sr4c.ik_all(pose_mm_deg(cart))
+    solutions = sr4c.ik_all(pose_mm_deg(cart)).solutions()
     assert solutions.shape[1] == 6 and len(solutions) >= 8
     gap = np.degrees(np.abs(solutions - np.radians(joints)).max(axis=1)).min()
     assert gap < 0.05, f"{name}: nearest solution is {gap:.4f} deg from the table's joints"

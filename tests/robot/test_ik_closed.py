@@ -43,7 +43,7 @@ def conditioning(robot, q):
 def test_round_trip_of_10000_random_joint_vectors(sr4c, random_joints):
     q = random_joints
     T = sr4c.fk(q)
-    cands = sr4c.ik_candidates(T)
+    cands = sr4c.ik_all(T).candidates
     gap = np.where(cands.valid, np.abs(cands.q - q[:, None]).max(axis=2), np.inf).min(axis=1)
     # Within 1e-5 of a singularity the pose (rounded to doubles by FK) pins the joints down
     # only to about 1e-16 / distance: this seed has one pose 1.8e-7 rad from the stretched
@@ -64,7 +64,7 @@ def test_round_trip_of_10000_random_joint_vectors(sr4c, random_joints):
 
 def test_round_trip_modulo_turns_in_the_branch_form(sr4c, random_joints):
     q = random_joints[:2000]
-    branches = sr4c.ik_branches(sr4c.fk(q))
+    branches = sr4c.ik_all(sr4c.fk(q))
     assert branches.q.shape == (2000, 8, 6) and branches.reachable.shape == (2000, 8)
     unwrapped = sr4c.nearest_turns(branches.q, q[:, None, :])
     gap = np.abs(unwrapped - q[:, None]).max(axis=2).min(axis=1)
@@ -79,9 +79,9 @@ def test_round_trip_modulo_turns_in_the_branch_form(sr4c, random_joints):
 
 def test_ik_all_of_one_pose_matches_the_batch(sr4c, random_joints):
     q = random_joints[:20]
-    cands = sr4c.ik_candidates(sr4c.fk(q))
+    cands = sr4c.ik_all(sr4c.fk(q)).candidates
     for i in range(len(q)):
-        single = sr4c.ik_all(sr4c.fk(q[i]))
+        single = sr4c.ik_all(sr4c.fk(q[i])).solutions()
         assert single.shape == cands.solutions(i).shape
         np.testing.assert_allclose(single, cands.solutions(i), atol=1e-12)
 
@@ -93,12 +93,12 @@ def test_base_and_tool_transforms_are_honoured(sr4c, random_joints):
     robot = RobotModel(parse_description(raw, "mounted.yaml"))
     q = random_joints[:500]
     T = robot.fk(q)
-    cands = robot.ik_candidates(T)
+    cands = robot.ik_all(T).candidates
     gap = np.where(cands.valid, np.abs(cands.q - q[:, None]).max(axis=2), np.inf).min(axis=1)
     assert gap.max() <= 1e-9
     # A tool given per call overrides the file's.
     tool = pose_to_matrix(np.array([0.0, 0.05, 0.08, 0.3, 0.0, 0.0]))
-    sols = robot.ik_all(robot.fk(q[0], tool=tool), tool=tool)
+    sols = robot.ik_all(robot.fk(q[0], tool=tool), tool=tool).solutions()
     assert np.abs(sols - q[0]).max(axis=1).min() <= 1e-9
 
 
@@ -107,7 +107,7 @@ def test_base_and_tool_transforms_are_honoured(sr4c, random_joints):
 
 def test_branch_labels_describe_the_arm(sr4c, random_joints):
     """front/back, elbow up/down and flip mean what they say, geometrically."""
-    branches = sr4c.ik_branches(sr4c.fk(random_joints[:300]))
+    branches = sr4c.ik_all(sr4c.fk(random_joints[:300]))
     for b in range(8):
         s, e, w = branch_parts(b)
         assert BRANCH_LABELS[b].split() == [("front", "back")[s], ("up", "down")[e], ("noflip", "flip")[w]]
@@ -136,7 +136,7 @@ def test_branch_labels_describe_the_arm(sr4c, random_joints):
 
 def test_branch_of_names_the_branch_a_joint_vector_is_on(sr4c, random_joints):
     q = random_joints[:3000]
-    branches = sr4c.ik_branches(sr4c.fk(q))
+    branches = sr4c.ik_all(sr4c.fk(q))
     b = sr4c.branch_of(q)
     assert b.shape == (3000,) and set(b) == set(range(8))
     regular = conditioning(sr4c, q) > 1e-6
@@ -159,7 +159,7 @@ def test_a_branch_is_continuous_along_a_smooth_path(sr4c, random_joints):
         if not sr4c.limits.within(path).all():  # joint windows wrap outside the limits only
             continue
         T = sr4c.fk(path)
-        branches = sr4c.ik_branches(T, q_ref=path)
+        branches = sr4c.ik_all(T, q_ref=path)
         if branches.singular[:, :].any() or np.abs(np.sin(theta5(sr4c, branches.q))).min() < 0.05:
             continue
         b = int(np.argmin(np.abs(sr4c.nearest_turns(branches.q[0], q0) - q0).max(axis=1)))
@@ -184,7 +184,7 @@ def test_wrist_singularity_gives_finite_flagged_answers(sr4c, delta):
     q[4] += delta  # SR4C: theta5 = q5 - 90 deg, axes 4 and 6 align at q5 = 90 deg
     T = sr4c.fk(q)
     ref = q.copy()
-    branches = sr4c.ik_branches(T, q_ref=ref)
+    branches = sr4c.ik_all(T, q_ref=ref)
     assert np.all(np.isfinite(branches.q))
     b = int(np.argmin(np.abs(sr4c.nearest_turns(branches.q, q) - q).max(axis=1)))
     assert branches.singular_wrist[b]
@@ -202,8 +202,8 @@ def test_wrist_singularity_gives_finite_flagged_answers(sr4c, delta):
         assert abs(got[3] - q[3]) <= 1e-15 / delta
     # ik picks a solution and does not raise; ik_all lists q itself given it as the reference.
     tol = 1e-9 if delta < EXACT_EPS else 1e-15 / delta
-    assert np.abs(sr4c.ik(T, q) - q).max() < tol
-    assert np.abs(sr4c.ik_all(T, q_ref=q) - q).max(axis=1).min() < tol
+    assert np.abs(sr4c.ik_nearest(T, q) - q).max() < tol
+    assert np.abs(sr4c.ik_all(T, q_ref=q).solutions() - q).max(axis=1).min() < tol
 
 
 @pytest.mark.parametrize("delta", [0.0, 1e-12, 1e-8, 1e-5])
@@ -212,7 +212,7 @@ def test_elbow_singularity_gives_finite_flagged_answers(sr4c, delta):
     q3 = np.arctan2(sr4c.dh[3, 2], sr4c.dh[2, 0]) - sr4c.dh[2, 3] + delta
     q = np.array([0.3, -0.4, q3, 0.5, 0.7, -0.2])
     T = sr4c.fk(q)
-    branches = sr4c.ik_branches(T)
+    branches = sr4c.ik_all(T)
     assert np.all(np.isfinite(branches.q))
     b = int(np.argmin(np.abs(sr4c.nearest_turns(branches.q, q) - q).max(axis=1)))
     assert branches.singular_elbow[b] and branches.reachable[b]
@@ -229,7 +229,7 @@ def test_shoulder_singularity_gives_finite_flagged_answers(sr4c, rho):
     T[:3, :3] = R
     T[:3, 3] = wrist + sr4c.dh[5, 2] * R[:, 2]  # the flange is d6 beyond the wrist centre
     ref = np.array([0.25, 0.0, 0.0, 0.0, 0.0, 0.0])
-    branches = sr4c.ik_branches(T, q_ref=ref)
+    branches = sr4c.ik_all(T, q_ref=ref)
     assert np.all(np.isfinite(branches.q))
     assert branches.singular_shoulder.all() and branches.reachable.any()
     pos, rot = fk_error(sr4c, branches.q[branches.reachable], np.repeat(T[None], branches.reachable.sum(), 0))
@@ -237,16 +237,16 @@ def test_shoulder_singularity_gives_finite_flagged_answers(sr4c, rho):
     if rho < 1e-10:
         np.testing.assert_allclose(branches.q[:, 0], 0.25)  # joint 1 keeps the reference
     with pytest.raises(IKError, match="only reachable at a singularity") as info:
-        sr4c.ik(T, ref, reject_singular=True)
+        sr4c.ik_nearest(T, ref, reject_singular=True)
     assert info.value.reason == "singular"
 
 
 def test_unreachable_branches_are_finite_and_flagged(sr4c):
     T = pose_mm_deg((900, 0, 400, 0, 0, 0))
-    branches = sr4c.ik_branches(T)
+    branches = sr4c.ik_all(T)
     assert not branches.reachable.any()
     assert np.all(np.isfinite(branches.q))
-    assert len(sr4c.ik_all(T)) == 0
+    assert len(sr4c.ik_all(T).solutions()) == 0
 
 
 # --- the nearest solution, and why there is none -------------------------------------------------
@@ -256,7 +256,7 @@ def test_ik_returns_the_table_row_when_started_near_it(sr4c):
     for name, cart, joints in TABLE_2:
         if name == "P2":
             continue
-        q = sr4c.ik(pose_mm_deg(cart), np.radians(joints))
+        q = sr4c.ik_nearest(pose_mm_deg(cart), np.radians(joints))
         assert np.degrees(np.abs(q - np.radians(joints))).max() < 0.05, name
 
 
@@ -266,22 +266,22 @@ def test_ik_minimises_the_weighted_distance_of_formula_62(sr4c, random_joints):
         T = sr4c.fk(q_true)
         q_near = rng.uniform(sr4c.limits.lower, sr4c.limits.upper)
         w = rng.uniform(0.1, 10.0, 6)
-        q = sr4c.ik(T, q_near, weights=w)
-        all_q = sr4c.ik_all(T)
+        q = sr4c.ik_nearest(T, q_near, weights=w)
+        all_q = sr4c.ik_all(T).solutions()
         dist = np.sqrt(np.sum(w * (all_q - q_near) ** 2, axis=1))
         assert np.sqrt(np.sum(w * (q - q_near) ** 2)) == pytest.approx(dist.min(), abs=1e-12)
         assert sr4c.limits.within(q)
     # The weights matter: a heavy joint 1 keeps the shoulder where it is.
     T = pose_mm_deg(TABLE_2[0][1])
     start = np.radians([10, 0, 0, 0, 150, 0])
-    heavy = sr4c.ik(T, start, weights=[1000, 1, 1, 1, 1, 1])
-    plain = sr4c.ik(T, start, weights=[1, 1, 1, 1, 1000, 1])
+    heavy = sr4c.ik_nearest(T, start, weights=[1000, 1, 1, 1, 1, 1])
+    plain = sr4c.ik_nearest(T, start, weights=[1, 1, 1, 1, 1000, 1])
     assert abs(heavy[0] - start[0]) < abs(plain[0] - start[0])
 
 
 def test_out_of_reach_says_so(sr4c):
     with pytest.raises(IKError) as info:
-        sr4c.ik(pose_mm_deg((1200, 0, 700, 0, 0, 0)), sr4c.home)
+        sr4c.ik_nearest(pose_mm_deg((1200, 0, 700, 0, 0, 0)), sr4c.home)
     err = info.value
     assert err.reason == "unreachable" and err.joint is None
     assert "(1200.00, 0.00, 700.00, 0.00, 0.00, 0.00) mm/deg is out of reach" in str(err)
@@ -295,9 +295,9 @@ def test_out_of_reach_says_so(sr4c):
 ])
 def test_out_of_limits_names_the_joint(sr4c, joints, joint, text):
     T = sr4c.fk(np.radians(joints))
-    assert len(sr4c.ik_all(T)) == 0
+    assert len(sr4c.ik_all(T).solutions()) == 0
     with pytest.raises(IKError) as info:
-        sr4c.ik(T, sr4c.home)
+        sr4c.ik_nearest(T, sr4c.home)
     assert info.value.reason == "joint_limit" and info.value.joint == joint
     assert "is reachable but every one of its 8 solutions breaks a joint limit" in str(info.value)
     assert text in str(info.value)
@@ -306,19 +306,19 @@ def test_out_of_limits_names_the_joint(sr4c, joints, joint, text):
 def test_bad_arguments_are_value_errors_with_the_shape(sr4c):
     T = sr4c.fk(sr4c.home)
     with pytest.raises(ValueError, match=r"T must be a \(4, 4\) or \(N, 4, 4\) world2tcp pose, got shape \(3, 3\)"):
-        sr4c.ik_branches(np.eye(3))
+        sr4c.ik_all(np.eye(3))
     with pytest.raises(ValueError, match=r"q_near must be 6 finite joint values \[rad\], got shape \(5,\)"):
-        sr4c.ik(T, np.zeros(5))
+        sr4c.ik_nearest(T, np.zeros(5))
     with pytest.raises(ValueError, match="weights must be 6 finite numbers >= 0"):
-        sr4c.ik(T, sr4c.home, weights=[1, 1, 1, -1, 1, 1])
+        sr4c.ik_nearest(T, sr4c.home, weights=[1, 1, 1, -1, 1, 1])
     with pytest.raises(ValueError, match=r"q_ref must have shape \(6,\), \(1, 6\) or \(1, 8, 6\)"):
-        sr4c.ik_branches(T, q_ref=np.zeros(3))
+        sr4c.ik_all(T, q_ref=np.zeros(3))
     with pytest.raises(ValueError, match="NaN"):
-        sr4c.ik_all(np.full((4, 4), np.nan))
+        sr4c.ik_all(np.full((4, 4), np.nan)).solutions()
     sheared = np.repeat(T[None], 3, axis=0)
     sheared[2, 0, 1] += 0.01
     with pytest.raises(ValueError, match=r"T\[2\] is not a rigid transform"):
-        sr4c.ik_branches(sheared)
+        sr4c.ik_all(sheared)
 
 
 
@@ -329,19 +329,19 @@ def test_one_pose_and_a_batch_are_checked_alike(sr4c, entry, delta):
     T = sr4c.fk(sr4c.home)
     bad = T.copy()
     bad[entry] += delta
-    for call in (sr4c.ik_branches, sr4c.ik_candidates, sr4c.ik_all,
-                 lambda P: sr4c.ik(P, sr4c.home)):
+    for call in (sr4c.ik_all, lambda P: sr4c.ik_all(P).candidates, lambda P: sr4c.ik_all(P).solutions(),
+                 lambda P: sr4c.ik_nearest(P, sr4c.home)):
         with pytest.raises(ValueError, match=r"^T is not a rigid transform .* off by \d"):
             call(bad)
     batch = np.stack([T, T, bad, T])
     with pytest.raises(ValueError, match=r"^T\[2\] is not a rigid transform .* off by \d"):
-        sr4c.ik_branches(batch)
+        sr4c.ik_all(batch)
     batch[2] = T
     batch[1, 2, 3] = np.inf
     with pytest.raises(ValueError, match="NaN or infinite"):
-        sr4c.ik_candidates(batch)
+        sr4c.ik_all(batch).candidates
     batch[1] = T
-    assert sr4c.ik_branches(batch).q.shape == (4, 8, 6)
+    assert sr4c.ik_all(batch).q.shape == (4, 8, 6)
 
 
 def test_a_nan_or_infinity_in_any_entry_of_a_pose_is_refused(sr4c):
@@ -352,9 +352,9 @@ def test_a_nan_or_infinity_in_any_entry_of_a_pose_is_refused(sr4c):
                 one = T.copy()
                 one[i, j] = bad
                 with pytest.raises(ValueError, match="NaN or infinite"):
-                    sr4c.ik_branches(one)
+                    sr4c.ik_all(one)
                 with pytest.raises(ValueError, match="NaN or infinite"):
-                    sr4c.ik_branches(np.stack([T, one]))
+                    sr4c.ik_all(np.stack([T, one]))
 
 def test_nearest_turns_moves_only_joints_4_and_6():
     q = np.radians([170.0, 10.0, 20.0, 170.0, 30.0, -175.0])
@@ -376,9 +376,9 @@ def test_one_pose_path_gives_the_batch_answers(sr4c, random_joints):
     T[2, :3, 3] = np.array([0.0, 0.0, 0.75]) + sr4c.dh[5, 2] * R[:, 2]  # wrist centre on axis 1
     T[3, :3, 3] += [0.8, 0.0, 0.0]  # out of reach
     q_ref = q + 0.1
-    batch = sr4c.ik_branches(T, q_ref=q_ref)
+    batch = sr4c.ik_all(T, q_ref=q_ref)
     for i in range(len(q)):
-        one = sr4c.ik_branches(T[i], q_ref=q_ref[i])
+        one = sr4c.ik_all(T[i], q_ref=q_ref[i])
         diff = (one.q - batch.q[i] + np.pi) % (2 * np.pi) - np.pi  # equal up to a window edge
         assert np.abs(diff).max() <= 1e-12, f"pose {i}"
         for flag in ("reachable", "singular_wrist", "singular_elbow", "singular_shoulder"):

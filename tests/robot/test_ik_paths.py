@@ -28,7 +28,7 @@ def follow(robot, branches, b):
 
 
 def test_front_up_flip_follows_the_whole_lemniscate_within_limits(sr4c, lemniscate):
-    branches = sr4c.ik_branches(lemniscate)
+    branches = sr4c.ik_all(lemniscate)
     assert branches.reachable.all() and not branches.singular.any()
     b = BRANCH_LABELS.index("front up flip")
     q = follow(sr4c, branches, b)
@@ -43,7 +43,7 @@ def test_front_up_flip_follows_the_whole_lemniscate_within_limits(sr4c, lemnisca
 def test_back_branches_wrap_joint_1_at_its_limit(sr4c, lemniscate):
     """Table 2's rows use the back shoulder (P1 = back up flip), but held along the path joint 1
     crosses +-180 deg, its limit: the window wraps there and the planner sees a 2 pi step."""
-    branches = sr4c.ik_branches(lemniscate)
+    branches = sr4c.ik_all(lemniscate)
     for label in ("back up noflip", "back up flip", "back down noflip", "back down flip"):
         q = follow(sr4c, branches, BRANCH_LABELS.index(label))
         jumps = np.abs(np.diff(q[:, 0]))
@@ -58,7 +58,7 @@ def test_a_joint_path_through_the_wrist_singularity_changes_wrist_branch(sr4c):
     t = np.linspace(-1.0, 1.0, 201)[:, None]
     q0 = np.radians([15.0, -20.0, 40.0, 30.0, 90.0, -60.0])
     path = q0 + t * np.radians([2.0, 1.0, -1.0, 3.0, 10.0, 2.0])
-    branches = sr4c.ik_branches(sr4c.fk(path), q_ref=path)
+    branches = sr4c.ik_all(sr4c.fk(path), q_ref=path)
     gap = np.abs(sr4c.nearest_turns(branches.q, path[:, None, :]) - path[:, None, :]).max(axis=2)
     holder = gap.argmin(axis=1)
     before, after = holder[:100], holder[101:]

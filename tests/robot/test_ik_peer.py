@@ -27,7 +27,7 @@ def test_peer_fk_is_ours(sr4c, peer, random_joints):
 def test_our_eight_branches_are_the_peers(sr4c, peer, random_joints):
     T = sr4c.fk(random_joints[:3000])
     theirs = peer.reach(RigidTransform.from_matrix(T)).joints  # (N, 8, 6), NaN where none
-    ours = sr4c.ik_branches(T)
+    ours = sr4c.ik_all(T)
     exists = ~np.isnan(theirs).any(axis=2)
     np.testing.assert_array_equal(exists.sum(axis=1), ours.reachable.sum(axis=1))
     diff = (ours.q[:, None, :, :] - theirs[:, :, None, :] + np.pi) % (2 * np.pi) - np.pi

@@ -7,8 +7,8 @@ import yaml
 
 from controller.errors import IKError, KinematicsError
 from controller.robot.description import ROBOTS_DIR, parse_description
-from controller.robot.ik_numeric import solve_dls
-from controller.robot.kinematics_closed import SphericalWristArm
+from controller.robot.ik_numeric import solve_dls, solve_pose
+from controller.robot.opw import OPWArm
 from controller.robot.model import RobotModel
 from controller.robot.pinocchio_model import PinocchioArm
 from controller.robot.urdf import robot_to_urdf, write_urdf
@@ -107,8 +107,8 @@ def test_numeric_ik_converges_to_the_closed_form_warm_started(sr4c, random_joint
         result = solve_dls(sr4c.pinocchio, T, start)
         assert result.converged and result.error < 1e-12
         iterations.append(result.iterations)
-        q_num = sr4c.ik_numeric(T, start)  # one of the closed form's solutions
-        assert np.abs(sr4c.ik_all(T) - q_num).max(axis=1).min() < 1e-8
+        q_num = solve_pose(sr4c, T, start)  # one of the closed form's solutions
+        assert np.abs(sr4c.ik_all(T).solutions() - q_num).max(axis=1).min() < 1e-8
     assert np.median(iterations) <= 6
 
 
@@ -116,7 +116,7 @@ def test_numeric_ik_of_an_unreachable_pose_says_it_did_not_converge(sr4c):
     T = sr4c.fk(sr4c.home)
     T[0, 3] += 1.0
     with pytest.raises(IKError, match="numeric IK did not converge in 100 iterations") as info:
-        sr4c.ik_numeric(T, sr4c.home)
+        solve_pose(sr4c, T, sr4c.home)
     assert info.value.reason == "no_convergence"
 
 
@@ -126,9 +126,9 @@ def test_an_arm_without_closed_form_falls_back_to_numeric_ik(random_joints):
     robot = RobotModel(parse_description(raw, "offset-wrist.yaml"))
     assert robot.closed_form is None
     with pytest.raises(KinematicsError, match=r"dh\[4\]\.a is 15 mm; the closed-form IK needs 0"):
-        robot.ik_branches(robot.fk(robot.home))
+        robot.ik_all(robot.fk(robot.home))
     q = random_joints[5]
-    q_found = robot.ik(robot.fk(q), q + 0.03)
+    q_found = robot.ik_nearest(robot.fk(q), q + 0.03)
     np.testing.assert_allclose(robot.fk(q_found), robot.fk(q), atol=1e-10)
 
 
@@ -136,4 +136,4 @@ def test_closed_form_names_the_dh_entry_it_cannot_handle(sr4c):
     dh = sr4c.dh.copy()
     dh[1, 1] = np.radians(90)
     with pytest.raises(KinematicsError, match=r"dh\[1\]\.alpha is 90 deg; the closed-form IK needs 0 deg"):
-        SphericalWristArm.from_dh(dh)
+        OPWArm.from_dh(dh)

@@ -29,7 +29,7 @@ def _touch_program(robot, tilts, name="touches"):
         world2tcp = np.eye(4)
         world2tcp[:3, :3] = rpy_to_matrix(np.radians(tilt)) @ down
         world2tcp[:3, 3] = SPIKE
-        q_near = robot.ik(world2tcp, q_near, tool=TOOL)
+        q_near = robot.ik_nearest(world2tcp, q_near, tool=TOOL)
         points.append(f"  T{i + 1} = {_joints_text(q_near)}")
         moves.append(f"  MOVJ T{i + 1} VJ=50% FINE")
     return f"PROGRAM {name}\n" + "\n".join(moves) + "\nEND\n\nPOINTS\n" + "\n".join(points) + "\n"
@@ -76,7 +76,7 @@ def test_calibrate_frame_from_three_touches_recovers_a_known_frame(cabinet, op, 
         T = np.eye(4)
         T[:3, :3] = down
         T[:3, 3] = (world2frame @ np.array([*local, 1.0]))[:3]
-        q = robot.ik(T, q)
+        q = robot.ik_nearest(T, q)
         joints.append(list(np.degrees(q)))
     result = op.ok("calibrate_frame", origin=joints[0], on_x=joints[1], in_xy=joints[2], save_as="table")
     np.testing.assert_allclose(result["frame"][:3], world2frame[:3, 3] * 1e3, atol=1e-3)

@@ -50,7 +50,7 @@ def test_the_error_report_shows_a_bad_touch():
 def test_the_sr4c_touching_through_its_kinematics_recovers_the_tool():
     robot = load_robot("sr4c")
     T = touches(TOOL, REFERENCE, FOUR)
-    q = [robot.ik(t @ TOOL, robot.home, tool=TOOL) for t in T]     # joints at each touch
+    q = [robot.ik_nearest(t @ TOOL, robot.home, tool=TOOL) for t in T]     # joints at each touch
     flanges = robot.fk(np.array(q), tool=np.eye(4))
     result = calibrate_tcp(flanges)
     assert np.linalg.norm(result.flange2tcp[:3, 3] - TOOL[:3, 3]) < 1e-5
