@@ -113,6 +113,8 @@ class RobotDescription:
         Cartesian limits [m/s, m/s^2, m/s^3].
     max_orientation_speed : float
         [rad/s].
+    rated_payload : float or None
+        The data sheet's rated payload [kg] (optional key ``rated_payload``).
     """
 
     name: str
@@ -127,6 +129,7 @@ class RobotDescription:
     max_tcp_acceleration: float
     max_tcp_jerk: float
     max_orientation_speed: float
+    rated_payload: float | None = None
 
 
 def resolve_robot_path(name_or_path: str | Path) -> Path:
@@ -190,6 +193,7 @@ def parse_description(raw: Any, source: str = "<robot>") -> RobotDescription:
             checker.problem(f"home[{i}]", f"{home[i]:g} deg is outside {joint.name}'s limits "
                             f"[{math.degrees(joint.lower):g}, {math.degrees(joint.upper):g}]")
     cart = {key: checker.positive(raw, key, key) for key in _CART_KEYS}
+    payload = checker.positive(raw, "rated_payload", "rated_payload") if "rated_payload" in raw else None
     checker.raise_if_any(source)
     return RobotDescription(
         name=name,
@@ -204,6 +208,7 @@ def parse_description(raw: Any, source: str = "<robot>") -> RobotDescription:
         max_tcp_acceleration=cart["max_tcp_acceleration"] * 1e-3,
         max_tcp_jerk=cart["max_tcp_jerk"] * 1e-3,
         max_orientation_speed=math.radians(cart["max_orientation_speed"]),
+        rated_payload=payload,
     )
 
 
