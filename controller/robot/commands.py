@@ -1,4 +1,4 @@
-"""``controller fk`` / ``controller ik`` / ``controller robot urdf``: kinematics by hand (mm, deg).
+"""``controller fk`` / ``ik`` / ``robot urdf|import|list|show``: kinematics and robot files by hand.
 
 This module is the CLI edge of the robot package: it converts mm and degrees to SI and back.
 """
@@ -38,6 +38,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     urdf.add_argument("robot", nargs="?", default="sr4c", help="robot name or robot file (default: sr4c)")
     urdf.add_argument("-o", "--output", help="file to write (atomically); standard output by default")
     urdf.set_defaults(func=_run_urdf)
+    imp = robot_sub.add_parser("import", help="write a robot file from a serial six-axis URDF "
+                               "(limits, inertials, axes; detects the OPW or UR closed form)")
+    imp.add_argument("urdf", help="the URDF file (plain URDF; run xacro first for .xacro)")
+    imp.add_argument("--name", help="the robot's name (default: the URDF's robot name)")
+    imp.add_argument("-o", "--output", help="robot file to write (default: NAME.yaml here)")
+    imp.add_argument("--force", action="store_true", help="replace an existing output file")
+    imp.set_defaults(func=_run_import)
+    lst = robot_sub.add_parser("list", help="the shipped robots: name, IK family, payload, source")
+    lst.set_defaults(func=_run_list)
+    show = robot_sub.add_parser("show", help="one robot: its IK, joint limits and speeds, tool, base")
+    show.add_argument("robot", help="robot name or robot file")
+    show.set_defaults(func=_run_show)
 
 
 def format_pose(T: np.ndarray) -> str:
@@ -108,4 +120,59 @@ def _run_urdf(args: argparse.Namespace) -> int:
         print(f"wrote {path}", file=sys.stderr)
     else:
         sys.stdout.write(robot_to_urdf(robot))
+    return 0
+
+
+def _run_import(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from controller.outputs import check_writable, write_atomic
+    from controller.robot.urdf_import import import_urdf
+
+    if args.name is not None and not (0 < len(args.name) <= 64 and args.name.isprintable()):
+        raise UsageError("--name must be 1 to 64 printable characters")
+    text, robot = import_urdf(args.urdf, args.name)
+    out = Path(args.output) if args.output else Path(_slug(robot.name) + ".yaml")
+    if out.exists() and not args.force:
+        raise UsageError(f"{out} exists: give --force to replace it or -o for another file")
+    check_writable(out, "-o")
+    write_atomic(out, text)
+    print(f"wrote {out}: {robot.name}, {robot.ik_description}", file=sys.stderr)
+    return 0
+
+
+def _slug(name: str) -> str:
+    """A file name for a robot name: letters, digits and underscores, lower case."""
+    slug = "".join(c if c.isalnum() else "_" for c in name.lower()).strip("_")
+    return slug or "robot"
+
+
+def _run_list(args: argparse.Namespace) -> int:
+    from controller.robot.description import ROBOTS_DIR
+
+    print(f"{'NAME':14} {'ROBOT':18} {'IK':8} {'PAYLOAD':>8}  DESCRIPTION")
+    for path in sorted(ROBOTS_DIR.glob("*.yaml")):
+        robot = load_robot(path)
+        payload = robot.description.rated_payload
+        kg = "-" if payload is None else f"{payload:g} kg"
+        print(f"{path.stem:14} {robot.name:18} {robot.ik_family:8} {kg:>8}  {robot.description.description}")
+    return 0
+
+
+def _run_show(args: argparse.Namespace) -> int:
+    robot = load_robot(args.robot)
+    d = robot.description
+    print(f"{robot.name}: {d.description}")
+    print(f"file: {d.source}")
+    if d.rated_payload is not None:
+        print(f"rated payload: {d.rated_payload:g} kg")
+    print(f"IK: {robot.ik_description}")
+    print("joint        min       max   speed deg/s   accel deg/s^2   gear")
+    for j in robot.joints:
+        print(f"{j.name:8} {np.degrees(j.lower):8.2f}  {np.degrees(j.upper):8.2f}   {np.degrees(j.max_velocity):11.1f}"
+              f"   {np.degrees(j.max_acceleration):13.1f}   {j.gear_ratio:g}")
+    print(f"home (deg): {' '.join(f'{v:.2f}' for v in np.degrees(robot.home))}")
+    print(f"tool (mm, deg): {format_pose(robot.flange2tcp).strip()}")
+    print(f"base (mm, deg): {format_pose(robot.world2base).strip()}")
+    print(f"max TCP speed: {d.max_tcp_speed * 1e3:g} mm/s")
     return 0

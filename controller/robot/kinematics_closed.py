@@ -178,9 +178,9 @@ def check_dh_entries(dh: np.ndarray, alpha: tuple, zero: tuple, what: str) -> No
         if isinstance(want, str):
             bad = abs(np.cos(got)) > 1e-12 if want == "perpendicular" else abs(np.sin(got)) > 1e-12
             if bad:
-                need = "+-90" if want == "perpendicular" else "0 or 180"
+                need = "+-90 deg" if want == "perpendicular" else "0 deg (or 180 deg)"
                 raise KinematicsError(f"dh[{i}].alpha is {np.degrees(got):g} deg; the closed-form IK "
-                                      f"needs {need} deg there ({what}): use the numeric IK for this arm")
+                                      f"needs {need} there ({what}): use the numeric IK for this arm")
         elif abs(np.sin((got - want) / 2)) > 1e-12:
             raise KinematicsError(f"dh[{i}].alpha is {np.degrees(got):g} deg; the closed-form IK needs "
                                   f"{np.degrees(want):g} deg there ({what}): use the numeric IK for this arm")

@@ -7,7 +7,8 @@ Lengths in metres, angles in radians (URDF's units). Each ``linkN`` carries the 
 inertial data (mass, centre of mass, inertia about it, moved from the DH frame into the link's
 frame) and simple ``visual`` cylinders along its DH offsets (``d`` along z, then ``a`` along x)
 and around its joint axis, so RViz and other URDF viewers show the arm; Pinocchio's own loader
-reads it back to the same kinematics and masses (tested).
+reads it back to the same kinematics and masses (tested). Each joint's gear ratio goes into a
+``<transmission>`` (ROS's SimpleTransmission), so ``controller robot import`` reads it back.
 """
 
 from __future__ import annotations
@@ -89,6 +90,13 @@ def robot_to_urdf(robot: "RobotModel") -> str:
                   f'    <limit lower="{joint.lower:.17g}" upper="{joint.upper:.17g}" '
                   f'effort="{effort:.6g}" velocity="{joint.max_velocity:.17g}"/>', "  </joint>"]
         parent = child
+    for joint in robot.joints:   # ROS's SimpleTransmission: the gear ratio, read back by import
+        lines += [f"  <transmission name={quoteattr(joint.name + '_transmission')}>",
+                  "    <type>transmission_interface/SimpleTransmission</type>",
+                  f"    <joint name={quoteattr(joint.name)}/>",
+                  f"    <actuator name={quoteattr(joint.name + '_motor')}>"
+                  f"<mechanicalReduction>{joint.gear_ratio:.17g}</mechanicalReduction></actuator>",
+                  "  </transmission>"]
     for name, fixed_parent, T in ((FLANGE_FRAME, parent, joint6_to_flange),
                                   (TCP_FRAME, FLANGE_FRAME, robot.flange2tcp)):
         lines += [f'  <link name="{name}"/>', f'  <joint name="{name}_joint" type="fixed">',
