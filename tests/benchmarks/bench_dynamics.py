@@ -36,9 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.bus import CanopenMaster, emulate_drives
-from controller.bus.axis import AxisParameters
-from controller.bus.plant import RigidBodyBank
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
+from controller.drives.axis import AxisParameters
+from controller.drives.plant import RigidBodyBank
 from controller.robot import load_robot
 from controller.robot.dynamics import Payload
 from controller.robot.feedforward import SetpointTorque
@@ -83,7 +84,7 @@ def bench_lockstep(robot, cycles: int, plant: str, feedforward: bool) -> dict:
 
 def bench_lemniscate(feedforward: bool) -> dict:
     from controller.runtime import VirtualController
-    from controller.runtime.batch import run_to_end
+    from controller.runtime.service.run_to_end import run_to_end
 
     folder = Path(tempfile.mkdtemp(prefix="bench-dyn-"))
     text = (ROOT / "programs" / "lemniscate.prg").read_text(encoding="utf-8")

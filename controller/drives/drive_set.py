@@ -1,0 +1,421 @@
+"""Six emulated drives on one network connection: ``emulate_drives(robot, ...)``.
+
+The drive set owns the canopen Network the six :class:`~controller.drives.emulated_drive.EmulatedDrive`
+nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
+vectorised :class:`~controller.drives.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
+in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
+also watches for a lost SYNC while no frame arrives. Frames are received in the drives' own
+Notifier thread, except while a lockstep master co-simulates them (:meth:`DriveSet.co_simulate`).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import canopen
+import numpy as np
+
+from controller.drives.axis import AxisBank, AxisParameters
+from controller.drives.plant import RigidBodyBank
+from controller.fieldbus.cia402 import SW_BRAKE_OPEN
+from controller.drives.emulated_drive import EmulatedDrive
+from controller.fieldbus import EDS_PATH
+from controller.drives.cia402_modes import drive_mechanics, profile_defaults
+from controller.fieldbus.network import CYCLIC_PRIORITY, CellNetwork, open_bus, set_thread_priority
+from controller.fieldbus.simulation import BusSimulation
+from controller.drives.switches import switches_of
+from controller.fieldbus.scaling import AxisScaling
+
+DEFAULT_NODE_IDS = (1, 2, 3, 4, 5, 6)
+#: SCHED_FIFO priority of the plant's threads (just below the master's cyclic task).
+PLANT_PRIORITY = CYCLIC_PRIORITY - 1
+#: How often the realtime service thread sends due heartbeats and checks for a lost SYNC [s].
+SERVICE_INTERVAL = 0.005
+#: While a realtime master steps the drives in its cyclic thread (co-simulation), heartbeats go
+#: out at SYNC and the service thread is only the fallback for a master that stalls: it sleeps
+#: until the first heartbeat, life-guarding end or SYNC-loss window end falls due (then a lost
+#: SYNC is caught when the window ends), and at most this long [s].
+CO_SIMULATED_SERVICE_INTERVAL = 0.1
+DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window at the joint
+#: The plants an emulated drive set can run: each axis a lone inertia (no gravity, no coupling),
+#: or the arm's rigid-body dynamics with friction, payload and holding brakes.
+PLANTS = ("inertia", "dynamics")
+#: EMCY of a holding brake that does not hold (manufacturer-specific range of CiA 301).
+BRAKE_FAULT_CODE = 0xFF10
+#: [N] the force of an injected collision, at the TCP against its motion (down when it stands).
+COLLISION_FORCE = 50.0
+
+
+def factory_settings(joint, scaling: AxisScaling) -> dict:
+    """The objects an axis powers up with: its mechanics, limits and a safe window."""
+    motor, shaft = scaling.gear_fraction()
+    lower = scaling.position_to_increments(joint.lower)
+    upper = scaling.position_to_increments(joint.upper)
+    return {
+        (0x608F, 1): joint.encoder_increments, (0x608F, 2): 1,
+        (0x6091, 1): motor, (0x6091, 2): shaft,
+        (0x607D, 1): lower, (0x607D, 2): upper,
+        (0x6065, 0): round(DEFAULT_FE_WINDOW * scaling.increments_per_rad),
+        (0x6085, 0): min(0x7FFFFFFF, round(2.0 * joint.max_acceleration * scaling.increments_per_rad)),
+    }
+
+
+class DriveSet:
+    """The six drives of a cell. Use :func:`emulate_drives` (a context manager).
+
+    ``drives[axis]`` (1-based) is an :class:`EmulatedDrive`; ``faults`` the channel's
+    :class:`~controller.fieldbus.faults.FaultInjector`.
+    """
+
+    def __init__(self, robot, interface: str = "virtual", channel="cell", *,
+                 node_ids=DEFAULT_NODE_IDS, bitrate: int = 1_000_000, start_position=None,
+                 parameter_dir=None, plant: str = "inertia", payload=None, friction: bool = True,
+                 observer=None, taps=(), simulation: BusSimulation | None = None):
+        if plant not in PLANTS:
+            raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {plant!r}")
+        self.plant = plant
+        self._payload, self._friction = payload, friction
+        self.robot = robot
+        self.interface, self.channel = interface, channel
+        self.node_ids = tuple(node_ids)
+        self.parameter_dir = parameter_dir
+        if len(self.node_ids) != len(robot.joints):
+            raise ValueError(f"need {len(robot.joints)} node ids, got {len(self.node_ids)}")
+        self._lock = threading.RLock()
+        q0 = np.asarray(robot.description.home if start_position is None else start_position, dtype=float)
+        if q0.shape != (len(robot.joints),):
+            raise ValueError(f"start_position must be ({len(robot.joints)},) joint angles [rad], got shape {q0.shape}")
+        #: What a master on this bus may step (hand it to the master: ``simulation=``)
+        self.simulation = simulation if simulation is not None else BusSimulation()
+        bus = open_bus(interface, channel, bitrate)
+        try:
+            self._observer = observer
+            self._taps = tuple(taps)
+            self._start(robot, bus, bitrate, q0)
+        except BaseException:
+            bus.shutdown()
+            self.simulation.leave(self)
+            raise
+
+    def _start(self, robot, bus, bitrate: int, q0: np.ndarray) -> None:
+        interface, channel = self.interface, self.channel
+        self._co_simulated = False
+        self.simulation.join(self)
+        self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
+        params = [AxisParameters.of_joint(j) for j in robot.joints]
+        if self.plant == "dynamics":
+            from controller.robot.dynamics import NO_PAYLOAD
+            self.bank = RigidBodyBank.of_robot(robot, params, 0.004, self._payload or NO_PAYLOAD,
+                                               friction=self._friction)
+        else:
+            self.bank = AxisBank(params, 0.004)
+        self.bank.reset(q0)
+        self.rated = [j.drive.rated_torque for j in robot.joints]
+        self._offset_nm = np.array([j.drive.rated_torque * j.gear_ratio / 1000.0 for j in robot.joints])
+        self.network = CellNetwork(bus, "drives", self.simulation, bitrate, lambda: self.simulation.lockstep)
+        self.network.taps.extend(self._taps)   # (a bus log sees the frames from the first boot-up on)
+        self.nodes: list[EmulatedDrive] = []
+        self.torque_axes: set[int] = set()      # axes in cyclic synchronous torque (0-based)
+        switches = switches_of(robot)
+        for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
+            od = canopen.import_od(str(EDS_PATH), node_id)
+            factory = {**factory_settings(joint, scaling), **profile_defaults(joint, scaling)}
+            node = EmulatedDrive(node_id, i, od, factory, scaling.increments_per_rad,
+                                 parameter_dir=self.parameter_dir,
+                                 **drive_mechanics(joint, scaling, self.bank.params[i], switches[i]))
+            node.attach(self)
+            if self._observer is not None:   # before the boot-up: no change after it goes unreported
+                node.observer = self._observer
+            self.network.add_node(node)
+            self.network.subscribe(0x200 + node_id, node.on_rpdo)
+            self.nodes.append(node)
+        self.network.subscribe(0x000, self._on_nmt)
+        self.network.subscribe(0x080, self._on_sync)
+        self._last_frame_time = 0.0
+        self._fault_generation = self.simulation.faults.generation
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._closed = False
+        self.network.connect()
+        with self._lock:
+            for node in self.nodes:
+                self.network.send_message(0x700 + node.id, b"\x00")  # power-on boot-up
+        self._thread = threading.Thread(target=self._service, name=f"drives-{channel}", daemon=True)
+        self._thread.start()
+
+    # --- access ------------------------------------------------------------------------------
+
+    def __getitem__(self, axis: int) -> EmulatedDrive:
+        if not 1 <= axis <= len(self.nodes):
+            raise IndexError(f"axis must be 1..{len(self.nodes)}, got {axis}")
+        return self.nodes[axis - 1]
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(6,) actual joint positions of the axis models [rad]."""
+        return self.bank.q.copy()
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        return tuple(n.state for n in self.nodes)
+
+    @property
+    def lock(self):
+        """Held while a frame or the realtime service tick changes the drives."""
+        return self._lock
+
+    @property
+    def faults(self):
+        """The channel's FaultInjector (the same object as the master's ``faults``)."""
+        return self.simulation.faults
+
+    def now(self) -> float:
+        return self._last_frame_time
+
+    # --- the physical arm (dynamics plant only) -----------------------------------------------
+
+    def _rigid(self, what: str) -> RigidBodyBank:
+        if not isinstance(self.bank, RigidBodyBank):
+            raise ValueError(f"{what} needs the dynamics plant (plant='dynamics'); this drive set "
+                             "runs the inertia-only plant")
+        return self.bank
+
+    def set_payload(self, payload) -> None:
+        """What is on the flange (a :class:`~controller.robot.dynamics.Payload`)."""
+        with self._lock:
+            self._rigid("a payload").set_payload(payload)
+
+    def set_wrench(self, wrench, point=(0.0, 0.0, 0.0)) -> None:
+        """An external wrench ``[fx, fy, fz, mx, my, mz]`` [N, N m, world axes] on the arm at
+        ``point`` (3,) [m] of the flange frame (a collision); None removes it."""
+        with self._lock:
+            bank = self._rigid("an external wrench")
+            if wrench is None:
+                bank.wrench = None
+                return
+            w = np.asarray(wrench, dtype=float)
+            p = np.asarray(point, dtype=float)
+            if w.shape != (6,) or p.shape != (3,) or not (np.all(np.isfinite(w)) and np.all(np.isfinite(p))):
+                raise ValueError("a wrench is 6 finite numbers [N, N m] at a point of 3 finite numbers [m]")
+            bank.wrench, bank.wrench_point = w, p
+
+    @property
+    def brakes_closed(self) -> tuple[bool, ...]:
+        """Per axis: its holding brake is closed (the inertia plant has no brakes: there an axis
+        counts as braked while its drive is not powered, and it simply stands)."""
+        bank = self.bank
+        if isinstance(bank, RigidBodyBank):
+            return tuple(bool(b) for b in bank.brake_closed)
+        return tuple(not n.powered for n in self.nodes)
+
+    # --- called by the drives ------------------------------------------------------------------
+
+    def hold_axis(self, i: int) -> None:
+        self.bank.r[i] = self.bank.q[i]
+        self.bank.w[i] = 0.0
+        self.bank.z[i] = 0.0
+
+    def axis_position(self, i: int) -> float:
+        return float(self.bank.q[i])
+
+    def axis_velocity(self, i: int) -> float:
+        return float(self.bank.w[i])
+
+    def axis_reference(self, i: int) -> float:
+        return float(self.bank.r[i])
+
+    def period_changed(self, period: float) -> None:
+        if abs(period - self.bank.period) > 1e-12:
+            self.bank.set_period(period)
+            self.simulation.period = period
+            self.network.period = period
+
+    # --- frames --------------------------------------------------------------------------------
+
+    def _on_nmt(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        if len(data) < 2:
+            return
+        command, target = data[0], data[1]
+        with self._lock:
+            self._last_frame_time = timestamp
+            self.network.floor = timestamp
+            for node in self.nodes:
+                if target in (0, node.id) and node.nmt_command(command, timestamp):
+                    self.network.send_message(0x700 + node.id, b"\x00")
+
+    def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        with self._lock:
+            self._last_frame_time = timestamp
+            self.network.floor = timestamp
+            faults = self.faults
+            if faults.generation != self._fault_generation:   # cleared: the obstacle is gone,
+                self._fault_generation = faults.generation     # the brake repaired
+                if isinstance(self.bank, RigidBodyBank):
+                    self.bank.wrench = None
+                    self.bank.brake_failed[:] = False
+            if faults.active:
+                for axis, kind in faults.take_drive_faults():
+                    self._inject(axis, kind, timestamp)
+            nodes = self.nodes
+            for node in nodes:
+                if node.nmt_state == 5:
+                    node.latch(timestamp)
+            bank = self.bank
+            targets = [node.servo.demand(q) for node, q in zip(nodes, bank.q.tolist())]
+            powered = [node.powered for node in nodes]
+            blocked = [node.servo.blocked for node in nodes]
+            torque = None if not self.torque_axes else np.array(
+                [math.nan if node.servo.torque_demand is None else node.servo.torque_demand for node in nodes])
+            if isinstance(bank, RigidBodyBank):
+                # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
+                bank.offset = np.array([node.read_int(0x60B2, 0) if node.servo.mode == 8 else 0 for node in nodes],
+                                       dtype=float) * self._offset_nm
+            bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
+            q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
+            released = self._brakes_released(bank, powered)
+            for i, node in enumerate(nodes):
+                node.power.brake_status = SW_BRAKE_OPEN if released[i] else 0   # statusword bit 14
+                node.servo.settle(q[i], w[i], tau[i], sat[i], self.rated[i], timestamp)
+            if isinstance(bank, RigidBodyBank) and bank.brake_failed.any():
+                for i in np.flatnonzero(bank.brake_slipping):
+                    nodes[i].fault(BRAKE_FAULT_CODE, timestamp)
+            if self.simulation.lockstep:
+                self._heartbeats(timestamp)
+            elif self._co_simulated:
+                self._heartbeats(time.time())   # at SYNC, not in a wake-up of their own
+            frames: list = []
+            for node in nodes:
+                node.image.tpdo_frames(frames)
+            self.network.send_frames(frames)
+
+    @staticmethod
+    def _brakes_released(bank, powered: list[bool]) -> list[bool]:
+        """Per axis, whether its drive reports the holding brake released this period (statusword
+        bit 14): the dynamics plant's brakes as they are (closed until the release time after
+        enabling; a failed brake still counts as closed, it is engaged but does not hold); the
+        inertia plant models no brake, so its drives report their brake output, released exactly
+        while the power stage is on."""
+        if isinstance(bank, RigidBodyBank):
+            return (~bank.brake_closed).tolist()
+        return powered
+
+    def _inject(self, axis: int, kind: str, now: float) -> None:
+        node = self[axis]
+        if kind == "following_error":
+            node.servo.blocked = True
+        elif kind == "encoder":
+            node.fault(0x7305, now)
+        elif kind == "overcurrent":
+            node.fault(0x2310, now)
+        elif kind == "brake" and isinstance(self.bank, RigidBodyBank):
+            self.bank.brake_failed[axis - 1] = True   # (the inertia plant has no gravity to sag)
+        elif kind == "collision" and isinstance(self.bank, RigidBodyBank):
+            bank = self.bank
+            point = self.robot.flange2tcp[:3, 3]
+            tool = np.eye(4)
+            tool[:3, 3] = point
+            v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
+            speed = float(np.linalg.norm(v))
+            direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
+            bank.wrench = np.concatenate([COLLISION_FORCE * direction, np.zeros(3)])
+            bank.wrench_point = point
+
+    def _heartbeats(self, now: float) -> None:
+        for node in self.nodes:
+            period = node.heartbeat_time
+            if period <= 0:
+                continue
+            due = node.watchdogs.next_heartbeat
+            if due is None or now >= due:
+                self.network.send_message(0x700 + node.id, bytes([node.nmt_state]))
+                node.watchdogs.next_heartbeat = now + period if due is None or now - due >= period else due + period
+
+    def _service_interval(self) -> float:
+        """The service thread's wake-up interval [s] (see :data:`CO_SIMULATED_SERVICE_INTERVAL`)."""
+        if not self._co_simulated:
+            return SERVICE_INTERVAL
+        if self.simulation.lockstep:
+            return CO_SIMULATED_SERVICE_INTERVAL   # (bus time is simulated: nothing to watch)
+        with self._lock:
+            due = [d for d in (n.watchdogs.due() for n in self.nodes) if d is not None]
+        if not due:
+            return CO_SIMULATED_SERVICE_INTERVAL
+        # a hair after the first due time, so that the check finds it due
+        return max(SERVICE_INTERVAL, min(CO_SIMULATED_SERVICE_INTERVAL, min(due) - time.time() + 0.0005))
+
+    def _service(self) -> None:
+        """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
+        while not self._stop.wait(self._service_interval()):
+            if self.simulation.lockstep:
+                continue
+            with self._lock:
+                if self._closed:
+                    return
+                now = time.time()
+                for node in self.nodes:
+                    node.watchdogs.check(now)
+                self._heartbeats(now)
+
+    # --- lockstep co-simulation -------------------------------------------------------------
+
+    def co_simulate(self, on: bool) -> None:
+        """Lockstep: hand the drives' reception to the master's thread (:meth:`pump`) or take
+        it back into the drives' own receive thread. In simulated time nothing is lost: the
+        drives still handle every frame, in order, as they arrive on their bus."""
+        with self._lock:
+            if on and not self._co_simulated and not self._closed:
+                self.network.stop_receiving()
+                self._co_simulated = True
+                if not self.simulation.lockstep and self._thread is not None and self._thread.native_id:
+                    # a realtime master steps the drives in its cyclic thread; their heartbeats and
+                    # SYNC watchdog must not be starved by other work either
+                    set_thread_priority(PLANT_PRIORITY, self._thread.native_id)
+            elif not on and self._co_simulated:
+                self._co_simulated = False
+                if not self._closed:
+                    self.network.connect()
+
+    def pump(self) -> int:
+        """Handle the frames waiting on the drives' bus (co-simulation); returns how many."""
+        with self._lock:
+            if not self._co_simulated or self._closed:
+                return 0
+            return self.network.pump_available()
+
+    # --- lifecycle -----------------------------------------------------------------------------
+
+    def shutdown(self) -> None:
+        """Stop the service thread and the network (idempotent)."""
+        if self._closed:
+            return
+        with self._lock:
+            self._closed = True
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self.network.disconnect()
+        self.simulation.leave(self)
+
+    def __enter__(self) -> "DriveSet":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.shutdown()
+
+
+def emulate_drives(robot, interface: str = "virtual", channel="cell", **options) -> DriveSet:
+    """Six emulated CiA 402 drives (nodes 1..6) on ``channel``, powered on (boot-ups sent).
+
+    Use as a context manager; options: ``node_ids``, ``bitrate``, ``start_position`` (6,) rad
+    (default the robot's home), ``parameter_dir`` (folder of the parameters stored with 0x1010;
+    default the user's state directory, see :mod:`controller.drives.storage`), ``plant``
+    (``"inertia"``, the default: each axis a lone inertia; ``"dynamics"``: the arm's rigid-body
+    dynamics with friction and holding brakes, :mod:`controller.drives.plant`), ``payload`` (a
+    :class:`~controller.robot.dynamics.Payload` on the flange, dynamics only), ``friction``.
+    """
+    return DriveSet(robot, interface, channel, **options)

@@ -1,0 +1,375 @@
+"""The CAN side shared by master and drives: buses and a stamped, counted canopen Network.
+
+- :func:`open_bus` opens python-can's ``virtual`` interface (default) or any other python-can
+  interface (``socketcan`` on ``vcan0``...). For ``virtual`` it uses :class:`CellVirtualBus`,
+  python-can's virtual bus with a cheaper frame copy and sender timestamps kept, so that frames
+  carry bus time (simulated in lockstep).
+- :class:`CellNetwork` is a ``canopen.Network`` that stamps, counts and taps every frame it
+  sends or receives, and consults the bus's :class:`~controller.fieldbus.faults.FaultInjector`; it
+  counts frames into the bus's :class:`~controller.fieldbus.simulation.BusSimulation`, which tells a
+  lockstep master when the simulated nodes have handled everything.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import time
+
+import can
+import canopen
+from can.interfaces.virtual import VirtualBus
+from can.interfaces.virtual import channels_lock as virtual_channels_lock
+
+from controller.fieldbus.busload import NOMINAL_BITS, WORST_BITS
+from controller.fieldbus.simulation import BusSimulation
+
+logger = logging.getLogger(__name__)
+
+
+class CellVirtualBus(VirtualBus):
+    """python-can's virtual bus, cheaper per frame: frames are copied with the Message
+    constructor (``deepcopy`` costs 7 us a frame) and the receive queue is a C-implemented
+    ``queue.SimpleQueue`` (unbounded: ``rx_queue_size`` is refused). Otherwise unchanged, and it
+    interoperates with plain ``can.Bus(interface="virtual", channel=...)`` instances on the same
+    channel (a monitor or logger of a test, a third-party tool).
+    """
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        self._check_if_open()
+        timestamp = msg.timestamp if self.preserve_timestamps else time.time()
+        data = bytes(msg.data)
+        failed = False
+        for bus_queue in self.channel:
+            if bus_queue is self.queue and not self.receive_own_messages:
+                continue
+            copy = can.Message(timestamp=timestamp, arbitration_id=msg.arbitration_id,
+                               is_extended_id=msg.is_extended_id, is_remote_frame=msg.is_remote_frame,
+                               is_error_frame=msg.is_error_frame, channel=self.channel_id,
+                               dlc=msg.dlc, data=data, is_rx=bus_queue is not self.queue, check=False)
+            try:
+                bus_queue.put(copy, block=True, timeout=timeout)
+            except queue.Full:
+                failed = True
+        if failed:
+            raise can.CanOperationError("Could not send message to one or more recipients")
+
+
+    def __init__(self, channel="channel-0", **kwargs):
+        if kwargs.get("rx_queue_size"):
+            raise ValueError("CellVirtualBus has an unbounded receive queue; rx_queue_size is not supported")
+        super().__init__(channel=channel, **kwargs)
+        # queue.SimpleQueue: the same put/get signature as queue.Queue, implemented in C
+        simple = queue.SimpleQueue()
+        with virtual_channels_lock:
+            self.channel[self.channel.index(self.queue)] = simple
+        self.queue = simple
+
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        """python-can's ``recv``, without its per-frame debug log record (a few microseconds a
+        frame, twenty frames a cycle on each side). With filters set, python-can's own."""
+        if self.filters:
+            return super().recv(timeout)
+        self._check_if_open()
+        try:
+            if timeout == 0:
+                return self.queue.get_nowait()
+            return self.queue.get(timeout=timeout)
+        except queue.Empty:
+            return None
+
+    def send_frame(self, arbitration_id: int, data: bytes, timestamp: float) -> None:
+        """Send an 11-bit data frame without building a Message of our own first."""
+        self.send_frames(((arbitration_id, data),), (timestamp,))
+
+    def send_frames(self, frames, timestamps) -> None:
+        """Send 11-bit data frames ``(arbitration_id, data)`` stamped ``timestamps``, in order
+        (the cyclic PDOs of a SYNC: the checks and the recipients' list once for them all)."""
+        self._check_if_open()
+        if not self.preserve_timestamps:
+            timestamps = [time.time()] * len(frames)
+        recipients = [(bus_queue.put, bus_queue is not self.queue) for bus_queue in self.channel
+                      if bus_queue is not self.queue or self.receive_own_messages]
+        channel_id, message = self.channel_id, can.Message
+        failed = False
+        for (arbitration_id, data), timestamp in zip(frames, timestamps):
+            dlc = len(data)
+            for put, is_rx in recipients:
+                try:
+                    put(message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
+                                channel=channel_id, dlc=dlc, data=data, is_rx=is_rx, check=False), block=True)
+                except queue.Full:
+                    failed = True
+        if failed:
+            raise can.CanOperationError("Could not send message to one or more recipients")
+
+
+def open_bus(interface: str = "virtual", channel="cell", bitrate: int = 1_000_000, **kwargs) -> can.BusABC:
+    """A python-can bus: :class:`CellVirtualBus` for ``virtual``, ``can.Bus`` otherwise."""
+    if interface == "virtual":
+        return CellVirtualBus(channel=channel, preserve_timestamps=True, **kwargs)
+    try:
+        return can.Bus(interface=interface, channel=channel, **kwargs)
+    except (can.CanError, OSError, ValueError, ImportError) as exc:
+        from controller.errors import BusConfigError
+        raise BusConfigError(f"cannot open CAN interface {interface!r} channel {channel!r}: {exc}; "
+                             "use interface='virtual' or create the interface first "
+                             "(e.g. 'ip link add dev vcan0 type vcan')") from exc
+
+
+CYCLIC_PRIORITY = 20  # SCHED_FIFO priority of the cyclic task (1..99; kernel threads use 50)
+
+
+def set_thread_priority(priority: int, thread_id: int = 0) -> bool:
+    """Put a thread (the calling one, or the one of native ``thread_id``) under SCHED_FIFO at
+    ``priority`` if the OS grants it."""
+    import os
+    try:
+        os.sched_setscheduler(thread_id, os.SCHED_FIFO, os.sched_param(priority))
+        return True
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+class _Receiver(can.Listener):
+    """Feeds received frames to the network: bus time, counters, taps, then canopen."""
+
+    def __init__(self, network: "CellNetwork"):
+        self.network = network
+
+    def on_message_received(self, msg: can.Message) -> None:
+        self.receive((msg,))
+
+    def receive(self, messages) -> None:
+        """Handle ``messages`` in order (the frames one pump took off the queue at once)."""
+        net = self.network
+        subscribers, taps = net.subscribers, net.taps
+        scan = net.scanner.on_message_received if net.scans else None
+        frames = bits = bits_worst = 0
+        for msg in messages:
+            if msg.is_error_frame:
+                continue
+            stamp = msg.timestamp
+            if msg.is_remote_frame:             # node guarding requests (RTR on 0x700 + id)
+                handler = net.remote_handlers.get(msg.arbitration_id)
+                if handler is not None:
+                    handler(stamp)
+                continue
+            if stamp > net.bus_time:            # before the callbacks: their answers follow it
+                net.bus_time = stamp
+            frames += 1
+            dlc = len(msg.data)
+            bits += NOMINAL_BITS[dlc]
+            bits_worst += WORST_BITS[dlc]
+            for tap in taps:
+                tap(msg)
+            can_id = msg.arbitration_id
+            try:
+                # canopen's Network.notify, one call less per frame: the subscribers, then the scanner
+                callbacks = subscribers.get(can_id)
+                if callbacks:
+                    data = msg.data
+                    for callback in callbacks:
+                        callback(can_id, data, stamp)
+                if scan is not None:
+                    scan(can_id)
+            except Exception:  # a callback's bug must not stop reception (canopen does the same)
+                logger.exception("error handling frame 0x%03X", can_id)
+        net.rx_frames += frames
+        net.rx_bits += bits
+        net.rx_bits_worst += bits_worst
+        sim = net.simulation
+        if net.drive_side:
+            sim.drive_rx += frames
+        else:
+            sim.master_rx += frames
+        if sim.waiting:
+            sim.poke()
+
+    def stop(self) -> None:
+        pass
+
+
+class CellNetwork(canopen.Network):
+    """A canopen Network that stamps, counts and taps its frames and injects faults.
+
+    Parameters
+    ----------
+    bus : can.BusABC
+    role : str
+        ``"master"`` or ``"drives"`` (the simulated side): which counters it advances.
+    simulation : BusSimulation
+    bitrate : int
+        For frame durations [bit/s].
+    simulated : callable () -> bool
+        True while bus time is simulated (lockstep): frames are stamped with bus time that
+        advances by each frame's duration; otherwise with ``time.time()``.
+    """
+
+    NOTIFIER_CYCLE = 0.02  # the receive thread notices a stop within this [s]
+    POLL = 0.0005          # pump_until re-checks its condition at least this often [s]
+
+    def __init__(self, bus: can.BusABC, role: str, simulation: BusSimulation, bitrate: int, simulated):
+        super().__init__(bus)
+        self.listeners = [_Receiver(self)]
+        self.role = role
+        self.drive_side = role == "drives"
+        #: canopen's NodeScanner notes the nodes heard; the simulated drives' side has no use for it
+        self.scans = not self.drive_side
+        self.simulation = simulation
+        self.bitrate = bitrate
+        self.simulated = simulated
+        self.bus_time = 0.0       # latest bus time seen or stamped [s]
+        self.floor = 0.0          # frames are not stamped before this bus time [s]
+        self.period = 0.004       # for delayed frames [s]
+        self.taps: list = []      # callables (can.Message) -> None, for tx and rx frames
+        self.remote_handlers: dict = {}   # COB-ID -> callable (timestamp) for remote frames
+        self.tx_frames = self.rx_frames = 0
+        self.tx_bits = self.rx_bits = self.tx_bits_worst = self.rx_bits_worst = 0
+        self.dropped = 0
+        self._held: list[tuple[float, int, bytes]] = []
+        self._fast = isinstance(bus, CellVirtualBus)
+
+    def stamp(self, dlc: int) -> float:
+        """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""
+        if not self.simulated():
+            return time.time()
+        start = self.bus_time if self.bus_time > self.floor else self.floor
+        self.bus_time = start + NOMINAL_BITS[dlc] / self.bitrate
+        return self.bus_time
+
+    def send_message(self, can_id: int, data, remote: bool = False) -> None:
+        if not self.bus:
+            raise RuntimeError("Not connected to CAN bus")
+        data = bytes(data)
+        faults = self.simulation.faults
+        if faults.active:
+            if self._held:
+                self._release_held()
+            if self.drive_side and can_id & 0x780 and faults.silent(can_id & 0x7F):
+                self.dropped += 1
+                return
+            verdict = faults.verdict(can_id)
+            if verdict < 0:
+                self.dropped += 1
+                return
+            if verdict > 0:
+                base = max(self.bus_time, self.floor) if self.simulated() else time.time()
+                due = base + verdict * self.period
+                self._held.append((due, can_id, data))
+                return
+        self._transmit(can_id, data, remote)
+
+    def send_frames(self, frames) -> None:
+        """Send ``(can_id, data)`` 11-bit data frames in order, as :meth:`send_message` would,
+        in one pass under one lock (the cyclic PDOs of a SYNC, a dozen a cycle)."""
+        if self.simulation.faults.active or self.taps or not self._fast or not self.bus:
+            for can_id, data in frames:
+                self.send_message(can_id, data)
+            return
+        sim = self.simulation
+        with self.send_lock:
+            stamps = [self.stamp(len(data)) for _, data in frames]
+            self.bus.send_frames(frames, stamps)
+            self.tx_frames += len(frames)
+            self.tx_bits += sum(NOMINAL_BITS[len(data)] for _, data in frames)
+            self.tx_bits_worst += sum(WORST_BITS[len(data)] for _, data in frames)
+            if self.drive_side:
+                sim.drive_tx += len(frames)
+            else:
+                sim.master_tx += len(frames)
+
+    def _transmit(self, can_id: int, data: bytes, remote: bool = False) -> None:
+        dlc = len(data)
+        stamp = self.stamp(dlc)
+        msg = None
+        if self.taps or remote or can_id > 0x7FF or not self._fast:
+            msg = can.Message(timestamp=stamp, arbitration_id=can_id, data=data,
+                              is_extended_id=can_id > 0x7FF, is_remote_frame=remote, is_rx=False,
+                              check=False)
+        with self.send_lock:
+            if msg is None:
+                self.bus.send_frame(can_id, data, stamp)
+            else:
+                self.bus.send(msg)
+            self.tx_frames += 1
+            self.tx_bits += NOMINAL_BITS[dlc]
+            self.tx_bits_worst += WORST_BITS[dlc]
+            if self.drive_side:
+                self.simulation.drive_tx += 1
+            else:
+                self.simulation.master_tx += 1
+        if msg is not None:
+            for tap in self.taps:
+                tap(msg)
+
+    def _release_held(self) -> None:
+        now = max(self.bus_time, self.floor) if self.simulated() else time.time()
+        due = [h for h in self._held if h[0] <= now]
+        if due:
+            self._held = [h for h in self._held if h[0] > now]
+            for _, can_id, data in due:
+                self._transmit(can_id, data)
+
+    def connect(self) -> "CellNetwork":
+        """Start receiving in python-can's Notifier thread."""
+        if self.notifier is None:
+            self.notifier = can.Notifier(self.bus, self.listeners, self.NOTIFIER_CYCLE)
+        return self
+
+    def stop_receiving(self) -> None:
+        """Stop the Notifier thread: from now on the owner reads with :meth:`pump_until`."""
+        if self.notifier is not None:
+            self.notifier.stop(self.NOTIFIER_SHUTDOWN_TIMEOUT)
+            self.notifier = None
+
+    def pump_available(self) -> int:
+        """Handle every frame already received, without waiting; returns how many."""
+        receive = self.listeners[0].on_message_received
+        count = 0
+        if self._fast and not self.bus.filters:
+            # our own queue: no per-frame recv() layers; what waits now is handled as one batch
+            take, batch = self.bus.queue.get_nowait, []
+            try:
+                while True:
+                    batch.append(take())
+            except queue.Empty:
+                pass
+            if batch:
+                self.listeners[0].receive(batch)
+            return len(batch)
+        recv = self.bus.recv
+        while (msg := recv(0.0)) is not None:
+            receive(msg)
+            count += 1
+        return count
+
+    def pump_until(self, done, timeout: float, poll: float | None = None) -> bool:
+        """Receive and handle frames in the calling thread until ``done()`` (True) or
+        ``timeout`` wall-clock seconds (False). Only while no Notifier runs.
+
+        ``done`` may turn True without a frame arriving (the drives processed a frame and had
+        nothing to answer), so reception waits at most ``poll`` (default ``POLL``) seconds at a
+        time.
+        """
+        deadline = time.monotonic() + timeout
+        receive = self.listeners[0].on_message_received
+        recv = self.bus.recv
+        poll = self.POLL if poll is None else poll
+        while not done():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return False
+            msg = recv(poll if remaining > poll else remaining)
+            if msg is not None:
+                receive(msg)
+        return True
+
+    def disconnect(self) -> None:
+        """Stop the receive thread and shut the bus down (idempotent)."""
+        if self.notifier is not None:
+            self.notifier.stop(self.NOTIFIER_SHUTDOWN_TIMEOUT)
+            self.notifier = None
+        if self.bus is not None:
+            self.bus.shutdown()
+            self.bus = None
