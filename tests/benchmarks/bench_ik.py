@@ -1,7 +1,14 @@
-"""Benchmark: the SR4C's closed-form IK (numpy, batched) and numeric IK against py-opw-kinematics.
+"""Benchmark: the closed-form IK (numpy, batched) of every shipped arm against py-opw-kinematics.
 
 Prints one JSON object. Poses are the FK of seeded random joint vectors within the limits;
 every figure is the best of several repeats, measured in this run on this machine:
+
+- ``arms``: per shipped arm, ``robot.ik_all`` on N poses, all eight branches (µs per pose), and
+  for the OPW arms the peer's ``reach`` (all eight branches, one thread, its public API with the
+  poses built beforehand) on the same poses, the speedup and the largest gap between the two
+  (rad); the UR arm has no OPW peer (``peer: null``);
+
+and in detail for the SR4C:
 
 - ``batch_all_branches``: ``robot.ik_branches`` on N poses, all eight branches (per pose);
 - ``batch_with_turns_and_limits``: ``robot.ik_candidates`` (branches x turns of joints 4/6, limit mask);
@@ -9,8 +16,8 @@ every figure is the best of several repeats, measured in this run on this machin
 - ``numeric``: Pinocchio DLS warm-started 0.05 rad (1 sigma per joint) from the answer:
   iterations and time per solve;
 - the peer, py-opw-kinematics (Rust), on the same poses: ``reach`` (all eight branches,
-  one thread) and ``batch_inverse`` (one solution per pose), through its compiled core with
-  flattened matrices (its fastest path), plus how well its solutions agree with ours.
+  one thread) and ``batch_inverse`` (one solution per pose), plus how well its solutions agree
+  with ours.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_ik.py [--poses 10000]``.
 """
@@ -29,20 +36,51 @@ from timing import best_time  # this folder is on sys.path when a script runs
 from controller.robot import load_robot
 from controller.robot.ik_numeric import solve_dls
 
-# The SR4C in OPW parameters (Brandstoetter et al. 2014), found by matching FK to 1e-12:
-# a1 = dh a1, a2 = -dh a3, c1 = d1, c2 = dh a2, c3 = d4, c4 = d6, and these offsets / flips.
-OPW_OFFSETS = (0.0, 0.0, -np.pi / 2, 0.0, -np.pi / 2, np.pi / 2)
-OPW_FLIPS = (False, True, True, False, True, False)
-
+ARMS = ("sr4c", "kr6_r700", "irb120", "irb2400_10", "lrmate200id7l", "gp8", "tx2_60", "ur5e")
 
 
 def opw_robot(robot):
-    from py_opw_kinematics._internal import KinematicModel, Robot
+    """py-opw-kinematics with the OPW parameters our model read off the arm (its joint map is
+    ``t = sign q - offset``, ours ``t = sign q + offset``)."""
+    import py_opw_kinematics as opw
 
-    a, _, d, _ = robot.dh.T
-    model = KinematicModel(a1=a[0], a2=-a[2], b=0.0, c1=d[0], c2=a[1], c3=d[3], c4=d[5],
-                           offsets=OPW_OFFSETS, flip_axes=OPW_FLIPS)
-    return Robot(model, degrees=False)
+    p = robot.closed_form.params
+    model = opw.KinematicModel(a1=p.a1, a2=p.a2, b=p.b, c1=p.c1, c2=p.c2, c3=p.c3, c4=p.c4,
+                               offsets=tuple(-o for o in p.offsets),
+                               flip_axes=tuple(bool(s < 0) for s in p.signs))
+    return opw.Robot(model, degrees=False)
+
+
+def branch_gap(ours: np.ndarray, theirs: np.ndarray) -> float:
+    """Largest distance [rad] from a peer branch (N, 8, 6; NaN where none) to our nearest."""
+    exists = ~np.isnan(theirs).any(axis=2)
+    diff = (ours[:, None, :, :] - theirs[:, :, None, :] + np.pi) % (2 * np.pi) - np.pi
+    gap = np.abs(np.nan_to_num(diff, nan=0.0)).max(axis=3).min(axis=2)
+    return float(gap[exists].max())
+
+
+def per_arm(n: int, repeats: int) -> dict:
+    """µs per pose, all branches, batched, for every arm; the peer beside each OPW arm."""
+    from scipy.spatial.transform import RigidTransform
+
+    out = {}
+    for key in ARMS:
+        robot = load_robot(key)
+        q = np.random.default_rng(2026).uniform(robot.limits.lower, robot.limits.upper, size=(n, 6))
+        T = robot.fk(q)
+        robot.ik_all(T[:10])
+        t_ours = best_time(lambda: robot.ik_all(T), repeats)
+        row = {"ik": robot.ik_family, "ours_us_per_pose": t_ours / n * 1e6, "peer": None}
+        if robot.ik_family == "opw":
+            peer = opw_robot(robot)
+            poses = RigidTransform.from_matrix(T)
+            peer.reach(RigidTransform.from_matrix(T[:10]))
+            t_peer = best_time(lambda: peer.reach(poses), repeats)
+            row["peer"] = {"reach_us_per_pose": t_peer / n * 1e6,
+                           "max_gap_rad": branch_gap(robot.ik_all(T).q, peer.reach(poses).joints)}
+            row["speedup"] = t_peer / t_ours
+        out[key] = row
+    return out
 
 
 def main() -> None:
@@ -76,35 +114,31 @@ def main() -> None:
     t_numeric = (time.perf_counter() - t0) / m
     iters = np.array([r.iterations for r in results])
 
+    from scipy.spatial.transform import RigidTransform
+
     peer = {"name": "py-opw-kinematics", "version": importlib.metadata.version("py-opw-kinematics")}
     ours_b = robot.ik_all(T)
-    try:
-        opw = opw_robot(robot)
-        flat = np.ascontiguousarray(T.reshape(n, 16))
-        opw.reach(flat[:10], None, None, 1)
-        t_reach = best_time(lambda: opw.reach(flat, None, None, 1), args.repeats)
-        t_binv = best_time(lambda: opw.batch_inverse(flat, None, None), args.repeats)
-        t_opw_one = best_time(lambda: [opw.inverse(T[i], None, None) for i in range(singles)], 3) / singles
-        joints = np.asarray(opw.reach(flat, None, None, 1)[0]).reshape(n, 8, 6)
-        exists = ~np.isnan(joints).any(axis=2)
-        diff = ours_b.q[:, None, :, :] - joints[:, :, None, :]
-        diff = (diff + np.pi) % (2 * np.pi) - np.pi  # joint windows may differ by a turn
-        gap = np.abs(np.nan_to_num(diff, nan=0.0)).max(axis=3).min(axis=2)
-        peer.update({
-            "reach_all_branches_us_per_pose": t_reach / n * 1e6,
-            "batch_inverse_one_solution_us_per_pose": t_binv / n * 1e6,
-            "single_pose_inverse_us": t_opw_one * 1e6,
-            "branches_found": int(exists.sum()),
-            "max_gap_to_our_branches_rad": float(gap[exists].max()),
-        })
-    except ImportError as exc:  # the bench extra is not installed
-        peer["error"] = f"not installed: {exc}"
-        t_reach = None
+    opw = opw_robot(robot)
+    poses = RigidTransform.from_matrix(T)
+    opw.reach(RigidTransform.from_matrix(T[:10]))
+    t_reach = best_time(lambda: opw.reach(poses), args.repeats)
+    t_binv = best_time(lambda: opw.batch_inverse(poses), args.repeats)
+    t_opw_one = best_time(lambda: [opw.inverse(RigidTransform.from_matrix(T[i])) for i in range(singles)],
+                          3) / singles
+    joints = opw.reach(poses).joints
+    peer.update({
+        "reach_all_branches_us_per_pose": t_reach / n * 1e6,
+        "batch_inverse_one_solution_us_per_pose": t_binv / n * 1e6,
+        "single_pose_inverse_us": t_opw_one * 1e6,
+        "branches_found": int((~np.isnan(joints).any(axis=2)).sum()),
+        "max_gap_to_our_branches_rad": branch_gap(ours_b.q, joints),
+    })
+    arms = per_arm(n, args.repeats)
 
     ours_us = t_branches / n * 1e6
     report = {
         "benchmark": "ik",
-        "robot": robot.name,
+        "robot": robot.name,   # the detailed figures below; every arm under "arms"
         "poses": n,
         "cpu_count": os.cpu_count(),
         "numpy": np.__version__,
@@ -127,7 +161,10 @@ def main() -> None:
         "peer": peer,
         "target_us_per_pose": 3.0,
         "meets_target": ours_us <= 3.0,
-        "speedup_vs_peer_all_branches": (t_reach / t_branches) if t_reach else None,
+        "speedup_vs_peer_all_branches": t_reach / t_branches,
+        "arms": arms,
+        "target_speedup_each_opw_arm": 5.0,
+        "meets_speedup_target": all(a["speedup"] >= 5.0 for a in arms.values() if a["ik"] == "opw"),
     }
     print(json.dumps(report, indent=2))
 
