@@ -18,6 +18,7 @@ import numpy as np
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
 from controller.language.checker import check_program
+from controller.language.robot_header import robot_errors
 from controller.language.errorlog import merge
 from controller.language.lexer import split_lines, split_lines_keepends
 from controller.language.limits import MAX_TEXT_CHARS
@@ -73,7 +74,7 @@ def check_text(text: str, file: str, robot=None,
     """Parse and check; return the program and every error (syntax and checker) in line order,
     at most MAX_ERRORS of them and then one MoreErrors ("and N more errors")."""
     program, errors = parse_program(text, file)
-    return program, merge(errors, check_program(program, robot, library))
+    return program, merge(errors, check_program(program, robot, library), robot_errors(program, robot))
 
 
 def load(path: str | Path, robot=None, library=None) -> n.Program:

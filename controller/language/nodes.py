@@ -266,3 +266,4 @@ class Program(Node):
     points_line: int | None = None
     point_lines: list[int] = field(default_factory=list)
     syntax_errors: list = field(default_factory=list)
+    robot: tuple[str, int, int] | None = None   # ROBOT header: name as written, line, column

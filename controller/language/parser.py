@@ -2,7 +2,7 @@
 
 Grammar (one instruction per line; keywords are case-insensitive; ``;`` starts a comment)::
 
-    file      := {comment} "PROGRAM" NAME body "END" ["POINTS" {pointdef}]
+    file      := {comment} ["ROBOT" NAME] "PROGRAM" NAME body "END" ["POINTS" {pointdef}]
     body      := {statement}
     statement := MOVJ|MOVL|MOVC|MOVS target {target} {option}
                | "SET" "DO" "[" expr "]" "=" expr
@@ -37,11 +37,12 @@ from controller.language.errorlog import ErrorLog
 from controller.language.expressions import ExpressionParser
 from controller.language.lexer import NAME, UNIT, split_lines, tokenize_line
 from controller.language.limits import MAX_BLOCK_DEPTH, MAX_LINE_CHARS, MAX_TEXT_CHARS
+from controller.language.robot_header import RobotHeaderParser
 from controller.language.syntax import CLOSERS, INSTRUCTIONS, KEYWORDS, MOTIONS, Cursor, LineError
 from controller.language.table import TableParser
 
 
-class _Parser(ExpressionParser, TableParser):
+class _Parser(ExpressionParser, TableParser, RobotHeaderParser):
     """Parses one file: the program's structure and statements here, expressions and the point
     table in the mixins."""
 
@@ -83,6 +84,7 @@ class _Parser(ExpressionParser, TableParser):
 
     def parse(self) -> n.Program:
         self.skip_blank()
+        robot = self.robot_header()
         name, text, line, column = "", "", 1, 1
         if self.i >= len(self.lines):
             self.error("empty program: write PROGRAM <name>, the instructions, then END", 1)
@@ -100,18 +102,16 @@ class _Parser(ExpressionParser, TableParser):
         else:
             tok = self.tokens[self.i][0]
             line = self.i + 1
-            self.error(f"a program starts with PROGRAM <name>, found '{tok.text}'", line,
-                       tok.column)
+            self.error(f"a program starts with PROGRAM <name>, found '{tok.text}'", line, tok.column)
         body, end = self.block(("END",), None, 0)
         program = n.Program(line, column, name, text, self.file, body, {}, self.text,
-                            self.lines, end_line=end or 0)
+                            self.lines, end_line=end or 0, robot=robot)
         if end is None:
             if self.i < len(self.lines) and self.first_word() == "POINTS":
                 self.error("POINTS before END: close the program with END before the POINTS "
                            "table", self.i + 1)
             else:
-                self.error(f"PROGRAM {text or '?'} has no END: add END after the last "
-                           "instruction", line)
+                self.error(f"PROGRAM {text or '?'} has no END: add END after the last instruction", line)
         else:
             self.i += 1
             self.after_end()

@@ -23,7 +23,7 @@ _channels = itertools.count()
 def shipped_programs(folder: Path, load: bool) -> Path:
     """A copy of the shipped programs (and cell files); with ``LOAD(4, 0, 0, 60)`` first if ``load``."""
     folder.mkdir(exist_ok=True)
-    for f in PROGRAMS.iterdir():
+    for f in (p for p in PROGRAMS.iterdir() if p.is_file()):   # not programs/demos/
         text = f.read_text(encoding="utf-8")
         if load and f.suffix == ".prg":
             lines = text.split("\n")

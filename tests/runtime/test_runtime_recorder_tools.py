@@ -20,7 +20,7 @@ _channels = itertools.count()
 
 
 def test_cycles_before_the_first_motion_take_its_tool(tmp_path):
-    for f in PROGRAMS.iterdir():
+    for f in (p for p in PROGRAMS.iterdir() if p.is_file()):   # not programs/demos/
         shutil.copy(f, tmp_path / f.name)
     c = VirtualController(clock="lockstep", programs_dir=tmp_path, cell_file=tmp_path / "cell.yaml",
                           channel=f"rt-rec-{os.getpid()}-{next(_channels)}")
