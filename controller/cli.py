@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "controller.experiment.commands",
     "controller.bus.commands",
     "controller.runtime.commands",
+    "controller.batch.cli",
 )
 
 
