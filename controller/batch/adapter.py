@@ -1,4 +1,5 @@
-"""The one place the batch uses the cabinet (controller.runtime): one job's lockstep run.
+"""The one place the batch uses the cabinet (controller.runtime, and the drives' plant names):
+one job's lockstep run.
 
 A job runs exactly as ``controller run`` runs a program: a lockstep
 :class:`~controller.runtime.VirtualController` on the job's files, the program run end to end by
@@ -22,6 +23,13 @@ from controller.batch.jobs import Job
 from controller.batch.results import JobResult
 from controller.errors import ControllerError
 from controller.robot.dynamics import Payload
+
+
+def plants() -> tuple[str, ...]:
+    """The emulated drives' plants (``drive_options={"plant": ...}`` of the cabinet)."""
+    from controller.drives.drive_set import PLANTS
+
+    return tuple(PLANTS)
 
 
 def check_cell_file(path: str | Path) -> None:

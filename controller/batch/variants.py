@@ -18,15 +18,12 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from controller.errors import ControllerError
+from controller.robot.dynamics import MAX_PAYLOAD_MASS, MAX_PAYLOAD_OFFSET   # kg, m: LOAD's limits
 
 #: Most values one axis takes (a cross product beyond this is a typing mistake).
 MAX_VALUES = 64
 #: Longest text of one axis option.
 MAX_TEXT = 4096
-#: The emulated drives' plants (controller.bus.drives.PLANTS; checked against it in the worker).
-PLANTS = ("inertia", "dynamics")
-MAX_PAYLOAD_MASS = 100.0      # kg, as LOAD (controller.robot.dynamics)
-MAX_PAYLOAD_OFFSET = 2000.0   # mm
 
 
 @dataclass
@@ -82,16 +79,18 @@ def parse_payload(text: str) -> tuple[float, float, float, float] | None:
     cog = cog or [0.0, 0.0, 0.0]
     if not 0.0 <= mass <= MAX_PAYLOAD_MASS:
         raise ControllerError(f"--payload {text}: the mass is 0 to {MAX_PAYLOAD_MASS:g} kg")
-    if math.hypot(*cog) > MAX_PAYLOAD_OFFSET:
+    if math.hypot(*cog) > MAX_PAYLOAD_OFFSET * 1e3:
         raise ControllerError(f"--payload {text}: the centre of gravity is within "
-                              f"{MAX_PAYLOAD_OFFSET:g} mm of the flange")
+                              f"{MAX_PAYLOAD_OFFSET * 1e3:g} mm of the flange")
     return (mass, *cog)
 
 
 def parse_plant(text: str) -> str:
+    from controller.batch.adapter import plants
+
     name = text.strip().lower()
-    if name not in PLANTS:
-        raise ControllerError(f"--plant {text}: give one of {', '.join(PLANTS)}")
+    if name not in plants():
+        raise ControllerError(f"--plant {text}: give one of {', '.join(plants())}")
     return name
 
 
