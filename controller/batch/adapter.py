@@ -7,12 +7,13 @@ A job runs exactly as ``controller run`` runs a program: a lockstep
 from its recorder. What the batch adds is in the cabinet's API, before the run: the payload
 variant is the cabinet's active load (``set_load``, what moves without a program ``LOAD`` carry),
 and on the dynamics plant the same load is on the emulated arm's flange. The run writes its
-candump bus log into the job's folder; its sha256 is the job's digest.
+candump bus log into the job's folder; its digest (:func:`bus_log_digest`) is the job's.
 """
 
 from __future__ import annotations
 
 import hashlib
+import heapq
 import tempfile
 import time
 from pathlib import Path
@@ -77,13 +78,39 @@ def _plain(value):
     return value
 
 
-def _sha256(path: Path) -> str | None:
+#: Lines a bus log's frames may be out of time order in its file (see :func:`bus_log_digest`).
+REORDER_WINDOW = 4096
+
+
+def _stamp(line: bytes) -> float:
+    """The time stamp of a candump line ``(0.003501) can0 581#... R`` [s] (inf if none)."""
+    try:
+        return float(line[1:line.index(b")")]) if line.startswith(b"(") else float("inf")
+    except ValueError:
+        return float("inf")
+
+
+def bus_log_digest(path: str | Path) -> str | None:
+    """sha256 (hex) of a candump bus log's lines in time order (None: no log).
+
+    The frames of a lockstep run and their bus-time stamps are deterministic, but the writer is
+    fed from more than one thread during the start-up SDO exchange (a request and its answer),
+    so two such lines may stand swapped in the file (seen: once in a dozen runs on a loaded
+    machine). Hashing the lines ordered by (time stamp, text), through a bounded reordering
+    window, gives the same digest for the same frames, in constant memory.
+    """
+    path = Path(path)
     if not path.is_file():
         return None
     digest = hashlib.sha256()
+    window: list[tuple[float, bytes]] = []
     with path.open("rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
+        for line in f:
+            heapq.heappush(window, (_stamp(line), line))
+            if len(window) > REORDER_WINDOW:
+                digest.update(heapq.heappop(window)[1])
+    while window:
+        digest.update(heapq.heappop(window)[1])
     return digest.hexdigest()
 
 
@@ -113,8 +140,8 @@ def run_job(job: Job, key: str = "") -> JobResult:
                 torque = _torque_share(cabinet.robot, cabinet.trajectories, s.load)
         except ControllerError as exc:
             return JobResult(**base, outcome="failed", result="error", message=b.map_message(str(exc), root),
-                             bus_log_sha256=_sha256(bus_log), wall_time=time.perf_counter() - wall0)
-        digest = _sha256(bus_log)
+                             bus_log_sha256=bus_log_digest(bus_log), wall_time=time.perf_counter() - wall0)
+        digest = bus_log_digest(bus_log)
     alarms = [{**_plain(a), "text": b.map_message(str(a.get("text", "")), root)} for a in summary.alarms]
     faults = [a for a in alarms if a.get("severity") == "fault"]
     done = summary.result == "done" and not faults

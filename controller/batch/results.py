@@ -36,7 +36,8 @@ class JobResult:
     time on; ``torque_share`` (6,) is each joint's peak planned torque as % of its peak torque;
     ``following_error`` (6,) the max following error per axis [deg]; ``alarms`` the alarms of
     the run (``code``, ``axis``, ``time`` s, ``severity``, ``text``); ``bus_log_sha256`` the
-    sha256 of the run's candump bus log (the same run gives the same bytes).
+    sha256 of the run's candump bus log, its lines in time order
+    (:func:`controller.batch.adapter.bus_log_digest`: the same run gives the same digest).
     """
 
     job: str

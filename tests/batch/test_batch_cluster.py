@@ -9,7 +9,6 @@ eight more jobs, beyond the test suite's budget; they run through the same code.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import os
 import signal
@@ -20,7 +19,7 @@ import psutil
 import pytest
 
 from controller.batch import RunSettings, find_programs, make_jobs, run_batch
-from controller.batch.adapter import run_job
+from controller.batch.adapter import bus_log_digest, run_job
 from controller.cli import main
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
@@ -54,7 +53,7 @@ def test_batch_equals_single_runs(batch, jobs, tmp_path):
         if job.variant["payload"] is None:   # what controller run can give: the same bus log, byte for byte
             log = tmp_path / f"{Path(job.program).stem}-{job.variant['override']:g}.log"
             printed = _controller_run(Path(job.program), job.variant["override"], log)
-            assert hashlib.sha256(log.read_bytes()).hexdigest() == result.bus_log_sha256, job.name
+            assert bus_log_digest(log) == result.bus_log_sha256, job.name
             assert f"cycle time       {result.cycle_time:.3f} s" in printed
             assert f"{result.max_deviation:.4f} mm" in printed
         else:                                # a payload: the same job run alone in this process

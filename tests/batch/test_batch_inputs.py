@@ -89,3 +89,17 @@ def test_progress_says_done_running_failed_and_time_left():
     p.running = 2
     assert p.time_left(now=5.0) == pytest.approx(35.0)                # 5 s for 1 job, 7 to go
     assert p.line().startswith("batch: 3/10 done, 2 cached, 2 running, 1 failed, ")
+
+
+def test_the_bus_log_digest_is_of_the_frames_in_time_order(tmp_path):
+    from controller.batch.adapter import bus_log_digest
+
+    lines = [f"({i * 0.000111:.6f}) can0 581#60{i:02X}600000000000 R\n" for i in range(5000)]
+    swapped = lines[:33] + [lines[34], lines[33]] + lines[35:]   # as the start-up SDO lines may stand
+    changed = lines[:4000] + ["(0.444000) can0 581#6000000000000001 R\n"] + lines[4001:]
+    digests = []
+    for name, text in (("a", lines), ("b", swapped), ("c", changed)):
+        (tmp_path / f"{name}.log").write_text("".join(text))
+        digests.append(bus_log_digest(tmp_path / f"{name}.log"))
+    assert digests[0] == digests[1] != digests[2]
+    assert bus_log_digest(tmp_path / "missing.log") is None
