@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import time
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Iterator
 
 from controller.bus.jitter import WindowedPercentiles
@@ -55,15 +56,48 @@ def realtime_priority(priority: int = CYCLIC_PRIORITY, enabled: bool = True) -> 
                 pass
 
 
+@dataclass(frozen=True)
+class ClockStatistics:
+    """A clock's counters, the same fields for both clocks (a lockstep clock is never late).
+
+    ``longest_work`` is (wall, CPU of the thread) [s]; ``histogram`` the cumulative start-jitter
+    counts in bins of :data:`HISTOGRAM_BIN`."""
+
+    realtime: bool = False
+    late_cycles: int = 0
+    overruns: int = 0
+    late_after_work: int = 0
+    longest_work: tuple[float, float] = (0.0, 0.0)
+    long_works_busy: int = 0
+    long_works_held: int = 0
+    histogram: list[int] = field(default_factory=list)
+
+
+def _sync_delay(simulation) -> float:
+    """This SYNC's extra delay [s] from the simulation's injected SYNC jitter (0 without one)."""
+    faults = simulation.faults if simulation is not None else None
+    return faults.sync_delay() if faults is not None and faults.active and faults.sync_jitter else 0.0
+
+
 class LockstepClock:
-    """Simulated time: a cycle starts as soon as the previous one is done."""
+    """Simulated time: a cycle starts as soon as the previous one is done.
+
+    ``simulation`` (a :class:`~controller.fieldbus.simulation.BusSimulation`): its injected SYNC
+    jitter delays each SYNC on the simulated bus time (:meth:`before_sync`)."""
 
     realtime = False
 
-    def __init__(self, period: float, start: float = 0.0):
+    def __init__(self, period: float, start: float = 0.0, simulation=None):
         self.period = period
         self.start = start
         self.k = 0
+        self.simulation = simulation
+
+    def before_sync(self, network) -> None:
+        """Just before the SYNC goes out on ``network``: an injected jitter moves it later."""
+        delay = _sync_delay(self.simulation)
+        if delay:
+            network.floor = max(network.floor, network.bus_time) + delay
 
     @property
     def time(self) -> float:
@@ -76,6 +110,9 @@ class LockstepClock:
 
     def advance(self) -> None:
         self.k += 1
+
+    def statistics(self) -> ClockStatistics:
+        return ClockStatistics()
 
     def rebase(self, start: float) -> None:
         """Continue the cycle grid from bus time ``start`` (after boot and configuration)."""
@@ -96,7 +133,9 @@ class RealtimeClock:
 
     realtime = True
 
-    def __init__(self, period: float, late_tolerance: float = 0.001):
+    def __init__(self, period: float, late_tolerance: float = 0.001, simulation=None):
+        #: The bus simulation whose injected SYNC jitter delays each SYNC (None: a real bus)
+        self.simulation = simulation
         self.period = period
         self.late_tolerance = late_tolerance
         self.t0: float | None = None
@@ -194,6 +233,19 @@ class RealtimeClock:
             stats = (p50, p99, self._max_jitter, 1.0 - self.late_cycles / max(self._cycles, 1))
         self._cached = (now, stats)
         return stats
+
+    def before_sync(self, network) -> None:
+        """Just before the SYNC goes out: an injected jitter holds it back (busy, as a late
+        interrupt would)."""
+        delay = _sync_delay(self.simulation)
+        if delay:
+            end = time.perf_counter() + delay
+            while time.perf_counter() < end:
+                pass
+
+    def statistics(self) -> ClockStatistics:
+        return ClockStatistics(True, self.late_cycles, self.overruns, self.late_after_work, self.longest_work,
+                               self.long_works_busy, self.long_works_held, list(self.histogram))
 
     def reset_statistics(self) -> None:
         """Forget jitters and late cycles so far (e.g. after start-up)."""

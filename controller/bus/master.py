@@ -32,7 +32,7 @@ from controller.fieldbus import EDS_PATH
 from controller.fieldbus import cia402 as sm
 from controller.bus.alarm_book import AlarmBook
 from controller.fieldbus.busload import predict_load, warn_if_overloaded
-from controller.bus.clock import LockstepClock, RealtimeClock
+from controller.bus.clock import ClockStatistics, LockstepClock, RealtimeClock
 from controller.bus.config import (RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis,
                                    mapping_problem)
 from controller.fieldbus.faults import FaultInjector
@@ -110,7 +110,8 @@ class CanopenMaster:
         if faults is not None:
             sim.faults = faults
         bus = open_bus(interface, channel, bitrate)
-        self.clock = LockstepClock(self.period) if clock == "lockstep" else RealtimeClock(self.period, late_tolerance)
+        self.clock = (LockstepClock(self.period, simulation=sim) if clock == "lockstep"
+                      else RealtimeClock(self.period, late_tolerance, simulation=sim))
         self.network = CellNetwork(bus, "master", sim, bitrate, lambda: sim.lockstep)
         self.network.period = self.period
         # Count from here: what the drives sent before our bus existed never reaches us.
@@ -218,6 +219,10 @@ class CanopenMaster:
         tap = self._listeners.pop(id(listener), None)
         if tap is not None and tap in self.network.taps:
             self.network.taps.remove(tap)
+
+    def clock_statistics(self) -> ClockStatistics:
+        """The cycle clock's counters (late cycles, overruns, jitter histogram)."""
+        return self.clock.statistics()
 
     def statistics(self) -> BusStatistics:
         """A snapshot of the counters (see :class:`BusStatistics`)."""
@@ -459,13 +464,7 @@ class CanopenMaster:
             rpdos.append((0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target, offset)))
         net.send_frames(rpdos)
         self.image.new_cycle()
-        faults = self.simulation.faults
-        if faults.active and faults.sync_jitter:
-            delay = faults.sync_delay()
-            if self._lockstep:
-                net.floor = max(net.floor, net.bus_time) + delay
-            else:
-                self._busy_wait(delay)
+        self.clock.before_sync(net)        # the simulation's SYNC jitter, when one is injected
         net.send_message(0x080, b"")
         if self._waits_for_simulation():
             self._settle(f"SYNC of cycle {self._stats.cycles}")
@@ -507,12 +506,6 @@ class CanopenMaster:
             following_error=target - position, statusword=status,
             state=tuple(map(sm.decode_state, status)),
             fresh=np.fromiter(map(operator.and_, image.fresh1, image.fresh2), bool, len(status)), late=late)
-
-    @staticmethod
-    def _busy_wait(delay: float) -> None:
-        end = time.perf_counter() + delay
-        while time.perf_counter() < end:
-            pass
 
     # --- shutdown ------------------------------------------------------------------------------
 

@@ -31,6 +31,12 @@ class Cell:
     def simulated(self) -> bool:
         return self.plant is not None
 
+    @property
+    def physical(self) -> bool:
+        """Whether the drives' torque is the arm's: a real bus, or the emulation's rigid-body
+        dynamics (the inertia-only emulation has no gravity, friction or payload)."""
+        return self.plant is None or self.plant.plant != "inertia"
+
     def shutdown(self) -> None:
         if self._closed:
             return

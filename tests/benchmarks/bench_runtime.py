@@ -78,7 +78,7 @@ def bus_only(robot, cycles: int) -> dict:
 
 
 def _moving(cabinet, q0) -> bool:
-    return bool(np.abs(cabinet.q_cmd - q0).max() > 1e-12)
+    return bool(np.abs(cabinet.kernel.supervisor.q_cmd - q0).max() > 1e-12)
 
 
 def latency_lockstep(robot, programs: Path) -> dict:
@@ -89,17 +89,17 @@ def latency_lockstep(robot, programs: Path) -> dict:
                            ("enabling", {"state": "enabled"})):
             assert s.command(name, **args).ok
         c.advance(0.02)
-        q0, n0 = c.q_cmd.copy(), c.master.cycle_count
+        q0, n0 = c.kernel.supervisor.q_cmd.copy(), c.kernel.master.cycle_count
         assert s.command("jog", frame="joint", axis=1, direction=1).ok
         c.run_until(lambda: _moving(c, q0), 1.0)
-        out["jog_cycles"] = c.master.cycle_count - n0
+        out["jog_cycles"] = c.kernel.master.cycle_count - n0
         assert s.command("jog_stop").ok
-        c.run_until(lambda: c.machine.state == State.IDLE, 1.0)
+        c.run_until(lambda: c.kernel.machine.state == State.IDLE, 1.0)
         assert s.command("set_mode", mode="AUTO").ok and s.command("load_program", program="line").ok
-        q0, n0 = c.q_cmd.copy(), c.master.cycle_count
+        q0, n0 = c.kernel.supervisor.q_cmd.copy(), c.kernel.master.cycle_count
         assert s.command("run").ok
         c.run_until(lambda: _moving(c, q0), 1.0)
-        out["run_cycles"] = c.master.cycle_count - n0
+        out["run_cycles"] = c.kernel.master.cycle_count - n0
         out["jog_ms"] = round(out["jog_cycles"] * c.period * 1e3, 3)
         out["run_ms"] = round(out["run_cycles"] * c.period * 1e3, 3)
     return out
@@ -107,13 +107,13 @@ def latency_lockstep(robot, programs: Path) -> dict:
 
 def _recover(c, s) -> bool:
     """After a fault of the loaded machine (late SYNCs): reset and servo on; True if it faulted."""
-    if c.machine.state not in (State.FAULT, State.ESTOP):
+    if c.kernel.machine.state not in (State.FAULT, State.ESTOP):
         return False
     s.command("reset")
     s.command("servo_on")
-    if c.machine.state == State.HELD:
+    if c.kernel.machine.state == State.HELD:
         s.command("stop")
-    c.run_until(lambda: c.machine.state == State.IDLE, 5.0)
+    c.run_until(lambda: c.kernel.machine.state == State.IDLE, 5.0)
     return True
 
 
@@ -133,33 +133,33 @@ def latency_realtime(robot, programs: Path, trials: int) -> dict:
             assert s.command(name, **args).ok, name
         for k in range(trials):
             s.command("enabling", state="enabled")
-            q0 = c.q_cmd.copy()
+            q0 = c.kernel.supervisor.q_cmd.copy()
             t0 = time.perf_counter()
             if s.command("jog", frame="joint", axis=1, direction=1 if k % 2 == 0 else -1, speed=20).ok:
                 dt = _first_motion(c, q0, t0, 1.0)
                 if dt is not None:
                     jog.append(dt)
             s.command("jog_stop")
-            c.run_until(lambda: c.machine.state != State.JOGGING, 2.0)
+            c.run_until(lambda: c.kernel.machine.state != State.JOGGING, 2.0)
             faults += _recover(c, s)
         for k in range(trials):
             s.command("set_mode", mode="AUTO")
             s.command("load_program", program="line")
-            c.run_until(lambda: c.machine.state == State.IDLE, 5.0)
-            q0 = c.q_cmd.copy()
+            c.run_until(lambda: c.kernel.machine.state == State.IDLE, 5.0)
+            q0 = c.kernel.supervisor.q_cmd.copy()
             t0 = time.perf_counter()
             if s.command("run").ok:
                 dt = _first_motion(c, q0, t0, 2.0)
                 if dt is not None:
                     run.append(dt)
-            c.run_until(lambda: c.machine.state != State.RUNNING, 10.0)
+            c.run_until(lambda: c.kernel.machine.state != State.RUNNING, 10.0)
             faults += _recover(c, s)
             s.command("set_mode", mode="T1")
             s.command("enabling", state="enabled")
             s.command("jog", frame="joint", axis=1, direction=-1, mode="incremental", step=10.0)
-            c.run_until(lambda: c.machine.state != State.JOGGING, 5.0)
+            c.run_until(lambda: c.kernel.machine.state != State.JOGGING, 5.0)
             faults += _recover(c, s)
-        stats = c.master.statistics()
+        stats = c.kernel.master.statistics()
 
     def summary(xs):
         if not xs:

@@ -284,7 +284,7 @@ async def test_a_watchdog_drop_shows_the_controllers_reason_and_a_toast(app, pac
     async with app.run_test(size=SIZE) as pilot:
         await ready_to_move(app, pilot)
         with pacer.lock:          # the controller's watchdog fires as if the refreshes had stopped
-            controller.kernel.safety.poll_enabling(controller.kernel.time + 1.0)
+            controller.kernel.poll_enabling(controller.kernel.time + 1.0)
             controller.kernel.emit("state", controller.kernel.raw_state())
         await wait_for(pilot, lambda: any("watchdog released the enabling switch" in n.message
                                           for n in app._notifications), "a toast naming the watchdog")

@@ -91,7 +91,7 @@ def test_calibration_screen(snap_compare, still_app, lockstep, clock, programs_d
             await command(app, "enabling", state="enabled")
             await command(app, "move_to_point", program="touches", line=i + 2)
             clock.advance(0.05)
-            await run_until(app, lockstep, clock, lambda: lockstep.machine.state.value == "idle", f"touch {i + 1}", enabling=True)
+            await run_until(app, lockstep, clock, lambda: lockstep.kernel.machine.state.value == "idle", f"touch {i + 1}", enabling=True)
             screen.action_record()
             await wait_for(pilot, lambda: len(screen.wizard.touches) == i + 1, f"touch {i + 1} recorded")
         await command(app, "enabling", state="released")
@@ -114,7 +114,7 @@ def test_run_screen_with_cycle_times(snap_compare, still_app, lockstep, clock, p
         await command(app, "load_program", program="tdemo")
         for _ in range(2):
             await command(app, "run")
-            await run_until(app, lockstep, clock, lambda: lockstep.program_state == "done", "the cycle to end")
+            await run_until(app, lockstep, clock, lambda: lockstep.kernel.supervisor.program_state == "done", "the cycle to end")
         clock.advance(0.1)
         await app.switch_mode("run")
         screen = app.screen

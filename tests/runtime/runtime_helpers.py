@@ -112,11 +112,11 @@ class Operator:
         return bool(predicate())
 
     def state(self) -> State:
-        return self.c.machine.state
+        return self.c.kernel.machine.state
 
     def wait_state(self, state: State, timeout=30.0):
-        assert self.until(lambda: self.c.machine.state == state, timeout), \
-            f"state {self.c.machine.state}, expected {state}"
+        assert self.until(lambda: self.c.kernel.machine.state == state, timeout), \
+            f"state {self.c.kernel.machine.state}, expected {state}"
 
 
 def tcp_path_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:

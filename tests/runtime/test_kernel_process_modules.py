@@ -6,7 +6,7 @@ import os
 
 from controller.robot import load_robot
 from controller.runtime.kernel.process import KernelConfig
-from controller.runtime.wire.kernel_port import KernelProcess
+from controller.runtime.service.kernel_port import KernelProcess
 
 NOT_IN_THE_KERNEL = ("controller.language", "controller.planner", "controller.teach", "controller.runtime.service")
 

@@ -159,12 +159,12 @@ def test_the_cabinet_ticks_the_cell_each_cycle_and_reports_the_driven_inputs(tmp
         assert snap["driven_inputs"] == [1, 2, 5]
         assert Snapshot.from_event(snap).driven_inputs == (1, 2, 5)
         cabinet.advance(0.1)
-        assert cabinet.io.input(5)                      # initial state applied
+        assert cabinet.kernel.io.input(5)                      # initial state applied
         t_set = cabinet.time
-        cabinet.io.set_output(1, True)                  # as SET DO[1]=ON does
+        cabinet.kernel.io.set_output(1, True)                  # as SET DO[1]=ON does
         cabinet.advance(0.35)
-        assert not cabinet.io.input(2)
+        assert not cabinet.kernel.io.input(2)
         cabinet.advance(0.1)
-        assert cabinet.io.input(2) and cabinet.time - t_set >= 0.4
-        cabinet.run_until(lambda: cabinet.io.input(1), timeout=2.0)
-        assert cabinet.io.input(1) and 1.0 - 1e-6 <= cabinet.time % 2.0 < 1.5   # the pulse at 1 s (+2k)
+        assert cabinet.kernel.io.input(2) and cabinet.time - t_set >= 0.4
+        cabinet.run_until(lambda: cabinet.kernel.io.input(1), timeout=2.0)
+        assert cabinet.kernel.io.input(1) and 1.0 - 1e-6 <= cabinet.time % 2.0 < 1.5   # the pulse at 1 s (+2k)

@@ -35,7 +35,7 @@ def test_boot_servo_on_off_and_every_transition_logged(cabinet, op):
     texts = log_texts(op.s)
     assert "servo_off -> idle: servo on: drives enabled" in texts
     assert "idle -> servo_off: servo off: drives disabled" in texts
-    assert [t.target for t in cabinet.machine.log] == [State.SERVO_OFF, State.IDLE, State.SERVO_OFF]
+    assert [t.target for t in cabinet.kernel.machine.log] == [State.SERVO_OFF, State.IDLE, State.SERVO_OFF]
 
 
 def test_state_events_come_at_20_hz_of_controller_time(cabinet, op):
@@ -63,9 +63,9 @@ def test_commands_that_change_anything_need_control(cabinet):
     assert observer.command("list_programs").data["programs"] == ["fast", "moves", "waits"]
     reply = observer.command("servo_on")
     assert not reply.ok and "needs control" in reply.error and "take_control" in reply.error
-    assert cabinet.machine.state == State.SERVO_OFF
+    assert cabinet.kernel.machine.state == State.SERVO_OFF
     reply = observer.command("set_input", index=1, value=True)
-    assert not reply.ok and not cabinet.io.inputs[0]
+    assert not reply.ok and not cabinet.kernel.io.inputs[0]
 
 
 def test_control_handover_needs_force_and_stops_motion(cabinet, op):
@@ -77,7 +77,7 @@ def test_control_handover_needs_force_and_stops_motion(cabinet, op):
     reply = other.command("take_control")
     assert not reply.ok and "force=true" in reply.error
     assert other.command("take_control", force=True).ok
-    assert cabinet.enabling.state.value == "released"
+    assert cabinet.kernel.enabling.state.value == "released"
     op.hold_enabling = False
     assert op.until(lambda: op.state() == State.IDLE, 0.3)
     assert not op.cmd("jog", frame="joint", axis=1, direction=1).ok   # the old pendant lost control
@@ -93,10 +93,10 @@ def test_losing_the_controlling_session_stops_a_program(cabinet, op):
     op.s.close()
     op.hold_enabling = False
     assert op.state() == State.HELD
-    cabinet.run_until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
-    q = cabinet.feedback.position.copy()
+    cabinet.run_until(lambda: np.abs(cabinet.kernel.feedback.velocity).max() < 1e-6, 2.0)
+    q = cabinet.kernel.feedback.position.copy()
     cabinet.advance(0.5)
-    np.testing.assert_allclose(cabinet.feedback.position, q, atol=1e-9)
+    np.testing.assert_allclose(cabinet.kernel.feedback.position, q, atol=1e-9)
 
 
 def test_auto_forbids_jogging_and_t1_t2_need_the_enabling_switch(cabinet, op):
@@ -126,7 +126,7 @@ def test_enabling_watchdog_holds_a_program_in_t2(cabinet, op):
     t_last = op.last_refresh
     assert op.until(lambda: op.state() == State.HELD, 0.5)
     assert 0.25 <= cabinet.time - t_last <= 0.25 + 2 * cabinet.period
-    assert cabinet.enabling.state.value == "released"
+    assert cabinet.kernel.enabling.state.value == "released"
 
 
 def test_releasing_the_enabling_switch_holds_and_auto_ignores_it(cabinet, op):
@@ -151,7 +151,7 @@ def test_changing_mode_stops_motion(cabinet, op):
     op.ok("run")
     op.advance(0.5)
     op.ok("set_mode", mode="AUTO")
-    assert op.state() == State.HELD and cabinet.mode.value == "AUTO"
+    assert op.state() == State.HELD and cabinet.kernel.mode.value == "AUTO"
     op.ok("set_mode", mode="T1")
     op.ok("jog_stop")     # harmless when not jogging
     op.ok("continue")
@@ -162,7 +162,7 @@ def test_changing_mode_stops_motion(cabinet, op):
 
 def test_continuous_jog_watchdog_stops_within_200_ms(cabinet, op):
     op.ready("T1")
-    q0 = cabinet.feedback.position.copy()
+    q0 = cabinet.kernel.feedback.position.copy()
     t_last = None
     for _ in range(5):               # the pendant repeats the jog every 0.05 s
         op.ok("jog", frame="joint", axis=2, direction=-1, speed=100)
@@ -170,26 +170,26 @@ def test_continuous_jog_watchdog_stops_within_200_ms(cabinet, op):
         op.advance(0.05)
     assert op.state() == State.JOGGING
     rec = []
-    op.until(lambda: rec.append((cabinet.time, cabinet.q_cmd.copy())) or op.state() == State.IDLE, 1.0)
+    op.until(lambda: rec.append((cabinet.time, cabinet.kernel.supervisor.q_cmd.copy())) or op.state() == State.IDLE, 1.0)
     t = np.array([r[0] for r in rec])
     q = np.array([r[1] for r in rec])
     moving = np.flatnonzero(np.abs(np.diff(q, axis=0)).max(axis=1) > 1e-12)
     last_move = t[moving[-1] + 1]
     assert last_move <= t_last + 0.2 + 1e-9
     assert op.state() == State.IDLE
-    assert cabinet.feedback.position[1] < q0[1] - math.radians(0.5)
+    assert cabinet.kernel.feedback.position[1] < q0[1] - math.radians(0.5)
 
 
 def test_jog_stop_and_incremental_jog(cabinet, op):
     op.ready("T1")
-    q0 = cabinet.q_cmd.copy()
+    q0 = cabinet.kernel.supervisor.q_cmd.copy()
     op.ok("jog", frame="joint", axis=4, direction=1, mode="incremental", step=2.0, speed=50)
     op.wait_state(State.IDLE, 2.0)
-    assert math.degrees(cabinet.q_cmd[3] - q0[3]) == pytest.approx(2.0, abs=1e-9)
-    T0 = cabinet.robot.fk(cabinet.q_cmd)
+    assert math.degrees(cabinet.kernel.supervisor.q_cmd[3] - q0[3]) == pytest.approx(2.0, abs=1e-9)
+    T0 = cabinet.robot.fk(cabinet.kernel.supervisor.q_cmd)
     op.ok("jog", frame="world", axis="z", direction=-1, mode="incremental", step=5.0)
     op.wait_state(State.IDLE, 2.0)
-    dz = (cabinet.robot.fk(cabinet.q_cmd)[2, 3] - T0[2, 3]) * 1e3
+    dz = (cabinet.robot.fk(cabinet.kernel.supervisor.q_cmd)[2, 3] - T0[2, 3]) * 1e3
     assert dz == pytest.approx(-5.0, abs=1e-6)
     op.ok("jog", frame="tool", axis="x", direction=1)
     op.advance(0.1)
@@ -237,11 +237,11 @@ def test_virtual_io_and_wait_for_an_input(cabinet, op):
     assert snap["state"] == "running" and snap["waiting_for"] and snap["line"] == 3
     op.ok("set_input", index=3, value=True)
     op.wait_state(State.IDLE, 1.0)
-    assert cabinet.io.outputs[3] and not cabinet.io.outputs[4]
+    assert cabinet.kernel.io.outputs[3] and not cabinet.kernel.io.outputs[4]
     op.ok("set_input", index=3, value=False)
     op.ok("run")
     op.wait_state(State.IDLE, 8.0)
-    assert cabinet.io.outputs[4]        # timed out: the ELSE branch was not taken
+    assert cabinet.kernel.io.outputs[4]        # timed out: the ELSE branch was not taken
 
 
 def test_set_override_is_validated_and_reported(cabinet, op):
@@ -254,7 +254,7 @@ def test_operator_helper_keeps_enabling(cabinet):
     o = Operator(cabinet)
     o.ready("T1")
     o.advance(1.0)
-    assert cabinet.enabling.enabled
+    assert cabinet.kernel.enabling.enabled
 
 
 def test_jog_into_a_joint_limit_stops_with_a_message(cabinet, op):

@@ -48,7 +48,7 @@ def test_a_50_n_collision_mid_program_raises_the_alarm_within_50_ms_and_stops(tm
         op.ok("load_program", program="lemniscate")
         op.ok("run")
         op.advance(1.0)
-        assert op.until(lambda: np.abs(c.feedback.velocity).max() > 0.2, 30.0)   # mid-program, moving
+        assert op.until(lambda: np.abs(c.kernel.feedback.velocity).max() > 0.2, 30.0)   # mid-program, moving
         assert op.state() == State.RUNNING
         t_hit = c.time
         op.ok("inject_fault", axis=1, kind="collision")
@@ -57,12 +57,12 @@ def test_a_50_n_collision_mid_program_raises_the_alarm_within_50_ms_and_stops(tm
         assert alarms, op.ok("get_state")["alarms"]
         assert alarms[0]["time"] - t_hit <= 0.050
         assert "collision detected on axis" in alarms[0]["text"]
-        assert op.until(lambda: np.abs(c.feedback.velocity).max() < 1e-3, 2.0)   # it stopped
+        assert op.until(lambda: np.abs(c.kernel.feedback.velocity).max() < 1e-3, 2.0)   # it stopped
         op.ok("reset")                            # the obstacle is taken away with the reset
         op.ok("servo_on")
         op.ok("continue")
         op.wait_state(State.IDLE, 60)
-        assert c.program_state == "done"
+        assert c.kernel.supervisor.program_state == "done"
     finally:
         c.shutdown()
 
@@ -93,9 +93,9 @@ def test_a_missing_load_trips_motion_supervision_and_servo_off_holds_the_arm(tmp
         assert alarm["axis"] in (2, 3, 5)                # an axis that carries the payload's weight
         op.ok("reset")
         assert op.state() == State.SERVO_OFF
-        held = c.feedback.position.copy()
+        held = c.kernel.feedback.position.copy()
         op.advance(10.0)
-        np.testing.assert_array_equal(c.feedback.position, held)   # the brakes hold
+        np.testing.assert_array_equal(c.kernel.feedback.position, held)   # the brakes hold
     finally:
         c.shutdown()
 

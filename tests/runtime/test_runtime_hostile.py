@@ -87,7 +87,7 @@ def test_names_fullmatch_one_pattern_with_a_limit(op, cabinet, programs, name):
 
 
 def test_a_save_whose_check_fails_inside_writes_nothing(op, programs, monkeypatch):
-    import controller.runtime.service.cabinet_commands as service
+    import controller.runtime.service.program_desk as service
 
     def broken(*args, **kwargs):
         raise RuntimeError("checker exploded")
@@ -148,13 +148,13 @@ def _running(op, cabinet):
 
 
 def _max_step(cabinet):
-    rec = cabinet.recorder.arrays()
+    rec = cabinet.kernel.observation.recorder.arrays()
     return np.max(np.abs(np.diff(rec["target"], axis=0)), axis=0) / cabinet.period
 
 
 def test_a_third_node_remapping_a_drive_stops_the_cell_with_an_alarm(op, cabinet, third_node):
     _running(op, cabinet)
-    cabinet.recorder.start()
+    cabinet.kernel.observation.recorder.start()
     node = third_node.add_node(3, str(EDS_PATH))
     node.sdo.RESPONSE_TIMEOUT = 2.0
     driver = Driver(cabinet, op)
@@ -167,17 +167,17 @@ def test_a_third_node_remapping_a_drive_stops_the_cell_with_an_alarm(op, cabinet
                 pass                               # a drive may refuse a remap while operational
     finally:
         driver.close()
-    op.until(lambda: np.abs(cabinet.feedback.velocity[cabinet.feedback.fresh]).max() < 1e-6, 3.0)
+    op.until(lambda: np.abs(cabinet.kernel.feedback.velocity[cabinet.kernel.feedback.fresh]).max() < 1e-6, 3.0)
     snap = op.ok("get_state")
     assert snap["state"] == "fault"
     assert any(a["code"] == "0xFF22" and a["axis"] == 3 for a in snap["alarms"]), snap["alarms"]
-    assert cabinet.program_state == "interrupted"
+    assert cabinet.kernel.supervisor.program_state == "interrupted"
     assert np.all(_max_step(cabinet) <= cabinet.robot.limits.velocity * 1.1 + 1e-6)
 
 
 def test_a_third_node_switching_a_drive_off_and_on_is_never_silently_re_enabled(op, cabinet, third_node):
     _running(op, cabinet)
-    cabinet.recorder.start()
+    cabinet.kernel.observation.recorder.start()
     node = third_node.add_node(5, str(EDS_PATH))
     node.sdo.RESPONSE_TIMEOUT = 2.0
     driver = Driver(cabinet, op)
@@ -193,4 +193,4 @@ def test_a_third_node_switching_a_drive_off_and_on_is_never_silently_re_enabled(
     assert ("0xFF22", 5) in codes, snap["alarms"]
     assert snap["drives"][4]["state"] != "OPERATION_ENABLED", "the master did not enable it again"
     assert np.all(_max_step(cabinet) <= cabinet.robot.limits.velocity * 1.1 + 1e-6), "no catch-up jump"
-    assert np.abs(cabinet.feedback.velocity).max() < 1e-6
+    assert np.abs(cabinet.kernel.feedback.velocity).max() < 1e-6

@@ -32,7 +32,7 @@ def test_a_late_cycle_is_a_warning_and_a_window_of_them_an_alarm(cabinet):
     late = [a for a in kernel.alarms.active() if a.code == codes.LATE_CYCLE]
     assert len(late) == 1 and late[0].severity == "warning"
     assert f"{LATE_WINDOW} periods in a row" in late[0].text
-    assert cabinet.machine.state.value == "servo_off", "a late-cycle alarm does not stop the cabinet"
+    assert cabinet.kernel.machine.state.value == "servo_off", "a late-cycle alarm does not stop the cabinet"
 
 
 def test_statistics_name_the_commands_that_held_the_kernel_longest(op):

@@ -26,12 +26,12 @@ def test_a_program_with_tool_and_frame_names_runs_to_its_end(cabinet, op, progra
         f"POINTS\n  A = {cart(Q_A)}\n  B = {cart(Q_B)}\n")
     op.ready("T2")
     op.ok("load_program", program="named")
-    cabinet.recorder.start()
+    cabinet.kernel.observation.recorder.start()
     op.ok("run")
     op.wait_state(State.IDLE, 30.0)
-    cabinet.recorder.stop()
-    assert cabinet.program_state == "done" and cabinet.alarms.active() == []
-    rec = cabinet.recorder.arrays()
+    cabinet.kernel.observation.recorder.stop()
+    assert cabinet.kernel.supervisor.program_state == "done" and cabinet.kernel.alarms.active() == []
+    rec = cabinet.kernel.observation.recorder.arrays()
     end = cabinet.robot.fk(rec["position"][-1], tool=tool)
     goal = cabinet.robot.fk(Q_B, tool=tool)
     goal[:3, 3] += [0, 0, 0.030]          # OFFS along the table frame's z (= the world's z)

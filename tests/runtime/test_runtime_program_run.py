@@ -11,7 +11,7 @@ from runtime_helpers import tcp_path_distance
 
 
 def setpoints(cabinet):
-    rec = cabinet.recorder.arrays()
+    rec = cabinet.kernel.observation.recorder.arrays()
     return rec["time"], rec["target"], rec["position"], rec["velocity"]
 
 
@@ -20,7 +20,7 @@ def run_program(op, name="moves", mode="AUTO", hold_at=None, hold_for=0.5, overr
     c = op.c
     op.ready(mode, enabling=mode != "AUTO")
     op.ok("load_program", program=name)
-    c.recorder.start()
+    c.kernel.observation.recorder.start()
     op.ok("run")
     if override_at is not None:
         op.advance(override_at[0])
@@ -30,38 +30,38 @@ def run_program(op, name="moves", mode="AUTO", hold_at=None, hold_for=0.5, overr
         op.ok("hold")
         assert op.state() == State.HELD
         op.advance(hold_for)
-        assert np.abs(c.feedback.velocity).max() < 1e-3        # it stands, on the path
+        assert np.abs(c.kernel.feedback.velocity).max() < 1e-3        # it stands, on the path
         op.ok("continue")
     op.wait_state(State.IDLE, timeout)
-    c.recorder.stop()
+    c.kernel.observation.recorder.stop()
     return setpoints(c)
 
 
 def stop_where_the_robot_stands(op):
     """Stop a program held off its path: it ends stopped, and the setpoint stays put."""
-    q = op.c.q_cmd.copy()
+    q = op.c.kernel.supervisor.q_cmd.copy()
     op.ok("stop")
     op.wait_state(State.IDLE, 1.0)
-    assert op.c.program_state == "stopped"
+    assert op.c.kernel.supervisor.program_state == "stopped"
     op.advance(0.3)
-    np.testing.assert_array_equal(op.c.q_cmd, q)
+    np.testing.assert_array_equal(op.c.kernel.supervisor.q_cmd, q)
     assert not op.cmd("continue").ok               # aborted, not held
 
 
 def test_program_runs_to_its_end_with_io(cabinet, op):
     t, target, pos, _ = run_program(op)
-    assert cabinet.program_state == "done" and cabinet.io.outputs[1]
+    assert cabinet.kernel.supervisor.program_state == "done" and cabinet.kernel.io.outputs[1]
     np.testing.assert_allclose(pos[-1], np.radians([0, 0, 0, 0, 30, 0]), atol=1e-4)
-    assert cabinet.alarms.active() == []
+    assert cabinet.kernel.alarms.active() == []
     assert np.all(cabinet.robot.limits.within(pos))
-    assert np.degrees(cabinet.recorder.max_following_error).max() < 1.0
-    lines = cabinet.recorder.arrays()["line"]
+    assert np.degrees(cabinet.kernel.observation.recorder.max_following_error).max() < 1.0
+    lines = cabinet.kernel.observation.recorder.arrays()["line"]
     assert {2, 3, 4, 6, 7} <= set(lines.tolist())
 
 
 def test_hold_and_continue_resume_the_same_path(cabinet, op, programs, tmp_path):
     _, free, _, _ = run_program(op)
-    cabinet.io.set_output(2, False)
+    cabinet.kernel.io.set_output(2, False)
     _, held, _, vel = run_program(op, hold_at=1.2, hold_for=0.6)
     # the held run stood still for a while mid-program...
     standing = np.abs(np.diff(held, axis=0)).max(axis=1) == 0.0
@@ -81,7 +81,7 @@ def test_override_change_during_motion_is_smooth_and_on_the_path(cabinet, op):
     v = np.diff(slow, axis=0) / cabinet.period
     a = np.diff(v, axis=0) / cabinet.period
     assert np.all(np.abs(a).max(axis=0) <= cabinet.robot.limits.acceleration)
-    assert cabinet.override == pytest.approx(0.3)
+    assert cabinet.kernel.override == pytest.approx(0.3)
 
 
 def test_t1_caps_the_tcp_speed_of_a_fast_program(cabinet, op):
@@ -91,12 +91,12 @@ def test_t1_caps_the_tcp_speed_of_a_fast_program(cabinet, op):
     assert 0.2 < v.max() <= 0.250 * 1.01
     qd = np.abs(np.diff(target, axis=0)) / cabinet.period
     assert np.all(qd.max(axis=0) <= 0.25 * cabinet.robot.limits.velocity * 1.01)   # joints reduced too
-    assert cabinet.alarms.active() == []
+    assert cabinet.kernel.alarms.active() == []
     # the same program in T2 runs at its programmed 1000 mm/s
-    cabinet.io.set_output(1, False)
+    cabinet.kernel.io.set_output(1, False)
     op.ok("set_mode", mode="T2")
     op.enable()
-    cabinet.recorder.start()
+    cabinet.kernel.observation.recorder.start()
     op.ok("run")
     op.wait_state(State.IDLE, 20)
     _, target2, _, _ = setpoints(cabinet)
@@ -113,33 +113,33 @@ def test_step_executes_one_instruction_at_a_time(cabinet, op):
     for k in range(4):                 # MOVJ HOME, MOVL A, MOVL B, SET DO[2]
         op.ok("step")
         op.wait_state(State.HELD, 10)
-        q = cabinet.q_cmd.copy()
+        q = cabinet.kernel.supervisor.q_cmd.copy()
         op.advance(0.1)
-        np.testing.assert_array_equal(cabinet.q_cmd, q)          # it stopped at the instruction's end
+        np.testing.assert_array_equal(cabinet.kernel.supervisor.q_cmd, q)          # it stopped at the instruction's end
         np.testing.assert_allclose(cabinet.robot.fk(q)[:3, 3] * 1e3, expected_tcp[k], atol=0.01)
-        assert cabinet.io.outputs[1] == (k == 3)
+        assert cabinet.kernel.io.outputs[1] == (k == 3)
         lines.append(op.ok("get_state")["line"])
     op.ok("continue")
     op.wait_state(State.IDLE, 10)
-    np.testing.assert_allclose(cabinet.q_cmd, home, atol=1e-6)
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, home, atol=1e-6)
     assert lines[0] < lines[1] < lines[2]
 
 
 def test_stop_aborts_with_a_controlled_stop_on_the_path(cabinet, op):
     _, free, _, _ = run_program(op)
-    cabinet.recorder.start()
+    cabinet.kernel.observation.recorder.start()
     op.ok("run")
     op.advance(1.2)
     op.ok("stop")
     op.wait_state(State.IDLE, 2.0)
     _, stopped, _, _ = setpoints(cabinet)
-    assert cabinet.program_state == "stopped"
+    assert cabinet.kernel.supervisor.program_state == "stopped"
     assert tcp_path_distance(stopped, free).max() < 1e-5
     v = np.diff(stopped, axis=0) / cabinet.period
     assert np.all(np.abs(np.diff(v, axis=0) / cabinet.period).max(axis=0) <= cabinet.robot.limits.acceleration)
-    q = cabinet.q_cmd.copy()
+    q = cabinet.kernel.supervisor.q_cmd.copy()
     op.advance(0.3)
-    np.testing.assert_allclose(cabinet.q_cmd, q)
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, q)
     assert not op.cmd("continue").ok               # aborted, not held
     op.ok("run")                                   # starts again from the top
     assert op.state() == State.RUNNING
@@ -158,7 +158,7 @@ def test_stop_ends_a_program_waiting_for_an_input(cabinet, op, held_first):
     op.wait_state(State.IDLE, 0.5)
     snap = op.ok("get_state")
     assert snap["program_state"] == "stopped" and snap["waiting_for"] is None
-    assert not cabinet.io.outputs[3] and not cabinet.io.outputs[4]   # neither branch ran
+    assert not cabinet.kernel.io.outputs[3] and not cabinet.kernel.io.outputs[4]   # neither branch ran
     assert not op.cmd("continue").ok                                   # aborted, not held
     op.ok("run")                                                       # starts again from the top
     assert op.state() == State.RUNNING
@@ -180,7 +180,7 @@ def test_refusals_name_the_command_and_a_finished_wait_keeps_the_cursor(cabinet,
     assert op.ok("get_state")["line"] == 3                 # on the WAIT just done, not the MOVJ
     op.ok("continue")
     op.wait_state(State.IDLE, 2)
-    assert cabinet.io.outputs[3] and not cabinet.io.outputs[4]
+    assert cabinet.kernel.io.outputs[3] and not cabinet.kernel.io.outputs[4]
 
 
 def test_a_mode_change_during_a_stop_lets_the_stop_end_the_run(cabinet, op):
@@ -202,19 +202,19 @@ def test_estop_mid_motion_quick_stops_every_drive_and_needs_release_and_reset(ca
     op.ok("load_program", program="moves")
     op.ok("run")
     op.advance(1.2)
-    assert np.abs(cabinet.feedback.velocity).max() > 0.1
-    cabinet.recorder.start()
+    assert np.abs(cabinet.kernel.feedback.velocity).max() > 0.1
+    cabinet.kernel.observation.recorder.start()
     op.ok("estop", pressed=True)
     assert op.state() == State.ESTOP
     states = set()
-    assert op.until(lambda: states.update(cabinet.feedback.state) or
-                    np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    assert op.until(lambda: states.update(cabinet.kernel.feedback.state) or
+                    np.abs(cabinet.kernel.feedback.velocity).max() < 1e-6, 2.0)
     assert "QUICK STOP ACTIVE" in states
     op.advance(0.2)
-    assert all(s == "SWITCH ON DISABLED" for s in cabinet.feedback.state)
+    assert all(s == "SWITCH ON DISABLED" for s in cabinet.kernel.feedback.state)
     _, _, pos, _ = setpoints(cabinet)
     assert np.all(cabinet.robot.limits.within(pos))
-    assert any(a.code == 0xFF02 for a in cabinet.alarms.active())
+    assert any(a.code == 0xFF02 for a in cabinet.kernel.alarms.active())
     # pressed: no reset, no servo on
     assert not op.cmd("reset").ok and not op.cmd("servo_on").ok
     op.ok("estop", pressed=False)
@@ -223,13 +223,13 @@ def test_estop_mid_motion_quick_stops_every_drive_and_needs_release_and_reset(ca
     assert op.state() == State.SERVO_OFF
     op.ok("servo_on")
     assert op.state() == State.HELD                # the interrupted program waits for a start
-    q_rest = cabinet.feedback.position.copy()
-    np.testing.assert_allclose(cabinet.q_cmd, q_rest, atol=1e-9)   # no setpoint jump
+    q_rest = cabinet.kernel.feedback.position.copy()
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, q_rest, atol=1e-9)   # no setpoint jump
     op.advance(0.5)
-    np.testing.assert_allclose(cabinet.feedback.position, q_rest, atol=1e-6)   # nothing moves
+    np.testing.assert_allclose(cabinet.kernel.feedback.position, q_rest, atol=1e-6)   # nothing moves
     op.ok("continue")                              # back onto the path, then to the end
     op.wait_state(State.IDLE, 20)
-    assert cabinet.program_state == "done" and cabinet.io.outputs[1]
+    assert cabinet.kernel.supervisor.program_state == "done" and cabinet.kernel.io.outputs[1]
 
 
 def test_injected_drive_fault_mid_program_alarm_safe_stop_reset_continue(cabinet, op, tmp_path):
@@ -241,17 +241,17 @@ def test_injected_drive_fault_mid_program_alarm_safe_stop_reset_continue(cabinet
     assert op.until(lambda: op.state() == State.FAULT, 0.5)
     alarms = op.ok("get_state")["alarms"]
     assert any(a["code"] == "0x7305" and a["axis"] == 3 for a in alarms)
-    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
-    assert np.all(cabinet.robot.limits.within(cabinet.feedback.position))
+    assert op.until(lambda: np.abs(cabinet.kernel.feedback.velocity).max() < 1e-6, 2.0)
+    assert np.all(cabinet.robot.limits.within(cabinet.kernel.feedback.position))
     assert not op.cmd("continue").ok and not op.cmd("run").ok
     op.ok("reset")
-    assert op.state() == State.SERVO_OFF and cabinet.alarms.active() == []
+    assert op.state() == State.SERVO_OFF and cabinet.kernel.alarms.active() == []
     op.ok("servo_on")
     assert op.state() == State.HELD
     op.ok("continue")
     op.wait_state(State.IDLE, 20)
-    assert cabinet.program_state == "done" and cabinet.io.outputs[1]
-    np.testing.assert_allclose(cabinet.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
+    assert cabinet.kernel.supervisor.program_state == "done" and cabinet.kernel.io.outputs[1]
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
     log = (tmp_path / "alarms.log").read_text()
     assert "code=0x7305 axis=3" in log and "CLEAR" in log
 
@@ -267,12 +267,12 @@ def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
     assert op.until(lambda: op.state() == State.FAULT, 1.0)
     assert any(a["code"] == code for a in op.ok("get_state")["alarms"])
     # every drive that still answers comes to rest (a silenced one reports nothing new)
-    assert op.until(lambda: np.abs(cabinet.feedback.velocity[cabinet.feedback.fresh]).max() < 1e-6, 2.0)
+    assert op.until(lambda: np.abs(cabinet.kernel.feedback.velocity[cabinet.kernel.feedback.fresh]).max() < 1e-6, 2.0)
     op.ok("reset")
     op.ok("servo_on")
     op.ok("continue")
     op.wait_state(State.IDLE, 20)
-    assert cabinet.program_state == "done"
+    assert cabinet.kernel.supervisor.program_state == "done"
 
 
 def test_stop_after_a_fault_off_the_path_ends_the_run_where_the_robot_stands(cabinet, op):
@@ -293,23 +293,23 @@ def test_run_from_a_line_approaches_first(cabinet, op):
     op.ok("load_program", program="moves")
     op.ok("run", from_line=4)                      # MOVL B: approach B, then SET, WAIT, MOVJ HOME
     t0 = cabinet.time
-    assert op.until(lambda: np.linalg.norm(cabinet.robot.fk(cabinet.q_cmd)[:3, 3] * 1e3
+    assert op.until(lambda: np.linalg.norm(cabinet.robot.fk(cabinet.kernel.supervisor.q_cmd)[:3, 3] * 1e3
                                            - [385, -150, 554.378]) < 0.01, 20)
-    assert not cabinet.io.outputs[1]
+    assert not cabinet.kernel.io.outputs[1]
     op.wait_state(State.IDLE, 20)
-    assert cabinet.io.outputs[1] and cabinet.time - t0 > 0.2
-    np.testing.assert_allclose(cabinet.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
+    assert cabinet.kernel.io.outputs[1] and cabinet.time - t0 > 0.2
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, np.radians([0, 0, 0, 0, 30, 0]), atol=1e-6)
     assert math.isfinite(cabinet.time)
 
 
 def test_servo_off_while_held_keeps_the_program_and_servo_on_returns_to_held(cabinet, op):
     _, free, _, _ = run_program(op)
-    cabinet.io.set_output(2, False)
-    cabinet.recorder.start()
+    cabinet.kernel.io.set_output(2, False)
+    cabinet.kernel.observation.recorder.start()
     op.ok("run")
     op.advance(1.0)
     op.ok("hold")
-    assert op.until(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 2.0)
+    assert op.until(lambda: np.abs(cabinet.kernel.feedback.velocity).max() < 1e-6, 2.0)
     op.advance(0.2)
     op.ok("servo_off")
     assert op.state() == State.SERVO_OFF
@@ -319,5 +319,5 @@ def test_servo_off_while_held_keeps_the_program_and_servo_on_returns_to_held(cab
     op.ok("continue")
     op.wait_state(State.IDLE, 20)
     _, held, _, _ = setpoints(cabinet)
-    assert cabinet.program_state == "done"
+    assert cabinet.kernel.supervisor.program_state == "done"
     assert tcp_path_distance(held, free).max() < 1e-5

@@ -155,10 +155,10 @@ def test_losing_the_controlling_client_stops_motion(served):
     for name, args in (("servo_on", {}), ("set_mode", {"mode": "AUTO"}), ("load_program", {"program": "moves"}),
                        ("run", {})):
         assert pendant.command(name, **args).ok, name
-    assert poll(lambda: np.abs(cabinet.feedback.velocity).max() > 0.05, 10)
+    assert poll(lambda: np.abs(cabinet.kernel.feedback.velocity).max() > 0.05, 10)
     pendant.close()                                    # the cable is pulled
-    assert poll(lambda: cabinet.machine.state == State.HELD, 5)
-    assert poll(lambda: np.abs(cabinet.feedback.velocity).max() < 1e-6, 10)
+    assert poll(lambda: cabinet.kernel.machine.state == State.HELD, 5)
+    assert poll(lambda: np.abs(cabinet.kernel.feedback.velocity).max() < 1e-6, 10)
     with connect(server) as other:
         snap = other.command("get_state").data
         assert snap["state"] == "held" and snap["control"] is None

@@ -29,8 +29,8 @@ def _setpoints(cabinet, op, command, **args):
     """Send ``command`` and run to HELD, recording every setpoint; (M, 6) [rad]."""
     out = []
     op.ok(command, **args)
-    op.until(lambda: out.append(cabinet.q_cmd.copy()) or cabinet.machine.state == State.HELD, 60.0)
-    assert cabinet.machine.state == State.HELD
+    op.until(lambda: out.append(cabinet.kernel.supervisor.q_cmd.copy()) or cabinet.kernel.machine.state == State.HELD, 60.0)
+    assert cabinet.kernel.machine.state == State.HELD
     return np.array(out)
 
 
@@ -53,7 +53,7 @@ def test_back_over_three_motions_and_forward_again_retraces_the_same_joint_path(
         reply = op.ok("step_back")
         lines.append(reply["line"])
         seg = []
-        op.until(lambda: seg.append(cabinet.q_cmd.copy()) or cabinet.machine.state == State.HELD, 60.0)
+        op.until(lambda: seg.append(cabinet.kernel.supervisor.q_cmd.copy()) or cabinet.kernel.machine.state == State.HELD, 60.0)
         back.append(np.array(seg))
     assert lines == [5, 4, 3]
     # landed on the end of the motion before each one stepped over: C -> B -> A -> HOME
@@ -68,7 +68,7 @@ def test_back_over_three_motions_and_forward_again_retraces_the_same_joint_path(
     assert len(back[0]) > 1.5 * len(forward[2])
     op.ok("continue")
     op.wait_state(State.IDLE, 60.0)
-    assert cabinet.program_state == "done"
+    assert cabinet.kernel.supervisor.program_state == "done"
 
 
 def test_step_back_inside_one_blended_batch_stops_at_each_instruction(cabinet, op, programs):
@@ -80,14 +80,14 @@ def test_step_back_inside_one_blended_batch_stops_at_each_instruction(cabinet, o
     op.ok("hold")
     reply = op.cmd("step_back")
     assert not reply.ok and "still stopping" in reply.error
-    op.until(lambda: not cabinet.run.moving, 5.0)
+    op.until(lambda: not cabinet.kernel.run.moving, 5.0)
     path = _planned(cabinet)
     seen = []
     for _ in range(3):
         reply = op.ok("step_back")
         seen.append(reply["line"])
         seg = []
-        op.until(lambda: seg.append(cabinet.q_cmd.copy()) or cabinet.machine.state == State.HELD, 60.0)
+        op.until(lambda: seg.append(cabinet.kernel.supervisor.q_cmd.copy()) or cabinet.kernel.machine.state == State.HELD, 60.0)
         assert tcp_path_distance(np.array(seg), path).max() < 1e-6
     assert seen == [5, 4, 3]
     assert cabinet.snapshot()["line"] == 3
@@ -105,7 +105,7 @@ def test_step_back_is_refused_in_auto_without_history_and_while_running(cabinet,
     _setpoints(cabinet, op, "step")
     reply = op.cmd("step_back")                     # the first motion is executed: back over it
     assert reply.ok, reply.error
-    op.until(lambda: cabinet.machine.state == State.HELD, 30.0)
+    op.until(lambda: cabinet.kernel.machine.state == State.HELD, 30.0)
     reply = op.cmd("step_back")
     assert not reply.ok and "nothing to step back over" in reply.error
     op.ok("set_mode", mode="AUTO")
@@ -124,10 +124,10 @@ def test_a_step_back_holds_and_stops_on_the_path_like_a_step(cabinet, op, progra
     op.advance(0.3)
     op.ok("hold")
     seg = []
-    op.until(lambda: seg.append(cabinet.q_cmd.copy()) or not cabinet.run.moving, 5.0)
+    op.until(lambda: seg.append(cabinet.kernel.supervisor.q_cmd.copy()) or not cabinet.kernel.run.moving, 5.0)
     assert cabinet.snapshot()["program_state"] == "held"
     assert tcp_path_distance(np.array(seg), path).max() < 1e-6
     op.ok("stop")
     op.wait_state(State.IDLE, 5.0)
-    assert cabinet.program_state == "stopped"
+    assert cabinet.kernel.supervisor.program_state == "stopped"
     assert cabinet.snapshot()["cycle_time"]["last_complete"] is False

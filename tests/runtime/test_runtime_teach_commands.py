@@ -103,11 +103,11 @@ def test_move_to_point_needs_t1_or_t2_and_the_enabling_switch(cabinet, op, progr
     assert not reply.ok and "no motion" in reply.error
     op.ok("move_to_point", program="moves", line=3)
     op.advance(0.5)
-    q_mid = cabinet.q_cmd.copy()
+    q_mid = cabinet.kernel.supervisor.q_cmd.copy()
     op.release()                                  # letting go of the switch stops the approach
     op.wait_state(State.IDLE, 5.0)
-    assert np.linalg.norm(cabinet.q_cmd - q_mid) < math.radians(5)
-    assert cabinet.machine.state == State.IDLE
+    assert np.linalg.norm(cabinet.kernel.supervisor.q_cmd - q_mid) < math.radians(5)
+    assert cabinet.kernel.machine.state == State.IDLE
 
 
 def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, programs):
@@ -115,7 +115,7 @@ def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, progra
     before = read_text(programs / "moves.prg")
     op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=5.0)
     op.wait_state(State.IDLE, 10.0)
-    q_taught = cabinet.q_cmd.copy()
+    q_taught = cabinet.kernel.supervisor.q_cmd.copy()
     reply = op.ok("touch_up", program="moves", line=4)      # MOVL B
     assert reply["point"] == "B"
     after = read_text(programs / "moves.prg")
@@ -125,9 +125,9 @@ def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, progra
     assert new[changed[0]].lstrip().startswith("B = ")
     # the program checks clean, and moving to the point of line 4 goes to the new B
     _move_to(cabinet, op, "moves", 2)
-    assert np.max(np.abs(cabinet.q_cmd - q_taught)) > math.radians(1)
+    assert np.max(np.abs(cabinet.kernel.supervisor.q_cmd - q_taught)) > math.radians(1)
     _move_to(cabinet, op, "moves", 4)
-    np.testing.assert_allclose(cabinet.q_cmd, q_taught, atol=1e-6)
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, q_taught, atol=1e-6)
     reply = op.cmd("touch_up", program="moves", line=6)     # WAIT: no motion
     assert not reply.ok and "no motion" in reply.error
     assert read_text(programs / "moves.prg") == after

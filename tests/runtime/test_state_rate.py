@@ -7,7 +7,7 @@ import os
 import time
 
 from controller.runtime import VirtualController
-from controller.runtime.kernel.motion_kernel import STATE_RATE, UNWATCHED_STATE_RATE
+from controller.runtime.kernel.observation import STATE_RATE, UNWATCHED_STATE_RATE
 
 
 def _state_times(cabinet, seconds: float) -> set[float]:

@@ -11,10 +11,13 @@ Every interpolation period :meth:`MotionKernel.cycle` does:
 4. supervision of the answer, the recorder, and the raw state every 1/20 s (the port renders
    it into the snapshot, outside the cyclic task).
 
-Commands arrive between cycles (:meth:`handle`, see :mod:`controller.runtime.kernel.motion_commands`)
-and events leave through ``sink(kind, data)``. The kernel never reads files, parses programs,
+Commands arrive between cycles (:meth:`handle`): each is a method of the part that owns what it
+changes (this kernel: drives, mode, switches, I/O, load, alarms; the supervisor: jogs and
+programs; :class:`~controller.runtime.kernel.observation.Observation`: what it tells), bound
+from the command table (:mod:`controller.runtime.wire.registry`). Events leave through
+``sink(kind, data)``. The kernel never reads files, parses programs,
 plans or talks to sockets: on the realtime clock it runs in a process of its own
-(:mod:`controller.runtime.wire.kernel_port`), so no other work of the cabinet can delay a cycle; on the
+(:mod:`controller.runtime.service.kernel_port`), so no other work of the cabinet can delay a cycle; on the
 lockstep clock the same code runs in the caller's process, deterministic.
 """
 
@@ -23,59 +26,35 @@ from __future__ import annotations
 import math
 import secrets
 import time as _time
-from collections import deque
 from typing import Callable
 
 import numpy as np
 
-from controller.errors import CommandError
+from controller.errors import CommandError, TransitionError
 from controller.robot.dynamics import Payload
 from controller.robot.feedforward import SetpointTorque
+from controller.runtime.kernel import alarm_list as codes
 from controller.runtime.kernel.alarm_list import Alarm, AlarmList
 from controller.runtime.kernel.collision import CollisionMonitor
+from controller.runtime.kernel.cycle_times import CycleTimer
 from controller.runtime.kernel.digital_io import VirtualIO
-from controller.runtime.kernel import program_commands as kernel_program_commands  # noqa: F401  (its handlers join HANDLERS)
-from controller.runtime.kernel.motion_commands import HANDLERS
-from controller.runtime.kernel.operating_modes import EnablingSwitch, Mode
-from controller.runtime.kernel.recorder import Recorder
-from controller.runtime.kernel.safety import SafetyMonitor
+from controller.runtime.kernel.drive_bus import DriveBus
+from controller.runtime.kernel.observation import Observation
+from controller.runtime.kernel.operating_modes import EnablingState, EnablingSwitch, Mode, ModeRules
+from controller.runtime.kernel.run_state import Segment
+from controller.runtime.kernel.safety import SafetyMonitor, Verdict
 from controller.runtime.kernel.state_capture import capture_state
 from controller.runtime.kernel.states import State, StateMachine, Transition
-from controller.runtime.kernel.run_state import Segment
 from controller.runtime.kernel.supervisor import MotionSupervisor
-from controller.runtime.kernel.cycle_times import CycleTimer
+from controller.runtime.wire.registry import handlers
 
-#: Snapshot ("state" event) rate [Hz] in controller time.
-STATE_RATE = 20.0
-#: The rate while no session listens (the realtime port says so): the service side keeps a
-#: recent state for the first session, every command's reply carries a fresh one anyway [Hz].
-UNWATCHED_STATE_RATE = 1.0
 #: [s] servo_on's wait for the holding brakes to open (assumed: the drives' 0.1 s release time
 #: and a margin; a real cell would take its drives' brake parameters).
 BRAKE_RELEASE_WAIT = 0.12
-
-
-class CommandTimes:
-    """Per kernel command: how often it ran, and its longest run [s] (wall, and CPU of the
-    thread): a command runs between two cycles, so one that takes long delays the next one
-    (servo_on and reset run bus cycles of their own, so their wall time is no delay)."""
-
-    def __init__(self) -> None:
-        self._times: dict[str, list] = {}
-
-    def add(self, name: str, wall: float, cpu: float) -> None:
-        entry = self._times.get(name)
-        if entry is None:
-            entry = self._times[name] = [0, 0.0, 0.0]
-        entry[0] += 1
-        if wall > entry[1]:
-            entry[1], entry[2] = wall, cpu
-
-    def slowest(self, count: int = 5) -> list[dict]:
-        """The ``count`` commands of the longest single runs, longest first."""
-        rows = sorted(self._times.items(), key=lambda kv: -kv[1][1])[:count]
-        return [{"command": name, "runs": n, "longest_ms": [round(wall * 1e3, 3), round(cpu * 1e3, 3)]}
-                for name, (n, wall, cpu) in rows]
+#: The states in which a fault changes nothing more (already stopped, or not yet up).
+_STOPPED = (State.FAULT, State.ESTOP, State.BOOTING)
+#: The states in which the setpoint follows the actual position (the drives are off).
+_DRIVES_OFF = (State.SERVO_OFF, State.FAULT, State.ESTOP, State.BOOTING)
 
 
 class MotionKernel:
@@ -94,7 +73,8 @@ class MotionKernel:
                  io: VirtualIO | None = None):
         self.robot = robot
         self.cell = cell
-        self.master = cell.master
+        #: The drives, through the hardware seam (:class:`~controller.runtime.kernel.drive_bus.DriveBus`)
+        self.master: DriveBus = cell.master
         self.period = float(cell.period)
         self._sink = sink
         self.io = io if io is not None else VirtualIO()
@@ -105,23 +85,13 @@ class MotionKernel:
         self.enabling = EnablingSwitch()
         self.enabling_reason: str | None = None
         self.estop_pressed = False
-        self.recorder = Recorder()
         self.cycles = CycleTimer()        # cycle times of the programs run (fed every period)
-        self.program_name: str | None = None
-        self.last_message: str | None = None
-        self.hold_reason: str | None = None
         self.control_id: int | None = None
         #: Changes with every start of the kernel: a client sees a restart of the cabinet by it
         self.boot_id = secrets.token_hex(4)
         self.time = 0.0
         self.feedback = None
-        self.frames: deque[dict] | None = None     # collected while a session monitors frames
-        self._frame_tap = None
-        self._next_snapshot = 0.0
-        self.state_rate = STATE_RATE
-        self._next_run_id = 1
-        #: How long each kind of command held the kernel's thread (between two cycles)
-        self.command_times = CommandTimes()
+        self.observation = Observation(self)
         fb = self.master.cycle(np.zeros(6))   # disabled axes hold their actual position
         self._take_feedback(fb)
         #: The model torque of each setpoint [N m at the joints], sent as torque feed-forward
@@ -129,13 +99,10 @@ class MotionKernel:
         self.model_torque = np.zeros(6)
         #: Send the model torque to the drives (0x60B2); off, it is still computed and supervised
         self.send_feedforward = True
-        #: The garbage collector's pauses in the kernel's own process (set there; None in-process)
-        self.collector_pauses = None
         self.feedforward.reset(fb.position)
         #: Motion supervision (measured vs model torque); None where the drives' torque cannot
         #: mean anything: the inertia-only emulation has no gravity, friction or payload.
-        plant = getattr(cell, "plant", None)
-        physical = plant is None or getattr(plant, "plant", "inertia") != "inertia"
+        physical = cell.physical
         self.collision = CollisionMonitor(robot) if physical else None
         #: Whether the model torque is worth its cost each cycle: drives that feel the arm use
         #: it (a real bus, the dynamics plant); the inertia-only emulation ignores 0x60B2.
@@ -143,9 +110,10 @@ class MotionKernel:
         #: After enabling, the drives hold while their holding brakes open: servo_on waits this
         #: long [s] before anything moves (the inertia-only emulation has no brakes)
         self.brake_release_wait = BRAKE_RELEASE_WAIT if physical else 0.0
-        self._gear = np.array([j.gear_ratio for j in robot.joints])
         self.supervisor = MotionSupervisor(self, fb.position)
         self.safety = SafetyMonitor(self)
+        self._handlers = handlers("kernel", {"kernel": self, "supervisor": self.supervisor,
+                                             "observation": self.observation})
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
 
     # --- events -----------------------------------------------------------------------------
@@ -170,19 +138,32 @@ class MotionKernel:
         the port renders it outside the cyclic task."""
         return capture_state(self)
 
+    @property
+    def reduced_speed(self) -> bool:
+        """Whether the mode caps speeds (T1)."""
+        return ModeRules.of(self.mode).reduced_speed
+
+    @property
+    def run(self):
+        """The program run (KernelRun) or None."""
+        return self.supervisor.run
+
     # --- the cycle --------------------------------------------------------------------------
 
     def cycle(self) -> None:
         """One interpolation period (see the module docstring)."""
         now = self.time
-        self.safety.poll_enabling(now)
-        tick = getattr(self.io, "tick", None)
-        if tick is not None:
-            tick(now)
-        q = self.supervisor.step(now, self.period)
-        q_send = self.safety.check_setpoint(q)
+        self.poll_enabling(now)
+        self.io.tick(now)
+        sup = self.supervisor
+        q_send = sup.step(now, self.period)
+        verdict = self.safety.check_setpoint(q_send, sup.q_prev)
+        if verdict is not None:
+            if verdict.setpoint is not None:
+                q_send = verdict.setpoint
+            self._carry_out(verdict)
         ff = self.feedforward
-        run = self.supervisor.run
+        run = sup.run
         if run is not None and isinstance(run.current, Segment) and run.current.payload is not None:
             ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
         if self.feedback is not None and not self.feedback.enabled:
@@ -195,21 +176,43 @@ class MotionKernel:
             tau = None                                # the inertia-only emulation ignores it
         fb = self.master.cycle(q_send, tau if self.send_feedforward else None)
         self._take_feedback(fb)
-        self.safety.monitor(fb)
-        self.recorder.record(self, fb)
-        if self.time + 1e-9 >= self._next_snapshot:
-            self._next_snapshot = self.time + 1.0 / self.state_rate
-            if self.frames:
-                batch = [self.frames.popleft() for _ in range(len(self.frames))]
-                self.emit("frames", batch)
-            self.emit("state", self.raw_state())
+        self._supervise(fb)
+        self.observation.after_cycle(fb)
 
-    def set_watched(self, on: bool) -> None:
-        """State events at :data:`STATE_RATE` while a session listens (the next cycle sends
-        one), at :data:`UNWATCHED_STATE_RATE` while none does."""
-        self.state_rate = STATE_RATE if on else UNWATCHED_STATE_RATE
-        if on:
-            self._next_snapshot = self.time
+    def _supervise(self, fb) -> None:
+        """The safety monitor's findings on the drives' answer, carried out one by one."""
+        safety = self.safety
+        self._carry_out(safety.drain_master_alarms(stop=True))
+        self._carry_out(safety.check_drives(fb))
+        self._carry_out(safety.supervise_torque(fb, self.model_torque))
+        safety.count_late(fb)
+        if self.machine.state in _DRIVES_OFF:
+            self.supervisor.hold_actual(fb.position)
+
+    def _carry_out(self, verdict: Verdict | None) -> None:
+        """Do what the safety monitor found must happen: the safe setpoint instead of the one
+        checked; a fault stop (quick stop on every drive, the program interrupted)."""
+        if verdict is None:
+            return
+        if verdict.setpoint is not None:
+            self.supervisor.replace_setpoint(verdict.setpoint)
+        if self.machine.state in _STOPPED:
+            return
+        self.supervisor.interrupt(verdict.text)
+        self.master.quick_stop()
+        self.machine.go(State.FAULT, verdict.text)
+
+    def poll_enabling(self, now: float) -> None:
+        """The enabling switch's watchdog: released when the pendant stops refreshing it."""
+        if self.enabling.poll(now):
+            why = (f"enabling switch released by its watchdog (no refresh for {self.enabling.watchdog:g} s)")
+            self.enabling_reason = "watchdog"
+            self.log(why)                       # shown as what it is, whether or not anything moved
+            self._enabling_dropped(why)
+
+    def _enabling_dropped(self, why: str) -> None:
+        if ModeRules.of(self.mode).needs_enabling:
+            self.supervisor.stop_motion(why)
 
     def hold_while_brakes_open(self) -> None:
         """After enabling: hold, with the model's torque, for :attr:`brake_release_wait`."""
@@ -223,15 +226,6 @@ class MotionKernel:
             fb = self.master.cycle(q, self.feedforward.offset if self.send_feedforward else None)
         self._take_feedback(fb)
 
-    def set_load(self, mass: float, cog_mm) -> None:
-        """The active load the dynamics assume (kg, mm in the flange frame) until a LOAD."""
-        try:
-            payload = Payload.of(mass, np.asarray(cog_mm, dtype=float) * 1e-3)
-        except ValueError as exc:
-            raise CommandError(f"set_load: {exc}") from None
-        self.feedforward.set_payload(payload)
-        self.log(f"load: {mass:g} kg at ({', '.join(f'{c:g}' for c in cog_mm)}) mm on the flange")
-
     def _take_feedback(self, fb) -> None:
         self.feedback = fb
         self.time = float(fb.time)
@@ -240,57 +234,146 @@ class MotionKernel:
 
     def handle(self, name: str, args: dict):
         """Run one kernel command (validated by the registry, or internal); returns its data."""
-        handler = HANDLERS.get(name)
+        handler = self._handlers.get(name)
         if handler is None:
             raise CommandError(f"the motion kernel has no command {name!r}")
         wall, cpu = _time.perf_counter(), _time.thread_time()
         try:
-            return handler(self, **args)
+            return handler(**args)
         finally:
-            self.command_times.add(name, _time.perf_counter() - wall, _time.thread_time() - cpu)
+            self.observation.command_times.add(name, _time.perf_counter() - wall, _time.thread_time() - cpu)
 
-    def new_run_id(self) -> int:
-        rid, self._next_run_id = self._next_run_id, self._next_run_id + 1
-        return rid
+    def servo_on(self) -> dict:
+        state = self.machine.state
+        if state in (State.IDLE, State.HELD, State.JOGGING, State.RUNNING):
+            return {}   # already on
+        self.machine.require(State.SERVO_OFF, action="servo_on")
+        if self.estop_pressed:
+            raise TransitionError("servo_on: the E-stop is pressed: release it and reset first")
+        self._take_feedback(self.master.enable())
+        self.hold_while_brakes_open()
+        self.supervisor.hold_actual(self.master.feedback.position)
+        self.machine.go(State.HELD if self.supervisor.run_active else State.IDLE, "servo on: drives enabled")
+        return {}
 
-    def request_steps(self, run_id: int, inputs: tuple, timed_out: bool) -> None:
-        """The run's queue is empty: ask the service side for the next steps."""
+    def servo_off(self) -> dict:
+        if self.machine.state == State.SERVO_OFF:
+            return {}
+        self.machine.require(State.IDLE, State.HELD, action="servo_off")
         run = self.supervisor.run
-        self.emit("need_steps", {"run": run_id, "inputs": list(inputs), "timed_out": timed_out,
-                                 "reduced": bool(run.reduced) if run else False,
-                                 "step_mode": bool(run.step_mode) if run else False})
+        if run is not None and run.moving:
+            raise TransitionError("servo_off: the robot is still stopping; wait until it stands")
+        self.master.disable()
+        self.machine.go(State.SERVO_OFF, "servo off: drives disabled")
+        return {}
 
-    @property
-    def run(self):
-        """The program run (KernelRun) or None."""
-        return self.supervisor.run
+    def set_mode(self, mode: str) -> dict:
+        new = Mode(mode)
+        if new == self.mode:
+            return {}
+        self.supervisor.stop_motion(f"mode changed from {self.mode} to {new}")
+        self.mode = new
+        if self.supervisor.run is not None:
+            self.supervisor.run.set_reduced(ModeRules.of(new).reduced_speed)
+        self.log(f"mode {new}")
+        return {}
 
-    @property
-    def program_state(self) -> str:
-        run = self.supervisor.run
-        if run is not None:
-            return run.state.value
-        return "ready" if self.program_name else "none"
+    def set_enabling(self, state: str) -> dict:
+        new = EnablingState(state)
+        was = self.enabling.state
+        self.enabling.set(new, self.time)
+        self.enabling_reason = None if new == EnablingState.ENABLED else "operator"
+        if new != EnablingState.ENABLED and was == EnablingState.ENABLED:
+            self._enabling_dropped(f"enabling switch {new}")
+        return {}
 
-    # --- frames -----------------------------------------------------------------------------
+    def set_override(self, percent: float) -> dict:
+        if not 1.0 <= percent <= 100.0:      # (the registry checked it; the motion guards itself too)
+            raise CommandError(f"set_override: percent must be within 1..100, got {percent!r}")
+        self.override = percent / 100.0
+        return {}
 
-    def monitor_frames(self, on: bool) -> None:
-        if on and self._frame_tap is None:
-            self.frames = deque(maxlen=5000)
-            frames = self.frames
+    def teach_pose(self) -> dict:
+        """The joints to store when teaching: the setpoint with servos on, else the actual position."""
+        if self.machine.state in (State.RUNNING, State.JOGGING):
+            raise TransitionError(f"teach: the robot is moving ({self.machine.state}); teach at rest")
+        q = self.supervisor.q_cmd if self.feedback.enabled else np.asarray(self.feedback.position, dtype=float)
+        return {"q": np.asarray(q, dtype=float).tolist()}
 
-            def tap(msg) -> None:
-                frames.append({"t": round(msg.timestamp, 6), "id": msg.arbitration_id,
-                               "data": msg.data.hex(), "dir": "rx" if msg.is_rx else "tx"})
+    def estop(self, pressed: bool) -> dict:
+        """The E-stop button: pressed, a quick stop on every drive; released, reset clears it."""
+        if not pressed:
+            self.estop_pressed = False
+            self.log("E-stop released: reset to clear it")
+            return {}
+        self.estop_pressed = True
+        if self.machine.state == State.ESTOP:
+            return {}
+        self.supervisor.interrupt("E-stop pressed")
+        self.alarms.raise_alarm(codes.ESTOP, "E-stop pressed: quick stop on every drive", self.time)
+        self.machine.go(State.ESTOP, "E-stop pressed")     # from now on no setpoint moves
+        self.master.quick_stop()
+        return {}
 
-            self._frame_tap = tap
-            self.master.add_listener(tap)
-        elif not on and self._frame_tap is not None:
-            self.master.remove_listener(self._frame_tap)
-            self._frame_tap = None
-            self.frames = None
+    def reset(self) -> dict:
+        state = self.machine.state
+        if state == State.ESTOP and self.estop_pressed:
+            raise TransitionError("reset: the E-stop is still pressed: release it first")
+        if state in (State.FAULT, State.ESTOP):
+            if self.cell.faults is not None:
+                self.cell.faults.clear()
+            self._take_feedback(self.master.fault_reset())
+            self.master.disable()
+            self.supervisor.hold_actual(self.master.feedback.position)
+            self.safety.drain_master_alarms(stop=False)   # what the stop itself caused is part of this reset
+            self.alarms.reset(self.time)
+            self.machine.go(State.SERVO_OFF, f"reset after {state}")
+        else:
+            self.alarms.reset(self.time)
+        self.supervisor.clear_message()
+        return {}
+
+    def ack_alarm(self, id: int) -> dict:
+        try:
+            self.alarms.acknowledge(id, self.time)
+        except KeyError:
+            raise CommandError(f"ack_alarm: no alarm with id {id}") from None
+        return {}
+
+    def set_input(self, index: int, value: bool) -> dict:
+        self.io.set_input(index, value)
+        return {}
+
+    def set_load(self, mass: float, cx: float = 0.0, cy: float = 0.0, cz: float = 0.0) -> dict:
+        """The active load the dynamics assume (kg, mm in the flange frame) until a LOAD."""
+        cog_mm = (cx, cy, cz)
+        try:
+            payload = Payload.of(mass, np.asarray(cog_mm, dtype=float) * 1e-3)
+        except ValueError as exc:
+            raise CommandError(f"set_load: {exc}") from None
+        self.feedforward.set_payload(payload)
+        self.log(f"load: {mass:g} kg at ({', '.join(f'{c:g}' for c in cog_mm)}) mm on the flange")
+        return {}
+
+    def inject_fault(self, axis: int, kind: str) -> dict:
+        if self.cell.faults is None:
+            raise CommandError("inject_fault: the drives on this bus are real, not simulated: nothing to inject")
+        self.cell.faults.inject(axis, kind)
+        self.log(f"fault injected: {kind} on axis {axis}")
+        return {}
+
+    def control_changed(self, control: int | None, lost: str | None) -> dict:
+        """Who holds control now; ``lost``: why the controlling session lost it (motion stops)."""
+        self.control_id = control
+        if lost:
+            self.enabling.release()
+            self.enabling_reason = "control lost"
+            self.alarms.raise_alarm(codes.CONTROL_LOST, f"{lost}: motion stopped", self.time, severity="warning")
+            self.supervisor.stop_motion(lost)
+        elif control is not None:
+            self.log(f"session {control} has control")
+        return {}
 
     def shutdown(self) -> None:
         """Close the alarm log (the cell, which owns the bus, is shut down by its owner)."""
         self.alarms.close()
-

@@ -172,9 +172,10 @@ class _Parser:
         try:
             root = yaml.compose(text, Loader=yaml.SafeLoader)
         except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
+            marked = isinstance(exc, yaml.MarkedYAMLError)
+            mark = exc.problem_mark if marked else None
             line = mark.line + 1 if mark is not None else 1
-            problem = getattr(exc, "problem", None) or str(exc)
+            problem = (exc.problem if marked else None) or str(exc)
             raise CellFileError(f"{self.path}:{line}: not valid YAML ({problem}); "
                                 "see the README's cell file section") from None
         except RecursionError:

@@ -23,6 +23,13 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from controller import errors as error_types
+from controller.bus.clock import CYCLIC_PRIORITY, RealtimeClock, realtime_priority
+from controller.cell import build_cell
+from controller.fieldbus.network import set_thread_priority
+from controller.robot import RobotModel, load_robot
+from controller.runtime.kernel.digital_io import VirtualIO
+from controller.runtime.kernel.motion_kernel import MotionKernel
+from controller.runtime.kernel.peripherals import load_cell_file
 
 #: Kernel commands handled after one cycle at most (the rest wait for the next one).
 COMMANDS_PER_CYCLE = 8
@@ -57,15 +64,9 @@ def build_kernel(config: KernelConfig, sink: Callable[[str, Any], None],
 
     ``before_first_cycle`` runs once the cell is booted, just before the kernel's first cycle
     starts the cycle grid (slow preparations belong there, not between two cycles)."""
-    from controller.cell import build_cell
-    from controller.robot import load_robot
-    from controller.runtime.kernel.digital_io import VirtualIO
-    from controller.runtime.kernel.motion_kernel import MotionKernel
-
-    robot = config.robot if hasattr(config.robot, "fk") else load_robot(config.robot)
+    robot = config.robot if isinstance(config.robot, RobotModel) else load_robot(config.robot)
     io = VirtualIO()
     if config.cell_file is not None:
-        from controller.runtime.kernel.peripherals import load_cell_file   # simulated peripherals
         io.attach(load_cell_file(config.cell_file))
     cell = build_cell(robot, clock=config.clock, period=config.period, interface=config.interface,
                       channel=config.channel, bus_log=config.bus_log, master_options=config.master_options,
@@ -151,8 +152,6 @@ class _Sender:
     def _run(self) -> None:
         # Below the cyclic task, but above ordinary processes: a thread holding the interpreter
         # lock must never be preempted by other load while the cyclic task waits for it.
-        from controller.bus.clock import CYCLIC_PRIORITY
-        from controller.fieldbus.network import set_thread_priority
         set_thread_priority(CYCLIC_PRIORITY - 2)
         while True:
             with self._wake:
@@ -183,8 +182,6 @@ class _Receiver:
         self._thread.start()
 
     def _run(self) -> None:
-        from controller.bus.clock import CYCLIC_PRIORITY
-        from controller.fieldbus.network import set_thread_priority
         set_thread_priority(CYCLIC_PRIORITY - 1)   # see _Sender._run
         try:
             while True:
@@ -200,7 +197,6 @@ class _Receiver:
 
 def kernel_main(conn, config: KernelConfig) -> None:
     """Entry point of the kernel process (see the module docstring)."""
-    from controller.bus.clock import realtime_priority
 
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the service side's to handle
@@ -225,7 +221,7 @@ def kernel_main(conn, config: KernelConfig) -> None:
         sender.put(("fatal", f"{type(exc).__name__}: {exc}"))
         sender.close()
         return
-    kernel.collector_pauses = pauses
+    kernel.observation.collector_pauses = pauses
     inbox = _Receiver(conn).messages
     sender.put(("ready", kernel.raw_state()))
     stop = False
@@ -234,8 +230,8 @@ def kernel_main(conn, config: KernelConfig) -> None:
         with realtime_priority() as granted:
             kernel.log("cyclic task: realtime priority (SCHED_FIFO)" if granted
                        else "cyclic task: normal priority (the OS refused SCHED_FIFO: expect more late cycles)")
-            clock = kernel.master.clock
-            if getattr(clock, "realtime", False):
+            clock = cell.master.clock
+            if isinstance(clock, RealtimeClock):
                 clock.rebase(clock.time)   # the grid starts now: the set-up above is no late cycle
             while not stop:
                 kernel.cycle()

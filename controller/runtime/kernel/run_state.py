@@ -340,6 +340,11 @@ class KernelRun:
         return self.line_hint
 
     @property
+    def awaited(self) -> WaitInput | None:
+        """The WAIT for inputs the run is in, or None."""
+        return self.current.action if isinstance(self.current, _Await) else None
+
+    @property
     def waiting_for(self) -> str | None:
         return self.current.action.text if isinstance(self.current, _Await) else None
 

@@ -23,7 +23,7 @@ def cycle_time(c) -> dict:
     """``cycle_time`` of the snapshot for the loaded program: the last and best cycle [s] (best
     in the present mode), the cycle in progress, and per instruction the seconds and runs of the
     cycle in progress (else the last one) next to the best cycle's."""
-    timer, name = c.cycles, c.program_name
+    timer, name = c.cycles, c.supervisor.program_name
     out = {"last": None, "last_complete": None, "best": None, "running": None, "per_line": []}
     if not name:
         return out
@@ -67,19 +67,19 @@ def capture_state(c) -> dict:
         "override": c.override,
         "enabling": c.enabling.state.value,
         "estop": bool(c.estop_pressed),
-        "program": c.program_name,
+        "program": c.supervisor.program_name,
         "line": int(run.line) if run is not None else 0,
-        "program_state": c.program_state,
+        "program_state": c.supervisor.program_state,
         "waiting_for": run.waiting_for if run is not None else None,
         "inputs": list(c.io.inputs),
         "outputs": list(c.io.outputs),
         "alarms": c.alarms.snapshot(),
         "control": c.control_id,
-        "message": c.last_message,
+        "message": c.supervisor.last_message,
         "enabling_reason": c.enabling_reason,
-        "hold_reason": c.hold_reason,
+        "hold_reason": c.supervisor.hold_reason,
         "late_cycles": int(c.safety.late_cycles),
-        "driven_inputs": list(getattr(c.io, "driven_inputs", ())),
+        "driven_inputs": list(c.io.driven_inputs),
         "cycle_time": cycle_time(c),
         "wall": time.time(),
         "boot": c.boot_id,

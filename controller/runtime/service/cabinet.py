@@ -1,9 +1,12 @@
 """The virtual controller cabinet, service side: sessions, commands, files, interpreter, planner.
 
 :class:`VirtualController` is what a pendant connects to (docs/api.md). It validates every
-command against the registry (:mod:`controller.runtime.wire.registry`), checks control, and either
-answers it here (:mod:`controller.runtime.service.cabinet_commands`) or hands it to the motion kernel
-(:mod:`controller.runtime.kernel.motion_commands`) through a port (:mod:`controller.runtime.wire.kernel_port`):
+command against the command table (:mod:`controller.runtime.wire.registry`), checks control,
+and either answers it on this side (a method of its owner: this cabinet for control and
+state, :class:`~controller.runtime.service.program_desk.ProgramDesk` for files,
+:class:`~controller.runtime.service.teach_desk.TeachDesk` for teaching and jogging,
+:class:`~controller.runtime.service.run_control.RunControl` for runs) or hands it to the motion
+kernel through a port (:mod:`controller.runtime.service.kernel_port`):
 
 - ``clock="realtime"``: the kernel runs in a process of its own, paced by the wall clock;
   nothing this side does (sockets, JSON, checking a large program, planning) can delay a cycle.
@@ -17,28 +20,25 @@ segments and I/O actions.
 
 from __future__ import annotations
 
+import math
 import os
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
-
-from controller.errors import ControllerError, PlanningError, ProgramError
-from controller.language import Interpreter, ProgramLibrary
+from controller.errors import ControllerError
+from controller.motion.rotations import matrix_to_pose
 from controller.planner import Planner
-from controller.robot import load_robot
-from controller.robot.dynamics import Payload
-from controller.runtime.service.feeder import RunFeeder
+from controller.robot import RobotModel, load_robot
 from controller.runtime.kernel.process import KernelConfig
+from controller.runtime.service.kernel_port import KernelProcess, LocalKernel
 from controller.runtime.service.planning import PlannerService
-from controller.runtime.wire.kernel_port import KernelProcess, LocalKernel
-from controller.runtime.wire.registry import CommandSpec
-import controller.runtime.service.teach_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
-from controller.runtime.service.cabinet_commands import HANDLERS as SERVICE_HANDLERS
+from controller.runtime.service.program_desk import ProgramDesk
+from controller.runtime.service.run_control import RunControl
 from controller.runtime.service.sessions import Session, SessionHub
+from controller.runtime.service.teach_desk import TeachDesk
 from controller.runtime.wire.jsonrpc import Event
+from controller.runtime.wire.registry import CommandSpec, handlers
 
 
 class VirtualController:
@@ -68,21 +68,20 @@ class VirtualController:
         if clock == "realtime" and not isinstance(robot, (str, Path)):
             raise ValueError("clock='realtime' runs the kernel in its own process: give the robot by "
                              "name or file (e.g. 'sr4c'), not as a loaded model")
-        self.robot = robot if hasattr(robot, "fk") else load_robot(robot)
+        self.robot = robot if isinstance(robot, RobotModel) else load_robot(robot)
         self.clock, self.period = clock, float(period)
         self.channel = channel or f"cabinet-{os.getpid()}-{id(self):x}"
-        self.programs_dir = Path(programs_dir)
-        self.library = ProgramLibrary(self.programs_dir, self.robot)
         self.planner = Planner(self.robot, period=self.period)
         source = robot if clock == "realtime" else None
         self.planning = PlannerService(self.planner, source, self.period)
         self.hub = SessionHub(self._control_lost, self._monitors_changed, self._watched_changed)
-        self.program = None            # the loaded, checked program
-        self.program_name: str | None = None
-        self.feeder: RunFeeder | None = None
+        self.programs = ProgramDesk(self, Path(programs_dir))
+        self.teach = TeachDesk(self, self.programs)
+        self.runs = RunControl(self, self.programs, threaded=clock == "realtime")
+        self._handlers = handlers("service", {"cabinet": self, "programs": self.programs, "teach": self.teach,
+                                              "runs": self.runs})
         self.last_error: str | None = None
         self._shutdown = False
-        self._feed_worker = ThreadPoolExecutor(1, thread_name_prefix="run-feeder") if clock == "realtime" else None
         config = KernelConfig(robot=robot if clock == "realtime" else self.robot, clock=clock, period=self.period,
                               interface=interface, channel=self.channel,
                               alarm_log=str(alarm_log) if alarm_log else None,
@@ -94,6 +93,7 @@ class VirtualController:
                          else LocalKernel(config, self._on_kernel_event))
         except BaseException:
             self.planning.shutdown()
+            self.runs.shutdown()
             raise
         self.planning.wait_ready()
         self._watched_changed(False)     # no session yet: the kernel publishes slowly
@@ -118,7 +118,7 @@ class VirtualController:
             self.hub.require_control(session, spec.name)
         if spec.side == "kernel":
             return self.kernel_call(spec.name, args)
-        return SERVICE_HANDLERS[spec.name](self, session, **args)
+        return self._handlers[spec.name](session, **args)
 
     def kernel_call(self, name: str, args: dict | None = None) -> Any:
         return self.port.call(name, args or {})
@@ -153,78 +153,55 @@ class VirtualController:
             self.last_error = str(exc)
 
     def _monitors_changed(self, on: bool) -> None:
-        self.kernel_call("monitor_frames", {"on": on})
+        self.kernel_call("frame_tap", {"on": on})
 
     def _on_kernel_event(self, kind: str, data: Any) -> None:
         if kind == "need_steps":
-            if self._feed_worker is None:
-                self._feed(data)
-            else:
-                self._feed_worker.submit(self._feed, data)
+            self.runs.need_steps(data)
             return
         self.hub.publish(Event(kind, data))
 
-    # --- program runs ---------------------------------------------------------------------------
+    # --- commands: control and observation ------------------------------------------------------
 
-    def _interpreter(self, from_line: int | None):
-        if self.program is None:
-            raise ControllerError("no program loaded: send load_program first")
-        try:
-            return Interpreter(self.program, self.robot, self.library, start_line=from_line)
-        except ProgramError as exc:
-            raise ControllerError(f"cannot start {self.program_name} at line {from_line}: {exc}") from None
+    def take_control(self, session: Session, force: bool) -> dict:
+        self.hub.take(session, force)
+        self.kernel_call("control_changed", {"control": session.id, "lost": None})
+        return {"session": session.id}
 
-    def start_run(self, step_mode: bool, from_line: int | None) -> dict:
-        ready = self.kernel_call("run_prepare", {"fresh": True, "step_mode": step_mode})
-        interp = self._interpreter(from_line)
-        load = ready.get("load")
-        feeder = RunFeeder(interp, self.planning, self.robot, np.asarray(ready["q"]), approach=from_line is not None,
-                           active_load=Payload.of(load[0], np.asarray(load[1:])) if load else None)
-        self.feeder = feeder
-        self.kernel_call("run_start", {"program": self.program_name, "step_mode": step_mode, "from_line": from_line})
+    def release_control(self, session: Session, force: bool) -> dict:
+        self.hub.release(session)
         return {}
 
-    def resume_run(self, step_mode: bool) -> dict:
-        ready = self.kernel_call("run_prepare", {"fresh": False, "step_mode": step_mode})
-        approach = None
-        if ready["interrupted"] and self.feeder is not None:
-            approach = self.feeder.plan_approach(np.asarray(ready["q_now"]), np.asarray(ready["q_path"]),
-                                                 ready["reduced"])
-        self.kernel_call("run_resume", {"run": ready["run"], "approach": approach, "step_mode": step_mode})
+    def get_state(self, session: Session) -> dict:
+        return self.snapshot()
+
+    def monitor_frames(self, session: Session, on: bool) -> dict:
+        self.hub.set_monitor(session, on)
         return {}
 
-    def _feed(self, request: dict) -> None:
-        """Answer the kernel's request for the next steps of run ``request['run']``."""
-        feeder, rid = self.feeder, request["run"]
-        try:
-            if feeder is None:
-                raise ControllerError("no program is being fed")
-            steps, exhausted = feeder.prepare(request["inputs"], request["timed_out"], request["reduced"],
-                                              request["step_mode"])
-        except (ProgramError, PlanningError, ControllerError) as exc:
-            text = exc.render() if hasattr(exc, "render") else str(exc)
-            self._kernel_send("run_error", {"run": rid, "text": text})
-            return
-        except Exception as exc:   # noqa: BLE001 - the run ends with the reason, the cabinet stays up
-            self._kernel_send("run_error", {"run": rid, "text": f"the planner failed: {exc!r}"})
-            return
-        try:
-            self._kernel_send("run_steps", {"run": rid, "steps": steps, "exhausted": exhausted})
-        except Exception as exc:   # noqa: BLE001 - e.g. a step that cannot travel: the run ends saying so
-            self._kernel_send("run_error", {"run": rid, "text": f"the steps could not be handed to the motion "
-                                                               f"kernel ({exc!r}); this is a bug"})
+    def get_robot(self, session: Session) -> dict:
+        r = self.robot
+        deg = 180.0 / math.pi
 
-    def _kernel_send(self, name: str, args: dict) -> None:
-        send = getattr(self.port, "send", None)
-        if send is not None:
-            send(name, args)
-        else:
-            self.port.call(name, args)
+        def pose(T):
+            p = matrix_to_pose(T)
+            return [round(float(v) * 1e3, 6) for v in p[:3]] + [round(float(v) * deg, 6) for v in p[3:]]
+
+        return {
+            "name": r.name,
+            "joints": [{"name": j.name, "min": round(j.lower * deg, 6), "max": round(j.upper * deg, 6),
+                        "max_velocity": round(j.max_velocity * deg, 6)} for j in r.joints],
+            "dh": [{"a": round(float(a) * 1e3, 6), "alpha": round(float(al) * deg, 6),
+                    "d": round(float(d) * 1e3, 6), "offset": round(float(off) * deg, 6)} for a, al, d, off in r.dh],
+            "base": pose(r.world2base), "tool": pose(r.flange2tcp),
+            "home": [round(float(v) * deg, 6) for v in r.home],
+            "period": self.period,
+        }
 
     @property
     def trajectories(self) -> list:
         """Every planned segment of the latest run, in order (for export)."""
-        return self.feeder.trajectories if self.feeder is not None else []
+        return self.runs.trajectories
 
     # --- time -----------------------------------------------------------------------------------
 
@@ -274,23 +251,6 @@ class VirtualController:
         self._require_lockstep("the kernel object")
         return self.port.kernel
 
-    machine = property(lambda self: self.kernel.machine)
-    io = property(lambda self: self.kernel.io)
-    alarms = property(lambda self: self.kernel.alarms)
-    recorder = property(lambda self: self.kernel.recorder)
-    enabling = property(lambda self: self.kernel.enabling)
-    master = property(lambda self: self.kernel.master)
-    feedback = property(lambda self: self.kernel.feedback)
-    q_cmd = property(lambda self: self.kernel.supervisor.q_cmd)
-    mode = property(lambda self: self.kernel.mode)
-    override = property(lambda self: self.kernel.override)
-    program_state = property(lambda self: self.kernel.program_state)
-    last_message = property(lambda self: self.kernel.last_message)
-    run = property(lambda self: self.kernel.run)
-
-    def wait_ready(self) -> None:
-        """Compatibility: the cabinet is ready when the constructor returns."""
-
     # --- lifecycle ------------------------------------------------------------------------------
 
     def shutdown(self) -> None:
@@ -299,8 +259,7 @@ class VirtualController:
             return
         self._shutdown = True
         self.hub.close_all()
-        if self._feed_worker is not None:
-            self._feed_worker.shutdown(wait=False, cancel_futures=True)
+        self.runs.shutdown()
         self.planning.shutdown()
         self.port.shutdown()
 

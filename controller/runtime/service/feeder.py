@@ -43,7 +43,7 @@ def speed_cap(traj, robot, reduced: bool) -> float:
     return cap
 
 
-def _final_target(request):
+def final_target(request):
     if isinstance(request, (MoveJ, MoveL, MoveC)):
         return request.target
     if isinstance(request, MoveS):
@@ -53,7 +53,7 @@ def _final_target(request):
 
 def _lines(traj) -> np.ndarray:
     """Program line of each sample of a planner Trajectory (0 where unknown)."""
-    if not getattr(traj, "sources", None):
+    if not traj.sources:
         return np.zeros(len(traj), dtype=int)
     per_move = np.array([(s.line if s is not None else 0) for s in traj.sources], dtype=int)
     return per_move[traj.move]
@@ -125,7 +125,7 @@ class RunFeeder:
                 request = action.request
                 if self.approach:
                     self.approach = False
-                    seg = self.segment([MoveJ(target=_final_target(request), velocity=APPROACH_VELOCITY,
+                    seg = self.segment([MoveJ(target=final_target(request), velocity=APPROACH_VELOCITY,
                                               source=request.source)], self.q_end, reduced, approach=True,
                                        payload=self.payload)
                     self.q_end = seg.q[-1]

@@ -30,12 +30,12 @@ def _kernel_run(controller):
 def _timeout_message(controller, timeout: float) -> str:
     """What the program was doing when ``timeout`` ran out (file:line and the awaited input)."""
     run = _kernel_run(controller)
-    action = getattr(getattr(run, "current", None), "action", None)
-    if action is not None and hasattr(action, "condition"):
+    action = run.awaited if run is not None else None
+    if action is not None:
         where, text = f"{action.source.file}:{action.source.line}", action.text
     else:   # realtime: what the snapshot says
         snap = controller.snapshot()
-        where = f"{controller.programs_dir / str(snap.get('program'))}.prg:{snap.get('line') or 0}"
+        where = f"{controller.programs.programs_dir / str(snap.get('program'))}.prg:{snap.get('line') or 0}"
         text = snap.get("waiting_for")
     if text:
         m = re.fullmatch(r"\s*DI\[(\d+)\]\s*=\s*(ON|OFF)\s*", text, re.IGNORECASE)

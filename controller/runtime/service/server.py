@@ -17,14 +17,12 @@ import os
 import socket
 import threading
 from collections import deque
-from typing import TYPE_CHECKING
 
 from controller.errors import ControllerError
 from controller.runtime.wire import jsonrpc as wire
+from controller.runtime.service.cabinet import VirtualController
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
 
-if TYPE_CHECKING:
-    from controller.runtime.service.cabinet import VirtualController
 
 logger = logging.getLogger(__name__)
 
@@ -185,7 +183,7 @@ class ControllerServer:
     session). The controller itself is not shut down: it belongs to the caller.
     """
 
-    def __init__(self, controller: "VirtualController", host: str = "127.0.0.1", port: int = 5020,
+    def __init__(self, controller: VirtualController, host: str = "127.0.0.1", port: int = 5020,
                  token: str | None = None, max_connections: int = MAX_CONNECTIONS,
                  max_queued_events: int = MAX_QUEUED_EVENTS, max_queued_replies: int = MAX_QUEUED_REPLIES):
         if not is_loopback(host) and not token:

@@ -11,15 +11,21 @@ from __future__ import annotations
 import itertools
 import queue
 import threading
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable, Protocol
 
 from controller.errors import ControllerError, CommandError
-from controller.runtime.wire.registry import validate
+from controller.runtime.wire.registry import CommandSpec, validate
 from controller.runtime.wire.event_inbox import EventInbox
 from controller.runtime.wire.jsonrpc import INTERNAL_ERROR, INVALID_PARAMS, Event, Reply
 
-if TYPE_CHECKING:
-    from controller.runtime.service.cabinet import VirtualController
+
+
+class Executor(Protocol):
+    """What a session runs its commands on (the cabinet): validated commands, and the last bug."""
+
+    last_error: str | None
+
+    def execute(self, session: "Session", spec: CommandSpec, args: dict) -> dict | None: ...
 
 _session_ids = itertools.count(1)
 
@@ -32,7 +38,7 @@ class Session:
     ``subscribe(fn)`` calls ``fn(event)`` from the controller's publishing thread instead.
     """
 
-    def __init__(self, controller: "VirtualController", max_events: int = 2000):
+    def __init__(self, controller: Executor, max_events: int = 2000):
         self.id = next(_session_ids)
         self._controller = controller
         self._inbox = EventInbox(max_events)

@@ -1,8 +1,8 @@
-"""The wire: what both ends of a connection share, and the ends themselves.
+"""The wire: the vocabulary both ends of a connection share, below the kernel and the service.
 
-Service side to kernel: ``kernel_port`` (the kernel in this process, or in its own behind a
-pipe) and ``snapshot`` (the raw state the kernel captures, rendered on the service side).
-Pendant to service side: ``jsonrpc`` (JSON-RPC 2.0 lines), ``registry`` (every command once:
-name, side, arguments, doc), ``client`` (the socket client), ``tokens``; ``api_doc`` renders
-docs/api.md's command table from the registry.
+``registry`` (the command table: every command once, API and internal, with its side, schema,
+handler and doc), ``jsonrpc`` (JSON-RPC 2.0 lines), ``snapshot`` (the ``state`` snapshot
+rendered from the kernel's raw state), ``event_inbox``, ``client`` and its generated
+``client_commands`` (the socket client), ``tokens``; ``api_doc`` generates docs/api.md's command
+table and ``client_commands`` from the table. Nothing here imports the kernel or the service.
 """

@@ -21,12 +21,12 @@ from typing import Any, Callable
 
 from controller.errors import ConnectionLost
 from controller.runtime.wire import jsonrpc as wire
-from controller.runtime.wire.registry import COMMANDS
+from controller.runtime.wire.client_commands import ClientCommands
 from controller.runtime.wire.event_inbox import EventInbox
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
 
 
-class ControllerClient:
+class ControllerClient(ClientCommands):
     """A connection to ``controller serve``; a context manager with an idempotent :meth:`close`.
 
     Parameters
@@ -159,18 +159,3 @@ class ControllerClient:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def _command_method(spec):
-    def method(self, **args):
-        return self.request(spec.name, args)
-    method.__name__ = spec.name
-    method.__doc__ = f"{spec.doc} (args: {', '.join(spec.args) or 'none'})"
-    return method
-
-
-# One method per registered command: ``client.servo_on()``, ``client.jog(frame=..., ...)``.
-for _spec in COMMANDS.values():
-    _name = _spec.name if _spec.name != "continue" else "continue_"
-    if not hasattr(ControllerClient, _name):
-        setattr(ControllerClient, _name, _command_method(_spec))

@@ -3,8 +3,12 @@
 A :class:`CommandSpec` says a command's name, whether it needs control, its argument schema, a
 cross-argument check, where it runs (``"kernel"``: in the motion kernel, between two cycles;
 ``"service"``: in the cabinet's service side, where files, the checker, the interpreter and the
-planner live) and a one-line description. Validation (:func:`validate`), the command table of
-docs/api.md (:func:`markdown_table`) and the client's methods come from :data:`COMMANDS`.
+planner live), its handler (``"owner.method"``: a method of the object that owns what it
+changes, bound by each side at start-up with :func:`handlers`) and a one-line description.
+:data:`TABLE` holds every command, the API's (:data:`COMMANDS`) and the internal ones the
+service side sends the kernel. Validation (:func:`validate`), the command table of docs/api.md
+(:func:`markdown_table`) and the client's typed methods
+(:mod:`controller.runtime.wire.client_commands`) come from it.
 """
 
 from __future__ import annotations
@@ -73,7 +77,7 @@ class Arg:
 
 @dataclass(frozen=True)
 class CommandSpec:
-    """One command of the API."""
+    """One command: of the API, or internal (the service side's requests to the kernel)."""
 
     name: str
     needs_control: bool
@@ -81,6 +85,8 @@ class CommandSpec:
     doc: str
     args: dict[str, Arg] = field(default_factory=dict)
     check: Callable[[dict], None] | None = None
+    handler: str = ""                          # "owner.method": who answers it, on its side
+    internal: bool = False                     # between service and kernel only, never a client's
 
 
 # Limits at the API's edge (docs/api.md): names and texts.
@@ -114,96 +120,134 @@ _TEXT = Arg(str, max_length=MAX_PROGRAM_TEXT)
 _LINE = Arg(int, low=1, high=1e9, doc="1-based program line")
 _COLUMN = Arg(int, None, low=1, high=1e9, nullable=True, doc="1-based column (MOVC, MOVS)")
 
-COMMANDS: dict[str, CommandSpec] = {}
+
+def _internal(name: str, handler: str, doc: str) -> CommandSpec:
+    return CommandSpec(name, False, "kernel", doc, handler=handler, internal=True)
 
 
-def _declare(name: str, needs_control: bool, side: str, doc: str, args: dict | None = None,
-             check: Callable[[dict], None] | None = None) -> None:
-    COMMANDS[name] = CommandSpec(name, needs_control, side, doc, args or {}, check)
+API = (
+    CommandSpec("take_control", False, "service", "become the controlling session (force: take it from another)",
+                {"force": Arg(bool, False)}, handler="cabinet.take_control"),
+    CommandSpec("release_control", False, "service", "stop being the controlling session", {"force": Arg(bool, False)}, handler="cabinet.release_control"),
+    CommandSpec("get_state", False, "service", "the latest state snapshot (as the `state` event's data)", handler="cabinet.get_state"),
+    CommandSpec("get_statistics", False, "kernel", "cycle counters of the cyclic task: `cycles`, `late_cycles`, "
+                "`late_after_work` (of those, the ones whose previous cycle overran), `long_works` (cycles "
+                "whose work took over 2 ms: [thread busy, thread held]), `longest_work_ms` ([wall, CPU]), "
+                "`gc` (collections and longest pause per generation), `overruns` (skipped "
+                "periods), `jitter_histogram` (cumulative start-jitter counts, `bin_ms` wide), "
+                "`plant_cpu_seconds` (the emulated drives' CPU in the kernel's thread), `slowest_commands` "
+                "(the kernel commands of the longest single runs between two cycles: runs, [wall, CPU] ms)", handler="observation.get_statistics"),
+    CommandSpec("get_robot", False, "service", "joints, DH table, base, tool, home and period of the robot", handler="cabinet.get_robot"),
+    CommandSpec("list_programs", False, "service", "`data.programs`: names of `*.prg` in the programs folder", handler="programs.list_programs"),
+    CommandSpec("read_program", False, "service", "`data.text`, `data.path` of one program", {"program": _PROGRAM}, handler="programs.read_program"),
+    CommandSpec("check_program", False, "service", "`data.errors` of a stored program or of a text",
+                {"program": Arg(str, None, nullable=True, max_length=MAX_NAME), "text": Arg(str, None, nullable=True,
+                                                                                          max_length=MAX_PROGRAM_TEXT)},
+                _check_program_or_text, handler="programs.check_program"),
+    CommandSpec("monitor_frames", False, "service", "start/stop `frames` events for this session", {"on": Arg(bool)}, handler="cabinet.monitor_frames"),
+    CommandSpec("servo_on", True, "kernel", "enable the six drives (CiA 402 enable sequence)", handler="kernel.servo_on"),
+    CommandSpec("servo_off", True, "kernel", "disable the drives", handler="kernel.servo_off"),
+    CommandSpec("set_mode", True, "kernel", "operating mode; stops motion", {"mode": Arg(str, choices=("T1", "T2", "AUTO"))}, handler="kernel.set_mode"),
+    CommandSpec("enabling", True, "kernel", "the three-position enabling switch; `enabled` must be refreshed at "
+                "least every 0.25 s", {"state": Arg(str, choices=("released", "enabled", "panic"))}, handler="kernel.set_enabling"),
+    CommandSpec("jog", True, "service", "jog one axis (continuous: repeat every 0.05 s while held; incremental: one "
+                "step); `tool` / `user_frame`: a named tool (its TCP for world and tool jogs) and frame (the "
+                "axes of a world jog) of tools.yaml", {
+        "frame": Arg(str, choices=("joint", "world", "tool")),
+        "axis": Arg((int, str)),
+        "direction": Arg(int),
+        "mode": Arg(str, "continuous", choices=("continuous", "incremental")),
+        "step": Arg(float, None, low=0.01, high=10.0, nullable=True),
+        "speed": Arg(float, 100.0, low=1.0, high=100.0),
+        "tool": Arg(str, None, nullable=True, max_length=MAX_NAME, doc="a named tool of tools.yaml"),
+        "user_frame": Arg(str, None, nullable=True, max_length=MAX_NAME, doc="a named frame of tools.yaml"),
+    }, _check_jog, handler="teach.jog"),
+    CommandSpec("jog_stop", True, "kernel", "stop jogging now (jerk-limited)", handler="supervisor.jog_stop"),
+    CommandSpec("teach", True, "service", "store the current pose as a point of a program (saved atomically)",
+                {"program": _PROGRAM, "point": Arg(str, max_length=MAX_NAME)}, handler="teach.teach"),
+    CommandSpec("touch_up", True, "service", "store the current pose into the point of the motion at `line` (for "
+                "MOVC/MOVS the one under `column`), in the TOOL and FRAME in effect there; every other byte "
+                "stays (saved atomically)", {"program": _PROGRAM, "line": _LINE, "column": _COLUMN}, handler="teach.touch_up"),
+    CommandSpec("move_to_point", True, "service", "T1/T2, enabling held: a slow joint move to the point of the "
+                "motion at `line` (`column` as for touch_up), executed like an incremental jog",
+                {"program": _PROGRAM, "line": _LINE, "column": _COLUMN}, handler="teach.move_to_point"),
+    CommandSpec("list_tools", False, "service", "the cell's named tools and frames (tools.yaml): `data.tools`, "
+                "`data.frames` as `{name, values}` (mm, deg), `data.errors` of the file", handler="teach.list_tools"),
+    CommandSpec("record_touch", False, "service", "the pose to record for a calibration touch: `joints` [deg], "
+                "`flange` and `tcp` poses [mm, deg] (the setpoint at rest)", handler="teach.record_touch"),
+    CommandSpec("calibrate_tool", True, "service", "TCP from 4 to 16 touches of one fixed point (`touches`: joints "
+                "[deg] of record_touch); optional `z`, `x` (TCP and Z, X); `name` saves it in tools.yaml; "
+                "`data` has `tool`, `errors_mm`, `mean_error_mm`, `max_error_mm`, `warning`",
+                {"touches": Arg(list), "z": Arg(list, None, nullable=True), "x": Arg(list, None, nullable=True),
+              "save_as": Arg(str, None, nullable=True, max_length=MAX_NAME)}, handler="teach.calibrate_tool"),
+    CommandSpec("calibrate_frame", True, "service", "user frame from three touches (joints [deg]): origin, a point "
+                "on +X, a point in the XY plane (+Y side), touched with `tool` (a tools.yaml name, null: the "
+                "robot's tool); `save_as` (a name) saves it in tools.yaml", {
+                 "origin": Arg(list), "on_x": Arg(list), "in_xy": Arg(list),
+                 "tool": Arg(str, None, nullable=True, max_length=MAX_NAME),
+                 "save_as": Arg(str, None, nullable=True, max_length=MAX_NAME)}, handler="teach.calibrate_frame"),
+    CommandSpec("save_program", True, "service", "atomic save; `data.errors` lists checker errors",
+                {"program": _PROGRAM, "text": _TEXT}, handler="programs.save_program"),
+    CommandSpec("load_program", True, "service", "select the program to run (must check clean); `data` has its "
+                "text, listing and points", {"program": _PROGRAM}, handler="programs.load_program"),
+    CommandSpec("run", True, "service", "run the loaded program (from a line: approach first)",
+                {"from_line": Arg(int, None, low=1, high=1e9, nullable=True)}, handler="runs.run"),
+    CommandSpec("step", True, "service", "execute one instruction and hold at its end", handler="runs.step"),
+    CommandSpec("step_back", True, "kernel", "T1/T2, a held program: step back one instruction on the path just "
+                "executed, at reduced speed (`step`/`continue` go forward again); `data.line` is where it stops", handler="supervisor.step_back"),
+    CommandSpec("hold", True, "kernel", "jerk-limited stop on the path", handler="supervisor.hold"),
+    CommandSpec("continue", True, "service", "resume on the same path (returns to it first after a stop off it)", handler="runs.continue_run"),
+    CommandSpec("stop", True, "kernel", "abort the program with a controlled stop", handler="supervisor.stop_program"),
+    CommandSpec("set_override", True, "kernel", "speed override, applied smoothly", {"percent": Arg(float, low=1.0, high=100.0)}, handler="kernel.set_override"),
+    CommandSpec("estop", True, "kernel", "E-stop button: pressed = quick stop on every drive", {"pressed": Arg(bool)}, handler="kernel.estop"),
+    CommandSpec("reset", True, "kernel", "clear E-stop (once released) and faults; acknowledges alarms", handler="kernel.reset"),
+    CommandSpec("ack_alarm", True, "kernel", "acknowledge one alarm", {"id": Arg(int, low=0, high=2**31)}, handler="kernel.ack_alarm"),
+    CommandSpec("set_input", True, "kernel", "simulated sensor", {"index": Arg(int, low=1, high=16), "value": Arg(bool)}, handler="kernel.set_input"),
+    CommandSpec("set_load", True, "kernel", "the payload on the flange the dynamics assume until a program's LOAD (kg, mm in the flange frame)",
+                {"mass": Arg(float, low=0.0, high=100.0), "cx": Arg(float, 0.0, low=-2000.0, high=2000.0),
+              "cy": Arg(float, 0.0, low=-2000.0, high=2000.0), "cz": Arg(float, 0.0, low=-2000.0, high=2000.0)}, handler="kernel.set_load"),
+    CommandSpec("inject_fault", True, "kernel", "test and training aid (simulated drives only)", {
+        "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS)}, handler="kernel.inject_fault"),
+)
+
+# --- internal: what the service side asks of the kernel (never from a client; not validated) ----
+INTERNAL = (
+    _internal("jog_continuous", "supervisor.jog_continuous", "start or refresh a continuous jog (tool, axes resolved)"),
+    _internal("jog_prepare", "supervisor.jog_prepare", "may an incremental jog start, and from where"),
+    _internal("jog_path", "supervisor.jog_path", "start a planned incremental jog"),
+    _internal("teach_pose", "kernel.teach_pose", "the joints to store when teaching"),
+    _internal("control_changed", "kernel.control_changed", "who holds control; why it was lost"),
+    _internal("frame_tap", "observation.frame_tap", "collect the bus's frames for `frames` events"),
+    _internal("watched", "observation.watched", "whether any session listens to state events"),
+    _internal("refresh_state", "observation.refresh_state", "nothing: the reply's raw state is the present one"),
+    _internal("loaded_modules", "observation.loaded_modules", "the controller modules in the kernel's process"),
+    _internal("recording", "observation.recording", "start/stop the recorder, or what it kept"),
+    _internal("set_program", "supervisor.set_program", "the program selected to run"),
+    _internal("forget_cycles", "supervisor.forget_cycles", "a changed program's cycle times are void"),
+    _internal("may_save", "supervisor.may_save", "may this program be saved now"),
+    _internal("run_prepare", "supervisor.run_prepare", "may a run start or go on, and from where"),
+    _internal("run_start", "supervisor.run_start", "start a run (its steps follow)"),
+    _internal("run_steps", "supervisor.run_steps", "the next planned steps of a run"),
+    _internal("run_error", "supervisor.run_error", "the run ends with the interpreter's or planner's error"),
+    _internal("run_resume", "supervisor.run_resume", "continue or step a held run"),
+)
+
+#: Every command, API and internal, by name: the one table
+TABLE: dict[str, CommandSpec] = {spec.name: spec for spec in (*API, *INTERNAL)}
+#: The API's commands (what a client may send), by name
+COMMANDS: dict[str, CommandSpec] = {spec.name: spec for spec in API}
 
 
-_declare("take_control", False, "service", "become the controlling session (force: take it from another)",
-         {"force": Arg(bool, False)})
-_declare("release_control", False, "service", "stop being the controlling session", {"force": Arg(bool, False)})
-_declare("get_state", False, "service", "the latest state snapshot (as the `state` event's data)")
-_declare("get_statistics", False, "kernel", "cycle counters of the cyclic task: `cycles`, `late_cycles`, "
-         "`late_after_work` (of those, the ones whose previous cycle overran), `long_works` (cycles "
-         "whose work took over 2 ms: [thread busy, thread held]), `longest_work_ms` ([wall, CPU]), "
-         "`gc` (collections and longest pause per generation), `overruns` (skipped "
-         "periods), `jitter_histogram` (cumulative start-jitter counts, `bin_ms` wide), "
-         "`plant_cpu_seconds` (the emulated drives' CPU in the kernel's thread), `slowest_commands` "
-         "(the kernel commands of the longest single runs between two cycles: runs, [wall, CPU] ms)")
-_declare("get_robot", False, "service", "joints, DH table, base, tool, home and period of the robot")
-_declare("list_programs", False, "service", "`data.programs`: names of `*.prg` in the programs folder")
-_declare("read_program", False, "service", "`data.text`, `data.path` of one program", {"program": _PROGRAM})
-_declare("check_program", False, "service", "`data.errors` of a stored program or of a text",
-         {"program": Arg(str, None, nullable=True, max_length=MAX_NAME), "text": Arg(str, None, nullable=True,
-                                                                                      max_length=MAX_PROGRAM_TEXT)},
-         _check_program_or_text)
-_declare("monitor_frames", False, "service", "start/stop `frames` events for this session", {"on": Arg(bool)})
-_declare("servo_on", True, "kernel", "enable the six drives (CiA 402 enable sequence)")
-_declare("servo_off", True, "kernel", "disable the drives")
-_declare("set_mode", True, "kernel", "operating mode; stops motion", {"mode": Arg(str, choices=("T1", "T2", "AUTO"))})
-_declare("enabling", True, "kernel", "the three-position enabling switch; `enabled` must be refreshed at "
-         "least every 0.25 s", {"state": Arg(str, choices=("released", "enabled", "panic"))})
-_declare("jog", True, "service", "jog one axis (continuous: repeat every 0.05 s while held; incremental: one "
-         "step); `tool` / `user_frame`: a named tool (its TCP for world and tool jogs) and frame (the "
-         "axes of a world jog) of tools.yaml", {
-    "frame": Arg(str, choices=("joint", "world", "tool")),
-    "axis": Arg((int, str)),
-    "direction": Arg(int),
-    "mode": Arg(str, "continuous", choices=("continuous", "incremental")),
-    "step": Arg(float, None, low=0.01, high=10.0, nullable=True),
-    "speed": Arg(float, 100.0, low=1.0, high=100.0),
-    "tool": Arg(str, None, nullable=True, max_length=MAX_NAME, doc="a named tool of tools.yaml"),
-    "user_frame": Arg(str, None, nullable=True, max_length=MAX_NAME, doc="a named frame of tools.yaml"),
-}, _check_jog)
-_declare("jog_stop", True, "kernel", "stop jogging now (jerk-limited)")
-_declare("teach", True, "service", "store the current pose as a point of a program (saved atomically)",
-         {"program": _PROGRAM, "point": Arg(str, max_length=MAX_NAME)})
-_declare("touch_up", True, "service", "store the current pose into the point of the motion at `line` (for "
-         "MOVC/MOVS the one under `column`), in the TOOL and FRAME in effect there; every other byte "
-         "stays (saved atomically)", {"program": _PROGRAM, "line": _LINE, "column": _COLUMN})
-_declare("move_to_point", True, "service", "T1/T2, enabling held: a slow joint move to the point of the "
-         "motion at `line` (`column` as for touch_up), executed like an incremental jog",
-         {"program": _PROGRAM, "line": _LINE, "column": _COLUMN})
-_declare("list_tools", False, "service", "the cell's named tools and frames (tools.yaml): `data.tools`, "
-         "`data.frames` as `{name, values}` (mm, deg), `data.errors` of the file")
-_declare("record_touch", False, "service", "the pose to record for a calibration touch: `joints` [deg], "
-         "`flange` and `tcp` poses [mm, deg] (the setpoint at rest)")
-_declare("calibrate_tool", True, "service", "TCP from 4 to 16 touches of one fixed point (`touches`: joints "
-         "[deg] of record_touch); optional `z`, `x` (TCP and Z, X); `name` saves it in tools.yaml; "
-         "`data` has `tool`, `errors_mm`, `mean_error_mm`, `max_error_mm`, `warning`",
-         {"touches": Arg(list), "z": Arg(list, None, nullable=True), "x": Arg(list, None, nullable=True),
-          "save_as": Arg(str, None, nullable=True, max_length=MAX_NAME)})
-_declare("calibrate_frame", True, "service", "user frame from three touches (joints [deg]): origin, a point "
-         "on +X, a point in the XY plane (+Y side), touched with `tool` (a tools.yaml name, null: the "
-         "robot's tool); `save_as` (a name) saves it in tools.yaml", {
-             "origin": Arg(list), "on_x": Arg(list), "in_xy": Arg(list),
-             "tool": Arg(str, None, nullable=True, max_length=MAX_NAME),
-             "save_as": Arg(str, None, nullable=True, max_length=MAX_NAME)})
-_declare("save_program", True, "service", "atomic save; `data.errors` lists checker errors",
-         {"program": _PROGRAM, "text": _TEXT})
-_declare("load_program", True, "service", "select the program to run (must check clean); `data` has its "
-         "text, listing and points", {"program": _PROGRAM})
-_declare("run", True, "service", "run the loaded program (from a line: approach first)",
-         {"from_line": Arg(int, None, low=1, high=1e9, nullable=True)})
-_declare("step", True, "service", "execute one instruction and hold at its end")
-_declare("step_back", True, "kernel", "T1/T2, a held program: step back one instruction on the path just "
-         "executed, at reduced speed (`step`/`continue` go forward again); `data.line` is where it stops")
-_declare("hold", True, "kernel", "jerk-limited stop on the path")
-_declare("continue", True, "service", "resume on the same path (returns to it first after a stop off it)")
-_declare("stop", True, "kernel", "abort the program with a controlled stop")
-_declare("set_override", True, "kernel", "speed override, applied smoothly", {"percent": Arg(float, low=1.0, high=100.0)})
-_declare("estop", True, "kernel", "E-stop button: pressed = quick stop on every drive", {"pressed": Arg(bool)})
-_declare("reset", True, "kernel", "clear E-stop (once released) and faults; acknowledges alarms")
-_declare("ack_alarm", True, "kernel", "acknowledge one alarm", {"id": Arg(int, low=0, high=2**31)})
-_declare("set_input", True, "kernel", "simulated sensor", {"index": Arg(int, low=1, high=16), "value": Arg(bool)})
-_declare("set_load", True, "kernel", "the payload on the flange the dynamics assume until a program's LOAD (kg, mm in the flange frame)",
-         {"mass": Arg(float, low=0.0, high=100.0), "cx": Arg(float, 0.0, low=-2000.0, high=2000.0),
-          "cy": Arg(float, 0.0, low=-2000.0, high=2000.0), "cz": Arg(float, 0.0, low=-2000.0, high=2000.0)})
-_declare("inject_fault", True, "kernel", "test and training aid (simulated drives only)", {
-    "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS)})
+def handlers(side: str, owners: dict[str, object]) -> dict[str, Callable]:
+    """The bound handler of every command of ``side`` ("kernel" or "service"), from ``owners``
+    (owner name -> the object whose method it is); a command without its method is an error
+    at start-up, not at its first use."""
+    out = {}
+    for spec in TABLE.values():
+        if spec.side == side:
+            owner, method = spec.handler.split(".")
+            out[spec.name] = getattr(owners[owner], method)
+    return out
 
 
 def validate(cmd: Any, args: Any) -> tuple[CommandSpec, dict]:

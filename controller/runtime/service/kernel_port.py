@@ -28,7 +28,7 @@ import time
 from typing import Any, Callable
 
 from controller.errors import CabinetError, ControllerError
-from controller.runtime.kernel.process import KernelConfig, kernel_main, rebuild_error
+from controller.runtime.kernel.process import KernelConfig, build_kernel, kernel_main, rebuild_error
 from controller.runtime.wire.snapshot import render_state
 
 #: How long a kernel command may take before the call gives up [s] (enable runs bus cycles).
@@ -43,8 +43,6 @@ class LocalKernel:
     """The kernel in this process, advanced by the caller (lockstep)."""
 
     def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None]):
-        from controller.runtime.kernel.process import build_kernel
-
         self._on_event = on_event
         self._lock = threading.RLock()
         self.cell, self.kernel = build_kernel(config, self._sink)
@@ -62,6 +60,10 @@ class LocalKernel:
     def call(self, name: str, args: dict | None = None) -> Any:
         with self._lock:
             return self.kernel.handle(name, args or {})
+
+    def send(self, name: str, args: dict | None = None) -> None:
+        """A kernel command whose reply nobody waits for (here: run at once)."""
+        self.call(name, args)
 
     def cycle(self) -> None:
         with self._lock:

@@ -1,0 +1,210 @@
+"""The client's typed commands, one method per API command (generated from the command table by
+``python -m controller.runtime.wire.api_doc``: do not edit; docs/api.md says what each does)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any
+
+from controller.runtime.wire.jsonrpc import Reply
+
+
+class ClientCommands(ABC):
+    """``client.servo_on()``, ``client.jog(frame="joint", axis=1, direction=1)``, ...: each sends its
+    command with :meth:`request` and returns the :class:`Reply`."""
+
+    @abstractmethod
+    def request(self, name: str, args: dict[str, Any]) -> Reply:
+        """Send command ``name`` with ``args`` and wait for its reply."""
+
+    def take_control(self, *, force: bool = False) -> Reply:
+        """become the controlling session (force: take it from another)"""
+        return self.request("take_control", {"force": force})
+
+    def release_control(self, *, force: bool = False) -> Reply:
+        """stop being the controlling session"""
+        return self.request("release_control", {"force": force})
+
+    def get_state(self) -> Reply:
+        """the latest state snapshot (as the `state` event's data)"""
+        return self.request("get_state", {})
+
+    def get_statistics(self) -> Reply:
+        """cycle counters of the cyclic task: `cycles`, `late_cycles`, `late_after_work` (of those, the
+        ones whose previous cycle overran), `long_works` (cycles whose work took over 2 ms: [thread
+        busy, thread held]), `longest_work_ms` ([wall, CPU]), `gc` (collections and longest pause per
+        generation), `overruns` (skipped periods), `jitter_histogram` (cumulative start-jitter counts,
+        `bin_ms` wide), `plant_cpu_seconds` (the emulated drives' CPU in the kernel's thread),
+        `slowest_commands` (the kernel commands of the longest single runs between two cycles: runs,
+        [wall, CPU] ms)"""
+        return self.request("get_statistics", {})
+
+    def get_robot(self) -> Reply:
+        """joints, DH table, base, tool, home and period of the robot"""
+        return self.request("get_robot", {})
+
+    def list_programs(self) -> Reply:
+        """`data.programs`: names of `*.prg` in the programs folder"""
+        return self.request("list_programs", {})
+
+    def read_program(self, *, program: str) -> Reply:
+        """`data.text`, `data.path` of one program"""
+        return self.request("read_program", {"program": program})
+
+    def check_program(self, *, program: str | None = None, text: str | None = None) -> Reply:
+        """`data.errors` of a stored program or of a text"""
+        return self.request("check_program", {"program": program, "text": text})
+
+    def monitor_frames(self, *, on: bool) -> Reply:
+        """start/stop `frames` events for this session"""
+        return self.request("monitor_frames", {"on": on})
+
+    def servo_on(self) -> Reply:
+        """enable the six drives (CiA 402 enable sequence)"""
+        return self.request("servo_on", {})
+
+    def servo_off(self) -> Reply:
+        """disable the drives"""
+        return self.request("servo_off", {})
+
+    def set_mode(self, *, mode: str) -> Reply:
+        """operating mode; stops motion"""
+        return self.request("set_mode", {"mode": mode})
+
+    def enabling(self, *, state: str) -> Reply:
+        """the three-position enabling switch; `enabled` must be refreshed at least every 0.25 s"""
+        return self.request("enabling", {"state": state})
+
+    def jog(
+            self,
+            *,
+            frame: str,
+            axis: int | str,
+            direction: int,
+            mode: str = 'continuous',
+            step: float | None = None,
+            speed: float = 100.0,
+            tool: str | None = None,
+            user_frame: str | None = None,
+    ) -> Reply:
+        """jog one axis (continuous: repeat every 0.05 s while held; incremental: one step); `tool` /
+        `user_frame`: a named tool (its TCP for world and tool jogs) and frame (the axes of a world jog)
+        of tools.yaml"""
+        return self.request("jog", {"frame": frame, "axis": axis, "direction": direction, "mode": mode, "step": step, "speed": speed, "tool": tool, "user_frame": user_frame})
+
+    def jog_stop(self) -> Reply:
+        """stop jogging now (jerk-limited)"""
+        return self.request("jog_stop", {})
+
+    def teach(self, *, program: str, point: str) -> Reply:
+        """store the current pose as a point of a program (saved atomically)"""
+        return self.request("teach", {"program": program, "point": point})
+
+    def touch_up(self, *, program: str, line: int, column: int | None = None) -> Reply:
+        """store the current pose into the point of the motion at `line` (for MOVC/MOVS the one under
+        `column`), in the TOOL and FRAME in effect there; every other byte stays (saved atomically)"""
+        return self.request("touch_up", {"program": program, "line": line, "column": column})
+
+    def move_to_point(self, *, program: str, line: int, column: int | None = None) -> Reply:
+        """T1/T2, enabling held: a slow joint move to the point of the motion at `line` (`column` as for
+        touch_up), executed like an incremental jog"""
+        return self.request("move_to_point", {"program": program, "line": line, "column": column})
+
+    def list_tools(self) -> Reply:
+        """the cell's named tools and frames (tools.yaml): `data.tools`, `data.frames` as `{name, values}`
+        (mm, deg), `data.errors` of the file"""
+        return self.request("list_tools", {})
+
+    def record_touch(self) -> Reply:
+        """the pose to record for a calibration touch: `joints` [deg], `flange` and `tcp` poses [mm, deg]
+        (the setpoint at rest)"""
+        return self.request("record_touch", {})
+
+    def calibrate_tool(
+            self,
+            *,
+            touches: list,
+            z: list | None = None,
+            x: list | None = None,
+            save_as: str | None = None,
+    ) -> Reply:
+        """TCP from 4 to 16 touches of one fixed point (`touches`: joints [deg] of record_touch); optional
+        `z`, `x` (TCP and Z, X); `name` saves it in tools.yaml; `data` has `tool`, `errors_mm`,
+        `mean_error_mm`, `max_error_mm`, `warning`"""
+        return self.request("calibrate_tool", {"touches": touches, "z": z, "x": x, "save_as": save_as})
+
+    def calibrate_frame(
+            self,
+            *,
+            origin: list,
+            on_x: list,
+            in_xy: list,
+            tool: str | None = None,
+            save_as: str | None = None,
+    ) -> Reply:
+        """user frame from three touches (joints [deg]): origin, a point on +X, a point in the XY plane (+Y
+        side), touched with `tool` (a tools.yaml name, null: the robot's tool); `save_as` (a name) saves
+        it in tools.yaml"""
+        return self.request("calibrate_frame", {"origin": origin, "on_x": on_x, "in_xy": in_xy, "tool": tool, "save_as": save_as})
+
+    def save_program(self, *, program: str, text: str) -> Reply:
+        """atomic save; `data.errors` lists checker errors"""
+        return self.request("save_program", {"program": program, "text": text})
+
+    def load_program(self, *, program: str) -> Reply:
+        """select the program to run (must check clean); `data` has its text, listing and points"""
+        return self.request("load_program", {"program": program})
+
+    def run(self, *, from_line: int | None = None) -> Reply:
+        """run the loaded program (from a line: approach first)"""
+        return self.request("run", {"from_line": from_line})
+
+    def step(self) -> Reply:
+        """execute one instruction and hold at its end"""
+        return self.request("step", {})
+
+    def step_back(self) -> Reply:
+        """T1/T2, a held program: step back one instruction on the path just executed, at reduced speed
+        (`step`/`continue` go forward again); `data.line` is where it stops"""
+        return self.request("step_back", {})
+
+    def hold(self) -> Reply:
+        """jerk-limited stop on the path"""
+        return self.request("hold", {})
+
+    def continue_(self) -> Reply:
+        """resume on the same path (returns to it first after a stop off it)"""
+        return self.request("continue", {})
+
+    def stop(self) -> Reply:
+        """abort the program with a controlled stop"""
+        return self.request("stop", {})
+
+    def set_override(self, *, percent: float) -> Reply:
+        """speed override, applied smoothly"""
+        return self.request("set_override", {"percent": percent})
+
+    def estop(self, *, pressed: bool) -> Reply:
+        """E-stop button: pressed = quick stop on every drive"""
+        return self.request("estop", {"pressed": pressed})
+
+    def reset(self) -> Reply:
+        """clear E-stop (once released) and faults; acknowledges alarms"""
+        return self.request("reset", {})
+
+    def ack_alarm(self, *, id: int) -> Reply:
+        """acknowledge one alarm"""
+        return self.request("ack_alarm", {"id": id})
+
+    def set_input(self, *, index: int, value: bool) -> Reply:
+        """simulated sensor"""
+        return self.request("set_input", {"index": index, "value": value})
+
+    def set_load(self, *, mass: float, cx: float = 0.0, cy: float = 0.0, cz: float = 0.0) -> Reply:
+        """the payload on the flange the dynamics assume until a program's LOAD (kg, mm in the flange
+        frame)"""
+        return self.request("set_load", {"mass": mass, "cx": cx, "cy": cy, "cz": cz})
+
+    def inject_fault(self, *, axis: int, kind: str) -> Reply:
+        """test and training aid (simulated drives only)"""
+        return self.request("inject_fault", {"axis": axis, "kind": kind})
