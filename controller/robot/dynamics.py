@@ -174,9 +174,28 @@ def tcp_forces(dyn: ArmDynamics, q: np.ndarray, wrench: np.ndarray, point=(0.0, 
     return forces
 
 
+#: From this many samples on, :func:`inverse_dynamics` and :func:`gravity_torque` hand the whole
+#: batch to Pinocchio's ``rneaInParallel`` (one call, on one thread, over a ``ModelPool`` of its
+#: own) instead of one ``rnea`` call per sample from Python: about a third of the time for a
+#: planned trajectory (``tests/benchmarks/bench_torque.py``); below it the pool's set-up costs more.
+BATCH_FROM = 64
+
+
+def _batch_rnea(dyn: ArmDynamics, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    """Pinocchio's rnea of rows (N, 6) in one batched call; (N, 6). A pool per call, so that
+    callers on several threads never share a workspace."""
+    pool = pin.ModelPool(dyn.model, 1)
+    tau = pin.rneaInParallel(1, pool, np.ascontiguousarray(q).T, np.ascontiguousarray(qd).T,
+                             np.ascontiguousarray(qdd).T)
+    return np.ascontiguousarray(tau.T)
+
+
 def gravity_torque(dyn: ArmDynamics, q: np.ndarray) -> np.ndarray:
     """Joint torques [N m] holding the arm (and payload) still at ``q`` (6,) or (N, 6) [rad]."""
     rows, one = _rows(q, "q")
+    if len(rows) >= BATCH_FROM:
+        zero = np.zeros_like(rows)
+        return _batch_rnea(dyn, rows, zero, zero)
     out = np.array([pin.computeGeneralizedGravity(dyn.model, dyn.data, r) for r in rows])
     return out[0] if one else out
 
@@ -200,6 +219,13 @@ def inverse_dynamics(dyn: ArmDynamics, q, qd, qdd, wrench=None, point=(0.0, 0.0,
     """Joint torques [N m] for motion ``q`` [rad], ``qd`` [rad/s], ``qdd`` [rad/s^2] (each (6,) or
     (N, 6)), without friction; ``wrench`` (6,) [N, N m] acting on the arm at ``point`` of the flange
     (see :func:`tcp_forces`) is taken by the arm, so the drives need that much less."""
+    if wrench is None and np.ndim(q) == 2 and len(q) >= BATCH_FROM:
+        rows, _ = _rows(q, "q")
+        v, _ = _rows(qd, "qd")
+        a, _ = _rows(qdd, "qdd")
+        if not rows.shape == v.shape == a.shape:
+            raise ValueError(f"q, qd and qdd must have the same shape, got {rows.shape}, {v.shape}, {a.shape}")
+        return _batch_rnea(dyn, rows, v, a)
     return _per_row(pin.rnea, dyn, q, qd, qdd, "qdd", wrench, point)
 
 

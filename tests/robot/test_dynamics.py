@@ -46,6 +46,21 @@ def test_aba_inverts_rnea_and_rnea_is_m_qdd_plus_h(dyn, states):
         np.testing.assert_allclose(tau[k], mass_matrix(dyn, q[k]) @ qdd[k] + h, atol=1e-9)
 
 
+def test_a_long_batch_gives_what_one_rnea_per_sample_gives(dyn, random_joints):
+    """From BATCH_FROM samples on the batch goes to Pinocchio's rneaInParallel in one call."""
+    from controller.robot.dynamics import BATCH_FROM
+
+    rng = np.random.default_rng(3)
+    q = np.resize(random_joints, (BATCH_FROM + 7, 6))
+    qd, qdd = rng.normal(0, 1.0, q.shape), rng.normal(0, 5.0, q.shape)
+    one_by_one = np.array([pin.rnea(dyn.model, dyn.data, *row) for row in zip(q, qd, qdd)])
+    np.testing.assert_allclose(inverse_dynamics(dyn, q, qd, qdd), one_by_one, atol=1e-9)
+    gravity = np.array([pin.computeGeneralizedGravity(dyn.model, dyn.data, row) for row in q])
+    np.testing.assert_allclose(gravity_torque(dyn, q), gravity, atol=1e-9)
+    with pytest.raises(ValueError, match="same shape"):
+        inverse_dynamics(dyn, q, qd[:-1], qdd)
+
+
 def test_mass_matrix_is_symmetric_positive_definite_with_the_rotors_on_its_diagonal(sr4c, dyn, random_joints):
     bare = ArmDynamics.of_robot(sr4c, PAYLOAD, armature=False)
     rotors = np.array([j.drive.rotor_inertia * j.gear_ratio ** 2 for j in sr4c.joints])
