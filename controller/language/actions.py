@@ -45,6 +45,9 @@ class Motion:
     #: The payload at the flange during the move (the program's last LOAD), for the dynamics;
     #: None when the program has given none (the cabinet's active load applies).
     payload: Payload | None = None
+    #: Collision supervision's sensitivity per axis [%] during the move (the program's last
+    #: SUPERVISION); None when the program has given none (the cabinet's setting applies).
+    supervision: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ from controller.language.points import (AGREE_ANGLE, AGREE_POSITION, CONF_HELP, 
                                         cart_to_matrix, conf_label)
 from controller.language.syntax import KEYWORDS
 from controller.robot.dynamics import MAX_PAYLOAD_MASS, MAX_PAYLOAD_OFFSET
+from controller.robot.sensitivity import MAX_SENSITIVITY
 from controller.language.values import BOOL, NUM, ValueChecker
 
 SPEED_OPTIONS = {"MOVJ": "VJ", "MOVL": "V", "MOVC": "V", "MOVS": "V"}
@@ -343,6 +344,13 @@ class Checker(ValueChecker):
         if None not in cog and np.linalg.norm(cog) > MAX_PAYLOAD_OFFSET * 1e3:
             self.at(s.cog[0], f"LOAD's centre of gravity is {np.linalg.norm(cog):.0f} mm from the flange; "
                               f"at most {MAX_PAYLOAD_OFFSET * 1e3:.0f} mm")
+
+    def stmt_Supervision(self, s: n.Supervision) -> None:
+        for e in s.percent:
+            self.expect(e, NUM, "a collision sensitivity in %")
+            value = self.const(e)
+            if value is not None and not 0 <= value <= MAX_SENSITIVITY:
+                self.at(e, f"SUPERVISION's sensitivity is 0 (off) to {MAX_SENSITIVITY:g} %, got {value:g}")
 
     def select(self, s: n.Node, kind: str, default: str) -> bool:
         if s.name == default:

@@ -44,8 +44,10 @@ CALLed one included); ``interp.tool`` (flange2tcp (4, 4) of the active TOOL, Non
 ``interp.world2frame`` (the active FRAME, None for WORLD), e.g. to teach in the program's frame;
 ``interp.speed_scale`` (SPEED as a fraction); ``interp.payload`` (the last LOAD, a
 :class:`~controller.robot.dynamics.Payload`, also on each ``Motion``; None before the first
-LOAD: the cabinet's active load, ``set_load``, applies). A CALLed program starts
-with its caller's TOOL, FRAME, SPEED and LOAD; what it selects ends with it.
+LOAD: the cabinet's active load, ``set_load``, applies); ``interp.supervision`` (the last
+SUPERVISION: six collision sensitivities in %, also on each ``Motion``; None before the first:
+the cabinet's setting applies). A CALLed program starts with its caller's TOOL, FRAME, SPEED,
+LOAD and SUPERVISION; what it selects ends with it.
 
 Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
 runs to the next instruction that acts (a motion, SET or WAIT); the logic between (VAR, IF,
@@ -53,7 +55,7 @@ loops, CALL) takes no time and does not stop. Holding is not calling; resuming i
 again. ``interp.line`` and ``interp.stack`` always say where the program is (the instruction
 that produced the last action, or the next one to run before the first call).
 ``Interpreter(..., start_line=n)`` starts at a top-level instruction (not inside a block); the
-VAR/TOOL/FRAME/SPEED/assignment lines above it are executed silently first, motions and I/O
+VAR/TOOL/FRAME/SPEED/SUPERVISION/assignment lines above it are executed silently first, motions and I/O
 above it are skipped.
 
 Errors at run time are ``ProgramError`` with the position of the instruction:
@@ -82,6 +84,7 @@ from controller.language.errorlog import merge
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
 from controller.robot.dynamics import Payload
+from controller.robot.sensitivity import sensitivities
 from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
                                          MoveS, SourceRef, Zone)
 
@@ -128,6 +131,8 @@ class Interpreter:
         self.world2frame: np.ndarray | None = None   # the active FRAME (None: WORLD)
         self.speed_scale = 1.0                       # SPEED, as a fraction
         self.payload: Payload | None = None          # LOAD; None: the cabinet's active load
+        #: SUPERVISION: six collision sensitivities [%]; None: the cabinet's setting
+        self.supervision: tuple[float, ...] | None = None
         start = self._start_index(start_line)
         self._frames[0].node = program.body[start] if start < len(program.body) else program
         self._gen = self._main(start)
@@ -189,7 +194,7 @@ class Interpreter:
     def _main(self, start: int) -> Iterator[Action]:
         frame = self._frames[0]
         for stmt in self.program.body[:start]:
-            if isinstance(stmt, (n.VarDecl, n.Assign, n.SelectTool, n.SelectFrame, n.Speed)):
+            if isinstance(stmt, (n.VarDecl, n.Assign, n.SelectTool, n.SelectFrame, n.Speed, n.Supervision)):
                 frame.node = stmt
                 yield from self._exec(stmt, frame)
         yield from self._block(self.program.body[start:], frame)
@@ -214,7 +219,7 @@ class Interpreter:
     def _exec(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
         if isinstance(s, n.Move):
             request = self._request(s, frame)
-            yield Motion(request, request.source, self.payload)
+            yield Motion(request, request.source, self.payload, self.supervision)
         elif isinstance(s, n.SetOutput):
             index = self._index(s.index, frame, "DO")
             yield SetOutput(index, self._truth(s.value, frame), frame.source())
@@ -243,6 +248,11 @@ class Interpreter:
                 self.payload = Payload.of(mass, np.array(cog) * 1e-3)
             except ValueError as exc:
                 raise self._error(f"LOAD: {exc}", s) from None
+        elif isinstance(s, n.Supervision):
+            try:
+                self.supervision = sensitivities([self._num(e, frame) for e in s.percent])
+            except ValueError as exc:
+                raise self._error(f"SUPERVISION: {exc}", s) from None
         elif isinstance(s, n.SelectTool):
             self.tool = None if s.name == "TOOL0" else self._named(s, "TOOL", frame)
         elif isinstance(s, n.SelectFrame):
@@ -322,12 +332,12 @@ class Interpreter:
         # The callee starts with the caller's TOOL, FRAME and SPEED; what it selects ends with
         # it, so the caller's points mean after the CALL what they meant before (and what the
         # checker, reading the caller's text, assumed).
-        saved = (self.tool, self.world2frame, self.speed_scale, self.payload)
+        saved = (self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision)
         try:
             yield from self._block(callee.body, inner)
         finally:
             self._frames.pop()
-            self.tool, self.world2frame, self.speed_scale, self.payload = saved
+            self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision = saved
 
     # --- motion --------------------------------------------------------------------------------
 

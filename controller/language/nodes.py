@@ -152,6 +152,15 @@ class Load(Node):
 
 
 @dataclass(eq=False)
+class Supervision(Node):
+    """``SUPERVISION(p)`` or ``SUPERVISION(p1, ..., p6)``: collision supervision's sensitivity
+    [%] for every axis or per axis from here to the next SUPERVISION or the program's end (100
+    the cabinet's default, lower more sensitive, 0 off; ABB ``MotionSup \\TuneValue``)."""
+
+    percent: list[Expr]
+
+
+@dataclass(eq=False)
 class SelectTool(Node):
     name: str          # upper case; TOOL0 is the robot file's tool
     text: str = ""

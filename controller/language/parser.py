@@ -9,6 +9,7 @@ Grammar (one instruction per line; keywords are case-insensitive; ``;`` starts a
                | "WAIT" quantity | "WAIT" expr ["TIMEOUT" "=" quantity]
                | "SPEED" quantity | "TOOL" NAME | "FRAME" NAME | "CALL" NAME
                | "LOAD" "(" expr "," expr "," expr "," expr ")"      ; kg, mm, mm, mm
+               | "SUPERVISION" "(" expr ["," expr "," expr "," expr "," expr "," expr] ")"   ; %
                | "VAR" NAME "=" expr | NAME "=" expr
                | "IF" expr "THEN" body ["ELSE" body] "ENDIF"
                | "WHILE" expr body "ENDWHILE"
@@ -391,6 +392,20 @@ class _Parser(ExpressionParser, TableParser):
         cur.expect_op(")", f"after LOAD's four values, {usage}")
         return n.Load(tok.line, tok.column, values[0], values[1:])
 
+    def supervision(self, cur: Cursor) -> n.Supervision:
+        tok = cur.next()
+        usage = ("as in SUPERVISION(50) for every axis or SUPERVISION(100, 100, 80, 150, 150, 150) "
+                 "per axis: collision sensitivity in %, 100 the default, lower more sensitive, 0 off")
+        cur.expect_op("(", f"after SUPERVISION, {usage}")
+        values = [self.expr(cur)]
+        while cur.is_op(",") and len(values) < 6:
+            cur.next()
+            values.append(self.expr(cur))
+        if len(values) not in (1, 6):
+            raise cur.fail(f"SUPERVISION takes one value or six, got {len(values)}: {usage}")
+        cur.expect_op(")", f"after SUPERVISION's values, {usage}")
+        return n.Supervision(tok.line, tok.column, values)
+
     def select(self, cur: Cursor) -> n.Statement:
         tok = cur.next()
         what = "tool" if tok.upper == "TOOL" else "frame"
@@ -419,6 +434,7 @@ _SIMPLE = {
     "WAIT": _Parser.wait,
     "SPEED": _Parser.speed,
     "LOAD": _Parser.load,
+    "SUPERVISION": _Parser.supervision,
     "TOOL": _Parser.select,
     "FRAME": _Parser.select,
     "CALL": _Parser.call,

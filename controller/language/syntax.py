@@ -7,7 +7,7 @@ from controller.errors import ProgramError
 from controller.language.lexer import NAME, OP, Token
 
 MOTIONS = ("MOVJ", "MOVL", "MOVC", "MOVS")
-INSTRUCTIONS = MOTIONS + ("SET", "WAIT", "SPEED", "TOOL", "LOAD", "FRAME", "CALL", "VAR", "IF", "ELSE",
+INSTRUCTIONS = MOTIONS + ("SET", "WAIT", "SPEED", "TOOL", "LOAD", "SUPERVISION", "FRAME", "CALL", "VAR", "IF", "ELSE",
                           "ENDIF", "WHILE", "ENDWHILE", "FOR", "ENDFOR", "LOOP", "ENDLOOP", "END")
 FUNCTIONS = {"ABS": 1, "SQRT": 1, "SIN": 1, "COS": 1, "ROUND": 1, "MIN": 2, "MAX": 2}
 KEYWORDS = frozenset(INSTRUCTIONS + tuple(FUNCTIONS) + (

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: [%] the largest collision sensitivity setting (100 the default, lower more sensitive, 0 off).
+MAX_SENSITIVITY = 500.0
 #: The six world directions of the map, with their names.
 DIRECTIONS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
               "+z": (0, 0, 1), "-z": (0, 0, -1)}
@@ -65,6 +67,29 @@ class SensitivityMap:
         return {"directions_n": {k: finite(v) for k, v in self.directions.items()},
                 "weakest": [round(float(x), 4) for x in self.weakest],
                 "weakest_n": finite(self.weakest_force), "strongest_n": finite(self.strongest_force)}
+
+
+def sensitivities(values) -> tuple[float, ...]:
+    """Six per-axis collision sensitivities [%] from one value (every axis) or six.
+
+    Raises
+    ------
+    ValueError
+        Not one or six finite numbers each 0 to :data:`MAX_SENSITIVITY`, naming the axis.
+    """
+    try:
+        values = [float(v) for v in np.atleast_1d(np.asarray(values, dtype=float)).ravel()]
+    except (TypeError, ValueError):
+        raise ValueError(f"a collision sensitivity is a number in %, got {values!r}") from None
+    if len(values) not in (1, 6):
+        raise ValueError(f"give one collision sensitivity for every axis or six, got {len(values)}")
+    if len(values) == 1:
+        values = values * 6
+    for axis, v in enumerate(values, 1):
+        if not (math.isfinite(v) and 0.0 <= v <= MAX_SENSITIVITY):
+            raise ValueError(f"axis {axis}'s collision sensitivity must be 0 (off) to "
+                             f"{MAX_SENSITIVITY:g} %, got {v!r}")
+    return tuple(values)
 
 
 def force_to_detect(jv: np.ndarray, thresholds: np.ndarray, direction) -> float:
