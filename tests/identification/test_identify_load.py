@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from controller.bus import CanopenMaster, emulate_drives
+from controller.bus import CanopenMaster
+from controller.drives import emulate_drives
 from controller.identification import (IdentificationError, LoadIdentification, excitation_path,
                                        fit_load, identify_on_master)
 from controller.robot import load_robot
