@@ -276,7 +276,8 @@ class DriveSet:
                 bank.offset = np.array([node.read_int(0x60B2, 0) if node.mode == 8 else 0 for node in nodes],
                                        dtype=float) * self._offset_nm
             bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
-            q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
+            measured = bank.measured_torque() if isinstance(bank, RigidBodyBank) else bank.torque
+            q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), measured.tolist(), bank.saturated.tolist()
             released = self._brakes_released(bank, powered)
             for i, node in enumerate(nodes):
                 node.brake_status = SW_BRAKE_OPEN if released[i] else 0   # statusword bit 14

@@ -53,6 +53,19 @@ IMPLICIT_LOOP = 0.5
 IMPLICIT_FRICTION = 1.0
 LOCKED_ARMATURE = 1.0e12     # [kg m^2] a joint held by its brake or a block
 BRAKE_SLIP_FAULT = math.radians(0.5)   # [rad] a closed brake that let its joint move this far
+#: [rad] the mechanical end stops sit this far beyond each joint's software limits (assumed; the
+#: vendors put them a few degrees out: ABB's IRB 120 axis 1 +-165 deg software, +-170 deg stops).
+HARD_STOP_MARGIN = math.radians(3.0)
+#: [rad] a stop's buffer compresses this far under the joint's peak torque (assumed, a stiff
+#: rubber buffer), with :data:`HARD_STOP_DAMPING` of critical damping on the axis's nominal inertia.
+HARD_STOP_DEFLECTION = math.radians(0.5)
+HARD_STOP_DAMPING = 0.7
+#: The spread (one standard deviation) of each servo sample's measured motor torque as a share
+#: of the rated torque (assumed: current sensing noise of a servo drive); the reported 0x6077 is
+#: the mean over the period's sub-steps, so its spread is this over sqrt(sub-steps). Seeded:
+#: a lockstep run repeats bit for bit.
+TORQUE_NOISE = 0.5e-3
+TORQUE_NOISE_SEED = 6077
 
 
 class RigidBodyBank:
@@ -91,7 +104,7 @@ class RigidBodyBank:
     """
 
     def __init__(self, params, period: float, dynamics: ArmDynamics, friction: bool = True,
-                 arm_tuning: bool = True):
+                 arm_tuning: bool = True, hard_stops: np.ndarray | None = None, noise: bool = True):
         init_axes(self, [p.on_arm() for p in params] if arm_tuning else params)
         n = self.n
         if n != dynamics.model.nv:
@@ -108,19 +121,35 @@ class RigidBodyBank:
         self._powered = np.zeros(n, dtype=bool)
         self._brake_q = np.zeros(n)
         self.time = 0.0
+        stops = np.array([[-math.inf] * n, [math.inf] * n]) if hard_stops is None else \
+            np.array(hard_stops, dtype=float)
+        if stops.shape != (2, n) or not np.all(stops[0] < stops[1]):
+            raise ValueError(f"hard_stops must be (2, {n}) [rad], lower below upper, got {stops!r}")
+        self.hard_stops = stops
+        self._stop_stiffness = self.limit / HARD_STOP_DEFLECTION
+        self._stop_damping = 2.0 * HARD_STOP_DAMPING * np.sqrt(self._stop_stiffness * self.J)
+        self.at_hard_stop = np.zeros(n, dtype=bool)
+        #: (6,) [N m at the motor] the spread of each servo sample's measured torque, or None
+        self.torque_noise = TORQUE_NOISE * np.array([p.rated_torque for p in self.params]) if noise else None
+        self._noise = np.random.default_rng(TORQUE_NOISE_SEED)
         self.set_dynamics(dynamics)
         self.set_period(period)
 
     @classmethod
     def of_robot(cls, robot, params, period: float, payload: Payload = NO_PAYLOAD,
-                 friction: bool = True, arm_tuning: bool = True) -> "RigidBodyBank":
-        return cls(params, period, ArmDynamics.of_robot(robot, payload), friction, arm_tuning)
+                 friction: bool = True, arm_tuning: bool = True, noise: bool = True) -> "RigidBodyBank":
+        """The arm of ``robot`` with its hard stops :data:`HARD_STOP_MARGIN` beyond its limits."""
+        stops = np.array([[j.lower - HARD_STOP_MARGIN for j in robot.joints],
+                          [j.upper + HARD_STOP_MARGIN for j in robot.joints]])
+        return cls(params, period, ArmDynamics.of_robot(robot, payload), friction, arm_tuning, stops, noise)
 
     def set_dynamics(self, dynamics: ArmDynamics) -> None:
         self.dynamics = dynamics
         self._model = dynamics.model.copy()   # its armature changes during a step
         self._data = self._model.createData()
         self._armature = dynamics.model.armature.copy()
+        if hasattr(self, "period"):
+            self._prepare()
 
     @property
     def payload(self) -> Payload:
@@ -136,6 +165,20 @@ class RigidBodyBank:
             raise ValueError(f"period must be positive, got {period}")
         self.period = float(period)
         self.substeps = max(1, math.ceil(self.period / SERVO_STEP - 1e-9))
+        self._prepare()
+
+    def _prepare(self) -> None:
+        """The per-axis constants of a sub-step as Python floats (they change only with the
+        period, the tuning or the model; the parameters' arrays are not changed in place)."""
+        dt = self.period / self.substeps
+        dyn, K, C = self.dynamics, self._stop_stiffness, self._stop_damping
+        self._scalars = (
+            self.kp.tolist(), self._Jwv.tolist(), self.limit.tolist(),
+            (self.kp * (0.5 * dt) + 1.0).tolist(), (self._Jki * dt).tolist(),
+            (IMPLICIT_LOOP * dt * self._Jwv).tolist(),
+            dyn.coulomb.tolist(), dyn.viscous.tolist(), (1.0 - dyn.efficiency).tolist(),
+            self.hard_stops[0].tolist(), self.hard_stops[1].tolist(), K.tolist(), C.tolist(),
+            (K * dt * dt + C * dt).tolist())
 
     def reset(self, q: np.ndarray) -> None:
         """Stand still at ``q`` (6,) [rad], brakes closed."""
@@ -152,6 +195,8 @@ class RigidBodyBank:
     # --- brakes ----------------------------------------------------------------------------
 
     def _brakes(self, powered: np.ndarray) -> None:
+        if not self.brake_closed.any() and np.array_equal(powered, self._powered):
+            return           # every brake open and stays so: nothing changes
         rising = powered & ~self._powered
         falling = ~powered & self._powered
         self._release_at[rising] = self.time + BRAKE_RELEASE_TIME
@@ -174,7 +219,11 @@ class RigidBodyBank:
              torque: np.ndarray | None = None) -> None:
         """Advance one period towards ``target`` (6,) [rad] (see :meth:`AxisBank.step`):
         ``powered`` (6,) bool, ``blocked`` (6,) bool joints held mechanically, ``torque`` (6,)
-        [N m at the joint, NaN for position-controlled axes] for torque-controlled axes."""
+        [N m at the joint, NaN for position-controlled axes] for torque-controlled axes.
+
+        The sub-steps work on the six axes as Python floats (each axis's loop, friction and
+        hard stop a few scalar operations) around one Pinocchio ``aba`` call: for six numbers
+        that is some three times faster than numpy's per-call overhead (bench_dynamics.py)."""
         target = np.asarray(target, dtype=float)
         powered = np.asarray(powered, dtype=bool)
         self._brakes(powered)
@@ -185,66 +234,99 @@ class RigidBodyBank:
         target = np.where(powered & ~tmode, target, self.q)
         steps, dt = self.substeps, self.period / self.substeps
         dr = (target - self.r) / self.period
-        q, w = self.q, self.w
-        kp, limit, Jwv = self.kp, self.limit, self._Jwv
-        model, data, dyn = self._model, self._data, self.dynamics
-        on = powered.astype(float)
-        looped = (powered & ~tmode).astype(float)
-        unlocked = (~locked).astype(float)
-        base = self._armature + LOCKED_ARMATURE * (1.0 - unlocked)
+        kp, dyn = self.kp, self.dynamics
+        (kp_, Jwv_, limit, b, u_gain, loop_damping, coulomb, viscous, slack,
+         lo, hi, K, C, stop_implicit) = self._scalars
         # ev = kp (ref - q_mid) + kff dr - w with ref and q_mid = q + dt/2 w at mid-sub-step
-        c = kp * (self.r + 0.5 * dr * dt) + self.kff * dr
-        c_step = kp * dr * dt
-        b = kp * (0.5 * dt) + 1.0
-        u = self._Jki * self.z + self.offset        # the integral's torque and the offset
-        u_gain = self._Jki * dt
-        torque_mode = bool(tmode.any())
-        fixed = np.nan_to_num(torque) if torque_mode else None
-        applied_sum = np.zeros(self.n)
-        saturated = np.zeros(self.n, dtype=bool)
-        friction, vs = self.friction, SMOOTHING_VELOCITY
-        coulomb, viscous, slack = dyn.coulomb, dyn.viscous, 1.0 - dyn.efficiency
-        loop_dt, friction_dt = IMPLICIT_LOOP * dt, IMPLICIT_FRICTION * dt
+        c = (kp * (self.r + 0.5 * dr * dt) + self.kff * dr).tolist()
+        c_step = (kp * dr * dt).tolist()
+        u = (self._Jki * self.z + self.offset).tolist()      # the integral's torque and the offset
+        on, looped = powered.tolist(), (powered & ~tmode).tolist()
+        unlocked = (~locked).tolist()
+        fixed = np.nan_to_num(torque).tolist() if tmode.any() else None
+        tm = tmode.tolist()
+        base = (self._armature + LOCKED_ARMATURE * locked).tolist()
+        friction, inv_vs, fdt = self.friction, 1.0 / SMOOTHING_VELOCITY, IMPLICIT_FRICTION * dt
+        q, w = self.q.tolist(), self.w.tolist()
+        model, data = self._model, self._data
+        n, rows = self.n, range(self.n)
+        applied = [0.0] * n
+        saturated = [False] * n
+        hit = [False] * n
+        tau, ev, active = [0.0] * n, [0.0] * n, [False] * n
+        drive, armature = [0.0] * n, [0.0] * n
+        half_dt, IL = 0.5 * dt, IMPLICIT_LOOP
         for _ in range(steps):
-            ev = c - kp * q - b * w
-            command = Jwv * ev + u
-            if torque_mode:
-                command = np.where(tmode, fixed, command)
-            tau = np.minimum(np.maximum(command, -limit), limit) * on
-            over = np.abs(command) > limit
-            saturated |= over
-            active = looped * (1.0 - over)           # the loop's damping acts (implicitly)
-            damping = loop_dt * Jwv * active
-            if friction:
-                th = np.tanh(w * (1.0 / vs))
-                level = coulomb + slack * np.abs(tau)
-                drive = tau - viscous * w - level * th
-                damping += friction_dt * (viscous + level * (1.0 - th * th) * (1.0 / vs))
-            else:
-                drive = tau
-            model.armature = base + damping
+            for i in rows:
+                wi, qi = w[i], q[i]
+                e = c[i] - kp_[i] * qi - b[i] * wi
+                command = fixed[i] if tm[i] else Jwv_[i] * e + u[i]
+                L = limit[i]
+                over = command > L or command < -L
+                t = (L if command > L else -L if command < -L else command) if on[i] else 0.0
+                if over:
+                    saturated[i] = True
+                act = looped[i] and not over           # the loop's damping acts (implicitly)
+                damping = loop_damping[i] if act else 0.0
+                if friction:
+                    th = math.tanh(wi * inv_vs)
+                    level = coulomb[i] + slack[i] * abs(t)
+                    d = t - viscous[i] * wi - level * th
+                    damping += fdt * (viscous[i] + level * (1.0 - th * th) * inv_vs)
+                else:
+                    d = t
+                x = qi + dt * wi                        # a hard stop pushes back (implicitly)
+                if x < lo[i] or x > hi[i]:
+                    stop = lo[i] if x < lo[i] else hi[i]
+                    push = -K[i] * (x - stop) - C[i] * wi
+                    if (push > 0.0) == (x < lo[i]):     # it pushes, never pulls
+                        d += push
+                        damping += stop_implicit[i]
+                        hit[i] = True
+                tau[i], ev[i], active[i] = t, e, act
+                drive[i] = d
+                armature[i] = base[i] + damping
+            model.armature = np.array(armature)
+            qa, wa = np.array(q), np.array(w)
             if self.wrench is not None:
-                qdd = pin.aba(model, data, q, w, drive, tcp_forces(dyn, q, self.wrench, self.wrench_point))
+                qdd = pin.aba(model, data, qa, wa, np.array(drive),
+                              tcp_forces(dyn, qa, self.wrench, self.wrench_point)).tolist()
             else:
-                qdd = pin.aba(model, data, q, w, drive)
-            w_new = (w + dt * qdd) * unlocked
-            # the velocity error the loop acted on (the implicit share of the velocity change
-            # included): what the drive applied and what its integrator sums
-            ev_acted = ev - IMPLICIT_LOOP * (w_new - w)
-            applied_sum += tau - (IMPLICIT_LOOP * Jwv * active) * (w_new - w)
-            u += u_gain * active * ev_acted
-            q = q + (0.5 * dt) * (w + w_new)
-            w = w_new
-            c += c_step
-        z = (u - self.offset) / self._Jki
-        saturated &= powered
+                qdd = pin.aba(model, data, qa, wa, np.array(drive)).tolist()
+            for i in rows:
+                wi = w[i]
+                wn = wi + dt * qdd[i] if unlocked[i] else 0.0
+                dw = wn - wi
+                # the velocity error the loop acted on (the implicit share of the velocity
+                # change included): what the drive applied and what its integrator sums
+                if active[i]:
+                    applied[i] += tau[i] - IL * Jwv_[i] * dw
+                    u[i] += u_gain[i] * (ev[i] - IL * dw)
+                else:
+                    applied[i] += tau[i]
+                q[i] += half_dt * (wi + wn)
+                w[i] = wn
+                c[i] += c_step[i]
         model.armature = self._armature
-        self.q, self.w, self.z, self.r = q, w, z, target
-        self.torque = np.minimum(np.maximum(applied_sum / steps, -limit), limit) / self.N
-        self.saturated = saturated
+        self.q, self.w, self.r = np.array(q), np.array(w), target
+        self.z = (np.array(u) - self.offset) / self._Jki
+        self.torque = np.minimum(np.maximum(np.array(applied) / steps, -self.limit), self.limit) / self.N
+        self.saturated = np.array(saturated) & powered
+        self.at_hard_stop = np.array(hit)
         self.time += self.period
-        closed = self.brake_closed & ~powered
-        self.brake_slip = np.where(closed, np.abs(q - self._brake_q), 0.0)
+        if not all(on):
+            closed = self.brake_closed & ~powered
+            self.brake_slip = np.where(closed, np.abs(self.q - self._brake_q), 0.0)
+        elif self.brake_slip.any():
+            self.brake_slip = np.zeros(n)
+
+    def measured_torque(self) -> np.ndarray:
+        """(6,) [N m at the motor] the period's torque as the drive measures it: :attr:`torque`
+        plus the sensing noise (:data:`TORQUE_NOISE`, the period's mean of its sub-steps); one
+        draw of the seeded generator per call."""
+        if self.torque_noise is None:
+            return self.torque
+        return self.torque + self._noise.standard_normal(self.n) * (self.torque_noise / math.sqrt(self.substeps))
 
     @property
     def brake_slipping(self) -> np.ndarray:

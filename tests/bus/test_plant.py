@@ -8,7 +8,7 @@ from controller.bus import CanopenMaster
 from controller.drives import emulate_drives
 from controller.drives.axis import AxisParameters
 from controller.drives.plant import BRAKE_RELEASE_TIME, RigidBodyBank
-from controller.robot.dynamics import Payload, energy, inverse_dynamics
+from controller.robot.dynamics import ArmDynamics, Payload, energy, inverse_dynamics
 from controller.robot.urdf import robot_to_urdf
 
 PERIOD = 0.004
@@ -16,9 +16,12 @@ PAYLOAD = Payload.of(4.0, (0.0, 0.02, 0.08))
 ON, OFF = np.ones(6, dtype=bool), np.zeros(6, dtype=bool)
 
 
-def bank(robot, payload=PAYLOAD, friction=True, q0=None):
-    b = RigidBodyBank.of_robot(robot, [AxisParameters.of_joint(j) for j in robot.joints], PERIOD,
-                               payload, friction=friction)
+def bank(robot, payload=PAYLOAD, friction=True, q0=None, hard_stops=True):
+    params = [AxisParameters.of_joint(j) for j in robot.joints]
+    if hard_stops:
+        b = RigidBodyBank.of_robot(robot, params, PERIOD, payload, friction=friction)
+    else:        # free motion: no end stops (the integrator's own properties)
+        b = RigidBodyBank(params, PERIOD, ArmDynamics.of_robot(robot, payload), friction=friction)
     b.reset(robot.home if q0 is None else q0)
     return b
 
@@ -79,7 +82,7 @@ def test_on_enable_the_brake_opens_after_its_release_time_without_a_sag(robot):
 
 def test_a_failed_brake_lets_the_arm_fall_and_without_friction_energy_is_conserved(robot):
     q = np.radians([20, -40, 60, 30, -50, 10])
-    b = bank(robot, friction=False, q0=q)
+    b = bank(robot, friction=False, q0=q, hard_stops=False)
     b.brake_failed[:] = True
     e0 = sum(energy(b.dynamics, b.q, b.w))
     for _ in range(round(0.5 / PERIOD)):
@@ -90,8 +93,30 @@ def test_a_failed_brake_lets_the_arm_fall_and_without_friction_energy_is_conserv
     assert b.brake_slipping.any()
 
 
+def test_a_brake_fault_fall_ends_at_the_hard_stop_beyond_the_software_limit(robot):
+    """J2's brake fails with the servo off: the arm falls (J2 from -50 deg towards its -130 deg
+    limit) and comes to rest on the mechanical stop 3 deg beyond it, not further."""
+    from controller.drives.plant import HARD_STOP_MARGIN
+
+    q = np.radians([0, -50, 0, 0, 30, 0])
+    b = bank(robot, payload=Payload.of(4.0, (0, 0, 0.06)), q0=q)
+    for _ in range(50):
+        b.step(q, ON)
+    b.brake_failed[1] = True
+    lowest = 0.0
+    for _ in range(round(2.0 / PERIOD)):
+        b.step(q, OFF)
+        lowest = min(lowest, b.q[1])
+    stop = robot.joints[1].lower - HARD_STOP_MARGIN
+    assert b.q[1] < robot.joints[1].lower                      # past the software limit
+    assert abs(b.q[1] - stop) < np.radians(0.5)                # resting on the stop
+    assert lowest > stop - np.radians(2.0)                      # the buffer gave a little
+    assert abs(b.w[1]) < 1e-3 and b.at_hard_stop[1]
+    np.testing.assert_allclose(np.delete(b.q, 1), np.delete(q, 1), atol=1e-9)   # the rest held
+
+
 def test_a_wrench_at_the_tool_is_carried_by_the_drives_and_saturates_at_the_peak(robot):
-    q = np.radians([10, -30, 50, 20, -40, 0])
+    q = np.radians([10, -30, 50, 20, 40, 0])      # (inside the limits: the hard stops)
     point = np.array([0.0, 0.0, 0.1])
     wrench = np.array([0.0, 30.0, -50.0, 0.0, 0.0, 0.0])
     b = bank(robot, q0=q)
