@@ -99,7 +99,8 @@ class DriveCycle:
             bank.offset = np.array([node.read_int(0x60B2, 0) if node.servo.mode == 8 else 0 for node in nodes],
                                    dtype=float) * ds.offset_nm
         bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
-        q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), bank.torque.tolist(), bank.saturated.tolist()
+        measured = bank.measured_torque() if isinstance(bank, RigidBodyBank) else bank.torque
+        q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), measured.tolist(), bank.saturated.tolist()
         released = self._brakes_released(bank, powered)
         profile_time = self.clock.plant_time + self.clock.period
         rated = ds.rated
