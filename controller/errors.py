@@ -116,9 +116,12 @@ class ProgramError(ControllerError):
         return f"{head}\n    {shown}\n    {' ' * (caret - 1)}^"
 
     def as_dict(self) -> dict:
-        """The fields the runtime API sends (``check_program``'s ``data.errors``)."""
+        """The fields the runtime API sends (``check_program``'s ``data.errors``): of the source
+        line only the window around the error (:func:`excerpt`), ``caret`` its column in it,
+        and the message as printed, so that an error's size never grows with its line."""
+        shown, caret = excerpt(self.source_line, self.column) if self.source_line else ("", self.column)
         return {"file": self.file, "line": self.line, "column": self.column,
-                "message": self.message, "source_line": self.source_line}
+                "message": _shorten(self.message), "source_line": shown, "caret": caret}
 
 
 #: Characters of the source line an error prints around its caret (the window of a long line;

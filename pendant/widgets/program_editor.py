@@ -74,14 +74,18 @@ class CheckError:
     column: int
     message: str
     source_line: str = ""
+    #: column of the error in ``source_line`` (the controller sends a long line's window only)
+    source_column: int = 0
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "CheckError":
-        return cls(int(d.get("line", 1) or 1), int(d.get("column", 1) or 1), str(d.get("message", "")), str(d.get("source_line", "") or ""))
+        column = int(d.get("column", 1) or 1)
+        return cls(int(d.get("line", 1) or 1), column, str(d.get("message", "")),
+                   str(d.get("source_line", "") or ""), int(d.get("caret", column) or column))
 
     def caret(self) -> str:
-        """``file:line:column: message`` then the line and a caret under the column."""
-        pad = " " * max(0, self.column - 1)
+        """``file:line:column: message`` then the line (its window) and a caret under the column."""
+        pad = " " * max(0, (self.source_column or self.column) - 1)
         return f"{self.line}:{self.column}: {self.message}\n    {self.source_line}\n    {pad}^"
 
 

@@ -28,7 +28,8 @@ def test_the_state_comes_slowly_while_nobody_listens_and_at_full_rate_to_a_sessi
         assert len(_state_times(cabinet, 1.0)) <= 3            # about one a second (20 at full rate)
         with cabinet.connect() as session:
             first = session.command("get_state").data["time"]
-            now = session.command("get_statistics").data["time"]    # asked of the kernel itself
+            assert session.command("take_control").ok              # control: statistics of the kernel itself
+            now = session.command("get_statistics").data["time"]
             assert now - first < 0.2                                # the first snapshot is fresh
             states = []
             end = time.monotonic() + 1.0

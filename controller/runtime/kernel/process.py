@@ -26,6 +26,11 @@ from controller import errors as error_types
 
 #: Kernel commands handled after one cycle at most (the rest wait for the next one).
 COMMANDS_PER_CYCLE = 8
+#: Commands that go ahead of every other one in the inbox (the E-stop button).
+URGENT_COMMANDS = frozenset({"estop"})
+#: How often the kernel publishes its statistics [s]: ``get_statistics`` is answered from that
+#: copy on the service side, so that no observer's request ever reaches the cycle.
+STATISTICS_PERIOD = 0.25
 #: Messages read off the pipe and not yet handled, at most; beyond, the receiver stops reading,
 #: so the service side's sends wait on the pipe again (backpressure, not memory).
 MAX_INBOX = 256
@@ -191,7 +196,10 @@ class _Receiver:
                 while len(self.messages) >= MAX_INBOX:
                     time.sleep(0.001)
                 msg = self.conn.recv()
-                self.messages.append(msg)
+                if msg[0] == "cmd" and msg[2] in URGENT_COMMANDS:
+                    self.messages.appendleft(msg)      # ahead of everything queued
+                else:
+                    self.messages.append(msg)
                 if msg[0] == "shutdown":
                     return
         except (EOFError, OSError):
@@ -228,6 +236,9 @@ def kernel_main(conn, config: KernelConfig) -> None:
     kernel.collector_pauses = pauses
     inbox = _Receiver(conn).messages
     sender.put(("ready", kernel.raw_state()))
+    from controller.runtime.kernel.motion_commands import cmd_get_statistics
+    every = max(1, round(STATISTICS_PERIOD / kernel.master.period))
+    sender.put(("statistics", cmd_get_statistics(kernel)))
     stop = False
     try:
         sys.setswitchinterval(0.0005)
@@ -239,6 +250,8 @@ def kernel_main(conn, config: KernelConfig) -> None:
                 clock.rebase(clock.time)   # the grid starts now: the set-up above is no late cycle
             while not stop:
                 kernel.cycle()
+                if kernel.master.cycle_count % every == 0:
+                    sender.put(("statistics", cmd_get_statistics(kernel)))
                 handled = 0
                 while handled < COMMANDS_PER_CYCLE and inbox:
                     msg = inbox.popleft()

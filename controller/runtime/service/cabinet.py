@@ -116,6 +116,8 @@ class VirtualController:
             raise ControllerError("the controller is shut down")
         if spec.needs_control:
             self.hub.require_control(session, spec.name)
+        if spec.name == "get_statistics" and self.hub.control is not session:
+            return self.port.statistics()     # observers: the kernel's published copy, no cost to the cycle
         if spec.side == "kernel":
             return self.kernel_call(spec.name, args)
         return SERVICE_HANDLERS[spec.name](self, session, **args)

@@ -6,6 +6,9 @@ once for all connections, a slow client loses old ``state`` events rather than s
 anybody, and a client that lets its replies pile up (it sends without reading) is disconnected
 with a log line. Connections are limited in number; off loopback every connection must first
 authenticate with the server's token (``{"method": "authenticate", "params": {"token": ...}}``).
+What a connection may use before and after it is admitted (a pool and a deadline of its own
+while pending, a request rate without control, replies by count and bytes) is
+:mod:`controller.runtime.service.admission`'s.
 """
 
 from __future__ import annotations
@@ -16,10 +19,14 @@ import logging
 import os
 import socket
 import threading
+import time
 from collections import deque
 from typing import TYPE_CHECKING
 
 from controller.errors import ControllerError
+from controller.runtime.service.admission import (ADMISSION_TIMEOUT, MAX_PENDING, MAX_QUEUED_REPLY_BYTES,
+                                                  OBSERVER_BURST, OBSERVER_RATE, Admission, ReplyBudget,
+                                                  RequestRate)
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
 
@@ -60,20 +67,32 @@ class _EncodedEvents:
             return data
 
 
+def tokens_equal(given: object, token: str) -> bool:
+    """Whether ``given`` is ``token`` (timing-safe; anything not a string, or a string that is
+    not valid Unicode such as a lone surrogate, is simply not the token)."""
+    if not isinstance(given, str):
+        return False
+    return hmac.compare_digest(given.encode("utf-8", "surrogatepass"), token.encode("utf-8"))
+
+
 class _Connection:
     def __init__(self, server: "ControllerServer", sock: socket.socket, address: tuple):
         self.server = server
         self.sock = sock
         self.address = address
-        self.authenticated = server.token is None
-        self.session = server.controller.connect()
+        self.authenticated = False
+        self.admitted = False      # see admission.Admission: no session until then
+        self._pool: str | None = "pending"
+        self.session = None
+        self._deadline = time.monotonic() + server.admission_timeout
+        self._rate = RequestRate(server.observer_rate, server.observer_burst)
         self._events: deque[bytes] = deque(maxlen=server.max_queued_events)
         self._replies: deque[bytes] = deque()
+        self._budget = ReplyBudget(server.max_queued_replies, server.max_queued_reply_bytes)
         self._wake = threading.Condition()
         self._closed = False
-        self.session.subscribe(self._on_event)
-        self.reader = threading.Thread(target=self._read, name=f"api-read-{self.session.id}", daemon=True)
-        self.writer = threading.Thread(target=self._write, name=f"api-write-{self.session.id}", daemon=True)
+        self.reader = threading.Thread(target=self._read, name=f"api-read-{address[1]}", daemon=True)
+        self.writer = threading.Thread(target=self._write, name=f"api-write-{address[1]}", daemon=True)
 
     def start(self) -> None:
         self.writer.start()
@@ -87,34 +106,93 @@ class _Connection:
             self._events.append(data)     # a full deque drops its oldest
             self._wake.notify()
 
+    def _admit(self) -> bool:
+        """Leave the pending pool for an admitted slot and a session (False: closed, no slot)."""
+        with self._wake:
+            if self._closed:
+                return False
+            ok = self.server.admission.admit(self)   # it leaves the pending pool either way
+            self._pool = "admitted" if ok else None
+        if not ok:
+            self._send_reply(None, Reply.failure(f"too many connections (at most {self.server.max_connections}): "
+                                                 "close one and retry", wire.LIMIT))
+            self.close(linger=True)
+            return False
+        self.admitted = True
+        self.authenticated = True
+        self.session = self.server.controller.connect()
+        self.session.subscribe(self._on_event)
+        try:
+            self.sock.settimeout(None)
+        except OSError:
+            pass
+        return True
+
     def _send_reply(self, rid, reply: Reply) -> None:
         data = wire.encode_reply(rid, reply)
         with self._wake:
-            if len(self._replies) >= self.server.max_queued_replies:
-                overflow = True
-            else:
-                overflow = False
+            overflow = not self._budget.fits(len(data))
+            if not overflow:
+                self._budget.add(len(data))
                 self._replies.append(data)
                 self._wake.notify()
         if overflow:
-            logger.warning("client %s does not read its replies (%d queued): disconnected",
-                           self.address, len(self._replies))
-            self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
-                                              f"without reading the replies")
+            logger.warning("client %s does not read its replies (%d queued, %d bytes): disconnected",
+                           self.address, self._budget.count, self._budget.bytes)
+            if self.session is not None:
+                self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
+                                                  f"without reading the replies")
             self.close()
+
+    def refuse(self, why: str) -> None:
+        """Close a connection that is still pending, saying why (from any thread)."""
+        with self._wake:
+            if self._closed:
+                return
+            self._pool = None        # Admission already dropped it
+        self._send_reply(None, Reply.failure(why, wire.LIMIT))
+        self.close(linger=True)
+
+    def _pace(self) -> None:
+        """A session without control waits for its request budget (see admission.RequestRate)."""
+        if self.session is None or self.server.controller.hub.control is self.session:
+            return
+        wait = self._rate.delay()
+        if wait > 0.0:
+            with self._wake:
+                self._wake.wait_for(lambda: self._closed, wait)
+
+    def _receive(self) -> bytes:
+        if not self.admitted:
+            left = self._deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError
+            self.sock.settimeout(left)
+        return self.sock.recv(65536)
 
     def _read(self) -> None:
         lines = wire.LineBuffer(wire.MAX_LINE)
         try:
             while not self._closed:
                 try:
-                    chunk = self.sock.recv(65536)
+                    chunk = self._receive()
+                except TimeoutError:
+                    what = "authenticate" if self.server.token is not None else "send a request"
+                    self._send_reply(None, Reply.failure(f"no request within {self.server.admission_timeout:g} s: "
+                                                         f"connect when ready and {what} at once", wire.LIMIT))
+                    self.close(linger=True)
+                    return
                 except OSError:
                     break
                 if not chunk:
                     break
                 before = lines.overflowed
                 for line in lines.feed(chunk):
+                    if not self.admitted and self.server.token is None and not self._admit():
+                        return
+                    self._pace()
+                    if self._closed:
+                        return
                     self._handle(line)
                     if self._closed:
                         return
@@ -131,10 +209,9 @@ class _Connection:
             self._send_reply(exc.request_id, Reply.failure(str(exc), exc.code))
             return
         if req.method == "authenticate":
-            token = req.params.get("token")
-            if self.server.token is None or (isinstance(token, str) and
-                                             hmac.compare_digest(token.encode(), self.server.token.encode())):
-                self.authenticated = True
+            if self.server.token is None or tokens_equal(req.params.get("token"), self.server.token):
+                if not self.admitted and not self._admit():
+                    return
                 self._send_reply(req.id, Reply.success({"session": self.session.id}))
             else:
                 self._send_reply(req.id, Reply.failure("authenticate: wrong token", wire.AUTH))
@@ -153,7 +230,11 @@ class _Connection:
                     self._wake.wait()
                 if self._closed and not self._replies:
                     break
-                data = self._replies.popleft() if self._replies else self._events.popleft()
+                if self._replies:
+                    data = self._replies.popleft()
+                    self._budget.remove(len(data))
+                else:
+                    data = self._events.popleft()
             try:
                 self.sock.sendall(data)
             except OSError:
@@ -163,15 +244,23 @@ class _Connection:
         except OSError:
             pass
 
-    def close(self) -> None:
+    def close(self, linger: bool = False) -> None:
+        """Close (idempotent). ``linger``: the replies queued so far still go out (within 0.5 s),
+        e.g. the error saying why the connection ends."""
         with self._wake:
             if self._closed:
                 return
             self._closed = True
             self._wake.notify()
-        self.session.close()
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            self.server.admission.leave(self, pool == "admitted")
+        if self.session is not None:
+            self.session.close()
         try:
-            self.sock.shutdown(socket.SHUT_RDWR)
+            if linger:
+                self.sock.settimeout(0.5)
+            self.sock.shutdown(socket.SHUT_RD if linger else socket.SHUT_RDWR)
         except OSError:
             pass
         self.server._forget(self)
@@ -187,7 +276,10 @@ class ControllerServer:
 
     def __init__(self, controller: "VirtualController", host: str = "127.0.0.1", port: int = 5020,
                  token: str | None = None, max_connections: int = MAX_CONNECTIONS,
-                 max_queued_events: int = MAX_QUEUED_EVENTS, max_queued_replies: int = MAX_QUEUED_REPLIES):
+                 max_queued_events: int = MAX_QUEUED_EVENTS, max_queued_replies: int = MAX_QUEUED_REPLIES,
+                 max_queued_reply_bytes: int = MAX_QUEUED_REPLY_BYTES, max_pending: int = MAX_PENDING,
+                 admission_timeout: float = ADMISSION_TIMEOUT, observer_rate: float = OBSERVER_RATE,
+                 observer_burst: int = OBSERVER_BURST):
         if not is_loopback(host) and not token:
             raise ControllerError(f"--host {host} is not loopback: anyone who reaches it could move the "
                                   "robot; give a token (--token or --token-file) or serve on 127.0.0.1")
@@ -196,6 +288,10 @@ class ControllerServer:
         self.max_connections = max_connections
         self.max_queued_events = max_queued_events
         self.max_queued_replies = max_queued_replies
+        self.max_queued_reply_bytes = max_queued_reply_bytes
+        self.admission = Admission(max_connections, max_pending)
+        self.admission_timeout = float(admission_timeout)
+        self.observer_rate, self.observer_burst = float(observer_rate), int(observer_burst)
         self.encoded = _EncodedEvents()
         try:
             self._sock = socket.create_server((host, port), reuse_port=False)
@@ -220,19 +316,25 @@ class ControllerServer:
                 return
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             with self._lock:
-                full = len(self._connections) >= self.max_connections
                 closed = self._closed
             if closed:
                 sock.close()
                 return
-            if full:
+            if self.admission.admitted >= self.max_connections:
                 try:
+                    sock.settimeout(0.5)
                     sock.sendall(wire.encode_reply(None, Reply.failure(
                         f"too many connections (at most {self.max_connections}): close one and retry", wire.LIMIT)))
+                except OSError:
+                    pass
                 finally:
                     sock.close()
                 continue
             conn = _Connection(self, sock, address)
+            evicted = self.admission.arrive(conn)
+            if evicted is not None:
+                evicted.refuse(f"{self.admission.max_pending} newer connections wait to be admitted: "
+                               "authenticate at once after connecting")
             with self._lock:
                 late = self._closed
                 if not late:

@@ -23,7 +23,7 @@ from controller.errors import ConnectionLost
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.wire.registry import COMMANDS
 from controller.runtime.service.sessions import EventInbox
-from controller.runtime.wire.jsonrpc import Event, Reply, WireError
+from controller.runtime.wire.jsonrpc import AUTH, Event, Reply, WireError
 
 
 class ControllerClient:
@@ -55,11 +55,13 @@ class ControllerClient:
         self.unanswered: list[Reply] = []  # replies whose id we did not send (e.g. to raw lines)
         self._reader = threading.Thread(target=self._read, name="api-client-read", daemon=True)
         self._reader.start()
-        if token is not None:
-            reply = self.request("authenticate", {"token": token})
-            if not reply.ok:
-                self.close()
-                raise ConnectionLost(f"the controller at {host}:{port} refused the token: {reply.error}")
+        # Always at once: a server admits a connection (a session, a slot) only once it
+        # authenticated, or without a token once it sent anything (see service/admission.py).
+        reply = self.request("authenticate", {"token": token if token is not None else ""})
+        if not reply.ok and not (token is None and reply.code == AUTH):   # no token: its commands say so
+            self.close()
+            what = "the token" if token is not None else "the connection"
+            raise ConnectionLost(f"the controller at {host}:{port} refused {what}: {reply.error}")
 
     def command(self, name: str, **args: Any) -> Reply:
         return self.request(name, args)

@@ -67,6 +67,10 @@ class LocalKernel:
         with self._lock:
             self.kernel.cycle()
 
+    def statistics(self) -> dict:
+        """The kernel's statistics (lockstep: computed now, between two cycles)."""
+        return self.call("get_statistics")
+
     def snapshot(self) -> dict:
         with self._lock:
             return self.kernel.snapshot()
@@ -102,6 +106,7 @@ class KernelProcess:
         self._on_event = on_event
         self._robot = robot        # the model the kernel's raw state is rendered with
         self._raw: dict | None = None
+        self._statistics: dict = {}
         self._rendered: tuple[dict | None, dict] = (None, {})   # (raw, its snapshot)
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe(duplex=True)
@@ -137,6 +142,11 @@ class KernelProcess:
         self._rendered = (raw, snap)
         return snap
 
+    def statistics(self) -> dict:
+        """The statistics the kernel published last (every ``STATISTICS_PERIOD``): reading
+        them costs the cycle nothing, however many ask."""
+        return dict(self._statistics)
+
     def _read(self) -> None:
         try:
             while True:
@@ -155,6 +165,8 @@ class KernelProcess:
                         box = self._pending.pop(rid, None)
                     if box is not None:
                         box.put((ok, payload))
+                elif kind == "statistics":
+                    self._statistics = msg[1]
                 elif kind == "ready":
                     self._raw = msg[1]
                     self._ready.set()

@@ -1,0 +1,174 @@
+"""Attacks on the cabinet's socket, driven as an attacker would over loopback (issue 25):
+idle sockets that used up the slots (6), replies that piled up by bytes (7), observers that
+flooded the kernel (4) and a token no UTF-8 can carry (11). One lockstep cabinet for the module."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+
+import pytest
+
+from controller.runtime import VirtualController
+from controller.runtime.service.admission import RequestRate
+from controller.runtime.service.server import ControllerServer
+from controller.runtime.wire.client import ControllerClient
+
+from runtime_helpers import MOVES
+
+
+@pytest.fixture(scope="module")
+def cabinet(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("programs")
+    (folder / "moves.prg").write_text(MOVES)
+    (folder / "big.prg").write_text("PROGRAM big\n" + "  ; a comment of a big program\n" * 30_000 + "END\n")
+    c = VirtualController(clock="lockstep", programs_dir=folder, channel=f"rt-sec-{os.getpid()}")
+    yield c
+    c.shutdown()
+
+
+def line(rid, method, **params) -> bytes:
+    return json.dumps({"jsonrpc": "2.0", "id": rid, "method": method, "params": params}).encode() + b"\n"
+
+
+def replies(sock):
+    """Each JSON message with an id (or an error without one) the server sends on ``sock``."""
+    f = sock.makefile("rb")
+    for raw in f:
+        msg = json.loads(raw)
+        if "id" in msg:
+            yield msg
+
+
+def test_idle_unauthenticated_sockets_neither_use_up_the_slots_nor_stay(cabinet):
+    with ControllerServer(cabinet, "127.0.0.1", 0, token="secret", max_connections=4,
+                          admission_timeout=0.5) as server:
+        idle = [socket.create_connection((server.host, server.port), timeout=10) for _ in range(70)]
+        try:
+            with ControllerClient(server.host, server.port, token="secret") as pendant:
+                assert pendant.command("take_control").ok, "the token holder got in past 70 idle sockets"
+            # the idle ones are told why and closed: pushed out by newer ones, or timed out
+            for sock in idle:
+                msg = next(replies(sock))
+                assert msg["error"]["code"] == -32002
+                assert "admitted" in msg["error"]["message"] or "within 0.5 s" in msg["error"]["message"]
+                assert sock.recv(1) == b"", "closed after saying so"
+        finally:
+            for sock in idle:
+                sock.close()
+
+
+def test_a_loopback_server_without_token_admits_on_the_first_request_only(cabinet):
+    with ControllerServer(cabinet, "127.0.0.1", 0, max_connections=2, admission_timeout=0.5) as server:
+        idle = [socket.create_connection((server.host, server.port), timeout=10) for _ in range(5)]
+        try:
+            with ControllerClient(server.host, server.port) as a, ControllerClient(server.host, server.port) as b:
+                assert a.command("get_state").ok and b.command("get_state").ok
+                third = socket.create_connection((server.host, server.port), timeout=10)
+                msg = next(replies(third))
+                assert "too many connections (at most 2)" in msg["error"]["message"]
+                third.close()
+            for sock in idle:
+                assert "within 0.5 s" in next(replies(sock))["error"]["message"]
+        finally:
+            for sock in idle:
+                sock.close()
+
+
+def test_a_token_with_a_lone_surrogate_is_a_wrong_token_and_the_connection_stays(cabinet):
+    with ControllerServer(cabinet, "127.0.0.1", 0, token="secret") as server:
+        sock = socket.create_connection((server.host, server.port), timeout=10)
+        try:
+            sock.sendall(b'{"jsonrpc": "2.0", "id": 1, "method": "authenticate", "params": {"token": "\\ud800"}}\n'
+                         + line(2, "authenticate", token="secret") + line(3, "get_state"))
+            got = replies(sock)
+            first = next(got)
+            assert first["id"] == 1 and "wrong token" in first["error"]["message"]
+            assert next(got)["result"]["session"] and "state" in next(got)["result"]
+        finally:
+            sock.close()
+
+
+def test_error_replies_carry_the_window_not_the_whole_line(cabinet):
+    """2 MB of one long bad line per error used to come back whole in every error (5.9 MB)."""
+    long_line = "  MOVJ " + "X" * 9_000 + " VJ=10% FINE\n"
+    text = "PROGRAM big\n" + long_line * 100 + "END\n"
+    with ControllerServer(cabinet, "127.0.0.1", 0) as server, \
+            ControllerClient(server.host, server.port) as client:
+        reply = client.command("check_program", text=text)
+        assert reply.ok and reply.data["errors"]
+        size = len(json.dumps(reply.data))
+        assert size < 100 * 1000, f"{size} bytes of errors for {len(text)} bytes of text"
+        first = next(e for e in reply.data["errors"] if e["line"] == 2)
+        assert first["column"] == 8 and len(first["source_line"]) <= 110
+        assert first["source_line"][first["caret"] - 1:].startswith("XXX"), "the caret under the error"
+
+
+def test_replies_are_limited_by_bytes_so_unread_big_replies_cannot_grow_the_server(cabinet):
+    with ControllerServer(cabinet, "127.0.0.1", 0, max_queued_reply_bytes=1_000_000) as server:
+        sock = socket.create_connection((server.host, server.port), timeout=10)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+        try:
+            sock.sendall(line(0, "get_state") + line(1, "read_program", program="big") * 20)   # 0.9 MB each
+            with ControllerClient(server.host, server.port) as other:
+                for _ in range(200):
+                    if server.connections == 1:
+                        break
+                    other.command("get_state")
+                assert server.connections == 1, "the one that does not read was disconnected"
+                assert other.command("get_state").ok
+        finally:
+            sock.close()
+
+
+def test_a_flooding_observer_waits_for_its_budget_and_the_controlling_session_does_not(cabinet):
+    with ControllerServer(cabinet, "127.0.0.1", 0, observer_rate=0.001, observer_burst=3) as server:
+        flood = socket.create_connection((server.host, server.port), timeout=10)
+        try:
+            flood.sendall(b"".join(line(i, "get_statistics") for i in range(1, 11)))
+            got = replies(flood)
+            assert [next(got)["id"] for _ in range(3)] == [1, 2, 3]
+            with ControllerClient(server.host, server.port) as pendant:
+                assert pendant.command("take_control").ok
+                for _ in range(20):                  # well past the observers' budget
+                    assert pendant.command("estop", pressed=False).ok
+                assert pendant.command("get_statistics").data["cycles"] >= 0
+            flood.settimeout(0.3)
+            with pytest.raises(TimeoutError):
+                next(got)                            # the 4th waits for the bucket to refill
+        finally:
+            flood.close()
+
+
+def test_the_request_budget_refills_at_its_rate():
+    now = [0.0]
+    rate = RequestRate(rate=10.0, burst=2, clock=lambda: now[0])
+    assert [rate.delay(), rate.delay()] == [0.0, 0.0]
+    assert rate.delay() == pytest.approx(0.1)
+    now[0] += 1.0
+    assert rate.delay() == 0.0
+
+
+def test_a_tools_yaml_of_nested_brackets_is_an_error_at_its_place_for_every_program_command(cabinet):
+    """4 kB of ``[[[[`` in tools.yaml used to raise RecursionError (-32603 "bug") from list_tools,
+    check_program, load_program and a jog with a tool."""
+    table = cabinet.programs_dir / "tools.yaml"
+    table.write_text("tools:\n  gripper: " + "[" * 2000 + "]" * 2000 + "\n")
+    try:
+        with ControllerServer(cabinet, "127.0.0.1", 0) as server, \
+                ControllerClient(server.host, server.port) as client:
+            assert client.command("take_control").ok
+            for name, args in (("list_tools", {}), ("check_program", {"program": "moves"}),
+                               ("load_program", {"program": "moves"}),
+                               ("jog", {"frame": "world", "axis": "x", "direction": 1, "tool": "gripper"})):
+                reply = client.command(name, **args)
+                text = reply.error if not reply.ok else json.dumps(reply.data)
+                assert reply.code != -32603, f"{name}: {text}"
+                if name in ("check_program", "load_program"):
+                    assert reply.ok, "a program that names no tool does not need the table"
+                    continue
+                where = "tools.yaml:2:" in text or ('tools.yaml", "line": 2' in text)
+                assert where and "nested deeper than 16" in text, f"{name}: {text[:300]}"
+    finally:
+        table.unlink()
