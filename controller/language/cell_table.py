@@ -25,6 +25,7 @@ import numpy as np
 import yaml
 
 from controller.errors import ProgramError, ProgramErrors
+from controller.files_safe import compose_yaml
 from controller.language import names
 from controller.language.files import read_text
 from controller.language.lexer import split_lines
@@ -121,7 +122,7 @@ def parse_table(text: str, file: str = TABLE_FILE) -> tuple[CellTable, list[Prog
               "need far less", 1)
         return table, errors
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        root = compose_yaml(text, MAX_BYTES)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         problem = getattr(exc, "problem", None) or str(exc)

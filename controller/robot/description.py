@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from controller.errors import RobotFileError
+from controller.files_safe import load_yaml
 from controller.motion.rotations import pose_to_matrix
 
 ROBOTS_DIR = Path(__file__).parent / "robots"
@@ -147,7 +148,7 @@ def load_description(name_or_path: str | Path) -> RobotDescription:
     path = resolve_robot_path(name_or_path)
     source = str(path)
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        raw = load_yaml(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise RobotFileError(source, ["file not found"]) from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -134,7 +134,7 @@ def test_size_limits_and_a_missing_file(tmp_path):
     many = "rules:\n" + "".join(f"  - when: DO[1] ON\n    then: DI[2] ON\n" for _ in range(257))
     with pytest.raises(CellFileError, match=r"big.yaml:\d+: more than 256 rules"):
         parse_cell(many, "big.yaml")
-    with pytest.raises(CellFileError, match="big.yaml:1: nested too deeply"):
+    with pytest.raises(CellFileError, match="big.yaml:1: .*nested deeper than 16 levels"):
         parse_cell("[" * 30_000 + "]" * 30_000, "big.yaml")
     with pytest.raises(CellFileError, match="no such cell file"):
         load_cell_file(tmp_path / "none.yaml")

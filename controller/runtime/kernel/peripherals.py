@@ -38,6 +38,7 @@ from pathlib import Path
 import yaml
 
 from controller.errors import CellFileError
+from controller.files_safe import compose_yaml
 
 #: Channels of the virtual I/O (DI[1..16], DO[1..16]).
 N_CHANNELS = 16
@@ -170,7 +171,7 @@ class _Parser:
 
     def parse(self, text: str) -> CellFile:
         try:
-            root = yaml.compose(text, Loader=yaml.SafeLoader)
+            root = compose_yaml(text, MAX_BYTES)
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             line = mark.line + 1 if mark is not None else 1
