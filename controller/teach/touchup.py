@@ -18,7 +18,7 @@ from controller.errors import ProgramError
 from controller.language import nodes as n
 from controller.language.files import set_point_line, taught_line
 from controller.language.parser import parse_program
-from controller.language.points import cart_to_matrix
+from controller.language.points import Reach, cart_to_matrix
 
 
 @dataclass(frozen=True)
@@ -121,5 +121,32 @@ def touch_up(text: str, file: str, line: int, column: int | None, q: np.ndarray,
     target = touch_up_target(program, line, column)
     tool = _transform(program, target.tool, "TOOL", library)
     world2frame = _transform(program, target.frame, "FRAME", library)
+    pdef = program.points.get(target.point.upper())
+    if pdef is not None and _stands_at(pdef, q, robot, world2frame, tool):
+        return text, program.lines[pdef.line - 1].strip()      # nothing to change: not a byte
     entry = taught_line(target.point, q, robot, world2frame, tool)
     return set_point_line(text, target.point, entry, file), entry
+
+
+#: How close the robot must be to a taught point for a touch-up to leave it as written: far
+#: below what the drives resolve, far above the rounding of a CART written to 1e-5 mm / deg.
+SAME_POSITION = 1e-6      # m
+SAME_ANGLE = 1e-6         # rad
+
+
+def _stands_at(pdef: n.PointDef, q: np.ndarray, robot, world2frame, tool) -> bool:
+    """Whether joints ``q`` (6,) [rad] are already the point ``pdef`` means (its JOINT values
+    where it has them, else its CART in the frame for the tool, in its CONF where it names one),
+    so that a touch-up right after moving there rewrites nothing."""
+    if pdef.joint is not None:
+        return bool(np.max(np.abs(q - np.radians(pdef.joint))) <= SAME_ANGLE)
+    if pdef.cart is None:
+        return False
+    world2tcp = robot.fk(q, tool=tool)
+    frame2tcp = world2tcp if world2frame is None else np.linalg.inv(world2frame) @ world2tcp
+    frame2point = cart_to_matrix(pdef.cart)
+    cos = (np.trace(frame2tcp[:3, :3].T @ frame2point[:3, :3]) - 1.0) / 2.0
+    if np.linalg.norm(frame2tcp[:3, 3] - frame2point[:3, 3]) > SAME_POSITION or \
+            np.arccos(np.clip(cos, -1.0, 1.0)) > SAME_ANGLE:
+        return False
+    return pdef.conf is None or pdef.conf.upper() == Reach(robot).configuration_of(q).upper()

@@ -53,6 +53,14 @@ def _final_target(request):
     raise TypeError(f"not a motion request: {request!r}")
 
 
+def approach_move(request, target=None) -> MoveJ:
+    """The slow joint move the controller makes for the operator to ``target`` (default: the
+    request's final target) of a program's motion ``request``: under that motion's own TOOL and
+    LOAD, so the tool tip, not the flange, goes where the program would take it."""
+    return MoveJ(target=_final_target(request) if target is None else target, velocity=APPROACH_VELOCITY,
+                 tool=request.tool, payload=request.payload, source=request.source)
+
+
 def _lines(traj) -> np.ndarray:
     """Program line of each sample of a planner Trajectory (0 where unknown)."""
     if not getattr(traj, "sources", None):
@@ -127,8 +135,7 @@ class RunFeeder:
                 request = action.request
                 if self.approach:
                     self.approach = False
-                    seg = self.segment([MoveJ(target=_final_target(request), velocity=APPROACH_VELOCITY,
-                                              source=request.source)], self.q_end, reduced, approach=True,
+                    seg = self.segment([approach_move(request)], self.q_end, reduced, approach=True,
                                        payload=self.payload)
                     self.q_end = seg.q[-1]
                     return [seg], False

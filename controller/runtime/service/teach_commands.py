@@ -20,9 +20,9 @@ from controller.language.files import read_text
 from controller.language.interpreter import Interpreter
 from controller.motion.rotations import matrix_to_pose
 from controller.outputs import write_atomic
-from controller.planner.requests import MoveC, MoveJ, MoveS
+from controller.planner.requests import MoveC, MoveS
 from controller.runtime.kernel.executor import rate_limits
-from controller.runtime.service.feeder import APPROACH_VELOCITY, _final_target
+from controller.runtime.service.feeder import _final_target, approach_move
 from controller.runtime.service.cabinet_commands import handler, program_path
 from controller.teach import calibrate_frame, calibrate_tcp, store, table_path, touch_up, touch_up_target
 from controller.teach.touchup import motion_at
@@ -163,7 +163,7 @@ def cmd_move_to_point(c: "VirtualController", session, program: str, line: int, 
     request, target = _target_of(c, program, line, column)
     q_start = np.asarray(start["q"], dtype=float)
     try:
-        traj = c.planning.plan([MoveJ(target=target, velocity=APPROACH_VELOCITY, source=request.source)],
+        traj = c.planning.plan([approach_move(request, target)],
                                q_start, t1=start["reduced"])
     except ControllerError as exc:     # an unreachable point is the operator's to fix
         raise CommandError(f"move_to_point: cannot move to line {line}'s point: {_render(exc)}") from None
