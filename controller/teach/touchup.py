@@ -91,7 +91,7 @@ def _bodies(stmt: n.Statement) -> list[list[n.Statement]]:
     return []
 
 
-def _transform(program: n.Program, name: str, kind: str, library) -> np.ndarray | None:
+def named_transform(program: n.Program, name: str, kind: str, library) -> np.ndarray | None:
     """The (4, 4) of a TOOL or FRAME name in a program (POINTS first, then the cell's table)."""
     if name == ("TOOL0" if kind == "TOOL" else "WORLD"):
         return None
@@ -119,8 +119,8 @@ def touch_up(text: str, file: str, line: int, column: int | None, q: np.ndarray,
         raise ValueError(f"q must be six finite joint values (6,) [rad], got shape {q.shape}")
     program, _ = parse_program(text, file)
     target = touch_up_target(program, line, column)
-    tool = _transform(program, target.tool, "TOOL", library)
-    world2frame = _transform(program, target.frame, "FRAME", library)
+    tool = named_transform(program, target.tool, "TOOL", library)
+    world2frame = named_transform(program, target.frame, "FRAME", library)
     pdef = program.points.get(target.point.upper())
     if pdef is not None and _stands_at(pdef, q, robot, world2frame, tool):
         return text, program.lines[pdef.line - 1].strip()      # nothing to change: not a byte

@@ -35,6 +35,12 @@ def _matrix(values_mm_deg):
 
 
 def _joints(op):
+    """The robot's joints as the teach tools record them [rad]."""
+    return np.radians(np.asarray(op.ok("record_touch")["joints"], dtype=float))
+
+
+def _joints_now(op):
+    """The joints in the state the pendant shows, also while moving [rad]."""
     return np.radians(np.asarray(op.ok("get_state")["joints"], dtype=float))
 
 
@@ -64,7 +70,7 @@ def test_run_from_a_line_approaches_with_the_tool_tip_not_the_flange(cabinet, op
     frame2world = np.linalg.inv(world2frame)
     heights = []
     for _ in range(400):
-        heights.append((frame2world @ cabinet.robot.fk(_joints(op), tool=tool))[2, 3])
+        heights.append((frame2world @ cabinet.robot.fk(_joints_now(op), tool=tool))[2, 3])
         if op.state() == State.IDLE:
             break
         op.advance(0.05)
@@ -72,3 +78,45 @@ def test_run_from_a_line_approaches_with_the_tool_tip_not_the_flange(cabinet, op
     # the tool tip comes down to the point above the pallet, never 100 mm into it
     assert min(heights) > TARGET_MM[2] * 1e-3 - 1e-5
     assert abs(heights[-1] - TARGET_MM[2] * 1e-3) < 1e-5
+
+
+SHIPPED = __import__("pathlib").Path(__file__).resolve().parents[2] / "programs"
+
+BRANCH = """PROGRAM branch
+  TOOL GRIP
+  IF DI[5]=ON THEN
+    MOVJ SPARE VJ=40% FINE
+  ENDIF
+END
+
+POINTS
+  GRIP = TOOL(0, 0, 100, 0, 0, 0)
+  SPARE = CART(350, 150, 300, 180, 0, 0)
+"""
+
+
+def _move_and_wait(op, program, line):
+    reply = op.ok("move_to_point", program=program, line=line)
+    op.wait_state(State.JOGGING, 1.0)
+    op.wait_state(State.IDLE, 60.0)
+    return reply
+
+
+def test_move_to_a_motion_inside_loops_uses_the_values_a_run_has_there(cabinet, op, programs):
+    (programs / "palletise.prg").write_text((SHIPPED / "palletise.prg").read_text())
+    op.ready("T2")
+    reply = _move_and_wait(op, "palletise", 19)     # MOVL OFFS(PLACE0, row*pitch_x, col*pitch_y, 0) in two FORs
+    assert reply["values"] == "run" and "line 19" in reply["message"]
+    pallet, place0 = _matrix((300, -100, 150, 0, 0, 0)), _matrix((0, 0, 0, 180, 0, 0))
+    world2tcp = cabinet.robot.fk(_joints(op), tool=_matrix(TOOL_MM))
+    # row 0, column 0: the first place, the gripper's tip on it
+    assert np.linalg.norm(world2tcp[:3, 3] - (pallet @ place0)[:3, 3]) < 1e-5
+
+
+def test_move_to_a_motion_in_a_branch_not_taken_goes_to_the_point_as_taught_and_says_so(cabinet, op, programs):
+    (programs / "branch.prg").write_text(BRANCH)
+    op.ready("T2")
+    reply = _move_and_wait(op, "branch", 4)
+    assert reply["values"] == "taught" and "never reaches line 4" in reply["message"]
+    world2tcp = cabinet.robot.fk(_joints(op), tool=_matrix(TOOL_MM))
+    assert np.linalg.norm(world2tcp[:3, 3] - np.array([0.35, 0.15, 0.30])) < 1e-5

@@ -15,9 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from controller.errors import CommandError, ControllerError, ProgramError, ProgramErrors
-from controller.language.actions import IOState, Motion
 from controller.language.files import read_text
-from controller.language.interpreter import Interpreter
 from controller.motion.rotations import matrix_to_pose
 from controller.outputs import write_atomic
 from controller.planner.requests import MoveC, MoveS
@@ -25,6 +23,7 @@ from controller.runtime.kernel.executor import rate_limits
 from controller.runtime.service.feeder import _final_target, approach_move
 from controller.runtime.service.cabinet_commands import handler, program_path
 from controller.teach import calibrate_frame, calibrate_tcp, store, table_path, touch_up, touch_up_target
+from controller.teach.reach_line import motion_for_line
 from controller.teach.touchup import motion_at
 
 if TYPE_CHECKING:
@@ -125,19 +124,15 @@ def cmd_touch_up(c: "VirtualController", session, program: str, line: int, colum
 
 
 def _target_of(c: "VirtualController", program: str, line: int, column: int | None):
-    """The motion request at ``line`` of ``program`` (interpreted as a run from that line would)
-    and the target under ``column``."""
+    """The motion request at ``line`` of ``program`` (inside loops and branches too: the values a
+    run from the start would have there, or the point as taught where it never gets there), the
+    target under ``column`` and how it was found ("run" or "taught")."""
     try:
         checked = c.library.load(program)
-        touch_up_target(checked, line, column)       # a motion, and which of its points
-        interp = Interpreter(checked, c.robot, c.library, start_line=line)
-        action = interp.next(IOState(inputs=tuple([False] * 16), timed_out=False))
+        found = motion_for_line(checked, c.robot, c.library, line, tuple(c.snapshot()["inputs"]))
     except ProgramError as exc:
         raise CommandError(f"move_to_point: {_render(exc)}") from None
-    if not isinstance(action, Motion) or action.source.line != line:
-        raise CommandError(f"move_to_point: line {line} of {program} is no motion a run from it "
-                           "would make first; put the cursor on a MOVJ, MOVL, MOVC or MOVS")
-    request = action.request
+    request = found.request
     targets = [request.via, request.target] if isinstance(request, MoveC) else \
         list(request.points) if isinstance(request, MoveS) else [_final_target(request)]
     index = len(targets) - 1
@@ -145,7 +140,7 @@ def _target_of(c: "VirtualController", program: str, line: int, column: int | No
         columns = [t.column for t in _move_targets(checked, line)]
         before = [i for i, col in enumerate(columns) if col <= column]
         index = min(before[-1] if before else 0, len(targets) - 1)
-    return request, targets[index]
+    return request, targets[index], found.how
 
 
 def _move_targets(checked, line: int) -> list:
@@ -160,7 +155,7 @@ def cmd_move_to_point(c: "VirtualController", session, program: str, line: int, 
         start = c.kernel_call("jog_prepare", {})
     except ControllerError as exc:     # the kernel's reason (mode, enabling, state), said for this command
         raise CommandError(f"move_to_point: {exc}") from None
-    request, target = _target_of(c, program, line, column)
+    request, target, how = _target_of(c, program, line, column)
     q_start = np.asarray(start["q"], dtype=float)
     try:
         traj = c.planning.plan([approach_move(request, target)],
@@ -172,7 +167,13 @@ def cmd_move_to_point(c: "VirtualController", session, program: str, line: int, 
     rate, accel = rate_limits(traj.qd, c.robot.limits.acceleration, c.robot.limits.jerk)
     c.kernel_call("jog_path", {"q_start": q_start, "t": t, "q": q, "rate": rate, "accel": accel,
                                "text": f"move to the point of {program} line {line} (slow approach)"})
-    return {"duration": round(float(t[-1]), 4), "joints": [round(float(v) * _DEG, 4) for v in q[-1]]}
+    return {"duration": round(float(t[-1]), 4), "joints": [round(float(v) * _DEG, 4) for v in q[-1]],
+            "values": how, "message": _VALUES_SAID[how].format(line=line)}
+
+
+_VALUES_SAID = {"run": "the target as a run from the start has it at line {line}",
+                "taught": "the point as taught: a run from the start with the inputs as they are "
+                          "never reaches line {line}"}
 
 
 # --- tool and frame calibration ---------------------------------------------------------------
