@@ -221,7 +221,7 @@ def test_program_files_through_the_api(cabinet, op, programs):
     saved = op.ok("save_program", program="broken", text=bad)
     assert (programs / "broken.prg").read_text() == bad and saved["errors"]
     err = saved["errors"][0]
-    assert err["line"] == 2 and set(err) == {"file", "line", "column", "message", "source_line"}
+    assert err["line"] == 2 and set(err) == {"file", "line", "column", "message", "source_line", "caret"}
     reply = op.cmd("load_program", program="broken")
     assert not reply.ok and "has errors" in reply.error
     assert op.ok("check_program", text=bad)["errors"][0]["line"] == 2
