@@ -3,7 +3,7 @@ one job's lockstep run.
 
 A job runs exactly as ``controller run`` runs a program: a lockstep
 :class:`~controller.runtime.VirtualController` on the job's files, the program run end to end by
-:func:`~controller.runtime.batch.run_to_end` (servo on, AUTO, override, load, run), the summary
+:func:`~controller.runtime.service.run_to_end.run_to_end` (servo on, AUTO, override, load, run), the summary
 from its recorder. What the batch adds is in the cabinet's API, before the run: the payload
 variant is the cabinet's active load (``set_load``, what moves without a program ``LOAD`` carry),
 and on the dynamics plant the same load is on the emulated arm's flange. The run writes its

@@ -116,6 +116,8 @@ class VirtualController:
             raise ControllerError("the controller is shut down")
         if spec.needs_control:
             self.hub.require_control(session, spec.name)
+        if spec.name == "get_statistics" and self.hub.control is not session:
+            return self.port.statistics()     # observers: the kernel's published copy, no cost to the cycle
         if spec.side == "kernel":
             return self.kernel_call(spec.name, args)
         return self._handlers[spec.name](session, **args)
@@ -197,6 +199,11 @@ class VirtualController:
             "home": [round(float(v) * deg, 6) for v in r.home],
             "period": self.period,
         }
+
+    @property
+    def programs_dir(self) -> Path:
+        """The folder of the cabinet's programs (and of tools.yaml, cell.yaml beside them)."""
+        return self.programs.programs_dir
 
     @property
     def trajectories(self) -> list:

@@ -15,18 +15,16 @@ import math
 import numpy as np
 
 from controller.errors import CommandError, ControllerError, ProgramError, ProgramErrors
-from controller.language.actions import Motion
 from controller.language.files import read_text, teach_point
-from controller.language.interpreter import Interpreter
 from controller.motion.rotations import matrix_to_pose
 from controller.outputs import write_atomic
-from controller.planner.requests import MoveC, MoveJ, MoveS
+from controller.planner.requests import MoveC, MoveS
 from controller.runtime.kernel.executor import rate_limits
 from controller.runtime.kernel.jog import JogSpec, incremental_path
-from controller.runtime.service.feeder import APPROACH_VELOCITY, final_target
+from controller.runtime.service.feeder import approach_move, final_target
 from controller.runtime.service.program_desk import render as _render
-from controller.steps import IOState
-from controller.teach import calibrate_frame, calibrate_tcp, store, table_path, touch_up, touch_up_target
+from controller.teach import calibrate_frame, calibrate_tcp, store, table_path, touch_up
+from controller.teach.reach_line import motion_for_line
 from controller.teach.touchup import motion_at
 
 #: Most touches one calibration takes (4 are needed for a TCP, 3 for a frame).
@@ -64,6 +62,11 @@ def _touch_list(cmd: str, value, least: int) -> np.ndarray:
 
 
 
+
+
+_VALUES_SAID = {"run": "the target as a run from the start has it at line {line}",
+                "taught": "the point as taught: a run from the start with the inputs as they are "
+                          "never reaches line {line}"}
 
 
 def _move_targets(checked, line: int) -> list:
@@ -106,8 +109,8 @@ class TeachDesk:
         self.programs = programs
 
     def _flange(self, q: np.ndarray) -> np.ndarray:
-        c = self.cabinet
         """world2flange (…, 4, 4) of joints q [rad]."""
+        c = self.cabinet
         return c.robot.fk(q, tool=np.eye(4))
 
     def _named_tool(self, cmd: str, name: str | None) -> np.ndarray | None:
@@ -156,20 +159,16 @@ class TeachDesk:
         return {"point": point, "entry": entry, "path": str(path), "line": line}
 
     def _target_of(self, program: str, line: int, column: int | None):
+        """The motion request at ``line`` of ``program`` (inside loops and branches too: the values a
+        run from the start would have there, or the point as taught where it never gets there), the
+        target under ``column`` and how it was found ("run" or "taught")."""
         c = self.cabinet
-        """The motion request at ``line`` of ``program`` (interpreted as a run from that line would)
-        and the target under ``column``."""
         try:
             checked = self.programs.library.load(program)
-            touch_up_target(checked, line, column)       # a motion, and which of its points
-            interp = Interpreter(checked, c.robot, self.programs.library, start_line=line)
-            action = interp.next(IOState(inputs=tuple([False] * 16), timed_out=False))
+            found = motion_for_line(checked, c.robot, self.programs.library, line, tuple(c.snapshot()["inputs"]))
         except ProgramError as exc:
             raise CommandError(f"move_to_point: {_render(exc)}") from None
-        if not isinstance(action, Motion) or action.source.line != line:
-            raise CommandError(f"move_to_point: line {line} of {program} is no motion a run from it "
-                               "would make first; put the cursor on a MOVJ, MOVL, MOVC or MOVS")
-        request = action.request
+        request = found.request
         targets = [request.via, request.target] if isinstance(request, MoveC) else \
             list(request.points) if isinstance(request, MoveS) else [final_target(request)]
         index = len(targets) - 1
@@ -177,7 +176,7 @@ class TeachDesk:
             columns = [t.column for t in _move_targets(checked, line)]
             before = [i for i, col in enumerate(columns) if col <= column]
             index = min(before[-1] if before else 0, len(targets) - 1)
-        return request, targets[index]
+        return request, targets[index], found.how
 
     def move_to_point(self, session, program: str, line: int, column: int | None) -> dict:
         c = self.cabinet
@@ -186,11 +185,10 @@ class TeachDesk:
             start = c.kernel_call("jog_prepare", {})
         except ControllerError as exc:     # the kernel's reason (mode, enabling, state), said for this command
             raise CommandError(f"move_to_point: {exc}") from None
-        request, target = self._target_of(program, line, column)
+        request, target, how = self._target_of(program, line, column)
         q_start = np.asarray(start["q"], dtype=float)
         try:
-            traj = c.planning.plan([MoveJ(target=target, velocity=APPROACH_VELOCITY, source=request.source)],
-                                   q_start, t1=start["reduced"])
+            traj = c.planning.plan([approach_move(request, target)], q_start, t1=start["reduced"])
         except ControllerError as exc:     # an unreachable point is the operator's to fix
             raise CommandError(f"move_to_point: cannot move to line {line}'s point: {_render(exc)}") from None
         t = np.asarray(traj.t - traj.t[0], dtype=float)
@@ -198,7 +196,8 @@ class TeachDesk:
         rate, accel = rate_limits(traj.qd, c.robot.limits.acceleration, c.robot.limits.jerk)
         c.kernel_call("jog_path", {"q_start": q_start, "t": t, "q": q, "rate": rate, "accel": accel,
                                    "text": f"move to the point of {program} line {line} (slow approach)"})
-        return {"duration": round(float(t[-1]), 4), "joints": [round(float(v) * _DEG, 4) for v in q[-1]]}
+        return {"duration": round(float(t[-1]), 4), "joints": [round(float(v) * _DEG, 4) for v in q[-1]],
+                "values": how, "message": _VALUES_SAID[how].format(line=line)}
 
     # --- tool and frame calibration ---------------------------------------------------------------
 
