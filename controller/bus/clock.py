@@ -86,6 +86,8 @@ class LockstepClock:
     jitter delays each SYNC on the simulated bus time (:meth:`before_sync`)."""
 
     realtime = False
+    #: Periods skipped: never, in simulated time
+    overruns = 0
 
     def __init__(self, period: float, start: float = 0.0, simulation=None):
         self.period = period

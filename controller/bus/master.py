@@ -220,6 +220,11 @@ class CanopenMaster:
         if tap is not None and tap in self.network.taps:
             self.network.taps.remove(tap)
 
+    @property
+    def overruns(self) -> int:
+        """Periods the clock skipped so far (0 in lockstep): read every cycle, so no copy."""
+        return self.clock.overruns
+
     def clock_statistics(self) -> ClockStatistics:
         """The cycle clock's counters (late cycles, overruns, jitter histogram)."""
         return self.clock.statistics()

@@ -31,6 +31,11 @@ class DriveBus(Protocol):
     def cycle_count(self) -> int: ...
 
     @property
+    def overruns(self) -> int:
+        """Periods the clock skipped so far (cheap: read every cycle)."""
+        ...
+
+    @property
     def plant_cpu_seconds(self) -> float:
         """CPU the co-simulated drives took in the cycling thread [s] (0 on a real bus)."""
         ...

@@ -181,19 +181,23 @@ class MotionKernel:
 
     def _supervise(self, fb) -> None:
         """The safety monitor's findings on the drives' answer, carried out one by one."""
-        safety = self.safety
-        self._carry_out(safety.drain_master_alarms(stop=True))
-        self._carry_out(safety.check_drives(fb))
-        self._carry_out(safety.supervise_torque(fb, self.model_torque))
+        safety = self.safety          # each verdict carried out before the next check looks
+        verdict = safety.drain_master_alarms(stop=True)
+        if verdict is not None:
+            self._carry_out(verdict)
+        verdict = safety.check_drives(fb)
+        if verdict is not None:
+            self._carry_out(verdict)
+        verdict = safety.supervise_torque(fb, self.model_torque)
+        if verdict is not None:
+            self._carry_out(verdict)
         safety.count_late(fb)
         if self.machine.state in _DRIVES_OFF:
             self.supervisor.hold_actual(fb.position)
 
-    def _carry_out(self, verdict: Verdict | None) -> None:
+    def _carry_out(self, verdict: Verdict) -> None:
         """Do what the safety monitor found must happen: the safe setpoint instead of the one
         checked; a fault stop (quick stop on every drive, the program interrupted)."""
-        if verdict is None:
-            return
         if verdict.setpoint is not None:
             self.supervisor.replace_setpoint(verdict.setpoint)
         if self.machine.state in _STOPPED:

@@ -165,7 +165,7 @@ class SafetyMonitor:
         """Count this cycle's missed deadlines (``fb.late``, skipped periods): a warning line at
         most every second, an alarm once :data:`LATE_WINDOW` periods in a row were missed."""
         k = self.kernel
-        overruns = k.master.clock_statistics().overruns
+        overruns = k.master.overruns
         skipped, self._overruns_seen = overruns - self._overruns_seen, overruns
         if not fb.late and skipped <= 0:
             self.consecutive_late = 0
