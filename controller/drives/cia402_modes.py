@@ -22,6 +22,7 @@ the reference the axis model follows:
 from __future__ import annotations
 
 import math
+from collections import deque
 
 from controller.fieldbus import cia402 as sm
 from controller.drives.homing import Homing
@@ -30,6 +31,11 @@ from controller.drives.switches import Switches
 
 PP, PV, HM, CSP, CSV, CST = 1, 3, 6, 8, 9, 10
 SUPPORTED_MODES = (PP, PV, HM, CSP, CSV, CST)
+#: [s] profile position's reference filter: a moving average of the generator's position over
+#: this time (the "average movement time" drives offer), which turns the trapezoid's steps in
+#: acceleration into ramps, so the position loop's integrator does not carry the axis past the
+#: target: a 12 deg move at 40 deg/s ends within its 0.01 deg window
+PP_FILTER_TIME = 0.04
 SUPPORTED_MASK = 0x1 | 0x4 | 0x20 | 0x80 | 0x100 | 0x200    # 0x6502 bits of the modes above
 
 CW_NEW_SET_POINT = 1 << 4     # profile position; homing: start
@@ -54,6 +60,8 @@ class Motion:
         self.stop_decel: float | None = None   # a stop ramp is running at this deceleration
         self.stop_then: str | None = None      # the state entered once stopped (None: stay)
         self.halted = False
+        self.filtered = deque()                # PP: the generator's last positions [increments]
+        self.filtered_sum = 0.0
         # the set-points of profile position and the status windows (see clear)
         self.pp_target: float | None = None
         self.pp_buffer: float | None = None
@@ -84,6 +92,7 @@ class Motion:
         ipr = node.increments_per_rad
         self.p = node.drive_set.axis_reference(node.axis_index) * ipr + node.servo.offset
         self.v = node.drive_set.axis_velocity(node.axis_index) * ipr
+        self.filtered.clear()
 
     # --- controlword ---------------------------------------------------------------------------
 
@@ -146,9 +155,23 @@ class Motion:
             self.v = float(v)
             return self.p
         dt = period / substeps
+        if node.servo.mode != PP or self.stop_decel is not None or self.halted:
+            for k in range(substeps):
+                self._cycle(now + k * dt, dt)
+            self.filtered.clear()
+            return self.p
+        filtered, length = self.filtered, max(1, round(PP_FILTER_TIME / dt))
+        if len(filtered) != length:            # start from rest at the present reference
+            filtered.clear()
+            filtered.extend([self.p] * length)
+            self.filtered_sum = self.p * length
         for k in range(substeps):
             self._cycle(now + k * dt, dt)
-        return self.p
+            filtered.append(self.p)
+            self.filtered_sum += self.p - filtered.popleft()
+        if self.pp_done and filtered[0] == self.p and all(x == self.p for x in filtered):
+            self.filtered_sum = self.p * len(filtered)    # at rest: no rounding left over
+        return self.filtered_sum / len(filtered)
 
     def _cycle(self, now: float, dt: float) -> None:
         """One drive cycle of the profile generator or stop ramp."""
@@ -334,4 +357,6 @@ def profile_defaults(joint, scaling) -> dict:
         (0x606F, 0): round(math.radians(0.1) * ipr), (0x6070, 0): 10,
         (0x6099, 1): round(0.1 * v), (0x6099, 2): round(0.02 * v), (0x609A, 0): round(a),
         (0x6080, 0): round(joint.max_velocity * joint.gear_ratio * 60 / (2 * math.pi)),
+        (0x607F, 0): round(v),                                         # max profile velocity
+        (0x6072, 0): round(1000.0 * joint.drive.peak_torque / joint.drive.rated_torque),   # max torque
     }
