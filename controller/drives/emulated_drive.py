@@ -104,7 +104,6 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         self.homing_required = False           # 0x2011: an incremental encoder
         self.loss_periods = 0                  # 0x2010 SYNC/RPDO loss periods
         self.period = 0.004                    # 0x60C2 interpolation period [s]
-        self.profile_lead = 0.0                # [s] profile modes: reference lead per velocity (attach)
         # the parts
         self.power = PowerStateMachine(self)
         self.errors = DriveErrors(self)
@@ -160,8 +159,6 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
     def attach(self, drive_set) -> None:
         """Join the drive set that runs this drive's axis model (then the encoder powers up)."""
         self.drive_set = drive_set
-        params = drive_set.bank.params[self.axis_index]
-        self.profile_lead = (1.0 - params.feedforward) / params.position_gain
         self.servo.encoder_power_up()
 
     def _configure_from_od(self) -> None:

@@ -164,9 +164,7 @@ class Servo:
         reference = motion.demand(t, substeps)
         self.velocity_demand = round(motion.v)
         self.demand_position = round(reference)
-        # the drive's own profile leads its position loop by the lag the loop's velocity
-        # feed-forward leaves at the profile's speed: the axis ends on the target, no overshoot
-        return (reference + node.profile_lead * motion.v - self.offset) / node.increments_per_rad
+        return (reference - self.offset) / node.increments_per_rad
 
     def settle(self, q: float, w: float, motor_torque: float, saturated: bool, rated: float,
                now: float, profile_time: float) -> None:
