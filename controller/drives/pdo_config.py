@@ -19,6 +19,7 @@ with the abort code CiA 301 assigns it, and the drive keeps running on its old l
 
 from __future__ import annotations
 
+from canopen.objectdictionary import ODVariable
 from canopen.sdo import SdoAbortedError
 
 ABORT_NO_OBJECT = 0x06020000
@@ -57,9 +58,14 @@ def entry_bits(node, index: int, value: int) -> int:
     od = node.object_dictionary
     if obj not in od:
         raise SdoAbortedError(ABORT_NO_OBJECT)
-    entry = od.get_variable(obj, sub)
-    if entry is None:
+    entry = od[obj]
+    if isinstance(entry, ODVariable):
+        if sub != 0:
+            raise SdoAbortedError(ABORT_NO_SUB)
+    elif sub not in entry.subindices:
         raise SdoAbortedError(ABORT_NO_SUB)
+    else:
+        entry = entry.subindices[sub]
     receive = index < 0x1800
     if not entry.pdo_mappable or not (entry.writable if receive else entry.readable):
         raise SdoAbortedError(ABORT_NOT_MAPPABLE)

@@ -1,0 +1,106 @@
+"""A foreign master for the CiA 301 / CiA 402 conformance tests: canopen's public API and raw frames.
+
+:func:`foreign_master` connects a ``canopen.Network`` to the drives' channel with one
+``BaseNode402`` (node 1), in one of three SYNC situations the drives must all handle:
+
+- ``"running"``: SYNC every 4 ms, the drives' interpolation period 0x60C2;
+- ``"stopped"``: no SYNC at all;
+- ``"other"``: SYNC every 10 ms while 0x60C2 stays at 4 ms.
+
+Nothing here imports from ``controller`` (the drives are whatever answers on the channel).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import threading
+import time
+
+import canopen
+from canopen.sdo import SdoAbortedError
+
+SYNC_MODES = ("running", "stopped", "other")
+SYNC_PERIODS = {"running": 0.004, "stopped": None, "other": 0.010}
+NODE = 1
+
+
+@contextlib.contextmanager
+def foreign_master(channel: str, eds: str, sync: str = "stopped", operational: bool = True):
+    """(network, node) with the drives in OPERATIONAL (unless told not to) and SYNC as ``sync``."""
+    network = canopen.Network()
+    network.NOTIFIER_CYCLE = 0.05
+    network.connect(interface="virtual", channel=channel)
+    try:
+        node = canopen.BaseNode402(NODE, eds)
+        node.sdo.RESPONSE_TIMEOUT = 2.0
+        network.add_node(node)
+        node.nmt.state = "PRE-OPERATIONAL"
+        node.sdo[0x2010].raw = 0          # no SYNC-loss watchdog: SYNC is wall-clock and may stop
+        if operational:
+            node.nmt.state = "OPERATIONAL"
+        period = SYNC_PERIODS[sync]
+        if period:
+            network.sync.start(period)
+        yield network, node
+    finally:
+        network.sync.stop()
+        network.disconnect()
+
+
+def increments_per_rad(node) -> float:
+    """From the drive's own encoder resolution 0x608F and gear ratio 0x6091."""
+    encoder = node.sdo[0x608F][1].raw / node.sdo[0x608F][2].raw
+    gear = node.sdo[0x6091][1].raw / node.sdo[0x6091][2].raw
+    return encoder * gear / (2 * math.pi)
+
+
+def abort_code(write) -> int | None:
+    """The SDO abort code ``write()`` ends with (None if it succeeds)."""
+    try:
+        write()
+    except SdoAbortedError as exc:
+        return exc.code
+    return None
+
+
+def enable(node, mode: int) -> None:
+    """Mode ``mode`` and OPERATION ENABLED over SDO (no PDO needed)."""
+    node.sdo[0x6060].raw = mode
+    for controlword in (0x06, 0x07, 0x0F):
+        node.sdo[0x6040].raw = controlword
+
+
+def wait_for(condition, timeout: float = 3.0, poll: float = 0.002) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(poll)
+    return condition()
+
+
+class FrameCounter:
+    """Counts (and keeps the lengths and times of) the frames of some COB-IDs on the network."""
+
+    def __init__(self, network, *cob_ids: int):
+        self.frames: list[tuple[float, int, int]] = []   # (monotonic time, cob id, length)
+        self._lock = threading.Lock()
+        for cob_id in cob_ids:
+            network.subscribe(cob_id, self._on_frame)
+
+    def _on_frame(self, can_id: int, data, timestamp: float) -> None:
+        with self._lock:
+            self.frames.append((time.monotonic(), can_id, len(data)))
+
+    def clear(self) -> None:
+        with self._lock:
+            self.frames.clear()
+
+    def count(self, cob_id: int | None = None) -> int:
+        with self._lock:
+            return sum(1 for _, c, _ in self.frames if cob_id is None or c == cob_id)
+
+    def times(self, cob_id: int) -> list[float]:
+        with self._lock:
+            return [t for t, c, _ in self.frames if c == cob_id]

@@ -1,0 +1,144 @@
+"""The drives keep their own time: profile moves, asynchronous PDOs and the statusword do not
+wait for SYNC, with SYNC running, stopped, or at a period other than 0x60C2.
+
+A foreign master (canopen's public API and raw frames, :mod:`tests.drives.conformance`) against
+node 1 of the emulated drives, on wall-clock time.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+import time
+
+import pytest
+
+from controller.drives import emulate_drives
+from controller.fieldbus import EDS_PATH
+from tests.drives.conformance import SYNC_MODES, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
+
+ACK, TARGET_REACHED, INTERNAL_LIMIT = 1 << 12, 1 << 10, 1 << 11
+
+
+@pytest.fixture
+def drives(robot, channel):
+    with emulate_drives(robot, channel=channel) as drives:
+        yield drives
+
+
+@pytest.mark.parametrize("sync", SYNC_MODES)
+def test_a_profile_position_move_runs_on_wall_time_and_ends_in_its_window(drives, channel, sync):
+    """12 deg at 40 deg/s: acknowledged at once, done in the profile's time of the wall clock
+    (not in SYNC periods), and never past the target by more than the position window."""
+    with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
+        ipr = increments_per_rad(node)
+        speed, acceleration = math.radians(40.0), math.radians(800.0)
+        node.sdo[0x6081].raw = round(speed * ipr)
+        node.sdo[0x6083].raw = node.sdo[0x6084].raw = round(acceleration * ipr)
+        enable(node, 1)
+        start = node.sdo[0x6064].raw
+        target = start + round(math.radians(12.0) * ipr)
+        window = node.sdo[0x6067].raw
+        node.sdo[0x607A].raw = target
+        node.sdo[0x6040].raw = 0x1F
+        began = time.monotonic()
+        assert node.sdo[0x6041].raw & ACK                  # within the drive cycle, no SYNC needed
+        node.sdo[0x6040].raw = 0x0F
+        peak = start
+        while time.monotonic() - began < 3.0:
+            position = node.sdo[0x6064].raw
+            peak = max(peak, position)
+            if node.sdo[0x6041].raw & TARGET_REACHED:
+                break
+        took = time.monotonic() - began
+        ideal = math.radians(12.0) / speed + speed / acceleration
+        assert node.sdo[0x6041].raw & TARGET_REACHED
+        assert 0.7 * ideal < took < 0.7 * ideal + 1.0        # wall time, not SYNC count
+        assert abs(node.sdo[0x6064].raw - target) <= window
+        assert peak - target <= window
+
+
+@pytest.mark.parametrize("sync", ("stopped", "other"))
+def test_position_advances_at_the_velocity_it_reports(drives, channel, sync):
+    """Profile velocity at 20 deg/s: 0x6064 moves by 0x606C per second of wall time."""
+    with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
+        ipr = increments_per_rad(node)
+        enable(node, 3)
+        node.sdo[0x60FF].raw = round(math.radians(20.0) * ipr)
+        assert wait_for(lambda: node.sdo[0x6041].raw & TARGET_REACHED, timeout=2.0)
+        p0, t0 = node.sdo[0x6064].raw, time.monotonic()
+        time.sleep(0.3)
+        p1, t1 = node.sdo[0x6064].raw, time.monotonic()
+        reported = node.sdo[0x606C].raw
+        assert reported == pytest.approx(math.radians(20.0) * ipr, rel=0.02)
+        assert (p1 - p0) / (t1 - t0) == pytest.approx(reported, rel=0.15)
+
+
+@pytest.mark.parametrize("sync", SYNC_MODES)
+def test_an_event_driven_tpdo_follows_its_event_timer(drives, channel, sync):
+    """TPDO 1 of type 255 with a 50 ms event timer: about 20 frames a second, whatever SYNC does."""
+    with foreign_master(channel, str(EDS_PATH), sync, operational=False) as (network, node):
+        node.tpdo.read()
+        pdo = node.tpdo[1]
+        pdo.clear()
+        pdo.add_variable(0x6041)
+        pdo.trans_type = 255
+        pdo.event_timer = 50
+        pdo.enabled = True
+        pdo.save()
+        frames = FrameCounter(network, 0x181)
+        node.nmt.state = "OPERATIONAL"
+        time.sleep(0.1)
+        frames.clear()
+        time.sleep(0.5)
+        assert 7 <= frames.count() <= 12
+
+
+@pytest.mark.parametrize("sync", SYNC_MODES)
+def test_an_event_driven_rpdo_takes_effect_on_receipt(drives, channel, sync):
+    """RPDO 1 of type 255 carrying the controlword: the state changes before any SYNC could
+    latch it (the SDO read that follows the frame already sees it)."""
+    with foreign_master(channel, str(EDS_PATH), sync, operational=False) as (network, node):
+        node.rpdo.read()
+        pdo = node.rpdo[1]
+        pdo.clear()
+        pdo.add_variable(0x6040)
+        pdo.trans_type = 255
+        pdo.enabled = True
+        pdo.save()
+        node.nmt.state = "OPERATIONAL"
+        for controlword, pattern in ((0x06, 0x21), (0x07, 0x23)):
+            network.send_message(0x201, struct.pack("<H", controlword))
+            assert node.sdo[0x6041].raw & 0x6F == pattern
+
+
+@pytest.mark.parametrize("sync", ("stopped", "other"))
+def test_the_statusword_shows_the_new_modes_bits_right_after_a_mode_change(drives, channel, sync):
+    """Homed by method 35 (bit 12 homing attained), then profile position: bit 12 now means
+    set-point acknowledge, and no set-point came."""
+    with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
+        node.sdo[0x6098].raw = 35
+        enable(node, 6)
+        node.sdo[0x6040].raw = 0x1F
+        assert wait_for(lambda: node.sdo[0x6041].raw & ACK, timeout=1.0)       # attained
+        node.sdo[0x6040].raw = 0x0F
+        node.sdo[0x6060].raw = 1
+        status = node.sdo[0x6041].raw
+        assert not status & ACK and status & TARGET_REACHED
+
+
+@pytest.mark.parametrize("sync", ("stopped", "other"))
+def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sync):
+    """A target beyond the software limit 0x607D:2 is clipped to it; bit 11 says so."""
+    with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
+        ipr = increments_per_rad(node)
+        start = node.sdo[0x6064].raw
+        node.sdo[0x607D][2].raw = start + round(math.radians(1.0) * ipr)
+        enable(node, 1)
+        node.sdo[0x607A].raw = start + round(math.radians(5.0) * ipr)
+        node.sdo[0x6040].raw = 0x1F
+        status = node.sdo[0x6041].raw
+        assert status & ACK and status & INTERNAL_LIMIT
+        node.sdo[0x6040].raw = 0x0F
+        assert wait_for(lambda: node.sdo[0x6041].raw & TARGET_REACHED, timeout=2.0)
+        assert abs(node.sdo[0x6064].raw - node.sdo[0x607D][2].raw) <= node.sdo[0x6067].raw
