@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 from controller.errors import CellFileError
-from controller.runtime.io import VirtualIO
-from controller.runtime.peripherals import CellSimulator, load_cell_file, parse_cell
+from controller.runtime.kernel.digital_io import VirtualIO
+from controller.runtime.kernel.peripherals import CellSimulator, load_cell_file, parse_cell
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -134,7 +134,7 @@ def test_size_limits_and_a_missing_file(tmp_path):
     many = "rules:\n" + "".join(f"  - when: DO[1] ON\n    then: DI[2] ON\n" for _ in range(257))
     with pytest.raises(CellFileError, match=r"big.yaml:\d+: more than 256 rules"):
         parse_cell(many, "big.yaml")
-    with pytest.raises(CellFileError, match="big.yaml:1: nested too deeply"):
+    with pytest.raises(CellFileError, match="big.yaml:1: .*nested deeper than 16 levels"):
         parse_cell("[" * 30_000 + "]" * 30_000, "big.yaml")
     with pytest.raises(CellFileError, match="no such cell file"):
         load_cell_file(tmp_path / "none.yaml")
