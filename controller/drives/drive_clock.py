@@ -5,9 +5,11 @@ cycle of its own (here ``0x2012``, 1 ms by default) and its position loop follow
 master's SYNC (cyclic synchronous modes, synchronous PDOs) or, where no SYNC paces it, its own
 clock. The drive set's axis model steps one interpolation period ``T`` (0x60C2) at a time:
 
-- **SYNC-paced**: while SYNC comes every ``T`` (within ``T/4``), or a co-simulating master
-  steps the drives itself, the axes step at each SYNC, exactly as a drive phase-locked to SYNC
-  does; a SYNC more than ``T/2`` late lets the drive's own step go ahead without it;
+- **SYNC-paced**: while SYNC comes at least every ``T`` (within ``T/4``), or a co-simulating
+  master steps the drives itself, the axes step at each SYNC, as a drive phase-locked to SYNC
+  does (a master that sends SYNC faster than ``T`` on purpose, to run a simulation faster than
+  real time, gets a step per SYNC); a SYNC more than ``T/2`` late lets the drive's own step go
+  ahead without it;
 - **free-running**: without SYNC, or with SYNC at another period, the axes step every ``T`` of
   the drive's own time (bus time in lockstep, wall time alone), from the last step on; CSP then
   interpolates the set-points over the SYNC interval actually observed.
@@ -20,8 +22,10 @@ step next instead of ticking every cycle, and a co-simulated cabinet pays nothin
 
 from __future__ import annotations
 
-#: [s] tolerance of SYNC pacing as a share of the period
+#: tolerance of SYNC pacing as a share of the period
 LOCK_TOLERANCE = 0.25
+#: free-running steps a drive catches up at most; after a longer stall it starts afresh
+MAX_CATCH_UP = 25
 
 
 class DriveClock:
@@ -49,7 +53,7 @@ class DriveClock:
         """A SYNC at ``t``: note its interval; whether the axes step at it (SYNC-paced)."""
         if self.last_sync is not None:
             self.sync_interval = t - self.last_sync
-            self.locked = abs(self.sync_interval - self.period) <= LOCK_TOLERANCE * self.period
+            self.locked = self.sync_interval <= (1.0 + LOCK_TOLERANCE) * self.period
         self.last_sync = t
         if co_simulated or self.locked:
             return True
@@ -64,6 +68,11 @@ class DriveClock:
             return None
         grace = 0.5 * self.period if self.locked else 0.5 * self.cycle
         return self.next_step + grace
+
+    def catch_up(self, now: float) -> None:
+        """Behind by more than :data:`MAX_CATCH_UP` steps (the process stalled): skip them."""
+        if self.next_step is not None and now - self.next_step > MAX_CATCH_UP * self.period:
+            self.next_step = now
 
     def stepped(self, t: float, running: bool) -> None:
         """The axes stepped at ``t``; ``running``: some axis is powered, the schedule goes on."""

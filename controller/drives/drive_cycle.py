@@ -59,6 +59,7 @@ class DriveCycle:
         """Run what has fallen due by ``now``: free-running axis steps, event-driven TPDOs."""
         clock = self.clock
         co_simulated = self.drive_set.co_simulated
+        clock.catch_up(now)
         due = clock.free_step_due(co_simulated)
         while due is not None and due <= now:
             self.step(clock.next_step, at_sync=False)
