@@ -9,7 +9,7 @@ from pathlib import Path
 
 import canopen
 
-from controller.drives import cia402_modes, drive_nmt, emulated_drive, homing, pdo_codec
+from controller.drives import pdo_codec
 from controller.fieldbus import EDS_PATH
 from controller.drives.odict_doc import DOC_PATH, render
 
@@ -39,8 +39,8 @@ def test_the_object_lists_of_the_eds_name_every_object_once():
 def test_every_object_the_drive_uses_is_in_the_eds():
     od = canopen.import_od(str(EDS_PATH), 1)
     used = set(pdo_codec.ATTRIBUTES)
-    for module in (emulated_drive, drive_nmt, homing, cia402_modes):
-        source = Path(module.__file__).read_text(encoding="utf-8")
+    for path in sorted(Path(pdo_codec.__file__).parent.glob("*.py")):   # every module of the drive
+        source = path.read_text(encoding="utf-8")
         used |= {int(m, 16) for m in re.findall(r"read_int\((0x[0-9A-F]{4})", source)}
         used |= {int(m, 16) for m in re.findall(r"index == (0x[0-9A-F]{4})", source)}
     missing = sorted(i for i in used if i not in od)
