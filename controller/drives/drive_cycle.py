@@ -31,6 +31,11 @@ class DriveCycle:
     def __init__(self, drive_set, period: float, cycle: float = DEFAULT_CYCLE):
         self.drive_set = drive_set
         self.clock = DriveClock(period, cycle)
+        self.event_nodes: list = []     # the drives with event-driven TPDOs (see layouts_changed)
+
+    def layouts_changed(self) -> None:
+        """A drive read its PDO layouts anew: which drives have event-driven TPDOs now."""
+        self.event_nodes = [node for node in self.drive_set.nodes if node.image.event_tpdos]
 
     # --- SYNC --------------------------------------------------------------------------------
 
@@ -59,26 +64,29 @@ class DriveCycle:
         """Run what has fallen due by ``now``: free-running axis steps, event-driven TPDOs."""
         clock = self.clock
         co_simulated = self.drive_set.co_simulated
-        clock.catch_up(now)
-        due = clock.free_step_due(co_simulated)
-        while due is not None and due <= now:
-            self.step(clock.next_step, at_sync=False)
+        if not co_simulated:
+            clock.catch_up(now)
             due = clock.free_step_due(co_simulated)
-        self.send_events(now)
+            while due is not None and due <= now:
+                self.step(clock.next_step, at_sync=False)
+                due = clock.free_step_due(co_simulated)
+        if self.event_nodes:
+            self.send_events(now)
 
     def next_due(self) -> float | None:
         """When :meth:`advance` next has something to do (None: only frames bring work)."""
         due = [self.clock.free_step_due(self.drive_set.co_simulated)]
-        due += [node.image.event_due() for node in self.drive_set.nodes]
+        due += [node.image.event_due() for node in self.event_nodes]
         due = [d for d in due if d is not None]
         return min(due) if due else None
 
     def send_events(self, now: float) -> None:
         """The event-driven TPDOs whose data changed or whose event timer ran out."""
+        if not self.event_nodes:
+            return
         frames: list = []
-        for node in self.drive_set.nodes:
-            if node.image.event_tpdos:
-                node.image.event_frames(now, frames)
+        for node in self.event_nodes:
+            node.image.event_frames(now, frames)
         if frames:
             self.drive_set.network.send_frames(frames)
 

@@ -265,7 +265,9 @@ class DriveSet:
         if timestamp > self._last_frame_time:
             self._last_frame_time = timestamp
             self.network.floor = timestamp
-        self.cycle.advance(timestamp)
+        cycle = self.cycle
+        if not self._co_simulated or cycle.event_nodes:   # (else the co-simulating master's SYNC
+            cycle.advance(timestamp)                     # steps the axes: nothing falls due)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
         with self._lock:

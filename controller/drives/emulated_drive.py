@@ -352,6 +352,10 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
         if not image.valid:
             image.build()
         enabled = self.power.state == sm.OPERATION_ENABLED
-        self.watchdogs.on_sync(now)
-        self.watchdogs.on_rpdos(image.apply_pending(now), enabled, now)
+        watchdogs = self.watchdogs
+        watchdogs.on_sync(now)
+        if image.apply_pending(now):
+            watchdogs.syncs_without_rpdo = 0
+        else:
+            watchdogs.on_rpdos(False, enabled, now)
         self.servo.on_sync(now)

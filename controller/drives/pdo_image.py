@@ -50,6 +50,8 @@ class PdoImage:
         self.rpdo_by_cob = {}
         self.valid = False
         self.received = False
+        if self.node.drive_set is not None:
+            self.node.drive_set.cycle.layouts_changed()
 
     def invalidate(self) -> None:
         """A mapping or communication object changed."""
@@ -72,6 +74,8 @@ class PdoImage:
         self.event_tpdos = [c for c in self.tpdo_codecs if c.event_driven]
         self.rpdo_by_cob = {c.cob_id: c for c in self.rpdo_codecs}
         self.valid = True
+        if node.drive_set is not None:
+            node.drive_set.cycle.layouts_changed()
         if node.network is not None:           # receive RPDOs on whatever COB-IDs they were given
             for codec in self.rpdo_codecs:
                 if codec.cob_id not in self.rpdo_ids:
@@ -139,9 +143,12 @@ class PdoImage:
         """Append this SYNC's TPDOs as ``(cob_id, data)`` to ``out`` (none unless OPERATIONAL)."""
         if self.node.nmt_state != OPERATIONAL:
             return
+        node = self.node
         for codec in self.sync_tpdos:
             every = codec.transmission
-            if every == 1:
+            if every == 1 and codec.getter is not None:      # the common case, inline
+                out.append((codec.cob_id, codec.struct.pack(*codec.getter(node))))
+            elif every == 1:
                 out.append((codec.cob_id, self._pack(codec)))
             elif every == 0:                     # acyclic synchronous: at a SYNC after a change
                 data = self._pack(codec)

@@ -93,3 +93,18 @@ def test_the_error_register_names_the_errors_class(drives, channel):
         drives.faults.inject(1, "encoder")
         emcy = node.emcy.wait(0x7305, timeout=2.0)
         assert emcy is not None and node.sdo[0x1001].raw == 0x81
+
+
+def test_a_consumed_heartbeat_that_stops_is_a_communication_error(drives, channel):
+    """0x1016:1 watches node 0x7E's heartbeat (50 ms): when it stops, the enabled drive reacts
+    as 0x6007 says (1: fault, EMCY 0x8130 with the communication bit)."""
+    with foreign_master(channel, str(EDS_PATH), "stopped") as (network, node):
+        node.sdo[0x1016][1].raw = 0x7E << 16 | 50
+        enable(node, 3)
+        for _ in range(10):
+            network.send_message(0x700 + 0x7E, b"\x05")
+            time.sleep(0.01)
+        assert node.sdo[0x6041].raw & 0x6F == 0x27                     # still enabled
+        emcy = node.emcy.wait(0x8130, timeout=1.0)
+        assert emcy is not None and emcy.register & 0x10
+        assert wait_for(lambda: node.sdo[0x6041].raw & 0x4F == 0x08, timeout=1.0)   # FAULT
