@@ -36,6 +36,11 @@ from controller.teach.checks import one_pose, stack_of_poses
 #: 30 deg, what vendors recommend. A touch error ``e`` moves the solved tip by up to about
 #: ``e / (spread * sqrt(N))``: below the threshold, more than twice the touch error with N = 4.
 MIN_SPREAD = 0.25
+#: Below this spread the touches leave the tip undetermined along some axis (they turn about
+#: one axis only, or hardly at all): no tip is solved. A touch error ``e`` would move the tip by
+#: more than ``e / (0.005 * 2)``, 100 times the touch error with four touches (tilts under
+#: about half a degree).
+MIN_DETERMINED_SPREAD = 0.005
 #: Least distance [m] of the Z and X elongator poses from the last touch.
 MIN_ELONGATION = 0.010
 #: Largest rotation [rad] between the last touch and the Z / X elongator poses: they must keep
@@ -56,6 +61,11 @@ class TcpCalibration:
         The fixed reference point in the world [m].
     errors : ndarray, shape (N,)
         Distance [m] of each touch's tip (``world2flange_i @ flange2tcp``) from ``reference``.
+    tip_sigma : ndarray, shape (3,)
+        Standard deviation [m] of the solved tip along the flange's x, y, z, from the fit: the
+        touches' scatter (the residual over its 3N - 6 degrees of freedom) through the geometry
+        of the orientations, ``sigma^2 (D^T D)^-1``. The residual distances ``errors`` understate
+        the real touch error (the fit absorbs part of it); this is the uncertainty of the TCP.
     spread : float
         Smallest singular value of the stacked rotation differences over ``sqrt(N)`` (see
         :data:`MIN_SPREAD`).
@@ -71,6 +81,7 @@ class TcpCalibration:
     flange2tcp: np.ndarray
     reference: np.ndarray
     errors: np.ndarray
+    tip_sigma: np.ndarray
     spread: float
     condition: float
     orthogonality: float | None = None
@@ -80,6 +91,11 @@ class TcpCalibration:
     def warn(self) -> bool:
         """True when the orientations were too alike to trust the result."""
         return self.warning is not None
+
+    @property
+    def tip_uncertainty_mm(self) -> float:
+        """The tip's standard uncertainty [mm]: the root sum of squares of ``tip_sigma``."""
+        return float(np.linalg.norm(self.tip_sigma)) * 1e3
 
     @property
     def mean_error_mm(self) -> float:
@@ -93,7 +109,8 @@ class TcpCalibration:
         """One line for people: the tip in mm and the errors in mm (and the warning)."""
         x, y, z = self.flange2tcp[:3, 3] * 1e3
         text = (f"TCP x={x:.3f} y={y:.3f} z={z:.3f} mm from {len(self.errors)} touches: "
-                f"mean error {self.mean_error_mm:.3f} mm, max {self.max_error_mm:.3f} mm")
+                f"mean error {self.mean_error_mm:.3f} mm, max {self.max_error_mm:.3f} mm; "
+                f"TCP uncertainty {self.tip_uncertainty_mm:.3f} mm (1 sigma)")
         return text + (f"; warning: {self.warning}" if self.warning else "")
 
 
@@ -118,7 +135,9 @@ def calibrate_tcp(world2flange, world2flange_z=None, world2flange_x=None) -> Tcp
     ------
     ValueError
         A bad shape or pose (naming the argument and its shape), fewer than 4 touches, only one
-        of the two elongator poses, an elongator pose that turned or did not move away.
+        of the two elongator poses, an elongator pose that turned or did not move away, touches
+        whose orientations leave the tip undetermined (spread below
+        :data:`MIN_DETERMINED_SPREAD`: turned about one axis only, or not at all).
     """
     T = stack_of_poses(world2flange, "world2flange", 4)
     if (world2flange_z is None) != (world2flange_x is None):
@@ -130,7 +149,16 @@ def calibrate_tcp(world2flange, world2flange_z=None, world2flange_x=None) -> Tcp
     sv = np.linalg.svd(D, compute_uv=False)
     spread = float(sv[-1]) / np.sqrt(n)
     condition = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    if spread < MIN_DETERMINED_SPREAD:
+        raise ValueError(f"the touches leave the tool tip undetermined (orientation spread {spread:.4f} "
+                         f"< {MIN_DETERMINED_SPREAD}): they turn about one axis only, or hardly at all; "
+                         "touch the point again with the tool tilted about different axes (about 30 deg "
+                         "or more)")
     tip, *_ = np.linalg.lstsq(D, b, rcond=None)
+    residual = D @ tip - b
+    dof = 3 * n - 6                      # 3N equations, the tip and the reference point unknown
+    sigma2 = float(residual @ residual) / dof
+    tip_sigma = np.sqrt(np.clip(np.diag(np.linalg.inv(D.T @ D)) * sigma2, 0.0, None))
     tips = np.einsum("nij,j->ni", R, tip) + p
     reference = tips.mean(axis=0)
     errors = np.linalg.norm(tips - reference, axis=1)
@@ -146,7 +174,7 @@ def calibrate_tcp(world2flange, world2flange_z=None, world2flange_x=None) -> Tcp
         rot, orthogonality = _orientation(T[-1], one_pose(world2flange_z, "world2flange_z"),
                                           one_pose(world2flange_x, "world2flange_x"))
         flange2tcp[:3, :3] = rot
-    return TcpCalibration(flange2tcp, reference, errors, spread, condition, orthogonality,
+    return TcpCalibration(flange2tcp, reference, errors, tip_sigma, spread, condition, orthogonality,
                           warning)
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controller.motion.rotations import matrix_to_pose
 from controller.teach.checks import point, points
 
 #: Least distance [m] between the origin and each of the other two points.
@@ -65,7 +66,9 @@ class FrameCalibration:
     def summary(self) -> str:
         """One line for people, in mm and degrees."""
         x, y, z = self.world2frame[:3, 3] * 1e3
-        text = (f"frame origin x={x:.3f} y={y:.3f} z={z:.3f} mm; X point at "
+        rx, ry, rz = np.degrees(matrix_to_pose(self.world2frame)[3:])
+        text = (f"frame origin x={x:.3f} y={y:.3f} z={z:.3f} mm, rotation rx={rx:.3f} ry={ry:.3f} "
+                f"rz={rz:.3f} deg; X point at "
                 f"{self.x_distance * 1e3:.1f} mm, Y point at {self.y_distance * 1e3:.1f} mm, "
                 f"{np.degrees(self.orthogonality):.2f} deg off square; "
                 f"max plane error {self.max_plane_error_mm:.3f} mm")

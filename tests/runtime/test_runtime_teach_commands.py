@@ -161,3 +161,20 @@ def test_the_snapshot_has_last_best_and_per_line_cycle_times(cabinet, op, progra
     # an edit forgets the figures
     op.ok("save_program", program="moves", text=MOVES)
     assert cabinet.snapshot()["cycle_time"]["best"] is None
+
+
+def test_touches_spun_about_the_tool_axis_are_refused_and_a_good_result_reports_its_uncertainty(cabinet, op, programs):
+    robot = cabinet.robot
+
+    def joints(tilts):
+        text = _touch_program(robot, tilts, "spun")
+        return [[float(v) for v in line.split("(")[1].rstrip(")").split(",")]
+                for line in text.splitlines() if "= JOINT(" in line]
+
+    reply = op.cmd("calibrate_tool", touches=joints([(0, 0, 0), (0, 0, 90), (0, 0, 180), (0, 0, 270)]),
+                   save_as="spun")
+    assert not reply.ok and "undetermined" in reply.error
+    assert not (programs / "tools.yaml").exists()
+    result = op.ok("calibrate_tool", touches=joints(TILTS))
+    assert 0.0 <= result["tcp_uncertainty_mm"] < 0.01 and len(result["tcp_sigma_mm"]) == 3
+    assert "TCP uncertainty" in result["summary"]

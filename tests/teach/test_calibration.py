@@ -67,11 +67,32 @@ def test_nearly_parallel_orientations_warn():
     assert np.linalg.norm(calibrate_tcp(T).flange2tcp[:3, 3] - TOOL[:3, 3]) > 0.001
 
 
-def test_touches_turned_about_one_axis_only_warn():
-    # the tool turned about its own axis: the tip is free along that axis
-    result = calibrate_tcp(touches(TOOL, REFERENCE, [(0, 0, 0), (0, 0, 90), (0, 0, 180),
-                                                     (0, 0, 270)]))
-    assert result.warn and result.spread < 1e-9
+def test_touches_turned_about_one_axis_only_are_refused():
+    # the tool turned about its own axis: the tip is free along that axis (the least-squares
+    # answer put it at z = 0 on the flange, 180 mm off), so no tip is given at all
+    with pytest.raises(ValueError, match="undetermined.*one axis only"):
+        calibrate_tcp(touches(TOOL, REFERENCE, [(0, 0, 0), (0, 0, 90), (0, 0, 180), (0, 0, 270)]))
+
+
+def test_the_tcp_uncertainty_is_the_real_scatter_of_the_tip_not_the_residual():
+    # 400 seeded calibrations with 0.1 mm touch noise: the reported 1-sigma uncertainty of the
+    # tip matches the real scatter of the solved tips, which the residual errors understate
+    rng = np.random.default_rng(7)
+    real, reported, residual, touch_error = [], [], [], []
+    for _ in range(400):
+        T = touches(TOOL, REFERENCE, FOUR)
+        noise = rng.normal(0.0, 1e-4, (4, 3))
+        T[:, :3, 3] += noise
+        touch_error.append(np.linalg.norm(noise, axis=1).mean())
+        result = calibrate_tcp(T)
+        real.append(result.flange2tcp[:3, 3] - TOOL[:3, 3])
+        reported.append(result.tip_sigma)
+        residual.append(result.mean_error_mm * 1e-3)
+    scatter = np.std(np.array(real), axis=0)
+    typical = np.sqrt(np.mean(np.array(reported) ** 2, axis=0))
+    np.testing.assert_allclose(typical, scatter, rtol=0.25)
+    assert np.mean(residual) < 0.75 * np.mean(touch_error)     # what the old report called the error
+    assert "TCP uncertainty" in result.summary()
 
 
 def test_tcp_and_z_x_gives_the_tool_orientation():
@@ -140,6 +161,13 @@ def test_three_points_recover_a_known_frame():
     assert result.x_distance == pytest.approx(0.3)
     assert result.orthogonality == pytest.approx(np.pi / 2 - np.arctan2(0.2, 0.1))
     assert not result.warn and result.max_plane_error_mm == 0.0
+
+
+def test_a_frame_result_shows_its_orientation():
+    turned = pose_to_matrix(np.array([0.3, -0.1, 0.15, 0.0, 0.0, np.radians(30)]))
+    o, px, py = frame_points(turned, [(0, 0, 0), (0.3, 0, 0), (0.1, 0.2, 0)])
+    summary = calibrate_frame(o, px, py).summary()
+    assert "rx=0.000 ry=0.000 rz=30.000 deg" in summary.replace("-0.000", "0.000")
 
 
 def test_more_plane_points_fit_the_plane_and_report_their_distances():

@@ -210,7 +210,8 @@ def cmd_calibrate_tool(c: "VirtualController", session, touches, z, x, save_as: 
         raise CommandError(f"calibrate_tool: {exc}") from None
     out = {"tool": _pose(cal.flange2tcp), "errors_mm": [round(float(e) * 1e3, 4) for e in cal.errors],
            "mean_error_mm": round(cal.mean_error_mm, 4), "max_error_mm": round(cal.max_error_mm, 4),
-           "warning": cal.warning, "summary": cal.summary(), "saved": None}
+           "tcp_sigma_mm": [round(float(v) * 1e3, 4) for v in cal.tip_sigma],
+           "tcp_uncertainty_mm": round(cal.tip_uncertainty_mm, 4), "warning": cal.warning, "summary": cal.summary(), "saved": None}
     if save_as is not None:
         out["saved"] = _save(c, "calibrate_tool", "TOOL", save_as, cal.flange2tcp)
     return out
