@@ -97,6 +97,28 @@ def expand_turns(branches: BranchSolutions, turns: TurnTable, lower: np.ndarray,
     )
 
 
+def nearest_turns_within(branches: BranchSolutions, turns: TurnTable, lower: np.ndarray,
+                         upper: np.ndarray, q_near: np.ndarray, tol: float = 1e-9) -> IKCandidates:
+    """Per branch, the one turn variant nearest ``q_near`` within the limits, (N, 8, 6) → (N, 8, 6).
+
+    The (weighted) distance is a sum over joints, so each turn joint's shift is chosen alone:
+    the whole turn ``k`` nearest ``q_near`` clipped to the turns that keep it inside its limits
+    (an interval of ``k``). The same answer as searching :func:`expand_turns`' candidates, at
+    8 candidates per pose instead of ``8 x 3^turn_joints`` (729 turn variants on a UR arm).
+    """
+    q = np.array(branches.q, dtype=float)
+    two_pi = 2 * np.pi
+    for j in turns.turn_joints:
+        qj = q[..., j]
+        k_lo = np.ceil((lower[j] - tol - qj) / two_pi)
+        k_hi = np.floor((upper[j] + tol - qj) / two_pi)
+        k = np.clip(np.round((q_near[j] - qj) / two_pi), k_lo, np.maximum(k_lo, k_hi))
+        q[..., j] = qj + two_pi * k
+    within = np.all((q >= lower - tol) & (q <= upper + tol), axis=-1)
+    return IKCandidates(q=q, valid=within & branches.reachable, reachable=branches.reachable,
+                        branch=np.arange(N_BRANCHES), singular=branches.singular)
+
+
 def weighted_distance(q: np.ndarray, q_near: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """Formula 62 with weights: ``sqrt(sum_i w_i (q_i - q_near_i)^2)``, (..., 6) → (...)."""
     return np.sqrt(np.sum(weights * (q - q_near) ** 2, axis=-1))

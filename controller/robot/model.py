@@ -319,11 +319,13 @@ class RobotModel:
         T = T[0]
         sol = self._solve(P, True, q_near)
         sol = BranchSolutions(*(np.asarray(getattr(sol, f.name))[None] for f in fields(sol)))
-        cands = ik_select.expand_turns(sol, self.turns, self.limits.lower, self.limits.upper)
+        lower, upper = self.limits.lower, self.limits.upper
+        cands = ik_select.nearest_turns_within(sol, self.turns, lower, upper, q_near)
         allow = ~cands.singular[0] if reject_singular else None
         m = ik_select.nearest(cands, q_near, w, allow)
         if m is not None:
             return cands.q[0, m].copy()
+        cands = ik_select.expand_turns(sol, self.turns, lower, upper)    # to say why not
         if reject_singular and cands.valid[0].any():
             raise IKError(f"pose {self._pose_text(T)} is only reachable at a singularity "
                           "(wrist, elbow or shoulder); move the target away from it", reason="singular")
