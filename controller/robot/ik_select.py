@@ -108,11 +108,12 @@ def nearest_turns_within(branches: BranchSolutions, turns: TurnTable, lower: np.
     """
     q = np.array(branches.q, dtype=float)
     two_pi = 2 * np.pi
-    for j in turns.turn_joints:
+    if turns.turn_joints:
+        j = list(turns.turn_joints)
         qj = q[..., j]
         k_lo = np.ceil((lower[j] - tol - qj) / two_pi)
-        k_hi = np.floor((upper[j] + tol - qj) / two_pi)
-        k = np.clip(np.round((q_near[j] - qj) / two_pi), k_lo, np.maximum(k_lo, k_hi))
+        k_hi = np.maximum(k_lo, np.floor((upper[j] + tol - qj) / two_pi))
+        k = np.minimum(np.maximum(np.round((q_near[j] - qj) / two_pi), k_lo), k_hi)
         q[..., j] = qj + two_pi * k
     within = np.all((q >= lower - tol) & (q <= upper + tol), axis=-1)
     return IKCandidates(q=q, valid=within & branches.reachable, reachable=branches.reachable,

@@ -24,6 +24,7 @@ from controller.robot.kinematics_closed import (
 )
 from controller.robot.opw import OPWArm
 from controller.robot.ur import URArm
+from controller.robot.ur_single import solve_one_ur
 from controller.robot.poses import checked_poses
 
 
@@ -263,18 +264,14 @@ class RobotModel:
     def _solve(self, P: np.ndarray, single: bool, q_ref: np.ndarray | None,
                wrist_tol: float = WRIST_TOL, elbow_tol: float = ELBOW_TOL,
                shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one OPW
-        pose takes the plain-float path (same answers, about ten times faster than numpy on one)."""
+        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one pose
+        takes the plain-float path (same answers, about ten times faster than numpy on one)."""
         arm = self._require_closed_form()
-        if single and isinstance(arm, OPWArm):
-            ref = None if q_ref is None else ref_array(q_ref, 1)[0]
-            return solve_one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
-        if single and q_ref is not None:
-            q_ref = ref_array(q_ref, 1)
-        sol = arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
         if single:
-            return BranchSolutions(*(np.asarray(getattr(sol, f.name))[0] for f in fields(sol)))
-        return sol
+            ref = None if q_ref is None else ref_array(q_ref, 1)[0]
+            one = solve_one if isinstance(arm, OPWArm) else solve_one_ur
+            return one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
+        return arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
 
     def ik_nearest(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
                    tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:

@@ -103,3 +103,25 @@ def test_an_arm_outside_both_families_says_it_uses_the_numeric_ik():
     q = np.radians([10, -80, 70, -60, -80, 20])
     got = robot.ik_nearest(robot.fk(q), q + 0.02)
     np.testing.assert_allclose(robot.fk(got), robot.fk(q), atol=1e-10)
+
+
+def test_one_ur_pose_takes_a_plain_float_path_with_the_batch_answers():
+    """ik_all of one (4, 4) pose runs a plain-float copy of the batch maths: same results,
+    regular, singular (wrist, elbow, shoulder) and unreachable poses alike."""
+    robot = load_robot("ur5e")
+    q = seeded_joints(robot, 300, seed=12)
+    q[0, 4] = 0.0                                        # wrist singular: joint 6 parallel to 2-4
+    q[1, 2] = 0.0                                        # elbow stretched
+    T = robot.fk(q)
+    T[2, :3, 3] *= 0.05                                  # inside the sideways-offset cylinder
+    T[3, :3, 3] = [3.0, 0.0, 0.5]                        # out of reach
+    q_ref = q + 0.1
+    batch = robot.ik_all(T, q_ref=q_ref)
+    for i in range(len(q)):
+        one = robot.ik_all(T[i], q_ref=q_ref[i])
+        diff = (one.q - batch.q[i] + np.pi) % (2 * np.pi) - np.pi
+        assert np.abs(diff).max() <= 1e-12, f"pose {i}"
+        for flag in ("reachable", "singular_wrist", "singular_elbow", "singular_shoulder"):
+            np.testing.assert_array_equal(getattr(one, flag), getattr(batch, flag)[i], err_msg=f"{flag} {i}")
+    assert batch.singular_wrist[0].any() and batch.singular_elbow[1].any()
+    assert not batch.reachable[2].any() and not batch.reachable[3].any()
