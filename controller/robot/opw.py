@@ -46,7 +46,6 @@ from controller.robot.kinematics_closed import (
     wrap,
 )
 
-_R90 = math.pi / 2
 #: The OPW class in standard DH: alpha per row (None: +-90 deg), and the entries that must be 0.
 _ALPHA = ("perpendicular", "parallel", "perpendicular", "perpendicular", "perpendicular", "parallel")
 _ZERO = (("a", (3, 4, 5)), ("d", (4,)))
@@ -99,8 +98,9 @@ def _ry(t: np.ndarray) -> np.ndarray:
     return R
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
+def _snap(v: float) -> float:
+    """``v`` with rounding noise (below 1e-12) dropped."""
+    return 0.0 if abs(v) < 1e-12 else float(v)
 
 
 def opw_parameters(dh: np.ndarray) -> tuple[OPWParameters, float]:
@@ -150,10 +150,9 @@ def opw_parameters(dh: np.ndarray) -> tuple[OPWParameters, float]:
     M = (R04 @ _ry(offsets[4])).T @ F[6, :3, :3]
     offsets[5] = math.atan2(M[1, 0], M[0, 0])
     c4 = float((p[6] - wrist) @ out)
-    snap = lambda v: 0.0 if abs(v) < 1e-12 else float(v)  # noqa: E731  (rounding noise)
-    params = OPWParameters(a1=snap(a1), a2=snap(a2), b=snap(b), c1=snap(c1), c2=c2, c3=snap(c3),
-                           c4=snap(c4), signs=tuple(signs.tolist()),
-                           offsets=tuple(snap(wrap(o, 0.0)) for o in offsets))
+    params = OPWParameters(a1=_snap(a1), a2=_snap(a2), b=_snap(b), c1=_snap(c1), c2=c2, c3=_snap(c3),
+                           c4=_snap(c4), signs=tuple(signs.tolist()),
+                           offsets=tuple(_snap(wrap(o, 0.0)) for o in offsets))
     if c2 <= 1e-9 or math.hypot(a2, c3) <= 1e-9:
         raise KinematicsError("the upper arm or the forearm has zero length: use the numeric IK")
     verify_fk(dh, params.fk, "OPW")

@@ -8,7 +8,7 @@ import yaml
 from controller.cli import main
 from controller.robot import load_robot
 from controller.robot.description import ROBOTS_DIR
-from controller.robot.urdf import robot_to_urdf, write_urdf
+from controller.robot.urdf import write_urdf
 
 ARMS = sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
 #: What a URDF carries (the rest of a robot file is marked assumed on import).
