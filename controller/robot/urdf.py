@@ -8,14 +8,20 @@ inertial data (mass, centre of mass, inertia about it, moved from the DH frame i
 frame) and simple ``visual`` cylinders along its DH offsets (``d`` along z, then ``a`` along x)
 and around its joint axis, so RViz and other URDF viewers show the arm; Pinocchio's own loader
 reads it back to the same kinematics and masses (tested). Each joint's gear ratio goes into a
-``<transmission>`` (ROS's SimpleTransmission), so ``controller robot import`` reads it back.
+``<transmission>`` (ROS's SimpleTransmission), and what a URDF has no element for (accelerations,
+jerks, encoders, the drives' other data, friction, switches, home, Cartesian limits) into one
+``<robot_file_data>`` element (JSON, file units) that URDF readers skip, so ``controller robot
+import`` gives back the whole robot file.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import TYPE_CHECKING
-from xml.sax.saxutils import quoteattr
+from xml.sax.saxutils import escape, quoteattr
+
+import yaml
 
 import numpy as np
 
@@ -102,8 +108,36 @@ def robot_to_urdf(robot: "RobotModel") -> str:
         lines += [f'  <link name="{name}"/>', f'  <joint name="{name}_joint" type="fixed">',
                   f'    <parent link="{fixed_parent}"/>', f'    <child link="{name}"/>',
                   f"    {_origin(T)}", "  </joint>"]
+    extras = robot_file_extras(robot)
+    if extras:
+        lines.append(f"  <robot_file_data>{escape(json.dumps(extras, sort_keys=True))}</robot_file_data>")
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
+
+
+#: The robot-file keys a URDF has no element for, top level and per joint.
+EXTRA_KEYS = ("description", "rated_payload", "home", "max_tcp_speed", "max_tcp_acceleration",
+              "max_tcp_jerk", "max_orientation_speed")
+EXTRA_JOINT_KEYS = ("max_acceleration", "max_jerk", "encoder_increments", "drive", "friction",
+                    "gear_efficiency", "switches")
+
+
+def robot_file_extras(robot: "RobotModel") -> dict:
+    """The robot file's values a URDF has no element for (file units), read from its file; {}
+    for a robot that did not come from a readable file."""
+    try:
+        raw = yaml.safe_load(Path(robot.description.source).read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError, UnicodeDecodeError):
+        return {}
+    if not isinstance(raw, dict) or not isinstance(raw.get("joints"), list):
+        return {}
+    out = {k: raw[k] for k in EXTRA_KEYS if k in raw}
+    out["joints"] = [{k: row[k] for k in EXTRA_JOINT_KEYS if isinstance(row, dict) and k in row}
+                     for row in raw["joints"]]
+    for row in out["joints"]:
+        if isinstance(row.get("drive"), dict):   # the peak torque travels as the URDF's effort
+            row["drive"] = {k: v for k, v in row["drive"].items() if k != "peak_torque"}
+    return out
 
 
 def write_urdf(robot: "RobotModel", path: str | Path) -> Path:

@@ -5,13 +5,16 @@ What a URDF says carries over as fact: the joint lines (turned into standard DH 
 limits and velocities, each link's inertial (moved into its DH frame) and, where a
 ``<transmission>`` names a joint, its gear ratio with the effort as the motor's peak torque
 through it. What a URDF does not say (accelerations, jerks, encoders, the drive's other data,
-friction, Cartesian limits) is filled with plausible values and marked ``assumed`` in the file.
+friction, switches, home, Cartesian limits) comes from its ``<robot_file_data>`` element when
+``controller robot urdf`` wrote one (so an exported robot comes back whole), else it is filled
+with plausible values and marked ``assumed`` in the file.
 The written file says which IK the controller will use for it: an OPW or UR closed form with its
 parameters, or the numeric IK and why.
 """
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -20,6 +23,7 @@ import numpy as np
 from controller.motion.rotations import matrix_to_pose
 from controller.robot.chain_dh import chain_to_dh
 from controller.robot.description import parse_description
+from controller.robot.urdf import EXTRA_JOINT_KEYS, EXTRA_KEYS
 from controller.robot.urdf_read import UrdfChain, read_urdf
 
 #: Link data for a URDF link without ``<inertial>`` (a small body, marked estimated).
@@ -104,10 +108,34 @@ def _with_load_inertia(raw: dict) -> None:
         row["drive"]["load_inertia"] = max(float(M[i, i]), 1e-6)
 
 
+def apply_extras(raw: dict, extras: dict | None) -> None:
+    """Take the values of a ``<robot_file_data>`` element instead of the assumed ones."""
+    if not extras:
+        return
+    raw.update({k: extras[k] for k in EXTRA_KEYS if k in extras})
+    for row, more in zip(raw["joints"], extras["joints"]):
+        for key in EXTRA_JOINT_KEYS:
+            if key == "drive" and isinstance(more.get(key), dict):
+                row["drive"].update({k: v for k, v in more["drive"].items() if k != "peak_torque"})
+            elif key in more:
+                row[key] = more[key]
+        row["_from_file"] = True
+
+
+def _inline(value) -> str:
+    """A small mapping as YAML flow text, numbers through :func:`_num`."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_inline(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return str(value)
+    return _num(value, 12)
+
+
 def render(raw: dict, header: list[str]) -> str:
     """Robot-file text of ``raw`` (file units), ``header`` lines as comments above it."""
     out = [f"# {line}" if line else "#" for line in header]
-    out += [f"name: {raw['name']}", f"description: {raw['description']}", "",
+    top = "robot_file_data" if raw.get("_from_file") else "assumed: zero where the limits allow"
+    out += [f"name: {json.dumps(str(raw['name']))}", f"description: {json.dumps(str(raw['description']))}", "",
             "# Standard DH (Formula 55), theta_i = q_i + offset_i; from the URDF's joint lines.", "dh:"]
     out += ["  - {" + ", ".join(f"{k}: {_num(row[k])}" for k in ("a", "alpha", "d", "offset")) + "}"
             for row in raw["dh"]]
@@ -115,27 +143,32 @@ def render(raw: dict, header: list[str]) -> str:
     for row in raw["joints"]:
         d, link, f = row["drive"], row["link"], row["friction"]
         gear_mark = "URDF transmission" if row.get("_gear_from_urdf") else "assumed"
+        mark = "robot_file_data" if row.get("_from_file") else "assumed"
         out += [f"  - name: {row['name']}",
                 f"    min: {_num(row['min'])}   # URDF", f"    max: {_num(row['max'])}   # URDF",
                 f"    max_velocity: {_num(row['max_velocity'])}   # URDF, deg/s",
-                f"    max_acceleration: {_num(row['max_acceleration'], 3)}   # assumed",
-                f"    max_jerk: {_num(row['max_jerk'], 3)}   # assumed",
-                f"    encoder_increments: {row['encoder_increments']}   # assumed",
+                f"    max_acceleration: {_num(row['max_acceleration'], 9)}   # {mark}",
+                f"    max_jerk: {_num(row['max_jerk'], 9)}   # {mark}",
+                f"    encoder_increments: {row['encoder_increments']}   # {mark}",
                 f"    gear_ratio: {_num(row['gear_ratio'])}   # {gear_mark}",
                 "    drive: {" + ", ".join(f"{k}: {_num(d[k], 12)}" for k in
                                            ("rated_torque", "peak_torque", "rotor_inertia", "load_inertia",
                                             "velocity_bandwidth", "position_bandwidth"))
-                + "}   # peak_torque: URDF effort / gear; the rest assumed",
+                + f"}}   # peak_torque: URDF effort / gear; the rest {mark}",
                 f"    link: {{mass: {_num(link['mass'])}, com: [{', '.join(_num(c) for c in link['com'])}], "
                 f"inertia: [{', '.join(_num(v, 12) for v in link['inertia'])}]}}",
-                f"    friction: {{viscous: {_num(f['viscous'], 6)}, coulomb: {_num(f['coulomb'], 6)}}}   # assumed",
-                f"    gear_efficiency: {_num(row['gear_efficiency'])}   # assumed"]
+                f"    friction: {_inline(f)}   # {mark}",
+                f"    gear_efficiency: {_num(row['gear_efficiency'])}   # {mark}"]
+        if "switches" in row:
+            out.append(f"    switches: {_inline(row['switches'])}   # {mark}")
     out += ["", "# x y z rx ry rz (mm, deg): the tool on the flange, the base in the URDF's root frame.",
             f"tool: [{', '.join(_num(v) for v in raw['tool'])}]",
             f"base: [{', '.join(_num(v) for v in raw['base'])}]",
-            f"home: [{', '.join(_num(v) for v in raw['home'])}]   # assumed: zero where the limits allow"]
-    out += [f"{k}: {raw[k]}   # assumed" for k in ("max_tcp_speed", "max_tcp_acceleration", "max_tcp_jerk",
-                                                   "max_orientation_speed")]
+            f"home: [{', '.join(_num(v) for v in raw['home'])}]   # {top}"]
+    if raw.get("rated_payload") is not None:
+        out.append(f"rated_payload: {_num(raw['rated_payload'])}   # kg, {top}")
+    out += [f"{k}: {_num(raw[k])}   # {top}" for k in ("max_tcp_speed", "max_tcp_acceleration", "max_tcp_jerk",
+                                                      "max_orientation_speed")]
     return "\n".join(out) + "\n"
 
 
@@ -153,15 +186,20 @@ def import_urdf(path: str | Path, name: str | None = None) -> tuple[str, "RobotM
         row["_gear_from_urdf"] = joint.reduction is not None
     clean = _clean(raw)              # rows share their drive dicts with raw
     _with_load_inertia(clean)
-    robot = RobotModel(parse_description(clean, str(path)))
+    apply_extras(raw, chain.extras)
+    raw["_from_file"] = bool(chain.extras)
+    robot = RobotModel(parse_description(_clean(raw), str(path)))
     header = [f"{raw['name']}: imported by `controller robot import` from {Path(path).name}",
               f"(URDF robot {chain.name!r}, root link {chain.root!r}, flange link {chain.flange_link!r}).",
               "Units: millimetres and degrees. Kinematics, limits, velocities and inertials are the URDF's;",
-              "values marked assumed are not in a URDF: check them against the arm's data sheet.",
+              ("values marked robot_file_data come from the URDF's <robot_file_data> (written by "
+               "`controller robot urdf`)." if chain.extras else
+               "values marked assumed are not in a URDF: check them against the arm's data sheet."),
               f"IK: {robot.ik_description}."] + [f"Note: {n}." for n in notes]
     return render(raw, header), robot
 
 
 def _clean(raw: dict) -> dict:
     """``raw`` without the private marks render reads."""
-    return {**raw, "joints": [{k: v for k, v in r.items() if not k.startswith("_")} for r in raw["joints"]]}
+    return {**{k: v for k, v in raw.items() if not k.startswith("_")},
+            "joints": [{k: v for k, v in r.items() if not k.startswith("_")} for r in raw["joints"]]}

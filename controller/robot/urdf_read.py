@@ -10,6 +10,7 @@ link's frame: each joint's axis line and its child link's frame, the flange (``t
 
 from __future__ import annotations
 
+import json
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -58,6 +59,7 @@ class UrdfChain:
     flange: np.ndarray
     flange_link: str
     tcp: np.ndarray | None
+    extras: dict | None = None   # <robot_file_data>: what `controller robot urdf` adds (JSON)
 
 
 def _numbers(text: str | None, n: int, where: str, problems: list[str], default=None) -> np.ndarray:
@@ -205,7 +207,24 @@ def read_urdf(path: str | Path) -> UrdfChain:
     flange_link = next((n for n in _FLANGE_NAMES if n in frames and n not in (roots[0],)), link)
     tcp = frames.get("tcp")
     return UrdfChain(name=str(root.get("name") or Path(path).stem), root=roots[0], joints=tuple(moving),
-                     flange=frames[flange_link], flange_link=flange_link, tcp=tcp)
+                     flange=frames[flange_link], flange_link=flange_link, tcp=tcp,
+                     extras=_extras(root, source))
+
+
+def _extras(root: ET.Element, source: str) -> dict | None:
+    """The ``<robot_file_data>`` JSON object, checked for its shape (its values are checked
+    as a robot file's when the written file is parsed)."""
+    node = root.find("robot_file_data")
+    if node is None or not (node.text or "").strip():
+        return None
+    try:
+        data = json.loads(node.text)
+    except ValueError as exc:
+        raise RobotFileError(source, [f"robot_file_data: not valid JSON: {exc}"]) from None
+    joints = data.get("joints") if isinstance(data, dict) else None
+    if not isinstance(joints, list) or len(joints) != 6 or not all(isinstance(j, dict) for j in joints):
+        raise RobotFileError(source, ["robot_file_data: expected an object with six joint objects"])
+    return data
 
 
 def _leads_to_motion(joint: ET.Element, children: dict[str, list[ET.Element]], depth: int = 0) -> bool:

@@ -73,3 +73,4 @@ def test_importing_the_published_urdf_finds_its_opw_closed_form(key, tmp_path):
     q = np.random.default_rng(3).uniform(ours.limits.lower, ours.limits.upper, (100, 6))
     np.testing.assert_allclose(imported.fk(q), ours.fk(q), atol=1e-12)
     assert "inertial data of joint_1: estimated: the URDF has none" in text
+    assert "   # assumed" in text and "# robot_file_data" not in text   # a URDF from outside

@@ -1,6 +1,8 @@
 """``controller robot import / list / show``: an exported URDF comes back as the same robot file,
 the closed form is detected, and a URDF from outside is checked like any hostile input."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import yaml
@@ -11,8 +13,24 @@ from controller.robot.description import ROBOTS_DIR
 from controller.robot.urdf import write_urdf
 
 ARMS = sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
-#: What a URDF carries (the rest of a robot file is marked assumed on import).
+#: What a URDF's own elements carry (the rest travels in <robot_file_data>).
 CARRIED = ("name", "min", "max", "max_velocity", "gear_ratio")
+
+
+def assert_same(a, b, where="robot"):
+    """Two parsed robot files equal in every field (numbers to 1e-9 relative), but the path."""
+    if dataclasses.is_dataclass(a):
+        for f in dataclasses.fields(a):
+            if f.name != "source":
+                assert_same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, (tuple, list)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, (np.ndarray, float)):
+        np.testing.assert_allclose(b, a, rtol=1e-9, atol=1e-12, err_msg=where)
+    else:
+        assert a == b, where
 
 
 def run(capsys, *argv):
@@ -44,6 +62,9 @@ def test_import_of_the_exported_urdf_gives_back_the_robot_file(capsys, tmp_path,
     assert back["tool"] == pytest.approx(original["tool"], abs=1e-9)
     assert back["base"] == pytest.approx(original["base"], abs=1e-9)
     again = load_robot(out)
+    assert_same(robot.description, again.description)       # every field: the same robot file
+    assert (yaml.safe_load(out.read_text())["joints"][0].get("switches")
+            == original["joints"][0].get("switches"))         # read by the drives from the file
     assert again.ik_family == robot.ik_family
     q = np.random.default_rng(1).uniform(robot.limits.lower, robot.limits.upper, (50, 6))
     np.testing.assert_allclose(again.fk(q), robot.fk(q), atol=1e-12)
