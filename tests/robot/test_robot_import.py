@@ -117,6 +117,10 @@ def revolute(i, origin='xyz="0 0 0.1"', kind="revolute", axis="0 0 1", parent=No
      "joint 'j6' axis: must not be zero"),
     (urdf_text("".join(revolute(i) for i in range(1, 6)) + revolute(6, parent="l4")),
      "moving joints in more than one branch"),
+    (urdf_text("".join(revolute(i) for i in range(1, 7)) + "<robot_file_data>{oops</robot_file_data>"),
+     "robot_file_data: not valid JSON"),
+    (urdf_text("".join(revolute(i) for i in range(1, 7)) + '<robot_file_data>{"joints": []}</robot_file_data>'),
+     "robot_file_data: expected an object with six joint objects"),
 ])
 def test_a_hostile_urdf_is_refused_saying_where(capsys, tmp_path, text, message):
     path = tmp_path / "arm.urdf"
