@@ -10,9 +10,10 @@ every figure is the best of several repeats, measured in this run on this machin
 
 and in detail for the SR4C:
 
-- ``batch_all_branches``: ``robot.ik_branches`` on N poses, all eight branches (per pose);
-- ``batch_with_turns_and_limits``: ``robot.ik_candidates`` (branches x turns of joints 4/6, limit mask);
-- ``single_pose``: one ``ik_branches`` call, one ``ik_all`` call and one ``ik`` (nearest) call;
+- ``batch_all_branches``: ``robot.ik_all`` on N poses, all eight branches (per pose);
+- ``batch_with_turns_and_limits``: ``robot.ik_all(T).candidates`` (branches x turns of joints 4/6, limit mask);
+- ``single_pose``: one ``ik_all`` call (branches), one ``ik_all(T).solutions()`` (within limits)
+  and one ``ik_nearest`` call;
 - ``numeric``: Pinocchio DLS warm-started 0.05 rad (1 sigma per joint) from the answer:
   iterations and time per solve;
 - the peer, py-opw-kinematics (Rust), on the same poses: ``reach`` (all eight branches,
