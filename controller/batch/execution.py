@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import queue
 import threading
+import uuid
 from contextlib import contextmanager
 from typing import Callable, Iterator
 
@@ -127,7 +128,8 @@ def execute(client, jobs: list[tuple[Job, str]], time_limit: float = DEFAULT_TIM
     """
     if not 0.0 < time_limit <= 7 * 86400:
         raise ControllerError(f"--time-limit {time_limit:g}: give 0 < seconds <= 604800")
-    futures = {client.submit(run_job_task, job, key, float(time_limit), key=f"robot-cell-job-{i}-{key[:16]}",
+    batch = uuid.uuid4().hex[:12]   # task keys of their own: a key seen before would give its old result
+    futures = {client.submit(run_job_task, job, key, float(time_limit), key=f"robot-cell-job-{batch}-{i}",
                              pure=False, retries=int(retries)): i
                for i, (job, key) in enumerate(jobs)}
     results: list[JobResult | None] = [None] * len(jobs)

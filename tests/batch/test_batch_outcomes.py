@@ -133,3 +133,10 @@ def test_results_files_are_refused_when_they_are_not_results(tmp_path):
     for text in ("", "[]", json.dumps({"jobs": [{"job": "x"}]}), json.dumps({"jobs": 3})):
         with pytest.raises(ControllerError, match="not a batch results file"):
             load_results(text, "b.json")
+
+
+def test_a_batch_without_cache_runs_its_jobs_again(client, folder):
+    """Each batch's tasks are its own: the same job right after is run, not handed the old result."""
+    jobs = make_jobs(find_programs([str(folder / "good.prg")]), {}, SETTINGS)
+    first, second = (run_batch(jobs, cache_dir=None, client=client).results[0] for _ in range(2))
+    assert first.facts() == second.facts() and first.wall_time != second.wall_time

@@ -8,6 +8,8 @@ Prints one JSON object:
   lockstep run, summary), the same with ``--bus-log`` (writing the log is part of every
   job: its digest), and the same as a fresh process (``python -m controller run``: the
   interpreter and imports included, what a shell loop over programs pays per program);
+  ``lockstep_run_alone_s`` is the run without the cabinet's start (the summary's wall time),
+  ``wall_per_controller_s`` that per second of the program's cycle time;
 - ``job_in_process``: the batch's job of the same program (:func:`controller.batch.adapter.run_job`:
   the files written to a folder of its own, the bus log and its sha256, the torque shares), best
   of N, and its overhead over the warm bare run;
@@ -29,6 +31,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -44,11 +47,14 @@ ROOT = Path(__file__).resolve().parents[2]
 PROGRAM = ROOT / "programs" / "lemniscate.prg"
 
 
-def bare_run(*options: str) -> None:
+def bare_run(*options: str) -> float:
+    """``controller run PROGRAM``; the wall seconds of the lockstep run alone (its summary's)."""
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         if main(["run", str(PROGRAM), *options]) != 0:
             raise SystemExit(f"controller run {PROGRAM} failed:\n{out.getvalue()}")
+    match = re.search(r"; ([0-9.]+) s wall,", out.getvalue())
+    return float(match.group(1)) if match else float("nan")
 
 
 def best(fn, repeats: int) -> float:
@@ -86,6 +92,7 @@ def main_bench() -> None:
     (job,) = make_jobs(find_programs([str(PROGRAM)]), {}, RunSettings())
     bare_run()                                   # imports, first-use caches
     bare = best(bare_run, args.repeats)
+    run_alone = min(bare_run() for _ in range(args.repeats))
     with tempfile.TemporaryDirectory() as tmp:
         logged = best(lambda: bare_run("--bus-log", str(Path(tmp) / "bus.log")), args.repeats)
     t0 = time.perf_counter()
@@ -100,7 +107,9 @@ def main_bench() -> None:
     print(json.dumps({
         "program": str(PROGRAM.relative_to(ROOT)), "cycle_time_s": result.cycle_time,
         "bare_controller_run": {"warm_in_process_s": round(bare, 3), "fresh_process_s": round(cold, 3),
-                                "warm_with_bus_log_s": round(logged, 3)},
+                                "warm_with_bus_log_s": round(logged, 3),
+                                "lockstep_run_alone_s": round(run_alone, 3),
+                                "wall_per_controller_s": round(run_alone / result.cycle_time, 4)},
         "job_in_process": {"s": round(in_process, 3), "overhead_over_bare_s": round(in_process - bare, 3)},
         "workers_1": one, "workers_2": two,
         "speedup_2_over_1": round(two["jobs_per_s"] / one["jobs_per_s"], 3), "target_speedup": 1.7,
