@@ -61,7 +61,8 @@ def _torque_share(robot, trajectories, load) -> list[float]:
         return [0.0] * 6
     check = TorqueCheck(robot)
     payload = _payload(load) if load is not None else None
-    peaks = [torque_peaks(robot, t, [payload] * len(t.sources), check).overall for t in trajectories]
+    moves = [max(len(t.sources), int(t.move.max()) + 1 if len(t.move) else 0) for t in trajectories]
+    peaks = [torque_peaks(robot, t, [payload] * m, check).overall for t, m in zip(trajectories, moves)]
     return [round(100.0 * float(v), 3) for v in np.max(peaks, axis=0)]
 
 

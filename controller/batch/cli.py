@@ -85,7 +85,8 @@ def _print_outcome(outcome, comparison) -> None:
 
 def _batch(args: argparse.Namespace) -> int:
     from controller.batch import adapter, baseline as bl
-    from controller.batch.execution import DEFAULT_RETRIES, DEFAULT_TIME_LIMIT, check_address, check_workers
+    from controller.batch.execution import (DEFAULT_RETRIES, DEFAULT_TIME_LIMIT, check_address,
+                                            check_time_limit, check_workers)
     from controller.batch.jobs import find_programs, make_jobs
     from controller.batch.junit import write_junit
     from controller.batch.report import write_report
@@ -100,6 +101,7 @@ def _batch(args: argparse.Namespace) -> int:
         raise ControllerError("--workers and --scheduler: the cluster at --scheduler has its own workers; "
                               "give one of them")
     check_workers(workers)
+    time_limit = check_time_limit(args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT)
     if args.scheduler is not None:
         check_address(args.scheduler)
     retries = DEFAULT_RETRIES if args.retries is None else args.retries
@@ -119,7 +121,7 @@ def _batch(args: argparse.Namespace) -> int:
         adapter.check_cell_file(cell)       # file:line: what to write, before anything runs
     cache = None if args.no_cache else (args.cache or default_cache_dir())
     outcome = run_batch(jobs, cache_dir=cache, workers=workers, scheduler=args.scheduler,
-                        time_limit=args.time_limit or DEFAULT_TIME_LIMIT, retries=retries,
+                        time_limit=time_limit, retries=retries,
                         progress=not args.quiet)
     comparison = bl.compare(outcome.results, previous, slower) if previous is not None else None
     if args.junit:

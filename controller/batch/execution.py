@@ -76,6 +76,12 @@ def check_address(address: str) -> str:
     return address
 
 
+def check_time_limit(seconds: float) -> float:
+    if not 0.0 < seconds <= 7 * 86400:
+        raise ControllerError(f"--time-limit {seconds:g}: give 0 < seconds <= 604800 (a week)")
+    return float(seconds)
+
+
 def check_workers(workers: int) -> int:
     if not 1 <= int(workers) <= 256:
         raise ControllerError(f"--workers {workers}: give 1 to 256 local worker processes")
@@ -126,8 +132,7 @@ def execute(client, jobs: list[tuple[Job, str]], time_limit: float = DEFAULT_TIM
     ``on_result(result)`` is called as each job finishes, ``on_poll(running)`` at least every
     :data:`POLL` seconds with how many jobs run now (at most one per worker thread).
     """
-    if not 0.0 < time_limit <= 7 * 86400:
-        raise ControllerError(f"--time-limit {time_limit:g}: give 0 < seconds <= 604800")
+    check_time_limit(time_limit)
     batch = uuid.uuid4().hex[:12]   # task keys of their own: a key seen before would give its old result
     futures = {client.submit(run_job_task, job, key, float(time_limit), key=f"robot-cell-job-{batch}-{i}",
                              pure=False, retries=int(retries)): i

@@ -31,6 +31,7 @@ SUB = "PROGRAM sub\n  MOVJ HOME VJ=50% FINE\nEND\n\nPOINTS\n  HOME = JOINT(0, 0,
     (["--cache", "c", "--no-cache"], "--cache and --no-cache contradict each other"),
     (["--cell", "nope.yaml"], "nope.yaml"),
     (["--timeout", "0"], "--timeout 0: give 0 < seconds"),
+    (["--time-limit", "-1"], "--time-limit -1: give 0 < seconds"),
 ])
 def test_bad_options_are_refused_before_anything_runs(tmp_path, capsys, argv, message):
     (tmp_path / "main.prg").write_text(CALLER)
