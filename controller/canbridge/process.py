@@ -62,8 +62,14 @@ class DrivesProcess:
         self._reader.start()
         try:
             if not self._ready.wait(timeout) or self.port == 0:
-                raise BusTimeoutError(f"controller drives did not serve its bus within {timeout:g} s "
-                                      f"(exit code {self.process.poll()}); its output:\n" + self.output())
+                self._reader.join(timeout=0.1)          # (the output ended: so does the process)
+                try:
+                    code = self.process.wait(2.0) if not self._reader.is_alive() else None
+                except subprocess.TimeoutExpired:
+                    code = None
+                what = (f"did not serve its bus within {timeout:g} s" if code is None
+                        else f"ended (exit code {code}) before serving its bus")
+                raise BusTimeoutError(f"controller drives {what}; its output:\n" + self.output())
         except BaseException:
             self.shutdown()
             raise

@@ -14,6 +14,7 @@ import os
 import pytest
 
 from controller.canbridge.process import DrivesProcess
+from controller.errors import BusTimeoutError
 from controller.robot import load_robot
 from tests.drives.canopen_user import user_network, value, wait_until
 from tests.drives.test_homing_canopen import HOME_OFFSET, IPR, POSITIVE_SWITCH, home_node, inc
@@ -45,6 +46,11 @@ def user(drives_process):
     with user_network(drives_process.channel, drives_process.eds,
                       bus=drives_process.bus_options()) as (network, nodes):
         yield nodes[1], None
+
+
+def test_a_process_that_cannot_start_says_why(tmp_path):
+    with pytest.raises(BusTimeoutError, match=r"ended \(exit code 1\) before serving its bus(.|\n)*3 node ids given"):
+        DrivesProcess("--nodes", "1-3", "--parameter-dir", str(tmp_path))
 
 
 def test_the_process_serves_the_drives_bus_on_loopback(drives_process):
