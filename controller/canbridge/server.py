@@ -357,8 +357,8 @@ class SocketcandServer:
         self._counts["closed_errors"] += session.errors
         if count:
             self._counts["dropped"] += 1
-            logger.warning("socketcand bridge: client %s dropped: it did not read %d bytes of frames",
-                           session.peer, len(session.backlog))
+            logger.warning("socketcand bridge: client %s dropped: %d bytes waited for it (it stopped "
+                           "reading, or its connection failed)", session.peer, len(session.backlog))
         if session.events:
             try:
                 self._selector.unregister(session.sock)
