@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import sys
 
 from controller.canbridge.beacon import Beacon
 from controller.canbridge.protocol import check_bus_name
@@ -18,6 +19,10 @@ from controller.cli_support import UsageError
 from controller.errors import BusConfigError
 
 LOOPBACK = "127.0.0.1"
+#: While serving, the interpreter hands the GIL over at least this often [s] (Python's default is
+#: 5 ms): a frame waits for the bridge's threads to get it, and the drives' own cycle thread
+#: holds it in between (as the runtime's kernel process does, 0.5 ms).
+SWITCH_INTERVAL = 0.0005
 
 
 def add_arguments(cmd: argparse.ArgumentParser) -> None:
@@ -73,9 +78,14 @@ def serving(args: argparse.Namespace, interface: str, channel, show=None):
     except BaseException:
         bus.shutdown()
         raise
+    switching = sys.getswitchinterval()
+    sys.setswitchinterval(min(switching, SWITCH_INTERVAL))
     with server, (Beacon(server) if getattr(args, "beacon", False) else contextlib.nullcontext()):
         if show is None:
             print(served_line(server), flush=True)
         else:
             show(served_line(server))
-        yield server
+        try:
+            yield server
+        finally:
+            sys.setswitchinterval(switching)
