@@ -43,7 +43,7 @@ def speed_cap(traj, robot, reduced: bool) -> float:
     return cap
 
 
-def _final_target(request):
+def final_target(request):
     if isinstance(request, (MoveJ, MoveL, MoveC)):
         return request.target
     if isinstance(request, MoveS):
@@ -55,13 +55,13 @@ def approach_move(request, target=None) -> MoveJ:
     """The slow joint move the controller makes for the operator to ``target`` (default: the
     request's final target) of a program's motion ``request``: under that motion's own TOOL and
     LOAD, so the tool tip, not the flange, goes where the program would take it."""
-    return MoveJ(target=_final_target(request) if target is None else target, velocity=APPROACH_VELOCITY,
+    return MoveJ(target=final_target(request) if target is None else target, velocity=APPROACH_VELOCITY,
                  tool=request.tool, payload=request.payload, source=request.source)
 
 
 def _lines(traj) -> np.ndarray:
     """Program line of each sample of a planner Trajectory (0 where unknown)."""
-    if not getattr(traj, "sources", None):
+    if not traj.sources:
         return np.zeros(len(traj), dtype=int)
     per_move = np.array([(s.line if s is not None else 0) for s in traj.sources], dtype=int)
     return per_move[traj.move]
