@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from textual import work
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.reactive import reactive
@@ -21,9 +20,12 @@ from textual.screen import ModalScreen, Screen
 from pendant.app_constants import FAULT_KINDS, OPERATING_MODES, SCREEN_KEYS
 from pendant.autosave import Autosave
 from pendant.hints import AlarmNotice, alarm_notice, phrase
-from pendant.connection import Connection, Result
+from pendant.connection import Connection
 from pendant.event_log import EventLog
-from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
+from pendant.intents import Intent, SendCommand, TeachPoint
+from pendant.messages import (AlarmRaised, ConnectionLost, ControlAnswered, FramesReceived, LogReceived, ProgramsListed, Reconnected,
+                              Refused, RobotDescribed, StateChanged, SwitchDropped)
+from pendant.operations import Operations
 from pendant.palette import pendant_commands
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
@@ -32,7 +34,7 @@ from pendant.screens.drives import DrivesScreen
 from pendant.screens.help import HelpScreen
 from pendant.screens.io import IOScreen
 from pendant.screens.jog import JogScreen
-from pendant.screens.program import ProgramScreen, new_program_text
+from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
 from pendant.screens.teach_tools import TeachJogScreen, TeachProgramScreen, TeachRunScreen
 from pendant.screens.views import ViewsScreen
@@ -84,6 +86,8 @@ class PendantApp(App):
                  autosave: Autosave | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.connection = connection
+        self.operations = Operations(self)
+        self._session_started = False
         self.initial_program = initial_program
         self.autosave = autosave or Autosave()
         if programs_folder:
@@ -118,34 +122,41 @@ class PendantApp(App):
         gc.collect()
         gc.freeze()
 
-    @work(thread=True, exclusive=True, group="session")
     def _start_session(self) -> None:
-        conn = self.connection
-        control = conn.command("take_control")
-        if control.ok:
-            self.session_id = control.data.get("session")
-        self.call_from_thread(setattr, self, "in_control", control.ok)
-        if not control.ok:
-            self.call_from_thread(self.notify, phrase("view only", control.error), severity="warning", timeout=8)
-        robot = conn.command("get_robot")
-        if robot.ok:
-            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
+        self._session_started = False
+        self.operations.start_session()
+
+    def on_control_answered(self, message: ControlAnswered) -> None:
+        if message.ok:
+            self.session_id = message.session
+            # a forced take: states still on their way may show the other session
+            self._control_seen = not message.forced and self.snapshot.control == message.session
+        self.in_control = message.ok
+        if not message.ok:
+            self.notify(phrase("view only", message.error), severity="warning", timeout=8)
+
+    def on_robot_described(self, message: RobotDescribed) -> None:
+        if message.robot is not None:
+            self.robot = message.robot
         else:
-            self.robot_error = robot.error
-        self.refresh_programs_now()
+            self.robot_error = message.error
+
+    def on_programs_listed(self, message: ProgramsListed) -> None:
+        self.programs = message.programs
+        if self._session_started:
+            return
+        self._session_started = True   # the first list of a session: what the start offers
         kept = [c for c in self.autosave.all() if c.program in self.programs]
         if kept:
             names = ", ".join(sorted({c.program for c in kept}))
-            self.call_from_thread(self.notify, f"unsaved edits kept from an earlier session: {names}; opening the program (F3, Ctrl+O) offers them back",
-                                  title="autosave", severity="warning", timeout=12)
+            self.notify(f"unsaved edits kept from an earlier session: {names}; opening the program (F3, Ctrl+O) offers them back",
+                        title="autosave", severity="warning", timeout=12)
         if self.initial_program:
-            self.call_from_thread(self.open_program, self.initial_program)
+            self.open_program(self.initial_program)
+            self.initial_program = None
 
-    def refresh_programs_now(self) -> None:
-        """List the programs folder (call from a worker thread)."""
-        listed = self.connection.command("list_programs")
-        if listed.ok:
-            self.call_from_thread(setattr, self, "programs", tuple(listed.data.get("programs", ())))
+    def on_refused(self, message: Refused) -> None:
+        self.refuse(message.what, message.error)
 
     def note_program_path(self, path: str) -> None:
         """A read or save reply named a program's file: its folder is the programs folder."""
@@ -179,22 +190,7 @@ class PendantApp(App):
         if isinstance(screen, ProgramScreen) and screen.is_mounted:
             screen.teach(program, point)
         else:
-            self._teach_without_editor(program, point)
-
-    @work(thread=True, group="commands")
-    def _teach_without_editor(self, program: str, point: str) -> None:
-        conn = self.connection
-        if program not in self.programs:
-            made = conn.command("save_program", program=program, text=new_program_text(program))
-            if not made.ok:
-                self.call_from_thread(self.refuse, f"new {program}", made.error)
-                return
-            self.refresh_programs_now()
-        taught = conn.command("teach", program=program, point=point)
-        if taught.ok:
-            self.call_from_thread(self.notify, f"taught {point} in {program}", timeout=2)
-        else:
-            self.call_from_thread(self.refuse, f"teach {point}", taught.error)
+            self.operations.carry_out(TeachPoint(program, point))
 
     def switch_mode(self, mode: str):
         """Show another screen; a dialog open on the one left is cancelled (it would come
@@ -216,20 +212,15 @@ class PendantApp(App):
         except Exception:  # ScreenStackError / UnknownModeError outside the app's run
             return None
 
-    # -- commands ---------------------------------------------------------------------------
-    def send(self, name: str, on_ok: Callable[[dict[str, Any]], None] | None = None, quiet: bool = False, **args: Any) -> None:
+    # -- commands: the screens' intents go to the one object that talks to the controller --
+    def send(self, name: str, quiet: bool = False, **args: Any) -> None:
         """Send a command off the UI thread; show a refusal as a notification."""
-        self._send(name, args, on_ok, quiet)
+        self.operations.carry_out(SendCommand(name, args, quiet=quiet))
 
-    @work(thread=True, group="commands")
-    def _send(self, name: str, args: dict[str, Any], on_ok: Callable[[dict[str, Any]], None] | None, quiet: bool) -> Result:
-        result = self.connection.command(name, **args)
-        if result.ok:
-            if on_ok is not None:
-                self.call_from_thread(on_ok, result.data)
-        elif not quiet:
-            self.call_from_thread(self.refuse, name, result.error)
-        return result
+    def on_intent(self, intent: Intent) -> None:
+        """What a screen asked for (pendant.intents): the one object that talks to the
+        controller carries it out."""
+        self.operations.carry_out(intent)
 
     def refuse(self, what: str, error: str | None) -> None:
         """Show a refusal of ``what`` (a command or an action) in the pendant's words."""
@@ -241,10 +232,6 @@ class PendantApp(App):
             return  # a repeating key gets the same refusal each time: say it once
         self._last_refusal, self._last_refusal_time = text, now
         self.notify(text, title="refused", severity="error", timeout=6)
-
-    def in_thread(self, fn: Callable[[], Any]) -> None:
-        """Run a blocking call on a worker thread."""
-        self.run_worker(fn, thread=True, group="commands")
 
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
@@ -346,14 +333,7 @@ class PendantApp(App):
         self.log_event(time.time(), text)
         self.notify(text, title="reconnected", severity="warning", timeout=10)
         self._show_latest()
-        self._after_reconnect()
-
-    @work(thread=True, exclusive=True, group="session")
-    def _after_reconnect(self) -> None:
-        robot = self.connection.command("get_robot")
-        if robot.ok:
-            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
-        self.refresh_programs_now()
+        self.operations.after_reconnect()
 
     async def action_quit(self) -> None:
         """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""
@@ -384,19 +364,7 @@ class PendantApp(App):
 
     def action_reset(self) -> None:
         """Release the E-stop if pressed, then reset faults and acknowledge alarms."""
-        estop = self.snapshot.estop
-
-        def release_and_reset() -> None:
-            if estop:
-                released = self.connection.command("estop", pressed=False)
-                if not released.ok:
-                    self.call_from_thread(self.refuse, f"estop", released.error)
-                    return
-            result = self.connection.command("reset")
-            if not result.ok:
-                self.call_from_thread(self.refuse, f"reset", result.error)
-
-        self.in_thread(release_and_reset)
+        self.operations.release_and_reset(self.snapshot.estop)
 
     def action_toggle_enabling(self) -> None:
         """The enabling switch: toggled, because a terminal has no key-up."""
@@ -429,12 +397,7 @@ class PendantApp(App):
         self.send("set_override", percent=percent)
 
     def action_take_control(self) -> None:
-        def taken(data: dict[str, Any]) -> None:
-            self.session_id = data.get("session", self.session_id)
-            self._control_seen = False  # states still on their way may show the other session
-            self.in_control = True
-
-        self.send("take_control", on_ok=taken, force=True)
+        self.operations.take_control()
 
     def action_inject_fault(self, axis: int, kind: str) -> None:
         self.send("inject_fault", axis=axis, kind=kind)

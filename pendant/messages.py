@@ -57,3 +57,38 @@ class SwitchDropped(Message):
         self.what = what
         self.error = error
         super().__init__()
+
+
+class Refused(Message):
+    """The controller refused ``what`` (a command or an action); the app says so once."""
+
+    def __init__(self, what: str, error: str | None) -> None:
+        self.what = what
+        self.error = error
+        super().__init__()
+
+
+class ProgramsListed(Message):
+    def __init__(self, programs: tuple[str, ...]) -> None:
+        self.programs = programs
+        super().__init__()
+
+
+class RobotDescribed(Message):
+    """``get_robot``'s answer: the robot, or None and why not."""
+
+    def __init__(self, robot: Any, error: str | None) -> None:
+        self.robot = robot
+        self.error = error
+        super().__init__()
+
+
+class ControlAnswered(Message):
+    """``take_control``'s answer (``forced``: the operator took it from another session)."""
+
+    def __init__(self, ok: bool, session: int | None, error: str | None, forced: bool) -> None:
+        self.ok = ok
+        self.session = session
+        self.error = error
+        self.forced = forced
+        super().__init__()

@@ -140,10 +140,8 @@ def start_cabinet(robot: str = "sr4c", programs: str | None = None, cell: list[s
 
 def virtual_controller_class() -> type:
     """``controller.runtime.VirtualController`` (docs/api.md), wherever the package keeps it."""
-    try:
-        from controller.runtime import VirtualController
-    except ImportError:
-        from controller.runtime.controller import VirtualController
+    from controller.runtime import VirtualController
+
     return VirtualController
 
 

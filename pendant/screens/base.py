@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, cast
+from typing import TYPE_CHECKING, Any, cast
 
 from textual.app import ComposeResult
 from textual.reactive import reactive
 from textual.css.query import NoMatches
 from textual.screen import Screen
 
+from pendant.intents import Done, Failed, SendCommand
 from pendant.snapshot import Snapshot
 from pendant.widgets.key_bar import KeyBar
 from pendant.widgets.status_bar import StatusBar
@@ -67,5 +68,19 @@ class PendantScreen(Screen):
     def show(self, snap: Snapshot) -> None:
         """Update the body from a new state (called at the app's display rate)."""
 
-    def send(self, name: str, on_ok: Callable[[dict[str, Any]], None] | None = None, **args: Any) -> None:
-        self.pendant.send(name, on_ok=on_ok, **args)
+    def send(self, name: str, *, done: str | None = None, tag: str | None = None, what: str | None = None,
+             quiet: bool = False, **args: Any) -> None:
+        """Ask for one controller command (an intent up to the app); ``done`` is shown when it
+        worked, ``tag``: this screen gets :class:`~pendant.intents.Done` (or ``Failed``)."""
+        self.post_message(SendCommand(name, args, what=what, done=done, quiet=quiet, reply_to=self if tag else None, tag=tag))
+
+    def on_done(self, message: Done) -> None:
+        """A reply this screen asked for: ``done_<tag>(data, request)`` handles it."""
+        handler = getattr(self, f"done_{message.tag.replace('-', '_')}", None)
+        if handler is not None:
+            handler(message.data, message.request)
+
+    def on_failed(self, message: Failed) -> None:
+        handler = getattr(self, f"failed_{message.tag.replace('-', '_')}", None)
+        if handler is not None:
+            handler(message.error)

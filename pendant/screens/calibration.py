@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rich.text import Text
-from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.widgets import Static
@@ -169,20 +168,17 @@ class CalibrationScreen(JogScreen):
         self.action_jog_stop()
         self.app.pop_screen()
 
-    @work(thread=True, exclusive=True, group="calibration")
     def action_record(self) -> None:
         if self.wizard.next_name() is None:
-            self.app.call_from_thread(self.app.notify, self.wizard.hint(), severity="warning")
+            self.app.notify(self.wizard.hint(), severity="warning")
             return
-        reply = self.pendant.connection.command("record_touch")
-        if not reply.ok:
-            self.app.call_from_thread(self.app.notify, f"record: {reply.error}", severity="error")
-            return
-        self.app.call_from_thread(self._recorded, reply.data.get("joints", []))
+        self.send("record_touch", what="record", tag="recorded")
 
-    def _recorded(self, joints: list[float]) -> None:
+    def done_recorded(self, data: dict[str, Any], _: dict[str, Any]) -> None:
         name = self.wizard.next_name()
-        self.wizard.record(joints)
+        if name is None:
+            return
+        self.wizard.record(data.get("joints", []))
         self.refresh_panel()
         self.app.notify(f"{name} recorded", timeout=2)
 
@@ -197,18 +193,16 @@ class CalibrationScreen(JogScreen):
         self.app.push_screen(NameDialog(f"Save the {kind} as (tools.yaml)", placeholder="e.g. gripper" if kind == "tool" else "e.g. table"),
                              lambda name: name and self._calibrate(name))
 
-    @work(thread=True, exclusive=True, group="calibration")
     def _calibrate(self, save_as: str | None) -> None:
         try:
             name, args = self.wizard.command(save_as)
         except ValueError as exc:
-            self.app.call_from_thread(self.app.notify, str(exc), severity="warning")
+            self.app.notify(str(exc), severity="warning")
             return
-        reply = self.pendant.connection.command(name, **args)
-        if not reply.ok:
-            self.app.call_from_thread(self.app.notify, f"{name}: {reply.error}", severity="error", timeout=8)
-            return
-        self.app.call_from_thread(self._calibrated, reply.data, save_as)
+        self.send(name, tag="calibrated", **args)
+
+    def done_calibrated(self, data: dict[str, Any], request: dict[str, Any]) -> None:
+        self._calibrated(data, request.get("save_as"))
 
     def _calibrated(self, data: dict[str, Any], save_as: str | None) -> None:
         self.wizard.result = data

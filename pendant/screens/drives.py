@@ -98,7 +98,7 @@ class DrivesScreen(PendantScreen):
         self.send("monitor_frames", on=True)
 
     def on_screen_suspend(self) -> None:
-        self.pendant.send("monitor_frames", quiet=True, on=False)
+        self.send("monitor_frames", quiet=True, on=False)
 
     def add_frames(self, frames: list[dict[str, Any]]) -> None:
         for monitor in self.query(FrameMonitor):  # none while the screen is still being composed

@@ -15,6 +15,7 @@ from textual.containers import Horizontal, Vertical
 from textual.reactive import reactive
 from textual.widgets import Static
 
+from pendant.intents import Jog as JogIntent
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.screens.load_dialog import LoadDialog, LoadInput, load_text
@@ -153,7 +154,7 @@ class JogScreen(PendantScreen):
     watch_load = watch_frame
 
     def on_screen_suspend(self) -> None:
-        self.pendant.in_thread(self.pendant.connection.jog.release)
+        self.post_message(JogIntent())
 
     # -- actions ----------------------------------------------------------------------------
     def action_jog(self, axis: int, sign: int) -> None:
@@ -167,10 +168,10 @@ class JogScreen(PendantScreen):
         if self.incremental:
             self.send("jog", mode="incremental", step=self.step, **args)
         else:
-            self.pendant.connection.jog.press(mode="continuous", **args)
+            self.post_message(JogIntent({"mode": "continuous", **args}))
 
     def action_jog_stop(self) -> None:
-        self.pendant.in_thread(self.pendant.connection.jog.release)
+        self.post_message(JogIntent())
 
     def action_next_frame(self) -> None:
         self.action_jog_stop()
@@ -188,12 +189,17 @@ class JogScreen(PendantScreen):
 
     def action_teach(self) -> None:
         program = self.pendant.current_program or "taught"
-        self.pendant.in_thread(lambda: self._ask_teach(program))
+        self._teach_program = program
+        self.send("read_program", program=program, tag="teach_text", quiet=True)
 
-    def _ask_teach(self, program: str) -> None:
-        read = self.pendant.connection.command("read_program", program=program)
-        suggestion = next_point_name(read.data.get("text", "") if read.ok else "")
-        self.app.call_from_thread(self.app.push_screen, TeachDialog(program, suggestion), self._teach_chosen)
+    def done_teach_text(self, data: dict, _: dict) -> None:
+        self._ask_teach(next_point_name(str(data.get("text", ""))))
+
+    def failed_teach_text(self, _: str) -> None:   # a new program: its first point
+        self._ask_teach(next_point_name(""))
+
+    def _ask_teach(self, suggestion: str) -> None:
+        self.app.push_screen(TeachDialog(self._teach_program, suggestion), self._teach_chosen)
 
     def _teach_chosen(self, choice: tuple[str, str] | None) -> None:
         if choice is not None:
@@ -208,4 +214,4 @@ class JogScreen(PendantScreen):
         if load is None:
             return
         shown = "none" if load.mass == 0 else f"{load.mass:g} kg @ ({load.cx:g}, {load.cy:g}, {load.cz:g}) mm"
-        self.send("set_load", on_ok=lambda _: self.app.notify(f"payload set: {shown}", timeout=3), **load.command_args())
+        self.send("set_load", done=f"payload set: {shown}".replace("{", "{{").replace("}", "}}"), **load.command_args())

@@ -15,6 +15,8 @@ from textual.reactive import reactive
 from textual.timer import Timer
 from textual.widgets import DataTable, OptionList, Static, TextArea
 
+from pendant.intents import SaveProgram, TeachPoint
+from pendant.operations import new_program_text
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import UNSAVED_CHOICES, ChoiceDialog, NameDialog
 from pendant.screens.jog import next_point_name
@@ -30,10 +32,6 @@ INSERT_TEMPLATES = {
     "MOVJ": "MOVJ {point} VJ=20%",
     "MOVL": "MOVL {point} V=100mm/s",
 }
-
-
-def new_program_text(name: str) -> str:
-    return f"; {name}.prg\nPROGRAM {name}\nEND\n\nPOINTS\n"
 
 
 def insertion_row(lines: list[str], cursor_row: int) -> int:
@@ -85,6 +83,7 @@ class ProgramScreen(PendantScreen):
         self._check_timer: Timer | None = None
         self._autosave_timer: Timer | None = None
         self._pending_open: str | None = None
+        self._after_save: dict[str, Callable[[], object] | None] = {}   # program -> what a save leads to
         self.program_path = ""  # where the controller keeps the open program (read/save reply)
 
     def compose_body(self) -> ComposeResult:
@@ -180,17 +179,15 @@ class ProgramScreen(PendantScreen):
         self._pending_open = None
         self._open(name)
 
-    @work(thread=True, exclusive=True, group="program-io")
     def _open(self, name: str) -> None:
-        read = self.pendant.connection.command("read_program", program=name)
-        if not read.ok:
-            self.app.call_from_thread(self.pendant.refuse, f"open {name}", read.error)
-            return
-        path = str(read.data.get("path", ""))
-        self.app.call_from_thread(self._loaded, name, read.data.get("text", ""), False, path)
-        kept = self.pendant.autosave.read(name, path)
+        self.send("read_program", program=name, what=f"open {name}", tag="open")
+
+    def done_open(self, data: dict, request: dict) -> None:
+        name, path, text = str(request["program"]), str(data.get("path", "")), str(data.get("text", ""))
+        self._loaded(name, text, False, path)
+        kept = self.pendant.autosave.read(name, path)   # a small local file
         if kept is not None:
-            self.app.call_from_thread(self._offer_autosave, name, read.data.get("text", ""), kept)
+            self._offer_autosave(name, text, kept)
 
     def _loaded(self, name: str, text: str, keep_cursor: bool = False, path: str | None = None) -> None:
         cursor = self.editor.cursor_location
@@ -287,17 +284,21 @@ class ProgramScreen(PendantScreen):
         self.editor.load_text(text)
         self._save(name, text)
 
-    @work(thread=True, exclusive=True, group="program-io")
     def _save(self, name: str, text: str, after: Callable[[], object] | None = None) -> None:
-        saved = self.pendant.connection.command("save_program", program=name, text=text)
-        if not saved.ok:
-            self.app.call_from_thread(self.pendant.refuse, f"save {name}", saved.error)
-            return
-        errors = [CheckError.from_dict(e) for e in saved.data.get("errors", [])]
-        self.app.call_from_thread(self._saved, name, text, errors, str(saved.data.get("path", "")))
-        self.pendant.refresh_programs_now()
+        """Save ``text`` as ``name``; ``after`` runs once the save worked."""
+        self._after_save[name] = after
+        self.post_message(SaveProgram(name, text, reply_to=self))
+
+    def done_saved(self, data: dict, request: dict) -> None:
+        name = str(request["program"])
+        errors = [CheckError.from_dict(e) for e in data.get("errors", [])]
+        self._saved(name, str(request["text"]), errors, str(data.get("path", "")))
+        after = self._after_save.pop(name, None)
         if after is not None:
-            self.app.call_from_thread(after)
+            after()
+
+    def failed_saved(self, _: str) -> None:
+        self._after_save.clear()
 
     def _saved(self, name: str, text: str, errors: list[CheckError], path: str = "") -> None:
         if path:
@@ -329,20 +330,19 @@ class ProgramScreen(PendantScreen):
     def _write_autosave(self, name: str, where: str, text: str) -> None:
         try:
             self.pendant.autosave.write(name, where, text)
-        except OSError as exc:
-            self.app.call_from_thread(self.app.notify, f"cannot keep an autosave copy in {self.pendant.autosave.folder}: {exc.strerror}", severity="warning")
+        except OSError as exc:   # (notify is thread-safe: it posts a message)
+            self.app.notify(f"cannot keep an autosave copy in {self.pendant.autosave.folder}: {exc.strerror}", severity="warning")
 
     def _schedule_check(self, delay: float) -> None:
         if self._check_timer is not None:
             self._check_timer.stop()
         self._check_timer = self.set_timer(delay, lambda: self._check(self.editor.text))
 
-    @work(thread=True, exclusive=True, group="check")
     def _check(self, text: str) -> None:
-        checked = self.pendant.connection.command("check_program", text=text)
-        if checked.ok:
-            errors = [CheckError.from_dict(e) for e in checked.data.get("errors", [])]
-            self.app.call_from_thread(self._apply_errors, text, errors)
+        self.send("check_program", text=text, tag="checked", quiet=True)
+
+    def done_checked(self, data: dict, request: dict) -> None:
+        self._apply_errors(str(request["text"]), [CheckError.from_dict(e) for e in data.get("errors", [])])
 
     def _apply_errors(self, text: str, errors: list[CheckError]) -> None:
         if text != self.editor.text:  # typed on since: a newer check is coming
@@ -355,34 +355,16 @@ class ProgramScreen(PendantScreen):
         """Store the current pose as ``point`` in ``program`` (saving the editor first if it
         holds that program), reload it, and optionally insert a motion to the point."""
         text = self.editor.text if self.is_mounted and self.program_name == program else None
-        self._teach(program, point, text, insert)
+        unsaved = text if text is not None and text != self.saved_text else None
+        self.post_message(TeachPoint(program, point, unsaved, insert, reply_to=self))
 
-    @work(thread=True, exclusive=True, group="program-io")
-    def _teach(self, program: str, point: str, text: str | None, insert: str | None) -> None:
-        conn = self.pendant.connection
-        if text is not None and text != self.saved_text:
-            saved = conn.command("save_program", program=program, text=text)
-            if not saved.ok:
-                self.app.call_from_thread(self.pendant.refuse, f"save {program}", saved.error)
-                return
-        elif text is None and program not in self.pendant.programs:
-            made = conn.command("save_program", program=program, text=new_program_text(program))
-            if not made.ok:
-                self.app.call_from_thread(self.pendant.refuse, f"new {program}", made.error)
-                return
-            self.pendant.refresh_programs_now()
-        taught = conn.command("teach", program=program, point=point)
-        if not taught.ok:
-            self.app.call_from_thread(self.pendant.refuse, f"teach {point}", taught.error)
+    def done_taught(self, data: dict, request: dict) -> None:
+        """The point is taught: the editor shows the file again (if it holds that program or
+        none) and inserts the motion to it when asked."""
+        program, point, insert = str(request["program"]), str(request["point"]), request.get("insert")
+        if not (self.is_mounted and self.program_name in (program, None)):
             return
-        self.app.call_from_thread(self.app.notify, f"taught {point} in {program}", timeout=2)
-        if self.is_mounted and (self.program_name == program or self.program_name is None):
-            read = conn.command("read_program", program=program)
-            if read.ok:
-                self.app.call_from_thread(self._after_teach, program, read.data.get("text", ""), point, insert)
-
-    def _after_teach(self, program: str, text: str, point: str, insert: str | None) -> None:
-        self._loaded(program, text, keep_cursor=True)
+        self._loaded(program, str(data.get("text", "")), keep_cursor=True)
         if insert:
             row = insertion_row(self.editor.document.lines, self.editor.cursor_location[0])
             line = "  " + INSERT_TEMPLATES[insert].format(point=point) + "\n"

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from rich.table import Table
 from rich.text import Text
-from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Button, Static
 
 from pendant.app_constants import OPERATING_MODES
+from pendant.intents import RunProgram
 from pendant.screens.base import PendantScreen
 from pendant.snapshot import Snapshot
 from pendant.widgets.live_text import LiveText
@@ -75,11 +75,12 @@ class RunScreen(PendantScreen):
         state = snap.program_state if snap else ""
         self.query_one("#run-title", LiveText).paint(Text(f"{name}  {state}", style="bold"))
 
-    @work(thread=True, exclusive=True, group="listing")
     def _fetch_listing(self, name: str) -> None:
-        read = self.pendant.connection.command("read_program", program=name)
-        if read.ok:
-            self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
+        self.send("read_program", program=name, tag="listing", quiet=True)
+
+    def done_listing(self, data: dict, request: dict) -> None:
+        """The program's text (read, or loaded to run): the listing shows it."""
+        self._show_listing(str(request.get("program")), str(data.get("text", "")))
 
     def _show_listing(self, name: str, text: str) -> None:
         self.listing_program = name
@@ -135,7 +136,7 @@ class RunScreen(PendantScreen):
     def action_load(self) -> None:
         def chosen(name: str | None) -> None:
             if name:
-                self.send("load_program", on_ok=lambda _: self._fetch_listing(name), program=name)
+                self.send("load_program", program=name, tag="listing")
 
         self.pendant.pick_program("Load program to run", chosen)
 
@@ -148,45 +149,21 @@ class RunScreen(PendantScreen):
     def action_run_from_cursor(self) -> None:
         self._start(self.listing.cursor_location[0] + 1)
 
-    def _start(self, from_line: int | None) -> None:
+    def _start(self, from_line: int | None, step: bool = False) -> None:
+        """Run (or step) the program shown; what that needs (a load first or not) is the
+        app's to decide (pendant.operations.run_plan)."""
         name = self._program_to_run()
         if name is None:
             self.app.notify("no program: O loads one", severity="warning")
             return
-        self._load_and_run(name, from_line)
-
-    @work(thread=True, exclusive=True, group="run")
-    def _load_and_run(self, name: str, from_line: int | None, command: str = "run") -> None:
-        conn = self.pendant.connection
-        snap = self.pendant.snapshot
-        if snap.program_state not in ("running", "held"):
-            read = conn.command("read_program", program=name)
-            # loaded already and the file unchanged since (the listing shows it): no second load
-            unchanged = read.ok and snap.program == name and snap.program_state == "ready" and read.data.get("text") == self.listing.text
-            if not unchanged:
-                loaded = conn.command("load_program", program=name)
-                if not loaded.ok:
-                    self.app.call_from_thread(self.pendant.refuse, f"load {name}", loaded.error)
-                    return
-            if read.ok:
-                self.app.call_from_thread(self._show_listing, name, read.data.get("text", ""))
-        ran = conn.command("run", from_line=from_line) if command == "run" else conn.command("step")
-        if not ran.ok:
-            self.app.call_from_thread(self.pendant.refuse, f"{command}", ran.error)
+        self.post_message(RunProgram(name, from_line, step, reply_to=self))
 
     def run_action(self, name: str) -> None:
         getattr(self, f"action_{name}")()
 
     def action_step(self) -> None:
         """One instruction; from idle it starts the program (loading it first, as run does)."""
-        if self.pendant.snapshot.state == "held" or self.pendant.snapshot.program_state in ("held", "stepping"):
-            self.send("step")
-            return
-        name = self._program_to_run()
-        if name is None:
-            self.app.notify("no program: O loads one", severity="warning")
-            return
-        self._load_and_run(name, None, "step")
+        self._start(None, step=True)
 
     def action_hold(self) -> None:
         self.send("hold")

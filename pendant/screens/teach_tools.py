@@ -19,12 +19,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from textual import work
 from textual.app import ComposeResult
 from rich.text import Text
 from textual.binding import Binding
 from textual.widgets import Static
 
+from pendant.intents import Jog as JogIntent, TouchUp
 from pendant.screens.calibration import CalibrationScreen
 from pendant.screens.jog import JogScreen
 from pendant.screens.program import ProgramScreen
@@ -56,25 +56,17 @@ class TeachProgramScreen(ProgramScreen):
     def action_move_to_point(self) -> None:
         target = self._cursor_target("move to point")
         if target is not None:
-            self.send("move_to_point", on_ok=lambda data: self.app.notify(
-                f"moving to the point of line {target['line']} (slow approach, {data.get('duration', 0):.1f} s; F9 lets go to stop)", timeout=4), **target)
+            self.send("move_to_point", done=f"moving to the point of line {target['line']} (slow approach, {{duration:.1f}} s; "
+                                             "F9 lets go to stop)", **target)
 
     def action_touch_up(self) -> None:
         target = self._cursor_target("touch-up")
         if target is not None:
-            self._touch_up(target)
+            self.post_message(TouchUp(target["program"], target["line"], target["column"], reply_to=self))
 
-    @work(thread=True, exclusive=True, group="program-io")
-    def _touch_up(self, target: dict[str, Any]) -> None:
-        conn = self.pendant.connection
-        done = conn.command("touch_up", **target)
-        if not done.ok:
-            self.app.call_from_thread(self.app.notify, f"touch-up: {done.error}", severity="error", timeout=8)
-            return
-        read = conn.command("read_program", program=target["program"])
-        if read.ok and self.program_name == target["program"]:
-            self.app.call_from_thread(self._loaded, target["program"], read.data.get("text", ""), True)
-        self.app.call_from_thread(self.app.notify, f"touched up {done.data.get('point')} (line {target['line']})", timeout=3)
+    def done_touched(self, data: dict[str, Any], request: dict[str, Any]) -> None:
+        if self.program_name == request["program"]:
+            self._loaded(request["program"], str(data.get("text", "")), True)
 
 
 class TeachRunScreen(RunScreen):
@@ -92,7 +84,7 @@ class TeachRunScreen(RunScreen):
             self.query_one(CycleTimePanel).show_cycle(snap.cycle_time, self.listing.document.lines)
 
     def action_step_back(self) -> None:
-        self.send("step_back", on_ok=lambda data: self.app.notify(f"stepping back to line {data.get('line')}", timeout=2))
+        self.send("step_back", done="stepping back to line {line}")
 
 
 class TeachJogScreen(JogScreen):
@@ -108,6 +100,7 @@ class TeachJogScreen(JogScreen):
     def __init__(self) -> None:
         super().__init__()
         self.named: dict[str, str | None] = {"tools": None, "frames": None}
+        self._next_kind = "tools"   # what U or N asked the tool list for
 
     def compose_body(self) -> ComposeResult:
         yield from super().compose_body()
@@ -123,17 +116,17 @@ class TeachJogScreen(JogScreen):
         self.action_jog_stop()
         self.app.push_screen(CalibrationScreen())
 
-    @work(thread=True, exclusive=True, group="named-tools")
     def action_next_named(self, kind: str) -> None:
         """Cycle the active tool (or user frame) through the robot's own and tools.yaml's."""
-        listed = self.pendant.connection.command("list_tools")
-        if not listed.ok:
-            self.app.call_from_thread(self.app.notify, f"list_tools: {listed.error}", severity="error")
-            return
-        names = [None] + [row["name"] for row in listed.data.get(kind, [])]
+        self._next_kind = kind
+        self.send("list_tools", tag="tools")
+
+    def done_tools(self, data: dict[str, Any], _: dict[str, Any]) -> None:
+        kind = self._next_kind
+        names = [None] + [row["name"] for row in data.get(kind, [])]
         current = self.named[kind] if self.named[kind] in names else None
         self.named[kind] = names[(names.index(current) + 1) % len(names)]
-        self.app.call_from_thread(self._named_changed)
+        self._named_changed()
 
     def _named_changed(self) -> None:
         self.action_jog_stop()
@@ -154,4 +147,4 @@ class TeachJogScreen(JogScreen):
         if self.incremental:
             self.send("jog", mode="incremental", step=self.step, **args)
         else:
-            self.pendant.connection.jog.press(mode="continuous", **args)
+            self.post_message(JogIntent({"mode": "continuous", **args}))
