@@ -17,7 +17,7 @@ from textual.binding import Binding
 from textual.reactive import reactive
 from textual.screen import ModalScreen, Screen
 
-from pendant.app_constants import FAULT_KINDS, OPERATING_MODES, SCREEN_KEYS
+from pendant.app_constants import OPERATING_MODES, SCREEN_KEYS
 from pendant.autosave import Autosave
 from pendant.hints import AlarmNotice, alarm_notice, phrase
 from pendant.connection import Connection
@@ -26,7 +26,8 @@ from pendant.intents import Intent, SendCommand, TeachPoint
 from pendant.messages import (AlarmRaised, ConnectionLost, ControlAnswered, FramesReceived, LogReceived, ProgramsListed, Reconnected,
                               Refused, RobotDescribed, StateChanged, SwitchDropped)
 from pendant.operations import Operations
-from pendant.palette import pendant_commands
+from pendant.notices import Notices, cause_of
+from pendant.palette import ask_inject_fault, pendant_commands
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import PickDialog
@@ -42,6 +43,8 @@ from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
 DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
+ENABLING_GRACE = 0.5  # s after F9 before a state showing the switch released counts as the controller's release
+WATCHDOG_WORDS = "the controller's watchdog released the enabling switch (no refresh for 0.25 s)"
 ALARM_NOTICE_TIMEOUT = 30.0  # s a collision's or brake fault's notice stays (an operator may be at the cell)
 
 
@@ -103,8 +106,8 @@ class PendantApp(App):
         self.clock_offset: float | None = None  # wall clock minus controller time (latest state)
         self.session_id: int | None = None  # ours, once we hold control
         self._control_seen = False  # a state has shown us in control since we took it
-        self._last_drop, self._last_drop_time = "", 0.0
-        self._last_refusal, self._last_refusal_time = "", 0.0
+        self.notices = Notices(self)
+        self._enabling_pressed_at = 0.0  # monotonic time of the last F9
         for mode in self.SCREEN_CLASSES:
             self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
 
@@ -223,15 +226,10 @@ class PendantApp(App):
         self.operations.carry_out(intent)
 
     def refuse(self, what: str, error: str | None) -> None:
-        """Show a refusal of ``what`` (a command or an action) in the pendant's words."""
-        self._refused(phrase(what, error, programs_folder=self.programs_folder, connected=self.snapshot.connected))
-
-    def _refused(self, text: str) -> None:
-        now = time.monotonic()
-        if self._last_refusal == text and now - self._last_refusal_time < 3.0:
-            return  # a repeating key gets the same refusal each time: say it once
-        self._last_refusal, self._last_refusal_time = text, now
-        self.notify(text, title="refused", severity="error", timeout=6)
+        """Show a refusal of ``what`` (a command or an action) in the pendant's words, once
+        per cause (a repeating key gets the same refusal each time)."""
+        text = phrase(what, error, programs_folder=self.programs_folder, connected=self.snapshot.connected)
+        self.notices.show(cause_of(what, text), text, title="refused", severity="error", timeout=6)
 
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
@@ -262,8 +260,34 @@ class PendantApp(App):
             self._control_seen = False
             self.in_control = False  # another pendant took control (force): we only watch now
             self.notify("another session took control: this pendant only watches (palette: Take control)", severity="warning", timeout=8)
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.snapshot = snap  # type: ignore[attr-defined]
+        self._follow_enabling(snap)
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.snapshot = snap
+
+    def _shown_screen(self) -> PendantScreen | None:
+        """The pendant screen on top, or under the dialogs on top of it: its status bar stays
+        visible above a dialog and must never fall behind the controller."""
+        for screen in reversed(self.screen_stack if self._current_screen() is not None else []):
+            if isinstance(screen, PendantScreen):
+                return screen
+        return None
+
+    def _follow_enabling(self, snap: Snapshot) -> None:
+        """The enabling switch is the controller's word: when it released the switch the
+        pendant held (its watchdog, control lost), the pendant lets go too, so that F9 (a
+        toggle) enables again instead of releasing."""
+        grace = time.monotonic() - self._enabling_pressed_at > ENABLING_GRACE
+        if self.enabling_held and snap.enabling != "enabled" and grace:
+            reason = snap.enabling_reason
+            self._controller_released(WATCHDOG_WORDS if reason == "watchdog" else f"the controller released the enabling switch ({reason or 'its word'})")
+
+    def _controller_released(self, what: str) -> None:
+        """The controller released the switch (``what``: the toast's words for it)."""
+        self.enabling_held = False
+        self.connection.enabling.set(False)
+        self.notices.show("enabling", f"{what}: motion stopped; press F9 to enable it again",
+                          title="enabling released", severity="warning", timeout=8)
 
     def on_alarm_raised(self, message: AlarmRaised) -> None:
         a = message.alarm
@@ -286,8 +310,7 @@ class PendantApp(App):
     def on_log_received(self, message: LogReceived) -> None:
         self.log_event(message.wall, message.text, "log")
         if "released by its watchdog" in message.text:   # the controller's own word, never coalesced
-            self.notify("the controller's watchdog released the enabling switch (no refresh for 0.25 s): "
-                        "motion stopped; hold F9 again", title="enabling dropped", severity="warning", timeout=8)
+            self._controller_released(WATCHDOG_WORDS)
 
     def log_event(self, wall: float, text: str, kind: str = "pendant") -> None:
         """One entry in the event log (the alarms screen shows it if it is open)."""
@@ -303,11 +326,8 @@ class PendantApp(App):
         if message.what == "enabling":
             self.enabling_held = False
         text = phrase(message.what, message.error, programs_folder=self.programs_folder, connected=self.snapshot.connected)
-        now = time.monotonic()
-        if self._last_drop == text and now - self._last_drop_time < 3.0:
-            return  # a repeating key gets the same refusal each time: say it once
-        self._last_drop, self._last_drop_time = text, now
-        self.notify(text, title="released", severity="warning", timeout=6)
+        cause = "enabling" if message.what == "enabling" else cause_of(message.what, text)
+        self.notices.show(cause, text, title="released", severity="warning", timeout=6)
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
         if self.snapshot.connected:
@@ -317,8 +337,9 @@ class PendantApp(App):
         self.in_control = False
         self.session_id = None
         self.link = "reconnecting" if message.reconnecting else "lost"
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.snapshot = self.snapshot
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.snapshot = self.snapshot
         again = ": RECONNECTING by itself" if message.reconnecting else ": restart the pendant"
         self.log_event(time.time(), f"{message.reason}{again}")
         self.notify(message.reason + again, title="connection lost", severity="error", timeout=10)
@@ -348,19 +369,21 @@ class PendantApp(App):
 
     # -- actions ----------------------------------------------------------------------------
     def watch_in_control(self, value: bool) -> None:
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.in_control = value
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.in_control = value
 
     def watch_link(self, value: str) -> None:
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.link = value
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.link = value
 
     def action_estop(self) -> None:
         """E-stop: press the button (a latch; Ctrl+R releases it and resets)."""
         self.enabling_held = False
         self.connection.enabling.set(False)
         self.send("estop", pressed=True)
-        self.notify("E-STOP pressed: Ctrl+R releases and resets", severity="error", timeout=5)
+        self.notices.show("estop", "E-STOP pressed: Ctrl+R releases and resets", severity="error", timeout=5)
 
     def action_reset(self) -> None:
         """Release the E-stop if pressed, then reset faults and acknowledge alarms."""
@@ -369,7 +392,10 @@ class PendantApp(App):
     def action_toggle_enabling(self) -> None:
         """The enabling switch: toggled, because a terminal has no key-up."""
         self.enabling_held = not self.enabling_held
+        self._enabling_pressed_at = time.monotonic()
         self.connection.enabling.set(self.enabling_held)
+        if self.enabling_held:
+            self.notices.forget("enabling")
 
     def watch_enabling_held(self, held: bool) -> None:
         for screen in self._mode_screens():
@@ -408,16 +434,4 @@ class PendantApp(App):
 
     def ask_inject_fault(self, axis: int | None = None) -> None:
         """Ask which axis (unless given) and which fault, then inject it."""
-        def kind_chosen(chosen_axis: int, kind: str | None) -> None:
-            if kind:
-                self.action_inject_fault(chosen_axis, kind)
-
-        def axis_chosen(choice: str | None) -> None:
-            if choice:
-                a = int(choice.split()[-1])
-                self.push_screen(PickDialog(f"Inject a fault on axis {a} (training aid)", list(FAULT_KINDS)), lambda k: kind_chosen(a, k))
-
-        if axis is None:
-            self.push_screen(PickDialog("Inject a fault: which axis?", [f"axis {a}" for a in range(1, 7)]), axis_chosen)
-        else:
-            axis_chosen(f"axis {axis}")
+        ask_inject_fault(self, axis)

@@ -23,7 +23,7 @@ and the red **E-STOP** button.
 | F9 | enabling switch: hold / let go (a terminal has no key-up, so it is a toggle; the pendant keeps refreshing it while held, and the controller drops it within 0.25 s if the pendant stops) |
 | F10 | servo on / off |
 | F1 … F8 | Help, Jog, Program, Run, I/O, Alarms, Drives, Views |
-| Ctrl+P | command palette: servo, modes, screens, run/hold/stop, Take control, Inject fault… (asks axis and fault); the E-stop is its last entry, F12 is quicker |
+| Ctrl+P | command palette: servo, modes, screens, run/hold/stop, Take control, Inject fault… (asks axis and fault); what moves the arm only when typed, never the E-stop (F12) |
 | Ctrl+Q | quit |
 
 | key | Jog & teach (F2) |

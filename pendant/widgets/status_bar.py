@@ -26,6 +26,18 @@ STATE_LABELS = {"servo_off": "SERVO OFF", "estop": "E-STOP"}
 ESTOP_WIDTH = 12  # cells of the E-STOP button (pendant.tcss #estop-button)
 
 
+def hold_reason(snap: Snapshot) -> str | None:
+    """Why motion stands, in the controller's words, while they are true: a hold by the
+    E-stop reads "E-stop pressed" only while the controller reports the E-stop pressed (after a
+    reset the program is still held: "after the E-stop")."""
+    reason = snap.hold_reason
+    if snap.state not in ("held", "fault", "estop") or not reason:
+        return None
+    if "e-stop" in reason.lower() and not snap.estop:
+        return "after the E-stop (released)"
+    return reason
+
+
 def status_segments(snap: Snapshot, screen_title: str, in_control: bool, link: str = "connected") -> list[tuple[int, Text]]:
     """(priority, text) of each field in display order; a higher priority stays longer when
     the line is too narrow: mode, state and the enabling switch go last."""
@@ -42,8 +54,9 @@ def status_segments(snap: Snapshot, screen_title: str, in_control: bool, link: s
         return out
     out.append(seg(10, f" {snap.mode} ", "bold black on yellow" if snap.mode != "AUTO" else "bold black on dodger_blue1"))
     out.append(seg(10, f" {STATE_LABELS.get(snap.state, snap.state.upper())} ", STATE_STYLES.get(snap.state, "bold")))
-    if snap.state in ("held", "fault", "estop") and snap.hold_reason:   # the controller's own reason
-        out.append(seg(3, f" {snap.hold_reason[:40]}", "italic"))
+    reason = hold_reason(snap)
+    if reason:
+        out.append(seg(3, f" {reason[:40]}", "italic"))
     if not in_control:
         out.append(seg(9, " VIEW ONLY ", "bold magenta"))
     out.append(seg(5, f" {snap.override:.0f}%", "bold"))

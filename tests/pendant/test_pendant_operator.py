@@ -223,10 +223,10 @@ async def test_editor_keys_dialogs_grid_and_palette(app):
             await press(pilot, key)
             moves.append(app.focused.id)
         assert moves == ["di-3", "di-4", "di-2", "di-1", "di-1", "di-3", "di-5"]
-        # the palette: one entry for fault injection, the E-stop last and not what "stop" picks
+        # the palette: one entry for fault injection, none for the E-stop (F12 is) nor what "stop" picks
         names = [c.title for c in app.get_system_commands(app.screen)]
         assert names.count("Inject fault…") == 1 and not any(n.startswith("Inject fault:") for n in names)
-        assert names[-1] == "Emergency stop (F12)" and not any("emergency" in n.lower() for n in names[:-1])
+        assert not any("emergency" in n.lower() or "e-stop" in n.lower() for n in names), names
         assert len(names) < 40, names
         await press(pilot, "ctrl+p")
         await press(pilot, *"stop", gap=0.01)
