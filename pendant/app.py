@@ -26,6 +26,7 @@ from pendant.intents import Intent, SendCommand, TeachPoint
 from pendant.messages import (AlarmRaised, ConnectionLost, ControlAnswered, FramesReceived, LogReceived, ProgramsListed, Reconnected,
                               Refused, RobotDescribed, StateChanged, SwitchDropped)
 from pendant.operations import Operations
+from pendant.recovery import Recovery
 from pendant.notices import Notices, cause_of
 from pendant.palette import ask_inject_fault, pendant_commands
 from pendant.screens.alarms import AlarmsScreen
@@ -90,13 +91,13 @@ class PendantApp(App):
         super().__init__(**kwargs)
         self.connection = connection
         self.operations = Operations(self)
+        self.recovery = Recovery(self)
         self._session_started = False
         self.initial_program = initial_program
         self.autosave = autosave or Autosave()
         if programs_folder:
             self.set_reactive(PendantApp.programs_folder, str(Path(programs_folder).resolve()))
         self.event_log = EventLog(500)
-        self._last_time = 0.0  # controller time of the last state before a connection was lost
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
@@ -330,8 +331,7 @@ class PendantApp(App):
         self.notices.show(cause, text, title="released", severity="warning", timeout=6)
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
-        if self.snapshot.connected:
-            self._last_time = self.snapshot.time
+        self.recovery.lost(message)
         self.snapshot = Snapshot(connected=False)
         self.enabling_held = False
         self.in_control = False
@@ -340,21 +340,12 @@ class PendantApp(App):
         shown = self._shown_screen()
         if shown is not None:
             shown.snapshot = self.snapshot
-        again = ": RECONNECTING by itself" if message.reconnecting else ": restart the pendant"
-        self.log_event(time.time(), f"{message.reason}{again}")
-        self.notify(message.reason + again, title="connection lost", severity="error", timeout=10)
 
     def on_reconnected(self, message: Reconnected) -> None:
         self.link = "connected"
         self.connection.enabling.set(False)
-        snap = self.connection.latest()
-        if snap.connected and snap.time < self._last_time - 1.0:
-            self.log_event(time.time(), f"the controller restarted (its clock began again: {snap.time:.1f} s, was {self._last_time:.1f} s)")
-        text = f"reconnected to the {message.description}: this pendant only watches; Ctrl+P → Take control to operate"
-        self.log_event(time.time(), text)
-        self.notify(text, title="reconnected", severity="warning", timeout=10)
+        self.recovery.reconnected(message)
         self._show_latest()
-        self.operations.after_reconnect()
 
     async def action_quit(self) -> None:
         """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""

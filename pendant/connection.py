@@ -50,6 +50,11 @@ class Session(Protocol):
     def events(self) -> "queue.Queue[Any]": ...
 
 
+#: Makes a new session after the old one was lost: (the session, what the pendant did to get
+#: it, e.g. started its own cabinet again, or None).
+Reconnector = Callable[[], "tuple[Session, str | None]"]
+
+
 @dataclass(frozen=True)
 class Result:
     """A command's reply, whatever the transport's Reply class looks like."""
@@ -238,7 +243,7 @@ class Connection:
     """
 
     def __init__(self, session: Session, *, description: str = "controller", closers: Iterable[Callable[[], Any]] = (),
-                 reconnect: Callable[[], Session] | None = None) -> None:
+                 reconnect: "Reconnector | None" = None) -> None:
         self.session = session
         self.description = description
         self.connected = True
@@ -326,7 +331,7 @@ class Connection:
                 return False
             tries += 1
             try:
-                session = self._reconnect()  # type: ignore[misc]
+                session, restarted = self._reconnect()  # type: ignore[misc]
             except Exception as exc:
                 log.debug("reconnect %d failed: %s", tries, exc)
                 delay = min(delay * 2, RECONNECT_MAX)
@@ -340,7 +345,7 @@ class Connection:
             first = self.command("get_state")
             if first.ok and first.data:
                 self._set_state(first.data)
-            self.post(Reconnected(self.description, tries))
+            self.post(Reconnected(self.description, tries, restarted))
             return True
         return False
 

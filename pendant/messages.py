@@ -42,11 +42,13 @@ class ConnectionLost(Message):
 
 
 class Reconnected(Message):
-    """A new session to the controller after the old one was lost (we only watch again)."""
+    """A new session to the controller after the old one was lost (we only watch again);
+    ``restarted``: the pendant started its own cabinet again to get it (what happened), else None."""
 
-    def __init__(self, description: str, tries: int) -> None:
+    def __init__(self, description: str, tries: int, restarted: str | None = None) -> None:
         self.description = description
         self.tries = tries
+        self.restarted = restarted
         super().__init__()
 
 

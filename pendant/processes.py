@@ -8,13 +8,15 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from pendant.connection import Connection
 
 STARTUP_TIMEOUT = 30.0  # s for a cabinet process to boot and accept connections
+MAX_RESTARTS, RESTART_WINDOW = 3, 120.0  # at most this many restarts of an own cabinet within this many s
 
 
 class PendantStartError(Exception):
@@ -47,8 +49,11 @@ def _client(host: str, port: int, token: str | None = None) -> Any:
     return ControllerClient(host, port, token=token)
 
 
-def attach(host: str, port: int, closers: tuple = (), token: str | None = None) -> Connection:
-    """A connection to a running ``controller serve`` (``token``: the server's, off loopback)."""
+def attach(host: str, port: int, closers: tuple = (), token: str | None = None,
+           revive: Callable[[], str | None] | None = None) -> Connection:
+    """A connection to a running ``controller serve`` (``token``: the server's, off loopback)
+    that reconnects by itself; ``revive`` (a cabinet the pendant started) runs before each try
+    and starts the cabinet again if it ended, saying so."""
     from controller.errors import ControllerError
 
     try:
@@ -58,8 +63,11 @@ def attach(host: str, port: int, closers: tuple = (), token: str | None = None) 
             f"cannot reach a controller at {host}:{port} ({exc}); start one with "
             f"`controller serve --host {host} --port {port}` or run `pendant` alone"
         ) from None
-    return Connection(client, description=f"controller at {host}:{port}", closers=closers,
-                      reconnect=lambda: _client(host, port, token))
+    def reconnect() -> tuple[Any, str | None]:
+        restarted = revive() if revive is not None else None
+        return _client(host, port, token), restarted
+
+    return Connection(client, description=f"controller at {host}:{port}", closers=closers, reconnect=reconnect)
 
 
 CABINET_NICE = -10  # the cyclic loop before the UI (and before other work on the machine)
@@ -95,10 +103,45 @@ class Cabinet:
         if programs:
             cmd += ["--programs", programs]
         cmd += cell or []  # ["--cell", FILE] or ["--no-cell"]; default: cell.yaml beside the programs
+        self._cmd = cmd
         self._log = open(self.log_path, "w")
-        self.process = subprocess.Popen(
-            cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=os.environ.copy(), preexec_fn=_prepare_cabinet_process
-        )
+        self._lock = threading.Lock()
+        self._stopping = False
+        self._restarted: str | None = None   # what the watcher did, until revive() reports it
+        self._restarts: list[float] = []     # monotonic times of the restarts (a crash loop stops)
+        self.process = self._spawn()
+        threading.Thread(target=self._watch, name="pendant-cabinet-watch", daemon=True).start()
+
+    def _spawn(self) -> subprocess.Popen:
+        return subprocess.Popen(self._cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                env=os.environ.copy(), preexec_fn=_prepare_cabinet_process)
+
+    def _watch(self) -> None:
+        """Start the cabinet again the moment its process ends (a crash, a kill), unless the
+        pendant ends it or it keeps ending (a crash loop: its log says why)."""
+        while True:
+            code = self.process.wait()
+            with self._lock:
+                now = time.monotonic()
+                self._restarts = [t for t in self._restarts if now - t < RESTART_WINDOW]
+                if self._stopping or len(self._restarts) >= MAX_RESTARTS:
+                    return
+                self._restarts.append(now)
+                how = f"killed by signal {-code}" if code < 0 else f"exit code {code}"
+                self._restarted = (f"the cabinet this pendant started had ended ({how}; its log: {self.log_path}); "
+                                   "the pendant started it again")
+                self._log.write(f"\n--- pendant: the cabinet ended ({how}); starting it again ---\n")
+                self._log.flush()
+                self.process = self._spawn()
+
+    def revive(self) -> str | None:
+        """Before a reconnect: if the cabinet was started again since the last call, wait
+        until it accepts connections and say what happened; None if it kept running."""
+        with self._lock:
+            note, self._restarted = self._restarted, None
+        if note is not None:
+            self.wait_ready()
+        return note
 
     def wait_ready(self, timeout: float = STARTUP_TIMEOUT) -> None:
         deadline = time.monotonic() + timeout
@@ -117,6 +160,8 @@ class Cabinet:
 
     def shutdown(self) -> None:
         """End the cabinet process (idempotent)."""
+        with self._lock:
+            self._stopping = True
         if self.process.poll() is None:
             self.process.terminate()
             try:
@@ -132,10 +177,12 @@ def start_cabinet(robot: str = "sr4c", programs: str | None = None, cell: list[s
     cabinet = Cabinet(robot=robot, programs=programs, cell=cell)
     cabinet.wait_ready()
     try:
-        return cabinet, attach(cabinet.host, cabinet.port, closers=(cabinet.shutdown,))
+        # its own cabinet: one that ended is started again before the pendant reconnects
+        connection = attach(cabinet.host, cabinet.port, closers=(cabinet.shutdown,), revive=cabinet.revive)
     except Exception:
         cabinet.shutdown()
         raise
+    return cabinet, connection
 
 
 def virtual_controller_class() -> type:
