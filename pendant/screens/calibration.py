@@ -18,7 +18,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.widgets import Static
 
-from pendant.screens.dialogs import NameDialog
+from pendant.screens.dialogs import ChoiceDialog, NameDialog
 from pendant.screens.jog import JogScreen
 
 #: The methods, in the order M cycles through them: (key, title, the touches' names).
@@ -40,6 +40,18 @@ HINTS = {
 }
 
 
+def result_pose_text(result: dict[str, Any]) -> str:
+    """The calibrated frame (origin and orientation) or tool, one line in mm and degrees."""
+    kind = "frame" if "frame" in result else "tool"
+    values = result.get(kind)
+    if not (isinstance(values, list) and len(values) == 6):
+        return ""
+    x, y, z, rx, ry, rz = (float(v) for v in values)
+    where = "origin" if kind == "frame" else "TCP"
+    return (f" {kind}: {where} ({x:.2f}, {y:.2f}, {z:.2f}) mm · orientation RX {rx:.2f} RY {ry:.2f} RZ {rz:.2f} deg "
+            "(RPY Z-Y-X)")
+
+
 @dataclass
 class Wizard:
     """Where the operator is in a calibration: the method and the recorded touches."""
@@ -48,6 +60,7 @@ class Wizard:
     touches: list[list[float]] = field(default_factory=list)   # joints [deg] per touch
     result: dict[str, Any] | None = None
     frame_tool: str | None = None   # the named tool that touched a frame's points (None: the robot's)
+    active_tool: str | None = None  # the tool active on the jog screen (U) when K opened this screen
 
     @property
     def key(self) -> str:
@@ -113,6 +126,9 @@ class Wizard:
         t.append("   M method · Enter record · Backspace drop last · C calculate · Ctrl+S save · Ctrl+W close\n")
         if self.key == "frame":
             t.append(f" touched with tool: {self.frame_tool or 'the robot tool (TOOL0)'}\n")
+        else:
+            t.append(f" active tool: {self.active_tool or 'the robot tool (TOOL0)'} (a TCP calibration finds the "
+                     "tool from the flange: the active one is not used)\n")
         for i, joints in enumerate(self.touches):
             name = self.names[i] if i < len(self.names) else f"touch {i + 1}"
             t.append(f" {name:>8}: J " + " ".join(f"{v:8.2f}" for v in joints) + "\n")
@@ -121,6 +137,7 @@ class Wizard:
             r = self.result
             warn = r.get("warning")
             t.append(" result: " + str(r.get("summary", "")) + "\n", style="bold yellow" if warn else "bold green")
+            t.append(result_pose_text(r) + "\n", style="bold")
         return t
 
 
@@ -137,9 +154,10 @@ class CalibrationScreen(JogScreen):
         Binding("ctrl+w", "close", "Close"),
     ]
 
-    def __init__(self) -> None:
+    def __init__(self, active_tool: str | None = None) -> None:
         super().__init__()
-        self.wizard = Wizard()
+        self.wizard = Wizard(frame_tool=active_tool, active_tool=active_tool)
+        self._save_after_check = False   # Ctrl+S before C: calculate, then ask as after C
 
     def compose_body(self) -> ComposeResult:
         yield from super().compose_body()
@@ -186,9 +204,24 @@ class CalibrationScreen(JogScreen):
         self._calibrate(None)
 
     def action_save(self) -> None:
+        """Save the result under a name; a result with a warning is saved only when the
+        operator says so (calculated first if C was not pressed)."""
         if not self.wizard.ready:
             self.app.notify(self.wizard.hint(), severity="warning")
             return
+        if self.wizard.result is None:
+            self._save_after_check = True
+            self._calibrate(None)
+            return
+        warning = self.wizard.result.get("warning")
+        if warning:
+            self.app.push_screen(ChoiceDialog("The result has a warning", f"{warning}. Save it anyway?",
+                                              [("save", "Save anyway", "s"), ("cancel", "Cancel", "c")]),
+                                 lambda choice: choice == "save" and self._ask_name())
+        else:
+            self._ask_name()
+
+    def _ask_name(self) -> None:
         kind = "frame" if self.wizard.key == "frame" else "tool"
         self.app.push_screen(NameDialog(f"Save the {kind} as (tools.yaml)", placeholder="e.g. gripper" if kind == "tool" else "e.g. table"),
                              lambda name: name and self._calibrate(name))
@@ -203,6 +236,12 @@ class CalibrationScreen(JogScreen):
 
     def done_calibrated(self, data: dict[str, Any], request: dict[str, Any]) -> None:
         self._calibrated(data, request.get("save_as"))
+        if self._save_after_check and request.get("save_as") is None:
+            self._save_after_check = False
+            self.action_save()
+
+    def failed_calibrated(self, _: str) -> None:
+        self._save_after_check = False
 
     def _calibrated(self, data: dict[str, Any], save_as: str | None) -> None:
         self.wizard.result = data

@@ -4,6 +4,7 @@ the active payload (L sets it, as a vendor pendant's jogging window does)."""
 from __future__ import annotations
 
 import re
+from typing import Sequence
 
 import numpy as np
 
@@ -78,7 +79,7 @@ class JogScreen(PendantScreen):
                 yield JointReadout(id="joint-readout")
                 with Horizontal(id="jog-lower"):
                     with Vertical(id="jog-cart"):
-                        yield Static("TCP in world", classes="panel-title")
+                        yield Static("TCP in world", classes="panel-title", id="cart-title")
                         yield CartesianReadout(id="cart-readout")
                     yield ArmView(id="jog-arm")
             with Vertical(id="jog-side"):
@@ -104,10 +105,14 @@ class JogScreen(PendantScreen):
 
     def show(self, snap: Snapshot) -> None:
         self.query_one(JointReadout).show(snap, self.pendant.robot, self.last_axis - 1 if self.frame == "joint" and self.last_axis else None)
-        self.query_one(CartesianReadout).show(snap)
+        self.query_one(CartesianReadout).show(snap, self.shown_pose(snap))
         self.query_one("#jog-arm", ArmView).show_joints(snap.joints)
         self._render_enabling(snap)
         self.load = load_text(snap.payload) if snap.connected else "? (not connected)"
+
+    def shown_pose(self, snap: Snapshot) -> Sequence[float] | None:
+        """The pose the Cartesian readout shows (mm, deg); None: the controller's TCP in the world."""
+        return None
 
     def _render_enabling(self, snap: Snapshot) -> None:
         held = self.pendant.enabling_held

@@ -10,6 +10,7 @@ TEACH_HELP = """
 | Ctrl+T | Program (F3), cursor on a motion line | **touch-up** ("modify position"): the current pose becomes that point, written in the TOOL and FRAME in effect at that line; only that point's line in POINTS changes (save the program first) |
 | B | Run (F4), program held, T1/T2 | **step back** one instruction along the path just executed, at half speed, on exactly the same path; S steps forward again, C continues. I/O is not undone. The last 32 executed segments are kept |
 | U / N | Jog (F2) | the active **named tool** / **user frame** of tools.yaml (each press takes the next; the robot's own tool and the world come first): world and tool jogs then move that tool's TCP, a world jog along the frame's axes (shown under the jog screen) |
+| V | Jog (F2) | the position readout shows the **flange** instead of the TCP (V again: the TCP); it reads the active tool's TCP in the active user frame (its title says which) |
 | K | Jog (F2) | **calibration**: the jog screen with a wizard for a tool or a user frame |
 
 The run screen shows under the listing the **cycle time**: the last cycle (and whether it
@@ -24,6 +25,6 @@ touching up the program forgets its figures.
 | Enter | record the pose of the next touch |
 | Backspace | drop the last touch |
 | C | calculate: the tool (mm) or frame, the mean and maximum error in mm, and a warning when the orientations are too alike to trust the result |
-| Ctrl+S | calculate and save under a name in tools.yaml (programs then use `TOOL name` / `FRAME name`); a frame is touched with the tool saved last on this screen |
+| Ctrl+S | calculate and save under a name in tools.yaml (programs then use `TOOL name` / `FRAME name`); a result with a warning is saved only after you say so; a frame is touched with the tool active on the jog screen, or the one saved last here |
 | Ctrl+W | close |
 """

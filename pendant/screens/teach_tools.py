@@ -17,7 +17,7 @@ screens themselves stay as they are:
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
 from textual.app import ComposeResult
 from rich.text import Text
@@ -29,6 +29,7 @@ from pendant.screens.calibration import CalibrationScreen
 from pendant.screens.jog import JogScreen
 from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
+from pendant.poses import is_pose, readout_pose, readout_title
 from pendant.snapshot import CARTESIAN_AXES, Snapshot
 from pendant.widgets.cycle_times import CycleTimePanel
 
@@ -95,12 +96,15 @@ class TeachJogScreen(JogScreen):
         Binding("k", "calibrate", "Calibrate", show=False),
         Binding("u", "next_named('tools')", "Tool", show=False),
         Binding("n", "next_named('frames')", "User frame", show=False),
+        Binding("v", "toggle_flange", "TCP/flange", show=False),
     ]
 
     def __init__(self) -> None:
         super().__init__()
         self.named: dict[str, str | None] = {"tools": None, "frames": None}
         self._next_kind = "tools"   # what U or N asked the tool list for
+        self.values: dict[str, dict[str, list[float]]] = {"tools": {}, "frames": {}}   # list_tools' values
+        self.flange = False   # V: the readout shows the flange instead of the TCP
 
     def compose_body(self) -> ComposeResult:
         yield from super().compose_body()
@@ -114,7 +118,7 @@ class TeachJogScreen(JogScreen):
 
     def action_calibrate(self) -> None:
         self.action_jog_stop()
-        self.app.push_screen(CalibrationScreen())
+        self.app.push_screen(CalibrationScreen(self.named["tools"]))
 
     def action_next_named(self, kind: str) -> None:
         """Cycle the active tool (or user frame) through the robot's own and tools.yaml's."""
@@ -123,13 +127,34 @@ class TeachJogScreen(JogScreen):
 
     def done_tools(self, data: dict[str, Any], _: dict[str, Any]) -> None:
         kind = self._next_kind
+        self.values = {k: {row["name"]: row["values"] for row in data.get(k, []) if is_pose(row.get("values"))}
+                       for k in ("tools", "frames")}
         names = [None] + [row["name"] for row in data.get(kind, [])]
         current = self.named[kind] if self.named[kind] in names else None
         self.named[kind] = names[(names.index(current) + 1) % len(names)]
         self._named_changed()
 
+    def shown_pose(self, snap: Snapshot) -> Sequence[float] | None:
+        """The active tool's TCP (or the flange, V) in the active user frame (pendant.poses)."""
+        tool, frame = self.named["tools"], self.named["frames"]
+        robot = self.pendant.robot
+        if robot is None or not snap.connected or not (tool or frame or self.flange):
+            return None
+        return readout_pose(snap.pose, robot.tool, self.values["tools"].get(tool or ""), self.values["frames"].get(frame or ""),
+                            self.flange)
+
+    def _show_readout_title(self) -> None:
+        self.query_one("#cart-title", Static).update(readout_title(self.named["tools"], self.named["frames"], self.flange))
+
+    def action_toggle_flange(self) -> None:
+        """V: the readout shows the flange, V again the active tool's TCP."""
+        self.flange = not self.flange
+        self._show_readout_title()
+        self.show(self.snapshot)
+
     def _named_changed(self) -> None:
         self.action_jog_stop()
+        self._show_readout_title()
         tool, frame = self.named["tools"], self.named["frames"]
         panel = self.query_one("#jog-named", Static)
         panel.styles.display = "block" if tool or frame else "none"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Sequence
+
 from rich.text import Text
 from pendant.snapshot import CARTESIAN_NAMES, RobotInfo, Snapshot
 from pendant.widgets.live_text import LiveText
@@ -51,13 +53,16 @@ class JointReadout(LiveText):
 class CartesianReadout(LiveText):
     """X Y Z (mm), RX RY RZ (deg, RPY Z-Y-X) of the TCP in the world frame, and TCP speed."""
 
-    def show(self, snap: Snapshot) -> None:
-        key = (tuple(round(v, 2) for v in snap.pose), round(snap.tcp_speed, 1))
+    def show(self, snap: Snapshot, pose: Sequence[float] | None = None) -> None:
+        """``pose``: the point to show (mm, deg) when it is not the controller's TCP in the
+        world (pendant.poses: the active tool in the active frame, or the flange)."""
+        shown = tuple(float(v) for v in (pose if pose is not None else snap.pose))
+        key = (tuple(round(v, 2) for v in shown), round(snap.tcp_speed, 1))
         if key == self._key:
             return
         t = Text(no_wrap=True, overflow="crop")
         t.append("          value", style="bold")
-        for name, value in zip(CARTESIAN_NAMES, snap.pose):
+        for name, value in zip(CARTESIAN_NAMES, shown):
             t.append("\n ")
             t.append(f"{name:<3}", style="bold")
             t.append(f" {value:10.2f}  {'mm' if name in ('X', 'Y', 'Z') else 'deg'}")
