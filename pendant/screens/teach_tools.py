@@ -31,7 +31,7 @@ from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
 from pendant.poses import is_pose, readout_pose, readout_title
 from pendant.snapshot import CARTESIAN_AXES, Snapshot
-from pendant.widgets.cycle_times import CycleTimePanel
+from pendant.widgets.cycle_times import CycleTimePanel, called_programs
 
 
 class TeachProgramScreen(ProgramScreen):
@@ -79,10 +79,21 @@ class TeachRunScreen(RunScreen):
         yield from super().compose_body()
         yield CycleTimePanel(id="cycle-times")
 
+    def __init__(self) -> None:
+        super().__init__()
+        self.called: dict[str, list[str]] = {}   # the text lines of the programs the cycle CALLed
+        self._asked: set[str] = set()
+
     def show(self, snap: Snapshot) -> None:
         super().show(snap)
         if snap.program and snap.program == self.listing_program:
-            self.query_one(CycleTimePanel).show_cycle(snap.cycle_time, self.listing.document.lines)
+            for name in called_programs(snap.cycle_time, snap.program) - self._asked:
+                self._asked.add(name)
+                self.send("read_program", program=name, tag="called", quiet=True)
+            self.query_one(CycleTimePanel).show_cycle(snap.cycle_time, self.listing.document.lines, snap.program, self.called)
+
+    def done_called(self, data: dict[str, Any], request: dict[str, Any]) -> None:
+        self.called[str(request["program"])] = str(data.get("text", "")).splitlines()
 
     def action_step_back(self) -> None:
         self.send("step_back", done="stepping back to line {line}")

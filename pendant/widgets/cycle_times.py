@@ -9,6 +9,7 @@ the loaded program has run once.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Mapping
 
 from rich.table import Table
@@ -36,19 +37,38 @@ def cycle_summary(cycle: Mapping[str, Any]) -> str:
     return " · ".join(parts) if parts else "no cycle yet: run the program from its start"
 
 
-def instruction_rows(cycle: Mapping[str, Any], lines: list[str], limit: int = MAX_ROWS) -> list[tuple[int, str, str, str, str]]:
-    """(line, seconds, best, difference, instruction text) per line, the slowest ``limit``
-    ones, in line order."""
+def program_of(row: Mapping[str, Any], program: str) -> str:
+    """The program (file stem, lower case) an instruction row belongs to: its ``file`` when the
+    controller names one (a CALLed program), else ``program``."""
+    file = row.get("file")
+    if not isinstance(file, str) or not file:
+        return program
+    return Path(file).stem.lower()
+
+
+def instruction_rows(cycle: Mapping[str, Any], lines: list[str], limit: int = MAX_ROWS, program: str = "",
+                     called: Mapping[str, list[str]] | None = None) -> list[tuple[str, str, str, str, str]]:
+    """(where, seconds, best, difference, instruction text) per instruction, the slowest
+    ``limit`` ones, in program order; ``where`` is the line, or ``file:line`` for a line of a
+    CALLed program (``called``: its text lines, by program)."""
     rows = [r for r in cycle.get("per_line") or () if isinstance(r, Mapping) and isinstance(r.get("line"), int)]
     rows = sorted(rows, key=lambda r: -float(r.get("seconds") or 0.0))[:limit]
     out = []
-    for r in sorted(rows, key=lambda r: r["line"]):
-        line = r["line"]
-        text = lines[line - 1].strip() if 1 <= line <= len(lines) else ""
+    main = program.lower()
+    for r in sorted(rows, key=lambda r: (program_of(r, main) != main, program_of(r, main), r["line"])):
+        line, owner = r["line"], program_of(r, main)
+        text_lines = lines if owner == main else (called or {}).get(owner, [])
+        text = text_lines[line - 1].strip() if 1 <= line <= len(text_lines) else ""
         best = r.get("best")
         diff = f"{float(r['seconds']) - float(best):+.3f}" if isinstance(best, (int, float)) else ""
-        out.append((line, _seconds(r.get("seconds")), _seconds(best), diff, text[:40]))
+        where = str(line) if owner == main else f"{owner}:{line}"
+        out.append((where, _seconds(r.get("seconds")), _seconds(best), diff, text[:40]))
     return out
+
+
+def called_programs(cycle: Mapping[str, Any], program: str) -> set[str]:
+    """The CALLed programs the cycle's rows name (their text is needed for the panel)."""
+    return {program_of(r, program.lower()) for r in cycle.get("per_line") or () if isinstance(r, Mapping)} - {program.lower()}
 
 
 class CycleTimePanel(Static):
@@ -58,7 +78,7 @@ class CycleTimePanel(Static):
     CycleTimePanel {
         display: none;
         height: auto;
-        max-height: 16;
+        max-height: 35%;
         border-top: solid $primary;
         padding: 0 1;
     }
@@ -67,17 +87,22 @@ class CycleTimePanel(Static):
     }
     """
 
-    def show_cycle(self, cycle: Mapping[str, Any], program_lines: list[str]) -> None:
-        """Show ``cycle`` (the snapshot's ``cycle_time``) with the program's text lines."""
+    def show_cycle(self, cycle: Mapping[str, Any], program_lines: list[str], program: str = "",
+                   called: Mapping[str, list[str]] | None = None) -> None:
+        """Show ``cycle`` (the snapshot's ``cycle_time``) with the program's text lines (and
+        those of the programs it CALLs)."""
         shown = any(cycle.get(k) is not None for k in ("last", "best", "running"))
         self.set_class(shown, "-shown")
         if not shown:
             return
+        # as many rows as the panel's share of the screen holds (title, header): the listing
+        # keeps the rest (at 80x24 the panel took all but three lines of it)
+        limit = max(2, min(MAX_ROWS, int(self.app.size.height * 0.35) - 3))
         table = Table(box=None, padding=(0, 1), show_edge=False, title_justify="left",
                       title=Text("Cycle time  " + cycle_summary(cycle), style="bold"))
         for name, justify in (("line", "right"), ("time", "right"), ("best", "right"), ("Δ", "right"), ("instruction", "left")):
             table.add_column(name, justify=justify)
-        for line, seconds, best, diff, text in instruction_rows(cycle, program_lines):
+        for where, seconds, best, diff, text in instruction_rows(cycle, program_lines, limit, program, called):
             style = "yellow" if diff.startswith("+") and diff != "+0.000" else ""
-            table.add_row(str(line), seconds, best, Text(diff, style=style), text)
+            table.add_row(where, seconds, best, Text(diff, style=style), text)
         self.update(table)

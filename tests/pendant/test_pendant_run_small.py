@@ -1,0 +1,43 @@
+"""The run screen at 80x24 with cycle times: the listing keeps most of the screen, and the lines
+of CALLed programs read file:line with their instruction (issue 26, item 8)."""
+
+from __future__ import annotations
+
+from pendant.widgets.cycle_times import CycleTimePanel, called_programs, instruction_rows
+
+from pendant_helpers import press, visible_text, wait_for
+from test_pendant_teach_tools import ready_to_move
+
+#: a program of fourteen instructions: every one gets a row of cycle time
+WAITS = "PROGRAM waits\n  MOVJ HOME VJ=50% FINE\n" + "".join(f"  WAIT 0.0{i}s\n" for i in range(1, 10)) \
+    + "  SET DO[1]=ON\n  SET DO[2]=ON\n  SET DO[1]=OFF\n  MOVJ P1 VJ=50% FINE\nEND\n\nPOINTS\n" \
+    + "  HOME = JOINT(0, 0, 0, 0, 30, 0)\n  P1 = JOINT(5, 0, 0, 0, 30, 0)\n"
+
+CELL = ["PROGRAM cell", "  CALL pick", "  MOVJ HOME VJ=30% FINE", "END"]
+PICK = ["PROGRAM pick", "  MOVJ ABOVE VJ=50%", "  MOVL GRASP V=100mm/s", "END"]
+
+
+def test_the_lines_of_a_called_program_read_file_line_with_their_instruction():
+    cycle = {"last": 4.0, "per_line": [{"line": 2, "seconds": 0.5, "best": None},
+                                       {"line": 3, "seconds": 1.5, "best": None, "file": "/cell/programs/pick.prg"},
+                                       {"line": 3, "seconds": 2.0, "best": 2.0, "file": "/cell/programs/cell.prg"}]}
+    assert called_programs(cycle, "cell") == {"pick"}
+    rows = instruction_rows(cycle, CELL, program="cell", called={"pick": PICK})
+    assert [r[0] for r in rows] == ["2", "3", "pick:3"]
+    assert rows[1][4] == "MOVJ HOME VJ=30% FINE" and rows[2][4] == "MOVL GRASP V=100mm/s"
+
+
+async def test_at_80x24_the_cycle_time_panel_leaves_the_listing_most_of_the_screen(app, programs_dir):
+    (programs_dir / "waits.prg").write_text(WAITS)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await ready_to_move(app, pilot)
+        app.send("load_program", program="waits")
+        await wait_for(pilot, lambda: app.snapshot.program == "waits", "the program loaded")
+        await press(pilot, "f4", "r")
+        await wait_for(pilot, lambda: app.snapshot.program_state == "done", "the run to its end", timeout=60)
+        run = app.screen
+        panel = run.query_one(CycleTimePanel)
+        await wait_for(pilot, lambda: panel.display and "WAIT" in visible_text(panel), "the cycle-time panel")
+        await pilot.pause(0.3)
+        assert run.listing.size.height >= 10, f"the listing shows {run.listing.size.height} rows at 80x24"
+        assert panel.size.height <= 9 and "MOVJ P1" in visible_text(panel)   # the slowest rows stay
