@@ -13,7 +13,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from pendant.processes import Cabinet, PendantStartError, attach, in_process, parse_address, start_cabinet
+from pendant.processes import Cabinet, PendantStartError, PendantUsageError, attach, in_process, parse_address, start_cabinet
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -120,7 +120,7 @@ def _main(args: argparse.Namespace) -> int:
             _, connection = start_cabinet(args.robot, args.programs, _cell_options(args))
     except PendantStartError as exc:
         print(f"pendant: error: {exc}", file=sys.stderr)
-        return 1
+        return 2 if isinstance(exc, PendantUsageError) else 1
     from pendant.app import PendantApp
 
     try:

@@ -23,17 +23,21 @@ class PendantStartError(Exception):
     """The pendant could not reach or start its controller; the message says what to do."""
 
 
+class PendantUsageError(PendantStartError):
+    """A command line that cannot work (exit code 2, as for every command of the README)."""
+
+
 def parse_address(text: str) -> tuple[str, int]:
     """``HOST:PORT`` -> (host, port), with a message naming the bad part."""
     host, sep, port = text.rpartition(":")
     if not sep or not host:
-        raise PendantStartError(f"--connect {text!r}: write HOST:PORT, e.g. 127.0.0.1:5020")
+        raise PendantUsageError(f"--connect {text!r}: write HOST:PORT, e.g. 127.0.0.1:5020")
     try:
         number = int(port)
     except ValueError:
-        raise PendantStartError(f"--connect {text!r}: port {port!r} is not a number") from None
+        raise PendantUsageError(f"--connect {text!r}: port {port!r} is not a number") from None
     if not 0 < number < 65536:
-        raise PendantStartError(f"--connect {text!r}: port {number} is outside 1..65535")
+        raise PendantUsageError(f"--connect {text!r}: port {number} is outside 1..65535")
     return host, number
 
 

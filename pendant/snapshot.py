@@ -220,6 +220,7 @@ class JointInfo:
     name: str
     min: float
     max: float
+    max_velocity: float = 0.0  # deg/s (0: not reported)
 
 
 @dataclass(frozen=True)
@@ -235,7 +236,8 @@ class RobotInfo:
     @classmethod
     def from_reply(cls, d: Mapping[str, Any]) -> "RobotInfo":
         joints = tuple(
-            JointInfo(str(j.get("name", f"J{i + 1}")), float(j.get("min", -180)), float(j.get("max", 180)))
+            JointInfo(str(j.get("name", f"J{i + 1}")), float(j.get("min", -180)), float(j.get("max", 180)),
+                      float(j.get("max_velocity", 0.0) or 0.0))
             for i, j in enumerate(d.get("joints", ()))
         )
         dh = tuple(

@@ -8,10 +8,14 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
 import threading
+from pathlib import Path
 
 from controller.canbridge.cli import add_arguments, check_arguments, serving
-from controller.errors import BusConfigError
+from controller.cli_support import UsageError
+
+MAX_BITRATE = 8_000_000   # bit/s: CAN FD's data phase at most; classic CAN is 1 Mbit/s
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -35,11 +39,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     cmd.set_defaults(func=run)
 
 
+def check_command_line(args: argparse.Namespace) -> None:
+    """The numbers and the folder of the command line, before anything starts (a bad one is a
+    usage error: exit code 2)."""
+    if not math.isfinite(args.seconds) or args.seconds < 0:
+        raise UsageError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or a positive number of seconds")
+    if not 0 < args.bitrate <= MAX_BITRATE:
+        raise UsageError(f"--bitrate {args.bitrate}: give a bit rate in 1..{MAX_BITRATE}, e.g. 1000000")
+    if args.parameter_dir:
+        folder = Path(args.parameter_dir).expanduser()
+        try:   # made if missing, as the drives would; a probe file shows it takes writes
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=folder):
+                pass
+        except OSError as exc:
+            raise UsageError(f"--parameter-dir {args.parameter_dir}: cannot be written ({exc.strerror or exc}); "
+                             "give a folder this user may write (it is made if missing)") from None
+
+
 def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
     """The command; ``stop`` (set from another thread) ends it early (for the Python API and tests)."""
     from controller.drives.standalone import StandaloneDrives, parse_nodes
-    if not math.isfinite(args.seconds) or args.seconds < 0:
-        raise BusConfigError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or positive")
+    check_command_line(args)
     nodes = parse_nodes(args.nodes)
     check_arguments(args, args.channel)       # (before the drives start)
     stop = stop or threading.Event()

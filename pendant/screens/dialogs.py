@@ -72,10 +72,11 @@ class NameDialog(Dialog[str | None]):
 class TeachDialog(Dialog[tuple[str, str] | None]):
     """Teach the current pose: which program's point table, which point (new or existing)."""
 
-    def __init__(self, program: str, point: str) -> None:
+    def __init__(self, program: str, point: str, program_known: bool = True) -> None:
         super().__init__(classes="dialog")
         self.program = program
         self.point = point
+        self.program_known = program_known   # the editor's program; else a guess the operator names first
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog-box"):
@@ -90,7 +91,9 @@ class TeachDialog(Dialog[tuple[str, str] | None]):
                 yield Button("Cancel", id="cancel")
 
     def on_mount(self) -> None:
-        self.query_one("#teach-point", Input).focus()
+        """Focus where the operator's answer is needed: the point of the program open in the
+        editor, else the program (a name typed there never becomes a point by mistake)."""
+        self.query_one("#teach-point" if self.program_known else "#teach-program", Input).focus()
 
     def _accept(self) -> None:
         program = self.query_one("#teach-program", Input).value.strip()

@@ -3,6 +3,7 @@ the active payload (L sets it, as a vendor pendant's jogging window does)."""
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Sequence
 
@@ -20,7 +21,8 @@ from pendant.intents import Jog as JogIntent
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.screens.load_dialog import LoadDialog, LoadInput, load_text
-from pendant.snapshot import CARTESIAN_AXES, Snapshot
+from controller.runtime.kernel.jog import ANGULAR_SPEED, JOINT_FRACTION, LINEAR_SPEED
+from pendant.snapshot import CARTESIAN_AXES, RobotInfo, Snapshot
 from pendant.widgets.arm_view import ArmView
 from pendant.widgets.live_text import LiveText
 from pendant.widgets.readouts import CartesianReadout, JointReadout
@@ -37,6 +39,21 @@ def next_point_name(program_text: str) -> str:
     """``P<n+1>`` after the highest ``Pn`` defined in a program's text."""
     numbers = [int(n) for n in POINT_RE.findall(program_text)]
     return f"P{max(numbers, default=0) + 1}"
+
+
+def jog_speed_text(frame: str, percent: int, robot: RobotInfo | None, axis: int | None = None) -> str:
+    """The jog speed as the arm moves: mm/s and deg/s of the TCP in world and tool jogs, deg/s
+    of the joint (the last one jogged, else the range of all) in joint jogs; the controller's
+    jog speeds at 100 % (its jog module) times ``percent``."""
+    share = percent / 100.0
+    if frame != "joint":
+        return f"{percent} % = {LINEAR_SPEED * 1000 * share:g} mm/s, {math.degrees(ANGULAR_SPEED) * share:g} deg/s"
+    speeds = [j.max_velocity * JOINT_FRACTION * share for j in robot.joints] if robot is not None else []
+    if not speeds or not all(v > 0 for v in speeds):
+        return f"{percent} %"
+    if axis is not None and 1 <= axis <= len(speeds):
+        return f"{percent} % = J{axis} {speeds[axis - 1]:.3g} deg/s"
+    return f"{percent} % = {min(speeds):.3g}-{max(speeds):.3g} deg/s"
 
 
 def axis_label(frame: str, axis: int) -> str:
@@ -89,9 +106,10 @@ class JogScreen(PendantScreen):
 
     def on_mount(self) -> None:
         self._render_settings()
-        self.watch(self.app, "robot", self._set_robot)
+        self.watch(self.app, "robot", self._set_robot)   # (also shows the jog speed in deg/s)
 
     def _set_robot(self, robot) -> None:
+        self._render_settings()
         if robot is not None and robot.dh:
             self.query_one("#jog-arm", ArmView).set_robot(np.array(robot.dh))
 
@@ -135,7 +153,7 @@ class JogScreen(PendantScreen):
         table.add_row("mode", "incremental" if self.incremental else "continuous")
         unit = "deg" if self.frame == "joint" else "mm/deg"
         table.add_row("step", f"{self.step:g} {unit}" + ("" if self.incremental else " (incr.)"))
-        table.add_row("speed", f"{self.speed} %")
+        table.add_row("speed", jog_speed_text(self.frame, self.speed, self.pendant.robot, self.last_axis))
         self.query_one("#jog-settings", Static).update(table)
         keys = Table(box=None, show_header=True, padding=(0, 1), show_edge=False)
         keys.add_column("axis")
@@ -157,6 +175,7 @@ class JogScreen(PendantScreen):
     watch_step_index = watch_frame
     watch_speed_index = watch_frame
     watch_load = watch_frame
+    watch_last_axis = watch_frame
 
     def on_screen_suspend(self) -> None:
         self.post_message(JogIntent())
@@ -204,7 +223,8 @@ class JogScreen(PendantScreen):
         self._ask_teach(next_point_name(""))
 
     def _ask_teach(self, suggestion: str) -> None:
-        self.app.push_screen(TeachDialog(self._teach_program, suggestion), self._teach_chosen)
+        known = self.pendant.current_program is not None
+        self.app.push_screen(TeachDialog(self._teach_program, suggestion, program_known=known), self._teach_chosen)
 
     def _teach_chosen(self, choice: tuple[str, str] | None) -> None:
         if choice is not None:

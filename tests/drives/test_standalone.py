@@ -159,3 +159,14 @@ def test_the_readme_example_is_the_one_tested_here():
     body = example.split("def test_my_master_homes_drive_1")[1]
     assert body in USER_TEST
     assert len(example.strip().splitlines()) <= 14
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--seconds", "nan"], "--seconds nan"), (["--seconds", "-1"], "--seconds -1"),
+    (["--bitrate", "0"], "--bitrate 0"), (["--bitrate", "-500"], "--bitrate -500"),
+    (["--parameter-dir", "/proc/x"], "--parameter-dir /proc/x: cannot be written"),
+])
+def test_a_command_line_that_cannot_work_exits_2_before_the_drives_start(capsys, argv, words):
+    assert main(["drives", *argv]) == 2
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1, err

@@ -240,7 +240,7 @@ async def test_teach_key_stores_the_pose_as_a_point(app, programs_dir):
         await wait_for(pilot, lambda: bool(app.programs), "the program list")
         await press(pilot, "p")
         await wait_for(pilot, lambda: app.screen.__class__.__name__ == "TeachDialog", "the teach dialog")
-        await press(pilot, "enter")  # program 'taught' (none open), point P1 as suggested
+        await press(pilot, "enter", "enter")  # program 'taught' (none open: its field first), point P1 as suggested
         path = programs_dir / "taught.prg"
         await wait_for(pilot, lambda: path.exists() and "P1" in path.read_text(), "P1 taught into taught.prg")
         assert re.search(r"^\s*P1\s*=.*JOINT\(", path.read_text(), re.M)

@@ -40,8 +40,9 @@ def test_a_faulting_program_exits_non_zero(tmp_path, capsys):
 def test_bad_arguments_say_what_to_do(tmp_path, capsys):
     assert main(["run", str(tmp_path / "nothing.prg")]) == 1
     assert "no such program file" in capsys.readouterr().err
-    assert main(["run", str(ROOT / "programs" / "lemniscate.prg"), "--override", "0"]) == 1
-    assert "use 1 to 100" in capsys.readouterr().err
+    for override in ("0", "500"):   # a command line that cannot work: exit code 2 (README)
+        assert main(["run", str(ROOT / "programs" / "lemniscate.prg"), "--override", override]) == 2
+        assert "use 1 to 100" in capsys.readouterr().err
 
 
 def test_path_deviation_of_points_on_and_off_a_polyline():

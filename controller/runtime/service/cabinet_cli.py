@@ -109,9 +109,9 @@ def _run(args: argparse.Namespace) -> int:
 
     period = parse_period(args.period)
     if not 1.0 <= args.override <= 100.0:
-        raise ControllerError(f"--override {args.override:g}: use 1 to 100 (%)")
+        raise UsageError(f"--override {args.override:g}: use 1 to 100 (%)")
     if not 0.0 < args.timeout <= MAX_TIMEOUT:
-        raise ControllerError(f"--timeout {args.timeout:g}: give 0 < seconds <= {MAX_TIMEOUT:g}")
+        raise UsageError(f"--timeout {args.timeout:g}: give 0 < seconds <= {MAX_TIMEOUT:g}")
     inputs = parse_inputs(args.input)
     path = resolve(args.program)
     cell = cell_file_argument(args.cell, args.no_cell, path.parent)
