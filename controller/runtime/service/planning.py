@@ -10,18 +10,21 @@ as motion requests out and a Trajectory back (both plain picklable dataclasses).
 from __future__ import annotations
 
 import multiprocessing
+import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from controller.errors import PlanningError
 from controller.planner import Planner
 from controller.robot import load_robot
+from controller.runtime.children import exit_with_parent
 
 _planner: Planner | None = None
 
 
-def _init(robot_source: str, period: float) -> None:
+def _init(robot_source: str, period: float, parent_pid: int) -> None:
     global _planner
+    exit_with_parent(parent_pid)
     _planner = Planner(load_robot(robot_source), period=period)
 
 
@@ -53,7 +56,7 @@ class PlannerService:
         self._pool: ProcessPoolExecutor | None = None
         if robot_source is not None:
             self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_init, initargs=(str(robot_source), period))
+                                             initializer=_init, initargs=(str(robot_source), period, os.getpid()))
             self._ready = self._pool.submit(_ping)   # start it now, while the cabinet boots
 
     def wait_ready(self, timeout: float = 60.0) -> None:
