@@ -33,7 +33,13 @@ class CellVirtualBus(VirtualBus):
     ``queue.SimpleQueue`` (unbounded: ``rx_queue_size`` is refused). Otherwise unchanged, and it
     interoperates with plain ``can.Bus(interface="virtual", channel=...)`` instances on the same
     channel (a monitor or logger of a test, a third-party tool).
+
+    ``tag``: what its frames carry as their ``channel`` (the channel's name by default); a
+    :class:`CellNetwork` tags its bus, so that the other side of a simulation can tell its
+    counterpart's frames from a third node's.
     """
+
+    tag = None
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         self._check_if_open()
@@ -45,7 +51,8 @@ class CellVirtualBus(VirtualBus):
                 continue
             copy = can.Message(timestamp=timestamp, arbitration_id=msg.arbitration_id,
                                is_extended_id=msg.is_extended_id, is_remote_frame=msg.is_remote_frame,
-                               is_error_frame=msg.is_error_frame, channel=self.channel_id,
+                               is_error_frame=msg.is_error_frame,
+                               channel=self.channel_id if self.tag is None else self.tag,
                                dlc=msg.dlc, data=data, is_rx=bus_queue is not self.queue, check=False)
             try:
                 bus_queue.put(copy, block=True, timeout=timeout)
@@ -90,7 +97,7 @@ class CellVirtualBus(VirtualBus):
             timestamps = [time.time()] * len(frames)
         recipients = [(bus_queue.put, bus_queue is not self.queue) for bus_queue in self.channel
                       if bus_queue is not self.queue or self.receive_own_messages]
-        channel_id, message = self.channel_id, can.Message
+        channel_id, message = self.channel_id if self.tag is None else self.tag, can.Message
         failed = False
         for (arbitration_id, data), timestamp in zip(frames, timestamps):
             dlc = len(data)
@@ -145,7 +152,9 @@ class _Receiver(can.Listener):
         net = self.network
         subscribers, taps = net.subscribers, net.taps
         scan = net.scanner.on_message_received if net.scans else None
-        frames = bits = bits_worst = 0
+        frames = bits = bits_worst = counted = 0
+        peer = net.peer_tag
+        simulated = peer is not None and net.simulated()
         for msg in messages:
             if msg.is_error_frame:
                 continue
@@ -155,8 +164,12 @@ class _Receiver(can.Listener):
                 if handler is not None:
                     handler(stamp)
                 continue
-            if stamp > net.bus_time:            # before the callbacks: their answers follow it
-                net.bus_time = stamp
+            if peer is None or msg.channel == peer:
+                counted += 1
+                if stamp > net.bus_time:        # before the callbacks: their answers follow it
+                    net.bus_time = stamp
+            elif simulated:                     # a third node's frame: it neither balances ours
+                stamp = net.bus_time            # nor moves simulated time (its stamp is its own)
             frames += 1
             dlc = len(msg.data)
             bits += NOMINAL_BITS[dlc]
@@ -180,9 +193,9 @@ class _Receiver(can.Listener):
         net.rx_bits_worst += bits_worst
         sim = net.simulation
         if net.drive_side:
-            sim.drive_rx += frames
+            sim.drive_rx += counted
         else:
-            sim.master_rx += frames
+            sim.master_rx += counted
         if sim.waiting:
             sim.poke()
 
@@ -229,6 +242,13 @@ class CellNetwork(canopen.Network):
         self.dropped = 0
         self._held: list[tuple[float, int, bytes]] = []
         self._fast = isinstance(bus, CellVirtualBus)
+        #: On a CellVirtualBus the frames of each side carry its tag: the lockstep counters
+        #: count only the counterpart's frames (those of a third node on the channel would
+        #: balance frames still in flight); None on other buses (every frame counts)
+        self.peer_tag = None
+        if self._fast:
+            bus.tag = (role, id(simulation))
+            self.peer_tag = ("master" if self.drive_side else "drives", id(simulation))
 
     def stamp(self, dlc: int) -> float:
         """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""
