@@ -247,8 +247,8 @@ class CellNetwork(canopen.Network):
         #: balance frames still in flight); None on other buses (every frame counts)
         self.peer_tag = None
         if self._fast:
-            bus.tag = (role, id(simulation))
-            self.peer_tag = ("master" if self.drive_side else "drives", id(simulation))
+            bus.tag = ("cell", role)
+            self.peer_tag = ("cell", "master" if self.drive_side else "drives")
 
     def stamp(self, dlc: int) -> float:
         """Bus time at which a frame of ``dlc`` bytes sent now ends [s]."""
