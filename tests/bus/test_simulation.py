@@ -15,7 +15,8 @@ from controller.fieldbus.simulation import BusSimulation
 CONTROLLER = Path(__file__).parents[2] / "controller"
 #: package -> the controller packages it must never import (the master and the emulated drives
 #: meet only in controller.cell; what both need is in controller.fieldbus, below both)
-FORBIDDEN = {"bus": {"drives", "cell"}, "drives": {"bus", "cell"}, "fieldbus": {"bus", "drives", "cell"}}
+FORBIDDEN = {"bus": {"drives", "cell"}, "drives": {"bus", "cell"}, "fieldbus": {"bus", "drives", "cell"},
+             "canbridge": {"bus", "drives", "cell"}}
 
 
 def _controller_imports(package: str) -> dict[str, set[str]]:
