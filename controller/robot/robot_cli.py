@@ -86,6 +86,12 @@ def _run_ik(args: argparse.Namespace) -> int:
     T = parse_pose(args.pose)
     q_near = robot.home if args.near is None else np.radians(args.near)
     best = robot.ik_nearest(T, q_near)  # raises IKError saying why when there is no solution
+    if robot.closed_form is None:       # one solution, the numeric IK's from --near
+        print(f"1 solution (the {robot.ik_description.split(':')[0]}, started at --near: other "
+              "configurations may exist)")
+        print("         J1        J2        J3        J4        J5        J6   (deg)")
+        print("* " + " ".join(f"{v:9.3f}" for v in np.degrees(best)))
+        return 0
     flags = robot.ik_all(T, q_ref=q_near)
     cands = flags.candidates
     valid = np.flatnonzero(cands.valid[0])

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from controller.cli import main
+from controller.motion.rotations import matrix_to_pose
 from controller.robot import load_robot
 from controller.robot.description import ROBOTS_DIR
 from controller.robot.urdf import write_urdf
@@ -87,6 +88,15 @@ def test_an_arm_outside_both_families_imports_with_the_numeric_ik(capsys, tmp_pa
     code, _, err = run(capsys, "robot", "import", urdf, "-o", tmp_path / "back.yaml")
     assert code == 0 and "numeric IK (Pinocchio, damped least squares): no closed form applies" in err
     assert "# IK: numeric IK" in (tmp_path / "back.yaml").read_text()
+    robot = load_robot(tmp_path / "back.yaml")
+    q = np.radians([10, -80, 70, -60, -80, 20])
+    p = matrix_to_pose(robot.fk(q))
+    pose = [f"{v:.9f}" for v in np.r_[p[:3] * 1e3, np.degrees(p[3:])]]
+    near = [f"{v:.6f}" for v in np.degrees(q) + 1.0]
+    code, out, _ = run(capsys, "ik", *pose, "--robot", tmp_path / "back.yaml", "--near", *near)
+    assert code == 0 and out.startswith("1 solution (the numeric IK (Pinocchio, damped least squares)")
+    got = np.array([float(v) for v in out.splitlines()[2].split()[1:]])
+    np.testing.assert_allclose(got, np.degrees(q), atol=1e-3)
 
 
 HEAD = '<?xml version="1.0"?>\n'
