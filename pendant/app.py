@@ -12,19 +12,23 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
-from textual import work
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.reactive import reactive
 from textual.screen import ModalScreen, Screen
 
-from pendant.app_constants import FAULT_KINDS, OPERATING_MODES, SCREEN_KEYS
+from pendant.app_constants import OPERATING_MODES, SCREEN_KEYS
 from pendant.autosave import Autosave
 from pendant.hints import AlarmNotice, alarm_notice, phrase
-from pendant.connection import Connection, Result
+from pendant.connection import Connection
 from pendant.event_log import EventLog
-from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
-from pendant.palette import pendant_commands
+from pendant.intents import Intent, SendCommand, TeachPoint
+from pendant.messages import (AlarmRaised, ConnectionLost, ControlAnswered, FramesReceived, LogReceived, ProgramsListed, Reconnected,
+                              Refused, RobotDescribed, StateChanged, SwitchDropped)
+from pendant.operations import Operations
+from pendant.recovery import Recovery
+from pendant.notices import Notices, cause_of
+from pendant.palette import ask_inject_fault, pendant_commands
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import PickDialog
@@ -32,7 +36,7 @@ from pendant.screens.drives import DrivesScreen
 from pendant.screens.help import HelpScreen
 from pendant.screens.io import IOScreen
 from pendant.screens.jog import JogScreen
-from pendant.screens.program import ProgramScreen, new_program_text
+from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
 from pendant.screens.teach_tools import TeachJogScreen, TeachProgramScreen, TeachRunScreen
 from pendant.screens.views import ViewsScreen
@@ -40,6 +44,8 @@ from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
 DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
+ENABLING_GRACE = 0.5  # s after F9 before a state showing the switch released counts as the controller's release
+WATCHDOG_WORDS = "the controller's watchdog released the enabling switch (no refresh for 0.25 s)"
 ALARM_NOTICE_TIMEOUT = 30.0  # s a collision's or brake fault's notice stays (an operator may be at the cell)
 
 
@@ -84,12 +90,14 @@ class PendantApp(App):
                  autosave: Autosave | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.connection = connection
+        self.operations = Operations(self)
+        self.recovery = Recovery(self)
+        self._session_started = False
         self.initial_program = initial_program
         self.autosave = autosave or Autosave()
         if programs_folder:
             self.set_reactive(PendantApp.programs_folder, str(Path(programs_folder).resolve()))
         self.event_log = EventLog(500)
-        self._last_time = 0.0  # controller time of the last state before a connection was lost
         self.robot_error: str | None = None
         self._screens_made: dict[str, PendantScreen] = {}
         self._override_target: int | None = None
@@ -99,8 +107,8 @@ class PendantApp(App):
         self.clock_offset: float | None = None  # wall clock minus controller time (latest state)
         self.session_id: int | None = None  # ours, once we hold control
         self._control_seen = False  # a state has shown us in control since we took it
-        self._last_drop, self._last_drop_time = "", 0.0
-        self._last_refusal, self._last_refusal_time = "", 0.0
+        self.notices = Notices(self)
+        self._enabling_pressed_at = 0.0  # monotonic time of the last F9
         for mode in self.SCREEN_CLASSES:
             self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
 
@@ -118,34 +126,41 @@ class PendantApp(App):
         gc.collect()
         gc.freeze()
 
-    @work(thread=True, exclusive=True, group="session")
     def _start_session(self) -> None:
-        conn = self.connection
-        control = conn.command("take_control")
-        if control.ok:
-            self.session_id = control.data.get("session")
-        self.call_from_thread(setattr, self, "in_control", control.ok)
-        if not control.ok:
-            self.call_from_thread(self.notify, phrase("view only", control.error), severity="warning", timeout=8)
-        robot = conn.command("get_robot")
-        if robot.ok:
-            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
+        self._session_started = False
+        self.operations.start_session()
+
+    def on_control_answered(self, message: ControlAnswered) -> None:
+        if message.ok:
+            self.session_id = message.session
+            # a forced take: states still on their way may show the other session
+            self._control_seen = not message.forced and self.snapshot.control == message.session
+        self.in_control = message.ok
+        if not message.ok:
+            self.notify(phrase("view only", message.error), severity="warning", timeout=8)
+
+    def on_robot_described(self, message: RobotDescribed) -> None:
+        if message.robot is not None:
+            self.robot = message.robot
         else:
-            self.robot_error = robot.error
-        self.refresh_programs_now()
+            self.robot_error = message.error
+
+    def on_programs_listed(self, message: ProgramsListed) -> None:
+        self.programs = message.programs
+        if self._session_started:
+            return
+        self._session_started = True   # the first list of a session: what the start offers
         kept = [c for c in self.autosave.all() if c.program in self.programs]
         if kept:
             names = ", ".join(sorted({c.program for c in kept}))
-            self.call_from_thread(self.notify, f"unsaved edits kept from an earlier session: {names}; opening the program (F3, Ctrl+O) offers them back",
-                                  title="autosave", severity="warning", timeout=12)
+            self.notify(f"unsaved edits kept from an earlier session: {names}; opening the program (F3, Ctrl+O) offers them back",
+                        title="autosave", severity="warning", timeout=12)
         if self.initial_program:
-            self.call_from_thread(self.open_program, self.initial_program)
+            self.open_program(self.initial_program)
+            self.initial_program = None
 
-    def refresh_programs_now(self) -> None:
-        """List the programs folder (call from a worker thread)."""
-        listed = self.connection.command("list_programs")
-        if listed.ok:
-            self.call_from_thread(setattr, self, "programs", tuple(listed.data.get("programs", ())))
+    def on_refused(self, message: Refused) -> None:
+        self.refuse(message.what, message.error)
 
     def note_program_path(self, path: str) -> None:
         """A read or save reply named a program's file: its folder is the programs folder."""
@@ -179,22 +194,7 @@ class PendantApp(App):
         if isinstance(screen, ProgramScreen) and screen.is_mounted:
             screen.teach(program, point)
         else:
-            self._teach_without_editor(program, point)
-
-    @work(thread=True, group="commands")
-    def _teach_without_editor(self, program: str, point: str) -> None:
-        conn = self.connection
-        if program not in self.programs:
-            made = conn.command("save_program", program=program, text=new_program_text(program))
-            if not made.ok:
-                self.call_from_thread(self.refuse, f"new {program}", made.error)
-                return
-            self.refresh_programs_now()
-        taught = conn.command("teach", program=program, point=point)
-        if taught.ok:
-            self.call_from_thread(self.notify, f"taught {point} in {program}", timeout=2)
-        else:
-            self.call_from_thread(self.refuse, f"teach {point}", taught.error)
+            self.operations.carry_out(TeachPoint(program, point))
 
     def switch_mode(self, mode: str):
         """Show another screen; a dialog open on the one left is cancelled (it would come
@@ -216,35 +216,21 @@ class PendantApp(App):
         except Exception:  # ScreenStackError / UnknownModeError outside the app's run
             return None
 
-    # -- commands ---------------------------------------------------------------------------
-    def send(self, name: str, on_ok: Callable[[dict[str, Any]], None] | None = None, quiet: bool = False, **args: Any) -> None:
+    # -- commands: the screens' intents go to the one object that talks to the controller --
+    def send(self, name: str, quiet: bool = False, **args: Any) -> None:
         """Send a command off the UI thread; show a refusal as a notification."""
-        self._send(name, args, on_ok, quiet)
+        self.operations.carry_out(SendCommand(name, args, quiet=quiet))
 
-    @work(thread=True, group="commands")
-    def _send(self, name: str, args: dict[str, Any], on_ok: Callable[[dict[str, Any]], None] | None, quiet: bool) -> Result:
-        result = self.connection.command(name, **args)
-        if result.ok:
-            if on_ok is not None:
-                self.call_from_thread(on_ok, result.data)
-        elif not quiet:
-            self.call_from_thread(self.refuse, name, result.error)
-        return result
+    def on_intent(self, intent: Intent) -> None:
+        """What a screen asked for (pendant.intents): the one object that talks to the
+        controller carries it out."""
+        self.operations.carry_out(intent)
 
     def refuse(self, what: str, error: str | None) -> None:
-        """Show a refusal of ``what`` (a command or an action) in the pendant's words."""
-        self._refused(phrase(what, error, programs_folder=self.programs_folder, connected=self.snapshot.connected))
-
-    def _refused(self, text: str) -> None:
-        now = time.monotonic()
-        if self._last_refusal == text and now - self._last_refusal_time < 3.0:
-            return  # a repeating key gets the same refusal each time: say it once
-        self._last_refusal, self._last_refusal_time = text, now
-        self.notify(text, title="refused", severity="error", timeout=6)
-
-    def in_thread(self, fn: Callable[[], Any]) -> None:
-        """Run a blocking call on a worker thread."""
-        self.run_worker(fn, thread=True, group="commands")
+        """Show a refusal of ``what`` (a command or an action) in the pendant's words, once
+        per cause (a repeating key gets the same refusal each time)."""
+        text = phrase(what, error, programs_folder=self.programs_folder, connected=self.snapshot.connected)
+        self.notices.show(cause_of(what, text), text, title="refused", severity="error", timeout=6)
 
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
@@ -275,8 +261,34 @@ class PendantApp(App):
             self._control_seen = False
             self.in_control = False  # another pendant took control (force): we only watch now
             self.notify("another session took control: this pendant only watches (palette: Take control)", severity="warning", timeout=8)
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.snapshot = snap  # type: ignore[attr-defined]
+        self._follow_enabling(snap)
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.snapshot = snap
+
+    def _shown_screen(self) -> PendantScreen | None:
+        """The pendant screen on top, or under the dialogs on top of it: its status bar stays
+        visible above a dialog and must never fall behind the controller."""
+        for screen in reversed(self.screen_stack if self._current_screen() is not None else []):
+            if isinstance(screen, PendantScreen):
+                return screen
+        return None
+
+    def _follow_enabling(self, snap: Snapshot) -> None:
+        """The enabling switch is the controller's word: when it released the switch the
+        pendant held (its watchdog, control lost), the pendant lets go too, so that F9 (a
+        toggle) enables again instead of releasing."""
+        grace = time.monotonic() - self._enabling_pressed_at > ENABLING_GRACE
+        if self.enabling_held and snap.enabling != "enabled" and grace:
+            reason = snap.enabling_reason
+            self._controller_released(WATCHDOG_WORDS if reason == "watchdog" else f"the controller released the enabling switch ({reason or 'its word'})")
+
+    def _controller_released(self, what: str) -> None:
+        """The controller released the switch (``what``: the toast's words for it)."""
+        self.enabling_held = False
+        self.connection.enabling.set(False)
+        self.notices.show("enabling", f"{what}: motion stopped; press F9 to enable it again",
+                          title="enabling released", severity="warning", timeout=8)
 
     def on_alarm_raised(self, message: AlarmRaised) -> None:
         a = message.alarm
@@ -299,8 +311,7 @@ class PendantApp(App):
     def on_log_received(self, message: LogReceived) -> None:
         self.log_event(message.wall, message.text, "log")
         if "released by its watchdog" in message.text:   # the controller's own word, never coalesced
-            self.notify("the controller's watchdog released the enabling switch (no refresh for 0.25 s): "
-                        "motion stopped; hold F9 again", title="enabling dropped", severity="warning", timeout=8)
+            self._controller_released(WATCHDOG_WORDS)
 
     def log_event(self, wall: float, text: str, kind: str = "pendant") -> None:
         """One entry in the event log (the alarms screen shows it if it is open)."""
@@ -316,44 +327,25 @@ class PendantApp(App):
         if message.what == "enabling":
             self.enabling_held = False
         text = phrase(message.what, message.error, programs_folder=self.programs_folder, connected=self.snapshot.connected)
-        now = time.monotonic()
-        if self._last_drop == text and now - self._last_drop_time < 3.0:
-            return  # a repeating key gets the same refusal each time: say it once
-        self._last_drop, self._last_drop_time = text, now
-        self.notify(text, title="released", severity="warning", timeout=6)
+        cause = "enabling" if message.what == "enabling" else cause_of(message.what, text)
+        self.notices.show(cause, text, title="released", severity="warning", timeout=6)
 
     def on_connection_lost(self, message: ConnectionLost) -> None:
-        if self.snapshot.connected:
-            self._last_time = self.snapshot.time
+        self.recovery.lost(message)
         self.snapshot = Snapshot(connected=False)
         self.enabling_held = False
         self.in_control = False
         self.session_id = None
         self.link = "reconnecting" if message.reconnecting else "lost"
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.snapshot = self.snapshot
-        again = ": RECONNECTING by itself" if message.reconnecting else ": restart the pendant"
-        self.log_event(time.time(), f"{message.reason}{again}")
-        self.notify(message.reason + again, title="connection lost", severity="error", timeout=10)
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.snapshot = self.snapshot
 
     def on_reconnected(self, message: Reconnected) -> None:
         self.link = "connected"
         self.connection.enabling.set(False)
-        snap = self.connection.latest()
-        if snap.connected and snap.time < self._last_time - 1.0:
-            self.log_event(time.time(), f"the controller restarted (its clock began again: {snap.time:.1f} s, was {self._last_time:.1f} s)")
-        text = f"reconnected to the {message.description}: this pendant only watches; Ctrl+P → Take control to operate"
-        self.log_event(time.time(), text)
-        self.notify(text, title="reconnected", severity="warning", timeout=10)
+        self.recovery.reconnected(message)
         self._show_latest()
-        self._after_reconnect()
-
-    @work(thread=True, exclusive=True, group="session")
-    def _after_reconnect(self) -> None:
-        robot = self.connection.command("get_robot")
-        if robot.ok:
-            self.call_from_thread(setattr, self, "robot", RobotInfo.from_reply(robot.data))
-        self.refresh_programs_now()
 
     async def action_quit(self) -> None:
         """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""
@@ -368,40 +360,33 @@ class PendantApp(App):
 
     # -- actions ----------------------------------------------------------------------------
     def watch_in_control(self, value: bool) -> None:
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.in_control = value
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.in_control = value
 
     def watch_link(self, value: str) -> None:
-        if isinstance(self._current_screen(), PendantScreen):
-            self.screen.link = value
+        shown = self._shown_screen()
+        if shown is not None:
+            shown.link = value
 
     def action_estop(self) -> None:
         """E-stop: press the button (a latch; Ctrl+R releases it and resets)."""
         self.enabling_held = False
         self.connection.enabling.set(False)
         self.send("estop", pressed=True)
-        self.notify("E-STOP pressed: Ctrl+R releases and resets", severity="error", timeout=5)
+        self.notices.show("estop", "E-STOP pressed: Ctrl+R releases and resets", severity="error", timeout=5)
 
     def action_reset(self) -> None:
         """Release the E-stop if pressed, then reset faults and acknowledge alarms."""
-        estop = self.snapshot.estop
-
-        def release_and_reset() -> None:
-            if estop:
-                released = self.connection.command("estop", pressed=False)
-                if not released.ok:
-                    self.call_from_thread(self.refuse, f"estop", released.error)
-                    return
-            result = self.connection.command("reset")
-            if not result.ok:
-                self.call_from_thread(self.refuse, f"reset", result.error)
-
-        self.in_thread(release_and_reset)
+        self.operations.release_and_reset(self.snapshot.estop)
 
     def action_toggle_enabling(self) -> None:
         """The enabling switch: toggled, because a terminal has no key-up."""
         self.enabling_held = not self.enabling_held
+        self._enabling_pressed_at = time.monotonic()
         self.connection.enabling.set(self.enabling_held)
+        if self.enabling_held:
+            self.notices.forget("enabling")
 
     def watch_enabling_held(self, held: bool) -> None:
         for screen in self._mode_screens():
@@ -429,12 +414,7 @@ class PendantApp(App):
         self.send("set_override", percent=percent)
 
     def action_take_control(self) -> None:
-        def taken(data: dict[str, Any]) -> None:
-            self.session_id = data.get("session", self.session_id)
-            self._control_seen = False  # states still on their way may show the other session
-            self.in_control = True
-
-        self.send("take_control", on_ok=taken, force=True)
+        self.operations.take_control()
 
     def action_inject_fault(self, axis: int, kind: str) -> None:
         self.send("inject_fault", axis=axis, kind=kind)
@@ -445,16 +425,4 @@ class PendantApp(App):
 
     def ask_inject_fault(self, axis: int | None = None) -> None:
         """Ask which axis (unless given) and which fault, then inject it."""
-        def kind_chosen(chosen_axis: int, kind: str | None) -> None:
-            if kind:
-                self.action_inject_fault(chosen_axis, kind)
-
-        def axis_chosen(choice: str | None) -> None:
-            if choice:
-                a = int(choice.split()[-1])
-                self.push_screen(PickDialog(f"Inject a fault on axis {a} (training aid)", list(FAULT_KINDS)), lambda k: kind_chosen(a, k))
-
-        if axis is None:
-            self.push_screen(PickDialog("Inject a fault: which axis?", [f"axis {a}" for a in range(1, 7)]), axis_chosen)
-        else:
-            axis_chosen(f"axis {axis}")
+        ask_inject_fault(self, axis)

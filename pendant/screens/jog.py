@@ -3,7 +3,9 @@ the active payload (L sets it, as a vendor pendant's jogging window does)."""
 
 from __future__ import annotations
 
+import math
 import re
+from typing import Sequence
 
 import numpy as np
 
@@ -15,10 +17,12 @@ from textual.containers import Horizontal, Vertical
 from textual.reactive import reactive
 from textual.widgets import Static
 
+from pendant.intents import Jog as JogIntent
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.screens.load_dialog import LoadDialog, LoadInput, load_text
-from pendant.snapshot import CARTESIAN_AXES, Snapshot
+from controller.runtime.kernel.jog import ANGULAR_SPEED, JOINT_FRACTION, LINEAR_SPEED
+from pendant.snapshot import CARTESIAN_AXES, RobotInfo, Snapshot
 from pendant.widgets.arm_view import ArmView
 from pendant.widgets.live_text import LiveText
 from pendant.widgets.readouts import CartesianReadout, JointReadout
@@ -35,6 +39,21 @@ def next_point_name(program_text: str) -> str:
     """``P<n+1>`` after the highest ``Pn`` defined in a program's text."""
     numbers = [int(n) for n in POINT_RE.findall(program_text)]
     return f"P{max(numbers, default=0) + 1}"
+
+
+def jog_speed_text(frame: str, percent: int, robot: RobotInfo | None, axis: int | None = None) -> str:
+    """The jog speed as the arm moves: mm/s and deg/s of the TCP in world and tool jogs, deg/s
+    of the joint (the last one jogged, else the range of all) in joint jogs; the controller's
+    jog speeds at 100 % (its jog module) times ``percent``."""
+    share = percent / 100.0
+    if frame != "joint":
+        return f"{percent} % = {LINEAR_SPEED * 1000 * share:g} mm/s, {math.degrees(ANGULAR_SPEED) * share:g} deg/s"
+    speeds = [j.max_velocity * JOINT_FRACTION * share for j in robot.joints] if robot is not None else []
+    if not speeds or not all(v > 0 for v in speeds):
+        return f"{percent} %"
+    if axis is not None and 1 <= axis <= len(speeds):
+        return f"{percent} % = J{axis} {speeds[axis - 1]:.3g} deg/s"
+    return f"{percent} % = {min(speeds):.3g}-{max(speeds):.3g} deg/s"
 
 
 def axis_label(frame: str, axis: int) -> str:
@@ -77,7 +96,7 @@ class JogScreen(PendantScreen):
                 yield JointReadout(id="joint-readout")
                 with Horizontal(id="jog-lower"):
                     with Vertical(id="jog-cart"):
-                        yield Static("TCP in world", classes="panel-title")
+                        yield Static("TCP in world", classes="panel-title", id="cart-title")
                         yield CartesianReadout(id="cart-readout")
                     yield ArmView(id="jog-arm")
             with Vertical(id="jog-side"):
@@ -87,9 +106,10 @@ class JogScreen(PendantScreen):
 
     def on_mount(self) -> None:
         self._render_settings()
-        self.watch(self.app, "robot", self._set_robot)
+        self.watch(self.app, "robot", self._set_robot)   # (also shows the jog speed in deg/s)
 
     def _set_robot(self, robot) -> None:
+        self._render_settings()
         if robot is not None and robot.dh:
             self.query_one("#jog-arm", ArmView).set_robot(np.array(robot.dh))
 
@@ -103,10 +123,14 @@ class JogScreen(PendantScreen):
 
     def show(self, snap: Snapshot) -> None:
         self.query_one(JointReadout).show(snap, self.pendant.robot, self.last_axis - 1 if self.frame == "joint" and self.last_axis else None)
-        self.query_one(CartesianReadout).show(snap)
+        self.query_one(CartesianReadout).show(snap, self.shown_pose(snap))
         self.query_one("#jog-arm", ArmView).show_joints(snap.joints)
         self._render_enabling(snap)
         self.load = load_text(snap.payload) if snap.connected else "? (not connected)"
+
+    def shown_pose(self, snap: Snapshot) -> Sequence[float] | None:
+        """The pose the Cartesian readout shows (mm, deg); None: the controller's TCP in the world."""
+        return None
 
     def _render_enabling(self, snap: Snapshot) -> None:
         held = self.pendant.enabling_held
@@ -129,7 +153,7 @@ class JogScreen(PendantScreen):
         table.add_row("mode", "incremental" if self.incremental else "continuous")
         unit = "deg" if self.frame == "joint" else "mm/deg"
         table.add_row("step", f"{self.step:g} {unit}" + ("" if self.incremental else " (incr.)"))
-        table.add_row("speed", f"{self.speed} %")
+        table.add_row("speed", jog_speed_text(self.frame, self.speed, self.pendant.robot, self.last_axis))
         self.query_one("#jog-settings", Static).update(table)
         keys = Table(box=None, show_header=True, padding=(0, 1), show_edge=False)
         keys.add_column("axis")
@@ -151,9 +175,10 @@ class JogScreen(PendantScreen):
     watch_step_index = watch_frame
     watch_speed_index = watch_frame
     watch_load = watch_frame
+    watch_last_axis = watch_frame
 
     def on_screen_suspend(self) -> None:
-        self.pendant.in_thread(self.pendant.connection.jog.release)
+        self.post_message(JogIntent())
 
     # -- actions ----------------------------------------------------------------------------
     def action_jog(self, axis: int, sign: int) -> None:
@@ -167,10 +192,10 @@ class JogScreen(PendantScreen):
         if self.incremental:
             self.send("jog", mode="incremental", step=self.step, **args)
         else:
-            self.pendant.connection.jog.press(mode="continuous", **args)
+            self.post_message(JogIntent({"mode": "continuous", **args}))
 
     def action_jog_stop(self) -> None:
-        self.pendant.in_thread(self.pendant.connection.jog.release)
+        self.post_message(JogIntent())
 
     def action_next_frame(self) -> None:
         self.action_jog_stop()
@@ -188,12 +213,18 @@ class JogScreen(PendantScreen):
 
     def action_teach(self) -> None:
         program = self.pendant.current_program or "taught"
-        self.pendant.in_thread(lambda: self._ask_teach(program))
+        self._teach_program = program
+        self.send("read_program", program=program, tag="teach_text", quiet=True)
 
-    def _ask_teach(self, program: str) -> None:
-        read = self.pendant.connection.command("read_program", program=program)
-        suggestion = next_point_name(read.data.get("text", "") if read.ok else "")
-        self.app.call_from_thread(self.app.push_screen, TeachDialog(program, suggestion), self._teach_chosen)
+    def done_teach_text(self, data: dict, _: dict) -> None:
+        self._ask_teach(next_point_name(str(data.get("text", ""))))
+
+    def failed_teach_text(self, _: str) -> None:   # a new program: its first point
+        self._ask_teach(next_point_name(""))
+
+    def _ask_teach(self, suggestion: str) -> None:
+        known = self.pendant.current_program is not None
+        self.app.push_screen(TeachDialog(self._teach_program, suggestion, program_known=known), self._teach_chosen)
 
     def _teach_chosen(self, choice: tuple[str, str] | None) -> None:
         if choice is not None:
@@ -208,4 +239,4 @@ class JogScreen(PendantScreen):
         if load is None:
             return
         shown = "none" if load.mass == 0 else f"{load.mass:g} kg @ ({load.cx:g}, {load.cy:g}, {load.cz:g}) mm"
-        self.send("set_load", on_ok=lambda _: self.app.notify(f"payload set: {shown}", timeout=3), **load.command_args())
+        self.send("set_load", done=f"payload set: {shown}".replace("{", "{{").replace("}", "}}"), **load.command_args())
