@@ -49,6 +49,8 @@ class DriveCycle:
                 node.latch(timestamp)
         if self.clock.on_sync(timestamp, ds.co_simulated):
             self.step(timestamp, at_sync=True)
+            if self.event_nodes:
+                self.send_events(timestamp)
         if ds.simulation.lockstep:
             self.heartbeats(timestamp)
         elif ds.co_simulated:
@@ -120,7 +122,7 @@ class DriveCycle:
             for i in np.flatnonzero(bank.brake_slipping):
                 nodes[i].fault(BRAKE_FAULT_CODE, t)
         self.clock.stepped(t, any(powered) or any(node.powered for node in nodes))
-        if not at_sync:
+        if not at_sync and self.event_nodes:
             self.send_events(t)
 
     @staticmethod

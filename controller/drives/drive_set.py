@@ -1,11 +1,13 @@
 """Six emulated drives on one network connection: ``emulate_drives(robot, ...)``.
 
 The drive set owns the canopen Network the six :class:`~controller.drives.emulated_drive.EmulatedDrive`
-nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
-vectorised :class:`~controller.drives.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
-in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
-also watches for a lost SYNC while no frame arrives. Frames are received in the drives' own
-Notifier thread, except while a lockstep master co-simulates them (:meth:`DriveSet.co_simulate`).
+nodes share and the vectorised :class:`~controller.drives.axis.AxisBank` (or the arm's
+:class:`~controller.drives.plant.RigidBodyBank`) their axes move in, handles NMT (boot-up on
+power-on and on reset) and hands SYNC, the axis steps, event-driven PDOs and heartbeats to its
+:class:`~controller.drives.drive_cycle.DriveCycle`, on the drives' own clock: in lockstep at the
+frames' simulated timestamps, alone in wall time from a small service thread that wakes when the
+next step, event timer or watchdog falls due. Frames are received in the drives' own Notifier
+thread, except while a master co-simulates them (:meth:`DriveSet.co_simulate`).
 """
 
 from __future__ import annotations
@@ -323,7 +325,7 @@ class DriveSet:
         return max(SERVICE_INTERVAL, min(CO_SIMULATED_SERVICE_INTERVAL, min(due) - time.time() + 0.0005))
 
     def _service(self) -> None:
-        """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
+        """Realtime only: heartbeats, the watchdogs and (alone) the drives' own cycle on wall-clock time."""
         while not self._stop.wait(self._service_interval()):
             if self.simulation.lockstep:
                 continue

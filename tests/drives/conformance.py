@@ -84,14 +84,14 @@ class FrameCounter:
     """Counts (and keeps the lengths and times of) the frames of some COB-IDs on the network."""
 
     def __init__(self, network, *cob_ids: int):
-        self.frames: list[tuple[float, int, int]] = []   # (monotonic time, cob id, length)
+        self.frames: list[tuple[float, int, int]] = []   # (the frame's bus time, cob id, length)
         self._lock = threading.Lock()
         for cob_id in cob_ids:
             network.subscribe(cob_id, self._on_frame)
 
     def _on_frame(self, can_id: int, data, timestamp: float) -> None:
         with self._lock:
-            self.frames.append((time.monotonic(), can_id, len(data)))
+            self.frames.append((timestamp, can_id, len(data)))   # stamped by its sender
 
     def clear(self) -> None:
         with self._lock:

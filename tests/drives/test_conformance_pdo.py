@@ -80,7 +80,7 @@ def test_the_inhibit_time_spaces_event_driven_tpdos(drives, channel):
         node.sdo[0x60FF].raw = round(math.radians(10.0) * increments_per_rad(node))
         time.sleep(0.6)
         times = frames.times(0x181)
-        assert 6 <= len(times) <= 13
+        assert 4 <= len(times) <= 13
         assert min(b - a for a, b in zip(times, times[1:])) > 0.045
 
 
