@@ -101,7 +101,7 @@ class DriveCycle:
         bank = ds.bank
         substeps = self.clock.substeps
         targets = [node.servo.demand(q, t, at_sync, substeps) for node, q in zip(nodes, bank.q.tolist())]
-        powered = [node.powered for node in nodes]
+        powered = [node.power.powered for node in nodes]
         blocked = [node.servo.blocked for node in nodes]
         torque = None if not ds.torque_axes else np.array(
             [math.nan if node.servo.torque_demand is None else node.servo.torque_demand for node in nodes])
@@ -121,7 +121,7 @@ class DriveCycle:
         if isinstance(bank, RigidBodyBank) and bank.brake_failed.any():
             for i in np.flatnonzero(bank.brake_slipping):
                 nodes[i].fault(BRAKE_FAULT_CODE, t)
-        self.clock.stepped(t, any(powered) or any(node.powered for node in nodes))
+        self.clock.stepped(t, any(powered) or any(node.power.powered for node in nodes))
         if not at_sync and self.event_nodes:
             self.send_events(t)
 

@@ -103,7 +103,8 @@ class DriveSet:
 
     def _start(self, robot, bus, bitrate: int, q0: np.ndarray) -> None:
         interface, channel = self.interface, self.channel
-        self._co_simulated = False
+        #: a master steps the drives in its own thread (and sends SYNC every period)
+        self.co_simulated = False
         self.simulation.join(self)
         self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
         params = [AxisParameters.of_joint(j) for j in robot.joints]
@@ -183,10 +184,6 @@ class DriveSet:
         """Bus time: the last frame's (lockstep), or the wall clock."""
         return self._last_frame_time if self.simulation.lockstep else time.time()
 
-    @property
-    def co_simulated(self) -> bool:
-        """A master steps the drives in its own thread (and sends SYNC every period)."""
-        return self._co_simulated
 
     # --- the physical arm (dynamics plant only) -----------------------------------------------
 
@@ -268,7 +265,7 @@ class DriveSet:
             self._last_frame_time = timestamp
             self.network.floor = timestamp
         cycle = self.cycle
-        if not self._co_simulated or cycle.event_nodes:   # (else the co-simulating master's SYNC
+        if not self.co_simulated or cycle.event_nodes:   # (else the co-simulating master's SYNC
             cycle.advance(timestamp)                     # steps the axes: nothing falls due)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
@@ -311,7 +308,7 @@ class DriveSet:
         """The service thread's wake-up interval [s] (see :data:`CO_SIMULATED_SERVICE_INTERVAL`)."""
         if self.simulation.lockstep:
             return CO_SIMULATED_SERVICE_INTERVAL   # (bus time is simulated: nothing to watch)
-        if not self._co_simulated:
+        if not self.co_simulated:
             with self._lock:
                 due = self.cycle.next_due()
             if due is None:
@@ -336,7 +333,7 @@ class DriveSet:
                 for node in self.nodes:
                     node.watchdogs.check(now)
                 self.cycle.heartbeats(now)
-                if not self._co_simulated:
+                if not self.co_simulated:
                     self.cycle.advance(now)
 
     # --- lockstep co-simulation -------------------------------------------------------------
@@ -346,22 +343,22 @@ class DriveSet:
         it back into the drives' own receive thread. In simulated time nothing is lost: the
         drives still handle every frame, in order, as they arrive on their bus."""
         with self._lock:
-            if on and not self._co_simulated and not self._closed:
+            if on and not self.co_simulated and not self._closed:
                 self.network.stop_receiving()
-                self._co_simulated = True
+                self.co_simulated = True
                 if not self.simulation.lockstep and self._thread is not None and self._thread.native_id:
                     # a realtime master steps the drives in its cyclic thread; their heartbeats and
                     # SYNC watchdog must not be starved by other work either
                     set_thread_priority(PLANT_PRIORITY, self._thread.native_id)
-            elif not on and self._co_simulated:
-                self._co_simulated = False
+            elif not on and self.co_simulated:
+                self.co_simulated = False
                 if not self._closed:
                     self.network.connect()
 
     def pump(self) -> int:
         """Handle the frames waiting on the drives' bus (co-simulation); returns how many."""
         with self._lock:
-            if not self._co_simulated or self._closed:
+            if not self.co_simulated or self._closed:
                 return 0
             return self.network.pump_available()
 

@@ -337,14 +337,16 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             self.drive_set.cycle.send_events(timestamp)
 
     def on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        with self.drive_set.lock:   # the realtime service thread steps the drives too
-            self.drive_set.frame_arrived(timestamp)
+        drive_set = self.drive_set
+        with drive_set.lock:        # the realtime service thread steps the drives too
+            if not drive_set.co_simulated or drive_set.cycle.event_nodes:
+                drive_set.frame_arrived(timestamp)
             image = self.image
             image.receive(can_id, data, timestamp)
             if self.watchdogs.last_sync is not None and self.power.state == sm.OPERATION_ENABLED:
                 self.watchdogs.check(timestamp)
             if image.event_tpdos and image.received:
-                self.drive_set.cycle.send_events(timestamp)
+                drive_set.cycle.send_events(timestamp)
 
     def latch(self, now: float) -> None:
         """At SYNC: take the RPDOs received since the last one and watch for lost SYNC/RPDO."""
