@@ -1,25 +1,25 @@
 """Benchmark of ``controller batch``: jobs per second on 1 and 2 local workers, and what a job
 costs over a bare ``controller run`` of the same program.
 
-Prints one JSON object:
+Prints one JSON object; every figure in wall seconds and, robust to other work on the same
+cores, in CPU seconds (``cpu_s``: this process's, and in the cluster the workers' own):
 
 - ``bare_controller_run``: the peer, measured in the same run: ``controller run
-  programs/lemniscate.prg`` called in this (warm) process, best of N (the run alone: cabinet,
-  lockstep run, summary), the same with ``--bus-log`` (writing the log is part of every
-  job: its digest), and the same as a fresh process (``python -m controller run``: the
-  interpreter and imports included, what a shell loop over programs pays per program);
-  ``lockstep_run_alone_s`` is the run without the cabinet's start (the summary's wall time),
-  ``wall_per_controller_s`` that per second of the program's cycle time;
-- ``job_in_process``: the batch's job of the same program (:func:`controller.batch.adapter.run_job`:
-  the files written to a folder of its own, the bus log and its sha256, the torque shares), best
-  of N, and its overhead over the warm bare run;
-- ``workers_1``, ``workers_2``: a batch of ``--jobs`` copies of that job (no cache) on a local
-  cluster of 1 and 2 worker processes, timed from submission to the last result on a cluster
-  whose workers have run one job already (imports done); ``jobs_per_s``, ``s_per_job`` and the
-  cluster's start-up; ``speedup_2_over_1`` (target >= 1.7) and the per-job overhead of the
-  batch over the warm bare run on 1 worker (``overhead_per_job_s``).
-- ``load_average``: the machine's 1-minute load before and after (other work on the same cores
-  makes the 2-worker figure lower: compare it with the core count).
+  programs/lemniscate.prg`` called in this (warm) process, best of N, with and without
+  ``--bus-log`` (writing the log is part of every job: its digest); ``fresh_process_s`` the same
+  as a new process (``python -m controller run``: interpreter and imports included);
+- ``job_in_process``: the batch's job of that program (:func:`controller.batch.adapter.run_job`:
+  its files written to a folder of its own, the bus log and its digest, the torque shares), best
+  of N, and its overhead over the bare run; the same job at 50 % override (a longer cycle)
+  splits a job into ``fixed`` + ``per_controller_s`` x cycle time (docs/batch.md's table);
+- ``workers_1``, ``workers_2``: ``--jobs`` copies of that job (no cache) on a local cluster of
+  1 and 2 worker processes, timed from submission to the last result on a cluster whose workers
+  have run one job each (imports done): ``jobs_per_s``, ``s_per_job``, the workers' CPU per
+  job, the cluster's start-up; ``speedup_2_over_1`` (target >= 1.7) and the per-job overhead of
+  the batch over the bare run on 1 worker;
+- ``load_average``: the 1-minute load before and after: above the core count, other work
+  shares the cores and the wall figures (the 2-worker one most) say more about it than about
+  the batch; the CPU figures do not depend on it much.
 
 Usage: ``python tests/benchmarks/bench_batch.py [--jobs 8] [--repeats 3]``
 """
@@ -31,12 +31,13 @@ import contextlib
 import io
 import json
 import os
-import re
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+import psutil
 
 from controller.batch import RunSettings, find_programs, make_jobs, run_batch
 from controller.batch.adapter import run_job
@@ -47,23 +48,27 @@ ROOT = Path(__file__).resolve().parents[2]
 PROGRAM = ROOT / "programs" / "lemniscate.prg"
 
 
-def bare_run(*options: str) -> float:
-    """``controller run PROGRAM``; the wall seconds of the lockstep run alone (its summary's)."""
+def bare_run(*options: str) -> None:
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         if main(["run", str(PROGRAM), *options]) != 0:
             raise SystemExit(f"controller run {PROGRAM} failed:\n{out.getvalue()}")
-    match = re.search(r"; ([0-9.]+) s wall,", out.getvalue())
-    return float(match.group(1)) if match else float("nan")
 
 
-def best(fn, repeats: int) -> float:
-    times = []
+def best(fn, repeats: int) -> dict:
+    """Smallest wall and CPU seconds of ``repeats`` calls (this process, all its threads)."""
+    wall, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return {"s": round(min(wall), 3), "cpu_s": round(min(cpu), 3)}
+
+
+def _worker_cpu() -> float:
+    times = psutil.Process().cpu_times()
+    return times.user + times.system
 
 
 def cluster_rate(workers: int, jobs: list) -> dict:
@@ -72,14 +77,16 @@ def cluster_rate(workers: int, jobs: list) -> dict:
         client.wait_for_workers(workers, timeout=300)
         startup = time.perf_counter() - t0
         run_batch(jobs[:workers], cache_dir=None, client=client)      # warm: every worker imports once
+        cpu0 = sum(client.run(_worker_cpu).values())
         t1 = time.perf_counter()
         outcome = run_batch(jobs, cache_dir=None, client=client)
         wall = time.perf_counter() - t1
+        cpu = sum(client.run(_worker_cpu).values()) - cpu0
     digests = {r.bus_log_sha256 for r in outcome.results}
     assert all(r.passed for r in outcome.results) and len(digests) == 1, "the copies must agree"
     return {"workers": workers, "jobs": len(jobs), "wall_s": round(wall, 3),
-            "jobs_per_s": round(len(jobs) / wall, 4), "s_per_job": round(wall / len(jobs), 4),
-            "cluster_startup_s": round(startup, 3),
+            "jobs_per_s": round(len(jobs) / wall, 4), "s_per_job": round(wall / len(jobs), 3),
+            "worker_cpu_s_per_job": round(cpu / len(jobs), 3), "cluster_startup_s": round(startup, 3),
             "workers_used": len({r.worker for r in outcome.results})}
 
 
@@ -90,30 +97,34 @@ def main_bench() -> None:
     args = parser.parse_args()
     load0 = os.getloadavg()[0]
     (job,) = make_jobs(find_programs([str(PROGRAM)]), {}, RunSettings())
+    (slow,) = make_jobs(find_programs([str(PROGRAM)]), {"override": [50.0]}, RunSettings())
     bare_run()                                   # imports, first-use caches
     bare = best(bare_run, args.repeats)
-    run_alone = min(bare_run() for _ in range(args.repeats))
     with tempfile.TemporaryDirectory() as tmp:
         logged = best(lambda: bare_run("--bus-log", str(Path(tmp) / "bus.log")), args.repeats)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "controller", "run", str(PROGRAM)], check=True, cwd=ROOT,
                    stdout=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(ROOT)})
     cold = time.perf_counter() - t0
-    result = run_job(job)
+    cycle, slow_cycle = run_job(job).cycle_time, run_job(slow).cycle_time
     in_process = best(lambda: run_job(job), args.repeats)
-    jobs = [job] * args.jobs
-    one = cluster_rate(1, jobs)
-    two = cluster_rate(2, jobs)
+    in_process_slow = best(lambda: run_job(slow), args.repeats)
+    split = {}
+    for unit in ("s", "cpu_s"):
+        per = (in_process_slow[unit] - in_process[unit]) / (slow_cycle - cycle)
+        split[unit] = {"per_controller_s": round(per, 4), "fixed": round(in_process[unit] - per * cycle, 3)}
+    one = cluster_rate(1, [job] * args.jobs)
+    two = cluster_rate(2, [job] * args.jobs)
     print(json.dumps({
-        "program": str(PROGRAM.relative_to(ROOT)), "cycle_time_s": result.cycle_time,
-        "bare_controller_run": {"warm_in_process_s": round(bare, 3), "fresh_process_s": round(cold, 3),
-                                "warm_with_bus_log_s": round(logged, 3),
-                                "lockstep_run_alone_s": round(run_alone, 3),
-                                "wall_per_controller_s": round(run_alone / result.cycle_time, 4)},
-        "job_in_process": {"s": round(in_process, 3), "overhead_over_bare_s": round(in_process - bare, 3)},
+        "program": str(PROGRAM.relative_to(ROOT)), "cycle_time_s": cycle,
+        "bare_controller_run": {"warm": bare, "warm_with_bus_log": logged, "fresh_process_s": round(cold, 3)},
+        "job_in_process": {**in_process, "overhead_over_bare_s": round(in_process["s"] - bare["s"], 3),
+                           "overhead_over_bare_cpu_s": round(in_process["cpu_s"] - bare["cpu_s"], 3),
+                           "override_50": {**in_process_slow, "cycle_time_s": slow_cycle}, "split": split},
         "workers_1": one, "workers_2": two,
         "speedup_2_over_1": round(two["jobs_per_s"] / one["jobs_per_s"], 3), "target_speedup": 1.7,
-        "overhead_per_job_s": round(one["s_per_job"] - bare, 3),
+        "overhead_per_job_s": round(one["s_per_job"] - bare["s"], 3),
+        "overhead_per_job_cpu_s": round(one["worker_cpu_s_per_job"] - bare["cpu_s"], 3),
         "cpu_count": os.cpu_count(), "load_average": [round(load0, 2), round(os.getloadavg()[0], 2)],
     }, indent=1))
 
