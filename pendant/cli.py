@@ -13,7 +13,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from pendant.processes import Cabinet, PendantStartError, attach, in_process, parse_address, start_cabinet
+from pendant.processes import Cabinet, PendantStartError, PendantUsageError, attach, in_process, parse_address, start_cabinet
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -77,7 +77,8 @@ def _cell_options(args: argparse.Namespace) -> list[str]:
 
 def _in_process_cell(args: argparse.Namespace) -> str | None:
     """The cell file of an in-process controller (validated), as ``controller serve`` picks it."""
-    from controller.cli_support import UsageError, cell_file_argument
+    from controller.cli_support import UsageError
+    from controller.runtime.service.cabinet_cli import cell_file_argument
     from controller.errors import ControllerError
 
     try:
@@ -110,7 +111,7 @@ def _main(args: argparse.Namespace) -> int:
         if args.connect:
             token = None
             if args.token_file:
-                from controller.runtime.tokens import read_token
+                from controller.runtime.wire.tokens import read_token
                 token = read_token(args.token_file)
             connection = attach(*parse_address(args.connect), token=token)
         elif args.in_process:
@@ -119,7 +120,7 @@ def _main(args: argparse.Namespace) -> int:
             _, connection = start_cabinet(args.robot, args.programs, _cell_options(args))
     except PendantStartError as exc:
         print(f"pendant: error: {exc}", file=sys.stderr)
-        return 1
+        return 2 if isinstance(exc, PendantUsageError) else 1
     from pendant.app import PendantApp
 
     try:

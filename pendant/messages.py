@@ -42,11 +42,13 @@ class ConnectionLost(Message):
 
 
 class Reconnected(Message):
-    """A new session to the controller after the old one was lost (we only watch again)."""
+    """A new session to the controller after the old one was lost (we only watch again);
+    ``restarted``: the pendant started its own cabinet again to get it (what happened), else None."""
 
-    def __init__(self, description: str, tries: int) -> None:
+    def __init__(self, description: str, tries: int, restarted: str | None = None) -> None:
         self.description = description
         self.tries = tries
+        self.restarted = restarted
         super().__init__()
 
 
@@ -56,4 +58,39 @@ class SwitchDropped(Message):
     def __init__(self, what: str, error: str) -> None:
         self.what = what
         self.error = error
+        super().__init__()
+
+
+class Refused(Message):
+    """The controller refused ``what`` (a command or an action); the app says so once."""
+
+    def __init__(self, what: str, error: str | None) -> None:
+        self.what = what
+        self.error = error
+        super().__init__()
+
+
+class ProgramsListed(Message):
+    def __init__(self, programs: tuple[str, ...]) -> None:
+        self.programs = programs
+        super().__init__()
+
+
+class RobotDescribed(Message):
+    """``get_robot``'s answer: the robot, or None and why not."""
+
+    def __init__(self, robot: Any, error: str | None) -> None:
+        self.robot = robot
+        self.error = error
+        super().__init__()
+
+
+class ControlAnswered(Message):
+    """``take_control``'s answer (``forced``: the operator took it from another session)."""
+
+    def __init__(self, ok: bool, session: int | None, error: str | None, forced: bool) -> None:
+        self.ok = ok
+        self.session = session
+        self.error = error
+        self.forced = forced
         super().__init__()

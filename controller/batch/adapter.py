@@ -3,7 +3,7 @@ one job's lockstep run.
 
 A job runs exactly as ``controller run`` runs a program: a lockstep
 :class:`~controller.runtime.VirtualController` on the job's files, the program run end to end by
-:func:`~controller.runtime.batch.run_to_end` (servo on, AUTO, override, load, run), the summary
+:func:`~controller.runtime.service.run_to_end.run_to_end` (servo on, AUTO, override, load, run), the summary
 from its recorder. What the batch adds is in the cabinet's API, before the run: the payload
 variant is the cabinet's active load (``set_load``, what moves without a program ``LOAD`` carry),
 and on the dynamics plant the same load is on the emulated arm's flange. The run writes its
@@ -35,7 +35,7 @@ def plants() -> tuple[str, ...]:
 
 def check_cell_file(path: str | Path) -> None:
     """Raise the cell file's first error (``file:line: ...``) before any job starts."""
-    from controller.runtime.peripherals import load_cell_file
+    from controller.runtime.kernel.peripherals import load_cell_file
 
     load_cell_file(path)
 
@@ -119,7 +119,7 @@ def run_job(job: Job, key: str = "") -> JobResult:
     """Run ``job`` in this process; a program error is a ``failed`` result naming
     ``file:line:col``. Anything else raised is a bug or a machine failure (the caller retries)."""
     from controller.runtime import VirtualController
-    from controller.runtime.batch import run_to_end
+    from controller.runtime.service.run_to_end import run_to_end
 
     s, b = job.settings, job.bundle
     base = {"job": job.name, "program": job.program, "variant": _plain(job.variant), "key": key}

@@ -8,9 +8,14 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
 import threading
+from pathlib import Path
 
-from controller.errors import BusConfigError
+from controller.canbridge.cli import add_arguments, check_arguments, serving
+from controller.cli_support import UsageError
+
+MAX_BITRATE = 8_000_000   # bit/s: CAN FD's data phase at most; classic CAN is 1 Mbit/s
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "bus and print each NMT and state change. Stop with Ctrl-C.")
     cmd.add_argument("--nodes", default="1-6", help="node ids, one per joint (default 1-6; e.g. 11-16)")
     cmd.add_argument("--interface", default="virtual",
-                     help="python-can interface: virtual (this process only) or socketcan (default virtual)")
+                     help="python-can interface: virtual (this process only, unless --socketcand serves it) "
+                          "or socketcan (default virtual)")
     cmd.add_argument("--channel", default="drives", help="CAN channel, e.g. vcan0 (default: drives)")
     cmd.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     cmd.add_argument("--bus-log", metavar="FILE", help="log every frame (.log candump, .asc, .blf)")
@@ -29,15 +35,34 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                      help="folder of the parameters stored with 0x1010 (default: the user's state dir)")
     cmd.add_argument("--seconds", type=float, default=0.0,
                      help="stop after this many seconds (default 0: run until Ctrl-C)")
+    add_arguments(cmd)                 # --socketcand PORT: masters in other processes, over loopback
     cmd.set_defaults(func=run)
+
+
+def check_command_line(args: argparse.Namespace) -> None:
+    """The numbers and the folder of the command line, before anything starts (a bad one is a
+    usage error: exit code 2)."""
+    if not math.isfinite(args.seconds) or args.seconds < 0:
+        raise UsageError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or a positive number of seconds")
+    if not 0 < args.bitrate <= MAX_BITRATE:
+        raise UsageError(f"--bitrate {args.bitrate}: give a bit rate in 1..{MAX_BITRATE}, e.g. 1000000")
+    if args.parameter_dir:
+        folder = Path(args.parameter_dir).expanduser()
+        try:   # made if missing, as the drives would; a probe file shows it takes writes
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=folder):
+                pass
+        except OSError as exc:
+            raise UsageError(f"--parameter-dir {args.parameter_dir}: cannot be written ({exc.strerror or exc}); "
+                             "give a folder this user may write (it is made if missing)") from None
 
 
 def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
     """The command; ``stop`` (set from another thread) ends it early (for the Python API and tests)."""
     from controller.drives.standalone import StandaloneDrives, parse_nodes
-    if not math.isfinite(args.seconds) or args.seconds < 0:
-        raise BusConfigError(f"--seconds {args.seconds:g}: must be 0 (until Ctrl-C) or positive")
+    check_command_line(args)
     nodes = parse_nodes(args.nodes)
+    check_arguments(args, args.channel)       # (before the drives start)
     stop = stop or threading.Event()
 
     def show(event):
@@ -51,8 +76,9 @@ def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
         print(f"{len(nodes)} emulated CiA 402 drives of {bench.robot.name} (nodes "
               f"{', '.join(map(str, nodes))}) on {args.interface} channel {args.channel!r}; "
               f"EDS: {bench.eds}; Ctrl-C stops", flush=True)
-        try:
-            stop.wait(args.seconds if args.seconds > 0 else None)
-        except KeyboardInterrupt:
-            print("stopped", file=sys.stderr)
+        with serving(args, args.interface, args.channel):
+            try:
+                stop.wait(args.seconds if args.seconds > 0 else None)
+            except KeyboardInterrupt:
+                print("stopped", file=sys.stderr)
     return 0

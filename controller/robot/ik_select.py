@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -96,6 +97,29 @@ def expand_turns(branches: BranchSolutions, turns: TurnTable, lower: np.ndarray,
     )
 
 
+def nearest_turns_within(branches: BranchSolutions, turns: TurnTable, lower: np.ndarray,
+                         upper: np.ndarray, q_near: np.ndarray, tol: float = 1e-9) -> IKCandidates:
+    """Per branch, the one turn variant nearest ``q_near`` within the limits, (N, 8, 6) → (N, 8, 6).
+
+    The (weighted) distance is a sum over joints, so each turn joint's shift is chosen alone:
+    the whole turn ``k`` nearest ``q_near`` clipped to the turns that keep it inside its limits
+    (an interval of ``k``). The same answer as searching :func:`expand_turns`' candidates, at
+    8 candidates per pose instead of ``8 x 3^turn_joints`` (729 turn variants on a UR arm).
+    """
+    q = np.array(branches.q, dtype=float)
+    two_pi = 2 * np.pi
+    if turns.turn_joints:
+        j = list(turns.turn_joints)
+        qj = q[..., j]
+        k_lo = np.ceil((lower[j] - tol - qj) / two_pi)
+        k_hi = np.maximum(k_lo, np.floor((upper[j] + tol - qj) / two_pi))
+        k = np.minimum(np.maximum(np.round((q_near[j] - qj) / two_pi), k_lo), k_hi)
+        q[..., j] = qj + two_pi * k
+    within = np.all((q >= lower - tol) & (q <= upper + tol), axis=-1)
+    return IKCandidates(q=q, valid=within & branches.reachable, reachable=branches.reachable,
+                        branch=np.arange(N_BRANCHES), singular=branches.singular)
+
+
 def weighted_distance(q: np.ndarray, q_near: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """Formula 62 with weights: ``sqrt(sum_i w_i (q_i - q_near_i)^2)``, (..., 6) → (...)."""
     return np.sqrt(np.sum(weights * (q - q_near) ** 2, axis=-1))
@@ -142,3 +166,30 @@ def explain_no_solution(cands: IKCandidates, lower: np.ndarray, upper: np.ndarra
         f"limit: the closest ({BRANCH_LABELS[cands.branch[m]]}) needs {joint_names[j]} = "
         f"{need:.2f} deg, outside its limits {lim}; change the orientation or the position",
         reason="joint_limit", joint=j + 1)
+
+
+@dataclass(frozen=True)
+class IKSolutions(BranchSolutions):
+    """Every branch of N poses (the :class:`BranchSolutions` fields), and on demand every turn
+    of the joints spanning more than a turn within the limits (:attr:`candidates`).
+
+    ``q`` is (N, 8, 6), the flags (N, 8); (8, 6) and (8,) for one (4, 4) pose.
+    """
+
+    turns: TurnTable
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @cached_property
+    def candidates(self) -> IKCandidates:
+        """Branches x turns with the limit mask, (N, M, 6) (N = 1 for one pose)."""
+        fields = [np.asarray(getattr(self, name)) for name in
+                  ("q", "reachable", "singular_wrist", "singular_elbow", "singular_shoulder")]
+        if fields[0].ndim == 2:
+            fields = [f[None] for f in fields]
+        return expand_turns(BranchSolutions(*fields), self.turns, self.lower, self.upper)
+
+    def solutions(self, i: int = 0) -> np.ndarray:
+        """The solutions of pose ``i`` within the limits, (K, 6) [rad], duplicates removed,
+        ordered by branch index then turn; K may be 0."""
+        return self.candidates.solutions(i)

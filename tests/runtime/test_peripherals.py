@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 
 from controller.errors import CellFileError
-from controller.runtime.io import VirtualIO
-from controller.runtime.peripherals import CellSimulator, load_cell_file, parse_cell
+from controller.runtime.kernel.digital_io import VirtualIO
+from controller.runtime.kernel.peripherals import CellSimulator, load_cell_file, parse_cell
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -134,7 +134,7 @@ def test_size_limits_and_a_missing_file(tmp_path):
     many = "rules:\n" + "".join(f"  - when: DO[1] ON\n    then: DI[2] ON\n" for _ in range(257))
     with pytest.raises(CellFileError, match=r"big.yaml:\d+: more than 256 rules"):
         parse_cell(many, "big.yaml")
-    with pytest.raises(CellFileError, match="big.yaml:1: nested too deeply"):
+    with pytest.raises(CellFileError, match="big.yaml:1: .*nested deeper than 16 levels"):
         parse_cell("[" * 30_000 + "]" * 30_000, "big.yaml")
     with pytest.raises(CellFileError, match="no such cell file"):
         load_cell_file(tmp_path / "none.yaml")
@@ -159,12 +159,12 @@ def test_the_cabinet_ticks_the_cell_each_cycle_and_reports_the_driven_inputs(tmp
         assert snap["driven_inputs"] == [1, 2, 5]
         assert Snapshot.from_event(snap).driven_inputs == (1, 2, 5)
         cabinet.advance(0.1)
-        assert cabinet.io.input(5)                      # initial state applied
+        assert cabinet.kernel.io.input(5)                      # initial state applied
         t_set = cabinet.time
-        cabinet.io.set_output(1, True)                  # as SET DO[1]=ON does
+        cabinet.kernel.io.set_output(1, True)                  # as SET DO[1]=ON does
         cabinet.advance(0.35)
-        assert not cabinet.io.input(2)
+        assert not cabinet.kernel.io.input(2)
         cabinet.advance(0.1)
-        assert cabinet.io.input(2) and cabinet.time - t_set >= 0.4
-        cabinet.run_until(lambda: cabinet.io.input(1), timeout=2.0)
-        assert cabinet.io.input(1) and 1.0 - 1e-6 <= cabinet.time % 2.0 < 1.5   # the pulse at 1 s (+2k)
+        assert cabinet.kernel.io.input(2) and cabinet.time - t_set >= 0.4
+        cabinet.run_until(lambda: cabinet.kernel.io.input(1), timeout=2.0)
+        assert cabinet.kernel.io.input(1) and 1.0 - 1e-6 <= cabinet.time % 2.0 < 1.5   # the pulse at 1 s (+2k)

@@ -11,16 +11,16 @@ from pathlib import Path
 import numpy as np
 
 from controller.runtime import VirtualController
-from controller.runtime.batch import run_to_end
-from controller.runtime.recorder import measured_tcp
-from controller.runtime.summary import path_deviation
+from controller.runtime.service.run_to_end import run_to_end
+from controller.runtime.kernel.recorder import measured_tcp
+from controller.runtime.service.summary import path_deviation
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 _channels = itertools.count()
 
 
 def test_cycles_before_the_first_motion_take_its_tool(tmp_path):
-    for f in PROGRAMS.iterdir():
+    for f in (p for p in PROGRAMS.iterdir() if p.is_file()):   # not programs/demos/
         shutil.copy(f, tmp_path / f.name)
     c = VirtualController(clock="lockstep", programs_dir=tmp_path, cell_file=tmp_path / "cell.yaml",
                           channel=f"rt-rec-{os.getpid()}-{next(_channels)}")

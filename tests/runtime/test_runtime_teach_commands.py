@@ -8,7 +8,7 @@ import pytest
 
 from controller.language.files import read_text
 from controller.motion.rotations import pose_to_matrix, rpy_to_matrix
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from controller.teach.table import load_table
 from runtime_helpers import MOVES
 
@@ -29,7 +29,7 @@ def _touch_program(robot, tilts, name="touches"):
         world2tcp = np.eye(4)
         world2tcp[:3, :3] = rpy_to_matrix(np.radians(tilt)) @ down
         world2tcp[:3, 3] = SPIKE
-        q_near = robot.ik(world2tcp, q_near, tool=TOOL)
+        q_near = robot.ik_nearest(world2tcp, q_near, tool=TOOL)
         points.append(f"  T{i + 1} = {_joints_text(q_near)}")
         moves.append(f"  MOVJ T{i + 1} VJ=50% FINE")
     return f"PROGRAM {name}\n" + "\n".join(moves) + "\nEND\n\nPOINTS\n" + "\n".join(points) + "\n"
@@ -76,7 +76,7 @@ def test_calibrate_frame_from_three_touches_recovers_a_known_frame(cabinet, op, 
         T = np.eye(4)
         T[:3, :3] = down
         T[:3, 3] = (world2frame @ np.array([*local, 1.0]))[:3]
-        q = robot.ik(T, q)
+        q = robot.ik_nearest(T, q)
         joints.append(list(np.degrees(q)))
     result = op.ok("calibrate_frame", origin=joints[0], on_x=joints[1], in_xy=joints[2], save_as="table")
     np.testing.assert_allclose(result["frame"][:3], world2frame[:3, 3] * 1e3, atol=1e-3)
@@ -103,11 +103,11 @@ def test_move_to_point_needs_t1_or_t2_and_the_enabling_switch(cabinet, op, progr
     assert not reply.ok and "no motion" in reply.error
     op.ok("move_to_point", program="moves", line=3)
     op.advance(0.5)
-    q_mid = cabinet.q_cmd.copy()
+    q_mid = cabinet.kernel.supervisor.q_cmd.copy()
     op.release()                                  # letting go of the switch stops the approach
     op.wait_state(State.IDLE, 5.0)
-    assert np.linalg.norm(cabinet.q_cmd - q_mid) < math.radians(5)
-    assert cabinet.machine.state == State.IDLE
+    assert np.linalg.norm(cabinet.kernel.supervisor.q_cmd - q_mid) < math.radians(5)
+    assert cabinet.kernel.machine.state == State.IDLE
 
 
 def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, programs):
@@ -115,7 +115,7 @@ def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, progra
     before = read_text(programs / "moves.prg")
     op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=5.0)
     op.wait_state(State.IDLE, 10.0)
-    q_taught = cabinet.q_cmd.copy()
+    q_taught = cabinet.kernel.supervisor.q_cmd.copy()
     reply = op.ok("touch_up", program="moves", line=4)      # MOVL B
     assert reply["point"] == "B"
     after = read_text(programs / "moves.prg")
@@ -125,9 +125,9 @@ def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, progra
     assert new[changed[0]].lstrip().startswith("B = ")
     # the program checks clean, and moving to the point of line 4 goes to the new B
     _move_to(cabinet, op, "moves", 2)
-    assert np.max(np.abs(cabinet.q_cmd - q_taught)) > math.radians(1)
+    assert np.max(np.abs(cabinet.kernel.supervisor.q_cmd - q_taught)) > math.radians(1)
     _move_to(cabinet, op, "moves", 4)
-    np.testing.assert_allclose(cabinet.q_cmd, q_taught, atol=1e-6)
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, q_taught, atol=1e-6)
     reply = op.cmd("touch_up", program="moves", line=6)     # WAIT: no motion
     assert not reply.ok and "no motion" in reply.error
     assert read_text(programs / "moves.prg") == after
@@ -161,3 +161,20 @@ def test_the_snapshot_has_last_best_and_per_line_cycle_times(cabinet, op, progra
     # an edit forgets the figures
     op.ok("save_program", program="moves", text=MOVES)
     assert cabinet.snapshot()["cycle_time"]["best"] is None
+
+
+def test_touches_spun_about_the_tool_axis_are_refused_and_a_good_result_reports_its_uncertainty(cabinet, op, programs):
+    robot = cabinet.robot
+
+    def joints(tilts):
+        text = _touch_program(robot, tilts, "spun")
+        return [[float(v) for v in line.split("(")[1].rstrip(")").split(",")]
+                for line in text.splitlines() if "= JOINT(" in line]
+
+    reply = op.cmd("calibrate_tool", touches=joints([(0, 0, 0), (0, 0, 90), (0, 0, 180), (0, 0, 270)]),
+                   save_as="spun")
+    assert not reply.ok and "undetermined" in reply.error
+    assert not (programs / "tools.yaml").exists()
+    result = op.ok("calibrate_tool", touches=joints(TILTS))
+    assert 0.0 <= result["tcp_uncertainty_mm"] < 0.01 and len(result["tcp_sigma_mm"]) == 3
+    assert "TCP uncertainty" in result["summary"]
