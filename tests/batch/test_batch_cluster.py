@@ -83,7 +83,9 @@ def test_a_worker_killed_mid_batch_changes_nothing(client, jobs, batch):
             killed.append(busy[0])
             os.kill(pids[busy[0]], signal.SIGKILL)
 
-    subset = [j for j in jobs if "lemniscate" in j.name]
+    # two jobs of different length on two workers: when the first ends, the other is mid-run
+    subset = [j for j in jobs if "lemniscate" in j.name and j.variant["payload"] is None]
+    assert len({j.variant["override"] for j in subset}) == 2
     again = run_batch(subset, cache_dir=None, client=client, on_result=kill_one_busy_worker)
     assert killed, "no worker was busy after the first job"
     expected = {r.job: r.facts() for r in batch.results}
