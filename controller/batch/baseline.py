@@ -21,6 +21,8 @@ from controller.errors import ControllerError
 
 #: Default share a cycle time may grow before the batch fails (5 %).
 DEFAULT_SLOWER = 0.05
+#: Largest baseline read [bytes] (a result is a few KiB: room for the largest batch, MAX_JOBS).
+MAX_BASELINE_BYTES = 256 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -60,7 +62,7 @@ def parse_share(text: str) -> float:
 
 def load_baseline(path: str | Path) -> list[JobResult]:
     path = Path(path)
-    data = read_limited(path, "baseline")
+    data = read_limited(path, "baseline", MAX_BASELINE_BYTES)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:

@@ -34,15 +34,15 @@ MAX_FILES = 256
 MAX_JOBS = 20_000
 
 
-def read_limited(path: Path, what: str) -> bytes:
-    """The bytes of ``path``, refused unread beyond :data:`MAX_FILE_BYTES`."""
+def read_limited(path: Path, what: str, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of ``path``, refused beyond ``limit`` bytes (never read further)."""
     try:
         with path.open("rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
+            data = f.read(limit + 1)
     except OSError as exc:
         raise ControllerError(f"{path}: cannot read the {what}: {exc.strerror or exc}") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ControllerError(f"{path}: the {what} is larger than {MAX_FILE_BYTES} bytes")
+    if len(data) > limit:
+        raise ControllerError(f"{path}: the {what} is larger than {limit} bytes")
     return data
 
 
