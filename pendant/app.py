@@ -8,6 +8,7 @@ resets, Ctrl+P opens the command palette with the common actions.
 from __future__ import annotations
 
 import gc
+import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
@@ -44,7 +45,7 @@ from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
 DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
-ENABLING_GRACE = 0.5  # s after F9 before a state showing the switch released counts as the controller's release
+GIL_SWITCH = 0.002  # s: Python's default 5 ms lets a long render hold the enabling refresh back
 WATCHDOG_WORDS = "the controller's watchdog released the enabling switch (no refresh for 0.25 s)"
 ALARM_NOTICE_TIMEOUT = 30.0  # s a collision's or brake fault's notice stays (an operator may be at the cell)
 
@@ -108,13 +109,14 @@ class PendantApp(App):
         self.session_id: int | None = None  # ours, once we hold control
         self._control_seen = False  # a state has shown us in control since we took it
         self.notices = Notices(self)
-        self._enabling_pressed_at = 0.0  # monotonic time of the last F9
+        self._enabling_confirmed = False  # a state has shown the switch enabled since F9 held it
         for mode in self.SCREEN_CLASSES:
             self.add_mode(mode, lambda m=mode: self.get_mode_screen(m))
 
     # -- start-up --------------------------------------------------------------------------
     def on_mount(self) -> None:
         self.theme = "textual-dark"
+        sys.setswitchinterval(GIL_SWITCH)   # a keep-alive waiting for the GIL gets it this soon
         self.connection.attach(self)
         self._start_session()
         self.call_after_refresh(self._freeze_startup_objects)
@@ -278,8 +280,12 @@ class PendantApp(App):
         """The enabling switch is the controller's word: when it released the switch the
         pendant held (its watchdog, control lost), the pendant lets go too, so that F9 (a
         toggle) enables again instead of releasing."""
-        grace = time.monotonic() - self._enabling_pressed_at > ENABLING_GRACE
-        if self.enabling_held and snap.enabling != "enabled" and grace:
+        if snap.enabling == "enabled":
+            self._enabling_confirmed = self.enabling_held
+            return
+        # released after the controller had it enabled since F9 (a state from before the first
+        # refresh arrived is no release, however slow the link)
+        if self.enabling_held and self._enabling_confirmed:
             reason = snap.enabling_reason
             self._controller_released(WATCHDOG_WORDS if reason == "watchdog" else f"the controller released the enabling switch ({reason or 'its word'})")
 
@@ -383,7 +389,7 @@ class PendantApp(App):
     def action_toggle_enabling(self) -> None:
         """The enabling switch: toggled, because a terminal has no key-up."""
         self.enabling_held = not self.enabling_held
-        self._enabling_pressed_at = time.monotonic()
+        self._enabling_confirmed = False
         self.connection.enabling.set(self.enabling_held)
         if self.enabling_held:
             self.notices.forget("enabling")

@@ -6,12 +6,8 @@ is either the in-process ``VirtualController(...).connect()`` or the socket
 ``ControllerClient(host, port)``: both offer ``command(name, **args) -> Reply`` and
 ``events()``, so this module never knows which one it has.
 
-Two switches need refreshing because a terminal has no key-up events:
-
-- :class:`EnablingSwitch` holds the three-position enabling switch as a toggled state and
-  re-sends ``enabling(state="enabled")`` well inside the controller's 0.25 s watchdog;
-- :class:`JogRepeater` re-sends a continuous ``jog`` while its key repeats, bridging the
-  terminal's initial key-repeat delay, and sends ``jog_stop`` once the repeats stop.
+Two switches need refreshing because a terminal has no key-up events: the enabling switch and a
+continuous jog (:mod:`pendant.keepalive`).
 """
 
 from __future__ import annotations
@@ -27,7 +23,8 @@ from typing import Any, Callable, Iterable, Protocol
 
 import numpy as np
 
-from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged, SwitchDropped
+from pendant.keepalive import EnablingSwitch, JogRepeater
+from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged
 from pendant.snapshot import Alarm, Snapshot
 
 log = logging.getLogger(__name__)
@@ -114,125 +111,6 @@ class TelemetryHistory:
         qd = np.array([r[2] for r in rows])[keep]
         v = np.array([r[3] for r in rows])[keep]
         return t[keep], q, qd, v
-
-
-class EnablingSwitch:
-    """The enabling switch held as a toggle, refreshed every ``REFRESH`` seconds while held."""
-
-    REFRESH = 0.05  # s: a UI stall of up to 0.2 s (the GIL is shared with the app) keeps it held
-
-    def __init__(self, connection: "Connection") -> None:
-        self._connection = connection
-        self._held = False
-        self._wake = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="pendant-enabling", daemon=True)
-
-    @property
-    def held(self) -> bool:
-        return self._held
-
-    def start(self) -> None:
-        self._thread.start()
-
-    def set(self, held: bool) -> None:
-        self._held = held
-        self._wake.set()
-
-    def _run(self) -> None:
-        conn = self._connection
-        sent_release = True
-        while not conn.closed:
-            if self._held:
-                result = conn.command("enabling", state="enabled")
-                sent_release = False
-                if not result.ok:
-                    self._held = False
-                    conn.post(SwitchDropped("enabling", result.error or "refused"))
-            elif not sent_release:
-                conn.command("enabling", state="released")
-                sent_release = True
-            self._wake.wait(self.REFRESH if self._held else 1.0)
-            self._wake.clear()
-        if not sent_release:
-            conn.command("enabling", state="released")
-
-
-class JogRepeater:
-    """Repeat a continuous ``jog`` while its key repeats; ``jog_stop`` when it stops repeating.
-
-    A terminal sends a key once, waits its repeat delay (typically 250-600 ms), then repeats at
-    20-40 Hz, and never says when the key is let go. The first press therefore holds the jog for
-    ``FIRST_HOLD`` (bridging the delay), each repeat extends it by ``REPEAT_HOLD``; in between,
-    the jog is refreshed every ``REFRESH`` s, inside the controller's 200 ms jog watchdog.
-    """
-
-    REFRESH = 0.05
-    FIRST_HOLD = 0.55
-    REPEAT_HOLD = 0.15
-
-    def __init__(self, connection: "Connection") -> None:
-        self._connection = connection
-        self._lock = threading.Lock()
-        self._args: dict[str, Any] | None = None
-        self._deadline = 0.0
-        self._wake = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="pendant-jog", daemon=True)
-
-    @property
-    def active(self) -> bool:
-        return self._args is not None
-
-    def start(self) -> None:
-        self._thread.start()
-
-    def press(self, **args: Any) -> None:
-        """A (repeated) key press of a continuous jog key."""
-        now = time.monotonic()
-        with self._lock:
-            if self._args == args and now < self._deadline:
-                self._deadline = max(self._deadline, now + self.REPEAT_HOLD)
-                return
-            self._args = dict(args)
-            self._deadline = now + self.FIRST_HOLD
-        self._wake.set()
-
-    def release(self) -> None:
-        """Stop now (another key, or leaving the jog screen)."""
-        with self._lock:
-            was = self._args is not None
-            self._args = None
-        if was:
-            self._connection.command("jog_stop")
-
-    def _run(self) -> None:
-        conn = self._connection
-        while not conn.closed:
-            with self._lock:
-                args, deadline = self._args, self._deadline
-            if args is None:
-                self._wake.wait(1.0)
-                self._wake.clear()
-                continue
-            if time.monotonic() >= deadline:
-                with self._lock:
-                    if self._args is args:
-                        self._args = None
-                conn.command("jog_stop")
-                continue
-            result = conn.command("jog", **args)
-            if not result.ok and "still" in (result.error or ""):
-                # the previous jog is still ramping down: keep offering this one until it stands
-                self._wake.wait(self.REFRESH)
-                self._wake.clear()
-                continue
-            if not result.ok:
-                with self._lock:
-                    if self._args is args:
-                        self._args = None
-                conn.post(SwitchDropped("jog", result.error or "refused"))
-                continue
-            self._wake.wait(self.REFRESH)
-            self._wake.clear()
 
 
 class Connection:

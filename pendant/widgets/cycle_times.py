@@ -9,6 +9,7 @@ the loaded program has run once.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -18,6 +19,9 @@ from textual.widgets import Static
 
 #: Most instruction rows shown (the slowest of the rest are left out; the controller sends 200).
 MAX_ROWS = 12
+#: Least time between two drawings of a cycle in progress [s]: its figures change with every
+#: state; a person reads them at this pace, and each drawing lays the panel out again.
+RUNNING_PERIOD = 1.0
 
 
 def _seconds(value: Any) -> str:
@@ -87,6 +91,9 @@ class CycleTimePanel(Static):
     }
     """
 
+    _key: tuple | None = None   # what is drawn
+    _drawn_at = float("-inf")   # monotonic time of the last drawing
+
     def show_cycle(self, cycle: Mapping[str, Any], program_lines: list[str], program: str = "",
                    called: Mapping[str, list[str]] | None = None) -> None:
         """Show ``cycle`` (the snapshot's ``cycle_time``) with the program's text lines (and
@@ -95,14 +102,24 @@ class CycleTimePanel(Static):
         self.set_class(shown, "-shown")
         if not shown:
             return
+        # drawn only when what it shows changed, and a cycle in progress at most once a
+        # RUNNING_PERIOD (idle with a table it was redrawn ten times a second)
+        now = time.monotonic()
+        if cycle.get("running") is not None and now - self._drawn_at < RUNNING_PERIOD:
+            return
         # as many rows as the panel's share of the screen holds (title, header): the listing
         # keeps the rest (at 80x24 the panel took all but three lines of it)
         limit = max(2, min(MAX_ROWS, int(self.app.size.height * 0.35) - 3))
+        rows = instruction_rows(cycle, program_lines, limit, program, called)
+        key = (cycle_summary(cycle), tuple(rows))
+        if key == self._key:
+            return
+        self._key, self._drawn_at = key, now
         table = Table(box=None, padding=(0, 1), show_edge=False, title_justify="left",
                       title=Text("Cycle time  " + cycle_summary(cycle), style="bold"))
         for name, justify in (("line", "right"), ("time", "right"), ("best", "right"), ("Δ", "right"), ("instruction", "left")):
             table.add_column(name, justify=justify)
-        for where, seconds, best, diff, text in instruction_rows(cycle, program_lines, limit, program, called):
+        for where, seconds, best, diff, text in rows:
             style = "yellow" if diff.startswith("+") and diff != "+0.000" else ""
             table.add_row(where, seconds, best, Text(diff, style=style), text)
         self.update(table)

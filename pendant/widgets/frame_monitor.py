@@ -8,6 +8,7 @@ lines per second, and candump users read the tail anyway).
 from __future__ import annotations
 
 from collections import deque
+from itertools import islice
 from dataclasses import dataclass
 from typing import Any, Iterable
 
@@ -102,6 +103,8 @@ class FrameMonitor(Widget):
     def shown(self) -> list[dict[str, Any]]:
         """The newest frames passing the filter, oldest first, as many as fit."""
         rows = max(self.size.height, 1)
+        if not self.filter.terms:   # everything passes: the newest rows, nothing parsed
+            return list(islice(reversed(self._frames), rows))[::-1]
         out: list[dict[str, Any]] = []
         for frame in reversed(self._frames):
             try:

@@ -17,8 +17,8 @@ The machine's load average is printed too: on a shared machine the bare share mo
 
 Then the pendant's own cost (``cpu``): the share of one core the pendant process uses on each
 screen (process CPU time over wall time, all its threads, headless at 120x36), ``idle`` on a
-cabinet at rest and ``running`` while the lemniscate runs again and again in AUTO with the CAN
-frame monitor streaming; the peer is a bare API client receiving the same events (no UI).
+cabinet at rest, ``running`` while ``cell`` runs again and again in AUTO with the CAN frame
+monitor streaming, and idle again after one ``cell`` run (the run screen's cycle-time table); the peer is a bare API client receiving the same events (no UI).
 Target: at most 10 % of one core on every screen in both.
 
     .venv/bin/python tests/benchmarks/bench_pendant.py --seconds 10 --cpu-seconds 4
@@ -32,6 +32,8 @@ import asyncio
 import json
 import os
 import shutil
+import signal
+import subprocess
 import sys
 import tempfile
 import time
@@ -47,6 +49,7 @@ from pendant.processes import Cabinet, attach  # noqa: E402
 LATE_SHARE_TARGET = 0.01  # realtime target: at most 1 % of cycles late
 CPU_TARGET = 0.10  # the pendant's share of one core on any screen
 SCREENS = ("help", "jog", "program", "run", "io", "alarms", "drives", "views")
+PROGRAM = "cell"   # the README's cell: CALLs pick_place and palletise (cycle times of three files)
 
 
 def bus_counters(connection: Connection) -> dict:
@@ -146,21 +149,27 @@ def peer_cpu(connection: Connection, seconds: float) -> float:
     return share
 
 
-async def pendant_cpu(connection: Connection, seconds: float, running: bool) -> dict:
-    """The pendant's share of one core on each screen, idle or with the lemniscate running and
-    the frame monitor streaming."""
+async def pendant_cpu(connection: Connection, seconds: float, running: bool, after_run: bool = False) -> dict:
+    """The pendant's share of one core on each screen, idle or with ``cell`` running and the
+    frame monitor streaming; ``after_run``: idle after one run of ``cell`` (the run screen with
+    its cycle-time table)."""
     app = PendantApp(connection)
     out: dict[str, float] = {}
     async with app.run_test(size=(120, 36)) as pilot:
         deadline = time.monotonic() + 20
         while not (app.in_control and app.snapshot.connected and app.programs) and time.monotonic() < deadline:
             await pilot.pause(0.05)
-        if running:
+        if running or after_run:
             for name, args in (("reset", {}), ("servo_on", {}), ("set_mode", {"mode": "AUTO"}), ("set_override", {"percent": 100}),
-                               ("load_program", {"program": "lemniscate"})):
+                               ("load_program", {"program": PROGRAM})):
                 reply = await asyncio.to_thread(connection.command, name, **args)
                 if not reply.ok:
                     raise SystemExit(f"{name}: {reply.error}")
+        if after_run:   # one whole cycle, so that the run screen has its table
+            await asyncio.to_thread(connection.command, "run", from_line=None)
+            end = time.monotonic() + 300
+            while app.snapshot.program_state != "done" and time.monotonic() < end:
+                await pilot.pause(0.2)
         for screen in SCREENS:
             await app.switch_mode(screen)
             if running:  # the drives screen switches the monitor off when left: keep it streaming
@@ -182,10 +191,135 @@ async def pendant_cpu(connection: Connection, seconds: float, running: bool) -> 
 def cpu_phases(cabinet: Cabinet, seconds: float) -> dict:
     idle = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False))
     running = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=True))
+    after = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False, after_run=True))
     peer = peer_cpu(attach(cabinet.host, cabinet.port), seconds)
-    worst = max([*idle.values(), *running.values()])
-    return {"idle": idle, "running_lemniscate_with_frame_monitor": running, "peer_bare_client": peer,
-            "worst": worst, "target": CPU_TARGET, "within_target": worst <= CPU_TARGET}
+    worst = max([*idle.values(), *running.values(), *after.values()])
+    return {"idle": idle, f"running_{PROGRAM}_with_frame_monitor": running, f"idle_after_a_{PROGRAM}_run": after,
+            "peer_bare_client": peer, "worst": worst, "target": CPU_TARGET, "within_target": worst <= CPU_TARGET}
+
+
+
+# --- the enabling watchdog on a loaded desktop -------------------------------------------------
+
+HOG = "while True: pass"
+LOAD_TESTS = ["-m", "pytest", "-q", "-p", "no:cacheprovider", "tests/language", "tests/planner"]
+WATCHDOG_SCREENS = ("jog", "run", "drives", "views", "program", "jog")
+
+
+def loads(count_hogs: int = 2) -> list[subprocess.Popen]:
+    """Two CPU hogs and a test suite beside the pendant (the suite is started again when it ends)."""
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "cwd": REPO}
+    procs = [subprocess.Popen([sys.executable, "-c", HOG], **quiet) for _ in range(count_hogs)]
+    procs.append(subprocess.Popen([sys.executable, *LOAD_TESTS], env={**os.environ, "PYTHONPATH": str(REPO)}, **quiet))
+    return procs
+
+
+def end(procs: list[subprocess.Popen]) -> None:
+    for p in procs:
+        if p.poll() is None:
+            p.kill()
+        p.wait()
+
+
+async def watchdog_under_load(cabinet: Cabinet, seconds: float) -> dict:
+    """The real app holds the enabling switch (T1, servo on) for ``seconds`` while it renders
+    its screens in turn beside two CPU hogs and a test suite; counted: the controller's watchdog
+    releases (its log events). Scaled to 10 minutes when the window is shorter."""
+    connection = attach(cabinet.host, cabinet.port)
+    sends: list[tuple[float, float]] = []   # (sent, replied) monotonic of each enabling refresh
+    command = connection.command
+
+    def timed(name, **args):   # the bench watches the refreshes go out (the product is unchanged)
+        sent = time.monotonic()
+        result = command(name, **args)
+        if name == "enabling" and args.get("state") == "enabled":
+            sends.append((sent, time.monotonic()))
+        return result
+
+    connection.command = timed  # type: ignore[method-assign]
+    app = PendantApp(connection)
+    procs: list[subprocess.Popen] = []
+    try:
+        async with app.run_test(size=(120, 36)) as pilot:
+            deadline = time.monotonic() + 30
+            while not (app.in_control and app.snapshot.connected) and time.monotonic() < deadline:
+                await pilot.pause(0.05)
+            for name, args in (("reset", {}), ("set_mode", {"mode": "T1"}), ("servo_on", {})):
+                await asyncio.to_thread(app.connection.command, name, **args)
+            app.action_toggle_enabling()
+            await pilot.pause(1.0)
+            procs = loads()
+            start, log_before = time.monotonic(), len(app.event_log)
+            first = len(sends)
+            suite = procs[-1]
+            while time.monotonic() - start < seconds:
+                screen = WATCHDOG_SCREENS[int(time.monotonic() - start) % len(WATCHDOG_SCREENS)]
+                if app.current_mode != screen:
+                    await app.switch_mode(screen)
+                if suite.poll() is not None:   # the suite ended: another run beside the pendant
+                    end([suite])
+                    procs[-1] = suite = loads(0)[0]
+                if not app.enabling_held:      # released by the controller: hold it again, as an operator does
+                    app.action_toggle_enabling()
+                await pilot.pause(0.1)
+            wall = time.monotonic() - start
+            releases = sum(1 for e in list(app.event_log)[log_before:] if "released by its watchdog" in e.text)
+            window = sends[first:]
+    finally:
+        end(procs)
+        app.connection.close()
+    gaps = [b[0] - a[0] for a, b in zip(window, window[1:])]
+    replies = [r - s_ for s_, r in window]
+    return {"seconds": round(wall, 1), "releases": releases, "releases_per_10_min": round(releases * 600.0 / wall, 2),
+            "refreshes": len(window), "refresh_gap_max_s": round(max(gaps, default=0.0), 3),
+            "refresh_gaps_over_0.2_s": sum(g > 0.2 for g in gaps), "reply_max_s": round(max(replies, default=0.0), 3),
+            "reply_p99_s": round(sorted(replies)[int(0.99 * (len(replies) - 1))], 3) if replies else None,
+            "load": f"2 CPU hogs + pytest {' '.join(LOAD_TESTS[5:])} (restarted when done)", "cpus": os.cpu_count()}
+
+
+STOPPER = """
+import sys, time
+from pendant.connection import Connection
+from pendant.processes import attach
+c = attach("127.0.0.1", int(sys.argv[1]))
+class Sink:
+    def post_message(self, m): pass
+c.attach(Sink()); assert c.command("take_control", force=True).ok; c.command("servo_on")
+c.enabling.set(True); print("held", flush=True); time.sleep(3600)
+"""
+
+
+def watchdog_when_the_pendant_stops(cabinet: Cabinet) -> dict:
+    """A pendant process holding the switch is frozen (SIGSTOP): how long until the controller
+    reports the switch released (an observer's state events)."""
+    observer = attach(cabinet.host, cabinet.port)
+    seen: list[tuple[float, str]] = []
+
+    class Watch:
+        def post_message(self, message) -> None:
+            snap = observer.latest()
+            seen.append((time.monotonic(), snap.enabling))
+
+    observer.attach(Watch())
+    proc = subprocess.Popen([sys.executable, "-c", STOPPER, str(cabinet.port)], stdout=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(REPO)}, cwd=REPO)
+    try:
+        proc.stdout.readline()
+        end_wait = time.monotonic() + 10
+        while not (seen and seen[-1][1] == "enabled") and time.monotonic() < end_wait:
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGSTOP)
+        stopped = time.monotonic()
+        while time.monotonic() < stopped + 5 and not any(t > stopped and e != "enabled" for t, e in seen):
+            time.sleep(0.01)
+        released = next((t for t, e in seen if t > stopped and e != "enabled"), None)
+    finally:
+        proc.send_signal(signal.SIGCONT)
+        proc.kill()
+        proc.wait()
+        observer.close()
+    return {"released_after_s": None if released is None else round(released - stopped, 3), "watchdog_s": 0.25,
+            "note": "seen by an observer at the state rate (20 Hz and more): up to one state period late"}
 
 
 def main() -> None:
@@ -193,12 +327,23 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=10.0, help="length of each phase")
     parser.add_argument("--cpu-seconds", type=float, default=4.0, help="how long the CPU share is measured on each screen")
     parser.add_argument("--only-cpu", action="store_true", help="measure the pendant's CPU share only (no late-cycle phases)")
+    parser.add_argument("--watchdog-seconds", type=float, default=0.0,
+                        help="only the enabling watchdog: hold the switch this long under two hogs and a test suite")
     args = parser.parse_args()
     programs = Path(tempfile.mkdtemp(prefix="bench-pendant-")) / "programs"
     shutil.copytree(REPO / "programs", programs)
 
     cabinet = Cabinet(programs=str(programs))
     cabinet.wait_ready()
+    if args.watchdog_seconds > 0:
+        try:
+            loaded = asyncio.run(watchdog_under_load(cabinet, args.watchdog_seconds))
+            stop = watchdog_when_the_pendant_stops(cabinet)
+        finally:
+            cabinet.shutdown()
+        print(json.dumps({"benchmark": "pendant_enabling_watchdog", "under_load": loaded, "pendant_stopped": stop,
+                          "target_releases_per_10_min": 0, "load_average_1min": os.getloadavg()[0]}))
+        return
     if args.only_cpu:
         try:
             cpu = cpu_phases(cabinet, args.cpu_seconds)
