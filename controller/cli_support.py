@@ -155,7 +155,11 @@ def cell_file_argument(cell: str | None, no_cell: bool, programs: Path) -> Path 
 
 
 def add_cell_options(parser: argparse.ArgumentParser) -> None:
-    """``--cell FILE`` and ``--no-cell`` (for run, serve and the pendant)."""
+    """``--cell FILE``, ``--no-cell`` and ``--plant`` (for run, serve and the pendant)."""
+    parser.add_argument("--plant", choices=("dynamics", "inertia"), default=None,
+                        help="the emulated drives' plant: dynamics (the arm's weight, friction, holding "
+                             "brakes, hard stops; collision supervision on; the default, or the cell "
+                             "file's 'plant:') or inertia (each axis a lone inertia, about twice as cheap)")
     parser.add_argument("--cell", metavar="FILE",
                         help="cell file: how the simulated cell answers the outputs (default: "
                              "cell.yaml beside the programs, when present)")

@@ -26,6 +26,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--programs", default="programs", help="programs folder for a controller the pendant starts (default ./programs)")
     parser.add_argument("--cell", metavar="FILE", help="cell file (simulated peripherals) for a controller the pendant starts (default: cell.yaml beside the programs, when present)")
     parser.add_argument("--no-cell", action="store_true", help="no simulated peripherals in a controller the pendant starts")
+    parser.add_argument("--plant", choices=("dynamics", "inertia"), default=None, help="the emulated drives' plant of a controller the pendant starts: dynamics (the arm's weight, brakes, collision supervision; the default) or inertia")
     parser.add_argument("--open", metavar="PROGRAM", dest="program", help="open this program in the editor at start")
     parser.add_argument("--web", action="store_true", help="serve the pendant to a browser (textual-serve) instead of this terminal")
     parser.add_argument("--web-host", default="localhost", help="address for --web (default localhost)")
@@ -69,10 +70,11 @@ def check_programs_folder(folder: str) -> Path:
 
 
 def _cell_options(args: argparse.Namespace) -> list[str]:
-    """The cell options to hand to the controller the pendant starts."""
+    """The cell options (and ``--plant``) to hand to the controller the pendant starts."""
+    plant = ["--plant", args.plant] if args.plant else []
     if args.no_cell:
-        return ["--no-cell"]
-    return ["--cell", str(Path(args.cell).resolve())] if args.cell else []
+        return ["--no-cell", *plant]
+    return (["--cell", str(Path(args.cell).resolve())] if args.cell else []) + plant
 
 
 def _in_process_cell(args: argparse.Namespace) -> str | None:
@@ -114,7 +116,7 @@ def _main(args: argparse.Namespace) -> int:
                 token = read_token(args.token_file)
             connection = attach(*parse_address(args.connect), token=token)
         elif args.in_process:
-            connection = in_process(args.robot, args.programs, _in_process_cell(args))
+            connection = in_process(args.robot, args.programs, _in_process_cell(args), plant=args.plant)
         else:
             _, connection = start_cabinet(args.robot, args.programs, _cell_options(args))
     except PendantStartError as exc:

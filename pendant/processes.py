@@ -147,12 +147,14 @@ def virtual_controller_class() -> type:
     return VirtualController
 
 
-def in_process(robot: str = "sr4c", programs: str = "programs", cell_file: str | None = None) -> Connection:
-    """A controller in this process, lockstep paced to the wall clock (see pendant.embedded)."""
+def in_process(robot: str = "sr4c", programs: str = "programs", cell_file: str | None = None,
+               plant: str | None = None) -> Connection:
+    """A controller in this process, lockstep paced to the wall clock (see pendant.embedded);
+    ``plant``: the emulated drives' (None: the cell file's, else the controller's default)."""
     from pendant.embedded import PacedLockstep, TakingTurns
 
     VirtualController = virtual_controller_class()
-    controller = VirtualController(robot=robot, programs_dir=programs, clock="lockstep", channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}", cell_file=cell_file)
+    controller = VirtualController(robot=robot, programs_dir=programs, clock="lockstep", channel=f"pendant-{os.getpid()}-{time.monotonic_ns()}", cell_file=cell_file, plant=plant)
     pacer = PacedLockstep(controller)
     session = TakingTurns(controller.connect(), pacer)
     return Connection(session, description="in-process controller (paced lockstep)", closers=(pacer.stop, controller.shutdown))

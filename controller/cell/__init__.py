@@ -8,6 +8,6 @@ controller gets ``cell.master`` and, where the drives are simulated, ``cell.faul
 sees the drives themselves.
 """
 
-from controller.cell.root import Cell, build_cell
+from controller.cell.root import DEFAULT_PLANT, PLANTS, Cell, build_cell
 
-__all__ = ["Cell", "build_cell"]
+__all__ = ["DEFAULT_PLANT", "PLANTS", "Cell", "build_cell"]

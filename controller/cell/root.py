@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from controller.bus import CanopenMaster
 from controller.drives import emulate_drives
+from controller.drives.drive_set import PLANTS
 from controller.fieldbus.faults import FaultInjector
 
 #: Realtime only: the emulated drives share the CPU with everything else on this machine (a
@@ -48,17 +49,26 @@ class Cell:
         self.shutdown()
 
 
+#: The plant of an emulated cell unless told otherwise: the arm's rigid-body dynamics (gravity,
+#: friction, payload, holding brakes, hard stops; collision supervision means something). The
+#: inertia-only plant (``plant="inertia"``: each axis a lone inertia) is about twice as cheap
+#: per cycle and the comparison (docs/dynamics.md).
+DEFAULT_PLANT = "dynamics"
+
+
 def build_cell(robot, *, clock: str = "lockstep", period: float = 0.004, interface: str = "virtual",
                channel: str = "cell", bus_log=None, simulate_drives: bool | None = None,
                master_options: dict | None = None, drive_options: dict | None = None) -> Cell:
     """The cell of ``robot``: drives (simulated on ``virtual``), the master, booted and configured.
 
     ``simulate_drives`` defaults to True on the ``virtual`` interface and False on any other
-    (a real bus brings its own drives).
+    (a real bus brings its own drives). The emulated drives run :data:`DEFAULT_PLANT` unless
+    ``drive_options`` says ``plant``.
     """
     if simulate_drives is None:
         simulate_drives = interface == "virtual"
-    plant = emulate_drives(robot, interface=interface, channel=channel, **(drive_options or {})) \
+    drive_options = {"plant": DEFAULT_PLANT, **(drive_options or {})}
+    plant = emulate_drives(robot, interface=interface, channel=channel, **drive_options) \
         if simulate_drives else None
     try:
         options = dict(REALTIME_MASTER_OPTIONS if clock == "realtime" else {})

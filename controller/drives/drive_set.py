@@ -44,8 +44,6 @@ DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window
 PLANTS = ("inertia", "dynamics")
 #: EMCY of a holding brake that does not hold (manufacturer-specific range of CiA 301).
 BRAKE_FAULT_CODE = 0xFF10
-#: [N] the force of an injected collision, at the TCP against its motion (down when it stands).
-COLLISION_FORCE = 50.0
 
 
 def factory_settings(joint, scaling: AxisScaling) -> dict:
@@ -317,13 +315,15 @@ class DriveSet:
             self.bank.brake_failed[axis - 1] = True   # (the inertia plant has no gravity to sag)
         elif kind == "collision" and isinstance(self.bank, RigidBodyBank):
             bank = self.bank
-            point = self.robot.flange2tcp[:3, 3]
-            tool = np.eye(4)
-            tool[:3, 3] = point
-            v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
-            speed = float(np.linalg.norm(v))
-            direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
-            bank.wrench = np.concatenate([COLLISION_FORCE * direction, np.zeros(3)])
+            point, force, direction = self.faults.collision
+            point = self.robot.flange2tcp[:3, 3] if point is None else np.asarray(point, dtype=float)
+            if direction is None:
+                tool = np.eye(4)
+                tool[:3, 3] = point
+                v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
+                speed = float(np.linalg.norm(v))
+                direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
+            bank.wrench = np.concatenate([force * np.asarray(direction, dtype=float), np.zeros(3)])
             bank.wrench_point = point
 
     def _heartbeats(self, now: float) -> None:

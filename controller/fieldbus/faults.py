@@ -8,6 +8,7 @@ injects the same faults into the same frames.
 
 from __future__ import annotations
 
+import math
 import random
 import threading
 from dataclasses import dataclass
@@ -21,6 +22,9 @@ DRIVE_FAULTS = {
     "collision": None,          # from the next SYNC a 50 N force at the TCP against its motion
                                 # (dynamics plant; the axis number is not used)
 }
+#: [N] an injected collision's force unless told, and the largest one.
+COLLISION_FORCE = 50.0
+MAX_COLLISION_FORCE = 2000.0
 INJECT_KINDS = ("following_error", "encoder", "overcurrent", "brake", "collision", "silence", "heartbeat")
 
 
@@ -54,6 +58,10 @@ class FaultInjector:
         #: Counts :meth:`clear` calls: the drives then also remove what was injected into the
         #: plant (a collision's force, a failed brake).
         self.generation = 0
+        #: The next injected collision: ``(point, force, direction)``, the point (3,) [m] in the
+        #: flange frame where it meets the arm (None: the robot file's TCP), the force [N] and
+        #: its direction (3,) in world axes (None: against the TCP's motion, down when it stands)
+        self.collision = (None, COLLISION_FORCE, None)
 
     # --- arming ----------------------------------------------------------------------------
 
@@ -81,7 +89,36 @@ class FaultInjector:
         if kind not in DRIVE_FAULTS:
             raise ValueError(f"unknown drive fault {kind!r}; expected one of {', '.join(DRIVE_FAULTS)}")
         with self._lock:
+            if kind == "collision":        # the plain one: at the robot file's TCP, 50 N
+                self.collision = (None, COLLISION_FORCE, None)
             self._drive_faults.append((self._axis(axis), kind))
+            self._update()
+
+    def collide(self, point=None, force: float = 50.0, direction=None) -> None:
+        """An obstacle from the next SYNC (dynamics plant): ``force`` [N] (0 to
+        :data:`MAX_COLLISION_FORCE`) at ``point`` (3,) [m] of the flange frame (the active tool's
+        tip; None: the robot file's TCP), along ``direction`` (3,) in world axes (None: against
+        the TCP's motion, straight down when it stands)."""
+        force = float(force)
+        if not (math.isfinite(force) and 0.0 <= force <= MAX_COLLISION_FORCE):
+            raise ValueError(f"a collision's force must be 0 to {MAX_COLLISION_FORCE:g} N, got {force!r}")
+        if point is not None:
+            if len(point) != 3:
+                raise ValueError("a collision's point is 3 numbers [m] in the flange frame")
+            point = [float(x) for x in point]
+            if not all(map(math.isfinite, point)) or max(map(abs, point)) > 2.0:
+                raise ValueError("a collision's point is 3 finite numbers [m] within 2 m of the flange")
+        if direction is not None:
+            if len(direction) != 3:
+                raise ValueError(f"a collision's direction is 3 numbers (world x, y, z), got {len(direction)}")
+            direction = [float(x) for x in direction]
+            norm = math.sqrt(sum(x * x for x in direction))
+            if not (math.isfinite(norm) and norm > 1e-9):
+                raise ValueError("a collision's direction is 3 finite numbers, not all zero")
+            direction = [x / norm for x in direction]
+        with self._lock:
+            self.collision = (point, force, direction)
+            self._drive_faults.append((1, "collision"))
             self._update()
 
     def jitter_sync(self, std: float) -> None:
@@ -107,6 +144,7 @@ class FaultInjector:
     def clear(self) -> None:
         """Disarm every fault (drives already in FAULT stay there until reset)."""
         with self._lock:
+            self.collision = (None, COLLISION_FORCE, None)
             self._rules.clear()
             self._silent.clear()
             self._drive_faults.clear()

@@ -61,6 +61,8 @@ class SetpointTorque:
         self._blend_left = 0
         self.velocity = np.zeros(6)
         self.acceleration = np.zeros(6)
+        #: (6,) [N m] the rigid-body part (no friction) of the last :meth:`torque`
+        self.rigid = np.zeros(6)
         #: (6,) [N m at the joints] the torque to send as the drives' offset for the last
         #: setpoint: the model torque, blended from the previous payload's after a change
         self.offset = np.zeros(6)
@@ -107,7 +109,9 @@ class SetpointTorque:
         if self._previous is not None:
             self._blend_left -= 1
             share = self._blend_left / self._blend_steps        # of the previous payload's
+            rigid = self.rigid
             old = self._model_torque(self._previous, mid)
+            self.rigid = rigid                                    # (the model's, not the old one's)
             self.offset = tau + share * (old - tau)
             if self._blend_left <= 0:
                 self._previous = None
@@ -117,8 +121,22 @@ class SetpointTorque:
         return tau
 
     def _model_torque(self, d: ArmDynamics, q_mid: np.ndarray) -> np.ndarray:
-        tau = pin.rnea(d.model, d.data, q_mid, self.velocity, self.acceleration)
-        if self.friction:   # friction_torque's formula, inline: this runs every cycle
-            v = self.velocity
-            tau = tau + d.viscous * v + (d.coulomb + self._slack * np.abs(tau)) * np.tanh(v * self._inv_vs)
+        tau = self.rigid = pin.rnea(d.model, d.data, q_mid, self.velocity, self.acceleration)
+        if self.friction:
+            tau = tau + self._friction(d, tau, self.velocity)
         return tau
+
+    def _friction(self, d: ArmDynamics, rigid: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """friction_torque's formula, inline: this runs every cycle."""
+        return d.viscous * v + (d.coulomb + self._slack * np.abs(rigid)) * np.tanh(v * self._inv_vs)
+
+    def supervised(self, velocity: np.ndarray) -> np.ndarray:
+        """What collision supervision compares the drives' torque with (6,) [N m]: the last
+        setpoint's rigid-body torque (with the active payload) plus the friction at the joint
+        ``velocity`` (6,) [rad/s] the drives report. The arm's friction changes sign with its
+        actual velocity, the commanded one's a few milliseconds earlier or later: with the
+        commanded velocity every reversal would leave a residual of the whole Coulomb and
+        gear-loss friction."""
+        if not self.friction:
+            return self.rigid
+        return self.rigid + self._friction(self.dynamics, self.rigid, np.asarray(velocity, dtype=float))

@@ -87,7 +87,7 @@ def sensitivities(values) -> tuple[float, ...]:
         values = values * 6
     for axis, v in enumerate(values, 1):
         if not (math.isfinite(v) and 0.0 <= v <= MAX_SENSITIVITY):
-            raise ValueError(f"axis {axis}'s collision sensitivity must be 0 (off) to "
+            raise ValueError(f"axis {axis}'s collision sensitivity must be a finite number, 0 (off) to "
                              f"{MAX_SENSITIVITY:g} %, got {v!r}")
     return tuple(values)
 

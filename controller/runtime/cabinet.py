@@ -25,6 +25,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from controller.cell import DEFAULT_PLANT, PLANTS
 from controller.errors import ControllerError, PlanningError, ProgramError
 from controller.language import Interpreter, ProgramLibrary
 from controller.planner import Planner
@@ -34,6 +35,7 @@ from controller.runtime.feeder import RunFeeder
 from controller.runtime.kernel_process import KernelConfig
 from controller.runtime.planning import PlannerService
 from controller.runtime.port import KernelProcess, LocalKernel
+from controller.runtime.peripherals import load_cell_file
 from controller.runtime.registry import CommandSpec
 import controller.runtime.teach_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
 from controller.runtime.service_commands import HANDLERS as SERVICE_HANDLERS
@@ -55,19 +57,32 @@ class VirtualController:
     alarm_log : file to append alarms to (None: no file).
     bus_log : CAN log file (.asc, .log, .blf) of every frame, or None.
     cell_file : the cell's simulated peripherals (YAML), or None.
+    plant : the emulated drives' plant, ``"dynamics"`` (the arm's weight, friction, brakes, hard
+        stops: collision supervision on) or ``"inertia"`` (each axis a lone inertia); None: the
+        cell file's ``plant:``, else ``drive_options["plant"]``, else
+        :data:`~controller.cell.DEFAULT_PLANT` (dynamics).
     master_options, drive_options : extra keyword options for ``CanopenMaster`` / ``emulate_drives``.
     """
 
     def __init__(self, robot="sr4c", programs_dir: str | Path = "programs", clock: str = "realtime",
                  period: float = 0.004, interface: str = "virtual", channel: str | None = None,
                  alarm_log: str | Path | None = None, bus_log: str | Path | None = None,
-                 cell_file: str | Path | None = None,
+                 cell_file: str | Path | None = None, plant: str | None = None,
                  master_options: dict | None = None, drive_options: dict | None = None):
         if clock not in ("realtime", "lockstep"):
             raise ValueError(f"clock must be 'realtime' or 'lockstep', got {clock!r}")
         if clock == "realtime" and not isinstance(robot, (str, Path)):
             raise ValueError("clock='realtime' runs the kernel in its own process: give the robot by "
                              "name or file (e.g. 'sr4c'), not as a loaded model")
+        drive_options = dict(drive_options or {})
+        if plant is None and cell_file:
+            plant = load_cell_file(cell_file).plant
+        if plant is not None:
+            if plant not in PLANTS:
+                raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {plant!r}")
+            drive_options["plant"] = plant
+        #: The emulated drives' plant (on a real bus: what the drives would be emulated with)
+        self.plant = drive_options.setdefault("plant", DEFAULT_PLANT)
         self.robot = robot if hasattr(robot, "fk") else load_robot(robot)
         self.clock, self.period = clock, float(period)
         self.channel = channel or f"cabinet-{os.getpid()}-{id(self):x}"
@@ -88,7 +103,7 @@ class VirtualController:
                               alarm_log=str(alarm_log) if alarm_log else None,
                               bus_log=str(bus_log) if bus_log else None,
                               cell_file=str(cell_file) if cell_file else None,
-                              master_options=dict(master_options or {}), drive_options=dict(drive_options or {}))
+                              master_options=dict(master_options or {}), drive_options=drive_options)
         try:
             self.port = (KernelProcess(config, self._on_kernel_event, self.robot) if clock == "realtime"
                          else LocalKernel(config, self._on_kernel_event))

@@ -2,15 +2,18 @@
 
 As ABB's motion supervision and KUKA's collision detection do, the kernel compares every cycle
 the joint torque the drives report (0x6077, through the gear) with the torque the model says
-the commanded motion needs (:class:`~controller.robot.feedforward.SetpointTorque`: inverse
-dynamics with the run's LOAD, and friction). The residual, averaged over :data:`FILTER_PERIODS`
-cycles (one-cycle spikes such as friction changing sign are no collision), beyond an axis's
-threshold is a collision: an alarm naming the axis, and a stop.
+the motion needs (:class:`~controller.robot.feedforward.SetpointTorque`: inverse dynamics of the
+commanded motion with the run's LOAD, and friction at the velocity the drives report). The
+residual, averaged over :data:`FILTER_PERIODS` cycles (one-cycle spikes are no collision),
+beyond an axis's threshold is a collision: an alarm naming the axis, and a stop.
 
-The threshold of axis ``i`` is ``THRESHOLD_SHARE[i] * peak joint torque * sensitivity / 100``
+The threshold of axis ``i`` is ``THRESHOLD_SHARE[i] * peak joint torque * sensitivity_i / 100``
 plus :data:`DYNAMIC_SHARE` of the model torque's change over the filter window (raised during
-known high-dynamics phases, where the model's finite differences lag); ``sensitivity`` is in %
-like the vendors' (100 % the default, lower is more sensitive; 0 switches supervision off).
+known high-dynamics phases, where the model's finite differences lag). ``sensitivity_i`` is in
+% like the vendors' (100 % the default, lower is more sensitive; 0 switches the axis's
+supervision off), tuned per axis: the cabinet's setting (``set_collision_sensitivity``) and,
+while a program section asks for another (``SUPERVISION(...)``: ABB ``MotionSup \\TuneValue``,
+FANUC ``COL GUARD ADJUST``), the section's.
 """
 
 from __future__ import annotations
@@ -20,24 +23,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controller.robot.sensitivity import MAX_SENSITIVITY, sensitivities  # noqa: F401  (re-exported)
+
 #: Cycles the residual is averaged over (12 ms at 4 ms: a 50 N push is seen within 50 ms).
 FILTER_PERIODS = 3
 #: Per axis, the residual that counts as a collision at 100 % sensitivity, as a share of the
-#: joint's peak torque (assumed: above what friction's sign changes and the model's lag give
+#: joint's peak torque (assumed: above what the model's lag and the drives' torque noise give
 #: on the shipped programs at 100 % override, see docs/dynamics.md).
 THRESHOLD_SHARE = np.array([0.05, 0.05, 0.05, 0.05, 0.05, 0.05])
 #: Extra threshold as a share of how much the model torque changed over the filter window.
 DYNAMIC_SHARE = 0.5
-MAX_SENSITIVITY = 500.0
 
 
 @dataclass(frozen=True)
 class Collision:
-    """The axis (1-based) whose residual [N m] went beyond its threshold [N m]."""
+    """The axis (1-based) whose residual [N m] went beyond its threshold [N m] at its
+    sensitivity [%]."""
 
     axis: int
     residual: float
     threshold: float
+    sensitivity: float = 100.0
 
 
 class CollisionMonitor:
@@ -46,24 +52,35 @@ class CollisionMonitor:
     Parameters
     ----------
     robot : RobotModel
-    sensitivity : float
-        [%], 0 (off) to :data:`MAX_SENSITIVITY`.
+    sensitivity : float or sequence of 6 floats
+        The cabinet's setting [%], 0 (off) to :data:`MAX_SENSITIVITY`.
     """
 
-    def __init__(self, robot, sensitivity: float = 100.0):
+    def __init__(self, robot, sensitivity=100.0):
         self.peak = np.array([j.drive.peak_torque * j.gear_ratio for j in robot.joints])
-        self.sensitivity = 100.0
+        self.base = np.full(len(self.peak), 100.0)
+        #: (6,) [%] a program section's setting, or None (the cabinet's applies)
+        self.section: np.ndarray | None = None
         self.set_sensitivity(sensitivity)
         self._residuals: deque[np.ndarray] = deque(maxlen=FILTER_PERIODS)
         self._models: deque[np.ndarray] = deque(maxlen=FILTER_PERIODS + 1)
         #: Per axis, the largest filtered residual seen as a share of its threshold (a "level").
         self.peak_level = np.zeros(len(self.peak))
+        #: (6,) [N m] each axis's whole threshold in the last cycle (static and dynamic parts)
+        self.limit = self.thresholds.copy()
 
-    def set_sensitivity(self, percent: float) -> None:
-        percent = float(percent)
-        if not 0.0 <= percent <= MAX_SENSITIVITY:
-            raise ValueError(f"collision sensitivity must be 0 to {MAX_SENSITIVITY:g} %, got {percent!r}")
-        self.sensitivity = percent
+    def set_sensitivity(self, percent) -> None:
+        """The cabinet's setting: one value for every axis or six [%]; raises ValueError."""
+        self.base = np.array(sensitivities(percent))
+
+    def set_section(self, percent) -> None:
+        """A program section's setting (six values [%]), or None to return to the cabinet's."""
+        self.section = None if percent is None else np.array(sensitivities(percent))
+
+    @property
+    def sensitivity(self) -> np.ndarray:
+        """(6,) [%] in force: the section's, else the cabinet's."""
+        return self.base if self.section is None else self.section
 
     def reset(self) -> None:
         """Forget the filter's history (the drives were off, or a stop)."""
@@ -72,13 +89,14 @@ class CollisionMonitor:
 
     @property
     def thresholds(self) -> np.ndarray:
-        """(6,) [N m] the static part of each axis's threshold."""
+        """(6,) [N m] the static part of each axis's threshold (0: off)."""
         return THRESHOLD_SHARE * self.peak * self.sensitivity / 100.0
 
     def check(self, measured: np.ndarray, model: np.ndarray) -> Collision | None:
         """One cycle: ``measured`` and ``model`` joint torques (6,) [N m]; the first axis beyond
         its threshold, or None."""
-        if self.sensitivity == 0.0:
+        sens = self.sensitivity
+        if not sens.any():
             return None
         measured = np.asarray(measured, dtype=float)
         model = np.asarray(model, dtype=float)
@@ -88,10 +106,12 @@ class CollisionMonitor:
             return None
         residual = np.mean(self._residuals, axis=0)
         change = np.max(self._models, axis=0) - np.min(self._models, axis=0)
-        limit = self.thresholds + DYNAMIC_SHARE * change * self.sensitivity / 100.0
-        level = np.abs(residual) / limit
+        scale = sens / 100.0
+        limit = self.limit = THRESHOLD_SHARE * self.peak * scale + DYNAMIC_SHARE * change * scale
+        on = sens > 0.0
+        level = np.where(on, np.abs(residual) / np.where(on, limit, 1.0), 0.0)
         self.peak_level = np.maximum(self.peak_level, level)
         worst = int(np.argmax(level))
         if level[worst] > 1.0:
-            return Collision(worst + 1, float(residual[worst]), float(limit[worst]))
+            return Collision(worst + 1, float(residual[worst]), float(limit[worst]), float(sens[worst]))
         return None

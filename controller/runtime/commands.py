@@ -82,6 +82,26 @@ def _logs(args: argparse.Namespace) -> None:
         check_writable(args.bus_log, "--bus-log")
 
 
+PLANT_TEXT = {"dynamics": "dynamics (the arm's weight, friction, holding brakes, hard stops; collision supervision on)",
+              "inertia": "inertia (each axis a lone inertia: no gravity, no collision supervision)"}
+
+
+def _still(snap: dict) -> bool:
+    return snap.get("servo") and all(abs(v) < 0.01 for v in snap["joint_velocities"])   # deg/s
+
+
+def holding_torque(cabinet, settle: float = 0.5) -> str | None:
+    """The joint torques the drives report once the arm stands (0x6077 through the gears,
+    waiting up to ``settle`` seconds for it), or None when it does not stand servo on."""
+    cabinet.run_until(lambda: _still(cabinet.snapshot()), settle)
+    snap = cabinet.snapshot()
+    if not _still(snap):
+        return None
+    joints = cabinet.robot.joints
+    return " ".join(f"{j.name} {d['torque'] / 100.0 * j.drive.rated_torque * j.gear_ratio:.2f}"
+                    for j, d in zip(joints, snap["drives"]))
+
+
 def _run(args: argparse.Namespace) -> int:
     from controller.runtime.batch import run_to_end
 
@@ -106,9 +126,13 @@ def _run(args: argparse.Namespace) -> int:
     _logs(args)
     clock = "realtime" if args.realtime else "lockstep"
     with _cabinet(robot=args.robot, programs_dir=path.parent, clock=clock, period=period,
-                  alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
+                  alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell, plant=args.plant) as cabinet:
         summary, plan = run_to_end(cabinet, path.stem, override=args.override, timeout=args.timeout,
                                    inputs=inputs)
+        rest = holding_torque(cabinet)
+    print(f"plant            {PLANT_TEXT[cabinet.plant]}")
+    if rest is not None:
+        print(f"holding torque   at the end, as the drives report it (N m at the joints): {rest}")
     if cell is not None:
         print(f"cell file        {cell} (drives {', '.join(f'DI[{i}]' for i in driven_inputs)})")
     for line in summary.lines():
@@ -165,7 +189,7 @@ def _serve(args: argparse.Namespace) -> int:
     try:
         with _cabinet(robot=args.robot, programs_dir=programs, clock="realtime", period=period,
                       alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell,
-                      interface=args.interface, channel=args.channel) as cabinet:
+                      interface=args.interface, channel=args.channel, plant=args.plant) as cabinet:
             try:
                 server = ControllerServer(cabinet, args.host, args.port, token=token)
             except OSError as exc:

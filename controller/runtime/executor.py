@@ -107,6 +107,11 @@ class TrajectoryExecutor:
         return self._plan is not None
 
     @property
+    def index(self) -> int:
+        """The sample at or just before the present trajectory time."""
+        return max(self._i, 0)
+
+    @property
     def line(self) -> int:
         return int(self.lines[max(self._i, 0)])
 

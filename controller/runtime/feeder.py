@@ -90,10 +90,11 @@ class RunFeeder:
         self.trajectories: list = []   # every planned program segment, in order (for export)
         self._pending: Motion | None = None   # a motion with another LOAD: it starts the next batch
         self.payload: Payload | None = None     # the LOAD of the motions planned last (None: none given)
+        self.supervision: tuple | None = None   # their SUPERVISION (None: none given)
         self.active_load = active_load
 
     def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False,
-                payload: Payload | None = None) -> SegmentStep:
+                payload: Payload | None = None, supervision: tuple | None = None) -> SegmentStep:
         load = payload if payload is not None else self.active_load
         if load is not None:   # the planner keeps each move's torques within the drives' peaks
             requests = [replace(r, payload=load) for r in requests]
@@ -102,8 +103,11 @@ class RunFeeder:
         caps = (speed_cap(traj, self.robot, False), speed_cap(traj, self.robot, True))
         if not approach:
             self.trajectories.append(traj)
+        tools = np.stack([self.robot.flange2tcp if r.tool is None else np.asarray(r.tool, dtype=float)
+                          for r in requests])
         return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
-                           _lines(traj), rate, accel, caps, approach, payload)
+                           _lines(traj), rate, accel, caps, approach, payload, supervision,
+                           tools, np.minimum(np.asarray(traj.move, dtype=int), len(tools) - 1))
 
     def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
         """The next steps: motions up to the next non-motion action (one instruction in step
@@ -120,16 +124,17 @@ class RunFeeder:
             if action is None:
                 break
             if isinstance(action, Motion):
-                if motions and not _same_load(action.payload, self.payload):
-                    self._pending, action = action, None   # a new LOAD: a segment of its own
+                if motions and not (_same_load(action.payload, self.payload)
+                                    and action.supervision == self.supervision):
+                    self._pending, action = action, None   # a new LOAD or SUPERVISION: a segment of its own
                     break
-                self.payload = action.payload
+                self.payload, self.supervision = action.payload, action.supervision
                 request = action.request
                 if self.approach:
                     self.approach = False
                     seg = self.segment([MoveJ(target=_final_target(request), velocity=APPROACH_VELOCITY,
-                                              source=request.source)], self.q_end, reduced, approach=True,
-                                       payload=self.payload)
+                                              source=request.source, tool=request.tool)], self.q_end, reduced,
+                                       approach=True, payload=self.payload, supervision=self.supervision)
                     self.q_end = seg.q[-1]
                     return [seg], False
                 motions.append(request)
@@ -140,7 +145,7 @@ class RunFeeder:
             break
         steps: list = []
         if motions:
-            seg = self.segment(motions, self.q_end, reduced, payload=self.payload)
+            seg = self.segment(motions, self.q_end, reduced, payload=self.payload, supervision=self.supervision)
             self.q_end = seg.q[-1]
             steps.append(seg)
         if action is not None:
@@ -153,4 +158,5 @@ class RunFeeder:
         if np.max(np.abs(np.asarray(q_now) - q_path)) <= RESUME_TOLERANCE:
             return None
         return self.segment([MoveJ(target=JointTarget(np.array(q_path)), velocity=APPROACH_VELOCITY)],
-                            np.asarray(q_now, dtype=float), reduced, approach=True, payload=self.payload)
+                            np.asarray(q_now, dtype=float), reduced, approach=True, payload=self.payload,
+                            supervision=self.supervision)

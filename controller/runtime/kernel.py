@@ -137,6 +137,10 @@ class MotionKernel:
         plant = getattr(cell, "plant", None)
         physical = plant is None or getattr(plant, "plant", "inertia") != "inertia"
         self.collision = CollisionMonitor(robot) if physical else None
+        self._section = None
+        #: The flange2tcp (4, 4) the arm works with: the running program's TOOL (the last one
+        #: after it), else the robot file's; where an injected obstacle meets the arm
+        self.active_tool = np.array(robot.flange2tcp, dtype=float)
         #: Whether the model torque is worth its cost each cycle: drives that feel the arm use
         #: it (a real bus, the dynamics plant); the inertia-only emulation ignores 0x60B2.
         self.physical = physical
@@ -187,8 +191,16 @@ class MotionKernel:
         q_send = self.safety.check_setpoint(q)
         ff = self.feedforward
         run = self.supervisor.run
-        if run is not None and isinstance(run.current, SegmentStep) and run.current.payload is not None:
-            ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
+        segment = run.current if run is not None and isinstance(run.current, SegmentStep) else None
+        if segment is not None:
+            if segment.payload is not None:
+                ff.set_payload(segment.payload)         # a LOAD stays the active load after the run
+            tool = segment.tool
+            if tool is not None:
+                self.active_tool = tool
+            self._supervise_section(segment.supervision)
+        elif run is None or run.state.ended:
+            self._supervise_section(None)               # the program's SUPERVISION ends with it
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off
             tau = None
@@ -207,6 +219,12 @@ class MotionKernel:
                 batch = [self.frames.popleft() for _ in range(len(self.frames))]
                 self.emit("frames", batch)
             self.emit("state", self.raw_state())
+
+    def _supervise_section(self, percent) -> None:
+        """A program section's collision sensitivities (None: the cabinet's), when they change."""
+        if self.collision is not None and percent is not self._section:
+            self._section = percent
+            self.collision.set_section(percent)
 
     def set_watched(self, on: bool) -> None:
         """State events at :data:`STATE_RATE` while a session listens (the next cycle sends

@@ -241,12 +241,55 @@ def cmd_set_load(k: "MotionKernel", mass: float, cx: float = 0.0, cy: float = 0.
 
 
 @handler
-def cmd_inject_fault(k: "MotionKernel", axis: int, kind: str) -> dict:
+def cmd_inject_fault(k: "MotionKernel", axis: int, kind: str, force: float = 50.0, direction=None) -> dict:
     if k.cell.faults is None:
         raise CommandError("inject_fault: the drives on this bus are real, not simulated: nothing to inject")
-    k.cell.faults.inject(axis, kind)
-    k.log(f"fault injected: {kind} on axis {axis}")
+    if kind != "collision":
+        k.cell.faults.inject(axis, kind)
+        k.log(f"fault injected: {kind} on axis {axis}")
+        return {}
+    tip = k.active_tool[:3, 3]
+    try:                                   # at the active tool's tip: where an obstacle meets it
+        k.cell.faults.collide(tip.tolist(), force, direction)
+    except (TypeError, ValueError) as exc:
+        raise CommandError(f"inject_fault: {exc}") from None
+    k.log(f"fault injected: a {force:g} N collision at the active tool's tip "
+          f"({', '.join(f'{1e3 * c:.1f}' for c in tip)}) mm on the flange")
     return {}
+
+
+def collision_info(k: "MotionKernel") -> dict:
+    """Collision supervision's settings [%], each axis's static threshold [N m] and the active
+    tool (what ``collision_sensitivity`` and the sensitivity map read)."""
+    col = k.collision
+    if col is None:
+        return {"supervised": False, "tool": k.active_tool.tolist()}
+    return {"supervised": True, "cabinet": col.base.tolist(),
+            "section": None if col.section is None else col.section.tolist(),
+            "in_force": col.sensitivity.tolist(), "thresholds_nm": [round(float(t), 4) for t in col.thresholds],
+            "tool": k.active_tool.tolist()}
+
+
+@handler
+def cmd_set_collision_sensitivity(k: "MotionKernel", percent) -> dict:
+    if k.collision is None:
+        raise CommandError("set_collision_sensitivity: this cell runs the inertia-only plant: no gravity, "
+                           "friction or payload to compare the torques with, so no collision supervision; "
+                           "start it with --plant dynamics")
+    values = percent if isinstance(percent, list) else [percent]
+    if len(values) not in (1, 6):
+        raise CommandError(f"set_collision_sensitivity: give one percentage for every axis or six, got {len(values)}")
+    try:
+        k.collision.set_sensitivity(values)
+    except (TypeError, ValueError) as exc:
+        raise CommandError(f"set_collision_sensitivity: {exc}") from None
+    k.log("collision sensitivity: " + ", ".join(f"{n} {v:g} %" for n, v in zip(k.robot.joint_names, k.collision.base)))
+    return collision_info(k)
+
+
+@handler
+def cmd_collision_sensitivity(k: "MotionKernel") -> dict:
+    return collision_info(k)
 
 
 # --- sessions, observation ----------------------------------------------------------------------------

@@ -4,6 +4,7 @@ A cell file (YAML, ``programs/cell.yaml`` beside the programs) wires the control
 outputs to its inputs the way an offline simulator wires signals to smart components, so stored
 programs that wait for sensors run unattended::
 
+    plant: dynamics           # the emulated drives' plant: dynamics (the default) or inertia
     initial:                  # input states at start (default: every input OFF)
       DI[3]: OFF
     rules:
@@ -37,6 +38,7 @@ from pathlib import Path
 
 import yaml
 
+from controller.cell import PLANTS
 from controller.errors import CellFileError
 
 #: Channels of the virtual I/O (DI[1..16], DO[1..16]).
@@ -90,6 +92,8 @@ class CellFile:
     initial: tuple[tuple[int, bool], ...]
     reactions: tuple[Reaction, ...]
     periodic: tuple[Periodic, ...]
+    #: ``plant:`` the emulated drives' plant (``inertia`` or ``dynamics``), None: the default
+    plant: str | None = None
 
     @property
     def driven_inputs(self) -> tuple[int, ...]:
@@ -184,8 +188,15 @@ class _Parser:
             return CellFile(self.path, (), (), ())
         top = self.mapping(root, "the cell file")
         for key, (key_node, _) in top.items():
-            if key not in ("initial", "rules"):
-                self.fail(key_node, f"unknown key {key!r}; a cell file has 'initial:' and 'rules:'")
+            if key not in ("initial", "rules", "plant"):
+                self.fail(key_node, f"unknown key {key!r}; a cell file has 'initial:', 'rules:' and 'plant:'")
+        plant = None
+        if "plant" in top:
+            node = top["plant"][1]
+            plant = self.scalar(node, "plant").strip().lower()
+            if plant not in PLANTS:
+                self.fail(node, f"plant: {plant!r} is not a plant; write 'plant: dynamics' (the arm's "
+                                "weight, friction, brakes: the default) or 'plant: inertia' (each axis a lone inertia)")
         initial = []
         if "initial" in top:
             node = top["initial"][1]
@@ -208,7 +219,7 @@ class _Parser:
             for item in items:
                 self.rule(item, reactions, periodic)
         self.check_conflicts(reactions, periodic)
-        return CellFile(self.path, tuple(initial), tuple(reactions), tuple(periodic))
+        return CellFile(self.path, tuple(initial), tuple(reactions), tuple(periodic), plant)
 
     def rule(self, item, reactions: list, periodic: list) -> None:
         fields = self.mapping(item, "a rule")

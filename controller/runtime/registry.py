@@ -202,8 +202,20 @@ _declare("set_input", True, "kernel", "simulated sensor", {"index": Arg(int, low
 _declare("set_load", True, "kernel", "the payload on the flange the dynamics assume until a program's LOAD (kg, mm in the flange frame)",
          {"mass": Arg(float, low=0.0, high=100.0), "cx": Arg(float, 0.0, low=-2000.0, high=2000.0),
           "cy": Arg(float, 0.0, low=-2000.0, high=2000.0), "cz": Arg(float, 0.0, low=-2000.0, high=2000.0)})
-_declare("inject_fault", True, "kernel", "test and training aid (simulated drives only)", {
-    "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS)})
+_declare("inject_fault", True, "kernel", "test and training aid (simulated drives only); a `collision` "
+         "acts at the active tool's tip from the next cycle (dynamics plant): `force` [N], `direction` "
+         "[x, y, z] in world axes (null: against the TCP's motion, down when it stands)", {
+    "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS),
+    "force": Arg(float, 50.0, low=0.0, high=2000.0), "direction": Arg(list, None, nullable=True)})
+_declare("set_collision_sensitivity", True, "kernel", "collision supervision's sensitivity [%]: one number "
+         "for every axis or six (100 the default, lower more sensitive, 0 off; a program's SUPERVISION "
+         "overrides it in its section); `data` as collision_sensitivity", {"percent": Arg((float, list))})
+_declare("collision_sensitivity", False, "kernel", "`data`: `supervised`, `cabinet`, `section` (a "
+         "program's SUPERVISION or null), `in_force` [%], `thresholds_nm` (each axis's static "
+         "threshold), `tool` (the active flange2tcp)")
+_declare("collision_map", False, "service", "the sensitivity map now: the smallest force [N] at the "
+         "active tool's TCP collision supervision detects along each world direction (`directions_n`), "
+         "the weakest direction (`weakest`, `weakest_n`; null: blind) and `strongest_n`")
 
 
 def validate(cmd: Any, args: Any) -> tuple[CommandSpec, dict]:

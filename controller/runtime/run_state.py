@@ -63,6 +63,12 @@ class SegmentStep:
     caps: tuple[float, float]
     approach: bool = False
     payload: Payload | None = None    # the program's LOAD during the segment (None: the active load)
+    #: the program's SUPERVISION during the segment: six collision sensitivities [%], or None
+    supervision: tuple[float, ...] | None = None
+    #: the TOOL (flange2tcp, (M, 4, 4)) of each of the segment's M moves and the move of each
+    #: sample (N,): where an obstacle meets the arm (None: the robot file's tool)
+    tools: np.ndarray | None = None
+    tool_index: np.ndarray | None = None
     executor: TrajectoryExecutor | None = field(default=None, repr=False)
 
     def start(self, reduced: bool) -> TrajectoryExecutor:
@@ -74,6 +80,14 @@ class SegmentStep:
     @property
     def line(self) -> int:
         return self.executor.line if self.executor is not None else int(self.lines[0]) if len(self.lines) else 0
+
+    @property
+    def tool(self) -> np.ndarray | None:
+        """The flange2tcp (4, 4) of the move being executed, or None (the robot file's)."""
+        if self.tools is None or self.tool_index is None or not len(self.tool_index):
+            return None
+        k = self.executor.index if self.executor is not None else 0
+        return self.tools[int(self.tool_index[min(k, len(self.tool_index) - 1)])]
 
 
 @dataclass

@@ -126,12 +126,12 @@ class SafetyMonitor:
         if not fb.enabled or k.machine.state in (State.FAULT, State.ESTOP, State.BOOTING, State.SERVO_OFF):
             col.reset()
             return
-        hit = col.check(fb.torque * k._gear, k.model_torque)
+        hit = col.check(fb.torque * k._gear, k.feedforward.supervised(fb.velocity))
         if hit is not None:
             name = k.robot.joint_names[hit.axis - 1]
             self.fault(codes.COLLISION, f"collision detected on axis {hit.axis} ({name}): its torque is "
                        f"{hit.residual:+.1f} N m off the model's (threshold {hit.threshold:.1f} N m at "
-                       f"{col.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
+                       f"{hit.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
 
     def drain_master_alarms(self, stop: bool) -> None:
         """The master's alarms (EMCY, heartbeat) into the alarm list; a fault stops (``stop``)."""

@@ -58,6 +58,6 @@ def test_a_malformed_supervision_is_a_syntax_error(line, message):
 
 def test_a_computed_bad_value_stops_the_run_at_its_line(robot):
     prog = parse(f"PROGRAM t\n  VAR s = 100\n  s = s * 10\n  SUPERVISION(s)\n{POINTS}", "t.prg")
-    with pytest.raises(ProgramError, match="SUPERVISION: axis 1's collision sensitivity must be 0 \\(off\\) to 500 %, got 1000") as info:
+    with pytest.raises(ProgramError, match="SUPERVISION: axis 1's collision sensitivity must be a finite number, 0 \\(off\\) to 500 %, got 1000") as info:
         dry_run(Interpreter(prog, robot))
     assert (info.value.line, info.value.column) == (4, 3)

@@ -117,7 +117,7 @@ def test_virtual_io_applies_the_cell_on_tick_and_says_which_inputs_it_drives():
     ("rules:\n  - toggle: DI[1]\n    every: 1s\n  - pulse: DI[1]\n    every: 2s\n    width: 1s\n",
      "cell.yaml:4: DI[1] is already driven by the periodic rule at line 2; keep one"),
     ("rules:\n  - {}\n", "cell.yaml:2: each rule needs exactly one of 'when:'"),
-    ("inputs:\n  DI[1]: ON\n", "cell.yaml:1: unknown key 'inputs'; a cell file has 'initial:' and 'rules:'"),
+    ("inputs:\n  DI[1]: ON\n", "cell.yaml:1: unknown key 'inputs'; a cell file has 'initial:', 'rules:' and 'plant:'"),
     ("initial:\n  DI[1]: ON\n  DI[1]: OFF\n", "cell.yaml:3: 'DI[1]' appears twice in initial; keep one"),
     ("rules: [\n", "cell.yaml:2: not valid YAML"),
     ("rules: 3\n", "cell.yaml:1: rules must be a list"),
