@@ -116,20 +116,26 @@ class ProgramError(ControllerError):
         return f"{head}\n    {shown}\n    {' ' * (caret - 1)}^"
 
     def as_dict(self) -> dict:
-        """The fields the runtime API sends (``check_program``'s ``data.errors``)."""
+        """The fields the runtime API sends (``check_program``'s ``data.errors``): of the source
+        line only the window around the error (:func:`excerpt`), ``caret`` its column in it,
+        and the message as printed, so that an error's size never grows with its line."""
+        shown, caret = excerpt(self.source_line, self.column) if self.source_line else ("", self.column)
         return {"file": self.file, "line": self.line, "column": self.column,
-                "message": self.message, "source_line": self.source_line}
+                "message": _shorten(self.message), "source_line": shown, "caret": caret}
+
+
+#: Characters of the source line an error prints around its caret (the window of a long line;
+#: ``controller.language.limits`` lists it with the program limits).
+ERROR_WINDOW = 100
 
 
 def excerpt(line: str, column: int) -> tuple[str, int]:
     """The part of ``line`` an error prints and the 1-based caret column in it.
 
-    A line up to ``ERROR_WINDOW`` characters (controller.language.limits) is shown whole; of a
+    A line up to :data:`ERROR_WINDOW` characters is shown whole; of a
     longer one the window around ``column``, with "..." where text is left out. Tabs show as
     one space each, so the caret stays under its character.
     """
-    from controller.language.limits import ERROR_WINDOW     # not at the top: no import cycle
-
     if len(line) <= ERROR_WINDOW:
         return line.expandtabs(1), column
     start = max(0, min(column - 1 - ERROR_WINDOW // 2, len(line) - ERROR_WINDOW))
@@ -142,8 +148,6 @@ def excerpt(line: str, column: int) -> tuple[str, int]:
 def _shorten(message: str) -> str:
     """A message as printed: one that quotes a very long token (a 20,000-digit number) keeps
     its beginning and its end (the advice), with "..." between."""
-    from controller.language.limits import ERROR_WINDOW
-
     if len(message) <= 4 * ERROR_WINDOW:
         return message
     return message[:2 * ERROR_WINDOW] + " ... " + message[-ERROR_WINDOW:]
@@ -257,6 +261,11 @@ class BusError(ControllerError):
 
 class BusConfigError(BusError):
     """A bus setting or a drive's object dictionary is invalid (names the setting or object)."""
+
+
+class BridgeError(BusError):
+    """A client of the socketcand bridge (``controller.canbridge``) sent an element the bridge
+    cannot carry out; the message is what the client is answered (``< error ... >``)."""
 
 
 class BusTimeoutError(BusError):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from controller.runtime import VirtualController
-from controller.runtime.states import State
+from controller.runtime.kernel.states import State
 from runtime_helpers import Operator
 
 _channels = itertools.count()

@@ -11,8 +11,8 @@ import pytest
 
 from controller.robot.dynamics import Payload
 from controller.runtime import VirtualController
-from controller.runtime.batch import run_to_end
-from controller.runtime.states import State
+from controller.runtime.service.run_to_end import run_to_end
+from controller.runtime.kernel.states import State
 from runtime_helpers import Operator
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
@@ -23,7 +23,7 @@ _channels = itertools.count()
 def shipped_programs(folder: Path, load: bool) -> Path:
     """A copy of the shipped programs (and cell files); with ``LOAD(4, 0, 0, 60)`` first if ``load``."""
     folder.mkdir(exist_ok=True)
-    for f in PROGRAMS.iterdir():
+    for f in (p for p in PROGRAMS.iterdir() if p.is_file()):   # not programs/demos/
         text = f.read_text(encoding="utf-8")
         if load and f.suffix == ".prg":
             lines = text.split("\n")
