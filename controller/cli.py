@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "controller.cell.bus_command",
     "controller.drives.standalone_command",
     "controller.runtime.service.cabinet_cli",
+    "controller.runtime.service.identify_cli",
     "controller.batch.cli",
 )
 

@@ -38,9 +38,12 @@ from controller.robot.dynamics import SMOOTHING_VELOCITY, ArmDynamics, Payload
 #: module docstring): above the first the axis moves (a standing axis's friction is zero), below
 #: the second the friction's sign is changing.
 REVERSAL_BAND = (0.05 * SMOOTHING_VELOCITY, 5.0 * SMOOTHING_VELOCITY)
-#: [kg m^2] an inertia component whose standard deviation is above this is not identifiable
-#: from the run (assumed: a tenth of a 3 kg, 100 mm-diameter cylinder's polar moment).
-INERTIA_RESOLUTION = 4e-4
+#: [kg m^2] the error of the inertia that the arm's friction model leaves in the fit, added to the
+#: fit's own spread (measured on the emulated arm: the loss friction's share that follows the
+#: acceleration, up to 1e-3 kg m^2 for point masses of 1.2 and 3 kg; not in the residual's white
+#: noise, so not in the fit's covariance). The inertia counts as identified only where its
+#: largest principal moment is over three of these uncertainties.
+INERTIA_MODEL_ERROR = 1e-3
 #: The fit needs at least this many samples.
 MIN_SAMPLES = 200
 _GRAVITY = 9.81
@@ -61,10 +64,11 @@ class LoadEstimate:
     cog, cog_std : ndarray (3,)
         Centre of gravity in the flange frame [m].
     inertia : ndarray (3, 3) or None
-        About the centre of gravity, flange axes [kg m^2]; None where the run cannot identify it
-        (any component's standard deviation above :data:`INERTIA_RESOLUTION`).
+        About the centre of gravity, flange axes [kg m^2]; None where the run cannot tell it from
+        zero (its largest principal moment under three of its uncertainties).
     inertia_std : ndarray (6,)
-        ``[ixx, iyy, izz, ixy, ixz, iyz]`` standard deviations [kg m^2].
+        ``[ixx, iyy, izz, ixy, ixz, iyz]`` uncertainties [kg m^2]: the fit's standard deviation
+        and :data:`INERTIA_MODEL_ERROR`.
     residual_rms : ndarray (6,)
         Per axis, the torque the fit leaves unexplained [N m at the joint].
     samples : int
@@ -217,7 +221,8 @@ def fit_load(dyn: ArmDynamics, q, tau, period: float, friction: bool = True) -> 
                                   "(not above three standard deviations)")
     ixx, iyy, izz, ixy, ixz, iyz = est[4:]
     inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    identified = bool(np.all(std[4:] <= INERTIA_RESOLUTION))
+    inertia_std = np.sqrt(std[4:] ** 2 + INERTIA_MODEL_ERROR ** 2)
+    identified = bool(np.max(np.abs(np.linalg.eigvalsh(inertia))) > 3.0 * np.max(inertia_std))
     return LoadEstimate(mass=float(est[0]), mass_std=float(std[0]), cog=est[1:4].copy(),
                         cog_std=std[1:4].copy(), inertia=inertia if identified else None,
-                        inertia_std=std[4:].copy(), residual_rms=rms, samples=int(keep.any(axis=1).sum()))
+                        inertia_std=inertia_std, residual_rms=rms, samples=int(keep.any(axis=1).sum()))

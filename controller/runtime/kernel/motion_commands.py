@@ -159,13 +159,23 @@ def cmd_jog_prepare(k: "MotionKernel") -> dict:
 
 
 @handler
-def cmd_jog_path(k: "MotionKernel", q_start, t, q, rate, accel, text) -> dict:
-    """Start a planned incremental jog (from ``jog_prepare``'s ``q``)."""
+def cmd_jog_path(k: "MotionKernel", q_start, t, q, rate, accel, text, supervision=None) -> dict:
+    """Start a planned incremental jog (from ``jog_prepare``'s ``q``); ``supervision``: six
+    collision sensitivities [%] while it moves (load identification: the model does not know
+    the load yet), None: the cabinet's."""
     _jog_allowed(k, "incremental")
     if not np.array_equal(k.supervisor.q_cmd, np.asarray(q_start, dtype=float)):
         raise JogError("jog: the robot moved while the step was planned; send it again")
     k.supervisor.jog = TrajectoryExecutor(np.asarray(t), np.asarray(q), None, rate, accel, initial_rate=1.0)
+    k.jog_section = None if supervision is None else tuple(float(v) for v in supervision)
     _start_jog(k, text)
+    return {}
+
+
+@handler
+def cmd_end_jog_section(k: "MotionKernel") -> dict:
+    """The jog's collision sensitivities end (load identification: the load is known now)."""
+    k.jog_section = None
     return {}
 
 

@@ -138,6 +138,8 @@ class MotionKernel:
         physical = plant is None or getattr(plant, "plant", "inertia") != "inertia"
         self.collision = CollisionMonitor(robot) if physical else None
         self._section = None
+        #: A jog's collision sensitivities (load identification), None: the cabinet's
+        self.jog_section: tuple | None = None
         #: The flange2tcp (4, 4) the arm works with: the running program's TOOL (the last one
         #: after it), else the robot file's; where an injected obstacle meets the arm
         self.active_tool = np.array(robot.flange2tcp, dtype=float)
@@ -195,6 +197,9 @@ class MotionKernel:
             if tool is not None:
                 self.active_tool = tool
             self._supervise_section(segment.supervision)
+            self.jog_section = None
+        elif self.jog_section is not None:              # load identification, until its fit
+            self._supervise_section(self.jog_section)
         elif run is None or run.state.ended:
             self._supervise_section(None)               # the program's SUPERVISION ends with it
         if self.feedback is not None and not self.feedback.enabled:

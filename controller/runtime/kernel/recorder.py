@@ -58,7 +58,8 @@ class Recorder:
             run = controller.run
             line = run.line if run is not None else 0
             self._rows.append((fb.time, np.array(fb.target, dtype=float), np.array(fb.position, dtype=float),
-                               np.array(fb.velocity, dtype=float), state.value, line))
+                               np.array(fb.velocity, dtype=float), np.array(fb.torque, dtype=float),
+                               state.value, line))
             self._samples.append(self._number(_executed_sample(run)))
 
     def _number(self, sample) -> tuple[int, int] | None:
@@ -77,18 +78,20 @@ class Recorder:
         return len(self._rows)
 
     def arrays(self) -> dict:
-        """``time`` (N,), ``target``, ``position``, ``velocity`` (N, 6) [s, rad, rad/s],
+        """``time`` (N,), ``target``, ``position``, ``velocity``, ``torque`` (N, 6) [s, rad, rad/s,
+        N m at the motors: what the drives report],
         ``state`` (N,) str, ``line`` (N,) int, ``segment`` and ``sample`` (N,) int: the program
         segment executed (its number in the run, -1 outside one) and its sample."""
         if not self._rows:
             z = np.zeros((0, 6))
             e = np.zeros(0, dtype=int)
-            return {"time": np.zeros(0), "target": z, "position": z, "velocity": z,
+            return {"time": np.zeros(0), "target": z, "position": z, "velocity": z, "torque": z,
                     "state": np.zeros(0, dtype=object), "line": e, "segment": e, "sample": e}
-        t, target, pos, vel, state, line = zip(*self._rows)
+        t, target, pos, vel, torque, state, line = zip(*self._rows)
         picks = np.array([s if s is not None else (-1, 0) for s in self._samples], dtype=int).reshape(-1, 2)
         return {"time": np.array(t), "target": np.stack(target), "position": np.stack(pos),
-                "velocity": np.stack(vel), "state": np.array(state, dtype=object), "line": np.array(line),
+                "velocity": np.stack(vel), "torque": np.stack(torque),
+                "state": np.array(state, dtype=object), "line": np.array(line),
                 "segment": picks[:, 0], "sample": picks[:, 1]}
 
     def tools(self, robot, trajectories) -> np.ndarray:

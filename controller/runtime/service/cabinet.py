@@ -38,6 +38,7 @@ from controller.runtime.service.planning import PlannerService
 from controller.runtime.wire.kernel_port import KernelProcess, LocalKernel
 from controller.runtime.wire.registry import CommandSpec
 import controller.runtime.service.teach_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
+import controller.runtime.service.identify_commands  # noqa: F401  (its handlers join SERVICE_HANDLERS)
 from controller.runtime.service.cabinet_commands import HANDLERS as SERVICE_HANDLERS
 from controller.runtime.service.sessions import Session, SessionHub
 from controller.runtime.wire.jsonrpc import Event
@@ -96,6 +97,8 @@ class VirtualController:
         self.program_name: str | None = None
         self.feeder: RunFeeder | None = None
         self.last_error: str | None = None
+        #: The load identification under way (``identify_load``), until ``load_identification``
+        self.identification = None
         self._shutdown = False
         self._feed_worker = ThreadPoolExecutor(1, thread_name_prefix="run-feeder") if clock == "realtime" else None
         config = KernelConfig(robot=robot if clock == "realtime" else self.robot, clock=clock, period=self.period,

@@ -213,6 +213,14 @@ _declare("set_collision_sensitivity", True, "kernel", "collision supervision's s
 _declare("collision_sensitivity", False, "kernel", "`data`: `supervised`, `cabinet`, `section` (a "
          "program's SUPERVISION or null), `in_force` [%], `thresholds_nm` (each axis's static "
          "threshold), `tool` (the active flange2tcp)")
+_declare("identify_load", True, "service", "load identification: move to the safe pose and swing axes 3, 5 "
+         "and 6 (as an incremental jog: the mode's rules and the enabling switch apply; jog_stop stops it) "
+         "while the drives' torques are recorded; `data`: `seconds`, `pose` [deg], `axes`",
+         {"duration": Arg(float, 6.0, low=2.0, high=60.0, doc="the excitation [s]")})
+_declare("load_identification", True, "service", "once identify_load's motion has ended: the fit (`mass` "
+         "[kg], `cog_mm`, `inertia` [kg m^2] or null, each with its `*_std`, `residual_rms_nm`, `load`: "
+         "the LOAD(...) line); `apply`: make it the active load (as set_load)",
+         {"apply": Arg(bool, False)})
 _declare("collision_map", False, "service", "the sensitivity map now: the smallest force [N] at the "
          "active tool's TCP collision supervision detects along each world direction (`directions_n`), "
          "the weakest direction (`weakest`, `weakest_n`; null: blind) and `strongest_n`")
