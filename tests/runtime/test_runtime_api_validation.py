@@ -18,10 +18,14 @@ def test_every_documented_command_is_known():
         # the teaching tools (issue 16)
         "touch_up", "move_to_point", "step_back", "record_touch", "calibrate_tool", "calibrate_frame", "list_tools",
         "set_load",
+        # collision supervision's tuning and map, load identification (issue 27)
+        "set_collision_sensitivity", "collision_sensitivity", "collision_map", "identify_load",
+        "load_identification",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}
-    assert {"get_state", "get_robot", "list_programs", "read_program", "record_touch", "list_tools"} <= readonly
+    assert {"get_state", "get_robot", "list_programs", "read_program", "record_touch", "list_tools",
+            "collision_sensitivity", "collision_map"} <= readonly
     assert "jog" not in readonly and "estop" not in readonly
 
 

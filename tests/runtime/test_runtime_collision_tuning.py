@@ -66,8 +66,8 @@ DIRECTIONS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 
 
 def test_a_50_n_collision_at_the_tools_tip_alarms_within_50_ms_where_the_map_sees_it(tmp_path):
     """The map at the pose mid-move says along which world directions 50 N at the 100 mm tool's
-    tip is detected; each such push stops the program within 50 ms, the weakest direction's
-    (where the map needs more than 50 N) does not trip it."""
+    tip is detected; each such push stops the program within 50 ms; along the map's weakest
+    direction 70 % of the force it names there goes unseen."""
     c = cabinet(tmp_path)
     try:
         op = start(c, line=4)
@@ -87,14 +87,14 @@ def test_a_50_n_collision_at_the_tools_tip_alarms_within_50_ms_where_the_map_see
             assert "collision detected on axis" in alarm["text"]
         finally:
             c.shutdown()
-    if m["weakest_n"] is None or m["weakest_n"] > 1.3 * 50.0:
-        c = cabinet(tmp_path)
-        try:
-            op = start(c, line=4)
-            assert hit(op, c, m["weakest"], within=0.3) is None     # the map's blind side at 50 N
-            assert op.state() == State.RUNNING
-        finally:
-            c.shutdown()
+    assert m["weakest_n"] is not None and m["weakest_n"] > 50.0     # 50 N is not seen everywhere
+    c = cabinet(tmp_path)
+    try:
+        op = start(c, line=4)
+        assert hit(op, c, m["weakest"], force=0.7 * m["weakest_n"], within=0.3) is None   # the blind side
+        assert op.state() == State.RUNNING
+    finally:
+        c.shutdown()
 
 
 def test_supervision_in_a_program_section_lowers_the_threshold_there_only(tmp_path):

@@ -270,14 +270,16 @@ def cmd_inject_fault(k: "MotionKernel", axis: int, kind: str, force: float = 50.
 
 
 def collision_info(k: "MotionKernel") -> dict:
-    """Collision supervision's settings [%], each axis's static threshold [N m] and the active
-    tool (what ``collision_sensitivity`` and the sensitivity map read)."""
+    """Collision supervision's settings [%], each axis's static threshold and its whole one in
+    the last cycle (the dynamic part included) [N m], and the active tool (what
+    ``collision_sensitivity`` and the sensitivity map read)."""
     col = k.collision
     if col is None:
         return {"supervised": False, "tool": k.active_tool.tolist()}
     return {"supervised": True, "cabinet": col.base.tolist(),
             "section": None if col.section is None else col.section.tolist(),
             "in_force": col.sensitivity.tolist(), "thresholds_nm": [round(float(t), 4) for t in col.thresholds],
+            "limits_nm": [round(float(t), 4) for t in col.limit],
             "tool": k.active_tool.tolist()}
 
 

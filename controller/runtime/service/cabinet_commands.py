@@ -86,8 +86,8 @@ def cmd_get_robot(c: "VirtualController", session) -> dict:
 @handler
 def cmd_collision_map(c: "VirtualController", session) -> dict:
     """The sensitivity map (:mod:`controller.robot.sensitivity`) at the joints of the present
-    state, with the kernel's thresholds in force and its active tool: worked out here, on the
-    service side, never in the cyclic task."""
+    state, with the kernel's thresholds of the last cycle (the dynamic part included: "now") and
+    its active tool: worked out here, on the service side, never in the cyclic task."""
     from controller.robot.sensitivity import sensitivity_map
 
     info = c.kernel_call("collision_sensitivity")
@@ -95,7 +95,7 @@ def cmd_collision_map(c: "VirtualController", session) -> dict:
         raise CommandError("collision_map: this cell runs the inertia-only plant, which has no collision "
                            "supervision; start it with --plant dynamics")
     q = np.radians(np.asarray(c.snapshot()["joints"], dtype=float))
-    out = sensitivity_map(c.robot, q, np.asarray(info["thresholds_nm"]), np.asarray(info["tool"])).as_dict()
+    out = sensitivity_map(c.robot, q, np.asarray(info["limits_nm"]), np.asarray(info["tool"])).as_dict()
     out["in_force"] = info["in_force"]
     return out
 

@@ -212,7 +212,7 @@ _declare("set_collision_sensitivity", True, "kernel", "collision supervision's s
          "overrides it in its section); `data` as collision_sensitivity", {"percent": Arg((float, list))})
 _declare("collision_sensitivity", False, "kernel", "`data`: `supervised`, `cabinet`, `section` (a "
          "program's SUPERVISION or null), `in_force` [%], `thresholds_nm` (each axis's static "
-         "threshold), `tool` (the active flange2tcp)")
+         "threshold), `limits_nm` (its whole threshold in the last cycle), `tool` (the active flange2tcp)")
 _declare("identify_load", True, "service", "load identification: move to the safe pose and swing axes 3, 5 "
          "and 6 (as an incremental jog: the mode's rules and the enabling switch apply; jog_stop stops it) "
          "while the drives' torques are recorded; `data`: `seconds`, `pose` [deg], `axes`",
