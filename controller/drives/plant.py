@@ -230,6 +230,9 @@ class RigidBodyBank:
         locked = self.brake_closed & ~self.brake_failed
         if blocked is not None:
             locked = locked | (blocked & powered)
+        if not powered.any() and locked.all() and self.wrench is None and not self.w.any():
+            self._stand_still()          # servo off, every brake holding: nothing moves
+            return
         tmode = np.zeros(self.n, dtype=bool) if torque is None else (~np.isnan(torque) & powered)
         target = np.where(powered & ~tmode, target, self.q)
         steps, dt = self.substeps, self.period / self.substeps
@@ -307,7 +310,6 @@ class RigidBodyBank:
                 q[i] += half_dt * (wi + wn)
                 w[i] = wn
                 c[i] += c_step[i]
-        model.armature = self._armature
         self.q, self.w, self.r = np.array(q), np.array(w), target
         self.z = (np.array(u) - self.offset) / self._Jki
         self.torque = np.minimum(np.maximum(np.array(applied) / steps, -self.limit), self.limit) / self.N
@@ -319,6 +321,16 @@ class RigidBodyBank:
             self.brake_slip = np.where(closed, np.abs(self.q - self._brake_q), 0.0)
         elif self.brake_slip.any():
             self.brake_slip = np.zeros(n)
+
+    def _stand_still(self) -> None:
+        """A period with every drive off and every brake holding an arm at rest: what
+        :meth:`step` would give, without integrating (the servo-off cell's usual state)."""
+        self.r = self.q.copy()
+        self.torque = np.zeros(self.n)
+        self.saturated = np.zeros(self.n, dtype=bool)
+        self.at_hard_stop = np.zeros(self.n, dtype=bool)
+        self.time += self.period
+        self.brake_slip = np.abs(self.q - self._brake_q)
 
     def measured_torque(self) -> np.ndarray:
         """(6,) [N m at the motor] the period's torque as the drive measures it: :attr:`torque`
