@@ -35,7 +35,9 @@ def programs_dir(tmp_path: Path) -> Path:
 
 @pytest.fixture
 def drive_options() -> dict | None:
-    """Options of the emulated drives (a test module overrides it: ``{"plant": "dynamics"}``)."""
+    """Options of the emulated drives (a test module overrides it: ``{"plant": "dynamics"}``);
+    None: ``make_controller``'s inertia-only plant, which the pendant's screens and pilots were
+    written against (their figures and snapshots assume it, and it is the cheaper one for CI)."""
     return None
 
 

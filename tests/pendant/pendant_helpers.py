@@ -20,10 +20,13 @@ def unique_channel() -> str:
 
 def make_controller(programs_dir: Path, clock: str, drive_options: dict | None = None):
     """The in-process controller; ``drive_options`` for its emulated drives, e.g.
-    ``{"plant": "dynamics"}`` for the arm's rigid-body dynamics with holding brakes."""
+    ``{"plant": "dynamics"}`` for the arm's rigid-body dynamics with holding brakes (None: the
+    inertia-only plant the pendant's tests were written against, pinned now that the cabinet's
+    default is the dynamics plant)."""
     from pendant.processes import virtual_controller_class
 
     VirtualController = virtual_controller_class()
+    drive_options = {"plant": "inertia"} if drive_options is None else drive_options
 
     return VirtualController(robot="sr4c", programs_dir=programs_dir, clock=clock, channel=unique_channel(),
                              drive_options=drive_options)

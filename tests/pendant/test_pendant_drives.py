@@ -69,7 +69,7 @@ async def test_the_brakes_read_closed_with_the_servo_off_and_open_after_servo_on
         await wait_for(pilot, lambda: brakes(app) == ["closed"] * 6, "the brakes closed again after servo off")
 
 
-@pytest.mark.parametrize("drive_options", [None], ids=["inertia plant"])
+@pytest.mark.parametrize("drive_options", [{"plant": "inertia"}], ids=["inertia plant"])
 async def test_the_payload_line_shows_set_load_and_a_programs_load(app, programs_dir):
     """What the controller assumes, whatever the plant carries (on the dynamics plant a LOAD
     that differs from the real payload is a collision alarm: the model torques are wrong)."""
