@@ -24,6 +24,7 @@ from controller.robot.kinematics_closed import (
 )
 from controller.robot.opw import OPWArm
 from controller.robot.ur import URArm
+from controller.robot.ur_single import solve_one_ur
 from controller.robot.poses import checked_poses
 
 
@@ -263,18 +264,14 @@ class RobotModel:
     def _solve(self, P: np.ndarray, single: bool, q_ref: np.ndarray | None,
                wrist_tol: float = WRIST_TOL, elbow_tol: float = ELBOW_TOL,
                shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one OPW
-        pose takes the plain-float path (same answers, about ten times faster than numpy on one)."""
+        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one pose
+        takes the plain-float path (same answers, about ten times faster than numpy on one)."""
         arm = self._require_closed_form()
-        if single and isinstance(arm, OPWArm):
-            ref = None if q_ref is None else ref_array(q_ref, 1)[0]
-            return solve_one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
-        if single and q_ref is not None:
-            q_ref = ref_array(q_ref, 1)
-        sol = arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
         if single:
-            return BranchSolutions(*(np.asarray(getattr(sol, f.name))[0] for f in fields(sol)))
-        return sol
+            ref = None if q_ref is None else ref_array(q_ref, 1)[0]
+            one = solve_one if isinstance(arm, OPWArm) else solve_one_ur
+            return one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
+        return arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
 
     def ik_nearest(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
                    tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:
@@ -319,11 +316,13 @@ class RobotModel:
         T = T[0]
         sol = self._solve(P, True, q_near)
         sol = BranchSolutions(*(np.asarray(getattr(sol, f.name))[None] for f in fields(sol)))
-        cands = ik_select.expand_turns(sol, self.turns, self.limits.lower, self.limits.upper)
+        lower, upper = self.limits.lower, self.limits.upper
+        cands = ik_select.nearest_turns_within(sol, self.turns, lower, upper, q_near)
         allow = ~cands.singular[0] if reject_singular else None
         m = ik_select.nearest(cands, q_near, w, allow)
         if m is not None:
             return cands.q[0, m].copy()
+        cands = ik_select.expand_turns(sol, self.turns, lower, upper)    # to say why not
         if reject_singular and cands.valid[0].any():
             raise IKError(f"pose {self._pose_text(T)} is only reachable at a singularity "
                           "(wrist, elbow or shoulder); move the target away from it", reason="singular")

@@ -103,11 +103,11 @@ def test_move_to_point_needs_t1_or_t2_and_the_enabling_switch(cabinet, op, progr
     assert not reply.ok and "no motion" in reply.error
     op.ok("move_to_point", program="moves", line=3)
     op.advance(0.5)
-    q_mid = cabinet.q_cmd.copy()
+    q_mid = cabinet.kernel.supervisor.q_cmd.copy()
     op.release()                                  # letting go of the switch stops the approach
     op.wait_state(State.IDLE, 5.0)
-    assert np.linalg.norm(cabinet.q_cmd - q_mid) < math.radians(5)
-    assert cabinet.machine.state == State.IDLE
+    assert np.linalg.norm(cabinet.kernel.supervisor.q_cmd - q_mid) < math.radians(5)
+    assert cabinet.kernel.machine.state == State.IDLE
 
 
 def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, programs):
@@ -115,7 +115,7 @@ def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, progra
     before = read_text(programs / "moves.prg")
     op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=5.0)
     op.wait_state(State.IDLE, 10.0)
-    q_taught = cabinet.q_cmd.copy()
+    q_taught = cabinet.kernel.supervisor.q_cmd.copy()
     reply = op.ok("touch_up", program="moves", line=4)      # MOVL B
     assert reply["point"] == "B"
     after = read_text(programs / "moves.prg")
@@ -125,9 +125,9 @@ def test_touch_up_changes_exactly_the_point_under_the_cursor(cabinet, op, progra
     assert new[changed[0]].lstrip().startswith("B = ")
     # the program checks clean, and moving to the point of line 4 goes to the new B
     _move_to(cabinet, op, "moves", 2)
-    assert np.max(np.abs(cabinet.q_cmd - q_taught)) > math.radians(1)
+    assert np.max(np.abs(cabinet.kernel.supervisor.q_cmd - q_taught)) > math.radians(1)
     _move_to(cabinet, op, "moves", 4)
-    np.testing.assert_allclose(cabinet.q_cmd, q_taught, atol=1e-6)
+    np.testing.assert_allclose(cabinet.kernel.supervisor.q_cmd, q_taught, atol=1e-6)
     reply = op.cmd("touch_up", program="moves", line=6)     # WAIT: no motion
     assert not reply.ok and "no motion" in reply.error
     assert read_text(programs / "moves.prg") == after
@@ -161,3 +161,20 @@ def test_the_snapshot_has_last_best_and_per_line_cycle_times(cabinet, op, progra
     # an edit forgets the figures
     op.ok("save_program", program="moves", text=MOVES)
     assert cabinet.snapshot()["cycle_time"]["best"] is None
+
+
+def test_touches_spun_about_the_tool_axis_are_refused_and_a_good_result_reports_its_uncertainty(cabinet, op, programs):
+    robot = cabinet.robot
+
+    def joints(tilts):
+        text = _touch_program(robot, tilts, "spun")
+        return [[float(v) for v in line.split("(")[1].rstrip(")").split(",")]
+                for line in text.splitlines() if "= JOINT(" in line]
+
+    reply = op.cmd("calibrate_tool", touches=joints([(0, 0, 0), (0, 0, 90), (0, 0, 180), (0, 0, 270)]),
+                   save_as="spun")
+    assert not reply.ok and "undetermined" in reply.error
+    assert not (programs / "tools.yaml").exists()
+    result = op.ok("calibrate_tool", touches=joints(TILTS))
+    assert 0.0 <= result["tcp_uncertainty_mm"] < 0.01 and len(result["tcp_sigma_mm"]) == 3
+    assert "TCP uncertainty" in result["summary"]

@@ -1,0 +1,70 @@
+"""The kernel's collision commands: supervision's sensitivity and what it reads, an obstacle.
+
+Methods bound from the command table (owner ``collision``), run between two cycles in the
+kernel's thread: ``set_collision_sensitivity`` (the cabinet's setting per axis),
+``collision_sensitivity`` (the settings in force, each axis's threshold, the active tool: what
+the sensitivity map needs), ``end_jog_section`` (load identification's raised supervision ends)
+and the collision half of ``inject_fault`` (at the active tool's tip).
+"""
+
+from __future__ import annotations
+
+from controller.errors import CommandError
+
+
+class CollisionDesk:
+    """Collision supervision's commands for one kernel (a MotionKernel: its ``collision``
+    monitor, ``active_tool``, ``jog_section``, ``cell``, ``log``)."""
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+
+    def info(self) -> dict:
+        """The settings [%] (the cabinet's, the section's, the ones in force), each axis's static
+        threshold and its whole one in the last cycle (the dynamic part included) [N m], and the
+        active tool (flange2tcp, (4, 4))."""
+        k = self.kernel
+        col = k.collision
+        if col is None:
+            return {"supervised": False, "tool": k.active_tool.tolist()}
+        return {"supervised": True, "cabinet": col.base.tolist(),
+                "section": None if col.section is None else col.section.tolist(),
+                "in_force": col.sensitivity.tolist(), "thresholds_nm": [round(float(t), 4) for t in col.thresholds],
+                "limits_nm": [round(float(t), 4) for t in col.limit], "tool": k.active_tool.tolist()}
+
+    def collision_sensitivity(self) -> dict:
+        return self.info()
+
+    def set_collision_sensitivity(self, percent) -> dict:
+        k = self.kernel
+        if k.collision is None:
+            raise CommandError("set_collision_sensitivity: this cell runs the inertia-only plant: no gravity, "
+                               "friction or payload to compare the torques with, so no collision supervision; "
+                               "start it with --plant dynamics")
+        values = percent if isinstance(percent, list) else [percent]
+        if len(values) not in (1, 6):
+            raise CommandError(f"set_collision_sensitivity: give one percentage for every axis or six, got {len(values)}")
+        try:
+            k.collision.set_sensitivity(values)
+        except (TypeError, ValueError) as exc:
+            raise CommandError(f"set_collision_sensitivity: {exc}") from None
+        k.log("collision sensitivity: " + ", ".join(f"{n} {v:g} %" for n, v in zip(k.robot.joint_names, k.collision.base)))
+        return self.info()
+
+    def end_jog_section(self) -> dict:
+        """The jog's collision sensitivities end (load identification: the load is known now)."""
+        self.kernel.jog_section = None
+        return {}
+
+    def inject_collision(self, force: float, direction) -> dict:
+        """An obstacle from the next cycle at the active tool's tip: ``force`` [N] along
+        ``direction`` (world axes; None: against the TCP's motion)."""
+        k = self.kernel
+        tip = k.active_tool[:3, 3]
+        try:
+            k.cell.faults.collide(tip.tolist(), force, direction)
+        except (TypeError, ValueError) as exc:
+            raise CommandError(f"inject_fault: {exc}") from None
+        k.log(f"fault injected: a {force:g} N collision at the active tool's tip "
+              f"({', '.join(f'{1e3 * c:.1f}' for c in tip)}) mm on the flange")
+        return {}
