@@ -39,7 +39,7 @@ def test_torque_is_the_drives_0x6077_as_percent_of_rated_and_the_brakes_follow_t
     drives = drive_set(c)
     for row, node in zip(rows, drives.nodes):
         assert row["statusword"] & (1 << 14)
-        assert row["torque"] == pytest.approx(node.torque / 10.0, abs=1e-9)   # per mille -> %
+        assert row["torque"] == pytest.approx(node.servo.torque / 10.0, abs=1e-9)   # per mille -> %
     assert abs(rows[1]["torque"]) > 1.0            # J2 holds the arm against gravity
     op.ok("servo_off")
     op.advance(0.1)
