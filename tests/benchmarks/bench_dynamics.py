@@ -100,7 +100,7 @@ def bench_lemniscate(feedforward: bool) -> dict:
         kernel.send_feedforward = feedforward
         kernel.handle("set_load", {"mass": 4.0, "cx": 0.0, "cy": 0.0, "cz": 60.0})   # the declared tool load
         summary, _ = run_to_end(cabinet, "lemniscate", timeout=600)
-        rec = kernel.recorder.arrays()
+        rec = kernel.observation.recorder.arrays()
         setpoints = rec["target"][np.isin(rec["state"], ["running"])]
         return {"setpoints": setpoints, "result": summary.result, "message": summary.message,
                 "path_deviation_mm": round(summary.max_deviation * 1e3, 4),
