@@ -45,7 +45,11 @@ def start(c: VirtualController, line: int) -> Operator:
     op.ready("AUTO", enabling=False)
     op.ok("load_program", program="probe")
     op.ok("run")
-    assert op.until(lambda: op.ok("get_state")["line"] == line and np.abs(c.feedback.velocity).max() > 0.05, 60)
+    def moving_on_line() -> bool:
+        state = op.ok("get_state")
+        return state["line"] == line and max(map(abs, state["joint_velocities"])) > 3.0     # deg/s
+
+    assert op.until(moving_on_line, 60)
     op.advance(0.3)
     assert op.state() == State.RUNNING
     return op

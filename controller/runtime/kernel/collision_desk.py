@@ -9,15 +9,45 @@ and the collision half of ``inject_fault`` (at the active tool's tip).
 
 from __future__ import annotations
 
+import numpy as np
+
 from controller.errors import CommandError
 
 
 class CollisionDesk:
-    """Collision supervision's commands for one kernel (a MotionKernel: its ``collision``
-    monitor, ``active_tool``, ``jog_section``, ``cell``, ``log``)."""
+    """Collision supervision's commands for one kernel (a MotionKernel: its ``robot``,
+    ``collision`` monitor, ``cell``, ``log``), the active tool and the sections in force."""
 
     def __init__(self, kernel):
         self.kernel = kernel
+        #: The flange2tcp (4, 4) the arm works with: the running program's TOOL (the last one
+        #: after it), else the robot file's; where an injected obstacle meets the arm
+        self.active_tool = np.array(kernel.robot.flange2tcp, dtype=float)
+        #: A jog's collision sensitivities (load identification, until its fit), None: none
+        self.jog_section: tuple | None = None
+        self._section = None
+
+    def follow(self, segment, run) -> None:
+        """Each cycle: the program segment being executed (or None) brings its TOOL and its
+        SUPERVISION; else load identification's raised setting holds until its fit; the
+        program's setting ends with the run."""
+        if segment is not None:
+            tool = segment.tool
+            if tool is not None:
+                self.active_tool = tool
+            self._use(segment.supervision)
+            self.jog_section = None
+        elif self.jog_section is not None:
+            self._use(self.jog_section)
+        elif run is None or run.state.ended:
+            self._use(None)
+
+    def _use(self, percent) -> None:
+        """A section's collision sensitivities (None: the cabinet's), when they change."""
+        col = self.kernel.collision
+        if col is not None and percent is not self._section:
+            self._section = percent
+            col.set_section(percent)
 
     def info(self) -> dict:
         """The settings [%] (the cabinet's, the section's, the ones in force), each axis's static
@@ -26,11 +56,11 @@ class CollisionDesk:
         k = self.kernel
         col = k.collision
         if col is None:
-            return {"supervised": False, "tool": k.active_tool.tolist()}
+            return {"supervised": False, "tool": self.active_tool.tolist()}
         return {"supervised": True, "cabinet": col.base.tolist(),
                 "section": None if col.section is None else col.section.tolist(),
                 "in_force": col.sensitivity.tolist(), "thresholds_nm": [round(float(t), 4) for t in col.thresholds],
-                "limits_nm": [round(float(t), 4) for t in col.limit], "tool": k.active_tool.tolist()}
+                "limits_nm": [round(float(t), 4) for t in col.limit], "tool": self.active_tool.tolist()}
 
     def collision_sensitivity(self) -> dict:
         return self.info()
@@ -53,14 +83,14 @@ class CollisionDesk:
 
     def end_jog_section(self) -> dict:
         """The jog's collision sensitivities end (load identification: the load is known now)."""
-        self.kernel.jog_section = None
+        self.jog_section = None
         return {}
 
     def inject_collision(self, force: float, direction) -> dict:
         """An obstacle from the next cycle at the active tool's tip: ``force`` [N] along
         ``direction`` (world axes; None: against the TCP's motion)."""
         k = self.kernel
-        tip = k.active_tool[:3, 3]
+        tip = self.active_tool[:3, 3]
         try:
             k.cell.faults.collide(tip.tolist(), force, direction)
         except (TypeError, ValueError) as exc:

@@ -85,7 +85,7 @@ class JogCommands:
         if not np.array_equal(self.q_cmd, np.asarray(q_start, dtype=float)):
             raise JogError("jog: the robot moved while the step was planned; send it again")
         self.jog = TrajectoryExecutor(np.asarray(t), np.asarray(q), None, rate, accel, initial_rate=1.0)
-        self.kernel.jog_section = None if supervision is None else tuple(float(v) for v in supervision)
+        self.kernel.collision_desk.jog_section = None if supervision is None else tuple(float(v) for v in supervision)
         self._start_jog(text)
         return {}
 

@@ -105,12 +105,8 @@ class MotionKernel:
         #: mean anything: the inertia-only emulation has no gravity, friction or payload.
         physical = cell.physical
         self.collision = CollisionMonitor(robot) if physical else None
-        self._section = None
-        #: A jog's collision sensitivities (load identification), None: the cabinet's
-        self.jog_section: tuple | None = None
-        #: The flange2tcp (4, 4) the arm works with: the running program's TOOL (the last one
-        #: after it), else the robot file's; where an injected obstacle meets the arm
-        self.active_tool = np.array(robot.flange2tcp, dtype=float)
+        #: Collision commands, the active tool, the sections in force (``collision`` owner)
+        self.collision_desk = CollisionDesk(self)
         #: Whether the model torque is worth its cost each cycle: drives that feel the arm use
         #: it (a real bus, the dynamics plant); the inertia-only emulation ignores 0x60B2.
         self.physical = physical
@@ -119,7 +115,6 @@ class MotionKernel:
         self.brake_release_wait = BRAKE_RELEASE_WAIT if physical else 0.0
         self.supervisor = MotionSupervisor(self, fb.position)
         self.safety = SafetyMonitor(self)
-        self.collision_desk = CollisionDesk(self)
         self._handlers = handlers("kernel", {"kernel": self, "supervisor": self.supervisor,
                                              "observation": self.observation, "collision": self.collision_desk})
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
@@ -173,18 +168,9 @@ class MotionKernel:
         ff = self.feedforward
         run = sup.run
         segment = run.current if run is not None and isinstance(run.current, Segment) else None
-        if segment is not None:
-            if segment.payload is not None:
-                ff.set_payload(segment.payload)         # a LOAD stays the active load after the run
-            tool = segment.tool
-            if tool is not None:
-                self.active_tool = tool
-            self._supervise_section(segment.supervision)
-            self.jog_section = None
-        elif self.jog_section is not None:              # load identification, until its fit
-            self._supervise_section(self.jog_section)
-        elif run is None or run.state.ended:
-            self._supervise_section(None)               # the program's SUPERVISION ends with it
+        if segment is not None and segment.payload is not None:
+            ff.set_payload(segment.payload)             # a LOAD stays the active load after the run
+        self.collision_desk.follow(segment, run)        # its TOOL and SUPERVISION
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off
             tau = None
@@ -197,12 +183,6 @@ class MotionKernel:
         self._take_feedback(fb)
         self._supervise(fb)
         self.observation.after_cycle(fb)
-
-    def _supervise_section(self, percent) -> None:
-        """A program section's collision sensitivities (None: the cabinet's), when they change."""
-        if self.collision is not None and percent is not self._section:
-            self._section = percent
-            self.collision.set_section(percent)
 
     def _supervise(self, fb) -> None:
         """The safety monitor's findings on the drives' answer, carried out one by one."""
