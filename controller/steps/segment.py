@@ -31,3 +31,9 @@ class SegmentStep:
     caps: tuple[float, float]
     approach: bool = False
     payload: Payload | None = None    # the program's LOAD during the segment (None: the active load)
+    #: the program's SUPERVISION during the segment: six collision sensitivities [%], or None
+    supervision: tuple[float, ...] | None = None
+    #: the TOOL (flange2tcp, (M, 4, 4)) of each of the segment's M moves and the move of each
+    #: sample (N,): where an obstacle meets the arm (None: the robot file's tool)
+    tools: np.ndarray | None = None
+    tool_index: np.ndarray | None = None

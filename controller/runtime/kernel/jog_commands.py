@@ -77,12 +77,15 @@ class JogCommands:
         self._jog_allowed("incremental")
         return {"q": self.q_cmd.tolist(), "reduced": self.kernel.reduced_speed}
 
-    def jog_path(self, q_start, t, q, rate, accel, text) -> dict:
-        """Start a planned incremental jog (from ``jog_prepare``'s ``q``)."""
+    def jog_path(self, q_start, t, q, rate, accel, text, supervision=None) -> dict:
+        """Start a planned incremental jog (from ``jog_prepare``'s ``q``); ``supervision``: six
+        collision sensitivities [%] from now until ``end_jog_section`` (load identification: the
+        model does not know the load yet), None: the cabinet's."""
         self._jog_allowed("incremental")
         if not np.array_equal(self.q_cmd, np.asarray(q_start, dtype=float)):
             raise JogError("jog: the robot moved while the step was planned; send it again")
         self.jog = TrajectoryExecutor(np.asarray(t), np.asarray(q), None, rate, accel, initial_rate=1.0)
+        self.kernel.collision_desk.jog_section = None if supervision is None else tuple(float(v) for v in supervision)
         self._start_jog(text)
         return {}
 

@@ -141,7 +141,7 @@ class SafetyMonitor:
         name = k.robot.joint_names[hit.axis - 1]
         return self._fault(codes.COLLISION, f"collision detected on axis {hit.axis} ({name}): its torque is "
                            f"{hit.residual:+.1f} N m off the model's (threshold {hit.threshold:.1f} N m at "
-                           f"{col.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
+                           f"{hit.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
 
     def drain_master_alarms(self, stop: bool) -> Verdict | None:
         """The master's alarms (EMCY, heartbeat) into the alarm list; the first fault is the

@@ -64,11 +64,6 @@ def _touch_list(cmd: str, value, least: int) -> np.ndarray:
 
 
 
-_VALUES_SAID = {"run": "the target as a run from the start has it at line {line}",
-                "taught": "the point as taught: a run from the start with the inputs as they are "
-                          "never reaches line {line}"}
-
-
 def _move_targets(checked, line: int) -> list:
     move = motion_at(checked, line)
     return list(move.targets) if move is not None else []
