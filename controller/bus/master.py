@@ -38,6 +38,9 @@ from controller.bus.config import (RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, co
 from controller.fieldbus.faults import FaultInjector
 from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
 from controller.bus.image import ProcessImage
+from controller.bus.nmt_watch import NmtWatch
+from controller.bus.stop_ramp import StopRamp
+from controller.fieldbus.emcy import STOP_NOT_SLOWING
 from controller.fieldbus.logs import BusLog
 from controller.fieldbus.network import CellNetwork, open_bus
 from controller.fieldbus.simulation import BusSimulation
@@ -50,6 +53,8 @@ from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 def _never() -> bool:
     return False
 
+#: [deg/s] an axis slower than this stands (the end of a stop, see stop_ramp)
+STANDSTILL_DEG_S = 1.0
 LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
 
 
@@ -63,7 +68,7 @@ class CanopenMaster:
                  sync_timeout_periods: int = 3, quick_stop_deceleration=None,
                  software_limits: bool = True, log=None, faults: FaultInjector | None = None,
                  sdo_timeout: float = 0.5, late_tolerance: float = 0.001,
-                 simulation: BusSimulation | None = None):
+                 simulation: BusSimulation | None = None, restore_factory: bool = False):
         if clock not in ("lockstep", "realtime"):
             raise BusConfigError(f"clock must be 'lockstep' or 'realtime', got {clock!r}")
         if not 0.001 - 1e-12 <= period <= 0.016 + 1e-12 or abs(period * 1000 - round(period * 1000)) > 1e-9:
@@ -100,6 +105,9 @@ class CanopenMaster:
             quick_stop_decel=min(INT32_MAX, round(qs[i] * self._ipr[i])),
             loss_periods=int(sync_timeout_periods)) for i, j in enumerate(robot.joints)]
         self.sdo_timeout = sdo_timeout
+        #: boot() has every drive restore its factory parameters first (0x1011:1 "load", then the
+        #: NMT reset): nothing a drive stored (another node's 0x1010 "save") carries over
+        self.restore_factory = bool(restore_factory)
 
         # The simulated nodes on this bus, if any (the cell root hands them over): the master
         # steps them in its thread and, in lockstep, waits for them; alone it has its own.
@@ -128,6 +136,13 @@ class CanopenMaster:
             self.nodes.append(node)
         self.image = ProcessImage(self.n)
         self.image.subscribe(self.network, self.node_ids)
+        # NMT: only the master commands it; another node's command or a node that is not
+        # operational is an alarm, and fault_reset brings it back (nmt_watch)
+        self.nmt_watch = NmtWatch(self._alarms, self.node_ids)
+        self.network.subscribe(0x000, lambda can_id, data, ts: self.nmt_watch.on_command(data, self.time))
+        for i, node_id in enumerate(self.node_ids):
+            self.network.subscribe(0x700 + node_id, lambda can_id, data, ts, i=i:
+                                   data and self.nmt_watch.on_heartbeat(i, data, self.time))
 
         # commands, and the master's own watch over what the drives do with them
         self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
@@ -136,6 +151,11 @@ class CanopenMaster:
             self.heartbeat_timeout if self.heartbeat_period > 0 else 0.0)
         self._reset_phase = [0] * self.n
         self._target_inc = [0] * self.n
+        # the master's own stop (stop_ramp): from the last two setpoints sent, at its deceleration
+        self.stop_ramp = StopRamp([c.quick_stop_decel for c in self._axis_configs],
+                                  (np.radians(STANDSTILL_DEG_S) * self._ipr).tolist(), self.period)
+        self._last_sent = [0] * self.n
+        self._prev_sent = [0] * self.n
         self.feedback: Feedback | None = None
 
         # statistics
@@ -249,6 +269,9 @@ class CanopenMaster:
     def boot(self, timeout: float = 2.0) -> None:
         """NMT reset node to all drives, then wait for every boot-up message."""
         self._check_open()
+        self.nmt_watch.watching = False          # the boot-ups that follow are ours
+        if self.restore_factory:
+            self._restore_factory()
         self.image.expect_boot()
         self.network.nmt.send_command(0x81)
         self._settle("the NMT reset")
@@ -259,6 +282,20 @@ class CanopenMaster:
                 f"{', '.join(str(self.node_ids[a - 1]) for a in missing)}) within {timeout:g} s after "
                 "NMT reset; check that the drives are powered and on this channel", missing[0])
 
+    def _restore_factory(self) -> None:
+        """0x1011:1 = "load" to every drive (restore all default parameters at the next reset)."""
+        from canopen.sdo import SdoAbortedError, SdoCommunicationError
+        for i, node in enumerate(self.nodes):
+            where = f"axis {i + 1} ({self.robot.joints[i].name}, node {node.id})"
+            try:
+                node.sdo[0x1011][1].raw = int.from_bytes(b"load", "little")
+            except SdoAbortedError as exc:
+                raise BusConfigError(f"{where}: refused to restore its factory parameters (0x1011:1): {exc}",
+                                     i + 1) from exc
+            except SdoCommunicationError as exc:
+                raise BusTimeoutError(f"{where}: no SDO answer to 0x1011:1 (restore factory parameters) "
+                                      f"({exc}); is the drive powered and on the bus?", i + 1) from exc
+
     def configure(self) -> None:
         """SDO configuration and PDO mapping of every drive, then NMT start."""
         self._check_open()
@@ -267,6 +304,7 @@ class CanopenMaster:
         self.network.nmt.send_command(0x01)
         self._settle("the NMT start")
         self.configured = True
+        self.nmt_watch.watching = True
         # lockstep: the cycle grid continues after the configuration's frames; realtime: from 0
         start = math.ceil(self.network.bus_time / self.period + 1e-9) * self.period if self._lockstep else 0.0
         self.clock.rebase(start)
@@ -296,6 +334,7 @@ class CanopenMaster:
     def _steer(self, wanted: str, axes, timeout: float, done) -> Feedback:
         for a in axes:
             self._wanted[a - 1] = wanted
+            self.stop_ramp.cancel(a - 1)
         cycles = max(3, math.ceil(timeout / self.period))
         fb = self.feedback
         for _ in range(cycles):
@@ -356,9 +395,19 @@ class CanopenMaster:
                            lambda s: s in (sm.SWITCH_ON_DISABLED, sm.FAULT))
 
     def quick_stop(self, axes=None) -> None:
-        """From the next cycle the axes ramp down at their quick-stop deceleration."""
+        """From the next cycle the axes ramp down at the master's quick-stop deceleration: an
+        enabled axis by the master's own setpoint ramp, then the drive's quick stop at
+        standstill (see :mod:`controller.bus.stop_ramp`); an axis that does not slow down as
+        commanded has power removed (0xFF24)."""
+        fb = self.feedback
         for a in self._axes(axes):
-            self._wanted[a - 1] = sm.QUICK_STOP_ACTIVE
+            i = a - 1
+            if (fb is not None and fb.state[i] == sm.OPERATION_ENABLED and self._wanted[i] == sm.OPERATION_ENABLED
+                    and self.configured):
+                velocity = (self._last_sent[i] - self._prev_sent[i]) / self.period
+                self.stop_ramp.start(i, self._last_sent[i], velocity, ramp=True)
+            else:
+                self._wanted[i] = sm.QUICK_STOP_ACTIVE
 
     def fault_reset(self, axes=None, timeout: float = 0.5) -> Feedback:
         """Fault reset (bit-7 edges) of those ``axes`` in FAULT, which end in SWITCH ON DISABLED
@@ -366,6 +415,8 @@ class CanopenMaster:
         Runs cycles: call it from the thread that cycles. Raises DriveStateError if a fault
         persists."""
         axes = self._axes(axes)
+        if self.configured and self.nmt_watch.recover(self, axes):
+            self.cycle(None)                     # their TPDOs again, before looking at states
         fb = self.feedback if self.feedback is not None else self.cycle(None)
         faulted = [a for a in axes if fb.state[a - 1].startswith("FAULT")]
         for a in faulted:
@@ -450,7 +501,13 @@ class CanopenMaster:
         sent_targets = []
         rpdos = []
         for i, node_id in enumerate(self.node_ids):
-            if states[i] == sm.OPERATION_ENABLED:
+            if states[i] == sm.OPERATION_ENABLED and self.stop_ramp.ramping[i]:
+                target, still = self.stop_ramp.next_target(i, self.image.velocity[i])
+                self._target_inc[i], offset = target, 0
+                if still:      # standing: disabled, as a quick stop ends (nothing of the drive's used)
+                    self.stop_ramp.cancel(i)
+                    self._wanted[i] = sm.SWITCH_ON_DISABLED
+            elif states[i] == sm.OPERATION_ENABLED:
                 target, offset = self._target_inc[i], offsets[i]
             else:  # hold the actual position, also for the cycles after enabling
                 target = self._target_inc[i] = self.image.position[i]
@@ -458,6 +515,7 @@ class CanopenMaster:
             sent_targets.append(target)
             rpdos.append((0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target, offset)))
         net.send_frames(rpdos)
+        self._prev_sent, self._last_sent = self._last_sent, sent_targets
         self.image.new_cycle()
         faults = self.simulation.faults
         if faults.active and faults.sync_jitter:
@@ -480,6 +538,8 @@ class CanopenMaster:
                 self.image.complete.wait(max(wait, 0.0))
         self.clock.advance()
         fb = self._feedback(sent_targets, late)
+        if any(self.stop_ramp.watched):
+            self._watch_stops(fb)
         self.supervision.after_cycle(self._wanted, states, fb, self.time)
         self.feedback = fb
         s = self._stats
@@ -492,6 +552,21 @@ class CanopenMaster:
         self.supervision.check_heartbeats(self.network.bus_time if self._lockstep else self.network.stamp(0),
                                           self.image.last_heartbeat, self.time)
         return fb
+
+    def _watch_stops(self, fb: Feedback) -> None:
+        """An axis in a stop that does not slow down as commanded: power off (stop_ramp)."""
+        ramp = self.stop_ramp
+        for i in range(self.n):
+            if not ramp.watched[i]:
+                continue
+            if fb.state[i] not in (sm.OPERATION_ENABLED, sm.QUICK_STOP_ACTIVE):
+                ramp.cancel(i)                   # disabled or faulted: no power to remove
+            elif fb.fresh[i] and ramp.check(i, self.image.velocity[i]):
+                ramp.cancel(i)
+                self._wanted[i] = sm.SWITCH_ON_DISABLED
+                self._alarms.raise_alarm(Alarm(
+                    i + 1, STOP_NOT_SLOWING, f"{emcy_meaning(STOP_NOT_SLOWING)} (at "
+                    f"{math.degrees(abs(self.image.velocity[i]) / self._ipr[i]):.0f} deg/s)", self.time, "master"))
 
     def _feedback(self, sent_targets, late: bool) -> Feedback:
         image = self.image
@@ -521,6 +596,7 @@ class CanopenMaster:
         if self._closed:
             return
         self._closed = True
+        self.nmt_watch.watching = False
         try:
             if self.network.bus is not None and self.configured:
                 self.network.nmt.send_command(0x80)

@@ -3,6 +3,10 @@
 
 from __future__ import annotations
 
+import os
+import threading
+import time
+
 import canopen
 import numpy as np
 import pytest
@@ -22,7 +26,8 @@ def third_node(cabinet):
 
 
 def codes(op) -> set:
-    return {(a["code"], a["axis"]) for a in op.ok("get_state")["alarms"]}
+    """(code, axis) of the active alarms."""
+    return {(a["code"], a["axis"]) for a in op.ok("get_state")["alarms"] if a["active"]}
 
 
 def test_harmless_frames_of_a_third_node_on_an_unused_id_break_nothing(op, cabinet, third_node):
@@ -37,3 +42,158 @@ def test_harmless_frames_of_a_third_node_on_an_unused_id_break_nothing(op, cabin
     assert codes(op) == set() and op.state() == State.IDLE
     assert cabinet.feedback.fresh.all()
     assert np.abs(cabinet.feedback.position - q0).max() < 1e-3
+
+
+@pytest.mark.parametrize("command", [0x02, 0x80, 0x81])
+def test_a_foreign_nmt_change_is_an_alarm_and_reset_brings_the_bus_back(op, cabinet, third_node, command):
+    """After a foreign NMT stop, pre-operational or reset, ``reset`` failed ("axis N stuck in
+    OPERATION ENABLED on the way to...") because the master never sent NMT start again."""
+    op.ready("T2")
+    third_node.nmt.send_command(command)          # to every node
+    op.advance(0.2)
+    assert op.state() == State.FAULT
+    assert {("0xFF23", axis) for axis in range(1, 7)} <= codes(op)
+    op.release()
+    op.ok("reset")
+    op.ready("T2")
+    assert op.state() == State.IDLE and codes(op) == set()
+    op.ok("jog", frame="joint", axis=2, direction=1, mode="incremental", step=1.0)
+    q0 = cabinet.feedback.position.copy()
+    op.advance(1.0)
+    assert np.degrees(cabinet.feedback.position[1] - q0[1]) == pytest.approx(1.0, abs=0.05), "it moves again"
+
+
+def test_nmt_stop_then_start_10_ms_later_is_an_alarm(op, cabinet, third_node):
+    op.ready("T2")
+    node = third_node.add_node(4, str(EDS_PATH))
+    node.nmt.send_command(0x02)
+    op.advance(0.012)
+    node.nmt.send_command(0x01)
+    op.advance(0.2)
+    assert ("0xFF23", 4) in codes(op) and op.state() == State.FAULT
+
+
+class Driver:
+    """Advances the lockstep cabinet from a thread (a third node's SDO needs the bus to run)."""
+
+    def __init__(self, op):
+        self.op, self.stop, self.error = op, threading.Event(), None
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        try:
+            while not self.stop.is_set():
+                self.op.advance(0.008)
+                time.sleep(0.0005)
+        except BaseException as exc:   # noqa: BLE001
+            self.error = exc
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(10)
+        assert self.error is None, self.error
+
+
+SPIN = """\
+PROGRAM spin
+  MOVJ HOME VJ=50% FINE
+  MOVJ FAR VJ=100% FINE
+END
+POINTS
+  HOME = JOINT(0, 0, 0, 0, 30, 0)
+  FAR = JOINT(0, 0, 0, -230, 30, 0)
+"""
+
+
+def test_a_foreign_quick_stop_deceleration_does_not_turn_the_stop_into_a_runaway(op, cabinet, programs):
+    """A slow 0x6085 written to all six drives: the cabinet raised 0xFF22 and stopped with the
+    drives' own quick-stop ramp, which no longer slowed down in time (with 1 inc/s², J4 went
+    from -90° to -341° in 4 s). The master's own ramp stops it.
+    The third node stamps its frames 0 (python-can keeps a sender's stamps): so its frames never
+    moved the cabinet's simulated time even before item 5's fix, and only the stop is tested."""
+    third_node = canopen.Network()
+    third_node.connect(interface="virtual", channel=cabinet.channel, preserve_timestamps=True)
+    (programs / "spin.prg").write_text(SPIN)
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="spin")
+    op.ok("run")
+    op.until(lambda: cabinet.feedback.position[3] < np.radians(-40), 10.0)
+    assert np.degrees(abs(cabinet.feedback.velocity[3])) > 200, "J4 runs fast"
+    q4 = cabinet.feedback.position[3]
+    nodes = [third_node.add_node(n, str(EDS_PATH)) for n in (4, 1, 2, 3, 5, 6)]   # the fast one first
+    driver = Driver(op)
+    try:
+        for node in nodes:
+            node.sdo.RESPONSE_TIMEOUT = 2.0
+            node.sdo[0x6085].raw = node.sdo[0x6085].raw // 9   # slow, yet above what drives refuse
+    finally:
+        driver.close()
+        third_node.disconnect()
+    assert ("0xFF22", 4) in codes(op) and op.state() == State.FAULT
+    op.advance(1.5)
+    lim = cabinet.robot.limits
+    q = cabinet.feedback.position
+    assert np.all(q >= lim.lower - 1e-3) and np.all(q <= lim.upper + 1e-3), np.degrees(q)
+    travel = np.degrees(q4 - q[3])    # the master's ramp (3200 deg/s²) from 300 deg/s: some 15 deg
+    assert travel < 45, f"J4 ran {travel:.0f} deg after the write (the drive's slow ramp: 140 deg)"
+    assert np.abs(cabinet.feedback.velocity).max() < 1e-3, ("every axis stands", codes(op))
+
+
+def test_a_drive_refuses_a_quick_stop_that_cannot_stop_and_a_period_that_breaks_the_model(op, cabinet, third_node):
+    """0x6085 = 1 inc/s² was accepted (a stop that never ends); 0x60C2:2 = 127 set the simulated
+    period to 4e127 s and the true positions became NaN."""
+    op.ready("T2")
+    node = third_node.add_node(2, str(EDS_PATH))
+    node.sdo.RESPONSE_TIMEOUT = 2.0
+    driver = Driver(op)
+    aborts = {}
+    try:
+        for index, sub, value in ((0x6085, 0, 1), (0x60C2, 2, 127)):
+            with pytest.raises(canopen.SdoAbortedError) as refused:
+                (node.sdo[index][sub] if sub else node.sdo[index]).raw = value
+            aborts[index] = refused.value.code
+    finally:
+        driver.close()
+    assert aborts == {0x6085: 0x06090032, 0x60C2: 0x06090031}    # value too low / too high
+    op.advance(0.2)
+    assert np.isfinite(cabinet.feedback.position).all() and cabinet.feedback.fresh.all()
+
+
+def test_parameters_a_third_node_stored_do_not_carry_over_into_the_next_cabinet(programs, tmp_path):
+    """A saved 0x2011 = 1 let the next cabinet start and then fault with 0x8611 on J1 (and the
+    standalone drives and the cabinet shared one folder)."""
+    from controller.drives.storage import cabinet_dir, default_dir
+    from controller.runtime import VirtualController
+
+    assert cabinet_dir() != default_dir()
+    options = {"parameter_dir": tmp_path / "drives"}
+    first = VirtualController(clock="lockstep", programs_dir=programs, drive_options=options,
+                              channel=f"rt-store-{os.getpid()}-1")
+    try:
+        op = Operator(first)
+        network = canopen.Network()
+        network.connect(interface="virtual", channel=first.channel, preserve_timestamps=True)
+        node = network.add_node(1, str(EDS_PATH))
+        node.sdo.RESPONSE_TIMEOUT = 2.0
+        driver = Driver(op)
+        try:
+            node.sdo[0x2011].raw = 1
+            node.sdo[0x1010][1].raw = int.from_bytes(b"save", "little")
+        finally:
+            driver.close()
+            network.disconnect()
+    finally:
+        first.shutdown()
+    assert list((tmp_path / "drives").glob("node-1.json")), "the drive stored them"
+    second = VirtualController(clock="lockstep", programs_dir=programs, drive_options=options,
+                               channel=f"rt-store-{os.getpid()}-2")
+    try:
+        op = Operator(second)
+        op.ready("T2")
+        op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=2.0)
+        op.advance(1.0)
+        assert codes(op) == set() and op.state() == State.IDLE
+        assert np.degrees(second.feedback.position[0]) == pytest.approx(2.0, abs=0.05)
+    finally:
+        second.shutdown()
