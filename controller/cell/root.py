@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from controller.bus import CanopenMaster
+from controller.drives.storage import cabinet_dir
 from controller.drives import emulate_drives
 from controller.fieldbus.faults import FaultInjector
 
@@ -58,10 +59,14 @@ def build_cell(robot, *, clock: str = "lockstep", period: float = 0.004, interfa
     """
     if simulate_drives is None:
         simulate_drives = interface == "virtual"
-    plant = emulate_drives(robot, interface=interface, channel=channel, **(drive_options or {})) \
+    # The cell's own drives keep their stored parameters apart from `controller drives`, and the
+    # master has them restore their factory values at boot: nothing stored carries over (issue 25)
+    drive_options = {"parameter_dir": cabinet_dir(), **(drive_options or {})}
+    plant = emulate_drives(robot, interface=interface, channel=channel, **drive_options) \
         if simulate_drives else None
     try:
         options = dict(REALTIME_MASTER_OPTIONS if clock == "realtime" else {})
+        options["restore_factory"] = simulate_drives
         options.update(master_options or {})
         master = CanopenMaster(robot, interface=interface, channel=channel, clock=clock, period=period,
                                log=str(bus_log) if bus_log else None,

@@ -43,6 +43,9 @@ STOPPED = 4
 ABORT_TOO_HIGH = 0x06090031
 ABORT_TOO_LOW = 0x06090032
 # objects whose value the drive keeps in attributes: re-read on every write
+#: The slowest quick-stop deceleration 0x6085 a drive accepts, as a share of its factory value (the
+#: axis's own): a stop from full speed takes at most ten times as long as with the factory ramp.
+MIN_QUICK_STOP_SHARE = 0.1
 _CONFIG_OBJECTS = (0x1017, 0x6065, 0x6066, 0x607D, 0x605A, 0x6085, 0x2010, 0x60C2, 0x2011)
 
 
@@ -287,6 +290,8 @@ class EmulatedDrive(NetworkManagement, canopen.LocalNode):
             raise SdoAbortedError(ABORT_VALUE_RANGE)
         elif index == 0x6086 and value != 0:
             raise SdoAbortedError(ABORT_VALUE_RANGE)
+        elif index == 0x6085 and value < MIN_QUICK_STOP_SHARE * self.factory.get((0x6085, 0), 0):
+            raise SdoAbortedError(ABORT_TOO_LOW)   # a quick stop that cannot stop (issue 25)
         elif index in (0x605A, 0x605B, 0x605C, 0x605D, 0x605E) and not option_allowed(index, value):
             raise SdoAbortedError(ABORT_VALUE_RANGE)
         elif index in (0x1010, 0x1011):

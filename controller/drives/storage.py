@@ -42,6 +42,13 @@ def default_dir() -> Path:
     return Path(base) / "robot-cell" / "drives"
 
 
+def cabinet_dir() -> Path:
+    """The folder of the stored parameters of a cabinet's own drives (``controller serve``, ``run``):
+    apart from :func:`default_dir`, so that what the standalone drives store never reaches a
+    cabinet, nor the other way round."""
+    return default_dir().parent / "cabinet-drives"
+
+
 class ParameterStore:
     """The stored parameters of one node: ``{(index, sub): raw bytes}`` kept in a file."""
 

@@ -132,14 +132,20 @@ def test_quick_stop_stops_within_the_quick_stop_deceleration(cell, robot):
     stop_at = out[-1].position.copy()
     master.quick_stop()
     q_end = q0 + v * 150 * master.period
-    states, speeds = [], []
+    states, speeds, targets = [], [], [stop_at]
     for k in range(1, 200):
         fb = master.cycle(q_end + v * k * master.period)   # targets keep going: ignored
         states.append(fb.state[0])
         speeds.append(np.abs(fb.velocity))
+        if all(st == "OPERATION ENABLED" for st in fb.state):
+            targets.append(fb.target)
         if fb.state == ("SWITCH ON DISABLED",) * 6:
             break
-    assert "QUICK STOP ACTIVE" in states
+    # the master's own ramp (stop_ramp): setpoints slow down every cycle, the drives stay enabled
+    # until the axes stand (their own quick-stop ramp, which another node could change, unused)
+    assert set(states) == {"OPERATION ENABLED", "SWITCH ON DISABLED"}
+    setpoint_speed = np.abs(np.diff(np.array(targets), axis=0))
+    assert np.all(np.diff(setpoint_speed, axis=0) <= 1e-5)      # (whole increments)
     assert fb.state == ("SWITCH ON DISABLED",) * 6
     decel = 2.0 * robot.limits.acceleration
     distance = np.abs(fb.position - stop_at)
