@@ -232,9 +232,8 @@ def kernel_main(conn, config: KernelConfig) -> None:
     kernel.observation.collector_pauses = pauses
     inbox = _Receiver(conn).messages
     sender.put(("ready", kernel.raw_state()))
-    from controller.runtime.kernel.motion_commands import cmd_get_statistics
-    every = max(1, round(STATISTICS_PERIOD / kernel.master.period))
-    sender.put(("statistics", cmd_get_statistics(kernel)))
+    every = max(1, round(STATISTICS_PERIOD / cell.master.period))
+    sender.put(("statistics", kernel.observation.get_statistics()))
     stop = False
     try:
         sys.setswitchinterval(0.0005)
@@ -246,8 +245,8 @@ def kernel_main(conn, config: KernelConfig) -> None:
                 clock.rebase(clock.time)   # the grid starts now: the set-up above is no late cycle
             while not stop:
                 kernel.cycle()
-                if kernel.master.cycle_count % every == 0:
-                    sender.put(("statistics", cmd_get_statistics(kernel)))
+                if cell.master.cycle_count % every == 0:
+                    sender.put(("statistics", kernel.observation.get_statistics()))
                 handled = 0
                 while handled < COMMANDS_PER_CYCLE and inbox:
                     msg = inbox.popleft()
