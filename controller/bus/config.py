@@ -88,6 +88,19 @@ def configure_axis(node: canopen.RemoteNode, axis: int, joint, scaling: AxisScal
                               "is the drive powered and on the bus?", axis) from exc
 
 
+def restore_factory(node: canopen.RemoteNode, axis: int, joint) -> None:
+    """0x1011:1 = "load": the drive restores all its default parameters at its next reset, so
+    that nothing it stored (another node's 0x1010 "save") carries over into the cell."""
+    where = f"axis {axis} ({joint.name}, node {node.id})"
+    try:
+        node.sdo[0x1011][1].raw = int.from_bytes(b"load", "little")
+    except SdoAbortedError as exc:
+        raise BusConfigError(f"{where}: refused to restore its factory parameters (0x1011:1): {exc}", axis) from exc
+    except SdoCommunicationError as exc:
+        raise BusTimeoutError(f"{where}: no SDO answer to 0x1011:1 (restore factory parameters) ({exc}); "
+                              "is the drive powered and on the bus?", axis) from exc
+
+
 #: The cyclic PDOs the master maps: (kind, number, communication index, mapping index, COB-ID
 #: base, mapped objects).
 PDO_LAYOUT = (

@@ -34,7 +34,7 @@ from controller.bus.alarm_book import AlarmBook
 from controller.fieldbus.busload import predict_load, warn_if_overloaded
 from controller.bus.clock import ClockStatistics, LockstepClock, RealtimeClock
 from controller.bus.config import (RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis,
-                                   mapping_problem)
+                                   mapping_problem, restore_factory)
 from controller.fieldbus.faults import FaultInjector
 from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
 from controller.bus.image import ProcessImage
@@ -276,7 +276,8 @@ class CanopenMaster:
         self._check_open()
         self.nmt_watch.watching = False          # the boot-ups that follow are ours
         if self.restore_factory:
-            self._restore_factory()
+            for i, node in enumerate(self.nodes):
+                restore_factory(node, i + 1, self.robot.joints[i])
         self.image.expect_boot()
         self.network.nmt.send_command(0x81)
         self._settle("the NMT reset")
@@ -286,20 +287,6 @@ class CanopenMaster:
                 f"no boot-up from axis {', '.join(map(str, missing))} (node "
                 f"{', '.join(str(self.node_ids[a - 1]) for a in missing)}) within {timeout:g} s after "
                 "NMT reset; check that the drives are powered and on this channel", missing[0])
-
-    def _restore_factory(self) -> None:
-        """0x1011:1 = "load" to every drive (restore all default parameters at the next reset)."""
-        from canopen.sdo import SdoAbortedError, SdoCommunicationError
-        for i, node in enumerate(self.nodes):
-            where = f"axis {i + 1} ({self.robot.joints[i].name}, node {node.id})"
-            try:
-                node.sdo[0x1011][1].raw = int.from_bytes(b"load", "little")
-            except SdoAbortedError as exc:
-                raise BusConfigError(f"{where}: refused to restore its factory parameters (0x1011:1): {exc}",
-                                     i + 1) from exc
-            except SdoCommunicationError as exc:
-                raise BusTimeoutError(f"{where}: no SDO answer to 0x1011:1 (restore factory parameters) "
-                                      f"({exc}); is the drive powered and on the bus?", i + 1) from exc
 
     def configure(self) -> None:
         """SDO configuration and PDO mapping of every drive, then NMT start."""
@@ -538,7 +525,10 @@ class CanopenMaster:
         self.clock.advance()
         fb = self._feedback(sent_targets, late)
         if any(self.stop_ramp.watched):
-            self._watch_stops(fb)
+            for i in self.stop_ramp.watch(fb.state, fb.fresh, self.image.velocity):
+                self._wanted[i] = sm.SWITCH_ON_DISABLED       # power off: the brake closes
+                self._alarms.raise_alarm(Alarm(i + 1, STOP_NOT_SLOWING, f"{emcy_meaning(STOP_NOT_SLOWING)} (at "
+                                               f"{math.degrees(abs(fb.velocity[i])):.0f} deg/s)", self.time, "master"))
         self.supervision.after_cycle(self._wanted, states, fb, self.time)
         self.feedback = fb
         s = self._stats
@@ -551,21 +541,6 @@ class CanopenMaster:
         self.supervision.check_heartbeats(self.network.bus_time if self._lockstep else self.network.stamp(0),
                                           self.image.last_heartbeat, self.time)
         return fb
-
-    def _watch_stops(self, fb: Feedback) -> None:
-        """An axis in a stop that does not slow down as commanded: power off (stop_ramp)."""
-        ramp = self.stop_ramp
-        for i in range(self.n):
-            if not ramp.watched[i]:
-                continue
-            if fb.state[i] not in (sm.OPERATION_ENABLED, sm.QUICK_STOP_ACTIVE):
-                ramp.cancel(i)                   # disabled or faulted: no power to remove
-            elif fb.fresh[i] and ramp.check(i, self.image.velocity[i]):
-                ramp.cancel(i)
-                self._wanted[i] = sm.SWITCH_ON_DISABLED
-                self._alarms.raise_alarm(Alarm(
-                    i + 1, STOP_NOT_SLOWING, f"{emcy_meaning(STOP_NOT_SLOWING)} (at "
-                    f"{math.degrees(abs(self.image.velocity[i]) / self._ipr[i]):.0f} deg/s)", self.time, "master"))
 
     def _feedback(self, sent_targets, late: bool) -> Feedback:
         image = self.image

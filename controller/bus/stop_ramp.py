@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import math
 
+from controller.fieldbus import cia402 as sm
+
 #: Share of the starting speed an axis may run above its ramp before it counts as not slowing.
 SPEED_MARGIN = 0.10
 #: [s] after the ramp's end the axis must stand (its position loop settles meanwhile).
@@ -93,3 +95,18 @@ class StopRamp:
             bound = self.standstill[i]
         self._over[i] = self._over[i] + 1 if abs(speed) > bound else 0
         return self._over[i] >= LATE_CYCLES
+
+    def watch(self, states, fresh, speeds) -> list[int]:
+        """After a cycle: the axes (0-based) in a stop that do not slow down as commanded (the
+        caller removes their power); ``states``, ``fresh``, ``speeds`` [inc/s] per axis.
+        A stop ends once its axis is disabled or faulted (no power left to remove)."""
+        bad = []
+        for i, watched in enumerate(self.watched):
+            if not watched:
+                continue
+            if states[i] not in (sm.OPERATION_ENABLED, sm.QUICK_STOP_ACTIVE):
+                self.cancel(i)
+            elif fresh[i] and self.check(i, speeds[i]):
+                self.cancel(i)
+                bad.append(i)
+        return bad

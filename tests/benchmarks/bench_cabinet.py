@@ -12,7 +12,14 @@ windows one after the other would compare different weather):
 - ``idle_connections``: 200 connections that never send anything;
 - ``observer_check``: an observer session checking a 1.8 MB program again and again;
 - ``get_state_flood``: a client sending get_state as fast as it can without reading replies;
-- ``cpu_hogs``: two processes spinning on the CPU.
+- ``cpu_hogs``: two processes spinning on the CPU;
+- ``observers_get_statistics``, ``observers_get_state``: 60 observer connections, each sending
+  ``get_statistics`` (or ``get_state``) as fast as its replies come (issue 25: 40 of them took
+  the E-stop round trip to 128-821 ms and the late cycles to 9-25 %).
+
+In ``rest`` and the two observer floods the controlling session presses and releases the E-stop
+over and over (reset and servo on between): its round trip (press to reply, p50/p99/max) is
+printed beside the late cycles (target: p99 <= 50 ms on a quiet host; the host's steal beside it).
 
 The emulated drives are co-simulated in the kernel's thread (no thread hand-over per frame);
 the CPU they take there is measured separately (``plant_cpu_seconds``) and reported beside the
@@ -52,6 +59,9 @@ from timing import cpu_per_call_us, stolen_seconds  # noqa: E402
 
 PERIOD = 0.004
 LATE = 0.001          # a cycle starting later than this after its deadline is late [s]
+OBSERVERS = 60        # connections of an observer flood
+ESTOP_TARGET_MS = 50.0   # the controlling session's E-stop round trip, p99, on a quiet host
+ESTOP_PHASES = ("rest", "observers_get_statistics", "observers_get_state")
 TARGET_PP = 0.1       # the cabinet's late share may exceed the bare clock's by this (percentage points)
 CPU_TARGET = 10.0     # % of one core, idle
 
@@ -285,6 +295,18 @@ def start_load(name: str, served: Served, operator: ControllerClient) -> Load:
                 except OSError:
                     load.stop.wait(0.01)     # disconnected for not reading: come back
         load.thread(flooder)
+    elif name in ("observers_get_statistics", "observers_get_state"):
+        method = name.split("_", 1)[1]
+
+        def observer():
+            try:
+                with served.client() as c:
+                    while not load.stop.is_set():
+                        c.command(method)
+            except Exception:   # noqa: BLE001 - disconnected: this observer is done
+                pass
+        for _ in range(OBSERVERS):
+            load.thread(observer)
     elif name == "cpu_hogs":
         for _ in range(2):
             load.procs.append(subprocess.Popen([sys.executable, "-c", "while True: pass"]))
@@ -301,6 +323,26 @@ def end_load(name: str, load: Load, operator: ControllerClient) -> None:
         operator.command("set_mode", mode="T1")
 
 
+def estop_round_trips(operator: ControllerClient, seconds: float) -> dict:
+    """Press the E-stop, release it, reset, servo on, again and again for ``seconds``: the
+    press's round trip [ms] (p50, p99, max over the presses)."""
+    trips = []
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        t0 = time.perf_counter()
+        reply = operator.command("estop", pressed=True)
+        trips.append((time.perf_counter() - t0) * 1e3)
+        if not reply.ok:
+            raise SystemExit(f"estop: {reply.error}")
+        operator.command("estop", pressed=False)
+        operator.command("reset")
+        operator.command("servo_on")
+        time.sleep(0.1)
+    trips.sort()
+    pick = lambda q: round(trips[min(len(trips) - 1, int(q * len(trips)))], 1)   # noqa: E731
+    return {"presses": len(trips), "p50_ms": pick(0.5), "p99_ms": pick(0.99), "max_ms": round(trips[-1], 1)}
+
+
 def faults_and_alarms(client: ControllerClient, after_id: int = 0) -> dict:
     """The state, and the alarms raised after alarm ``after_id``."""
     snap = client.command("get_state").data
@@ -315,7 +357,8 @@ def last_alarm_id(client: ControllerClient) -> int:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0)
-    parser.add_argument("--phases", default="rest,program,idle_connections,observer_check,get_state_flood,cpu_hogs")
+    parser.add_argument("--phases", default="rest,program,idle_connections,observer_check,get_state_flood,"
+                                            "observers_get_statistics,observers_get_state,cpu_hogs")
     args = parser.parse_args()
     programs = Path(tempfile.mkdtemp(prefix="bench-cabinet-"))
     for prg in (REPO / "programs").glob("*.prg"):
@@ -366,18 +409,23 @@ def main() -> None:
                     # machine how late a wake-up comes changes from minute to minute
                     clock = BareClock(args.seconds).start()
                     before, stolen0, t0 = statistics(operator), stolen_seconds(), time.monotonic()
-                    time.sleep(args.seconds)
+                    trips = estop_round_trips(operator, args.seconds) if name in ESTOP_PHASES else None
+                    time.sleep(max(0.0, t0 + args.seconds - time.monotonic()))
                     after, stolen1, t1 = statistics(operator), stolen_seconds(), time.monotonic()
                     bare = clock.result()
                 finally:
                     end_load(name, load, operator)
                 cab = window(before, after)
                 health = faults_and_alarms(operator, seen)
+                if trips:                            # the presses' own alarms are not the load's
+                    health["alarms"] = [a for a in health["alarms"] if not a.startswith("0xFF02")]
                 delta = (cab["late_share_pct"] or 0) - (bare["late_share_pct"] or 0)
                 out["phases"][name] = {"cabinet": cab, "bare_clock": bare, "state_after": health["state"],
                                        "hold_reason_after": health["hold_reason"],
                                        "stolen_by_the_host_pct": round(100 * (stolen1 - stolen0) / (t1 - t0), 2),
                                        "alarms": health["alarms"], "late_share_above_bare_pp": round(delta, 3),
+                                       **({"estop_round_trip": {**trips, "target_p99_ms": ESTOP_TARGET_MS}}
+                                          if trips else {}),
                                        "meets_target": delta <= TARGET_PP and not health["alarms"]
                                        and health["state"] not in ("fault", "estop")}
                 operator.command("reset")
