@@ -16,7 +16,11 @@ sleeping 3.7 ms and after spinning 3.7 ms (the same time passes, the thread neve
 The peer each figure compares against is the same work back to back, in the same run; the
 host's steal over the run says whether the machine was quiet.
 
-Run: ``python tests/benchmarks/bench_host.py`` (about 40 s).
+``cycle_split`` (``--split`` prints only it): the kernel cycle's CPU back to back at rest, servo
+off and servo on, split into the kernel's own work and the co-simulated drives' (the
+simulation's ``plant_cpu_seconds``, sampled every 7th step), the best of several rounds.
+
+Run: ``python tests/benchmarks/bench_host.py`` (about 40 s), ``... --split`` (about 10 s).
 """
 
 from __future__ import annotations
@@ -76,8 +80,53 @@ def measure(fn) -> dict:
             "ratio_after_spinning": round(spun / warm, 2)}
 
 
+def _split_round(kernel, calls: int) -> tuple[float, float]:
+    """CPU per cycle [µs] of ``calls`` back-to-back cycles: (total, the drives' part)."""
+    master = kernel.master
+    p0, c0 = master.plant_cpu_seconds, time.thread_time()
+    for _ in range(calls):
+        kernel.cycle()
+    c1, p1 = time.thread_time(), master.plant_cpu_seconds
+    return 1e6 * (c1 - c0) / calls, 1e6 * (p1 - p0) / calls
+
+
+def _best_split(kernel, rounds: int, calls: int) -> dict:
+    """The round with the least total CPU: its kernel and drives parts [µs per cycle]."""
+    best = min(_split_round(kernel, calls) for _ in range(rounds))
+    total, drives = best
+    return {"total_us": round(total, 1), "kernel_us": round(total - drives, 1),
+            "drives_us": round(drives, 1)}
+
+
+def cycle_split(rounds: int = 7, calls: int = 700) -> dict:
+    """The lockstep kernel cycle back to back at rest, servo off and servo on, per part."""
+    from controller.runtime.kernel.process import KernelConfig, build_kernel
+
+    cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
+    out: dict = {}
+    try:
+        for _ in range(300):
+            kernel.cycle()
+        out["servo_off"] = _best_split(kernel, rounds, calls)
+        kernel.servo_on()
+        for _ in range(300):      # the brakes open, the axes settle at rest
+            kernel.cycle()
+        out["servo_on"] = _best_split(kernel, rounds, calls)
+    finally:
+        cell.shutdown()
+        kernel.shutdown()
+    return out
+
+
 def main() -> None:
     from controller.runtime.kernel.process import KernelConfig, build_kernel
+
+    if "--split" in sys.argv[1:]:
+        s0, t0 = stolen_seconds(), time.monotonic()
+        split = cycle_split()
+        split["stolen_by_the_host_pct"] = round(100 * (stolen_seconds() - s0) / (time.monotonic() - t0), 2)
+        print(json.dumps(split, indent=1))
+        return
 
     s0, t0 = stolen_seconds(), time.monotonic()
     out: dict = {"period_ms": PERIOD * 1e3,
@@ -98,6 +147,7 @@ def main() -> None:
                                               * 1e-6 / PERIOD, 1)
     out["kernel_cycle_at_250_hz_if_caches_stayed_pct"] = round(
         100 * (out["kernel_cycle"]["back_to_back_us"] + wake) * 1e-6 / PERIOD, 1)
+    out["cycle_split"] = cycle_split()
     out["stolen_by_the_host_pct"] = round(100 * (stolen_seconds() - s0) / (time.monotonic() - t0), 2)
     print(json.dumps(out, indent=1))
 
