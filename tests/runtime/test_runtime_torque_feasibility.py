@@ -53,14 +53,14 @@ def test_a_programs_load_slows_its_moves_at_run_time(cabinet):
     summary, plan = run_to_end(c, "heavy", timeout=120)
     assert summary.result == "done", summary.message
     assert peak_share(c.robot, plan, HEAVY) <= 1.0 + 1e-9
-    assert {d.move for d in c.feeder.trajectories[0].slowed} == {0, 1}
+    assert {d.move for d in c.trajectories[0].slowed} == {0, 1}
 
 
 def test_moves_without_a_load_are_planned_with_the_cabinets_active_load(cabinet):
     c = cabinet(PROGRAM.format(name="heavy", load=""))
     summary, unloaded = run_to_end(c, "heavy", timeout=120)
     assert summary.result == "done"
-    assert not any(t.slowed for t in c.feeder.trajectories)          # an empty flange: full speed
+    assert not any(t.slowed for t in c.trajectories)          # an empty flange: full speed
     assert peak_share(c.robot, unloaded, HEAVY) > 1.1               # too fast for 30 kg
     s = c.connect()
     try:

@@ -141,7 +141,7 @@ class SafetyMonitor:
         name = k.robot.joint_names[hit.axis - 1]
         return self._fault(codes.COLLISION, f"collision detected on axis {hit.axis} ({name}): its torque is "
                            f"{hit.residual:+.1f} N m off the model's (threshold {hit.threshold:.1f} N m at "
-                           f"{col.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
+                           f"{hit.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
 
     def drain_master_alarms(self, stop: bool) -> Verdict | None:
         """The master's alarms (EMCY, heartbeat) into the alarm list; the first fault is the
@@ -165,7 +165,7 @@ class SafetyMonitor:
         """Count this cycle's missed deadlines (``fb.late``, skipped periods): a warning line at
         most every second, an alarm once :data:`LATE_WINDOW` periods in a row were missed."""
         k = self.kernel
-        overruns = k.master.clock_statistics().overruns
+        overruns = k.master.overruns
         skipped, self._overruns_seen = overruns - self._overruns_seen, overruns
         if not fb.late and skipped <= 0:
             self.consecutive_late = 0
