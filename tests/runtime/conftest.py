@@ -23,9 +23,16 @@ def programs(tmp_path):
 
 
 @pytest.fixture
-def cabinet(programs, tmp_path):
+def plant():
+    """The cabinet's plant: None, its default (the dynamics plant); a test about the
+    inertia-only plant's behaviour parametrizes ``plant`` with ``"inertia"``."""
+    return None
+
+
+@pytest.fixture
+def cabinet(programs, tmp_path, plant):
     c = VirtualController(clock="lockstep", programs_dir=programs, alarm_log=tmp_path / "alarms.log",
-                          channel=f"rt-test-{os.getpid()}-{next(_channels)}")
+                          channel=f"rt-test-{os.getpid()}-{next(_channels)}", plant=plant)
     yield c
     c.shutdown()
 

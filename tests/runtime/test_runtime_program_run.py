@@ -256,8 +256,11 @@ def test_injected_drive_fault_mid_program_alarm_safe_stop_reset_continue(cabinet
     assert "code=0x7305 axis=3" in log and "CLEAR" in log
 
 
-@pytest.mark.parametrize("kind,code", [("overcurrent", "0x2310"), ("heartbeat", "0x8130"),
-                                       ("following_error", "0x8611"), ("silence", "0x8130")])
+@pytest.mark.parametrize("kind,code,plant", [
+    ("overcurrent", "0x2310", None), ("heartbeat", "0x8130", None), ("silence", "0x8130", None),
+    # a blocked axis on the inertia plant: the drive's following error (on the dynamics plant
+    # the torque it builds against the block trips collision supervision first, 0xFF0B)
+    ("following_error", "0x8611", "inertia")])
 def test_other_faults_raise_their_alarm_and_stop(cabinet, op, kind, code):
     op.ready("AUTO", enabling=False)
     op.ok("load_program", program="moves")
