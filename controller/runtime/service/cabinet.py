@@ -218,6 +218,11 @@ class VirtualController:
         }
 
     @property
+    def programs_dir(self) -> Path:
+        """The folder of the cabinet's programs (and of tools.yaml, cell.yaml beside them)."""
+        return self.programs.programs_dir
+
+    @property
     def trajectories(self) -> list:
         """Every planned segment of the latest run, in order (for export)."""
         return self.runs.trajectories
