@@ -166,10 +166,10 @@ class _Receiver(can.Listener):
                 continue
             if peer is None or msg.channel == peer:
                 counted += 1
-                if stamp > net.bus_time:        # before the callbacks: their answers follow it
-                    net.bus_time = stamp
             elif simulated:                     # a third node's frame: it neither balances ours
                 stamp = net.bus_time            # nor moves simulated time (its stamp is its own)
+            if stamp > net.bus_time:            # before the callbacks: their answers follow it
+                net.bus_time = stamp
             frames += 1
             dlc = len(msg.data)
             bits += NOMINAL_BITS[dlc]

@@ -19,8 +19,12 @@ from runtime_helpers import MOVES
 
 
 @pytest.fixture(scope="module")
-def cabinet(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("programs")
+def folder(tmp_path_factory):
+    return tmp_path_factory.mktemp("programs")
+
+
+@pytest.fixture(scope="module")
+def cabinet(folder):
     (folder / "moves.prg").write_text(MOVES)
     (folder / "big.prg").write_text("PROGRAM big\n" + "  ; a comment of a big program\n" * 30_000 + "END\n")
     c = VirtualController(clock="lockstep", programs_dir=folder, channel=f"rt-sec-{os.getpid()}")
@@ -150,10 +154,10 @@ def test_the_request_budget_refills_at_its_rate():
     assert rate.delay() == 0.0
 
 
-def test_a_tools_yaml_of_nested_brackets_is_an_error_at_its_place_for_every_program_command(cabinet):
+def test_a_tools_yaml_of_nested_brackets_is_an_error_at_its_place_for_every_program_command(cabinet, folder):
     """4 kB of ``[[[[`` in tools.yaml used to raise RecursionError (-32603 "bug") from list_tools,
     check_program, load_program and a jog with a tool."""
-    table = cabinet.programs_dir / "tools.yaml"
+    table = folder / "tools.yaml"
     table.write_text("tools:\n  gripper: " + "[" * 2000 + "]" * 2000 + "\n")
     try:
         with ControllerServer(cabinet, "127.0.0.1", 0) as server, \

@@ -8,10 +8,11 @@ or make the cyclic task wait:
   server without a token it sent its first request). Pending connections have a pool of their
   own (:data:`MAX_PENDING`) and a deadline (:data:`ADMISSION_TIMEOUT`): idle sockets can never
   use up the slots of admitted ones (:data:`~controller.runtime.service.server.MAX_CONNECTIONS`).
-- :class:`RequestRate`: a token bucket per connection. A session without control may send
-  :data:`OBSERVER_RATE` requests per second (bursts of :data:`OBSERVER_BURST`); beyond, its
-  reader stops reading until the bucket refills, so TCP flow control slows the sender and the
-  flood costs the cabinet nothing. The controlling session is never slowed.
+- :class:`RequestRate`: a token bucket per connection, and one shared by all. A session without
+  control may send :data:`OBSERVER_RATE` requests per second (bursts of :data:`OBSERVER_BURST`),
+  all of them together :data:`OBSERVERS_RATE`; beyond, a reader stops reading until the buckets
+  refill, so TCP flow control slows the sender and the flood costs the cabinet nothing. The
+  controlling session is never slowed.
 - :class:`ReplyBudget`: replies queued per connection, counted and in bytes
   (:data:`MAX_QUEUED_REPLY_BYTES`); a client that sends requests without reading their replies
   is disconnected before it can grow the server.
@@ -31,6 +32,10 @@ ADMISSION_TIMEOUT = 2.0
 OBSERVER_RATE = 20.0
 #: ... and in one burst.
 OBSERVER_BURST = 40
+#: Requests per second all sessions without control may send together (and in one burst): however
+#: many connections flood, the service process spends a bounded share on them.
+OBSERVERS_RATE = 200.0
+OBSERVERS_BURST = 200
 #: Bytes of replies queued per connection before it counts as not reading (one reply is always
 #: queued, however large: the largest, a 1 MB program's text, JSON-escaped, fits anyway).
 MAX_QUEUED_REPLY_BYTES = 16 * 1024 * 1024
@@ -90,13 +95,15 @@ class RequestRate:
         self._clock = clock
         self._tokens = self.burst
         self._at = clock()
+        self._lock = threading.Lock()        # (the shared one is spent from many threads)
 
     def delay(self) -> float:
-        now = self._clock()
-        self._tokens = min(self.burst, self._tokens + (now - self._at) * self.rate)
-        self._at = now
-        self._tokens -= 1.0
-        return 0.0 if self._tokens >= 0.0 else -self._tokens / self.rate
+        with self._lock:
+            now = self._clock()
+            self._tokens = min(self.burst, self._tokens + (now - self._at) * self.rate)
+            self._at = now
+            self._tokens -= 1.0
+            return 0.0 if self._tokens >= 0.0 else -self._tokens / self.rate
 
 
 class ReplyBudget:

@@ -24,8 +24,8 @@ from collections import deque
 
 from controller.errors import ControllerError
 from controller.runtime.service.admission import (ADMISSION_TIMEOUT, MAX_PENDING, MAX_QUEUED_REPLY_BYTES,
-                                                  OBSERVER_BURST, OBSERVER_RATE, Admission, ReplyBudget,
-                                                  RequestRate)
+                                                  OBSERVER_BURST, OBSERVER_RATE, OBSERVERS_BURST,
+                                                  OBSERVERS_RATE, Admission, ReplyBudget, RequestRate)
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.service.cabinet import VirtualController
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
@@ -155,7 +155,7 @@ class _Connection:
         """A session without control waits for its request budget (see admission.RequestRate)."""
         if self.session is None or self.server.controller.hub.control is self.session:
             return
-        wait = self._rate.delay()
+        wait = max(self._rate.delay(), self.server.observers_rate.delay())
         if wait > 0.0:
             with self._wake:
                 self._wake.wait_for(lambda: self._closed, wait)
@@ -277,7 +277,8 @@ class ControllerServer:
                  max_queued_events: int = MAX_QUEUED_EVENTS, max_queued_replies: int = MAX_QUEUED_REPLIES,
                  max_queued_reply_bytes: int = MAX_QUEUED_REPLY_BYTES, max_pending: int = MAX_PENDING,
                  admission_timeout: float = ADMISSION_TIMEOUT, observer_rate: float = OBSERVER_RATE,
-                 observer_burst: int = OBSERVER_BURST):
+                 observer_burst: int = OBSERVER_BURST, observers_rate: float = OBSERVERS_RATE,
+                 observers_burst: int = OBSERVERS_BURST):
         if not is_loopback(host) and not token:
             raise ControllerError(f"--host {host} is not loopback: anyone who reaches it could move the "
                                   "robot; give a token (--token or --token-file) or serve on 127.0.0.1")
@@ -290,6 +291,7 @@ class ControllerServer:
         self.admission = Admission(max_connections, max_pending)
         self.admission_timeout = float(admission_timeout)
         self.observer_rate, self.observer_burst = float(observer_rate), int(observer_burst)
+        self.observers_rate = RequestRate(observers_rate, observers_burst)
         self.encoded = _EncodedEvents()
         try:
             self._sock = socket.create_server((host, port), reuse_port=False)
