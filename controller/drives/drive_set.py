@@ -1,11 +1,13 @@
 """Six emulated drives on one network connection: ``emulate_drives(robot, ...)``.
 
 The drive set owns the canopen Network the six :class:`~controller.drives.emulated_drive.EmulatedDrive`
-nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
-vectorised :class:`~controller.drives.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
-in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
-also watches for a lost SYNC while no frame arrives. Frames are received in the drives' own
-Notifier thread, except while a lockstep master co-simulates them (:meth:`DriveSet.co_simulate`).
+nodes share and the vectorised :class:`~controller.drives.axis.AxisBank` (or the arm's
+:class:`~controller.drives.plant.RigidBodyBank`) their axes move in, handles NMT (boot-up on
+power-on and on reset) and hands SYNC, the axis steps, event-driven PDOs and heartbeats to its
+:class:`~controller.drives.drive_cycle.DriveCycle`, on the drives' own clock: in lockstep at the
+frames' simulated timestamps, alone in wall time from a small service thread that wakes when the
+next step, event timer or watchdog falls due. Frames are received in the drives' own Notifier
+thread, except while a master co-simulates them (:meth:`DriveSet.co_simulate`).
 """
 
 from __future__ import annotations
@@ -44,8 +46,6 @@ DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window
 #: The plants an emulated drive set can run: each axis a lone inertia (no gravity, no coupling),
 #: or the arm's rigid-body dynamics with friction, payload and holding brakes.
 PLANTS = ("inertia", "dynamics")
-#: [N] the force of an injected collision, at the TCP against its motion (down when it stands).
-COLLISION_FORCE = 50.0
 
 
 def factory_settings(joint, scaling: AxisScaling) -> dict:
@@ -265,7 +265,9 @@ class DriveSet:
         if timestamp > self._last_frame_time:
             self._last_frame_time = timestamp
             self.network.floor = timestamp
-        self.cycle.advance(timestamp)
+        cycle = self.cycle
+        if not self._co_simulated or cycle.event_nodes:   # (else the co-simulating master's SYNC
+            cycle.advance(timestamp)                     # steps the axes: nothing falls due)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
         with self._lock:
@@ -294,13 +296,15 @@ class DriveSet:
             self.bank.brake_failed[axis - 1] = True   # (the inertia plant has no gravity to sag)
         elif kind == "collision" and isinstance(self.bank, RigidBodyBank):
             bank = self.bank
-            point = self.robot.flange2tcp[:3, 3]
-            tool = np.eye(4)
-            tool[:3, 3] = point
-            v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
-            speed = float(np.linalg.norm(v))
-            direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
-            bank.wrench = np.concatenate([COLLISION_FORCE * direction, np.zeros(3)])
+            point, force, direction = self.faults.collision
+            point = self.robot.flange2tcp[:3, 3] if point is None else np.asarray(point, dtype=float)
+            if direction is None:
+                tool = np.eye(4)
+                tool[:3, 3] = point
+                v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
+                speed = float(np.linalg.norm(v))
+                direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
+            bank.wrench = np.concatenate([force * np.asarray(direction, dtype=float), np.zeros(3)])
             bank.wrench_point = point
 
     def _service_interval(self) -> float:
@@ -321,7 +325,7 @@ class DriveSet:
         return max(SERVICE_INTERVAL, min(CO_SIMULATED_SERVICE_INTERVAL, min(due) - time.time() + 0.0005))
 
     def _service(self) -> None:
-        """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
+        """Realtime only: heartbeats, the watchdogs and (alone) the drives' own cycle on wall-clock time."""
         while not self._stop.wait(self._service_interval()):
             if self.simulation.lockstep:
                 continue

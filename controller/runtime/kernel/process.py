@@ -232,7 +232,7 @@ def kernel_main(conn, config: KernelConfig) -> None:
     kernel.observation.collector_pauses = pauses
     inbox = _Receiver(conn).messages
     sender.put(("ready", kernel.raw_state()))
-    every = max(1, round(STATISTICS_PERIOD / cell.master.period))
+    every = max(1, round(STATISTICS_PERIOD / kernel.master.period))
     sender.put(("statistics", kernel.observation.get_statistics()))
     stop = False
     try:
@@ -245,7 +245,7 @@ def kernel_main(conn, config: KernelConfig) -> None:
                 clock.rebase(clock.time)   # the grid starts now: the set-up above is no late cycle
             while not stop:
                 kernel.cycle()
-                if cell.master.cycle_count % every == 0:
+                if kernel.master.cycle_count % every == 0:
                     sender.put(("statistics", kernel.observation.get_statistics()))
                 handled = 0
                 while handled < COMMANDS_PER_CYCLE and inbox:
