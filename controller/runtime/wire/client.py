@@ -129,8 +129,16 @@ class ControllerClient(ClientCommands):
                         box = self._pending.pop(rid, None) if isinstance(rid, int) else None
                         if box is None:
                             self.unanswered.append(item)
+                        # the server ends the connection saying why (not admitted, a limit): every
+                        # request waiting here gets that answer at once, not a time-out
+                        closing = rid is None and not item.ok and item.code == wire.LIMIT
+                        waiting = list(self._pending.values()) if closing else []
+                        if closing:
+                            self._pending.clear()
                     if box is not None:
                         box.put(item)
+                    for other in waiting:
+                        other.put(item)
         finally:
             with self._lock:
                 self._closed = True
