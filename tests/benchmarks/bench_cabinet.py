@@ -259,6 +259,23 @@ def big_program() -> str:
     return text
 
 
+OBSERVER_FLOOD = """
+import sys, threading, time
+from controller.runtime.wire.client import ControllerClient
+port, method, n = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
+def observer():
+    try:
+        with ControllerClient("127.0.0.1", port, timeout=60) as c:
+            while True:
+                c.command(method)
+    except Exception:
+        pass
+for _ in range(n):
+    threading.Thread(target=observer, daemon=True).start()
+time.sleep(3600)
+"""
+
+
 def start_load(name: str, served: Served, operator: ControllerClient) -> Load:
     load = Load()
     if name == "program":
@@ -296,17 +313,11 @@ def start_load(name: str, served: Served, operator: ControllerClient) -> Load:
                     load.stop.wait(0.01)     # disconnected for not reading: come back
         load.thread(flooder)
     elif name in ("observers_get_statistics", "observers_get_state"):
-        method = name.split("_", 1)[1]
-
-        def observer():
-            try:
-                with served.client() as c:
-                    while not load.stop.is_set():
-                        c.command(method)
-            except Exception:   # noqa: BLE001 - disconnected: this observer is done
-                pass
-        for _ in range(OBSERVERS):
-            load.thread(observer)
+        # a process of their own, as an attacker's would be (threads here would measure this
+        # script's own interpreter lock beside the cabinet's)
+        load.procs.append(subprocess.Popen([sys.executable, "-c", OBSERVER_FLOOD, str(served.port),
+                                            name.split("_", 1)[1], str(OBSERVERS)], cwd=REPO,
+                                           env={**os.environ, "PYTHONPATH": str(REPO)}))
     elif name == "cpu_hogs":
         for _ in range(2):
             load.procs.append(subprocess.Popen([sys.executable, "-c", "while True: pass"]))

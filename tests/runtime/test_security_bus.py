@@ -34,14 +34,14 @@ def test_harmless_frames_of_a_third_node_on_an_unused_id_break_nothing(op, cabin
     """1 kHz frames on 0x123 gave 0x8700 on all six axes after 0.42 s: the lockstep counters took
     a foreign frame as one of the drives'."""
     op.ready("T2")
-    q0 = cabinet.feedback.position.copy()
+    q0 = cabinet.kernel.feedback.position.copy()
     for _ in range(250):                                   # 1 s at 4 ms, four frames a cycle
         for k in range(4):
             third_node.send_message(0x123, bytes([k]) * 8)
         op.advance(cabinet.period)
     assert codes(op) == set() and op.state() == State.IDLE
-    assert cabinet.feedback.fresh.all()
-    assert np.abs(cabinet.feedback.position - q0).max() < 1e-3
+    assert cabinet.kernel.feedback.fresh.all()
+    assert np.abs(cabinet.kernel.feedback.position - q0).max() < 1e-3
 
 
 @pytest.mark.parametrize("command", [0x02, 0x80, 0x81])
@@ -58,9 +58,9 @@ def test_a_foreign_nmt_change_is_an_alarm_and_reset_brings_the_bus_back(op, cabi
     op.ready("T2")
     assert op.state() == State.IDLE and codes(op) == set()
     op.ok("jog", frame="joint", axis=2, direction=1, mode="incremental", step=1.0)
-    q0 = cabinet.feedback.position.copy()
+    q0 = cabinet.kernel.feedback.position.copy()
     op.advance(1.0)
-    assert np.degrees(cabinet.feedback.position[1] - q0[1]) == pytest.approx(1.0, abs=0.05), "it moves again"
+    assert np.degrees(cabinet.kernel.feedback.position[1] - q0[1]) == pytest.approx(1.0, abs=0.05), "it moves again"
 
 
 def test_nmt_stop_then_start_10_ms_later_is_an_alarm(op, cabinet, third_node):
@@ -118,9 +118,9 @@ def test_a_foreign_quick_stop_deceleration_does_not_turn_the_stop_into_a_runaway
     op.ready("AUTO", enabling=False)
     op.ok("load_program", program="spin")
     op.ok("run")
-    op.until(lambda: cabinet.feedback.position[3] < np.radians(-40), 10.0)
-    assert np.degrees(abs(cabinet.feedback.velocity[3])) > 200, "J4 runs fast"
-    q4 = cabinet.feedback.position[3]
+    op.until(lambda: cabinet.kernel.feedback.position[3] < np.radians(-40), 10.0)
+    assert np.degrees(abs(cabinet.kernel.feedback.velocity[3])) > 200, "J4 runs fast"
+    q4 = cabinet.kernel.feedback.position[3]
     nodes = [third_node.add_node(n, str(EDS_PATH)) for n in (4, 1, 2, 3, 5, 6)]   # the fast one first
     driver = Driver(op)
     try:
@@ -133,11 +133,11 @@ def test_a_foreign_quick_stop_deceleration_does_not_turn_the_stop_into_a_runaway
     assert ("0xFF22", 4) in codes(op) and op.state() == State.FAULT
     op.advance(1.5)
     lim = cabinet.robot.limits
-    q = cabinet.feedback.position
+    q = cabinet.kernel.feedback.position
     assert np.all(q >= lim.lower - 1e-3) and np.all(q <= lim.upper + 1e-3), np.degrees(q)
     travel = np.degrees(q4 - q[3])    # the master's ramp (3200 deg/s²) from 300 deg/s: some 15 deg
     assert travel < 45, f"J4 ran {travel:.0f} deg after the write (the drive's slow ramp: 140 deg)"
-    assert np.abs(cabinet.feedback.velocity).max() < 1e-3, ("every axis stands", codes(op))
+    assert np.abs(cabinet.kernel.feedback.velocity).max() < 1e-3, ("every axis stands", codes(op))
 
 
 def test_a_drive_refuses_a_quick_stop_that_cannot_stop_and_a_period_that_breaks_the_model(op, cabinet, third_node):
@@ -157,7 +157,7 @@ def test_a_drive_refuses_a_quick_stop_that_cannot_stop_and_a_period_that_breaks_
         driver.close()
     assert aborts == {0x6085: 0x06090032, 0x60C2: 0x06090031}    # value too low / too high
     op.advance(0.2)
-    assert np.isfinite(cabinet.feedback.position).all() and cabinet.feedback.fresh.all()
+    assert np.isfinite(cabinet.kernel.feedback.position).all() and cabinet.kernel.feedback.fresh.all()
 
 
 def test_parameters_a_third_node_stored_do_not_carry_over_into_the_next_cabinet(programs, tmp_path):
@@ -194,6 +194,35 @@ def test_parameters_a_third_node_stored_do_not_carry_over_into_the_next_cabinet(
         op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=2.0)
         op.advance(1.0)
         assert codes(op) == set() and op.state() == State.IDLE
-        assert np.degrees(second.feedback.position[0]) == pytest.approx(2.0, abs=0.05)
+        assert np.degrees(second.kernel.feedback.position[0]) == pytest.approx(2.0, abs=0.05)
     finally:
         second.shutdown()
+
+
+def test_a_bad_pdo_map_on_one_node_affects_no_other_and_reset_recovers(op, cabinet, third_node):
+    """Mapping to 0xFFFF, a count of 255 or more than 64 bits was accepted, after which all six
+    drives faulted (SYNC lost) and ``reset`` failed ("axis 1 stuck..."). The drive refuses such a
+    map with its abort code; the cabinet stops with 0xFF22 on that axis alone and resets."""
+    op.ready("T2")
+    node = third_node.add_node(3, str(EDS_PATH))
+    node.sdo.RESPONSE_TIMEOUT = 2.0
+    driver = Driver(op)
+    refused = []
+    try:
+        for index, sub, value in ((0x1A00, 1, 0xFFFF0020), (0x1A00, 0, 255), (0x1A01, 1, 0x606C0040)):
+            try:
+                node.sdo[index][sub].raw = value
+            except canopen.SdoAbortedError as exc:
+                refused.append(exc.code)
+    finally:
+        driver.close()
+    assert len(refused) == 3, [hex(c) for c in refused]
+    op.advance(0.2)
+    active = codes(op)
+    assert ("0xFF22", 3) in active and not any(axis != 3 for _, axis in active), active
+    op.release()
+    op.ok("reset")
+    op.ready("T2")
+    op.advance(0.2)
+    assert op.state() == State.IDLE and codes(op) == set()
+    assert cabinet.kernel.feedback.fresh.all()
