@@ -50,6 +50,14 @@ from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 def _never() -> bool:
     return False
 
+_ENABLED = sm.OPERATION_ENABLED
+#: The states a master steers towards (:func:`~controller.fieldbus.cia402.controlword_towards`)
+_STEERABLE = (sm.OPERATION_ENABLED, sm.SWITCHED_ON, sm.READY_TO_SWITCH_ON, sm.SWITCH_ON_DISABLED)
+#: controlword_towards(state, wanted) for every state a statusword can report (what
+#: _controlword gives while no fault reset is under way and no quick stop is wanted)
+_TOWARDS = {(state, wanted): sm.controlword_towards(state, wanted)
+            for state in sm.STATES for wanted in _STEERABLE}
+
 LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
 
 
@@ -71,6 +79,7 @@ class CanopenMaster:
         self.robot = robot
         self.n = len(robot.joints)
         self.node_ids = tuple(node_ids)
+        self._rpdo_cob_ids = tuple(0x200 + node_id for node_id in self.node_ids)
         if len(self.node_ids) != self.n:
             raise BusConfigError(f"need {self.n} node ids, got {len(self.node_ids)}")
         self.interface, self.channel = interface, channel
@@ -138,6 +147,7 @@ class CanopenMaster:
         self._reset_phase = [0] * self.n
         self._target_inc = [0] * self.n
         self.feedback: Feedback | None = None
+        self._missing = 0          # TPDOs of the last cycle's feedback that did not arrive
 
         # statistics
         self._stats = BusStatistics()
@@ -433,7 +443,7 @@ class CanopenMaster:
                                      f"got shape {q.shape}")
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             increments = list(map(round, increments))
-            if not all(INT32_MIN <= x <= INT32_MAX for x in increments):
+            if min(increments) < INT32_MIN or max(increments) > INT32_MAX:
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             self._target_inc = increments
         if torque_offset is None:
@@ -454,14 +464,21 @@ class CanopenMaster:
         worst_before = net.tx_bits_worst + net.rx_bits_worst
         sent_targets = []
         rpdos = []
-        for i, node_id in enumerate(self.node_ids):
-            if states[i] == sm.OPERATION_ENABLED:
-                target, offset = self._target_inc[i], offsets[i]
+        pack, targets, position = RPDO1.pack, self._target_inc, self.image.position
+        plain = not any(self._reset_phase)       # no fault reset under way
+        for i, cob_id in enumerate(self._rpdo_cob_ids):
+            state = states[i]
+            if state == _ENABLED:
+                target, offset = targets[i], offsets[i]
             else:  # hold the actual position, also for the cycles after enabling
-                target = self._target_inc[i] = self.image.position[i]
+                target = targets[i] = position[i]
                 offset = 0
             sent_targets.append(target)
-            rpdos.append((0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target, offset)))
+            # steered plainly (no reset, no quick stop): the controlword is a table look-up
+            cw = _TOWARDS.get((state, self._wanted[i])) if plain else None
+            if cw is None:
+                cw = self._controlword(i, state)
+            rpdos.append((cob_id, pack(cw, target, offset)))
         net.send_frames(rpdos)
         self.image.new_cycle()
         self.clock.before_sync(net)        # the simulation's SYNC jitter, when one is injected
@@ -487,7 +504,7 @@ class CanopenMaster:
         s.bits += net.tx_bits + net.rx_bits - bits_before
         s.load = (net.tx_bits + net.rx_bits - bits_before) / capacity
         s.load_worst = (net.tx_bits_worst + net.rx_bits_worst - worst_before) / capacity
-        s.missing_tpdos += int(self.n - np.count_nonzero(fb.fresh))
+        s.missing_tpdos += self._missing
         self.supervision.check_heartbeats(self.network.bus_time if self._lockstep else self.network.stamp(0),
                                           self.image.last_heartbeat, self.time)
         return fb
@@ -500,12 +517,13 @@ class CanopenMaster:
         rows /= self._feedback_divisors
         position, target = rows[0], rows[1]
         status = tuple(image.status)
+        fresh = list(map(operator.and_, image.fresh1, image.fresh2))
+        self._missing = len(fresh) - sum(fresh)
         return Feedback(
             time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
             velocity=rows[2], torque=rows[3], current=rows[4],
             following_error=target - position, statusword=status,
-            state=tuple(map(sm.decode_state, status)),
-            fresh=np.fromiter(map(operator.and_, image.fresh1, image.fresh2), bool, len(status)), late=late)
+            state=tuple(map(sm.decode_state, status)), fresh=np.array(fresh, dtype=bool), late=late)
 
     # --- shutdown ------------------------------------------------------------------------------
 
