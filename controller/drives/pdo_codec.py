@@ -44,6 +44,7 @@ class PdoCodec:
         self.pending = False              # data changed while the inhibit time ran
         self.objects = [(index, sub) for index, sub, _ in entries]
         self.struct = struct.Struct("<" + "".join(code for _, _, code in entries))
+        self.pack = self.struct.pack
         # where each object's bytes sit in the frame: a PDO carries the objects' little-endian
         # raw values, so an RPDO's object is stored as its slice of the frame (no re-encoding)
         self.spans = []

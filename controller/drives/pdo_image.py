@@ -137,12 +137,14 @@ class PdoImage:
 
     def tpdo_frames(self, out: list) -> None:
         """Append this SYNC's TPDOs as ``(cob_id, data)`` to ``out`` (none unless OPERATIONAL)."""
-        if self.node.nmt_state != OPERATIONAL:
+        node = self.node
+        if node.nmt_state != OPERATIONAL:
             return
         for codec in self.sync_tpdos:
             every = codec.transmission
             if every == 1:
-                out.append((codec.cob_id, self._pack(codec)))
+                getter = codec.getter   # (the common case inline: a dozen TPDOs a cycle)
+                out.append((codec.cob_id, codec.pack(*getter(node)) if getter is not None else self._pack(codec)))
             elif every == 0:                     # acyclic synchronous: at a SYNC after a change
                 data = self._pack(codec)
                 if data != codec.last_data:

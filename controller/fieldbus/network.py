@@ -349,12 +349,13 @@ class CellNetwork(canopen.Network):
         count = 0
         if self._fast and not self.bus.filters:
             # our own queue: no per-frame recv() layers; what waits now is handled as one batch
-            take, batch = self.bus.queue.get_nowait, []
-            try:
-                while True:
-                    batch.append(take())
-            except queue.Empty:
-                pass
+            # (we alone take from it: qsize frames are there, and no queue.Empty is raised)
+            q = self.bus.queue
+            waiting = q.qsize()
+            if not waiting:
+                return 0
+            take = q.get_nowait
+            batch = [take() for _ in range(waiting)]
             if batch:
                 self.listeners[0].receive(batch)
             return len(batch)

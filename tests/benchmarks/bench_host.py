@@ -18,7 +18,7 @@ host's steal over the run says whether the machine was quiet.
 
 ``cycle_split`` (``--split`` prints only it): the kernel cycle's CPU back to back at rest, servo
 off and servo on, split into the kernel's own work and the co-simulated drives' (the
-simulation's ``plant_cpu_seconds``, sampled every 7th step), the best of several rounds.
+simulation's steps, each timed), the best of several rounds.
 
 Run: ``python tests/benchmarks/bench_host.py`` (about 40 s), ``... --split`` (about 10 s).
 """
@@ -80,38 +80,54 @@ def measure(fn) -> dict:
             "ratio_after_spinning": round(spun / warm, 2)}
 
 
-def _split_round(kernel, calls: int) -> tuple[float, float]:
+class _TimedSteps:
+    """The simulation's steps (the drives' reception and SYNC handling) timed, every one: the
+    master's own ``plant_cpu_seconds`` samples every 7th step, too coarse for a best of rounds."""
+
+    def __init__(self, simulation):
+        self.seconds = 0.0
+        self._step = simulation.step
+        simulation.step = self.step       # (an instance attribute: the simulation's settle calls it)
+
+    def step(self) -> int:
+        t0 = time.thread_time()
+        try:
+            return self._step()
+        finally:
+            self.seconds += time.thread_time() - t0
+
+
+def _split_round(kernel, steps: _TimedSteps, calls: int) -> tuple[float, float]:
     """CPU per cycle [µs] of ``calls`` back-to-back cycles: (total, the drives' part)."""
-    master = kernel.master
-    p0, c0 = master.plant_cpu_seconds, time.thread_time()
+    p0, c0 = steps.seconds, time.thread_time()
     for _ in range(calls):
         kernel.cycle()
-    c1, p1 = time.thread_time(), master.plant_cpu_seconds
+    c1, p1 = time.thread_time(), steps.seconds
     return 1e6 * (c1 - c0) / calls, 1e6 * (p1 - p0) / calls
 
 
-def _best_split(kernel, rounds: int, calls: int) -> dict:
+def _best_split(kernel, steps: _TimedSteps, rounds: int, calls: int) -> dict:
     """The round with the least total CPU: its kernel and drives parts [µs per cycle]."""
-    best = min(_split_round(kernel, calls) for _ in range(rounds))
-    total, drives = best
+    total, drives = min(_split_round(kernel, steps, calls) for _ in range(rounds))
     return {"total_us": round(total, 1), "kernel_us": round(total - drives, 1),
             "drives_us": round(drives, 1)}
 
 
-def cycle_split(rounds: int = 7, calls: int = 700) -> dict:
+def cycle_split(rounds: int = 15, calls: int = 300) -> dict:
     """The lockstep kernel cycle back to back at rest, servo off and servo on, per part."""
     from controller.runtime.kernel.process import KernelConfig, build_kernel
 
     cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
     out: dict = {}
+    steps = _TimedSteps(kernel.master.simulation)
     try:
         for _ in range(300):
             kernel.cycle()
-        out["servo_off"] = _best_split(kernel, rounds, calls)
+        out["servo_off"] = _best_split(kernel, steps, rounds, calls)
         kernel.servo_on()
         for _ in range(300):      # the brakes open, the axes settle at rest
             kernel.cycle()
-        out["servo_on"] = _best_split(kernel, rounds, calls)
+        out["servo_on"] = _best_split(kernel, steps, rounds, calls)
     finally:
         cell.shutdown()
         kernel.shutdown()
