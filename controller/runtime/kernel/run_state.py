@@ -67,6 +67,19 @@ class Segment:
     def payload(self):
         return self.step.payload
 
+    @property
+    def supervision(self):
+        return self.step.supervision
+
+    @property
+    def tool(self) -> np.ndarray | None:
+        """The flange2tcp (4, 4) of the move being executed, or None (the robot file's)."""
+        st = self.step
+        if st.tools is None or st.tool_index is None or not len(st.tool_index):
+            return None
+        k = self.executor.index if self.executor is not None else 0
+        return st.tools[int(st.tool_index[min(k, len(st.tool_index) - 1)])]
+
     def cap(self, reduced: bool) -> float:
         return self.step.caps[1 if reduced else 0]
 
