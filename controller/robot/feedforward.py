@@ -59,6 +59,9 @@ class SetpointTorque:
         self._blend_steps = max(1, round(LOAD_BLEND_TIME / self.period))
         self._previous: ArmDynamics | None = None   # the model being blended out
         self._blend_left = 0
+        #: standing still: (model, setpoint bytes, velocity, acceleration, rigid, torque) of
+        #: the last period, which a period standing at the same setpoint gives again
+        self._rest: tuple | None = None
         self.velocity = np.zeros(6)
         self.acceleration = np.zeros(6)
         #: (6,) [N m] the rigid-body part (no friction) of the last :meth:`torque`
@@ -101,6 +104,16 @@ class SetpointTorque:
         if not self._history:
             self.reset(q)
         q1, q2 = self._history
+        rest = self._rest
+        if (rest is not None and self._previous is None and rest[0] is self.dynamics
+                and rest[1] == q.tobytes() == q1.tobytes() == q2.tobytes()):
+            # standing (the same setpoint three periods in a row, the same model): the torque
+            # of the last period again, with no velocity and no acceleration
+            _, _, self.velocity, self.acceleration, self.rigid, tau = (
+                x.copy() if isinstance(x, np.ndarray) else x for x in rest)
+            self.offset = tau
+            self._history = [q.copy(), q1]
+            return tau
         T = self.period
         self.velocity = (q - q1) / T
         self.acceleration = (q - 2.0 * q1 + q2) / (T * T)
@@ -117,6 +130,9 @@ class SetpointTorque:
                 self._previous = None
         else:
             self.offset = tau
+        standing = q.tobytes() == q1.tobytes() == q2.tobytes()
+        self._rest = ((self.dynamics, q.tobytes(), self.velocity.copy(), self.acceleration.copy(),
+                       self.rigid.copy(), tau.copy()) if standing and self._previous is None else None)
         self._history = [q.copy(), q1]
         return tau
 

@@ -68,6 +68,12 @@ class CollisionMonitor:
         self.peak_level = np.zeros(len(self.peak))
         #: (6,) [N m] each axis's whole threshold in the last cycle (static and dynamic parts)
         self.limit = self.thresholds.copy()
+        # At rest the inputs repeat bit for bit: once both windows hold nothing but the same
+        # inputs, a check of them again finds what the last one found (no collision)
+        self._inputs: bytes | None = None
+        self._repeats = 0           # checks in a row, the last included, with those inputs
+        self._quiet = False         # the last check found no collision
+        self._share_peak = (THRESHOLD_SHARE * self.peak).tolist()
 
     def set_sensitivity(self, percent) -> None:
         """The cabinet's setting: one value for every axis or six [%]; raises ValueError."""
@@ -86,6 +92,7 @@ class CollisionMonitor:
         """Forget the filter's history (the drives were off, or a stop)."""
         self._residuals.clear()
         self._models.clear()
+        self._inputs, self._repeats = None, 0
 
     @property
     def thresholds(self) -> np.ndarray:
@@ -100,18 +107,40 @@ class CollisionMonitor:
             return None
         measured = np.asarray(measured, dtype=float)
         model = np.asarray(model, dtype=float)
-        self._residuals.append(measured - model)
-        self._models.append(model)
-        if len(self._residuals) < FILTER_PERIODS:
+        inputs = measured.tobytes() + model.tobytes() + sens.tobytes()
+        if inputs == self._inputs:
+            if self._quiet and self._repeats > FILTER_PERIODS:
+                return None         # both windows full of these inputs: the same finding
+            self._repeats += 1
+        else:
+            self._inputs, self._repeats = inputs, 1
+        hit = self._check(measured, model, sens)
+        self._quiet = hit is None
+        return hit
+
+    def _check(self, measured: np.ndarray, model: np.ndarray, sens: np.ndarray) -> Collision | None:
+        # six numbers a window: Python floats, in numpy's order of operations (the same bits)
+        m, mo = measured.tolist(), model.tolist()
+        self._residuals.append([a - b for a, b in zip(m, mo)])
+        self._models.append(mo)
+        count = len(self._residuals)
+        if count < FILTER_PERIODS:
             return None
-        residual = np.mean(self._residuals, axis=0)
-        change = np.max(self._models, axis=0) - np.min(self._models, axis=0)
-        scale = sens / 100.0
-        limit = self.limit = THRESHOLD_SHARE * self.peak * scale + DYNAMIC_SHARE * change * scale
-        on = sens > 0.0
-        level = np.where(on, np.abs(residual) / np.where(on, limit, 1.0), 0.0)
-        self.peak_level = np.maximum(self.peak_level, level)
-        worst = int(np.argmax(level))
+        residual = []
+        for column in zip(*self._residuals):
+            total = column[0]
+            for x in column[1:]:
+                total += x
+            residual.append(total / count)
+        change = [max(c) - min(c) for c in zip(*self._models)]
+        scale = [x / 100.0 for x in sens.tolist()]
+        limit = [sp * k + DYNAMIC_SHARE * d * k for sp, k, d in zip(self._share_peak, scale, change)]
+        level = [abs(r) / lim if k > 0.0 else 0.0 for r, lim, k in zip(residual, limit, scale)]
+        self.limit = np.array(limit)
+        peak = self.peak_level.tolist()
+        if any(x > p for x, p in zip(level, peak)):
+            self.peak_level = np.array([x if x > p else p for x, p in zip(level, peak)])
+        worst = max(range(len(level)), key=level.__getitem__)
         if level[worst] > 1.0:
-            return Collision(worst + 1, float(residual[worst]), float(limit[worst]), float(sens[worst]))
+            return Collision(worst + 1, residual[worst], limit[worst], float(sens[worst]))
         return None
