@@ -62,6 +62,7 @@ class SetpointTorque:
         #: standing still: (model, setpoint bytes, velocity, acceleration, rigid, torque) of
         #: the last period, which a period standing at the same setpoint gives again
         self._rest: tuple | None = None
+        self._supervised: tuple | None = None    # (model, inputs, torque) of the last supervised()
         self.velocity = np.zeros(6)
         self.acceleration = np.zeros(6)
         #: (6,) [N m] the rigid-body part (no friction) of the last :meth:`torque`
@@ -155,4 +156,11 @@ class SetpointTorque:
         gear-loss friction."""
         if not self.friction:
             return self.rigid
-        return self.rigid + self._friction(self.dynamics, self.rigid, np.asarray(velocity, dtype=float))
+        velocity = np.asarray(velocity, dtype=float)
+        key = velocity.tobytes() + self.rigid.tobytes()
+        last = self._supervised
+        if last is not None and last[0] is self.dynamics and last[1] == key:
+            return last[2].copy()         # (at rest: the same velocity and model, every cycle)
+        tau = self.rigid + self._friction(self.dynamics, self.rigid, velocity)
+        self._supervised = (self.dynamics, key, tau.copy())
+        return tau
