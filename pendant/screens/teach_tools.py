@@ -17,20 +17,21 @@ screens themselves stay as they are:
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
-from textual import work
 from textual.app import ComposeResult
 from rich.text import Text
 from textual.binding import Binding
 from textual.widgets import Static
 
+from pendant.intents import Jog as JogIntent, TouchUp
 from pendant.screens.calibration import CalibrationScreen
 from pendant.screens.jog import JogScreen
 from pendant.screens.program import ProgramScreen
 from pendant.screens.run import RunScreen
+from pendant.poses import is_pose, readout_pose, readout_title
 from pendant.snapshot import CARTESIAN_AXES, Snapshot
-from pendant.widgets.cycle_times import CycleTimePanel
+from pendant.widgets.cycle_times import CycleTimePanel, called_programs
 
 
 class TeachProgramScreen(ProgramScreen):
@@ -56,25 +57,17 @@ class TeachProgramScreen(ProgramScreen):
     def action_move_to_point(self) -> None:
         target = self._cursor_target("move to point")
         if target is not None:
-            self.send("move_to_point", on_ok=lambda data: self.app.notify(
-                f"moving to the point of line {target['line']} (slow approach, {data.get('duration', 0):.1f} s; F9 lets go to stop)", timeout=4), **target)
+            self.send("move_to_point", done=f"moving to the point of line {target['line']} (slow approach, {{duration:.1f}} s; "
+                                             "F9 lets go to stop)", **target)
 
     def action_touch_up(self) -> None:
         target = self._cursor_target("touch-up")
         if target is not None:
-            self._touch_up(target)
+            self.post_message(TouchUp(target["program"], target["line"], target["column"], reply_to=self))
 
-    @work(thread=True, exclusive=True, group="program-io")
-    def _touch_up(self, target: dict[str, Any]) -> None:
-        conn = self.pendant.connection
-        done = conn.command("touch_up", **target)
-        if not done.ok:
-            self.app.call_from_thread(self.app.notify, f"touch-up: {done.error}", severity="error", timeout=8)
-            return
-        read = conn.command("read_program", program=target["program"])
-        if read.ok and self.program_name == target["program"]:
-            self.app.call_from_thread(self._loaded, target["program"], read.data.get("text", ""), True)
-        self.app.call_from_thread(self.app.notify, f"touched up {done.data.get('point')} (line {target['line']})", timeout=3)
+    def done_touched(self, data: dict[str, Any], request: dict[str, Any]) -> None:
+        if self.program_name == request["program"]:
+            self._loaded(request["program"], str(data.get("text", "")), True)
 
 
 class TeachRunScreen(RunScreen):
@@ -86,13 +79,24 @@ class TeachRunScreen(RunScreen):
         yield from super().compose_body()
         yield CycleTimePanel(id="cycle-times")
 
+    def __init__(self) -> None:
+        super().__init__()
+        self.called: dict[str, list[str]] = {}   # the text lines of the programs the cycle CALLed
+        self._asked: set[str] = set()
+
     def show(self, snap: Snapshot) -> None:
         super().show(snap)
         if snap.program and snap.program == self.listing_program:
-            self.query_one(CycleTimePanel).show_cycle(snap.cycle_time, self.listing.document.lines)
+            for name in called_programs(snap.cycle_time, snap.program) - self._asked:
+                self._asked.add(name)
+                self.send("read_program", program=name, tag="called", quiet=True)
+            self.query_one(CycleTimePanel).show_cycle(snap.cycle_time, self.listing.document.lines, snap.program, self.called)
+
+    def done_called(self, data: dict[str, Any], request: dict[str, Any]) -> None:
+        self.called[str(request["program"])] = str(data.get("text", "")).splitlines()
 
     def action_step_back(self) -> None:
-        self.send("step_back", on_ok=lambda data: self.app.notify(f"stepping back to line {data.get('line')}", timeout=2))
+        self.send("step_back", done="stepping back to line {line}")
 
 
 class TeachJogScreen(JogScreen):
@@ -103,11 +107,15 @@ class TeachJogScreen(JogScreen):
         Binding("k", "calibrate", "Calibrate", show=False),
         Binding("u", "next_named('tools')", "Tool", show=False),
         Binding("n", "next_named('frames')", "User frame", show=False),
+        Binding("v", "toggle_flange", "TCP/flange", show=False),
     ]
 
     def __init__(self) -> None:
         super().__init__()
         self.named: dict[str, str | None] = {"tools": None, "frames": None}
+        self._next_kind = "tools"   # what U or N asked the tool list for
+        self.values: dict[str, dict[str, list[float]]] = {"tools": {}, "frames": {}}   # list_tools' values
+        self.flange = False   # V: the readout shows the flange instead of the TCP
 
     def compose_body(self) -> ComposeResult:
         yield from super().compose_body()
@@ -121,22 +129,43 @@ class TeachJogScreen(JogScreen):
 
     def action_calibrate(self) -> None:
         self.action_jog_stop()
-        self.app.push_screen(CalibrationScreen())
+        self.app.push_screen(CalibrationScreen(self.named["tools"]))
 
-    @work(thread=True, exclusive=True, group="named-tools")
     def action_next_named(self, kind: str) -> None:
         """Cycle the active tool (or user frame) through the robot's own and tools.yaml's."""
-        listed = self.pendant.connection.command("list_tools")
-        if not listed.ok:
-            self.app.call_from_thread(self.app.notify, f"list_tools: {listed.error}", severity="error")
-            return
-        names = [None] + [row["name"] for row in listed.data.get(kind, [])]
+        self._next_kind = kind
+        self.send("list_tools", tag="tools")
+
+    def done_tools(self, data: dict[str, Any], _: dict[str, Any]) -> None:
+        kind = self._next_kind
+        self.values = {k: {row["name"]: row["values"] for row in data.get(k, []) if is_pose(row.get("values"))}
+                       for k in ("tools", "frames")}
+        names = [None] + [row["name"] for row in data.get(kind, [])]
         current = self.named[kind] if self.named[kind] in names else None
         self.named[kind] = names[(names.index(current) + 1) % len(names)]
-        self.app.call_from_thread(self._named_changed)
+        self._named_changed()
+
+    def shown_pose(self, snap: Snapshot) -> Sequence[float] | None:
+        """The active tool's TCP (or the flange, V) in the active user frame (pendant.poses)."""
+        tool, frame = self.named["tools"], self.named["frames"]
+        robot = self.pendant.robot
+        if robot is None or not snap.connected or not (tool or frame or self.flange):
+            return None
+        return readout_pose(snap.pose, robot.tool, self.values["tools"].get(tool or ""), self.values["frames"].get(frame or ""),
+                            self.flange)
+
+    def _show_readout_title(self) -> None:
+        self.query_one("#cart-title", Static).update(readout_title(self.named["tools"], self.named["frames"], self.flange))
+
+    def action_toggle_flange(self) -> None:
+        """V: the readout shows the flange, V again the active tool's TCP."""
+        self.flange = not self.flange
+        self._show_readout_title()
+        self.show(self.snapshot)
 
     def _named_changed(self) -> None:
         self.action_jog_stop()
+        self._show_readout_title()
         tool, frame = self.named["tools"], self.named["frames"]
         panel = self.query_one("#jog-named", Static)
         panel.styles.display = "block" if tool or frame else "none"
@@ -154,4 +183,4 @@ class TeachJogScreen(JogScreen):
         if self.incremental:
             self.send("jog", mode="incremental", step=self.step, **args)
         else:
-            self.pendant.connection.jog.press(mode="continuous", **args)
+            self.post_message(JogIntent({"mode": "continuous", **args}))

@@ -19,9 +19,9 @@ RUNTIME = REPO / "controller" / "runtime"
 
 def test_every_command_is_a_method_of_its_owner(cabinet):
     owners = {"kernel": {"kernel": cabinet.kernel, "supervisor": cabinet.kernel.supervisor,
-                         "observation": cabinet.kernel.observation},
+                         "observation": cabinet.kernel.observation, "collision": cabinet.kernel.collision_desk},
               "service": {"cabinet": cabinet, "programs": cabinet.programs, "teach": cabinet.teach,
-                          "runs": cabinet.runs}}
+                          "runs": cabinet.runs, "loads": cabinet.loads}}
     for spec in TABLE.values():
         owner, method = spec.handler.split(".")
         bound = getattr(owners[spec.side][owner], method)

@@ -36,6 +36,7 @@ from controller.robot.feedforward import SetpointTorque
 from controller.runtime.kernel import alarm_list as codes
 from controller.runtime.kernel.alarm_list import Alarm, AlarmList
 from controller.runtime.kernel.collision import CollisionMonitor
+from controller.runtime.kernel.collision_desk import CollisionDesk
 from controller.runtime.kernel.cycle_times import CycleTimer
 from controller.runtime.kernel.digital_io import VirtualIO
 from controller.runtime.kernel.drive_bus import DriveBus
@@ -104,6 +105,8 @@ class MotionKernel:
         #: mean anything: the inertia-only emulation has no gravity, friction or payload.
         physical = cell.physical
         self.collision = CollisionMonitor(robot) if physical else None
+        #: Collision commands, the active tool, the sections in force (``collision`` owner)
+        self.collision_desk = CollisionDesk(self)
         #: Whether the model torque is worth its cost each cycle: drives that feel the arm use
         #: it (a real bus, the dynamics plant); the inertia-only emulation ignores 0x60B2.
         self.physical = physical
@@ -113,7 +116,7 @@ class MotionKernel:
         self.supervisor = MotionSupervisor(self, fb.position)
         self.safety = SafetyMonitor(self)
         self._handlers = handlers("kernel", {"kernel": self, "supervisor": self.supervisor,
-                                             "observation": self.observation})
+                                             "observation": self.observation, "collision": self.collision_desk})
         self.machine.go(State.SERVO_OFF, f"booted: {len(fb.state)} drives configured (CSP, {self.period * 1e3:g} ms)")
 
     # --- events -----------------------------------------------------------------------------
@@ -164,8 +167,10 @@ class MotionKernel:
             self._carry_out(verdict)
         ff = self.feedforward
         run = sup.run
-        if run is not None and isinstance(run.current, Segment) and run.current.payload is not None:
-            ff.set_payload(run.current.payload)         # a LOAD stays the active load after the run
+        segment = run.current if run is not None and isinstance(run.current, Segment) else None
+        if segment is not None and segment.payload is not None:
+            ff.set_payload(segment.payload)             # a LOAD stays the active load after the run
+        self.collision_desk.follow(segment, run)        # its TOOL and SUPERVISION
         if self.feedback is not None and not self.feedback.enabled:
             ff.reset(q_send)                          # no torque history across a servo off
             tau = None
@@ -188,7 +193,7 @@ class MotionKernel:
         verdict = safety.check_drives(fb)
         if verdict is not None:
             self._carry_out(verdict)
-        verdict = safety.supervise_torque(fb, self.model_torque)
+        verdict = safety.supervise_torque(fb, self.feedforward.supervised(fb.velocity))
         if verdict is not None:
             self._carry_out(verdict)
         safety.count_late(fb)
@@ -359,9 +364,11 @@ class MotionKernel:
         self.log(f"load: {mass:g} kg at ({', '.join(f'{c:g}' for c in cog_mm)}) mm on the flange")
         return {}
 
-    def inject_fault(self, axis: int, kind: str) -> dict:
+    def inject_fault(self, axis: int, kind: str, force: float = 50.0, direction=None) -> dict:
         if self.cell.faults is None:
             raise CommandError("inject_fault: the drives on this bus are real, not simulated: nothing to inject")
+        if kind == "collision":            # at the active tool's tip: where an obstacle meets it
+            return self.collision_desk.inject_collision(force, direction)
         self.cell.faults.inject(axis, kind)
         self.log(f"fault injected: {kind} on axis {axis}")
         return {}

@@ -34,7 +34,11 @@ def cell_file_argument(cell: str | None, no_cell: bool, programs: Path) -> Path 
 
 
 def add_cell_options(parser: argparse.ArgumentParser) -> None:
-    """``--cell FILE`` and ``--no-cell`` (for run, serve and the pendant)."""
+    """``--cell FILE``, ``--no-cell`` and ``--plant`` (for run and serve; the pendant has its own)."""
+    parser.add_argument("--plant", choices=("dynamics", "inertia"), default=None,
+                        help="the emulated drives' plant: dynamics (the arm's weight, friction, holding "
+                             "brakes, hard stops; collision supervision on; the default, or the cell "
+                             "file's 'plant:') or inertia (each axis a lone inertia, about twice as cheap)")
     parser.add_argument("--cell", metavar="FILE",
                         help="cell file: how the simulated cell answers the outputs (default: "
                              "cell.yaml beside the programs, when present)")
@@ -104,14 +108,34 @@ def _logs(args: argparse.Namespace) -> None:
         check_writable(args.bus_log, "--bus-log")
 
 
+PLANT_TEXT = {"dynamics": "dynamics (the arm's weight, friction, holding brakes, hard stops; collision supervision on)",
+              "inertia": "inertia (each axis a lone inertia: no gravity, no collision supervision)"}
+
+
+def _still(snap: dict) -> bool:
+    return snap.get("servo") and all(abs(v) < 0.01 for v in snap["joint_velocities"])   # deg/s
+
+
+def holding_torque(cabinet, settle: float = 0.5) -> str | None:
+    """The joint torques the drives report once the arm stands (0x6077 through the gears,
+    waiting up to ``settle`` seconds for it), or None when it does not stand servo on."""
+    cabinet.run_until(lambda: _still(cabinet.snapshot()), settle)
+    snap = cabinet.snapshot()
+    if not _still(snap):
+        return None
+    joints = cabinet.robot.joints
+    return " ".join(f"{j.name} {d['torque'] / 100.0 * j.drive.rated_torque * j.gear_ratio:.2f}"
+                    for j, d in zip(joints, snap["drives"]))
+
+
 def _run(args: argparse.Namespace) -> int:
     from controller.runtime.service.run_to_end import run_to_end
 
     period = parse_period(args.period)
     if not 1.0 <= args.override <= 100.0:
-        raise ControllerError(f"--override {args.override:g}: use 1 to 100 (%)")
+        raise UsageError(f"--override {args.override:g}: use 1 to 100 (%)")
     if not 0.0 < args.timeout <= MAX_TIMEOUT:
-        raise ControllerError(f"--timeout {args.timeout:g}: give 0 < seconds <= {MAX_TIMEOUT:g}")
+        raise UsageError(f"--timeout {args.timeout:g}: give 0 < seconds <= {MAX_TIMEOUT:g}")
     inputs = parse_inputs(args.input)
     path = resolve(args.program)
     cell = cell_file_argument(args.cell, args.no_cell, path.parent)
@@ -127,9 +151,13 @@ def _run(args: argparse.Namespace) -> int:
     _logs(args)
     clock = "realtime" if args.realtime else "lockstep"
     with _cabinet(robot=args.robot, programs_dir=path.parent, clock=clock, period=period,
-                  alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell) as cabinet:
+                  alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell, plant=args.plant) as cabinet:
         summary, plan = run_to_end(cabinet, path.stem, override=args.override, timeout=args.timeout,
                                    inputs=inputs)
+        rest = holding_torque(cabinet)
+    print(f"plant            {PLANT_TEXT[cabinet.plant]}")
+    if rest is not None:
+        print(f"holding torque   at the end, as the drives report it (N m at the joints): {rest}")
     if cell is not None:
         print(f"cell file        {cell} (drives {', '.join(f'DI[{i}]' for i in driven_inputs)})")
     for line in summary.lines():
@@ -186,7 +214,7 @@ def _serve(args: argparse.Namespace) -> int:
     try:
         with _cabinet(robot=args.robot, programs_dir=programs, clock="realtime", period=period,
                       alarm_log=args.alarm_log, bus_log=args.bus_log, cell_file=cell,
-                      interface=args.interface, channel=args.channel) as cabinet:
+                      interface=args.interface, channel=args.channel, plant=args.plant) as cabinet:
             try:
                 server = ControllerServer(cabinet, args.host, args.port, token=token)
             except OSError as exc:

@@ -64,11 +64,6 @@ def _touch_list(cmd: str, value, least: int) -> np.ndarray:
 
 
 
-_VALUES_SAID = {"run": "the target as a run from the start has it at line {line}",
-                "taught": "the point as taught: a run from the start with the inputs as they are "
-                          "never reaches line {line}"}
-
-
 def _move_targets(checked, line: int) -> list:
     move = motion_at(checked, line)
     return list(move.targets) if move is not None else []
@@ -94,6 +89,11 @@ def _move_targets(checked, line: int) -> list:
 
 
 
+
+#: What a move to point's reply says about where its target's values came from.
+_VALUES_SAID = {"run": "the target as a run from the start has it at line {line}",
+                "taught": "the point as taught: a run from the start with the inputs as they are "
+                          "never reaches line {line}"}
 
 class TeachDesk:
     """The teaching commands (see the module docstring).
@@ -229,7 +229,8 @@ class TeachDesk:
             raise CommandError(f"calibrate_tool: {exc}") from None
         out = {"tool": _pose(cal.flange2tcp), "errors_mm": [round(float(e) * 1e3, 4) for e in cal.errors],
                "mean_error_mm": round(cal.mean_error_mm, 4), "max_error_mm": round(cal.max_error_mm, 4),
-               "warning": cal.warning, "summary": cal.summary(), "saved": None}
+               "tcp_sigma_mm": [round(float(v) * 1e3, 4) for v in cal.tip_sigma],
+               "tcp_uncertainty_mm": round(cal.tip_uncertainty_mm, 4), "warning": cal.warning, "summary": cal.summary(), "saved": None}
         if save_as is not None:
             out["saved"] = self._save("calibrate_tool", "TOOL", save_as, cal.flange2tcp)
         return out

@@ -205,6 +205,45 @@ class ClientCommands(ABC):
         frame)"""
         return self.request("set_load", {"mass": mass, "cx": cx, "cy": cy, "cz": cz})
 
-    def inject_fault(self, *, axis: int, kind: str) -> Reply:
-        """test and training aid (simulated drives only)"""
-        return self.request("inject_fault", {"axis": axis, "kind": kind})
+    def inject_fault(
+            self,
+            *,
+            axis: int,
+            kind: str,
+            force: float = 50.0,
+            direction: list | None = None,
+    ) -> Reply:
+        """test and training aid (simulated drives only); a `collision` acts at the active tool's tip from
+        the next cycle (dynamics plant): `force` [N], `direction` [x, y, z] in world axes (null: against
+        the TCP's motion, down when it stands)"""
+        return self.request("inject_fault", {"axis": axis, "kind": kind, "force": force, "direction": direction})
+
+    def set_collision_sensitivity(self, *, percent: float | list) -> Reply:
+        """collision supervision's sensitivity [%]: one number for every axis or six (100 the default,
+        lower more sensitive, 0 off; a program's SUPERVISION overrides it in its section); `data` as
+        collision_sensitivity"""
+        return self.request("set_collision_sensitivity", {"percent": percent})
+
+    def collision_sensitivity(self) -> Reply:
+        """`data`: `supervised`, `cabinet`, `section` (a program's SUPERVISION or null), `in_force` [%],
+        `thresholds_nm` (each axis's static threshold), `limits_nm` (its whole threshold in the last
+        cycle), `tool` (the active flange2tcp)"""
+        return self.request("collision_sensitivity", {})
+
+    def collision_map(self) -> Reply:
+        """the sensitivity map now: the smallest force [N] at the active tool's TCP collision supervision
+        detects along each world direction (`directions_n`), the weakest direction (`weakest`,
+        `weakest_n`; null: blind) and `strongest_n`"""
+        return self.request("collision_map", {})
+
+    def identify_load(self, *, duration: float = 6.0) -> Reply:
+        """load identification: move to the safe pose and swing axes 3, 5 and 6 (as an incremental jog: T2,
+        the enabling switch held; jog_stop stops it) while the drives' torques are recorded; `data`:
+        `seconds`, `pose` [deg], `axes`"""
+        return self.request("identify_load", {"duration": duration})
+
+    def load_identification(self, *, apply: bool = False) -> Reply:
+        """once identify_load's motion has ended: the fit (`mass` [kg], `cog_mm`, `inertia` [kg m^2] or
+        null, each with its `*_std`, `residual_rms_nm`, `load`: the LOAD(...) line); `apply`: make it
+        the active load (as set_load)"""
+        return self.request("load_identification", {"apply": apply})
