@@ -6,7 +6,8 @@ A job runs exactly as ``controller run`` runs a program: a lockstep
 :func:`~controller.runtime.service.run_to_end.run_to_end` (servo on, AUTO, override, load, run), the summary
 from its recorder. What the batch adds is in the cabinet's API, before the run: the payload
 variant is the cabinet's active load (``set_load``, what moves without a program ``LOAD`` carry),
-and on the dynamics plant the same load is on the emulated arm's flange. The run writes its
+and the same load is on the emulated arm's flange (felt by the dynamics plant). The plant is
+``--plant``'s, else the cell file's ``plant:``, else the cabinet's default, as ``controller run``. The run writes its
 candump bus log into the job's folder; its digest (:func:`bus_log_digest`) is the job's.
 """
 
@@ -27,8 +28,8 @@ from controller.robot.dynamics import Payload
 
 
 def plants() -> tuple[str, ...]:
-    """The emulated drives' plants (``drive_options={"plant": ...}`` of the cabinet)."""
-    from controller.drives.drive_set import PLANTS
+    """The emulated drives' plants (the cabinet's ``plant=``)."""
+    from controller.cell import PLANTS
 
     return tuple(PLANTS)
 
@@ -119,6 +120,7 @@ def run_job(job: Job, key: str = "") -> JobResult:
     """Run ``job`` in this process; a program error is a ``failed`` result naming
     ``file:line:col``. Anything else raised is a bug or a machine failure (the caller retries)."""
     from controller.runtime import VirtualController
+    from controller.runtime.service.cabinet_cli import holding_torque
     from controller.runtime.service.run_to_end import run_to_end
 
     s, b = job.settings, job.bundle
@@ -128,15 +130,16 @@ def run_job(job: Job, key: str = "") -> JobResult:
         root = Path(tmp)
         folder, cell, robot = b.write(root)
         bus_log = root / "bus.log"
-        options: dict = {"plant": s.plant} if s.plant else {}
-        if s.plant == "dynamics" and s.load is not None:
-            options["payload"] = _payload(s.load)
+        # the payload is on the emulated flange too (the dynamics plant feels it; inertia ignores it)
+        options = {"payload": _payload(s.load)} if s.load is not None else {}
         try:
             with VirtualController(robot=str(robot), programs_dir=folder, clock="lockstep", period=s.period,
-                                   bus_log=bus_log, cell_file=cell, drive_options=options) as cabinet:
+                                   bus_log=bus_log, cell_file=cell, plant=s.plant,
+                                   drive_options=options) as cabinet:
                 if s.load is not None:
                     _set_load(cabinet, s.load)
                 summary, _ = run_to_end(cabinet, b.program, override=s.override, timeout=s.timeout)
+                rest = holding_torque(cabinet)     # as controller run: the arm settles, then reports
                 per_line = cabinet.snapshot().get("cycle_time", {}).get("per_line", [])
                 torque = _torque_share(cabinet.robot, cabinet.trajectories, s.load)
         except ControllerError as exc:
@@ -159,4 +162,4 @@ def run_job(job: Job, key: str = "") -> JobResult:
         max_deviation=round(float(summary.max_deviation) * 1e3, 6),
         end_error=round(float(summary.end_error) * 1e3, 6), torque_share=torque,
         following_error=[round(float(v), 6) for v in np.degrees(summary.max_following_error)],
-        alarms=alarms, bus_log_sha256=digest, wall_time=time.perf_counter() - wall0)
+        alarms=alarms, holding_torque=rest, bus_log_sha256=digest, wall_time=time.perf_counter() - wall0)

@@ -46,6 +46,8 @@ def job_summary(r: JobResult) -> str:
         lines.append("following error (deg) " + " ".join(f"J{i + 1} {v:.4f}" for i, v in enumerate(r.following_error)))
     if r.torque_share:
         lines.append("peak torque (% of peak) " + " ".join(f"J{i + 1} {v:.1f}" for i, v in enumerate(r.torque_share)))
+    if r.holding_torque:
+        lines.append(f"holding torque at the end (N m) {r.holding_torque}")
     for a in r.alarms:
         lines.append(f"alarm {a.get('code')} axis {a.get('axis') or '-'} t={float(a.get('time') or 0):.3f} s "
                      f"[{a.get('severity')}] {a.get('text')}")

@@ -56,6 +56,7 @@ class JobResult:
     torque_share: list = field(default_factory=list)      # % per joint
     following_error: list = field(default_factory=list)   # deg per axis
     alarms: list = field(default_factory=list)
+    holding_torque: str | None = None     # N m per joint once the arm stands, as controller run prints
     bus_log_sha256: str | None = None
     wall_time: float = 0.0
     worker: str | None = None

@@ -3,7 +3,9 @@ worker is killed in the middle; every server of the cluster listens on loopback.
 
 The shipped programs used are the two short ones (lemniscate 8.9 s, pick_place 13.7 s of cycle
 time): palletise and cell take 30 s and 51 s of cycle time each, 4 more minutes of CPU for the
-eight more jobs, beyond the test suite's budget; they run through the same code.
+eight more jobs, beyond the test suite's budget; they run through the same code. For the same
+reason these jobs run on the inertia plant (``--plant inertia``, about half the CPU per cycle of
+the default dynamics plant, which tests/batch/test_batch_outcomes.py's jobs run on).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from controller.cli import main
 
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
 SHORT = [PROGRAMS / "lemniscate.prg", PROGRAMS / "pick_place.prg"]
-AXES = {"override": [80.0, 100.0], "payload": [None, (4.0, 0.0, 0.0, 60.0)]}
+AXES = {"override": [80.0, 100.0], "payload": [None, (4.0, 0.0, 0.0, 60.0)], "plant": ["inertia"]}
 
 
 @pytest.fixture(scope="module")
@@ -38,10 +40,11 @@ def batch(client, jobs):
 
 
 def _controller_run(program: Path, override: float, log: Path) -> str:
-    """``controller run PROGRAM --override X --bus-log LOG``; its stdout."""
+    """``controller run PROGRAM --override X --plant inertia --bus-log LOG``; its stdout."""
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        assert main(["run", str(program), "--override", f"{override:g}", "--bus-log", str(log)]) == 0
+        assert main(["run", str(program), "--override", f"{override:g}", "--plant", "inertia",
+                     "--bus-log", str(log)]) == 0
     return out.getvalue()
 
 
@@ -65,8 +68,8 @@ def test_batch_equals_single_runs(batch, jobs, tmp_path):
     slow = [r for r in lem if r.variant["override"] == 80.0]
     assert all(r.cycle_time > 8.872 for r in slow)
     # the payload shows in the torques the run needs, not in the inertia plant's bus traffic
-    empty = by_name[f"{SHORT[0]} [payload=0kg,override=100]"]
-    loaded = by_name[f"{SHORT[0]} [payload=4kg@0:0:60,override=100]"]
+    empty = by_name[f"{SHORT[0]} [payload=0kg,override=100,plant=inertia]"]
+    loaded = by_name[f"{SHORT[0]} [payload=4kg@0:0:60,override=100,plant=inertia]"]
     assert max(loaded.torque_share) > max(empty.torque_share)
     assert all(r.instructions and r.following_error and r.bus_log_sha256 for r in batch.results)
 

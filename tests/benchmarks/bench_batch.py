@@ -21,6 +21,8 @@ cores, in CPU seconds (``cpu_s``: this process's, and in the cluster the workers
   shares the cores and the wall figures (the 2-worker one most) say more about it than about
   the batch; the CPU figures do not depend on it much.
 
+Every run is on the inertia plant (``--plant inertia``: :data:`PLANT`), the figures of docs/batch.md.
+
 Usage: ``python tests/benchmarks/bench_batch.py [--jobs 8] [--repeats 3]``
 """
 
@@ -46,12 +48,14 @@ from controller.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 PROGRAM = ROOT / "programs" / "lemniscate.prg"
+#: The plant of every run here (docs/batch.md's figures are of this one)
+PLANT = "inertia"
 
 
 def bare_run(*options: str) -> None:
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        if main(["run", str(PROGRAM), *options]) != 0:
+        if main(["run", str(PROGRAM), "--plant", PLANT, *options]) != 0:
             raise SystemExit(f"controller run {PROGRAM} failed:\n{out.getvalue()}")
 
 
@@ -96,15 +100,15 @@ def main_bench() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     load0 = os.getloadavg()[0]
-    (job,) = make_jobs(find_programs([str(PROGRAM)]), {}, RunSettings())
-    (slow,) = make_jobs(find_programs([str(PROGRAM)]), {"override": [50.0]}, RunSettings())
+    (job,) = make_jobs(find_programs([str(PROGRAM)]), {"plant": [PLANT]}, RunSettings())
+    (slow,) = make_jobs(find_programs([str(PROGRAM)]), {"override": [50.0], "plant": [PLANT]}, RunSettings())
     bare_run()                                   # imports, first-use caches
     bare = best(bare_run, args.repeats)
     with tempfile.TemporaryDirectory() as tmp:
         logged = best(lambda: bare_run("--bus-log", str(Path(tmp) / "bus.log")), args.repeats)
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "controller", "run", str(PROGRAM)], check=True, cwd=ROOT,
-                   stdout=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    subprocess.run([sys.executable, "-m", "controller", "run", str(PROGRAM), "--plant", PLANT], check=True,
+                   cwd=ROOT, stdout=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(ROOT)})
     cold = time.perf_counter() - t0
     cycle, slow_cycle = run_job(job).cycle_time, run_job(slow).cycle_time
     in_process = best(lambda: run_job(job), args.repeats)
