@@ -500,6 +500,9 @@ class CanopenMaster:
         for i, node_id in enumerate(self.node_ids):
             if states[i] == sm.OPERATION_ENABLED and self.stop_ramp.ramping[i]:
                 target, still = self.stop_ramp.next_target(i, self.image.velocity[i])
+                # done only where it stands at its setpoint: one that cannot get there is left
+                # to the drive's following-error supervision (0x8611), not switched off unseen
+                still = still and abs(target - self.image.position[i]) <= self._axis_configs[i].window
                 self._target_inc[i], offset = target, 0
                 if still:      # standing: disabled, as a quick stop ends (nothing of the drive's used)
                     self.stop_ramp.cancel(i)
