@@ -176,3 +176,20 @@ def test_a_tools_yaml_of_nested_brackets_is_an_error_at_its_place_for_every_prog
                 assert where and "nested deeper than 16" in text, f"{name}: {text[:300]}"
     finally:
         table.unlink()
+
+
+def test_an_existing_token_file_others_can_read_is_warned_about(tmp_path, capsys):
+    import argparse
+
+    from controller.runtime.service.cabinet_cli import _serve_token
+
+    path = tmp_path / "token"
+    path.write_text("s3cret\n")
+    path.chmod(0o666)
+    args = argparse.Namespace(token=None, token_file=str(path), host="127.0.0.1")
+    assert _serve_token(args) == "s3cret"
+    err = capsys.readouterr().err
+    assert "readable by others (mode 0666)" in err and f"chmod 600 {path}" in err
+    path.chmod(0o600)
+    _serve_token(args)
+    assert "readable by others" not in capsys.readouterr().err

@@ -177,7 +177,7 @@ def _run(args: argparse.Namespace) -> int:
 def _serve_token(args: argparse.Namespace) -> str | None:
     """The token to require, checked before anything starts; off loopback there must be one."""
     from controller.runtime.service.server import is_loopback
-    from controller.runtime.wire.tokens import load_or_create_token
+    from controller.runtime.wire.tokens import load_or_create_token, others_may_read
 
     if args.token and args.token_file:
         raise UsageError("--token and --token-file: give one of them")
@@ -186,6 +186,11 @@ def _serve_token(args: argparse.Namespace) -> str | None:
         token, created = load_or_create_token(args.token_file)
         if created:
             print(f"controller serve: created the token file {args.token_file} (owner-only)", flush=True)
+        elif others_may_read(args.token_file):
+            mode = os.stat(args.token_file).st_mode & 0o777
+            print(f"controller serve: warning: the token file {args.token_file} is readable by others "
+                  f"(mode {mode:04o}): anyone who reads it can move the robot; chmod 600 {args.token_file}",
+                  file=sys.stderr, flush=True)
     if token is not None and (not token or len(token) > 256 or any(c.isspace() for c in token)):
         raise UsageError("--token: give 1 to 256 characters without spaces")
     if not is_loopback(args.host):

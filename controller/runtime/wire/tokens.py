@@ -29,6 +29,14 @@ def read_token(path: str | Path) -> str:
     return text
 
 
+def others_may_read(path: str | Path) -> bool:
+    """Whether users other than the owner may read or write the token file (its mode)."""
+    try:
+        return bool(os.stat(path).st_mode & 0o077)
+    except OSError:
+        return False
+
+
 def load_or_create_token(path: str | Path) -> tuple[str, bool]:
     """``(token, created)``: the token in ``path``, or a new one written there (mode 0600)."""
     path = Path(path)
