@@ -349,13 +349,18 @@ class CellNetwork(canopen.Network):
         count = 0
         if self._fast and not self.bus.filters:
             # our own queue: no per-frame recv() layers; what waits now is handled as one batch
-            # (we alone take from it: qsize frames are there, and no queue.Empty is raised)
+            # (qsize frames wait: taken without raising queue.Empty at the end, unless a
+            # receive thread of ours took some meanwhile)
             q = self.bus.queue
             waiting = q.qsize()
             if not waiting:
                 return 0
-            take = q.get_nowait
-            batch = [take() for _ in range(waiting)]
+            take, batch = q.get_nowait, []
+            try:
+                for _ in range(waiting):
+                    batch.append(take())
+            except queue.Empty:
+                pass
             if batch:
                 self.listeners[0].receive(batch)
             return len(batch)
