@@ -39,7 +39,10 @@ def cabinet(tmp_path):
 
     def make(program: str):
         (tmp_path / "heavy.prg").write_text(program, encoding="utf-8")
-        c = VirtualController(clock="lockstep", programs_dir=tmp_path,
+        # the inertia-only plant: these runs are about the planner's slow-down with the LOAD the
+        # controller believes; on the dynamics plant a 30 kg LOAD on an empty flange is (rightly)
+        # a collision alarm at once
+        c = VirtualController(clock="lockstep", programs_dir=tmp_path, plant="inertia",
                               channel=f"rt-torque-{os.getpid()}-{next(_channels)}")
         made.append(c)
         return c
