@@ -141,9 +141,9 @@ class PdoImage:
 
     def tpdo_frames(self, out: list) -> None:
         """Append this SYNC's TPDOs as ``(cob_id, data)`` to ``out`` (none unless OPERATIONAL)."""
-        if self.node.nmt_state != OPERATIONAL:
-            return
         node = self.node
+        if node.nmt_state != OPERATIONAL:
+            return
         for codec in self.sync_tpdos:
             every = codec.transmission
             if every == 1 and codec.getter is not None:      # the common case, inline
