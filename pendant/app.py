@@ -144,6 +144,7 @@ class PendantApp(App):
     def on_robot_described(self, message: RobotDescribed) -> None:
         if message.robot is not None:
             self.robot = message.robot
+            self.title = f"{message.robot.name} teach pendant"      # the arm of this cell, in the header
         else:
             self.robot_error = message.error
 

@@ -47,6 +47,7 @@ async def test_jog_teach_and_run_on_the_kuka_arm(kuka_app):
         await wait_for(pilot, lambda: app.in_control, "control of the controller")
         await wait_for(pilot, lambda: app.robot is not None, "the robot's description")
         assert app.robot.name == "KR 6 R700 sixx"
+        assert app.title == "KR 6 R700 sixx teach pendant"
         assert (app.robot.joints[1].min, app.robot.joints[1].max) == (-190.0, 45.0)      # A2's range
         np.testing.assert_allclose(app.snapshot.joints, [0, -90, 90, 0, 90, 0], atol=0.01)   # its home
         await press(pilot, "f10")
