@@ -53,6 +53,14 @@ from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
 def _never() -> bool:
     return False
 
+_ENABLED = sm.OPERATION_ENABLED
+#: The states a master steers towards (:func:`~controller.fieldbus.cia402.controlword_towards`)
+_STEERABLE = (sm.OPERATION_ENABLED, sm.SWITCHED_ON, sm.READY_TO_SWITCH_ON, sm.SWITCH_ON_DISABLED)
+#: controlword_towards(state, wanted) for every state a statusword can report (what
+#: _controlword gives while no fault reset is under way and no quick stop is wanted)
+_TOWARDS = {(state, wanted): sm.controlword_towards(state, wanted)
+            for state in sm.STATES for wanted in _STEERABLE}
+
 #: [deg/s] an axis slower than this stands (the end of a stop, see stop_ramp)
 STANDSTILL_DEG_S = 1.0
 LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
@@ -76,6 +84,7 @@ class CanopenMaster:
         self.robot = robot
         self.n = len(robot.joints)
         self.node_ids = tuple(node_ids)
+        self._rpdo_cob_ids = tuple(0x200 + node_id for node_id in self.node_ids)
         if len(self.node_ids) != self.n:
             raise BusConfigError(f"need {self.n} node ids, got {len(self.node_ids)}")
         self.interface, self.channel = interface, channel
@@ -158,6 +167,7 @@ class CanopenMaster:
         self._last_sent = [0] * self.n
         self._prev_sent = [0] * self.n
         self.feedback: Feedback | None = None
+        self._missing = 0          # TPDOs of the last cycle's feedback that did not arrive
 
         # statistics
         self._stats = BusStatistics()
@@ -476,7 +486,7 @@ class CanopenMaster:
                                      f"got shape {q.shape}")
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             increments = list(map(round, increments))
-            if not all(INT32_MIN <= x <= INT32_MAX for x in increments):
+            if min(increments) < INT32_MIN or max(increments) > INT32_MAX:
                 raise ValueError(f"q_target {q} rad does not fit INT32 increments")
             self._target_inc = increments
         if torque_offset is None:
@@ -497,20 +507,31 @@ class CanopenMaster:
         worst_before = net.tx_bits_worst + net.rx_bits_worst
         sent_targets = []
         rpdos = []
-        for i, node_id in enumerate(self.node_ids):
-            if states[i] == sm.OPERATION_ENABLED and self.stop_ramp.ramping[i]:
+        pack, targets, position = RPDO1.pack, self._target_inc, self.image.position
+        plain = not any(self._reset_phase)       # no fault reset under way
+        ramping = self.stop_ramp.ramping
+        for i, cob_id in enumerate(self._rpdo_cob_ids):
+            state = states[i]
+            if state == _ENABLED and ramping[i]:
                 target, still = self.stop_ramp.next_target(i, self.image.velocity[i])
-                self._target_inc[i], offset = target, 0
+                # done only where it stands at its setpoint: one that cannot get there is left
+                # to the drive's following-error supervision (0x8611), not switched off unseen
+                still = still and abs(target - position[i]) <= self._axis_configs[i].window
+                targets[i], offset = target, 0
                 if still:      # standing: disabled, as a quick stop ends (nothing of the drive's used)
                     self.stop_ramp.cancel(i)
                     self._wanted[i] = sm.SWITCH_ON_DISABLED
-            elif states[i] == sm.OPERATION_ENABLED:
-                target, offset = self._target_inc[i], offsets[i]
+            elif state == _ENABLED:
+                target, offset = targets[i], offsets[i]
             else:  # hold the actual position, also for the cycles after enabling
-                target = self._target_inc[i] = self.image.position[i]
+                target = targets[i] = position[i]
                 offset = 0
             sent_targets.append(target)
-            rpdos.append((0x200 + node_id, RPDO1.pack(self._controlword(i, states[i]), target, offset)))
+            # steered plainly (no reset, no quick stop): the controlword is a table look-up
+            cw = _TOWARDS.get((state, self._wanted[i])) if plain else None
+            if cw is None:
+                cw = self._controlword(i, state)
+            rpdos.append((cob_id, pack(cw, target, offset)))
         net.send_frames(rpdos)
         self._prev_sent, self._last_sent = self._last_sent, sent_targets
         self.image.new_cycle()
@@ -542,7 +563,7 @@ class CanopenMaster:
         s.bits += net.tx_bits + net.rx_bits - bits_before
         s.load = (net.tx_bits + net.rx_bits - bits_before) / capacity
         s.load_worst = (net.tx_bits_worst + net.rx_bits_worst - worst_before) / capacity
-        s.missing_tpdos += int(self.n - np.count_nonzero(fb.fresh))
+        s.missing_tpdos += self._missing
         self.supervision.check_heartbeats(self.network.bus_time if self._lockstep else self.network.stamp(0),
                                           self.image.last_heartbeat, self.time)
         return fb
@@ -555,12 +576,13 @@ class CanopenMaster:
         rows /= self._feedback_divisors
         position, target = rows[0], rows[1]
         status = tuple(image.status)
+        fresh = list(map(operator.and_, image.fresh1, image.fresh2))
+        self._missing = len(fresh) - sum(fresh)
         return Feedback(
             time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
             velocity=rows[2], torque=rows[3], current=rows[4],
             following_error=target - position, statusword=status,
-            state=tuple(map(sm.decode_state, status)),
-            fresh=np.fromiter(map(operator.and_, image.fresh1, image.fresh2), bool, len(status)), late=late)
+            state=tuple(map(sm.decode_state, status)), fresh=np.array(fresh, dtype=bool), late=late)
 
     # --- shutdown ------------------------------------------------------------------------------
 

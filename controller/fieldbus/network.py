@@ -166,10 +166,10 @@ class _Receiver(can.Listener):
                 continue
             if peer is None or msg.channel == peer:
                 counted += 1
-                if stamp > net.bus_time:        # before the callbacks: their answers follow it
-                    net.bus_time = stamp
             elif simulated:                     # a third node's frame: it neither balances ours
                 stamp = net.bus_time            # nor moves simulated time (its stamp is its own)
+            if stamp > net.bus_time:            # before the callbacks: their answers follow it
+                net.bus_time = stamp
             frames += 1
             dlc = len(msg.data)
             bits += NOMINAL_BITS[dlc]
@@ -349,9 +349,15 @@ class CellNetwork(canopen.Network):
         count = 0
         if self._fast and not self.bus.filters:
             # our own queue: no per-frame recv() layers; what waits now is handled as one batch
-            take, batch = self.bus.queue.get_nowait, []
+            # (qsize frames wait: taken without raising queue.Empty at the end, unless a
+            # receive thread of ours took some meanwhile)
+            q = self.bus.queue
+            waiting = q.qsize()
+            if not waiting:
+                return 0
+            take, batch = q.get_nowait, []
             try:
-                while True:
+                for _ in range(waiting):
                     batch.append(take())
             except queue.Empty:
                 pass
