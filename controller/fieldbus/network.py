@@ -311,6 +311,10 @@ class CellNetwork(canopen.Network):
             if msg is None:
                 self.bus.send_frame(can_id, data, stamp)
             else:
+                # tapped before it leaves: an answer (an SDO response from a drive's thread) is
+                # tapped after it, so a bus log has request and answer in the order of the wire
+                for tap in self.taps:
+                    tap(msg)
                 self.bus.send(msg)
             self.tx_frames += 1
             self.tx_bits += NOMINAL_BITS[dlc]
@@ -319,9 +323,6 @@ class CellNetwork(canopen.Network):
                 self.simulation.drive_tx += 1
             else:
                 self.simulation.master_tx += 1
-        if msg is not None:
-            for tap in self.taps:
-                tap(msg)
 
     def _release_held(self) -> None:
         now = max(self.bus_time, self.floor) if self.simulated() else time.time()
