@@ -16,12 +16,17 @@ their frames, handled in order as they arrive on their bus). In lockstep a cycle
 the simulation's frame counters balance: no thread hand-over, no wall-clock time, so a run's
 frames and simulated timestamps are the same every time. The simulated nodes get their own
 receive thread back for SDO sessions and after shutdown.
+
+Its parts live beside it: boot, SDO configuration and the lockstep wait in
+:mod:`~controller.bus.commissioning`, what it shows between cycles in
+:mod:`~controller.bus.observation`, the SI/drive-unit conversions of setpoints and feedback in
+:mod:`~controller.bus.drive_units`, the stop ramp in :mod:`~controller.bus.stop_ramp`, the watch
+over other nodes' writes in :mod:`~controller.bus.supervision`.
 """
 
 from __future__ import annotations
 
 import math
-import operator
 import queue
 import time
 
@@ -32,12 +37,14 @@ from controller.fieldbus import EDS_PATH
 from controller.fieldbus import cia402 as sm
 from controller.bus.alarm_book import AlarmBook
 from controller.fieldbus.busload import predict_load, warn_if_overloaded
-from controller.bus.clock import ClockStatistics, LockstepClock, RealtimeClock
-from controller.bus.config import (RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig, configure_axis,
-                                   mapping_problem, restore_factory)
+from controller.bus.clock import LockstepClock, RealtimeClock
+from controller.bus.commissioning import Commissioning
+from controller.bus.config import RPDO1, RPDO_BYTES, TPDO_BYTES, AxisConfig
+from controller.bus.drive_units import DriveUnits
 from controller.fieldbus.faults import FaultInjector
 from controller.bus.feedback import Alarm, BusStatistics, Feedback, emcy_meaning
 from controller.bus.image import ProcessImage
+from controller.bus.observation import MasterObservation
 from controller.bus.nmt_watch import NmtWatch
 from controller.bus.stop_ramp import StopRamp
 from controller.fieldbus.emcy import STOP_NOT_SLOWING
@@ -45,8 +52,8 @@ from controller.fieldbus.logs import BusLog
 from controller.fieldbus.network import CellNetwork, open_bus
 from controller.fieldbus.simulation import BusSimulation
 from controller.bus.supervision import DriveSupervision
-from controller.fieldbus.scaling import INT32_MAX, INT32_MIN, scalings_of
-from controller.errors import BusConfigError, BusTimeoutError, DriveStateError
+from controller.fieldbus.scaling import INT32_MAX, scalings_of
+from controller.errors import BusConfigError, DriveStateError
 
 
 
@@ -63,10 +70,9 @@ _TOWARDS = {(state, wanted): sm.controlword_towards(state, wanted)
 
 #: [deg/s] an axis slower than this stands (the end of a stop, see stop_ramp)
 STANDSTILL_DEG_S = 1.0
-LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broken, not slow
 
 
-class CanopenMaster:
+class CanopenMaster(MasterObservation, Commissioning):
     """The master of one CAN channel (nodes 1..6 by default). Options: see ``API.md``."""
 
     def __init__(self, robot, interface: str = "virtual", channel="cell", *, clock: str = "lockstep",
@@ -96,12 +102,7 @@ class CanopenMaster:
         self.scalings = scalings_of(robot)
         self._ipr = np.array([s.increments_per_rad for s in self.scalings])
         self._rated = np.array([s.rated_torque for s in self.scalings])
-        #: 0x60B2 counts per N m at the joint: per mille of the rated motor torque, via the gear
-        self._permille_per_nm = 1000.0 / (self._rated * np.array([j.gear_ratio for j in robot.joints]))
-        self._no_offset = [0] * self.n
-        # the divisors of the feedback rows (position, target, velocity: increments per rad;
-        # torque and current: per mille), so that one array operation scales them all
-        self._feedback_divisors = np.vstack([self._ipr] * 3 + [np.full(self.n, 1000.0)] * 2)
+        self._units = DriveUnits(self._ipr, self._rated, np.array([j.gear_ratio for j in robot.joints]))
         window = np.broadcast_to(np.radians(2.0) if following_error_window is None
                                  else np.asarray(following_error_window, float), (self.n,))
         qs = (2.0 * robot.limits.acceleration if quick_stop_deceleration is None
@@ -197,140 +198,7 @@ class CanopenMaster:
         """Realtime, between cycles: handle frames (heartbeats, EMCY) until ``seconds`` pass."""
         self.network.pump_until(_never, seconds, poll=seconds)
 
-    # --- observation ---------------------------------------------------------------------------
-
-    @property
-    def time(self) -> float:
-        """Bus time [s]: simulated in lockstep, since the first cycle's deadline in realtime."""
-        return self.clock.time
-
-    @property
-    def cycle_count(self) -> int:
-        return self._stats.cycles
-
-    @property
-    def faults(self) -> FaultInjector:
-        """The bus's fault injector (the simulation's: the same object as the drives')."""
-        return self.simulation.faults
-
-    @property
-    def plant_cpu_seconds(self) -> float:
-        """CPU time the simulated nodes took in the cycling thread [s] (a real cabinet's would
-        not include them)."""
-        return self.simulation.cpu_seconds
-
-    def _waits_for_simulation(self) -> bool:
-        """Lockstep with simulated nodes, or co-simulating them: a cycle ends when they settled."""
-        sim = self.simulation
-        return sim.stepping or (self._lockstep and sim.has_nodes)
-
-    @property
-    def active_alarms(self) -> list[Alarm]:
-        return self._alarms.active
-
-    @property
-    def fault(self) -> Alarm | None:
-        """The oldest active alarm, or None: the master is in a fault state while there is one
-        (``str(master.fault)`` names the axis, the code and its meaning)."""
-        return self._alarms.oldest
-
-    def add_alarm_callback(self, callback) -> None:
-        """``callback(alarm)``, called from the thread that receives (usually the cycling one)."""
-        self._alarms.add_callback(callback)
-
-    def add_listener(self, listener) -> None:
-        """A ``can.Listener`` (or a callable) that sees every frame sent and received."""
-        tap = listener if callable(listener) and not hasattr(listener, "on_message_received") \
-            else listener.on_message_received
-        self._listeners[id(listener)] = tap
-        self.network.taps.append(tap)
-
-    def remove_listener(self, listener) -> None:
-        tap = self._listeners.pop(id(listener), None)
-        if tap is not None and tap in self.network.taps:
-            self.network.taps.remove(tap)
-
-    @property
-    def overruns(self) -> int:
-        """Periods the clock skipped so far (0 in lockstep): read every cycle, so no copy."""
-        return self.clock.overruns
-
-    def clock_statistics(self) -> ClockStatistics:
-        """The cycle clock's counters (late cycles, overruns, jitter histogram)."""
-        return self.clock.statistics()
-
-    def statistics(self) -> BusStatistics:
-        """A snapshot of the counters (see :class:`BusStatistics`)."""
-        s = self._stats
-        s.frames_tx, s.frames_rx = self.network.tx_frames, self.network.rx_frames
-        if isinstance(self.clock, RealtimeClock):
-            s.jitter_p50, s.jitter_p99, s.jitter_max, _ = self.clock.jitter_stats()
-            s.late_cycles, s.overruns = self.clock.late_cycles, self.clock.overruns
-        if s.cycles:
-            s.frames_per_s = (s.frames_tx + s.frames_rx) / max(self.time, self.period)
-        return BusStatistics(**{**s.__dict__, "warnings": list(s.warnings)})
-
     # --- lifecycle -----------------------------------------------------------------------------
-
-    def _settle(self, what: str) -> None:
-        """Wait until the simulated nodes processed all we sent and we got all they sent."""
-        if self._waits_for_simulation():
-            sim = self.simulation
-            if sim.stepping:
-                settled = sim.settle(self.network.pump_available, LOCKSTEP_WAIT)
-            elif self._pumping:
-                settled = self.network.pump_until(sim.settled, LOCKSTEP_WAIT)
-            else:
-                settled = sim.wait_settled(LOCKSTEP_WAIT)
-            if not settled:
-                raise BusTimeoutError(f"lockstep: the emulated drives did not finish processing {what} "
-                                      f"within {LOCKSTEP_WAIT:g} s (wall clock)")
-
-    def boot(self, timeout: float = 2.0) -> None:
-        """NMT reset node to all drives, then wait for every boot-up message."""
-        self._check_open()
-        self.nmt_watch.watching = False          # the boot-ups that follow are ours
-        if self.restore_factory:
-            for i, node in enumerate(self.nodes):
-                restore_factory(node, i + 1, self.robot.joints[i])
-        self.image.expect_boot()
-        self.network.nmt.send_command(0x81)
-        self._settle("the NMT reset")
-        if not self.image.all_booted.wait(0 if self._lockstep and self.simulation.has_nodes else timeout):
-            missing = [i + 1 for i, b in enumerate(self.image.booted) if not b]
-            raise BusTimeoutError(
-                f"no boot-up from axis {', '.join(map(str, missing))} (node "
-                f"{', '.join(str(self.node_ids[a - 1]) for a in missing)}) within {timeout:g} s after "
-                "NMT reset; check that the drives are powered and on this channel", missing[0])
-
-    def configure(self) -> None:
-        """SDO configuration and PDO mapping of every drive, then NMT start."""
-        self._check_open()
-        for i, node in enumerate(self.nodes):
-            configure_axis(node, i + 1, self.robot.joints[i], self.scalings[i], self._axis_configs[i])
-        self.network.nmt.send_command(0x01)
-        self._settle("the NMT start")
-        self.configured = True
-        self.nmt_watch.watching = True
-        # lockstep: the cycle grid continues after the configuration's frames; realtime: from 0
-        start = math.ceil(self.network.bus_time / self.period + 1e-9) * self.period if self._lockstep else 0.0
-        self.clock.rebase(start)
-        self.supervision.restart_heartbeats()
-        self._wanted = [sm.SWITCH_ON_DISABLED] * self.n
-        if not self._lockstep or self.simulation.has_nodes:
-            # Cycles read their answers in the caller's thread: one thread hand-over fewer per
-            # cycle, and (lockstep) frames handled in a fixed order. Realtime: between cycles
-            # too, while waiting for the next deadline.
-            self.network.stop_receiving()
-            self._pumping = True
-            # Co-simulation: the simulated nodes' frames are handled in this thread too, so a
-            # cycle needs no thread hand-over at all (and no OS scheduling between them).
-            self.simulation.co_simulate(True)
-
-    def sdo(self, axis: int):
-        """A context manager giving canopen's SDO client of ``axis`` (1-based), usable also
-        between lockstep cycles: ``with master.sdo(3) as sdo: code = sdo[0x603F].raw``."""
-        return _SdoSession(self, self._axes(axis)[0])
 
     def start(self) -> Feedback:
         """boot() + configure() + enable()."""
@@ -371,29 +239,6 @@ class CanopenMaster:
             self.verify_mapping(touched)
         self.supervision.enabling(axes)
         return self._steer(sm.OPERATION_ENABLED, axes, timeout, lambda s: s == sm.OPERATION_ENABLED)
-
-    def verify_mapping(self, axes=None) -> list[str]:
-        """Read back the configuration of ``axes`` over SDO; where another node changed it,
-        configure the axis again. Returns what was found and restored; raises BusConfigError
-        when an axis cannot be restored."""
-        if not self.configured:
-            return []
-        axes = self._axes(axes)
-        restored = []
-        with _SdoSession(self, axes[0]):
-            for a in axes:
-                node = self.nodes[a - 1]
-                where = f"axis {a} ({self.robot.joints[a - 1].name}, node {node.id})"
-                problem = mapping_problem(node)
-                if problem is not None:
-                    configure_axis(node, a, self.robot.joints[a - 1], self.scalings[a - 1], self._axis_configs[a - 1])
-                    again = mapping_problem(node)
-                    if again is not None:
-                        raise BusConfigError(f"{where}: {again}; the drive keeps a mapping the master did not "
-                                             "configure: check what else is on the bus", a)
-                    restored.append(f"{where}: {problem}: configured again")
-                self.supervision.touched[a - 1] = False
-        return restored
 
     def disable(self, timeout: float = 0.5, axes=None) -> Feedback:
         """To SWITCH ON DISABLED (power off, brakes closed)."""
@@ -477,26 +322,8 @@ class CanopenMaster:
         if not self.configured:
             raise BusConfigError("cycle() before configure(): call start() (boot, configure, enable) first")
         if q_target is not None:
-            q = np.asarray(q_target, dtype=float)
-            # rounded as Python ints (half to even, as np.rint): six numbers, fewer numpy calls
-            increments = (q * self._ipr).tolist() if q.shape == (self.n,) else None
-            if increments is None or not all(map(math.isfinite, increments)):
-                if increments is None or not np.isfinite(q).all():
-                    raise ValueError(f"q_target must be a finite ({self.n},) array of joint angles [rad], "
-                                     f"got shape {q.shape}")
-                raise ValueError(f"q_target {q} rad does not fit INT32 increments")
-            increments = list(map(round, increments))
-            if min(increments) < INT32_MIN or max(increments) > INT32_MAX:
-                raise ValueError(f"q_target {q} rad does not fit INT32 increments")
-            self._target_inc = increments
-        if torque_offset is None:
-            offsets = self._no_offset
-        else:
-            tau = np.asarray(torque_offset, dtype=float)
-            if tau.shape != (self.n,) or not np.isfinite(tau).all():
-                raise ValueError(f"torque_offset must be a finite ({self.n},) array [N m], got shape {tau.shape}")
-            permille = np.rint(tau * self._permille_per_nm)
-            offsets = np.minimum(np.maximum(permille, -32768), 32767).astype(np.int64).tolist()
+            self._target_inc = self._units.increments(q_target)
+        offsets = self._units.torque_offsets(torque_offset)
         jitter, late = self.clock.wait(self._idle if self._pumping else time.sleep)
         fb = self.feedback
         states = fb.state if fb is not None else (sm.SWITCH_ON_DISABLED,) * self.n
@@ -549,7 +376,7 @@ class CanopenMaster:
             else:
                 self.image.complete.wait(max(wait, 0.0))
         self.clock.advance()
-        fb = self._feedback(sent_targets, late)
+        fb, self._missing = self._units.feedback(self.image, sent_targets, self.clock.time, self._stats.cycles, late)
         if any(self.stop_ramp.watched):
             for i in self.stop_ramp.watch(fb.state, fb.fresh, self.image.velocity):
                 self._wanted[i] = sm.SWITCH_ON_DISABLED       # power off: the brake closes
@@ -567,22 +394,6 @@ class CanopenMaster:
         self.supervision.check_heartbeats(self.network.bus_time if self._lockstep else self.network.stamp(0),
                                           self.image.last_heartbeat, self.time)
         return fb
-
-    def _feedback(self, sent_targets, late: bool) -> Feedback:
-        image = self.image
-        # one array for the five rows (a numpy call each costs more than its arithmetic here)
-        rows = np.array((image.position, sent_targets, image.velocity, image.torque, image.current), dtype=float)
-        rows[3] *= self._rated
-        rows /= self._feedback_divisors
-        position, target = rows[0], rows[1]
-        status = tuple(image.status)
-        fresh = list(map(operator.and_, image.fresh1, image.fresh2))
-        self._missing = len(fresh) - sum(fresh)
-        return Feedback(
-            time=self.clock.time, cycle=self._stats.cycles, target=target, position=position,
-            velocity=rows[2], torque=rows[3], current=rows[4],
-            following_error=target - position, statusword=status,
-            state=tuple(map(sm.decode_state, status)), fresh=np.array(fresh, dtype=bool), late=late)
 
     # --- shutdown ------------------------------------------------------------------------------
 
@@ -611,26 +422,3 @@ class CanopenMaster:
 
     def __exit__(self, *exc) -> None:
         self.shutdown()
-
-
-class _SdoSession:
-    """Runs the receive thread for the duration of SDO transfers while cycles pump."""
-
-    def __init__(self, master: CanopenMaster, axis: int):
-        self.master, self.axis = master, axis
-
-    def __enter__(self):
-        master = self.master
-        master._check_open()
-        self.co_simulating = master.simulation.stepping
-        master.simulation.co_simulate(False)
-        if master._pumping:
-            master.network.connect()
-        return master.nodes[self.axis - 1].sdo
-
-    def __exit__(self, *exc) -> None:
-        master = self.master
-        if master._pumping:
-            master.network.stop_receiving()
-        if self.co_simulating:
-            master.simulation.co_simulate(True)
