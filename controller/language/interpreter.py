@@ -65,49 +65,36 @@ Errors at run time are ``ProgramError`` with the position of the instruction:
 - a computed point (``OFFS``) outside the workspace, a computed speed, zone or ACC out of
   range, a division by zero, an I/O index out of range: raised when executed.
 After an error the interpreter is finished; ``next`` returns None.
+
+This module holds the control flow (blocks, loops, CALL, the step limit); expressions are
+evaluated in :mod:`~controller.language.evaluation`, motion instructions become planner
+requests in :mod:`~controller.language.motion_requests`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
 from typing import Iterator
 
 import numpy as np
 
 from controller.errors import ProgramError, ProgramErrors
 from controller.language import nodes as n
-from controller.language.actions import (N_INPUTS, N_OUTPUTS, Action, InputCondition, IOState, Motion, SetOutput,
-                                         WaitInput, WaitTime)
+from controller.language.actions import Action, IOState, Motion, SetOutput, WaitInput, WaitTime
 from controller.language.checker import check_program
 from controller.language.errorlog import merge
+from controller.language.evaluation import CallFrame, ExpressionEvaluator
+from controller.language.motion_requests import MotionRequests
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
 from controller.robot.dynamics import Payload
 from controller.robot.sensitivity import sensitivities
-from controller.planner.requests import (FINE, CartesianTarget, JointTarget, MoveC, MoveJ, MoveL,
-                                         MoveS, SourceRef, Zone)
+from controller.planner.requests import SourceRef
 
 STEP_LIMIT = 100_000
 MAX_CALL_DEPTH = 16
 
 
-@dataclass
-class _Frame:
-    """One program on the call stack: its variables and the instruction it is at."""
-
-    program: n.Program
-    vars: dict[str, float] = field(default_factory=dict)
-    node: n.Node | None = None
-
-    def source(self) -> SourceRef:
-        node = self.node or self.program
-        lines = self.program.lines
-        text = lines[node.line - 1].split(";")[0].strip() if 1 <= node.line <= len(lines) else ""
-        return SourceRef(self.program.file, node.line, node.column, text)
-
-
-class Interpreter:
+class Interpreter(ExpressionEvaluator, MotionRequests):
     """Runs one checked program (and the programs it CALLs); see the module docstring."""
 
     def __init__(self, program: n.Program, robot, library=None, *, start_line: int | None = None,
@@ -121,7 +108,7 @@ class Interpreter:
         self.step_limit = step_limit
         self.max_call_depth = max_call_depth
         self._reach = Reach(robot)
-        self._frames = [_Frame(program)]
+        self._frames = [CallFrame(program)]
         self._io = IOState()
         self._timed_out = False
         self._steps = 0
@@ -199,7 +186,7 @@ class Interpreter:
                 yield from self._exec(stmt, frame)
         yield from self._block(self.program.body[start:], frame)
 
-    def _block(self, body: list[n.Statement], frame: _Frame) -> Iterator[Action]:
+    def _block(self, body: list[n.Statement], frame: CallFrame) -> Iterator[Action]:
         for stmt in body:
             frame.node = stmt
             self._count(stmt)
@@ -216,7 +203,7 @@ class Interpreter:
                                program.file, node.line, node.column,
                                self._line_text(program, node.line))
 
-    def _exec(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
+    def _exec(self, s: n.Statement, frame: CallFrame) -> Iterator[Action]:
         if isinstance(s, n.Move):
             request = self._request(s, frame)
             yield Motion(request, request.source, self.payload, self.supervision)
@@ -272,7 +259,7 @@ class Interpreter:
         elif isinstance(s, n.Call):
             yield from self._call(s, frame)
 
-    def _named(self, s: n.SelectTool | n.SelectFrame, kind: str, frame: _Frame) -> np.ndarray:
+    def _named(self, s: n.SelectTool | n.SelectFrame, kind: str, frame: CallFrame) -> np.ndarray:
         """The (4, 4) of a TOOL or FRAME: the program's POINTS entry, else the cell's table."""
         pdef = frame.program.points.get(s.name)
         if pdef is not None:
@@ -284,7 +271,7 @@ class Interpreter:
                               f"{s.text} any more: add it again, or check the program", s)
         return matrix
 
-    def _loop(self, s: n.Statement, frame: _Frame) -> Iterator[Action]:
+    def _loop(self, s: n.Statement, frame: CallFrame) -> Iterator[Action]:
         if isinstance(s, n.For):
             yield from self._for(s, frame)
             return
@@ -304,7 +291,7 @@ class Interpreter:
             self._count(s)
             i += 1
 
-    def _for(self, s: n.For, frame: _Frame) -> Iterator[Action]:
+    def _for(self, s: n.For, frame: CallFrame) -> Iterator[Action]:
         value = self._num(s.start, frame)
         stop = self._num(s.stop, frame)
         step = 1.0 if s.step is None else self._num(s.step, frame)
@@ -317,7 +304,7 @@ class Interpreter:
             self._count(s)
             value = frame.vars[s.var] + step
 
-    def _call(self, s: n.Call, frame: _Frame) -> Iterator[Action]:
+    def _call(self, s: n.Call, frame: CallFrame) -> Iterator[Action]:
         if self.library is None:
             raise self._error(f"CALL {s.text}: no programs folder to find it in", s)
         if len(self._frames) >= self.max_call_depth:
@@ -327,7 +314,7 @@ class Interpreter:
             callee = self.library.load(s.name)
         except ProgramError as exc:
             raise self._error(f"CALL {s.text}: {exc.location}: {exc.message}", s) from None
-        inner = _Frame(callee)
+        inner = CallFrame(callee)
         self._frames.append(inner)
         # The callee starts with the caller's TOOL, FRAME and SPEED; what it selects ends with
         # it, so the caller's points mean after the CALL what they meant before (and what the
@@ -338,170 +325,6 @@ class Interpreter:
         finally:
             self._frames.pop()
             self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision = saved
-
-    # --- motion --------------------------------------------------------------------------------
-
-    def _request(self, m: n.Move, frame: _Frame):
-        opts = {o.key: o for o in m.options}
-        source = SourceRef(frame.program.file, m.line, m.column,
-                           self._line_text(frame.program, m.line).split(";")[0].strip())
-        top = self.robot.description.max_tcp_speed
-        common = {"source": source, "tool": self.tool, "zone": FINE}
-        if "Z" in opts:
-            common["zone"] = Zone(self._option(opts["Z"], frame, 0.0, 0.5, "Z=", "mm"))
-        if "ACC" in opts:
-            common["acceleration"] = self._option(opts["ACC"], frame, 0.0, 1.0, "ACC=", "%")
-        targets = [self._target(t, frame, joint_ok=(m.kind == "MOVJ")) for t in m.targets]
-        if m.kind == "MOVJ":
-            vj = self._option(opts["VJ"], frame, 0.0, 1.0, "VJ=", "%") * self.speed_scale
-            return MoveJ(target=targets[0], velocity=vj, **common)
-        speed = self._option(opts["V"], frame, 0.0, top, "V=", "mm/s") * self.speed_scale
-        if m.kind == "MOVL":
-            return MoveL(target=targets[0], speed=speed, **common)
-        if m.kind == "MOVC":
-            return MoveC(via=targets[0], target=targets[1], speed=speed, **common)
-        mode = "interpolate"
-        if "MODE" in opts and opts["MODE"].value.expr.name == "CONTROL":
-            mode = "control"
-        return MoveS(points=tuple(targets), speed=speed, mode=mode, **common)
-
-    def _option(self, opt: n.Option, frame: _Frame, lo: float, hi: float, what: str,
-                unit: str) -> float:
-        """An option's value in SI, checked against (lo, hi] (a zone may also be 0)."""
-        written = self._num(opt.value.expr, frame)
-        value = to_si(written, opt.value.unit)
-        if not (lo < value <= hi or (what == "Z=" and value == 0.0)):
-            limit = hi / to_si(1.0, unit)
-            raise self._error(f"{what}{written:g}{unit} is out of range: it must be above "
-                              f"{'or at ' if what == 'Z=' else ''}0{unit} and at most "
-                              f"{limit:g}{unit}", opt.value)
-        return value
-
-    def _target(self, t: n.Target, frame: _Frame, joint_ok: bool):
-        ref = t.point if isinstance(t, n.Offset) else t
-        pdef = frame.program.points[ref.name]
-        q = np.radians(pdef.joint) if pdef.joint is not None else None
-        if isinstance(t, n.Offset):
-            if pdef.cart is None:
-                # A joint-only point: offset its TCP pose as the frame sees it.
-                world2tcp = self.robot.fk(q, tool=self.tool)
-                frame2tcp = world2tcp if self.world2frame is None else \
-                    np.linalg.inv(self.world2frame) @ world2tcp
-            else:
-                frame2tcp = cart_to_matrix(pdef.cart)
-            frame2tcp = frame2tcp.copy()
-            frame2tcp[:3, 3] += 1e-3 * np.array([self._num(e, frame) for e in (t.dx, t.dy, t.dz)])
-        elif q is not None and (joint_ok or pdef.cart is None):
-            return JointTarget(q=q, name=pdef.text)
-        else:
-            frame2tcp = cart_to_matrix(pdef.cart)
-        world2tcp = frame2tcp if self.world2frame is None else self.world2frame @ frame2tcp
-        name = f"OFFS({pdef.text}, ...)" if isinstance(t, n.Offset) else pdef.text
-        solutions = self._reach.solutions_by_conf(world2tcp, self.tool)
-        if not solutions:
-            xyz = ", ".join(f"{v * 1e3:.1f}" for v in world2tcp[:3, 3])
-            raise self._error(f"point {name} is out of reach: no joint solution within the "
-                              f"limits for x, y, z = {xyz} mm", t)
-        if q is None and pdef.conf is not None:
-            if pdef.conf not in solutions and "" not in solutions:
-                raise self._error(f"point {name} cannot be reached in CONF={pdef.conf}; it can "
-                                  f"in CONF={', '.join(sorted(solutions))}", t)
-            # The configuration asked for, as the hint the planner starts its IK from.
-            q = solutions.get(pdef.conf, solutions.get(""))
-        return CartesianTarget(pose=world2tcp, name=pdef.text, q_hint=q, config=pdef.conf)
-
-    # --- values --------------------------------------------------------------------------------
-
-    def _num(self, e: n.Expr, frame: _Frame) -> float:
-        return float(self._value(e, frame, self._io))
-
-    def _input_condition(self, cond: n.Expr, frame: _Frame) -> InputCondition:
-        """The WAIT condition ``cond`` as a truth table over the inputs it reads."""
-        indices, stack = [], [cond]
-        while stack:                      # iterative: a long chain is as deep as it is long
-            e = stack.pop()
-            if isinstance(e, n.Input):
-                i = self._index(e.index, frame, "DI")
-                if i not in indices:
-                    indices.append(i)
-            elif isinstance(e, n.Unary):
-                stack.append(e.operand)
-            elif isinstance(e, n.Binary):
-                stack += [e.left, e.right]
-            elif isinstance(e, n.Function):
-                stack += list(e.args)
-        indices.sort()
-        holds = set()
-        for bits in range(1 << len(indices)):
-            inputs = [False] * N_INPUTS
-            for k, i in enumerate(indices):
-                inputs[i - 1] = bool(bits >> k & 1)
-            if self._value(cond, frame, IOState(tuple(inputs))):
-                holds.add(bits)
-        return InputCondition(tuple(indices), frozenset(holds))
-
-    def _truth(self, e: n.Expr, frame: _Frame) -> bool:
-        return bool(self._value(e, frame, self._io))
-
-    def _index(self, e: n.Expr, frame: _Frame, kind: str) -> int:
-        value = self._num(e, frame)
-        if value != int(value) or not 1 <= value <= N_OUTPUTS:
-            raise self._error(f"{kind}[{value:g}] does not exist: the cell has {kind}[1] to "
-                              f"{kind}[{N_OUTPUTS}]", e)
-        return int(value)
-
-    def _value(self, e: n.Expr, frame: _Frame, io: IOState):
-        if isinstance(e, (n.Number, n.Bool)):
-            return e.value
-        if isinstance(e, n.Name):
-            if e.name == "TIMEDOUT":
-                return self._timed_out
-            if e.name not in frame.vars:
-                raise self._error(f"variable {e.text} is used before its VAR line ran", e)
-            return frame.vars[e.name]
-        if isinstance(e, n.Input):
-            return io.input(self._index(e.index, frame, "DI"))
-        if isinstance(e, n.Unary):
-            v = self._value(e.operand, frame, io)
-            return -v if e.op == "-" else not v
-        if isinstance(e, n.Function):
-            return self._function(e, [float(self._value(a, frame, io)) for a in e.args])
-        # A chain (1 + 2 + 3 ...) is as deep as it is long, to the left: evaluate it in a loop
-        # from its innermost left operand up (everything else the parser keeps shallow).
-        chain = [e]
-        while isinstance(chain[-1].left, n.Binary):
-            chain.append(chain[-1].left)
-        value = self._value(chain[-1].left, frame, io)
-        for b in reversed(chain):
-            value = self._binary(b, value, frame, io)
-        return value
-
-    def _binary(self, e: n.Binary, a, frame: _Frame, io: IOState):
-        """The value of ``e`` whose left operand has the value ``a``."""
-        if e.op == "AND":
-            return bool(a) and bool(self._value(e.right, frame, io))
-        if e.op == "OR":
-            return bool(a) or bool(self._value(e.right, frame, io))
-        b = self._value(e.right, frame, io)
-        op = e.op
-        if op in ("/", "MOD") and b == 0:
-            raise self._error("division by zero", e)
-        result = {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b,
-                  "/": lambda: a / b, "MOD": lambda: math.fmod(a, b),
-                  "=": lambda: a == b, "<>": lambda: a != b, "<": lambda: a < b,
-                  ">": lambda: a > b, "<=": lambda: a <= b, ">=": lambda: a >= b}[op]()
-        if isinstance(result, float) and not math.isfinite(result):
-            raise self._error("the result is too large to be a number", e)
-        return result
-
-    def _function(self, e: n.Function, args: list[float]) -> float:
-        x = args[0]
-        if e.name == "SQRT" and x < 0:
-            raise self._error(f"SQRT of a negative number ({x:g})", e)
-        return {"ABS": lambda: abs(x), "SQRT": lambda: math.sqrt(x),
-                "SIN": lambda: math.sin(math.radians(x)), "COS": lambda: math.cos(math.radians(x)),
-                "ROUND": lambda: float(math.floor(x + 0.5)),
-                "MIN": lambda: min(args), "MAX": lambda: max(args)}[e.name]()
 
     # --- errors --------------------------------------------------------------------------------
 
