@@ -1,8 +1,8 @@
 """Robot programs: text -> AST with source positions -> checked program -> interpreter.
 
-Phases: :mod:`lexer`, :mod:`parser` (with :mod:`expressions` and :mod:`table`; into
-:mod:`nodes`), :mod:`checker` (with :mod:`values` and :mod:`motion_checks`), :mod:`interpreter`
-(with :mod:`evaluation` and :mod:`motion_requests`; yielding :mod:`actions`).
+Phases: :mod:`lexer`, :mod:`parser` (with :mod:`instructions`, :mod:`expressions` and
+:mod:`table`; into :mod:`nodes`), :mod:`checker` (with :mod:`values` and :mod:`motion_checks`),
+:mod:`interpreter` (with :mod:`evaluation` and :mod:`motion_requests`; yielding :mod:`actions`).
 :mod:`files` reads, saves and teaches program files and finds the programs CALL uses
 (and, through :mod:`cell_table`, the cell's named tools and frames in ``tools.yaml``);
 :mod:`points` turns table values into poses; :mod:`units` converts the units programs are
