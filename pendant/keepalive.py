@@ -81,9 +81,15 @@ class EnablingSwitch:
             elif not sent_release:
                 self._release()
                 sent_release = True
-            # on a fixed beat: a late wake-up shortens the next wait instead of adding to it
-            due = max(due + self.REFRESH, time.monotonic()) if self._held else time.monotonic() + 1.0
-            self._wake.wait(max(0.0, due - time.monotonic()))
+            # while held on a fixed beat (a late wake-up shortens the next wait instead of adding
+            # to it); released, the beat starts again at the next press
+            now = time.monotonic()
+            if self._held:
+                due = max(due + self.REFRESH, now)
+                wait = due - now
+            else:
+                due, wait = now, 1.0
+            self._wake.wait(wait)
             self._wake.clear()
         if not sent_release:
             self._release()

@@ -63,7 +63,7 @@ async def test_a_release_by_the_controller_is_the_pendants_too_and_f9_enables_ag
         app.clear_notifications()
         for _ in range(3):   # the controller's watchdog fires again and again (a loaded desktop)
             with pacer.lock:
-                controller.kernel.safety.poll_enabling(controller.kernel.time + 1.0)
+                controller.kernel.poll_enabling(controller.kernel.time + 1.0)
                 controller.kernel.emit("state", controller.kernel.raw_state())
             await pilot.pause(0.2)
         await wait_for(pilot, lambda: not app.enabling_held, "the pendant to let go of the switch the controller released")
