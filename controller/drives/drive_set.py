@@ -1,11 +1,13 @@
 """Six emulated drives on one network connection: ``emulate_drives(robot, ...)``.
 
 The drive set owns the canopen Network the six :class:`~controller.drives.emulated_drive.EmulatedDrive`
-nodes share, handles NMT (boot-up on power-on and on reset), SYNC (latch, one step of the
-vectorised :class:`~controller.drives.axis.AxisBank`, TPDOs) and produces heartbeats on bus time:
-in lockstep at the SYNCs' simulated timestamps, in realtime from a small service thread that
-also watches for a lost SYNC while no frame arrives. Frames are received in the drives' own
-Notifier thread, except while a lockstep master co-simulates them (:meth:`DriveSet.co_simulate`).
+nodes share and the vectorised :class:`~controller.drives.axis.AxisBank` (or the arm's
+:class:`~controller.drives.plant.RigidBodyBank`) their axes move in, handles NMT (boot-up on
+power-on and on reset) and hands SYNC, the axis steps, event-driven PDOs and heartbeats to its
+:class:`~controller.drives.drive_cycle.DriveCycle`, on the drives' own clock: in lockstep at the
+frames' simulated timestamps, alone in wall time from a small service thread that wakes when the
+next step, event timer or watchdog falls due. Frames are received in the drives' own Notifier
+thread, except while a master co-simulates them (:meth:`DriveSet.co_simulate`).
 """
 
 from __future__ import annotations
@@ -44,8 +46,6 @@ DEFAULT_FE_WINDOW = math.radians(5.0)   # drive's factory following error window
 #: The plants an emulated drive set can run: each axis a lone inertia (no gravity, no coupling),
 #: or the arm's rigid-body dynamics with friction, payload and holding brakes.
 PLANTS = ("inertia", "dynamics")
-#: [N] the force of an injected collision, at the TCP against its motion (down when it stands).
-COLLISION_FORCE = 50.0
 
 
 def factory_settings(joint, scaling: AxisScaling) -> dict:
@@ -101,7 +101,8 @@ class DriveSet:
 
     def _start(self, robot, bus, bitrate: int, q0: np.ndarray) -> None:
         interface, channel = self.interface, self.channel
-        self._co_simulated = False
+        #: a master steps the drives in its own thread (and sends SYNC every period)
+        self.co_simulated = False
         self.simulation.join(self)
         self.scalings = [AxisScaling.of_joint(j) for j in robot.joints]
         params = [AxisParameters.of_joint(j) for j in robot.joints]
@@ -181,10 +182,6 @@ class DriveSet:
         """Bus time: the last frame's (lockstep), or the wall clock."""
         return self._last_frame_time if self.simulation.lockstep else time.time()
 
-    @property
-    def co_simulated(self) -> bool:
-        """A master steps the drives in its own thread (and sends SYNC every period)."""
-        return self._co_simulated
 
     # --- the physical arm (dynamics plant only) -----------------------------------------------
 
@@ -265,7 +262,9 @@ class DriveSet:
         if timestamp > self._last_frame_time:
             self._last_frame_time = timestamp
             self.network.floor = timestamp
-        self.cycle.advance(timestamp)
+        cycle = self.cycle
+        if not self.co_simulated or cycle.event_nodes:   # (else the co-simulating master's SYNC
+            cycle.advance(timestamp)                     # steps the axes: nothing falls due)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
         with self._lock:
@@ -294,20 +293,22 @@ class DriveSet:
             self.bank.brake_failed[axis - 1] = True   # (the inertia plant has no gravity to sag)
         elif kind == "collision" and isinstance(self.bank, RigidBodyBank):
             bank = self.bank
-            point = self.robot.flange2tcp[:3, 3]
-            tool = np.eye(4)
-            tool[:3, 3] = point
-            v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
-            speed = float(np.linalg.norm(v))
-            direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
-            bank.wrench = np.concatenate([COLLISION_FORCE * direction, np.zeros(3)])
+            point, force, direction = self.faults.collision
+            point = self.robot.flange2tcp[:3, 3] if point is None else np.asarray(point, dtype=float)
+            if direction is None:
+                tool = np.eye(4)
+                tool[:3, 3] = point
+                v = self.robot.jacobian(bank.q, tool)[:3] @ bank.w      # TCP velocity [m/s]
+                speed = float(np.linalg.norm(v))
+                direction = -v / speed if speed > 1e-3 else np.array([0.0, 0.0, -1.0])
+            bank.wrench = np.concatenate([force * np.asarray(direction, dtype=float), np.zeros(3)])
             bank.wrench_point = point
 
     def _service_interval(self) -> float:
         """The service thread's wake-up interval [s] (see :data:`CO_SIMULATED_SERVICE_INTERVAL`)."""
         if self.simulation.lockstep:
             return CO_SIMULATED_SERVICE_INTERVAL   # (bus time is simulated: nothing to watch)
-        if not self._co_simulated:
+        if not self.co_simulated:
             with self._lock:
                 due = self.cycle.next_due()
             if due is None:
@@ -321,7 +322,7 @@ class DriveSet:
         return max(SERVICE_INTERVAL, min(CO_SIMULATED_SERVICE_INTERVAL, min(due) - time.time() + 0.0005))
 
     def _service(self) -> None:
-        """Realtime only: heartbeats and the SYNC watchdog on wall-clock time."""
+        """Realtime only: heartbeats, the watchdogs and (alone) the drives' own cycle on wall-clock time."""
         while not self._stop.wait(self._service_interval()):
             if self.simulation.lockstep:
                 continue
@@ -332,7 +333,7 @@ class DriveSet:
                 for node in self.nodes:
                     node.watchdogs.check(now)
                 self.cycle.heartbeats(now)
-                if not self._co_simulated:
+                if not self.co_simulated:
                     self.cycle.advance(now)
 
     # --- lockstep co-simulation -------------------------------------------------------------
@@ -342,22 +343,22 @@ class DriveSet:
         it back into the drives' own receive thread. In simulated time nothing is lost: the
         drives still handle every frame, in order, as they arrive on their bus."""
         with self._lock:
-            if on and not self._co_simulated and not self._closed:
+            if on and not self.co_simulated and not self._closed:
                 self.network.stop_receiving()
-                self._co_simulated = True
+                self.co_simulated = True
                 if not self.simulation.lockstep and self._thread is not None and self._thread.native_id:
                     # a realtime master steps the drives in its cyclic thread; their heartbeats and
                     # SYNC watchdog must not be starved by other work either
                     set_thread_priority(PLANT_PRIORITY, self._thread.native_id)
-            elif not on and self._co_simulated:
-                self._co_simulated = False
+            elif not on and self.co_simulated:
+                self.co_simulated = False
                 if not self._closed:
                     self.network.connect()
 
     def pump(self) -> int:
         """Handle the frames waiting on the drives' bus (co-simulation); returns how many."""
         with self._lock:
-            if not self._co_simulated or self._closed:
+            if not self.co_simulated or self._closed:
                 return 0
             return self.network.pump_available()
 

@@ -59,8 +59,14 @@ class SetpointTorque:
         self._blend_steps = max(1, round(LOAD_BLEND_TIME / self.period))
         self._previous: ArmDynamics | None = None   # the model being blended out
         self._blend_left = 0
+        #: standing still: (model, setpoint bytes, velocity, acceleration, rigid, torque) of
+        #: the last period, which a period standing at the same setpoint gives again
+        self._rest: tuple | None = None
+        self._supervised: tuple | None = None    # (model, inputs, torque) of the last supervised()
         self.velocity = np.zeros(6)
         self.acceleration = np.zeros(6)
+        #: (6,) [N m] the rigid-body part (no friction) of the last :meth:`torque`
+        self.rigid = np.zeros(6)
         #: (6,) [N m at the joints] the torque to send as the drives' offset for the last
         #: setpoint: the model torque, blended from the previous payload's after a change
         self.offset = np.zeros(6)
@@ -99,6 +105,16 @@ class SetpointTorque:
         if not self._history:
             self.reset(q)
         q1, q2 = self._history
+        rest = self._rest
+        if (rest is not None and self._previous is None and rest[0] is self.dynamics
+                and rest[1] == q.tobytes() == q1.tobytes() == q2.tobytes()):
+            # standing (the same setpoint three periods in a row, the same model): the torque
+            # of the last period again, with no velocity and no acceleration
+            _, _, self.velocity, self.acceleration, self.rigid, tau = (
+                x.copy() if isinstance(x, np.ndarray) else x for x in rest)
+            self.offset = tau
+            self._history = [q.copy(), q1]
+            return tau
         T = self.period
         self.velocity = (q - q1) / T
         self.acceleration = (q - 2.0 * q1 + q2) / (T * T)
@@ -107,18 +123,44 @@ class SetpointTorque:
         if self._previous is not None:
             self._blend_left -= 1
             share = self._blend_left / self._blend_steps        # of the previous payload's
+            rigid = self.rigid
             old = self._model_torque(self._previous, mid)
+            self.rigid = rigid                                    # (the model's, not the old one's)
             self.offset = tau + share * (old - tau)
             if self._blend_left <= 0:
                 self._previous = None
         else:
             self.offset = tau
+        standing = q.tobytes() == q1.tobytes() == q2.tobytes()
+        self._rest = ((self.dynamics, q.tobytes(), self.velocity.copy(), self.acceleration.copy(),
+                       self.rigid.copy(), tau.copy()) if standing and self._previous is None else None)
         self._history = [q.copy(), q1]
         return tau
 
     def _model_torque(self, d: ArmDynamics, q_mid: np.ndarray) -> np.ndarray:
-        tau = pin.rnea(d.model, d.data, q_mid, self.velocity, self.acceleration)
-        if self.friction:   # friction_torque's formula, inline: this runs every cycle
-            v = self.velocity
-            tau = tau + d.viscous * v + (d.coulomb + self._slack * np.abs(tau)) * np.tanh(v * self._inv_vs)
+        tau = self.rigid = pin.rnea(d.model, d.data, q_mid, self.velocity, self.acceleration)
+        if self.friction:
+            tau = tau + self._friction(d, tau, self.velocity)
+        return tau
+
+    def _friction(self, d: ArmDynamics, rigid: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """friction_torque's formula, inline: this runs every cycle."""
+        return d.viscous * v + (d.coulomb + self._slack * np.abs(rigid)) * np.tanh(v * self._inv_vs)
+
+    def supervised(self, velocity: np.ndarray) -> np.ndarray:
+        """What collision supervision compares the drives' torque with (6,) [N m]: the last
+        setpoint's rigid-body torque (with the active payload) plus the friction at the joint
+        ``velocity`` (6,) [rad/s] the drives report. The arm's friction changes sign with its
+        actual velocity, the commanded one's a few milliseconds earlier or later: with the
+        commanded velocity every reversal would leave a residual of the whole Coulomb and
+        gear-loss friction."""
+        if not self.friction:
+            return self.rigid
+        velocity = np.asarray(velocity, dtype=float)
+        key = velocity.tobytes() + self.rigid.tobytes()
+        last = self._supervised
+        if last is not None and last[0] is self.dynamics and last[1] == key:
+            return last[2].copy()         # (at rest: the same velocity and model, every cycle)
+        tau = self.rigid + self._friction(self.dynamics, self.rigid, velocity)
+        self._supervised = (self.dynamics, key, tau.copy())
         return tau

@@ -26,15 +26,18 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
+from controller.cell import DEFAULT_PLANT, PLANTS
 from controller.errors import ControllerError
 from controller.motion.rotations import matrix_to_pose
 from controller.planner import Planner
 from controller.robot import RobotModel, load_robot
+from controller.runtime.kernel.peripherals import load_cell_file
 from controller.runtime.kernel.process import KernelConfig
 from controller.runtime.service.kernel_port import KernelProcess, LocalKernel
 from controller.runtime.service.planning import PlannerService
 from controller.runtime.service.program_desk import ProgramDesk
 from controller.runtime.service.run_control import RunControl
+from controller.runtime.service.load_desk import LoadDesk
 from controller.runtime.service.sessions import Session, SessionHub
 from controller.runtime.service.teach_desk import TeachDesk
 from controller.runtime.wire.jsonrpc import Event
@@ -55,19 +58,32 @@ class VirtualController:
     alarm_log : file to append alarms to (None: no file).
     bus_log : CAN log file (.asc, .log, .blf) of every frame, or None.
     cell_file : the cell's simulated peripherals (YAML), or None.
+    plant : the emulated drives' plant, ``"dynamics"`` (the arm's weight, friction, brakes, hard
+        stops: collision supervision on) or ``"inertia"`` (each axis a lone inertia); None: the
+        cell file's ``plant:``, else ``drive_options["plant"]``, else
+        :data:`~controller.cell.DEFAULT_PLANT` (dynamics).
     master_options, drive_options : extra keyword options for ``CanopenMaster`` / ``emulate_drives``.
     """
 
     def __init__(self, robot="sr4c", programs_dir: str | Path = "programs", clock: str = "realtime",
                  period: float = 0.004, interface: str = "virtual", channel: str | None = None,
                  alarm_log: str | Path | None = None, bus_log: str | Path | None = None,
-                 cell_file: str | Path | None = None,
+                 cell_file: str | Path | None = None, plant: str | None = None,
                  master_options: dict | None = None, drive_options: dict | None = None):
         if clock not in ("realtime", "lockstep"):
             raise ValueError(f"clock must be 'realtime' or 'lockstep', got {clock!r}")
         if clock == "realtime" and not isinstance(robot, (str, Path)):
             raise ValueError("clock='realtime' runs the kernel in its own process: give the robot by "
                              "name or file (e.g. 'sr4c'), not as a loaded model")
+        drive_options = dict(drive_options or {})
+        if plant is None and cell_file:
+            plant = load_cell_file(cell_file).plant
+        if plant is not None:
+            if plant not in PLANTS:
+                raise ValueError(f"plant must be one of {', '.join(PLANTS)}, got {plant!r}")
+            drive_options["plant"] = plant
+        #: The emulated drives' plant (on a real bus: what the drives would be emulated with)
+        self.plant = drive_options.setdefault("plant", DEFAULT_PLANT)
         self.robot = robot if isinstance(robot, RobotModel) else load_robot(robot)
         self.clock, self.period = clock, float(period)
         self.channel = channel or f"cabinet-{os.getpid()}-{id(self):x}"
@@ -78,8 +94,9 @@ class VirtualController:
         self.programs = ProgramDesk(self, Path(programs_dir))
         self.teach = TeachDesk(self, self.programs)
         self.runs = RunControl(self, self.programs, threaded=clock == "realtime")
+        self.loads = LoadDesk(self)
         self._handlers = handlers("service", {"cabinet": self, "programs": self.programs, "teach": self.teach,
-                                              "runs": self.runs})
+                                              "runs": self.runs, "loads": self.loads})
         self.last_error: str | None = None
         self._shutdown = False
         config = KernelConfig(robot=robot if clock == "realtime" else self.robot, clock=clock, period=self.period,
@@ -87,7 +104,7 @@ class VirtualController:
                               alarm_log=str(alarm_log) if alarm_log else None,
                               bus_log=str(bus_log) if bus_log else None,
                               cell_file=str(cell_file) if cell_file else None,
-                              master_options=dict(master_options or {}), drive_options=dict(drive_options or {}))
+                              master_options=dict(master_options or {}), drive_options=drive_options)
         try:
             self.port = (KernelProcess(config, self._on_kernel_event, self.robot) if clock == "realtime"
                          else LocalKernel(config, self._on_kernel_event))
@@ -199,6 +216,11 @@ class VirtualController:
             "home": [round(float(v) * deg, 6) for v in r.home],
             "period": self.period,
         }
+
+    @property
+    def programs_dir(self) -> Path:
+        """The folder of the cabinet's programs (and of tools.yaml, cell.yaml beside them)."""
+        return self.programs.programs_dir
 
     @property
     def trajectories(self) -> list:

@@ -109,8 +109,8 @@ class TeachDesk:
         self.programs = programs
 
     def _flange(self, q: np.ndarray) -> np.ndarray:
-        c = self.cabinet
         """world2flange (…, 4, 4) of joints q [rad]."""
+        c = self.cabinet
         return c.robot.fk(q, tool=np.eye(4))
 
     def _named_tool(self, cmd: str, name: str | None) -> np.ndarray | None:
@@ -159,9 +159,9 @@ class TeachDesk:
         return {"point": point, "entry": entry, "path": str(path), "line": line}
 
     def _target_of(self, program: str, line: int, column: int | None):
-        """The motion request at ``line`` of ``program`` (inside loops and branches too: the values
-        a run from the start would have there, or the point as taught where it never gets there),
-        the target under ``column`` and how it was found ("run" or "taught")."""
+        """The motion request at ``line`` of ``program`` (inside loops and branches too: the values a
+        run from the start would have there, or the point as taught where it never gets there), the
+        target under ``column`` and how it was found ("run" or "taught")."""
         c = self.cabinet
         try:
             checked = self.programs.library.load(program)
@@ -188,8 +188,7 @@ class TeachDesk:
         request, target, how = self._target_of(program, line, column)
         q_start = np.asarray(start["q"], dtype=float)
         try:
-            traj = c.planning.plan([approach_move(request, target)],
-                                   q_start, t1=start["reduced"])
+            traj = c.planning.plan([approach_move(request, target)], q_start, t1=start["reduced"])
         except ControllerError as exc:     # an unreachable point is the operator's to fix
             raise CommandError(f"move_to_point: cannot move to line {line}'s point: {_render(exc)}") from None
         t = np.asarray(traj.t - traj.t[0], dtype=float)

@@ -206,8 +206,33 @@ API = (
     CommandSpec("set_load", True, "kernel", "the payload on the flange the dynamics assume until a program's LOAD (kg, mm in the flange frame)",
                 {"mass": Arg(float, low=0.0, high=100.0), "cx": Arg(float, 0.0, low=-2000.0, high=2000.0),
               "cy": Arg(float, 0.0, low=-2000.0, high=2000.0), "cz": Arg(float, 0.0, low=-2000.0, high=2000.0)}, handler="kernel.set_load"),
-    CommandSpec("inject_fault", True, "kernel", "test and training aid (simulated drives only)", {
-        "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS)}, handler="kernel.inject_fault"),
+    CommandSpec("inject_fault", True, "kernel", "test and training aid (simulated drives only); a `collision` "
+                "acts at the active tool's tip from the next cycle (dynamics plant): `force` [N], `direction` "
+                "[x, y, z] in world axes (null: against the TCP's motion, down when it stands)", {
+        "axis": Arg(int, low=1, high=6), "kind": Arg(str, choices=FAULT_KINDS),
+        "force": Arg(float, 50.0, low=0.0, high=2000.0), "direction": Arg(list, None, nullable=True)},
+                handler="kernel.inject_fault"),
+    CommandSpec("set_collision_sensitivity", True, "kernel", "collision supervision's sensitivity [%]: one number "
+                "for every axis or six (100 the default, lower more sensitive, 0 off; a program's SUPERVISION "
+                "overrides it in its section); `data` as collision_sensitivity", {"percent": Arg((float, list))},
+                handler="collision.set_collision_sensitivity"),
+    CommandSpec("collision_sensitivity", False, "kernel", "`data`: `supervised`, `cabinet`, `section` (a "
+                "program's SUPERVISION or null), `in_force` [%], `thresholds_nm` (each axis's static "
+                "threshold), `limits_nm` (its whole threshold in the last cycle), `tool` (the active flange2tcp)",
+                handler="collision.collision_sensitivity"),
+    CommandSpec("collision_map", False, "service", "the sensitivity map now: the smallest force [N] at the "
+                "active tool's TCP collision supervision detects along each world direction (`directions_n`), "
+                "the weakest direction (`weakest`, `weakest_n`; null: blind) and `strongest_n`",
+                handler="loads.collision_map"),
+    CommandSpec("identify_load", True, "service", "load identification: move to the safe pose and swing axes 3, 5 "
+                "and 6 (as an incremental jog: T2, the enabling switch held; jog_stop stops it) while the "
+                "drives' torques are recorded; `data`: `seconds`, `pose` [deg], `axes`",
+                {"duration": Arg(float, 6.0, low=2.0, high=60.0, doc="the excitation [s]")},
+                handler="loads.identify_load"),
+    CommandSpec("load_identification", True, "service", "once identify_load's motion has ended: the fit (`mass` "
+                "[kg], `cog_mm`, `inertia` [kg m^2] or null, each with its `*_std`, `residual_rms_nm`, `load`: "
+                "the LOAD(...) line); `apply`: make it the active load (as set_load)",
+                {"apply": Arg(bool, False)}, handler="loads.load_identification"),
 )
 
 # --- internal: what the service side asks of the kernel (never from a client; not validated) ----
@@ -222,6 +247,7 @@ INTERNAL = (
     _internal("refresh_state", "observation.refresh_state", "nothing: the reply's raw state is the present one"),
     _internal("loaded_modules", "observation.loaded_modules", "the controller modules in the kernel's process"),
     _internal("recording", "observation.recording", "start/stop the recorder, or what it kept"),
+    _internal("end_jog_section", "collision.end_jog_section", "load identification's raised supervision ends"),
     _internal("set_program", "supervisor.set_program", "the program selected to run"),
     _internal("forget_cycles", "supervisor.forget_cycles", "a changed program's cycle times are void"),
     _internal("may_save", "supervisor.may_save", "may this program be saved now"),
