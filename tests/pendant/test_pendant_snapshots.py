@@ -158,7 +158,7 @@ def test_run_screen(snap_compare, still_app, lockstep, clock, size):
     async def run_before(pilot) -> None:
         await base(pilot)
         still_app.send("load_program", program="lemniscate")
-        await wait_for(pilot, lambda: lockstep.program_name == "lemniscate", "lemniscate loaded", timeout=60)
+        await wait_for(pilot, lambda: lockstep.snapshot().get("program") == "lemniscate", "lemniscate loaded", timeout=60)
         clock.advance(0.05)
         await wait_for(pilot, lambda: still_app.snapshot.program == "lemniscate", "the loaded program shown")
         await still_app.switch_mode("run")
