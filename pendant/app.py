@@ -325,9 +325,10 @@ class PendantApp(App):
         if isinstance(self._current_screen(), AlarmsScreen):
             self.screen.show_log()
 
-    def on_frames_received(self, message: FramesReceived) -> None:
+    def on_frames_received(self, _: FramesReceived) -> None:
+        frames = self.connection.take_frames()   # every batch since the last notice, in one go
         if isinstance(self._current_screen(), DrivesScreen):
-            self.screen.add_frames(message.frames)
+            self.screen.add_frames(frames)
 
     def on_switch_dropped(self, message: SwitchDropped) -> None:
         if message.what == "enabling":

@@ -31,6 +31,7 @@ log = logging.getLogger(__name__)
 
 RECONNECT_FIRST = 0.5  # s before the first try to reconnect; doubled after each failure ...
 RECONNECT_MAX = 5.0  # ... up to this
+MAX_FRAMES_KEPT = 4000  # monitored frames kept for the app between two of its takes (the monitor's own depth)
 
 
 def _wall(data: dict[str, Any]) -> float:
@@ -134,6 +135,8 @@ class Connection:
         self._latest = Snapshot()
         self._state_pending = False
         self._state_lock = threading.Lock()
+        self._frames: list[dict[str, Any]] = []   # monitored frames the app has not taken yet
+        self._frames_pending = False
         self._reader = threading.Thread(target=self._read_events, name="pendant-events", daemon=True)
         self.enabling = EnablingSwitch(self)
         self.jog = JogRepeater(self)
@@ -182,6 +185,24 @@ class Connection:
                 return
             self._state_pending = True
         self.post(StateChanged())
+
+    def _add_frames(self, frames: list[dict[str, Any]]) -> None:
+        """Keep a batch of monitored frames; one :class:`FramesReceived` notifies the app until
+        it takes them (:meth:`take_frames`): batches come far faster than the UI needs them."""
+        with self._state_lock:
+            self._frames.extend(frames)
+            del self._frames[:-MAX_FRAMES_KEPT]
+            if self._frames_pending:
+                return
+            self._frames_pending = True
+        self.post(FramesReceived([]))
+
+    def take_frames(self) -> list[dict[str, Any]]:
+        """The frames received since the last call, oldest first (re-arms the notification)."""
+        with self._state_lock:
+            frames, self._frames = self._frames, []
+            self._frames_pending = False
+        return frames
 
     def _read_events(self) -> None:
         """Hand the session's events to the app; when the session ends, reconnect (if the
@@ -252,7 +273,7 @@ class Connection:
                     self.post(LogReceived(float(data.get("time", 0.0) or 0.0), str(data.get("text", "")), _wall(data)))
                 elif name == "frames":
                     frames = data if isinstance(data, list) else (data or {}).get("frames", [])
-                    self.post(FramesReceived(list(frames)))
+                    self._add_frames(list(frames))
                 elif name in ("closed", "disconnected"):
                     break
             except Exception:
