@@ -1,10 +1,12 @@
-"""Bringing the drives up: NMT boot, SDO configuration, mapping read-back, SDO sessions.
+"""Bringing the drives up and down: NMT boot, SDO configuration, mapping read-back, SDO
+sessions, shutdown.
 
-Everything the master does over SDO and NMT outside the cycle, and the lockstep wait for the
-simulated nodes that these steps (and the cycle) end with. Kept apart from the cycle because
-it runs on other terms: in python-can's Notifier thread or an :class:`SdoSession`'s, at the
-drives' pace rather than the clock's. :class:`Commissioning` is a base of
-:class:`~controller.bus.master.CanopenMaster` and works on the parts its ``__init__`` builds.
+Everything the master does over SDO and NMT outside the cycle (shutdown included), and the
+lockstep wait for the simulated nodes that these steps (and the cycle) end with. Kept apart
+from the cycle because it runs on other terms: in python-can's Notifier thread or an
+:class:`SdoSession`'s, at the drives' pace rather than the clock's. :class:`Commissioning` is
+a base of :class:`~controller.bus.master.CanopenMaster` and works on the parts its
+``__init__`` builds.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ LOCKSTEP_WAIT = 5.0   # [s] wall-clock guard: drives that never settle are broke
 
 
 class Commissioning:
-    """Boot, configuration and SDO access of the master's drives."""
+    """Boot, configuration, SDO access and shutdown of the master's drives."""
 
     def _waits_for_simulation(self) -> bool:
         """Lockstep with simulated nodes, or co-simulating them: a cycle ends when they settled."""
@@ -109,6 +111,25 @@ class Commissioning:
                 self.supervision.touched[a - 1] = False
         return restored
 
+    def shutdown(self) -> None:
+        """NMT pre-operational to the drives, close the log, stop the thread and bus (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.nmt_watch.watching = False
+        try:
+            if self.network.bus is not None and self.configured:
+                self.network.nmt.send_command(0x80)
+                self._settle("the NMT pre-operational")
+        except Exception:  # the bus may be gone already; shutting down must not fail
+            pass
+        self.simulation.co_simulate(False)
+        try:
+            self.network.disconnect()
+        finally:
+            if self.log is not None:
+                self.log.close()
+            self.simulation.lockstep = False   # nodes left on the bus run on wall-clock time again
 
 
 class SdoSession:

@@ -17,7 +17,7 @@ the simulation's frame counters balance: no thread hand-over, no wall-clock time
 frames and simulated timestamps are the same every time. The simulated nodes get their own
 receive thread back for SDO sessions and after shutdown.
 
-Its parts live beside it: boot, SDO configuration and the lockstep wait in
+Its parts live beside it: boot, SDO configuration, shutdown and the lockstep wait in
 :mod:`~controller.bus.commissioning`, what it shows between cycles in
 :mod:`~controller.bus.observation`, the SI/drive-unit conversions of setpoints and feedback in
 :mod:`~controller.bus.drive_units`, the stop ramp in :mod:`~controller.bus.stop_ramp`, the watch
@@ -54,7 +54,6 @@ from controller.fieldbus.simulation import BusSimulation
 from controller.bus.supervision import DriveSupervision
 from controller.fieldbus.scaling import INT32_MAX, scalings_of
 from controller.errors import BusConfigError, DriveStateError
-
 
 
 def _never() -> bool:
@@ -192,12 +191,6 @@ class CanopenMaster(MasterObservation, Commissioning):
             self.shutdown()
             raise
 
-    # --- receiving ---------------------------------------------------------------------------
-
-    def _idle(self, seconds: float) -> None:
-        """Realtime, between cycles: handle frames (heartbeats, EMCY) until ``seconds`` pass."""
-        self.network.pump_until(_never, seconds, poll=seconds)
-
     # --- lifecycle -----------------------------------------------------------------------------
 
     def start(self) -> Feedback:
@@ -205,6 +198,12 @@ class CanopenMaster(MasterObservation, Commissioning):
         self.boot()
         self.configure()
         return self.enable()
+
+    def __enter__(self) -> "CanopenMaster":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.shutdown()
 
     def _steer(self, wanted: str, axes, timeout: float, done) -> Feedback:
         for a in axes:
@@ -295,6 +294,10 @@ class CanopenMaster(MasterObservation, Commissioning):
             raise BusConfigError(f"the master of channel {self.channel!r} is shut down; create a new one")
 
     # --- the cycle -----------------------------------------------------------------------------
+
+    def _idle(self, seconds: float) -> None:
+        """Realtime, between cycles: handle frames (heartbeats, EMCY) until ``seconds`` pass."""
+        self.network.pump_until(_never, seconds, poll=seconds)
 
     def _controlword(self, i: int, state: str) -> int:
         wanted = self._wanted[i]
@@ -394,31 +397,3 @@ class CanopenMaster(MasterObservation, Commissioning):
         self.supervision.check_heartbeats(self.network.bus_time if self._lockstep else self.network.stamp(0),
                                           self.image.last_heartbeat, self.time)
         return fb
-
-    # --- shutdown ------------------------------------------------------------------------------
-
-    def shutdown(self) -> None:
-        """NMT pre-operational to the drives, close the log, stop the thread and bus (idempotent)."""
-        if self._closed:
-            return
-        self._closed = True
-        self.nmt_watch.watching = False
-        try:
-            if self.network.bus is not None and self.configured:
-                self.network.nmt.send_command(0x80)
-                self._settle("the NMT pre-operational")
-        except Exception:  # the bus may be gone already; shutting down must not fail
-            pass
-        self.simulation.co_simulate(False)
-        try:
-            self.network.disconnect()
-        finally:
-            if self.log is not None:
-                self.log.close()
-            self.simulation.lockstep = False   # nodes left on the bus run on wall-clock time again
-
-    def __enter__(self) -> "CanopenMaster":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.shutdown()
