@@ -12,7 +12,7 @@ import os
 import sys
 from pathlib import Path
 
-from controller.cli_support import PERIOD_HELP, finite_float, parse_period
+from controller.cli_support import PERIOD_HELP, UsageError, finite_float, parse_period
 from controller.errors import ControllerError
 from controller.outputs import check_writable
 
@@ -93,22 +93,27 @@ def _batch(args: argparse.Namespace) -> int:
     from controller.batch.runner import run_batch
     from controller.batch.variants import AXES, parse_axis
 
-    base = _settings(args)
-    axes = {a.name: parse_axis(a.name, getattr(args, a.name)) for a in AXES}
-    slower = bl.parse_share(args.slower)
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    if args.scheduler is not None and args.workers is not None:
-        raise ControllerError("--workers and --scheduler: the cluster at --scheduler has its own workers; "
-                              "give one of them")
-    check_workers(workers)
-    time_limit = check_time_limit(args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT)
-    if args.scheduler is not None:
-        check_address(args.scheduler)
-    retries = DEFAULT_RETRIES if args.retries is None else args.retries
-    if not 0 <= retries <= 10:
-        raise ControllerError(f"--retries {retries}: give 0 to 10")
-    if args.cache is not None and args.no_cache:
-        raise ControllerError("--cache and --no-cache contradict each other; give one")
+    try:                   # a command line that cannot work is a usage error (exit 2), as for every command
+        base = _settings(args)
+        axes = {a.name: parse_axis(a.name, getattr(args, a.name)) for a in AXES if a.name != "robot"}
+        slower = bl.parse_share(args.slower)
+        workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+        if args.scheduler is not None and args.workers is not None:
+            raise ControllerError("--workers and --scheduler: the cluster at --scheduler has its own workers; "
+                                  "give one of them")
+        check_workers(workers)
+        time_limit = check_time_limit(args.time_limit if args.time_limit is not None else DEFAULT_TIME_LIMIT)
+        if args.scheduler is not None:
+            check_address(args.scheduler)
+        retries = DEFAULT_RETRIES if args.retries is None else args.retries
+        if not 0 <= retries <= 10:
+            raise ControllerError(f"--retries {retries}: give 0 to 10")
+        if args.cache is not None and args.no_cache:
+            raise ControllerError("--cache and --no-cache contradict each other; give one")
+    except ControllerError as exc:
+        raise UsageError(str(exc)) from None
+    # a robot that is not there is the machine's state, not the command line's (as controller run)
+    axes = {a.name: axes[a.name] if a.name in axes else parse_axis(a.name, getattr(args, a.name)) for a in AXES}
     if args.report:
         check_writable(args.report, "--report", folder=True)
     if args.junit:

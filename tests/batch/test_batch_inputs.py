@@ -38,7 +38,9 @@ def test_bad_options_are_refused_before_anything_runs(tmp_path, capsys, argv, me
     (tmp_path / "sub.prg").write_text(SUB)
     code = main(["batch", str(tmp_path), "--quiet", "--no-cache", *argv])
     err = capsys.readouterr().err
-    assert code == 1 and err.startswith("controller batch: error: ") and message in err, err
+    # a command line that cannot work exits 2 (README); a robot or cell file that is not there, 1
+    expected = 1 if argv[0] in ("--robot", "--cell") else 2
+    assert code == expected and err.startswith("controller batch: error: ") and message in err, err
 
 
 def test_bad_programs_and_baselines_are_refused(tmp_path, capsys):
