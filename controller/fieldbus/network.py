@@ -311,6 +311,10 @@ class CellNetwork(canopen.Network):
             if msg is None:
                 self.bus.send_frame(can_id, data, stamp)
             else:
+                # tapped before it leaves: an answer (an SDO response from a drive's thread) is
+                # tapped after it, so a bus log has request and answer in the order of the wire
+                for tap in self.taps:
+                    tap(msg)
                 self.bus.send(msg)
             self.tx_frames += 1
             self.tx_bits += NOMINAL_BITS[dlc]
@@ -319,9 +323,6 @@ class CellNetwork(canopen.Network):
                 self.simulation.drive_tx += 1
             else:
                 self.simulation.master_tx += 1
-        if msg is not None:
-            for tap in self.taps:
-                tap(msg)
 
     def _release_held(self) -> None:
         now = max(self.bus_time, self.floor) if self.simulated() else time.time()
@@ -349,13 +350,18 @@ class CellNetwork(canopen.Network):
         count = 0
         if self._fast and not self.bus.filters:
             # our own queue: no per-frame recv() layers; what waits now is handled as one batch
-            # (we alone take from it: qsize frames are there, and no queue.Empty is raised)
+            # (qsize frames wait: taken without raising queue.Empty at the end, unless a
+            # receive thread of ours took some meanwhile)
             q = self.bus.queue
             waiting = q.qsize()
             if not waiting:
                 return 0
-            take = q.get_nowait
-            batch = [take() for _ in range(waiting)]
+            take, batch = q.get_nowait, []
+            try:
+                for _ in range(waiting):
+                    batch.append(take())
+            except queue.Empty:
+                pass
             if batch:
                 self.listeners[0].receive(batch)
             return len(batch)
