@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import threading
+import time
+
 import numpy as np
 
 from controller.runtime import VirtualController
@@ -129,3 +132,27 @@ def tcp_path_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
         h = np.clip(np.einsum("ij,ij->i", p - a, ab) / denom, 0.0, 1.0)
         out[i] = np.min(np.linalg.norm(a + h[:, None] * ab - p, axis=1))
     return out
+
+
+class LockstepDriver:
+    """Advances a lockstep cabinet from a thread by ``step`` seconds every ``pause`` of wall time
+    (a third node's SDO needs the bus to run while the test thread waits for its answer)."""
+
+    def __init__(self, op: "Operator", step: float = 0.02, pause: float = 0.001):
+        self.op, self.step, self.pause = op, step, pause
+        self.stop, self.error = threading.Event(), None
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self):
+        try:
+            while not self.stop.is_set():
+                self.op.advance(self.step)
+                time.sleep(self.pause)
+        except BaseException as exc:   # noqa: BLE001
+            self.error = exc
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(10)
+        assert self.error is None, self.error

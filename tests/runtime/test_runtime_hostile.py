@@ -7,8 +7,6 @@ import json
 import math
 import os
 import socket
-import threading
-import time
 
 import canopen
 import numpy as np
@@ -19,7 +17,7 @@ from controller.runtime import VirtualController
 from controller.runtime.service.server import ControllerServer
 from controller.runtime.kernel.states import State
 
-from runtime_helpers import Operator
+from runtime_helpers import LockstepDriver, Operator
 
 
 def raw_lines(server):
@@ -107,28 +105,6 @@ def test_a_long_operator_chain_is_saved_and_checked_not_a_bug(op, programs):
 
 # --- 12 and 13: a third node on the cell's bus ---------------------------------------------------
 
-class Driver:
-    """Advances the lockstep cabinet from a thread (a third node's SDO needs the bus to run)."""
-
-    def __init__(self, cabinet, operator):
-        self.cabinet, self.op = cabinet, operator
-        self.stop = threading.Event()
-        self.error = None
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
-
-    def _run(self):
-        try:
-            while not self.stop.is_set():
-                self.op.advance(0.02)
-                time.sleep(0.001)
-        except BaseException as exc:   # noqa: BLE001
-            self.error = exc
-
-    def close(self):
-        self.stop.set()
-        self.thread.join(10)
-        assert self.error is None, self.error
 
 
 @pytest.fixture
@@ -157,7 +133,7 @@ def test_a_third_node_remapping_a_drive_stops_the_cell_with_an_alarm(op, cabinet
     cabinet.kernel.observation.recorder.start()
     node = third_node.add_node(3, str(EDS_PATH))
     node.sdo.RESPONSE_TIMEOUT = 2.0
-    driver = Driver(cabinet, op)
+    driver = LockstepDriver(op)
     try:
         for index, sub, value in ((0x1400, 1, 0x80000203), (0x1600, 0, 0), (0x1600, 1, 0x607A0020),
                                   (0x1600, 0, 1)):
@@ -180,7 +156,7 @@ def test_a_third_node_switching_a_drive_off_and_on_is_never_silently_re_enabled(
     cabinet.kernel.observation.recorder.start()
     node = third_node.add_node(5, str(EDS_PATH))
     node.sdo.RESPONSE_TIMEOUT = 2.0
-    driver = Driver(cabinet, op)
+    driver = LockstepDriver(op)
     try:
         node.sdo[0x6040].raw = 0x0006            # shutdown
         node.sdo[0x6040].raw = 0x000F            # and on again

@@ -4,8 +4,6 @@
 from __future__ import annotations
 
 import os
-import threading
-import time
 
 import canopen
 import numpy as np
@@ -14,7 +12,7 @@ import pytest
 from controller.fieldbus import EDS_PATH
 from controller.runtime.kernel.states import State
 
-from runtime_helpers import Operator
+from runtime_helpers import LockstepDriver, Operator
 
 
 @pytest.fixture
@@ -73,26 +71,6 @@ def test_nmt_stop_then_start_10_ms_later_is_an_alarm(op, cabinet, third_node):
     assert ("0xFF23", 4) in codes(op) and op.state() == State.FAULT
 
 
-class Driver:
-    """Advances the lockstep cabinet from a thread (a third node's SDO needs the bus to run)."""
-
-    def __init__(self, op):
-        self.op, self.stop, self.error = op, threading.Event(), None
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
-
-    def _run(self):
-        try:
-            while not self.stop.is_set():
-                self.op.advance(0.008)
-                time.sleep(0.0005)
-        except BaseException as exc:   # noqa: BLE001
-            self.error = exc
-
-    def close(self):
-        self.stop.set()
-        self.thread.join(10)
-        assert self.error is None, self.error
 
 
 SPIN = """\
@@ -122,7 +100,7 @@ def test_a_foreign_quick_stop_deceleration_does_not_turn_the_stop_into_a_runaway
     assert np.degrees(abs(cabinet.kernel.feedback.velocity[3])) > 200, "J4 runs fast"
     q4 = cabinet.kernel.feedback.position[3]
     nodes = [third_node.add_node(n, str(EDS_PATH)) for n in (4, 1, 2, 3, 5, 6)]   # the fast one first
-    driver = Driver(op)
+    driver = LockstepDriver(op, step=0.008, pause=0.0005)
     try:
         for node in nodes:
             node.sdo.RESPONSE_TIMEOUT = 2.0
@@ -146,7 +124,7 @@ def test_a_drive_refuses_a_quick_stop_that_cannot_stop_and_a_period_that_breaks_
     op.ready("T2")
     node = third_node.add_node(2, str(EDS_PATH))
     node.sdo.RESPONSE_TIMEOUT = 2.0
-    driver = Driver(op)
+    driver = LockstepDriver(op, step=0.008, pause=0.0005)
     aborts = {}
     try:
         for index, sub, value in ((0x6085, 0, 1), (0x60C2, 2, 127)):
@@ -176,7 +154,7 @@ def test_parameters_a_third_node_stored_do_not_carry_over_into_the_next_cabinet(
         network.connect(interface="virtual", channel=first.channel, preserve_timestamps=True)
         node = network.add_node(1, str(EDS_PATH))
         node.sdo.RESPONSE_TIMEOUT = 2.0
-        driver = Driver(op)
+        driver = LockstepDriver(op, step=0.008, pause=0.0005)
         try:
             node.sdo[0x2011].raw = 1
             node.sdo[0x1010][1].raw = int.from_bytes(b"save", "little")
@@ -206,7 +184,7 @@ def test_a_bad_pdo_map_on_one_node_affects_no_other_and_reset_recovers(op, cabin
     op.ready("T2")
     node = third_node.add_node(3, str(EDS_PATH))
     node.sdo.RESPONSE_TIMEOUT = 2.0
-    driver = Driver(op)
+    driver = LockstepDriver(op, step=0.008, pause=0.0005)
     refused = []
     try:
         for index, sub, value in ((0x1A00, 1, 0xFFFF0020), (0x1A00, 0, 255), (0x1A01, 1, 0x606C0040)):
