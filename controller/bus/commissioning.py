@@ -28,13 +28,13 @@ class Commissioning:
         sim = self.simulation
         return sim.stepping or (self._lockstep and sim.has_nodes)
 
-    def _settle(self, what: str) -> None:
+    def settle(self, what: str) -> None:
         """Wait until the simulated nodes processed all we sent and we got all they sent."""
         if self._waits_for_simulation():
             sim = self.simulation
             if sim.stepping:
                 settled = sim.settle(self.network.pump_available, LOCKSTEP_WAIT)
-            elif self._pumping:
+            elif self.pumping:
                 settled = self.network.pump_until(sim.settled, LOCKSTEP_WAIT)
             else:
                 settled = sim.wait_settled(LOCKSTEP_WAIT)
@@ -44,14 +44,14 @@ class Commissioning:
 
     def boot(self, timeout: float = 2.0) -> None:
         """NMT reset node to all drives, then wait for every boot-up message."""
-        self._check_open()
+        self.check_open()
         self.nmt_watch.watching = False          # the boot-ups that follow are ours
         if self.restore_factory:
             for i, node in enumerate(self.nodes):
                 restore_factory(node, i + 1, self.robot.joints[i])
         self.image.expect_boot()
         self.network.nmt.send_command(0x81)
-        self._settle("the NMT reset")
+        self.settle("the NMT reset")
         if not self.image.all_booted.wait(0 if self._lockstep and self.simulation.has_nodes else timeout):
             missing = [i + 1 for i, b in enumerate(self.image.booted) if not b]
             raise BusTimeoutError(
@@ -61,11 +61,11 @@ class Commissioning:
 
     def configure(self) -> None:
         """SDO configuration and PDO mapping of every drive, then NMT start."""
-        self._check_open()
+        self.check_open()
         for i, node in enumerate(self.nodes):
-            configure_axis(node, i + 1, self.robot.joints[i], self.scalings[i], self._axis_configs[i])
+            configure_axis(node, i + 1, self.robot.joints[i], self.scalings[i], self.axis_configs[i])
         self.network.nmt.send_command(0x01)
-        self._settle("the NMT start")
+        self.settle("the NMT start")
         self.configured = True
         self.nmt_watch.watching = True
         # lockstep: the cycle grid continues after the configuration's frames; realtime: from 0
@@ -78,7 +78,7 @@ class Commissioning:
             # cycle, and (lockstep) frames handled in a fixed order. Realtime: between cycles
             # too, while waiting for the next deadline.
             self.network.stop_receiving()
-            self._pumping = True
+            self.pumping = True
             # Co-simulation: the simulated nodes' frames are handled in this thread too, so a
             # cycle needs no thread hand-over at all (and no OS scheduling between them).
             self.simulation.co_simulate(True)
@@ -102,7 +102,7 @@ class Commissioning:
                 where = f"axis {a} ({self.robot.joints[a - 1].name}, node {node.id})"
                 problem = mapping_problem(node)
                 if problem is not None:
-                    configure_axis(node, a, self.robot.joints[a - 1], self.scalings[a - 1], self._axis_configs[a - 1])
+                    configure_axis(node, a, self.robot.joints[a - 1], self.scalings[a - 1], self.axis_configs[a - 1])
                     again = mapping_problem(node)
                     if again is not None:
                         raise BusConfigError(f"{where}: {again}; the drive keeps a mapping the master did not "
@@ -120,7 +120,7 @@ class Commissioning:
         try:
             if self.network.bus is not None and self.configured:
                 self.network.nmt.send_command(0x80)
-                self._settle("the NMT pre-operational")
+                self.settle("the NMT pre-operational")
         except Exception:  # the bus may be gone already; shutting down must not fail
             pass
         self.simulation.co_simulate(False)
@@ -140,16 +140,16 @@ class SdoSession:
 
     def __enter__(self):
         master = self.master
-        master._check_open()
+        master.check_open()
         self.co_simulating = master.simulation.stepping
         master.simulation.co_simulate(False)
-        if master._pumping:
+        if master.pumping:
             master.network.connect()
         return master.nodes[self.axis - 1].sdo
 
     def __exit__(self, *exc) -> None:
         master = self.master
-        if master._pumping:
+        if master.pumping:
             master.network.stop_receiving()
         if self.co_simulating:
             master.simulation.co_simulate(True)

@@ -106,7 +106,7 @@ class CanopenMaster(MasterObservation, Commissioning):
                                  else np.asarray(following_error_window, float), (self.n,))
         qs = (2.0 * robot.limits.acceleration if quick_stop_deceleration is None
               else np.broadcast_to(np.asarray(quick_stop_deceleration, float), (self.n,)))
-        self._axis_configs = [AxisConfig(
+        self.axis_configs = [AxisConfig(
             period=self.period, heartbeat_ms=round(self.heartbeat_period * 1000),
             window=round(window[i] * self._ipr[i]), timeout_ms=round(following_error_timeout * 1000),
             limits=(self.scalings[i].position_to_increments(j.lower),
@@ -162,7 +162,7 @@ class CanopenMaster(MasterObservation, Commissioning):
         self._reset_phase = [0] * self.n
         self._target_inc = [0] * self.n
         # the master's own stop (stop_ramp): from the last two setpoints sent, at its deceleration
-        self.stop_ramp = StopRamp([c.quick_stop_decel for c in self._axis_configs],
+        self.stop_ramp = StopRamp([c.quick_stop_decel for c in self.axis_configs],
                                   (np.radians(STANDSTILL_DEG_S) * self._ipr).tolist(), self.period)
         self._last_sent = [0] * self.n
         self._prev_sent = [0] * self.n
@@ -179,7 +179,7 @@ class CanopenMaster(MasterObservation, Commissioning):
         if text:
             self._stats.warnings.append(text)
         self.log = None
-        self._pumping = False
+        self.pumping = False
         self._closed = False
         self.configured = False
         try:
@@ -289,7 +289,7 @@ class CanopenMaster(MasterObservation, Commissioning):
             raise ValueError(f"axes must be 1..{self.n}, got {bad}")
         return axes
 
-    def _check_open(self) -> None:
+    def check_open(self) -> None:
         if self._closed:
             raise BusConfigError(f"the master of channel {self.channel!r} is shut down; create a new one")
 
@@ -321,13 +321,13 @@ class CanopenMaster(MasterObservation, Commissioning):
         setpoint, sent as 0x60B2 (per mille of the rated motor torque, clipped to INT16) for the
         drives to add to their loops (feed-forward); ``None`` sends 0.
         """
-        self._check_open()
+        self.check_open()
         if not self.configured:
             raise BusConfigError("cycle() before configure(): call start() (boot, configure, enable) first")
         if q_target is not None:
             self._target_inc = self._units.increments(q_target)
         offsets = self._units.torque_offsets(torque_offset)
-        jitter, late = self.clock.wait(self._idle if self._pumping else time.sleep)
+        jitter, late = self.clock.wait(self._idle if self.pumping else time.sleep)
         fb = self.feedback
         states = fb.state if fb is not None else (sm.SWITCH_ON_DISABLED,) * self.n
         net = self.network
@@ -346,7 +346,7 @@ class CanopenMaster(MasterObservation, Commissioning):
                 target, still = self.stop_ramp.next_target(i, self.image.velocity[i])
                 # done only where it stands at its setpoint: one that cannot get there is left
                 # to the drive's following-error supervision (0x8611), not switched off unseen
-                still = still and abs(target - position[i]) <= self._axis_configs[i].window
+                still = still and abs(target - position[i]) <= self.axis_configs[i].window
                 targets[i], offset = target, 0
                 if still:      # standing: disabled, as a quick stop ends (nothing of the drive's used)
                     self.stop_ramp.cancel(i)
@@ -368,13 +368,13 @@ class CanopenMaster(MasterObservation, Commissioning):
         self.clock.before_sync(net)        # the simulation's SYNC jitter, when one is injected
         net.send_message(0x080, b"")
         if self._waits_for_simulation():
-            self._settle(f"SYNC of cycle {self._stats.cycles}")
+            self.settle(f"SYNC of cycle {self._stats.cycles}")
         else:
             # realtime: TPDOs normally follow SYNC within a fraction of a millisecond; give them
             # half a period, leaving the caller the other half (late ones count as stale)
             wait = (min(self.clock.deadline_remaining() - 0.0005, 0.5 * self.period)
                     if isinstance(self.clock, RealtimeClock) else 1.0)
-            if self._pumping:
+            if self.pumping:
                 self.network.pump_until(self.image.all_in, max(wait, 0.0))
             else:
                 self.image.complete.wait(max(wait, 0.0))

@@ -73,12 +73,12 @@ class NmtWatch:
         for a in lost:
             node = master.nodes[a - 1]
             node.nmt.send_command(0x80)          # pre-operational: SDO works again
-            master._settle(f"the NMT pre-operational of axis {a}")
+            master.settle(f"the NMT pre-operational of axis {a}")
             with master.sdo(a):
                 configure_axis(node, a, master.robot.joints[a - 1], master.scalings[a - 1],
-                               master._axis_configs[a - 1])
+                               master.axis_configs[a - 1])
             node.nmt.send_command(0x01)
-            master._settle(f"the NMT start of axis {a}")
+            master.settle(f"the NMT start of axis {a}")
             self.state[a - 1] = None
             master.supervision.touched[a - 1] = False
         for a in axes:
