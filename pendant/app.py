@@ -44,7 +44,7 @@ from pendant.screens.views import ViewsScreen
 from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
-DISPLAY_PERIOD = 0.1  # s: the screens show the state at up to 10 Hz (the controller sends 20 Hz and more)
+DISPLAY_PERIOD = 0.2  # s: figures (positions, torques) show at up to 5 Hz (the controller sends 20 Hz); its words at once
 GIL_SWITCH = 0.002  # s: Python's default 5 ms lets a long render hold the enabling refresh back
 WATCHDOG_WORDS = "the controller's watchdog released the enabling switch (no refresh for 0.25 s)"
 ALARM_NOTICE_TIMEOUT = 30.0  # s a collision's or brake fault's notice stays (an operator may be at the cell)
@@ -237,11 +237,13 @@ class PendantApp(App):
 
     # -- events from the controller ---------------------------------------------------------
     def on_state_changed(self, _: StateChanged) -> None:
-        """Show the newest state, at most every DISPLAY_PERIOD: states in between are skipped
-        (the connection keeps only the newest), the last one always shows."""
+        """Show the newest state: at once when one of its words changed (E-stop, enabling,
+        mode, program state, alarms: Snapshot.words), else at most every DISPLAY_PERIOD;
+        states in between are skipped (the connection keeps only the newest), the last one
+        always shows."""
         now = time.monotonic()
         wait = self._shown_at + DISPLAY_PERIOD - now
-        if wait > 0:
+        if wait > 0 and self.connection.peek().words == self.snapshot.words:
             if self._display_timer is None:
                 self._display_timer = self.set_timer(wait, self._show_latest)
             return

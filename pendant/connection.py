@@ -167,6 +167,11 @@ class Connection:
         if self._target is not None:
             self._target.post_message(message)
 
+    def peek(self) -> Snapshot:
+        """The newest state, leaving the :class:`StateChanged` notification as it is."""
+        with self._state_lock:
+            return self._latest
+
     def latest(self) -> Snapshot:
         """The newest state; re-arms the coalesced :class:`StateChanged` notification."""
         with self._state_lock:

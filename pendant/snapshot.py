@@ -175,6 +175,15 @@ class Snapshot:
     boot: str | None = None  # changes with every start of the controller's kernel
 
     @property
+    def words(self) -> tuple:
+        """What the operator must see at once when it changes (the safety state, the mode,
+        the program's state and line, alarms, I/O); the rest are figures, shown at a pace."""
+        return (self.connected, self.state, self.mode, self.servo, self.enabling, self.estop, self.program, self.line,
+                self.program_state, tuple((a.id, a.active, a.acknowledged) for a in self.alarms), self.waiting_for,
+                self.message, self.control, self.enabling_reason, self.hold_reason, self.boot, self.inputs, self.outputs,
+                tuple((d.state, d.brake) for d in self.drives), round(self.override))
+
+    @property
     def active_alarms(self) -> tuple[Alarm, ...]:
         return tuple(a for a in self.alarms if a.active or not a.acknowledged)
 

@@ -7,6 +7,7 @@ table stays in view at 80x24.
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from rich.text import Text
@@ -24,6 +25,10 @@ STATE_COLORS = {"OPERATION_ENABLED": "green", "FAULT": "bold red", "FAULT_REACTI
 #: How each holding-brake state reads (the controller's word -> shown text, style).
 BRAKE_WORDS = {"closed": ("closed", ""), "releasing": ("releasing", "yellow"), "open": ("open", "green"),
                "fault": ("FAULT", "bold red"), "?": ("-", "")}
+#: Least seconds between two drawings of the figures that change with every state (following
+#: error, torque, bus counters): a person reads them at this pace, and each drawing of the
+#: table costs more than the state event itself. A change of a drive's state shows at once.
+FIGURES_PERIOD = 1.0
 COLUMNS = (("ax", "axis"), ("CiA 402 state", "CiA 402 state"), ("status", "statusword"), ("brake", "brake"),
            ("foll.err °", "foll. err deg"), ("torque %", "torque %"))
 
@@ -69,6 +74,10 @@ class DrivesScreen(PendantScreen):
     def __init__(self) -> None:
         super().__init__()
         self._drives_shown: dict[str, object] = {}
+        self._discrete: tuple = ()            # (axis, state, statusword, brake) as last drawn
+        self._figures_at = float("-inf")      # monotonic time the figures were last drawn
+        self._later = None                    # timer drawing the newest figures when their period is up
+        self.figures_time: float | None = None  # controller time of the state whose figures are drawn
 
     def compose_body(self) -> ComposeResult:
         with Vertical(id="drives-body"):
@@ -91,6 +100,7 @@ class DrivesScreen(PendantScreen):
 
     def on_resize(self) -> None:
         """The breakpoint may have changed: the bus health is one line or a panel."""
+        self._discrete = ()   # drawn in full at once
         self.call_after_refresh(self._show, self.snapshot)
 
     def on_screen_resume(self) -> None:
@@ -105,21 +115,49 @@ class DrivesScreen(PendantScreen):
             monitor.add(frames)
 
     def show(self, snap: Snapshot) -> None:
+        """Draw the state: a drive's state, statusword or brake at once, the figures at most
+        every FIGURES_PERIOD (the newest of them always shows, by a timer)."""
+        now = time.monotonic()
+        discrete = tuple((d.axis, d.state, d.statusword, d.brake) for d in snap.drives)
+        wait = self._figures_at + FIGURES_PERIOD - now
+        if discrete == self._discrete and wait > 0:
+            if self._later is None:
+                self._later = self.set_timer(wait, self._draw_later)
+            return
+        self._discrete, self._figures_at = discrete, now
+        self._draw(snap)
+
+    def _draw_later(self) -> None:
+        self._later = None
+        if self.is_current:
+            self.show(self.snapshot)
+
+    def _draw(self, snap: Snapshot) -> None:
+        self.figures_time = snap.time
         table = self.query_one("#drive-table", DataTable)
         for d in snap.drives:
             key = str(d.axis)
             shown = (d.state, d.statusword, d.brake, f"{d.following_error:9.4f}", f"{d.torque:7.1f}")
-            if key not in table.rows or self._drives_shown.get(key) == shown:
+            before = self._drives_shown.get(key)
+            if key not in table.rows or before == shown:
                 continue  # unchanged rows are not redrawn
             self._drives_shown[key] = shown
-            color = STATE_COLORS.get(d.state, "")
-            brake, brake_style = BRAKE_WORDS[d.brake]
-            table.update_cell(key, "CiA 402 state", Text(d.state, style=color), update_width=True)
-            table.update_cell(key, "statusword", f"0x{d.statusword:04X}", update_width=True)
-            table.update_cell(key, "brake", Text(brake, style=brake_style), update_width=True)
-            table.update_cell(key, "foll. err deg", f"{d.following_error:9.4f}", update_width=True)
-            table.update_cell(key, "torque %", f"{d.torque:7.1f}", update_width=True)
+            if not isinstance(before, tuple) or before[:3] != shown[:3]:   # words: their width may change
+                color = STATE_COLORS.get(d.state, "")
+                brake, brake_style = BRAKE_WORDS[d.brake]
+                table.update_cell(key, "CiA 402 state", Text(d.state, style=color), update_width=True)
+                table.update_cell(key, "statusword", f"0x{d.statusword:04X}", update_width=True)
+                table.update_cell(key, "brake", Text(brake, style=brake_style), update_width=True)
+            # the figures are formatted to a fixed width: no new column widths to work out
+            first = not isinstance(before, tuple)
+            if first or before[3] != shown[3]:
+                table.update_cell(key, "foll. err deg", shown[3], update_width=first)
+            if first or before[4] != shown[4]:
+                table.update_cell(key, "torque %", shown[4], update_width=first)
         self.query_one("#payload", LiveText).paint(payload_text(snap))
+        self._paint_bus(snap)
+
+    def _paint_bus(self, snap: Snapshot) -> None:
         rows = bus_rows(snap, self.query_one(FrameMonitor).paused)
         t = Text()
         if self.has_class("-narrow"):  # one line under the table
@@ -157,7 +195,7 @@ class DrivesScreen(PendantScreen):
     def action_pause(self) -> None:
         monitor = self.query_one(FrameMonitor)
         monitor.paused = not monitor.paused
-        self.show(self.snapshot)
+        self._paint_bus(self.snapshot)
 
     def action_clear(self) -> None:
         self.query_one(FrameMonitor).clear()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -13,7 +15,7 @@ from pendant.widgets.arm_view import VIEWS, ArmView
 from pendant.widgets.plot import SERIES_COLORS, Series, TimePlot
 
 PLOT_SECONDS = 10.0
-PLOT_PERIOD = 0.2  # s: the plots' own rate (a braille plot does not need more than 5 Hz)
+PLOT_PERIOD = 0.5  # s: the plots' least period (a 10-s trend moves on by 5 % a step; each drawing costs a frame)
 VIEW_KEYS = tuple(VIEWS)  # 1 front, 2 side, 3 top, 4 iso
 
 
@@ -34,7 +36,6 @@ class ViewsScreen(PendantScreen):
 
     def on_mount(self) -> None:
         self.watch(self.app, "robot", self._set_robot)
-        self.set_interval(PLOT_PERIOD, self._update_plots)
 
     def _set_robot(self, robot: RobotInfo | None) -> None:
         if robot is not None and robot.dh:
@@ -45,11 +46,18 @@ class ViewsScreen(PendantScreen):
         self._update_plots()      # the history at once, not at the plots' next tick
 
     def show(self, snap: Snapshot) -> None:
+        """The arm and the plots in the same frame (one drawing of the screen, not two at
+        different moments), the plots at most every PLOT_PERIOD."""
         self.query_one(ArmView).show_joints(snap.joints)
+        if time.monotonic() - self._plotted_at >= PLOT_PERIOD - 0.01:
+            self._update_plots()
+
+    _plotted_at = float("-inf")   # monotonic time the plots were last given data
 
     def _update_plots(self) -> None:
         if not self.is_current:
             return
+        self._plotted_at = time.monotonic()
         t, q, qd, v = self.pendant.connection.history.arrays(PLOT_SECONDS)
         names = [j.name for j in self.pendant.robot.joints] if self.pendant.robot else [f"J{i}" for i in range(1, 7)]
         self.query_one("#plot-q", TimePlot).set_data(t, [Series(names[i], SERIES_COLORS[i], q[:, i]) for i in range(q.shape[1])])

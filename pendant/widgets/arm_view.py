@@ -5,12 +5,11 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from rich.text import Text
 from textual.reactive import reactive
-from textual.widget import Widget
 
 from pendant.kinematics import link_points, tcp_frame
 from pendant.widgets.braille import BrailleCanvas
+from pendant.widgets.drawn_lines import DrawnLines, Run
 
 # view name -> (azimuth deg about z, elevation deg): camera direction for an orthographic view
 VIEWS: dict[str, tuple[float, float]] = {
@@ -30,7 +29,7 @@ def view_matrix(azimuth_deg: float, elevation_deg: float) -> np.ndarray:
     return np.vstack([right, up])
 
 
-class ArmView(Widget):
+class ArmView(DrawnLines):
     """Draws the stick figure of the arm; ``joints`` in degrees, ``dh`` from ``get_robot``."""
 
     DEFAULT_CSS = "ArmView { height: 1fr; min-height: 8; }"
@@ -46,6 +45,7 @@ class ArmView(Widget):
         self._pending: tuple[float, ...] | None = None
         self._drawn_at = 0.0
         self._timer = None
+        self._floor: tuple[tuple, BrailleCanvas] | None = None   # (what it was drawn for, the canvas)
 
     def show_joints(self, joints: tuple[float, ...]) -> None:
         """Draw the arm at ``joints`` (deg) if it moved visibly since the last drawing and the
@@ -54,7 +54,7 @@ class ArmView(Widget):
             return
         self._pending = joints
         now = time.monotonic()
-        if now - self._drawn_at >= self.PERIOD:
+        if now - self._drawn_at >= self.PERIOD - 0.02:   # a state at the display's own pace draws at once
             self._draw_pending()
         elif self._timer is None:
             self._timer = self.set_timer(self.PERIOD - (now - self._drawn_at), self._draw_pending)
@@ -70,33 +70,36 @@ class ArmView(Widget):
         self.reach = float(np.abs(self.dh[:, [0, 2]]).sum())
         self.refresh()
 
-    def render(self) -> Text:
-        w, h = max(self.size.width, 4), max(self.size.height, 2)
-        canvas = BrailleCanvas(w, h)
+    def draw(self, width: int, height: int) -> list[list[Run]]:
+        w, h = max(width, 4), max(height, 2)
         P = view_matrix(*VIEWS.get(self.view, VIEWS["iso"]))
         # dots are 2 wide x 4 high per cell, and a cell is about twice as tall as wide: square dots
         # the window spans 1.5 reaches: a stretched arm fits, a working pose fills it
-        scale = min(canvas.dots_x, canvas.dots_y) / (1.5 * self.reach)
-        cx, cy = canvas.dots_x / 2, canvas.dots_y * (0.5 if self.view == "top" else 0.78)
+        scale = min(2 * w, 4 * h) / (1.5 * self.reach)
+        cx, cy = w, 4 * h * (0.5 if self.view == "top" else 0.78)
 
         def project(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             uv = pts @ P.T
             return cx + uv[:, 0] * scale, cy - uv[:, 1] * scale
 
-        # floor grid and world axes
-        g = self.reach * 0.5
-        for s in np.linspace(-g, g, 5):
-            for a, b in (((s, -g, 0), (s, g, 0)), ((-g, s, 0), (g, s, 0))):
-                x, y = project(np.array([a, b], dtype=float))
-                canvas.line(x[0], y[0], x[1], y[1], "grey37")
-        for axis, color in ((0, "red"), (1, "green"), (2, "blue")):
-            end = np.zeros((2, 3))
-            end[1, axis] = self.reach * 0.25
-            x, y = project(end)
-            canvas.line(x[0], y[0], x[1], y[1], color)
+        key = (w, h, self.view, self.reach)
+        if self._floor is None or self._floor[0] != key:   # the floor grid and the world axes: drawn once per view
+            floor = BrailleCanvas(w, h)
+            g = self.reach * 0.5
+            for s in np.linspace(-g, g, 5):
+                for a, b in (((s, -g, 0), (s, g, 0)), ((-g, s, 0), (g, s, 0))):
+                    x, y = project(np.array([a, b], dtype=float))
+                    floor.line(x[0], y[0], x[1], y[1], "grey37")
+            for axis, color in ((0, "red"), (1, "green"), (2, "blue")):
+                end = np.zeros((2, 3))
+                end[1, axis] = self.reach * 0.25
+                x, y = project(end)
+                floor.line(x[0], y[0], x[1], y[1], color)
+            self._floor = (key, floor)
+        canvas = self._floor[1].copy()
         if self.dh is None:
             canvas.text(1, 0, "no link geometry (get_robot)", "yellow")
-            return canvas.render()
+            return canvas.runs()
         q = np.asarray(self.joints, dtype=float)[: self.dh.shape[0]]
         pts = link_points(self.dh, q)
         x, y = project(pts)
@@ -110,4 +113,4 @@ class ArmView(Widget):
             sx, sy = project(seg)
             canvas.line(sx[0], sy[0], sx[1], sy[1], color)
         canvas.text(1, 0, f"view: {self.view}", "grey70")
-        return canvas.render()
+        return canvas.runs()

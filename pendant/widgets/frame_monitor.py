@@ -1,8 +1,10 @@
 """A scrolling CAN frame monitor like candump, with candump's ``id:mask`` / ``id~mask`` filters.
 
-Frames arrive in batches at thousands per second; the monitor keeps the last few thousand and
-redraws the newest that pass the filter a few times a second (a terminal cannot show 3000
-lines per second, and candump users read the tail anyway).
+Frames arrive in batches at thousands per second; the monitor keeps the last few thousand in a
+bounded ring and redraws the newest that pass the filter a few times a second, only while it is
+shown (a terminal cannot show 3000 lines per second, and candump users read the tail anyway).
+Each row is formatted once into a strip and reused while it stays in view: a redraw costs the
+rows that are new, not the whole screen of text.
 """
 
 from __future__ import annotations
@@ -12,8 +14,14 @@ from itertools import islice
 from dataclasses import dataclass
 from typing import Any, Iterable
 
+from rich.segment import Segment
+from rich.style import Style
 from rich.text import Text
+from textual.strip import Strip
 from textual.widget import Widget
+
+#: Seconds between two redraws while frames come in (a few Hz: the tail is read, not each frame).
+REDRAW_PERIOD = 0.3
 
 
 @dataclass(frozen=True)
@@ -50,17 +58,17 @@ def _frame_id(frame: dict[str, Any]) -> int:
     return int(value, 16) if isinstance(value, str) else int(value)
 
 
-def format_frame(frame: dict[str, Any]) -> Text:
+def frame_parts(frame: dict[str, Any]) -> list[tuple[str, str]]:
+    """One frame as candump writes it: (text, style) parts of ``(t)  dir  ID   [n]  octets``."""
     data = str(frame.get("data", ""))
     octets = [data[i : i + 2] for i in range(0, len(data), 2)]
-    t = Text(no_wrap=True)
-    t.append(f"({float(frame.get('t', 0.0)):10.4f})  ", style="grey62")
     direction = str(frame.get("dir", ""))
-    t.append(f"{direction:2}  ", style="cyan" if direction == "rx" else "yellow")
-    t.append(f"{_frame_id(frame):03X}", style="bold")
-    t.append(f"   [{len(octets)}]  ")
-    t.append(" ".join(octets).upper())
-    return t
+    return [(f"({float(frame.get('t', 0.0)):10.4f})  ", "grey62"), (f"{direction:2}  ", "cyan" if direction == "rx" else "yellow"),
+            (f"{_frame_id(frame):03X}", "bold"), (f"   [{len(octets)}]  " + " ".join(octets).upper(), "")]
+
+
+def format_frame(frame: dict[str, Any]) -> Text:
+    return Text.assemble(*frame_parts(frame), no_wrap=True)
 
 
 class FrameMonitor(Widget):
@@ -75,9 +83,13 @@ class FrameMonitor(Widget):
         self.paused = False
         self.received = 0
         self._dirty = False
+        self._strips: dict[int, tuple[dict[str, Any], Strip]] = {}   # id -> (frame, its row) of the rows in view
+        self._rows: list[Strip] = []
+        self._styles_base: Style | None = None    # the widget's colours the part styles are combined with
+        self._styles: dict[str, Style] = {}
 
     def on_mount(self) -> None:
-        self.set_interval(0.2, self._redraw)
+        self.set_interval(REDRAW_PERIOD, self._redraw)
 
     def add(self, frames: Iterable[dict[str, Any]]) -> None:
         if self.paused:
@@ -89,16 +101,52 @@ class FrameMonitor(Widget):
 
     def set_filter(self, text: str) -> None:
         self.filter = FrameFilter.parse(text)
-        self.refresh()
+        self._relayout()
 
     def clear(self) -> None:
         self._frames.clear()
-        self.refresh()
+        self._relayout()
 
     def _redraw(self) -> None:
-        if self._dirty:
+        if self._dirty and self.screen.is_current:
             self._dirty = False
-            self.refresh()
+            self._relayout()
+
+    def _relayout(self) -> None:
+        """Pick the rows to show now and repaint; strips of rows still in view are kept."""
+        rows = self.shown()
+        width = self.size.width
+        strips: dict[int, tuple[dict[str, Any], Strip]] = {}
+        for frame in rows:
+            kept = self._strips.get(id(frame))
+            if kept is not None and kept[0] is frame and kept[1].cell_length == width:
+                strips[id(frame)] = kept
+            else:
+                strips[id(frame)] = (frame, self._frame_strip(frame, width))
+        self._strips = strips
+        self._rows = [strips[id(f)][1] for f in rows]
+        self.refresh()
+
+    def _frame_strip(self, frame: dict[str, Any], width: int) -> Strip:
+        """A frame's row as segments in the widget's colours (no Text to lay out: a redraw
+        formats a screenful of new rows)."""
+        base = self.rich_style
+        if self._styles_base != base:
+            self._styles_base, self._styles = base, {}
+        segments = []
+        for text, name in frame_parts(frame):
+            style = self._styles.get(name)
+            if style is None:
+                style = self._styles[name] = base + Style.parse(name) if name else base
+            segments.append(Segment(text, style))
+        return Strip(segments).crop_extend(0, width, base)
+
+    def _strip(self, text: Text, width: int) -> Strip:
+        base = self.rich_style   # the widget's colours under the row's own
+        return Strip(text.render(self.app.console)).apply_style(base).crop_extend(0, width, base)
+
+    def on_resize(self) -> None:
+        self._relayout()
 
     def shown(self) -> list[dict[str, Any]]:
         """The newest frames passing the filter, oldest first, as many as fit."""
@@ -116,8 +164,10 @@ class FrameMonitor(Widget):
                 break
         return out[::-1]
 
-    def render(self) -> Text:
-        frames = self.shown()
-        if not frames:
-            return Text("(no frames yet: the monitor shows the bus while this screen is open)", style="grey50")
-        return Text("\n").join(format_frame(f) for f in frames)
+    def render_line(self, y: int) -> Strip:
+        width = self.size.width
+        if not self._rows:
+            if y == 0:
+                return self._strip(Text("(no frames yet: the monitor shows the bus while this screen is open)", style="grey50"), width)
+            return Strip.blank(width, self.rich_style)
+        return self._rows[y] if y < len(self._rows) else Strip.blank(width, self.rich_style)

@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from rich.style import Style
 from rich.text import Text
-from textual.widget import Widget
 
 from pendant.widgets.braille import BrailleCanvas
+from pendant.widgets.drawn_lines import DrawnLines, Run
 
 SERIES_COLORS = ("red", "green", "dodger_blue1", "yellow", "magenta", "cyan")
 
@@ -20,7 +21,7 @@ class Series:
     y: np.ndarray  # (N,)
 
 
-class TimePlot(Widget):
+class TimePlot(DrawnLines):
     """``t (N,)`` seconds against one or more ``Series``; the x axis spans ``window`` seconds."""
 
     DEFAULT_CSS = "TimePlot { height: 1fr; min-height: 5; }"
@@ -47,8 +48,8 @@ class TimePlot(Widget):
         self._key = key
         self.refresh()
 
-    def render(self) -> Text:
-        w, h = max(self.size.width, 12), max(self.size.height, 3)
+    def draw(self, width: int, height: int) -> list[list[Run]]:
+        w, h = max(width, 12), max(height, 3)
         margin = 8
         canvas = BrailleCanvas(w - margin, h - 1)
         t = self._t
@@ -72,22 +73,20 @@ class TimePlot(Widget):
                 continue
             y = (hi - s.y) / (hi - lo) * (canvas.dots_y - 1)
             canvas.polyline(x, y, s.color)
-        rows = canvas.to_lines()
-        out = Text(no_wrap=True, overflow="crop")
         legend = Text(f"{self.title} [{self.unit}]  ", style="bold")
         for s in self._series:
             legend.append(f"{s.label} ", style=s.color)
         legend.append(f"  last {self.window:g} s")
         legend.truncate(w, overflow="ellipsis")  # the title never wraps into the plot
-        out.append(legend)
+        out: list[list[Run]] = [[(seg.text, seg.style) for seg in legend.render(self.app.console)]]
+        label_style = Style.parse("grey62")
+        rows = canvas.runs()
         for i, row in enumerate(rows):
-            out.append("\n")
             if i == 0:
                 label = f"{hi:7.1f} "
             elif i == len(rows) - 1:
                 label = f"{lo:7.1f} "
             else:
                 label = " " * (margin - 1) + "│"
-            out.append(label[:margin].rjust(margin), style="grey62")
-            out.append(row)
+            out.append([(label[:margin].rjust(margin), label_style), *row])
         return out

@@ -17,12 +17,15 @@ The machine's load average is printed too: on a shared machine the bare share mo
 
 Then the pendant's own cost (``cpu``): the share of one core the pendant process uses on each
 screen (process CPU time over wall time, all its threads, headless at 120x36), ``idle`` on a
-cabinet at rest, ``running`` while ``cell`` runs again and again in AUTO with the CAN frame
-monitor streaming, and idle again after one ``cell`` run (the run screen's cycle-time table); the peer is a bare API client receiving the same events (no UI).
-Target: at most 10 % of one core on every screen in both.
+cabinet at rest, ``running`` while ``cell`` runs again and again in AUTO, and idle again after
+one ``cell`` run (the run screen's cycle-time table). The CAN frames stream to the pendant as
+it asks for them: while the drives screen (its frame monitor) is shown, and only then. The
+peer is a bare API client receiving the same events with frames (no UI). The load average
+beside each phase tells how busy the machine was. Target: at most 10 % of one core on every
+screen in every phase.
 
     .venv/bin/python tests/benchmarks/bench_pendant.py --seconds 10 --cpu-seconds 4
-    .venv/bin/python tests/benchmarks/bench_pendant.py --only-cpu
+    .venv/bin/python tests/benchmarks/bench_pendant.py --only-cpu --screens drives,run
 """
 
 from __future__ import annotations
@@ -149,10 +152,10 @@ def peer_cpu(connection: Connection, seconds: float) -> float:
     return share
 
 
-async def pendant_cpu(connection: Connection, seconds: float, running: bool, after_run: bool = False) -> dict:
-    """The pendant's share of one core on each screen, idle or with ``cell`` running and the
-    frame monitor streaming; ``after_run``: idle after one run of ``cell`` (the run screen with
-    its cycle-time table)."""
+async def pendant_cpu(connection: Connection, seconds: float, running: bool, after_run: bool = False,
+                      screens: tuple[str, ...] = SCREENS) -> dict:
+    """The pendant's share of one core on each screen, idle or with ``cell`` running;
+    ``after_run``: idle after one run of ``cell`` (the run screen with its cycle-time table)."""
     app = PendantApp(connection)
     out: dict[str, float] = {}
     async with app.run_test(size=(120, 36)) as pilot:
@@ -170,10 +173,8 @@ async def pendant_cpu(connection: Connection, seconds: float, running: bool, aft
             end = time.monotonic() + 300
             while app.snapshot.program_state != "done" and time.monotonic() < end:
                 await pilot.pause(0.2)
-        for screen in SCREENS:
+        for screen in screens:
             await app.switch_mode(screen)
-            if running:  # the drives screen switches the monitor off when left: keep it streaming
-                await asyncio.to_thread(connection.command, "monitor_frames", on=True)
             await pilot.pause(0.5)
             start = cpu_share(0)
             end = time.monotonic() + seconds
@@ -182,20 +183,22 @@ async def pendant_cpu(connection: Connection, seconds: float, running: bool, aft
                     await asyncio.to_thread(connection.command, "run", from_line=None)
                 await pilot.pause(0.2)
             out[screen] = share_since(start)
+            out[f"{screen}_load_average"] = round(os.getloadavg()[0], 2)
         if running:
             await asyncio.to_thread(connection.command, "stop")
     connection.close()
     return out
 
 
-def cpu_phases(cabinet: Cabinet, seconds: float) -> dict:
-    idle = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False))
-    running = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=True))
-    after = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False, after_run=True))
+def cpu_phases(cabinet: Cabinet, seconds: float, screens: tuple[str, ...] = SCREENS) -> dict:
+    idle = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False, screens=screens))
+    running = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=True, screens=screens))
+    after = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False, after_run=True, screens=screens))
     peer = peer_cpu(attach(cabinet.host, cabinet.port), seconds)
-    worst = max([*idle.values(), *running.values(), *after.values()])
-    return {"idle": idle, f"running_{PROGRAM}_with_frame_monitor": running, f"idle_after_a_{PROGRAM}_run": after,
-            "peer_bare_client": peer, "worst": worst, "target": CPU_TARGET, "within_target": worst <= CPU_TARGET}
+    shares = [v for phase in (idle, running, after) for k, v in phase.items() if not k.endswith("_load_average")]
+    worst = max(shares)
+    return {"idle": idle, f"running_{PROGRAM}": running, f"idle_after_a_{PROGRAM}_run": after,
+            "peer_bare_client_with_frames": peer, "worst": worst, "target": CPU_TARGET, "within_target": worst <= CPU_TARGET}
 
 
 
@@ -327,9 +330,14 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=10.0, help="length of each phase")
     parser.add_argument("--cpu-seconds", type=float, default=4.0, help="how long the CPU share is measured on each screen")
     parser.add_argument("--only-cpu", action="store_true", help="measure the pendant's CPU share only (no late-cycle phases)")
+    parser.add_argument("--screens", default=",".join(SCREENS), help=f"comma-separated screens the CPU share is measured on (default: all, {','.join(SCREENS)})")
     parser.add_argument("--watchdog-seconds", type=float, default=0.0,
                         help="only the enabling watchdog: hold the switch this long under two hogs and a test suite")
     args = parser.parse_args()
+    screens = tuple(x.strip() for x in args.screens.split(",") if x.strip())
+    unknown = sorted(set(screens) - set(SCREENS))
+    if unknown or not screens:
+        parser.error(f"--screens: {', '.join(unknown) or 'none given'}: choose from {', '.join(SCREENS)}")
     programs = Path(tempfile.mkdtemp(prefix="bench-pendant-")) / "programs"
     shutil.copytree(REPO / "programs", programs)
 
@@ -346,7 +354,7 @@ def main() -> None:
         return
     if args.only_cpu:
         try:
-            cpu = cpu_phases(cabinet, args.cpu_seconds)
+            cpu = cpu_phases(cabinet, args.cpu_seconds, screens)
         finally:
             cabinet.shutdown()
         print(json.dumps({"benchmark": "pendant_cpu", "seconds_per_screen": args.cpu_seconds, "cpu": cpu,
@@ -368,7 +376,7 @@ def main() -> None:
             reset.close()
             results["pendant"].append(asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds, ("jog", "views", "jog", "program", "jog", "run"))))
             results["pendant_monitor"].append(asyncio.run(drive_pendant(attach(cabinet.host, cabinet.port), args.seconds, ("jog", "drives"))))
-        cpu = cpu_phases(cabinet, args.cpu_seconds)
+        cpu = cpu_phases(cabinet, args.cpu_seconds, screens)
     finally:
         cabinet.shutdown()
 

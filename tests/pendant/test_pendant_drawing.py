@@ -60,3 +60,38 @@ def test_frame_filter_like_candump():
 def test_frame_line_reads_like_candump():
     line = format_frame({"t": 1.5, "id": 0x181, "data": "3716000000000000", "dir": "rx"}).plain
     assert "181   [8]  37 16 00 00 00 00 00 00" in line and "1.5000" in line
+
+
+def test_braille_runs_cover_each_row_once_merged_by_colour():
+    """A drawing is handed to the terminal as runs of one colour: every row's runs add up to
+    the canvas width, neighbours differ in colour (merged), and text written over the dots
+    keeps its own colour. Seeded random drawings."""
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        canvas = BrailleCanvas(40, 6)
+        for color in ("red", "green", "blue"):
+            canvas.polyline(np.sort(rng.uniform(-5, 85, 50)), rng.uniform(-2, 26, 50), color)
+        canvas.text(2, 1, "J1", "yellow")
+        rows = canvas.runs()
+        assert len(rows) == 6
+        for r, runs in enumerate(rows):
+            assert sum(len(text) for text, _ in runs) == 40
+            assert all(a[1] is not b[1] for a, b in zip(runs, runs[1:]))
+            assert "".join(text for text, _ in runs) == canvas.to_lines()[r].plain
+        j = "".join(text for text, _ in rows[1])
+        assert j[2:4] == "J1"
+        styles = [style for text, style in rows[1] for _ in text]
+        assert styles[2].color.name == "yellow" and styles[3] is styles[2]
+
+
+def test_braille_polyline_skips_a_segment_with_a_gap():
+    """A NaN sample (no value) breaks the line there: its two segments are not drawn."""
+    full, gap = BrailleCanvas(10, 1), BrailleCanvas(10, 1)
+    x = np.arange(0.0, 20.0, 2.0)
+    y = np.full(10, 1.0)
+    full.polyline(x, y)
+    y[5] = np.nan
+    gap.polyline(x, y)
+    both, left = chr(0x2800 + 0x12), chr(0x2800 + 0x02)   # dot row 1: both columns of a cell, the left one
+    assert full.render().plain == both * 9 + left
+    assert gap.render().plain == both * 4 + left + " " + both * 3 + left

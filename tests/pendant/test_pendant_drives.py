@@ -62,11 +62,37 @@ async def test_the_brakes_read_closed_with_the_servo_off_and_open_after_servo_on
         await press(pilot, "f10")
         await wait_for(pilot, lambda: brakes(app) == ["open"] * 6, "every brake open after servo on")
         # the drives hold the arm: J2 (the shoulder) carries gravity, the column is % of rated
+        # (the figures are drawn at their own pace: compared when those of the state shown are)
+        await wait_for(pilot, lambda: app.screen.figures_time == app.snapshot.time, "the figures of the state shown")
         table = app.screen.query_one("#drive-table")
         j2 = float(table.get_cell("2", "torque %"))
         assert abs(j2) > 1.0 and j2 == pytest.approx(app.snapshot.drives[1].torque, abs=0.051)
         await press(pilot, "f10")
         await wait_for(pilot, lambda: brakes(app) == ["closed"] * 6, "the brakes closed again after servo off")
+
+
+async def test_a_brake_change_shows_with_its_state_and_frames_stream_only_while_the_screen_is_shown(app, paced):
+    """The figures of the drives screen are drawn at a reader's pace, its words are not: the
+    state that first reports the brakes open shows them open on the screen. The CAN monitor
+    costs the bus stream only while it is shown: leaving the screen stops the stream."""
+    controller, _ = paced
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.in_control and app.snapshot.state == "servo_off", "control, servo off")
+        await press(pilot, "f7")
+        await wait_for(pilot, lambda: any(s.monitor_frames for s in controller.hub.sessions), "frames streaming to the drives screen")
+        await wait_for(pilot, lambda: brakes(app) == ["closed"] * 6, "every brake closed with the servo off")
+        await press(pilot, "f10")
+        seen: list[tuple[list[str], list[str]]] = []
+        while not all(d.brake == "open" for d in app.snapshot.drives):
+            seen.append(([d.brake for d in app.snapshot.drives], brakes(app)))
+            await pilot.pause(0.01)
+        assert brakes(app) == ["open"] * 6   # in the same frame as the state, not at the figures' next turn
+        words = {"closed": "closed", "releasing": "releasing", "open": "open", "fault": "FAULT"}
+        assert all(shown == [words[b] for b in state] for state, shown in seen)
+        monitor = app.screen.query_one("#frame-monitor")
+        await wait_for(pilot, lambda: monitor.received > 0, "frames in the monitor")
+        await press(pilot, "f2")
+        await wait_for(pilot, lambda: not any(s.monitor_frames for s in controller.hub.sessions), "the stream off once the screen is left")
 
 
 @pytest.mark.parametrize("drive_options", [{"plant": "inertia"}], ids=["inertia plant"])

@@ -214,6 +214,8 @@ def test_drives_screen(snap_compare, still_app, lockstep, clock, size, plant):
         clock.advance(0.1)
         monitor = still_app.screen.query_one(FrameMonitor)
         await wait_for(pilot, lambda: monitor.received > 0 and shows_latest(still_app, lockstep), "frames in the monitor")
-        await pilot.pause(0.3)  # the monitor redraws at 5 Hz
+        # the figures (torque, bus counters) are drawn at their own pace: those of the last state
+        await wait_for(pilot, lambda: still_app.screen.figures_time == still_app.snapshot.time, "the latest figures drawn")
+        await pilot.pause(0.4)  # the monitor redraws at a few Hz
 
     assert snap_compare(still_app, terminal_size=size, run_before=run_before)
