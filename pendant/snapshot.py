@@ -233,6 +233,32 @@ class JointInfo:
 
 
 @dataclass(frozen=True)
+class JogSpeeds:
+    """The controller's jog speeds at 100 % (``get_robot``'s ``jog``): deg/s of each joint
+    jogged alone, mm/s and deg/s of the TCP in world and tool jogs."""
+
+    joints: tuple[float, ...]
+    linear: float
+    angular: float
+
+    @classmethod
+    def from_reply(cls, d: Any) -> "JogSpeeds | None":
+        """None when the reply has none (an older controller) or a figure is not a finite
+        non-negative number."""
+        if not isinstance(d, Mapping):
+            return None
+        try:
+            joints = tuple(float(v) for v in d.get("joint_deg_s", ())[:AXES])
+            linear, angular = float(d.get("linear_mm_s")), float(d.get("angular_deg_s"))
+        except (TypeError, ValueError):
+            return None
+        figures = (*joints, linear, angular)
+        if not all(math.isfinite(v) and v >= 0 for v in figures):
+            return None
+        return cls(joints, linear, angular)
+
+
+@dataclass(frozen=True)
 class RobotInfo:
     """What ``get_robot`` reports: joint names and limits (deg), DH rows (mm, deg)."""
 
@@ -241,6 +267,7 @@ class RobotInfo:
     dh: tuple[tuple[float, float, float, float], ...]  # (a mm, alpha deg, d mm, offset deg)
     base: tuple[float, ...] = (0.0,) * 6
     tool: tuple[float, ...] = (0.0,) * 6
+    jog: JogSpeeds | None = None   # the jog speeds at 100 %, as the controller reports them
 
     @classmethod
     def from_reply(cls, d: Mapping[str, Any]) -> "RobotInfo":
@@ -259,4 +286,5 @@ class RobotInfo:
             dh=dh,
             base=_floats(d.get("base", (0,) * 6), 6),
             tool=_floats(d.get("tool", (0,) * 6), 6),
+            jog=JogSpeeds.from_reply(d.get("jog")),
         )

@@ -21,7 +21,6 @@ from pendant.intents import Jog as JogIntent
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import TeachDialog
 from pendant.screens.load_dialog import LoadDialog, LoadInput, load_text
-from controller.runtime.kernel.jog import ANGULAR_SPEED, JOINT_FRACTION, LINEAR_SPEED
 from pendant.snapshot import CARTESIAN_AXES, RobotInfo, Snapshot
 from pendant.widgets.arm_view import ArmView
 from pendant.widgets.live_text import LiveText
@@ -44,11 +43,15 @@ def next_point_name(program_text: str) -> str:
 def jog_speed_text(frame: str, percent: int, robot: RobotInfo | None, axis: int | None = None) -> str:
     """The jog speed as the arm moves: mm/s and deg/s of the TCP in world and tool jogs, deg/s
     of the joint (the last one jogged, else the range of all) in joint jogs; the controller's
-    jog speeds at 100 % (its jog module) times ``percent``."""
+    jog speeds at 100 % (``get_robot``'s ``jog``) times ``percent``; the percentage alone
+    until the controller has told them."""
     share = percent / 100.0
+    jog = robot.jog if robot is not None else None
+    if jog is None:
+        return f"{percent} %"
     if frame != "joint":
-        return f"{percent} % = {LINEAR_SPEED * 1000 * share:g} mm/s, {math.degrees(ANGULAR_SPEED) * share:g} deg/s"
-    speeds = [j.max_velocity * JOINT_FRACTION * share for j in robot.joints] if robot is not None else []
+        return f"{percent} % = {jog.linear * share:g} mm/s, {jog.angular * share:g} deg/s"
+    speeds = [v * share for v in jog.joints]
     if not speeds or not all(v > 0 for v in speeds):
         return f"{percent} %"
     if axis is not None and 1 <= axis <= len(speeds):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pendant.screens.dialogs import TeachDialog
 from pendant.screens.jog import jog_speed_text
-from pendant.snapshot import JointInfo, RobotInfo
+from pendant.snapshot import JogSpeeds, JointInfo, RobotInfo
 
 from pendant_helpers import press, visible_text, wait_for
 from test_pendant_pilot import SIZE, ready_to_move
@@ -33,11 +33,26 @@ async def test_the_jog_speed_reads_in_mm_per_s_and_deg_per_s(app):
         await wait_for(pilot, lambda: "25 % = 25 mm/s, 5 deg/s" in visible_text(settings), "the TCP's jog speed")
 
 
-def test_joint_jog_speed_is_the_joints_share_of_its_maximum():
-    robot = RobotInfo("r", tuple(JointInfo(f"J{i}", -180, 180, v) for i, v in enumerate((180, 180, 225, 360, 360, 600), 1)), ())
+def test_the_jog_speed_is_the_controllers_speed_at_100_percent_times_the_share():
+    joints = tuple(JointInfo(f"J{i}", -180, 180, 100) for i in range(1, 7))
+    robot = RobotInfo("r", joints, (), jog=JogSpeeds((18, 18, 22.5, 36, 36, 60), 250.0, 45.0))
     assert jog_speed_text("joint", 50, robot, 3) == "50 % = J3 11.2 deg/s"
     assert jog_speed_text("joint", 100, robot) == "100 % = 18-60 deg/s"
-    assert jog_speed_text("tool", 10, None) == "10 % = 10 mm/s, 2 deg/s"
+    assert jog_speed_text("tool", 10, robot) == "10 % = 25 mm/s, 4.5 deg/s"
+    assert jog_speed_text("tool", 10, None) == "10 %"            # not told yet: no figure made up
+    assert jog_speed_text("world", 10, RobotInfo("r", joints, ())) == "10 %"
+
+
+def test_the_jog_speeds_come_from_the_controllers_robot_description(app):
+    """``get_robot`` names the jog speeds at 100 % (the pendant imports nothing of the kernel):
+    what the pendant shows is the controller's word; a bad figure is not shown."""
+    reply = app.connection.command("get_robot")
+    assert reply.ok, reply.error
+    jog = RobotInfo.from_reply(reply.data).jog
+    assert jog is not None and jog.linear == reply.data["jog"]["linear_mm_s"] > 0
+    assert jog.joints == tuple(reply.data["jog"]["joint_deg_s"]) and len(jog.joints) == 6
+    assert JogSpeeds.from_reply({"joint_deg_s": [1e999] * 6, "linear_mm_s": 100, "angular_deg_s": 20}) is None
+    assert JogSpeeds.from_reply({"joint_deg_s": [1] * 6, "linear_mm_s": "x", "angular_deg_s": 20}) is None
 
 
 def test_a_command_line_that_cannot_work_exits_2(capsys):

@@ -31,6 +31,7 @@ from controller.errors import ControllerError
 from controller.motion.rotations import matrix_to_pose
 from controller.planner import Planner
 from controller.robot import RobotModel, load_robot
+from controller.runtime.kernel.jog import ANGULAR_SPEED, JOINT_FRACTION, LINEAR_SPEED
 from controller.runtime.kernel.peripherals import load_cell_file
 from controller.runtime.kernel.process import KernelConfig
 from controller.runtime.service.kernel_port import KernelProcess, LocalKernel
@@ -215,6 +216,9 @@ class VirtualController:
             "base": pose(r.world2base), "tool": pose(r.flange2tcp),
             "home": [round(float(v) * deg, 6) for v in r.home],
             "period": self.period,
+            # what a jog at 100 % jog speed does (kernel/jog.py): each joint alone, the TCP
+            "jog": {"joint_deg_s": [round(float(v) * JOINT_FRACTION * deg, 6) for v in r.limits.velocity],
+                    "linear_mm_s": round(LINEAR_SPEED * 1e3, 6), "angular_deg_s": round(ANGULAR_SPEED * deg, 6)},
         }
 
     @property

@@ -40,7 +40,8 @@ class ClientCommands(ABC):
         return self.request("get_statistics", {})
 
     def get_robot(self) -> Reply:
-        """joints, DH table, base, tool, home and period of the robot"""
+        """joints, DH table, base, tool, home and period of the robot; `jog`: the jog speeds at 100 %
+        (`joint_deg_s` per joint, the TCP's `linear_mm_s` and `angular_deg_s`)"""
         return self.request("get_robot", {})
 
     def list_programs(self) -> Reply:

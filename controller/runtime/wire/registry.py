@@ -137,7 +137,8 @@ API = (
                 "periods), `jitter_histogram` (cumulative start-jitter counts, `bin_ms` wide), "
                 "`plant_cpu_seconds` (the emulated drives' CPU in the kernel's thread), `slowest_commands` "
                 "(the kernel commands of the longest single runs between two cycles: runs, [wall, CPU] ms)", handler="observation.get_statistics"),
-    CommandSpec("get_robot", False, "service", "joints, DH table, base, tool, home and period of the robot", handler="cabinet.get_robot"),
+    CommandSpec("get_robot", False, "service", "joints, DH table, base, tool, home and period of the robot; `jog`: "
+                "the jog speeds at 100 % (`joint_deg_s` per joint, the TCP's `linear_mm_s` and `angular_deg_s`)", handler="cabinet.get_robot"),
     CommandSpec("list_programs", False, "service", "`data.programs`: names of `*.prg` in the programs folder", handler="programs.list_programs"),
     CommandSpec("read_program", False, "service", "`data.text`, `data.path` of one program", {"program": _PROGRAM}, handler="programs.read_program"),
     CommandSpec("check_program", False, "service", "`data.errors` of a stored program or of a text",
