@@ -71,7 +71,8 @@ class DriveErrors:
 
     def fault(self, code: int, now: float) -> None:
         """Fault reaction (0x605E): EMCY, error code and register; option 0 closes the brake at
-        once, 1-4 brake on a ramp first. The state reads FAULT once the axis stands."""
+        once (FAULT before the EMCY leaves), 1-4 brake on a ramp first (FAULT once the axis
+        stands)."""
         node = self.node
         power = node.power
         if power.state in (sm.FAULT, sm.FAULT_REACTION_ACTIVE):
@@ -87,7 +88,11 @@ class DriveErrors:
         if powered and ramp is not None and code != NO_ENCODER:
             motion.begin_stop(ramp, sm.FAULT)
         else:
+            # nothing to brake on a ramp: the reaction is done within this drive cycle, so a
+            # master that resets on the EMCY finds the drive in FAULT (a reset in FAULT
+            # REACTION ACTIVE is ignored, as CiA 402 has it)
             motion.end_stop()
+            power.set_state(sm.FAULT)
         self.send_emcy(code, self.register)
 
     def send_emcy(self, code: int, register: int) -> None:

@@ -73,8 +73,6 @@ def test_the_objects_a_master_expects_are_there_and_say_what_the_drive_does(driv
         assert sdo[0x6007].raw == 1
 
 
-@pytest.mark.xfail(reason="open: since the lean-cycle merge, 0x1001 does not return to 0 within 1 s after "
-                          "a fault reset (the class bits themselves are right); see the session note", strict=False)
 def test_the_error_register_names_the_errors_class(drives, channel):
     """A following error (0x8611) is a device-profile error, bit 5 of 0x1001, not a
     communication error; an encoder fault (0x7305) the manufacturer's."""
