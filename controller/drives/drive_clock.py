@@ -12,7 +12,8 @@ clock. The drive set's axis model steps one interpolation period ``T`` (0x60C2) 
   ahead without it;
 - **free-running**: without SYNC, or with SYNC at another period, the axes step every ``T`` of
   the drive's own time (bus time in lockstep, wall time alone), from the last step on; CSP then
-  interpolates the set-points over the SYNC interval actually observed.
+  interpolates the set-points over the SYNC interval actually observed (averaged over about
+  eight SYNCs, so that one late SYNC does not make the axis lurch).
 
 Within a step the profile generators advance in whole drive cycles (``T / cycle`` of them), so
 profile position, velocity, homing and the stop ramps run on the drive's cycle, not the SYNC's.
@@ -26,6 +27,11 @@ from __future__ import annotations
 LOCK_TOLERANCE = 0.25
 #: free-running steps a drive catches up at most; after a longer stall it starts afresh
 MAX_CATCH_UP = 25
+#: weight of the newest SYNC interval in the interval CSP interpolates over (an average over
+#: about eight SYNCs, as a drive's SYNC PLL smooths the master's jitter)
+INTERVAL_WEIGHT = 0.125
+#: a SYNC interval this far (as a share) from the average is a new SYNC period: taken at once
+NEW_PERIOD = 0.5
 
 
 class DriveClock:
@@ -36,7 +42,7 @@ class DriveClock:
         self.cycle = float(cycle)       # the drives' control cycle [s]
         self.next_step: float | None = None   # when the next free-running step is due
         self.last_sync: float | None = None
-        self.sync_interval: float | None = None   # the observed SYNC interval [s]
+        self.sync_interval: float | None = None   # the observed SYNC interval, averaged [s]
         self.locked = False             # SYNC comes every T: it paces the steps
         self.plant_time = 0.0           # sum of the steps taken [s]: the profile timers
 
@@ -52,8 +58,13 @@ class DriveClock:
     def on_sync(self, t: float, co_simulated: bool) -> bool:
         """A SYNC at ``t``: note its interval; whether the axes step at it (SYNC-paced)."""
         if self.last_sync is not None:
-            self.sync_interval = t - self.last_sync
-            self.locked = self.sync_interval <= (1.0 + LOCK_TOLERANCE) * self.period
+            interval = t - self.last_sync
+            average = self.sync_interval
+            if average is None or abs(interval - average) > NEW_PERIOD * average:
+                self.sync_interval = interval if interval > 0.0 else None   # (two at one stamp)
+            else:
+                self.sync_interval = average + INTERVAL_WEIGHT * (interval - average)
+            self.locked = interval <= (1.0 + LOCK_TOLERANCE) * self.period
         self.last_sync = t
         if co_simulated or self.locked:
             return True

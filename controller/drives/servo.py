@@ -64,13 +64,14 @@ class Servo:
 
     def _csp_goal(self, t: float) -> int | float:
         """The CSP position for the end of an axis step from ``t`` that no SYNC paces: the
-        set-points interpolated over the SYNC interval actually observed (one interval behind,
-        as drives interpolate), the target itself where it came without SYNC."""
+        set-points interpolated over the SYNC interval actually observed, as at ``t`` (one
+        interval and one step behind: known before the next SYNC), the target itself where it
+        came without SYNC."""
         if self.sync_time is None or self.target != self.sync_target:
             return self.target
         node = self.node
         interval = node.drive_set.cycle.clock.sync_interval or node.period
-        share = (t + node.period - self.sync_time) / interval
+        share = (t - self.sync_time) / interval
         if share >= 1.0:
             return self.target
         return self.previous_target + (self.sync_target - self.previous_target) * max(0.0, share)

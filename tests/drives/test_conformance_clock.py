@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import struct
+import sys
 import time
 
 import pytest
@@ -18,6 +19,7 @@ from controller.fieldbus import EDS_PATH
 from tests.drives.conformance import SYNC_MODES, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
 
 ACK, TARGET_REACHED, INTERNAL_LIMIT = 1 << 12, 1 << 10, 1 << 11
+SYNC_INTERVAL = 0.020   # [s] the CSP test's SYNC period: five times 0x60C2
 
 
 @pytest.fixture
@@ -142,3 +144,52 @@ def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sy
         node.sdo[0x6040].raw = 0x0F
         assert wait_for(lambda: node.sdo[0x6041].raw & TARGET_REACHED, timeout=2.0)
         assert abs(node.sdo[0x6064].raw - node.sdo[0x607D][2].raw) <= node.sdo[0x6067].raw
+
+
+def test_csp_interpolates_over_the_sync_interval_it_observes(drives, channel):
+    """Cyclic synchronous position with SYNC every 20 ms while 0x60C2 says 4 ms: a ramp of
+    set-points at 20 deg/s, one a SYNC (RPDO 1, synchronous). 0x6064, sent by TPDO 1 on every
+    change, advances by about the same share of the ramp each drive step between SYNCs
+    (interpolating over 0x60C2 would reach each set-point in one step and wait four), and never
+    passes the last set-point."""
+    with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
+        node.tpdo.read()
+        pdo = node.tpdo[1]                                   # statusword, position actual value
+        pdo.trans_type = 255
+        pdo.inhibit_time = pdo.event_timer = 0
+        pdo.save()
+        positions: list[int] = []
+        network.subscribe(0x181, lambda can_id, data, stamp: positions.append(struct.unpack_from("<i", data, 2)[0]))
+        node.nmt.state = "OPERATIONAL"
+        ipr = increments_per_rad(node)
+        step_time = node.sdo[0x60C2][1].raw * 10.0 ** node.sdo[0x60C2][2].raw    # the drive's step [s]
+        window = node.sdo[0x6067].raw
+        enable(node, 8)
+        start = node.sdo[0x6064].raw
+        per_sync = math.radians(20.0) * ipr * SYNC_INTERVAL
+        ramp, hold = 30, 5
+        sent: list[tuple[float, int]] = []                    # (when, samples received by then)
+        switch = sys.getswitchinterval()
+        sys.setswitchinterval(0.0002)      # this master's SYNC thread waits less for the drives' threads
+        try:
+            due = time.monotonic()
+            for k in range(ramp + hold):
+                network.send_message(0x201, struct.pack("<Hi", 0x0F, start + round(per_sync * min(k, ramp))))
+                network.send_message(0x080, b"")
+                sent.append((time.monotonic(), len(positions)))
+                due += SYNC_INTERVAL
+                time.sleep(max(0.0, due - time.monotonic()))
+        finally:
+            sys.setswitchinterval(switch)
+        final = start + round(per_sync * ramp)
+        # the drive steps between SYNCs: judge the steps of the ramp's steady part, except
+        # around a SYNC this (wall-clock) master sent more than 2 ms early or late
+        bad = {k for k in range(1, len(sent)) if abs(sent[k][0] - sent[k - 1][0] - SYNC_INTERVAL) > 0.002}
+        judged = [j for k in range(3, ramp) if not bad & {k - 1, k, k + 1, k + 2}
+                  for j in range(max(1, sent[k][1]), sent[k + 1][1])]
+        nominal = per_sync * step_time / SYNC_INTERVAL
+        moves = [(positions[j] - positions[j - 1]) / nominal for j in judged]
+        assert len(moves) >= 15, f"only {len(moves)} drive steps between regular SYNCs"
+        assert all(0.5 < move < 1.5 for move in moves), [round(move, 2) for move in moves]
+        assert wait_for(lambda: abs(node.sdo[0x6064].raw - final) <= window, timeout=1.0)
+        assert max(positions) <= final + window                # no overshoot
