@@ -47,9 +47,10 @@ def position_step(p: float, v: float, target: float, v_max: float, acceleration:
     """One period of a trapezoidal move from ``(p, v)`` to ``target``, ending at rest.
 
     The velocity ramps to ``v_max`` with ``acceleration`` and back to 0 with ``deceleration``
-    so that the move stops on ``target``. A move whose present velocity cannot be stopped
-    before the target (a closer target set immediately) brakes with ``deceleration``, passes
-    it and comes back, as CiA 402 drives do.
+    so that the move stops on ``target``, never beyond it: the braking starts in the period
+    after which braking still ends on the target. A move whose present velocity cannot be
+    stopped before the target (a closer target set immediately) brakes with ``deceleration``,
+    passes it and comes back, as CiA 402 drives do.
 
     Parameters
     ----------
@@ -71,18 +72,33 @@ def position_step(p: float, v: float, target: float, v_max: float, acceleration:
     if abs(s) < 0.5 and abs(v) <= deceleration * dt:
         return target, 0.0, True
     direction = 1.0 if s > 0 else -1.0
-    v_stop = math.sqrt(2.0 * deceleration * abs(s))     # fastest speed that still stops on target
     toward = v * direction
-    if toward > v_stop + deceleration * dt:             # too fast to stop: brake, overshoot, return
+    v_end = _stoppable_speed(abs(s), toward, deceleration, dt)
+    too_fast = toward - deceleration * dt > v_end          # cannot slow down enough: brake,
+    if too_fast:                                          # overshoot and come back
         v1 = velocity_step(v, 0.0, acceleration, deceleration, dt)
     else:
-        v1 = velocity_step(v, direction * min(v_max, v_stop), acceleration, deceleration, dt)
-        if v1 * direction > v_stop:
-            v1 = direction * v_stop
+        v1 = velocity_step(v, direction * min(v_max, v_end), acceleration, deceleration, dt)
+        if v1 * direction > v_end:
+            v1 = direction * v_end
     p1 = p + 0.5 * (v + v1) * dt
-    if toward <= v_stop + deceleration * dt and (target - p1) * direction <= 0.5:
+    if not too_fast and (target - p1) * direction <= 0.5:
         return target, 0.0, True
     return p1, v1, False
+
+
+def _stoppable_speed(distance: float, toward: float, deceleration: float, dt: float) -> float:
+    """The fastest speed at the end of this period from which the ramp still stops within
+    ``distance`` [increments]: braking from ``v1`` in whole periods covers ``v1**2 / (2 d)``,
+    and this period itself covers ``(toward + v1) dt / 2``, so ``v1`` solves
+    ``v1**2 / (2 d) + v1 dt / 2 = distance - toward dt / 2`` (the speed that is just stoppable
+    from where the period starts would be one period too late: the move would overshoot by
+    the distance of one cycle at full speed)."""
+    room = distance - 0.5 * toward * dt
+    if room <= 0.0:
+        return 0.0
+    half = 0.5 * deceleration * dt
+    return math.sqrt(half * half + 2.0 * deceleration * room) - half
 
 
 def stopping_step(p: float, v: float, deceleration: float, dt: float) -> tuple[float, float]:

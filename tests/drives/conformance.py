@@ -7,6 +7,9 @@
 - ``"stopped"``: no SYNC at all;
 - ``"other"``: SYNC every 10 ms while 0x60C2 stays at 4 ms.
 
+:class:`SteppedSync` instead sends SYNC on simulated bus time (raw frames with their stamps),
+for drives that take their time from the frames (lockstep): long moves cost no wall time.
+
 Nothing here imports from ``controller`` (the drives are whatever answers on the channel).
 """
 
@@ -14,9 +17,11 @@ from __future__ import annotations
 
 import contextlib
 import math
+import struct
 import threading
 import time
 
+import can
 import canopen
 from canopen.sdo import SdoAbortedError
 
@@ -104,3 +109,29 @@ class FrameCounter:
     def times(self, cob_id: int) -> list[float]:
         with self._lock:
             return [t for t, c, _ in self.frames if c == cob_id]
+
+
+class SteppedSync:
+    """RPDO 1 (controlword, target position) and SYNC as raw frames stamped with simulated bus
+    time, one period apart, each answered by TPDO 1 (statusword, position actual value) before
+    the next goes out. Bus time starts an hour ahead of the wall clock, so the SDO frames of
+    a canopen master on the same channel (stamped with wall time) never move it on."""
+
+    def __init__(self, channel: str, period: float = 0.004):
+        self.bus = can.Bus(interface="virtual", channel=channel, preserve_timestamps=True)
+        self.bus.set_filters([{"can_id": 0x180 + NODE, "can_mask": 0x7FF}])
+        self.period = period
+        self.time = time.time() + 3600.0
+
+    def cycle(self, controlword: int, target: int) -> tuple[int, int]:
+        """One period: (statusword, position actual value) after its SYNC."""
+        for can_id, data in ((0x200 + NODE, struct.pack("<Hi", controlword, target)), (0x080, b"")):
+            self.time += 0.5 * self.period
+            self.bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False, timestamp=self.time))
+        answer = self.bus.recv(timeout=2.0)
+        assert answer is not None, "no TPDO 1 after SYNC"
+        statusword, position = struct.unpack_from("<Hi", answer.data)
+        return statusword, position
+
+    def shutdown(self) -> None:
+        self.bus.shutdown()
