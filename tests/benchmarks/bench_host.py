@@ -17,8 +17,10 @@ The peer each figure compares against is the same work back to back, in the same
 host's steal over the run says whether the machine was quiet.
 
 ``cycle_split`` (``--split`` prints only it): the kernel cycle's CPU back to back at rest, servo
-off and servo on, split into the kernel's own work and the co-simulated drives' (the
-simulation's steps, each timed), the best of several rounds.
+off and servo on (the cell's default plant, named), split into the kernel's own work and the
+co-simulated drives' (the simulation's steps, each timed), the best of several rounds; and in
+``parts`` where it goes: the motion kernel, the master outside the drives, the drives outside
+their plant, the plant (the axes' servo loops and the arm's dynamics).
 
 Run: ``python tests/benchmarks/bench_host.py`` (about 40 s), ``... --split`` (about 10 s).
 """
@@ -80,37 +82,72 @@ def measure(fn) -> dict:
             "ratio_after_spinning": round(spun / warm, 2)}
 
 
-class _TimedSteps:
-    """The simulation's steps (the drives' reception and SYNC handling) timed, every one: the
-    master's own ``plant_cpu_seconds`` samples every 7th step, too coarse for a best of rounds."""
+class _Timed:
+    """One callable of the cycle timed, every call, in the calling thread's CPU time: the
+    simulation's steps (the drives' reception and SYNC handling; the master's own
+    ``plant_cpu_seconds`` samples every 7th step, too coarse for a best of rounds), the master's
+    cycle, the plant's period. Installed as an instance attribute (the caller looks it up there)
+    and taken away again with :meth:`remove`."""
 
-    def __init__(self, simulation):
+    def __init__(self, owner, name: str):
         self.seconds = 0.0
-        self._step = simulation.step
-        simulation.step = self.step       # (an instance attribute: the simulation's settle calls it)
+        self._owner, self._name = owner, name
+        self._call = getattr(owner, name)
+        setattr(owner, name, self)
 
-    def step(self) -> int:
+    def __call__(self, *args, **kwargs):
         t0 = time.thread_time()
         try:
-            return self._step()
+            return self._call(*args, **kwargs)
         finally:
             self.seconds += time.thread_time() - t0
 
+    def remove(self) -> None:
+        delattr(self._owner, self._name)
 
-def _split_round(kernel, steps: _TimedSteps, calls: int) -> tuple[float, float]:
-    """CPU per cycle [µs] of ``calls`` back-to-back cycles: (total, the drives' part)."""
-    p0, c0 = steps.seconds, time.thread_time()
+
+def _round(kernel, timers: dict, calls: int) -> tuple[float, dict]:
+    """CPU per cycle [us] of ``calls`` back-to-back cycles: the total, and each timer's part."""
+    before = {k: t.seconds for k, t in timers.items()}
+    c0 = time.thread_time()
     for _ in range(calls):
         kernel.cycle()
-    c1, p1 = time.thread_time(), steps.seconds
-    return 1e6 * (c1 - c0) / calls, 1e6 * (p1 - p0) / calls
+    total = time.thread_time() - c0
+    return 1e6 * total / calls, {k: 1e6 * (t.seconds - before[k]) / calls for k, t in timers.items()}
 
 
-def _best_split(kernel, steps: _TimedSteps, rounds: int, calls: int) -> dict:
-    """The round with the least total CPU: its kernel and drives parts [µs per cycle]."""
-    total, drives = min(_split_round(kernel, steps, calls) for _ in range(rounds))
-    return {"total_us": round(total, 1), "kernel_us": round(total - drives, 1),
-            "drives_us": round(drives, 1)}
+def _best_split(kernel, drives, rounds: int, calls: int) -> dict:
+    """The kernel cycle's CPU per cycle [us], the round with the least total.
+
+    ``total_us``, ``kernel_us`` (the motion kernel and the master) and ``drives_us`` (the
+    co-simulated drives, plant included) come from rounds that time only the drives (one timer,
+    as this figure has always been measured); ``parts`` from rounds that also time the master's
+    cycle and the plant, each part outside the ones within it: ``motion_kernel_us`` (the kernel
+    outside the master), ``master_us`` (the master outside the drives), ``drives_us`` (the
+    drives outside their plant), ``plant_us`` (the plant's period: the axes' servo loops and
+    their dynamics), and ``timed_total_us`` (those rounds' total, the timers' own cost included).
+    """
+    sim = kernel.master.simulation
+    steps = _Timed(sim, "step")
+    try:
+        total, part = min(_round(kernel, {"drives": steps}, calls) for _ in range(rounds))
+    finally:
+        steps.remove()
+    out = {"total_us": round(total, 1), "kernel_us": round(total - part["drives"], 1),
+           "drives_us": round(part["drives"], 1)}
+    timers = {"master": _Timed(kernel.master, "cycle"), "drives": _Timed(sim, "step"),
+              "plant": _Timed(drives.bank, "step")}
+    try:
+        timed, p = min(_round(kernel, timers, calls) for _ in range(rounds))
+    finally:
+        for t in timers.values():
+            t.remove()
+    plant = p["plant"]
+    out["parts"] = {"motion_kernel_us": round(timed - p["master"], 1),
+                    "master_us": round(p["master"] - p["drives"], 1),
+                    "drives_us": round(p["drives"] - plant, 1), "plant_us": round(plant, 1),
+                    "timed_total_us": round(timed, 1)}
+    return out
 
 
 def cycle_split(rounds: int = 15, calls: int = 300) -> dict:
@@ -118,16 +155,15 @@ def cycle_split(rounds: int = 15, calls: int = 300) -> dict:
     from controller.runtime.kernel.process import KernelConfig, build_kernel
 
     cell, kernel = build_kernel(KernelConfig(robot="sr4c", clock="lockstep"), lambda kind, data: None)
-    out: dict = {}
-    steps = _TimedSteps(kernel.master.simulation)
+    out: dict = {"plant": cell.plant.plant}
     try:
         for _ in range(300):
             kernel.cycle()
-        out["servo_off"] = _best_split(kernel, steps, rounds, calls)
+        out["servo_off"] = _best_split(kernel, cell.plant, rounds, calls)
         kernel.servo_on()
         for _ in range(300):      # the brakes open, the axes settle at rest
             kernel.cycle()
-        out["servo_on"] = _best_split(kernel, steps, rounds, calls)
+        out["servo_on"] = _best_split(kernel, cell.plant, rounds, calls)
     finally:
         cell.shutdown()
         kernel.shutdown()
