@@ -168,17 +168,24 @@ class RigidBodyBank:
         self._prepare()
 
     def _prepare(self) -> None:
-        """The per-axis constants of a sub-step as Python floats (they change only with the
-        period, the tuning or the model; the parameters' arrays are not changed in place)."""
+        """The per-axis constants of a period and of its sub-steps as Python floats, one tuple
+        per axis in the order they are unpacked (they change only with the period, the tuning
+        or the model; the parameters' arrays are not changed in place)."""
         dt = self.period / self.substeps
         dyn, K, C = self.dynamics, self._stop_stiffness, self._stop_damping
-        self._scalars = (
+        self._period_constants = tuple(zip(
+            self.kp.tolist(), self.kff.tolist(), self._Jki.tolist(), self._armature.tolist(),
+            self.limit.tolist(), self.N.tolist()))
+        self._axis_constants = tuple(zip(
             self.kp.tolist(), self._Jwv.tolist(), self.limit.tolist(),
-            (self.kp * (0.5 * dt) + 1.0).tolist(), (self._Jki * dt).tolist(),
-            (IMPLICIT_LOOP * dt * self._Jwv).tolist(),
+            (self.kp * (0.5 * dt) + 1.0).tolist(), (IMPLICIT_LOOP * dt * self._Jwv).tolist(),
             dyn.coulomb.tolist(), dyn.viscous.tolist(), (1.0 - dyn.efficiency).tolist(),
-            self.hard_stops[0].tolist(), self.hard_stops[1].tolist(), K.tolist(), C.tolist(),
-            (K * dt * dt + C * dt).tolist())
+            self.hard_stops[0].tolist(), self.hard_stops[1].tolist()))
+        self._update_constants = tuple(zip(
+            (IMPLICIT_LOOP * self._Jwv).tolist(), (self._Jki * dt).tolist()))
+        self._stop_constants = tuple(zip(K.tolist(), C.tolist(), (K * dt * dt + C * dt).tolist()))
+        #: (6,) [N m at the motor] the spread of the period's mean measured torque, or None
+        self._period_noise = None if self.torque_noise is None else self.torque_noise / math.sqrt(self.substeps)
 
     def reset(self, q: np.ndarray) -> None:
         """Stand still at ``q`` (6,) [rad], brakes closed."""
@@ -195,7 +202,7 @@ class RigidBodyBank:
     # --- brakes ----------------------------------------------------------------------------
 
     def _brakes(self, powered: np.ndarray) -> None:
-        if not self.brake_closed.any() and np.array_equal(powered, self._powered):
+        if not np.count_nonzero(self.brake_closed) and np.array_equal(powered, self._powered):
             return           # every brake open and stays so: nothing changes
         rising = powered & ~self._powered
         falling = ~powered & self._powered
@@ -230,97 +237,136 @@ class RigidBodyBank:
         locked = self.brake_closed & ~self.brake_failed
         if blocked is not None:
             locked = locked | (blocked & powered)
-        if not powered.any() and locked.all() and self.wrench is None and not self.w.any():
+        on, held = powered.tolist(), locked.tolist()
+        if not any(on) and all(held) and self.wrench is None and not np.count_nonzero(self.w):
             self._stand_still()          # servo off, every brake holding: nothing moves
             return
-        tmode = np.zeros(self.n, dtype=bool) if torque is None else (~np.isnan(torque) & powered)
-        target = np.where(powered & ~tmode, target, self.q)
-        steps, dt = self.substeps, self.period / self.substeps
-        dr = (target - self.r) / self.period
-        kp, dyn = self.kp, self.dynamics
-        (kp_, Jwv_, limit, b, u_gain, loop_damping, coulomb, viscous, slack,
-         lo, hi, K, C, stop_implicit) = self._scalars
-        # ev = kp (ref - q_mid) + kff dr - w with ref and q_mid = q + dt/2 w at mid-sub-step
-        c = (kp * (self.r + 0.5 * dr * dt) + self.kff * dr).tolist()
-        c_step = (kp * dr * dt).tolist()
-        u = (self._Jki * self.z + self.offset).tolist()      # the integral's torque and the offset
-        on, looped = powered.tolist(), (powered & ~tmode).tolist()
-        unlocked = (~locked).tolist()
-        fixed = np.nan_to_num(torque).tolist() if tmode.any() else None
-        tm = tmode.tolist()
-        base = (self._armature + LOCKED_ARMATURE * locked).tolist()
-        friction, inv_vs, fdt = self.friction, 1.0 / SMOOTHING_VELOCITY, IMPLICIT_FRICTION * dt
+        tmode = None if torque is None else (~np.isnan(torque) & powered)
+        if tmode is not None and not tmode.any():
+            tmode = None
+        target = np.where(powered if tmode is None else powered & ~tmode, target, self.q)
+        steps, period = self.substeps, self.period
+        dt = period / steps
+        # per axis, the same operations as on the arrays, on floats: ev = kp (ref - q_mid) +
+        # kff dr - w with ref and q_mid = q + dt/2 w at mid-sub-step; u the integral's torque
+        # and the offset; the armature without the damping (a locked joint's added)
+        c, c_step, u, base = [], [], [], []
+        for (kp, kff, Jki, armature, _, _), t, r, z, offset, lock in zip(
+                self._period_constants, target.tolist(), self.r.tolist(), self.z.tolist(),
+                self.offset.tolist(), held):
+            dr = (t - r) / period
+            c.append(kp * (r + 0.5 * dr * dt) + kff * dr)
+            c_step.append(kp * dr * dt)
+            u.append(Jki * z + offset)
+            base.append(armature + LOCKED_ARMATURE * lock)
+        if tmode is None:
+            looped, fixed = on, None
+        else:
+            looped, fixed = (powered & ~tmode).tolist(), [x if t else None for x, t in
+                                                          zip(np.nan_to_num(torque).tolist(), tmode.tolist())]
         q, w = self.q.tolist(), self.w.tolist()
-        model, data = self._model, self._data
+        applied, saturated, hit = self._substeps(steps, dt, q, w, c, c_step, u, on, looped, fixed,
+                                                 [not x for x in held], base)
+        z, motor = [], []
+        for (_, _, Jki, _, limit, N), ui, offset, a in zip(self._period_constants, u, self.offset.tolist(), applied):
+            z.append((ui - offset) / Jki)
+            mean = a / steps
+            motor.append((limit if mean > limit else -limit if mean < -limit else mean) / N)
+        self.q, self.w, self.z, self.r = np.array(q), np.array(w), np.array(z), target
+        self.torque = np.array(motor)
+        self.saturated = np.array([s and p for s, p in zip(saturated, on)])
+        self.at_hard_stop = np.array(hit)
+        self.time += period
+        if not all(on):
+            closed = self.brake_closed & ~powered
+            self.brake_slip = np.where(closed, np.abs(self.q - self._brake_q), 0.0)
+        elif np.count_nonzero(self.brake_slip):
+            self.brake_slip = np.zeros(self.n)
+
+    def _substeps(self, steps: int, dt: float, q: list, w: list, c: list, c_step: list, u: list,
+                  on: list, looped: list, fixed: list | None, unlocked: list,
+                  base: list) -> tuple[list, list, list]:
+        """The period's ``steps`` sub-steps of ``dt`` [s] on the axes as Python floats, in place
+        on ``q``, ``w`` [rad, rad/s], the loops' ``c`` (their error's constant part) and ``u``
+        (the integral's torque and the offset) [N m]; per axis ``on`` (powered), ``looped``
+        (position controlled), ``fixed`` (the torque of a torque-controlled axis, else None;
+        None: no axis is), ``unlocked``, ``base`` (armature without damping). Returns per axis
+        the torque applied summed over the sub-steps [N m], whether it saturated, whether it
+        hit a hard stop.
+
+        Each axis's update from the last sub-step's accelerations and its forces for the next
+        one are one pass over the axes (the same operations in the same order as two passes:
+        the floats come out the same)."""
         n, rows = self.n, range(self.n)
+        axes, updates, stops = self._axis_constants, self._update_constants, self._stop_constants
+        model, data, wrench = self._model, self._data, self.wrench
+        friction, inv_vs, fdt = self.friction, 1.0 / SMOOTHING_VELOCITY, IMPLICIT_FRICTION * dt
+        half_dt, IL = 0.5 * dt, IMPLICIT_LOOP
         applied = [0.0] * n
         saturated = [False] * n
         hit = [False] * n
         tau, ev, active = [0.0] * n, [0.0] * n, [False] * n
         drive, armature = [0.0] * n, [0.0] * n
-        half_dt, IL = 0.5 * dt, IMPLICIT_LOOP
-        for _ in range(steps):
+        qdd = None
+        for step in range(steps + 1):
+            last = step == steps
             for i in rows:
-                wi, qi = w[i], q[i]
-                e = c[i] - kp_[i] * qi - b[i] * wi
-                command = fixed[i] if tm[i] else Jwv_[i] * e + u[i]
-                L = limit[i]
+                wi = w[i]
+                if qdd is not None:              # the last sub-step's accelerations
+                    wn = wi + dt * qdd[i] if unlocked[i] else 0.0
+                    dw = wn - wi
+                    # the velocity error the loop acted on (the implicit share of the velocity
+                    # change included): what the drive applied and what its integrator sums
+                    if active[i]:
+                        IL_Jwv, u_gain = updates[i]
+                        applied[i] += tau[i] - IL_Jwv * dw
+                        u[i] += u_gain * (ev[i] - IL * dw)
+                    else:
+                        applied[i] += tau[i]
+                    q[i] += half_dt * (wi + wn)
+                    w[i] = wi = wn
+                    c[i] += c_step[i]
+                    if last:
+                        continue
+                kp, Jwv, L, b, loop_damping, coulomb, viscous, slack, lo, hi = axes[i]
+                qi = q[i]
+                e = c[i] - kp * qi - b * wi
+                command = Jwv * e + u[i] if fixed is None or fixed[i] is None else fixed[i]
                 over = command > L or command < -L
                 t = (L if command > L else -L if command < -L else command) if on[i] else 0.0
                 if over:
                     saturated[i] = True
                 act = looped[i] and not over           # the loop's damping acts (implicitly)
-                damping = loop_damping[i] if act else 0.0
+                damping = loop_damping if act else 0.0
                 if friction:
                     th = math.tanh(wi * inv_vs)
-                    level = coulomb[i] + slack[i] * abs(t)
-                    d = t - viscous[i] * wi - level * th
-                    damping += fdt * (viscous[i] + level * (1.0 - th * th) * inv_vs)
+                    level = coulomb + slack * abs(t)
+                    d = t - viscous * wi - level * th
+                    damping += fdt * (viscous + level * (1.0 - th * th) * inv_vs)
                 else:
                     d = t
                 x = qi + dt * wi                        # a hard stop pushes back (implicitly)
-                if x < lo[i] or x > hi[i]:
-                    stop = lo[i] if x < lo[i] else hi[i]
-                    push = -K[i] * (x - stop) - C[i] * wi
-                    if (push > 0.0) == (x < lo[i]):     # it pushes, never pulls
+                if x < lo or x > hi:
+                    K, C, stop_implicit = stops[i]
+                    stop = lo if x < lo else hi
+                    push = -K * (x - stop) - C * wi
+                    if (push > 0.0) == (x < lo):        # it pushes, never pulls
                         d += push
-                        damping += stop_implicit[i]
+                        damping += stop_implicit
                         hit[i] = True
                 tau[i], ev[i], active[i] = t, e, act
                 drive[i] = d
                 armature[i] = base[i] + damping
+            if last:
+                break
             model.armature = np.array(armature)
             qa, wa = np.array(q), np.array(w)
-            if self.wrench is not None:
+            if wrench is not None:
                 qdd = pin.aba(model, data, qa, wa, np.array(drive),
-                              tcp_forces(dyn, qa, self.wrench, self.wrench_point)).tolist()
+                              tcp_forces(self.dynamics, qa, wrench, self.wrench_point)).tolist()
             else:
                 qdd = pin.aba(model, data, qa, wa, np.array(drive)).tolist()
-            for i in rows:
-                wi = w[i]
-                wn = wi + dt * qdd[i] if unlocked[i] else 0.0
-                dw = wn - wi
-                # the velocity error the loop acted on (the implicit share of the velocity
-                # change included): what the drive applied and what its integrator sums
-                if active[i]:
-                    applied[i] += tau[i] - IL * Jwv_[i] * dw
-                    u[i] += u_gain[i] * (ev[i] - IL * dw)
-                else:
-                    applied[i] += tau[i]
-                q[i] += half_dt * (wi + wn)
-                w[i] = wn
-                c[i] += c_step[i]
-        self.q, self.w, self.r = np.array(q), np.array(w), target
-        self.z = (np.array(u) - self.offset) / self._Jki
-        self.torque = np.minimum(np.maximum(np.array(applied) / steps, -self.limit), self.limit) / self.N
-        self.saturated = np.array(saturated) & powered
-        self.at_hard_stop = np.array(hit)
-        self.time += self.period
-        if not all(on):
-            closed = self.brake_closed & ~powered
-            self.brake_slip = np.where(closed, np.abs(self.q - self._brake_q), 0.0)
-        elif self.brake_slip.any():
-            self.brake_slip = np.zeros(n)
+        return applied, saturated, hit
 
     def _stand_still(self) -> None:
         """A period with every drive off and every brake holding an arm at rest: what
@@ -336,9 +382,9 @@ class RigidBodyBank:
         """(6,) [N m at the motor] the period's torque as the drive measures it: :attr:`torque`
         plus the sensing noise (:data:`TORQUE_NOISE`, the period's mean of its sub-steps); one
         draw of the seeded generator per call."""
-        if self.torque_noise is None:
+        if self._period_noise is None:
             return self.torque
-        return self.torque + self._noise.standard_normal(self.n) * (self.torque_noise / math.sqrt(self.substeps))
+        return self.torque + self._noise.standard_normal(self.n) * self._period_noise
 
     @property
     def brake_slipping(self) -> np.ndarray:
