@@ -242,9 +242,6 @@ def test_off_loopback_needs_a_token_and_a_token_guards_every_command(programs, t
         cabinet.shutdown()
 
 
-@pytest.mark.xfail(reason="open: observers are now paced by not reading their socket (issue 25, item 4), so a "
-                          "flooding observer that never reads is throttled but no longer dropped within 10 s; "
-                          "a stalled-writer deadline is still to build", strict=False)
 def test_a_client_that_never_reads_is_disconnected_and_the_server_stays_small(served):
     cabinet, server = served
     raw = socket.create_connection((server.host, server.port), timeout=5)

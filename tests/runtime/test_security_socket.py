@@ -12,6 +12,7 @@ import pytest
 
 from controller.runtime import VirtualController
 from controller.runtime.service.admission import RequestRate
+from controller.runtime.service.outbox import Stall
 from controller.runtime.service.server import ControllerServer
 from controller.runtime.wire.client import ControllerClient
 
@@ -152,6 +153,30 @@ def test_the_request_budget_refills_at_its_rate():
     assert rate.delay() == pytest.approx(0.1)
     now[0] += 1.0
     assert rate.delay() == 0.0
+
+
+def test_a_connection_is_behind_only_while_its_client_takes_nothing_or_its_replies_pile_up():
+    now = [0.0]
+    stall = Stall(timeout=3.0, high_water=1000, clock=lambda: now[0])
+    taken = 0
+    for _ in range(100):                 # a slow reader: a byte now and then, for 100 s
+        now[0] += 1.0
+        taken += 1
+        assert stall.check(True, taken, 500) is None
+    for _ in range(4):                   # it stops reading: behind from the first look, not yet for 3 s
+        now[0] += 1.0
+        assert stall.check(True, taken, 500) is None
+    now[0] += 1.0
+    assert stall.check(True, taken, 500) == pytest.approx(4.0)
+    assert stall.check(False, taken, 0) is None          # nothing waits for it: never behind
+    now[0] += 10.0
+    assert stall.check(False, taken, 0) is None
+    lates = []
+    for _ in range(5):                   # it reads a little while megabytes of replies pile up
+        now[0] += 1.0
+        taken += 1
+        lates.append(stall.check(True, taken, 5000))
+    assert lates == [None, None, None, None, pytest.approx(4.0)]
 
 
 def test_a_tools_yaml_of_nested_brackets_is_an_error_at_its_place_for_every_program_command(cabinet, folder):

@@ -16,6 +16,8 @@ or make the cyclic task wait:
 - :class:`ReplyBudget`: replies queued per connection, counted and in bytes
   (:data:`MAX_QUEUED_REPLY_BYTES`); a client that sends requests without reading their replies
   is disconnected before it can grow the server.
+- a stall deadline (:mod:`controller.runtime.service.outbox`): a connection whose client takes
+  nothing of what is sent to it for a few seconds is closed, however slowly it is paced.
 """
 
 from __future__ import annotations
@@ -126,3 +128,6 @@ class ReplyBudget:
     def remove(self, size: int) -> None:
         self.count -= 1
         self.bytes -= size
+
+    def clear(self) -> None:
+        self.count = self.bytes = 0

@@ -3,8 +3,9 @@
 Wire format: :mod:`controller.runtime.wire.jsonrpc` (JSON-RPC 2.0, one object per line). Each
 connection has a reader thread and a writer thread with a bounded outbox: events are encoded
 once for all connections, a slow client loses old ``state`` events rather than stalling
-anybody, and a client that lets its replies pile up (it sends without reading) is disconnected
-with a log line. Connections are limited in number; off loopback every connection must first
+anybody, and a client that lets its replies pile up (it sends without reading: its replies
+exceed the reply budget, or it stays behind for a few seconds, see outbox.Stall) is
+disconnected with a log line and everything it held is freed. Connections are limited in number; off loopback every connection must first
 authenticate with the server's token (``{"method": "authenticate", "params": {"token": ...}}``).
 What a connection may use before and after it is admitted (a pool and a deadline of its own
 while pending, a request rate without control, replies by count and bytes) is
@@ -26,6 +27,7 @@ from controller.errors import ControllerError
 from controller.runtime.service.admission import (ADMISSION_TIMEOUT, MAX_PENDING, MAX_QUEUED_REPLY_BYTES,
                                                   OBSERVER_BURST, OBSERVER_RATE, OBSERVERS_BURST,
                                                   OBSERVERS_RATE, Admission, ReplyBudget, RequestRate)
+from controller.runtime.service.outbox import STALL_TIMEOUT, WRITE_SLICE, Sender
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.service.cabinet import VirtualController
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
@@ -87,6 +89,7 @@ class _Connection:
         self._events: deque[bytes] = deque(maxlen=server.max_queued_events)
         self._replies: deque[bytes] = deque()
         self._budget = ReplyBudget(server.max_queued_replies, server.max_queued_reply_bytes)
+        self._sender = Sender(sock, server.stall_timeout, lambda: (self._budget.count, self._budget.bytes))
         self._wake = threading.Condition()
         self._closed = False
         self.reader = threading.Thread(target=self._read, name=f"api-read-{address[1]}", daemon=True)
@@ -135,12 +138,15 @@ class _Connection:
                 self._replies.append(data)
                 self._wake.notify()
         if overflow:
-            logger.warning("client %s does not read its replies (%d queued, %d bytes): disconnected",
-                           self.address, self._budget.count, self._budget.bytes)
-            if self.session is not None:
-                self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
-                                                  f"without reading the replies")
-            self.close()
+            self._drop_unread(f"{self._budget.count} replies queued, {self._budget.bytes} bytes")
+
+    def _drop_unread(self, how: str) -> None:
+        """Close a connection whose client sends requests without reading the replies, saying so."""
+        logger.warning("client %s does not read its replies (%s): disconnected", self.address, how)
+        if self.session is not None:
+            self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
+                                              f"without reading the replies ({how})")
+        self.close()
 
     def refuse(self, why: str) -> None:
         """Close a connection that is still pending, saying why (from any thread)."""
@@ -222,21 +228,28 @@ class _Connection:
         self._send_reply(req.id, self.session.request(req.method, req.params))
 
     def _write(self) -> None:
+        sender = self._sender
         while True:
             with self._wake:
-                while not self._replies and not self._events and not self._closed:
-                    self._wake.wait()
-                if self._closed and not self._replies:
+                while not self._replies and not self._events and not self._closed and sender.stalled is None:
+                    if not sender.behind():
+                        self._wake.wait(WRITE_SLICE if sender.unsent() else None)
+                if sender.stalled is not None or (self._closed and not self._replies):
                     break
-                if self._replies:
+                reply = bool(self._replies)
+                if reply:
                     data = self._replies.popleft()
                     self._budget.remove(len(data))
                 else:
                     data = self._events.popleft()
-            try:
-                self.sock.sendall(data)
-            except OSError:
+            if not sender.send(data):
                 break
+        if sender.stalled is not None:
+            self._drop_unread(sender.stalled)
+        with self._wake:                 # what it held goes with it
+            self._replies.clear()
+            self._events.clear()
+            self._budget.clear()
         try:
             self.sock.close()
         except OSError:
@@ -278,7 +291,7 @@ class ControllerServer:
                  max_queued_reply_bytes: int = MAX_QUEUED_REPLY_BYTES, max_pending: int = MAX_PENDING,
                  admission_timeout: float = ADMISSION_TIMEOUT, observer_rate: float = OBSERVER_RATE,
                  observer_burst: int = OBSERVER_BURST, observers_rate: float = OBSERVERS_RATE,
-                 observers_burst: int = OBSERVERS_BURST):
+                 observers_burst: int = OBSERVERS_BURST, stall_timeout: float = STALL_TIMEOUT):
         if not is_loopback(host) and not token:
             raise ControllerError(f"--host {host} is not loopback: anyone who reaches it could move the "
                                   "robot; give a token (--token or --token-file) or serve on 127.0.0.1")
@@ -292,6 +305,7 @@ class ControllerServer:
         self.admission_timeout = float(admission_timeout)
         self.observer_rate, self.observer_burst = float(observer_rate), int(observer_burst)
         self.observers_rate = RequestRate(observers_rate, observers_burst)
+        self.stall_timeout = float(stall_timeout)
         self.encoded = _EncodedEvents()
         try:
             self._sock = socket.create_server((host, port), reuse_port=False)
