@@ -154,10 +154,13 @@ def run_job(job: Job, key: str = "") -> JobResult:
         message = (f"the program did not end cleanly ({summary.result})"
                    + (f": {faults[0]['code']} {faults[0]['text']}" if faults else ""))
     program_file = str(Path(b.folder) / f"{b.program}.prg")
+    # each row's file (a CALLed program's own), named in the folder as the user named it
+    files = {r.get("file") or "": str(Path(b.folder) / r["file"]) if r.get("file") else program_file
+             for r in per_line}
     return JobResult(
         **base, outcome="done" if done else "failed", result=summary.result, message=message,
         cycle_time=round(float(summary.cycle_time), 6), cycles=int(summary.cycles),
-        instructions=[{"file": program_file, "line": int(r["line"]), "seconds": float(r["seconds"]),
+        instructions=[{"file": files[r.get("file") or ""], "line": int(r["line"]), "seconds": float(r["seconds"]),
                        "runs": int(r["runs"])} for r in per_line],
         max_deviation=round(float(summary.max_deviation) * 1e3, 6),
         end_error=round(float(summary.end_error) * 1e3, 6), torque_share=torque,

@@ -33,7 +33,8 @@ class JobResult:
     """One job's result; see the module docstring for ``outcome``.
 
     ``instructions`` lists ``{"file", "line", "seconds", "runs"}`` per instruction the run spent
-    time on; ``torque_share`` (6,) is each joint's peak planned torque as % of its peak torque;
+    time on (``file`` the program file the line is in: a CALLed program's own, in the folder as
+    named); ``torque_share`` (6,) is each joint's peak planned torque as % of its peak torque;
     ``following_error`` (6,) the max following error per axis [deg]; ``alarms`` the alarms of
     the run (``code``, ``axis``, ``time`` s, ``severity``, ``text``); ``bus_log_sha256`` the
     sha256 of the run's candump bus log, its lines in time order

@@ -18,7 +18,8 @@ from controller.robot.dynamics import Payload
 class SegmentStep:
     """A planned trajectory as the kernel executes it (picklable: plain arrays).
 
-    ``t`` (N,) s, ``q`` (N, 6) rad, ``lines`` (N,) program line per sample; ``rate``/``accel``
+    ``t`` (N,) s, ``q`` (N, 6) rad, ``lines`` (N,) program line per sample, in the program file
+    ``files[file_index[i]]`` (a CALLed program's lines are its own); ``rate``/``accel``
     bound the time-scale ramp; ``caps`` is the largest time-scale (normal, reduced speed);
     ``approach``: a return to the path (after a stop off it), not a program motion.
     """
@@ -37,3 +38,13 @@ class SegmentStep:
     #: sample (N,): where an obstacle meets the arm (None: the robot file's tool)
     tools: np.ndarray | None = None
     tool_index: np.ndarray | None = None
+    #: the program files the samples' lines are in (distinct, as the interpreter names them)
+    #: and the file of each sample (N,) (None: the files are unknown, "")
+    files: tuple[str, ...] = ()
+    file_index: np.ndarray | None = None
+
+    def file_at(self, i: int) -> str:
+        """The program file of sample ``i``'s line ("" when unknown)."""
+        if self.file_index is None or not len(self.file_index):
+            return ""
+        return self.files[int(self.file_index[min(i, len(self.file_index) - 1)])]

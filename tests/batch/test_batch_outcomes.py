@@ -140,3 +140,35 @@ def test_a_batch_without_cache_runs_its_jobs_again(client, folder):
     jobs = make_jobs(find_programs([str(folder / "good.prg")]), {}, SETTINGS)
     first, second = (run_batch(jobs, cache_dir=None, client=client).results[0] for _ in range(2))
     assert first.facts() == second.facts() and first.wall_time != second.wall_time
+
+
+CALLER = """PROGRAM caller
+  MOVJ P1 VJ=60% FINE
+  CALL good
+  WAIT 0.1s
+END
+
+POINTS
+  P1 = JOINT(-20, 0, 0, 0, 30, 0)
+"""
+
+
+def test_a_called_programs_instruction_times_name_its_file(folder, tmp_path):
+    """One job run in this process: the rows of good.prg (CALLed) are filed under it."""
+    from controller.batch.adapter import run_job
+
+    cell = tmp_path / "cell"
+    cell.mkdir()
+    (cell / "caller.prg").write_text(CALLER)
+    (cell / "good.prg").write_text((folder / "good.prg").read_text())
+    (job,) = make_jobs(find_programs([str(cell / "caller.prg")]), {}, SETTINGS)
+    result = run_job(job)
+    assert result.outcome == "done", result.message
+    rows = {(r["file"], r["line"]): r["seconds"] for r in result.instructions}
+    caller, good = f"{cell}/caller.prg", f"{cell}/good.prg"
+    assert {f for f, _ in rows} == {caller, good}
+    assert {ln for f, ln in rows if f == caller} == {2, 4}       # its MOVJ and its WAIT
+    assert {ln for f, ln in rows if f == good} == {2, 3}         # good's two MOVJs, its own lines
+    assert rows[(caller, 4)] == pytest.approx(0.1, abs=0.01)
+    assert rows[(good, 2)] > 0.1 and rows[(good, 3)] > 0.1
+    assert sum(rows.values()) == pytest.approx(result.cycle_time, abs=0.05)

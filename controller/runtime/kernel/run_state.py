@@ -95,6 +95,11 @@ class Segment:
         lines = self.step.lines
         return self.executor.line if self.executor is not None else int(lines[0]) if len(lines) else 0
 
+    @property
+    def file(self) -> str:
+        """The program file of :attr:`line` (a CALLed program's own)."""
+        return self.step.file_at(self.executor.index if self.executor is not None else 0)
+
 
 @dataclass
 class _Dwell:
@@ -139,6 +144,7 @@ class KernelRun:
         self.error: str | None = None
         self.q_path_end = np.array(q_start, dtype=float)
         self.line_hint = 0
+        self.file_hint = ""           # the program file of ``line_hint``
         self.history: deque[Segment] = deque(maxlen=HISTORY)   # executed segments, oldest first
         self.backward = False         # stepping back (toward ``stop_at``)
         self.stop_at: float | None = None   # where the current segment's step (back or forward) stops
@@ -286,7 +292,7 @@ class KernelRun:
                 return None
             if isinstance(cur, SetOutput):
                 self.io.set_output(cur.index, cur.value)
-                self.line_hint = cur.source.line
+                self.line_hint, self.file_hint = cur.source.line, cur.source.file
                 self.current = None
                 if self.step_mode:
                     self.step_done = True
@@ -295,7 +301,7 @@ class KernelRun:
                 cur.remaining -= dt
                 if cur.remaining <= 1e-12:
                     self.current = None
-                    self.line_hint = cur.action.source.line
+                    self.line_hint, self.file_hint = cur.action.source.line, cur.action.source.file
                     if self.step_mode:
                         self.step_done = True
                 return None
@@ -307,7 +313,8 @@ class KernelRun:
                     self.timed_out = True
                     self.current = None
                 if self.current is None:
-                    self.line_hint = cur.action.source.line    # the cursor stays on the WAIT
+                    # the cursor stays on the WAIT
+                    self.line_hint, self.file_hint = cur.action.source.line, cur.action.source.file
                 if self.current is None and self.step_mode:
                     self.step_done = True
                 return None
@@ -319,7 +326,7 @@ class KernelRun:
         if self.backward:
             target = -BACK_RATE * target
         q = ex.step(dt, target, stop_at=self.stop_at)
-        self.line_hint = ex.line
+        self.line_hint, self.file_hint = ex.line, cur.file
         if self.backward:
             if self.state == RunState.STOPPING and ex.stopped:
                 self.current = None              # stopped where the step back was stopped
@@ -351,6 +358,16 @@ class KernelRun:
         if isinstance(cur, (_Dwell, _Await)):
             return cur.action.source.line
         return self.line_hint
+
+    @property
+    def file(self) -> str:
+        """The program file :attr:`line` is in (a CALLed program's own; "" when unknown)."""
+        cur = self.current
+        if isinstance(cur, Segment):
+            return cur.file
+        if isinstance(cur, (_Dwell, _Await)):
+            return cur.action.source.file
+        return self.file_hint
 
     @property
     def awaited(self) -> WaitInput | None:

@@ -8,6 +8,7 @@ rounding of the pose in the cyclic task.
 
 from __future__ import annotations
 
+import ntpath
 import time
 
 
@@ -19,10 +20,19 @@ def _r(x: float, nd: int = 4) -> float:
 MAX_PER_LINE = 200
 
 
+def program_file(file: str) -> str:
+    """A program file as the snapshot names it: relative to the programs folder. Programs are
+    the folder's ``NAME.prg`` files (a program name has no folders, CALL finds its callee
+    there), so that is the file's name; "" when unknown."""
+    return ntpath.basename(file)     # both / and \\ separate folders
+
+
 def cycle_time(c) -> dict:
     """``cycle_time`` of the snapshot for the loaded program: the last and best cycle [s] (best
-    in the present mode), the cycle in progress, and per instruction the seconds and runs of the
-    cycle in progress (else the last one) next to the best cycle's."""
+    in the present mode), the cycle in progress, and per instruction (``file``, ``line``: a
+    CALLed program's lines are filed under its own file) the seconds and runs of the cycle in
+    progress (else the last one) next to the best cycle's; the loaded program's rows first, in
+    line order, then each CALLed file's."""
     timer, name = c.cycles, c.supervisor.program_name
     out = {"last": None, "last_complete": None, "best": None, "running": None, "per_line": []}
     if not name:
@@ -42,9 +52,12 @@ def cycle_time(c) -> dict:
         rows = [i for i in shown.instructions if i.line > 0]
         if len(rows) > MAX_PER_LINE:
             rows = shown.slowest(MAX_PER_LINE)
-        out["per_line"] = [{"line": i.line, "seconds": _r(i.seconds, 3), "runs": i.runs,
+        top = name.upper()
+        files = {i.file: program_file(i.file) for i in rows}
+        order = {f: (ntpath.splitext(n)[0].upper() != top, n) for f, n in files.items()}
+        out["per_line"] = [{"file": files[i.file], "line": i.line, "seconds": _r(i.seconds, 3), "runs": i.runs,
                             "best": _r(best.time_of(i.file, i.line), 3) if best is not None else None}
-                           for i in sorted(rows, key=lambda i: i.line)]
+                           for i in sorted(rows, key=lambda i: (order[i.file], i.line))]
     return out
 
 

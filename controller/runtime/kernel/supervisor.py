@@ -71,7 +71,7 @@ class MotionSupervisor(JogCommands, ProgramCommands):
         elif state in (State.RUNNING, State.HELD) and self.run is not None:
             q_run = self.run.tick(dt, k.override)
             if k.cycles.running:
-                k.cycles.tick(dt, self.program_name or "", self.run.line,
+                k.cycles.tick(dt, self.run.file, self.run.line,
                               held=self.run.holding or state == State.HELD)
             self._after_run_tick()
             if q_run is not None:

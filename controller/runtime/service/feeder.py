@@ -67,6 +67,17 @@ def _lines(traj) -> np.ndarray:
     return per_move[traj.move]
 
 
+def _files(traj) -> tuple[tuple[str, ...], np.ndarray | None]:
+    """The program files of a planner Trajectory's lines (distinct, in order) and each sample's
+    index into them: a CALLed program's moves carry their own file (None when unknown)."""
+    if not traj.sources:
+        return (), None
+    per_move = [s.file if s is not None else "" for s in traj.sources]
+    files = tuple(dict.fromkeys(per_move))
+    index = np.array([files.index(f) for f in per_move], dtype=np.int32)
+    return files, index[traj.move]
+
+
 def _same_load(a: Payload | None, b: Payload | None) -> bool:
     return a is b or (a is not None and b is not None and a.same(b))
 
@@ -111,9 +122,11 @@ class RunFeeder:
             self.trajectories.append(traj)
         tools = np.stack([self.robot.flange2tcp if r.tool is None else np.asarray(r.tool, dtype=float)
                           for r in requests])
+        files, file_index = _files(traj)
         return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
                            _lines(traj), rate, accel, caps, approach, payload, supervision,
-                           tools, np.minimum(np.asarray(traj.move, dtype=int), len(tools) - 1))
+                           tools, np.minimum(np.asarray(traj.move, dtype=int), len(tools) - 1),
+                           files, file_index)
 
     def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
         """The next steps: motions up to the next non-motion action (one instruction in step
