@@ -32,6 +32,7 @@ class DriveCycle:
         self.drive_set = drive_set
         self.clock = DriveClock(period, cycle)
         self.event_nodes: list = []     # the drives with event-driven TPDOs (see layouts_changed)
+        self._offset_values: dict = {}  # (node id, raw 0x60B2) -> its value (see _torque_offset)
 
     def layouts_changed(self) -> None:
         """A drive read its PDO layouts anew: which drives have event-driven TPDOs now."""
@@ -99,31 +100,50 @@ class DriveCycle:
         ds = self.drive_set
         nodes = ds.nodes
         bank = ds.bank
+        rigid = isinstance(bank, RigidBodyBank)
         substeps = self.clock.substeps
-        targets = [node.servo.demand(q, t, at_sync, substeps) for node, q in zip(nodes, bank.q.tolist())]
-        powered = [node.power.powered for node in nodes]
-        blocked = [node.servo.blocked for node in nodes]
+        targets, powered, blocked, offsets = [], [], [], []
+        for node, q in zip(nodes, bank.q.tolist()):
+            servo = node.servo
+            targets.append(servo.demand(q, t, at_sync, substeps))
+            powered.append(node.power.powered)
+            blocked.append(servo.blocked)
+            if rigid:   # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
+                offsets.append(self._torque_offset(node) if servo.mode == 8 else 0)
         torque = None if not ds.torque_axes else np.array(
             [math.nan if node.servo.torque_demand is None else node.servo.torque_demand for node in nodes])
-        if isinstance(bank, RigidBodyBank):
-            # CSP with torque feed-forward: 0x60B2 (per mille of rated) added to the loop
-            bank.offset = np.array([node.read_int(0x60B2, 0) if node.servo.mode == 8 else 0 for node in nodes],
-                                   dtype=float) * ds.offset_nm
+        if rigid:
+            bank.offset = np.array(offsets, dtype=float) * ds.offset_nm
         bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
-        measured = bank.measured_torque() if isinstance(bank, RigidBodyBank) else bank.torque
-        q, w, tau, sat = bank.q.tolist(), bank.w.tolist(), measured.tolist(), bank.saturated.tolist()
+        measured = bank.measured_torque() if rigid else bank.torque
         released = self._brakes_released(bank, powered)
         profile_time = self.clock.plant_time + self.clock.period
-        rated = ds.rated
-        for i, node in enumerate(nodes):
-            node.power.brake_status = SW_BRAKE_OPEN if released[i] else 0   # statusword bit 14
-            node.servo.settle(q[i], w[i], tau[i], sat[i], rated[i], t, profile_time)
-        if isinstance(bank, RigidBodyBank) and bank.brake_failed.any():
+        for node, q, w, tau, sat, rated, release in zip(nodes, bank.q.tolist(), bank.w.tolist(), measured.tolist(),
+                                                        bank.saturated.tolist(), ds.rated, released):
+            node.power.brake_status = SW_BRAKE_OPEN if release else 0   # statusword bit 14
+            node.servo.settle(q, w, tau, sat, rated, t, profile_time)
+        if rigid and np.count_nonzero(bank.brake_failed):
             for i in np.flatnonzero(bank.brake_slipping):
                 nodes[i].fault(BRAKE_FAULT_CODE, t)
         self.clock.stepped(t, any(powered) or any(node.power.powered for node in nodes))
         if not at_sync and self.event_nodes:
             self.send_events(t)
+
+    def _torque_offset(self, node) -> int:
+        """0x60B2 of ``node`` (as its ``read_int`` gives it), decoded once per raw value: the
+        feed-forward a controller sends changes while it moves, and stands still at rest."""
+        store = node.data_store.get(0x60B2)
+        raw = store.get(0) if store is not None else None
+        if type(raw) is not bytes:
+            return node.read_int(0x60B2, 0)
+        cache = self._offset_values
+        key = (node.id, raw)
+        value = cache.get(key)
+        if value is None:
+            if len(cache) > 4096:       # (a moving axis sends new values: bounded memory)
+                cache.clear()
+            value = cache[key] = node.read_int(0x60B2, 0)
+        return value
 
     @staticmethod
     def _brakes_released(bank, powered: list[bool]) -> list[bool]:
