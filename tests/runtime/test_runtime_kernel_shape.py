@@ -21,14 +21,22 @@ def test_a_late_cycle_is_a_warning_and_a_window_of_them_an_alarm(cabinet):
     safety, kernel = cabinet.kernel.safety, cabinet.kernel
     logs = []
     cabinet.connect().subscribe(lambda e: logs.append(e) if e.kind == "log" else None)
+
+    def count(late: bool) -> None:
+        """One cycle's count, and what the monitor found carried out by the kernel (the
+        owner of the alarm list), as its cycle does."""
+        verdict = safety.count_late(SimpleNamespace(late=late))
+        if verdict is not None:
+            kernel.carry_out(verdict)
+
     for _ in range(LATE_WINDOW - 1):
-        safety.count_late(SimpleNamespace(late=True))
-    safety.count_late(SimpleNamespace(late=False))
+        count(True)
+    count(False)
     assert not kernel.alarms.active(), "late cycles below the window raise no alarm"
     assert safety.late_cycles == LATE_WINDOW - 1
     assert sum("late cycle" in e.data["text"] for e in logs) == 1, "one warning line, not one per cycle"
     for _ in range(LATE_WINDOW):
-        safety.count_late(SimpleNamespace(late=True))
+        count(True)
     late = [a for a in kernel.alarms.active() if a.code == codes.LATE_CYCLE]
     assert len(late) == 1 and late[0].severity == "warning"
     assert f"{LATE_WINDOW} periods in a row" in late[0].text
@@ -87,6 +95,23 @@ def test_realtime_kernel_runs_apart_and_a_big_check_does_not_starve_it(tmp_path)
         assert snap["state"] == "servo_off" and not [a for a in snap["alarms"] if a["severity"] == "fault"]
         elapsed = after["time"] - before["time"]
         assert after["cycles"] - before["cycles"] >= 0.9 * elapsed / cabinet.period, "the cycles kept coming"
+
+
+def test_the_alarm_list_has_one_owner():
+    """Only the motion kernel writes its alarm list (raise, acknowledge, reset): the safety
+    monitor and the supervisor return what to raise (``Verdict.alarms``, ``AlarmNote``)."""
+    writers = {"raise_alarm", "raise_note", "acknowledge", "reset"}
+    found = []
+    for path in sorted((REPO / "controller").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if (isinstance(node, ast.Attribute) and node.attr in writers and isinstance(node.value, ast.Attribute)
+                    and node.value.attr == "alarms" and path.name != "motion_kernel.py"):
+                owner = node.value.value
+                if not (isinstance(owner, ast.Name) and owner.id == "self"):   # another object's list
+                    found.append(f"{path.relative_to(REPO)}:{node.lineno}")
+    assert not found, "the kernel's alarm list written outside the kernel: " + ", ".join(found)
+    kernel_file = (REPO / "controller" / "runtime" / "kernel" / "motion_kernel.py").read_text()
+    assert "self.alarms.raise_note(" in kernel_file
 
 
 def _runtime_modules():

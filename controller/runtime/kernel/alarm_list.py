@@ -6,6 +6,10 @@ axis when one is to blame, and a severity: ``fault`` alarms stop the robot and n
 ``warning`` and ``info`` alarms are only reported. Raising an alarm that is already active (same
 code and axis) does not add a second one.
 
+The kernel owns the list and alone raises into it: the parts that find an alarm (the safety
+monitor, the motion supervisor) return an :class:`AlarmNote` saying what to raise, and the kernel
+raises it (:meth:`AlarmList.raise_note`).
+
 The log file gets one line per raise, acknowledgement and clear, appended and flushed at once,
 so that it survives a crash of the cabinet process::
 
@@ -59,6 +63,18 @@ class Alarm:
         return d
 
 
+@dataclass(frozen=True)
+class AlarmNote:
+    """An alarm to raise (the arguments of :meth:`AlarmList.raise_alarm`): what a part of the
+    kernel found, handed to the list's owner, who raises it."""
+
+    code: int
+    text: str
+    time: float
+    axis: int | None = None
+    severity: str = "fault"
+
+
 class AlarmList:
     """The cabinet's alarms: active ones and recent history, thread-safe, optionally logged.
 
@@ -99,6 +115,10 @@ class AlarmList:
         if self._on_alarm is not None:
             self._on_alarm(alarm)
         return alarm
+
+    def raise_note(self, note: AlarmNote) -> Alarm | None:
+        """:meth:`raise_alarm` with what ``note`` says."""
+        return self.raise_alarm(note.code, note.text, note.time, note.axis, note.severity)
 
     def acknowledge(self, alarm_id: int, time: float) -> Alarm:
         """Acknowledge one alarm; an inactive acknowledged alarm leaves the list later."""

@@ -159,12 +159,14 @@ class MotionKernel:
         self.poll_enabling(now)
         self.io.tick(now)
         sup = self.supervisor
-        q_send = sup.step(now, self.period)
+        q_send, notes = sup.step(now, self.period)
+        for note in notes:
+            self.alarms.raise_note(note)
         verdict = self.safety.check_setpoint(q_send, sup.q_prev)
         if verdict is not None:
             if verdict.setpoint is not None:
                 q_send = verdict.setpoint
-            self._carry_out(verdict)
+            self.carry_out(verdict)
         ff = self.feedforward
         run = sup.run
         segment = run.current if run is not None and isinstance(run.current, Segment) else None
@@ -189,23 +191,28 @@ class MotionKernel:
         safety = self.safety          # each verdict carried out before the next check looks
         verdict = safety.drain_master_alarms(stop=True)
         if verdict is not None:
-            self._carry_out(verdict)
+            self.carry_out(verdict)
         verdict = safety.check_drives(fb)
         if verdict is not None:
-            self._carry_out(verdict)
+            self.carry_out(verdict)
         verdict = safety.supervise_torque(fb, self.feedforward.supervised(fb.velocity))
         if verdict is not None:
-            self._carry_out(verdict)
-        safety.count_late(fb)
+            self.carry_out(verdict)
+        verdict = safety.count_late(fb)
+        if verdict is not None:
+            self.carry_out(verdict)
         if self.machine.state in _DRIVES_OFF:
             self.supervisor.hold_actual(fb.position)
 
-    def _carry_out(self, verdict: Verdict) -> None:
-        """Do what the safety monitor found must happen: the safe setpoint instead of the one
-        checked; a fault stop (quick stop on every drive, the program interrupted)."""
+    def carry_out(self, verdict: Verdict) -> None:
+        """Do what the safety monitor found must happen: its alarms raised (the kernel alone
+        writes the alarm list); the safe setpoint instead of the one checked; a fault stop
+        (quick stop on every drive, the program interrupted)."""
+        for note in verdict.alarms:
+            self.alarms.raise_note(note)
         if verdict.setpoint is not None:
             self.supervisor.replace_setpoint(verdict.setpoint)
-        if self.machine.state in _STOPPED:
+        if verdict.text is None or self.machine.state in _STOPPED:
             return
         self.supervisor.interrupt(verdict.text)
         self.master.quick_stop()
@@ -334,7 +341,9 @@ class MotionKernel:
             self._take_feedback(self.master.fault_reset())
             self.master.disable()
             self.supervisor.hold_actual(self.master.feedback.position)
-            self.safety.drain_master_alarms(stop=False)   # what the stop itself caused is part of this reset
+            verdict = self.safety.drain_master_alarms(stop=False)   # what the stop itself caused is part of this reset
+            if verdict is not None:
+                self.carry_out(verdict)
             self.alarms.reset(self.time)
             self.machine.go(State.SERVO_OFF, f"reset after {state}")
         else:

@@ -4,9 +4,10 @@ Each cycle it checks the setpoint (joint limits, the T1 speed monitor) before it
 the drives' answer after (EMCY alarms, drive faults, heartbeats), applies the enabling switch's
 watchdog, and counts late cycles. A late cycle is a warning in the log and the statistics; it
 becomes an alarm only when :data:`LATE_WINDOW` consecutive periods are missed, well below the
-drives' SYNC timeout (then the drives would notice). It raises the alarms; what must happen
-then it returns as a :class:`Verdict` (a fault: quick stop on every drive, the program
-interrupted), which the kernel carries out: the monitor writes no setpoint and no state.
+drives' SYNC timeout (then the drives would notice). What must happen it returns as a
+:class:`Verdict`: the alarms to raise, and for a fault a quick stop on every drive and the
+program interrupted, which the kernel carries out: the monitor writes no alarm, no setpoint and
+no state.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.runtime.kernel import alarm_list as codes
+from controller.runtime.kernel.alarm_list import AlarmNote
 from controller.runtime.kernel.operating_modes import T1_TCP_SPEED, ModeRules
 from controller.runtime.kernel.states import State
 
@@ -34,12 +36,13 @@ LATE_LOG_INTERVAL = 1.0
 
 @dataclass(frozen=True)
 class Verdict:
-    """What the safety monitor found must happen: a fault stop saying ``text`` (its alarm, if
-    any, is raised already); ``setpoint`` (6,) [rad], when set, goes out instead of the one
-    checked."""
+    """What the safety monitor found must happen: the ``alarms`` raised (in order), then a fault
+    stop saying ``text`` (None: no stop, the alarms only); ``setpoint`` (6,) [rad], when set,
+    goes out instead of the one checked."""
 
-    text: str
+    text: str | None
     setpoint: np.ndarray | None = None
+    alarms: tuple[AlarmNote, ...] = ()
 
 
 #: The states in which a fault changes nothing more (already stopped, or not yet up).
@@ -52,7 +55,7 @@ class SafetyMonitor:
     Parameters
     ----------
     kernel : the MotionKernel it supervises (read only: state, mode, setpoints, the master's
-        alarm queue and clock); the alarms it raises go to ``kernel.alarms``.
+        alarm queue and clock); the alarms it finds go back to it in each :class:`Verdict`.
     """
 
     def __init__(self, kernel):
@@ -72,13 +75,13 @@ class SafetyMonitor:
 
     def _fault(self, code: int | None, text: str, axis: int | None = None,
                setpoint: np.ndarray | None = None) -> Verdict | None:
-        """Raise the alarm; a fault verdict unless the cabinet is stopped already."""
+        """The alarm to raise; a fault verdict unless the cabinet is stopped already (then the
+        alarm alone)."""
         k = self.kernel
-        if code is not None:
-            k.alarms.raise_alarm(code, text, k.time, axis=axis)
+        alarms = () if code is None else (AlarmNote(code, text, k.time, axis),)
         if setpoint is None and k.machine.state in _STOPPED:
-            return None
-        return Verdict(text, setpoint)
+            return Verdict(None, alarms=alarms) if alarms else None
+        return Verdict(text, setpoint, alarms)
 
     # --- before the setpoint goes out ----------------------------------------------------------
 
@@ -144,32 +147,35 @@ class SafetyMonitor:
                            f"{hit.sensitivity:g} % sensitivity): motion stopped", axis=hit.axis)
 
     def drain_master_alarms(self, stop: bool) -> Verdict | None:
-        """The master's alarms (EMCY, heartbeat) into the alarm list; the first fault is the
-        verdict (``stop``: else they are only recorded)."""
+        """The master's alarms (EMCY, heartbeat) for the alarm list; the first fault stops
+        (``stop``: else they are only recorded). None when there are none."""
         k = self.kernel
         alarms = k.master.alarms
-        verdict = None
-        while not alarms.empty():                # (nearly every cycle: no exception raised)
+        if alarms.empty():                       # (nearly every cycle)
+            return None
+        notes, text = [], None
+        while not alarms.empty():
             try:
                 a = alarms.get_nowait()
             except queue.Empty:
                 break
             if a.code == 0x0000:
                 continue
-            k.alarms.raise_alarm(a.code, f"{a.meaning} ({a.source})", a.time, axis=a.axis)
-            if stop and verdict is None and k.machine.state not in _STOPPED:
-                verdict = Verdict(f"axis {a.axis}: 0x{a.code:04X} {a.meaning}")
-        return verdict
+            notes.append(AlarmNote(a.code, f"{a.meaning} ({a.source})", a.time, a.axis))
+            if stop and text is None and k.machine.state not in _STOPPED:
+                text = f"axis {a.axis}: 0x{a.code:04X} {a.meaning}"
+        return Verdict(text, alarms=tuple(notes)) if notes else None
 
-    def count_late(self, fb) -> None:
+    def count_late(self, fb) -> Verdict | None:
         """Count this cycle's missed deadlines (``fb.late``, skipped periods): a warning line at
-        most every second, an alarm once :data:`LATE_WINDOW` periods in a row were missed."""
+        most every second, an alarm (a warning: no stop) once :data:`LATE_WINDOW` periods in a
+        row were missed."""
         k = self.kernel
         overruns = k.master.overruns
         skipped, self._overruns_seen = overruns - self._overruns_seen, overruns
         if not fb.late and skipped <= 0:
             self.consecutive_late = 0
-            return
+            return None
         missed = 1 + max(skipped, 0)
         self.late_cycles += missed
         self.consecutive_late += missed
@@ -179,5 +185,7 @@ class SafetyMonitor:
                   f"{self.late_cycles} since start")
             self._late_logged_at, self._late_unlogged = k.time, 0
         if self.consecutive_late >= LATE_WINDOW:
-            k.alarms.raise_alarm(codes.LATE_CYCLE, f"late cycles: {self.consecutive_late} periods in a row "
-                                 "missed their deadline (the drives may lose SYNC)", k.time, severity="warning")
+            return Verdict(None, alarms=(AlarmNote(
+                codes.LATE_CYCLE, f"late cycles: {self.consecutive_late} periods in a row missed their deadline "
+                "(the drives may lose SYNC)", k.time, severity="warning"),))
+        return None

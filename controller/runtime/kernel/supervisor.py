@@ -9,6 +9,8 @@ are off the setpoint follows the actual position so that nothing jumps when they
 It alone writes ``q_cmd`` / ``q_prev``, the program run (``run``), the selected program's name,
 the hold reason and the operator message: the safety monitor says what must happen, the kernel
 asks the supervisor to do it (:meth:`replace_setpoint`, :meth:`interrupt`, :meth:`stop_motion`).
+The alarms it finds (a jog stopped at a limit, a program's error) it returns from :meth:`step`
+for the kernel, the alarm list's one owner, to raise.
 Its commands are methods (:class:`~controller.runtime.kernel.jog_commands.JogCommands`,
 :class:`~controller.runtime.kernel.program_commands.ProgramCommands`), named in the command table.
 """
@@ -18,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from controller.runtime.kernel import alarm_list as codes
+from controller.runtime.kernel.alarm_list import AlarmNote
 from controller.runtime.kernel.executor import TrajectoryExecutor
 from controller.runtime.kernel.jog import ContinuousJog
 from controller.runtime.kernel.jog_commands import JogCommands
@@ -61,43 +64,45 @@ class MotionSupervisor(JogCommands, ProgramCommands):
 
     # --- the cycle ------------------------------------------------------------------------
 
-    def step(self, now: float, dt: float) -> np.ndarray:
-        """The next setpoint; also moves ``q_cmd`` to it."""
+    def step(self, now: float, dt: float) -> tuple[np.ndarray, tuple[AlarmNote, ...]]:
+        """The next setpoint (also moves ``q_cmd`` to it), and the alarms for the kernel to
+        raise (a jog stopped at a limit, a program ended by an error; usually none)."""
         k = self.kernel
         state = k.machine.state
         q = self.q_cmd
+        notes: tuple[AlarmNote, ...] = ()
         if state == State.JOGGING and self.jog is not None:
-            q = self._jog_step(now, dt)
+            q, notes = self._jog_step(now, dt)
         elif state in (State.RUNNING, State.HELD) and self.run is not None:
             q_run = self.run.tick(dt, k.override)
             if k.cycles.running:
                 k.cycles.tick(dt, self.run.file, self.run.line,
                               held=self.run.holding or state == State.HELD)
-            self._after_run_tick()
+            notes = self._after_run_tick()
             if q_run is not None:
                 q = q_run
         self.q_prev, self.q_cmd = self.q_cmd, q
-        return q
+        return q, notes
 
-    def _jog_step(self, now: float, dt: float) -> np.ndarray:
-        k = self.kernel
+    def _jog_step(self, now: float, dt: float) -> tuple[np.ndarray, tuple[AlarmNote, ...]]:
         jog = self.jog
         if isinstance(jog, ContinuousJog):
             q = jog.step(now, dt)
+            notes: tuple[AlarmNote, ...] = ()
             if jog.finished:
                 if jog.message:
                     self.last_message = jog.message
-                    k.alarms.raise_alarm(jog.alarm_code or codes.JOG_JOINT_LIMIT, jog.message, now, severity="info")
+                    notes = (AlarmNote(jog.alarm_code or codes.JOG_JOINT_LIMIT, jog.message, now, severity="info"),)
                 self.jog = None
                 self._jog_ended("jog stopped")
-            return q
+            return q, notes
         halting = self.jog_halting
         q = jog.step(dt, 0.0 if halting else 1.0)
         if jog.done or (halting and jog.stopped):
             self.jog = None
             self.jog_halting = False
             self._jog_ended("incremental jog done" if jog.done else "incremental jog stopped")
-        return q
+        return q, ()
 
     def _jog_ended(self, why: str) -> None:
         """A jog came to rest: back to the program it interrupted (held, off its path), else idle."""
@@ -107,16 +112,17 @@ class MotionSupervisor(JogCommands, ProgramCommands):
         else:
             self.kernel.machine.go(State.IDLE, why)
 
-    def _after_run_tick(self) -> None:
-        """Program bookkeeping after the run ticked (the state changes it implies)."""
+    def _after_run_tick(self) -> tuple[AlarmNote, ...]:
+        """Program bookkeeping after the run ticked (the state changes it implies); the alarm
+        for the kernel to raise when the program ended with an error."""
         k, run = self.kernel, self.run
         if run.error is not None and run.state != RunState.ERROR and run.current is None:
-            k.alarms.raise_alarm(codes.PROGRAM_ERROR, f"{self.program_name}: {run.error}", k.time, severity="warning")
+            note = AlarmNote(codes.PROGRAM_ERROR, f"{self.program_name}: {run.error}", k.time, severity="warning")
             self.last_message = run.error
             run.state = RunState.ERROR
             k.cycles.abort()
             k.machine.go(State.IDLE, f"program {self.program_name} ended with an error")
-            return
+            return (note,)
         if run.state == RunState.STOPPING and run.current is None and not run.moving:
             run.state = RunState.STOPPED
             k.cycles.abort()
@@ -128,6 +134,7 @@ class MotionSupervisor(JogCommands, ProgramCommands):
         elif run.state == RunState.STEPPING and run.step_done and k.machine.state == State.RUNNING:
             run.state = RunState.HELD
             k.machine.go(State.HELD, f"step done (next: line {run.line})")
+        return ()
 
     # --- stops ------------------------------------------------------------------------------
 
