@@ -67,10 +67,14 @@ class DriveUnits:
         if torque_offset is None:
             return self._no_offset
         tau = np.asarray(torque_offset, dtype=float)
-        if tau.shape != (self.n,) or not np.isfinite(tau).all():
-            raise ValueError(f"torque_offset must be a finite ({self.n},) array [N m], got shape {tau.shape}")
-        permille = np.rint(tau * self._permille_per_nm)
-        return np.minimum(np.maximum(permille, -32768), 32767).astype(np.int64).tolist()
+        scaled = (tau * self._permille_per_nm).tolist() if tau.shape == (self.n,) else None
+        if scaled is None or not all(map(math.isfinite, scaled)):
+            if scaled is None or not np.isfinite(tau).all():
+                raise ValueError(f"torque_offset must be a finite ({self.n},) array [N m], got shape {tau.shape}")
+            scaled = [math.copysign(32767.0, x) if math.isinf(x) else x for x in scaled]  # beyond a float
+        # clipped, then rounded half to even as Python ints: the same as rounding first (np.rint)
+        # and clipping then, for the bounds are whole; six numbers, fewer numpy calls
+        return [round(-32768.0 if x < -32768.0 else 32767.0 if x > 32767.0 else x) for x in scaled]
 
     def feedback(self, image: ProcessImage, sent_targets, time: float, cycle: int,
                  late: bool) -> tuple[Feedback, int]:
