@@ -103,7 +103,7 @@ class CollisionMonitor:
         """One cycle: ``measured`` and ``model`` joint torques (6,) [N m]; the first axis beyond
         its threshold, or None."""
         sens = self.sensitivity
-        if not sens.any():
+        if not np.count_nonzero(sens):     # (ndarray.any() costs several times as much)
             return None
         measured = np.asarray(measured, dtype=float)
         model = np.asarray(model, dtype=float)
@@ -119,27 +119,32 @@ class CollisionMonitor:
         return hit
 
     def _check(self, measured: np.ndarray, model: np.ndarray, sens: np.ndarray) -> Collision | None:
-        # six numbers a window: Python floats, in numpy's order of operations (the same bits)
-        m, mo = measured.tolist(), model.tolist()
-        self._residuals.append([a - b for a, b in zip(m, mo)])
+        # six numbers a window: Python floats, in numpy's order of operations (the same bits),
+        # each axis in one pass
+        mo = model.tolist()
+        self._residuals.append([a - b for a, b in zip(measured.tolist(), mo)])
         self._models.append(mo)
         count = len(self._residuals)
         if count < FILTER_PERIODS:
             return None
-        residual = []
-        for column in zip(*self._residuals):
+        residual, limit, level = [], [], []
+        raised = False
+        for column, models, sp, percent, peak in zip(zip(*self._residuals), zip(*self._models), self._share_peak,
+                                                      sens.tolist(), self.peak_level.tolist()):
             total = column[0]
             for x in column[1:]:
                 total += x
-            residual.append(total / count)
-        change = [max(c) - min(c) for c in zip(*self._models)]
-        scale = [x / 100.0 for x in sens.tolist()]
-        limit = [sp * k + DYNAMIC_SHARE * d * k for sp, k, d in zip(self._share_peak, scale, change)]
-        level = [abs(r) / lim if k > 0.0 else 0.0 for r, lim, k in zip(residual, limit, scale)]
+            r = total / count
+            k = percent / 100.0
+            lim = sp * k + DYNAMIC_SHARE * (max(models) - min(models)) * k
+            x = abs(r) / lim if k > 0.0 else 0.0
+            residual.append(r)
+            limit.append(lim)
+            level.append(x)
+            raised = raised or x > peak
         self.limit = np.array(limit)
-        peak = self.peak_level.tolist()
-        if any(x > p for x, p in zip(level, peak)):
-            self.peak_level = np.array([x if x > p else p for x, p in zip(level, peak)])
+        if raised:
+            self.peak_level = np.array([x if x > p else p for x, p in zip(level, self.peak_level.tolist())])
         worst = max(range(len(level)), key=level.__getitem__)
         if level[worst] > 1.0:
             return Collision(worst + 1, residual[worst], limit[worst], float(sens[worst]))
