@@ -289,11 +289,25 @@ class CellNetwork(canopen.Network):
             return
         sim = self.simulation
         with self.send_lock:
-            stamps = [self.stamp(len(data)) for _, data in frames]
+            # stamp() of each frame in turn, and the bits counted, in one pass
+            simulated = self.simulated()
+            end = self.bus_time if self.bus_time > self.floor else self.floor
+            stamps, bits, worst, bitrate = [], 0, 0, self.bitrate
+            for _, data in frames:
+                dlc = len(data)
+                bits += NOMINAL_BITS[dlc]
+                worst += WORST_BITS[dlc]
+                if simulated:
+                    end = end + NOMINAL_BITS[dlc] / bitrate
+                    stamps.append(end)
+                else:
+                    stamps.append(time.time())
+            if simulated and frames:
+                self.bus_time = end
             self.bus.send_frames(frames, stamps)
             self.tx_frames += len(frames)
-            self.tx_bits += sum(NOMINAL_BITS[len(data)] for _, data in frames)
-            self.tx_bits_worst += sum(WORST_BITS[len(data)] for _, data in frames)
+            self.tx_bits += bits
+            self.tx_bits_worst += worst
             if self.drive_side:
                 sim.drive_tx += len(frames)
             else:
