@@ -7,12 +7,16 @@ from __future__ import annotations
 import json
 import os
 import socket
+import threading
 
 import pytest
 
 from controller.runtime import VirtualController
 from controller.runtime.service.admission import RequestRate
-from controller.runtime.service.outbox import Stall
+from controller.runtime.service.outbox import SharedEncodings, Stall
+from controller.runtime.service.urgency import make_urgent
+from controller.runtime.wire import jsonrpc as wire
+from controller.runtime.wire.jsonrpc import Reply
 from controller.runtime.service.server import ControllerServer
 from controller.runtime.wire.client import ControllerClient
 
@@ -177,6 +181,49 @@ def test_a_connection_is_behind_only_while_its_client_takes_nothing_or_its_repli
         taken += 1
         lates.append(stall.check(True, taken, 5000))
     assert lates == [None, None, None, None, pytest.approx(4.0)]
+
+
+def _sched(port: int, role: str) -> int:
+    """The scheduling policy of the server's ``role`` thread ("read" or "write") of the
+    connection from local ``port``."""
+    thread = next(t for t in threading.enumerate() if t.name == f"api-{role}-{port}")
+    return os.sched_getscheduler(thread.native_id)
+
+
+def test_the_estop_path_runs_ahead_of_other_load_and_no_observer_command_does(cabinet):
+    """Observers flooding the server took the controlling session's E-stop round trip from
+    8-26 ms to 128-821 ms: its threads waited for a core behind everything else."""
+    if not make_urgent(None, True):
+        pytest.skip("the OS grants no SCHED_FIFO here")
+    make_urgent(None, False)
+
+    files = {}
+
+    def ask(sock, method, **params):
+        sock.sendall(wire.encode_request(1, method, params))
+        lines = files.setdefault(sock, sock.makefile("rb"))
+        while "id" not in (msg := json.loads(lines.readline())):
+            pass                                      # (an event)
+        return msg
+
+    with ControllerServer(cabinet, "127.0.0.1", 0) as server, \
+            socket.create_connection((server.host, server.port), timeout=10) as op, \
+            socket.create_connection((server.host, server.port), timeout=10) as observer:
+        mine, theirs = op.getsockname()[1], observer.getsockname()[1]
+        assert "result" in ask(op, "take_control") and "result" in ask(observer, "get_state")
+        assert _sched(mine, "read") == os.SCHED_FIFO and _sched(mine, "write") == os.SCHED_FIFO
+        assert _sched(theirs, "read") == os.SCHED_OTHER, "an observer's reader never runs ahead"
+        assert "result" in ask(op, "release_control")
+        assert _sched(mine, "read") == os.SCHED_OTHER
+
+
+def test_a_shared_result_is_the_same_bytes_as_its_own_encoding():
+    data = {"state": "idle", "joints": [0.5, -1e-7, 3.0], "alarms": [{"text": "é \\ \""}], "n": None}
+    for rid in (1, "seven", None, 2**31):
+        assert wire.encode_reply_with(rid, wire.encode_result(data)) == wire.encode_reply(rid, Reply.success(data))
+    shared = SharedEncodings()
+    first = shared.reply(1, Reply.success(data), shared=True)
+    assert shared.reply(2, Reply.success(data), shared=True) == first.replace(b'"id":1', b'"id":2')
 
 
 def test_a_tools_yaml_of_nested_brackets_is_an_error_at_its_place_for_every_program_command(cabinet, folder):

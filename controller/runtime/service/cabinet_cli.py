@@ -204,6 +204,7 @@ def _serve_token(args: argparse.Namespace) -> str | None:
 
 def _serve(args: argparse.Namespace) -> int:
     from controller.runtime.service.server import ControllerServer
+    from controller.runtime.service.urgency import SWITCH_INTERVAL
 
     period = parse_period(args.period)
     if not 0 <= args.port <= 65535:
@@ -228,6 +229,7 @@ def _serve(args: argparse.Namespace) -> int:
                                       f"({why.lower()}); stop what uses that port or give another "
                                       "--port (0 picks a free one)") from None
             with server:
+                sys.setswitchinterval(SWITCH_INTERVAL)   # (the E-stop's path, see urgency)
                 where = f"; cell file {cell}" if cell is not None else ""
                 print(f"controller serve: listening on {server.host}:{server.port} "
                       f"(programs in {programs.resolve()}{where}); Ctrl-C stops", flush=True)

@@ -29,6 +29,7 @@ from typing import Any, Callable
 
 from controller.errors import CabinetError, ControllerError
 from controller.runtime.kernel.process import KernelConfig, build_kernel, kernel_main, rebuild_error
+from controller.runtime.service.urgency import make_urgent
 from controller.runtime.wire.snapshot import render_state
 
 #: How long a kernel command may take before the call gives up [s] (enable runs bus cycles).
@@ -146,10 +147,12 @@ class KernelProcess:
 
     def statistics(self) -> dict:
         """The statistics the kernel published last (every ``STATISTICS_PERIOD``): reading
-        them costs the cycle nothing, however many ask."""
-        return dict(self._statistics)
+        them costs the cycle nothing, however many ask. The same dict until the next
+        publication (so a reply to it is encoded once, not per request): read it, never change it."""
+        return self._statistics
 
     def _read(self) -> None:
+        make_urgent(None, True)        # the kernel's replies (an E-stop's) ahead of other load
         try:
             while True:
                 msg = self._conn.recv()

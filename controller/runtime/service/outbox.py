@@ -1,4 +1,5 @@
-"""A connection's sending side: bytes out without blocking for long, and a stall deadline.
+"""A connection's sending side: bytes out without blocking for long, a stall deadline, and what
+all connections share (each event, and each published result, encoded once).
 
 Observers are paced by not reading their socket (admission.RequestRate), so a client that
 floods requests and never reads gets its replies at its request rate: it never reaches the
@@ -15,7 +16,11 @@ import select
 import socket
 import sys
 import time
+import threading
 from typing import Callable
+
+from controller.runtime.wire import jsonrpc as wire
+from controller.runtime.wire.jsonrpc import Event, Reply
 
 try:                                   # POSIX; elsewhere unsent_bytes says it cannot tell
     import fcntl
@@ -23,6 +28,9 @@ try:                                   # POSIX; elsewhere unsent_bytes says it c
 except ImportError:                    # pragma: no cover
     fcntl = termios = None
 
+#: Commands whose result is a copy the cabinet publishes (the same object until the next
+#: publication, never changed): encoded once for every observer asking until then.
+SHARED_RESULTS = frozenset({"get_state", "get_statistics"})
 #: Seconds the writer waits for its socket at a time (then it checks whether it is behind).
 WRITE_SLICE = 0.2
 #: Seconds a connection may stay behind (see :class:`Stall`) before it is closed: far longer than
@@ -130,3 +138,38 @@ class Sender:
                 return False
             if not view:
                 return True
+
+
+class SharedEncodings:
+    """Encode each event once, however many connections send it, and each shared result (the
+    published snapshot and statistics, the same object until the next publication) once,
+    however many observers ask for it."""
+
+    def __init__(self) -> None:
+        self._event: tuple[object, bytes] | None = None
+        self._results: list[tuple[object, bytes]] = []     # the latest first
+        self._lock = threading.Lock()
+
+    def encode(self, event: Event) -> bytes:
+        with self._lock:
+            last = self._event
+            if last is not None and last[0] is event:
+                return last[1]
+            data = wire.encode_event(event)
+            self._event = (event, data)
+            return data
+
+    def reply(self, rid, reply: Reply, shared: bool = False) -> bytes:
+        """``wire.encode_reply(rid, reply)``; a ``shared`` result (see SHARED_RESULTS) seen
+        lately is not encoded again."""
+        data = reply.data
+        if not (shared and reply.ok and isinstance(data, dict)):
+            return wire.encode_reply(rid, reply)
+        with self._lock:
+            for obj, result in self._results:
+                if obj is data:
+                    break
+            else:
+                result = wire.encode_result(data)
+                self._results = [(data, result)] + self._results[:len(SHARED_RESULTS) - 1]
+        return wire.encode_reply_with(rid, result)

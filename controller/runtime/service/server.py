@@ -27,7 +27,9 @@ from controller.errors import ControllerError
 from controller.runtime.service.admission import (ADMISSION_TIMEOUT, MAX_PENDING, MAX_QUEUED_REPLY_BYTES,
                                                   OBSERVER_BURST, OBSERVER_RATE, OBSERVERS_BURST,
                                                   OBSERVERS_RATE, Admission, ReplyBudget, RequestRate)
-from controller.runtime.service.outbox import STALL_TIMEOUT, WRITE_SLICE, Sender
+from controller.runtime.kernel.process import URGENT_COMMANDS
+from controller.runtime.service.outbox import SHARED_RESULTS, STALL_TIMEOUT, WRITE_SLICE, SharedEncodings, Sender
+from controller.runtime.service.urgency import make_urgent, ordinary
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.service.cabinet import VirtualController
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
@@ -48,23 +50,6 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return host == "localhost"
-
-
-class _EncodedEvents:
-    """Encode each event once, however many connections send it."""
-
-    def __init__(self) -> None:
-        self._last: tuple[int, bytes] | None = None
-        self._lock = threading.Lock()
-
-    def encode(self, event: Event) -> bytes:
-        with self._lock:
-            last = self._last
-            if last is not None and last[0] == id(event):
-                return last[1]
-            data = wire.encode_event(event)
-            self._last = (id(event), data)
-            return data
 
 
 def tokens_equal(given: object, token: str) -> bool:
@@ -92,6 +77,7 @@ class _Connection:
         self._sender = Sender(sock, server.stall_timeout, lambda: (self._budget.count, self._budget.bytes))
         self._wake = threading.Condition()
         self._closed = False
+        self._urgent = self._granted = False   # see _keep_urgency
         self.reader = threading.Thread(target=self._read, name=f"api-read-{address[1]}", daemon=True)
         self.writer = threading.Thread(target=self._write, name=f"api-write-{address[1]}", daemon=True)
 
@@ -129,8 +115,8 @@ class _Connection:
             pass
         return True
 
-    def _send_reply(self, rid, reply: Reply) -> None:
-        data = wire.encode_reply(rid, reply)
+    def _send_reply(self, rid, reply: Reply, method: str | None = None) -> None:
+        data = self.server.encoded.reply(rid, reply, method in SHARED_RESULTS)
         with self._wake:
             overflow = not self._budget.fits(len(data))
             if not overflow:
@@ -225,9 +211,29 @@ class _Connection:
                                                    '{"method": "authenticate", "params": {"token": ...}} first '
                                                    "(controller serve printed where the token file is)", wire.AUTH))
             return
-        self._send_reply(req.id, self.session.request(req.method, req.params))
+        urgent = self._keep_urgency()
+        if req.method in URGENT_COMMANDS:
+            reply = self.session.request(req.method, req.params)
+        else:
+            with ordinary(urgent):
+                reply = self.session.request(req.method, req.params)
+        self._send_reply(req.id, reply, req.method)
+        self._keep_urgency()             # (it may have taken or released control)
+
+    def _keep_urgency(self) -> bool:
+        """While this connection's session holds control, its reader runs ahead of other load
+        (see urgency: its writer always does); True if it does now."""
+        want = self.session is not None and self.server.controller.hub.control is self.session
+        if want != self._urgent:
+            self._urgent = want
+            self._granted = make_urgent(None, want) and want
+        return self._granted
 
     def _write(self) -> None:
+        # Every writer runs ahead of other load (urgency): what it sends is bounded by the
+        # server's own rates (events, paced replies), never by what a client sends, and a
+        # writer preempted while it holds the interpreter lock would hold up the E-stop's path.
+        make_urgent(None, True)
         sender = self._sender
         while True:
             with self._wake:
@@ -306,7 +312,7 @@ class ControllerServer:
         self.observer_rate, self.observer_burst = float(observer_rate), int(observer_burst)
         self.observers_rate = RequestRate(observers_rate, observers_burst)
         self.stall_timeout = float(stall_timeout)
-        self.encoded = _EncodedEvents()
+        self.encoded = SharedEncodings()
         try:
             self._sock = socket.create_server((host, port), reuse_port=False)
         except OverflowError:

@@ -184,6 +184,17 @@ def encode_reply(rid: Any, reply: Reply) -> bytes:
     return dumps({"jsonrpc": "2.0", "id": rid, "error": {"code": reply.code or REFUSED, "message": reply.error}})
 
 
+def encode_result(data: Any) -> bytes:
+    """A reply's result alone, for :func:`encode_reply_with` (a result many replies share)."""
+    return json.dumps(data, separators=(",", ":"), allow_nan=False).encode("utf-8")
+
+
+def encode_reply_with(rid: Any, result: bytes) -> bytes:
+    """The same bytes as ``encode_reply(rid, Reply.success(data))`` with ``result`` =
+    ``encode_result(data)``: the shared part is not encoded again."""
+    return b'{"jsonrpc":"2.0","id":' + json.dumps(rid).encode("utf-8") + b',"result":' + result + b"}\n"
+
+
 def encode_event(event: Event) -> bytes:
     return dumps({"jsonrpc": "2.0", "method": event.kind, "params": event.data})
 
