@@ -3,8 +3,9 @@
 Wire format: :mod:`controller.runtime.wire.jsonrpc` (JSON-RPC 2.0, one object per line). Each
 connection has a reader thread and a writer thread with a bounded outbox: events are encoded
 once for all connections, a slow client loses old ``state`` events rather than stalling
-anybody, and a client that lets its replies pile up (it sends without reading) is disconnected
-with a log line. Connections are limited in number; off loopback every connection must first
+anybody, and a client that lets its replies pile up (it sends without reading: its replies
+exceed the reply budget, or it stays behind for a few seconds, see outbox.Stall) is
+disconnected with a log line and everything it held is freed. Connections are limited in number; off loopback every connection must first
 authenticate with the server's token (``{"method": "authenticate", "params": {"token": ...}}``).
 What a connection may use before and after it is admitted (a pool and a deadline of its own
 while pending, a request rate without control, replies by count and bytes) is
@@ -26,6 +27,9 @@ from controller.errors import ControllerError
 from controller.runtime.service.admission import (ADMISSION_TIMEOUT, MAX_PENDING, MAX_QUEUED_REPLY_BYTES,
                                                   OBSERVER_BURST, OBSERVER_RATE, OBSERVERS_BURST,
                                                   OBSERVERS_RATE, Admission, ReplyBudget, RequestRate)
+from controller.runtime.kernel.process import URGENT_COMMANDS
+from controller.runtime.service.outbox import SHARED_RESULTS, STALL_TIMEOUT, WRITE_SLICE, SharedEncodings, Sender
+from controller.runtime.service.urgency import make_urgent, ordinary
 from controller.runtime.wire import jsonrpc as wire
 from controller.runtime.service.cabinet import VirtualController
 from controller.runtime.wire.jsonrpc import Event, Reply, WireError
@@ -46,23 +50,6 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return host == "localhost"
-
-
-class _EncodedEvents:
-    """Encode each event once, however many connections send it."""
-
-    def __init__(self) -> None:
-        self._last: tuple[int, bytes] | None = None
-        self._lock = threading.Lock()
-
-    def encode(self, event: Event) -> bytes:
-        with self._lock:
-            last = self._last
-            if last is not None and last[0] == id(event):
-                return last[1]
-            data = wire.encode_event(event)
-            self._last = (id(event), data)
-            return data
 
 
 def tokens_equal(given: object, token: str) -> bool:
@@ -87,8 +74,10 @@ class _Connection:
         self._events: deque[bytes] = deque(maxlen=server.max_queued_events)
         self._replies: deque[bytes] = deque()
         self._budget = ReplyBudget(server.max_queued_replies, server.max_queued_reply_bytes)
+        self._sender = Sender(sock, server.stall_timeout, lambda: (self._budget.count, self._budget.bytes))
         self._wake = threading.Condition()
         self._closed = False
+        self._urgent = self._granted = False   # see _keep_urgency
         self.reader = threading.Thread(target=self._read, name=f"api-read-{address[1]}", daemon=True)
         self.writer = threading.Thread(target=self._write, name=f"api-write-{address[1]}", daemon=True)
 
@@ -126,8 +115,8 @@ class _Connection:
             pass
         return True
 
-    def _send_reply(self, rid, reply: Reply) -> None:
-        data = wire.encode_reply(rid, reply)
+    def _send_reply(self, rid, reply: Reply, method: str | None = None) -> None:
+        data = self.server.encoded.reply(rid, reply, method in SHARED_RESULTS)
         with self._wake:
             overflow = not self._budget.fits(len(data))
             if not overflow:
@@ -135,12 +124,15 @@ class _Connection:
                 self._replies.append(data)
                 self._wake.notify()
         if overflow:
-            logger.warning("client %s does not read its replies (%d queued, %d bytes): disconnected",
-                           self.address, self._budget.count, self._budget.bytes)
-            if self.session is not None:
-                self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
-                                                  f"without reading the replies")
-            self.close()
+            self._drop_unread(f"{self._budget.count} replies queued, {self._budget.bytes} bytes")
+
+    def _drop_unread(self, how: str) -> None:
+        """Close a connection whose client sends requests without reading the replies, saying so."""
+        logger.warning("client %s does not read its replies (%s): disconnected", self.address, how)
+        if self.session is not None:
+            self.server.controller.kernel_log(f"session {self.session.id} disconnected: it sent requests "
+                                              f"without reading the replies ({how})")
+        self.close()
 
     def refuse(self, why: str) -> None:
         """Close a connection that is still pending, saying why (from any thread)."""
@@ -219,24 +211,51 @@ class _Connection:
                                                    '{"method": "authenticate", "params": {"token": ...}} first '
                                                    "(controller serve printed where the token file is)", wire.AUTH))
             return
-        self._send_reply(req.id, self.session.request(req.method, req.params))
+        urgent = self._keep_urgency()
+        if req.method in URGENT_COMMANDS:
+            reply = self.session.request(req.method, req.params)
+        else:
+            with ordinary(urgent):
+                reply = self.session.request(req.method, req.params)
+        self._send_reply(req.id, reply, req.method)
+        self._keep_urgency()             # (it may have taken or released control)
+
+    def _keep_urgency(self) -> bool:
+        """While this connection's session holds control, its reader runs ahead of other load
+        (see urgency: its writer always does); True if it does now."""
+        want = self.session is not None and self.server.controller.hub.control is self.session
+        if want != self._urgent:
+            self._urgent = want
+            self._granted = make_urgent(None, want) and want
+        return self._granted
 
     def _write(self) -> None:
+        # Every writer runs ahead of other load (urgency): what it sends is bounded by the
+        # server's own rates (events, paced replies), never by what a client sends, and a
+        # writer preempted while it holds the interpreter lock would hold up the E-stop's path.
+        make_urgent(None, True)
+        sender = self._sender
         while True:
             with self._wake:
-                while not self._replies and not self._events and not self._closed:
-                    self._wake.wait()
-                if self._closed and not self._replies:
+                while not self._replies and not self._events and not self._closed and sender.stalled is None:
+                    if not sender.behind():
+                        self._wake.wait(WRITE_SLICE if sender.unsent() else None)
+                if sender.stalled is not None or (self._closed and not self._replies):
                     break
-                if self._replies:
+                reply = bool(self._replies)
+                if reply:
                     data = self._replies.popleft()
                     self._budget.remove(len(data))
                 else:
                     data = self._events.popleft()
-            try:
-                self.sock.sendall(data)
-            except OSError:
+            if not sender.send(data):
                 break
+        if sender.stalled is not None:
+            self._drop_unread(sender.stalled)
+        with self._wake:                 # what it held goes with it
+            self._replies.clear()
+            self._events.clear()
+            self._budget.clear()
         try:
             self.sock.close()
         except OSError:
@@ -278,7 +297,7 @@ class ControllerServer:
                  max_queued_reply_bytes: int = MAX_QUEUED_REPLY_BYTES, max_pending: int = MAX_PENDING,
                  admission_timeout: float = ADMISSION_TIMEOUT, observer_rate: float = OBSERVER_RATE,
                  observer_burst: int = OBSERVER_BURST, observers_rate: float = OBSERVERS_RATE,
-                 observers_burst: int = OBSERVERS_BURST):
+                 observers_burst: int = OBSERVERS_BURST, stall_timeout: float = STALL_TIMEOUT):
         if not is_loopback(host) and not token:
             raise ControllerError(f"--host {host} is not loopback: anyone who reaches it could move the "
                                   "robot; give a token (--token or --token-file) or serve on 127.0.0.1")
@@ -292,7 +311,8 @@ class ControllerServer:
         self.admission_timeout = float(admission_timeout)
         self.observer_rate, self.observer_burst = float(observer_rate), int(observer_burst)
         self.observers_rate = RequestRate(observers_rate, observers_burst)
-        self.encoded = _EncodedEvents()
+        self.stall_timeout = float(stall_timeout)
+        self.encoded = SharedEncodings()
         try:
             self._sock = socket.create_server((host, port), reuse_port=False)
         except OverflowError:
