@@ -231,6 +231,14 @@ class RigidBodyBank:
         The sub-steps work on the six axes as Python floats (each axis's loop, friction and
         hard stop a few scalar operations) around one Pinocchio ``aba`` call: for six numbers
         that is some three times faster than numpy's per-call overhead (bench_dynamics.py)."""
+        if (self.wrench is None and not np.count_nonzero(powered) and not np.count_nonzero(self._powered)
+                and not np.count_nonzero(self.w) and np.count_nonzero(self.brake_closed) == self.n
+                and not np.count_nonzero(self.brake_failed)):
+            # every drive off and off before, every brake closed and sound, the arm at rest: the
+            # brakes stay as they are and lock every joint, so the period stands still (below,
+            # the same in more calls; the servo-off cell's usual state)
+            self._stand_still()
+            return
         target = np.asarray(target, dtype=float)
         powered = np.asarray(powered, dtype=bool)
         self._brakes(powered)
