@@ -202,8 +202,8 @@ class RigidBodyBank:
     # --- brakes ----------------------------------------------------------------------------
 
     def _brakes(self, powered: np.ndarray) -> None:
-        if not np.count_nonzero(self.brake_closed) and np.array_equal(powered, self._powered):
-            return           # every brake open and stays so: nothing changes
+        if not np.count_nonzero(self.brake_closed) and powered.tobytes() == self._powered.tobytes():
+            return           # every brake open and stays so: nothing changes (the same six bools)
         rising = powered & ~self._powered
         falling = ~powered & self._powered
         self._release_at[rising] = self.time + BRAKE_RELEASE_TIME
