@@ -27,6 +27,40 @@ from controller.fieldbus.simulation import BusSimulation
 logger = logging.getLogger(__name__)
 
 
+class _DataFrame(can.Message):
+    """An 11-bit data frame as python-can's :class:`can.Message` holds it, built by setting each
+    of its attributes (their values as ``Message(..., is_extended_id=False, dlc=len(data),
+    check=False)`` sets them): the constructor's keyword handling costs more than twice as much,
+    and the cycle sends some twenty frames. Used only while ``Message`` has exactly these
+    attributes (:data:`_QUICK_FRAMES`); a python-can with others gets its own constructor."""
+
+    __slots__ = ()
+
+    def __init__(self, timestamp: float, arbitration_id: int, channel, data: bytes, is_rx: bool):
+        self.timestamp = timestamp
+        self.arbitration_id = arbitration_id
+        self.is_extended_id = False
+        self.is_remote_frame = False
+        self.is_error_frame = False
+        self.channel = channel
+        self.is_fd = False
+        self.is_rx = is_rx
+        self.bitrate_switch = False
+        self.error_state_indicator = False
+        self.data = bytearray(data)
+        self.dlc = len(data)
+
+
+_QUICK_FRAMES = set(can.Message.__slots__) - {"__weakref__"} == {
+    "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "channel",
+    "is_fd", "is_rx", "bitrate_switch", "error_state_indicator", "data", "dlc"}
+
+
+def _message_frame(timestamp: float, arbitration_id: int, channel, data: bytes, is_rx: bool) -> can.Message:
+    return can.Message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
+                       channel=channel, dlc=len(data), data=data, is_rx=is_rx, check=False)
+
+
 class CellVirtualBus(VirtualBus):
     """python-can's virtual bus, cheaper per frame: frames are copied with the Message
     constructor (``deepcopy`` costs 7 us a frame) and the receive queue is a C-implemented
@@ -97,14 +131,13 @@ class CellVirtualBus(VirtualBus):
             timestamps = [time.time()] * len(frames)
         recipients = [(bus_queue.put, bus_queue is not self.queue) for bus_queue in self.channel
                       if bus_queue is not self.queue or self.receive_own_messages]
-        channel_id, message = self.channel_id if self.tag is None else self.tag, can.Message
+        channel_id = self.channel_id if self.tag is None else self.tag
+        frame = _DataFrame if _QUICK_FRAMES else _message_frame
         failed = False
         for (arbitration_id, data), timestamp in zip(frames, timestamps):
-            dlc = len(data)
             for put, is_rx in recipients:
                 try:
-                    put(message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
-                                channel=channel_id, dlc=dlc, data=data, is_rx=is_rx, check=False), block=True)
+                    put(frame(timestamp, arbitration_id, channel_id, data, is_rx), block=True)
                 except queue.Full:
                     failed = True
         if failed:

@@ -84,6 +84,30 @@ def test_a_plain_python_can_bus_can_watch_the_channel(cell):
     assert 0x080 in ids and 0x181 in ids
 
 
+def test_a_watcher_gets_the_cyclic_frames_as_complete_python_can_messages(cell):
+    """The cyclic frames are built the quick way; a third-party tool on the channel still gets
+    messages with every field python-can's own constructor would give them."""
+    import copy
+    import pickle
+
+    drives, master = cell
+    with can.Bus(interface="virtual", channel=master.channel) as watcher:
+        master.cycle(None)
+        got = []
+        while (msg := watcher.recv(0.0)) is not None:
+            got.append(msg)
+    assert len(got) >= 19
+    for msg in got:
+        assert isinstance(msg, can.Message)
+        plain = can.Message(timestamp=msg.timestamp, arbitration_id=msg.arbitration_id, is_extended_id=False,
+                            channel=msg.channel, dlc=len(msg.data), data=bytes(msg.data), is_rx=msg.is_rx)
+        assert msg.equals(plain, timestamp_delta=0.0, check_channel=True, check_direction=True)
+        assert (msg.is_fd, msg.bitrate_switch, msg.error_state_indicator, msg.is_remote_frame,
+                msg.is_error_frame) == (False,) * 5
+        assert isinstance(msg.data, bytearray) and msg.dlc == len(msg.data) and str(msg)
+        assert copy.copy(msg).equals(msg) and pickle.loads(pickle.dumps(msg)).equals(msg)
+
+
 def test_unknown_interface_is_a_clear_error(robot):
     with pytest.raises(BusConfigError, match="cannot open CAN interface 'nonexistent'"):
         CanopenMaster(robot, interface="nonexistent", channel="x")
