@@ -11,7 +11,12 @@ remapped PDO, a controlword written over SDO) and for drives that go quiet:
   than the configured time-out raises 0x8611 from the master's side;
 - an SDO write to a drive by another node raises 0xFF22, and the drive's mapping is read back
   before its next enable;
-- a drive whose heartbeat stays away for the consumer time-out raises 0x8130.
+- a drive whose heartbeat stays away for the consumer time-out raises 0x8130;
+- a drive whose cyclic feedback (TPDO 1 and 2, answering each SYNC) stays away for
+  :data:`FEEDBACK_LOST_CYCLES` cycles raises 0xFF25 and has its power removed, whatever its
+  heartbeat says (a realtime cycle that started late, with no time left to wait for them,
+  does not count): a heartbeat is one frame any node can send (issue 25, item 11: a silenced
+  axis whose heartbeat a third node spoofed ran unsupervised for 1.14 s, 65 deg off).
 
 Each alarm is raised once per axis until the axis is reset.
 """
@@ -25,8 +30,11 @@ import numpy as np
 from controller.fieldbus import cia402 as sm
 from controller.bus.alarm_book import AlarmBook
 from controller.bus.feedback import DRIVE_LEFT_ENABLED, FOREIGN_SDO_WRITE, Alarm, Feedback, emcy_meaning
+from controller.fieldbus.emcy import FEEDBACK_LOST
 
 HEARTBEAT_LOST = 0x8130
+#: Cycles in a row without an axis's TPDOs that make its feedback lost (12 ms at 4 ms).
+FEEDBACK_LOST_CYCLES = 3
 #: The master's own following-error window, as a multiple of the one it configures in the drives
 #: (a little wider, so that it never pre-empts them).
 MASTER_WINDOW_FACTOR = 1.5
@@ -59,6 +67,7 @@ class DriveSupervision:
         self.touched = [False] * n
         self._heartbeat_seen: list[float | None] = [None] * n
         self._heartbeat_lost = [False] * n
+        self._unanswered = [0] * n          # cycles in a row without the axis's TPDOs
 
     def enabling(self, axes) -> None:
         """Axes (1-based) about to be enabled: their supervision starts afresh."""
@@ -71,6 +80,7 @@ class DriveSupervision:
         for a in axes:
             self._heartbeat_lost[a - 1] = False
             self._heartbeat_seen[a - 1] = None
+            self._unanswered[a - 1] = 0
 
     def restart_heartbeats(self) -> None:
         self._heartbeat_seen = [None] * len(self._heartbeat_seen)
@@ -90,6 +100,13 @@ class DriveSupervision:
         axis; a drive that left on its own is set to stay disabled there)."""
         fresh, errors = fb.fresh.tolist(), fb.following_error.tolist()   # (plain values index faster)
         for i in range(len(wanted)):
+            if fresh[i]:
+                self._unanswered[i] = 0
+            elif not fb.late and self._unanswered[i] < FEEDBACK_LOST_CYCLES:   # (a late cycle had no time)
+                self._unanswered[i] += 1
+                if self._unanswered[i] == FEEDBACK_LOST_CYCLES:
+                    self._feedback_lost(i, wanted, now)
+                    continue
             if self._supervised[i]:
                 continue
             now_state = fb.state[i]
@@ -110,6 +127,14 @@ class DriveSupervision:
                                                   f"window {math.degrees(self.window[i]):.2f} deg)", now, "master"))
             else:
                 self._fe_count[i] = 0
+
+    def _feedback_lost(self, i: int, wanted: list[str], now: float) -> None:
+        """Axis ``i + 1`` answered no SYNC for FEEDBACK_LOST_CYCLES cycles: the master cannot see
+        it move, so it is not driven any more (power off, its brake closes) and an alarm says so."""
+        self._supervised[i] = True
+        wanted[i] = sm.SWITCH_ON_DISABLED
+        self.alarms.raise_alarm(Alarm(i + 1, FEEDBACK_LOST, f"{emcy_meaning(FEEDBACK_LOST)} (no TPDO for "
+                                      f"{FEEDBACK_LOST_CYCLES} cycles; its heartbeat does not count)", now, "master"))
 
     def check_heartbeats(self, bus_now: float, last_heard, now: float) -> None:
         """``last_heard`` (n,): the bus time of each drive's latest heartbeat (None: none yet)."""

@@ -1,6 +1,6 @@
 """EMCY error codes and their meanings: what the drives send and the master reads (CiA 301 / CiA 402).
 
-The device-specific codes 0xFF20-0xFF24 are the master's own findings, raised as alarms of the
+The device-specific codes 0xFF20-0xFF25 are the master's own findings, raised as alarms of the
 same kind so that one table names every code either side of the bus produces.
 """
 
@@ -25,12 +25,14 @@ EMCY_MEANINGS = {
     0xFF22: "SDO write to the drive by another node",
     0xFF23: "NMT state changed by another node",
     0xFF24: "axis did not slow down as commanded in a stop: power removed",
+    0xFF25: "cyclic feedback (the TPDOs answering SYNC) missing: power removed",
 }
 DRIVE_LEFT_ENABLED = 0xFF20
 PDO_MAPPING_CHANGED = 0xFF21
 FOREIGN_SDO_WRITE = 0xFF22
 FOREIGN_NMT = 0xFF23
 STOP_NOT_SLOWING = 0xFF24
+FEEDBACK_LOST = 0xFF25
 _CLASSES = (  # (mask, code, meaning) for codes not listed above
     (0xFF00, 0x1000, "generic error"),
     (0xF000, 0x2000, "current"),

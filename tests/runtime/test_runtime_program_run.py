@@ -257,7 +257,9 @@ def test_injected_drive_fault_mid_program_alarm_safe_stop_reset_continue(cabinet
 
 
 @pytest.mark.parametrize("kind,code,plant", [
-    ("overcurrent", "0x2310", None), ("heartbeat", "0x8130", None), ("silence", "0x8130", None),
+    ("overcurrent", "0x2310", None), ("heartbeat", "0x8130", None),
+    # a silenced drive: the master misses its answers to SYNC long before its heartbeat
+    ("silence", "0xFF25", None),
     # a blocked axis on the inertia plant: the drive's following error (on the dynamics plant
     # the torque it builds against the block trips collision supervision first, 0xFF0B)
     ("following_error", "0x8611", "inertia")])

@@ -9,6 +9,7 @@ import canopen
 import numpy as np
 import pytest
 
+from controller.bus.supervision import FEEDBACK_LOST_CYCLES
 from controller.fieldbus import EDS_PATH
 from controller.runtime.kernel.states import State
 
@@ -84,6 +85,16 @@ POINTS
 """
 
 
+def spin_j4(op, cabinet, programs) -> None:
+    """Run ``spin`` in AUTO until J4 turns fast (over 200 deg/s) past -40 deg."""
+    (programs / "spin.prg").write_text(SPIN)
+    op.ready("AUTO", enabling=False)
+    op.ok("load_program", program="spin")
+    op.ok("run")
+    op.until(lambda: cabinet.kernel.feedback.position[3] < np.radians(-40), 10.0)
+    assert np.degrees(abs(cabinet.kernel.feedback.velocity[3])) > 200, "J4 runs fast"
+
+
 def test_a_foreign_quick_stop_deceleration_does_not_turn_the_stop_into_a_runaway(op, cabinet, programs):
     """A slow 0x6085 written to all six drives: the cabinet raised 0xFF22 and stopped with the
     drives' own quick-stop ramp, which no longer slowed down in time (with 1 inc/s², J4 went
@@ -92,12 +103,7 @@ def test_a_foreign_quick_stop_deceleration_does_not_turn_the_stop_into_a_runaway
     moved the cabinet's simulated time even before item 5's fix, and only the stop is tested."""
     third_node = canopen.Network()
     third_node.connect(interface="virtual", channel=cabinet.channel, preserve_timestamps=True)
-    (programs / "spin.prg").write_text(SPIN)
-    op.ready("AUTO", enabling=False)
-    op.ok("load_program", program="spin")
-    op.ok("run")
-    op.until(lambda: cabinet.kernel.feedback.position[3] < np.radians(-40), 10.0)
-    assert np.degrees(abs(cabinet.kernel.feedback.velocity[3])) > 200, "J4 runs fast"
+    spin_j4(op, cabinet, programs)
     q4 = cabinet.kernel.feedback.position[3]
     nodes = [third_node.add_node(n, str(EDS_PATH)) for n in (4, 1, 2, 3, 5, 6)]   # the fast one first
     driver = LockstepDriver(op, step=0.008, pause=0.0005)
@@ -204,3 +210,29 @@ def test_a_bad_pdo_map_on_one_node_affects_no_other_and_reset_recovers(op, cabin
     op.advance(0.2)
     assert op.state() == State.IDLE and codes(op) == set()
     assert cabinet.kernel.feedback.fresh.all()
+
+
+def test_a_silenced_axis_whose_heartbeat_a_third_node_spoofs_is_stopped_within_three_cycles(op, cabinet, third_node,
+                                                                                            programs):
+    """Drive 4 stops sending (its transmitter silenced) while a third node keeps sending its
+    heartbeat: the cabinet ran it unsupervised for 1.14 s and then showed J4 65° off. The master
+    watches each axis's answer to SYNC, whatever its heartbeat says."""
+    spin_j4(op, cabinet, programs)
+    op.ok("inject_fault", axis=4, kind="silence")
+    for cycles in range(1, 100):
+        third_node.send_message(0x704, bytes([0x05]))      # "node 4 is OPERATIONAL"
+        op.advance(cabinet.period)
+        if ("0xFF25", 4) in codes(op):
+            break
+    assert cycles <= FEEDBACK_LOST_CYCLES, f"the alarm came after {cycles} cycles"
+    assert op.state() == State.FAULT
+    shown = cabinet.kernel.feedback.position[3]
+    for _ in range(100):                                   # 0.4 s more of spoofed heartbeats
+        third_node.send_message(0x704, bytes([0x05]))
+        op.advance(cabinet.period)
+    op.ok("reset")                                         # its transmitter back: what it really did
+    op.advance(0.1)
+    q = cabinet.kernel.feedback
+    assert q.fresh.all() and np.abs(q.velocity).max() < 1e-3
+    assert np.degrees(abs(q.position[3] - shown)) < 20, "J4 moved unseen by " \
+        f"{np.degrees(q.position[3] - shown):.1f} deg"
