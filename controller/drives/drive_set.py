@@ -62,6 +62,12 @@ def factory_settings(joint, scaling: AxisScaling) -> dict:
     }
 
 
+def factory_of(joint, scaling: AxisScaling) -> dict:
+    """Every value an axis's drive takes at power-up besides its EDS defaults:
+    ``{(index, sub): int}`` (what a restore of the factory parameters returns to)."""
+    return {**factory_settings(joint, scaling), **profile_defaults(joint, scaling)}
+
+
 class DriveSet:
     """The six drives of a cell. Use :func:`emulate_drives` (a context manager).
 
@@ -122,7 +128,7 @@ class DriveSet:
         switches = switches_of(robot)
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
             od = canopen.import_od(str(EDS_PATH), node_id)
-            factory = {**factory_settings(joint, scaling), **profile_defaults(joint, scaling)}
+            factory = factory_of(joint, scaling)
             node = EmulatedDrive(node_id, i, od, factory, scaling.increments_per_rad,
                                  parameter_dir=self.parameter_dir,
                                  **drive_mechanics(joint, scaling, self.bank.params[i], switches[i]))

@@ -59,6 +59,16 @@ class ParameterStore:
     def load(self) -> dict[tuple[int, int], bytes]:
         """The stored values (empty if none); a damaged file is reported and ignored."""
         try:
+            return self.read()
+        except ValueError as exc:
+            logger.warning("%s: stored drive parameters ignored (%s); the drive uses its factory "
+                           "values: delete the file or store again", self.path, exc)
+            return {}
+
+    def read(self) -> dict[tuple[int, int], bytes]:
+        """The stored values (empty if there is no file); ValueError says what is wrong with a
+        damaged one (too large, not JSON, nested too deeply, not this format)."""
+        try:
             if self.path.stat().st_size > MAX_FILE_BYTES:
                 raise ValueError(f"larger than {MAX_FILE_BYTES} bytes")
             raw = json.loads(self.path.read_text(encoding="utf-8"))
@@ -71,10 +81,10 @@ class ParameterStore:
             return out
         except FileNotFoundError:
             return {}
-        except (OSError, ValueError, UnicodeDecodeError) as exc:
-            logger.warning("%s: stored drive parameters ignored (%s); the drive uses its factory "
-                           "values: delete the file or store again", self.path, exc)
-            return {}
+        except RecursionError:
+            raise ValueError("nested too deeply") from None
+        except (OSError, UnicodeDecodeError, TypeError) as exc:
+            raise ValueError(str(exc)) from None
 
     def save(self, values: dict[tuple[int, int], bytes], group: int) -> None:
         """Replace the stored values of ``group`` (0x1010 sub-index) by ``values``."""

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 
 import canopen
@@ -11,6 +12,7 @@ import pytest
 
 from controller.bus.supervision import FEEDBACK_LOST_CYCLES
 from controller.fieldbus import EDS_PATH
+from controller.runtime import VirtualController
 from controller.runtime.kernel.states import State
 
 from runtime_helpers import LockstepDriver, Operator
@@ -177,7 +179,9 @@ def test_parameters_a_third_node_stored_do_not_carry_over_into_the_next_cabinet(
         op.ready("T2")
         op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=2.0)
         op.advance(1.0)
-        assert codes(op) == set() and op.state() == State.IDLE
+        assert codes(op) == {("0xFF0C", 1)} and op.state() == State.IDLE   # a warning: what was stored
+        said = next(a["text"] for a in op.ok("get_state")["alarms"] if a["code"] == "0xFF0C")
+        assert "node-1.json" in said and "0x2011:0" in said and "restored the factory values" in said
         assert np.degrees(second.kernel.feedback.position[0]) == pytest.approx(2.0, abs=0.05)
     finally:
         second.shutdown()
@@ -236,3 +240,38 @@ def test_a_silenced_axis_whose_heartbeat_a_third_node_spoofs_is_stopped_within_t
     assert q.fresh.all() and np.abs(q.velocity).max() < 1e-3
     assert np.degrees(abs(q.position[3] - shown)) < 20, "J4 moved unseen by " \
         f"{np.degrees(q.position[3] - shown):.1f} deg"
+
+
+def test_the_cabinet_names_a_stored_file_that_held_something_wrong_and_what_it_did(programs, tmp_path):
+    """Stored parameters of the cabinet's drives go at every boot (their factory values are
+    restored), silently: a saved 0x6091:1 = 0 or 0x2011 = 1 left no trace, and a stored file of
+    nested brackets was a RecursionError in the drive's power-up (the cabinet did not start)."""
+    folder = tmp_path / "cabinet-drives"
+    folder.mkdir()
+    entries = {"6091:01": "00000000", "2011:00": "01", "9999:00": "00", "6085:00": "01", "607D:01": "00000000"}
+    (folder / "node-1.json").write_text(json.dumps({"format": 1, "objects": entries}))
+    (folder / "node-2.json").write_text("[" * 100_000 + "]" * 100_000)
+    (folder / "node-3.json").write_text(" " * (2 << 20))
+    (folder / "node-4.json").write_text(json.dumps({"format": 1, "objects": {"2011:00": "00"}}))   # the factory value
+    cabinet = VirtualController(clock="lockstep", programs_dir=programs, drive_options={"parameter_dir": folder},
+                                alarm_log=tmp_path / "alarms.log", channel=f"rt-stored-{os.getpid()}")
+    try:
+        op = Operator(cabinet)
+        warnings = {a["axis"]: a["text"] for a in op.ok("get_state")["alarms"]
+                    if a["code"] == "0xFF0C" and a["severity"] == "warning"}
+        assert set(warnings) == {1, 2, 3}, warnings
+        one = warnings[1]
+        assert str(folder / "node-1.json") in one and "restored the factory values of axis 1" in one
+        assert "0x6091:1 Motor revolutions = 0 (factory" in one and "0x2011:0" in one and "= 1 (factory 0)" in one
+        assert "0x9999:0 (no such object: invalid)" in one and "0x6085:0" in one and "invalid" in one
+        assert "0x607D:1" in one
+        assert str(folder / "node-2.json") in warnings[2] and "nested too deeply" in warnings[2]
+        assert str(folder / "node-3.json") in warnings[3] and "larger than" in warnings[3]
+        assert str(folder / "node-1.json") in (tmp_path / "alarms.log").read_text()
+        op.ready("T2")                                  # warnings only: it runs, on factory values
+        op.ok("jog", frame="joint", axis=1, direction=1, mode="incremental", step=2.0)
+        op.advance(1.0)
+        assert op.state() == State.IDLE
+        assert np.degrees(cabinet.kernel.feedback.position[0]) == pytest.approx(2.0, abs=0.05)
+    finally:
+        cabinet.shutdown()

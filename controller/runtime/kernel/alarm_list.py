@@ -36,6 +36,7 @@ PROGRAM_ERROR = 0xFF08
 DRIVE_FAULT = 0xFF09
 JOINT_LIMIT = 0xFF0A
 COLLISION = 0xFF0B
+STORED_PARAMETERS = 0xFF0C      # (a warning at start: see runtime/service/stored_parameters.py)
 
 SEVERITIES = ("fault", "warning", "info")
 

@@ -20,6 +20,7 @@ segments and I/O actions.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import time
@@ -33,7 +34,10 @@ from controller.planner import Planner
 from controller.robot import RobotModel, load_robot
 from controller.runtime.kernel.peripherals import load_cell_file
 from controller.runtime.kernel.process import KernelConfig
+from controller.drives.drive_set import DEFAULT_NODE_IDS
+from controller.runtime.kernel.alarm_list import STORED_PARAMETERS
 from controller.runtime.service.kernel_port import KernelProcess, LocalKernel
+from controller.runtime.service.stored_parameters import drives_folder, stored_findings
 from controller.runtime.service.planning import PlannerService
 from controller.runtime.service.program_desk import ProgramDesk
 from controller.runtime.service.run_control import RunControl
@@ -42,6 +46,8 @@ from controller.runtime.service.sessions import Session, SessionHub
 from controller.runtime.service.teach_desk import TeachDesk
 from controller.runtime.wire.jsonrpc import Event
 from controller.runtime.wire.registry import CommandSpec, handlers
+
+logger = logging.getLogger(__name__)
 
 
 class VirtualController:
@@ -105,6 +111,10 @@ class VirtualController:
                               bus_log=str(bus_log) if bus_log else None,
                               cell_file=str(cell_file) if cell_file else None,
                               master_options=dict(master_options or {}), drive_options=drive_options)
+        # what the drives stored goes at their boot: looked at first (stored_parameters)
+        folder = drives_folder(interface, config.master_options, drive_options)
+        findings = stored_findings(self.robot, folder, config.master_options.get("node_ids", DEFAULT_NODE_IDS)) \
+            if folder is not None else []
         try:
             self.port = (KernelProcess(config, self._on_kernel_event, self.robot) if clock == "realtime"
                          else LocalKernel(config, self._on_kernel_event))
@@ -113,6 +123,9 @@ class VirtualController:
             self.runs.shutdown()
             raise
         self.planning.wait_ready()
+        for axis, text in findings:
+            logger.warning("%s", text)
+            self.kernel_call("service_warning", {"code": STORED_PARAMETERS, "text": text, "axis": axis})
         self._watched_changed(False)     # no session yet: the kernel publishes slowly
 
     # --- sessions and commands ---------------------------------------------------------------
