@@ -25,8 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "bus and print each NMT and state change. Stop with Ctrl-C.")
     cmd.add_argument("--nodes", default="1-6", help="node ids, one per joint (default 1-6; e.g. 11-16)")
     cmd.add_argument("--interface", default="virtual",
-                     help="python-can interface: virtual (this process only, unless --socketcand serves it) "
-                          "or socketcan (default virtual)")
+                     help="python-can interface: virtual (this process only, unless --socketcand serves it), "
+                          "socketcan, or serial (a serial port or pty as --channel; needs pyserial) (default virtual)")
     cmd.add_argument("--channel", default="drives", help="CAN channel, e.g. vcan0 (default: drives)")
     cmd.add_argument("--robot", default="sr4c", help="robot name or robot file (default: sr4c)")
     cmd.add_argument("--bus-log", metavar="FILE", help="log every frame (.log candump, .asc, .blf)")

@@ -3,7 +3,8 @@
 - :func:`open_bus` opens python-can's ``virtual`` interface (default) or any other python-can
   interface (``socketcan`` on ``vcan0``...). For ``virtual`` it uses :class:`CellVirtualBus`,
   python-can's virtual bus with a cheaper frame copy and sender timestamps kept, so that frames
-  carry bus time (simulated in lockstep).
+  carry bus time (simulated in lockstep). A transport whose frames carry narrow stamps
+  (``serial``: 32-bit milliseconds) gets stamps it can represent (:mod:`controller.fieldbus.stamps`).
 - :class:`CellNetwork` is a ``canopen.Network`` that stamps, counts and taps every frame it
   sends or receives, and consults the bus's :class:`~controller.fieldbus.faults.FaultInjector`; it
   counts frames into the bus's :class:`~controller.fieldbus.simulation.BusSimulation`, which tells a
@@ -21,6 +22,7 @@ import canopen
 from can.interfaces.virtual import VirtualBus
 from can.interfaces.virtual import channels_lock as virtual_channels_lock
 
+from controller.fieldbus import stamps
 from controller.fieldbus.busload import NOMINAL_BITS, WORST_BITS
 from controller.fieldbus.simulation import BusSimulation
 
@@ -155,9 +157,12 @@ class _Receiver(can.Listener):
         frames = bits = bits_worst = counted = 0
         peer = net.peer_tag
         simulated = peer is not None and net.simulated()
+        narrow = net.transport_clock
         for msg in messages:
             if msg.is_error_frame:
                 continue
+            if narrow is not None:              # the sender's count: our clock instead
+                msg.timestamp = narrow.received()
             stamp = msg.timestamp
             if msg.is_remote_frame:             # node guarding requests (RTR on 0x700 + id)
                 handler = net.remote_handlers.get(msg.arbitration_id)
@@ -242,6 +247,8 @@ class CellNetwork(canopen.Network):
         self.dropped = 0
         self._held: list[tuple[float, int, bytes]] = []
         self._fast = isinstance(bus, CellVirtualBus)
+        #: Where the transport's frames carry narrow stamps (serial): how to stamp them
+        self.transport_clock = stamps.for_bus(bus)
         #: On a CellVirtualBus the frames of each side carry its tag: the lockstep counters
         #: count only the counterpart's frames (those of a third node on the channel would
         #: balance frames still in flight); None on other buses (every frame counts)
@@ -329,7 +336,10 @@ class CellNetwork(canopen.Network):
                 # tapped after it, so a bus log has request and answer in the order of the wire
                 for tap in self.taps:
                     tap(msg)
-                self.bus.send(msg)
+                narrow = self.transport_clock
+                self.bus.send(msg if narrow is None else can.Message(
+                    timestamp=narrow.wire(stamp), arbitration_id=can_id, data=data, is_extended_id=can_id > 0x7FF,
+                    is_remote_frame=remote, is_rx=False, check=False))
             self.tx_frames += 1
             self.tx_bits += NOMINAL_BITS[dlc]
             self.tx_bits_worst += WORST_BITS[dlc]
