@@ -7,8 +7,9 @@
 - ``"stopped"``: no SYNC at all;
 - ``"other"``: SYNC every 10 ms while 0x60C2 stays at 4 ms.
 
-:class:`SteppedSync` instead sends SYNC on simulated bus time (raw frames with their stamps),
-for drives that take their time from the frames (lockstep): long moves cost no wall time.
+:class:`SteppedSync` instead sends RPDOs and SYNC on simulated bus time (raw frames with their
+stamps), for drives that take their time from the frames (lockstep): long moves cost no wall
+time, and no thread of this process can make a SYNC late.
 
 Nothing here imports from ``controller`` (the drives are whatever answers on the channel).
 """
@@ -112,26 +113,44 @@ class FrameCounter:
 
 
 class SteppedSync:
-    """RPDO 1 (controlword, target position) and SYNC as raw frames stamped with simulated bus
-    time, one period apart, each answered by TPDO 1 (statusword, position actual value) before
-    the next goes out. Bus time starts an hour ahead of the wall clock, so the SDO frames of
-    a canopen master on the same channel (stamped with wall time) never move it on."""
+    """Raw frames stamped with simulated bus time, for drives that take their time from the
+    frames' stamps (lockstep): RPDO 1 (controlword, target position) and SYNC, and the frames
+    of ``cob_ids`` the drives send back. ``bus``: a python-can virtual bus on the channel that
+    keeps the stamps of the frames it sends (``preserve_timestamps``) and that the drives take
+    for their master's (in lockstep a third node's frames do not move bus time on). Bus time
+    starts an hour ahead of the wall clock."""
 
-    def __init__(self, channel: str, period: float = 0.004):
-        self.bus = can.Bus(interface="virtual", channel=channel, preserve_timestamps=True)
-        self.bus.set_filters([{"can_id": 0x180 + NODE, "can_mask": 0x7FF}])
+    def __init__(self, bus: can.BusABC, period: float = 0.004, cob_ids=(0x180 + NODE,)):
+        self.bus = bus
+        self.bus.set_filters([{"can_id": cob_id, "can_mask": 0x7FF} for cob_id in cob_ids])
         self.period = period
         self.time = time.time() + 3600.0
 
+    def send(self, can_id: int, data: bytes, after: float) -> None:
+        """``data`` on ``can_id``, ``after`` [s] of bus time after the frame before."""
+        self.time += after
+        self.bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False, timestamp=self.time))
+
+    def set_point(self, controlword: int, target: int, after: float = 0.0) -> None:
+        """RPDO 1: controlword and target position."""
+        self.send(0x200 + NODE, struct.pack("<Hi", controlword, target), after)
+
     def cycle(self, controlword: int, target: int) -> tuple[int, int]:
-        """One period: (statusword, position actual value) after its SYNC."""
-        for can_id, data in ((0x200 + NODE, struct.pack("<Hi", controlword, target)), (0x080, b"")):
-            self.time += 0.5 * self.period
-            self.bus.send(can.Message(arbitration_id=can_id, data=data, is_extended_id=False, timestamp=self.time))
+        """One period, RPDO 1 then SYNC: (statusword, position actual value) of the TPDO 1 that
+        answers it (synchronous), before anything else goes out."""
+        self.set_point(controlword, target, 0.5 * self.period)
+        self.send(0x080, b"", 0.5 * self.period)
         answer = self.bus.recv(timeout=2.0)
         assert answer is not None, "no TPDO 1 after SYNC"
         statusword, position = struct.unpack_from("<Hi", answer.data)
         return statusword, position
+
+    def received(self, quiet: float = 0.5) -> list[can.Message]:
+        """The frames received until none came for ``quiet`` [s] of wall time."""
+        frames = []
+        while (msg := self.bus.recv(timeout=quiet)) is not None:
+            frames.append(msg)
+        return frames
 
     def shutdown(self) -> None:
         self.bus.shutdown()

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import struct
-import sys
 import time
 
 import pytest
@@ -146,50 +145,41 @@ def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sy
         assert abs(node.sdo[0x6064].raw - node.sdo[0x607D][2].raw) <= node.sdo[0x6067].raw
 
 
-def test_csp_interpolates_over_the_sync_interval_it_observes(drives, channel):
+def test_csp_interpolates_over_the_sync_interval_it_observes(robot, channel, stepped):
     """Cyclic synchronous position with SYNC every 20 ms while 0x60C2 says 4 ms: a ramp of
-    set-points at 20 deg/s, one a SYNC (RPDO 1, synchronous). 0x6064, sent by TPDO 1 on every
-    change, advances by about the same share of the ramp each drive step between SYNCs
-    (interpolating over 0x60C2 would reach each set-point in one step and wait four), and never
-    passes the last set-point."""
-    with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
-        node.tpdo.read()
-        pdo = node.tpdo[1]                                   # statusword, position actual value
-        pdo.trans_type = 255
-        pdo.inhibit_time = pdo.event_timer = 0
-        pdo.save()
-        positions: list[int] = []
-        network.subscribe(0x181, lambda can_id, data, stamp: positions.append(struct.unpack_from("<i", data, 2)[0]))
-        node.nmt.state = "OPERATIONAL"
-        ipr = increments_per_rad(node)
-        step_time = node.sdo[0x60C2][1].raw * 10.0 ** node.sdo[0x60C2][2].raw    # the drive's step [s]
-        window = node.sdo[0x6067].raw
-        enable(node, 8)
-        start = node.sdo[0x6064].raw
-        per_sync = math.radians(20.0) * ipr * SYNC_INTERVAL
-        ramp, hold = 30, 5
-        sent: list[tuple[float, int]] = []                    # (when, samples received by then)
-        switch = sys.getswitchinterval()
-        sys.setswitchinterval(0.0002)      # this master's SYNC thread waits less for the drives' threads
-        try:
-            due = time.monotonic()
+    set-points at 20 deg/s, one a SYNC (RPDO 1, synchronous, sent each ms until its SYNC).
+    0x6064, sent by TPDO 1 on every change, moves at every drive step between SYNCs, each by
+    the same share of the ramp (interpolating over 0x60C2 would reach each set-point in one
+    step and wait four), and never passes the last set-point. On simulated bus time (the drives
+    in lockstep, raw frames with their stamps), so that no thread here can make a SYNC late."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
+            node.tpdo.read()
+            pdo = node.tpdo[1]                               # statusword, position actual value
+            pdo.trans_type = 255
+            pdo.inhibit_time = pdo.event_timer = 0
+            pdo.save()
+            node.nmt.state = "OPERATIONAL"
+            ipr = increments_per_rad(node)
+            step = node.sdo[0x60C2][1].raw * 10.0 ** node.sdo[0x60C2][2].raw    # the drive's step [s]
+            window = node.sdo[0x6067].raw
+            enable(node, 8)
+            start = node.sdo[0x6064].raw
+            per_sync = math.radians(20.0) * ipr * SYNC_INTERVAL
+            ramp, hold, ticks = 25, 5, round(SYNC_INTERVAL / 0.001)
             for k in range(ramp + hold):
-                network.send_message(0x201, struct.pack("<Hi", 0x0F, start + round(per_sync * min(k, ramp))))
-                network.send_message(0x080, b"")
-                sent.append((time.monotonic(), len(positions)))
-                due += SYNC_INTERVAL
-                time.sleep(max(0.0, due - time.monotonic()))
-        finally:
-            sys.setswitchinterval(switch)
+                for _ in range(ticks - 1):                    # the set-point for SYNC k
+                    stepped.set_point(0x0F, start + round(per_sync * min(k, ramp)), 0.001)
+                stepped.send(0x080, b"", 0.001)
+            sent = stepped.received()
+        reports = [(msg.timestamp, struct.unpack_from("<i", msg.data, 2)[0]) for msg in sent]
+        moves = [(round((t1 - t0) / step), p1 - p0) for (t0, p0), (t1, p1) in zip(reports, reports[1:]) if p1 != p0]
+        nominal, steps_a_sync = per_sync * step / SYNC_INTERVAL, round(SYNC_INTERVAL / step)
+        steady = moves[3 * steps_a_sync:(ramp - 2) * steps_a_sync]      # SYNC 3 to SYNC ramp - 2
+        assert len(steady) >= 50, f"{len(moves)} moves reported"
+        assert all(steps == 1 for steps, _ in steady), [steps for steps, _ in steady]   # no waiting
+        assert all(0.9 < move / nominal < 1.1 for _, move in steady), [round(m / nominal, 2) for _, m in steady]
         final = start + round(per_sync * ramp)
-        # the drive steps between SYNCs: judge the steps of the ramp's steady part, except
-        # around a SYNC this (wall-clock) master sent more than 2 ms early or late
-        bad = {k for k in range(1, len(sent)) if abs(sent[k][0] - sent[k - 1][0] - SYNC_INTERVAL) > 0.002}
-        judged = [j for k in range(3, ramp) if not bad & {k - 1, k, k + 1, k + 2}
-                  for j in range(max(1, sent[k][1]), sent[k + 1][1])]
-        nominal = per_sync * step_time / SYNC_INTERVAL
-        moves = [(positions[j] - positions[j - 1]) / nominal for j in judged]
-        assert len(moves) >= 15, f"only {len(moves)} drive steps between regular SYNCs"
-        assert all(0.5 < move < 1.5 for move in moves), [round(move, 2) for move in moves]
-        assert wait_for(lambda: abs(node.sdo[0x6064].raw - final) <= window, timeout=1.0)
-        assert max(positions) <= final + window                # no overshoot
+        assert abs(reports[-1][1] - final) <= window
+        assert max(p for _, p in reports) <= final + window                # no overshoot
