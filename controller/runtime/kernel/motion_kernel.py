@@ -394,11 +394,6 @@ class MotionKernel:
             self.log(f"session {control} has control")
         return {}
 
-    def service_warning(self, code: int, text: str, axis: int | None = None) -> dict:
-        """A finding of the service side (at start: stored drive parameters) as a warning alarm."""
-        self.alarms.raise_alarm(code, text, self.time, axis, severity="warning")
-        return {}
-
     def shutdown(self) -> None:
         """Close the alarm log (the cell, which owns the bus, is shut down by its owner)."""
         self.alarms.close()

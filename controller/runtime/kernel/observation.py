@@ -17,7 +17,8 @@ import numpy as np
 
 from controller.bus.clock import HISTOGRAM_BIN
 from controller.runtime.kernel.recorder import Recorder
-from controller.runtime.kernel.safety import LATE_WINDOW
+from controller.runtime.kernel.alarm_list import AlarmNote
+from controller.runtime.kernel.safety import LATE_WINDOW, Verdict
 
 #: Snapshot ("state" event) rate [Hz] in controller time.
 STATE_RATE = 20.0
@@ -148,3 +149,9 @@ class Observation:
                 "plant_cpu_seconds": float(k.master.plant_cpu_seconds), "time": k.time,
                 "gc": self.collector_pauses.as_dict() if self.collector_pauses is not None else None,
                 "slowest_commands": self.command_times.slowest(), "pid": os.getpid()}
+
+    def service_warning(self, code: int, text: str, axis: int | None = None) -> dict:
+        """A finding of the service side (at start: stored drive parameters) as a warning alarm,
+        raised by the alarm list's owner (no stop)."""
+        self.kernel.carry_out(Verdict(None, alarms=(AlarmNote(code, text, self.kernel.time, axis, "warning"),)))
+        return {}

@@ -242,7 +242,7 @@ INTERNAL = (
     _internal("jog_path", "supervisor.jog_path", "start a planned incremental jog"),
     _internal("teach_pose", "kernel.teach_pose", "the joints to store when teaching"),
     _internal("control_changed", "kernel.control_changed", "who holds control; why it was lost"),
-    _internal("service_warning", "kernel.service_warning", "a service-side finding as a warning alarm (stored drive parameters)"),
+    _internal("service_warning", "observation.service_warning", "a service-side finding as a warning alarm (stored drive parameters)"),
     _internal("frame_tap", "observation.frame_tap", "collect the bus's frames for `frames` events"),
     _internal("watched", "observation.watched", "whether any session listens to state events"),
     _internal("refresh_state", "observation.refresh_state", "nothing: the reply's raw state is the present one"),
