@@ -245,18 +245,18 @@ class CanopenMaster(MasterObservation, Commissioning):
         return self._steer(sm.SWITCH_ON_DISABLED, axes, timeout,
                            lambda s: s in (sm.SWITCH_ON_DISABLED, sm.FAULT))
 
-    def quick_stop(self, axes=None) -> None:
+    def quick_stop(self, axes=None, hold: bool = False) -> None:
         """From the next cycle the axes ramp down at the master's quick-stop deceleration: an
         enabled axis by the master's own setpoint ramp, then the drive's quick stop at
         standstill (see :mod:`controller.bus.stop_ramp`); an axis that does not slow down as
-        commanded has power removed (0xFF24)."""
+        commanded has power removed (0xFF24); ``hold``: it stays enabled where it stands."""
         fb = self.feedback
         for a in self._axes(axes):
             i = a - 1
             if (fb is not None and fb.state[i] == sm.OPERATION_ENABLED and self._wanted[i] == sm.OPERATION_ENABLED
                     and self.configured):
                 velocity = (self._last_sent[i] - self._prev_sent[i]) / self.period
-                self.stop_ramp.start(i, self._last_sent[i], velocity, ramp=True)
+                self.stop_ramp.start(i, self._last_sent[i], velocity, ramp=True, hold=hold)
             else:
                 self._wanted[i] = sm.QUICK_STOP_ACTIVE
 
@@ -349,8 +349,9 @@ class CanopenMaster(MasterObservation, Commissioning):
                 still = still and abs(target - position[i]) <= self.axis_configs[i].window
                 targets[i], offset = target, 0
                 if still:      # standing: disabled, as a quick stop ends (nothing of the drive's used)
+                    if not self.stop_ramp.hold[i]:            # (unless held for a retract)
+                        self._wanted[i] = sm.SWITCH_ON_DISABLED
                     self.stop_ramp.cancel(i)
-                    self._wanted[i] = sm.SWITCH_ON_DISABLED
             elif state == _ENABLED:
                 target, offset = targets[i], offsets[i]
             else:  # hold the actual position, also for the cycles after enabling

@@ -11,6 +11,10 @@ The ramp's last setpoint is held until the axis stands (its actual speed below t
 speed); then the drive is disabled, as its own quick stop would end (its quick-stop ramp, which
 another node may have changed, is never used: at 1 inc/s² it crept on for ever).
 
+A stop started with ``hold`` (a collision stop followed by a retract, see
+:mod:`controller.runtime.kernel.retract`) leaves its axis enabled at its last setpoint once it
+stands, for the controller to move it again; the controller disables it when done.
+
 Whatever stops an axis (this ramp or the drive's own quick stop), :class:`StopRamp` watches
 that it slows down as commanded: its actual speed must stay below the ramp's speed plus
 :data:`SPEED_MARGIN` of its starting speed until the ramp's end plus :data:`SETTLE_TIME`, and
@@ -52,18 +56,20 @@ class StopRamp:
         n = len(self.decel)
         self.ramping = [False] * n      # the master generates this axis's setpoints
         self.watched = [False] * n      # a stop is in progress on this axis
+        self.hold = [False] * n         # once it stands, the axis stays enabled (not disabled)
         self._x = [0.0] * n
         self._v = [0.0] * n
         self._v0 = [0.0] * n
         self._t = [0.0] * n
         self._over = [0] * n
 
-    def start(self, i: int, position: float, velocity: float, ramp: bool) -> None:
+    def start(self, i: int, position: float, velocity: float, ramp: bool, hold: bool = False) -> None:
         """A stop of axis ``i`` (0-based) from ``position`` [inc] at ``velocity`` [inc/s];
-        ``ramp``: the master ramps its setpoints (else the drive stops it; only watched)."""
+        ``ramp``: the master ramps its setpoints (else the drive stops it; only watched);
+        ``hold``: it stays enabled once it stands (see the module docstring)."""
         if self.watched[i]:
             return
-        self.ramping[i], self.watched[i] = ramp, True
+        self.ramping[i], self.watched[i], self.hold[i] = ramp, True, hold and ramp
         self._x[i], self._v[i], self._v0[i] = float(position), float(velocity), abs(float(velocity))
         self._t[i] = 0.0
         self._over[i] = 0

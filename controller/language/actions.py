@@ -37,6 +37,8 @@ class Motion:
     #: Collision supervision's sensitivity per axis [%] during the move (the program's last
     #: SUPERVISION); None when the program has given none (the cabinet's setting applies).
     supervision: tuple[float, ...] | None = None
+    #: SUPERVISION's RETRACT= [m] during the move (0 off); None: the cabinet's setting.
+    retract: float | None = None
 
 
 Action = Union[Motion, SetOutput, WaitTime, WaitInput]

@@ -33,7 +33,7 @@ from controller.language.motion_checks import MotionChecker
 from controller.language.points import CONF_HELP, CONF_RE, Reach
 from controller.language.syntax import KEYWORDS
 from controller.robot.dynamics import MAX_PAYLOAD_MASS, MAX_PAYLOAD_OFFSET
-from controller.robot.sensitivity import MAX_SENSITIVITY
+from controller.robot.sensitivity import MAX_RETRACT, MAX_SENSITIVITY
 from controller.language.values import BOOL, NUM, ValueChecker
 
 
@@ -182,6 +182,11 @@ class Checker(ValueChecker, MotionChecker):
             value = self.const(e)
             if value is not None and not 0 <= value <= MAX_SENSITIVITY:
                 self.at(e, f"SUPERVISION's sensitivity is 0 (off) to {MAX_SENSITIVITY:g} %, got {value:g}")
+        if s.retract is not None:
+            value = self.quantity(s.retract, "length", "RETRACT=")      # (mm)
+            if value is not None and not 0 <= value <= MAX_RETRACT * 1e3:
+                self.at(s.retract, f"RETRACT= is 0mm (off) to {MAX_RETRACT * 1e3:g}mm back along the path, "
+                                   f"got {value:g}mm")
 
     def select(self, s: n.Node, kind: str, default: str) -> bool:
         if s.name == default:

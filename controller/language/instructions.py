@@ -132,7 +132,13 @@ class InstructionParser:
         if len(values) not in (1, 6):
             raise cur.fail(f"SUPERVISION takes one value or six, got {len(values)}: {usage}")
         cur.expect_op(")", f"after SUPERVISION's values, {usage}")
-        return n.Supervision(tok.line, tok.column, values)
+        retract = None
+        if cur.is_word("RETRACT"):      # (not a keyword: RETRACT still names a point elsewhere)
+            cur.next()
+            cur.expect_op("=", "after RETRACT, as in SUPERVISION(100) RETRACT=5mm (back along the path "
+                               "after a collision stop; 0mm off)")
+            retract = self.quantity(cur)
+        return n.Supervision(tok.line, tok.column, values, retract)
 
     def select(self, cur: Cursor) -> n.Statement:
         tok = cur.next()

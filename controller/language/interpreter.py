@@ -46,7 +46,8 @@ CALLed one included); ``interp.tool`` (flange2tcp (4, 4) of the active TOOL, Non
 :class:`~controller.robot.dynamics.Payload`, also on each ``Motion``; None before the first
 LOAD: the cabinet's active load, ``set_load``, applies); ``interp.supervision`` (the last
 SUPERVISION: six collision sensitivities in %, also on each ``Motion``; None before the first:
-the cabinet's setting applies). A CALLed program starts with its caller's TOOL, FRAME, SPEED,
+the cabinet's setting applies) and ``interp.retract`` (its ``RETRACT=`` [m], None when it gave
+none). A CALLed program starts with its caller's TOOL, FRAME, SPEED,
 LOAD and SUPERVISION; what it selects ends with it.
 
 Run / step / hold / resume: the runtime decides when to call ``next``. A step is one call: it
@@ -87,7 +88,7 @@ from controller.language.motion_requests import MotionRequests
 from controller.language.points import Reach, cart_to_matrix
 from controller.language.units import to_si
 from controller.robot.dynamics import Payload
-from controller.robot.sensitivity import sensitivities
+from controller.robot.sensitivity import MAX_RETRACT, sensitivities
 from controller.planner.requests import SourceRef
 
 STEP_LIMIT = 100_000
@@ -120,6 +121,8 @@ class Interpreter(ExpressionEvaluator, MotionRequests):
         self.payload: Payload | None = None          # LOAD; None: the cabinet's active load
         #: SUPERVISION: six collision sensitivities [%]; None: the cabinet's setting
         self.supervision: tuple[float, ...] | None = None
+        #: SUPERVISION's RETRACT= [m] (0 off); None: the cabinet's setting
+        self.retract: float | None = None
         start = self._start_index(start_line)
         self._frames[0].node = program.body[start] if start < len(program.body) else program
         self._gen = self._main(start)
@@ -206,7 +209,7 @@ class Interpreter(ExpressionEvaluator, MotionRequests):
     def _exec(self, s: n.Statement, frame: CallFrame) -> Iterator[Action]:
         if isinstance(s, n.Move):
             request = self._request(s, frame)
-            yield Motion(request, request.source, self.payload, self.supervision)
+            yield Motion(request, request.source, self.payload, self.supervision, self.retract)
         elif isinstance(s, n.SetOutput):
             index = self._index(s.index, frame, "DO")
             yield SetOutput(index, self._truth(s.value, frame), frame.source())
@@ -240,6 +243,12 @@ class Interpreter(ExpressionEvaluator, MotionRequests):
                 self.supervision = sensitivities([self._num(e, frame) for e in s.percent])
             except ValueError as exc:
                 raise self._error(f"SUPERVISION: {exc}", s) from None
+            self.retract = None
+            if s.retract is not None:
+                self.retract = to_si(self._num(s.retract.expr, frame), s.retract.unit)
+                if not 0.0 <= self.retract <= MAX_RETRACT:
+                    raise self._error(f"SUPERVISION: RETRACT= is 0mm (off) to {MAX_RETRACT * 1e3:g}mm, got "
+                                      f"{self.retract * 1e3:g}mm", s)
         elif isinstance(s, n.SelectTool):
             self.tool = None if s.name == "TOOL0" else self._named(s, "TOOL", frame)
         elif isinstance(s, n.SelectFrame):
@@ -319,12 +328,12 @@ class Interpreter(ExpressionEvaluator, MotionRequests):
         # The callee starts with the caller's TOOL, FRAME and SPEED; what it selects ends with
         # it, so the caller's points mean after the CALL what they meant before (and what the
         # checker, reading the caller's text, assumed).
-        saved = (self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision)
+        saved = (self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision, self.retract)
         try:
             yield from self._block(callee.body, inner)
         finally:
             self._frames.pop()
-            self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision = saved
+            self.tool, self.world2frame, self.speed_scale, self.payload, self.supervision, self.retract = saved
 
     # --- errors --------------------------------------------------------------------------------
 

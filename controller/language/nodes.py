@@ -155,9 +155,12 @@ class Load(Node):
 class Supervision(Node):
     """``SUPERVISION(p)`` or ``SUPERVISION(p1, ..., p6)``: collision supervision's sensitivity
     [%] for every axis or per axis from here to the next SUPERVISION or the program's end (100
-    the cabinet's default, lower more sensitive, 0 off; ABB ``MotionSup \\TuneValue``)."""
+    the cabinet's default, lower more sensitive, 0 off; ABB ``MotionSup \\TuneValue``), and
+    with ``RETRACT=5mm`` the retract after a collision stop in that section (None: the
+    cabinet's setting; 0 off)."""
 
     percent: list[Expr]
+    retract: Quantity | None = None
 
 
 @dataclass(eq=False)

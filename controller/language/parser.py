@@ -9,7 +9,7 @@ Grammar (one instruction per line; keywords are case-insensitive; ``;`` starts a
                | "WAIT" quantity | "WAIT" expr ["TIMEOUT" "=" quantity]
                | "SPEED" quantity | "TOOL" NAME | "FRAME" NAME | "CALL" NAME
                | "LOAD" "(" expr "," expr "," expr "," expr ")"      ; kg, mm, mm, mm
-               | "SUPERVISION" "(" expr ["," expr "," expr "," expr "," expr "," expr] ")"   ; %
+               | "SUPERVISION" "(" expr ["," expr "," expr "," expr "," expr "," expr] ")" ["RETRACT" "=" quantity]   ; %, mm
                | "VAR" NAME "=" expr | NAME "=" expr
                | "IF" expr "THEN" body ["ELSE" body] "ENDIF"
                | "WHILE" expr body "ENDWHILE"

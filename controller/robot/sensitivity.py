@@ -29,6 +29,10 @@ import numpy as np
 
 #: [%] the largest collision sensitivity setting (100 the default, lower more sensitive, 0 off).
 MAX_SENSITIVITY = 500.0
+#: [m] the largest retract after a collision stop (a back-off, not a motion of its own:
+#: ``set_collision_retract``, ``SUPERVISION(...) RETRACT=``), and the one when none is given.
+MAX_RETRACT = 0.050
+DEFAULT_RETRACT = 0.005
 #: The six world directions of the map, with their names.
 DIRECTIONS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
               "+z": (0, 0, 1), "-z": (0, 0, -1)}

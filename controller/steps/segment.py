@@ -42,6 +42,9 @@ class SegmentStep:
     #: and the file of each sample (N,) (None: the files are unknown, "")
     files: tuple[str, ...] = ()
     file_index: np.ndarray | None = None
+    #: the program's retract after a collision stop [m] (``SUPERVISION ... RETRACT=``; 0 off),
+    #: or None (the cabinet's setting)
+    retract: float | None = None
 
     def file_at(self, i: int) -> str:
         """The program file of sample ``i``'s line ("" when unknown)."""

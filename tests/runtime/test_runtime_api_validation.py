@@ -20,7 +20,7 @@ def test_every_documented_command_is_known():
         "set_load",
         # collision supervision's tuning and map, load identification (issue 27)
         "set_collision_sensitivity", "collision_sensitivity", "collision_map", "identify_load",
-        "load_identification",
+        "load_identification", "set_collision_retract",
     }
     assert set(COMMANDS) == documented
     readonly = {n for n, s in COMMANDS.items() if not s.needs_control}

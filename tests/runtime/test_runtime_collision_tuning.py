@@ -161,6 +161,8 @@ def test_the_api_setting_is_validated_and_off_on_the_inertia_plant(tmp_path):
         op.ok("take_control")
         reply = op.cmd("set_collision_sensitivity", percent=50)
         assert not reply.ok and "--plant dynamics" in str(reply.error)
+        reply = op.cmd("set_collision_retract", on=True)             # no collision stop to retract after
+        assert not reply.ok and "--plant dynamics" in str(reply.error)
         assert op.ok("collision_sensitivity")["supervised"] is False
     finally:
         c.shutdown()

@@ -3,8 +3,9 @@
 Methods bound from the command table (owner ``collision``), run between two cycles in the
 kernel's thread: ``set_collision_sensitivity`` (the cabinet's setting per axis),
 ``collision_sensitivity`` (the settings in force, each axis's threshold, the active tool: what
-the sensitivity map needs), ``end_jog_section`` (load identification's raised supervision ends)
-and the collision half of ``inject_fault`` (at the active tool's tip).
+the sensitivity map needs), ``set_collision_retract`` (the opt-in retract after a collision
+stop, :mod:`~controller.runtime.kernel.retract`), ``end_jog_section`` (load identification's
+raised supervision ends) and the collision half of ``inject_fault`` (at the active tool's tip).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from controller.errors import CommandError
+from controller.runtime.kernel.retract import CollisionRetract, check_distance
 
 
 class CollisionDesk:
@@ -26,6 +28,8 @@ class CollisionDesk:
         #: A jog's collision sensitivities (load identification, until its fit), None: none
         self.jog_section: tuple | None = None
         self._section = None
+        #: The retract after a collision stop (its distance: the cabinet's, a section's)
+        self.retract = CollisionRetract(kernel)
 
     def follow(self, segment, run) -> None:
         """Each cycle: the program segment being executed (or None) brings its TOOL and its
@@ -36,11 +40,13 @@ class CollisionDesk:
             if tool is not None:
                 self.active_tool = tool
             self._use(segment.supervision)
+            self.retract.section = segment.step.retract
             self.jog_section = None
         elif self.jog_section is not None:
             self._use(self.jog_section)
         elif run is None or run.state.ended:
             self._use(None)
+            self.retract.section = None
 
     def _use(self, percent) -> None:
         """A section's collision sensitivities (None: the cabinet's), when they change."""
@@ -57,7 +63,10 @@ class CollisionDesk:
         col = k.collision
         if col is None:
             return {"supervised": False, "tool": self.active_tool.tolist()}
+        r = self.retract
         return {"supervised": True, "cabinet": col.base.tolist(),
+                "retract_mm": {"cabinet": r.base * 1e3, "section": None if r.section is None else r.section * 1e3,
+                               "in_force": r.distance * 1e3, "last": r.last_mm},
                 "section": None if col.section is None else col.section.tolist(),
                 "in_force": col.sensitivity.tolist(), "thresholds_nm": [round(float(t), 4) for t in col.thresholds],
                 "limits_nm": [round(float(t), 4) for t in col.limit], "tool": self.active_tool.tolist()}
@@ -79,6 +88,20 @@ class CollisionDesk:
         except (TypeError, ValueError) as exc:
             raise CommandError(f"set_collision_sensitivity: {exc}") from None
         k.log("collision sensitivity: " + ", ".join(f"{n} {v:g} %" for n, v in zip(k.robot.joint_names, k.collision.base)))
+        return self.info()
+
+    def set_collision_retract(self, on: bool, distance_mm: float = 5.0) -> dict:
+        """The cabinet's retract after a collision stop: ``on`` with ``distance_mm`` back along
+        the path, or off (a program's ``SUPERVISION ... RETRACT=`` overrides it in its section)."""
+        k = self.kernel
+        if k.collision is None:
+            raise CommandError("set_collision_retract: this cell runs the inertia-only plant: no collision "
+                               "supervision, so no collision stop to retract after; start it with --plant dynamics")
+        try:
+            self.retract.base = check_distance(distance_mm) if on else 0.0
+        except ValueError as exc:
+            raise CommandError(f"set_collision_retract: {exc}") from None
+        k.log(f"collision retract: {self.retract.base * 1e3:g} mm" if on else "collision retract: off")
         return self.info()
 
     def end_jog_section(self) -> dict:

@@ -56,6 +56,8 @@ BRAKE_RELEASE_WAIT = 0.12
 _STOPPED = (State.FAULT, State.ESTOP, State.BOOTING)
 #: The states in which the setpoint follows the actual position (the drives are off).
 _DRIVES_OFF = (State.SERVO_OFF, State.FAULT, State.ESTOP, State.BOOTING)
+#: The states in which the setpoint moves along a path (a collision retract goes back along it).
+_MOVING = (State.RUNNING, State.HELD, State.JOGGING)
 
 
 class MotionKernel:
@@ -160,6 +162,11 @@ class MotionKernel:
         self.io.tick(now)
         sup = self.supervisor
         q_send = sup.step(now, self.period)
+        retract = self.collision_desk.retract
+        if retract.engaged:                             # after a collision stop (retract.py)
+            q_send = retract.setpoint(self.feedback)
+        elif self.physical and self.machine.state in _MOVING:
+            retract.record(q_send)                      # the path to go back along
         verdict = self.safety.check_setpoint(q_send, sup.q_prev)
         if verdict is not None:
             if verdict.setpoint is not None:
@@ -208,7 +215,8 @@ class MotionKernel:
         if self.machine.state in _STOPPED:
             return
         self.supervisor.interrupt(verdict.text)
-        self.master.quick_stop()
+        retract = verdict.collision and self.collision_desk.retract.engage(self.collision_desk.active_tool)
+        self.master.quick_stop(hold=retract)           # (held enabled for the retract)
         self.machine.go(State.FAULT, verdict.text)
 
     def poll_enabling(self, now: float) -> None:

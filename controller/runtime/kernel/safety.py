@@ -36,10 +36,11 @@ LATE_LOG_INTERVAL = 1.0
 class Verdict:
     """What the safety monitor found must happen: a fault stop saying ``text`` (its alarm, if
     any, is raised already); ``setpoint`` (6,) [rad], when set, goes out instead of the one
-    checked."""
+    checked; ``collision``: the stop is collision supervision's."""
 
     text: str
     setpoint: np.ndarray | None = None
+    collision: bool = False           # collision supervision's (a retract may follow the stop)
 
 
 #: The states in which a fault changes nothing more (already stopped, or not yet up).
@@ -78,7 +79,7 @@ class SafetyMonitor:
             k.alarms.raise_alarm(code, text, k.time, axis=axis)
         if setpoint is None and k.machine.state in _STOPPED:
             return None
-        return Verdict(text, setpoint)
+        return Verdict(text, setpoint, collision=code == codes.COLLISION)
 
     # --- before the setpoint goes out ----------------------------------------------------------
 

@@ -108,6 +108,7 @@ class RunFeeder:
         self._pending: Motion | None = None   # a motion with another LOAD: it starts the next batch
         self.payload: Payload | None = None     # the LOAD of the motions planned last (None: none given)
         self.supervision: tuple | None = None   # their SUPERVISION (None: none given)
+        self.retract: float | None = None       # and its RETRACT= [m] (None: none given)
         self.active_load = active_load
 
     def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False,
@@ -126,7 +127,7 @@ class RunFeeder:
         return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
                            _lines(traj), rate, accel, caps, approach, payload, supervision,
                            tools, np.minimum(np.asarray(traj.move, dtype=int), len(tools) - 1),
-                           files, file_index)
+                           files, file_index, self.retract)
 
     def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
         """The next steps: motions up to the next non-motion action (one instruction in step
@@ -144,10 +145,10 @@ class RunFeeder:
                 break
             if isinstance(action, Motion):
                 if motions and not (_same_load(action.payload, self.payload)
-                                    and action.supervision == self.supervision):
+                                    and (action.supervision, action.retract) == (self.supervision, self.retract)):
                     self._pending, action = action, None   # a new LOAD or SUPERVISION: a segment of its own
                     break
-                self.payload, self.supervision = action.payload, action.supervision
+                self.payload, self.supervision, self.retract = action.payload, action.supervision, action.retract
                 request = action.request
                 if self.approach:
                     self.approach = False

@@ -224,10 +224,17 @@ class ClientCommands(ABC):
         collision_sensitivity"""
         return self.request("set_collision_sensitivity", {"percent": percent})
 
+    def set_collision_retract(self, *, on: bool, distance_mm: float = 5.0) -> Reply:
+        """the reaction after a collision stop (opt-in, off by default): `on`, the arm goes `distance_mm`
+        back along its path at reduced speed, then the drives go off with the alarm kept (a program's
+        SUPERVISION ... RETRACT= overrides it in its section); `data` as collision_sensitivity"""
+        return self.request("set_collision_retract", {"on": on, "distance_mm": distance_mm})
+
     def collision_sensitivity(self) -> Reply:
         """`data`: `supervised`, `cabinet`, `section` (a program's SUPERVISION or null), `in_force` [%],
         `thresholds_nm` (each axis's static threshold), `limits_nm` (its whole threshold in the last
-        cycle), `tool` (the active flange2tcp)"""
+        cycle), `tool` (the active flange2tcp), `retract_mm` (`cabinet`, `section`, `in_force`: 0 off;
+        `last`: how far the last retract went)"""
         return self.request("collision_sensitivity", {})
 
     def collision_map(self) -> Reply:

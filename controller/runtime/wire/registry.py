@@ -216,9 +216,16 @@ API = (
                 "for every axis or six (100 the default, lower more sensitive, 0 off; a program's SUPERVISION "
                 "overrides it in its section); `data` as collision_sensitivity", {"percent": Arg((float, list))},
                 handler="collision.set_collision_sensitivity"),
+    CommandSpec("set_collision_retract", True, "kernel", "the reaction after a collision stop (opt-in, off by "
+                "default): `on`, the arm goes `distance_mm` back along its path at reduced speed, then the "
+                "drives go off with the alarm kept (a program's SUPERVISION ... RETRACT= overrides it in its "
+                "section); `data` as collision_sensitivity",
+                {"on": Arg(bool), "distance_mm": Arg(float, 5.0, low=0.1, high=50.0, doc="back along the path [mm]")},
+                handler="collision.set_collision_retract"),
     CommandSpec("collision_sensitivity", False, "kernel", "`data`: `supervised`, `cabinet`, `section` (a "
                 "program's SUPERVISION or null), `in_force` [%], `thresholds_nm` (each axis's static "
-                "threshold), `limits_nm` (its whole threshold in the last cycle), `tool` (the active flange2tcp)",
+                "threshold), `limits_nm` (its whole threshold in the last cycle), `tool` (the active flange2tcp), "
+                "`retract_mm` (`cabinet`, `section`, `in_force`: 0 off; `last`: how far the last retract went)",
                 handler="collision.collision_sensitivity"),
     CommandSpec("collision_map", False, "service", "the sensitivity map now: the smallest force [N] at the "
                 "active tool's TCP collision supervision detects along each world direction (`directions_n`), "
