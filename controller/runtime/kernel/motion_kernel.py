@@ -56,8 +56,6 @@ BRAKE_RELEASE_WAIT = 0.12
 _STOPPED = (State.FAULT, State.ESTOP, State.BOOTING)
 #: The states in which the setpoint follows the actual position (the drives are off).
 _DRIVES_OFF = (State.SERVO_OFF, State.FAULT, State.ESTOP, State.BOOTING)
-#: The states in which the setpoint moves along a path (a collision retract goes back along it).
-_MOVING = (State.RUNNING, State.HELD, State.JOGGING)
 
 
 class MotionKernel:
@@ -161,17 +159,15 @@ class MotionKernel:
         self.poll_enabling(now)
         self.io.tick(now)
         sup = self.supervisor
-        q_send = sup.step(now, self.period)
-        retract = self.collision_desk.retract
-        if retract.engaged:                             # after a collision stop (retract.py)
-            q_send = retract.setpoint(self.feedback)
-        elif self.physical and self.machine.state in _MOVING:
-            retract.record(q_send)                      # the path to go back along
+        q_send, notes = sup.step(now, self.period)
+        for note in notes:
+            self.alarms.raise_note(note)
+        q_send = self.collision_desk.retract.cycle(q_send, self.feedback)   # after a collision stop
         verdict = self.safety.check_setpoint(q_send, sup.q_prev)
         if verdict is not None:
             if verdict.setpoint is not None:
                 q_send = verdict.setpoint
-            self._carry_out(verdict)
+            self.carry_out(verdict)
         ff = self.feedforward
         run = sup.run
         segment = run.current if run is not None and isinstance(run.current, Segment) else None
@@ -196,27 +192,32 @@ class MotionKernel:
         safety = self.safety          # each verdict carried out before the next check looks
         verdict = safety.drain_master_alarms(stop=True)
         if verdict is not None:
-            self._carry_out(verdict)
+            self.carry_out(verdict)
         verdict = safety.check_drives(fb)
         if verdict is not None:
-            self._carry_out(verdict)
+            self.carry_out(verdict)
         verdict = safety.supervise_torque(fb, self.feedforward.supervised(fb.velocity))
         if verdict is not None:
-            self._carry_out(verdict)
-        safety.count_late(fb)
+            self.carry_out(verdict)
+        verdict = safety.count_late(fb)
+        if verdict is not None:
+            self.carry_out(verdict)
         if self.machine.state in _DRIVES_OFF:
             self.supervisor.hold_actual(fb.position)
 
-    def _carry_out(self, verdict: Verdict) -> None:
-        """Do what the safety monitor found must happen: the safe setpoint instead of the one
-        checked; a fault stop (quick stop on every drive, the program interrupted)."""
+    def carry_out(self, verdict: Verdict) -> None:
+        """Do what the safety monitor found must happen: its alarms raised (the kernel alone
+        writes the alarm list); the safe setpoint instead of the one checked; a fault stop
+        (quick stop on every drive, the program interrupted)."""
+        for note in verdict.alarms:
+            self.alarms.raise_note(note)
         if verdict.setpoint is not None:
             self.supervisor.replace_setpoint(verdict.setpoint)
-        if self.machine.state in _STOPPED:
+        if verdict.text is None or self.machine.state in _STOPPED:
             return
         self.supervisor.interrupt(verdict.text)
         retract = verdict.collision and self.collision_desk.retract.engage(self.collision_desk.active_tool)
-        self.master.quick_stop(hold=retract)           # (held enabled for the retract)
+        self.master.quick_stop(hold=retract)           # (held enabled for a retract)
         self.machine.go(State.FAULT, verdict.text)
 
     def poll_enabling(self, now: float) -> None:
@@ -342,7 +343,9 @@ class MotionKernel:
             self._take_feedback(self.master.fault_reset())
             self.master.disable()
             self.supervisor.hold_actual(self.master.feedback.position)
-            self.safety.drain_master_alarms(stop=False)   # what the stop itself caused is part of this reset
+            verdict = self.safety.drain_master_alarms(stop=False)   # what the stop itself caused is part of this reset
+            if verdict is not None:
+                self.carry_out(verdict)
             self.alarms.reset(self.time)
             self.machine.go(State.SERVO_OFF, f"reset after {state}")
         else:
@@ -391,6 +394,11 @@ class MotionKernel:
             self.supervisor.stop_motion(lost)
         elif control is not None:
             self.log(f"session {control} has control")
+        return {}
+
+    def service_warning(self, code: int, text: str, axis: int | None = None) -> dict:
+        """A finding of the service side (at start: stored drive parameters) as a warning alarm."""
+        self.alarms.raise_alarm(code, text, self.time, axis, severity="warning")
         return {}
 
     def shutdown(self) -> None:

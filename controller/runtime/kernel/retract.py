@@ -42,6 +42,8 @@ ACCEL = 0.25
 JOINT_SHARE = 0.10
 #: Periods of setpoints kept (16 s at 4 ms: 50 mm at 3 mm/s or faster).
 TRAIL = 4096
+#: The states in which the setpoint moves along a path (kept in the trail).
+MOVING = (State.RUNNING, State.HELD, State.JOGGING)
 #: Trail setpoints whose tool tip is worked out in one period (see :class:`TrailWalk`).
 CHUNK = 64
 
@@ -165,6 +167,17 @@ class CollisionRetract:
     def distance(self) -> float:
         """[m] in force: the section's, else the cabinet's (0: off)."""
         return self.base if self.section is None else self.section
+
+    def cycle(self, q: np.ndarray, fb) -> np.ndarray:
+        """Each period, the setpoint ``q`` (6,) [rad] the supervisor gives: what goes out
+        instead while a retract is engaged (:meth:`setpoint`); else kept in the trail when the
+        arm moves and collision supervision is on (the dynamics plant)."""
+        if self.engaged:
+            return self.setpoint(fb)
+        k = self.kernel
+        if k.physical and k.machine.state in MOVING:
+            self.record(q)
+        return q
 
     def record(self, q: np.ndarray) -> None:
         """The setpoint (6,) [rad] sent this period (a moving state): the trail's newest."""
