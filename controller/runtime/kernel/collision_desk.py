@@ -104,6 +104,11 @@ class CollisionDesk:
         k.log(f"collision retract: {self.retract.base * 1e3:g} mm" if on else "collision retract: off")
         return self.info()
 
+    def retracts(self, verdict) -> bool:
+        """A fault stop begins (the safety monitor's ``verdict``): True when a retract follows
+        it (a collision's, with a retract in force), then the stop holds the drives enabled."""
+        return verdict.collision and self.retract.engage(self.active_tool)
+
     def end_jog_section(self) -> dict:
         """The jog's collision sensitivities end (load identification: the load is known now)."""
         self.jog_section = None

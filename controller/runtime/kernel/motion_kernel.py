@@ -216,8 +216,7 @@ class MotionKernel:
         if verdict.text is None or self.machine.state in _STOPPED:
             return
         self.supervisor.interrupt(verdict.text)
-        retract = verdict.collision and self.collision_desk.retract.engage(self.collision_desk.active_tool)
-        self.master.quick_stop(hold=retract)           # (held enabled for a retract)
+        self.master.quick_stop(hold=self.collision_desk.retracts(verdict))   # (held enabled for it)
         self.machine.go(State.FAULT, verdict.text)
 
     def poll_enabling(self, now: float) -> None:
