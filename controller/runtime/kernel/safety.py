@@ -38,11 +38,12 @@ LATE_LOG_INTERVAL = 1.0
 class Verdict:
     """What the safety monitor found must happen: the ``alarms`` raised (in order), then a fault
     stop saying ``text`` (None: no stop, the alarms only); ``setpoint`` (6,) [rad], when set,
-    goes out instead of the one checked."""
+    goes out instead of the one checked; ``collision``: the stop is collision supervision's."""
 
     text: str | None
     setpoint: np.ndarray | None = None
     alarms: tuple[AlarmNote, ...] = ()
+    collision: bool = False           # collision supervision's (a retract may follow the stop)
 
 
 #: The states in which a fault changes nothing more (already stopped, or not yet up).
@@ -81,7 +82,7 @@ class SafetyMonitor:
         alarms = () if code is None else (AlarmNote(code, text, k.time, axis),)
         if setpoint is None and k.machine.state in _STOPPED:
             return Verdict(None, alarms=alarms) if alarms else None
-        return Verdict(text, setpoint, alarms)
+        return Verdict(text, setpoint, alarms, collision=code == codes.COLLISION)
 
     # --- before the setpoint goes out ----------------------------------------------------------
 
