@@ -18,6 +18,7 @@ from controller.fieldbus import EDS_PATH
 from tests.drives.conformance import SYNC_MODES, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
 
 ACK, TARGET_REACHED, INTERNAL_LIMIT = 1 << 12, 1 << 10, 1 << 11
+SYNC_INTERVAL = 0.020   # [s] the CSP test's SYNC period: five times 0x60C2
 
 
 @pytest.fixture
@@ -142,3 +143,43 @@ def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sy
         node.sdo[0x6040].raw = 0x0F
         assert wait_for(lambda: node.sdo[0x6041].raw & TARGET_REACHED, timeout=2.0)
         assert abs(node.sdo[0x6064].raw - node.sdo[0x607D][2].raw) <= node.sdo[0x6067].raw
+
+
+def test_csp_interpolates_over_the_sync_interval_it_observes(robot, channel, stepped):
+    """Cyclic synchronous position with SYNC every 20 ms while 0x60C2 says 4 ms: a ramp of
+    set-points at 20 deg/s, one a SYNC (RPDO 1, synchronous, sent each ms until its SYNC).
+    0x6064, sent by TPDO 1 on every change, moves at every drive step between SYNCs, each by
+    the same share of the ramp (interpolating over 0x60C2 would reach each set-point in one
+    step and wait four), and never passes the last set-point. On simulated bus time (the drives
+    in lockstep, raw frames with their stamps), so that no thread here can make a SYNC late."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
+            node.tpdo.read()
+            pdo = node.tpdo[1]                               # statusword, position actual value
+            pdo.trans_type = 255
+            pdo.inhibit_time = pdo.event_timer = 0
+            pdo.save()
+            node.nmt.state = "OPERATIONAL"
+            ipr = increments_per_rad(node)
+            step = node.sdo[0x60C2][1].raw * 10.0 ** node.sdo[0x60C2][2].raw    # the drive's step [s]
+            window = node.sdo[0x6067].raw
+            enable(node, 8)
+            start = node.sdo[0x6064].raw
+            per_sync = math.radians(20.0) * ipr * SYNC_INTERVAL
+            ramp, hold, ticks = 25, 5, round(SYNC_INTERVAL / 0.001)
+            for k in range(ramp + hold):
+                for _ in range(ticks - 1):                    # the set-point for SYNC k
+                    stepped.set_point(0x0F, start + round(per_sync * min(k, ramp)), 0.001)
+                stepped.send(0x080, b"", 0.001)
+            sent = stepped.received()
+        reports = [(msg.timestamp, struct.unpack_from("<i", msg.data, 2)[0]) for msg in sent]
+        moves = [(round((t1 - t0) / step), p1 - p0) for (t0, p0), (t1, p1) in zip(reports, reports[1:]) if p1 != p0]
+        nominal, steps_a_sync = per_sync * step / SYNC_INTERVAL, round(SYNC_INTERVAL / step)
+        steady = moves[3 * steps_a_sync:(ramp - 2) * steps_a_sync]      # SYNC 3 to SYNC ramp - 2
+        assert len(steady) >= 50, f"{len(moves)} moves reported"
+        assert all(steps == 1 for steps, _ in steady), [steps for steps, _ in steady]   # no waiting
+        assert all(0.9 < move / nominal < 1.1 for _, move in steady), [round(m / nominal, 2) for _, m in steady]
+        final = start + round(per_sync * ramp)
+        assert abs(reports[-1][1] - final) <= window
+        assert max(p for _, p in reports) <= final + window                # no overshoot

@@ -6,6 +6,10 @@ axis when one is to blame, and a severity: ``fault`` alarms stop the robot and n
 ``warning`` and ``info`` alarms are only reported. Raising an alarm that is already active (same
 code and axis) does not add a second one.
 
+The kernel owns the list and alone raises into it: the parts that find an alarm (the safety
+monitor, the motion supervisor) return an :class:`AlarmNote` saying what to raise, and the kernel
+raises it (:meth:`AlarmList.raise_note`).
+
 The log file gets one line per raise, acknowledgement and clear, appended and flushed at once,
 so that it survives a crash of the cabinet process::
 
@@ -36,6 +40,7 @@ PROGRAM_ERROR = 0xFF08
 DRIVE_FAULT = 0xFF09
 JOINT_LIMIT = 0xFF0A
 COLLISION = 0xFF0B
+STORED_PARAMETERS = 0xFF0C      # (a warning at start: see runtime/service/stored_parameters.py)
 
 SEVERITIES = ("fault", "warning", "info")
 
@@ -57,6 +62,18 @@ class Alarm:
         d = asdict(self)
         d["code"] = f"0x{self.code:04X}"
         return d
+
+
+@dataclass(frozen=True)
+class AlarmNote:
+    """An alarm to raise (the arguments of :meth:`AlarmList.raise_alarm`): what a part of the
+    kernel found, handed to the list's owner, who raises it."""
+
+    code: int
+    text: str
+    time: float
+    axis: int | None = None
+    severity: str = "fault"
 
 
 class AlarmList:
@@ -99,6 +116,10 @@ class AlarmList:
         if self._on_alarm is not None:
             self._on_alarm(alarm)
         return alarm
+
+    def raise_note(self, note: AlarmNote) -> Alarm | None:
+        """:meth:`raise_alarm` with what ``note`` says."""
+        return self.raise_alarm(note.code, note.text, note.time, note.axis, note.severity)
 
     def acknowledge(self, alarm_id: int, time: float) -> Alarm:
         """Acknowledge one alarm; an inactive acknowledged alarm leaves the list later."""

@@ -67,6 +67,17 @@ def _lines(traj) -> np.ndarray:
     return per_move[traj.move]
 
 
+def _files(traj) -> tuple[tuple[str, ...], np.ndarray | None]:
+    """The program files of a planner Trajectory's lines (distinct, in order) and each sample's
+    index into them: a CALLed program's moves carry their own file (None when unknown)."""
+    if not traj.sources:
+        return (), None
+    per_move = [s.file if s is not None else "" for s in traj.sources]
+    files = tuple(dict.fromkeys(per_move))
+    index = np.array([files.index(f) for f in per_move], dtype=np.int32)
+    return files, index[traj.move]
+
+
 def _same_load(a: Payload | None, b: Payload | None) -> bool:
     return a is b or (a is not None and b is not None and a.same(b))
 
@@ -97,6 +108,7 @@ class RunFeeder:
         self._pending: Motion | None = None   # a motion with another LOAD: it starts the next batch
         self.payload: Payload | None = None     # the LOAD of the motions planned last (None: none given)
         self.supervision: tuple | None = None   # their SUPERVISION (None: none given)
+        self.retract: float | None = None       # and its RETRACT= [m] (None: none given)
         self.active_load = active_load
 
     def segment(self, requests: list, q_start: np.ndarray, reduced: bool, approach: bool = False,
@@ -111,9 +123,11 @@ class RunFeeder:
             self.trajectories.append(traj)
         tools = np.stack([self.robot.flange2tcp if r.tool is None else np.asarray(r.tool, dtype=float)
                           for r in requests])
+        files, file_index = _files(traj)
         return SegmentStep(np.asarray(traj.t - traj.t[0], dtype=float), np.asarray(traj.q, dtype=float),
                            _lines(traj), rate, accel, caps, approach, payload, supervision,
-                           tools, np.minimum(np.asarray(traj.move, dtype=int), len(tools) - 1))
+                           tools, np.minimum(np.asarray(traj.move, dtype=int), len(tools) - 1),
+                           files, file_index, self.retract)
 
     def prepare(self, inputs: tuple, timed_out: bool, reduced: bool, step_mode: bool) -> tuple[list, bool]:
         """The next steps: motions up to the next non-motion action (one instruction in step
@@ -131,10 +145,10 @@ class RunFeeder:
                 break
             if isinstance(action, Motion):
                 if motions and not (_same_load(action.payload, self.payload)
-                                    and action.supervision == self.supervision):
+                                    and (action.supervision, action.retract) == (self.supervision, self.retract)):
                     self._pending, action = action, None   # a new LOAD or SUPERVISION: a segment of its own
                     break
-                self.payload, self.supervision = action.payload, action.supervision
+                self.payload, self.supervision, self.retract = action.payload, action.supervision, action.retract
                 request = action.request
                 if self.approach:
                     self.approach = False
