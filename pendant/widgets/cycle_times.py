@@ -9,8 +9,8 @@ the loaded program has run once.
 
 from __future__ import annotations
 
+import ntpath
 import time
-from pathlib import Path
 from typing import Any, Mapping
 
 from rich.table import Table
@@ -19,6 +19,8 @@ from textual.widgets import Static
 
 #: Most instruction rows shown (the slowest of the rest are left out; the controller sends 200).
 MAX_ROWS = 12
+#: Longest file name shown in the line column (a longer one is cut).
+MAX_FILE = 40
 #: Least time between two drawings of a cycle in progress [s]: its figures change with every
 #: state; a person reads them at this pace, and each drawing lays the panel out again.
 RUNNING_PERIOD = 1.0
@@ -41,20 +43,28 @@ def cycle_summary(cycle: Mapping[str, Any]) -> str:
     return " · ".join(parts) if parts else "no cycle yet: run the program from its start"
 
 
+def file_of(row: Mapping[str, Any]) -> str:
+    """The program file an instruction row names (``file``: relative to the programs folder, as
+    the controller's snapshot has it; a path is cut to its name), "" when it names none."""
+    file = row.get("file")
+    if not isinstance(file, str) or not file:
+        return ""
+    return ntpath.basename(file)[:MAX_FILE]
+
+
 def program_of(row: Mapping[str, Any], program: str) -> str:
     """The program (file stem, lower case) an instruction row belongs to: its ``file`` when the
     controller names one (a CALLed program), else ``program``."""
-    file = row.get("file")
-    if not isinstance(file, str) or not file:
-        return program
-    return Path(file).stem.lower()
+    file = file_of(row)
+    return ntpath.splitext(file)[0].lower() if file else program
 
 
 def instruction_rows(cycle: Mapping[str, Any], lines: list[str], limit: int = MAX_ROWS, program: str = "",
                      called: Mapping[str, list[str]] | None = None) -> list[tuple[str, str, str, str, str]]:
     """(where, seconds, best, difference, instruction text) per instruction, the slowest
     ``limit`` ones, in program order; ``where`` is the line, or ``file:line`` for a line of a
-    CALLed program (``called``: its text lines, by program)."""
+    CALLed program, with the file as the controller names it (``called``: its text lines, by
+    program)."""
     rows = [r for r in cycle.get("per_line") or () if isinstance(r, Mapping) and isinstance(r.get("line"), int)]
     rows = sorted(rows, key=lambda r: -float(r.get("seconds") or 0.0))[:limit]
     out = []
@@ -65,7 +75,7 @@ def instruction_rows(cycle: Mapping[str, Any], lines: list[str], limit: int = MA
         text = text_lines[line - 1].strip() if 1 <= line <= len(text_lines) else ""
         best = r.get("best")
         diff = f"{float(r['seconds']) - float(best):+.3f}" if isinstance(best, (int, float)) else ""
-        where = str(line) if owner == main else f"{owner}:{line}"
+        where = str(line) if owner == main else f"{file_of(r)}:{line}"   # file:line as the checker writes it
         out.append((where, _seconds(r.get("seconds")), _seconds(best), diff, text[:40]))
     return out
 
