@@ -20,8 +20,8 @@ from rich.text import Text
 from textual.strip import Strip
 from textual.widget import Widget
 
-#: Seconds between two redraws while frames come in (a few Hz: the tail is read, not each frame).
-REDRAW_PERIOD = 0.3
+#: Seconds between two redraws while frames come in (2 Hz: the tail is read, not each frame).
+REDRAW_PERIOD = 0.5
 
 
 @dataclass(frozen=True)
