@@ -7,7 +7,6 @@ resets, Ctrl+P opens the command palette with the common actions.
 
 from __future__ import annotations
 
-import gc
 import sys
 import time
 from pathlib import Path
@@ -20,10 +19,12 @@ from textual.screen import ModalScreen, Screen
 
 from pendant.app_constants import OPERATING_MODES, SCREEN_KEYS
 from pendant.autosave import Autosave
+from pendant.collector import Collector
 from pendant.hints import AlarmNotice, alarm_notice, phrase
 from pendant.connection import Connection
 from pendant.event_log import EventLog
 from pendant.intents import Intent, SendCommand, TeachPoint
+from pendant.keepalive import raise_priority
 from pendant.messages import (AlarmRaised, ConnectionLost, ControlAnswered, FramesReceived, LogReceived, ProgramsListed, Reconnected,
                               Refused, RobotDescribed, StateChanged, SwitchDropped)
 from pendant.operations import Operations
@@ -92,6 +93,7 @@ class PendantApp(App):
         super().__init__(**kwargs)
         self.connection = connection
         self.operations = Operations(self)
+        self.collector = Collector()
         self.recovery = Recovery(self)
         self._session_started = False
         self.initial_program = initial_program
@@ -117,16 +119,13 @@ class PendantApp(App):
     def on_mount(self) -> None:
         self.theme = "textual-dark"
         sys.setswitchinterval(GIL_SWITCH)   # a keep-alive waiting for the GIL gets it this soon
+        raise_priority()   # the UI thread too: preempted by a CPU hog while it held the GIL, it held the refresh back for 1 s
         self.connection.attach(self)
         self._start_session()
-        self.call_after_refresh(self._freeze_startup_objects)
+        self.call_after_refresh(self.collector.freeze)   # start-up's objects out of the collector's sight
 
-    @staticmethod
-    def _freeze_startup_objects() -> None:
-        """Move everything made at start-up out of the collector's sight: a full collection of
-        the app's many objects holds the GIL long enough to delay the enabling refresh."""
-        gc.collect()
-        gc.freeze()
+    def on_unmount(self) -> None:
+        self.collector.hold(False)
 
     def _start_session(self) -> None:
         self._session_started = False
@@ -210,6 +209,7 @@ class PendantApp(App):
         """The one screen of a mode, created on first use (the mode's factory returns it)."""
         if mode not in self._screens_made:
             self._screens_made[mode] = self.SCREEN_CLASSES[mode]()
+            self.call_after_refresh(self.collector.freeze)   # built: its objects out of the collector's sight
         return self._screens_made[mode]
 
     def _current_screen(self) -> Screen | None:
@@ -399,6 +399,7 @@ class PendantApp(App):
             self.notices.forget("enabling")
 
     def watch_enabling_held(self, held: bool) -> None:
+        self.collector.hold(held)   # no full collection (a long hold of the interpreter lock) while held
         for screen in self._mode_screens():
             screen.set_class(held, "-enabling-held")
 

@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterable, Protocol
 
 import numpy as np
 
-from pendant.keepalive import EnablingSwitch, JogRepeater
+from pendant.keepalive import EnablingSwitch, JogRepeater, raise_reply_readers
 from pendant.messages import AlarmRaised, ConnectionLost, FramesReceived, LogReceived, Reconnected, StateChanged
 from pendant.snapshot import Alarm, Snapshot
 
@@ -156,6 +156,7 @@ class Connection:
     def attach(self, target: Any) -> None:
         """Start handing events to ``target`` (an App: anything with ``post_message``)."""
         self._target = target
+        raise_reply_readers()
         first = self.command("get_state")
         if first.ok and first.data:
             self._set_state(first.data)
@@ -246,6 +247,7 @@ class Connection:
             except Exception:
                 pass
             self.connected = True
+            raise_reply_readers()   # the new session's reader
             first = self.command("get_state")
             if first.ok and first.data:
                 self._set_state(first.data)

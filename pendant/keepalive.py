@@ -25,14 +25,29 @@ if TYPE_CHECKING:
 KEEPALIVE_NICE = -5  # the refresh threads' scheduling priority, above the UI's, where allowed
 
 
-def raise_priority() -> None:
-    """Run the calling thread (a keep-alive) at a better priority than the rest of the pendant
-    when the system allows it (Linux: CAP_SYS_NICE, e.g. root): a loaded desktop then takes its
-    CPU from the rendering, not from the refresh that keeps the enabling switch held."""
+#: The socket client's thread that reads the controller's replies (controller.runtime.wire.client):
+#: a refresh is answered only once it has read the reply, so it runs at the keep-alives' priority.
+REPLY_READER = "api-client-read"
+
+
+def raise_priority(native_id: int | None = None) -> None:
+    """Run the calling thread (a keep-alive), or the thread ``native_id``, at a better
+    priority than the rest of the pendant when the system allows it (Linux: CAP_SYS_NICE, e.g.
+    root): a loaded desktop then takes its CPU from the rendering, not from the refresh that
+    keeps the enabling switch held."""
     try:
-        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), KEEPALIVE_NICE)
+        os.setpriority(os.PRIO_PROCESS, native_id or threading.get_native_id(), KEEPALIVE_NICE)
     except (OSError, AttributeError):
         pass   # an ordinary user: the thread keeps the process's priority
+
+
+def raise_reply_readers() -> None:
+    """The reply readers of this process's controller connections at the keep-alives'
+    priority: under two CPU hogs a reader at the ordinary priority let replies wait up to 1.3 s,
+    the refreshes on their way reached their limit and none went out for a second."""
+    for thread in threading.enumerate():
+        if thread.name == REPLY_READER and thread.native_id is not None:
+            raise_priority(thread.native_id)
 
 
 class EnablingSwitch:
