@@ -3,6 +3,7 @@ attaches to, or (for tests and debugging) one in this process."""
 
 from __future__ import annotations
 
+import json
 import os
 import socket
 import subprocess
@@ -95,8 +96,26 @@ def _prepare_cabinet_process() -> None:
         pass
 
 
+#: A spare cabinet process: Python with the controller's modules imported (a third of a
+#: cabinet's boot, seconds on a loaded machine), waiting for its command line on stdin.
+SPARE = """
+import json, sys
+from controller.cli import main
+import controller.runtime.service.cabinet, controller.runtime.service.server  # noqa: F401 (the boot's imports)
+line = sys.stdin.readline()
+if not line:
+    sys.exit(0)      # the pendant ended without needing it
+sys.stdin.close()
+sys.exit(main(json.loads(line)))
+"""
+
+
 class Cabinet:
-    """A ``controller serve`` subprocess on a free loopback port (its output goes to a log file)."""
+    """A ``controller serve`` subprocess on a free loopback port (its output goes to a log file).
+
+    Once it accepts connections a spare process is made ready (:data:`SPARE`): when the cabinet
+    dies, the spare becomes the new one at once, its imports already done.
+    """
 
     def __init__(self, robot: str = "sr4c", programs: str | None = None, port: int | None = None, host: str = "127.0.0.1",
                  cell: list[str] | None = None) -> None:
@@ -108,6 +127,7 @@ class Cabinet:
             cmd += ["--programs", programs]
         cmd += cell or []  # ["--cell", FILE] or ["--no-cell"]; default: cell.yaml beside the programs
         self._cmd = cmd
+        self._spare: subprocess.Popen | None = None
         self._log = open(self.log_path, "w")
         self._lock = threading.Lock()
         self._stopping = False
@@ -117,8 +137,31 @@ class Cabinet:
         threading.Thread(target=self._watch, name="pendant-cabinet-watch", daemon=True).start()
 
     def _spawn(self) -> subprocess.Popen:
+        """The cabinet's process: the spare if one is ready (told its command line), else a new one."""
+        spare, self._spare = self._spare, None
+        if spare is not None and spare.poll() is None:
+            try:
+                spare.stdin.write((json.dumps(self._cmd[3:]) + "\n").encode())   # after [python, -m, controller]
+                spare.stdin.close()
+                return spare
+            except OSError:
+                spare.kill()
         return subprocess.Popen(self._cmd, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                 env=os.environ.copy(), preexec_fn=_prepare_cabinet_process)
+
+    @property
+    def spare_pid(self) -> int | None:
+        """The process id of the spare ready to take over, None while there is none."""
+        spare = self._spare
+        return spare.pid if spare is not None and spare.poll() is None else None
+
+    def _make_spare(self) -> None:
+        """Start the spare (after the cabinet is up: its imports never slow the boot it waits for)."""
+        with self._lock:
+            if self._stopping or (self._spare is not None and self._spare.poll() is None):
+                return
+            self._spare = subprocess.Popen([sys.executable, "-c", SPARE], stdout=self._log, stderr=subprocess.STDOUT,
+                                           stdin=subprocess.PIPE, env=os.environ.copy(), preexec_fn=_prepare_cabinet_process)
 
     def _watch(self) -> None:
         """Start the cabinet again the moment its process ends (a crash, a kill), unless the
@@ -156,9 +199,10 @@ class Cabinet:
                 raise PendantStartError(f"the controller process exited with code {self.process.returncode}:\n{tail}")
             try:
                 with socket.create_connection((self.host, self.port), timeout=0.5):
+                    self._make_spare()
                     return
             except OSError:
-                time.sleep(0.1)  # polling a subprocess's socket: there is no event to wait on
+                time.sleep(0.05)  # polling a subprocess's socket: there is no event to wait on
         self.shutdown()
         raise PendantStartError(f"the controller did not accept connections on {self.host}:{self.port} within {timeout:.0f} s; see {self.log_path}")
 
@@ -166,6 +210,10 @@ class Cabinet:
         """End the cabinet process (idempotent)."""
         with self._lock:
             self._stopping = True
+            spare, self._spare = self._spare, None
+        if spare is not None:
+            spare.kill()   # it waits on stdin and holds nothing
+            spare.wait()
         if self.process.poll() is None:
             self.process.terminate()
             try:

@@ -54,7 +54,8 @@ class Recovery:
         app = self.app
         snap = app.connection.latest()
         before = self._before
-        if snap.connected and before.connected and snap.time < before.time - 1.0:
+        new_boot = bool(snap.boot and before.boot and snap.boot != before.boot)   # the kernel's own word
+        if snap.connected and before.connected and (new_boot or snap.time < before.time - 1.0):
             app.log_event(time.time(), f"the controller restarted (its clock began again: {snap.time:.1f} s, was {before.time:.1f} s)")
         if message.restarted:
             text = f"{message.restarted}: the program and the payload are gone from it; this pendant takes control again"

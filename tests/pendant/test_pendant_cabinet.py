@@ -1,5 +1,6 @@
-"""The pendant's own cabinet process dies (kill -9): the pendant starts it again, says so with
-an alarm, takes control and offers back the program and the payload."""
+"""The pendant's own cabinet process dies (kill -9): the pendant starts it again at once from a
+spare process whose imports are done, says so with an alarm, takes control and offers back the
+program and the payload."""
 
 from __future__ import annotations
 
@@ -26,11 +27,14 @@ async def test_a_killed_own_cabinet_is_started_again_controllable_with_program_a
             app.send("load_program", program="lemniscate")
             await wait_for(pilot, lambda: app.snapshot.program == "lemniscate" and app.snapshot.payload is not None, "program and payload")
             first = cabinet.process.pid
+            spare = cabinet.spare_pid
+            assert spare is not None and spare != first   # made ready once the cabinet was up
             os.kill(first, signal.SIGKILL)
             killed = time.monotonic()
             await wait_for(pilot, lambda: isinstance(app.screen, ChoiceDialog), "the offer to restore the program and payload", timeout=60)
             back = time.monotonic() - killed
-            assert cabinet.process.pid != first and cabinet.process.poll() is None
+            assert cabinet.process.pid == spare and cabinet.process.poll() is None   # the spare took over
+            assert cabinet.spare_pid not in (None, first, spare)                      # and another is ready
             alarms = [e.text for e in app.event_log if e.kind == "alarm"]
             assert any("started it again" in t and "signal 9" in t for t in alarms), alarms
             assert "lemniscate" in app.screen.text and "4 kg" in app.screen.text, app.screen.text
