@@ -172,3 +172,51 @@ class ChoiceDialog(Dialog[str | None]):
 
 
 UNSAVED_CHOICES = [("save", "Save", "s"), ("discard", "Discard", "d"), ("cancel", "Cancel", "c")]
+
+
+def parse_percentages(text: str) -> float | list[float]:
+    """``"80"`` -> 80.0, ``"100 100 80 100 100 100"`` (or with commas) -> six values; raises
+    ValueError saying which entry is wrong and what to write."""
+    parts = [p for p in re.split(r"[,\s]+", text.strip()) if p]
+    if len(parts) not in (1, 6):
+        raise ValueError(f"{len(parts)} values: write one percentage for every axis or six (J1 to J6)")
+    values = []
+    for i, part in enumerate(parts, start=1):
+        try:
+            value = float(part.rstrip("%"))
+        except ValueError:
+            raise ValueError(f"value {i} {part!r} is not a number: write e.g. 80 or 100,100,80,100,100,100") from None
+        if not 0.0 <= value <= 1000.0:   # also NaN and infinities
+            raise ValueError(f"value {i} {part!r} is out of range: 0 (off) to 1000 %, 100 the default")
+        values.append(value)
+    return values[0] if len(values) == 1 else values
+
+
+class PercentDialog(Dialog["float | list[float] | None"]):
+    """Ask for one percentage or six (per axis); Enter accepts, Escape cancels."""
+
+    def __init__(self, title: str, value: str = "", hint: str = "") -> None:
+        super().__init__(classes="dialog")
+        self.title_text, self.value, self.hint = title, value, hint
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog-box"):
+            yield Label(self.title_text, classes="dialog-title")
+            yield Label(self.hint)
+            yield Input(self.value, id="percent-input", max_length=120)
+            yield Label("", id="percent-error", classes="dialog-error")
+            with Horizontal(classes="dialog-buttons"):
+                yield Button("OK", variant="primary", id="ok")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self.query_one(Input).focus()
+
+    def _accept(self) -> None:
+        try:
+            self.dismiss(parse_percentages(self.query_one(Input).value))
+        except ValueError as exc:
+            self.query_one("#percent-error", Label).update(str(exc))
+
+    def on_input_submitted(self, _: Input.Submitted) -> None:
+        self._accept()

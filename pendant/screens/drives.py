@@ -17,8 +17,10 @@ from textual.containers import Horizontal, Vertical
 from textual.widgets import DataTable, Input, Static
 
 from pendant.screens.base import PendantScreen
+from pendant.screens.dialogs import PercentDialog
 from pendant.snapshot import Snapshot
 from pendant.widgets.frame_monitor import FrameMonitor
+from pendant.widgets.collision_map import MAP_PERIOD, POSE_STEP, map_text, percent_text
 from pendant.widgets.live_text import LiveText
 
 STATE_COLORS = {"OPERATION_ENABLED": "green", "FAULT": "bold red", "FAULT_REACTION_ACTIVE": "bold red", "QUICK_STOP_ACTIVE": "yellow"}
@@ -69,6 +71,7 @@ class DrivesScreen(PendantScreen):
         Binding("space", "pause", "Pause mon."),
         Binding("ctrl+l", "clear", "Clear mon."),
         Binding("ctrl+f", "inject", "Inject fault"),
+        Binding("c", "sensitivity", "Collision %"),
     ]
 
     def __init__(self) -> None:
@@ -78,6 +81,10 @@ class DrivesScreen(PendantScreen):
         self._figures_at = float("-inf")      # monotonic time the figures were last drawn
         self._later = None                    # timer drawing the newest figures when their period is up
         self.figures_time: float | None = None  # controller time of the state whose figures are drawn
+        self.collision_map: dict | None = None  # the controller's last collision_map reply
+        self._map_key: tuple | None = None      # (pose, payload) the map was asked for
+        self._map_asked = float("-inf")         # monotonic time of the last ask
+        self._map_waiting = False
 
     def compose_body(self) -> ComposeResult:
         with Vertical(id="drives-body"):
@@ -85,6 +92,7 @@ class DrivesScreen(PendantScreen):
                 with Vertical(id="drives-left"):
                     yield DataTable(id="drive-table", cursor_type="row")
                     yield LiveText(id="payload")
+                    yield LiveText(map_text(None), id="collision-map")
                 yield LiveText(id="bus-health")
             with Horizontal(id="monitor-bar"):
                 yield Static("CAN monitor  filter:", classes="panel-title", id="monitor-label")
@@ -104,6 +112,7 @@ class DrivesScreen(PendantScreen):
         self.call_after_refresh(self._show, self.snapshot)
 
     def on_screen_resume(self) -> None:
+        self._map_key = None   # the map of the pose now, not of when the screen was left
         super().on_screen_resume()
         self.send("monitor_frames", on=True)
 
@@ -118,6 +127,7 @@ class DrivesScreen(PendantScreen):
         """Draw the state: a drive's state, statusword or brake at once, the figures at most
         every FIGURES_PERIOD (the newest of them always shows, by a timer)."""
         now = time.monotonic()
+        self._ask_map(snap, now)
         discrete = tuple((d.axis, d.state, d.statusword, d.brake) for d in snap.drives)
         wait = self._figures_at + FIGURES_PERIOD - now
         if discrete == self._discrete and wait > 0:
@@ -126,6 +136,44 @@ class DrivesScreen(PendantScreen):
             return
         self._discrete, self._figures_at = discrete, now
         self._draw(snap)
+
+    def _ask_map(self, snap: Snapshot, now: float) -> None:
+        """Ask for the collision map when the pose or the payload changed, at most every
+        MAP_PERIOD, one ask at a time, only while the screen is shown."""
+        key = (tuple(round(q / POSE_STEP) for q in snap.joints), snap.payload)
+        if (not self.is_current or self._map_waiting or key == self._map_key or now - self._map_asked < MAP_PERIOD
+                or not snap.connected):
+            return
+        self._map_key, self._map_asked, self._map_waiting = key, now, True
+        self.send("collision_map", tag="collision-map", quiet=True)
+
+    def done_collision_map(self, data: dict, request: dict) -> None:
+        self._map_waiting = False
+        self.collision_map = data
+        self.query_one("#collision-map", LiveText).paint(map_text(data))
+
+    def failed_collision_map(self, error: str) -> None:
+        self._map_waiting = False
+        self.collision_map = None
+        self.query_one("#collision-map", LiveText).paint(map_text(None, error.partition(": ")[2] or error))
+
+    def action_sensitivity(self) -> None:
+        """Collision supervision's sensitivity: one percentage for every axis or six."""
+        shown = (self.collision_map or {}).get("in_force") or [100]
+        value = f"{shown[0]:g}" if len(set(shown)) == 1 else ", ".join(f"{v:g}" for v in shown)
+
+        def chosen(percent) -> None:
+            if percent is not None:
+                self.send("set_collision_sensitivity", percent=percent, tag="sensitivity-set",
+                          done=f"collision sensitivity {percent_text(percent if isinstance(percent, list) else [percent])}")
+
+        self.app.push_screen(PercentDialog("Collision sensitivity [%]", value,
+                                           "one value for every axis or six (J1..J6): 100 the default, lower more sensitive, 0 off"), chosen)
+
+    def done_sensitivity_set(self, data: dict, request: dict) -> None:
+        self._map_key = None   # the thresholds changed: the map again, at once
+        self._map_asked = float("-inf")
+        self._ask_map(self.snapshot, time.monotonic())
 
     def _draw_later(self) -> None:
         self._later = None

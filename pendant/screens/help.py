@@ -65,7 +65,7 @@ Errors of the checker are marked at their lines while you type, with the message
 |---|---|
 | I/O (F5) | arrows move in the grid as drawn; Enter or click toggles an input; outputs are lamps |
 | Alarms (F6) | A acknowledges the selected alarm, Ctrl+R resets all |
-| Drives (F7) | / edits the frame filter (candump syntax `181:7FF`, `080~7FF`), Space pauses, Ctrl+L clears, Ctrl+F injects a fault on the selected axis |
+| Drives (F7) | / edits the frame filter (candump syntax `181:7FF`, `080~7FF`), Space pauses, Ctrl+L clears, Ctrl+F injects a fault on the selected axis, C sets the collision sensitivity (%) |
 | Views (F8) | 1 front, 2 side, 3 top, 4 iso |
 """
 

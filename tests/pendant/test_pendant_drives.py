@@ -8,6 +8,7 @@ import re
 import pytest
 
 from pendant.screens.alarms import AlarmsScreen
+from pendant.screens.dialogs import PercentDialog, parse_percentages
 from pendant.screens.drives import DrivesScreen
 from pendant_helpers import press, visible_text, wait_for
 
@@ -152,3 +153,41 @@ async def test_a_collision_mid_program_is_announced_with_its_axis_and_the_way_ou
         await wait_for(pilot, lambda: app.snapshot.state != "fault" and not app.snapshot.active_alarms,
                        "the fault reset and the alarm acknowledged")
         await wait_for(pilot, lambda: not app.screen.query_one("#alarm-advice").display, "the advice gone with the alarm")
+
+
+async def test_the_collision_sensitivity_set_on_the_drives_screen_is_the_controllers_and_the_map_follows(app):
+    """C on the drives screen: one percentage for every axis (a wrong entry is refused in the
+    dialog, nothing sent); the controller then reports it in force, and the map's line shows the
+    smallest force detected at the TCP in the pose now, the controller's own figure."""
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.in_control and app.snapshot.connected, "control")
+        await press(pilot, "f7")
+        await wait_for(pilot, lambda: isinstance(app.screen, DrivesScreen), "the drives screen")
+        drives = app.screen
+        line = lambda: visible_text(drives.query_one("#collision-map"))  # noqa: E731
+        await wait_for(pilot, lambda: drives.collision_map is not None and "100 %" in line(), "the map at 100 %")
+        fresh = app.connection.command("collision_map")
+        assert fresh.ok, fresh.error
+        assert f"{fresh.data['weakest_n']:.0f} N in any direction" in line(), line()
+        await press(pilot, "c")
+        await wait_for(pilot, lambda: isinstance(app.screen, PercentDialog), "the sensitivity dialog")
+        await press(pilot, "end", *["backspace"] * 6, *"80,x", "enter")
+        await wait_for(pilot, lambda: "2 values" in visible_text(app.screen.query_one("#percent-error")),
+                       "the wrong entry named")   # "80,x": two values, neither one nor six
+        assert app.connection.command("collision_sensitivity").data["in_force"] == [100.0] * 6   # nothing sent
+        await press(pilot, "end", *["backspace"] * 6, *"80", "enter")
+        await wait_for(pilot, lambda: app.connection.command("collision_sensitivity").data["in_force"] == [80.0] * 6,
+                       "the controller's sensitivity 80 %")
+        await wait_for(pilot, lambda: "80 %" in line(), "the line at 80 %")
+        fresh = app.connection.command("collision_map")
+        assert fresh.data["in_force"] == [80.0] * 6
+        await wait_for(pilot, lambda: f"{fresh.data['weakest_n']:.0f} N in any direction" in line(), "the map at 80 %")
+
+
+def test_a_sensitivity_entry_is_one_percentage_or_six_and_a_wrong_one_is_named():
+    assert parse_percentages(" 80 ") == 80.0 and parse_percentages("80%") == 80.0
+    assert parse_percentages("100, 100 80,100 100 100") == [100.0, 100.0, 80.0, 100.0, 100.0, 100.0]
+    for text, words in (("", "0 values"), ("1 2", "2 values"), ("100,x,1,1,1,1", "value 2 'x' is not a number"),
+                        ("nan", "value 1 'nan' is out of range"), ("1e999", "out of range"), ("-5", "out of range")):
+        with pytest.raises(ValueError, match=re.escape(words)):
+            parse_percentages(text)

@@ -216,6 +216,7 @@ def test_drives_screen(snap_compare, still_app, lockstep, clock, size, plant):
         await wait_for(pilot, lambda: monitor.received > 0 and shows_latest(still_app, lockstep), "frames in the monitor")
         # the figures (torque, bus counters) are drawn at their own pace: those of the last state
         await wait_for(pilot, lambda: still_app.screen.figures_time == still_app.snapshot.time, "the latest figures drawn")
+        await wait_for(pilot, lambda: still_app.screen.collision_map is not None, "the collision map")
         await pilot.pause(0.4)  # the monitor redraws at a few Hz
 
     assert snap_compare(still_app, terminal_size=size, run_before=run_before)
