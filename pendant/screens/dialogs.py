@@ -192,31 +192,11 @@ def parse_percentages(text: str) -> float | list[float]:
     return values[0] if len(values) == 1 else values
 
 
-class PercentDialog(Dialog["float | list[float] | None"]):
+class PercentDialog(NameDialog):
     """Ask for one percentage or six (per axis); Enter accepts, Escape cancels."""
-
-    def __init__(self, title: str, value: str = "", hint: str = "") -> None:
-        super().__init__(classes="dialog")
-        self.title_text, self.value, self.hint = title, value, hint
-
-    def compose(self) -> ComposeResult:
-        with Vertical(classes="dialog-box"):
-            yield Label(self.title_text, classes="dialog-title")
-            yield Label(self.hint)
-            yield Input(self.value, id="percent-input", max_length=120)
-            yield Label("", id="percent-error", classes="dialog-error")
-            with Horizontal(classes="dialog-buttons"):
-                yield Button("OK", variant="primary", id="ok")
-                yield Button("Cancel", id="cancel")
-
-    def on_mount(self) -> None:
-        self.query_one(Input).focus()
 
     def _accept(self) -> None:
         try:
             self.dismiss(parse_percentages(self.query_one(Input).value))
         except ValueError as exc:
-            self.query_one("#percent-error", Label).update(str(exc))
-
-    def on_input_submitted(self, _: Input.Submitted) -> None:
-        self._accept()
+            self.query_one("#name-error", Label).update(str(exc))

@@ -167,8 +167,8 @@ class DrivesScreen(PendantScreen):
                 self.send("set_collision_sensitivity", percent=percent, tag="sensitivity-set",
                           done=f"collision sensitivity {percent_text(percent if isinstance(percent, list) else [percent])}")
 
-        self.app.push_screen(PercentDialog("Collision sensitivity [%]", value,
-                                           "one value for every axis or six (J1..J6): 100 the default, lower more sensitive, 0 off"), chosen)
+        self.app.push_screen(PercentDialog("Collision sensitivity [%]: one value for every axis or six (J1..J6); "
+                                           "100 the default, lower more sensitive, 0 off", value), chosen)
 
     def done_sensitivity_set(self, data: dict, request: dict) -> None:
         self._map_key = None   # the thresholds changed: the map again, at once

@@ -172,7 +172,7 @@ async def test_the_collision_sensitivity_set_on_the_drives_screen_is_the_control
         await press(pilot, "c")
         await wait_for(pilot, lambda: isinstance(app.screen, PercentDialog), "the sensitivity dialog")
         await press(pilot, "end", *["backspace"] * 6, *"80,x", "enter")
-        await wait_for(pilot, lambda: "2 values" in visible_text(app.screen.query_one("#percent-error")),
+        await wait_for(pilot, lambda: "2 values" in visible_text(app.screen.query_one("#name-error")),
                        "the wrong entry named")   # "80,x": two values, neither one nor six
         assert app.connection.command("collision_sensitivity").data["in_force"] == [100.0] * 6   # nothing sent
         await press(pilot, "end", *["backspace"] * 6, *"80", "enter")
