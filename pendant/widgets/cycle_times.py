@@ -127,8 +127,11 @@ class CycleTimePanel(Static):
         self._key, self._drawn_at = key, now
         table = Table(box=None, padding=(0, 1), show_edge=False, title_justify="left",
                       title=Text("Cycle time  " + cycle_summary(cycle), style="bold"))
-        for name, justify in (("line", "right"), ("time", "right"), ("best", "right"), ("Δ", "right"), ("instruction", "left")):
-            table.add_column(name, justify=justify)
+        # one row per instruction: the figures and file:line whole, a long instruction cut, never
+        # wrapped (wrapped, at 80x24 it cost a row and squeezed file:line to "pallet…")
+        for i, (name, justify) in enumerate((("line", "right"), ("time", "right"), ("best", "right"), ("Δ", "right"))):
+            table.add_column(name, justify=justify, no_wrap=True, min_width=max([len(name), *(len(r[i]) for r in rows)]))
+        table.add_column("instruction", no_wrap=True, overflow="ellipsis")
         for where, seconds, best, diff, text in rows:
             style = "yellow" if diff.startswith("+") and diff != "+0.000" else ""
             table.add_row(where, seconds, best, Text(diff, style=style), text)
