@@ -74,9 +74,11 @@ the axis steps one interpolation period 0x60C2 at a time. While SYNC comes at le
 0x60C2 the axis steps at each SYNC (phase-locked; CSP takes each SYNC's set-point); without
 SYNC, or with SYNC at a longer period, it steps every 0x60C2 of the drive's own time (wall
 time alone, bus time in lockstep) and CSP interpolates the set-points over the SYNC interval
-observed. A new profile-position set-point is acknowledged (bit 12), and the bits of a new mode
-are shown, at once. Profile position passes a 40 ms moving-average reference filter, so a move
-ends within its window (0x6067) without overshooting it. A drive in a cyclic mode faults with
+observed (averaged over about eight SYNCs), one interval and one step behind them. A new
+profile-position set-point is acknowledged (bit 12), and the bits of a new mode are shown, at
+once. Profile position brakes in the cycle after which braking still ends on the target and
+passes a 40 ms moving-average reference filter, so a move ends within its window (0x6067)
+without overshooting it. A drive in a cyclic mode faults with
 0x8700 when SYNC stops for 0x2010 periods, 0x8250 when RPDOs do.
 
 PDOs (CiA 301) exist only in OPERATIONAL (an RPDO received in another state is dropped), and
