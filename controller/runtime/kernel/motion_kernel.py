@@ -162,6 +162,7 @@ class MotionKernel:
         q_send, notes = sup.step(now, self.period)
         for note in notes:
             self.alarms.raise_note(note)
+        q_send = self.collision_desk.retract.cycle(q_send, self.feedback)   # after a collision stop
         verdict = self.safety.check_setpoint(q_send, sup.q_prev)
         if verdict is not None:
             if verdict.setpoint is not None:
@@ -215,7 +216,7 @@ class MotionKernel:
         if verdict.text is None or self.machine.state in _STOPPED:
             return
         self.supervisor.interrupt(verdict.text)
-        self.master.quick_stop()
+        self.master.quick_stop(hold=self.collision_desk.retracts(verdict))   # (held enabled for it)
         self.machine.go(State.FAULT, verdict.text)
 
     def poll_enabling(self, now: float) -> None:

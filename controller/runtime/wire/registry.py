@@ -216,9 +216,16 @@ API = (
                 "for every axis or six (100 the default, lower more sensitive, 0 off; a program's SUPERVISION "
                 "overrides it in its section); `data` as collision_sensitivity", {"percent": Arg((float, list))},
                 handler="collision.set_collision_sensitivity"),
+    CommandSpec("set_collision_retract", True, "kernel", "the reaction after a collision stop (opt-in, off by "
+                "default): `on`, the arm goes `distance_mm` back along its path at reduced speed, then the "
+                "drives go off with the alarm kept (a program's SUPERVISION ... RETRACT= overrides it in its "
+                "section); `data` as collision_sensitivity",
+                {"on": Arg(bool), "distance_mm": Arg(float, 5.0, low=0.1, high=50.0, doc="back along the path [mm]")},
+                handler="collision.set_collision_retract"),
     CommandSpec("collision_sensitivity", False, "kernel", "`data`: `supervised`, `cabinet`, `section` (a "
                 "program's SUPERVISION or null), `in_force` [%], `thresholds_nm` (each axis's static "
-                "threshold), `limits_nm` (its whole threshold in the last cycle), `tool` (the active flange2tcp)",
+                "threshold), `limits_nm` (its whole threshold in the last cycle), `tool` (the active flange2tcp), "
+                "`retract_mm` (`cabinet`, `section`, `in_force`: 0 off; `last`: how far the last retract went)",
                 handler="collision.collision_sensitivity"),
     CommandSpec("collision_map", False, "service", "the sensitivity map now: the smallest force [N] at the "
                 "active tool's TCP collision supervision detects along each world direction (`directions_n`), "
@@ -242,6 +249,7 @@ INTERNAL = (
     _internal("jog_path", "supervisor.jog_path", "start a planned incremental jog"),
     _internal("teach_pose", "kernel.teach_pose", "the joints to store when teaching"),
     _internal("control_changed", "kernel.control_changed", "who holds control; why it was lost"),
+    _internal("service_warning", "observation.service_warning", "a service-side finding as a warning alarm (stored drive parameters)"),
     _internal("frame_tap", "observation.frame_tap", "collect the bus's frames for `frames` events"),
     _internal("watched", "observation.watched", "whether any session listens to state events"),
     _internal("refresh_state", "observation.refresh_state", "nothing: the reply's raw state is the present one"),
