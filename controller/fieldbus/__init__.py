@@ -1,7 +1,8 @@
 """What the CANopen master and the emulated drives share, and nothing else: the lower floor of both.
 
 - the wire: :mod:`~controller.fieldbus.network` (buses, the stamped and counted canopen Network),
-  :mod:`~controller.fieldbus.busload` (bits per frame), :mod:`~controller.fieldbus.faults` (one
+  :mod:`~controller.fieldbus.virtual_bus` (the cheaper virtual bus), :mod:`~controller.fieldbus.stamps`
+  (timestamps a transport can represent), :mod:`~controller.fieldbus.busload` (bits per frame), :mod:`~controller.fieldbus.faults` (one
   fault injector both ends consult), :mod:`~controller.fieldbus.simulation` (the simulated side
   of a bus as a master sees it), :mod:`~controller.fieldbus.logs` (bus logs);
 - the vocabulary: :mod:`~controller.fieldbus.cia402` (power states, statusword and controlword

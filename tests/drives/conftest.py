@@ -4,7 +4,7 @@ simulated bus time."""
 
 import pytest
 
-from controller.fieldbus.network import CellVirtualBus
+from controller.fieldbus.virtual_bus import CellVirtualBus
 from tests.bus.conftest import bus_threads, channel, no_threads_left_behind, private_state_dir, robot  # noqa: F401
 from tests.drives.conformance import SteppedSync
 
