@@ -2,8 +2,8 @@
 
 Its frames carry 32-bit milliseconds: the drives' frames must carry stamps it can represent
 (counted from the bus's start, wrapped), and the frames they receive carry the master's count,
-which must not become the drives' time (their SYNC intervals and watchdogs). Skipped where
-pyserial is not installed.
+which must not become the drives' time (their SYNC intervals and watchdogs). The pty test
+is skipped where pyserial is not installed.
 """
 
 from __future__ import annotations
@@ -19,13 +19,10 @@ import time
 import canopen
 import pytest
 
-pytest.importorskip("serial")
-import can  # noqa: E402
-
-from controller.drives import emulate_drives  # noqa: E402
-from controller.fieldbus import EDS_PATH  # noqa: E402
-from controller.fieldbus.stamps import TransportClock  # noqa: E402
-from tests.drives.conformance import enable, increments_per_rad, wait_for  # noqa: E402
+from controller.drives import emulate_drives
+from controller.fieldbus import EDS_PATH
+from controller.fieldbus.stamps import TransportClock
+from tests.drives.conformance import enable, increments_per_rad, wait_for
 
 TARGET_REACHED = 1 << 10
 
@@ -63,6 +60,7 @@ def test_the_drives_over_a_serial_line_boot_answer_and_move(robot):
     """Boot-ups stamped from the bus's start (not epoch time, which the interface refuses),
     SDO, and a profile move with the master's SYNC every 4 ms, which (stamped with the master's
     count) would otherwise trip the drives' SYNC-loss watchdog 0x2010 at once."""
+    pytest.importorskip("serial")                 # python-can's serial interface needs pyserial
     with null_modem() as (drives_end, master_end):
         network = canopen.Network()
         network.connect(interface="serial", channel=master_end)
