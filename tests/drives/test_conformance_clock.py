@@ -145,13 +145,16 @@ def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sy
         assert abs(node.sdo[0x6064].raw - node.sdo[0x607D][2].raw) <= node.sdo[0x6067].raw
 
 
-def test_csp_interpolates_over_the_sync_interval_it_observes(robot, channel, stepped):
+@pytest.mark.parametrize("jitter, low, high", ((0, 0.9, 1.1), (1, 0.75, 1.35)))
+def test_csp_interpolates_over_the_sync_interval_it_observes(robot, channel, stepped, jitter, low, high):
     """Cyclic synchronous position with SYNC every 20 ms while 0x60C2 says 4 ms: a ramp of
     set-points at 20 deg/s, one a SYNC (RPDO 1, synchronous, sent each ms until its SYNC).
     0x6064, sent by TPDO 1 on every change, moves at every drive step between SYNCs, each by
-    the same share of the ramp (interpolating over 0x60C2 would reach each set-point in one
-    step and wait four), and never passes the last set-point. On simulated bus time (the drives
-    in lockstep, raw frames with their stamps), so that no thread here can make a SYNC late."""
+    the same share of the ramp, ``low`` to ``high`` of it (interpolating over 0x60C2 would reach each
+    set-point in one step and wait four), and never passes the last set-point; with SYNCs
+    ``jitter`` ms early and late by turns too (over the last interval alone the axis would
+    lurch by 0.69-1.29 of its share at 1 ms). On simulated bus time (the drives in lockstep,
+    raw frames with their stamps), so that no thread here can make a SYNC late."""
     with emulate_drives(robot, channel=channel) as drives:
         drives.simulation.lockstep = True          # the drives' time: the frames' stamps
         with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
@@ -169,7 +172,8 @@ def test_csp_interpolates_over_the_sync_interval_it_observes(robot, channel, ste
             per_sync = math.radians(20.0) * ipr * SYNC_INTERVAL
             ramp, hold, ticks = 25, 5, round(SYNC_INTERVAL / 0.001)
             for k in range(ramp + hold):
-                for _ in range(ticks - 1):                    # the set-point for SYNC k
+                late = jitter if k % 2 else -jitter           # [ms] the SYNC early or late
+                for _ in range(ticks - 1 + late):             # the set-point for SYNC k
                     stepped.set_point(0x0F, start + round(per_sync * min(k, ramp)), 0.001)
                 stepped.send(0x080, b"", 0.001)
             sent = stepped.received()
@@ -179,7 +183,8 @@ def test_csp_interpolates_over_the_sync_interval_it_observes(robot, channel, ste
         steady = moves[3 * steps_a_sync:(ramp - 2) * steps_a_sync]      # SYNC 3 to SYNC ramp - 2
         assert len(steady) >= 50, f"{len(moves)} moves reported"
         assert all(steps == 1 for steps, _ in steady), [steps for steps, _ in steady]   # no waiting
-        assert all(0.9 < move / nominal < 1.1 for _, move in steady), [round(m / nominal, 2) for _, m in steady]
+        shares = [move / nominal for _, move in steady]
+        assert all(low < share < high for share in shares), [round(share, 2) for share in shares]
         final = start + round(per_sync * ramp)
         assert abs(reports[-1][1] - final) <= window
         assert max(p for _, p in reports) <= final + window                # no overshoot
