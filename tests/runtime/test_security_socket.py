@@ -8,11 +8,13 @@ import json
 import os
 import socket
 import threading
+import time
 
 import pytest
 
 from controller.runtime import VirtualController
 from controller.runtime.service.admission import RequestRate
+from controller.runtime.service.kernel_port import EventPublisher
 from controller.runtime.service.outbox import SharedEncodings, Stall
 from controller.runtime.service.urgency import make_urgent
 from controller.runtime.wire import jsonrpc as wire
@@ -215,6 +217,39 @@ def test_the_estop_path_runs_ahead_of_other_load_and_no_observer_command_does(ca
         assert _sched(theirs, "read") == os.SCHED_OTHER, "an observer's reader never runs ahead"
         assert "result" in ask(op, "release_control")
         assert _sched(mine, "read") == os.SCHED_OTHER
+
+
+def test_kernel_events_go_out_from_their_own_thread_states_coalesced_and_nothing_but_frames_dropped():
+    """The kernel port's reader used to render and fan out every state itself, so an E-stop's
+    reply behind a state waited for 60 connections' deliveries."""
+    got, gate, inside = [], threading.Event(), threading.Event()
+
+    def deliver(kind, data):
+        inside.set()
+        gate.wait(10)
+        got.append((kind, data))
+        if kind == "log" and data == "bad":
+            raise RuntimeError("a handler's bug")
+
+    events = EventPublisher(deliver, limit=4)
+    try:
+        events.put("log", "first")                      # taken at once: the thread waits in deliver
+        assert inside.wait(10)
+        for _ in range(5):
+            events.put("state")
+        for i in range(10):
+            events.put("frames", i)
+        events.put("log", "bad")
+        events.put("need_steps", {"run": 1})
+        events.put("state")
+        gate.set()
+        deadline = time.monotonic() + 10
+        while len(got) < 8 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert [k for k, _ in got] == ["log", "state", "frames", "frames", "frames", "log", "need_steps", "state"]
+        assert got[6] == ("need_steps", {"run": 1}) and "a handler's bug" in events.last_error
+    finally:
+        events.close()
 
 
 def test_a_shared_result_is_the_same_bytes_as_its_own_encoding():

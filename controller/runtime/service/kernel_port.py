@@ -18,6 +18,7 @@ it into the snapshot (:func:`~controller.runtime.wire.snapshot.render_state`), o
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import itertools
 import multiprocessing
@@ -36,6 +37,8 @@ from controller.runtime.wire.snapshot import render_state
 CALL_TIMEOUT = 10.0
 #: How long the kernel process may take to start (imports, boot of the drives) [s].
 START_TIMEOUT = 60.0
+#: Kernel events waiting to go to the sessions beyond which ``frames`` events are dropped.
+MAX_PENDING_EVENTS = 1000
 #: Thread-pool sizes of the BLAS libraries, set to 1 for the kernel process.
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -102,11 +105,64 @@ def _single_threaded_blas():
                 os.environ[k] = v
 
 
+class EventPublisher:
+    """The kernel's events handed on to the sessions from a thread of its own.
+
+    The port's reader only queues them (a state as a marker: the latest one is rendered when it
+    goes out, so states waiting together go out once), and goes straight on to the next
+    message: an E-stop's reply behind a state event no longer waits while that state is
+    rendered and fanned out to 60 connections (each delivery takes a lock of its connection, so
+    one preempted observer thread held the reply up by tens of ms). Beyond ``limit`` waiting
+    events, ``frames`` events are dropped (a slow fan-out never grows the process); the others
+    come at the kernel's own pace and are never dropped (a run's ``need_steps`` among them).
+    It runs at the ordinary priority, and so do the threads its handlers start (the run feeder's).
+    """
+
+    def __init__(self, deliver: Callable[[str, Any], None], limit: int = MAX_PENDING_EVENTS):
+        self._deliver = deliver
+        self._limit = limit
+        self._events: collections.deque = collections.deque()
+        self._wake = threading.Condition()
+        self._closed = False
+        self.last_error: str | None = None
+        self._thread = threading.Thread(target=self._run, name="kernel-events", daemon=True)
+        self._thread.start()
+
+    def put(self, kind: str, data: Any = None) -> None:
+        with self._wake:
+            if kind == "state" and self._events and self._events[-1][0] == "state":
+                return                                   # the one waiting goes out as the latest
+            if kind == "frames" and len(self._events) >= self._limit:
+                return
+            self._events.append((kind, data))
+            self._wake.notify()
+
+    def _run(self) -> None:
+        while True:
+            with self._wake:
+                while not self._events and not self._closed:
+                    self._wake.wait()
+                if self._closed:
+                    return
+                kind, data = self._events.popleft()
+            try:
+                self._deliver(kind, data)
+            except Exception as exc:   # noqa: BLE001 - a bug in one handler never stops the events
+                self.last_error = f"{kind} event: {exc!r}"
+
+    def close(self) -> None:
+        with self._wake:
+            self._closed = True
+            self._wake.notify()
+        self._thread.join(timeout=2.0)
+
+
 class KernelProcess:
     """The kernel in a child process (realtime); see the module docstring."""
 
     def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot):
         self._on_event = on_event
+        self._events = EventPublisher(self._publish)
         self._robot = robot        # the model the kernel's raw state is rendered with
         self._raw: dict | None = None
         self._statistics: dict = {}
@@ -160,9 +216,9 @@ class KernelProcess:
                 if kind == "event":
                     if msg[1] == "state":
                         self._raw = msg[2]
-                        self._on_event("state", self.snapshot())
+                        self._events.put("state")
                     else:
-                        self._on_event(msg[1], msg[2])
+                        self._events.put(msg[1], msg[2])
                 elif kind == "reply":
                     _, rid, ok, payload, raw = msg
                     self._raw = raw
@@ -187,6 +243,10 @@ class KernelProcess:
                 pending, self._pending = self._pending, {}
             for box in pending.values():
                 box.put((False, ("CabinetError", "the motion kernel is not running")))
+
+    def _publish(self, kind: str, data: Any) -> None:
+        """(The publisher's thread) one event to the sessions; a state is the latest one."""
+        self._on_event(kind, self.snapshot() if kind == "state" else data)
 
     def send(self, name: str, args: dict | None = None) -> None:
         """A kernel command whose reply nobody waits for (feeding a run)."""
@@ -234,6 +294,7 @@ class KernelProcess:
         except OSError:
             pass
         self._reader.join(timeout=2.0)
+        self._events.close()
 
 
 def wait_for(predicate: Callable[[], bool], timeout: float, error: Callable[[], BaseException | None]) -> bool:
