@@ -3,7 +3,8 @@
 - :func:`open_bus` opens python-can's ``virtual`` interface (default) or any other python-can
   interface (``socketcan`` on ``vcan0``...). For ``virtual`` it uses :class:`CellVirtualBus`,
   python-can's virtual bus with a cheaper frame copy and sender timestamps kept, so that frames
-  carry bus time (simulated in lockstep).
+  carry bus time (simulated in lockstep). A transport whose frames carry narrow stamps
+  (``serial``: 32-bit milliseconds) gets stamps it can represent (:mod:`controller.fieldbus.stamps`).
 - :class:`CellNetwork` is a ``canopen.Network`` that stamps, counts and taps every frame it
   sends or receives, and consults the bus's :class:`~controller.fieldbus.faults.FaultInjector`; it
   counts frames into the bus's :class:`~controller.fieldbus.simulation.BusSimulation`, which tells a
@@ -21,10 +22,45 @@ import canopen
 from can.interfaces.virtual import VirtualBus
 from can.interfaces.virtual import channels_lock as virtual_channels_lock
 
+from controller.fieldbus import stamps
 from controller.fieldbus.busload import NOMINAL_BITS, WORST_BITS
 from controller.fieldbus.simulation import BusSimulation
 
 logger = logging.getLogger(__name__)
+
+
+class _DataFrame(can.Message):
+    """An 11-bit data frame as python-can's :class:`can.Message` holds it, built by setting each
+    of its attributes (their values as ``Message(..., is_extended_id=False, dlc=len(data),
+    check=False)`` sets them): the constructor's keyword handling costs more than twice as much,
+    and the cycle sends some twenty frames. Used only while ``Message`` has exactly these
+    attributes (:data:`_QUICK_FRAMES`); a python-can with others gets its own constructor."""
+
+    __slots__ = ()
+
+    def __init__(self, timestamp: float, arbitration_id: int, channel, data: bytes, is_rx: bool):
+        self.timestamp = timestamp
+        self.arbitration_id = arbitration_id
+        self.is_extended_id = False
+        self.is_remote_frame = False
+        self.is_error_frame = False
+        self.channel = channel
+        self.is_fd = False
+        self.is_rx = is_rx
+        self.bitrate_switch = False
+        self.error_state_indicator = False
+        self.data = bytearray(data)
+        self.dlc = len(data)
+
+
+_QUICK_FRAMES = set(can.Message.__slots__) - {"__weakref__"} == {
+    "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "channel",
+    "is_fd", "is_rx", "bitrate_switch", "error_state_indicator", "data", "dlc"}
+
+
+def _message_frame(timestamp: float, arbitration_id: int, channel, data: bytes, is_rx: bool) -> can.Message:
+    return can.Message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
+                       channel=channel, dlc=len(data), data=data, is_rx=is_rx, check=False)
 
 
 class CellVirtualBus(VirtualBus):
@@ -97,14 +133,13 @@ class CellVirtualBus(VirtualBus):
             timestamps = [time.time()] * len(frames)
         recipients = [(bus_queue.put, bus_queue is not self.queue) for bus_queue in self.channel
                       if bus_queue is not self.queue or self.receive_own_messages]
-        channel_id, message = self.channel_id if self.tag is None else self.tag, can.Message
+        channel_id = self.channel_id if self.tag is None else self.tag
+        frame = _DataFrame if _QUICK_FRAMES else _message_frame
         failed = False
         for (arbitration_id, data), timestamp in zip(frames, timestamps):
-            dlc = len(data)
             for put, is_rx in recipients:
                 try:
-                    put(message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=False,
-                                channel=channel_id, dlc=dlc, data=data, is_rx=is_rx, check=False), block=True)
+                    put(frame(timestamp, arbitration_id, channel_id, data, is_rx), block=True)
                 except queue.Full:
                     failed = True
         if failed:
@@ -155,9 +190,12 @@ class _Receiver(can.Listener):
         frames = bits = bits_worst = counted = 0
         peer = net.peer_tag
         simulated = peer is not None and net.simulated()
+        narrow = net.transport_clock
         for msg in messages:
             if msg.is_error_frame:
                 continue
+            if narrow is not None:              # the sender's count: our clock instead
+                msg.timestamp = narrow.received()
             stamp = msg.timestamp
             if msg.is_remote_frame:             # node guarding requests (RTR on 0x700 + id)
                 handler = net.remote_handlers.get(msg.arbitration_id)
@@ -242,6 +280,8 @@ class CellNetwork(canopen.Network):
         self.dropped = 0
         self._held: list[tuple[float, int, bytes]] = []
         self._fast = isinstance(bus, CellVirtualBus)
+        #: Where the transport's frames carry narrow stamps (serial): how to stamp them
+        self.transport_clock = stamps.for_bus(bus)
         #: On a CellVirtualBus the frames of each side carry its tag: the lockstep counters
         #: count only the counterpart's frames (those of a third node on the channel would
         #: balance frames still in flight); None on other buses (every frame counts)
@@ -329,7 +369,10 @@ class CellNetwork(canopen.Network):
                 # tapped after it, so a bus log has request and answer in the order of the wire
                 for tap in self.taps:
                     tap(msg)
-                self.bus.send(msg)
+                narrow = self.transport_clock
+                self.bus.send(msg if narrow is None else can.Message(
+                    timestamp=narrow.wire(stamp), arbitration_id=can_id, data=data, is_extended_id=can_id > 0x7FF,
+                    is_remote_frame=remote, is_rx=False, check=False))
             self.tx_frames += 1
             self.tx_bits += NOMINAL_BITS[dlc]
             self.tx_bits_worst += WORST_BITS[dlc]
