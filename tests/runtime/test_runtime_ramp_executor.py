@@ -115,3 +115,20 @@ def test_cap_limits_the_rate():
 def test_bad_shapes_are_refused_with_the_shapes():
     with pytest.raises(ValueError, match=r"\(3,\).*\(3, 5\)"):
         TrajectoryExecutor(np.zeros(3), np.zeros((3, 5)))
+
+
+def test_a_called_programs_line_with_the_callers_number_is_an_instruction_of_its_own():
+    """Line 3 of the caller, then line 3 of the CALLed file in the same planned step: stepping
+    stops between them (the file changes although the line number does not)."""
+    t = np.arange(9) * 0.1
+    q = np.zeros((9, 6))
+    lines = np.array([3, 3, 3, 3, 3, 3, 4, 4, 4])
+    files = np.array([0, 0, 0, 1, 1, 1, 1, 1, 1])
+    by_line = TrajectoryExecutor(t, q, lines)
+    by_file = TrajectoryExecutor(t, q, lines, file_index=files)
+    assert list(by_line.boundaries()) == pytest.approx([0.0, 0.6, 0.8])
+    assert list(by_file.boundaries()) == pytest.approx([0.0, 0.3, 0.6, 0.8])
+    assert by_file.next_boundary(0.1) == pytest.approx(0.3)
+    assert by_file.previous_boundary(0.5) == pytest.approx(0.3)
+    with pytest.raises(ValueError, match=r"\(9,\).*\(4,\)"):
+        TrajectoryExecutor(t, q, lines, file_index=files[:4])

@@ -58,6 +58,9 @@ class TrajectoryExecutor:
         Joint setpoints [rad].
     lines : ndarray of int, shape (N,), optional
         Program line of each sample (0 when unknown).
+    file_index : ndarray of int, shape (N,), optional
+        Program file of each sample (an index into the step's files): a CALLed program's line
+        that bears the caller's number is still another instruction.
     rate, accel : bounds of the time-scale ramp (see :func:`rate_limits`).
     cap : largest time-scale allowed (< 1 when, e.g., T1 must slow a trajectory planned faster).
     start : trajectory time to start at [s] (continue after a reset re-enters mid-path).
@@ -67,13 +70,18 @@ class TrajectoryExecutor:
 
     def __init__(self, t: np.ndarray, q: np.ndarray, lines: np.ndarray | None = None,
                  rate: float = 4.0, accel: float = 40.0, cap: float = 1.0, start: float = 0.0,
-                 initial_rate: float = 0.0):
+                 initial_rate: float = 0.0, file_index: np.ndarray | None = None):
         t = np.asarray(t, dtype=float)
         q = np.asarray(q, dtype=float)
         if t.ndim != 1 or q.shape != (len(t), 6) or len(t) < 1:
             raise ValueError(f"trajectory needs t (N,) and q (N, 6), got {t.shape} and {q.shape}")
         self.t, self.q = t, q
         self.lines = np.zeros(len(t), dtype=int) if lines is None else np.asarray(lines, dtype=int)
+        self.file_index = (np.zeros(len(t), dtype=int) if file_index is None or not len(file_index)
+                           else np.asarray(file_index, dtype=int))
+        if self.lines.shape != t.shape or self.file_index.shape != t.shape:
+            raise ValueError(f"lines and file_index need shape {t.shape}, got "
+                             f"{self.lines.shape} and {self.file_index.shape}")
         self.duration = float(t[-1])
         self.tau = min(max(float(start), 0.0), self.duration)
         self.cap = float(cap)
@@ -116,9 +124,10 @@ class TrajectoryExecutor:
         return int(self.lines[max(self._i, 0)])
 
     def boundaries(self) -> np.ndarray:
-        """Trajectory times [s] where an instruction starts (the line changes), with 0 and the
-        end: shape (K,), increasing."""
-        change = np.flatnonzero(self.lines[1:] != self.lines[:-1]) + 1
+        """Trajectory times [s] where an instruction starts (the line or the file changes), with
+        0 and the end: shape (K,), increasing."""
+        change = np.flatnonzero((self.lines[1:] != self.lines[:-1])
+                                | (self.file_index[1:] != self.file_index[:-1])) + 1
         return np.unique(np.concatenate([[0.0], self.t[change], [self.duration]]))
 
     def previous_boundary(self, tau: float | None = None) -> float:

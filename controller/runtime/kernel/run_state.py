@@ -87,7 +87,8 @@ class Segment:
         if self.executor is None:
             st = self.step
             self.executor = TrajectoryExecutor(st.t, st.q, st.lines, st.rate, st.accel,
-                                               cap=self.cap(reduced), initial_rate=1.0)
+                                               cap=self.cap(reduced), initial_rate=1.0,
+                                               file_index=st.file_index)
         return self.executor
 
     @property
