@@ -80,8 +80,9 @@ def test_the_inhibit_time_spaces_event_driven_tpdos(drives, channel):
         node.sdo[0x60FF].raw = round(math.radians(10.0) * increments_per_rad(node))
         time.sleep(0.6)
         times = frames.times(0x181)
-        assert 4 <= len(times) <= 13
-        assert min(b - a for a, b in zip(times, times[1:])) > 0.045
+        gaps = [round(b - a, 4) for a, b in zip(times, times[1:])]
+        assert 4 <= len(times) <= 13, gaps
+        assert min(gaps) > 0.045, gaps
 
 
 def test_pdos_live_only_in_operational_and_sdo_is_silent_in_stopped(drives, channel):
