@@ -125,6 +125,7 @@ class SteppedSync:
         self.bus.set_filters([{"can_id": cob_id, "can_mask": 0x7FF} for cob_id in cob_ids])
         self.period = period
         self.time = time.time() + 3600.0
+        self.ticks = 0                               # the 1 ms ticks :meth:`run` sent
 
     def send(self, can_id: int, data: bytes, after: float) -> None:
         """``data`` on ``can_id``, ``after`` [s] of bus time after the frame before."""
@@ -144,6 +145,26 @@ class SteppedSync:
         assert answer is not None, "no TPDO 1 after SYNC"
         statusword, position = struct.unpack_from("<Hi", answer.data)
         return statusword, position
+
+    def run(self, seconds: float, sync_period: float | None, until=None, check_every: int = 5) -> float:
+        """``seconds`` [s] of bus time in 1 ms ticks, with SYNC every ``sync_period`` [s] (None:
+        no SYNC); the other ticks are an RPDO 1 (controlword 0) to node 2, which a drive in
+        PRE-OPERATIONAL drops: it only moves bus time on, as a master's traffic to other nodes
+        does. Stops once ``until()`` holds (asked every ``check_every`` ticks); returns the bus
+        time spent [s]. The TPDOs that come back are dropped."""
+        tick = 0.001
+        every = None if sync_period is None else max(1, round(sync_period / tick))
+        for k in range(1, round(seconds / tick) + 1):
+            self.ticks += 1                          # (the SYNC schedule runs on across calls)
+            if every is not None and self.ticks % every == 0:
+                self.send(0x080, b"", tick)
+            else:
+                self.send(0x200 + NODE + 1, b"\x00\x00\x00\x00\x00\x00", tick)
+            while self.bus.recv(timeout=0) is not None:
+                pass
+            if until is not None and k % check_every == 0 and until():
+                return k * tick
+        return round(seconds / tick) * tick
 
     def received(self, quiet: float = 0.5) -> list[can.Message]:
         """The frames received until none came for ``quiet`` [s] of wall time."""

@@ -15,7 +15,7 @@ import pytest
 
 from controller.drives import emulate_drives
 from controller.fieldbus import EDS_PATH
-from tests.drives.conformance import SYNC_MODES, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
+from tests.drives.conformance import SYNC_MODES, SYNC_PERIODS, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
 
 ACK, TARGET_REACHED, INTERNAL_LIMIT = 1 << 12, 1 << 10, 1 << 11
 SYNC_INTERVAL = 0.020   # [s] the CSP test's SYNC period: five times 0x60C2
@@ -113,22 +113,28 @@ def test_an_event_driven_rpdo_takes_effect_on_receipt(drives, channel, sync):
             assert node.sdo[0x6041].raw & 0x6F == pattern
 
 
-@pytest.mark.parametrize("sync", ("stopped", "other"))
-def test_the_statusword_shows_the_new_modes_bits_right_after_a_mode_change(drives, channel, sync):
+@pytest.mark.parametrize("sync", SYNC_MODES)
+def test_the_statusword_shows_the_new_modes_bits_right_after_a_mode_change(robot, channel, stepped, sync):
     """Homed by method 35 (bit 12 homing attained), then profile position: bit 12 now means
-    set-point acknowledge, and no set-point came."""
-    with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
-        node.sdo[0x6098].raw = 35
-        enable(node, 6)
-        node.sdo[0x6040].raw = 0x1F
-        assert wait_for(lambda: node.sdo[0x6041].raw & ACK, timeout=1.0)       # attained
-        node.sdo[0x6040].raw = 0x0F
-        node.sdo[0x6060].raw = 1
-        status = node.sdo[0x6041].raw
-        assert not status & ACK and status & TARGET_REACHED
+    set-point acknowledge, and no set-point came. On simulated bus time (the drives in
+    lockstep, the ``stepped`` fixture's ticks and SYNCs), so that no SYNC can come between the
+    mode change and the read that follows it: the drive's own cycle must have set the bits."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped") as (network, node):
+            period = SYNC_PERIODS[sync]
+            node.sdo[0x6098].raw = 35
+            enable(node, 6)
+            node.sdo[0x6040].raw = 0x1F
+            stepped.run(0.2, period, until=lambda: node.sdo[0x6041].raw & ACK)
+            assert node.sdo[0x6041].raw & ACK                                    # attained
+            node.sdo[0x6040].raw = 0x0F
+            node.sdo[0x6060].raw = 1
+            status = node.sdo[0x6041].raw
+            assert not status & ACK and status & TARGET_REACHED
 
 
-@pytest.mark.parametrize("sync", ("stopped", "other"))
+@pytest.mark.parametrize("sync", SYNC_MODES)
 def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sync):
     """A target beyond the software limit 0x607D:2 is clipped to it; bit 11 says so."""
     with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
