@@ -17,7 +17,7 @@ from controller.drives import emulate_drives
 from controller.fieldbus import EDS_PATH
 from tests.drives.conformance import SYNC_MODES, SYNC_PERIODS, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
 
-ACK, TARGET_REACHED, INTERNAL_LIMIT = 1 << 12, 1 << 10, 1 << 11
+ACK, TARGET_REACHED, INTERNAL_LIMIT, HOMING_ERROR = 1 << 12, 1 << 10, 1 << 11, 1 << 13
 SYNC_INTERVAL = 0.020   # [s] the CSP test's SYNC period: five times 0x60C2
 
 
@@ -132,6 +132,38 @@ def test_the_statusword_shows_the_new_modes_bits_right_after_a_mode_change(robot
             node.sdo[0x6060].raw = 1
             status = node.sdo[0x6041].raw
             assert not status & ACK and status & TARGET_REACHED
+
+
+@pytest.mark.parametrize("sync", ("stopped", "other"))
+def test_homing_runs_at_its_own_speed_and_ends_at_home(robot, channel, stepped, sync):
+    """Method 19 (positive home switch, active from 0 deg up) from -30 deg: the axis searches
+    for the switch at 90 deg/s of the drive's own time (not at 0x60C2 per SYNC), comes back
+    off it at 10 deg/s and ends homed at the home offset. On simulated bus time (lockstep, the ``stepped`` fixture's ticks and SYNCs). With
+    SYNC every 0x60C2, tests/drives/test_homing_canopen.py."""
+    start = robot.description.home.copy()
+    start[0] = math.radians(-30.0)
+    with emulate_drives(robot, channel=channel, start_position=start) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped") as (network, node):
+            period = SYNC_PERIODS[sync]
+            ipr = increments_per_rad(node)
+            speed = math.radians(90.0) * ipr
+            node.sdo[0x6098].raw = 19
+            node.sdo[0x6099][1].raw = round(speed)
+            node.sdo[0x6099][2].raw = round(math.radians(10.0) * ipr)
+            node.sdo[0x609A].raw = round(math.radians(2000.0) * ipr)
+            node.sdo[0x607C].raw = 12345
+            enable(node, 6)
+            stepped.run(0.01, period)      # (0x6064 is 0 until the first axis step after enable)
+            node.sdo[0x6040].raw = 0x1F
+            stepped.run(0.1, period)                          # past the 45 ms ramp
+            p0 = node.sdo[0x6064].raw
+            stepped.run(0.1, period)
+            assert (node.sdo[0x6064].raw - p0) / 0.1 == pytest.approx(speed, rel=0.05)
+            stepped.run(3.0, period, until=lambda: node.sdo[0x6041].raw & (ACK | HOMING_ERROR))
+            status = node.sdo[0x6041].raw
+            assert status & ACK and not status & HOMING_ERROR
+            assert abs(node.sdo[0x6064].raw - 12345) <= node.sdo[0x6067].raw
 
 
 @pytest.mark.parametrize("sync", SYNC_MODES)
