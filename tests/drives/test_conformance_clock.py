@@ -96,21 +96,27 @@ def test_an_event_driven_tpdo_follows_its_event_timer(drives, channel, sync):
 
 
 @pytest.mark.parametrize("sync", SYNC_MODES)
-def test_an_event_driven_rpdo_takes_effect_on_receipt(drives, channel, sync):
+def test_an_event_driven_rpdo_takes_effect_on_receipt(robot, channel, stepped, sync):
     """RPDO 1 of type 255 carrying the controlword: the state changes before any SYNC could
-    latch it (the SDO read that follows the frame already sees it)."""
-    with foreign_master(channel, str(EDS_PATH), sync, operational=False) as (network, node):
-        node.rpdo.read()
-        pdo = node.rpdo[1]
-        pdo.clear()
-        pdo.add_variable(0x6040)
-        pdo.trans_type = 255
-        pdo.enabled = True
-        pdo.save()
-        node.nmt.state = "OPERATIONAL"
-        for controlword, pattern in ((0x06, 0x21), (0x07, 0x23)):
-            network.send_message(0x201, struct.pack("<H", controlword))
-            assert node.sdo[0x6041].raw & 0x6F == pattern
+    latch it (the SDO read that follows the frame already sees it). On simulated bus time
+    (the drives in lockstep, the ``stepped`` fixture's ticks, SYNCs and the RPDO), so that no
+    SYNC can come between the frame and the read."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
+            node.rpdo.read()
+            pdo = node.rpdo[1]
+            pdo.clear()
+            pdo.add_variable(0x6040)
+            pdo.trans_type = 255
+            pdo.enabled = True
+            pdo.save()
+            node.nmt.state = "OPERATIONAL"
+            period = SYNC_PERIODS[sync]
+            for controlword, pattern in ((0x06, 0x21), (0x07, 0x23)):
+                stepped.run(0.02, period)
+                stepped.send(0x201, struct.pack("<H", controlword), 0.0005)   # between two ticks
+                assert node.sdo[0x6041].raw & 0x6F == pattern
 
 
 @pytest.mark.parametrize("sync", SYNC_MODES)
