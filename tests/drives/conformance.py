@@ -126,7 +126,7 @@ class SteppedSync:
         self.period = period
         self.time = time.time() + 3600.0
         self.ticks = 0                               # the 1 ms ticks :meth:`run` sent
-        self.kept: list[can.Message] = []            # the frames that came back during :meth:`run`
+        self.kept: list[can.Message] = []            # the frames :meth:`drain` took
 
     def send(self, can_id: int, data: bytes, after: float) -> None:
         """``data`` on ``can_id``, ``after`` [s] of bus time after the frame before."""
@@ -152,7 +152,7 @@ class SteppedSync:
         no SYNC); the other ticks are an RPDO 1 (controlword 0) to node 2, which a drive in
         PRE-OPERATIONAL drops: it only moves bus time on, as a master's traffic to other nodes
         does. Stops once ``until()`` holds (asked every ``check_every`` ticks); returns the bus
-        time spent [s]. The frames that come back (``cob_ids``) go to :attr:`kept`."""
+        time spent [s]. The frames that come back wait for :meth:`drain`."""
         tick = 0.001
         every = None if sync_period is None else max(1, round(sync_period / tick))
         for k in range(1, round(seconds / tick) + 1):
@@ -161,11 +161,15 @@ class SteppedSync:
                 self.send(0x080, b"", tick)
             else:
                 self.send(0x200 + NODE + 1, b"\x00\x00\x00\x00\x00\x00", tick)
-            while (msg := self.bus.recv(timeout=0)) is not None:
-                self.kept.append(msg)
             if until is not None and k % check_every == 0 and until():
                 return k * tick
         return round(seconds / tick) * tick
+
+    def drain(self, quiet: float = 0.1) -> list[can.Message]:
+        """:attr:`kept`, with the frames (``cob_ids``) received until none came for ``quiet``
+        [s] of wall time (the frames' stamps, not their arrival, are their bus time)."""
+        self.kept.extend(self.received(quiet))
+        return self.kept
 
     def received(self, quiet: float = 0.5) -> list[can.Message]:
         """The frames received until none came for ``quiet`` [s] of wall time."""

@@ -16,7 +16,7 @@ from canopen.sdo import SdoCommunicationError
 
 from controller.drives import emulate_drives
 from controller.fieldbus import EDS_PATH
-from tests.drives.conformance import FrameCounter, abort_code, enable, foreign_master, increments_per_rad, wait_for
+from tests.drives.conformance import SYNC_MODES, SYNC_PERIODS, FrameCounter, abort_code, enable, foreign_master, increments_per_rad, wait_for
 
 NOT_VALID = 0x80000000
 
@@ -69,20 +69,31 @@ def test_an_acyclic_synchronous_tpdo_goes_out_at_a_sync_after_its_data_changed(d
         assert frames.count() == 2
 
 
-def test_the_inhibit_time_spaces_event_driven_tpdos(drives, channel):
+@pytest.mark.parametrize("sync", SYNC_MODES)
+def test_the_inhibit_time_spaces_event_driven_tpdos(robot, channel, stepped, sync):
     """Position actual in a type-254 TPDO while the axis moves: a frame on every change, but
-    never two within the inhibit time 0x1800:3 (50 ms)."""
-    with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
-        _map_tpdo1(node, (0x6064,), 254, inhibit_time=500)     # 100 us units
-        frames = FrameCounter(network, 0x181)
-        node.nmt.state = "OPERATIONAL"
-        enable(node, 3)
-        node.sdo[0x60FF].raw = round(math.radians(10.0) * increments_per_rad(node))
-        time.sleep(0.6)
-        times = frames.times(0x181)
+    never two within the inhibit time 0x1800:3 (50 ms), whatever SYNC does. On simulated bus
+    time (the drives in lockstep, the ``stepped`` fixture's ticks and SYNCs; the frames'
+    stamps), so that a busy host cannot space the frames."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
+            _map_tpdo1(node, (0x6064,), 254, inhibit_time=500)     # 100 us units
+            node.nmt.state = "OPERATIONAL"
+            period = SYNC_PERIODS[sync]
+            ipr = increments_per_rad(node)
+            step = node.sdo[0x60C2][1].raw * 10.0 ** node.sdo[0x60C2][2].raw    # the axis step [s]
+            enable(node, 3)
+            node.sdo[0x60FF].raw = round(math.radians(10.0) * ipr)
+            stepped.run(0.1, period)                               # (moving: a change every step)
+            node.sdo[0x6041].raw            # answered after the ticks: their frames are all out
+            stepped.drain().clear()
+            stepped.run(0.6, period)
+            node.sdo[0x6041].raw
+            times = [msg.timestamp for msg in stepped.drain() if msg.arbitration_id == 0x181]
         gaps = [round(b - a, 4) for a, b in zip(times, times[1:])]
-        assert 4 <= len(times) <= 13, gaps
-        assert min(gaps) > 0.045, gaps
+        assert len(times) >= 10, gaps
+        assert all(0.050 - 1e-6 <= gap <= 0.050 + step + 0.001 for gap in gaps), gaps
 
 
 def test_pdos_live_only_in_operational_and_sdo_is_silent_in_stopped(drives, channel):
