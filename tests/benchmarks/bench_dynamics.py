@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import HostShare  # this folder is on sys.path when a script runs
 
 from controller.bus import CanopenMaster
 from controller.drives import emulate_drives
@@ -148,6 +149,7 @@ def main() -> None:
     parser.add_argument("--no-lemniscate", action="store_true")
     args = parser.parse_args()
     robot = load_robot("sr4c")
+    host = HostShare()
     out: dict = {"lockstep": {
         "inertia": bench_lockstep(robot, args.cycles, "inertia", False),
         "dynamics": bench_lockstep(robot, args.cycles, "dynamics", False),
@@ -163,6 +165,7 @@ def main() -> None:
         out["lemniscate_4kg"] = {"with_feedforward": with_ff, "without_feedforward": without,
                                  "following_error_ratio": [round(float(r), 2) for r in ratio]}
         out["lemniscate_4kg_breakdown"] = breakdown(robot, setpoints, 0.004)
+    out.update(host.figures())    # a wall-clock figure: trust it on a quiet host only
     print(json.dumps(out))
 
 

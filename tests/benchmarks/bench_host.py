@@ -37,7 +37,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO))
 
-from timing import cpu_per_call_us, stolen_seconds  # noqa: E402
+from timing import HostShare, cpu_per_call_us  # noqa: E402
 
 PERIOD = 0.004
 PAUSE = PERIOD - 0.0003     # the rest of a period, as the cabinet's cycle leaves it
@@ -174,13 +174,13 @@ def main() -> None:
     from controller.runtime.kernel.process import KernelConfig, build_kernel
 
     if "--split" in sys.argv[1:]:
-        s0, t0 = stolen_seconds(), time.monotonic()
+        host = HostShare()
         split = cycle_split()
-        split["stolen_by_the_host_pct"] = round(100 * (stolen_seconds() - s0) / (time.monotonic() - t0), 2)
+        split.update(host.figures())
         print(json.dumps(split, indent=1))
         return
 
-    s0, t0 = stolen_seconds(), time.monotonic()
+    host = HostShare()
     out: dict = {"period_ms": PERIOD * 1e3,
                  "wake_up_cpu_us": round(wake_up_cpu_us(), 1)}
     out["python_loop"] = measure(python_loop)
@@ -200,7 +200,7 @@ def main() -> None:
     out["kernel_cycle_at_250_hz_if_caches_stayed_pct"] = round(
         100 * (out["kernel_cycle"]["back_to_back_us"] + wake) * 1e-6 / PERIOD, 1)
     out["cycle_split"] = cycle_split()
-    out["stolen_by_the_host_pct"] = round(100 * (stolen_seconds() - s0) / (time.monotonic() - t0), 2)
+    out.update(host.figures())
     print(json.dumps(out, indent=1))
 
 

@@ -25,7 +25,7 @@ import time
 import tracemalloc
 
 import numpy as np
-from timing import best_time_with_result  # this folder is on sys.path when a script runs
+from timing import HostShare, best_time_with_result  # this folder is on sys.path when a script runs
 
 from controller.planner import CartesianTarget, MoveS, Planner
 from controller.experiment.lemniscate import lemniscate_vertices
@@ -135,6 +135,7 @@ def bench_toppra(robot, planner, verts, q0, ours_duration):
 
 
 def main() -> None:
+    host = HostShare()
     robot = load_robot("sr4c")
     planner = Planner(robot, period=0.001)
     verts = lemniscate_vertices()
@@ -149,6 +150,7 @@ def main() -> None:
             "toppra": bench_toppra(robot, planner, verts, q0, ours["1ms"]["trajectory_s"]),
         },
     }
+    result.update(host.figures())     # wall-clock figures: trust them on a quiet host only
     print(json.dumps(result, indent=2))
 
 

@@ -53,3 +53,17 @@ def stolen_seconds() -> float:
         return int(fields[8]) / os.sysconf("SC_CLK_TCK")
     except (OSError, IndexError, ValueError):
         return 0.0
+
+
+class HostShare:
+    """What the host took from a run, measured from construction to :meth:`figures`: the steal
+    over it (:func:`stolen_seconds`) and the load average at its end; printed beside every
+    figure, since on a shared host they say how far the figures can be trusted."""
+
+    def __init__(self):
+        self._stolen, self._start = stolen_seconds(), time.monotonic()
+
+    def figures(self) -> dict:
+        elapsed = max(time.monotonic() - self._start, 1e-9)
+        return {"stolen_by_the_host_pct": round(100 * (stolen_seconds() - self._stolen) / elapsed, 2),
+                "load_average_1_5_15_min": [round(x, 2) for x in os.getloadavg()]}
