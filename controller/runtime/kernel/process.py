@@ -206,16 +206,19 @@ class _Receiver:
 def kernel_main(conn, config: KernelConfig) -> None:
     """Entry point of the kernel process (see the module docstring)."""
 
+    entered = time.time()   # the wall clock: the service side compares it with its own (boot figures)
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the service side's to handle
     sender = _Sender(conn)
     pauses = CollectorPauses()
+    booted = {"entered": entered}
 
     def freeze_the_heap() -> None:
         # What was built so far lives as long as the process: keep it out of the collector's
         # scans, so that a full collection (tens of ms over a heap with numpy, canopen and
         # Pinocchio) never lands in a cycle; young collections stay, over the few objects a
         # cycle makes. Done before the first cycle: the cycle grid starts there.
+        booted["cell"] = time.time()
         gc.collect()
         gc.freeze()
         gc.set_threshold(*GC_THRESHOLDS)
@@ -231,7 +234,8 @@ def kernel_main(conn, config: KernelConfig) -> None:
         return
     kernel.observation.collector_pauses = pauses
     inbox = _Receiver(conn).messages
-    sender.put(("ready", kernel.raw_state()))
+    booted["ready"] = time.time()
+    sender.put(("ready", kernel.raw_state(), booted))
     every = max(1, round(STATISTICS_PERIOD / kernel.master.period))
     sender.put(("statistics", kernel.observation.get_statistics()))
     stop = False

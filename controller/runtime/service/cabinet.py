@@ -82,6 +82,7 @@ class VirtualController:
         if clock == "realtime" and not isinstance(robot, (str, Path)):
             raise ValueError("clock='realtime' runs the kernel in its own process: give the robot by "
                              "name or file (e.g. 'sr4c'), not as a loaded model")
+        began = time.monotonic()
         drive_options = dict(drive_options or {})
         if plant is None and cell_file:
             plant = load_cell_file(cell_file).plant
@@ -123,7 +124,12 @@ class VirtualController:
             self.planning.shutdown()
             self.runs.shutdown()
             raise
+        built = time.monotonic()
         self.planning.wait_ready()
+        #: How long this cabinet took to start [s], by phase (the kernel's and the planner's
+        #: processes start at the same time, and the drives boot while the planner loads)
+        self.boot_seconds = {**self.port.boot_seconds, **self.planning.boot_seconds,
+                             "waiting for the planner": time.monotonic() - built, "cabinet": time.monotonic() - began}
         for axis, text in findings:
             logger.warning("%s", text)
             self.kernel_call("service_warning", {"code": STORED_PARAMETERS, "text": text, "axis": axis})

@@ -7,6 +7,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from pathlib import Path
 
 from controller.cli_support import PERIOD_HELP, UsageError, finite_float, parse_inputs, parse_period
@@ -202,10 +203,24 @@ def _serve_token(args: argparse.Namespace) -> str | None:
     return token
 
 
+def process_age() -> float:
+    """Seconds since this process started (Linux: /proc; elsewhere since the first call)."""
+    try:
+        start_ticks = int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+        return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return time.monotonic() - _FIRST_CALL
+
+
+_FIRST_CALL = time.monotonic()
+
+
 def _serve(args: argparse.Namespace) -> int:
     from controller.runtime.service.server import ControllerServer
     from controller.runtime.service.urgency import SWITCH_INTERVAL
 
+    imported = process_age()
     period = parse_period(args.period)
     if not 0 <= args.port <= 65535:
         raise UsageError(f"--port {args.port}: give a TCP port from 1 to 65535 (0 picks a free one)")
@@ -233,6 +248,8 @@ def _serve(args: argparse.Namespace) -> int:
                 where = f"; cell file {cell}" if cell is not None else ""
                 print(f"controller serve: listening on {server.host}:{server.port} "
                       f"(programs in {programs.resolve()}{where}); Ctrl-C stops", flush=True)
+                print(f"controller serve: started in {process_age():.2f} s: python and imports {imported:.2f} s, "
+                      + ", ".join(f"{k} {v:.2f} s" for k, v in cabinet.boot_seconds.items()), flush=True)
                 while not stop.wait(0.5):
                     if cabinet.loop_error is not None:
                         print(f"controller serve: error: {cabinet.loop_error}", file=sys.stderr)

@@ -51,6 +51,7 @@ class LocalKernel:
         self._lock = threading.RLock()
         self.cell, self.kernel = build_kernel(config, self._sink)
         self.loop_error: BaseException | None = None
+        self.boot_seconds: dict[str, float] = {}   # (the kernel process's start phases: none here)
 
     def _sink(self, kind: str, data: Any) -> None:
         if kind == "state":
@@ -176,6 +177,9 @@ class KernelProcess:
         self._ready = threading.Event()
         self._closed = False
         self.loop_error: BaseException | None = None
+        #: How long the start took [s], by phase (the kernel process's own wall-clock stamps)
+        self.boot_seconds: dict[str, float] = {}
+        self._spawned = time.time()
         self.process = ctx.Process(target=kernel_main, args=(child, config), name="motion-kernel", daemon=True)
         with _single_threaded_blas():
             self.process.start()
@@ -230,6 +234,7 @@ class KernelProcess:
                     self._statistics = msg[1]
                 elif kind == "ready":
                     self._raw = msg[1]
+                    self.boot_seconds = _phases(self._spawned, msg[2])
                     self._ready.set()
                 elif kind == "fatal":
                     self.loop_error = ControllerError(f"the motion kernel stopped: {msg[1]}")
@@ -295,6 +300,13 @@ class KernelProcess:
             pass
         self._reader.join(timeout=2.0)
         self._events.close()
+
+
+def _phases(spawned: float, stamps: dict[str, float]) -> dict[str, float]:
+    """The kernel process's start by phase [s] from its wall-clock ``stamps`` (same host)."""
+    return {"kernel process and its imports": stamps["entered"] - spawned,
+            "drives boot and commissioning": stamps["cell"] - stamps["entered"],
+            "kernel build": stamps["ready"] - stamps["cell"]}
 
 
 def wait_for(predicate: Callable[[], bool], timeout: float, error: Callable[[], BaseException | None]) -> bool:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -20,16 +21,20 @@ from controller.robot import load_robot
 from controller.runtime.children import exit_with_parent
 
 _planner: Planner | None = None
+_booted: tuple[float, float] = (0.0, 0.0)   # wall-clock times the planning process began and was ready
 
 
 def _init(robot_source: str, period: float, parent_pid: int) -> None:
-    global _planner
+    global _planner, _booted
+    began = time.time()
     exit_with_parent(parent_pid)
     _planner = Planner(load_robot(robot_source), period=period)
+    _booted = (began, time.time())
 
 
-def _ping() -> bool:
-    return _planner is not None
+def _ping() -> tuple[float, float] | None:
+    """When the planning process began and was ready (wall clock), or None without a planner."""
+    return _booted if _planner is not None else None
 
 
 def _plan(requests, q_start, t1: bool):
@@ -54,7 +59,10 @@ class PlannerService:
     def __init__(self, planner: Planner, robot_source: str | Path | None, period: float):
         self.planner = planner
         self._pool: ProcessPoolExecutor | None = None
+        #: How long the planning process took to start [s], by phase (after :meth:`wait_ready`)
+        self.boot_seconds: dict[str, float] = {}
         if robot_source is not None:
+            self._spawned = time.time()
             self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_init, initargs=(str(robot_source), period, os.getpid()))
             self._ready = self._pool.submit(_ping)   # start it now, while the cabinet boots
@@ -62,7 +70,9 @@ class PlannerService:
     def wait_ready(self, timeout: float = 60.0) -> None:
         """Block until the planning process has loaded the robot (so the first run starts at once)."""
         if self._pool is not None:
-            self._ready.result(timeout=timeout)
+            began, ready = self._ready.result(timeout=timeout)
+            self.boot_seconds = {"planner process and its imports": began - self._spawned,
+                                 "planner robot load": ready - began}
 
     @property
     def separate(self) -> bool:
