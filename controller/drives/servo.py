@@ -108,10 +108,15 @@ class Servo:
         node = self.node
         self.homed = not node.homing_required
         self.offset = 0
-        if node.homing_required and node.drive_set is not None:
-            q = node.drive_set.axis_position(node.axis_index)
+        if node.drive_set is None:
+            return
+        q = node.drive_set.axis_position(node.axis_index)
+        if node.homing_required:
             self.offset = -round(q * node.increments_per_rad)
-            self.position = 0
+        # 0x6064 is right from power-up, before the drive's first step (a master that presets a
+        # target from the actual position, or a homing that starts at once, reads where it is)
+        self.position = round(q * node.increments_per_rad) + self.offset
+        self.demand_position = self.position
 
     def set_position_offset(self, offset: int) -> None:
         """Homing done: 0x6064 = joint angle x increments + ``offset`` from now on."""

@@ -108,3 +108,18 @@ def test_a_consumed_heartbeat_that_stops_is_a_communication_error(drives, channe
         emcy = node.emcy.wait(0x8130, timeout=1.0)
         assert emcy is not None and emcy.register & 0x10
         assert wait_for(lambda: node.sdo[0x6041].raw & 0x4F == 0x08, timeout=1.0)   # FAULT
+
+
+@pytest.mark.parametrize("lockstep", [False, True], ids=["free-running", "lockstep"])
+def test_the_actual_position_is_right_from_power_up_without_sync(robot, channel, lockstep):
+    """An absolute encoder knows where the axis is at boot: 0x6064 reads -30 deg in
+    PRE-OPERATIONAL, with no SYNC and before the drive's first step (it read 0, so a master that
+    presets its target from the actual position sent the axis to 0)."""
+    start = robot.description.home.copy()
+    start[0] = math.radians(-30.0)
+    with emulate_drives(robot, channel=channel, start_position=start) as drives:
+        drives.simulation.lockstep = lockstep
+        with foreign_master(channel, str(EDS_PATH), "stopped") as (network, node):
+            ipr = increments_per_rad(node)
+            assert math.degrees(node.sdo[0x6064].raw / ipr) == pytest.approx(-30.0, abs=1e-3)
+            assert node.sdo[0x6062].raw == node.sdo[0x6064].raw      # the demand where it is
