@@ -32,6 +32,7 @@ from controller.errors import ControllerError
 from controller.motion.rotations import matrix_to_pose
 from controller.planner import Planner
 from controller.robot import RobotModel, load_robot
+from controller.runtime.kernel.jog import ANGULAR_SPEED, JOINT_FRACTION, LINEAR_SPEED
 from controller.runtime.kernel.peripherals import load_cell_file
 from controller.runtime.kernel.process import KernelConfig
 from controller.drives.drive_set import DEFAULT_NODE_IDS
@@ -81,6 +82,7 @@ class VirtualController:
         if clock == "realtime" and not isinstance(robot, (str, Path)):
             raise ValueError("clock='realtime' runs the kernel in its own process: give the robot by "
                              "name or file (e.g. 'sr4c'), not as a loaded model")
+        began = time.monotonic()
         drive_options = dict(drive_options or {})
         if plant is None and cell_file:
             plant = load_cell_file(cell_file).plant
@@ -122,7 +124,12 @@ class VirtualController:
             self.planning.shutdown()
             self.runs.shutdown()
             raise
+        built = time.monotonic()
         self.planning.wait_ready()
+        #: How long this cabinet took to start [s], by phase (the kernel's and the planner's
+        #: processes start at the same time, and the drives boot while the planner loads)
+        self.boot_seconds = {**self.port.boot_seconds, **self.planning.boot_seconds,
+                             "waiting for the planner": time.monotonic() - built, "cabinet": time.monotonic() - began}
         for axis, text in findings:
             logger.warning("%s", text)
             self.kernel_call("service_warning", {"code": STORED_PARAMETERS, "text": text, "axis": axis})
@@ -228,6 +235,9 @@ class VirtualController:
             "base": pose(r.world2base), "tool": pose(r.flange2tcp),
             "home": [round(float(v) * deg, 6) for v in r.home],
             "period": self.period,
+            # what a jog at 100 % jog speed does (kernel/jog.py): each joint alone, the TCP
+            "jog": {"joint_deg_s": [round(float(v) * JOINT_FRACTION * deg, 6) for v in r.limits.velocity],
+                    "linear_mm_s": round(LINEAR_SPEED * 1e3, 6), "angular_deg_s": round(ANGULAR_SPEED * deg, 6)},
         }
 
     @property
