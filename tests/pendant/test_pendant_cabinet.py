@@ -17,7 +17,9 @@ SIZE = (120, 36)
 
 
 async def test_a_killed_own_cabinet_is_started_again_controllable_with_program_and_payload(programs_dir):
-    cabinet, connection = start_cabinet(programs=str(programs_dir), cell=["--no-cell"])
+    # the inertia-only plant: the 4 kg the pendant declares is not on the emulated arm, and under the
+    # dynamics plant the collision supervision would stop the servo-on that shows the cabinet obeys
+    cabinet, connection = start_cabinet(programs=str(programs_dir), cell=["--no-cell", "--plant", "inertia"])
     app = PendantApp(connection)
     try:
         async with app.run_test(size=SIZE) as pilot:
