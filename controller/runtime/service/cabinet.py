@@ -97,7 +97,8 @@ class VirtualController:
         self.channel = channel or f"cabinet-{os.getpid()}-{id(self):x}"
         self.planner = Planner(self.robot, period=self.period)
         source = robot if clock == "realtime" else None
-        self.planning = PlannerService(self.planner, source, self.period)
+        # its process starts once the kernel's has loaded its modules (KernelProcess below)
+        self.planning = PlannerService(self.planner, source, self.period, start=clock != "realtime")
         self.hub = SessionHub(self._control_lost, self._monitors_changed, self._watched_changed)
         self.programs = ProgramDesk(self, Path(programs_dir))
         self.teach = TeachDesk(self, self.programs)
@@ -118,7 +119,8 @@ class VirtualController:
         findings = stored_findings(self.robot, folder, config.master_options.get("node_ids", DEFAULT_NODE_IDS)) \
             if folder is not None else []
         try:
-            self.port = (KernelProcess(config, self._on_kernel_event, self.robot) if clock == "realtime"
+            self.port = (KernelProcess(config, self._on_kernel_event, self.robot, while_booting=self.planning.start)
+                         if clock == "realtime"
                          else LocalKernel(config, self._on_kernel_event))
         except BaseException:
             self.planning.shutdown()
@@ -126,8 +128,8 @@ class VirtualController:
             raise
         built = time.monotonic()
         self.planning.wait_ready()
-        #: How long this cabinet took to start [s], by phase (the kernel's and the planner's
-        #: processes start at the same time, and the drives boot while the planner loads)
+        #: How long this cabinet took to start [s], by phase (the planner's process starts once
+        #: the kernel's has loaded its modules, and loads while the drives boot)
         self.boot_seconds = {**self.port.boot_seconds, **self.planning.boot_seconds,
                              "waiting for the planner": time.monotonic() - built, "cabinet": time.monotonic() - began}
         for axis, text in findings:

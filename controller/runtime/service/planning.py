@@ -56,16 +56,25 @@ class PlannerService:
     period : interpolation period [s].
     """
 
-    def __init__(self, planner: Planner, robot_source: str | Path | None, period: float):
+    def __init__(self, planner: Planner, robot_source: str | Path | None, period: float, start: bool = True):
         self.planner = planner
+        self._source, self._period = robot_source, period
         self._pool: ProcessPoolExecutor | None = None
+        self._closed = False
         #: How long the planning process took to start [s], by phase (after :meth:`wait_ready`)
         self.boot_seconds: dict[str, float] = {}
-        if robot_source is not None:
-            self._spawned = time.time()
-            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_init, initargs=(str(robot_source), period, os.getpid()))
-            self._ready = self._pool.submit(_ping)   # start it now, while the cabinet boots
+        if start:
+            self.start()
+
+    def start(self) -> None:
+        """Start the planning process (once; none when planning in-process), while the cabinet
+        boots: :meth:`wait_ready` waits for it."""
+        if self._source is None or self._pool is not None or self._closed:
+            return
+        self._spawned = time.time()
+        self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_init, initargs=(str(self._source), self._period, os.getpid()))
+        self._ready = self._pool.submit(_ping)
 
     def wait_ready(self, timeout: float = 60.0) -> None:
         """Block until the planning process has loaded the robot (so the first run starts at once)."""
@@ -88,6 +97,7 @@ class PlannerService:
 
     def shutdown(self) -> None:
         """Stop the planning process (idempotent)."""
+        self._closed = True
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
             self._pool = None
