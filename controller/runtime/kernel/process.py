@@ -210,7 +210,6 @@ def kernel_main(conn, config: KernelConfig) -> None:
     _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the service side's to handle
     sender = _Sender(conn)
-    sender.put(("started",))   # imported: the service side starts its planner beside the drives' boot
     pauses = CollectorPauses()
     booted = {"entered": entered}
 

@@ -97,7 +97,7 @@ class VirtualController:
         self.channel = channel or f"cabinet-{os.getpid()}-{id(self):x}"
         self.planner = Planner(self.robot, period=self.period)
         source = robot if clock == "realtime" else None
-        # its process starts once the kernel's has loaded its modules (KernelProcess below)
+        # its process starts once the kernel's is ready (below)
         self.planning = PlannerService(self.planner, source, self.period, start=clock != "realtime")
         self.hub = SessionHub(self._control_lost, self._monitors_changed, self._watched_changed)
         self.programs = ProgramDesk(self, Path(programs_dir))
@@ -119,23 +119,36 @@ class VirtualController:
         findings = stored_findings(self.robot, folder, config.master_options.get("node_ids", DEFAULT_NODE_IDS)) \
             if folder is not None else []
         try:
-            self.port = (KernelProcess(config, self._on_kernel_event, self.robot, while_booting=self.planning.start)
-                         if clock == "realtime"
+            self.port = (KernelProcess(config, self._on_kernel_event, self.robot) if clock == "realtime"
                          else LocalKernel(config, self._on_kernel_event))
         except BaseException:
             self.planning.shutdown()
             self.runs.shutdown()
             raise
-        built = time.monotonic()
-        self.planning.wait_ready()
-        #: How long this cabinet took to start [s], by phase (the planner's process starts once
-        #: the kernel's has loaded its modules, and loads while the drives boot)
-        self.boot_seconds = {**self.port.boot_seconds, **self.planning.boot_seconds,
-                             "waiting for the planner": time.monotonic() - built, "cabinet": time.monotonic() - began}
+        # On a busy machine two processes loading their modules at once each take about as long as
+        # both one after the other: the kernel's start (the drives' boot) then waited for the
+        # planner's imports. The planner's process loads while the first sessions come instead
+        # (control, jogging and the state need no planner; a first plan waits for it).
+        self.planning.start()
+        self._built = time.monotonic()
+        #: How long this cabinet took to start [s], by phase (the planner's: :meth:`wait_ready`)
+        self.boot_seconds = {**self.port.boot_seconds, "cabinet": self._built - began}
         for axis, text in findings:
             logger.warning("%s", text)
             self.kernel_call("service_warning", {"code": STORED_PARAMETERS, "text": text, "axis": axis})
         self._watched_changed(False)     # no session yet: the kernel publishes slowly
+
+    def wait_ready(self, timeout: float = 60.0) -> None:
+        """Wait until the planner's process has loaded the robot (realtime). The cabinet takes
+        sessions before: control, jogging and the state need no planner, and a run's or a
+        move's first plan waits for it; this only says when it is there (or why it is not)."""
+        try:
+            self.planning.wait_ready(timeout)
+        except Exception as exc:   # noqa: BLE001 - a pool that broke or timed out, said as it is
+            raise ControllerError(f"the planner's process did not start: {exc!r}") from None
+        if self.planning.boot_seconds and "planner ready after the cabinet" not in self.boot_seconds:
+            self.boot_seconds.update({**self.planning.boot_seconds,
+                                      "planner ready after the cabinet": max(0.0, time.monotonic() - self._built)})
 
     # --- sessions and commands ---------------------------------------------------------------
 

@@ -248,6 +248,7 @@ def _serve(args: argparse.Namespace) -> int:
                 where = f"; cell file {cell}" if cell is not None else ""
                 print(f"controller serve: listening on {server.host}:{server.port} "
                       f"(programs in {programs.resolve()}{where}); Ctrl-C stops", flush=True)
+                cabinet.wait_ready()       # the planner's process, loading while sessions come
                 print(f"controller serve: started in {process_age():.2f} s: python and imports {imported:.2f} s, "
                       + ", ".join(f"{k} {v:.2f} s" for k, v in cabinet.boot_seconds.items()), flush=True)
                 while not stop.wait(0.5):

@@ -161,12 +161,7 @@ class EventPublisher:
 class KernelProcess:
     """The kernel in a child process (realtime); see the module docstring."""
 
-    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot,
-                 while_booting: Callable[[], None] | None = None):
-        """Start the kernel process and wait until it is ready; ``while_booting`` runs once
-        the process has loaded its modules, while its drives boot (e.g. start the planner's
-        process then: on a busy machine two processes loading modules at once each take
-        about as long as both one after the other)."""
+    def __init__(self, config: KernelConfig, on_event: Callable[[str, Any], None], robot):
         self._on_event = on_event
         self._events = EventPublisher(self._publish)
         self._robot = robot        # the model the kernel's raw state is rendered with
@@ -180,7 +175,6 @@ class KernelProcess:
         self._pending: dict[int, queue.Queue] = {}
         self._pending_lock = threading.Lock()
         self._ready = threading.Event()
-        self._started = threading.Event()   # the process has loaded its modules
         self._closed = False
         self.loop_error: BaseException | None = None
         #: How long the start took [s], by phase (the kernel process's own wall-clock stamps)
@@ -192,12 +186,6 @@ class KernelProcess:
         child.close()
         self._reader = threading.Thread(target=self._read, name="kernel-reader", daemon=True)
         self._reader.start()
-        if while_booting is not None and self._started.wait(START_TIMEOUT) and self.loop_error is None:
-            try:
-                while_booting()
-            except BaseException:
-                self.shutdown()
-                raise
         if not self._ready.wait(START_TIMEOUT) or self.loop_error is not None:
             self.shutdown()
             raise ControllerError(f"the motion kernel did not start: {self.loop_error or 'no answer'}")
@@ -244,21 +232,17 @@ class KernelProcess:
                         box.put((ok, payload))
                 elif kind == "statistics":
                     self._statistics = msg[1]
-                elif kind == "started":
-                    self._started.set()
                 elif kind == "ready":
                     self._raw = msg[1]
                     self.boot_seconds = _phases(self._spawned, msg[2])
                     self._ready.set()
                 elif kind == "fatal":
                     self.loop_error = ControllerError(f"the motion kernel stopped: {msg[1]}")
-                    self._started.set()
                     self._ready.set()
         except (EOFError, OSError):
             if not self._closed and self.loop_error is None:
                 self.loop_error = ControllerError("the motion kernel process ended")
         finally:
-            self._started.set()
             self._ready.set()
             with self._pending_lock:
                 pending, self._pending = self._pending, {}

@@ -67,8 +67,8 @@ class PlannerService:
             self.start()
 
     def start(self) -> None:
-        """Start the planning process (once; none when planning in-process), while the cabinet
-        boots: :meth:`wait_ready` waits for it."""
+        """Start the planning process (once; none when planning in-process): :meth:`wait_ready`
+        waits for it, and so does a first :meth:`plan`."""
         if self._source is None or self._pool is not None or self._closed:
             return
         self._spawned = time.time()
