@@ -16,6 +16,7 @@ from typing import Any, Callable
 from pendant.connection import Connection
 
 STARTUP_TIMEOUT = 30.0  # s for a cabinet process to boot and accept connections
+READY_POLL = 0.02  # s between two tries to connect to a booting cabinet (a refused connect costs ~nothing)
 MAX_RESTARTS, RESTART_WINDOW = 3, 120.0  # at most this many restarts of an own cabinet within this many s
 
 
@@ -95,6 +96,19 @@ def _prepare_cabinet_process() -> None:
         pass
 
 
+def _ended(process: subprocess.Popen) -> bool:
+    """Whether ``process`` has ended, reaped or not (``poll()`` says None while another thread
+    waits for it: the watcher always does); the exit status stays for the watcher's ``wait()``."""
+    if process.returncode is not None:
+        return True
+    try:
+        return os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+    except ChildProcessError:
+        return True
+    except (AttributeError, OSError):
+        return False
+
+
 class Cabinet:
     """A ``controller serve`` subprocess on a free loopback port (its output goes to a log file)."""
 
@@ -109,10 +123,11 @@ class Cabinet:
         cmd += cell or []  # ["--cell", FILE] or ["--no-cell"]; default: cell.yaml beside the programs
         self._cmd = cmd
         self._log = open(self.log_path, "w")
-        self._lock = threading.Lock()
+        self._lock = threading.Condition()   # notified when the watcher has started the cabinet again
         self._stopping = False
         self._restarted: str | None = None   # what the watcher did, until revive() reports it
         self._restarts: list[float] = []     # monotonic times of the restarts (a crash loop stops)
+        self._watcher_done = False           # the watcher starts it no more (stopped, or a crash loop)
         self.process = self._spawn()
         threading.Thread(target=self._watch, name="pendant-cabinet-watch", daemon=True).start()
 
@@ -129,6 +144,8 @@ class Cabinet:
                 now = time.monotonic()
                 self._restarts = [t for t in self._restarts if now - t < RESTART_WINDOW]
                 if self._stopping or len(self._restarts) >= MAX_RESTARTS:
+                    self._watcher_done = True
+                    self._lock.notify_all()
                     return
                 self._restarts.append(now)
                 how = f"killed by signal {-code}" if code < 0 else f"exit code {code}"
@@ -137,11 +154,16 @@ class Cabinet:
                 self._log.write(f"\n--- pendant: the cabinet ended ({how}); starting it again ---\n")
                 self._log.flush()
                 self.process = self._spawn()
+                self._lock.notify_all()
 
     def revive(self) -> str | None:
         """Before a reconnect: if the cabinet was started again since the last call, wait
-        until it accepts connections and say what happened; None if it kept running."""
+        until it accepts connections and say what happened; None if it kept running. A cabinet
+        that has ended but is not started again yet (the watcher's thread not scheduled yet, on
+        a busy machine) is waited for: a reconnect then would fail and back off for seconds."""
         with self._lock:
+            self._lock.wait_for(lambda: self._restarted is not None or self._stopping or self._watcher_done
+                                or not _ended(self.process), timeout=STARTUP_TIMEOUT)
             note, self._restarted = self._restarted, None
         if note is not None:
             self.wait_ready()
@@ -158,7 +180,7 @@ class Cabinet:
                 with socket.create_connection((self.host, self.port), timeout=0.5):
                     return
             except OSError:
-                time.sleep(0.1)  # polling a subprocess's socket: there is no event to wait on
+                time.sleep(READY_POLL)  # polling a subprocess's socket: there is no event to wait on
         self.shutdown()
         raise PendantStartError(f"the controller did not accept connections on {self.host}:{self.port} within {timeout:.0f} s; see {self.log_path}")
 
@@ -166,6 +188,7 @@ class Cabinet:
         """End the cabinet process (idempotent)."""
         with self._lock:
             self._stopping = True
+            self._lock.notify_all()
         if self.process.poll() is None:
             self.process.terminate()
             try:
