@@ -15,8 +15,10 @@ one after the other from the kill:
   payload is shown, and until the pendant holds control of the new cabinet;
 - ``total``: from the kill until both (back and controllable).
 
-Then, apart (the peer of the kernel's "drives boot and commissioning"): the boot and the SDO
-configuration of the six emulated drives alone, realtime clock, in this process.
+The peer, in the same run: a cold ``controller serve`` started by hand (no pendant, nothing
+killed) until it listens, and its own boot figures: what the restart adds to a start is the
+difference. And apart (beside the kernel's "drives boot and commissioning"): the boot and the
+SDO configuration of the six emulated drives alone, realtime clock, in this process.
 
 Prints one JSON object: per phase the best and the median over the repetitions, each
 repetition's figures, and the load average and the CPU time stolen by the hypervisor (/proc/stat)
@@ -35,6 +37,7 @@ import re
 import shutil
 import signal
 import statistics
+import subprocess
 import sys
 import tempfile
 import threading
@@ -156,6 +159,30 @@ async def restarts(repeats: int, programs: Path) -> list[dict]:
     return runs
 
 
+def cold_start(programs: Path) -> dict:
+    """A ``controller serve`` started by hand: seconds until it listens, and its boot figures."""
+    with tempfile.NamedTemporaryFile("w+", suffix=".log") as log:
+        began = time.monotonic()
+        proc = subprocess.Popen([sys.executable, "-m", "controller", "serve", "--port", "0", "--no-cell",
+                                 "--programs", str(programs)], stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, cwd=REPO)
+        listening, text = None, ""
+        try:
+            while time.monotonic() - began < 60 and proc.poll() is None:
+                text = Path(log.name).read_text(errors="replace")
+                if listening is None and "controller serve: listening" in text:
+                    listening = time.monotonic() - began
+                if BOOT_LINE.search(text):
+                    break
+                time.sleep(0.002)
+        finally:
+            proc.terminate()
+            proc.wait(timeout=20)
+        if listening is None:
+            raise SystemExit(f"controller serve did not start: {text[-2000:]}")
+    return {"listening": round(listening, 3), **{f"  {k}": v for k, v in boot_figures(text).items()}}
+
+
 def commissioning(repeats: int) -> dict:
     """Boot and SDO configuration of the six emulated drives alone (realtime clock) [s]."""
     from controller.bus import CanopenMaster
@@ -187,6 +214,12 @@ def commissioning(repeats: int) -> dict:
     return {k: {"best": min(v), "median": statistics.median(v), "runs": v} for k, v in figures.items()}
 
 
+def summary(runs: list[dict]) -> dict:
+    """Per phase the best and the median over ``runs``."""
+    return {k: {"best": min(r[k] for r in runs), "median": round(statistics.median(r[k] for r in runs), 3)}
+            for k in runs[0] if all(k in r for r in runs)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="kills of the cabinet (default 3)")
@@ -200,17 +233,18 @@ def main() -> None:
         for prg in (REPO / "programs").glob("*.prg"):
             shutil.copy(prg, programs / prg.name)
         runs = asyncio.run(restarts(args.repeats, programs))
+        cold = [cold_start(programs) for _ in range(args.repeats)]
     sdo = commissioning(args.repeats)
     wall = time.monotonic() - t0
     steal = stolen_seconds() - steal_before
-    phases = {k: {"best": min(r[k] for r in runs), "median": round(statistics.median(r[k] for r in runs), 3)}
-              for k in runs[0] if all(k in r for r in runs)}
+    phases, cold_phases = summary(runs), summary(cold)
     print(json.dumps({
         "benchmark": "restart of a killed own cabinet (kill -9 -> back and controllable)",
         "target_s": TARGET,
         "met": phases["total"]["median"] <= TARGET,
         "phases_s": phases,
         "runs": runs,
+        "peer_cold_serve_start_s": cold_phases,
         "drives_commissioning_alone_s": sdo,
         "load_average": {"before": [round(v, 2) for v in load_before], "after": [round(v, 2) for v in os.getloadavg()]},
         "steal_s": round(steal, 2), "steal_share": round(steal / (wall * (os.cpu_count() or 1)), 4),

@@ -18,16 +18,16 @@ from pathlib import Path
 from controller.errors import PlanningError
 from controller.planner import Planner
 from controller.robot import load_robot
-from controller.runtime.children import exit_with_parent
+from controller.runtime.service.planner_boot import boot
 
 _planner: Planner | None = None
 _booted: tuple[float, float] = (0.0, 0.0)   # wall-clock times the planning process began and was ready
 
 
-def _init(robot_source: str, period: float, parent_pid: int) -> None:
+def load_planner(robot_source: str, period: float, began: float) -> None:
+    """(The planning process, from :func:`~controller.runtime.service.planner_boot.boot`,
+    which began at the wall-clock time ``began``) the robot and its planner."""
     global _planner, _booted
-    began = time.time()
-    exit_with_parent(parent_pid)
     _planner = Planner(load_robot(robot_source), period=period)
     _booted = (began, time.time())
 
@@ -73,15 +73,15 @@ class PlannerService:
             return
         self._spawned = time.time()
         self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=_init, initargs=(str(self._source), self._period, os.getpid()))
+                                         initializer=boot, initargs=(str(self._source), self._period, os.getpid()))
         self._ready = self._pool.submit(_ping)
 
     def wait_ready(self, timeout: float = 60.0) -> None:
         """Block until the planning process has loaded the robot (so the first run starts at once)."""
         if self._pool is not None:
             began, ready = self._ready.result(timeout=timeout)
-            self.boot_seconds = {"planner process and its imports": began - self._spawned,
-                                 "planner robot load": ready - began}
+            self.boot_seconds = {"planner process start": began - self._spawned,
+                                 "planner imports and robot load": ready - began}
 
     @property
     def separate(self) -> bool:
