@@ -39,6 +39,8 @@ def test_kill_9_of_serve_takes_the_planner_and_the_resource_tracker_with_it(tmp_
     try:
         line = proc.stdout.readline()
         assert "listening on 127.0.0.1:" in line, line + proc.stderr.read()
+        line = proc.stdout.readline()   # the planner's process starts after: its boot figures say it is there
+        assert "controller serve: started in" in line and "planner" in line, line + proc.stderr.read()
         kids = children_of(proc.pid)
         names = {pid: Path(f"/proc/{pid}/cmdline").read_bytes() for pid in kids}
         assert any(b"resource_tracker" in n for n in names.values()), names

@@ -23,6 +23,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import threading
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -49,6 +50,10 @@ from controller.runtime.wire.jsonrpc import Event
 from controller.runtime.wire.registry import CommandSpec, handlers
 
 logger = logging.getLogger(__name__)
+
+#: Seconds after the kernel is ready at which the planner's process starts when no session has
+#: taken control before (a session taking control starts it at once).
+PLANNER_START_DELAY = 1.0
 
 
 class VirtualController:
@@ -127,9 +132,12 @@ class VirtualController:
             raise
         # On a busy machine two processes loading their modules at once each take about as long as
         # both one after the other: the kernel's start (the drives' boot) then waited for the
-        # planner's imports. The planner's process loads while the first sessions come instead
-        # (control, jogging and the state need no planner; a first plan waits for it).
-        self.planning.start()
+        # planner's imports. The planner's process starts once a session has taken control (the
+        # pendant reconnecting after a restart needs none of it), or PLANNER_START_DELAY after
+        # now; control, jogging and the state need no planner, and a first plan waits for it.
+        self._planner_timer = threading.Timer(PLANNER_START_DELAY, self.planning.start)
+        self._planner_timer.daemon = True
+        self._planner_timer.start()
         self._built = time.monotonic()
         #: How long this cabinet took to start [s], by phase (the planner's: :meth:`wait_ready`)
         self.boot_seconds = {**self.port.boot_seconds, "cabinet": self._built - began}
@@ -142,6 +150,7 @@ class VirtualController:
         """Wait until the planner's process has loaded the robot (realtime). The cabinet takes
         sessions before: control, jogging and the state need no planner, and a run's or a
         move's first plan waits for it; this only says when it is there (or why it is not)."""
+        self.planning.start()
         try:
             self.planning.wait_ready(timeout)
         except Exception as exc:   # noqa: BLE001 - a pool that broke or timed out, said as it is
@@ -220,6 +229,7 @@ class VirtualController:
     def take_control(self, session: Session, force: bool) -> dict:
         self.hub.take(session, force)
         self.kernel_call("control_changed", {"control": session.id, "lost": None})
+        self.planning.start()          # (once: see __init__) after the reply's work, not before it
         return {"session": session.id}
 
     def release_control(self, session: Session, force: bool) -> dict:
@@ -322,6 +332,7 @@ class VirtualController:
         self._shutdown = True
         self.hub.close_all()
         self.runs.shutdown()
+        self._planner_timer.cancel()
         self.planning.shutdown()
         self.port.shutdown()
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -61,6 +62,7 @@ class PlannerService:
         self._source, self._period = robot_source, period
         self._pool: ProcessPoolExecutor | None = None
         self._closed = False
+        self._starting = threading.Lock()   # start() comes from a timer or a session's thread
         #: How long the planning process took to start [s], by phase (after :meth:`wait_ready`)
         self.boot_seconds: dict[str, float] = {}
         if start:
@@ -69,12 +71,13 @@ class PlannerService:
     def start(self) -> None:
         """Start the planning process (once; none when planning in-process): :meth:`wait_ready`
         waits for it, and so does a first :meth:`plan`."""
-        if self._source is None or self._pool is not None or self._closed:
-            return
-        self._spawned = time.time()
-        self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=boot, initargs=(str(self._source), self._period, os.getpid()))
-        self._ready = self._pool.submit(_ping)
+        with self._starting:
+            if self._source is None or self._pool is not None or self._closed:
+                return
+            self._spawned = time.time()
+            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=boot, initargs=(str(self._source), self._period, os.getpid()))
+            self._ready = self._pool.submit(_ping)
 
     def wait_ready(self, timeout: float = 60.0) -> None:
         """Block until the planning process has loaded the robot (so the first run starts at once)."""
@@ -88,6 +91,7 @@ class PlannerService:
         return self._pool is not None
 
     def plan(self, requests, q_start, t1: bool):
+        self.start()                   # (once) a plan before the cabinet started it waits for it
         if self._pool is None:
             return self.planner.plan(requests, q_start, override=1.0, t1=t1)
         result = self._pool.submit(_plan, list(requests), q_start, t1).result()
@@ -97,7 +101,8 @@ class PlannerService:
 
     def shutdown(self) -> None:
         """Stop the planning process (idempotent)."""
-        self._closed = True
+        with self._starting:
+            self._closed = True
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
             self._pool = None
