@@ -7,7 +7,6 @@ import signal
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -159,7 +158,8 @@ def test_ctrl_c_stops_serve_with_one_word_and_exit_0():
     try:
         line = proc.stdout.readline()
         assert "listening on 127.0.0.1:" in line, proc.stderr.read()
-        time.sleep(0.5)       # the planning process is up (it started before "listening")
+        line = proc.stdout.readline()   # the planning process is up (it starts after "listening")
+        assert "controller serve: started in" in line, proc.stderr.read()
         os.killpg(proc.pid, signal.SIGINT)   # what Ctrl-C in a terminal does: the whole group
         out, err = proc.communicate(timeout=60)
     finally:

@@ -13,6 +13,7 @@ cabinet's back once loaded, to plan a run's motions ahead of other load as befor
 from __future__ import annotations
 
 import os
+import signal
 import time
 
 #: The default scheduling priority (nice value) the planner's process loads its modules at.
@@ -33,6 +34,7 @@ def boot(robot_source: str, period: float, parent_pid: int) -> None:
     from controller.runtime.children import exit_with_parent
 
     began = time.time()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the cabinet's (it started us with it blocked)
     exit_with_parent(parent_pid)
     own = os.getpriority(os.PRIO_PROCESS, 0) if hasattr(os, "getpriority") else LOADING_NICE
     lowered = own < LOADING_NICE and _set_nice(LOADING_NICE)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -75,9 +76,16 @@ class PlannerService:
             if self._source is None or self._pool is not None or self._closed:
                 return
             self._spawned = time.time()
-            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=boot, initargs=(str(self._source), self._period, os.getpid()))
-            self._ready = self._pool.submit(_ping)
+            # Ctrl-C reaches the whole process group and is the cabinet's alone to answer: the
+            # process starts with SIGINT blocked (a signal mask is inherited; this may run in
+            # any thread, where signal.signal cannot), and boot() then ignores it.
+            masked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"), initializer=boot,
+                                                 initargs=(str(self._source), self._period, os.getpid()))
+                self._ready = self._pool.submit(_ping)
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, masked)
 
     def wait_ready(self, timeout: float = 60.0) -> None:
         """Block until the planning process has loaded the robot (so the first run starts at once)."""
