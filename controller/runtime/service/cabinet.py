@@ -229,7 +229,8 @@ class VirtualController:
     def take_control(self, session: Session, force: bool) -> dict:
         self.hub.take(session, force)
         self.kernel_call("control_changed", {"control": session.id, "lost": None})
-        self.planning.start()          # (once: see __init__) after the reply's work, not before it
+        if not self.planning.started:  # (see __init__) beside the reply, not before it: a spawn takes a while
+            threading.Thread(target=self.planning.start, name="planner-start", daemon=True).start()
         return {"session": session.id}
 
     def release_control(self, session: Session, force: bool) -> dict:

@@ -95,6 +95,11 @@ class PlannerService:
                                  "planner imports and robot load": ready - began}
 
     @property
+    def started(self) -> bool:
+        """Whether :meth:`start` has nothing (more) to do."""
+        return self._source is None or self._pool is not None or self._closed
+
+    @property
     def separate(self) -> bool:
         return self._pool is not None
 
