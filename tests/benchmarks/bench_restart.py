@@ -5,7 +5,8 @@ The real thing, ``--repeats`` times: the pendant (headless, 120x36) starts its o
 process is killed with SIGKILL, and the figures follow the restart phase by phase, as seconds
 one after the other from the kill:
 
-- ``detect``: the pendant's watcher sees the death and has started a new ``controller serve``;
+- ``detect``: the pendant's watcher sees the death and has started a new ``controller serve``
+  (or handed the command line to its spare process, python and the imports done: ``spare``);
 - ``listening``: from then until the new cabinet says it listens (its log), split by the
   cabinet's own boot figures (``controller serve: started in ...``): python and its imports, the
   kernel process (start and imports, drives boot and commissioning, kernel build) and the
@@ -101,6 +102,7 @@ class CabinetWatch(threading.Thread):
 async def one_restart(app: PendantApp, pilot, cabinet) -> dict:
     """Kill the cabinet, follow it back; the phases [s] one after the other from the kill."""
     first = cabinet.process.pid
+    spare = cabinet.spare_pid      # a spare process (its imports done) takes over when there is one
     offset = cabinet.log_path.stat().st_size
     os.kill(first, signal.SIGKILL)
     killed = time.monotonic()
@@ -125,13 +127,16 @@ async def one_restart(app: PendantApp, pilot, cabinet) -> dict:
     spawned, listening = watch.marks["spawned"], watch.marks["listening"]
     boot = watch.boot
     phases = {"detect": spawned - killed, "listening": listening - spawned}
+    taken_by_spare = spare is not None and cabinet.process.pid == spare
+    if taken_by_spare:     # its age is not its boot: python and its imports were done before the kill
+        boot = {k: v for k, v in boot.items() if k not in ("cabinet started", "python and imports")}
     phases.update({f"  {k}": v for k, v in boot.items()})
     phases.update({"reconnect": seen["reconnected"] - listening, "offer": seen["offer"] - seen["reconnected"],
                    "control": seen["control"] - seen["reconnected"],
                    "pendant saw the loss": seen["lost"] - killed,
                    "total": max(seen["offer"], seen["control"]) - killed})
     app.pop_screen()                      # leave the offer: the next kill starts from the same state
-    return {k: round(v, 3) for k, v in phases.items()}
+    return {"spare": taken_by_spare, **{k: round(v, 3) for k, v in phases.items()}}
 
 
 async def restarts(repeats: int, programs: Path) -> list[dict]:
@@ -153,7 +158,7 @@ async def restarts(repeats: int, programs: Path) -> list[dict]:
                 app.send("load_program", program="lemniscate")
                 await until(lambda: app.snapshot.program == "lemniscate" and app.snapshot.payload is not None, "program and payload")
                 runs.append(await one_restart(app, pilot, cabinet))
-                await asyncio.sleep(1.0)  # the new cabinet settles before the next kill
+                await until(lambda: cabinet.spare_pid is not None, "the next spare")  # as after a restart
     finally:
         connection.close()
     return runs
@@ -237,7 +242,7 @@ def main() -> None:
     sdo = commissioning(args.repeats)
     wall = time.monotonic() - t0
     steal = stolen_seconds() - steal_before
-    phases, cold_phases = summary(runs), summary(cold)
+    phases, cold_phases = summary([{k: v for k, v in r.items() if k != "spare"} for r in runs]), summary(cold)
     print(json.dumps({
         "benchmark": "restart of a killed own cabinet (kill -9 -> back and controllable)",
         "target_s": TARGET,

@@ -15,9 +15,9 @@ import pytest
 
 from controller.drives import emulate_drives
 from controller.fieldbus import EDS_PATH
-from tests.drives.conformance import SYNC_MODES, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
+from tests.drives.conformance import SYNC_MODES, SYNC_PERIODS, FrameCounter, enable, foreign_master, increments_per_rad, wait_for
 
-ACK, TARGET_REACHED, INTERNAL_LIMIT = 1 << 12, 1 << 10, 1 << 11
+ACK, TARGET_REACHED, INTERNAL_LIMIT, HOMING_ERROR = 1 << 12, 1 << 10, 1 << 11, 1 << 13
 SYNC_INTERVAL = 0.020   # [s] the CSP test's SYNC period: five times 0x60C2
 
 
@@ -96,39 +96,83 @@ def test_an_event_driven_tpdo_follows_its_event_timer(drives, channel, sync):
 
 
 @pytest.mark.parametrize("sync", SYNC_MODES)
-def test_an_event_driven_rpdo_takes_effect_on_receipt(drives, channel, sync):
+def test_an_event_driven_rpdo_takes_effect_on_receipt(robot, channel, stepped, sync):
     """RPDO 1 of type 255 carrying the controlword: the state changes before any SYNC could
-    latch it (the SDO read that follows the frame already sees it)."""
-    with foreign_master(channel, str(EDS_PATH), sync, operational=False) as (network, node):
-        node.rpdo.read()
-        pdo = node.rpdo[1]
-        pdo.clear()
-        pdo.add_variable(0x6040)
-        pdo.trans_type = 255
-        pdo.enabled = True
-        pdo.save()
-        node.nmt.state = "OPERATIONAL"
-        for controlword, pattern in ((0x06, 0x21), (0x07, 0x23)):
-            network.send_message(0x201, struct.pack("<H", controlword))
-            assert node.sdo[0x6041].raw & 0x6F == pattern
+    latch it (the SDO read that follows the frame already sees it). On simulated bus time
+    (the drives in lockstep, the ``stepped`` fixture's ticks, SYNCs and the RPDO), so that no
+    SYNC can come between the frame and the read."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped", operational=False) as (network, node):
+            node.rpdo.read()
+            pdo = node.rpdo[1]
+            pdo.clear()
+            pdo.add_variable(0x6040)
+            pdo.trans_type = 255
+            pdo.enabled = True
+            pdo.save()
+            node.nmt.state = "OPERATIONAL"
+            period = SYNC_PERIODS[sync]
+            for controlword, pattern in ((0x06, 0x21), (0x07, 0x23)):
+                stepped.run(0.02, period)
+                stepped.send(0x201, struct.pack("<H", controlword), 0.0005)   # between two ticks
+                assert node.sdo[0x6041].raw & 0x6F == pattern
 
 
-@pytest.mark.parametrize("sync", ("stopped", "other"))
-def test_the_statusword_shows_the_new_modes_bits_right_after_a_mode_change(drives, channel, sync):
+@pytest.mark.parametrize("sync", SYNC_MODES)
+def test_the_statusword_shows_the_new_modes_bits_right_after_a_mode_change(robot, channel, stepped, sync):
     """Homed by method 35 (bit 12 homing attained), then profile position: bit 12 now means
-    set-point acknowledge, and no set-point came."""
-    with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
-        node.sdo[0x6098].raw = 35
-        enable(node, 6)
-        node.sdo[0x6040].raw = 0x1F
-        assert wait_for(lambda: node.sdo[0x6041].raw & ACK, timeout=1.0)       # attained
-        node.sdo[0x6040].raw = 0x0F
-        node.sdo[0x6060].raw = 1
-        status = node.sdo[0x6041].raw
-        assert not status & ACK and status & TARGET_REACHED
+    set-point acknowledge, and no set-point came. On simulated bus time (the drives in
+    lockstep, the ``stepped`` fixture's ticks and SYNCs), so that no SYNC can come between the
+    mode change and the read that follows it: the drive's own cycle must have set the bits."""
+    with emulate_drives(robot, channel=channel) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped") as (network, node):
+            period = SYNC_PERIODS[sync]
+            node.sdo[0x6098].raw = 35
+            enable(node, 6)
+            node.sdo[0x6040].raw = 0x1F
+            stepped.run(0.2, period, until=lambda: node.sdo[0x6041].raw & ACK)
+            assert node.sdo[0x6041].raw & ACK                                    # attained
+            node.sdo[0x6040].raw = 0x0F
+            node.sdo[0x6060].raw = 1
+            status = node.sdo[0x6041].raw
+            assert not status & ACK and status & TARGET_REACHED
 
 
 @pytest.mark.parametrize("sync", ("stopped", "other"))
+def test_homing_runs_at_its_own_speed_and_ends_at_home(robot, channel, stepped, sync):
+    """Method 19 (positive home switch, active from 0 deg up) from -30 deg: the axis searches
+    for the switch at 90 deg/s of the drive's own time (not at 0x60C2 per SYNC), comes back
+    off it at 10 deg/s and ends homed at the home offset. On simulated bus time (lockstep, the ``stepped`` fixture's ticks and SYNCs). With
+    SYNC every 0x60C2, tests/drives/test_homing_canopen.py."""
+    start = robot.description.home.copy()
+    start[0] = math.radians(-30.0)
+    with emulate_drives(robot, channel=channel, start_position=start) as drives:
+        drives.simulation.lockstep = True          # the drives' time: the frames' stamps
+        with foreign_master(channel, str(EDS_PATH), "stopped") as (network, node):
+            period = SYNC_PERIODS[sync]
+            ipr = increments_per_rad(node)
+            speed = math.radians(90.0) * ipr
+            node.sdo[0x6098].raw = 19
+            node.sdo[0x6099][1].raw = round(speed)
+            node.sdo[0x6099][2].raw = round(math.radians(10.0) * ipr)
+            node.sdo[0x609A].raw = round(math.radians(2000.0) * ipr)
+            node.sdo[0x607C].raw = 12345
+            enable(node, 6)
+            stepped.run(0.01, period)      # (0x6064 is 0 until the first axis step after enable)
+            node.sdo[0x6040].raw = 0x1F
+            stepped.run(0.1, period)                          # past the 45 ms ramp
+            p0 = node.sdo[0x6064].raw
+            stepped.run(0.1, period)
+            assert (node.sdo[0x6064].raw - p0) / 0.1 == pytest.approx(speed, rel=0.05)
+            stepped.run(3.0, period, until=lambda: node.sdo[0x6041].raw & (ACK | HOMING_ERROR))
+            status = node.sdo[0x6041].raw
+            assert status & ACK and not status & HOMING_ERROR
+            assert abs(node.sdo[0x6064].raw - 12345) <= node.sdo[0x6067].raw
+
+
+@pytest.mark.parametrize("sync", SYNC_MODES)
 def test_a_clipped_profile_target_sets_internal_limit_active(drives, channel, sync):
     """A target beyond the software limit 0x607D:2 is clipped to it; bit 11 says so."""
     with foreign_master(channel, str(EDS_PATH), sync) as (network, node):
