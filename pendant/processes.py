@@ -17,6 +17,7 @@ from typing import Any, Callable
 from pendant.connection import Connection
 
 STARTUP_TIMEOUT = 30.0  # s for a cabinet process to boot and accept connections
+READY_POLL = 0.02  # s between two tries to connect to a booting cabinet (a refused connect costs ~nothing)
 MAX_RESTARTS, RESTART_WINDOW = 3, 120.0  # at most this many restarts of an own cabinet within this many s
 
 
@@ -78,10 +79,9 @@ def attach(host: str, port: int, closers: tuple = (), token: str | None = None,
 CABINET_NICE = -10  # the cyclic loop before the UI (and before other work on the machine)
 
 
-def _prepare_cabinet_process() -> None:
-    """In the cabinet's child process, before it runs: end with the pendant that started it
-    (Linux: a SIGTERM when the parent dies, even by SIGKILL), and a better scheduling priority
-    when allowed (root or CAP_SYS_NICE), as a real cabinet's cyclic task runs above its HMI."""
+def _end_with_parent() -> None:
+    """In a child process, before it runs: end with the pendant that started it (Linux: a
+    SIGTERM when the parent dies, even by SIGKILL)."""
     try:
         import ctypes
         import signal
@@ -90,10 +90,30 @@ def _prepare_cabinet_process() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     except (OSError, AttributeError):
         pass
+
+
+def _prepare_cabinet_process() -> None:
+    """In the cabinet's child process, before it runs: end with the pendant, and a better
+    scheduling priority when allowed (root or CAP_SYS_NICE), as a real cabinet's cyclic task
+    runs above its HMI."""
+    _end_with_parent()
     try:
         os.nice(CABINET_NICE)
     except OSError:
         pass
+
+
+def _ended(process: subprocess.Popen) -> bool:
+    """Whether ``process`` has ended, reaped or not (``poll()`` says None while another thread
+    waits for it: the watcher always does); the exit status stays for the watcher's ``wait()``."""
+    if process.returncode is not None:
+        return True
+    try:
+        return os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+    except ChildProcessError:
+        return True
+    except (AttributeError, OSError):
+        return False
 
 
 #: A spare cabinet process: Python with the controller's modules imported (a third of a
@@ -129,10 +149,11 @@ class Cabinet:
         self._cmd = cmd
         self._spare: subprocess.Popen | None = None
         self._log = open(self.log_path, "w")
-        self._lock = threading.Lock()
+        self._lock = threading.Condition()   # notified when the watcher has started the cabinet again
         self._stopping = False
         self._restarted: str | None = None   # what the watcher did, until revive() reports it
         self._restarts: list[float] = []     # monotonic times of the restarts (a crash loop stops)
+        self._watcher_done = False           # the watcher starts it no more (stopped, or a crash loop)
         self.process = self._spawn()
         threading.Thread(target=self._watch, name="pendant-cabinet-watch", daemon=True).start()
 
@@ -143,6 +164,10 @@ class Cabinet:
             try:
                 spare.stdin.write((json.dumps(self._cmd[3:]) + "\n").encode())   # after [python, -m, controller]
                 spare.stdin.close()
+                try:   # it imported at the pendant's priority (below a booting cabinet's); now it is the cabinet
+                    os.setpriority(os.PRIO_PROCESS, spare.pid, CABINET_NICE)
+                except (OSError, AttributeError):
+                    pass
                 return spare
             except OSError:
                 spare.kill()
@@ -161,7 +186,7 @@ class Cabinet:
             if self._stopping or (self._spare is not None and self._spare.poll() is None):
                 return
             self._spare = subprocess.Popen([sys.executable, "-c", SPARE], stdout=self._log, stderr=subprocess.STDOUT,
-                                           stdin=subprocess.PIPE, env=os.environ.copy(), preexec_fn=_prepare_cabinet_process)
+                                           stdin=subprocess.PIPE, env=os.environ.copy(), preexec_fn=_end_with_parent)
 
     def _watch(self) -> None:
         """Start the cabinet again the moment its process ends (a crash, a kill), unless the
@@ -172,6 +197,8 @@ class Cabinet:
                 now = time.monotonic()
                 self._restarts = [t for t in self._restarts if now - t < RESTART_WINDOW]
                 if self._stopping or len(self._restarts) >= MAX_RESTARTS:
+                    self._watcher_done = True
+                    self._lock.notify_all()
                     return
                 self._restarts.append(now)
                 how = f"killed by signal {-code}" if code < 0 else f"exit code {code}"
@@ -180,11 +207,16 @@ class Cabinet:
                 self._log.write(f"\n--- pendant: the cabinet ended ({how}); starting it again ---\n")
                 self._log.flush()
                 self.process = self._spawn()
+                self._lock.notify_all()
 
     def revive(self) -> str | None:
         """Before a reconnect: if the cabinet was started again since the last call, wait
-        until it accepts connections and say what happened; None if it kept running."""
+        until it accepts connections and say what happened; None if it kept running. A cabinet
+        that has ended but is not started again yet (the watcher's thread not scheduled yet, on
+        a busy machine) is waited for: a reconnect then would fail and back off for seconds."""
         with self._lock:
+            self._lock.wait_for(lambda: self._restarted is not None or self._stopping or self._watcher_done
+                                or not _ended(self.process), timeout=STARTUP_TIMEOUT)
             note, self._restarted = self._restarted, None
         if note is not None:
             self.wait_ready()
@@ -199,10 +231,10 @@ class Cabinet:
                 raise PendantStartError(f"the controller process exited with code {self.process.returncode}:\n{tail}")
             try:
                 with socket.create_connection((self.host, self.port), timeout=0.5):
-                    self._make_spare()
+                    self._make_spare()   # in this thread: a thread that ends would take it along (PDEATHSIG)
                     return
             except OSError:
-                time.sleep(0.05)  # polling a subprocess's socket: there is no event to wait on
+                time.sleep(READY_POLL)  # polling a subprocess's socket: there is no event to wait on
         self.shutdown()
         raise PendantStartError(f"the controller did not accept connections on {self.host}:{self.port} within {timeout:.0f} s; see {self.log_path}")
 
@@ -210,6 +242,7 @@ class Cabinet:
         """End the cabinet process (idempotent)."""
         with self._lock:
             self._stopping = True
+            self._lock.notify_all()
             spare, self._spare = self._spare, None
         if spare is not None:
             spare.kill()   # it waits on stdin and holds nothing

@@ -23,6 +23,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import threading
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -49,6 +50,10 @@ from controller.runtime.wire.jsonrpc import Event
 from controller.runtime.wire.registry import CommandSpec, handlers
 
 logger = logging.getLogger(__name__)
+
+#: Seconds after the kernel is ready at which the planner's process starts when no session has
+#: taken control before (a session taking control starts it at once).
+PLANNER_START_DELAY = 1.0
 
 
 class VirtualController:
@@ -97,7 +102,8 @@ class VirtualController:
         self.channel = channel or f"cabinet-{os.getpid()}-{id(self):x}"
         self.planner = Planner(self.robot, period=self.period)
         source = robot if clock == "realtime" else None
-        self.planning = PlannerService(self.planner, source, self.period)
+        # its process starts once the kernel's is ready (below)
+        self.planning = PlannerService(self.planner, source, self.period, start=clock != "realtime")
         self.hub = SessionHub(self._control_lost, self._monitors_changed, self._watched_changed)
         self.programs = ProgramDesk(self, Path(programs_dir))
         self.teach = TeachDesk(self, self.programs)
@@ -124,16 +130,34 @@ class VirtualController:
             self.planning.shutdown()
             self.runs.shutdown()
             raise
-        built = time.monotonic()
-        self.planning.wait_ready()
-        #: How long this cabinet took to start [s], by phase (the kernel's and the planner's
-        #: processes start at the same time, and the drives boot while the planner loads)
-        self.boot_seconds = {**self.port.boot_seconds, **self.planning.boot_seconds,
-                             "waiting for the planner": time.monotonic() - built, "cabinet": time.monotonic() - began}
+        # On a busy machine two processes loading their modules at once each take about as long as
+        # both one after the other: the kernel's start (the drives' boot) then waited for the
+        # planner's imports. The planner's process starts once a session has taken control (the
+        # pendant reconnecting after a restart needs none of it), or PLANNER_START_DELAY after
+        # now; control, jogging and the state need no planner, and a first plan waits for it.
+        self._planner_timer = threading.Timer(PLANNER_START_DELAY, self.planning.start)
+        self._planner_timer.daemon = True
+        self._planner_timer.start()
+        self._built = time.monotonic()
+        #: How long this cabinet took to start [s], by phase (the planner's: :meth:`wait_ready`)
+        self.boot_seconds = {**self.port.boot_seconds, "cabinet": self._built - began}
         for axis, text in findings:
             logger.warning("%s", text)
             self.kernel_call("service_warning", {"code": STORED_PARAMETERS, "text": text, "axis": axis})
         self._watched_changed(False)     # no session yet: the kernel publishes slowly
+
+    def wait_ready(self, timeout: float = 60.0) -> None:
+        """Wait until the planner's process has loaded the robot (realtime). The cabinet takes
+        sessions before: control, jogging and the state need no planner, and a run's or a
+        move's first plan waits for it; this only says when it is there (or why it is not)."""
+        self.planning.start()
+        try:
+            self.planning.wait_ready(timeout)
+        except Exception as exc:   # noqa: BLE001 - a pool that broke or timed out, said as it is
+            raise ControllerError(f"the planner's process did not start: {exc!r}") from None
+        if self.planning.boot_seconds and "planner ready after the cabinet" not in self.boot_seconds:
+            self.boot_seconds.update({**self.planning.boot_seconds,
+                                      "planner ready after the cabinet": max(0.0, time.monotonic() - self._built)})
 
     # --- sessions and commands ---------------------------------------------------------------
 
@@ -205,6 +229,8 @@ class VirtualController:
     def take_control(self, session: Session, force: bool) -> dict:
         self.hub.take(session, force)
         self.kernel_call("control_changed", {"control": session.id, "lost": None})
+        if not self.planning.started:  # (see __init__) beside the reply, not before it: a spawn takes a while
+            threading.Thread(target=self.planning.start, name="planner-start", daemon=True).start()
         return {"session": session.id}
 
     def release_control(self, session: Session, force: bool) -> dict:
@@ -307,6 +333,7 @@ class VirtualController:
         self._shutdown = True
         self.hub.close_all()
         self.runs.shutdown()
+        self._planner_timer.cancel()
         self.planning.shutdown()
         self.port.shutdown()
 
