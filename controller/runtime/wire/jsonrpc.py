@@ -87,25 +87,21 @@ def _reject_constant(name: str) -> float:
     raise ValueError(f"{name} is not a JSON number: send finite numbers only")
 
 
-def _depth_ok(text: str) -> bool:
-    """Whether brackets outside strings nest at most MAX_DEPTH deep (a linear scan)."""
-    depth, in_string, escape = 0, False, False
-    for ch in text:
-        if in_string:
-            if escape:
-                escape = False
-            elif ch == "\\":
-                escape = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch in "[{":
-            depth += 1
-            if depth > MAX_DEPTH:
-                return False
-        elif ch in "]}":
-            depth -= 1
+def _depth_ok(value: Any) -> bool:
+    """Whether a decoded message's arrays and objects nest at most MAX_DEPTH deep.
+
+    Walked over the containers only, after the C decoder (which refuses runaway nesting itself,
+    as a RecursionError): a long line of flat records (a client's stream of bus frames) costs a
+    look at each record, not a Python step per character of the line."""
+    stack = [(value, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            return False
+        children = node.values() if isinstance(node, dict) else node
+        for child in children:
+            if isinstance(child, (dict, list)):
+                stack.append((child, depth + 1))
     return True
 
 
@@ -121,16 +117,21 @@ def loads(line: bytes | str) -> Any:
                                          "one object per line") from None
     else:
         text = line
-    if not _depth_ok(text):
-        raise WireError(PARSE_ERROR, f"JSON nested deeper than {MAX_DEPTH} levels: flatten the request")
+    too_deep = WireError(PARSE_ERROR, f"JSON nested deeper than {MAX_DEPTH} levels: flatten the request")
     try:
-        return json.loads(text, parse_constant=_reject_constant)
+        value = json.loads(text, parse_constant=_reject_constant)
+    except RecursionError:
+        raise too_deep from None
     except json.JSONDecodeError as exc:
         raise WireError(PARSE_ERROR, f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}; "
                                      'send one object per line like {"jsonrpc": "2.0", "id": 1, '
                                      '"method": "get_state"}') from None
-    except (ValueError, RecursionError) as exc:
+    except ValueError as exc:
         raise WireError(PARSE_ERROR, f"malformed JSON: {exc}") from None
+    if isinstance(value, (dict, list)) and text.count("[") + text.count("{") > MAX_DEPTH \
+            and not _depth_ok(value):
+        raise too_deep
+    return value
 
 
 def _check_id(rid: Any) -> Any:
