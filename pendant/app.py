@@ -45,7 +45,7 @@ from pendant.screens.views import ViewsScreen
 from pendant.snapshot import RobotInfo, Snapshot
 from pendant.widgets.status_bar import StatusBar
 
-DISPLAY_PERIOD = 0.2  # s: figures (positions, torques) show at up to 5 Hz (the controller sends 20 Hz); its words at once
+DISPLAY_PERIOD = 0.25  # s: figures (positions, torques) show at up to 4 Hz (the controller sends 20 Hz); its words at once
 GIL_SWITCH = 0.002  # s: Python's default 5 ms lets a long render hold the enabling refresh back
 WATCHDOG_WORDS = "the controller's watchdog released the enabling switch (no refresh for 0.25 s)"
 ALARM_NOTICE_TIMEOUT = 30.0  # s a collision's or brake fault's notice stays (an operator may be at the cell)
