@@ -16,8 +16,8 @@ from typing import Any, Mapping
 
 from rich.text import Text
 
-#: Least seconds between two asks for the map (2 Hz at most, and only on a change).
-MAP_PERIOD = 0.5
+#: Least seconds between two asks for the map (once a second at most, and only on a change).
+MAP_PERIOD = 1.0
 #: A joint move smaller than this [deg] leaves the map as it was.
 POSE_STEP = 0.1
 
