@@ -18,7 +18,9 @@ SIZE = (120, 36)
 
 
 async def test_a_killed_own_cabinet_is_started_again_controllable_with_program_and_payload(programs_dir):
-    cabinet, connection = start_cabinet(programs=str(programs_dir), cell=["--no-cell"])
+    # the inertia-only plant: the 4 kg the pendant declares is not on the emulated arm, and under the
+    # dynamics plant the collision supervision would stop the servo-on that shows the cabinet obeys
+    cabinet, connection = start_cabinet(programs=str(programs_dir), cell=["--no-cell", "--plant", "inertia"])
     app = PendantApp(connection)
     try:
         async with app.run_test(size=SIZE) as pilot:
@@ -26,15 +28,17 @@ async def test_a_killed_own_cabinet_is_started_again_controllable_with_program_a
             app.send("set_load", mass=4.0, cx=0.0, cy=0.0, cz=60.0)
             app.send("load_program", program="lemniscate")
             await wait_for(pilot, lambda: app.snapshot.program == "lemniscate" and app.snapshot.payload is not None, "program and payload")
+            await wait_for(pilot, lambda: cabinet.spare_pid is not None, "a spare made ready once the cabinet was up")
             first = cabinet.process.pid
             spare = cabinet.spare_pid
-            assert spare is not None and spare != first   # made ready once the cabinet was up
+            assert spare != first
             os.kill(first, signal.SIGKILL)
             killed = time.monotonic()
             await wait_for(pilot, lambda: isinstance(app.screen, ChoiceDialog), "the offer to restore the program and payload", timeout=60)
             back = time.monotonic() - killed
             assert cabinet.process.pid == spare and cabinet.process.poll() is None   # the spare took over
-            assert cabinet.spare_pid not in (None, first, spare)                      # and another is ready
+            await wait_for(pilot, lambda: cabinet.spare_pid is not None, "another spare")
+            assert cabinet.spare_pid not in (first, spare)
             alarms = [e.text for e in app.event_log if e.kind == "alarm"]
             assert any("started it again" in t and "signal 9" in t for t in alarms), alarms
             assert "lemniscate" in app.screen.text and "4 kg" in app.screen.text, app.screen.text
