@@ -39,7 +39,7 @@ def boot(robot_source: str, period: float, parent_pid: int) -> None:
     own = os.getpriority(os.PRIO_PROCESS, 0) if hasattr(os, "getpriority") else LOADING_NICE
     lowered = own < LOADING_NICE and _set_nice(LOADING_NICE)
     try:
-        from controller.runtime.service.planning import load_planner
+        from controller.runtime.service.planner_worker import load_planner
 
         load_planner(robot_source, period, began)
     finally:

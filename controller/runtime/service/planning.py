@@ -19,34 +19,8 @@ from pathlib import Path
 
 from controller.errors import PlanningError
 from controller.planner import Planner
-from controller.robot import load_robot
 from controller.runtime.service.planner_boot import boot
-
-_planner: Planner | None = None
-_booted: tuple[float, float] = (0.0, 0.0)   # wall-clock times the planning process began and was ready
-
-
-def load_planner(robot_source: str, period: float, began: float) -> None:
-    """(The planning process, from :func:`~controller.runtime.service.planner_boot.boot`,
-    which began at the wall-clock time ``began``) the robot and its planner."""
-    global _planner, _booted
-    _planner = Planner(load_robot(robot_source), period=period)
-    _booted = (began, time.time())
-
-
-def _ping() -> tuple[float, float] | None:
-    """When the planning process began and was ready (wall clock), or None without a planner."""
-    return _booted if _planner is not None else None
-
-
-def _plan(requests, q_start, t1: bool):
-    try:
-        return ("ok", _planner.plan(requests, q_start, override=1.0, t1=t1))
-    except PlanningError as exc:       # PlanningError does not survive pickling: send its text
-        return ("error", str(exc), exc.reason)
-    except Exception as exc:           # noqa: BLE001 - any other failure, said as it is
-        return ("error", f"the planner failed: {exc!r}", "invalid")
-
+from controller.runtime.service import planner_worker
 
 class PlannerService:
     """``plan(requests, q_start, t1) -> Trajectory`` with the cabinet's planner.
@@ -83,7 +57,7 @@ class PlannerService:
             try:
                 self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"), initializer=boot,
                                                  initargs=(str(self._source), self._period, os.getpid()))
-                self._ready = self._pool.submit(_ping)
+                self._ready = self._pool.submit(planner_worker.ping)
             finally:
                 signal.pthread_sigmask(signal.SIG_SETMASK, masked)
 
@@ -107,7 +81,7 @@ class PlannerService:
         self.start()                   # (once) a plan before the cabinet started it waits for it
         if self._pool is None:
             return self.planner.plan(requests, q_start, override=1.0, t1=t1)
-        result = self._pool.submit(_plan, list(requests), q_start, t1).result()
+        result = self._pool.submit(planner_worker.plan, list(requests), q_start, t1).result()
         if result[0] == "ok":
             return result[1]
         raise PlanningError(result[1], reason=result[2])
