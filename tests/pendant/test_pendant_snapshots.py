@@ -10,6 +10,7 @@ import asyncio
 import time
 
 import pytest
+from textual.widgets import Input
 
 from pendant.app import PendantApp
 from pendant.connection import Connection
@@ -122,6 +123,8 @@ def test_load_dialog(snap_compare, still_app, lockstep, clock, size):
         still_app.clear_notifications()
         await press(pilot, "l")
         await wait_for(pilot, lambda: isinstance(still_app.screen, LoadDialog), "the payload dialog")
+        for field in still_app.screen.query(Input):     # a blinking cursor is there or not by the clock
+            field.cursor_blink = False
         await press(pilot, "4", "enter", "a", "b", "c", "enter", "enter", "enter")
         await wait_for(pilot, lambda: "not a number" in str(still_app.screen.query_one("#load-error").content), "the error shown")
         await pilot.pause()
