@@ -280,7 +280,7 @@ class _Connection:
             self.sock.shutdown(socket.SHUT_RD if linger else socket.SHUT_RDWR)
         except OSError:
             pass
-        self.server._forget(self)
+        self.server.forget(self)
 
 
 class ControllerServer:
@@ -364,7 +364,8 @@ class ControllerServer:
                 return
             conn.start()
 
-    def _forget(self, conn: _Connection) -> None:
+    def forget(self, conn: _Connection) -> None:
+        """A connection that closed leaves the server's set (called by the connection itself)."""
         with self._lock:
             self._connections.discard(conn)
 

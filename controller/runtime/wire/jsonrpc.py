@@ -105,6 +105,10 @@ def _depth_ok(value: Any) -> bool:
     return True
 
 
+def _too_deep() -> WireError:
+    return WireError(PARSE_ERROR, f"JSON nested deeper than {MAX_DEPTH} levels: flatten the request")
+
+
 def loads(line: bytes | str) -> Any:
     """Decode one line strictly (UTF-8, no NaN/Infinity, bounded nesting); raises WireError."""
     if isinstance(line, bytes):
@@ -117,11 +121,10 @@ def loads(line: bytes | str) -> Any:
                                          "one object per line") from None
     else:
         text = line
-    too_deep = WireError(PARSE_ERROR, f"JSON nested deeper than {MAX_DEPTH} levels: flatten the request")
     try:
         value = json.loads(text, parse_constant=_reject_constant)
     except RecursionError:
-        raise too_deep from None
+        raise _too_deep() from None
     except json.JSONDecodeError as exc:
         raise WireError(PARSE_ERROR, f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}; "
                                      'send one object per line like {"jsonrpc": "2.0", "id": 1, '
@@ -130,7 +133,7 @@ def loads(line: bytes | str) -> Any:
         raise WireError(PARSE_ERROR, f"malformed JSON: {exc}") from None
     if isinstance(value, (dict, list)) and text.count("[") + text.count("{") > MAX_DEPTH \
             and not _depth_ok(value):
-        raise too_deep
+        raise _too_deep()
     return value
 
 
