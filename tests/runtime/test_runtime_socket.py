@@ -175,8 +175,8 @@ def test_events_and_frame_monitor_per_session(served):
         def saw_frames(client):
             while not client.events().empty():
                 e = client.events().get_nowait()
-                if e.kind == "frames" and e.data:
-                    return e.data
+                if e.kind == "frames" and e.data["frames"]:
+                    return e.data["frames"]
             return None
 
         frames = []

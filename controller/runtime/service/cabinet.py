@@ -240,8 +240,8 @@ class VirtualController:
     def get_state(self, session: Session) -> dict:
         return self.snapshot()
 
-    def monitor_frames(self, session: Session, on: bool) -> dict:
-        self.hub.set_monitor(session, on)
+    def monitor_frames(self, session: Session, on: bool, filter: str, rows: int) -> dict:
+        self.hub.set_monitor(session, on, filter, rows)
         return {}
 
     def get_robot(self, session: Session) -> dict:

@@ -16,6 +16,7 @@ from typing import Any, Callable, Protocol
 from controller.errors import ControllerError, CommandError
 from controller.runtime.wire.registry import CommandSpec, validate
 from controller.runtime.wire.event_inbox import EventInbox
+from controller.runtime.service.frame_watch import FrameWatch
 from controller.runtime.wire.jsonrpc import INTERNAL_ERROR, INVALID_PARAMS, Event, Reply
 
 
@@ -42,8 +43,13 @@ class Session:
         self.id = next(_session_ids)
         self._controller = controller
         self._inbox = EventInbox(max_events)
-        self.monitor_frames = False
+        self.frame_watch: FrameWatch | None = None   # this session's CAN monitor, while it monitors
         self.closed = False
+
+    @property
+    def monitor_frames(self) -> bool:
+        """Whether this session monitors the bus's frames."""
+        return self.frame_watch is not None
 
     def command(self, name: str, **args: Any) -> Reply:
         """Validate and execute one command (thread-safe)."""
@@ -73,9 +79,17 @@ class Session:
         self._inbox.subscribe(fn)
 
     def deliver(self, event: Event) -> None:
-        """Called by the hub for each event (never blocks)."""
-        if event.kind == "frames" and not self.monitor_frames:
+        """Called by the hub for each event (never blocks). The bus's frames go to this session's
+        monitor, which sends its newest frames with the next state event (the state rate)."""
+        watch = self.frame_watch
+        if event.kind == "frames":
+            if watch is not None:
+                watch.take(event.data)
             return
+        if event.kind == "state" and watch is not None:
+            batch = watch.batch()
+            if batch is not None:
+                self._inbox.put(Event("frames", batch))
         self._inbox.put(event)
 
     def close(self) -> None:
@@ -128,8 +142,8 @@ class SessionHub:
             if lost:
                 self.control = None
         self._watched_may_change()
-        if session.monitor_frames:
-            session.monitor_frames = False
+        if session.frame_watch is not None:
+            session.frame_watch = None
             self._monitors_changed()
         if lost:
             self._on_control_lost(f"the controlling session {session.id} disconnected")
@@ -175,8 +189,17 @@ class SessionHub:
             self.control = None
         self._on_control_lost(f"session {session.id} released control")
 
-    def set_monitor(self, session: Session, on: bool) -> None:
-        session.monitor_frames = on
+    def set_monitor(self, session: Session, on: bool, text: str = "", rows: int = 50) -> None:
+        """Start, change or stop ``session``'s CAN monitor: the same filter again keeps its
+        counters (a resized screen), another one starts them at zero; a filter that does not
+        parse is refused (CommandError) and the monitor stays as it was."""
+        watch = session.frame_watch
+        if not on:
+            session.frame_watch = None
+        elif watch is not None and watch.text == text:
+            watch.resized(rows)
+        else:
+            session.frame_watch = FrameWatch(text, rows)
         self._monitors_changed()
 
     def _monitors_changed(self) -> None:

@@ -56,9 +56,11 @@ class ClientCommands(ABC):
         """`data.errors` of a stored program or of a text"""
         return self.request("check_program", {"program": program, "text": text})
 
-    def monitor_frames(self, *, on: bool) -> Reply:
-        """start/stop `frames` events for this session"""
-        return self.request("monitor_frames", {"on": on})
+    def monitor_frames(self, *, on: bool, filter: str = '', rows: int = 50) -> Reply:
+        """start/stop `frames` events for this session: with each state event the newest `rows` frames
+        `filter` passed since the last one (candump's `id:mask`, `id~mask`, hex, comma-separated; empty:
+        all) and the counters `seen`, `passed`, `left_out`; the same filter again keeps the counters"""
+        return self.request("monitor_frames", {"on": on, "filter": filter, "rows": rows})
 
     def servo_on(self) -> Reply:
         """enable the six drives (CiA 402 enable sequence)"""

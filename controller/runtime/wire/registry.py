@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from controller.errors import CommandError
+from controller.runtime.wire.frame_filter import MAX_FILTER_TEXT, MAX_ROWS, FrameFilter
 
 _MISSING = object()
 
@@ -110,6 +111,13 @@ def _check_jog(a: dict) -> None:
         raise CommandError("jog: mode 'incremental' needs 'step' (0.01..10 mm or deg)")
 
 
+def _check_frame_filter(a: dict) -> None:
+    try:
+        FrameFilter.parse(a["filter"])
+    except ValueError as exc:
+        raise CommandError(f"monitor_frames: argument 'filter': {exc}") from None
+
+
 def _check_program_or_text(a: dict) -> None:
     if (a["program"] is None) == (a["text"] is None):
         raise CommandError("check_program: give exactly one of 'program' (a name) or 'text'")
@@ -145,7 +153,14 @@ API = (
                 {"program": Arg(str, None, nullable=True, max_length=MAX_NAME), "text": Arg(str, None, nullable=True,
                                                                                           max_length=MAX_PROGRAM_TEXT)},
                 _check_program_or_text, handler="programs.check_program"),
-    CommandSpec("monitor_frames", False, "service", "start/stop `frames` events for this session", {"on": Arg(bool)}, handler="cabinet.monitor_frames"),
+    CommandSpec("monitor_frames", False, "service", "start/stop `frames` events for this session: with each "
+                "state event the newest `rows` frames `filter` passed since the last one (candump's `id:mask`, "
+                "`id~mask`, hex, comma-separated; empty: all) and the counters `seen`, `passed`, `left_out`; "
+                "the same filter again keeps the counters", {
+        "on": Arg(bool),
+        "filter": Arg(str, "", max_length=MAX_FILTER_TEXT, doc="candump filter"),
+        "rows": Arg(int, 50, low=1, high=MAX_ROWS, doc="frames per batch at most (the rows the monitor shows)")},
+                _check_frame_filter, handler="cabinet.monitor_frames"),
     CommandSpec("servo_on", True, "kernel", "enable the six drives (CiA 402 enable sequence)", handler="kernel.servo_on"),
     CommandSpec("servo_off", True, "kernel", "disable the drives", handler="kernel.servo_off"),
     CommandSpec("set_mode", True, "kernel", "operating mode; stops motion", {"mode": Arg(str, choices=("T1", "T2", "AUTO"))}, handler="kernel.set_mode"),
