@@ -331,7 +331,7 @@ class PendantApp(App):
     def on_frames_received(self, _: FramesReceived) -> None:
         frames = self.connection.take_frames()   # every batch since the last notice, in one go
         if isinstance(self._current_screen(), DrivesScreen):
-            self.screen.add_frames(frames)
+            self.screen.add_frames(frames, self.connection.frame_counts)
 
     def on_switch_dropped(self, message: SwitchDropped) -> None:
         if message.what == "enabling":
@@ -356,6 +356,8 @@ class PendantApp(App):
         self.connection.enabling.set(False)
         self.recovery.reconnected(message)
         self._show_latest()
+        if isinstance(self._current_screen(), DrivesScreen):
+            self.screen.ask_frames_again()   # the new session monitors no frames yet
 
     async def action_quit(self) -> None:
         """Quit; unsaved edits in the editor are asked about first (save / discard / cancel)."""

@@ -137,6 +137,7 @@ class Connection:
         self._state_lock = threading.Lock()
         self._frames: list[dict[str, Any]] = []   # monitored frames the app has not taken yet
         self._frames_pending = False
+        self.frame_counts: dict[str, Any] = {}   # the last batch's counters (seen, passed, left_out, filter)
         self._reader = threading.Thread(target=self._read_events, name="pendant-events", daemon=True)
         self.enabling = EnablingSwitch(self)
         self.jog = JogRepeater(self)
@@ -192,12 +193,15 @@ class Connection:
             self._state_pending = True
         self.post(StateChanged())
 
-    def _add_frames(self, frames: list[dict[str, Any]]) -> None:
-        """Keep a batch of monitored frames; one :class:`FramesReceived` notifies the app until
-        it takes them (:meth:`take_frames`): batches come far faster than the UI needs them."""
+    def _add_frames(self, data: Any) -> None:
+        """Keep a batch of monitored frames (and its counters); one :class:`FramesReceived`
+        notifies the app until it takes them (:meth:`take_frames`)."""
+        frames = data if isinstance(data, list) else (data or {}).get("frames", [])
         with self._state_lock:
             self._frames.extend(frames)
             del self._frames[:-MAX_FRAMES_KEPT]
+            if isinstance(data, dict):
+                self.frame_counts = {k: v for k, v in data.items() if k != "frames"}
             if self._frames_pending:
                 return
             self._frames_pending = True
@@ -279,8 +283,7 @@ class Connection:
                 elif name == "log" and isinstance(data, dict):
                     self.post(LogReceived(float(data.get("time", 0.0) or 0.0), str(data.get("text", "")), _wall(data)))
                 elif name == "frames":
-                    frames = data if isinstance(data, list) else (data or {}).get("frames", [])
-                    self._add_frames(list(frames))
+                    self._add_frames(data)
                 elif name in ("closed", "disconnected"):
                     break
             except Exception:

@@ -19,6 +19,7 @@ from textual.widgets import DataTable, Input, Static
 from pendant.screens.base import PendantScreen
 from pendant.screens.dialogs import PercentDialog
 from pendant.snapshot import Snapshot
+from controller.runtime.wire.frame_filter import MAX_ROWS
 from pendant.widgets.frame_monitor import FrameMonitor
 from pendant.widgets.collision_map import MAP_PERIOD, POSE_STEP, map_text, percent_text
 from pendant.widgets.live_text import LiveText
@@ -31,6 +32,8 @@ BRAKE_WORDS = {"closed": ("closed", ""), "releasing": ("releasing", "yellow"), "
 #: error, torque, bus counters): a person reads them at this pace, and each drawing of the
 #: table costs more than the state event itself. A change of a drive's state shows at once.
 FIGURES_PERIOD = 1.0
+#: Frames per batch asked for before the monitor is laid out (then: its rows).
+ROWS_UNKNOWN = 40
 COLUMNS = (("ax", "axis"), ("CiA 402 state", "CiA 402 state"), ("status", "statusword"), ("brake", "brake"),
            ("foll.err °", "foll. err deg"), ("torque %", "torque %"))
 
@@ -85,6 +88,9 @@ class DrivesScreen(PendantScreen):
         self._map_key: tuple | None = None      # (pose, payload) the map was asked for
         self._map_asked = float("-inf")         # monotonic time of the last ask
         self._map_waiting = False
+        self._asked: tuple[str, int] | None = None   # (filter, rows) the controller monitors for this screen
+        self._left_out_base = 0                       # the controller's left-out count at the last clear
+        self._left_out: Any = None                    # the controller's count in the last batch
 
     def compose_body(self) -> ComposeResult:
         with Vertical(id="drives-body"):
@@ -97,7 +103,8 @@ class DrivesScreen(PendantScreen):
             with Horizontal(id="monitor-bar"):
                 yield Static("CAN monitor  filter:", classes="panel-title", id="monitor-label")
                 yield Input(placeholder="none: all frames (/ types one, e.g. 181:7FF or 080~7FF)", id="frame-filter")
-            yield FrameMonitor(id="frame-monitor")
+                yield LiveText(id="monitor-counts")
+            yield FrameMonitor(id="frame-monitor", on_redraw=self._paint_counts)
 
     def on_mount(self) -> None:
         table = self.query_one("#drive-table", DataTable)
@@ -107,21 +114,56 @@ class DrivesScreen(PendantScreen):
             table.add_row(str(axis), *["-"] * (len(COLUMNS) - 1), key=str(axis))
 
     def on_resize(self) -> None:
-        """The breakpoint may have changed: the bus health is one line or a panel."""
+        """The breakpoint may have changed: the bus health is one line or a panel; the monitor's
+        rows too (the controller sends as many frames as it shows)."""
         self._discrete = ()   # drawn in full at once
         self.call_after_refresh(self._show, self.snapshot)
+        if self.is_current and self._asked is not None:
+            self.call_after_refresh(self._ask_frames)
 
     def on_screen_resume(self) -> None:
         self._map_key = None   # the map of the pose now, not of when the screen was left
         super().on_screen_resume()
-        self.send("monitor_frames", on=True)
+        self._asked = None
+        self.call_after_refresh(self._ask_frames)   # laid out: the monitor's rows are known
 
     def on_screen_suspend(self) -> None:
+        self._asked = None
         self.send("monitor_frames", quiet=True, on=False)
 
-    def add_frames(self, frames: list[dict[str, Any]]) -> None:
+    def ask_frames_again(self) -> None:
+        """Monitor the bus again (a new session after a reconnection monitors nothing)."""
+        self._asked = None
+        self._ask_frames()
+
+    def _ask_frames(self) -> None:
+        """Have the controller monitor the bus for this screen: the frames the filter passes
+        (filtered there: the bus's thousands a second never reach the pendant), at most as many
+        per state event as the monitor has rows."""
+        if not self.is_current:
+            return
+        monitor = self.query_one(FrameMonitor)
+        asked = (monitor.filter_text, max(1, min(monitor.size.height or ROWS_UNKNOWN, MAX_ROWS)))
+        if asked != self._asked:
+            if self._asked is None or asked[0] != self._asked[0]:
+                self._left_out_base = 0   # a new filter: the controller counts from zero
+            self._asked = asked
+            self.send("monitor_frames", on=True, filter=asked[0], rows=asked[1])
+
+    def add_frames(self, frames: list[dict[str, Any]], counts: dict[str, Any]) -> None:
         for monitor in self.query(FrameMonitor):  # none while the screen is still being composed
             monitor.add(frames)
+            if not monitor.paused and counts.get("filter") == monitor.filter_text:
+                self._left_out = counts.get("left_out")   # drawn with the monitor's rows, not per batch
+
+    def _paint_counts(self) -> None:
+        """The frames the filter passed that the monitor never got (a trace's overrun counter):
+        more came between two state events than it has rows."""
+        left_out = self._left_out
+        if not isinstance(left_out, int) or isinstance(left_out, bool):
+            return
+        shown = max(0, left_out - self._left_out_base)
+        self.query_one("#monitor-counts", LiveText).paint(Text(f"{shown:,} left out".rjust(22), style="yellow" if shown else "grey62"))
 
     def show(self, snap: Snapshot) -> None:
         """Draw the state: a drive's state, statusword or brake at once, the figures at most
@@ -229,12 +271,16 @@ class DrivesScreen(PendantScreen):
         except ValueError as exc:
             event.input.add_class("-invalid")
             event.input.tooltip = str(exc)
+            return
+        self._ask_frames()
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         try:
             self.query_one(FrameMonitor).set_filter(event.value)
         except ValueError as exc:
             self.app.notify(str(exc), severity="error")
+        else:
+            self._ask_frames()
         self.query_one("#drive-table").focus()
 
     def action_focus_filter(self) -> None:
@@ -246,7 +292,13 @@ class DrivesScreen(PendantScreen):
         self._paint_bus(self.snapshot)
 
     def action_clear(self) -> None:
+        """Clear the monitor and its left-out count (the controller's counters go on)."""
         self.query_one(FrameMonitor).clear()
+        counts = self.app.connection.frame_counts
+        left_out = counts.get("left_out")
+        if counts.get("filter") == self.query_one(FrameMonitor).filter_text and isinstance(left_out, int):
+            self._left_out_base = self._left_out = left_out
+            self._paint_counts()
 
     def action_inject(self) -> None:
         table = self.query_one("#drive-table", DataTable)

@@ -1,8 +1,10 @@
 """A scrolling CAN frame monitor like candump, with candump's ``id:mask`` / ``id~mask`` filters.
 
-Frames arrive in batches at thousands per second; the monitor keeps the last few thousand in a
-bounded ring and redraws the newest that pass the filter a few times a second, only while it is
-shown (a terminal cannot show 3000 lines per second, and candump users read the tail anyway).
+The bus carries thousands of frames a second; the controller applies the filter and sends with
+each state event the newest frames that passed, at most a screenful (a terminal cannot show 3000
+lines per second, and candump users read the tail anyway), and counts those it left out. The
+monitor keeps what came in a bounded ring and redraws the newest that pass the filter (again:
+the frames sent before a change of filter) a few times a second, only while it is shown.
 Each row is formatted once into a strip and reused while it stays in view: a redraw costs the
 rows that are new, not the whole screen of text.
 """
@@ -11,8 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 from itertools import islice
-from dataclasses import dataclass
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from rich.segment import Segment
 from rich.style import Style
@@ -20,37 +21,12 @@ from rich.text import Text
 from textual.strip import Strip
 from textual.widget import Widget
 
+from controller.runtime.wire.frame_filter import FrameFilter
+
+__all__ = ["FrameFilter", "FrameMonitor", "format_frame", "frame_parts"]
+
 #: Seconds between two redraws while frames come in (2 Hz: the tail is read, not each frame).
 REDRAW_PERIOD = 0.5
-
-
-@dataclass(frozen=True)
-class FrameFilter:
-    """candump filter terms: ``id:mask`` passes when ``frame & mask == id & mask``,
-    ``id~mask`` when it does not; a bare ``id`` is ``id:7FF``. Terms are OR-ed; none passes all."""
-
-    terms: tuple[tuple[int, int, bool], ...] = ()
-
-    @classmethod
-    def parse(cls, text: str) -> "FrameFilter":
-        terms = []
-        for i, raw in enumerate(t.strip() for t in text.replace(" ", ",").split(",")):
-            if not raw:
-                continue
-            invert = "~" in raw
-            can_id, _, mask = raw.replace("~", ":").partition(":")
-            try:
-                terms.append((int(can_id, 16), int(mask, 16) if mask else 0x7FF, invert))
-            except ValueError:
-                raise ValueError(
-                    f"filter term {i + 1} {raw!r}: write hex CAN ids as id, id:mask or id~mask (e.g. 181:7FF, 080~7FF)"
-                ) from None
-        return cls(tuple(terms))
-
-    def passes(self, can_id: int) -> bool:
-        if not self.terms:
-            return True
-        return any(((can_id & m) == (i & m)) != inv for i, m, inv in self.terms)
 
 
 def _frame_id(frame: dict[str, Any]) -> int:
@@ -76,10 +52,12 @@ class FrameMonitor(Widget):
 
     DEFAULT_CSS = "FrameMonitor { height: 1fr; }"
 
-    def __init__(self, keep: int = 4000, **kwargs: Any) -> None:
+    def __init__(self, keep: int = 4000, on_redraw: Callable[[], None] | None = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        self.on_redraw = on_redraw   # called with each redraw (what goes with the rows is drawn in the same frame)
         self._frames: deque[dict[str, Any]] = deque(maxlen=keep)
         self.filter = FrameFilter()
+        self.filter_text = ""   # the filter as written (the controller applies it too)
         self.paused = False
         self.received = 0
         self._dirty = False
@@ -101,6 +79,7 @@ class FrameMonitor(Widget):
 
     def set_filter(self, text: str) -> None:
         self.filter = FrameFilter.parse(text)
+        self.filter_text = text
         self._relayout()
 
     def clear(self) -> None:
@@ -116,23 +95,25 @@ class FrameMonitor(Widget):
         """Pick the rows to show now and repaint; strips of rows still in view are kept."""
         rows = self.shown()
         width = self.size.width
+        base = self.rich_style   # once per redraw: working out the widget's colours costs more than a row
+        if self._styles_base != base:
+            self._styles_base, self._styles = base, {}
         strips: dict[int, tuple[dict[str, Any], Strip]] = {}
         for frame in rows:
             kept = self._strips.get(id(frame))
             if kept is not None and kept[0] is frame and kept[1].cell_length == width:
                 strips[id(frame)] = kept
             else:
-                strips[id(frame)] = (frame, self._frame_strip(frame, width))
+                strips[id(frame)] = (frame, self._frame_strip(frame, width, base))
         self._strips = strips
         self._rows = [strips[id(f)][1] for f in rows]
         self.refresh()
+        if self.on_redraw is not None:
+            self.on_redraw()
 
-    def _frame_strip(self, frame: dict[str, Any], width: int) -> Strip:
-        """A frame's row as segments in the widget's colours (no Text to lay out: a redraw
-        formats a screenful of new rows)."""
-        base = self.rich_style
-        if self._styles_base != base:
-            self._styles_base, self._styles = base, {}
+    def _frame_strip(self, frame: dict[str, Any], width: int, base: Style) -> Strip:
+        """A frame's row as segments in the widget's colours ``base`` (no Text to lay out: a
+        redraw formats a screenful of new rows)."""
         segments = []
         for text, name in frame_parts(frame):
             style = self._styles.get(name)

@@ -3,14 +3,19 @@ plant: gravity, holding brakes, collision supervision) of the in-process control
 
 from __future__ import annotations
 
+import asyncio
 import re
 
 import pytest
 
+from pendant.app import PendantApp
+from pendant.connection import Connection
+from pendant.embedded import ManualLockstep, TakingTurns
 from pendant.screens.alarms import AlarmsScreen
 from pendant.screens.dialogs import PercentDialog, parse_percentages
 from pendant.screens.drives import DrivesScreen
-from pendant_helpers import press, visible_text, wait_for
+from pendant.widgets.frame_monitor import FrameMonitor
+from pendant_helpers import make_controller, press, visible_text, wait_for
 
 SIZE = (130, 40)
 
@@ -191,3 +196,41 @@ def test_a_sensitivity_entry_is_one_percentage_or_six_and_a_wrong_one_is_named()
                         ("nan", "value 1 'nan' is out of range"), ("1e999", "out of range"), ("-5", "out of range")):
         with pytest.raises(ValueError, match=re.escape(words)):
             parse_percentages(text)
+
+
+
+@pytest.fixture
+def by_hand(programs_dir):
+    """The app on a lockstep controller (the inertia plant) advanced by the test."""
+    vc = make_controller(programs_dir, "lockstep", None)
+    clock = ManualLockstep(vc)
+    pendant = PendantApp(Connection(TakingTurns(vc.connect(), clock), description="test controller"))
+    yield pendant, vc, clock
+    pendant.connection.close()
+    vc.shutdown()
+
+
+async def test_the_monitor_filter_runs_in_the_controller_and_the_frames_left_out_are_counted(by_hand):
+    """A filter typed on the drives screen goes to the controller, which sends only the frames it
+    passes, a screenful per state event at most: the monitor shows the newest of them and the
+    count of the passing frames it never got (a trace's overrun counter)."""
+    app, controller, clock = by_hand
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.in_control, "control")
+        await press(pilot, "f7")
+        await wait_for(pilot, lambda: any(s.monitor_frames for s in controller.hub.sessions), "frames monitored")
+        await press(pilot, "slash", *"180:7F0", "enter")   # the six drives' TPDO1: 1500 frames/s
+        watch = next(s.frame_watch for s in controller.hub.sessions if s.frame_watch)
+        monitor = app.screen.query_one(FrameMonitor)
+        assert watch.text == "180:7F0" and watch.rows == monitor.size.height   # a screenful, not the bus's thousands
+        await asyncio.to_thread(clock.advance, 0.2)   # four state events, a batch before each
+        got = lambda: app.connection.frame_counts.get("passed", -1) - app.connection.frame_counts.get("left_out", 0)
+        await wait_for(pilot, lambda: controller.time - app.snapshot.time < 0.05 and got() == monitor.received,
+                       "every batch in the monitor")
+        counts = app.connection.frame_counts
+        assert counts["filter"] == "180:7F0" and monitor.received <= 4 * monitor.size.height < counts["passed"]
+        shown = monitor.shown()
+        assert len(shown) == monitor.size.height and {f["id"] for f in shown} <= set(range(0x181, 0x187))
+        assert shown[-1]["t"] > app.snapshot.time - controller.period   # the newest: of the cycle before the last state
+        await wait_for(pilot, lambda: visible_text(app.screen.query_one("#monitor-counts")).strip()
+                       == f"{counts['left_out']:,} left out", "the left-out count shown")
