@@ -9,7 +9,7 @@ The cabinet runs as the pendant runs it by default: ``controller serve`` in its 
 3. ``pendant``: the real app (headless, over the socket) doing the same while it shows the jog,
    views (plots at 10 Hz), program and run screens in turn;
 4. ``pendant_monitor``: the same with the drives screen's CAN frame monitor on (the cabinet then
-   streams every frame to the pendant).
+   sends the pendant, with each state event, the newest frames its filter passes: a screenful).
 
 Prints one JSON object: per phase the share of late cycles (all runs pooled and per run) and the
 jitter p99 the controller reports, and whether the pendant stays within the realtime target.
@@ -18,9 +18,10 @@ The machine's load average is printed too: on a shared machine the bare share mo
 Then the pendant's own cost (``cpu``): the share of one core the pendant process uses on each
 screen (process CPU time over wall time, all its threads, headless at 120x36), ``idle`` on a
 cabinet at rest, ``running`` while ``cell`` runs again and again in AUTO, and idle again after
-one ``cell`` run (the run screen's cycle-time table). The CAN frames stream to the pendant as
-it asks for them: while the drives screen (its frame monitor) is shown, and only then. The
-peer is a bare API client receiving the same events with frames (no UI). The load average
+one ``cell`` run (the run screen's cycle-time table). The CAN frames go to the pendant as it
+asks for them: while the drives screen (its frame monitor) is shown, and only then, a screenful
+per state event. The peer is a bare API client receiving the same events with the same frames
+(no UI: ``monitor_frames`` with the rows the drives screen's monitor asked for). The load average
 beside each phase tells how busy the machine was. Target: at most 10 % of one core on every
 screen in every phase.
 
@@ -137,14 +138,15 @@ def share_since(start: tuple[float, float]) -> float:
     return (cpu - start[0]) / max(wall - start[1], 1e-9)
 
 
-def peer_cpu(connection: Connection, seconds: float) -> float:
-    """The share of a core a bare API client takes to receive the same events (no UI)."""
+def peer_cpu(connection: Connection, seconds: float, rows: int) -> float:
+    """The share of a core a bare API client takes to receive the same events (no UI), the
+    frames a monitor of ``rows`` rows gets."""
     class Sink:
         def post_message(self, message) -> None:
             pass
 
     connection.attach(Sink())
-    connection.command("monitor_frames", on=True)
+    connection.command("monitor_frames", on=True, rows=rows)
     start = cpu_share(0)
     time.sleep(seconds)
     share = share_since(start)
@@ -181,9 +183,14 @@ async def pendant_cpu(connection: Connection, seconds: float, running: bool, aft
             while time.monotonic() < end:
                 if running and app.snapshot.state == "idle":  # done (or not started): run it again
                     await asyncio.to_thread(connection.command, "run", from_line=None)
-                await pilot.pause(0.2)
+                # the app runs as in a terminal: no pilot.pause, which waits on a callback through
+                # every widget of the screen and forces a redraw each time (the help page's
+                # hundreds of widgets: most of what its screen cost)
+                await asyncio.sleep(0.2)
             out[screen] = share_since(start)
             out[f"{screen}_load_average"] = round(os.getloadavg()[0], 2)
+            if screen == "drives":
+                out["drives_monitor_rows"] = app.screen.query_one("#frame-monitor").size.height
         if running:
             await asyncio.to_thread(connection.command, "stop")
     connection.close()
@@ -194,8 +201,8 @@ def cpu_phases(cabinet: Cabinet, seconds: float, screens: tuple[str, ...] = SCRE
     idle = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False, screens=screens))
     running = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=True, screens=screens))
     after = asyncio.run(pendant_cpu(attach(cabinet.host, cabinet.port), seconds, running=False, after_run=True, screens=screens))
-    peer = peer_cpu(attach(cabinet.host, cabinet.port), seconds)
-    shares = [v for phase in (idle, running, after) for k, v in phase.items() if not k.endswith("_load_average")]
+    peer = peer_cpu(attach(cabinet.host, cabinet.port), seconds, idle.get("drives_monitor_rows", 50))
+    shares = [v for phase in (idle, running, after) for k, v in phase.items() if k in screens]
     worst = max(shares)
     return {"idle": idle, f"running_{PROGRAM}": running, f"idle_after_a_{PROGRAM}_run": after,
             "peer_bare_client_with_frames": peer, "worst": worst, "target": CPU_TARGET, "within_target": worst <= CPU_TARGET}
