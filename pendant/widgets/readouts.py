@@ -9,6 +9,12 @@ from pendant.snapshot import CARTESIAN_NAMES, RobotInfo, Snapshot
 from pendant.widgets.live_text import LiveText
 
 
+def as_read(value: float, digits: int) -> float:
+    """``value`` rounded as the readout prints it, without a negative zero: a joint at rest
+    whose velocity noise is -0.04 deg/s reads 0.0, as on a vendor pendant, not -0.0."""
+    return round(value, digits) + 0.0
+
+
 def limit_bar(value: float, lo: float, hi: float, width: int = 18) -> Text:
     """``[----|----]``-style bar with the value's place between the limits; red near a limit."""
     if hi <= lo:
@@ -43,10 +49,10 @@ class JointReadout(LiveText):
             name = robot.joints[i].name if limits else f"J{i + 1}"
             t.append("\n ")
             t.append(f"{name:<4}", style="bold reverse" if highlight == i else "bold")
-            t.append(f" {q:9.2f}  ")
+            t.append(f" {as_read(q, 2):9.2f}  ")
             if limits:
                 t.append_text(limit_bar(q, robot.joints[i].min, robot.joints[i].max, bar_width))
-            t.append(f" {qd:8.1f}")
+            t.append(f" {as_read(qd, 1):8.1f}")
         self.paint(t, key)
 
 
@@ -65,8 +71,8 @@ class CartesianReadout(LiveText):
         for name, value in zip(CARTESIAN_NAMES, shown):
             t.append("\n ")
             t.append(f"{name:<3}", style="bold")
-            t.append(f" {value:10.2f}  {'mm' if name in ('X', 'Y', 'Z') else 'deg'}")
+            t.append(f" {as_read(value, 2):10.2f}  {'mm' if name in ('X', 'Y', 'Z') else 'deg'}")
         t.append("\n ")
         t.append("v  ", style="bold")
-        t.append(f" {snap.tcp_speed:10.1f}  mm/s")
+        t.append(f" {as_read(snap.tcp_speed, 1):10.1f}  mm/s")
         self.paint(t, key)

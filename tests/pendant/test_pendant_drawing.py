@@ -95,3 +95,17 @@ def test_braille_polyline_skips_a_segment_with_a_gap():
     both, left = chr(0x2800 + 0x12), chr(0x2800 + 0x02)   # dot row 1: both columns of a cell, the left one
     assert full.render().plain == both * 9 + left
     assert gap.render().plain == both * 4 + left + " " + both * 3 + left
+
+
+def test_readouts_never_show_a_negative_zero():
+    """A joint at rest whose velocity noise is -0.04 deg/s reads 0.0 (the layout snapshots
+    compared -0.0 against 0.0 by the noise's sign and failed now and then)."""
+    from pendant.snapshot import Snapshot
+    from pendant.widgets.readouts import CartesianReadout, JointReadout
+
+    joints = JointReadout()
+    joints.show(Snapshot(joints=(-0.001,) * 6, joint_velocities=(-0.04,) * 6), None)
+    cartesian = CartesianReadout()
+    cartesian.show(Snapshot(pose=(-0.001,) * 6, tcp_speed=-0.01))
+    for text in (joints.content.plain, cartesian.content.plain):
+        assert "-0.0" not in text and "0.0" in text
