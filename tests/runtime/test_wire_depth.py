@@ -11,10 +11,11 @@ from controller.runtime.wire.jsonrpc import MAX_DEPTH, WireError, loads
 
 
 def nested(rng: random.Random, depth: int):
-    """A random JSON value exactly ``depth`` levels deep (strings full of brackets and escapes)."""
+    """A random JSON value exactly ``depth`` levels deep (strings full of brackets and escapes):
+    one spine that deep, its siblings at most three deep, so the value stays small."""
     if depth == 0:
         return rng.choice([1, -2.5, "a[{\\\"]}", '"[[', True, None])
-    inner = [nested(rng, rng.randrange(0, depth)) for _ in range(rng.randrange(0, 3))]
+    inner = [nested(rng, rng.randrange(0, min(depth, 3))) for _ in range(rng.randrange(0, 3))]
     inner.insert(rng.randrange(0, len(inner) + 1), nested(rng, depth - 1))
     if rng.random() < 0.5:
         return inner
