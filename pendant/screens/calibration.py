@@ -20,6 +20,7 @@ from textual.widgets import Static
 
 from pendant.screens.dialogs import ChoiceDialog, NameDialog
 from pendant.screens.jog import JogScreen
+from pendant.widgets.readouts import as_read
 
 #: The methods, in the order M cycles through them: (key, title, the touches' names).
 METHODS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
@@ -46,7 +47,7 @@ def result_pose_text(result: dict[str, Any]) -> str:
     values = result.get(kind)
     if not (isinstance(values, list) and len(values) == 6):
         return ""
-    x, y, z, rx, ry, rz = (float(v) for v in values)
+    x, y, z, rx, ry, rz = (as_read(float(v), 2) for v in values)
     where = "origin" if kind == "frame" else "TCP"
     return (f" {kind}: {where} ({x:.2f}, {y:.2f}, {z:.2f}) mm · orientation RX {rx:.2f} RY {ry:.2f} RZ {rz:.2f} deg "
             "(RPY Z-Y-X)")
