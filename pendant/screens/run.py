@@ -69,6 +69,9 @@ class RunScreen(PendantScreen):
 
     def on_mount(self) -> None:
         self._update_title(None)
+        # the program pointer marks the line; a blinking cursor redrew the whole listing four
+        # times a second while nothing changed (the cursor still shows where L runs from)
+        self.listing.cursor_blink = False
 
     def _update_title(self, snap: Snapshot | None) -> None:
         name = self.listing_program or "(no program: O loads one)"

@@ -103,6 +103,7 @@ class CycleTimePanel(Static):
 
     _key: tuple | None = None   # what is drawn
     _drawn_at = float("-inf")   # monotonic time of the last drawing
+    _height: tuple | None = None  # (width, lines) of the table drawn: the same again needs no new layout
 
     def show_cycle(self, cycle: Mapping[str, Any], program_lines: list[str], program: str = "",
                    called: Mapping[str, list[str]] | None = None) -> None:
@@ -135,4 +136,9 @@ class CycleTimePanel(Static):
         for where, seconds, best, diff, text in rows:
             style = "yellow" if diff.startswith("+") and diff != "+0.000" else ""
             table.add_row(where, seconds, best, Text(diff, style=style), text)
-        self.update(table)
+        # a new layout of the screen only when the panel's height changes (a cycle in progress
+        # changes its figures every second, not its rows)
+        width = self.content_region.width
+        height = (width, len(self.app.console.render_lines(table, self.app.console.options.update_width(max(width, 1)))))
+        self.update(table, layout=height != self._height)
+        self._height = height
