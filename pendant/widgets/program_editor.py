@@ -133,11 +133,18 @@ class ProgramTextArea(TextArea):
         self.refresh()
 
     def set_current_line(self, line: int | None) -> None:
+        """Mark ``line`` (1-based; None: none) as the one running; only the rows of the line
+        marked before and the new one are drawn again (the whole listing was, every time the
+        program moved on a line)."""
         if line == self._current_line:
             return
-        self._current_line = line
+        before, self._current_line = self._current_line, line
         self._build_highlight_map()
-        self.refresh()
+        for changed in (before, line):
+            if changed is not None and 1 <= changed <= self.document.line_count:
+                wrapped = self.wrapped_document
+                top = wrapped.location_to_offset((changed - 1, 0)).y
+                self.refresh_lines(top, len(wrapped.get_offsets(changed - 1)) + 1)
 
     def _build_highlight_map(self) -> None:
         self._line_cache.clear()

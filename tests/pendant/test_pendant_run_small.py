@@ -70,3 +70,33 @@ async def test_after_a_run_the_lines_of_the_called_program_read_its_file_and_lin
         assert "WAIT 0.3s" in wait and "MOVJ P1 VJ=50% FINE" in move
         own = next(line for line in lines if "MOVJ HOME" in line)
         assert own.split()[0] == "2"   # the caller's own line: no file
+
+
+LISTING = "PROGRAM p\n" + "".join(f"  WAIT 0.{i}s\n" for i in range(1, 9)) + "END\n"
+
+
+async def test_the_listing_marks_the_running_line_as_a_full_redraw_would():
+    """The run listing redraws only the rows of the line marked before and of the new one:
+    what it shows is what a redraw of the whole listing shows, line after line."""
+    from textual.app import App
+
+    from pendant.widgets.program_editor import ProgramTextArea
+
+    class Listing(App):
+        def compose(self):
+            yield ProgramTextArea(LISTING, read_only=True, soft_wrap=False)
+
+    app = Listing()
+    async with app.run_test(size=(40, 14)) as pilot:
+        listing = app.query_one(ProgramTextArea)
+        listing.cursor_blink = False
+        pictures = []
+        for line in (3, 6, None, 2):
+            listing.set_current_line(line)
+            await pilot.pause()
+            shown = app.export_screenshot()
+            listing.refresh()   # the whole listing drawn again
+            await pilot.pause()
+            assert app.export_screenshot() == shown, f"after marking line {line}"
+            pictures.append(shown)
+        assert len(set(pictures)) == 4   # each mark shows
