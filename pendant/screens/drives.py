@@ -91,6 +91,7 @@ class DrivesScreen(PendantScreen):
         self._asked: tuple[str, int] | None = None   # (filter, rows) the controller monitors for this screen
         self._left_out_base = 0                       # the controller's left-out count at the last clear
         self._left_out: Any = None                    # the controller's count in the last batch
+        self._monitor: FrameMonitor | None = None     # the CAN monitor, once composed
 
     def compose_body(self) -> ComposeResult:
         with Vertical(id="drives-body"):
@@ -104,7 +105,8 @@ class DrivesScreen(PendantScreen):
                 yield Static("CAN monitor  filter:", classes="panel-title", id="monitor-label")
                 yield Input(placeholder="none: all frames (/ types one, e.g. 181:7FF or 080~7FF)", id="frame-filter")
                 yield LiveText(id="monitor-counts")
-            yield FrameMonitor(id="frame-monitor", on_redraw=self._paint_counts)
+            self._monitor = FrameMonitor(id="frame-monitor", on_redraw=self._paint_counts)
+            yield self._monitor
 
     def on_mount(self) -> None:
         table = self.query_one("#drive-table", DataTable)
@@ -151,10 +153,12 @@ class DrivesScreen(PendantScreen):
             self.send("monitor_frames", on=True, filter=asked[0], rows=asked[1])
 
     def add_frames(self, frames: list[dict[str, Any]], counts: dict[str, Any]) -> None:
-        for monitor in self.query(FrameMonitor):  # none while the screen is still being composed
-            monitor.add(frames)
-            if not monitor.paused and counts.get("filter") == monitor.filter_text:
-                self._left_out = counts.get("left_out")   # drawn with the monitor's rows, not per batch
+        monitor = self._monitor   # (kept: a query of the screen twenty times a second cost more than the frames)
+        if monitor is None or not monitor.is_mounted:   # the screen is still being composed
+            return
+        monitor.add(frames)
+        if not monitor.paused and counts.get("filter") == monitor.filter_text:
+            self._left_out = counts.get("left_out")   # drawn with the monitor's rows, not per batch
 
     def _paint_counts(self) -> None:
         """The frames the filter passed that the monitor never got (a trace's overrun counter):
