@@ -33,7 +33,7 @@ import time
 import canopen
 import numpy as np
 
-from controller.fieldbus import EDS_PATH
+from controller.fieldbus.eds import object_dictionary
 from controller.fieldbus import cia402 as sm
 from controller.bus.alarm_book import AlarmBook
 from controller.fieldbus.busload import predict_load, warn_if_overloaded
@@ -137,7 +137,7 @@ class CanopenMaster(MasterObservation, Commissioning):
         self.alarms: queue.Queue[Alarm] = self._alarms.queue
         self.nodes: list[canopen.RemoteNode] = []
         for i, node_id in enumerate(self.node_ids):
-            node = canopen.RemoteNode(node_id, canopen.import_od(str(EDS_PATH), node_id))
+            node = canopen.RemoteNode(node_id, object_dictionary(node_id))
             node.sdo.RESPONSE_TIMEOUT = sdo_timeout
             self.network.add_node(node)
             node.emcy.add_callback(lambda entry, axis=i + 1: self._alarms.on_emcy(axis, entry, self.time))

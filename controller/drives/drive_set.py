@@ -23,7 +23,7 @@ from controller.drives.axis import AxisBank, AxisParameters
 from controller.drives.drive_cycle import DEFAULT_CYCLE, DriveCycle
 from controller.drives.plant import RigidBodyBank
 from controller.drives.emulated_drive import EmulatedDrive
-from controller.fieldbus import EDS_PATH
+from controller.fieldbus.eds import object_dictionary
 from controller.drives.cia402_modes import drive_mechanics, profile_defaults
 from controller.fieldbus.network import CYCLIC_PRIORITY, CellNetwork, open_bus, set_thread_priority
 from controller.fieldbus.simulation import BusSimulation
@@ -127,7 +127,7 @@ class DriveSet:
         self.torque_axes: set[int] = set()      # axes in cyclic synchronous torque (0-based)
         switches = switches_of(robot)
         for i, (node_id, joint, scaling) in enumerate(zip(self.node_ids, robot.joints, self.scalings)):
-            od = canopen.import_od(str(EDS_PATH), node_id)
+            od = object_dictionary(node_id)
             factory = factory_of(joint, scaling)
             node = EmulatedDrive(node_id, i, od, factory, scaling.increments_per_rad,
                                  parameter_dir=self.parameter_dir,

@@ -18,7 +18,7 @@ import canopen
 
 from controller.drives.drive_set import DEFAULT_NODE_IDS, factory_of
 from controller.drives.storage import ParameterStore, cabinet_dir, storable
-from controller.fieldbus import EDS_PATH
+from controller.fieldbus.eds import object_dictionary
 from controller.fieldbus.scaling import AxisScaling
 
 #: Objects named per file at most (the rest are counted).
@@ -49,7 +49,7 @@ def stored_findings(robot, folder: Path, node_ids=DEFAULT_NODE_IDS) -> list[tupl
             continue
         if not stored:
             continue
-        od = canopen.import_od(str(EDS_PATH), node_id)
+        od = object_dictionary(node_id)
         factory = factory_of(joint, AxisScaling.of_joint(joint))
         notes = [n for n in (_note(od, factory, key, raw) for key, raw in sorted(stored.items())) if n]
         if notes:
