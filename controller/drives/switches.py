@@ -18,9 +18,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from controller.errors import RobotFileError
+from controller.files_safe import load_yaml
 
 DI_NEGATIVE_LIMIT = 1 << 0
 DI_POSITIVE_LIMIT = 1 << 1
@@ -84,7 +83,7 @@ def switches_of(robot) -> tuple[Switches, ...]:
     path = Path(source)
     if not path.is_file():
         return (Switches(),) * n
-    raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    raw = load_yaml(path.read_text(encoding="utf-8"))
     rows = raw.get("joints", []) if isinstance(raw, dict) else []
     out = []
     for i in range(n):

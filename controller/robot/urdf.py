@@ -25,6 +25,7 @@ import yaml
 
 import numpy as np
 
+from controller.files_safe import load_yaml
 from controller.motion.rotations import matrix_to_rpy
 from controller.outputs import write_atomic
 from controller.robot.pinocchio_model import (FLANGE_FRAME, TCP_FRAME, dh_link_transforms, dh_placements,
@@ -126,7 +127,7 @@ def robot_file_extras(robot: "RobotModel") -> dict:
     """The robot file's values a URDF has no element for (file units), read from its file; {}
     for a robot that did not come from a readable file."""
     try:
-        raw = yaml.safe_load(Path(robot.description.source).read_text(encoding="utf-8"))
+        raw = load_yaml(Path(robot.description.source).read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError, UnicodeDecodeError):
         return {}
     if not isinstance(raw, dict) or not isinstance(raw.get("joints"), list):
