@@ -45,7 +45,9 @@ def test_a_master_not_handed_the_simulation_treats_the_drives_as_real(robot, cha
     with emulate_drives(robot, channel=channel) as drives:
         with CanopenMaster(robot, channel=channel, clock="realtime", sync_timeout_periods=100,
                            heartbeat_timeout=2.0) as master:
-            fb = master.start()
+            master.boot()
+            master.configure()
+            fb = master.enable(timeout=5.0)  # the drives' own thread, on a busy machine: slower
             answered = 0                     # cycles whose TPDOs came within the wait (on a busy
             for _ in range(20):              # machine the drives' own thread may miss a few)
                 fb = master.cycle(None)
