@@ -23,7 +23,8 @@ def test_cycles_before_the_first_motion_take_its_tool(tmp_path):
     for f in (p for p in PROGRAMS.iterdir() if p.is_file()):   # not programs/demos/
         shutil.copy(f, tmp_path / f.name)
     c = VirtualController(clock="lockstep", programs_dir=tmp_path, cell_file=tmp_path / "cell.yaml",
-                          channel=f"rt-rec-{os.getpid()}-{next(_channels)}")
+                          channel=f"rt-rec-{os.getpid()}-{next(_channels)}",
+                          drive_options={"plant": "inertia"})     # what is recorded, not the plant
     try:
         summary, plan = run_to_end(c, "pick_place", timeout=600)      # TOOL GRIPPER: 100 mm out
         assert summary.result == "done" and summary.max_deviation < 1e-4
