@@ -161,13 +161,43 @@ def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
     """One continuous track from ``start_branch`` (the fast form of :func:`track` for sampling).
 
     Returns ``(q, reachable, branch)``: joints (N, 6) [rad] unwrapped by continuity from the
-    start branch's solution, reachability (N,) and the branch at each sample (N,).
+    start branch's solution, reachability (N,) and the branch at each sample (N,). ``q_ref``
+    (6,), as for :func:`track`.
+
+    Only the start branch is solved, and every branch only at the samples after a large step
+    (where the track may pass into a partner branch); from the first sample where it does, every
+    branch of the rest: the same track as following all eight throughout.
     """
-    sol = robot.ik_all(poses, tool, q_ref=q_ref)
-    q, reach = sol.q, sol.reachable
+    start = int(start_branch)
+    one = robot.ik_all(poses, tool, q_ref=q_ref, branch=start)
+    q, reach = one.q[:, 0], one.reachable[:, 0]
     n = q.shape[0]
-    branch = np.full(n, int(start_branch), dtype=int)
-    k0, cur = 0, int(start_branch)
+    branch = np.full(n, start, dtype=int)
+    same = np.abs(wrap_pi(q[1:] - q[:-1])).sum(axis=-1)
+    big = np.nonzero(same > _SAME_BRANCH_STEP)[0]           # steps k -> k+1 that are large
+    if big.size:
+        after = robot.ik_all(poses[big + 1], tool, q_ref=q_ref).q              # (K, 8, 6)
+        nearest = np.argmin(np.abs(wrap_pi(after - q[big][:, None])).sum(axis=-1), axis=1)
+        moved = np.nonzero(nearest != start)[0]
+        if moved.size:                        # into branch nearest[i] at sample k + 1
+            k = int(big[moved[0]])
+            rest = robot.ik_all(poses[k + 1:], tool, q_ref=q_ref)
+            qr, rr, br = _follow_branches(rest.q, rest.reachable, int(nearest[moved[0]]))
+            q, reach = np.concatenate([q[:k + 1], qr]), np.concatenate([reach[:k + 1], rr])
+            branch[k + 1:] = br
+    if n > 1:
+        d = wrap_pi(np.diff(q, axis=0))
+        q = np.concatenate([q[:1], q[:1] + np.cumsum(d, axis=0)], axis=0)
+    return q, reach, branch
+
+
+def _follow_branches(q: np.ndarray, reach: np.ndarray, start: int):
+    """The track from branch ``start`` through every branch's solutions q (N, 8, 6): at each
+    large step, the branch nearest the last sample. Returns its q (N, 6) (wrapped, not yet
+    unwrapped), reachability (N,) and branch (N,)."""
+    n = q.shape[0]
+    branch = np.full(n, start, dtype=int)
+    k0, cur = 0, start
     while k0 < n - 1:
         same = np.abs(wrap_pi(q[k0 + 1:, cur] - q[k0:-1, cur])).sum(axis=-1)
         big = np.nonzero(same > _SAME_BRANCH_STEP)[0]
@@ -181,8 +211,4 @@ def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
             cur = nxt
         k0 = k + 1
     rows = np.arange(n)
-    qt = q[rows, branch]
-    if n > 1:
-        d = wrap_pi(np.diff(qt, axis=0))
-        qt = np.concatenate([qt[:1], qt[:1] + np.cumsum(d, axis=0)], axis=0)
-    return qt, reach[rows, branch], branch
+    return q[rows, branch], reach[rows, branch], branch

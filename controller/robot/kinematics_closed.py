@@ -104,6 +104,12 @@ class BranchSolutions:
         """Any of the three singularity flags, shape (N, 8)."""
         return self.singular_wrist | self.singular_elbow | self.singular_shoulder
 
+    def column(self, b: int) -> "BranchSolutions":
+        """Branch ``b`` (0..7) alone: ``q`` (N, 1, 6), flags (N, 1) (or (1, 6), (1,))."""
+        branch_parts(b)                                  # 0..7, or a ValueError saying so
+        return BranchSolutions(self.q[..., [b], :], *(getattr(self, name)[..., [b]] for name in (
+            "reachable", "singular_wrist", "singular_elbow", "singular_shoulder")))
+
 
 def ref_array(q_ref: np.ndarray | None, n: int) -> np.ndarray:
     """Reference joints broadcast to (N, 8, 6)."""
@@ -120,11 +126,15 @@ def ref_array(q_ref: np.ndarray | None, n: int) -> np.ndarray:
 
 
 def wrap(x: np.ndarray, center: float) -> np.ndarray:
-    """Angles wrapped into the window ``[center - pi, center + pi)`` (fast when already inside)."""
+    """Angles wrapped into the window ``[center - pi, center + pi)`` (fast when already inside).
+
+    Each angle on its own: one already inside is returned unchanged, whatever the others are,
+    so a branch solved alone has exactly its column of all eight (:meth:`OPWArm.solve`).
+    """
     lo, hi = center - np.pi, center + np.pi
     if x.size and lo <= x.min() and x.max() < hi:
         return x
-    return (x - lo) % (2 * np.pi) + lo
+    return np.where((x >= lo) & (x < hi), x, (x - lo) % (2 * np.pi) + lo)
 
 
 def wrap_to_window(q: np.ndarray, centers: np.ndarray) -> np.ndarray:
@@ -162,8 +172,9 @@ def nearest_turns(q: np.ndarray, q_ref: np.ndarray, turn_joints: tuple[int, ...]
 
 
 def per_branch(mask: np.ndarray, axes, shape: tuple[int, ...]) -> np.ndarray:
-    """A flag over some of (N, 2, 2, 2) (shoulder, elbow, wrist) broadcast to (N, 8)."""
-    return np.broadcast_to(np.expand_dims(mask, axes), shape).reshape(shape[0], N_BRANCHES)
+    """A flag over some of (N, S, E, W) (shoulders, elbows, wrists: 2, 2, 2 for every branch)
+    broadcast to (N, S * E * W)."""
+    return np.broadcast_to(np.expand_dims(mask, axes), shape).reshape(shape[0], -1)
 
 
 def check_dh_entries(dh: np.ndarray, alpha: tuple, zero: tuple, what: str) -> None:

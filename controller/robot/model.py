@@ -210,7 +210,8 @@ class RobotModel:
 
     def ik_all(self, T: np.ndarray, tool: np.ndarray | None = None,
                q_ref: np.ndarray | None = None, *, wrist_tol: float = WRIST_TOL,
-               elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL) -> ik_select.IKSolutions:
+               elbow_tol: float = ELBOW_TOL, shoulder_tol: float = SHOULDER_TOL,
+               branch: int | None = None) -> ik_select.IKSolutions:
         """Every solution of one or N poses (closed form, vectorised): all eight branches, and
         on demand every whole turn of the joints spanning more than a turn within the limits.
 
@@ -239,6 +240,9 @@ class RobotModel:
         wrist_tol, elbow_tol, shoulder_tol : float
             Thresholds of the singularity flags: ``|sin theta5|``, ``|sin|`` of the elbow's
             interior angle, the wrist centre's distance [m] from where front and back meet.
+        branch : int, optional
+            Only this branch (0..7): its column of the eight, ``q`` (N, 1, 6), flags (N, 1)
+            (an OPW arm solves only it: a path held in one branch; no ``.candidates``).
 
         Returns
         -------
@@ -256,22 +260,30 @@ class RobotModel:
             for an arm without a closed form (:attr:`ik_family` ``"numeric"``).
         """
         T, single = checked_poses(T)
-        sol = self._solve(self._base2flange(T, tool), single, q_ref, wrist_tol, elbow_tol, shoulder_tol)
+        sol = self._solve(self._base2flange(T, tool), single, q_ref, wrist_tol, elbow_tol,
+                          shoulder_tol, branch)
         return ik_select.IKSolutions(sol.q, sol.reachable, sol.singular_wrist, sol.singular_elbow,
                                      sol.singular_shoulder, self.turns, self.limits.lower,
                                      self.limits.upper)
 
     def _solve(self, P: np.ndarray, single: bool, q_ref: np.ndarray | None,
                wrist_tol: float = WRIST_TOL, elbow_tol: float = ELBOW_TOL,
-               shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single``: one pose
-        takes the plain-float path (same answers, about ten times faster than numpy on one)."""
+               shoulder_tol: float = SHOULDER_TOL, branch: int | None = None) -> BranchSolutions:
+        """base2flange poses (N, 4, 4) → every branch, (8, 6) / (8,) when ``single`` (or the
+        ``branch`` alone): one pose takes the plain-float path (same answers, about ten times
+        faster than numpy on one)."""
         arm = self._require_closed_form()
         if single:
             ref = None if q_ref is None else ref_array(q_ref, 1)[0]
             one = solve_one if isinstance(arm, OPWArm) else solve_one_ur
-            return one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
-        return arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol, shoulder_tol=shoulder_tol)
+            sol = one(arm, P[0], ref, wrist_tol, elbow_tol, shoulder_tol)
+        elif isinstance(arm, OPWArm):
+            return arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol,
+                             shoulder_tol=shoulder_tol, branch=branch)
+        else:
+            sol = arm.solve(P, q_ref, wrist_tol=wrist_tol, elbow_tol=elbow_tol,
+                            shoulder_tol=shoulder_tol)
+        return sol if branch is None else sol.column(branch)
 
     def ik_nearest(self, T: np.ndarray, q_near: np.ndarray, weights: np.ndarray | None = None,
                    tool: np.ndarray | None = None, *, reject_singular: bool = False) -> np.ndarray:

@@ -33,12 +33,12 @@ from controller.errors import KinematicsError
 from controller.robot.dh import dh_frames
 from controller.robot.kinematics_closed import (
     EXACT_EPS,
-    N_BRANCHES,
     REACH_TOL,
     WRIST_TOL,
     ELBOW_TOL,
     SHOULDER_TOL,
     BranchSolutions,
+    branch_parts,
     check_dh_entries,
     per_branch,
     ref_array,
@@ -198,8 +198,8 @@ class OPWArm:
 
     def solve(self, base2flange: np.ndarray, q_ref: np.ndarray | None = None, *,
               wrist_tol: float = WRIST_TOL, elbow_tol: float = ELBOW_TOL,
-              shoulder_tol: float = SHOULDER_TOL) -> BranchSolutions:
-        """All eight branches for N flange poses in the base frame.
+              shoulder_tol: float = SHOULDER_TOL, branch: int | None = None) -> BranchSolutions:
+        """All eight branches for N flange poses in the base frame (or one ``branch``).
 
         Parameters
         ----------
@@ -212,12 +212,17 @@ class OPWArm:
         wrist_tol, elbow_tol, shoulder_tol : float
             Flag thresholds: ``|sin t5|``, ``|sin|`` of the elbow's interior angle, and the wrist
             centre's distance [m] from where front and back meet (joint 1's axis when b = 0).
+        branch : int, optional
+            Only this branch (0..7): arrays (N, 1, 6) and (N, 1), its column of the eight, for
+            about a quarter of the work (a path followed in a known branch needs no other).
 
         Returns
         -------
         BranchSolutions
             Arrays of shape (N, 8, 6) and (N, 8).
         """
+        # the shoulders, elbows and wrists computed: both of each, or the branch's own
+        sh, el, wr = ((0, 1),) * 3 if branch is None else tuple((x,) for x in branch_parts(branch))
         p = self.params
         T = base2flange
         n = T.shape[0]
@@ -231,15 +236,13 @@ class OPWArm:
         lateral_ok = rho2 >= p.b * p.b - REACH_TOL
         phi = np.arctan2(cy, cx)
         beta = np.arctan2(p.b, m)
-        t1 = np.empty((n, 2))
-        t1[:, 0] = phi - beta
-        t1[:, 1] = phi + beta - np.pi
+        t1 = np.stack([phi - beta if s == 0 else phi + beta - np.pi for s in sh], axis=1)
         on_axis = rho2 < EXACT_EPS * EXACT_EPS
         ref = None
         if on_axis.any() or q_ref is not None:
             ref = ref_array(q_ref, n)
         if on_axis.any():  # wrist centre on joint 1's axis: joint 1 keeps its reference
-            t1[on_axis] = ref[on_axis][:, [0, 4], 0] * sg[0] + off[0]
+            t1[on_axis] = ref[on_axis][:, [4 * s for s in sh], 0] * sg[0] + off[0]
         c1, s1 = np.cos(t1), np.sin(t1)
         xr = c1 * cx[:, None] + s1 * cy[:, None] - p.a1  # (N, 2) forward of joint 2
         h = (cz - p.c1)[:, None]
@@ -253,8 +256,9 @@ class OPWArm:
         a = np.arctan2(sin_abs, Dc)
         bb = np.arctan2(k * sin_abs, p.c2 + k * Dc)
         gamma = np.arctan2(xr, h)
-        phi_e = _SIGMA * a[:, :, None]                       # (N, 2, 2) interior angle
-        t2 = gamma[:, :, None] - _SIGMA * bb[:, :, None]
+        sigma = _SIGMA[np.ix_(sh, el)]
+        phi_e = sigma * a[:, :, None]                        # (N, 2, 2) interior angle
+        t2 = gamma[:, :, None] - sigma * bb[:, :, None]
         t3 = phi_e - psi
         t23 = t2 + t3
         c23, s23 = np.cos(t23), np.sin(t23)
@@ -276,32 +280,35 @@ class OPWArm:
         # arguments scaled by s5 > 0: exact down to |sin t5| ~ EXACT_EPS.
         t6 = np.arctan2(r02 * v0 - v2 * r00, r22 * (r02 * r00 + v2 * v0) - s5 * s5 * r20)
 
-        out = np.empty((n, 2, 2, 2, 6))
+        shape = (n, len(sh), len(el), len(wr))
+        out = np.empty(shape + (6,))
         out[..., 0] = wrap(sg[0] * (t1 - off[0]), ctr[0])[:, :, None, None]
         out[..., 1] = wrap(sg[1] * (t2 - off[1]), ctr[1])[..., None]
         out[..., 2] = wrap(sg[2] * (t3 - off[2]), ctr[2])[..., None]
-        w0, w1 = (0, 1) if self.wrist_sign > 0 else (1, 0)
+        w0 = 0 if self.wrist_sign > 0 else 1           # the wrist index of the unflipped angles
         for j, angle in ((3, t4), (5, t6)):
             base = wrap(sg[j] * (angle - off[j]), ctr[j])
-            out[..., w0, j] = base
-            out[..., w1, j] = np.where(base < ctr[j], base + np.pi, base - np.pi)
-        out[..., w0, 4] = wrap(sg[4] * (t5 - off[4]), ctr[4])
-        out[..., w1, 4] = wrap(sg[4] * (-t5 - off[4]), ctr[4])
+            for i, w in enumerate(wr):
+                out[..., i, j] = base if w == w0 else np.where(base < ctr[j], base + np.pi,
+                                                               base - np.pi)
+        for i, w in enumerate(wr):
+            out[..., i, 4] = wrap(sg[4] * ((t5 if w == w0 else -t5) - off[4]), ctr[4])
         degenerate = s5 < EXACT_EPS
         if degenerate.any():
             if ref is None:
                 ref = ref_array(None, n)
-            self._fill_wrist_singular(out, degenerate, ref, t5, c1, s1, c23, s23, R)
-        q = out.reshape(n, N_BRANCHES, 6)
-        shape = (n, 2, 2, 2)
+            cols = [4 * s + 2 * e + w for s in sh for e in el for w in wr]
+            self._fill_wrist_singular(out, degenerate, ref[:, cols], t5, c1, s1, c23, s23, R, wr)
+        q = out.reshape(n, -1, 6)
         return BranchSolutions(q=q, reachable=per_branch(reach, (2, 3), shape),
                                singular_wrist=per_branch(s5 < wrist_tol, 3, shape),
                                singular_elbow=per_branch(sin_abs < elbow_tol, (2, 3), shape),
                                singular_shoulder=per_branch(m < shoulder_tol, (1, 2, 3), shape))
 
-    def _fill_wrist_singular(self, out, degenerate, ref, t5, c1, s1, c23, s23, R) -> None:
+    def _fill_wrist_singular(self, out, degenerate, ref, t5, c1, s1, c23, s23, R, wr) -> None:
         """Where |sin t5| < EXACT_EPS joint 4 is undefined: keep the reference's joint 4 in both
-        wrist branches and give joint 6 the rest of the rotation (FK stays exact)."""
+        wrist branches (``wr``: the wrists in ``out``) and give joint 6 the rest of the rotation
+        (FK stays exact)."""
         p = self.params
         sg, off, ctr = np.asarray(p.signs), np.asarray(p.offsets), self.centers
         ref = ref.reshape(out.shape)
@@ -314,8 +321,9 @@ class OPWArm:
         v0 = cs * col[:, 1] - ss * col[:, 0]
         x0, y0, z0 = ct * u0 - st * col[:, 2], v0, st * u0 + ct * col[:, 2]   # Rce e_x
         w_base = 0 if self.wrist_sign > 0 else 1
-        for w, theta5 in ((w_base, t5[idx]), (1 - w_base, -t5[idx])):
-            sel = idx + (np.full(len(i), w),)
+        for k, w in enumerate(wr):
+            theta5 = t5[idx] if w == w_base else -t5[idx]
+            sel = idx + (np.full(len(i), k),)
             t4 = ref[sel][:, 3] * sg[3] + off[3]
             c4, s4 = np.cos(t4), np.sin(t4)
             c5, sn5 = np.cos(theta5), np.sin(theta5)

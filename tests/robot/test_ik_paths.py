@@ -69,3 +69,70 @@ def test_a_joint_path_through_the_wrist_singularity_changes_wrist_branch(sr4c):
     mid = branches.q[100]  # exactly singular: joint 4 kept from q_ref in both wrist branches
     assert branches.singular_wrist[100, b0] and branches.singular_wrist[100, b1]
     np.testing.assert_allclose(sr4c.nearest_turns(mid[b0], path[100]), sr4c.nearest_turns(mid[b1], path[100]), atol=1e-9)
+
+
+def _hard_poses(robot, q):
+    """FK of joints q (N, 6), with the first ten wrist-singular, the next five with the wrist
+    centre on joint 1's axis and the next five out of reach, (N, 4, 4)."""
+    q = q.copy()
+    q[:10, 4] = -robot.dh[4, 3]
+    T = robot.fk(q)
+    P = T[10:15]
+    centre = P[:, :3, 3] - robot.dh[5, 2] * P[:, :3, 2]
+    P[:, :2, 3] -= centre[:, :2]
+    T[15:20, :3, 3] *= 10.0
+    return T
+
+
+@pytest.mark.parametrize("name", ["sr4c", "kr6_r700", "tx2_60", "ur5e"])
+def test_a_branch_solved_alone_is_exactly_its_column_of_the_eight(name):
+    """What the planner's sampling asks (one branch) is bit for bit what all eight give, at
+    singular, on-axis, unreachable and window-edge poses too."""
+    from controller.robot import load_robot
+    robot = load_robot(name)
+    rng = np.random.default_rng(27)
+    q = rng.uniform(robot.limits.lower, robot.limits.upper, size=(600, 6))
+    T = _hard_poses(robot, q)
+    for q_ref in (None, q[0], q + 0.1):
+        every = robot.ik_all(T, q_ref=q_ref)
+        for b in range(8):
+            one = robot.ik_all(T, q_ref=q_ref, branch=b)
+            assert one.q.shape == (600, 1, 6) and one.reachable.shape == (600, 1)
+            np.testing.assert_array_equal(one.q[:, 0], every.q[:, b], err_msg=f"branch {b}")
+            for flag in ("reachable", "singular_wrist", "singular_elbow", "singular_shoulder"):
+                np.testing.assert_array_equal(getattr(one, flag)[:, 0], getattr(every, flag)[:, b])
+    assert robot.ik_all(T[0], branch=3).q.shape == (1, 6)
+    with pytest.raises(ValueError, match="0..7"):
+        robot.ik_all(T, branch=8)
+
+
+def _follow_every_branch(robot, poses, b, q_ref):
+    """Branch b sample by sample through all eight: where its own step is above 0.3 rad (summed
+    over the joints) it goes on in the branch nearest its last sample: branch indices (N,),
+    joints (N, 6) and reachability (N,)."""
+    sol = robot.ik_all(poses, q_ref=q_ref)
+    every = sol.q
+    out = [b]
+    for k in range(len(poses) - 1):
+        step = np.abs((every[k + 1] - every[k, out[-1]] + np.pi) % (2 * np.pi) - np.pi).sum(axis=1)
+        out.append(int(np.argmin(step)) if step[out[-1]] > 0.3 else out[-1])
+    rows = np.arange(len(poses))
+    return np.array(out), every[rows, out], sol.reachable[rows, out]
+
+
+def test_the_sampling_track_through_the_wrist_singularity_follows_every_branch(sr4c):
+    """The planner samples one branch and solves every branch only where a step is large: from
+    each start branch, the same branch changes and joints as following all eight throughout."""
+    from controller.planner.follow import track_one
+    t = np.linspace(-1.0, 1.0, 2001)[:, None]
+    q0 = np.radians([15.0, -20.0, 40.0, 30.0, 90.0, -60.0])
+    poses = sr4c.fk(q0 + t * np.radians([2.0, 1.0, -1.0, 3.0, 10.0, 2.0]))
+    changed = 0
+    for b in range(8):
+        q, reachable, branch = track_one(sr4c, poses, b, q_ref=q0)
+        want, q_want, reach_want = _follow_every_branch(sr4c, poses, b, q0)
+        np.testing.assert_array_equal(branch, want)
+        np.testing.assert_allclose(sr4c.nearest_turns(q, q_want), q_want, atol=1e-12)
+        np.testing.assert_array_equal(reachable, reach_want)
+        changed += int(np.any(branch != b))
+    assert changed >= 2                  # tracks meet at the singularity and go on in another
