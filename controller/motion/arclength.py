@@ -160,17 +160,19 @@ class ArcLengthTable:
         xl, xh = -np.ones_like(x), np.ones_like(x)
         act = np.arange(flat.size)
         for _ in range(_NEWTON_STEPS):
+            f = s0[act] + _clenshaw(self._int_c, x[act], k[act]) - flat[act]
+            act, f = act[np.abs(f) > tol], f[np.abs(f) > tol]   # the converged keep their x
+            if act.size == 0:
+                break
             xa, ka = x[act], k[act]
-            f = s0[act] + _clenshaw(self._int_c, xa, ka) - flat[act]
             dsdx = 0.5 * h[act] * _clenshaw(self._speed_c, xa, ka)
             la = np.where(f <= 0, xa, xl[act])
             ha = np.where(f > 0, xa, xh[act])
             with np.errstate(divide="ignore", invalid="ignore"):
                 xn = xa - f / dsdx
-            xn = np.where(np.isfinite(xn) & (xn >= la) & (xn <= ha), xn, 0.5 * (la + ha))
-            converged = np.abs(f) <= tol
-            x[act], xl[act], xh[act] = np.where(converged, xa, xn), la, ha
-            act = act[~converged & (ha - la > 4e-16)]
+            x[act] = np.where(np.isfinite(xn) & (xn >= la) & (xn <= ha), xn, 0.5 * (la + ha))
+            xl[act], xh[act] = la, ha
+            act = act[ha - la > 4e-16]
             if act.size == 0:
                 break
         u = self.u[k] + 0.5 * (x + 1.0) * h
