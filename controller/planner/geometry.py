@@ -145,6 +145,10 @@ class Segment(ABC):
     def quaternion(self, s: np.ndarray) -> np.ndarray:
         return self.orientation.quaternion(s)
 
+    def pose_parts(self, s: np.ndarray) -> np.ndarray:
+        """Position and orientation side by side, (M, 7): p(s) [m] and q(s)."""
+        return np.hstack([self.position(s), self.quaternion(s)])
+
 
 class Line(Segment):
     """Straight line p0 → p1 (Slerp orientation by arc length)."""
@@ -225,6 +229,13 @@ class Spline(Segment):
         self.length = float(curve.total_length)
         self.orientation = Orientation(q_ref, self.length, curve=orientation_curve,
                                        u_of_s=self.param)
+        # both curves as one on their common knots: a pose's position and rotation vector from
+        # one evaluation of the basis (each coordinate exactly as its own curve gives it)
+        o = orientation_curve
+        same = (o.degree == curve.degree and o.points.shape[0] == curve.points.shape[0]
+                and np.array_equal(o.knots, curve.knots) and np.array_equal(o.weights, curve.weights))
+        self._both = NurbsCurve(np.hstack([curve.points, o.points]), degree=curve.degree,
+                                weights=curve.weights, knots=curve.knots) if same else None
 
     def param(self, s: np.ndarray) -> np.ndarray:
         """u(s) by the motion library's inverse; the last answer is kept, since position,
@@ -244,6 +255,15 @@ class Spline(Segment):
         d = self.curve.derivatives(self.param(s), 2)
         return by_arc_length(d[1], d[2])
 
+    def pose_parts(self, s):
+        s = np.asarray(s, dtype=float)
+        if self._both is None or np.any(s < 0) or np.any(s > self.length):
+            return super().pose_parts(s)          # (outside [0, L]: the extrapolated rotation)
+        both = np.atleast_2d(self._both.evaluate(self.param(s)))
+        r = np.ascontiguousarray(both[:, 3:])
+        q = quaternion_multiply(self.orientation.q_ref[None, :], quat_exp(r))
+        return np.hstack([both[:, :3], q])
+
 
 class Trimmed(Segment):
     """The part [s0, s1] of a segment, re-addressed from 0."""
@@ -261,6 +281,9 @@ class Trimmed(Segment):
 
     def quaternion(self, s):
         return self.base.quaternion(self.s0 + np.asarray(s, dtype=float))
+
+    def pose_parts(self, s):
+        return self.base.pose_parts(self.s0 + np.asarray(s, dtype=float))
 
 
 class Rotation(Segment):
@@ -304,6 +327,7 @@ class CompositePath:
         lengths = np.array([p.length for p in pieces])
         self.starts = np.concatenate([[0.0], np.cumsum(lengths)])
         self.length = float(self.starts[-1])
+        self._last_quaternion: tuple[np.ndarray, np.ndarray] | None = None
 
     def _split(self, s: np.ndarray):
         s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
@@ -323,15 +347,28 @@ class CompositePath:
         return self._gather(s, lambda p, x: p.position(x), 3)
 
     def quaternion(self, s: np.ndarray) -> np.ndarray:
-        """Orientation (M, 4) ``(s, a, b, c)``."""
-        return self._gather(s, lambda p, x: p.quaternion(x), 4)
+        """Orientation (M, 4) ``(s, a, b, c)``, read only: the last answer (or the last
+        :meth:`pose`'s) is kept, since the IK grid's poses and its orientation-speed limit are
+        asked for the same samples one after the other."""
+        s = np.asarray(s, dtype=float)
+        last = self._last_quaternion
+        if last is not None and last[0].shape == s.shape and np.array_equal(last[0], s):
+            return last[1]
+        return self._keep(s, self._gather(s, lambda p, x: p.quaternion(x), 4))
+
+    def _keep(self, s: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
+        quaternions.flags.writeable = False
+        self._last_quaternion = (s.copy(), quaternions)
+        return quaternions
 
     def pose(self, s: np.ndarray) -> np.ndarray:
         """``world2tcp`` (M, 4, 4) [m]."""
         s = np.asarray(s, dtype=float)
+        parts = self._gather(s, lambda p, x: p.pose_parts(x), 7)
+        quaternions = self._keep(s, np.ascontiguousarray(parts[:, 3:]))
         T = np.zeros((s.shape[0], 4, 4))
-        T[:, :3, :3] = quaternion_to_matrix(self.quaternion(s))
-        T[:, :3, 3] = self.position(s)
+        T[:, :3, :3] = quaternion_to_matrix(quaternions)
+        T[:, :3, 3] = parts[:, :3]
         T[:, 3, 3] = 1.0
         return T
 
