@@ -32,6 +32,7 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 from controller.errors import CurveError
+from controller.motion.rows import row_norm
 
 
 def clamped_uniform_knots(n_points: int, degree: int) -> np.ndarray:
@@ -302,7 +303,7 @@ class NurbsCurve:
 
     def speed(self, u) -> np.ndarray:
         """``|dC/du|`` at u (the arc-length integrand), shape like u [unit per unit u]."""
-        return np.linalg.norm(self.evaluate(u, 1), axis=-1)
+        return row_norm(self.evaluate(u, 1))
 
     # --- arc length -----------------------------------------------------------------------
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from controller.motion.rows import row_norm
+
 _GIMBAL_EPS = 1e-9
 
 
@@ -122,7 +124,7 @@ def matrix_to_quaternion(R: np.ndarray) -> np.ndarray:
 def quaternion_to_matrix(q: np.ndarray) -> np.ndarray:
     """Quaternions ``(s, a, b, c)`` (normalised here) to rotation matrices, (4,)|(N,4) → (3,3)|(N,3,3)."""
     q = _check_last("q", q, (4,))
-    norm = np.linalg.norm(q, axis=-1, keepdims=True)
+    norm = row_norm(q, keepdims=True)
     if np.any(norm < 1e-12):
         raise ValueError("q has a zero quaternion, which is no rotation")
     s, a, b, c = np.moveaxis(q / norm, -1, 0)

@@ -24,6 +24,7 @@ from typing import NoReturn
 import numpy as np
 
 from controller.errors import PlanningError
+from controller.motion.rows import row_max, row_min, row_norm
 from controller.planner.checks import MIN_SPEED, T1_SPEED, SampleChecks
 from controller.planner.follow import Problem, first_problem, start_near, track, track_one
 from controller.planner.geometry import CompositePath, relative_rotvec
@@ -203,7 +204,7 @@ class CartesianGroups:
             big = np.zeros(s.shape[0], dtype=bool)
             for b, qb in cands:
                 # refine where a joint turns more than _REFINE_STEP between grid points
-                step = np.max(np.abs(np.diff(qb, axis=0)), axis=1)
+                step = row_max(np.abs(np.diff(qb, axis=0)))
                 big[1:] |= (step > _REFINE_STEP) & (ds > 1e-7)
             if not big.any():
                 break
@@ -235,7 +236,7 @@ class CartesianGroups:
         with np.errstate(divide="ignore"):
             v = np.minimum(v, np.sqrt(self.tcp_acc / np.maximum(kappa, 1e-300)))
         quats = path.quaternion(s)
-        dtheta = np.linalg.norm(relative_rotvec(quats[:-1], quats[1:]), axis=1)
+        dtheta = row_norm(relative_rotvec(quats[:-1], quats[1:]))
         ds = np.maximum(np.diff(s), 1e-300)
         rate = dtheta / ds
         rate = np.maximum(np.concatenate([rate[:1], rate]), np.concatenate([rate, rate[-1:]]))
@@ -246,11 +247,11 @@ class CartesianGroups:
         ddq = np.gradient(dq, s, axis=0)
         adq, addq = np.abs(dq) + 1e-300, np.abs(ddq) + 1e-300
         vmax, amax, jmax = self.lim.velocity, self.lim.acceleration, self.lim.jerk
-        v = np.minimum(v, 0.98 * np.min(vmax / adq, axis=1))
-        v = np.minimum(v, np.min(np.sqrt(0.5 * amax / addq), axis=1))
+        v = np.minimum(v, 0.98 * row_min(vmax / adq))
+        v = np.minimum(v, row_min(np.sqrt(0.5 * amax / addq)))
         acc = np.array([m.request.acceleration for m in moves])[owner]
-        a = np.minimum(self.tcp_acc * acc, np.min(0.45 * amax / adq, axis=1) * acc)
-        j = np.minimum(self.tcp_jerk * acc, np.min(0.45 * jmax / adq, axis=1) * acc)
+        a = np.minimum(self.tcp_acc * acc, row_min(0.45 * amax / adq) * acc)
+        j = np.minimum(self.tcp_jerk * acc, row_min(0.45 * jmax / adq) * acc)
         return np.maximum(v, MIN_SPEED * 0.5), a, j
 
     def _move_speed(self, m: Move, override: float) -> float:

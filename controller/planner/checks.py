@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from controller.motion.rows import row_max
 from controller.planner.trajectory import Trajectory, derivatives
 from controller.robot import JointLimits, RobotModel
 
@@ -68,11 +69,11 @@ class SampleChecks:
                           jerk: bool = False) -> np.ndarray:
         """Per sample (N,), the time-scale factor by which the motion exceeds its limits there
         (velocity, acceleration, with ``jerk`` also jerk, and the TCP speed cap if given)."""
-        rv = np.max(np.abs(traj.qd) / self.lim.velocity, axis=1)
-        ra = np.sqrt(np.max(np.abs(traj.qdd) / self.lim.acceleration, axis=1))
+        rv = row_max(np.abs(traj.qd) / self.lim.velocity)
+        ra = np.sqrt(row_max(np.abs(traj.qdd) / self.lim.acceleration))
         ratio = np.maximum(rv, ra)
         if jerk:
-            ratio = np.maximum(ratio, np.cbrt(np.max(np.abs(traj.jerk) / self.lim.jerk, axis=1)))
+            ratio = np.maximum(ratio, np.cbrt(row_max(np.abs(traj.jerk) / self.lim.jerk)))
         if tcp_cap is not None:
             ratio = np.maximum(ratio, traj.tcp_speed / tcp_cap)
         return ratio

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controller.motion.rows import row_max, row_sum
 from controller.robot import RobotModel
 from controller.robot.kinematics_closed import N_BRANCHES
 
@@ -85,8 +86,8 @@ def track(robot: RobotModel, poses: np.ndarray, tool: np.ndarray | None = None,
     if n > 1:
         # Same-branch steps first; only where one is large (a branch meets another near a
         # singularity) compare with every branch: nearest[k, b] = branch at k+1 nearest b at k.
-        same = np.abs(wrap_pi(q[1:] - q[:-1])).sum(axis=-1)             # (N-1, 8)
-        check = np.nonzero(same.max(axis=1) > _SAME_BRANCH_STEP)[0]
+        same = row_sum(np.abs(wrap_pi(q[1:] - q[:-1])))                 # (N-1, 8)
+        check = np.nonzero(row_max(same) > _SAME_BRANCH_STEP)[0]
         cur = np.arange(N_BRANCHES)
         last = 0
         for k in check:
@@ -173,7 +174,7 @@ def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
     q, reach = one.q[:, 0], one.reachable[:, 0]
     n = q.shape[0]
     branch = np.full(n, start, dtype=int)
-    same = np.abs(wrap_pi(q[1:] - q[:-1])).sum(axis=-1)
+    same = row_sum(np.abs(wrap_pi(q[1:] - q[:-1])))
     big = np.nonzero(same > _SAME_BRANCH_STEP)[0]           # steps k -> k+1 that are large
     if big.size:
         after = robot.ik_all(poses[big + 1], tool, q_ref=q_ref).q              # (K, 8, 6)
@@ -199,7 +200,7 @@ def _follow_branches(q: np.ndarray, reach: np.ndarray, start: int):
     branch = np.full(n, start, dtype=int)
     k0, cur = 0, start
     while k0 < n - 1:
-        same = np.abs(wrap_pi(q[k0 + 1:, cur] - q[k0:-1, cur])).sum(axis=-1)
+        same = row_sum(np.abs(wrap_pi(q[k0 + 1:, cur] - q[k0:-1, cur])))
         big = np.nonzero(same > _SAME_BRANCH_STEP)[0]
         if big.size == 0:
             break

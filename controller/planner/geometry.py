@@ -22,6 +22,7 @@ import numpy as np
 
 from controller.errors import PlanningError
 from controller.motion.nurbs import NurbsCurve
+from controller.motion.rows import row_norm, row_sum
 from controller.motion.rotations import (quaternion_conjugate, quaternion_multiply,
                                          quaternion_to_matrix, slerp)
 
@@ -34,7 +35,7 @@ _TINY = 1e-12
 def quat_exp(r: np.ndarray) -> np.ndarray:
     """Rotation vectors (..., 3) [rad] to unit quaternions (..., 4) ``(s, a, b, c)``."""
     r = np.asarray(r, dtype=float)
-    angle = np.linalg.norm(r, axis=-1, keepdims=True)
+    angle = row_norm(r, keepdims=True)
     half = 0.5 * angle
     # sin(half)/angle, with its series near 0
     k = np.where(angle > 1e-8, np.sin(half) / np.where(angle > 1e-8, angle, 1.0),
@@ -47,7 +48,7 @@ def quat_log(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     q = q * np.where(q[..., :1] < 0, -1.0, 1.0)
     v = q[..., 1:]
-    sin_half = np.linalg.norm(v, axis=-1, keepdims=True)
+    sin_half = row_norm(v, keepdims=True)
     angle = 2.0 * np.arctan2(sin_half, q[..., :1])
     k = np.where(sin_half > 1e-12, angle / np.where(sin_half > 1e-12, sin_half, 1.0), 2.0)
     return k * v
@@ -121,9 +122,9 @@ class Orientation:
 def by_arc_length(pu: np.ndarray, puu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A curve's first two derivatives by its parameter u, (M, 3) each, re-expressed by arc
     length s: the unit tangent p'(s) and the curvature vector p''(s) [1/m], (M, 3) each."""
-    speed = np.linalg.norm(pu, axis=1, keepdims=True)
+    speed = row_norm(pu, keepdims=True)
     t = pu / speed
-    return t, (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
+    return t, (puu - row_sum(puu * t)[:, None] * t) / speed ** 2
 
 
 
@@ -374,7 +375,7 @@ class CompositePath:
 
     def curvature(self, s: np.ndarray) -> np.ndarray:
         """|p''(s)| (M,) [1/m]."""
-        return self._gather(s, lambda p, x: np.linalg.norm(p.derivatives(x)[1], axis=1)[:, None],
+        return self._gather(s, lambda p, x: row_norm(p.derivatives(x)[1], keepdims=True),
                             1)[:, 0]
 
     def owner(self, s: np.ndarray) -> np.ndarray:

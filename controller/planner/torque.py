@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from controller.errors import PlanningError
+from controller.motion.rows import row_max
 from controller.robot.dynamics import (NO_PAYLOAD, ArmDynamics, Payload, friction_torque,
                                        gravity_torque, inverse_dynamics)
 
@@ -115,7 +116,7 @@ class TorqueCheck:
         rb = inverse_dynamics(dyn, q, qd, qdd)
         share = np.abs(rb + friction_torque(qd, dyn.viscous, dyn.coulomb, dyn.efficiency, rb)) \
             / self.limit
-        peak = share.max(axis=1)
+        peak = row_max(share)
         factor = peak.copy()
         gravity = np.zeros_like(share)
         infeasible = np.zeros(peak.shape[0], dtype=bool)
@@ -153,7 +154,7 @@ class TorqueCheck:
             rb = g + d / (k * k)[:, None]
             v = qd / k[:, None]
             tau = rb + friction_torque(v, dyn.viscous, dyn.coulomb, dyn.efficiency, rb)
-            return np.max(np.abs(tau) / self.limit, axis=1)
+            return row_max(np.abs(tau) / self.limit)
 
         m = g.shape[0]
         lo = np.zeros(m)                                  # log k known too small

@@ -21,6 +21,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from controller.motion.rotations import matrix_to_rpy
+from controller.motion.rows import row_norm
 from controller.outputs import file_mode
 from controller.planner.requests import SourceRef
 
@@ -95,7 +96,7 @@ class Trajectory:
     @property
     def tcp_speed(self) -> np.ndarray:
         """TCP speed (N,) [m/s], central differences of the sampled positions."""
-        return np.linalg.norm(_central_difference(self.tcp_position, self.period, rest=True), axis=1)
+        return row_norm(_central_difference(self.tcp_position, self.period, rest=True))
 
     def source_of(self, k: int) -> SourceRef | None:
         """The instruction that produced sample ``k``."""
