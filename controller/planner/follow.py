@@ -174,8 +174,8 @@ def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
     q, reach = one.q[:, 0], one.reachable[:, 0]
     n = q.shape[0]
     branch = np.full(n, start, dtype=int)
-    same = row_sum(np.abs(wrap_pi(q[1:] - q[:-1])))
-    big = np.nonzero(same > _SAME_BRANCH_STEP)[0]           # steps k -> k+1 that are large
+    d = wrap_pi(np.diff(q, axis=0))
+    big = np.nonzero(row_sum(np.abs(d)) > _SAME_BRANCH_STEP)[0]   # steps k -> k+1 that are large
     if big.size:
         after = robot.ik_all(poses[big + 1], tool, q_ref=q_ref).q              # (K, 8, 6)
         nearest = np.argmin(np.abs(wrap_pi(after - q[big][:, None])).sum(axis=-1), axis=1)
@@ -186,8 +186,8 @@ def track_one(robot: RobotModel, poses: np.ndarray, start_branch: int,
             qr, rr, br = _follow_branches(rest.q, rest.reachable, int(nearest[moved[0]]))
             q, reach = np.concatenate([q[:k + 1], qr]), np.concatenate([reach[:k + 1], rr])
             branch[k + 1:] = br
+            d = wrap_pi(np.diff(q, axis=0))
     if n > 1:
-        d = wrap_pi(np.diff(q, axis=0))
         q = np.concatenate([q[:1], q[:1] + np.cumsum(d, axis=0)], axis=0)
     return q, reach, branch
 

@@ -32,6 +32,7 @@ def pieces_from_limits(v_lim: np.ndarray, ratio: float = 1.08,
     forced = np.zeros(n, dtype=bool)
     if breaks is not None and len(breaks):
         forced[np.asarray(breaks, dtype=int)] = True
+    forced, v_lim = forced.tolist(), v_lim.tolist()      # Python floats: the same values, faster
     edges = [0]
     lo = hi = v_lim[0]
     for i in range(1, n):

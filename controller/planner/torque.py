@@ -133,6 +133,9 @@ class TorqueCheck:
     def excess_of(self, traj, payloads) -> TorqueExcess:
         """:meth:`excess` of every sample of ``traj``, each with the payload of its move
         (``payloads[traj.move[k]]``; None or a missing entry: an empty flange)."""
+        if len(traj) and payloads and len({id(p) for p in payloads}) == 1 \
+                and 0 <= traj.move.min() and traj.move.max() < len(payloads):
+            return self.excess(traj.q, traj.qd, traj.qdd, payloads[0])   # one load throughout
         moves = np.unique(traj.move)
         if moves.size == 1 or len({id(_at(payloads, m)) for m in moves}) == 1:
             return self.excess(traj.q, traj.qd, traj.qdd, _at(payloads, int(moves[0])))

@@ -234,7 +234,8 @@ def concatenate(parts: Sequence[Trajectory]) -> Trajectory:
         slowed.extend(d.shifted(len(sources)) for d in p.slowed)
         sources.extend(p.sources)
         labels.extend(p.labels)
-    cat = {k: np.concatenate([pc[k] for pc in pieces]) for k in pieces[0]}
+    cat = {k: pieces[0][k] if len(pieces) == 1 else np.concatenate([pc[k] for pc in pieces])
+           for k in pieces[0]}                     # one part: its arrays as they are
     return Trajectory(**cat, sources=tuple(sources), labels=tuple(labels), period=period,
                       stops=np.asarray(stops, dtype=int), slowed=tuple(slowed))
 
