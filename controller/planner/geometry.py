@@ -338,7 +338,11 @@ class CompositePath:
     def _gather(self, s: np.ndarray, fn, width: int) -> np.ndarray:
         s, k = self._split(s)
         out = np.empty((s.shape[0], width))
-        for i in np.unique(k):
+        present = np.flatnonzero(np.bincount(k, minlength=len(self.pieces)))
+        if present.size == 1:                   # all on one piece: no selection to make
+            out[:] = fn(self.pieces[present[0]], s - self.starts[present[0]])
+            return out
+        for i in present:
             sel = k == i
             out[sel] = fn(self.pieces[i], s[sel] - self.starts[i])
         return out
