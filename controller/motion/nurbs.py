@@ -44,8 +44,10 @@ def clamped_uniform_knots(n_points: int, degree: int) -> np.ndarray:
     return np.concatenate([np.zeros(degree), inner, np.ones(degree)])
 
 
-def _all_basis(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Non-zero basis functions of every degree 0..p at u (Cox-de Boor, P&T A2.2/A2.3).
+def _all_basis(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray,
+               top: int | None = None) -> np.ndarray:
+    """Non-zero basis functions of every degree 0..p (or 0..top) at u (Cox-de Boor, P&T
+    A2.2/A2.3).
 
     Returns ``N`` of shape (p+1, p+1, M) with ``N[r, d] = N_{span-d+r, d}(u)`` for r <= d
     (the upper triangle; the rest is unused). Rows are contiguous in M for speed.
@@ -55,7 +57,7 @@ def _all_basis(knots: np.ndarray, p: int, span: np.ndarray, u: np.ndarray) -> np
     right = np.empty((p + 1, m))
     N = np.zeros((p + 1, p + 1, m))
     N[0, 0] = 1.0
-    for j in range(1, p + 1):
+    for j in range(1, (p if top is None else top) + 1):
         left[j] = u - knots[span + 1 - j]
         right[j] = knots[span + j] - u
         saved = np.zeros(m)
@@ -240,15 +242,9 @@ class NurbsCurve:
         span = _find_span(self.knots, p, self.points.shape[0] - 1, flat)
         nd = min(order, p)
         basis = _all_basis(self.knots, p, span, flat)
-        first = span - p
         Aw = np.empty((nd + 1, self.dim + 1, flat.shape[0]))
         for k in range(nd + 1):
-            # A^(k)(u) = Σ_j N_{span-p+k+j, p-k}(u) PK[k]_{span-p+j}  (P&T A3.4)
-            PK = self._derivative_points(k)          # (dim+1, n+1-k), rows contiguous
-            acc = basis[0, p - k] * PK.take(first, axis=1)
-            for j in range(1, p - k + 1):
-                acc += basis[j, p - k] * PK.take(first + j, axis=1)
-            Aw[k] = acc
+            Aw[k] = self._weighted(basis, span, k)
         out = np.zeros((order + 1, self.dim, flat.shape[0]))
         if not self._rational:
             out[:nd + 1] = Aw[:, :-1] / self.weights[0]
@@ -268,6 +264,16 @@ class NurbsCurve:
         out = np.swapaxes(out, 1, 2)
         return out.reshape((order + 1,) + shape + (self.dim,))
 
+    def _weighted(self, basis: np.ndarray, span: np.ndarray, k: int) -> np.ndarray:
+        """The k-th derivative of the weighted curve, A^(k)(u) (dim+1, M), from the basis."""
+        # A^(k)(u) = Σ_j N_{span-p+k+j, p-k}(u) PK[k]_{span-p+j}  (P&T A3.4)
+        p, first = self.degree, span - self.degree
+        PK = self._derivative_points(k)          # (dim+1, n+1-k), rows contiguous
+        acc = basis[0, p - k] * PK.take(first, axis=1)
+        for j in range(1, p - k + 1):
+            acc += basis[j, p - k] * PK.take(first + j, axis=1)
+        return acc
+
     def evaluate(self, u, order: int = 0) -> np.ndarray:
         """The ``order``-th derivative ``d^k C / du^k`` at u (order 0: the points).
 
@@ -280,7 +286,15 @@ class NurbsCurve:
         -------
         ndarray, shape (dim,) for scalar u, else (N, dim)
         """
-        return self.derivatives(u, order)[order]
+        order = int(order)
+        if self._rational or not 0 <= order <= self.degree:
+            return self.derivatives(u, order)[order]
+        # a B-spline's k-th derivative alone: the basis up to degree p - k, no lower orders
+        flat, _, shape = self._prepare(u)
+        span = _find_span(self.knots, self.degree, self.points.shape[0] - 1, flat)
+        basis = _all_basis(self.knots, self.degree, span, flat, self.degree - order)
+        out = self._weighted(basis, span, order)[:-1] / self.weights[0]
+        return out.T.reshape(shape + (self.dim,))
 
     def __call__(self, u) -> np.ndarray:
         return self.evaluate(u)
