@@ -189,3 +189,18 @@ def test_one_dimensional_curves_are_the_coordinates_of_higher_ones():
         assert one.dim == 1
         assert np.allclose(one.derivatives(u, 3)[..., 0], full.derivatives(u, 3)[..., axis],
                            rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("degree", [1, 2, 3, 5])
+def test_one_derivative_alone_is_that_row_of_all_of_them_bit_for_bit(degree):
+    """evaluate(u, k) of a B-spline takes a shorter way (the basis up to degree p - k only):
+    exactly derivatives(u, k)[k], at knots, ends and in between, for every order."""
+    rng = np.random.default_rng(degree)
+    points = rng.normal(size=(12, 4))
+    for weights in (None, rng.uniform(0.5, 2.0, 12)):
+        curve = NurbsCurve(points, degree=degree, weights=weights)
+        u = np.concatenate([rng.uniform(0, 1, 400), curve.knots])
+        for k in range(degree + 2):
+            np.testing.assert_array_equal(curve.evaluate(u, k), curve.derivatives(u, k)[k])
+            np.testing.assert_array_equal(curve.evaluate(0.5, k), curve.derivatives(0.5, k)[k])
+        np.testing.assert_array_equal(curve.speed(u), np.linalg.norm(curve.derivatives(u, 1)[1], axis=-1))
