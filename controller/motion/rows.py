@@ -49,6 +49,18 @@ def row_sum(a: np.ndarray) -> np.ndarray:
     return out
 
 
+def row_count(a: np.ndarray) -> np.ndarray:
+    """``np.sum(a, axis=-1)`` of a boolean array: the True entries of each row, (..., K) → (...)
+    of int."""
+    a = np.asarray(a, dtype=bool)
+    if a.ndim < 2 or not 1 <= a.shape[-1] <= _EXTREMES:
+        return np.sum(a, axis=-1)
+    out = a[..., 0].astype(np.intp)
+    for j in range(1, a.shape[-1]):
+        out += a[..., j]
+    return out
+
+
 def row_norm(a: np.ndarray, keepdims: bool = False) -> np.ndarray:
     """``np.linalg.norm(a, axis=-1, keepdims=keepdims)`` of a float array: (..., K) → (...)
     (or (..., 1))."""

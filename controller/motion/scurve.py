@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.errors import ScurveInfeasibleError
+from controller.motion.rows import row_count
 from controller.motion.scurve_math import (build_segments, change_distance, general_peak, phase,
                                            profile_label, rest_peak, stretch_peak)
 from controller.motion.scurve_scalar import plan_one
@@ -165,7 +166,7 @@ class ScurveBatch:
         if rows.size and (rows.min() < 0 or rows.max() >= len(self)):
             raise ValueError(f"rows must index the {len(self)} profiles, got {rows.min()}..{rows.max()}")
         tb = self.times[rows]
-        idx = (t[:, None] >= tb[:, 1:]).sum(axis=1)
+        idx = row_count(t[:, None] >= tb[:, 1:])
         jerks = np.concatenate([self.jerks, np.zeros((len(self), 1))], axis=1)
         return self._evaluate(t, tb[np.arange(t.size), idx], self.starts[rows, idx],
                               jerks[rows, idx], self.direction[rows])

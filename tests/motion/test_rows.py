@@ -4,7 +4,7 @@ signed zeros, tiny and huge magnitudes, infinities and NaNs."""
 import numpy as np
 import pytest
 
-from controller.motion.rows import row_max, row_min, row_norm, row_sum
+from controller.motion.rows import row_count, row_max, row_min, row_norm, row_sum
 
 
 def _arrays():
@@ -31,3 +31,11 @@ def test_row_reductions_are_numpys_bit_for_bit(a):
             assert mine.shape == numpys.shape
             np.testing.assert_array_equal(mine, numpys)
             assert np.array_equal(np.signbit(mine), np.signbit(numpys))
+
+
+def test_row_count_is_numpys_sum_of_booleans():
+    rng = np.random.default_rng(7)
+    for shape in [(5426, 7), (10, 1), (30, 16), (12, 17), (7,), (0, 7), (4, 3, 5)]:
+        a = rng.uniform(size=shape) > 0.4
+        mine, numpys = row_count(a), np.sum(a, axis=-1)
+        assert mine.dtype == numpys.dtype and np.array_equal(mine, numpys)
