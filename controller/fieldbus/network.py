@@ -15,7 +15,6 @@
 from __future__ import annotations
 
 import logging
-import queue
 import time
 
 import can
@@ -24,7 +23,7 @@ import canopen
 from controller.fieldbus import stamps
 from controller.fieldbus.busload import NOMINAL_BITS, WORST_BITS
 from controller.fieldbus.simulation import BusSimulation
-from controller.fieldbus.virtual_bus import CellVirtualBus
+from controller.fieldbus.virtual_bus import CellVirtualBus, as_message
 
 logger = logging.getLogger(__name__)
 
@@ -66,7 +65,9 @@ class _Receiver(can.Listener):
         self.receive((msg,))
 
     def receive(self, messages) -> None:
-        """Handle ``messages`` in order (the frames one pump took off the queue at once)."""
+        """Handle ``messages`` in order (the frames one pump took off the queue at once):
+        python-can Messages, or a cell bus's raw frames ``(timestamp, arbitration_id, data,
+        channel)`` (:mod:`controller.fieldbus.virtual_bus`: built into a Message only for a tap)."""
         net = self.network
         subscribers, taps = net.subscribers, net.taps
         scan = net.scanner.on_message_received if net.scans else None
@@ -75,34 +76,38 @@ class _Receiver(can.Listener):
         simulated = peer is not None and net.simulated()
         narrow = net.transport_clock
         for msg in messages:
-            if msg.is_error_frame:
-                continue
-            if narrow is not None:              # the sender's count: our clock instead
-                msg.timestamp = narrow.received()
-            stamp = msg.timestamp
-            if msg.is_remote_frame:             # node guarding requests (RTR on 0x700 + id)
-                handler = net.remote_handlers.get(msg.arbitration_id)
-                if handler is not None:
-                    handler(stamp)
-                continue
-            if peer is None or msg.channel == peer:
+            if type(msg) is tuple:              # a cell bus's data frame, as it was sent
+                stamp, can_id, data, channel = msg
+            else:
+                if msg.is_error_frame:
+                    continue
+                if narrow is not None:          # the sender's count: our clock instead
+                    msg.timestamp = narrow.received()
+                stamp = msg.timestamp
+                if msg.is_remote_frame:         # node guarding requests (RTR on 0x700 + id)
+                    handler = net.remote_handlers.get(msg.arbitration_id)
+                    if handler is not None:
+                        handler(stamp)
+                    continue
+                can_id, data, channel = msg.arbitration_id, msg.data, msg.channel
+            if peer is None or channel == peer:
                 counted += 1
             elif simulated:                     # a third node's frame: it neither balances ours
                 stamp = net.bus_time            # nor moves simulated time (its stamp is its own)
             if stamp > net.bus_time:            # before the callbacks: their answers follow it
                 net.bus_time = stamp
             frames += 1
-            dlc = len(msg.data)
+            dlc = len(data)
             bits += NOMINAL_BITS[dlc]
             bits_worst += WORST_BITS[dlc]
-            for tap in taps:
-                tap(msg)
-            can_id = msg.arbitration_id
+            if taps:
+                tapped = as_message(msg)
+                for tap in taps:
+                    tap(tapped)
             try:
                 # canopen's Network.notify, one call less per frame: the subscribers, then the scanner
                 callbacks = subscribers.get(can_id)
                 if callbacks:
-                    data = msg.data
                     for callback in callbacks:
                         callback(can_id, data, stamp)
                 if scan is not None:
@@ -290,18 +295,8 @@ class CellNetwork(canopen.Network):
         count = 0
         if self._fast and not self.bus.filters:
             # our own queue: no per-frame recv() layers; what waits now is handled as one batch
-            # (qsize frames wait: taken without raising queue.Empty at the end, unless a
-            # receive thread of ours took some meanwhile)
-            q = self.bus.queue
-            waiting = q.qsize()
-            if not waiting:
-                return 0
-            take, batch = q.get_nowait, []
-            try:
-                for _ in range(waiting):
-                    batch.append(take())
-            except queue.Empty:
-                pass
+            # (a cell bus's frames raw, as they were sent)
+            batch = self.bus.take_frames()
             if batch:
                 self.listeners[0].receive(batch)
             return len(batch)

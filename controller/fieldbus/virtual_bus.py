@@ -4,10 +4,19 @@
 ``virtual`` interface: frames copied without ``deepcopy``, a C-implemented receive queue, the
 sender's timestamps kept (bus time, simulated in lockstep), and each side's frames tagged, so
 that the other side of a simulation can tell its counterpart's frames from a third node's.
+
+Between two cell buses the cyclic frames travel without a :class:`can.Message` each: a
+:class:`CellVirtualBus` hands another one's receive queue (a :class:`FrameQueue`) the frames of a
+send as one list of raw frames ``(timestamp, arbitration_id, data, channel)`` (data a bytearray
+of its own), which :meth:`CellVirtualBus.take_frames` gives its owner as they are, and
+:meth:`~CellVirtualBus.recv` (python-can's API: a Notifier, a tool) as Messages, one at a time.
+Every other bus on the channel (a plain ``can.Bus(interface="virtual")``: a monitor, a logger, a
+third-party tool) gets each frame as a complete Message, as before.
 """
 
 from __future__ import annotations
 
+import collections
 import queue
 import time
 
@@ -43,6 +52,12 @@ class _DataFrame(can.Message):
 _QUICK_FRAMES = set(can.Message.__slots__) - {"__weakref__"} == {
     "timestamp", "arbitration_id", "is_extended_id", "is_remote_frame", "is_error_frame", "channel",
     "is_fd", "is_rx", "bitrate_switch", "error_state_indicator", "data", "dlc"}
+
+
+class FrameQueue(queue.SimpleQueue):
+    """The receive queue of a :class:`CellVirtualBus`: python-can Messages (from any sender on
+    the channel) and lists of raw frames ``(timestamp, arbitration_id, data, channel)`` (from
+    another cell bus: one list per send). A C-implemented queue, unbounded."""
 
 
 def _message_frame(timestamp: float, arbitration_id: int, channel, data: bytes, is_rx: bool) -> can.Message:
@@ -90,10 +105,30 @@ class CellVirtualBus(VirtualBus):
             raise ValueError("CellVirtualBus has an unbounded receive queue; rx_queue_size is not supported")
         super().__init__(channel=channel, **kwargs)
         # queue.SimpleQueue: the same put/get signature as queue.Queue, implemented in C
-        simple = queue.SimpleQueue()
+        simple = FrameQueue()
+        #: raw frames of a list taken off the queue by recv() and not yet returned
+        self._backlog: collections.deque = collections.deque()
         with virtual_channels_lock:
             self.channel[self.channel.index(self.queue)] = simple
         self.queue = simple
+
+    def _next(self, timeout: float | None) -> can.Message | tuple | None:
+        """The next frame waiting (a Message or a raw frame), waiting up to ``timeout`` [s]."""
+        if self._backlog:
+            return self._backlog.popleft()
+        try:
+            item = self.queue.get_nowait() if timeout == 0 else self.queue.get(timeout=timeout)
+        except queue.Empty:
+            return None
+        if type(item) is list:                  # another cell bus's frames of one send
+            self._backlog.extend(item)
+            return self._backlog.popleft() if self._backlog else None
+        return item
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        """python-can's receive hook (its ``recv`` filters what this returns)."""
+        self._check_if_open()
+        return as_message(self._next(timeout)), False
 
     def recv(self, timeout: float | None = None) -> can.Message | None:
         """python-can's ``recv``, without its per-frame debug log record (a few microseconds a
@@ -101,12 +136,27 @@ class CellVirtualBus(VirtualBus):
         if self.filters:
             return super().recv(timeout)
         self._check_if_open()
+        return as_message(self._next(timeout))
+
+    def take_frames(self) -> list:
+        """Every frame waiting now, in order, without waiting (for the owner's own reception,
+        which handles both kinds): Messages from plain python-can senders, raw frames
+        ``(timestamp, arbitration_id, data, channel)`` from cell buses."""
+        self._check_if_open()
+        out = list(self._backlog)
+        self._backlog.clear()
+        q = self.queue
+        take = q.get_nowait
         try:
-            if timeout == 0:
-                return self.queue.get_nowait()
-            return self.queue.get(timeout=timeout)
-        except queue.Empty:
-            return None
+            for _ in range(q.qsize()):
+                item = take()
+                if type(item) is list:
+                    out.extend(item)
+                else:
+                    out.append(item)
+        except queue.Empty:                     # (a receive thread took some meanwhile)
+            pass
+        return out
 
     def send_frame(self, arbitration_id: int, data: bytes, timestamp: float) -> None:
         """Send an 11-bit data frame without building a Message of our own first."""
@@ -118,16 +168,30 @@ class CellVirtualBus(VirtualBus):
         self._check_if_open()
         if not self.preserve_timestamps:
             timestamps = [time.time()] * len(frames)
-        recipients = [(bus_queue.put, bus_queue is not self.queue) for bus_queue in self.channel
-                      if bus_queue is not self.queue or self.receive_own_messages]
         channel_id = self.channel_id if self.tag is None else self.tag
         frame = _DataFrame if _QUICK_FRAMES else _message_frame
         failed = False
-        for (arbitration_id, data), timestamp in zip(frames, timestamps):
-            for put, is_rx in recipients:
+        for bus_queue in self.channel:
+            is_rx = bus_queue is not self.queue
+            if not (is_rx or self.receive_own_messages):
+                continue
+            if is_rx and type(bus_queue) is FrameQueue:     # another cell bus: raw, one list
+                bus_queue.put([(timestamp, arbitration_id, bytearray(data), channel_id)
+                               for (arbitration_id, data), timestamp in zip(frames, timestamps)])
+                continue
+            for (arbitration_id, data), timestamp in zip(frames, timestamps):
                 try:
-                    put(frame(timestamp, arbitration_id, channel_id, data, is_rx), block=True)
+                    bus_queue.put(frame(timestamp, arbitration_id, channel_id, data, is_rx), block=True)
                 except queue.Full:
                     failed = True
         if failed:
             raise can.CanOperationError("Could not send message to one or more recipients")
+
+
+def as_message(frame) -> can.Message | None:
+    """``frame`` as a python-can Message: a raw frame ``(timestamp, arbitration_id, data,
+    channel)`` of a cell bus (received: ``is_rx``) built into one; a Message or None as it is."""
+    if type(frame) is not tuple:
+        return frame
+    timestamp, arbitration_id, data, channel = frame
+    return (_DataFrame if _QUICK_FRAMES else _message_frame)(timestamp, arbitration_id, channel, data, True)

@@ -108,6 +108,34 @@ def test_a_watcher_gets_the_cyclic_frames_as_complete_python_can_messages(cell):
         assert copy.copy(msg).equals(msg) and pickle.loads(pickle.dumps(msg)).equals(msg)
 
 
+def test_cell_buses_pass_frames_raw_and_every_reader_gets_them_all_in_order(channel):
+    """Between two cell buses the frames of a send travel as one list of raw frames; the
+    receiving owner takes them as they are, python-can's recv() gives Messages, and a plain
+    python-can bus on the channel gets every frame as a Message, all in the order sent."""
+    from controller.fieldbus.virtual_bus import CellVirtualBus
+
+    frames = [(0x181, b"\x27\x06\x01\x00\x00\x00"), (0x281, bytes(range(8))), (0x080, b"")]
+    with CellVirtualBus(channel=channel, preserve_timestamps=True) as sender, \
+            CellVirtualBus(channel=channel, preserve_timestamps=True) as owner, \
+            CellVirtualBus(channel=channel, preserve_timestamps=True) as tool, \
+            can.Bus(interface="virtual", channel=channel) as plain:
+        sender.tag = "drives"
+        sender.send_frames(frames, [1.0, 2.0, 3.0])
+        sender.send_frames(frames[:1], [4.0])
+        raw = owner.take_frames()
+        assert [(t, i, bytes(d), c) for t, i, d, c in raw] == [
+            (1.0, 0x181, frames[0][1], "drives"), (2.0, 0x281, frames[1][1], "drives"),
+            (3.0, 0x080, b"", "drives"), (4.0, 0x181, frames[0][1], "drives")]
+        assert owner.take_frames() == []
+        for got in (tool, plain):
+            messages = [got.recv(0.0) for _ in range(4)]
+            assert got.recv(0.0) is None
+            assert [(m.timestamp, m.arbitration_id, bytes(m.data), m.dlc, m.is_rx) for m in messages] == [
+                (1.0, 0x181, frames[0][1], 6, True), (2.0, 0x281, frames[1][1], 8, True),
+                (3.0, 0x080, b"", 0, True), (4.0, 0x181, frames[0][1], 6, True)]
+            assert all(isinstance(m, can.Message) and isinstance(m.data, bytearray) for m in messages)
+
+
 def test_unknown_interface_is_a_clear_error(robot):
     with pytest.raises(BusConfigError, match="cannot open CAN interface 'nonexistent'"):
         CanopenMaster(robot, interface="nonexistent", channel="x")
