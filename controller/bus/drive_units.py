@@ -45,10 +45,19 @@ class DriveUnits:
         # the divisors of the feedback rows (position, target, velocity: increments per rad;
         # torque and current: per mille), so that one array operation scales them all
         self._feedback_divisors = np.vstack([increments_per_rad] * 3 + [np.full(self.n, 1000.0)] * 2)
+        # the last conversion of each kind, by its input's bytes: a standing arm sends the same
+        # setpoint and feed-forward every cycle (the same bytes in give the same numbers out)
+        self._last_increments: tuple[bytes, list[int]] | None = None
+        self._last_offsets: tuple[bytes, list[int]] | None = None
 
     def increments(self, q_target) -> list[int]:
-        """Joint targets ``q_target`` (n,) [rad] as INT32 increments; raises ValueError."""
+        """Joint targets ``q_target`` (n,) [rad] as INT32 increments (a list of the caller's
+        own); raises ValueError."""
         q = np.asarray(q_target, dtype=float)
+        key = q.tobytes() if q.shape == (self.n,) else None
+        last = self._last_increments
+        if last is not None and key == last[0]:
+            return list(last[1])
         # rounded as Python ints (half to even, as np.rint): six numbers, fewer numpy calls
         increments = (q * self._ipr).tolist() if q.shape == (self.n,) else None
         if increments is None or not all(map(math.isfinite, increments)):
@@ -59,7 +68,8 @@ class DriveUnits:
         increments = list(map(round, increments))
         if min(increments) < INT32_MIN or max(increments) > INT32_MAX:
             raise ValueError(f"q_target {q} rad does not fit INT32 increments")
-        return increments
+        self._last_increments = (key, increments)
+        return list(increments)
 
     def torque_offsets(self, torque_offset) -> list[int]:
         """``torque_offset`` (n,) [N m at the joint] as 0x60B2 per mille of the rated motor
@@ -67,6 +77,10 @@ class DriveUnits:
         if torque_offset is None:
             return self._no_offset
         tau = np.asarray(torque_offset, dtype=float)
+        key = tau.tobytes() if tau.shape == (self.n,) else None
+        last = self._last_offsets
+        if last is not None and key == last[0]:
+            return last[1]
         scaled = (tau * self._permille_per_nm).tolist() if tau.shape == (self.n,) else None
         if scaled is None or not all(map(math.isfinite, scaled)):
             if scaled is None or not np.isfinite(tau).all():
@@ -74,7 +88,9 @@ class DriveUnits:
             scaled = [math.copysign(32767.0, x) if math.isinf(x) else x for x in scaled]  # beyond a float
         # clipped, then rounded half to even as Python ints: the same as rounding first (np.rint)
         # and clipping then, for the bounds are whole; six numbers, fewer numpy calls
-        return [round(-32768.0 if x < -32768.0 else 32767.0 if x > 32767.0 else x) for x in scaled]
+        offsets = [round(-32768.0 if x < -32768.0 else 32767.0 if x > 32767.0 else x) for x in scaled]
+        self._last_offsets = (key, offsets)
+        return offsets
 
     def feedback(self, image: ProcessImage, sent_targets, time: float, cycle: int,
                  late: bool) -> tuple[Feedback, int]:
