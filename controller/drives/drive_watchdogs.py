@@ -75,14 +75,16 @@ class Watchdogs:
     def check(self, now: float) -> None:
         """Between SYNCs (any frame, or the realtime service tick): has SYNC stopped? Has the
         guarding master gone quiet for the life time 0x100C x 0x100D (EMCY 0x8130)?"""
-        guard_due = self.guard_deadline()
-        if guard_due is not None and now > guard_due:
-            self.last_guard = None
-            self.node.errors.communication_error(now)
-        for producer, due in list(self.heartbeat_deadlines.items()):
-            if now > due:                          # monitoring resumes at its next heartbeat
-                del self.heartbeat_deadlines[producer]
+        if self.last_guard is not None:            # (guarded at all: most masters are not)
+            guard_due = self.guard_deadline()
+            if guard_due is not None and now > guard_due:
+                self.last_guard = None
                 self.node.errors.communication_error(now)
+        if self.heartbeat_deadlines:
+            for producer, due in list(self.heartbeat_deadlines.items()):
+                if now > due:                      # monitoring resumes at its next heartbeat
+                    del self.heartbeat_deadlines[producer]
+                    self.node.errors.communication_error(now)
         sync_due = self.sync_deadline()
         if sync_due is not None and now > sync_due:
             self.node.errors.fault(SYNC_LOST, now)

@@ -29,6 +29,8 @@ class PowerStateMachine:
         self.controlword = 0
         self.flags = 0
         self.brake_status = 0              # sm.SW_BRAKE_OPEN while the holding brake is released
+        #: (state, controlword, quick stop option) that the controlword, repeated, left as it was
+        self._steady: tuple | None = None
 
     def reset(self) -> None:
         """Power-up: SWITCH ON DISABLED, no controlword, no status bits."""
@@ -60,12 +62,18 @@ class PowerStateMachine:
         """0x6040 from SDO or RPDO: walk the state machine, start stop ramps, pass the mode's bits on."""
         node = self.node
         previous, self.controlword = self.controlword, controlword
-        new, transition = sm.next_state(self.state, controlword, previous, node.quick_stop_option)
         motion, servo = node.motion, node.servo
+        steady = (self.state, controlword, node.quick_stop_option)
+        if previous == controlword and steady == self._steady and servo.mode == _CSP:
+            return          # the same controlword again in the same state: nothing to walk
+        new, transition = sm.next_state(self.state, controlword, previous, node.quick_stop_option)
         if transition is None:
+            # (next_state is a function of its arguments: the same ones lead nowhere again)
+            self._steady = steady if previous == controlword else None
             if servo.mode != _CSP:
                 motion.on_controlword(controlword, previous)
             return
+        self._steady = None
         if transition == 15:
             node.errors.clear()
             self.flags = 0
