@@ -49,6 +49,8 @@ class DriveUnits:
         # setpoint and feed-forward every cycle (the same bytes in give the same numbers out)
         self._last_increments: tuple[bytes, list[int]] | None = None
         self._last_offsets: tuple[bytes, list[int]] | None = None
+        self._status: tuple | None = None       # the last statuswords, and their states
+        self._states: tuple[str, ...] = ()
 
     def increments(self, q_target) -> list[int]:
         """Joint targets ``q_target`` (n,) [rad] as INT32 increments (a list of the caller's
@@ -102,10 +104,12 @@ class DriveUnits:
         rows /= self._feedback_divisors
         position, target = rows[0], rows[1]
         status = tuple(image.status)
+        if status != self._status:       # (the same statuswords: the same states, most cycles)
+            self._status, self._states = status, tuple(map(sm.decode_state, status))
         fresh = list(map(operator.and_, image.fresh1, image.fresh2))
         return Feedback(
             time=time, cycle=cycle, target=target, position=position,
             velocity=rows[2], torque=rows[3], current=rows[4],
             following_error=target - position, statusword=status,
-            state=tuple(map(sm.decode_state, status)), fresh=np.array(fresh, dtype=bool),
+            state=self._states, fresh=np.array(fresh, dtype=bool),
             late=late), len(fresh) - sum(fresh)

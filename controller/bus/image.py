@@ -39,6 +39,7 @@ class ProcessImage:
         self.count = 0
         self.expected = 2 * n
         self.complete = threading.Event()
+        self.signal = True
         self.booted = [False] * n
         self.all_booted = threading.Event()
         self.last_heartbeat: list[float | None] = [None] * n
@@ -50,12 +51,16 @@ class ProcessImage:
             network.subscribe(0x280 + node_id, self._tpdo2(i))
             network.subscribe(0x700 + node_id, self._heartbeat(i))
 
-    def new_cycle(self) -> None:
-        """Forget freshness: the next SYNC's TPDOs are awaited."""
+    def new_cycle(self, signal: bool = True) -> None:
+        """Forget freshness: the next SYNC's TPDOs are awaited; ``signal``: :attr:`complete` is
+        set when they are all in (for a master that waits on it; one that receives them in its
+        own thread asks :meth:`all_in`)."""
         self.fresh1 = [False] * self.n
         self.fresh2 = [False] * self.n
         self.count = 0
-        self.complete.clear()
+        self.signal = signal
+        if self.complete.is_set():
+            self.complete.clear()
 
     def all_in(self) -> bool:
         return self.count >= self.expected
@@ -66,7 +71,7 @@ class ProcessImage:
 
     def _arrived(self) -> None:
         self.count += 1
-        if self.count >= self.expected:
+        if self.count >= self.expected and self.signal:
             self.complete.set()
 
     def _tpdo1(self, i: int):

@@ -335,8 +335,7 @@ class CanopenMaster(MasterObservation, Commissioning):
         net.floor = t0
         bits_before = net.tx_bits + net.rx_bits
         worst_before = net.tx_bits_worst + net.rx_bits_worst
-        sent_targets = []
-        rpdos = []
+        sent_targets, rpdos = [], []
         pack, targets, position = RPDO1.pack, self._target_inc, self.image.position
         plain = not any(self._reset_phase)       # no fault reset under way
         ramping = self.stop_ramp.ramping
@@ -365,10 +364,11 @@ class CanopenMaster(MasterObservation, Commissioning):
             rpdos.append((cob_id, pack(cw, target, offset)))
         net.send_frames(rpdos)
         self._prev_sent, self._last_sent = self._last_sent, sent_targets
-        self.image.new_cycle()
+        settles = self._waits_for_simulation()
+        self.image.new_cycle(signal=not (settles or self.pumping))   # (else nobody waits on it)
         self.clock.before_sync(net)        # the simulation's SYNC jitter, when one is injected
         net.send_message(0x080, b"")
-        if self._waits_for_simulation():
+        if settles:
             self.settle(f"SYNC of cycle {self._stats.cycles}")
         else:
             # realtime: TPDOs normally follow SYNC within a fraction of a millisecond; give them

@@ -33,6 +33,8 @@ class DriveCycle:
         self.clock = DriveClock(period, cycle)
         self.event_nodes: list = []     # the drives with event-driven TPDOs (see layouts_changed)
         self._offset_values: dict = {}  # (node id, raw 0x60B2) -> its value (see _torque_offset)
+        self._offsets: list | None = None   # the 0x60B2 values the bank's offset was made of,
+        self._offset_nm = None              # and that offset [N m]
 
     def layouts_changed(self) -> None:
         """A drive read its PDO layouts anew: which drives have event-driven TPDOs now."""
@@ -112,8 +114,9 @@ class DriveCycle:
                 offsets.append(self._torque_offset(node) if servo.mode == 8 else 0)
         torque = None if not ds.torque_axes else np.array(
             [math.nan if node.servo.torque_demand is None else node.servo.torque_demand for node in nodes])
-        if rigid:
-            bank.offset = np.array(offsets, dtype=float) * ds.offset_nm
+        if rigid and (offsets != self._offsets or bank.offset is not self._offset_nm):
+            self._offsets = offsets          # (a standing arm's stay the same)
+            bank.offset = self._offset_nm = np.array(offsets, dtype=float) * ds.offset_nm
         bank.step(np.array(targets), np.array(powered), np.array(blocked) if any(blocked) else None, torque)
         measured = bank.measured_torque() if rigid else bank.torque
         released = self._brakes_released(bank, powered)

@@ -125,7 +125,10 @@ class PdoImage:
                 if value in SUPPORTED_MODES:
                     servo.set_mode(value)
             else:   # the raw value as write_int would encode it (same width and sign)
-                node.data_store.setdefault(index, {})[sub] = data[start:end]
+                store = node.data_store.get(index)
+                if store is None:
+                    store = node.data_store[index] = {}
+                store[sub] = data[start:end]
         if controlword is not None:
             node.power.apply_controlword(controlword, now)
 

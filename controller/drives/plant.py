@@ -66,6 +66,7 @@ HARD_STOP_DAMPING = 0.7
 #: a lockstep run repeats bit for bit.
 TORQUE_NOISE = 0.5e-3
 TORQUE_NOISE_SEED = 6077
+NOISE_BATCH = 64             # periods of noise drawn from the generator in one call
 
 
 class RigidBodyBank:
@@ -96,8 +97,7 @@ class RigidBodyBank:
     offset : ndarray (6,)
         Torque offset added to each loop's output [N m at the joint] (CiA 402 0x60B2).
     wrench : ndarray (6,) or None
-        External ``[f, m]`` [N, N m] in world axes acting on the arm at ``wrench_point`` (3,)
-        [m, flange frame].
+        External ``[f, m]`` [N, N m] in world axes acting on the arm at ``wrench_point`` (3,) [m, flange].
     brake_closed, brake_failed : ndarray of bool (6,)
     brake_slip : ndarray (6,)
         [rad] moved since the brake last closed.
@@ -132,6 +132,7 @@ class RigidBodyBank:
         #: (6,) [N m at the motor] the spread of each servo sample's measured torque, or None
         self.torque_noise = TORQUE_NOISE * np.array([p.rated_torque for p in self.params]) if noise else None
         self._noise = np.random.default_rng(TORQUE_NOISE_SEED)
+        self._draws, self._drawn = np.zeros((NOISE_BATCH, n)), NOISE_BATCH   # drawn; how many used
         self.set_dynamics(dynamics)
         self.set_period(period)
 
@@ -181,8 +182,7 @@ class RigidBodyBank:
             (self.kp * (0.5 * dt) + 1.0).tolist(), (IMPLICIT_LOOP * dt * self._Jwv).tolist(),
             dyn.coulomb.tolist(), dyn.viscous.tolist(), (1.0 - dyn.efficiency).tolist(),
             self.hard_stops[0].tolist(), self.hard_stops[1].tolist()))
-        self._update_constants = tuple(zip(
-            (IMPLICIT_LOOP * self._Jwv).tolist(), (self._Jki * dt).tolist()))
+        self._update_constants = tuple(zip((IMPLICIT_LOOP * self._Jwv).tolist(), (self._Jki * dt).tolist()))
         self._stop_constants = tuple(zip(K.tolist(), C.tolist(), (K * dt * dt + C * dt).tolist()))
         #: (6,) [N m at the motor] the spread of the period's mean measured torque, or None
         self._period_noise = None if self.torque_noise is None else self.torque_noise / math.sqrt(self.substeps)
@@ -235,8 +235,7 @@ class RigidBodyBank:
                 and not np.count_nonzero(self.w) and np.count_nonzero(self.brake_closed) == self.n
                 and not np.count_nonzero(self.brake_failed)):
             # every drive off and off before, every brake closed and sound, the arm at rest: the
-            # brakes stay as they are and lock every joint, so the period stands still (below,
-            # the same in more calls; the servo-off cell's usual state)
+            # period stands still (below, the same in more calls; the servo-off cell's usual state)
             self._stand_still()
             return
         target = np.asarray(target, dtype=float)
@@ -249,9 +248,7 @@ class RigidBodyBank:
         if not any(on) and all(held) and self.wrench is None and not np.count_nonzero(self.w):
             self._stand_still()          # servo off, every brake holding: nothing moves
             return
-        tmode = None if torque is None else (~np.isnan(torque) & powered)
-        if tmode is not None and not tmode.any():
-            tmode = None
+        tmode = None if torque is None or not (given := ~np.isnan(torque) & powered).any() else given
         target = np.where(powered if tmode is None else powered & ~tmode, target, self.q)
         steps, period = self.substeps, self.period
         dt = period / steps
@@ -280,8 +277,7 @@ class RigidBodyBank:
             z.append((ui - offset) / Jki)
             mean = a / steps
             motor.append((limit if mean > limit else -limit if mean < -limit else mean) / N)
-        self.q, self.w, self.z, self.r = np.array(q), np.array(w), np.array(z), target
-        self.torque = np.array(motor)
+        self.q, self.w, self.z, self.r, self.torque = np.array(q), np.array(w), np.array(z), target, np.array(motor)
         self.saturated = np.array([s and p for s, p in zip(saturated, on)])
         self.at_hard_stop = np.array(hit)
         self.time += period
@@ -388,11 +384,15 @@ class RigidBodyBank:
 
     def measured_torque(self) -> np.ndarray:
         """(6,) [N m at the motor] the period's torque as the drive measures it: :attr:`torque`
-        plus the sensing noise (:data:`TORQUE_NOISE`, the period's mean of its sub-steps); one
-        draw of the seeded generator per call."""
+        plus the sensing noise (:data:`TORQUE_NOISE`, the period's mean of its sub-steps); the
+        seeded generator's next numbers on each call (drawn :data:`NOISE_BATCH` periods at a time)."""
         if self._period_noise is None:
             return self.torque
-        return self.torque + self._noise.standard_normal(self.n) * self._period_noise
+        k = self._drawn
+        if k == NOISE_BATCH:    # the generator's next periods at once: the same numbers in turn
+            self._draws, k = self._noise.standard_normal((NOISE_BATCH, self.n)), 0
+        self._drawn = k + 1
+        return self.torque + self._draws[k] * self._period_noise
 
     @property
     def brake_slipping(self) -> np.ndarray:

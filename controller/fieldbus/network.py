@@ -70,7 +70,7 @@ class _Receiver(can.Listener):
         channel)`` (:mod:`controller.fieldbus.virtual_bus`: built into a Message only for a tap)."""
         net = self.network
         subscribers, taps = net.subscribers, net.taps
-        scan = net.scanner.on_message_received if net.scans else None
+        scanner = net.scanner if net.scans else None
         frames = bits = bits_worst = counted = 0
         peer = net.peer_tag
         simulated = peer is not None and net.simulated()
@@ -110,8 +110,8 @@ class _Receiver(can.Listener):
                 if callbacks:
                     for callback in callbacks:
                         callback(can_id, data, stamp)
-                if scan is not None:
-                    scan(can_id)
+                if scanner is not None and can_id & 0x7F not in scanner.nodes:   # (a node not heard yet)
+                    scanner.on_message_received(can_id)
             except Exception:  # a callback's bug must not stop reception (canopen does the same)
                 logger.exception("error handling frame 0x%03X", can_id)
         net.rx_frames += frames
