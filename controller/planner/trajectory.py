@@ -21,6 +21,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from controller.motion.rotations import matrix_to_rpy
+from controller.motion.rows import row_norm
 from controller.outputs import file_mode
 from controller.planner.requests import SourceRef
 
@@ -95,7 +96,7 @@ class Trajectory:
     @property
     def tcp_speed(self) -> np.ndarray:
         """TCP speed (N,) [m/s], central differences of the sampled positions."""
-        return np.linalg.norm(_central_difference(self.tcp_position, self.period, rest=True), axis=1)
+        return row_norm(_central_difference(self.tcp_position, self.period, rest=True))
 
     def source_of(self, k: int) -> SourceRef | None:
         """The instruction that produced sample ``k``."""
@@ -233,7 +234,8 @@ def concatenate(parts: Sequence[Trajectory]) -> Trajectory:
         slowed.extend(d.shifted(len(sources)) for d in p.slowed)
         sources.extend(p.sources)
         labels.extend(p.labels)
-    cat = {k: np.concatenate([pc[k] for pc in pieces]) for k in pieces[0]}
+    cat = {k: pieces[0][k] if len(pieces) == 1 else np.concatenate([pc[k] for pc in pieces])
+           for k in pieces[0]}                     # one part: its arrays as they are
     return Trajectory(**cat, sources=tuple(sources), labels=tuple(labels), period=period,
                       stops=np.asarray(stops, dtype=int), slowed=tuple(slowed))
 
