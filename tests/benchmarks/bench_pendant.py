@@ -70,6 +70,11 @@ def phase_result(before: dict, after: dict, seconds: float) -> dict:
     return {"seconds": seconds, "cycles": cycles, "late_cycles": late, "late_share": late / cycles if cycles else None, "jitter_p99_ms": after["jitter_p99_ms"]}
 
 
+class Sink:
+    def post_message(self, message) -> None:   # a bare API client's messages go nowhere
+        pass
+
+
 JOG_PATTERN = ("q", "a")  # J1 plus for a while, then minus: the arm stays near home
 
 
@@ -106,10 +111,6 @@ async def drive_pendant(connection: Connection, seconds: float, screens: tuple[s
 def drive_script(connection: Connection, seconds: float) -> dict:
     """The same commands as the pendant phase from a bare API client (no UI): servo on, the
     enabling switch refreshed, continuous J1 jogs refreshed at 25 Hz."""
-    class Sink:
-        def post_message(self, message) -> None:
-            pass
-
     connection.attach(Sink())
     connection.command("take_control")
     connection.command("servo_on")
@@ -141,10 +142,6 @@ def share_since(start: tuple[float, float]) -> float:
 def peer_cpu(connection: Connection, seconds: float, rows: int) -> float:
     """The share of a core a bare API client takes to receive the same events (no UI), the
     frames a monitor of ``rows`` rows gets."""
-    class Sink:
-        def post_message(self, message) -> None:
-            pass
-
     connection.attach(Sink())
     connection.command("monitor_frames", on=True, rows=rows)
     start = cpu_share(0)
@@ -183,9 +180,8 @@ async def pendant_cpu(connection: Connection, seconds: float, running: bool, aft
             while time.monotonic() < end:
                 if running and app.snapshot.state == "idle":  # done (or not started): run it again
                     await asyncio.to_thread(connection.command, "run", from_line=None)
-                # the app runs as in a terminal: no pilot.pause, which waits on a callback through
-                # every widget of the screen and forces a redraw each time (the help page's
-                # hundreds of widgets: most of what its screen cost)
+                # as in a terminal: no pilot.pause (a callback through every widget and a forced
+                # redraw each time: most of the help page's figure)
                 await asyncio.sleep(0.2)
             out[screen] = share_since(start)
             out[f"{screen}_load_average"] = round(os.getloadavg()[0], 2)
