@@ -35,7 +35,7 @@ class ArmView(DrawnLines):
     DEFAULT_CSS = "ArmView { height: 1fr; min-height: 8; }"
     PERIOD = 0.2  # s between drawings while the arm moves
 
-    joints: reactive[tuple[float, ...]] = reactive((0.0,) * 6, layout=False)
+    joints: reactive[tuple[float, ...]] = reactive((0.0,) * 6, layout=False, repaint=False)   # see watch_joints
     view: reactive[str] = reactive("iso")
 
     def __init__(self, dh: np.ndarray | None = None, reach_mm: float | None = None, **kwargs) -> None:
@@ -64,6 +64,9 @@ class ArmView(DrawnLines):
         if self._pending is not None:
             self._drawn_at = time.monotonic()
             self.joints, self._pending = self._pending, None
+
+    def watch_joints(self) -> None:
+        self.redraw()   # the rows the arm moved through, not the floor around it
 
     def set_robot(self, dh: np.ndarray) -> None:
         self.dh = np.asarray(dh, dtype=float)

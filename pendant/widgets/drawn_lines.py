@@ -14,7 +14,7 @@ from typing import Any
 
 from rich.segment import Segment
 from rich.style import Style
-from textual.geometry import Size
+from textual.geometry import Region, Size
 from textual.strip import Strip
 from textual.widget import Widget
 
@@ -34,6 +34,26 @@ class DrawnLines(Widget):
         """The rows to show, each a list of runs (shorter rows are padded)."""
         raise NotImplementedError
 
+    def redraw(self) -> None:
+        """Draw again now and hand the compositor only the rows that look different (the arm
+        moves over a floor that stays; a full repaint took every row through Textual's line
+        pipeline); before the first drawing, or at a new size, the whole widget."""
+        size = self.size
+        old = self._strips
+        if old is None or size != self._drawn_size or not self.is_mounted:
+            self.refresh()
+            return
+        self._strips = new = self._make_strips(size)
+        gutter = self.styles.gutter
+        for y, (before, now) in enumerate(zip(old, new)):
+            if before != now:
+                Widget.refresh(self, Region(gutter.left, gutter.top + y, size.width, 1))
+
+    def _make_strips(self, size: Size) -> list[Strip]:
+        base = self.rich_style
+        return [Strip([Segment(text, base + style if style is not None else base) for text, style in runs])
+                .crop_extend(0, size.width, base) for runs in self.draw(size.width, size.height)]
+
     def refresh(self, *regions: Any, repaint: bool = True, layout: bool = False, recompose: bool = False) -> "DrawnLines":
         if repaint:
             self._strips = None   # what is shown changed: draw again
@@ -47,9 +67,7 @@ class DrawnLines(Widget):
         size = self.size
         if self._strips is None or size != self._drawn_size:
             self._drawn_size = size
-            base = self.rich_style
-            self._strips = [Strip([Segment(text, base + style if style is not None else base) for text, style in runs])
-                            .crop_extend(0, size.width, base) for runs in self.draw(size.width, size.height)]
+            self._strips = self._make_strips(size)
         if y < len(self._strips):
             return self._strips[y]
         return Strip.blank(size.width, self.rich_style)

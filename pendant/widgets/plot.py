@@ -46,7 +46,7 @@ class TimePlot(DrawnLines):
         if flat and key == self._key:
             return
         self._key = key
-        self.refresh()
+        self.redraw()
 
     def draw(self, width: int, height: int) -> list[list[Run]]:
         w, h = max(width, 12), max(height, 3)

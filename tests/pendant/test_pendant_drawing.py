@@ -109,3 +109,41 @@ def test_readouts_never_show_a_negative_zero():
     cartesian.show(Snapshot(pose=(-0.001,) * 6, tcp_speed=-0.01))
     for text in (joints.content.plain, cartesian.content.plain):
         assert "-0.0" not in text and "0.0" in text
+
+
+async def test_the_arm_and_a_plot_redrawn_row_by_row_show_what_a_full_redraw_shows():
+    """A moving arm and a plot's new data redraw only the rows that changed: after each step the
+    screen is what a redraw of the whole widgets shows (seeded joint steps)."""
+    from textual.app import App
+    from textual.containers import Horizontal
+
+    from pendant.widgets.arm_view import ArmView
+    from pendant.widgets.plot import Series, TimePlot
+
+    class Views(App):
+        CSS = "#arm { border-right: vkey red; }"
+
+        def compose(self):
+            with Horizontal():
+                yield ArmView(dh=np.array(SR4C_DH, dtype=float), id="arm")
+                yield TimePlot("joint position", "deg", 10.0, id="plot")
+
+    rng = np.random.default_rng(3)
+    app = Views()
+    async with app.run_test(size=(70, 16)) as pilot:
+        arm, plot = app.query_one(ArmView), app.query_one(TimePlot)
+        q = np.array([0.0, 0.0, 0.0, 0.0, 30.0, 0.0])
+        pictures = []
+        for step in range(4):
+            q = q + rng.uniform(-15, 15, 6)
+            arm.joints = tuple(q)
+            t = np.linspace(0, 1 + step, 50)
+            plot.set_data(t, [Series("J1", "red", np.sin(t + step))])
+            await pilot.pause()
+            shown = app.export_screenshot()
+            arm.refresh()
+            plot.refresh()
+            await pilot.pause()
+            assert app.export_screenshot() == shown, f"step {step}"
+            pictures.append(shown)
+        assert len(set(pictures)) == 4
