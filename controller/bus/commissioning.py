@@ -28,6 +28,22 @@ class Commissioning:
         sim = self.simulation
         return sim.stepping or (self._lockstep and sim.has_nodes)
 
+    def _send_cycle(self, rpdos: list) -> bool:
+        """A cycle's ``rpdos`` ``(cob_id, data)`` and its SYNC sent; whether the cycle ends when
+        the simulation settled (:meth:`settle`; else the caller waits for the TPDOs)."""
+        net, sim, settles = self.network, self.simulation, self._waits_for_simulation()
+        if settles and sim.stepping and not sim.faults.active:
+            # co-simulated, nothing injected: no frame is handled before settle(), so the SYNC
+            # goes out with the RPDOs (the same frames, stamps and order, one send less)
+            self.image.new_cycle(signal=False)
+            net.send_frames(rpdos + [(0x080, b"")])
+            return True
+        net.send_frames(rpdos)
+        self.image.new_cycle(signal=not (settles or self.pumping))   # (else nobody waits on it)
+        self.clock.before_sync(net)        # the simulation's SYNC jitter, when one is injected
+        net.send_message(0x080, b"")
+        return settles
+
     def settle(self, what: str) -> None:
         """Wait until the simulated nodes processed all we sent and we got all they sent."""
         if self._waits_for_simulation():

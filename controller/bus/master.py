@@ -362,13 +362,8 @@ class CanopenMaster(MasterObservation, Commissioning):
             if cw is None:
                 cw = self._controlword(i, state)
             rpdos.append((cob_id, pack(cw, target, offset)))
-        net.send_frames(rpdos)
         self._prev_sent, self._last_sent = self._last_sent, sent_targets
-        settles = self._waits_for_simulation()
-        self.image.new_cycle(signal=not (settles or self.pumping))   # (else nobody waits on it)
-        self.clock.before_sync(net)        # the simulation's SYNC jitter, when one is injected
-        net.send_message(0x080, b"")
-        if settles:
+        if self._send_cycle(rpdos):
             self.settle(f"SYNC of cycle {self._stats.cycles}")
         else:
             # realtime: TPDOs normally follow SYNC within a fraction of a millisecond; give them
