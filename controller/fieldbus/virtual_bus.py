@@ -67,10 +67,11 @@ def _message_frame(timestamp: float, arbitration_id: int, channel, data: bytes, 
 
 class CellVirtualBus(VirtualBus):
     """python-can's virtual bus, cheaper per frame: frames are copied with the Message
-    constructor (``deepcopy`` costs 7 us a frame) and the receive queue is a C-implemented
-    ``queue.SimpleQueue`` (unbounded: ``rx_queue_size`` is refused). Otherwise unchanged, and it
-    interoperates with plain ``can.Bus(interface="virtual", channel=...)`` instances on the same
-    channel (a monitor or logger of a test, a third-party tool).
+    constructor (``deepcopy`` costs 7 us a frame), to another cell bus as raw frames (no Message:
+    see the module), and the receive queue is a C-implemented :class:`FrameQueue` (unbounded:
+    ``rx_queue_size`` is refused). Otherwise unchanged, and it interoperates with plain
+    ``can.Bus(interface="virtual", channel=...)`` instances on the same channel (a monitor or
+    logger of a test, a third-party tool).
 
     ``tag``: what its frames carry as their ``channel`` (the channel's name by default); a
     :class:`CellNetwork` tags its bus, so that the other side of a simulation can tell its
