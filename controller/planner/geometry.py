@@ -22,6 +22,7 @@ import numpy as np
 
 from controller.errors import PlanningError
 from controller.motion.nurbs import NurbsCurve
+from controller.motion.rows import row_norm, row_sum
 from controller.motion.rotations import (quaternion_conjugate, quaternion_multiply,
                                          quaternion_to_matrix, slerp)
 
@@ -34,7 +35,7 @@ _TINY = 1e-12
 def quat_exp(r: np.ndarray) -> np.ndarray:
     """Rotation vectors (..., 3) [rad] to unit quaternions (..., 4) ``(s, a, b, c)``."""
     r = np.asarray(r, dtype=float)
-    angle = np.linalg.norm(r, axis=-1, keepdims=True)
+    angle = row_norm(r, keepdims=True)
     half = 0.5 * angle
     # sin(half)/angle, with its series near 0
     k = np.where(angle > 1e-8, np.sin(half) / np.where(angle > 1e-8, angle, 1.0),
@@ -47,7 +48,7 @@ def quat_log(q: np.ndarray) -> np.ndarray:
     q = np.asarray(q, dtype=float)
     q = q * np.where(q[..., :1] < 0, -1.0, 1.0)
     v = q[..., 1:]
-    sin_half = np.linalg.norm(v, axis=-1, keepdims=True)
+    sin_half = row_norm(v, keepdims=True)
     angle = 2.0 * np.arctan2(sin_half, q[..., :1])
     k = np.where(sin_half > 1e-12, angle / np.where(sin_half > 1e-12, sin_half, 1.0), 2.0)
     return k * v
@@ -121,9 +122,9 @@ class Orientation:
 def by_arc_length(pu: np.ndarray, puu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A curve's first two derivatives by its parameter u, (M, 3) each, re-expressed by arc
     length s: the unit tangent p'(s) and the curvature vector p''(s) [1/m], (M, 3) each."""
-    speed = np.linalg.norm(pu, axis=1, keepdims=True)
+    speed = row_norm(pu, keepdims=True)
     t = pu / speed
-    return t, (puu - np.sum(puu * t, axis=1, keepdims=True) * t) / speed ** 2
+    return t, (puu - row_sum(puu * t)[:, None] * t) / speed ** 2
 
 
 
@@ -144,6 +145,10 @@ class Segment(ABC):
 
     def quaternion(self, s: np.ndarray) -> np.ndarray:
         return self.orientation.quaternion(s)
+
+    def pose_parts(self, s: np.ndarray) -> np.ndarray:
+        """Position and orientation side by side, (M, 7): p(s) [m] and q(s)."""
+        return np.hstack([self.position(s), self.quaternion(s)])
 
 
 class Line(Segment):
@@ -225,6 +230,13 @@ class Spline(Segment):
         self.length = float(curve.total_length)
         self.orientation = Orientation(q_ref, self.length, curve=orientation_curve,
                                        u_of_s=self.param)
+        # both curves as one on their common knots: a pose's position and rotation vector from
+        # one evaluation of the basis (each coordinate exactly as its own curve gives it)
+        o = orientation_curve
+        same = (o.degree == curve.degree and o.points.shape[0] == curve.points.shape[0]
+                and np.array_equal(o.knots, curve.knots) and np.array_equal(o.weights, curve.weights))
+        self._both = NurbsCurve(np.hstack([curve.points, o.points]), degree=curve.degree,
+                                weights=curve.weights, knots=curve.knots) if same else None
 
     def param(self, s: np.ndarray) -> np.ndarray:
         """u(s) by the motion library's inverse; the last answer is kept, since position,
@@ -244,6 +256,15 @@ class Spline(Segment):
         d = self.curve.derivatives(self.param(s), 2)
         return by_arc_length(d[1], d[2])
 
+    def pose_parts(self, s):
+        s = np.asarray(s, dtype=float)
+        if self._both is None or np.any(s < 0) or np.any(s > self.length):
+            return super().pose_parts(s)          # (outside [0, L]: the extrapolated rotation)
+        both = np.atleast_2d(self._both.evaluate(self.param(s)))
+        r = np.ascontiguousarray(both[:, 3:])
+        q = quaternion_multiply(self.orientation.q_ref[None, :], quat_exp(r))
+        return np.hstack([both[:, :3], q])
+
 
 class Trimmed(Segment):
     """The part [s0, s1] of a segment, re-addressed from 0."""
@@ -261,6 +282,9 @@ class Trimmed(Segment):
 
     def quaternion(self, s):
         return self.base.quaternion(self.s0 + np.asarray(s, dtype=float))
+
+    def pose_parts(self, s):
+        return self.base.pose_parts(self.s0 + np.asarray(s, dtype=float))
 
 
 class Rotation(Segment):
@@ -304,6 +328,7 @@ class CompositePath:
         lengths = np.array([p.length for p in pieces])
         self.starts = np.concatenate([[0.0], np.cumsum(lengths)])
         self.length = float(self.starts[-1])
+        self._last_quaternion: tuple[np.ndarray, np.ndarray] | None = None
 
     def _split(self, s: np.ndarray):
         s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
@@ -313,7 +338,11 @@ class CompositePath:
     def _gather(self, s: np.ndarray, fn, width: int) -> np.ndarray:
         s, k = self._split(s)
         out = np.empty((s.shape[0], width))
-        for i in np.unique(k):
+        present = np.flatnonzero(np.bincount(k, minlength=len(self.pieces)))
+        if present.size == 1:                   # all on one piece: no selection to make
+            out[:] = fn(self.pieces[present[0]], s - self.starts[present[0]])
+            return out
+        for i in present:
             sel = k == i
             out[sel] = fn(self.pieces[i], s[sel] - self.starts[i])
         return out
@@ -323,21 +352,34 @@ class CompositePath:
         return self._gather(s, lambda p, x: p.position(x), 3)
 
     def quaternion(self, s: np.ndarray) -> np.ndarray:
-        """Orientation (M, 4) ``(s, a, b, c)``."""
-        return self._gather(s, lambda p, x: p.quaternion(x), 4)
+        """Orientation (M, 4) ``(s, a, b, c)``, read only: the last answer (or the last
+        :meth:`pose`'s) is kept, since the IK grid's poses and its orientation-speed limit are
+        asked for the same samples one after the other."""
+        s = np.asarray(s, dtype=float)
+        last = self._last_quaternion
+        if last is not None and last[0].shape == s.shape and np.array_equal(last[0], s):
+            return last[1]
+        return self._keep(s, self._gather(s, lambda p, x: p.quaternion(x), 4))
+
+    def _keep(self, s: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
+        quaternions.flags.writeable = False
+        self._last_quaternion = (s.copy(), quaternions)
+        return quaternions
 
     def pose(self, s: np.ndarray) -> np.ndarray:
         """``world2tcp`` (M, 4, 4) [m]."""
         s = np.asarray(s, dtype=float)
+        parts = self._gather(s, lambda p, x: p.pose_parts(x), 7)
+        quaternions = self._keep(s, np.ascontiguousarray(parts[:, 3:]))
         T = np.zeros((s.shape[0], 4, 4))
-        T[:, :3, :3] = quaternion_to_matrix(self.quaternion(s))
-        T[:, :3, 3] = self.position(s)
+        T[:, :3, :3] = quaternion_to_matrix(quaternions)
+        T[:, :3, 3] = parts[:, :3]
         T[:, 3, 3] = 1.0
         return T
 
     def curvature(self, s: np.ndarray) -> np.ndarray:
         """|p''(s)| (M,) [1/m]."""
-        return self._gather(s, lambda p, x: np.linalg.norm(p.derivatives(x)[1], axis=1)[:, None],
+        return self._gather(s, lambda p, x: row_norm(p.derivatives(x)[1], keepdims=True),
                             1)[:, 0]
 
     def owner(self, s: np.ndarray) -> np.ndarray:
