@@ -20,7 +20,7 @@ def released(drives) -> tuple[bool, ...]:
 
 def test_bit_14_follows_the_dynamics_plants_brakes_through_enable_release_and_disable(robot, channel):
     with emulate_drives(robot, channel=channel, plant="dynamics", start_position=Q) as drives:
-        with CanopenMaster(robot, channel=channel) as master:
+        with CanopenMaster(robot, channel=channel, simulation=drives.simulation) as master:  # lockstep
             master.boot()
             master.configure()
             fb = master.cycle(None)
