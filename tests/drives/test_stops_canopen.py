@@ -2,7 +2,8 @@
 
 Each test runs J1 at 90 deg/s in profile velocity, then stops it; the distance it travels
 after the command is ``v**2 / (2 d)`` of the option's deceleration ``d`` (plus at most one SYNC
-period of travel: the command arrives between two SYNCs). ``d`` is the slow-down ramp 0x6084,
+period of travel: the command arrives between two SYNCs, and the travel at speed between the
+start position's reading and the command's sending, which a busy host stretches). ``d`` is the slow-down ramp 0x6084,
 the quick-stop ramp 0x6085, or, for "current limit" and "voltage limit", the peak torque's
 deceleration (the axis model has no voltage limit); "disable drive function" (0) brakes at once.
 """
@@ -10,6 +11,8 @@ deceleration (the axis model has no voltage limit); "disable drive function" (0)
 from __future__ import annotations
 
 import math
+import time
+from dataclasses import dataclass
 
 import pytest
 
@@ -37,23 +40,41 @@ def running(robot, channel):
             yield node, drives
 
 
-def run(node):
+@dataclass
+class Start:
+    """Where J1 was when it ran at speed, when that was read, and how long after it the stop
+    command went out [s]."""
+
+    position: float
+    read_at: float
+    late: float = 0.0
+
+
+def command(node, word: int, start: Start) -> None:
+    """Send controlword ``word``, noting how long after ``start`` was read it went out."""
+    node.controlword = word
+    start.late = time.monotonic() - start.read_at
+
+
+def run(node) -> Start:
     node.op_mode = "PROFILED VELOCITY"
     node.state = "OPERATION ENABLED"
     node.sdo[0x60FF].raw = round(V * IPR)
     assert wait_until(node, lambda: node.statusword & (1 << 10) and value(node, 0x606C) > 0)
-    return value(node, 0x6064)
+    return Start(value(node, 0x6064), time.monotonic())
 
 
-def travelled(node, start):
+def travelled(node, start: Start) -> tuple[float, float]:
+    """(distance from the start position [rad], the stop command's lateness [s])."""
     assert wait_until(node, lambda: abs(value(node, 0x606C)) < math.radians(0.05) * IPR)
     assert wait_until(node, lambda: True)
-    return (value(node, 0x6064) - start) / IPR
+    return (value(node, 0x6064) - start.position) / IPR, start.late
 
 
-def assert_ramp(distance, deceleration):
+def assert_ramp(travel: tuple[float, float], deceleration):
+    distance, late = travel
     expected = V * V / (2 * deceleration) if deceleration else 0.0
-    assert expected - LAG <= distance <= expected + V * SYNC_PERIOD + LAG, (distance, expected)
+    assert expected - LAG <= distance <= expected + V * (SYNC_PERIOD + late) + LAG, (distance, expected, late)
 
 
 def current_limit_deceleration(robot):
@@ -74,7 +95,7 @@ def test_quick_stop_option_codes(running, robot, option, deceleration, final):
     node, drives = running
     node.sdo[0x605A].raw = option
     start = run(node)
-    node.controlword = 0x02                                   # quick stop
+    command(node, 0x02, start)                        # quick stop
     distance = travelled(node, start)
     if deceleration == "torque":
         deceleration = current_limit_deceleration(robot)
@@ -90,7 +111,7 @@ def test_shutdown_option_code(running, option):
     node, drives = running
     node.sdo[0x605B].raw = option
     start = run(node)
-    node.controlword = 0x06                                   # shutdown
+    command(node, 0x06, start)                        # shutdown
     if option == 1:                                           # still enabled while it ramps down
         assert wait_until(node, lambda: True) and node.state == "OPERATION ENABLED"
     distance = travelled(node, start)
@@ -103,7 +124,7 @@ def test_disable_operation_option_code(running, option):
     node, drives = running
     node.sdo[0x605C].raw = option
     start = run(node)
-    node.controlword = 0x07                                   # disable operation
+    command(node, 0x07, start)                        # disable operation
     distance = travelled(node, start)
     assert_ramp(distance, SLOW_DOWN if option else 1e9)
     assert wait_until(node, lambda: node.state == "SWITCHED ON")
@@ -116,7 +137,7 @@ def test_halt_option_code_stops_and_resumes(running, robot, option, deceleration
         deceleration = current_limit_deceleration(robot)
     node.sdo[0x605D].raw = option
     start = run(node)
-    node.controlword = 0x10F                                  # halt
+    command(node, 0x10F, start)                       # halt
     distance = travelled(node, start)
     assert_ramp(distance, deceleration)
     assert node.state == "OPERATION ENABLED" and node.statusword & (1 << 10)
