@@ -149,6 +149,8 @@ def test_program_screen(snap_compare, still_app, lockstep, clock, size):
         await wait_for(pilot, lambda: len(screen.editor.errors) >= 3, "the errors checked")
         screen.editor.focus()
         screen.editor.move_cursor((row, 0))
+        # the focus lands through a message: on a busy host the capture came first (no cursor)
+        await wait_for(pilot, lambda: screen.editor.has_focus and screen.editor.cursor_location == (row, 0), "the editor focused at the WAIT line")
         await pilot.pause()
 
     assert snap_compare(still_app, terminal_size=size, run_before=run_before)
