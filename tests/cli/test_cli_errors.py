@@ -136,8 +136,18 @@ def test_an_output_nobody_may_write_fails_before_the_work(cell_dir, readonly, ca
 
 def _serve(*args, **kwargs):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.Popen([sys.executable, "-m", "controller", "serve", *args], cwd=ROOT, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+    # -X faulthandler: a serve that hangs can be made to print every thread's stack (SIGABRT)
+    return subprocess.Popen([sys.executable, "-X", "faulthandler", "-m", "controller", "serve", *args], cwd=ROOT,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def _stacks_of_a_hang(proc) -> str:
+    """Every thread's stack of a serve that did not stop (it dies printing them)."""
+    proc.send_signal(signal.SIGABRT)
+    try:
+        return proc.communicate(timeout=20)[1]
+    except subprocess.TimeoutExpired:
+        return "(no stacks: it did not die on SIGABRT either)"
 
 
 def test_serve_on_a_port_in_use_says_so_in_one_line():
@@ -161,7 +171,10 @@ def test_ctrl_c_stops_serve_with_one_word_and_exit_0():
         line = proc.stdout.readline()   # the planning process is up (it starts after "listening")
         assert "controller serve: started in" in line, proc.stderr.read()
         os.killpg(proc.pid, signal.SIGINT)   # what Ctrl-C in a terminal does: the whole group
-        out, err = proc.communicate(timeout=60)
+        try:
+            out, err = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            pytest.fail("serve did not stop within 60 s of Ctrl-C; its threads:\n" + _stacks_of_a_hang(proc))
     finally:
         if proc.poll() is None:
             proc.kill()
